@@ -1,0 +1,122 @@
+//! The BSDF interface. Models live in `luz-bsdfs`, one file each.
+//!
+//! Conventions, shared by every model and written down once:
+//! - all directions are in the local shading frame (z = shading normal) and point away from the
+//!   surface;
+//! - `wi` points towards the previous path vertex (the camera side, Mitsuba's `si.wi`, pbrt's
+//!   `wo`); `wo` is the other direction, the one a sample produces (towards the light);
+//! - [`Bsdf::eval`] returns the BSDF value f(wi, wo) **without** the cosine factor;
+//! - [`Bsdf::pdf`] is a density in solid angle over `wo`;
+//! - [`BsdfSample::weight`] is f·|cos θo| / pdf (for delta lobes, the lobe's weight);
+//! - a model that cannot answer (direction below the surface for a one-sided model, a degenerate
+//!   sample) returns zero / `None`, never NaN.
+
+use crate::Rgb;
+use glam::{Vec2, Vec3};
+use std::ops::BitOr;
+
+/// Which lobes a BSDF has or a sample came from (Mitsuba 3's `BSDFFlags`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct BsdfFlags(pub u32);
+
+impl BsdfFlags {
+    pub const NONE: Self = Self(0);
+    pub const NULL: Self = Self(1);
+    pub const DIFFUSE_REFLECTION: Self = Self(1 << 1);
+    pub const DIFFUSE_TRANSMISSION: Self = Self(1 << 2);
+    pub const GLOSSY_REFLECTION: Self = Self(1 << 3);
+    pub const GLOSSY_TRANSMISSION: Self = Self(1 << 4);
+    pub const DELTA_REFLECTION: Self = Self(1 << 5);
+    pub const DELTA_TRANSMISSION: Self = Self(1 << 6);
+    /// The model responds on both sides of the surface.
+    pub const TWO_SIDED: Self = Self(1 << 7);
+
+    pub const REFLECTION: Self = Self(Self::DIFFUSE_REFLECTION.0 | Self::GLOSSY_REFLECTION.0 | Self::DELTA_REFLECTION.0);
+    pub const TRANSMISSION: Self =
+        Self(Self::DIFFUSE_TRANSMISSION.0 | Self::GLOSSY_TRANSMISSION.0 | Self::DELTA_TRANSMISSION.0 | Self::NULL.0);
+    pub const DELTA: Self = Self(Self::DELTA_REFLECTION.0 | Self::DELTA_TRANSMISSION.0 | Self::NULL.0);
+    /// Lobes with a density (everything but delta and null): next-event estimation pays off.
+    pub const SMOOTH: Self = Self(
+        Self::DIFFUSE_REFLECTION.0
+            | Self::DIFFUSE_TRANSMISSION.0
+            | Self::GLOSSY_REFLECTION.0
+            | Self::GLOSSY_TRANSMISSION.0,
+    );
+
+    pub fn intersects(self, other: Self) -> bool {
+        self.0 & other.0 != 0
+    }
+    pub fn has_smooth(self) -> bool {
+        self.intersects(Self::SMOOTH)
+    }
+    pub fn is_delta(self) -> bool {
+        self.intersects(Self::DELTA) && !self.has_smooth()
+    }
+}
+
+impl BitOr for BsdfFlags {
+    type Output = Self;
+    fn bitor(self, o: Self) -> Self {
+        Self(self.0 | o.0)
+    }
+}
+
+/// Whether a path carries radiance (from the camera) or importance (from a light); refraction
+/// scales radiance by 1/η² but not importance (Veach 1997, §5.2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum TransportMode {
+    #[default]
+    Radiance,
+    Importance,
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BsdfContext {
+    pub mode: TransportMode,
+}
+
+/// What a model may read about the surface besides the two directions.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ShadingPoint {
+    pub uv: Vec2,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct BsdfSample {
+    /// Sampled direction, local frame.
+    pub wo: Vec3,
+    /// f·|cos θo|/pdf; for a delta lobe the lobe's weight.
+    pub weight: Rgb,
+    /// Solid-angle density of `wo`; for delta lobes the probability of choosing the lobe.
+    pub pdf: f32,
+    /// Relative index of refraction along the sampled direction (1 for reflection).
+    pub eta: f32,
+    /// The lobe the sample came from.
+    pub lobe: BsdfFlags,
+}
+
+pub trait Bsdf: Send + Sync {
+    fn flags(&self) -> BsdfFlags;
+    /// f(wi, wo), no cosine. Zero for delta lobes.
+    fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb;
+    /// Solid-angle pdf of sampling `wo` given `wi`. Zero for delta lobes.
+    fn pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32;
+    /// Samples `wo`; `u1` picks a lobe, `u2` the direction within it.
+    fn sample(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, u1: f32, u2: Vec2) -> Option<BsdfSample>;
+}
+
+/// Local-frame helpers.
+pub mod frame {
+    use glam::Vec3;
+    pub fn cos_theta(v: Vec3) -> f32 {
+        v.z
+    }
+    /// Both directions strictly in the upper hemisphere.
+    pub fn same_upper(a: Vec3, b: Vec3) -> bool {
+        a.z > 0.0 && b.z > 0.0
+    }
+    /// Mirror direction about the normal.
+    pub fn reflect(v: Vec3) -> Vec3 {
+        Vec3::new(-v.x, -v.y, v.z)
+    }
+}

@@ -1,0 +1,94 @@
+//! The emitter interface. Emitters live in `luz-emitters`, one file each.
+//!
+//! Directions point from the reference point towards the light. Densities are in solid angle at
+//! the reference point; delta emitters report `delta` and a pdf of 1.
+
+use crate::Rgb;
+use crate::geometry::Aabb;
+use crate::shape::Shape;
+use glam::{Vec2, Vec3};
+use std::sync::Arc;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct EmitterFlags(pub u32);
+
+impl EmitterFlags {
+    pub const NONE: Self = Self(0);
+    /// A point in space (point and spot lights).
+    pub const DELTA_POSITION: Self = Self(1);
+    /// A single direction (directional lights).
+    pub const DELTA_DIRECTION: Self = Self(2);
+    /// At infinity: seen by rays that leave the scene (constant, envmap).
+    pub const INFINITE: Self = Self(4);
+    /// Attached to a shape.
+    pub const SURFACE: Self = Self(8);
+
+    pub fn contains(self, o: Self) -> bool {
+        self.0 & o.0 == o.0
+    }
+    pub fn is_delta(self) -> bool {
+        self.0 & (Self::DELTA_POSITION.0 | Self::DELTA_DIRECTION.0) != 0
+    }
+}
+
+/// The point a light is sampled from.
+#[derive(Clone, Copy, Debug)]
+pub struct RefPoint {
+    pub p: Vec3,
+    /// Geometric normal there, or zero in a medium.
+    pub n: Vec3,
+}
+
+/// A sampled direction towards an emitter.
+#[derive(Clone, Copy, Debug)]
+pub struct EmitterSample {
+    /// Unit direction from the reference point to the light.
+    pub d: Vec3,
+    /// Distance to the light point (infinite for lights at infinity).
+    pub dist: f32,
+    /// Point on the light and its normal (the normal is zero for point lights).
+    pub p: Vec3,
+    pub n: Vec3,
+    /// Solid-angle density at the reference point (1 for delta lights).
+    pub pdf: f32,
+    pub delta: bool,
+    /// Incident radiance divided by pdf (for delta lights: the incident irradiance factor).
+    pub weight: Rgb,
+}
+
+/// Where a ray met an emitter, for [`Emitter::pdf_direction`].
+#[derive(Clone, Copy, Debug)]
+pub struct EmitterHit {
+    pub d: Vec3,
+    pub dist: f32,
+    pub p: Vec3,
+    pub n: Vec3,
+}
+
+pub trait Emitter: Send + Sync {
+    fn flags(&self) -> EmitterFlags;
+
+    /// Called once for an emitter nested in a `<shape>`. Emitters that cannot live on a shape
+    /// keep this default.
+    fn attach_shape(&mut self, _shape: Arc<dyn Shape>) -> Result<(), String> {
+        Err("this emitter cannot be attached to a shape".into())
+    }
+
+    /// Called once with the scene bounds, before rendering (lights at infinity need them).
+    fn set_scene_bounds(&mut self, _bounds: Aabb) {}
+
+    fn sample_direction(&self, r: &RefPoint, u: Vec2) -> Option<EmitterSample>;
+
+    /// Solid-angle density at `r` of [`Emitter::sample_direction`] producing `hit`.
+    fn pdf_direction(&self, r: &RefPoint, hit: &EmitterHit) -> f32;
+
+    /// Radiance leaving a point of the emitter's surface (normal `n`, parameter `uv`) along `w`.
+    fn eval_surface(&self, _n: Vec3, _uv: Vec2, _w: Vec3) -> Rgb {
+        Rgb::ZERO
+    }
+
+    /// Radiance arriving along a ray with direction `d` that left the scene.
+    fn eval_infinite(&self, _d: Vec3) -> Rgb {
+        Rgb::ZERO
+    }
+}

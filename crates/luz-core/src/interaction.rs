@@ -1,0 +1,147 @@
+//! A ray's hit on a surface, and the BSDF wrapper that owns the shading frame.
+//!
+//! Models see only local directions. This wrapper converts to and from the world, and keeps
+//! shading normals honest (they are interpolated, so they disagree with the true surface):
+//! - a direction towards the camera that the geometry puts above the surface is never below the
+//!   shading horizon: the shading normal is tilted towards it just enough (no black pixels);
+//! - a lobe is only used on the geometric side it claims: light from behind the geometric surface
+//!   is never reflected, nor reflected light sent through it (no light leaks; pbrt-v3 §9.1).
+
+use crate::bsdf::{Bsdf, BsdfContext, BsdfSample, ShadingPoint};
+use crate::emitter::{Emitter, RefPoint};
+use crate::geometry::{Frame, Ray, offset_origin};
+use crate::shape::SurfaceGeom;
+use crate::Rgb;
+use glam::{Vec2, Vec3};
+
+pub struct SurfaceInteraction<'a> {
+    pub p: Vec3,
+    /// Unit geometric normal.
+    pub ng: Vec3,
+    /// Shading frame (z = the possibly tilted shading normal).
+    pub frame: Frame,
+    pub uv: Vec2,
+    pub t: f32,
+    /// Unit world direction towards the previous vertex.
+    pub wi: Vec3,
+    /// `wi` in the shading frame.
+    pub wi_local: Vec3,
+    pub instance: u32,
+    pub bsdf: &'a dyn Bsdf,
+    pub emitter: Option<&'a dyn Emitter>,
+}
+
+/// Smallest cosine kept between `wi` and the shading horizon after tilting the normal.
+const MIN_SHADING_COS: f32 = 1e-3;
+
+impl<'a> SurfaceInteraction<'a> {
+    pub fn new(
+        g: &SurfaceGeom,
+        t: f32,
+        wi: Vec3,
+        instance: u32,
+        bsdf: &'a dyn Bsdf,
+        emitter: Option<&'a dyn Emitter>,
+    ) -> Self {
+        let side = if wi.dot(g.ng) >= 0.0 { 1.0 } else { -1.0 };
+        let mut ns = g.ns;
+        let c = side * wi.dot(ns);
+        if c < MIN_SHADING_COS {
+            // Rotate ns towards wi until wi sits just above its horizon on the geometric side.
+            let tilted = (ns + side * (MIN_SHADING_COS - c) * wi).normalize_or_zero();
+            ns = if tilted == Vec3::ZERO { g.ng } else { tilted };
+        }
+        let frame = Frame::from_normal_tangent(ns, g.dpdu);
+        SurfaceInteraction {
+            p: g.p,
+            ng: g.ng,
+            frame,
+            uv: g.uv,
+            t,
+            wi,
+            wi_local: frame.to_local(wi),
+            instance,
+            bsdf,
+            emitter,
+        }
+    }
+
+    pub fn shading_point(&self) -> ShadingPoint {
+        ShadingPoint { uv: self.uv }
+    }
+
+    pub fn ref_point(&self) -> RefPoint {
+        RefPoint { p: self.p, n: self.ng }
+    }
+
+    pub fn spawn_ray(&self, d: Vec3) -> Ray {
+        Ray::new(offset_origin(self.p, self.ng, d), d)
+    }
+
+    /// Shadow ray towards `target` (with normal `target_n`, zero for points in space), stopping
+    /// short of it.
+    pub fn spawn_ray_to(&self, target: Vec3, target_n: Vec3) -> Ray {
+        spawn_ray_between(self.p, self.ng, target, target_n)
+    }
+
+    /// Emitted radiance towards `wi` if this surface is an emitter.
+    pub fn emitted(&self) -> Rgb {
+        match self.emitter {
+            Some(e) => e.eval_surface(self.frame.n, self.uv, self.wi),
+            None => Rgb::ZERO,
+        }
+    }
+
+    /// The shading and geometric normals agree on whether `wo` is a reflection or a transmission.
+    fn consistent(&self, wo_local: Vec3, wo: Vec3) -> bool {
+        let geo = self.wi.dot(self.ng) * wo.dot(self.ng);
+        let sh = self.wi_local.z * wo_local.z;
+        geo * sh > 0.0
+    }
+
+    /// f(wi, wo) for a world direction `wo`, without the cosine.
+    pub fn bsdf_eval(&self, ctx: &BsdfContext, wo: Vec3) -> Rgb {
+        let wo_l = self.frame.to_local(wo);
+        if !self.consistent(wo_l, wo) {
+            return Rgb::ZERO;
+        }
+        self.bsdf.eval(ctx, &self.shading_point(), self.wi_local, wo_l)
+    }
+
+    pub fn bsdf_pdf(&self, ctx: &BsdfContext, wo: Vec3) -> f32 {
+        let wo_l = self.frame.to_local(wo);
+        if !self.consistent(wo_l, wo) {
+            return 0.0;
+        }
+        self.bsdf.pdf(ctx, &self.shading_point(), self.wi_local, wo_l)
+    }
+
+    /// Samples the BSDF; the returned `wo` is in world space.
+    pub fn bsdf_sample(&self, ctx: &BsdfContext, u1: f32, u2: Vec2) -> Option<BsdfSample> {
+        let s = self.bsdf.sample(ctx, &self.shading_point(), self.wi_local, u1, u2)?;
+        if !(s.pdf > 0.0) || s.wo.z == 0.0 || !s.weight.is_finite() {
+            return None;
+        }
+        let wo = self.frame.to_world(s.wo).normalize();
+        if !self.consistent(s.wo, wo) {
+            return None;
+        }
+        Some(BsdfSample { wo, ..s })
+    }
+
+    /// |cos| between `wo` and the shading normal.
+    pub fn abs_cos(&self, wo: Vec3) -> f32 {
+        wo.dot(self.frame.n).abs()
+    }
+}
+
+/// A segment from `p` (geometric normal `n`, zero for points in space) to `target`, offset at
+/// both ends so that neither surface occludes it.
+pub fn spawn_ray_between(p: Vec3, n: Vec3, target: Vec3, target_n: Vec3) -> Ray {
+    let d0 = target - p;
+    let o = if n == Vec3::ZERO { p } else { offset_origin(p, n, d0) };
+    let end = if target_n == Vec3::ZERO { target } else { offset_origin(target, target_n, -d0) };
+    let d = end - o;
+    let dist = d.length();
+    Ray { o, d: d / dist, tmax: dist * (1.0 - 1e-5) }
+}

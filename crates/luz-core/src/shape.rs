@@ -1,0 +1,311 @@
+//! The shape interface, and the triangle mesh every mesh-based shape (rectangle, cube, obj, ply)
+//! becomes. Analytic shapes live in `luz-shapes`, one file each.
+
+use crate::geometry::{Aabb, Ray, TransformExt};
+use crate::sampling::square_to_uniform_triangle;
+use glam::{Mat4, Vec2, Vec3};
+
+/// A ray's hit on one primitive of a shape.
+#[derive(Clone, Copy, Debug)]
+pub struct PrimHit {
+    pub t: f32,
+    /// Barycentrics (b1, b2) for triangles; a shape-specific parameterization otherwise.
+    pub uv: Vec2,
+}
+
+/// Local geometry at a surface point.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfaceGeom {
+    pub p: Vec3,
+    /// Unit geometric normal, on the same side as `ns`.
+    pub ng: Vec3,
+    /// Unit shading normal (interpolated vertex normal, or `ng`).
+    pub ns: Vec3,
+    /// Tangent along increasing u (not normalized; may be zero).
+    pub dpdu: Vec3,
+    pub uv: Vec2,
+}
+
+/// A point sampled on a shape's surface.
+#[derive(Clone, Copy, Debug)]
+pub struct PositionSample {
+    pub p: Vec3,
+    pub n: Vec3,
+    pub uv: Vec2,
+    /// Density with respect to surface area.
+    pub pdf_area: f32,
+}
+
+pub trait Shape: Send + Sync {
+    /// Meshes are flattened into the scene's triangle list and intersected there, without
+    /// dynamic dispatch.
+    fn mesh(&self) -> Option<&Mesh> {
+        None
+    }
+    fn prim_count(&self) -> u32;
+    fn prim_bounds(&self, prim: u32) -> Aabb;
+    /// Closest hit with 0 < t < `ray.tmax`.
+    fn intersect(&self, prim: u32, ray: &Ray) -> Option<PrimHit>;
+    fn surface(&self, prim: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom;
+    fn area(&self) -> f32;
+    fn sample_position(&self, u: Vec2) -> PositionSample;
+
+    /// Samples a point seen from `r`; returns it with its solid-angle density at `r`.
+    /// Default: area sampling converted to solid angle.
+    fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<(PositionSample, f32)> {
+        let ps = self.sample_position(u);
+        let pdf = area_to_solid_angle(ps.pdf_area, r, ps.p, ps.n)?;
+        Some((ps, pdf))
+    }
+
+    /// Solid-angle density at `r` of [`Shape::sample_direction`] choosing the point `p` (normal `n`).
+    fn pdf_direction(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
+        area_to_solid_angle(1.0 / self.area(), r, p, n).unwrap_or(0.0)
+    }
+}
+
+/// pdf_ω = pdf_A · r² / |cos θ| (pbrt-v4 §4.2.3).
+pub fn area_to_solid_angle(pdf_area: f32, r: Vec3, p: Vec3, n: Vec3) -> Option<f32> {
+    let d = p - r;
+    let dist2 = d.length_squared();
+    if !(dist2 > 0.0) {
+        return None;
+    }
+    let cos = (n.dot(d) / dist2.sqrt()).abs();
+    if !(cos > 0.0) {
+        return None;
+    }
+    let pdf = pdf_area * dist2 / cos;
+    pdf.is_finite().then_some(pdf)
+}
+
+/// A triangle mesh in world space.
+pub struct Mesh {
+    pub positions: Vec<Vec3>,
+    pub normals: Option<Vec<Vec3>>,
+    pub uvs: Option<Vec<Vec2>>,
+    pub triangles: Vec<[u32; 3]>,
+    pub face_normals: bool,
+    pub flip_normals: bool,
+    /// Cumulative triangle areas for area sampling.
+    area_cdf: Vec<f32>,
+    area: f32,
+}
+
+impl Mesh {
+    /// Builds a world-space mesh from object-space data. Without vertex normals (and unless
+    /// `face_normals`), vertex normals are computed as the angle-weighted average of the adjacent
+    /// faces' normals (Thürmer & Wüthrich 1998), as Mitsuba 3 does.
+    pub fn new(
+        positions: Vec<Vec3>,
+        normals: Option<Vec<Vec3>>,
+        uvs: Option<Vec<Vec2>>,
+        triangles: Vec<[u32; 3]>,
+        to_world: &Mat4,
+        face_normals: bool,
+        flip_normals: bool,
+    ) -> Result<Mesh, String> {
+        if triangles.is_empty() {
+            return Err("mesh has no triangles".into());
+        }
+        let n = positions.len();
+        if let Some(t) = triangles.iter().find(|t| t.iter().any(|&i| i as usize >= n)) {
+            return Err(format!("triangle {t:?} refers to a vertex beyond the {n} vertices"));
+        }
+        if normals.as_ref().is_some_and(|v| v.len() != n) || uvs.as_ref().is_some_and(|v| v.len() != n) {
+            return Err("normals or texture coordinates do not match the vertex count".into());
+        }
+        let positions: Vec<Vec3> = positions.iter().map(|&p| to_world.point(p)).collect();
+        if positions.iter().any(|p| !p.is_finite()) {
+            return Err("mesh has non-finite vertex positions".into());
+        }
+        let normals = if face_normals {
+            None
+        } else {
+            let inv_t = to_world.inverse().transpose();
+            Some(match normals {
+                Some(ns) => ns.iter().map(|&v| inv_t.transform_vector3(v).normalize_or_zero()).collect(),
+                None => angle_weighted_normals(&positions, &triangles),
+            })
+        };
+        let mut area_cdf = Vec::with_capacity(triangles.len());
+        let mut acc = 0.0f64;
+        for t in &triangles {
+            let [a, b, c] = t.map(|i| positions[i as usize]);
+            acc += 0.5 * (b - a).cross(c - a).length() as f64;
+            area_cdf.push(acc as f32);
+        }
+        let area = acc as f32;
+        if !(area > 0.0) {
+            return Err("mesh has zero surface area".into());
+        }
+        Ok(Mesh { positions, normals, uvs, triangles, face_normals, flip_normals, area_cdf, area })
+    }
+
+    pub fn vertices(&self, prim: u32) -> [Vec3; 3] {
+        self.triangles[prim as usize].map(|i| self.positions[i as usize])
+    }
+
+    /// Geometry at barycentrics (b1, b2) of a triangle.
+    pub fn geom_at(&self, prim: u32, b: Vec2) -> SurfaceGeom {
+        let idx = self.triangles[prim as usize];
+        let [p0, p1, p2] = idx.map(|i| self.positions[i as usize]);
+        let b0 = 1.0 - b.x - b.y;
+        let p = b0 * p0 + b.x * p1 + b.y * p2;
+        let sign = if self.flip_normals { -1.0 } else { 1.0 };
+        let mut ng = (p1 - p0).cross(p2 - p0).normalize_or_zero() * sign;
+        let ns = match &self.normals {
+            Some(ns) => {
+                let [n0, n1, n2] = idx.map(|i| ns[i as usize]);
+                let n = (b0 * n0 + b.x * n1 + b.y * n2).normalize_or_zero() * sign;
+                if n == Vec3::ZERO { ng } else { n }
+            }
+            None => ng,
+        };
+        if ng.dot(ns) < 0.0 {
+            ng = -ng;
+        }
+        let (uv, dpdu) = match &self.uvs {
+            Some(uvs) => {
+                let [t0, t1, t2] = idx.map(|i| uvs[i as usize]);
+                let uv = b0 * t0 + b.x * t1 + b.y * t2;
+                let (d1, d2) = (t1 - t0, t2 - t0);
+                let det = d1.x * d2.y - d1.y * d2.x;
+                let dpdu = if det.abs() > 1e-12 { ((p1 - p0) * d2.y - (p2 - p0) * d1.y) / det } else { p1 - p0 };
+                (uv, dpdu)
+            }
+            None => (b, p1 - p0),
+        };
+        SurfaceGeom { p, ng, ns, dpdu, uv }
+    }
+}
+
+/// Möller–Trumbore ray/triangle test (Möller & Trumbore 1997); returns (t, b1, b2).
+#[inline]
+pub fn intersect_triangle(o: Vec3, d: Vec3, p0: Vec3, e1: Vec3, e2: Vec3, tmax: f32) -> Option<(f32, f32, f32)> {
+    let pv = d.cross(e2);
+    let det = e1.dot(pv);
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let tv = o - p0;
+    let b1 = tv.dot(pv) * inv;
+    if !(0.0..=1.0).contains(&b1) {
+        return None;
+    }
+    let qv = tv.cross(e1);
+    let b2 = d.dot(qv) * inv;
+    if b2 < 0.0 || b1 + b2 > 1.0 {
+        return None;
+    }
+    let t = e2.dot(qv) * inv;
+    (t > 0.0 && t < tmax).then_some((t, b1, b2))
+}
+
+fn angle_weighted_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
+    let mut acc = vec![Vec3::ZERO; positions.len()];
+    for t in triangles {
+        let p = t.map(|i| positions[i as usize]);
+        let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+        if n == Vec3::ZERO {
+            continue;
+        }
+        for k in 0..3 {
+            let e1 = (p[(k + 1) % 3] - p[k]).normalize_or_zero();
+            let e2 = (p[(k + 2) % 3] - p[k]).normalize_or_zero();
+            let angle = e1.dot(e2).clamp(-1.0, 1.0).acos();
+            acc[t[k] as usize] += n * angle;
+        }
+    }
+    acc.into_iter().map(|n| n.normalize_or_zero()).collect()
+}
+
+impl Shape for Mesh {
+    fn mesh(&self) -> Option<&Mesh> {
+        Some(self)
+    }
+    fn prim_count(&self) -> u32 {
+        self.triangles.len() as u32
+    }
+    fn prim_bounds(&self, prim: u32) -> Aabb {
+        Aabb::from_points(&self.vertices(prim))
+    }
+    fn intersect(&self, prim: u32, ray: &Ray) -> Option<PrimHit> {
+        let [p0, p1, p2] = self.vertices(prim);
+        intersect_triangle(ray.o, ray.d, p0, p1 - p0, p2 - p0, ray.tmax)
+            .map(|(t, b1, b2)| PrimHit { t, uv: Vec2::new(b1, b2) })
+    }
+    fn surface(&self, prim: u32, _ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
+        self.geom_at(prim, hit.uv)
+    }
+    fn area(&self) -> f32 {
+        self.area
+    }
+    fn sample_position(&self, u: Vec2) -> PositionSample {
+        let target = u.x * self.area;
+        let i = self.area_cdf.partition_point(|&c| c <= target).min(self.area_cdf.len() - 1);
+        let lo = if i == 0 { 0.0 } else { self.area_cdf[i - 1] };
+        let width = self.area_cdf[i] - lo;
+        let ux = if width > 0.0 { ((target - lo) / width).clamp(0.0, 1.0 - f32::EPSILON) } else { 0.5 };
+        let b = square_to_uniform_triangle(Vec2::new(ux, u.y));
+        let g = self.geom_at(i as u32, b);
+        PositionSample { p: g.p, n: g.ng, uv: g.uv, pdf_area: 1.0 / self.area }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quad() -> Mesh {
+        let p = vec![Vec3::new(-1., -1., 0.), Vec3::new(1., -1., 0.), Vec3::new(1., 1., 0.), Vec3::new(-1., 1., 0.)];
+        Mesh::new(p, None, None, vec![[0, 1, 2], [0, 2, 3]], &Mat4::IDENTITY, false, false).unwrap()
+    }
+
+    #[test]
+    fn mesh_area_and_normals() {
+        let m = quad();
+        assert!((m.area() - 4.0).abs() < 1e-6);
+        let g = m.geom_at(0, Vec2::new(0.2, 0.3));
+        assert!((g.ng - Vec3::Z).length() < 1e-6 && (g.ns - Vec3::Z).length() < 1e-6);
+    }
+
+    #[test]
+    fn angle_weighted_normals_of_a_tetra_corner_are_symmetric() {
+        // Three faces meeting at the origin, pointing out along -x, -y, -z.
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
+        let t = vec![[0, 2, 1], [0, 1, 3], [0, 3, 2]];
+        let m = Mesh::new(p, None, None, t, &Mat4::IDENTITY, false, false).unwrap();
+        let n = m.normals.as_ref().unwrap()[0];
+        assert!((n - Vec3::splat(-1.0 / 3f32.sqrt())).length() < 1e-5, "{n}");
+    }
+
+    #[test]
+    fn bad_meshes_are_rejected() {
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y];
+        assert!(Mesh::new(p.clone(), None, None, vec![], &Mat4::IDENTITY, false, false).is_err());
+        assert!(Mesh::new(p.clone(), None, None, vec![[0, 1, 5]], &Mat4::IDENTITY, false, false).is_err());
+        let degenerate = vec![Vec3::ZERO, Vec3::X, 2.0 * Vec3::X];
+        assert!(Mesh::new(degenerate, None, None, vec![[0, 1, 2]], &Mat4::IDENTITY, false, false).is_err());
+    }
+
+    #[test]
+    fn triangle_hit_and_miss() {
+        let (p0, e1, e2) = (Vec3::ZERO, Vec3::X, Vec3::Y);
+        let h = intersect_triangle(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, p0, e1, e2, f32::INFINITY).unwrap();
+        assert!((h.0 - 1.0).abs() < 1e-6 && (h.1 - 0.2).abs() < 1e-6 && (h.2 - 0.2).abs() < 1e-6);
+        assert!(intersect_triangle(Vec3::new(0.8, 0.8, 1.0), -Vec3::Z, p0, e1, e2, f32::INFINITY).is_none());
+        assert!(intersect_triangle(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, p0, e1, e2, 0.5).is_none());
+    }
+
+    #[test]
+    fn sampling_covers_both_triangles_uniformly() {
+        let m = quad();
+        let mut s = crate::rng::Sampler::new(1, 2);
+        let n = 40_000;
+        let upper = (0..n).filter(|_| m.sample_position(s.next_2d()).p.y > 0.0).count();
+        let frac = upper as f64 / n as f64;
+        assert!((frac - 0.5).abs() < 0.0125, "{frac}"); // 5 sigma
+    }
+}
