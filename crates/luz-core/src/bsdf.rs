@@ -31,10 +31,16 @@ impl BsdfFlags {
     /// The model responds on both sides of the surface.
     pub const TWO_SIDED: Self = Self(1 << 7);
 
-    pub const REFLECTION: Self = Self(Self::DIFFUSE_REFLECTION.0 | Self::GLOSSY_REFLECTION.0 | Self::DELTA_REFLECTION.0);
-    pub const TRANSMISSION: Self =
-        Self(Self::DIFFUSE_TRANSMISSION.0 | Self::GLOSSY_TRANSMISSION.0 | Self::DELTA_TRANSMISSION.0 | Self::NULL.0);
-    pub const DELTA: Self = Self(Self::DELTA_REFLECTION.0 | Self::DELTA_TRANSMISSION.0 | Self::NULL.0);
+    pub const REFLECTION: Self =
+        Self(Self::DIFFUSE_REFLECTION.0 | Self::GLOSSY_REFLECTION.0 | Self::DELTA_REFLECTION.0);
+    pub const TRANSMISSION: Self = Self(
+        Self::DIFFUSE_TRANSMISSION.0
+            | Self::GLOSSY_TRANSMISSION.0
+            | Self::DELTA_TRANSMISSION.0
+            | Self::NULL.0,
+    );
+    pub const DELTA: Self =
+        Self(Self::DELTA_REFLECTION.0 | Self::DELTA_TRANSMISSION.0 | Self::NULL.0);
     /// Lobes with a density (everything but delta and null): next-event estimation pays off.
     pub const SMOOTH: Self = Self(
         Self::DIFFUSE_REFLECTION.0
@@ -102,7 +108,14 @@ pub trait Bsdf: Send + Sync {
     /// Solid-angle pdf of sampling `wo` given `wi`. Zero for delta lobes.
     fn pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32;
     /// Samples `wo`; `u1` picks a lobe, `u2` the direction within it.
-    fn sample(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, u1: f32, u2: Vec2) -> Option<BsdfSample>;
+    fn sample(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> Option<BsdfSample>;
 }
 
 /// Local-frame helpers.

@@ -7,11 +7,11 @@
 //! - a lobe is only used on the geometric side it claims: light from behind the geometric surface
 //!   is never reflected, nor reflected light sent through it (no light leaks; pbrt-v3 §9.1).
 
+use crate::Rgb;
 use crate::bsdf::{Bsdf, BsdfContext, BsdfSample, ShadingPoint};
 use crate::emitter::{Emitter, RefPoint};
 use crate::geometry::{Frame, Ray, offset_origin};
 use crate::shape::SurfaceGeom;
-use crate::Rgb;
 use glam::{Vec2, Vec3};
 
 pub struct SurfaceInteraction<'a> {
@@ -71,7 +71,10 @@ impl<'a> SurfaceInteraction<'a> {
     }
 
     pub fn ref_point(&self) -> RefPoint {
-        RefPoint { p: self.p, n: self.ng }
+        RefPoint {
+            p: self.p,
+            n: self.ng,
+        }
     }
 
     pub fn spawn_ray(&self, d: Vec3) -> Ray {
@@ -87,7 +90,7 @@ impl<'a> SurfaceInteraction<'a> {
     /// Emitted radiance towards `wi` if this surface is an emitter.
     pub fn emitted(&self) -> Rgb {
         match self.emitter {
-            Some(e) => e.eval_surface(self.frame.n, self.uv, self.wi),
+            Some(e) => e.eval_surface(self.ng, self.uv, self.wi),
             None => Rgb::ZERO,
         }
     }
@@ -105,7 +108,8 @@ impl<'a> SurfaceInteraction<'a> {
         if !self.consistent(wo_l, wo) {
             return Rgb::ZERO;
         }
-        self.bsdf.eval(ctx, &self.shading_point(), self.wi_local, wo_l)
+        self.bsdf
+            .eval(ctx, &self.shading_point(), self.wi_local, wo_l)
     }
 
     pub fn bsdf_pdf(&self, ctx: &BsdfContext, wo: Vec3) -> f32 {
@@ -113,12 +117,15 @@ impl<'a> SurfaceInteraction<'a> {
         if !self.consistent(wo_l, wo) {
             return 0.0;
         }
-        self.bsdf.pdf(ctx, &self.shading_point(), self.wi_local, wo_l)
+        self.bsdf
+            .pdf(ctx, &self.shading_point(), self.wi_local, wo_l)
     }
 
     /// Samples the BSDF; the returned `wo` is in world space.
     pub fn bsdf_sample(&self, ctx: &BsdfContext, u1: f32, u2: Vec2) -> Option<BsdfSample> {
-        let s = self.bsdf.sample(ctx, &self.shading_point(), self.wi_local, u1, u2)?;
+        let s = self
+            .bsdf
+            .sample(ctx, &self.shading_point(), self.wi_local, u1, u2)?;
         if !(s.pdf > 0.0) || s.wo.z == 0.0 || !s.weight.is_finite() {
             return None;
         }
@@ -139,9 +146,21 @@ impl<'a> SurfaceInteraction<'a> {
 /// both ends so that neither surface occludes it.
 pub fn spawn_ray_between(p: Vec3, n: Vec3, target: Vec3, target_n: Vec3) -> Ray {
     let d0 = target - p;
-    let o = if n == Vec3::ZERO { p } else { offset_origin(p, n, d0) };
-    let end = if target_n == Vec3::ZERO { target } else { offset_origin(target, target_n, -d0) };
+    let o = if n == Vec3::ZERO {
+        p
+    } else {
+        offset_origin(p, n, d0)
+    };
+    let end = if target_n == Vec3::ZERO {
+        target
+    } else {
+        offset_origin(target, target_n, -d0)
+    };
     let d = end - o;
     let dist = d.length();
-    Ray { o, d: d / dist, tmax: dist * (1.0 - 1e-5) }
+    Ray {
+        o,
+        d: d / dist,
+        tmax: dist * (1.0 - 1e-5),
+    }
 }

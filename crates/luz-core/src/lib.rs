@@ -34,3 +34,45 @@ pub const INV_FOUR_PI: f32 = 0.25 * std::f32::consts::FRAC_1_PI;
 pub fn luminance(c: Rgb) -> f32 {
     0.212671 * c.x + 0.715160 * c.y + 0.072169 * c.z
 }
+
+/// Declares a plugin registry: one line per plugin gives its module and the names it is known by.
+///
+/// ```ignore
+/// luz_core::plugin_registry! { "bsdf", Arc<dyn Bsdf>;
+///     diffuse => ["diffuse", "lambert"],
+/// }
+/// ```
+/// expands to the `mod` declarations, `REGISTRY` (name → constructor), `names()` and `create()`,
+/// which reports an unknown name with the list of supported ones. Each module provides
+/// `pub fn create(props: &mut Props) -> luz_core::props::Result<T>`.
+#[macro_export]
+macro_rules! plugin_registry {
+    ($kind:literal, $out:ty; $($module:ident => [$($name:literal),+ $(,)?]),* $(,)?) => {
+        $(pub mod $module;)*
+
+        pub type Constructor = fn(&mut $crate::props::Props) -> $crate::props::Result<$out>;
+
+        /// Every plugin of this kind, by the names scene files use.
+        pub const REGISTRY: &[(&str, Constructor)] = &[$($(($name, $module::create)),+),*];
+
+        pub fn names() -> Vec<&'static str> {
+            REGISTRY.iter().map(|e| e.0).collect()
+        }
+
+        /// Builds the plugin named by `props.plugin`.
+        pub fn create(props: &mut $crate::props::Props) -> $crate::props::Result<$out> {
+            match REGISTRY.iter().find(|e| e.0 == props.plugin) {
+                Some((_, ctor)) => ctor(props),
+                None => Err($crate::props::Error::at(
+                    &props.pos,
+                    format!(
+                        "unknown {} type '{}'; supported: {}",
+                        $kind,
+                        props.plugin,
+                        names().join(", ")
+                    ),
+                )),
+            }
+        }
+    };
+}

@@ -38,10 +38,16 @@ pub struct Error {
 
 impl Error {
     pub fn at(pos: &SrcPos, msg: impl Into<String>) -> Self {
-        Error { pos: Some(pos.clone()), msg: msg.into() }
+        Error {
+            pos: Some(pos.clone()),
+            msg: msg.into(),
+        }
     }
     pub fn new(msg: impl Into<String>) -> Self {
-        Error { pos: None, msg: msg.into() }
+        Error {
+            pos: None,
+            msg: msg.into(),
+        }
     }
 }
 
@@ -160,13 +166,26 @@ impl Props {
 
     /// Adds a named parameter; a second one of the same name is an error (as in Mitsuba 3).
     pub fn insert(&mut self, name: &str, value: Value, pos: SrcPos) -> Result<()> {
-        if let Some(prev) = self.entries.iter().find(|e| e.name.as_deref() == Some(name)) {
+        if let Some(prev) = self
+            .entries
+            .iter()
+            .find(|e| e.name.as_deref() == Some(name))
+        {
             return Err(Error::at(
                 &pos,
-                format!("parameter '{name}' of {} is given twice (first at {})", self.element(), prev.pos),
+                format!(
+                    "parameter '{name}' of {} is given twice (first at {})",
+                    self.element(),
+                    prev.pos
+                ),
             ));
         }
-        self.entries.push(Entry { name: Some(name.into()), value: Some(value), pos, used: false });
+        self.entries.push(Entry {
+            name: Some(name.into()),
+            value: Some(value),
+            pos,
+            used: false,
+        });
         Ok(())
     }
 
@@ -176,14 +195,20 @@ impl Props {
         match name {
             Some(n) => self.insert(n, Value::Object(obj), pos),
             None => {
-                self.entries.push(Entry { name: None, value: Some(Value::Object(obj)), pos, used: false });
+                self.entries.push(Entry {
+                    name: None,
+                    value: Some(Value::Object(obj)),
+                    pos,
+                    used: false,
+                });
                 Ok(())
             }
         }
     }
 
     pub fn warn(&mut self, msg: impl Into<String>) {
-        self.warnings.push(format!("{}: {}: {}", self.pos, self.element(), msg.into()));
+        self.warnings
+            .push(format!("{}: {}: {}", self.pos, self.element(), msg.into()));
     }
 
     pub fn take_warnings(&mut self) -> Vec<String> {
@@ -198,22 +223,38 @@ impl Props {
 
     fn find(&mut self, name: &str) -> Option<&mut Entry> {
         self.note(name);
-        self.entries.iter_mut().find(|e| e.name.as_deref() == Some(name))
+        self.entries
+            .iter_mut()
+            .find(|e| e.name.as_deref() == Some(name))
     }
 
     /// Error located at the parameter `name` if it was given, else at the element.
     pub fn error(&self, name: &str, msg: impl fmt::Display) -> Error {
-        let pos = self.entries.iter().find(|e| e.name.as_deref() == Some(name)).map_or(&self.pos, |e| &e.pos);
+        let pos = self
+            .entries
+            .iter()
+            .find(|e| e.name.as_deref() == Some(name))
+            .map_or(&self.pos, |e| &e.pos);
         Error::at(pos, format!("{} parameter '{name}': {msg}", self.element()))
     }
 
     fn mismatch(&self, name: &str, expected: &str, found: &Value) -> Error {
-        self.error(name, format!("expected {expected}, found {}", found.type_name()))
+        self.error(
+            name,
+            format!("expected {expected}, found {}", found.type_name()),
+        )
     }
 
     /// Reads a parameter through `conv`, which returns `None` for a value of the wrong type.
-    fn get<T>(&mut self, name: &str, expected: &str, conv: impl Fn(&Value) -> Option<T>) -> Result<Option<T>> {
-        let Some(e) = self.find(name) else { return Ok(None) };
+    fn get<T>(
+        &mut self,
+        name: &str,
+        expected: &str,
+        conv: impl Fn(&Value) -> Option<T>,
+    ) -> Result<Option<T>> {
+        let Some(e) = self.find(name) else {
+            return Ok(None);
+        };
         e.used = true;
         let v = e.value.as_ref().expect("plain values are never taken");
         match conv(v) {
@@ -236,7 +277,9 @@ impl Props {
             _ => None,
         })?;
         match v {
-            Some(f) if !f.is_finite() => Err(self.error(name, format!("{f} is not a finite number"))),
+            Some(f) if !f.is_finite() => {
+                Err(self.error(name, format!("{f} is not a finite number")))
+            }
             Some(f) => Ok(Some(f as f32)),
             None => Ok(None),
         }
@@ -260,7 +303,8 @@ impl Props {
     /// A non-negative integer that fits in u32.
     pub fn count(&mut self, name: &str, default: u32) -> Result<u32> {
         let v = self.int(name, default as i64)?;
-        u32::try_from(v).map_err(|_| self.error(name, format!("must be between 0 and {}, got {v}", u32::MAX)))
+        u32::try_from(v)
+            .map_err(|_| self.error(name, format!("must be between 0 and {}, got {v}", u32::MAX)))
     }
 
     pub fn bool(&mut self, name: &str, default: bool) -> Result<bool> {
@@ -289,7 +333,13 @@ impl Props {
         if allowed.contains(&s.as_str()) {
             Ok(s)
         } else {
-            Err(self.error(name, format!("'{s}' is not supported; expected one of: {}", allowed.join(", "))))
+            Err(self.error(
+                name,
+                format!(
+                    "'{s}' is not supported; expected one of: {}",
+                    allowed.join(", ")
+                ),
+            ))
         }
     }
 
@@ -336,20 +386,30 @@ impl Props {
     pub fn path(&mut self, name: &str) -> Result<PathBuf> {
         match self.string_opt(name)? {
             Some(s) => Ok(self.base_dir.join(s)),
-            None => Err(Error::at(&self.pos, format!("{} needs the parameter '{name}'", self.element()))),
+            None => Err(Error::at(
+                &self.pos,
+                format!("{} needs the parameter '{name}'", self.element()),
+            )),
         }
     }
 
     /// A colour texture: a nested `<texture>`, an `<rgb>` or a `<float>`.
     pub fn texture(&mut self, name: &str, default: Vec3) -> Result<Arc<dyn Texture>> {
-        Ok(self.texture_opt(name)?.unwrap_or_else(|| Arc::new(ConstantTexture(default))))
+        Ok(self
+            .texture_opt(name)?
+            .unwrap_or_else(|| Arc::new(ConstantTexture(default))))
     }
 
     pub fn texture_opt(&mut self, name: &str) -> Result<Option<Arc<dyn Texture>>> {
-        let Some(e) = self.find(name) else { return Ok(None) };
+        let Some(e) = self.find(name) else {
+            return Ok(None);
+        };
         e.used = true;
         let tex: Option<Arc<dyn Texture>> = match e.value.as_ref() {
-            Some(Value::Object(Object { value: ObjectValue::Texture(t), .. })) => Some(t.clone()),
+            Some(Value::Object(Object {
+                value: ObjectValue::Texture(t),
+                ..
+            })) => Some(t.clone()),
             Some(Value::Rgb(c)) => Some(Arc::new(ConstantTexture(*c))),
             Some(Value::Float(f)) => Some(Arc::new(ConstantTexture(Vec3::splat(*f as f32)))),
             Some(Value::Int(i)) => Some(Arc::new(ConstantTexture(Vec3::splat(*i as f32)))),
@@ -358,8 +418,16 @@ impl Props {
         match tex {
             Some(t) => Ok(Some(t)),
             None => {
-                let v = self.entries.iter().find(|e| e.name.as_deref() == Some(name)).and_then(|e| e.value.as_ref());
-                Err(self.mismatch(name, "a texture, an rgb colour or a float", v.expect("present")))
+                let v = self
+                    .entries
+                    .iter()
+                    .find(|e| e.name.as_deref() == Some(name))
+                    .and_then(|e| e.value.as_ref());
+                Err(self.mismatch(
+                    name,
+                    "a texture, an rgb colour or a float",
+                    v.expect("present"),
+                ))
             }
         }
     }
@@ -375,7 +443,8 @@ impl Props {
                 }
             }
         }
-        self.entries.retain(|e| e.value.is_some() || !e.used || e.name.is_some());
+        self.entries
+            .retain(|e| e.value.is_some() || !e.used || e.name.is_some());
         out
     }
 
@@ -384,7 +453,10 @@ impl Props {
         let mut objs = self.take_objects(tag);
         if objs.len() > 1 {
             let second = &objs[1].1;
-            return Err(Error::at(&second.pos, format!("{} takes at most one <{tag}>", self.element())));
+            return Err(Error::at(
+                &second.pos,
+                format!("{} takes at most one <{tag}>", self.element()),
+            ));
         }
         Ok(objs.pop().map(|(_, o)| o))
     }
@@ -409,9 +481,15 @@ impl Props {
             Some(o) => match o.value {
                 ObjectValue::Other(b) => match b.downcast::<T>() {
                     Ok(t) => Ok(Some((*t, o.pos))),
-                    Err(_) => Err(Error::at(&o.pos, format!("<{tag}> is not allowed in {}", self.element()))),
+                    Err(_) => Err(Error::at(
+                        &o.pos,
+                        format!("<{tag}> is not allowed in {}", self.element()),
+                    )),
                 },
-                _ => Err(Error::at(&o.pos, format!("<{tag}> is not allowed in {}", self.element()))),
+                _ => Err(Error::at(
+                    &o.pos,
+                    format!("<{tag}> is not allowed in {}", self.element()),
+                )),
             },
         }
     }
@@ -419,7 +497,11 @@ impl Props {
     pub fn take_emitter(&mut self) -> Result<Option<(Box<dyn Emitter>, SrcPos)>> {
         self.note("<emitter>");
         match self.take_object("emitter")? {
-            Some(Object { value: ObjectValue::Emitter(e), pos, .. }) => Ok(Some((e, pos))),
+            Some(Object {
+                value: ObjectValue::Emitter(e),
+                pos,
+                ..
+            }) => Ok(Some((e, pos))),
             Some(o) => Err(Error::at(&o.pos, "expected an emitter")),
             None => Ok(None),
         }
@@ -433,13 +515,22 @@ impl Props {
             }
             let what = match (&e.name, &e.value) {
                 (Some(n), Some(v)) => format!("parameter '{n}' ({})", v.type_name()),
-                (None, Some(Value::Object(o))) => format!("child <{} type=\"{}\">", o.tag, o.plugin),
+                (None, Some(Value::Object(o))) => {
+                    format!("child <{} type=\"{}\">", o.tag, o.plugin)
+                }
                 _ => "entry".into(),
             };
-            let supported = if self.queried.is_empty() { "none".to_string() } else { self.queried.join(", ") };
+            let supported = if self.queried.is_empty() {
+                "none".to_string()
+            } else {
+                self.queried.join(", ")
+            };
             return Err(Error::at(
                 &e.pos,
-                format!("{} does not support the {what}; supported: {supported}", self.element()),
+                format!(
+                    "{} does not support the {what}; supported: {supported}",
+                    self.element()
+                ),
             ));
         }
         Ok(())
@@ -451,7 +542,11 @@ mod tests {
     use super::*;
 
     fn pos(line: u32) -> SrcPos {
-        SrcPos { file: "test.xml".into(), line, col: 3 }
+        SrcPos {
+            file: "test.xml".into(),
+            line,
+            col: 3,
+        }
     }
 
     fn props() -> Props {
@@ -461,12 +556,19 @@ mod tests {
     #[test]
     fn reads_values_and_reports_unused_with_position() {
         let mut p = props();
-        p.insert("reflectance", Value::Rgb(Vec3::new(0.1, 0.2, 0.3)), pos(2)).unwrap();
+        p.insert("reflectance", Value::Rgb(Vec3::new(0.1, 0.2, 0.3)), pos(2))
+            .unwrap();
         p.insert("reflectanse", Value::Float(0.5), pos(3)).unwrap();
-        assert_eq!(p.rgb("reflectance", Vec3::ZERO).unwrap(), Vec3::new(0.1, 0.2, 0.3));
+        assert_eq!(
+            p.rgb("reflectance", Vec3::ZERO).unwrap(),
+            Vec3::new(0.1, 0.2, 0.3)
+        );
         let err = p.finish().unwrap_err().to_string();
         assert!(err.starts_with("test.xml:3:3:"), "{err}");
-        assert!(err.contains("'reflectanse'") && err.contains("supported: reflectance"), "{err}");
+        assert!(
+            err.contains("'reflectanse'") && err.contains("supported: reflectance"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -474,9 +576,18 @@ mod tests {
         let mut p = props();
         p.insert("alpha", Value::Str("x".into()), pos(4)).unwrap();
         let e = p.float("alpha", 0.1).unwrap_err().to_string();
-        assert!(e.contains("test.xml:4:3") && e.contains("expected a float, found string"), "{e}");
-        let e = p.insert("alpha", Value::Float(1.0), pos(5)).unwrap_err().to_string();
-        assert!(e.contains("given twice") && e.contains("test.xml:4:3"), "{e}");
+        assert!(
+            e.contains("test.xml:4:3") && e.contains("expected a float, found string"),
+            "{e}"
+        );
+        let e = p
+            .insert("alpha", Value::Float(1.0), pos(5))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("given twice") && e.contains("test.xml:4:3"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -491,8 +602,12 @@ mod tests {
     #[test]
     fn choice_lists_what_is_supported() {
         let mut p = props();
-        p.insert("fov_axis", Value::Str("z".into()), pos(2)).unwrap();
-        let e = p.choice("fov_axis", "x", &["x", "y"]).unwrap_err().to_string();
+        p.insert("fov_axis", Value::Str("z".into()), pos(2))
+            .unwrap();
+        let e = p
+            .choice("fov_axis", "x", &["x", "y"])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("expected one of: x, y"), "{e}");
     }
 }

@@ -12,7 +12,9 @@ impl Sampler {
     /// A stream determined by `(seed, stream)` alone, so that a pixel's samples do not depend on
     /// which thread renders it.
     pub fn new(seed: u64, stream: u64) -> Self {
-        Sampler { rng: Pcg32::new(mix64(seed), mix64(stream ^ 0x9e37_79b9_7f4a_7c15)) }
+        Sampler {
+            rng: Pcg32::new(mix64(seed), mix64(stream ^ 0x9e37_79b9_7f4a_7c15)),
+        }
     }
     pub fn next_1d(&mut self) -> f32 {
         // 24 random mantissa bits: every value is exactly representable and < 1.
@@ -37,9 +39,24 @@ mod tests {
 
     #[test]
     fn streams_are_reproducible_and_distinct() {
-        let a: Vec<f32> = (0..4).map({ let mut s = Sampler::new(1, 7); move |_| s.next_1d() }).collect();
-        let b: Vec<f32> = (0..4).map({ let mut s = Sampler::new(1, 7); move |_| s.next_1d() }).collect();
-        let c: Vec<f32> = (0..4).map({ let mut s = Sampler::new(1, 8); move |_| s.next_1d() }).collect();
+        let a: Vec<f32> = (0..4)
+            .map({
+                let mut s = Sampler::new(1, 7);
+                move |_| s.next_1d()
+            })
+            .collect();
+        let b: Vec<f32> = (0..4)
+            .map({
+                let mut s = Sampler::new(1, 7);
+                move |_| s.next_1d()
+            })
+            .collect();
+        let c: Vec<f32> = (0..4)
+            .map({
+                let mut s = Sampler::new(1, 8);
+                move |_| s.next_1d()
+            })
+            .collect();
         assert_eq!(a, b);
         assert_ne!(a, c);
         assert!(a.iter().all(|&x| (0.0..1.0).contains(&x)));

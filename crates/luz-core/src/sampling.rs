@@ -75,7 +75,10 @@ mod tests {
         // E[cosθ] under pdf cosθ/π is 2/3.
         let mut s = Sampler::new(0, 0);
         let n = 200_000;
-        let mean: f64 = (0..n).map(|_| square_to_cosine_hemisphere(s.next_2d()).z as f64).sum::<f64>() / n as f64;
+        let mean: f64 = (0..n)
+            .map(|_| square_to_cosine_hemisphere(s.next_2d()).z as f64)
+            .sum::<f64>()
+            / n as f64;
         assert!((mean - 2.0 / 3.0).abs() < 5e-3, "{mean}");
     }
 

@@ -1,11 +1,11 @@
 //! The scene: shape instances and emitters behind one BVH (obvhs' compressed wide BVH8).
 
+use crate::Rgb;
 use crate::bsdf::Bsdf;
 use crate::emitter::{Emitter, EmitterHit, EmitterSample, RefPoint};
 use crate::geometry::{Aabb, Ray};
 use crate::interaction::SurfaceInteraction;
 use crate::shape::{PrimHit, Shape, intersect_triangle};
-use crate::Rgb;
 use glam::{Vec2, Vec3, Vec3A};
 use obvhs::cwbvh::CwBvh;
 use std::sync::Arc;
@@ -69,7 +69,13 @@ impl Scene {
                 Some(m) => {
                     for (k, t) in m.triangles.iter().enumerate() {
                         let [a, b, c] = t.map(|j| m.positions[j as usize]);
-                        tris.push(Tri { p0: a, e1: b - a, e2: c - a, instance: i, prim: k as u32 });
+                        tris.push(Tri {
+                            p0: a,
+                            e1: b - a,
+                            e2: c - a,
+                            instance: i,
+                            prim: k as u32,
+                        });
                     }
                 }
                 None => analytic.extend((0..sd.shape.prim_count()).map(|k| (i, k))),
@@ -81,7 +87,11 @@ impl Scene {
                 pending.push(e);
                 (pending.len() - 1) as u32
             });
-            instances.push(Instance { shape: sd.shape, bsdf: sd.bsdf, emitter });
+            instances.push(Instance {
+                shape: sd.shape,
+                bsdf: sd.bsdf,
+                emitter,
+            });
         }
         // Area emitters first (their indices are already in the instances), then the others.
         pending.append(&mut standalone);
@@ -90,7 +100,11 @@ impl Scene {
         }
         let emitters: Vec<Arc<dyn Emitter>> = pending.into_iter().map(Arc::from).collect();
         let infinite = (0..emitters.len() as u32)
-            .filter(|&i| emitters[i as usize].flags().contains(crate::emitter::EmitterFlags::INFINITE))
+            .filter(|&i| {
+                emitters[i as usize]
+                    .flags()
+                    .contains(crate::emitter::EmitterFlags::INFINITE)
+            })
             .collect();
 
         let mut aabbs: Vec<obvhs::aabb::Aabb> = tris
@@ -100,7 +114,11 @@ impl Scene {
                 to_obvhs(b)
             })
             .collect();
-        aabbs.extend(analytic.iter().map(|&(i, k)| to_obvhs(instances[i as usize].shape.prim_bounds(k))));
+        aabbs.extend(
+            analytic
+                .iter()
+                .map(|&(i, k)| to_obvhs(instances[i as usize].shape.prim_bounds(k))),
+        );
         let (bvh, prim_ids) = if aabbs.is_empty() {
             (None, Vec::new())
         } else {
@@ -112,7 +130,16 @@ impl Scene {
             let ids = bvh.primitive_indices.clone();
             (Some(bvh), ids)
         };
-        Scene { instances, emitters, infinite, tris, analytic, bvh, prim_ids, bounds }
+        Scene {
+            instances,
+            emitters,
+            infinite,
+            tris,
+            analytic,
+            bvh,
+            prim_ids,
+            bounds,
+        }
     }
 
     pub fn bounds(&self) -> Aabb {
@@ -128,12 +155,23 @@ impl Scene {
     fn intersect_prim(&self, id: u32, ray: &Ray, tmax: f32) -> Option<(u32, u32, PrimHit)> {
         let id = id as usize;
         if let Some(t) = self.tris.get(id) {
-            intersect_triangle(ray.o, ray.d, t.p0, t.e1, t.e2, tmax)
-                .map(|(th, b1, b2)| (t.instance, t.prim, PrimHit { t: th, uv: Vec2::new(b1, b2) }))
+            intersect_triangle(ray.o, ray.d, t.p0, t.e1, t.e2, tmax).map(|(th, b1, b2)| {
+                (
+                    t.instance,
+                    t.prim,
+                    PrimHit {
+                        t: th,
+                        uv: Vec2::new(b1, b2),
+                    },
+                )
+            })
         } else {
             let (i, k) = self.analytic[id - self.tris.len()];
             let r = Ray { tmax, ..*ray };
-            self.instances[i as usize].shape.intersect(k, &r).map(|h| (i, k, h))
+            self.instances[i as usize]
+                .shape
+                .intersect(k, &r)
+                .map(|h| (i, k, h))
         }
     }
 
@@ -144,7 +182,12 @@ impl Scene {
         bvh.ray_traverse(Self::obvhs_ray(ray), &mut hit, |r, id| {
             match self.intersect_prim(self.prim_ids[id], ray, r.tmax) {
                 Some((instance, prim, h)) => {
-                    best = Some(Hit { t: h.t, instance, prim, uv: h.uv });
+                    best = Some(Hit {
+                        t: h.t,
+                        instance,
+                        prim,
+                        uv: h.uv,
+                    });
                     h.t
                 }
                 None => f32::INFINITY,
@@ -155,15 +198,25 @@ impl Scene {
 
     /// Whether anything lies on the ray before `ray.tmax`.
     pub fn occluded(&self, ray: &Ray) -> bool {
-        let Some(bvh) = self.bvh.as_ref() else { return false };
+        let Some(bvh) = self.bvh.as_ref() else {
+            return false;
+        };
         !bvh.ray_traverse_miss(Self::obvhs_ray(ray), |r, id| {
-            self.intersect_prim(self.prim_ids[id], ray, r.tmax).map_or(f32::INFINITY, |h| h.2.t)
+            self.intersect_prim(self.prim_ids[id], ray, r.tmax)
+                .map_or(f32::INFINITY, |h| h.2.t)
         })
     }
 
     pub fn interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction<'_> {
         let inst = &self.instances[hit.instance as usize];
-        let g = inst.shape.surface(hit.prim, ray, &PrimHit { t: hit.t, uv: hit.uv });
+        let g = inst.shape.surface(
+            hit.prim,
+            ray,
+            &PrimHit {
+                t: hit.t,
+                uv: hit.uv,
+            },
+        );
         let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
         SurfaceInteraction::new(&g, hit.t, -ray.d, hit.instance, &*inst.bsdf, emitter)
     }
@@ -198,7 +251,11 @@ impl Scene {
         let ray = if s.dist.is_finite() {
             crate::interaction::spawn_ray_between(r.p, r.n, s.p, s.n)
         } else {
-            let o = if r.n == Vec3::ZERO { r.p } else { crate::geometry::offset_origin(r.p, r.n, s.d) };
+            let o = if r.n == Vec3::ZERO {
+                r.p
+            } else {
+                crate::geometry::offset_origin(r.p, r.n, s.d)
+            };
             Ray::new(o, s.d)
         };
         !self.occluded(&ray)
@@ -213,7 +270,12 @@ impl Scene {
     pub fn environment(&self, r: &RefPoint, d: Vec3) -> (Rgb, f32) {
         let mut l = Rgb::ZERO;
         let mut pdf = 0.0;
-        let hit = EmitterHit { d, dist: f32::INFINITY, p: r.p, n: Vec3::ZERO };
+        let hit = EmitterHit {
+            d,
+            dist: f32::INFINITY,
+            p: r.p,
+            n: Vec3::ZERO,
+        };
         for &e in &self.infinite {
             l += self.emitters[e as usize].eval_infinite(d);
             pdf += self.emitter_pdf(e, r, &hit);

@@ -109,10 +109,17 @@ impl Mesh {
             return Err("mesh has no triangles".into());
         }
         let n = positions.len();
-        if let Some(t) = triangles.iter().find(|t| t.iter().any(|&i| i as usize >= n)) {
-            return Err(format!("triangle {t:?} refers to a vertex beyond the {n} vertices"));
+        if let Some(t) = triangles
+            .iter()
+            .find(|t| t.iter().any(|&i| i as usize >= n))
+        {
+            return Err(format!(
+                "triangle {t:?} refers to a vertex beyond the {n} vertices"
+            ));
         }
-        if normals.as_ref().is_some_and(|v| v.len() != n) || uvs.as_ref().is_some_and(|v| v.len() != n) {
+        if normals.as_ref().is_some_and(|v| v.len() != n)
+            || uvs.as_ref().is_some_and(|v| v.len() != n)
+        {
             return Err("normals or texture coordinates do not match the vertex count".into());
         }
         let positions: Vec<Vec3> = positions.iter().map(|&p| to_world.point(p)).collect();
@@ -124,7 +131,10 @@ impl Mesh {
         } else {
             let inv_t = to_world.inverse().transpose();
             Some(match normals {
-                Some(ns) => ns.iter().map(|&v| inv_t.transform_vector3(v).normalize_or_zero()).collect(),
+                Some(ns) => ns
+                    .iter()
+                    .map(|&v| inv_t.transform_vector3(v).normalize_or_zero())
+                    .collect(),
                 None => angle_weighted_normals(&positions, &triangles),
             })
         };
@@ -139,7 +149,16 @@ impl Mesh {
         if !(area > 0.0) {
             return Err("mesh has zero surface area".into());
         }
-        Ok(Mesh { positions, normals, uvs, triangles, face_normals, flip_normals, area_cdf, area })
+        Ok(Mesh {
+            positions,
+            normals,
+            uvs,
+            triangles,
+            face_normals,
+            flip_normals,
+            area_cdf,
+            area,
+        })
     }
 
     pub fn vertices(&self, prim: u32) -> [Vec3; 3] {
@@ -171,18 +190,35 @@ impl Mesh {
                 let uv = b0 * t0 + b.x * t1 + b.y * t2;
                 let (d1, d2) = (t1 - t0, t2 - t0);
                 let det = d1.x * d2.y - d1.y * d2.x;
-                let dpdu = if det.abs() > 1e-12 { ((p1 - p0) * d2.y - (p2 - p0) * d1.y) / det } else { p1 - p0 };
+                let dpdu = if det.abs() > 1e-12 {
+                    ((p1 - p0) * d2.y - (p2 - p0) * d1.y) / det
+                } else {
+                    p1 - p0
+                };
                 (uv, dpdu)
             }
             None => (b, p1 - p0),
         };
-        SurfaceGeom { p, ng, ns, dpdu, uv }
+        SurfaceGeom {
+            p,
+            ng,
+            ns,
+            dpdu,
+            uv,
+        }
     }
 }
 
 /// Möller–Trumbore ray/triangle test (Möller & Trumbore 1997); returns (t, b1, b2).
 #[inline]
-pub fn intersect_triangle(o: Vec3, d: Vec3, p0: Vec3, e1: Vec3, e2: Vec3, tmax: f32) -> Option<(f32, f32, f32)> {
+pub fn intersect_triangle(
+    o: Vec3,
+    d: Vec3,
+    p0: Vec3,
+    e1: Vec3,
+    e2: Vec3,
+    tmax: f32,
+) -> Option<(f32, f32, f32)> {
     let pv = d.cross(e2);
     let det = e1.dot(pv);
     if det == 0.0 || !det.is_finite() {
@@ -233,8 +269,12 @@ impl Shape for Mesh {
     }
     fn intersect(&self, prim: u32, ray: &Ray) -> Option<PrimHit> {
         let [p0, p1, p2] = self.vertices(prim);
-        intersect_triangle(ray.o, ray.d, p0, p1 - p0, p2 - p0, ray.tmax)
-            .map(|(t, b1, b2)| PrimHit { t, uv: Vec2::new(b1, b2) })
+        intersect_triangle(ray.o, ray.d, p0, p1 - p0, p2 - p0, ray.tmax).map(|(t, b1, b2)| {
+            PrimHit {
+                t,
+                uv: Vec2::new(b1, b2),
+            }
+        })
     }
     fn surface(&self, prim: u32, _ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
         self.geom_at(prim, hit.uv)
@@ -244,13 +284,25 @@ impl Shape for Mesh {
     }
     fn sample_position(&self, u: Vec2) -> PositionSample {
         let target = u.x * self.area;
-        let i = self.area_cdf.partition_point(|&c| c <= target).min(self.area_cdf.len() - 1);
+        let i = self
+            .area_cdf
+            .partition_point(|&c| c <= target)
+            .min(self.area_cdf.len() - 1);
         let lo = if i == 0 { 0.0 } else { self.area_cdf[i - 1] };
         let width = self.area_cdf[i] - lo;
-        let ux = if width > 0.0 { ((target - lo) / width).clamp(0.0, 1.0 - f32::EPSILON) } else { 0.5 };
+        let ux = if width > 0.0 {
+            ((target - lo) / width).clamp(0.0, 1.0 - f32::EPSILON)
+        } else {
+            0.5
+        };
         let b = square_to_uniform_triangle(Vec2::new(ux, u.y));
         let g = self.geom_at(i as u32, b);
-        PositionSample { p: g.p, n: g.ng, uv: g.uv, pdf_area: 1.0 / self.area }
+        PositionSample {
+            p: g.p,
+            n: g.ng,
+            uv: g.uv,
+            pdf_area: 1.0 / self.area,
+        }
     }
 }
 
@@ -259,8 +311,22 @@ mod tests {
     use super::*;
 
     fn quad() -> Mesh {
-        let p = vec![Vec3::new(-1., -1., 0.), Vec3::new(1., -1., 0.), Vec3::new(1., 1., 0.), Vec3::new(-1., 1., 0.)];
-        Mesh::new(p, None, None, vec![[0, 1, 2], [0, 2, 3]], &Mat4::IDENTITY, false, false).unwrap()
+        let p = vec![
+            Vec3::new(-1., -1., 0.),
+            Vec3::new(1., -1., 0.),
+            Vec3::new(1., 1., 0.),
+            Vec3::new(-1., 1., 0.),
+        ];
+        Mesh::new(
+            p,
+            None,
+            None,
+            vec![[0, 1, 2], [0, 2, 3]],
+            &Mat4::IDENTITY,
+            false,
+            false,
+        )
+        .unwrap()
     }
 
     #[test]
@@ -285,17 +351,57 @@ mod tests {
     fn bad_meshes_are_rejected() {
         let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y];
         assert!(Mesh::new(p.clone(), None, None, vec![], &Mat4::IDENTITY, false, false).is_err());
-        assert!(Mesh::new(p.clone(), None, None, vec![[0, 1, 5]], &Mat4::IDENTITY, false, false).is_err());
+        assert!(
+            Mesh::new(
+                p.clone(),
+                None,
+                None,
+                vec![[0, 1, 5]],
+                &Mat4::IDENTITY,
+                false,
+                false
+            )
+            .is_err()
+        );
         let degenerate = vec![Vec3::ZERO, Vec3::X, 2.0 * Vec3::X];
-        assert!(Mesh::new(degenerate, None, None, vec![[0, 1, 2]], &Mat4::IDENTITY, false, false).is_err());
+        assert!(
+            Mesh::new(
+                degenerate,
+                None,
+                None,
+                vec![[0, 1, 2]],
+                &Mat4::IDENTITY,
+                false,
+                false
+            )
+            .is_err()
+        );
     }
 
     #[test]
     fn triangle_hit_and_miss() {
         let (p0, e1, e2) = (Vec3::ZERO, Vec3::X, Vec3::Y);
-        let h = intersect_triangle(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, p0, e1, e2, f32::INFINITY).unwrap();
+        let h = intersect_triangle(
+            Vec3::new(0.2, 0.2, 1.0),
+            -Vec3::Z,
+            p0,
+            e1,
+            e2,
+            f32::INFINITY,
+        )
+        .unwrap();
         assert!((h.0 - 1.0).abs() < 1e-6 && (h.1 - 0.2).abs() < 1e-6 && (h.2 - 0.2).abs() < 1e-6);
-        assert!(intersect_triangle(Vec3::new(0.8, 0.8, 1.0), -Vec3::Z, p0, e1, e2, f32::INFINITY).is_none());
+        assert!(
+            intersect_triangle(
+                Vec3::new(0.8, 0.8, 1.0),
+                -Vec3::Z,
+                p0,
+                e1,
+                e2,
+                f32::INFINITY
+            )
+            .is_none()
+        );
         assert!(intersect_triangle(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, p0, e1, e2, 0.5).is_none());
     }
 
@@ -304,7 +410,9 @@ mod tests {
         let m = quad();
         let mut s = crate::rng::Sampler::new(1, 2);
         let n = 40_000;
-        let upper = (0..n).filter(|_| m.sample_position(s.next_2d()).p.y > 0.0).count();
+        let upper = (0..n)
+            .filter(|_| m.sample_position(s.next_2d()).p.y > 0.0)
+            .count();
         let frac = upper as f64 / n as f64;
         assert!((frac - 0.5).abs() < 0.0125, "{frac}"); // 5 sigma
     }

@@ -1,0 +1,61 @@
+//! `diffuse` (alias `lambert`): the ideal diffuse reflector, f = ρ/π (Lambert 1760).
+//!
+//! | parameter     | type            | default | meaning                  |
+//! |---------------|-----------------|---------|--------------------------|
+//! | `reflectance` | rgb/float/texture | 0.5   | albedo ρ                 |
+//!
+//! One-sided, as Mitsuba 3's: black when seen from below; wrap in `twosided` for both sides.
+//! Sampling is cosine-weighted, so the sample weight is exactly ρ.
+//!
+//! ```xml
+//! <bsdf type="diffuse"><rgb name="reflectance" value="0.8, 0.2, 0.2"/></bsdf>
+//! ```
+
+use glam::{Vec2, Vec3};
+use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
+use luz_core::props::{Props, Result};
+use luz_core::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
+use luz_core::texture::Texture;
+use luz_core::{INV_PI, Rgb};
+use std::sync::Arc;
+
+pub struct Diffuse {
+    pub reflectance: Arc<dyn Texture>,
+}
+
+pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
+    let reflectance = props.texture("reflectance", Vec3::splat(0.5))?;
+    if reflectance.max() > 1.0 {
+        props.warn("reflectance above 1 reflects more light than it receives");
+    }
+    Ok(Arc::new(Diffuse { reflectance }))
+}
+
+impl Bsdf for Diffuse {
+    fn flags(&self) -> BsdfFlags {
+        BsdfFlags::DIFFUSE_REFLECTION
+    }
+
+    fn eval(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
+        if wi.z > 0.0 && wo.z > 0.0 { self.reflectance.eval(sp.uv) * INV_PI } else { Rgb::ZERO }
+    }
+
+    fn pdf(&self, _: &BsdfContext, _: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
+        if wi.z > 0.0 { cosine_hemisphere_pdf(wo) } else { 0.0 }
+    }
+
+    fn sample(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, _u1: f32, u2: Vec2) -> Option<BsdfSample> {
+        if !(wi.z > 0.0) {
+            return None;
+        }
+        let wo = square_to_cosine_hemisphere(u2);
+        let pdf = cosine_hemisphere_pdf(wo);
+        (pdf > 0.0).then(|| BsdfSample {
+            wo,
+            weight: self.reflectance.eval(sp.uv),
+            pdf,
+            eta: 1.0,
+            lobe: BsdfFlags::DIFFUSE_REFLECTION,
+        })
+    }
+}

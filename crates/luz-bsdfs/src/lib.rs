@@ -1,0 +1,12 @@
+//! BSDF plugins. Each model is one file; this list is the whole registry.
+//!
+//! Adding a model: write `src/<model>.rs` with `pub fn create(props: &mut Props) ->
+//! Result<Arc<dyn Bsdf>>`, then add one line below. The registry-wide tests in `tests/` pick it up.
+
+use luz_core::bsdf::Bsdf;
+use std::sync::Arc;
+
+luz_core::plugin_registry! { "bsdf", Arc<dyn Bsdf>;
+    diffuse => ["diffuse", "lambert"],
+    twosided => ["twosided"],
+}

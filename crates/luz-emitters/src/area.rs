@@ -1,0 +1,78 @@
+//! `area`: a diffuse emitter on the surface of the shape it is nested in (Mitsuba 3's `area`).
+//!
+//! | parameter  | type              | default  | meaning                           |
+//! |------------|-------------------|----------|-----------------------------------|
+//! | `radiance` | rgb/float/texture | required | emitted radiance L (W·m⁻²·sr⁻¹)   |
+//!
+//! Emits L on the side the shape's normal points to, nothing on the other side. Points are
+//! sampled by the shape (by solid angle where the shape can, by area otherwise).
+//!
+//! ```xml
+//! <shape type="rectangle"><emitter type="area"><rgb name="radiance" value="10"/></emitter></shape>
+//! ```
+
+use glam::{Vec2, Vec3};
+use luz_core::Rgb;
+use luz_core::emitter::{Emitter, EmitterFlags, EmitterHit, EmitterSample, RefPoint};
+use luz_core::props::{Error, Props, Result};
+use luz_core::shape::Shape;
+use luz_core::texture::Texture;
+use std::sync::Arc;
+
+pub struct AreaLight {
+    radiance: Arc<dyn Texture>,
+    shape: Option<Arc<dyn Shape>>,
+}
+
+pub fn create(props: &mut Props) -> Result<Box<dyn Emitter>> {
+    let Some(radiance) = props.texture_opt("radiance")? else {
+        return Err(Error::at(&props.pos, "<emitter type=\"area\"> needs the parameter 'radiance'"));
+    };
+    if radiance.max() < 0.0 || !radiance.mean().is_finite() {
+        return Err(props.error("radiance", "must be finite and non-negative"));
+    }
+    Ok(Box::new(AreaLight { radiance, shape: None }))
+}
+
+impl AreaLight {
+    fn shape(&self) -> &dyn Shape {
+        self.shape.as_deref().expect("the loader attaches every area light to its shape")
+    }
+}
+
+impl Emitter for AreaLight {
+    fn flags(&self) -> EmitterFlags {
+        EmitterFlags::SURFACE
+    }
+
+    fn attach_shape(&mut self, shape: Arc<dyn Shape>) -> std::result::Result<(), String> {
+        if self.shape.is_some() {
+            return Err("an area emitter can belong to one shape only".into());
+        }
+        self.shape = Some(shape);
+        Ok(())
+    }
+
+    fn sample_direction(&self, r: &RefPoint, u: Vec2) -> Option<EmitterSample> {
+        let (ps, pdf) = self.shape().sample_direction(r.p, u)?;
+        let to = ps.p - r.p;
+        let dist = to.length();
+        let d = to / dist;
+        if !(dist > 0.0) || ps.n.dot(d) >= 0.0 || !(pdf > 0.0) {
+            return None;
+        }
+        let weight = self.radiance.eval(ps.uv) / pdf;
+        Some(EmitterSample { d, dist, p: ps.p, n: ps.n, pdf, delta: false, weight })
+    }
+
+    fn pdf_direction(&self, r: &RefPoint, hit: &EmitterHit) -> f32 {
+        if hit.n.dot(hit.d) >= 0.0 {
+            return 0.0;
+        }
+        self.shape().pdf_direction(r.p, hit.p, hit.n)
+    }
+
+    fn eval_surface(&self, n: Vec3, uv: Vec2, w: Vec3) -> Rgb {
+        if n.dot(w) > 0.0 { self.radiance.eval(uv) } else { Rgb::ZERO }
+    }
+}

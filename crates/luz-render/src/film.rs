@@ -1,0 +1,248 @@
+//! Films and reconstruction filters, with Mitsuba 3's definitions, and the accumulation buffer.
+//!
+//! Every sample is splatted into each pixel its filter covers, weighted by the filter at the
+//! pixel centre, and each pixel is normalized by its total weight (Mitsuba's `ImageBlock`).
+
+/// A separable reconstruction filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Rfilter {
+    /// 1 within `radius` (default 0.5).
+    Box { radius: f32 },
+    /// max(0, 1 − |x|/radius) (default radius 1).
+    Tent { radius: f32 },
+    /// exp(−x²/2σ²) − exp(−r²/2σ²) clamped at 0, r = 4σ (default σ = 0.5).
+    Gaussian { stddev: f32 },
+}
+
+impl Rfilter {
+    pub fn radius(&self) -> f32 {
+        match *self {
+            Rfilter::Box { radius } | Rfilter::Tent { radius } => radius,
+            Rfilter::Gaussian { stddev } => 4.0 * stddev,
+        }
+    }
+
+    pub fn eval(&self, x: f32) -> f32 {
+        match *self {
+            Rfilter::Box { radius } => {
+                if x.abs() <= radius {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Rfilter::Tent { radius } => (1.0 - x.abs() / radius).max(0.0),
+            Rfilter::Gaussian { stddev } => {
+                let a = -0.5 / (stddev * stddev);
+                let r = 4.0 * stddev;
+                ((a * x * x).exp() - (a * r * r).exp()).max(0.0)
+            }
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PixelFormat {
+    Rgb,
+    Rgba,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ComponentFormat {
+    Float16,
+    Float32,
+}
+
+/// Mitsuba's `hdrfilm`.
+#[derive(Clone, Debug)]
+pub struct FilmSpec {
+    pub width: u32,
+    pub height: u32,
+    pub crop_x: u32,
+    pub crop_y: u32,
+    pub crop_width: u32,
+    pub crop_height: u32,
+    pub filter: Rfilter,
+    pub pixel_format: PixelFormat,
+    pub component_format: ComponentFormat,
+    /// Also sample the pixels just outside the crop window that the filter reaches into it.
+    pub sample_border: bool,
+}
+
+impl Default for FilmSpec {
+    fn default() -> Self {
+        FilmSpec {
+            width: 768,
+            height: 576,
+            crop_x: 0,
+            crop_y: 0,
+            crop_width: 768,
+            crop_height: 576,
+            filter: Rfilter::Gaussian { stddev: 0.5 },
+            pixel_format: PixelFormat::Rgba,
+            component_format: ComponentFormat::Float32,
+            sample_border: false,
+        }
+    }
+}
+
+/// Weighted sums for a rectangle of pixels: (r, g, b, alpha, weight) each.
+#[derive(Clone)]
+pub struct Block {
+    pub x0: i32,
+    pub y0: i32,
+    pub width: u32,
+    pub height: u32,
+    pub data: Vec<[f32; 5]>,
+}
+
+impl Block {
+    pub fn new(x0: i32, y0: i32, width: u32, height: u32) -> Self {
+        Block {
+            x0,
+            y0,
+            width,
+            height,
+            data: vec![[0.0; 5]; (width * height) as usize],
+        }
+    }
+
+    /// Splats a sample at continuous film position `pos` (pixel (i, j) is centred at
+    /// (i + ½, j + ½)).
+    #[inline]
+    pub fn put(&mut self, filter: &Rfilter, pos: glam::Vec2, value: [f32; 4]) {
+        let r = filter.radius();
+        let lo_x = ((pos.x - 0.5 - r).ceil() as i32).max(self.x0);
+        let hi_x = ((pos.x - 0.5 + r).floor() as i32).min(self.x0 + self.width as i32 - 1);
+        let lo_y = ((pos.y - 0.5 - r).ceil() as i32).max(self.y0);
+        let hi_y = ((pos.y - 0.5 + r).floor() as i32).min(self.y0 + self.height as i32 - 1);
+        if lo_x > hi_x || lo_y > hi_y {
+            return;
+        }
+        const MAX: usize = 16;
+        let mut wx = [0.0f32; MAX];
+        let nx = ((hi_x - lo_x + 1) as usize).min(MAX);
+        for (k, w) in wx.iter_mut().enumerate().take(nx) {
+            *w = filter.eval(lo_x as f32 + k as f32 + 0.5 - pos.x);
+        }
+        for y in lo_y..=hi_y {
+            let wy = filter.eval(y as f32 + 0.5 - pos.y);
+            if wy == 0.0 {
+                continue;
+            }
+            let row = ((y - self.y0) as u32 * self.width) as usize;
+            for (k, &wxk) in wx.iter().enumerate().take(nx) {
+                let w = wxk * wy;
+                if w == 0.0 {
+                    continue;
+                }
+                let px = &mut self.data[row + (lo_x + k as i32 - self.x0) as usize];
+                for c in 0..4 {
+                    px[c] += w * value[c];
+                }
+                px[4] += w;
+            }
+        }
+    }
+}
+
+/// The film's accumulation buffer over the crop window, in f64 so that thousands of samples per
+/// pixel add without loss.
+pub struct Accumulator {
+    pub x0: i32,
+    pub y0: i32,
+    pub width: u32,
+    pub height: u32,
+    pub data: Vec<[f64; 5]>,
+}
+
+impl Accumulator {
+    pub fn new(spec: &FilmSpec) -> Self {
+        let (w, h) = (spec.crop_width, spec.crop_height);
+        Accumulator {
+            x0: spec.crop_x as i32,
+            y0: spec.crop_y as i32,
+            width: w,
+            height: h,
+            data: vec![[0.0; 5]; (w * h) as usize],
+        }
+    }
+
+    pub fn add(&mut self, b: &Block) {
+        for by in 0..b.height as i32 {
+            let y = b.y0 + by - self.y0;
+            if y < 0 || y >= self.height as i32 {
+                continue;
+            }
+            for bx in 0..b.width as i32 {
+                let x = b.x0 + bx - self.x0;
+                if x < 0 || x >= self.width as i32 {
+                    continue;
+                }
+                let src = &b.data[(by as u32 * b.width + bx as u32) as usize];
+                let dst = &mut self.data[(y as u32 * self.width + x as u32) as usize];
+                for c in 0..5 {
+                    dst[c] += src[c] as f64;
+                }
+            }
+        }
+    }
+
+    /// Normalized RGBA pixels, row-major.
+    pub fn develop(&self) -> crate::image_io::Image {
+        let data = self
+            .data
+            .iter()
+            .flat_map(|p| {
+                let inv = if p[4] > 0.0 { 1.0 / p[4] } else { 0.0 };
+                [
+                    (p[0] * inv) as f32,
+                    (p[1] * inv) as f32,
+                    (p[2] * inv) as f32,
+                    (p[3] * inv) as f32,
+                ]
+            })
+            .collect();
+        crate::image_io::Image {
+            width: self.width,
+            height: self.height,
+            channels: 4,
+            data,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mitsuba_filter_definitions() {
+        let g = Rfilter::Gaussian { stddev: 0.5 };
+        assert_eq!(g.radius(), 2.0);
+        assert!(g.eval(2.0).abs() < 1e-7 && g.eval(2.5) == 0.0);
+        let expected = (-2.0f32).exp() - (-8.0f32).exp(); // x = 1: exp(−1/(2·0.25))
+        assert!((g.eval(1.0) - expected).abs() < 1e-6);
+        assert_eq!(Rfilter::Tent { radius: 1.0 }.eval(0.25), 0.75);
+        assert_eq!(Rfilter::Box { radius: 0.5 }.eval(0.6), 0.0);
+    }
+
+    #[test]
+    fn box_filter_splats_into_one_pixel_and_gaussian_into_many() {
+        let mut b = Block::new(0, 0, 8, 8);
+        b.put(
+            &Rfilter::Box { radius: 0.5 },
+            glam::Vec2::new(3.3, 4.7),
+            [1.0; 4],
+        );
+        assert_eq!(b.data.iter().filter(|p| p[4] > 0.0).count(), 1);
+        assert!(b.data[4 * 8 + 3][4] > 0.0);
+        let mut g = Block::new(0, 0, 8, 8);
+        g.put(
+            &Rfilter::Gaussian { stddev: 0.5 },
+            glam::Vec2::new(4.0, 4.0),
+            [1.0; 4],
+        );
+        assert_eq!(g.data.iter().filter(|p| p[4] > 0.0).count(), 16);
+    }
+}

@@ -1,0 +1,47 @@
+//! The integrator interface.
+
+use luz_core::Rgb;
+use luz_core::geometry::Ray;
+use luz_core::rng::Sampler;
+use luz_core::scene::Scene;
+
+/// Per-thread counters an integrator updates.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Counters {
+    /// Rays traced (closest-hit and shadow).
+    pub rays: u64,
+}
+
+pub trait Integrator: Send + Sync {
+    /// Radiance arriving along `ray` at the camera, and the alpha (1 if the ray found anything).
+    fn li(
+        &self,
+        scene: &Scene,
+        ray: Ray,
+        sampler: &mut Sampler,
+        counters: &mut Counters,
+    ) -> (Rgb, f32);
+}
+
+/// Mitsuba's depth parameters: `max_depth` −1 is unbounded; `rr_depth` is the depth from which
+/// Russian roulette runs.
+pub fn read_depths(
+    props: &mut luz_core::props::Props,
+) -> luz_core::props::Result<(Option<u32>, u32)> {
+    let max_depth = props.int("max_depth", -1)?;
+    let max_depth = match max_depth {
+        -1 => None,
+        d if d >= 0 && d <= u32::MAX as i64 => Some(d as u32),
+        d => {
+            return Err(props.error(
+                "max_depth",
+                format!("must be -1 (unbounded) or non-negative, got {d}"),
+            ));
+        }
+    };
+    let rr = props.int("rr_depth", 5)?;
+    if rr < 1 || rr > u32::MAX as i64 {
+        return Err(props.error("rr_depth", format!("must be at least 1, got {rr}")));
+    }
+    Ok((max_depth, rr as u32))
+}

@@ -1,0 +1,103 @@
+//! `direct`: direct illumination only, with `emitter_samples` light samples and `bsdf_samples`
+//! BSDF samples per hit combined by the power heuristic (Mitsuba 3's `direct`).
+//!
+//! | parameter         | type    | default | meaning                                       |
+//! |-------------------|---------|---------|-----------------------------------------------|
+//! | `shading_samples` | integer | 1       | sets both counts below unless they are given  |
+//! | `emitter_samples` | integer | shading_samples | light samples per hit                 |
+//! | `bsdf_samples`    | integer | shading_samples | BSDF samples per hit                  |
+//! | `hide_emitters`   | boolean | false   | directly visible emitters render black        |
+
+use crate::integrator::{Counters, Integrator};
+use luz_core::bsdf::BsdfContext;
+use luz_core::emitter::EmitterHit;
+use luz_core::geometry::Ray;
+use luz_core::props::{Props, Result};
+use luz_core::rng::Sampler;
+use luz_core::scene::Scene;
+use luz_core::Rgb;
+
+pub struct DirectIntegrator {
+    emitter_samples: u32,
+    bsdf_samples: u32,
+    hide_emitters: bool,
+}
+
+pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
+    let shading = props.count("shading_samples", 1)?;
+    let emitter_samples = props.count("emitter_samples", shading)?;
+    let bsdf_samples = props.count("bsdf_samples", shading)?;
+    if emitter_samples + bsdf_samples == 0 {
+        return Err(props.error("shading_samples", "at least one emitter or BSDF sample is needed"));
+    }
+    let hide_emitters = props.bool("hide_emitters", false)?;
+    Ok(Box::new(DirectIntegrator { emitter_samples, bsdf_samples, hide_emitters }))
+}
+
+/// Power heuristic over sample counts: (nₐpₐ)² / ((nₐpₐ)² + (n_b p_b)²).
+fn mis(na_pa: f32, nb_pb: f32) -> f32 {
+    luz_core::sampling::power_heuristic(na_pa, nb_pb)
+}
+
+impl Integrator for DirectIntegrator {
+    fn li(&self, scene: &Scene, ray: Ray, sampler: &mut Sampler, counters: &mut Counters) -> (Rgb, f32) {
+        counters.rays += 1;
+        let ctx = BsdfContext::default();
+        let Some(hit) = scene.intersect(&ray) else {
+            let le = if self.hide_emitters {
+                Rgb::ZERO
+            } else {
+                scene.environment(&luz_core::emitter::RefPoint { p: ray.o, n: glam::Vec3::ZERO }, ray.d).0
+            };
+            return (le, if scene.has_environment() { 1.0 } else { 0.0 });
+        };
+        let si = scene.interaction(&ray, &hit);
+        let mut l = if self.hide_emitters { Rgb::ZERO } else { si.emitted() };
+        let r = si.ref_point();
+        let (ne, nb) = (self.emitter_samples as f32, self.bsdf_samples as f32);
+        let smooth = si.bsdf.flags().has_smooth();
+        // With no density to weigh against, each strategy takes the whole estimate.
+        let (ne_eff, nb_eff) = (if smooth { ne } else { 0.0 }, nb);
+
+        if smooth {
+            for _ in 0..self.emitter_samples {
+                let u_sel = sampler.next_1d();
+                let Some(es) = scene.sample_emitter(&r, u_sel, sampler.next_2d()) else { continue };
+                let f = si.bsdf_eval(&ctx, es.d);
+                if f == Rgb::ZERO {
+                    continue;
+                }
+                counters.rays += 1;
+                if !scene.unoccluded(&r, &es) {
+                    continue;
+                }
+                let w = if es.delta { 1.0 } else { mis(ne_eff * es.pdf, nb_eff * si.bsdf_pdf(&ctx, es.d)) };
+                l += f * si.abs_cos(es.d) * es.weight * w / ne;
+            }
+        }
+
+        for _ in 0..self.bsdf_samples {
+            let u1 = sampler.next_1d();
+            let Some(bs) = si.bsdf_sample(&ctx, u1, sampler.next_2d()) else { continue };
+            let delta = bs.lobe.is_delta();
+            let next = si.spawn_ray(bs.wo);
+            counters.rays += 1;
+            let (le, pdf_em) = match scene.intersect(&next) {
+                Some(h2) => {
+                    let s2 = scene.interaction(&next, &h2);
+                    let le = s2.emitted();
+                    if le == Rgb::ZERO {
+                        continue;
+                    }
+                    let e = scene.instances[s2.instance as usize].emitter.expect("emitter present");
+                    let eh = EmitterHit { d: next.d, dist: h2.t, p: s2.p, n: s2.ng };
+                    (le, scene.emitter_pdf(e, &r, &eh))
+                }
+                None => scene.environment(&r, next.d),
+            };
+            let w = if delta { 1.0 } else { mis(nb_eff * bs.pdf, ne_eff * pdf_em) };
+            l += bs.weight * le * w / nb;
+        }
+        (l, 1.0)
+    }
+}

@@ -1,0 +1,139 @@
+//! `path`: unidirectional path tracing with next-event estimation, combined with BSDF sampling
+//! by multiple importance sampling (power heuristic; Veach 1997 §9.2), as Mitsuba 3's `path`.
+//!
+//! | parameter       | type    | default | meaning                                                   |
+//! |-----------------|---------|---------|-----------------------------------------------------------|
+//! | `max_depth`     | integer | −1      | longest path in segments; −1 unbounded, 1 = emitters seen directly only |
+//! | `rr_depth`      | integer | 5       | depth from which Russian roulette may end paths            |
+//! | `hide_emitters` | boolean | false   | directly visible emitters render black                     |
+//!
+//! Russian roulette follows Mitsuba: survival probability min(max(β)·η², 0.95).
+
+use crate::integrator::{Counters, Integrator, read_depths};
+use luz_core::bsdf::BsdfContext;
+use luz_core::emitter::{EmitterHit, RefPoint};
+use luz_core::geometry::Ray;
+use luz_core::props::{Props, Result};
+use luz_core::rng::Sampler;
+use luz_core::sampling::power_heuristic;
+use luz_core::scene::Scene;
+use luz_core::Rgb;
+
+pub struct PathIntegrator {
+    pub max_depth: Option<u32>,
+    pub rr_depth: u32,
+    pub hide_emitters: bool,
+}
+
+pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
+    let (max_depth, rr_depth) = read_depths(props)?;
+    let hide_emitters = props.bool("hide_emitters", false)?;
+    Ok(Box::new(PathIntegrator { max_depth, rr_depth, hide_emitters }))
+}
+
+/// The previous scattering event, for weighting emission found by BSDF sampling.
+struct Prev {
+    r: RefPoint,
+    pdf: f32,
+    delta: bool,
+}
+
+impl Integrator for PathIntegrator {
+    fn li(&self, scene: &Scene, mut ray: Ray, sampler: &mut Sampler, counters: &mut Counters) -> (Rgb, f32) {
+        if self.max_depth == Some(0) {
+            return (Rgb::ZERO, 0.0);
+        }
+        let ctx = BsdfContext::default();
+        let mut l = Rgb::ZERO;
+        let mut beta = Rgb::ONE;
+        let mut eta = 1.0f32;
+        let mut alpha = 0.0;
+        let mut prev: Option<Prev> = None;
+        let mut depth = 0u32;
+        loop {
+            counters.rays += 1;
+            let visible = !(self.hide_emitters && depth == 0);
+            let Some(hit) = scene.intersect(&ray) else {
+                if scene.has_environment() && visible {
+                    let (le, w) = match &prev {
+                        Some(p) if !p.delta => {
+                            let (le, pdf_em) = scene.environment(&p.r, ray.d);
+                            (le, power_heuristic(p.pdf, pdf_em))
+                        }
+                        Some(p) => (scene.environment(&p.r, ray.d).0, 1.0),
+                        None => (scene.environment(&RefPoint { p: ray.o, n: glam::Vec3::ZERO }, ray.d).0, 1.0),
+                    };
+                    l += beta * le * w;
+                    if depth == 0 {
+                        alpha = 1.0;
+                    }
+                }
+                break;
+            };
+            if depth == 0 {
+                alpha = 1.0;
+            }
+            let si = scene.interaction(&ray, &hit);
+
+            // Emission found by the BSDF sample (or the camera ray).
+            if visible && si.emitter.is_some() {
+                let le = si.emitted();
+                if le != Rgb::ZERO {
+                    let w = match &prev {
+                        Some(p) if !p.delta => {
+                            let e = scene.instances[si.instance as usize].emitter.expect("emitter present");
+                            let h = EmitterHit { d: ray.d, dist: hit.t, p: si.p, n: si.ng };
+                            power_heuristic(p.pdf, scene.emitter_pdf(e, &p.r, &h))
+                        }
+                        _ => 1.0,
+                    };
+                    l += beta * le * w;
+                }
+            }
+
+            if self.max_depth.is_some_and(|m| depth + 1 >= m) {
+                break;
+            }
+
+            // Next-event estimation.
+            let r = si.ref_point();
+            let u_sel = sampler.next_1d();
+            let u_em = sampler.next_2d();
+            if si.bsdf.flags().has_smooth() {
+                if let Some(es) = scene.sample_emitter(&r, u_sel, u_em) {
+                    let f = si.bsdf_eval(&ctx, es.d);
+                    if f != Rgb::ZERO {
+                        counters.rays += 1;
+                        if scene.unoccluded(&r, &es) {
+                            let w = if es.delta { 1.0 } else { power_heuristic(es.pdf, si.bsdf_pdf(&ctx, es.d)) };
+                            l += beta * f * si.abs_cos(es.d) * es.weight * w;
+                        }
+                    }
+                }
+            }
+
+            // BSDF sampling.
+            let u1 = sampler.next_1d();
+            let u2 = sampler.next_2d();
+            let Some(bs) = si.bsdf_sample(&ctx, u1, u2) else { break };
+            beta *= bs.weight;
+            eta *= bs.eta;
+            prev = Some(Prev { r, pdf: bs.pdf, delta: bs.lobe.is_delta() });
+            ray = si.spawn_ray(bs.wo);
+            depth += 1;
+
+            let beta_max = beta.max_element();
+            if !(beta_max > 0.0) {
+                break;
+            }
+            if depth >= self.rr_depth {
+                let q = (beta_max * eta * eta).min(0.95);
+                if sampler.next_1d() >= q {
+                    break;
+                }
+                beta /= q;
+            }
+        }
+        (l, alpha)
+    }
+}

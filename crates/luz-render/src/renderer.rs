@@ -1,0 +1,214 @@
+//! The tile renderer: passes of a few samples per pixel over 32×32 tiles, in parallel.
+//!
+//! Determinism: sample k of pixel (x, y) always draws from the PCG32 stream (seed, pixel, k), and
+//! each pass's tile blocks are added to the film in tile order, so the image depends on the
+//! scene, spp and seed alone, never on the thread count. Interruption (Ctrl-C, a time budget)
+//! takes effect between passes: the film holds whole passes only, and `spp` says how many.
+
+use crate::film::{Accumulator, Block, FilmSpec};
+use crate::image_io::Image;
+use crate::integrator::{Counters, Integrator};
+use crate::sensor::Camera;
+use glam::Vec2;
+use luz_core::rng::Sampler;
+use luz_core::scene::Scene;
+use rayon::prelude::*;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+pub const TILE: u32 = 32;
+/// Samples per pixel in one pass: small enough that an interruption loses little.
+pub const PASS_SPP: u32 = 4;
+
+pub struct Settings<'a> {
+    pub spp: u32,
+    pub seed: u64,
+    /// Stop starting new passes after this wall time.
+    pub time_limit: Option<Duration>,
+    pub cancel: Option<&'a AtomicBool>,
+    /// Called from worker threads with the number of samples finished so far.
+    pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
+}
+
+/// A non-finite sample, with where it happened so it can be replayed.
+#[derive(Clone, Copy, Debug)]
+pub struct BadSample {
+    pub x: u32,
+    pub y: u32,
+    pub sample: u32,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Stats {
+    pub samples: u64,
+    pub rays: u64,
+    pub nonfinite: u64,
+    pub first_nonfinite: Vec<BadSample>,
+    pub wall: Duration,
+}
+
+pub struct Output {
+    /// RGBA, the crop window.
+    pub image: Image,
+    /// Samples per pixel actually rendered.
+    pub spp: u32,
+    pub stats: Stats,
+    pub interrupted: bool,
+}
+
+struct Tile {
+    x0: u32,
+    y0: u32,
+    w: u32,
+    h: u32,
+}
+
+fn tiles(film: &FilmSpec, border: u32) -> Vec<Tile> {
+    let (x_lo, y_lo) = (
+        film.crop_x.saturating_sub(border),
+        film.crop_y.saturating_sub(border),
+    );
+    let x_hi = (film.crop_x + film.crop_width + border).min(film.width);
+    let y_hi = (film.crop_y + film.crop_height + border).min(film.height);
+    let mut out = Vec::new();
+    for y0 in (y_lo..y_hi).step_by(TILE as usize) {
+        for x0 in (x_lo..x_hi).step_by(TILE as usize) {
+            out.push(Tile {
+                x0,
+                y0,
+                w: TILE.min(x_hi - x0),
+                h: TILE.min(y_hi - y0),
+            });
+        }
+    }
+    out
+}
+
+/// Stream id of sample `k` of pixel `(x, y)` of a `width`-wide film.
+fn stream(x: u32, y: u32, width: u32, k: u32) -> u64 {
+    ((y as u64 * width as u64 + x as u64) << 32) | k as u64
+}
+
+#[allow(clippy::too_many_arguments)]
+fn render_tile(
+    scene: &Scene,
+    camera: &dyn Camera,
+    integrator: &dyn Integrator,
+    film: &FilmSpec,
+    tile: &Tile,
+    samples: std::ops::Range<u32>,
+    seed: u64,
+    stats: &Mutex<Stats>,
+) -> Block {
+    let border = film.filter.radius().ceil() as i32;
+    let mut block = Block::new(
+        tile.x0 as i32 - border,
+        tile.y0 as i32 - border,
+        tile.w + 2 * border as u32,
+        tile.h + 2 * border as u32,
+    );
+    let full = Vec2::new(film.width as f32, film.height as f32);
+    let mut counters = Counters::default();
+    let mut bad = Vec::new();
+    let mut nonfinite = 0;
+    for y in tile.y0..tile.y0 + tile.h {
+        for x in tile.x0..tile.x0 + tile.w {
+            for k in samples.clone() {
+                let mut sampler = Sampler::new(seed, stream(x, y, film.width, k));
+                let pos = Vec2::new(x as f32, y as f32) + sampler.next_2d();
+                let u_ap = sampler.next_2d();
+                let (ray, w) = camera.sample_ray(pos / full, u_ap);
+                let (l, alpha) = integrator.li(scene, ray, &mut sampler, &mut counters);
+                let l = l * w;
+                if !l.is_finite() {
+                    nonfinite += 1;
+                    if bad.len() < 8 {
+                        bad.push(BadSample { x, y, sample: k });
+                    }
+                    continue;
+                }
+                block.put(&film.filter, pos, [l.x, l.y, l.z, alpha]);
+            }
+        }
+    }
+    let mut s = stats.lock().expect("stats lock");
+    s.rays += counters.rays;
+    s.samples += (tile.w * tile.h) as u64 * samples.len() as u64;
+    s.nonfinite += nonfinite;
+    let room = 8usize.saturating_sub(s.first_nonfinite.len());
+    s.first_nonfinite.extend(bad.into_iter().take(room));
+    block
+}
+
+pub fn render(
+    scene: &Scene,
+    camera: &dyn Camera,
+    integrator: &dyn Integrator,
+    film: &FilmSpec,
+    settings: &Settings,
+) -> Output {
+    let start = Instant::now();
+    let border = if film.sample_border {
+        film.filter.radius().ceil() as u32
+    } else {
+        0
+    };
+    let tiles = tiles(film, border);
+    let mut acc = Accumulator::new(film);
+    let stats = Mutex::new(Stats::default());
+    let done = AtomicU64::new(0);
+    let px_per_tile: Vec<u64> = tiles.iter().map(|t| (t.w * t.h) as u64).collect();
+    let mut spp_done = 0;
+    let mut interrupted = false;
+    let cancelled = || settings.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    while spp_done < settings.spp {
+        if cancelled() || settings.time_limit.is_some_and(|t| start.elapsed() >= t) {
+            interrupted = settings.time_limit.is_none() || cancelled();
+            break;
+        }
+        let n = PASS_SPP.min(settings.spp - spp_done);
+        let range = spp_done..spp_done + n;
+        let blocks: Vec<Option<Block>> = tiles
+            .par_iter()
+            .enumerate()
+            .map(|(i, t)| {
+                if cancelled() {
+                    return None;
+                }
+                let b = render_tile(
+                    scene,
+                    camera,
+                    integrator,
+                    film,
+                    t,
+                    range.clone(),
+                    settings.seed,
+                    &stats,
+                );
+                let total = done.fetch_add(px_per_tile[i] * n as u64, Ordering::Relaxed)
+                    + px_per_tile[i] * n as u64;
+                if let Some(p) = settings.progress {
+                    p(total);
+                }
+                Some(b)
+            })
+            .collect();
+        if blocks.iter().any(|b| b.is_none()) {
+            interrupted = true;
+            break;
+        }
+        for b in blocks.iter().flatten() {
+            acc.add(b);
+        }
+        spp_done += n;
+    }
+    let mut stats = stats.into_inner().expect("stats lock");
+    stats.wall = start.elapsed();
+    Output {
+        image: acc.develop(),
+        spp: spp_done,
+        stats,
+        interrupted,
+    }
+}

@@ -1,0 +1,18 @@
+//! `independent`: independent uniform samples (Mitsuba 3's `independent`; PCG32 streams).
+//!
+//! | parameter      | type    | default | meaning            |
+//! |----------------|---------|---------|--------------------|
+//! | `sample_count` | integer | 4       | samples per pixel  |
+//! | `seed`         | integer | 0       | offsets all streams |
+
+use crate::sensor::SamplerSpec;
+use luz_core::props::{Props, Result};
+
+pub fn create(props: &mut Props) -> Result<SamplerSpec> {
+    let sample_count = props.count("sample_count", 4)?;
+    if sample_count == 0 {
+        return Err(props.error("sample_count", "must be at least 1"));
+    }
+    let seed = props.int("seed", 0)?;
+    Ok(SamplerSpec { sample_count, seed: seed as u64 })
+}

@@ -1,0 +1,51 @@
+//! The camera interface and what a `<sensor>` element becomes.
+
+use crate::film::FilmSpec;
+use glam::Vec2;
+use luz_core::geometry::Ray;
+use luz_core::props::{Error, Props, Result};
+
+pub trait Camera: Send + Sync {
+    /// The primary ray through the film position `film` (in [0, 1]², over the full film, y down)
+    /// and its importance weight.
+    fn sample_ray(&self, film: Vec2, u_aperture: Vec2) -> (Ray, f32);
+}
+
+/// Mitsuba's `<sampler>`: how many samples per pixel and the seed.
+#[derive(Clone, Debug)]
+pub struct SamplerSpec {
+    pub sample_count: u32,
+    pub seed: u64,
+}
+
+impl Default for SamplerSpec {
+    fn default() -> Self {
+        SamplerSpec {
+            sample_count: 4,
+            seed: 0,
+        }
+    }
+}
+
+pub struct SensorDesc {
+    pub camera: Box<dyn Camera>,
+    pub film: FilmSpec,
+    pub sampler: SamplerSpec,
+}
+
+/// The `<film>` and `<sampler>` nested in a sensor (Mitsuba's defaults when absent: a 768×576
+/// `hdrfilm` with a gaussian filter, an `independent` sampler with 4 samples).
+pub fn film_and_sampler(props: &mut Props) -> Result<(FilmSpec, SamplerSpec)> {
+    let film = match props.take_other::<FilmSpec>("film")? {
+        Some((f, _)) => f,
+        None => FilmSpec::default(),
+    };
+    let sampler = match props.take_other::<SamplerSpec>("sampler")? {
+        Some((s, _)) => s,
+        None => SamplerSpec::default(),
+    };
+    if film.crop_width == 0 || film.crop_height == 0 {
+        return Err(Error::at(&props.pos, "the film has zero size"));
+    }
+    Ok((film, sampler))
+}

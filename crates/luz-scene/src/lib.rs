@@ -1,0 +1,692 @@
+//! The Mitsuba 3 XML scene loader.
+//!
+//! The loader knows the file format — elements, property tags, transforms, `<default>` and `$`
+//! substitution, references — but no plugin's parameters: each element becomes a
+//! [`Props`] handed to its plugin's registry, and whatever the plugin did not read is reported at
+//! its file:line:col. See `docs` in README for the supported subset.
+
+mod xml;
+
+use glam::DMat4;
+use luz_core::props::{Error, Object, ObjectValue, Props, Result, SrcPos, Value};
+use luz_core::scene::{Scene, ShapeDesc};
+use luz_render::integrator::Integrator;
+use luz_render::sensor::SensorDesc;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use xml::{Doc, Node};
+
+/// Everything a render needs.
+pub struct LoadedScene {
+    pub scene: Scene,
+    pub sensor: SensorDesc,
+    pub integrator: Box<dyn Integrator>,
+    /// Non-fatal findings (e.g. a reflectance above 1), with their positions.
+    pub warnings: Vec<String>,
+}
+
+/// Loads a scene file; `defines` override its `<default>`s (the `-D name=value` of the CLI).
+pub fn load_file(path: &Path, defines: &[(String, String)]) -> Result<LoadedScene> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::new(format!("cannot read scene file '{}': {e}", path.display())))?;
+    let base = path
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."));
+    load_str(&text, &path.display().to_string(), &base, defines)
+}
+
+/// Loads a scene from a string; `file` names it in messages, `base_dir` resolves file names.
+pub fn load_str(
+    text: &str,
+    file: &str,
+    base_dir: &Path,
+    defines: &[(String, String)],
+) -> Result<LoadedScene> {
+    let doc = Doc::parse(text, file)?;
+    let mut loader = Loader {
+        doc: &doc,
+        base_dir: base_dir.to_path_buf(),
+        defaults: HashMap::new(),
+        used_defines: vec![false; defines.len()],
+        defines,
+        named: HashMap::new(),
+        warnings: Vec::new(),
+    };
+    loader.load()
+}
+
+const OBJECT_TAGS: &[&str] = &[
+    "bsdf",
+    "emitter",
+    "shape",
+    "sensor",
+    "film",
+    "sampler",
+    "rfilter",
+    "integrator",
+    "texture",
+    "medium",
+    "phase",
+];
+const PROPERTY_TAGS: &[&str] = &[
+    "float",
+    "integer",
+    "boolean",
+    "string",
+    "rgb",
+    "spectrum",
+    "point",
+    "vector",
+    "transform",
+];
+
+struct Loader<'a> {
+    doc: &'a Doc<'a>,
+    base_dir: PathBuf,
+    defaults: HashMap<String, String>,
+    defines: &'a [(String, String)],
+    used_defines: Vec<bool>,
+    /// Objects with an `id`, for `<ref>`: (tag, object) with shareable values only.
+    named: HashMap<String, (SrcPos, String, String, ObjectValue)>,
+    warnings: Vec<String>,
+}
+
+impl<'a> Loader<'a> {
+    fn pos(&self, n: Node) -> SrcPos {
+        self.doc.pos(n)
+    }
+
+    fn err(&self, n: Node, msg: impl Into<String>) -> Error {
+        Error::at(&self.pos(n), msg)
+    }
+
+    /// An attribute with `$name` substitution applied.
+    fn attr(&mut self, n: Node, name: &str) -> Result<Option<String>> {
+        let Some(raw) = n.attribute(name) else {
+            return Ok(None);
+        };
+        self.substitute(n, raw).map(Some)
+    }
+
+    fn required(&mut self, n: Node, name: &str) -> Result<String> {
+        match self.attr(n, name)? {
+            Some(v) => Ok(v),
+            None => Err(self.err(
+                n,
+                format!("<{}> needs the attribute '{name}'", n.tag_name().name()),
+            )),
+        }
+    }
+
+    fn substitute(&mut self, n: Node, raw: &str) -> Result<String> {
+        if !raw.contains('$') {
+            return Ok(raw.to_string());
+        }
+        let mut out = String::with_capacity(raw.len());
+        let mut rest = raw;
+        while let Some(i) = rest.find('$') {
+            out.push_str(&rest[..i]);
+            let after = &rest[i + 1..];
+            let len = after
+                .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                .unwrap_or(after.len());
+            let name = &after[..len];
+            if name.is_empty() {
+                return Err(self.err(
+                    n,
+                    format!("'$' not followed by a parameter name in '{raw}'"),
+                ));
+            }
+            let value = if let Some(k) = self.defines.iter().rposition(|(k, _)| k == name) {
+                self.used_defines[k] = true;
+                self.defines[k].1.clone()
+            } else if let Some(v) = self.defaults.get(name) {
+                v.clone()
+            } else {
+                return Err(self.err(
+                    n,
+                    format!("'${name}' is not defined: add <default name=\"{name}\" value=\"…\"/> or pass -D {name}=…"),
+                ));
+            };
+            out.push_str(&value);
+            rest = &after[len..];
+        }
+        out.push_str(rest);
+        Ok(out)
+    }
+
+    /// Rejects attributes other than `allowed`.
+    fn check_attrs(&self, n: Node, allowed: &[&str]) -> Result<()> {
+        for a in n.attributes() {
+            if !allowed.contains(&a.name()) {
+                return Err(self.err(
+                    n,
+                    format!(
+                        "<{}> does not take the attribute '{}'; it takes: {}",
+                        n.tag_name().name(),
+                        a.name(),
+                        allowed.join(", ")
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn load(&mut self) -> Result<LoadedScene> {
+        let root = self.doc.root();
+        if root.tag_name().name() != "scene" {
+            return Err(self.err(
+                root,
+                format!(
+                    "the root element must be <scene>, found <{}>",
+                    root.tag_name().name()
+                ),
+            ));
+        }
+        self.check_attrs(root, &["version"])?;
+        let version = self.required(root, "version")?;
+        if !version.split('.').next().is_some_and(|m| m == "3") {
+            return Err(self.err(root, format!("scene version '{version}' is not supported; luz reads Mitsuba 3 scenes (version=\"3.0.0\")")));
+        }
+        // Defaults first, wherever they are among the scene's children.
+        for c in xml::elements(root) {
+            if c.tag_name().name() == "default" {
+                self.check_attrs(c, &["name", "value"])?;
+                let name = self.required(c, "name")?;
+                let value = self.required(c, "value")?;
+                if self.defaults.insert(name.clone(), value).is_some() {
+                    return Err(self.err(c, format!("<default name=\"{name}\"> is given twice")));
+                }
+            }
+        }
+
+        let mut shapes = Vec::new();
+        let mut emitters = Vec::new();
+        let mut sensor: Option<SensorDesc> = None;
+        let mut integrator: Option<Box<dyn Integrator>> = None;
+        for c in xml::elements(root) {
+            let tag = c.tag_name().name();
+            match tag {
+                "default" => {}
+                "shape" => shapes.push(self.shape(c)?),
+                "sensor" => {
+                    if sensor.is_some() {
+                        return Err(self.err(c, "only one <sensor> is supported"));
+                    }
+                    let mut props = self.props(c)?;
+                    let s = luz_render::sensors::create(&mut props)?;
+                    self.finish(props)?;
+                    sensor = Some(s);
+                }
+                "integrator" => {
+                    if integrator.is_some() {
+                        return Err(self.err(c, "only one <integrator> is allowed"));
+                    }
+                    let mut props = self.props(c)?;
+                    let i = luz_render::integrators::create(&mut props)?;
+                    self.finish(props)?;
+                    integrator = Some(i);
+                }
+                "emitter" => {
+                    let obj = self.object(c)?;
+                    match obj.value {
+                        ObjectValue::Emitter(e) => {
+                            if e.flags().contains(luz_core::emitter::EmitterFlags::SURFACE) {
+                                return Err(
+                                    self.err(c, "an area emitter must be nested in a <shape>")
+                                );
+                            }
+                            emitters.push(e)
+                        }
+                        _ => unreachable!("emitter tags build emitters"),
+                    }
+                }
+                "bsdf" | "texture" => {
+                    let obj = self.object(c)?;
+                    if c.attribute("id").is_none() {
+                        self.warnings.push(format!(
+                            "{}: <{tag}> at the top level without an id is never used",
+                            self.pos(c)
+                        ));
+                    }
+                    drop(obj);
+                }
+                "include" | "alias" | "path" => {
+                    return Err(self.err(c, format!("<{tag}> is not supported")));
+                }
+                _ => {
+                    return Err(self.err(
+                        c,
+                        format!(
+                            "unexpected <{tag}> in <scene>; expected one of: default, integrator, sensor, shape, bsdf, emitter, texture"
+                        ),
+                    ));
+                }
+            }
+        }
+        if let Some(k) = self.used_defines.iter().position(|u| !u) {
+            return Err(Error::new(format!(
+                "-D {}={}: the scene has no parameter '${}'",
+                self.defines[k].0, self.defines[k].1, self.defines[k].0
+            )));
+        }
+        let Some(sensor) = sensor else {
+            return Err(self.err(root, "the scene has no <sensor>"));
+        };
+        let integrator = match integrator {
+            Some(i) => i,
+            None => luz_render::integrators::create(&mut Props::new(
+                "integrator",
+                "path",
+                self.pos(root),
+                &self.base_dir,
+            ))?,
+        };
+        let scene = Scene::new(shapes, emitters);
+        Ok(LoadedScene {
+            scene,
+            sensor,
+            integrator,
+            warnings: std::mem::take(&mut self.warnings),
+        })
+    }
+
+    fn finish(&mut self, mut props: Props) -> Result<()> {
+        self.warnings.extend(props.take_warnings());
+        props.finish()
+    }
+
+    /// A `<shape>`: its BSDF and emitter are taken here, the rest goes to the shape plugin.
+    fn shape(&mut self, n: Node) -> Result<ShapeDesc> {
+        let mut props = self.props(n)?;
+        let mut bsdfs = props.bsdfs();
+        if bsdfs.len() > 1 {
+            return Err(Error::at(&bsdfs[1].1, "a <shape> takes at most one <bsdf>"));
+        }
+        let bsdf = match bsdfs.pop() {
+            Some((_, _, b)) => b,
+            // Mitsuba's default: a diffuse BSDF of reflectance 0.5.
+            None => luz_bsdfs::create(&mut Props::new(
+                "bsdf",
+                "diffuse",
+                self.pos(n),
+                &self.base_dir,
+            ))?,
+        };
+        let emitter = props.take_emitter()?;
+        let shape = luz_shapes::create(&mut props)?;
+        self.finish(props)?;
+        let emitter = match emitter {
+            Some((mut e, pos)) => {
+                e.attach_shape(shape.clone())
+                    .map_err(|m| Error::at(&pos, m))?;
+                Some(e)
+            }
+            None => None,
+        };
+        Ok(ShapeDesc {
+            shape,
+            bsdf,
+            emitter,
+        })
+    }
+
+    /// Builds a nested or top-level object element other than shapes, sensors and integrators.
+    fn object(&mut self, n: Node) -> Result<Object> {
+        let tag = n.tag_name().name().to_string();
+        let mut props = self.props(n)?;
+        let value = match tag.as_str() {
+            "bsdf" => ObjectValue::Bsdf(luz_bsdfs::create(&mut props)?),
+            "emitter" => ObjectValue::Emitter(luz_emitters::create(&mut props)?),
+            "film" => ObjectValue::Other(Box::new(luz_render::films::create(&mut props)?)),
+            "rfilter" => ObjectValue::Other(Box::new(luz_render::rfilters::create(&mut props)?)),
+            "sampler" => ObjectValue::Other(Box::new(luz_render::samplers::create(&mut props)?)),
+            "texture" | "medium" | "phase" => {
+                return Err(self.err(
+                    n,
+                    format!(
+                        "<{tag}> plugins are not supported yet (type '{}')",
+                        props.plugin
+                    ),
+                ));
+            }
+            _ => return Err(self.err(n, format!("<{tag}> cannot be nested here"))),
+        };
+        let plugin = props.plugin.clone();
+        let id = props.id.clone();
+        self.finish(props)?;
+        if let Some(id) = id {
+            let shareable = match &value {
+                ObjectValue::Bsdf(b) => Some(ObjectValue::Bsdf(b.clone())),
+                ObjectValue::Texture(t) => Some(ObjectValue::Texture(t.clone())),
+                _ => None,
+            };
+            if let Some(v) = shareable {
+                self.named
+                    .insert(id, (self.pos(n), tag.clone(), plugin.clone(), v));
+            }
+        }
+        Ok(Object {
+            tag,
+            plugin,
+            pos: self.pos(n),
+            value,
+        })
+    }
+
+    /// The property bag of an object element: its properties and built children.
+    fn props(&mut self, n: Node) -> Result<Props> {
+        self.check_attrs(n, &["type", "id", "name"])?;
+        let tag = n.tag_name().name();
+        let Some(plugin) = self.attr(n, "type")? else {
+            return Err(self.err(n, format!("<{tag}> needs the attribute 'type'")));
+        };
+        let mut props = Props::new(tag, &plugin, self.pos(n), &self.base_dir);
+        if let Some(id) = self.attr(n, "id")? {
+            if let Some((prev, ..)) = self.named.get(&id) {
+                return Err(self.err(n, format!("id '{id}' is already used at {prev}")));
+            }
+            self.check_unique_id(n, &id)?;
+            props.id = Some(id);
+        }
+        for c in xml::elements(n) {
+            let ctag = c.tag_name().name();
+            if PROPERTY_TAGS.contains(&ctag) {
+                let name = self.required(c, "name")?;
+                let value = self.property(c)?;
+                props.insert(&name, value, self.pos(c))?;
+            } else if ctag == "ref" {
+                self.check_attrs(c, &["id", "name"])?;
+                let id = self.required(c, "id")?;
+                let name = self.attr(c, "name")?;
+                let Some((_, rtag, rplugin, v)) = self.named.get(&id) else {
+                    return Err(self.err(
+                        c,
+                        format!(
+                            "<ref id=\"{id}\">: no object with this id is defined before this point"
+                        ),
+                    ));
+                };
+                let value = match v {
+                    ObjectValue::Bsdf(b) => ObjectValue::Bsdf(b.clone()),
+                    ObjectValue::Texture(t) => ObjectValue::Texture(t.clone()),
+                    _ => unreachable!("only shareable objects are named"),
+                };
+                let obj = Object {
+                    tag: rtag.clone(),
+                    plugin: rplugin.clone(),
+                    pos: self.pos(c),
+                    value,
+                };
+                props.insert_object(name.as_deref(), obj)?;
+            } else if OBJECT_TAGS.contains(&ctag) {
+                if matches!(ctag, "shape" | "sensor" | "integrator") {
+                    return Err(self.err(c, format!("<{ctag}> cannot be nested in <{tag}>")));
+                }
+                let name = self.attr(c, "name")?;
+                let obj = self.object(c)?;
+                props.insert_object(name.as_deref(), obj)?;
+            } else {
+                return Err(self.err(
+                    c,
+                    format!(
+                        "unknown element <{ctag}> in <{tag}>; expected a property ({}), an object ({}) or <ref>",
+                        PROPERTY_TAGS.join(", "),
+                        OBJECT_TAGS.join(", ")
+                    ),
+                ));
+            }
+        }
+        Ok(props)
+    }
+
+    fn check_unique_id(&self, n: Node, id: &str) -> Result<()> {
+        for other in self.doc.descendants_with_id(id) {
+            if other != n && self.doc.precedes(other, n) {
+                return Err(self.err(
+                    n,
+                    format!("id '{id}' is already used at {}", self.pos(other)),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn numbers(&self, n: Node, s: &str, what: &str) -> Result<Vec<f64>> {
+        s.split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|t| !t.is_empty())
+            .map(|t| {
+                t.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| self.err(n, format!("{what}: '{t}' is not a finite number")))
+            })
+            .collect()
+    }
+
+    fn number(&mut self, n: Node, attr: &str) -> Result<f64> {
+        let s = self.required(n, attr)?;
+        let v = self.numbers(n, &s, &format!("<{} {attr}>", n.tag_name().name()))?;
+        if v.len() != 1 {
+            return Err(self.err(
+                n,
+                format!(
+                    "<{} {attr}=\"{s}\">: expected one number",
+                    n.tag_name().name()
+                ),
+            ));
+        }
+        Ok(v[0])
+    }
+
+    /// x/y/z attributes (each defaulting to `default`) or a `value="x, y, z"`.
+    fn xyz(&mut self, n: Node, default: f64, allow_scalar: bool) -> Result<[f64; 3]> {
+        if let Some(v) = self.attr(n, "value")? {
+            if ["x", "y", "z"].iter().any(|a| n.attribute(*a).is_some()) {
+                return Err(self.err(n, "give either 'value' or x/y/z, not both"));
+            }
+            let v = self.numbers(n, &v, &format!("<{}>", n.tag_name().name()))?;
+            return match v.len() {
+                3 => Ok([v[0], v[1], v[2]]),
+                1 if allow_scalar => Ok([v[0]; 3]),
+                k => Err(self.err(
+                    n,
+                    format!("<{}>: expected 3 numbers, found {k}", n.tag_name().name()),
+                )),
+            };
+        }
+        let mut out = [default; 3];
+        for (i, a) in ["x", "y", "z"].iter().enumerate() {
+            if n.attribute(*a).is_some() {
+                out[i] = self.number(n, a)?;
+            }
+        }
+        Ok(out)
+    }
+
+    fn property(&mut self, n: Node) -> Result<Value> {
+        let tag = n.tag_name().name();
+        let what = |s: &str| {
+            format!(
+                "<{tag} name=\"{}\" value=\"{s}\">",
+                n.attribute("name").unwrap_or("")
+            )
+        };
+        match tag {
+            "float" => {
+                self.check_attrs(n, &["name", "value"])?;
+                Ok(Value::Float(self.number(n, "value")?))
+            }
+            "integer" => {
+                self.check_attrs(n, &["name", "value"])?;
+                let s = self.required(n, "value")?;
+                s.trim()
+                    .parse::<i64>()
+                    .map(Value::Int)
+                    .map_err(|_| self.err(n, format!("{}: '{s}' is not an integer", what(&s))))
+            }
+            "boolean" => {
+                self.check_attrs(n, &["name", "value"])?;
+                let s = self.required(n, "value")?;
+                match s.trim().to_ascii_lowercase().as_str() {
+                    "true" => Ok(Value::Bool(true)),
+                    "false" => Ok(Value::Bool(false)),
+                    _ => Err(self.err(n, format!("{}: expected true or false", what(&s)))),
+                }
+            }
+            "string" => {
+                self.check_attrs(n, &["name", "value"])?;
+                Ok(Value::Str(self.required(n, "value")?))
+            }
+            "rgb" => {
+                self.check_attrs(n, &["name", "value"])?;
+                let s = self.required(n, "value")?;
+                let v = self.numbers(n, &s, &what(&s))?;
+                match v.len() {
+                    1 => Ok(Value::Rgb(glam::Vec3::splat(v[0] as f32))),
+                    3 => Ok(Value::Rgb(glam::Vec3::new(
+                        v[0] as f32,
+                        v[1] as f32,
+                        v[2] as f32,
+                    ))),
+                    k => Err(self.err(
+                        n,
+                        format!("{}: expected 1 or 3 numbers, found {k}", what(&s)),
+                    )),
+                }
+            }
+            "spectrum" => {
+                self.check_attrs(n, &["name", "value"])?;
+                let s = self.required(n, "value")?;
+                if s.contains(':') {
+                    return Err(self.err(n, format!("{}: wavelength:value spectra are not supported in RGB mode; give a single value or use <rgb>", what(&s))));
+                }
+                let v = self.numbers(n, &s, &what(&s))?;
+                match v.len() {
+                    1 => Ok(Value::Rgb(glam::Vec3::splat(v[0] as f32))),
+                    k => Err(self.err(
+                        n,
+                        format!("{}: expected a single value, found {k}", what(&s)),
+                    )),
+                }
+            }
+            "point" | "vector" => {
+                self.check_attrs(n, &["name", "value", "x", "y", "z"])?;
+                let [x, y, z] = self.xyz(n, 0.0, false)?;
+                let v = glam::Vec3::new(x as f32, y as f32, z as f32);
+                Ok(if tag == "point" {
+                    Value::Point(v)
+                } else {
+                    Value::Vector(v)
+                })
+            }
+            "transform" => {
+                self.check_attrs(n, &["name"])?;
+                let m = self.transform(n)?;
+                let m = m.as_mat4();
+                if !m.is_finite() || m.determinant() == 0.0 {
+                    return Err(self.err(n, "the transform is singular or not finite"));
+                }
+                Ok(Value::Transform(m))
+            }
+            _ => unreachable!("property tags are listed"),
+        }
+    }
+
+    /// Children of `<transform>` in order, each left-multiplied (Mitsuba's convention), in
+    /// double precision as Mitsuba's parser.
+    fn transform(&mut self, n: Node) -> Result<DMat4> {
+        let mut m = DMat4::IDENTITY;
+        for c in xml::elements(n) {
+            let t = match c.tag_name().name() {
+                "translate" => {
+                    self.check_attrs(c, &["value", "x", "y", "z"])?;
+                    DMat4::from_translation(self.xyz(c, 0.0, false)?.into())
+                }
+                "scale" => {
+                    self.check_attrs(c, &["value", "x", "y", "z"])?;
+                    DMat4::from_scale(self.xyz(c, 1.0, true)?.into())
+                }
+                "rotate" => {
+                    self.check_attrs(c, &["value", "x", "y", "z", "angle"])?;
+                    let axis = glam::DVec3::from(self.xyz(c, 0.0, false)?);
+                    let angle = self.number(c, "angle")?;
+                    if axis.length_squared() == 0.0 {
+                        return Err(
+                            self.err(c, "<rotate> needs a non-zero axis (x, y, z or value)")
+                        );
+                    }
+                    DMat4::from_axis_angle(axis.normalize(), angle.to_radians())
+                }
+                "matrix" => {
+                    self.check_attrs(c, &["value"])?;
+                    let s = self.required(c, "value")?;
+                    let v = self.numbers(c, &s, "<matrix>")?;
+                    match v.len() {
+                        16 => {
+                            DMat4::from_cols_array(&std::array::from_fn(|i| v[(i % 4) * 4 + i / 4]))
+                        }
+                        9 => DMat4::from_mat3(glam::DMat3::from_cols_array(&std::array::from_fn(
+                            |i| v[(i % 3) * 3 + i / 3],
+                        ))),
+                        k => return Err(self.err(
+                            c,
+                            format!(
+                                "<matrix>: expected 16 (or 9) numbers in row-major order, found {k}"
+                            ),
+                        )),
+                    }
+                }
+                "lookat" => {
+                    self.check_attrs(c, &["origin", "target", "up"])?;
+                    let get = |me: &mut Self, a: &str| -> Result<glam::DVec3> {
+                        let s = me.required(c, a)?;
+                        let v = me.numbers(c, &s, &format!("<lookat {a}>"))?;
+                        if v.len() != 3 {
+                            return Err(me.err(c, format!("<lookat {a}>: expected 3 numbers")));
+                        }
+                        Ok(glam::DVec3::new(v[0], v[1], v[2]))
+                    };
+                    let origin = get(self, "origin")?;
+                    let target = get(self, "target")?;
+                    let dir = (target - origin).normalize_or_zero();
+                    if dir == glam::DVec3::ZERO {
+                        return Err(self.err(c, "<lookat>: origin and target coincide"));
+                    }
+                    let up = if c.attribute("up").is_some() {
+                        get(self, "up")?
+                    } else {
+                        dir.any_orthonormal_vector()
+                    };
+                    let left = up.cross(dir).normalize_or_zero();
+                    if left == glam::DVec3::ZERO {
+                        return Err(
+                            self.err(c, "<lookat>: 'up' is parallel to the viewing direction")
+                        );
+                    }
+                    let new_up = dir.cross(left);
+                    DMat4::from_cols(
+                        left.extend(0.0),
+                        new_up.extend(0.0),
+                        dir.extend(0.0),
+                        origin.extend(1.0),
+                    )
+                }
+                other => {
+                    return Err(self.err(
+                        c,
+                        format!("unknown transform <{other}>; expected translate, rotate, scale, matrix or lookat"),
+                    ));
+                }
+            };
+            m = t * m;
+        }
+        Ok(m)
+    }
+}
+
+#[allow(dead_code)]
+fn _assert_send(_: Arc<LoadedScene>) {}

@@ -1,0 +1,88 @@
+//! `disk`: the unit disk in the z = 0 plane, normal +z, placed by any affine `to_world`
+//! (Mitsuba 3's `disk`).
+//!
+//! | parameter      | type      | default  |
+//! |----------------|-----------|----------|
+//! | `to_world`     | transform | identity |
+//! | `flip_normals` | boolean   | false    |
+//!
+//! Rays are intersected in the disk's own space; the hit is rebuilt from its local coordinates
+//! so that it lies on the plane to the precision of the transform.
+
+use glam::{Mat4, Vec2, Vec3};
+use luz_core::PI;
+use luz_core::geometry::{Aabb, Ray, TransformExt};
+use luz_core::props::{Props, Result};
+use luz_core::sampling::square_to_uniform_disk_concentric;
+use luz_core::shape::{PositionSample, PrimHit, Shape, SurfaceGeom};
+use std::sync::Arc;
+
+pub struct Disk {
+    to_world: Mat4,
+    to_object: Mat4,
+    n: Vec3,
+    area: f32,
+}
+
+pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
+    let to_world = props.transform("to_world")?;
+    let flip = props.bool("flip_normals", false)?;
+    let (du, dv) = (to_world.vector(Vec3::X), to_world.vector(Vec3::Y));
+    let area = PI * du.cross(dv).length();
+    if !(area > 0.0) || to_world.determinant() == 0.0 {
+        return Err(props.error("to_world", "the transform collapses the disk"));
+    }
+    let n = to_world.normal(Vec3::Z) * if flip { -1.0 } else { 1.0 };
+    Ok(Arc::new(Disk { to_world, to_object: to_world.inverse(), n, area }))
+}
+
+impl Disk {
+    fn at_local(&self, l: Vec2) -> Vec3 {
+        self.to_world.point(Vec3::new(l.x, l.y, 0.0))
+    }
+}
+
+impl Shape for Disk {
+    fn prim_count(&self) -> u32 {
+        1
+    }
+
+    fn prim_bounds(&self, _: u32) -> Aabb {
+        let c = self.to_world.point(Vec3::ZERO);
+        let (du, dv) = (self.to_world.vector(Vec3::X), self.to_world.vector(Vec3::Y));
+        let ext = Vec3::new(du.x.hypot(dv.x), du.y.hypot(dv.y), du.z.hypot(dv.z)) * (1.0 + 1e-5);
+        Aabb { min: c - ext, max: c + ext }
+    }
+
+    fn intersect(&self, _: u32, ray: &Ray) -> Option<PrimHit> {
+        let o = self.to_object.point(ray.o);
+        let d = self.to_object.vector(ray.d);
+        if d.z == 0.0 {
+            return None;
+        }
+        let t = -o.z / d.z;
+        if !(t > 0.0 && t < ray.tmax) {
+            return None;
+        }
+        let l = Vec2::new(o.x + t * d.x, o.y + t * d.y);
+        (l.length_squared() <= 1.0).then_some(PrimHit { t, uv: l })
+    }
+
+    fn surface(&self, _: u32, _ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
+        let l = hit.uv;
+        let r = l.length();
+        let phi = l.y.atan2(l.x);
+        let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
+        let dpdu = self.to_world.vector(if r > 0.0 { Vec3::new(l.x / r, l.y / r, 0.0) } else { Vec3::X });
+        SurfaceGeom { p: self.at_local(l), ng: self.n, ns: self.n, dpdu, uv: Vec2::new(r, phi / (2.0 * PI)) }
+    }
+
+    fn area(&self) -> f32 {
+        self.area
+    }
+
+    fn sample_position(&self, u: Vec2) -> PositionSample {
+        let l = square_to_uniform_disk_concentric(u);
+        PositionSample { p: self.at_local(l), n: self.n, uv: l, pdf_area: 1.0 / self.area }
+    }
+}

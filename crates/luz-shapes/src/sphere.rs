@@ -1,0 +1,189 @@
+//! `sphere`: an analytic sphere (Mitsuba 3's `sphere`).
+//!
+//! | parameter      | type      | default  | meaning                                   |
+//! |----------------|-----------|----------|-------------------------------------------|
+//! | `center`       | point     | 0, 0, 0  |                                           |
+//! | `radius`       | float     | 1        |                                           |
+//! | `to_world`     | transform | identity | applied after center and radius; rotation, translation and uniform scale only |
+//! | `flip_normals` | boolean   | false    | normals point inwards                      |
+//!
+//! Intersection follows Haines et al., "Precision Improvements for Ray/Sphere Intersection"
+//! (Ray Tracing Gems, ch. 7), and hit points are reprojected onto the surface, so spheres stay
+//! clean far from the origin. Lights on spheres are sampled by the solid angle they subtend
+//! (pbrt-v4 §6.2.4), by area from inside.
+
+use glam::{Vec2, Vec3};
+use luz_core::geometry::{Aabb, Frame, Ray, TransformExt};
+use luz_core::props::{Props, Result};
+use luz_core::sampling::{square_to_uniform_cone, square_to_uniform_sphere};
+use luz_core::shape::{PositionSample, PrimHit, Shape, SurfaceGeom, area_to_solid_angle};
+use luz_core::{INV_FOUR_PI, PI};
+use std::sync::Arc;
+
+pub struct Sphere {
+    center: Vec3,
+    radius: f32,
+    /// Object-to-world rotation (for uv and tangents).
+    frame: Frame,
+    flip: bool,
+}
+
+pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
+    let center = props.point_opt("center")?.unwrap_or(Vec3::ZERO);
+    let radius = props.float("radius", 1.0)?;
+    if !(radius > 0.0) {
+        return Err(props.error("radius", format!("must be positive, got {radius}")));
+    }
+    let m = props.transform("to_world")?;
+    let (ax, ay, az) = (m.x_axis.truncate(), m.y_axis.truncate(), m.z_axis.truncate());
+    let (sx, sy, sz) = (ax.length(), ay.length(), az.length());
+    let uniform = (sx - sy).abs() <= 1e-4 * sx && (sx - sz).abs() <= 1e-4 * sx
+        && ax.dot(ay).abs() <= 1e-4 * sx * sy && ax.dot(az).abs() <= 1e-4 * sx * sz && ay.dot(az).abs() <= 1e-4 * sy * sz;
+    if !uniform || !(sx > 0.0) {
+        return Err(props.error("to_world", "a sphere's to_world may only rotate, translate and scale uniformly"));
+    }
+    let flip = props.bool("flip_normals", false)?;
+    // A mirroring transform turns the sphere inside out only in orientation, not in shape.
+    let mirrored = ax.cross(ay).dot(az) < 0.0;
+    let frame = Frame { s: ax / sx, t: ay / sy, n: if mirrored { -az / sz } else { az / sz } };
+    Ok(Arc::new(Sphere { center: m.point(center), radius: radius * sx, frame, flip }))
+}
+
+impl Sphere {
+    pub fn new(center: Vec3, radius: f32) -> Self {
+        Sphere { center, radius, frame: Frame::from_normal(Vec3::Z), flip: false }
+    }
+
+    fn oriented(&self, n: Vec3) -> Vec3 {
+        if self.flip { -n } else { n }
+    }
+}
+
+impl Shape for Sphere {
+    fn prim_count(&self) -> u32 {
+        1
+    }
+
+    fn prim_bounds(&self, _: u32) -> Aabb {
+        let r = Vec3::splat(self.radius * (1.0 + 1e-5));
+        Aabb { min: self.center - r, max: self.center + r }
+    }
+
+    fn intersect(&self, _: u32, ray: &Ray) -> Option<PrimHit> {
+        let f = ray.o - self.center;
+        let b = f.dot(ray.d);
+        let perp = f - b * ray.d;
+        let r2 = self.radius * self.radius;
+        let disc = r2 - perp.length_squared();
+        if disc < 0.0 {
+            return None;
+        }
+        let c = f.length_squared() - r2;
+        let q = -b - disc.sqrt().copysign(b);
+        let (mut t0, mut t1) = (c / q, q);
+        if t0 > t1 {
+            std::mem::swap(&mut t0, &mut t1);
+        }
+        let t = if t0 > 0.0 { t0 } else { t1 };
+        (t > 0.0 && t < ray.tmax && t.is_finite()).then_some(PrimHit { t, uv: Vec2::ZERO })
+    }
+
+    fn surface(&self, _: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
+        let dir = (ray.at(hit.t) - self.center).normalize();
+        let p = self.center + self.radius * dir;
+        let local = self.frame.to_local(dir);
+        let phi = local.y.atan2(local.x);
+        let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
+        let theta = local.z.clamp(-1.0, 1.0).acos();
+        let uv = Vec2::new(phi / (2.0 * PI), theta / PI);
+        let dpdu = self.frame.to_world(Vec3::new(-local.y, local.x, 0.0)) * (2.0 * PI * self.radius);
+        let n = self.oriented(dir);
+        SurfaceGeom { p, ng: n, ns: n, dpdu, uv }
+    }
+
+    fn area(&self) -> f32 {
+        4.0 * PI * self.radius * self.radius
+    }
+
+    fn sample_position(&self, u: Vec2) -> PositionSample {
+        let dir = square_to_uniform_sphere(u);
+        PositionSample {
+            p: self.center + self.radius * dir,
+            n: self.oriented(dir),
+            uv: u,
+            pdf_area: INV_FOUR_PI / (self.radius * self.radius),
+        }
+    }
+
+    fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<(PositionSample, f32)> {
+        let to_c = self.center - r;
+        let dc2 = to_c.length_squared();
+        let r2 = self.radius * self.radius;
+        if dc2 <= r2 * (1.0 + 1e-4) {
+            let ps = self.sample_position(u);
+            let pdf = area_to_solid_angle(ps.pdf_area, r, ps.p, ps.n)?;
+            return Some((ps, pdf));
+        }
+        let dc = dc2.sqrt();
+        let sin2_max = r2 / dc2;
+        let cos_max = (1.0 - sin2_max).max(0.0).sqrt();
+        let one_minus_cos_max = sin2_max / (1.0 + cos_max); // exact even for tiny cones
+        let local = square_to_uniform_cone(u, cos_max);
+        let (cos_t, sin2_t) = (local.z, 1.0 - local.z * local.z);
+        // The point where the sampled ray first meets the sphere, as an angle α at the centre
+        // measured from the direction towards r.
+        let cos_a = sin2_t / sin2_max.sqrt() + cos_t * (1.0 - sin2_t / sin2_max).max(0.0).sqrt();
+        let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
+        let phi = local.y.atan2(local.x);
+        let f = Frame::from_normal(-to_c / dc);
+        let dir = f.to_world(Vec3::new(sin_a * phi.cos(), sin_a * phi.sin(), cos_a));
+        let pdf = 1.0 / (2.0 * PI * one_minus_cos_max);
+        let ps = PositionSample { p: self.center + self.radius * dir, n: self.oriented(dir), uv: Vec2::ZERO, pdf_area: 0.0 };
+        Some((ps, pdf))
+    }
+
+    fn pdf_direction(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
+        let dc2 = (self.center - r).length_squared();
+        let r2 = self.radius * self.radius;
+        if dc2 <= r2 * (1.0 + 1e-4) {
+            return area_to_solid_angle(INV_FOUR_PI / r2, r, p, n).unwrap_or(0.0);
+        }
+        let sin2_max = r2 / dc2;
+        let cos_max = (1.0 - sin2_max).max(0.0).sqrt();
+        1.0 / (2.0 * PI * sin2_max / (1.0 + cos_max))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use luz_core::rng::Sampler;
+
+    #[test]
+    fn hits_far_from_the_origin_are_on_the_surface() {
+        let c = Vec3::new(2e4, -2e4, 2e4);
+        let s = Sphere::new(c, 0.5);
+        let ray = Ray::new(c + Vec3::new(0.1, 0.2, 5.0), -Vec3::Z);
+        let h = s.intersect(0, &ray).unwrap();
+        let g = s.surface(0, &ray, &h);
+        assert!(((g.p - c).length() - 0.5).abs() < 4e-3);
+        assert!(g.ng.z > 0.9);
+    }
+
+    #[test]
+    fn cone_sampling_points_lie_on_the_sphere_and_pdf_agrees() {
+        let s = Sphere::new(Vec3::new(0.0, 0.0, 3.0), 1.0);
+        let r = Vec3::ZERO;
+        let mut smp = Sampler::new(0, 0);
+        for _ in 0..1000 {
+            let (ps, pdf) = s.sample_direction(r, smp.next_2d()).unwrap();
+            assert!(((ps.p - s.center).length() - 1.0).abs() < 1e-4);
+            // The sampled point faces r (first hit along the ray).
+            assert!(ps.n.dot(r - ps.p) >= -1e-4);
+            assert!((pdf - s.pdf_direction(r, ps.p, ps.n)).abs() < 1e-3 * pdf);
+        }
+        // The cone's solid angle integrates the pdf to one: Ω = 2π(1 − cos θmax).
+        let omega = 2.0 * PI * (1.0 - (1.0f32 - 1.0 / 9.0).sqrt());
+        assert!((s.pdf_direction(r, Vec3::ZERO, Vec3::Z) * omega - 1.0).abs() < 1e-4);
+    }
+}
