@@ -10,6 +10,8 @@ with spp/passes samples per pixel each, pass i using seed seed_base + i. Written
 
     NAME.exr      mean of the passes (float32 RGB EXR)
     NAME.var.exr  per-pixel variance OF THE MEAN: sample variance over passes / passes
+    NAME.passes.exr  each pass's means over --block x --block pixel blocks, passes stacked
+                  vertically (pass i is rows i*H/block ...), so tests can estimate block variances
     NAME.json     {mitsuba_version, variant, spp, passes, seed_base, scene, scene_hash,
                    width, height, wall_seconds, defines, ...}
 
@@ -96,10 +98,18 @@ def choose_variant(requested):
     return SCALAR_VARIANT
 
 
-def render_passes(scene_path, defines, spp_per_pass, passes, seed_base):
-    """Render the passes; return (mean HxWx3, variance of the mean HxWx3) as float64."""
+def block_means(img, block):
+    """Means over block x block pixel squares (trailing partial blocks dropped)."""
+    h, w = img.shape[0] // block, img.shape[1] // block
+    return img[:h * block, :w * block].reshape(h, block, w, block, -1).mean(axis=(1, 3))
+
+
+def render_passes(scene_path, defines, spp_per_pass, passes, seed_base, block):
+    """Render the passes; return (mean HxWx3, variance of the mean HxWx3, per-pass block means
+    stacked vertically) as float64."""
     scene = mi.load_file(str(scene_path), **defines)
     mean = m2 = None
+    blocks = []
     start = time.perf_counter()
     for i in range(passes):
         seed = seed_base + i
@@ -110,6 +120,7 @@ def render_passes(scene_path, defines, spp_per_pass, passes, seed_base):
         if img.shape[2] > 3 and i == 0:
             print(f"  note: film has {img.shape[2]} channels, keeping the first 3 (RGB)")
         img = img[:, :, :3]
+        blocks.append(block_means(img, block))
         # Welford's running mean / sum of squared deviations.
         if mean is None:
             mean = np.zeros_like(img)
@@ -123,7 +134,7 @@ def render_passes(scene_path, defines, spp_per_pass, passes, seed_base):
         print(f"  pass {i + 1}/{passes} (seed {seed}, {spp_per_pass} spp): {now - t0:.2f} s, "
               f"elapsed {elapsed:.1f} s, eta {eta:.1f} s", flush=True)
     var_of_mean = m2 / (passes - 1) / passes
-    return mean, var_of_mean
+    return mean, var_of_mean, np.concatenate(blocks, axis=0)
 
 
 def main(argv=None):
@@ -131,6 +142,9 @@ def main(argv=None):
     ap.add_argument("scene", help="Mitsuba 3 XML scene")
     ap.add_argument("--spp", type=int, default=4096, help="total samples per pixel (default 4096)")
     ap.add_argument("--passes", type=int, default=16, help="independent passes (default 16)")
+    ap.add_argument("--block", type=int, default=8,
+                    help="side of the pixel blocks whose per-pass means go to NAME.passes.exr, stacked "
+                         "vertically in pass order, for block-level bias tests (default 8)")
     ap.add_argument("--out", help="output mean EXR (default validation/references/<stem>.exr)")
     ap.add_argument("--variant", help="Mitsuba variant (default llvm_ad_rgb if available, else scalar_rgb)")
     ap.add_argument("--seed-base", type=int, default=0, help="seed of the first pass (default 0)")
@@ -159,6 +173,7 @@ def main(argv=None):
         "seed_base": args.seed_base,
         "variant": variant,
         "defines": defines,
+        "block": args.block,
     }
     scene_rel = repo_relative(scene_path)
     meta = None if args.force else load_if_up_to_date(json_path, (mean_path, var_path), expected)
@@ -177,11 +192,14 @@ def main(argv=None):
           f"of {spp_per_pass}", flush=True)
     json_path.unlink(missing_ok=True)  # never leave a JSON that vouches for half-written images
     t0 = time.perf_counter()
-    mean, var_of_mean = render_passes(scene_path, defines, spp_per_pass, args.passes, args.seed_base)
+    mean, var_of_mean, pass_blocks = render_passes(scene_path, defines, spp_per_pass, args.passes,
+                                                   args.seed_base, args.block)
     wall = time.perf_counter() - t0
 
     write_exr(mean_path, mean.astype(np.float32))
     write_exr(var_path, var_of_mean.astype(np.float32))
+    passes_path = mean_path.with_name(mean_path.name[:-len(".exr")] + ".passes.exr")
+    write_exr(passes_path, pass_blocks.astype(np.float32))
     height, width = mean.shape[:2]
     meta = {
         "mitsuba_version": mi.__version__,
@@ -198,6 +216,8 @@ def main(argv=None):
         "defines": defines,
         "mean_exr": mean_path.name,
         "variance_exr": var_path.name,
+        "passes_exr": passes_path.name,
+        "block": args.block,
     }
     json_path.write_text(json.dumps(meta, indent=2) + "\n")
     print(f"wrote {mean_path}, {var_path.name}, {json_path.name} in {wall:.1f} s "

@@ -24,15 +24,19 @@ pub struct Instance {
     pub emitter: Option<u32>,
 }
 
-/// A mesh triangle flattened for intersection: 48 bytes, no indirection.
+/// A BVH primitive, stored in BVH leaf order so that traversal reads it with one access: a
+/// flattened mesh triangle (48 bytes), or a marker for an analytic shape's primitive.
 #[derive(Clone, Copy)]
 struct Tri {
     p0: Vec3,
     e1: Vec3,
     e2: Vec3,
     instance: u32,
+    /// Primitive index within the instance; `ANALYTIC` set for non-mesh primitives.
     prim: u32,
 }
+
+const ANALYTIC: u32 = 1 << 31;
 
 #[derive(Clone, Copy, Debug)]
 pub struct Hit {
@@ -47,12 +51,9 @@ pub struct Scene {
     pub emitters: Vec<Arc<dyn Emitter>>,
     /// Emitters at infinity (seen by escaping rays).
     infinite: Vec<u32>,
-    tris: Vec<Tri>,
-    /// (instance, primitive) of non-mesh primitives; BVH ids past `tris.len()` index here.
-    analytic: Vec<(u32, u32)>,
+    /// Indexed by BVH primitive id.
+    prims: Vec<Tri>,
     bvh: Option<CwBvh>,
-    /// BVH primitive id → our primitive id.
-    prim_ids: Vec<u32>,
     bounds: Aabb,
 }
 
@@ -78,7 +79,16 @@ impl Scene {
                         });
                     }
                 }
-                None => analytic.extend((0..sd.shape.prim_count()).map(|k| (i, k))),
+                None => analytic.extend((0..sd.shape.prim_count()).map(|k| {
+                    assert!(k < ANALYTIC, "too many primitives in one shape");
+                    Tri {
+                        p0: Vec3::ZERO,
+                        e1: Vec3::ZERO,
+                        e2: Vec3::ZERO,
+                        instance: i,
+                        prim: k | ANALYTIC,
+                    }
+                })),
             }
             for k in 0..sd.shape.prim_count() {
                 bounds = bounds.union(sd.shape.prim_bounds(k));
@@ -114,12 +124,15 @@ impl Scene {
                 to_obvhs(b)
             })
             .collect();
-        aabbs.extend(
-            analytic
-                .iter()
-                .map(|&(i, k)| to_obvhs(instances[i as usize].shape.prim_bounds(k))),
-        );
-        let (bvh, prim_ids) = if aabbs.is_empty() {
+        aabbs.extend(analytic.iter().map(|a| {
+            to_obvhs(
+                instances[a.instance as usize]
+                    .shape
+                    .prim_bounds(a.prim & !ANALYTIC),
+            )
+        }));
+        tris.append(&mut analytic);
+        let (bvh, prims) = if aabbs.is_empty() {
             (None, Vec::new())
         } else {
             let bvh = obvhs::cwbvh::builder::build_cwbvh(
@@ -127,17 +140,19 @@ impl Scene {
                 obvhs::BvhBuildParams::fast_build(),
                 &mut std::time::Duration::default(),
             );
-            let ids = bvh.primitive_indices.clone();
-            (Some(bvh), ids)
+            let prims = bvh
+                .primitive_indices
+                .iter()
+                .map(|&i| tris[i as usize])
+                .collect();
+            (Some(bvh), prims)
         };
         Scene {
             instances,
             emitters,
             infinite,
-            tris,
-            analytic,
+            prims,
             bvh,
-            prim_ids,
             bounds,
         }
     }
@@ -150,11 +165,11 @@ impl Scene {
         obvhs::ray::Ray::new(Vec3A::from(ray.o), Vec3A::from(ray.d), 0.0, ray.tmax)
     }
 
-    /// Tests primitive `id` (our numbering); returns its hit if closer than `tmax`.
+    /// Tests BVH primitive `id`; returns its hit if closer than `tmax`.
     #[inline]
-    fn intersect_prim(&self, id: u32, ray: &Ray, tmax: f32) -> Option<(u32, u32, PrimHit)> {
-        let id = id as usize;
-        if let Some(t) = self.tris.get(id) {
+    fn intersect_prim(&self, id: usize, ray: &Ray, tmax: f32) -> Option<(u32, u32, PrimHit)> {
+        let t = &self.prims[id];
+        if t.prim & ANALYTIC == 0 {
             intersect_triangle(ray.o, ray.d, t.p0, t.e1, t.e2, tmax).map(|(th, b1, b2)| {
                 (
                     t.instance,
@@ -166,12 +181,12 @@ impl Scene {
                 )
             })
         } else {
-            let (i, k) = self.analytic[id - self.tris.len()];
+            let k = t.prim & !ANALYTIC;
             let r = Ray { tmax, ..*ray };
-            self.instances[i as usize]
+            self.instances[t.instance as usize]
                 .shape
                 .intersect(k, &r)
-                .map(|h| (i, k, h))
+                .map(|h| (t.instance, k, h))
         }
     }
 
@@ -180,7 +195,7 @@ impl Scene {
         let mut best: Option<Hit> = None;
         let mut hit = obvhs::ray::RayHit::none();
         bvh.ray_traverse(Self::obvhs_ray(ray), &mut hit, |r, id| {
-            match self.intersect_prim(self.prim_ids[id], ray, r.tmax) {
+            match self.intersect_prim(id, ray, r.tmax) {
                 Some((instance, prim, h)) => {
                     best = Some(Hit {
                         t: h.t,
@@ -202,7 +217,7 @@ impl Scene {
             return false;
         };
         !bvh.ray_traverse_miss(Self::obvhs_ray(ray), |r, id| {
-            self.intersect_prim(self.prim_ids[id], ray, r.tmax)
+            self.intersect_prim(id, ray, r.tmax)
                 .map_or(f32::INFINITY, |h| h.2.t)
         })
     }

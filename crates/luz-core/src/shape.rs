@@ -87,6 +87,8 @@ pub struct Mesh {
     pub triangles: Vec<[u32; 3]>,
     pub face_normals: bool,
     pub flip_normals: bool,
+    /// Unit face normals (flipped with `flip_normals`).
+    face_n: Vec<Vec3>,
     /// Cumulative triangle areas for area sampling.
     area_cdf: Vec<f32>,
     area: f32,
@@ -139,11 +141,15 @@ impl Mesh {
             })
         };
         let mut area_cdf = Vec::with_capacity(triangles.len());
+        let mut face_n = Vec::with_capacity(triangles.len());
+        let sign = if flip_normals { -1.0 } else { 1.0 };
         let mut acc = 0.0f64;
         for t in &triangles {
             let [a, b, c] = t.map(|i| positions[i as usize]);
-            acc += 0.5 * (b - a).cross(c - a).length() as f64;
+            let cr = (b - a).cross(c - a);
+            acc += 0.5 * cr.length() as f64;
             area_cdf.push(acc as f32);
+            face_n.push(cr.normalize_or_zero() * sign);
         }
         let area = acc as f32;
         if !(area > 0.0) {
@@ -156,6 +162,7 @@ impl Mesh {
             triangles,
             face_normals,
             flip_normals,
+            face_n,
             area_cdf,
             area,
         })
@@ -172,7 +179,7 @@ impl Mesh {
         let b0 = 1.0 - b.x - b.y;
         let p = b0 * p0 + b.x * p1 + b.y * p2;
         let sign = if self.flip_normals { -1.0 } else { 1.0 };
-        let mut ng = (p1 - p0).cross(p2 - p0).normalize_or_zero() * sign;
+        let mut ng = self.face_n[prim as usize];
         let ns = match &self.normals {
             Some(ns) => {
                 let [n0, n1, n2] = idx.map(|i| ns[i as usize]);
@@ -296,11 +303,28 @@ impl Shape for Mesh {
             0.5
         };
         let b = square_to_uniform_triangle(Vec2::new(ux, u.y));
-        let g = self.geom_at(i as u32, b);
+        // Only what emitters need: position, the normal on the shading side, and uv.
+        let idx = self.triangles[i];
+        let [p0, p1, p2] = idx.map(|k| self.positions[k as usize]);
+        let b0 = 1.0 - b.x - b.y;
+        let mut n = self.face_n[i];
+        if let Some(ns) = &self.normals {
+            let sign = if self.flip_normals { -1.0 } else { 1.0 };
+            let [n0, n1, n2] = idx.map(|k| ns[k as usize]);
+            if n.dot((b0 * n0 + b.x * n1 + b.y * n2) * sign) < 0.0 {
+                n = -n;
+            }
+        }
+        let uv = match &self.uvs {
+            Some(t) => {
+                b0 * t[idx[0] as usize] + b.x * t[idx[1] as usize] + b.y * t[idx[2] as usize]
+            }
+            None => b,
+        };
         PositionSample {
-            p: g.p,
-            n: g.ng,
-            uv: g.uv,
+            p: b0 * p0 + b.x * p1 + b.y * p2,
+            n,
+            uv,
             pdf_area: 1.0 / self.area,
         }
     }

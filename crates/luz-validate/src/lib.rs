@@ -1,0 +1,305 @@
+//! Statistics for checking a render against a reference.
+//!
+//! The bias test compares block means, as Mitsuba 3's `test_renders.py` compares pixels: each
+//! side provides several *independent* estimates of every block (renders with different seeds),
+//! so that each side's variance — pixel correlations from the reconstruction filter included — is
+//! measured, not assumed. Every block and channel gets a Welch t-test; the family of tests is held
+//! at significance α by the Bonferroni correction (each test at α / number of tests).
+
+use luz_render::image_io::Image;
+use statrs::distribution::{ContinuousCDF, StudentsT};
+use std::path::Path;
+
+/// Per-block channel means of one image, row-major over a `cols × rows` grid.
+#[derive(Clone, Debug)]
+pub struct Blocks {
+    pub cols: usize,
+    pub rows: usize,
+    pub means: Vec<[f64; 3]>,
+}
+
+/// Means over `block × block` pixel squares (trailing partial blocks dropped).
+pub fn block_means(img: &Image, block: u32) -> Blocks {
+    let (cols, rows) = ((img.width / block) as usize, (img.height / block) as usize);
+    let mut means = vec![[0.0f64; 3]; cols * rows];
+    for by in 0..rows {
+        for bx in 0..cols {
+            let m = &mut means[by * cols + bx];
+            for y in 0..block {
+                for x in 0..block {
+                    let p = img.pixel(bx as u32 * block + x, by as u32 * block + y);
+                    for c in 0..3 {
+                        m[c] += p[c] as f64;
+                    }
+                }
+            }
+            let n = (block * block) as f64;
+            for v in m.iter_mut() {
+                *v /= n;
+            }
+        }
+    }
+    Blocks { cols, rows, means }
+}
+
+/// Merges `factor × factor` neighbouring blocks into one.
+pub fn coarsen(b: &Blocks, factor: usize) -> Blocks {
+    let (cols, rows) = (b.cols / factor, b.rows / factor);
+    let mut means = vec![[0.0f64; 3]; cols * rows];
+    for y in 0..rows * factor {
+        for x in 0..cols * factor {
+            let src = b.means[y * b.cols + x];
+            let dst = &mut means[(y / factor) * cols + x / factor];
+            for c in 0..3 {
+                dst[c] += src[c] / (factor * factor) as f64;
+            }
+        }
+    }
+    Blocks { cols, rows, means }
+}
+
+/// Splits an image of block means stacked vertically (pass after pass, as
+/// `validation/reference.py` writes `NAME.passes.exr`) into one [`Blocks`] per pass.
+pub fn split_passes(img: &Image, passes: usize) -> Result<Vec<Blocks>, String> {
+    if passes == 0 || img.height as usize % passes != 0 {
+        return Err(format!(
+            "{} rows do not split into {passes} passes",
+            img.height
+        ));
+    }
+    let rows = img.height as usize / passes;
+    let cols = img.width as usize;
+    Ok((0..passes)
+        .map(|k| Blocks {
+            cols,
+            rows,
+            means: (0..rows * cols)
+                .map(|i| {
+                    let p = img.pixel((i % cols) as u32, (k * rows + i / cols) as u32);
+                    [p[0] as f64, p[1] as f64, p[2] as f64]
+                })
+                .collect(),
+        })
+        .collect())
+}
+
+/// The outcome of [`bias_test`].
+#[derive(Clone, Debug)]
+pub struct BiasReport {
+    /// Familywise significance level.
+    pub alpha: f64,
+    /// Number of (block, channel) tests.
+    pub tests: usize,
+    /// Tests whose p-value fell below α / tests: (block x, block y, channel, p, mean a, mean b).
+    pub failures: Vec<(usize, usize, usize, f64, f64, f64)>,
+    /// Smallest p-value and where.
+    pub min_p: f64,
+    pub min_at: (usize, usize, usize),
+}
+
+impl BiasReport {
+    pub fn passed(&self) -> bool {
+        self.failures.is_empty()
+    }
+}
+
+fn mean_var(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len() as f64;
+    let m = xs.iter().sum::<f64>() / n;
+    let v = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1.0);
+    (m, v)
+}
+
+/// Two-sided Welch t-test of equal means for samples summarized by (mean, variance, count).
+pub fn welch_p(ma: f64, va: f64, na: usize, mb: f64, vb: f64, nb: usize) -> f64 {
+    let (sa, sb) = (va / na as f64, vb / nb as f64);
+    let se2 = sa + sb;
+    if se2 <= 0.0 {
+        return if ma == mb { 1.0 } else { 0.0 };
+    }
+    let t = (ma - mb) / se2.sqrt();
+    // Welch–Satterthwaite degrees of freedom.
+    let df = se2 * se2 / (sa * sa / (na as f64 - 1.0) + sb * sb / (nb as f64 - 1.0));
+    let dist = StudentsT::new(0.0, 1.0, df.max(1.0)).expect("valid t distribution");
+    2.0 * dist.cdf(-t.abs())
+}
+
+/// Tests whether two sets of independent block estimates have the same block means.
+/// `a` and `b` each need at least two estimates of the same grid.
+pub fn bias_test(a: &[Blocks], b: &[Blocks], alpha: f64) -> BiasReport {
+    assert!(
+        a.len() >= 2 && b.len() >= 2,
+        "each side needs at least two independent estimates"
+    );
+    let (cols, rows) = (a[0].cols, a[0].rows);
+    assert!(
+        a.iter().chain(b).all(|x| x.cols == cols && x.rows == rows),
+        "block grids differ"
+    );
+    let tests = cols * rows * 3;
+    let threshold = alpha / tests as f64;
+    let mut report = BiasReport {
+        alpha,
+        tests,
+        failures: Vec::new(),
+        min_p: 1.0,
+        min_at: (0, 0, 0),
+    };
+    for i in 0..cols * rows {
+        for c in 0..3 {
+            let xa: Vec<f64> = a.iter().map(|x| x.means[i][c]).collect();
+            let xb: Vec<f64> = b.iter().map(|x| x.means[i][c]).collect();
+            let (ma, va) = mean_var(&xa);
+            let (mb, vb) = mean_var(&xb);
+            let p = welch_p(ma, va, xa.len(), mb, vb, xb.len());
+            let at = (i % cols, i / cols, c);
+            if p < report.min_p {
+                report.min_p = p;
+                report.min_at = at;
+            }
+            if p < threshold {
+                report.failures.push((at.0, at.1, c, p, ma, mb));
+            }
+        }
+    }
+    report
+}
+
+/// Relative mean squared error of `img` against `reference`: mean over pixels and channels of
+/// (x − r)² / (r² + ε), ε = 1e-2 (the usual guard for dark pixels).
+pub fn rel_mse(img: &Image, reference: &Image) -> f64 {
+    let mut sum = 0.0;
+    let mut n = 0usize;
+    for (p, r) in img
+        .data
+        .chunks(img.channels)
+        .zip(reference.data.chunks(reference.channels))
+    {
+        for c in 0..3 {
+            let (x, r) = (p[c] as f64, r[c] as f64);
+            sum += (x - r) * (x - r) / (r * r + 1e-2);
+            n += 1;
+        }
+    }
+    sum / n as f64
+}
+
+/// sha256 of a scene file and every file it references (`<string name="filename">`), as
+/// `validation/mitsuba_common.py::scene_hash` computes it, to detect stale references.
+pub fn scene_hash(xml: &Path) -> Result<String, String> {
+    use sha2::{Digest, Sha256};
+    let bytes = std::fs::read(xml).map_err(|e| format!("cannot read '{}': {e}", xml.display()))?;
+    let text = String::from_utf8_lossy(&bytes).into_owned();
+    let doc = roxmltree::Document::parse(&text).map_err(|e| e.to_string())?;
+    let dir = xml.parent().unwrap_or(Path::new("."));
+    let mut h = Sha256::new();
+    h.update(&bytes);
+    let mut seen = Vec::new();
+    for n in doc
+        .descendants()
+        .filter(|n| n.has_tag_name("string") && n.attribute("name") == Some("filename"))
+    {
+        let Some(v) = n.attribute("value") else {
+            continue;
+        };
+        let p = dir.join(v);
+        let key = p.canonicalize().unwrap_or(p.clone());
+        if seen.contains(&key) {
+            continue;
+        }
+        seen.push(key);
+        h.update(b"\0file\0");
+        match std::fs::read(&p) {
+            Ok(b) => h.update(&b),
+            Err(_) => h.update(b"\0missing\0"),
+        }
+    }
+    Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A `w × h` image whose pixels are `base` plus Gaussian-ish noise of std `sigma`.
+    fn noisy(w: u32, h: u32, base: f32, sigma: f32, seed: u64) -> Image {
+        let mut s = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+        let mut next = || {
+            // Sum of 12 uniforms: approximately normal with unit variance.
+            let mut acc = 0.0f32;
+            for _ in 0..12 {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                acc += (s >> 40) as f32 / (1u64 << 24) as f32;
+            }
+            acc - 6.0
+        };
+        let data = (0..w * h * 4)
+            .map(|i| {
+                if i % 4 == 3 {
+                    1.0
+                } else {
+                    base + sigma * next()
+                }
+            })
+            .collect();
+        Image {
+            width: w,
+            height: h,
+            channels: 4,
+            data,
+        }
+    }
+
+    fn estimates(base: f32, seed0: u64) -> Vec<Blocks> {
+        (0..8)
+            .map(|k| block_means(&noisy(64, 64, base, 0.2, seed0 + k), 8))
+            .collect()
+    }
+
+    #[test]
+    fn equal_means_pass_and_a_two_percent_shift_fails() {
+        let a = estimates(1.0, 0);
+        let b = estimates(1.0, 100);
+        let same = bias_test(&a, &b, 0.01);
+        assert!(same.passed(), "{:?}", same.failures);
+        assert_eq!(same.tests, 8 * 8 * 3);
+        let dark = estimates(0.98, 200);
+        let shifted = bias_test(&a, &dark, 0.01);
+        assert!(
+            !shifted.passed(),
+            "a 2% darkening must be detected (min p {})",
+            shifted.min_p
+        );
+    }
+
+    #[test]
+    fn coarsen_averages_and_split_passes_inverts_stacking() {
+        let img = noisy(32, 32, 0.5, 0.1, 7);
+        let b8 = block_means(&img, 8);
+        let b16 = coarsen(&b8, 2);
+        let direct = block_means(&img, 16);
+        for (x, y) in b16.means.iter().zip(&direct.means) {
+            for c in 0..3 {
+                assert!((x[c] - y[c]).abs() < 1e-9);
+            }
+        }
+        let stacked = Image {
+            width: 2,
+            height: 4,
+            channels: 4,
+            data: (0..32).map(|i| i as f32).collect(),
+        };
+        let passes = split_passes(&stacked, 2).unwrap();
+        assert_eq!(passes.len(), 2);
+        assert_eq!(passes[1].means[0][0], 16.0);
+    }
+
+    #[test]
+    fn welch_matches_a_known_value() {
+        // Variances 1.25 over n = 10 a side: standard error 0.5, t = 2, df = 18, two-sided p ≈ 0.0608.
+        let p = welch_p(1.0, 1.25, 10, 0.0, 1.25, 10);
+        assert!((p - 0.0608).abs() < 1e-3, "{p}");
+    }
+}
