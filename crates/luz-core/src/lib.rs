@@ -37,7 +37,7 @@ pub fn luminance(c: Rgb) -> f32 {
 
 /// Declares a plugin registry: one line per plugin gives its module and the names it is known by.
 ///
-/// ```ignore
+/// ```text
 /// luz_core::plugin_registry! { "bsdf", Arc<dyn Bsdf>;
 ///     diffuse => ["diffuse", "lambert"],
 /// }

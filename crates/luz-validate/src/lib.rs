@@ -61,7 +61,7 @@ pub fn coarsen(b: &Blocks, factor: usize) -> Blocks {
 /// Splits an image of block means stacked vertically (pass after pass, as
 /// `validation/reference.py` writes `NAME.passes.exr`) into one [`Blocks`] per pass.
 pub fn split_passes(img: &Image, passes: usize) -> Result<Vec<Blocks>, String> {
-    if passes == 0 || img.height as usize % passes != 0 {
+    if passes == 0 || !(img.height as usize).is_multiple_of(passes) {
         return Err(format!(
             "{} rows do not split into {passes} passes",
             img.height

@@ -99,8 +99,8 @@ impl Integrator for PathIntegrator {
             let r = si.ref_point();
             let u_sel = sampler.next_1d();
             let u_em = sampler.next_2d();
-            if si.bsdf.flags().has_smooth() {
-                if let Some(es) = scene.sample_emitter(&r, u_sel, u_em) {
+            if si.bsdf.flags().has_smooth()
+                && let Some(es) = scene.sample_emitter(&r, u_sel, u_em) {
                     let f = si.bsdf_eval(&ctx, es.d);
                     if f != Rgb::ZERO {
                         counters.rays += 1;
@@ -110,7 +110,6 @@ impl Integrator for PathIntegrator {
                         }
                     }
                 }
-            }
 
             // BSDF sampling.
             let u1 = sampler.next_1d();
