@@ -6,6 +6,8 @@
 use luz_core::bsdf::Bsdf;
 use std::sync::Arc;
 
+pub mod fresnel;
+
 luz_core::plugin_registry! { "bsdf", Arc<dyn Bsdf>;
     diffuse => ["diffuse", "lambert"],
     twosided => ["twosided"],
