@@ -52,7 +52,11 @@ fn light_below_a_surface_never_reaches_the_side_above() {
     let quad = write_bent_quad(&dir);
     let xml = quad_scene(&quad, -1.0, &sensor("0, 0, 4", "0, 0, 0", 24));
     let img = render_str(&xml, 16, 0).image;
-    let max = img.data.chunks(4).map(|p| p[0].max(p[1]).max(p[2])).fold(0.0f32, f32::max);
+    let max = img
+        .data
+        .chunks(4)
+        .map(|p| p[0].max(p[1]).max(p[2]))
+        .fold(0.0f32, f32::max);
     assert_eq!(max, 0.0, "light leaked through the surface");
 }
 
@@ -74,7 +78,10 @@ fn grazing_views_below_the_shading_horizon_are_not_black() {
             }
         }
     }
-    assert!(seen > 40, "the quad must cover part of the image ({seen} pixels)");
+    assert!(
+        seen > 40,
+        "the quad must cover part of the image ({seen} pixels)"
+    );
     assert_eq!(black, 0, "{black} of {seen} quad pixels are black");
     assert_eq!(out.stats.nonfinite, 0);
 }

@@ -25,6 +25,9 @@ pub struct Diffuse {
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
     let reflectance = props.texture("reflectance", Vec3::splat(0.5))?;
+    if !(reflectance.mean().min_element() >= 0.0) {
+        return Err(props.error("reflectance", "must be non-negative"));
+    }
     if reflectance.max() > 1.0 {
         props.warn("reflectance above 1 reflects more light than it receives");
     }

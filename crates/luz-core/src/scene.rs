@@ -162,7 +162,11 @@ impl Scene {
     }
 
     fn obvhs_ray(ray: &Ray) -> obvhs::ray::Ray {
-        obvhs::ray::Ray::new(Vec3A::from(ray.o), Vec3A::from(ray.d), 0.0, ray.tmax)
+        // `+ 0.0` turns −0.0 components into +0.0: obvhs inverts −0.0 to −1/ε while its
+        // traversal takes the octant from the sign bit, and such rays (e.g. exactly along an
+        // axis) would miss everything.
+        let d = ray.d + Vec3::ZERO;
+        obvhs::ray::Ray::new(Vec3A::from(ray.o), Vec3A::from(d), 0.0, ray.tmax)
     }
 
     /// Tests BVH primitive `id`; returns its hit if closer than `tmax`.

@@ -28,7 +28,7 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Emitter>> {
     let Some(radiance) = props.texture_opt("radiance")? else {
         return Err(Error::at(&props.pos, "<emitter type=\"area\"> needs the parameter 'radiance'"));
     };
-    if radiance.max() < 0.0 || !radiance.mean().is_finite() {
+    if !(radiance.mean().min_element() >= 0.0) || !radiance.mean().is_finite() {
         return Err(props.error("radiance", "must be finite and non-negative"));
     }
     Ok(Box::new(AreaLight { radiance, shape: None }))

@@ -69,23 +69,6 @@ pub struct FilmSpec {
     pub sample_border: bool,
 }
 
-impl Default for FilmSpec {
-    fn default() -> Self {
-        FilmSpec {
-            width: 768,
-            height: 576,
-            crop_x: 0,
-            crop_y: 0,
-            crop_width: 768,
-            crop_height: 576,
-            filter: Rfilter::Gaussian { stddev: 0.5 },
-            pixel_format: PixelFormat::Rgba,
-            component_format: ComponentFormat::Float32,
-            sample_border: false,
-        }
-    }
-}
-
 /// Weighted sums for a rectangle of pixels: (r, g, b, alpha, weight) each.
 #[derive(Clone)]
 pub struct Block {

@@ -38,7 +38,13 @@ pub struct SensorDesc {
 pub fn film_and_sampler(props: &mut Props) -> Result<(FilmSpec, SamplerSpec)> {
     let film = match props.take_other::<FilmSpec>("film")? {
         Some((f, _)) => f,
-        None => FilmSpec::default(),
+        // The plugin's own defaults, so that no <film> means the same as <film type="hdrfilm"/>.
+        None => crate::films::hdrfilm::create(&mut Props::new(
+            "film",
+            "hdrfilm",
+            props.pos.clone(),
+            &props.base_dir,
+        ))?,
     };
     let sampler = match props.take_other::<SamplerSpec>("sampler")? {
         Some((s, _)) => s,

@@ -140,7 +140,10 @@ impl<'a> Loader<'a> {
                 ));
             }
             let value = if let Some(k) = self.defines.iter().rposition(|(k, _)| k == name) {
-                self.used_defines[k] = true;
+                // The last -D of a name wins; the earlier ones are used up too.
+                for (used, (d, _)) in self.used_defines.iter_mut().zip(self.defines) {
+                    *used |= d == name;
+                }
                 self.defines[k].1.clone()
             } else if let Some(v) = self.defaults.get(name) {
                 v.clone()
@@ -188,7 +191,7 @@ impl<'a> Loader<'a> {
         }
         self.check_attrs(root, &["version"])?;
         let version = self.required(root, "version")?;
-        if !version.split('.').next().is_some_and(|m| m == "3") {
+        if version.split('.').next().is_none_or(|m| m != "3") {
             return Err(self.err(root, format!("scene version '{version}' is not supported; luz reads Mitsuba 3 scenes (version=\"3.0.0\")")));
         }
         // Defaults first, wherever they are among the scene's children.
@@ -244,7 +247,7 @@ impl<'a> Loader<'a> {
                         _ => unreachable!("emitter tags build emitters"),
                     }
                 }
-                "bsdf" | "texture" => {
+                "bsdf" | "texture" | "medium" | "phase" => {
                     let obj = self.object(c)?;
                     if c.attribute("id").is_none() {
                         self.warnings.push(format!(
@@ -268,10 +271,13 @@ impl<'a> Loader<'a> {
             }
         }
         if let Some(k) = self.used_defines.iter().position(|u| !u) {
-            return Err(Error::new(format!(
-                "-D {}={}: the scene has no parameter '${}'",
-                self.defines[k].0, self.defines[k].1, self.defines[k].0
-            )));
+            return Err(self.err(
+                root,
+                format!(
+                    "-D {}={}: the scene has no parameter '${}'",
+                    self.defines[k].0, self.defines[k].1, self.defines[k].0
+                ),
+            ));
         }
         let Some(sensor) = sensor else {
             return Err(self.err(root, "the scene has no <sensor>"));
@@ -403,6 +409,20 @@ impl<'a> Loader<'a> {
                 let id = self.required(c, "id")?;
                 let name = self.attr(c, "name")?;
                 let Some((_, rtag, rplugin, v)) = self.named.get(&id) else {
+                    if let Some(other) = self
+                        .doc
+                        .descendants_with_id(&id)
+                        .find(|o| o.tag_name().name() != "ref" && self.doc.precedes(*o, c))
+                    {
+                        return Err(self.err(
+                            c,
+                            format!(
+                                "<ref id=\"{id}\">: the <{}> with this id at {} cannot be referenced; only <bsdf> objects can",
+                                other.tag_name().name(),
+                                self.pos(other)
+                            ),
+                        ));
+                    }
                     return Err(self.err(
                         c,
                         format!(
@@ -469,15 +489,10 @@ impl<'a> Loader<'a> {
 
     fn number(&mut self, n: Node, attr: &str) -> Result<f64> {
         let s = self.required(n, attr)?;
-        let v = self.numbers(n, &s, &format!("<{} {attr}>", n.tag_name().name()))?;
+        let what = describe(n, attr, &s);
+        let v = self.numbers(n, &s, &what)?;
         if v.len() != 1 {
-            return Err(self.err(
-                n,
-                format!(
-                    "<{} {attr}=\"{s}\">: expected one number",
-                    n.tag_name().name()
-                ),
-            ));
+            return Err(self.err(n, format!("{what}: expected one number")));
         }
         Ok(v[0])
     }
@@ -488,14 +503,12 @@ impl<'a> Loader<'a> {
             if ["x", "y", "z"].iter().any(|a| n.attribute(*a).is_some()) {
                 return Err(self.err(n, "give either 'value' or x/y/z, not both"));
             }
-            let v = self.numbers(n, &v, &format!("<{}>", n.tag_name().name()))?;
+            let what = describe(n, "value", &v);
+            let v = self.numbers(n, &v, &what)?;
             return match v.len() {
                 3 => Ok([v[0], v[1], v[2]]),
                 1 if allow_scalar => Ok([v[0]; 3]),
-                k => Err(self.err(
-                    n,
-                    format!("<{}>: expected 3 numbers, found {k}", n.tag_name().name()),
-                )),
+                k => Err(self.err(n, format!("{what}: expected 3 numbers, found {k}"))),
             };
         }
         let mut out = [default; 3];
@@ -588,7 +601,13 @@ impl<'a> Loader<'a> {
                 let m = self.transform(n)?;
                 let m = m.as_mat4();
                 if !m.is_finite() || m.determinant() == 0.0 {
-                    return Err(self.err(n, "the transform is singular or not finite"));
+                    return Err(self.err(
+                        n,
+                        format!(
+                            "<transform name=\"{}\">: the transform is singular (e.g. a zero scale) or not finite",
+                            n.attribute("name").unwrap_or("")
+                        ),
+                    ));
                 }
                 Ok(Value::Transform(m))
             }
@@ -685,6 +704,15 @@ impl<'a> Loader<'a> {
             m = t * m;
         }
         Ok(m)
+    }
+}
+
+/// `<float name="radius" value="…">` or `<translate x="…">`: an attribute for messages.
+fn describe(n: Node, attr: &str, value: &str) -> String {
+    let tag = n.tag_name().name();
+    match n.attribute("name") {
+        Some(name) => format!("<{tag} name=\"{name}\" {attr}=\"{value}\">"),
+        None => format!("<{tag} {attr}=\"{value}\">"),
     }
 }
 

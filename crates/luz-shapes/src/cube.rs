@@ -5,6 +5,7 @@
 //! |----------------|-----------|----------|
 //! | `to_world`     | transform | identity |
 //! | `flip_normals` | boolean   | false    |
+//! | `face_normals` | boolean   | true     |
 
 use glam::{Vec2, Vec3};
 use luz_core::props::{Props, Result};
@@ -32,6 +33,8 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
     }
     let to_world = props.transform("to_world")?;
     let flip_normals = props.bool("flip_normals", false)?;
+    // Accepted as in Mitsuba; the faces are flat either way.
+    props.bool("face_normals", true)?;
     let mesh = Mesh::new(positions, None, Some(uvs), triangles, &to_world, true, flip_normals)
         .map_err(|e| props.error("to_world", e))?;
     Ok(Arc::new(mesh))

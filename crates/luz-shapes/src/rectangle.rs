@@ -5,6 +5,7 @@
 //! |----------------|-----------|----------|
 //! | `to_world`     | transform | identity |
 //! | `flip_normals` | boolean   | false    |
+//! | `face_normals` | boolean   | true     |
 //!
 //! ```xml
 //! <shape type="rectangle"><transform name="to_world"><scale value="2"/></transform></shape>
@@ -25,6 +26,8 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
     };
     let to_world = props.transform("to_world")?;
     let flip_normals = props.bool("flip_normals", false)?;
+    // Accepted as in Mitsuba; the faces are flat either way.
+    props.bool("face_normals", true)?;
     let mesh = luz_core::shape::Mesh::new(data.positions, None, data.uvs, data.triangles, &to_world, true, flip_normals)
         .map_err(|e| props.error("to_world", e))?;
     Ok(Arc::new(mesh))

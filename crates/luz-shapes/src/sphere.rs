@@ -167,7 +167,9 @@ mod tests {
         let h = s.intersect(0, &ray).unwrap();
         let g = s.surface(0, &ray, &h);
         assert!(((g.p - c).length() - 0.5).abs() < 4e-3);
-        assert!(g.ng.z > 0.9);
+        // The hit is at local (0.1, 0.2, √(0.25 − 0.05)) on the radius-0.5 sphere.
+        let expected = Vec3::new(0.1, 0.2, 0.2f32.sqrt()) / 0.5;
+        assert!((g.ng - expected).length() < 1e-2, "{}", g.ng);
     }
 
     #[test]

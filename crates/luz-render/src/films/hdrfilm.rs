@@ -22,15 +22,20 @@ pub fn create(props: &mut Props) -> Result<FilmSpec> {
         return Err(props.error(name, "the film must be at least 1×1 pixels"));
     }
     if width > 1 << 15 || height > 1 << 15 {
-        return Err(props.error("width", "films larger than 32768 pixels per side are not supported"));
+        let name = if width > 1 << 15 { "width" } else { "height" };
+        return Err(props.error(name, "films larger than 32768 pixels per side are not supported"));
     }
     let crop_x = props.count("crop_offset_x", 0)?;
     let crop_y = props.count("crop_offset_y", 0)?;
-    let crop_width = props.count("crop_width", width.saturating_sub(crop_x))?;
-    let crop_height = props.count("crop_height", height.saturating_sub(crop_y))?;
-    if crop_width == 0 || crop_height == 0 || crop_x + crop_width > width || crop_y + crop_height > height {
+    let crop_width = props.count("crop_width", width)?;
+    let crop_height = props.count("crop_height", height)?;
+    let x_bad = crop_width == 0 || crop_x as u64 + crop_width as u64 > width as u64;
+    let y_bad = crop_height == 0 || crop_y as u64 + crop_height as u64 > height as u64;
+    if x_bad || y_bad {
+        // Located at the size if given, else at the offset, of the axis that is out.
+        let (size, offset) = if x_bad { ("crop_width", "crop_offset_x") } else { ("crop_height", "crop_offset_y") };
         return Err(props.error(
-            "crop_width",
+            if props.has(size) { size } else { offset },
             format!("crop window {crop_width}×{crop_height} at ({crop_x}, {crop_y}) must be non-empty and inside the {width}×{height} film"),
         ));
     }

@@ -27,7 +27,7 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
     let shading = props.count("shading_samples", 1)?;
     let emitter_samples = props.count("emitter_samples", shading)?;
     let bsdf_samples = props.count("bsdf_samples", shading)?;
-    if emitter_samples + bsdf_samples == 0 {
+    if emitter_samples == 0 && bsdf_samples == 0 {
         return Err(props.error("shading_samples", "at least one emitter or BSDF sample is needed"));
     }
     let hide_emitters = props.bool("hide_emitters", false)?;

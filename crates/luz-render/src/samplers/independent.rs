@@ -14,5 +14,6 @@ pub fn create(props: &mut Props) -> Result<SamplerSpec> {
         return Err(props.error("sample_count", "must be at least 1"));
     }
     let seed = props.int("seed", 0)?;
-    Ok(SamplerSpec { sample_count, seed: seed as u64 })
+    let seed = u64::try_from(seed).map_err(|_| props.error("seed", format!("must be non-negative, got {seed}")))?;
+    Ok(SamplerSpec { sample_count, seed })
 }

@@ -84,11 +84,10 @@ fn finish(
     if !(near > 0.0 && far > near) {
         return Err(props.error("near_clip", format!("need 0 < near_clip < far_clip, got {near} and {far}")));
     }
-    if let Some(fd) = props.float_opt("focus_distance")? {
-        if !(fd > 0.0) {
+    if let Some(fd) = props.float_opt("focus_distance")?
+        && !(fd > 0.0) {
             return Err(props.error("focus_distance", "must be positive"));
         }
-    }
     let offset = Vec2::new(props.float("principal_point_offset_x", 0.0)?, props.float("principal_point_offset_y", 0.0)?);
     let aspect = film.width as f32 / film.height as f32;
     let tan_x = (0.5 * x_fov.to_radians()).tan();
