@@ -16,6 +16,7 @@ import json
 import os
 import platform
 import re
+import resource
 import statistics
 import subprocess
 import sys
@@ -30,17 +31,22 @@ LUZ = ROOT / "target" / "release" / "luz"
 
 def time_luz(scene, spp, repeats, tmp):
     out = Path(tmp) / "luz.exr"
-    times, rates = [], []
+    times, rates, cpus = [], [], []
     for i in range(repeats):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         p = subprocess.run([str(LUZ), "render", str(scene), "--spp", str(spp), "--seed", str(i),
                             "-o", str(out), "-q"], capture_output=True, text=True, check=True)
         m = re.search(r"at (\d+) spp in ([0-9.]+) s .*?([0-9.]+) Msamples/s", p.stdout)
         if not m:
             raise SystemExit(f"bench.py: cannot parse luz output: {p.stdout!r}")
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpus.append(after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
         times.append(float(m.group(2)))
         rates.append(float(m.group(3)) * 1e6)
-        print(f"  luz run {i + 1}/{repeats}: {times[-1]:.3f} s", flush=True)
-    return {"median_s": statistics.median(times), "all_s": times, "samples_per_s": statistics.median(rates)}
+        print(f"  luz run {i + 1}/{repeats}: {times[-1]:.3f} s (CPU {cpus[-1]:.2f} s, including loading)",
+              flush=True)
+    return {"median_s": statistics.median(times), "all_s": times, "all_cpu_s": cpus,
+            "samples_per_s": statistics.median(rates)}
 
 
 def main(argv=None):
@@ -68,24 +74,30 @@ def main(argv=None):
         luz2 = time_luz(args.scene, args.spp, args.repeats, tmp)
     all_luz = luz["all_s"] + luz2["all_s"]
     luz_median = statistics.median(all_luz)
+    luz_cpu = statistics.median(luz["all_cpu_s"] + luz2["all_cpu_s"])
     result = {
         "scene": str(args.scene),
         "spp": args.spp,
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "date": time.strftime("%Y-%m-%d %H:%M")},
-        "luz": {"median_s": luz_median, "all_s": all_luz},
+        "luz": {"median_s": luz_median, "all_s": all_luz, "median_cpu_s": luz_cpu},
         "mitsuba": mitsuba,
         "ratio_luz_over_mitsuba": {v: luz_median / r["median_s"] for v, r in mitsuba.items()},
+        "cpu_ratio_luz_over_mitsuba": {v: luz_cpu / statistics.median(r["all_cpu_s"]) for v, r in mitsuba.items()},
     }
     Path(f"{out}.json").write_text(json.dumps(result, indent=2) + "\n")
     lines = [f"# {args.scene.name}: luz vs Mitsuba 3 at {args.spp} spp", "",
              f"{os.cpu_count()} cores, {result['machine']['date']}; medians over the repeats "
              "(luz timed before and after Mitsuba); render time only (scene loading and LLVM "
              "kernel compilation excluded).", "",
-             "| renderer | median s | all s | luz time / this |", "|---|---|---|---|",
-             f"| luz | {luz_median:.3f} | {', '.join(f'{t:.2f}' for t in all_luz)} | 1 |"]
+             "CPU seconds are user+system time of the render (luz's include its scene loading), the "
+             "measure that holds when the machine is shared.", "",
+             "| renderer | median wall s | all wall s | median CPU s | luz wall / this | luz CPU / this |",
+             "|---|---|---|---|---|---|",
+             f"| luz | {luz_median:.3f} | {', '.join(f'{t:.2f}' for t in all_luz)} | {luz_cpu:.2f} | 1 | 1 |"]
     for v, r in mitsuba.items():
+        mcpu = statistics.median(r["all_cpu_s"])
         lines.append(f"| Mitsuba {v} | {r['median_s']:.3f} | {', '.join(f'{t:.2f}' for t in r['all_s'])} | "
-                     f"{luz_median / r['median_s']:.3f} |")
+                     f"{mcpu:.2f} | {luz_median / r['median_s']:.3f} | {luz_cpu / mcpu:.3f} |")
     Path(f"{out}.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
