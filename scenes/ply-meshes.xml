@@ -2,7 +2,7 @@
 <!--
   Shading of ply meshes, left to right:
   1. binary PLY with vertex normals: smooth shading from the file's normals;
-  2. ASCII PLY without normals (quads): smooth shading from vertex normals averaged from the faces
+  2. ASCII PLY without normals (triangles; Mitsuba 3 reads no quads from ASCII PLY): smooth shading from vertex normals averaged from the faces
      (angle-weighted, as Mitsuba 3 recomputes them);
   3. the same file with face_normals="true": flat shading;
   4. an analytic sphere for comparison.
@@ -36,12 +36,12 @@
         <ref id="clay"/>
     </shape>
     <shape type="ply">
-        <string name="filename" value="meshes/sphere_nonormals.ply"/>
+        <string name="filename" value="meshes/sphere_nonormals_tris.ply"/>
         <transform name="to_world"><scale value="0.55"/><translate x="-0.6" y="0.55" z="0"/></transform>
         <ref id="clay"/>
     </shape>
     <shape type="ply">
-        <string name="filename" value="meshes/sphere_nonormals.ply"/>
+        <string name="filename" value="meshes/sphere_nonormals_tris.ply"/>
         <boolean name="face_normals" value="true"/>
         <transform name="to_world"><scale value="0.55"/><translate x="0.6" y="0.55" z="0"/></transform>
         <ref id="clay"/>

@@ -1892,3 +1892,18 @@ fn rays_with_negative_zero_components_hit() {
         "(-0, -0, -1) should hit like (0, 0, -1)"
     );
 }
+
+#[test]
+fn the_default_bsdf_is_grey_diffuse_but_black_on_emitters() {
+    // Mitsuba 3: a shape without a BSDF gets diffuse 0.5, an emitting one diffuse 0 (its
+    // surface reflects nothing).
+    let l = load(&scene(
+        r#"<shape type="rectangle"/>
+<shape type="rectangle"><transform name="to_world"><translate z="-3"/></transform>
+    <emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>"#,
+    ));
+    let (ctx, sp) = (BsdfContext::default(), ShadingPoint::default());
+    let f = |i: usize| l.scene.instances[i].bsdf.eval(&ctx, &sp, Vec3::Z, Vec3::Z);
+    assert!((f(0).x - 0.5 / std::f32::consts::PI).abs() < 1e-6);
+    assert_eq!(f(1), Vec3::ZERO);
+}
