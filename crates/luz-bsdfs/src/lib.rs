@@ -7,8 +7,12 @@ use luz_core::bsdf::Bsdf;
 use std::sync::Arc;
 
 pub mod fresnel;
+pub mod microfacet;
+mod conductor_presets;
 
 luz_core::plugin_registry! { "bsdf", Arc<dyn Bsdf>;
     diffuse => ["diffuse", "lambert"],
     twosided => ["twosided"],
+    conductor => ["conductor"],
+    roughconductor => ["roughconductor"],
 }

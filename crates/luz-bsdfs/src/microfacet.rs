@@ -1,0 +1,949 @@
+//! Microfacet normal distributions with Smith shadowing-masking, as Mitsuba 3's
+//! `MicrofacetDistribution`: shared by the rough models (`roughconductor`, and `roughplastic`,
+//! `roughdielectric`).
+//!
+//! | parameter            | type    | default    | meaning                                              |
+//! |----------------------|---------|------------|------------------------------------------------------|
+//! | `distribution`       | string  | `beckmann` | `beckmann` or `ggx` (case-insensitive, as Mitsuba)   |
+//! | `alpha`              | float   | 0.1        | isotropic roughness α                                 |
+//! | `alpha_u`, `alpha_v` | float   | —          | anisotropic roughness along the tangent (s) and the bitangent (t); both or neither, never with `alpha` |
+//! | `sample_visible`     | boolean | true       | sample the visible normals (lower variance)          |
+//!
+//! Roughness below [`MIN_ALPHA`] is clamped to it, as in Mitsuba (with a warning); use the smooth
+//! model for a perfect mirror.
+//!
+//! Conventions: every vector is a unit vector in the local shading frame (z = the macro-surface
+//! normal); `m` is a microfacet normal, `wi` and `wo` point away from the surface. The methods
+//! that take an incident direction (`sample`, `pdf` with visible normals) expect it in the upper
+//! hemisphere: models that can be hit from below (dielectrics) flip it first, as Mitsuba does.
+//! Nothing here returns NaN or ∞ for unit inputs: `d` is 0 for normals at or below the horizon,
+//! `smith_g1` is 0 for back-facing configurations, a degenerate sample has pdf 0.
+//!
+//! Formulas: D and the Smith G1 of Walter et al. 2007, "Microfacet Models for Refraction through
+//! Rough Surfaces" (eqs. 25, 27, 33, 34), in the anisotropic form of Heitz 2014,
+//! "Understanding the Masking-Shadowing Function" (§5.3). As in Mitsuba 3, Beckmann's G1 uses
+//! Walter's rational approximation (eq. 27, < 0.35% error) and G is the separable product
+//! G1(wi)·G1(wo). Visible-normal sampling: Heitz 2018, "Sampling the GGX Distribution of Visible
+//! Normals" (JCGT 7(4)) for GGX; for Beckmann the slope inversion of Heitz & d'Eon 2014,
+//! "Importance Sampling Microfacet-Based BSDFs using the Distribution of Visible Normals" (§4).
+
+use glam::{Vec2, Vec3};
+use luz_core::PI;
+use luz_core::props::{Props, Result};
+
+/// Smallest roughness used (Mitsuba 3 clamps to the same value).
+pub const MIN_ALPHA: f32 = 1e-4;
+
+/// The shape of the microfacet slope distribution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MicrofacetKind {
+    /// Gaussian random surface slopes (Beckmann & Spizzichino 1963).
+    Beckmann,
+    /// Trowbridge–Reitz, "GGX" (Walter et al. 2007): longer tails.
+    Ggx,
+}
+
+/// A microfacet normal distribution: D, Smith's Λ and G1, sampling and its density.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MicrofacetDistribution {
+    pub kind: MicrofacetKind,
+    /// Roughness along the tangent s (local x), ≥ [`MIN_ALPHA`].
+    pub alpha_u: f32,
+    /// Roughness along the bitangent t (local y), ≥ [`MIN_ALPHA`].
+    pub alpha_v: f32,
+    /// `sample` draws visible normals (density D_wi) instead of D(m)·cos θm.
+    pub sample_visible: bool,
+}
+
+impl MicrofacetDistribution {
+    /// A distribution; roughness below [`MIN_ALPHA`] (or NaN) becomes [`MIN_ALPHA`].
+    pub fn new(kind: MicrofacetKind, alpha_u: f32, alpha_v: f32, sample_visible: bool) -> Self {
+        MicrofacetDistribution {
+            kind,
+            alpha_u: alpha_u.max(MIN_ALPHA),
+            alpha_v: alpha_v.max(MIN_ALPHA),
+            sample_visible,
+        }
+    }
+
+    /// Reads `distribution`, `alpha` or `alpha_u` + `alpha_v`, and `sample_visible` with
+    /// Mitsuba 3's names, defaults and errors (see the module table).
+    pub fn from_props(props: &mut Props) -> Result<Self> {
+        let name = props.string("distribution", "beckmann")?.to_lowercase();
+        let kind = match name.as_str() {
+            "beckmann" => MicrofacetKind::Beckmann,
+            "ggx" => MicrofacetKind::Ggx,
+            _ => {
+                return Err(props.error(
+                    "distribution",
+                    format!("'{name}' is not supported; expected one of: beckmann, ggx"),
+                ));
+            }
+        };
+        let sample_visible = props.bool("sample_visible", true)?;
+        let (has_u, has_v) = (props.has("alpha_u"), props.has("alpha_v"));
+        let (alpha_u, alpha_v) = if has_u || has_v {
+            if !(has_u && has_v) {
+                let given = if has_u { "alpha_u" } else { "alpha_v" };
+                return Err(props.error(given, "'alpha_u' and 'alpha_v' must be given together"));
+            }
+            if props.has("alpha") {
+                return Err(props.error(
+                    "alpha",
+                    "give either 'alpha' or 'alpha_u' and 'alpha_v', not both",
+                ));
+            }
+            (read_alpha(props, "alpha_u")?, read_alpha(props, "alpha_v")?)
+        } else {
+            let a = read_alpha(props, "alpha")?;
+            (a, a)
+        };
+        Ok(Self::new(kind, alpha_u, alpha_v, sample_visible))
+    }
+
+    pub fn is_isotropic(&self) -> bool {
+        self.alpha_u == self.alpha_v
+    }
+
+    /// The normal distribution D(m) (per unit solid angle of m; ∫ D(m) cos θm dm = 1).
+    /// Zero at and below the horizon and where D·cos θm < 1e-20 (Mitsuba's cut-off).
+    pub fn d(&self, m: Vec3) -> f32 {
+        if !(m.z > 0.0) {
+            return 0.0;
+        }
+        let cos2 = m.z * m.z;
+        let (x, y) = (m.x / self.alpha_u, m.y / self.alpha_v);
+        let r = match self.kind {
+            MicrofacetKind::Beckmann => {
+                // exp(−tan²θ/α²)/(π α_u α_v cos⁴θ); beyond exponent 88 the value is < 1e-34.
+                let e = (x * x + y * y) / cos2;
+                if !(e < 88.0) {
+                    return 0.0;
+                }
+                (-e).exp() / (PI * self.alpha_u * self.alpha_v * cos2 * cos2)
+            }
+            MicrofacetKind::Ggx => {
+                let s = x * x + y * y + cos2;
+                1.0 / (PI * self.alpha_u * self.alpha_v * s * s)
+            }
+        };
+        if r * m.z > 1e-20 && r.is_finite() {
+            r
+        } else {
+            0.0
+        }
+    }
+
+    /// α²·tan²θ of `v` projected on the roughness ellipse: (α_u v_x)² + (α_v v_y)² over v_z².
+    /// Returns (numerator, v_z²).
+    fn projected_roughness(&self, v: Vec3) -> (f32, f32) {
+        let (ax, ay) = (self.alpha_u * v.x, self.alpha_v * v.y);
+        (ax * ax + ay * ay, v.z * v.z)
+    }
+
+    /// Smith's Λ(v) (Heitz 2014, §5): G1 = 1/(1 + Λ). Depends only on the direction's slope, so
+    /// Λ(v) = Λ(−v). 0 along the normal; grows to `f32::MAX` in the tangent plane.
+    pub fn lambda(&self, v: Vec3) -> f32 {
+        let (xy, z2) = self.projected_roughness(v);
+        if xy == 0.0 {
+            return 0.0;
+        }
+        let t2 = xy / z2;
+        if !t2.is_finite() {
+            return f32::MAX;
+        }
+        let l = match self.kind {
+            // (√(1 + α²tan²θ) − 1)/2, written without cancellation for small slopes.
+            MicrofacetKind::Ggx => t2 / (2.0 * (1.0 + (1.0 + t2).sqrt())),
+            MicrofacetKind::Beckmann => {
+                // Walter et al. 2007, eq. 27, with a = 1/(α tan θ); the fit dips a hair below 0
+                // just under a = 1.6.
+                let a = (z2 / xy).sqrt();
+                if a >= 1.6 {
+                    0.0
+                } else {
+                    ((1.0 - 1.259 * a + 0.396 * a * a) / (3.535 * a + 2.181 * a * a)).max(0.0)
+                }
+            }
+        };
+        l.min(f32::MAX)
+    }
+
+    /// Smith's masking of microfacet `m` seen from `v`: 1/(1 + Λ(v)), and 0 when `v` sees the
+    /// back of `m` (v·m and cos θv of opposite signs).
+    pub fn smith_g1(&self, v: Vec3, m: Vec3) -> f32 {
+        if !(v.dot(m) * v.z > 0.0) {
+            return 0.0;
+        }
+        let (xy, z2) = self.projected_roughness(v);
+        if xy == 0.0 {
+            return 1.0;
+        }
+        match self.kind {
+            MicrofacetKind::Ggx => 2.0 / (1.0 + (1.0 + xy / z2).sqrt()),
+            MicrofacetKind::Beckmann => {
+                let a = (z2 / xy).sqrt();
+                if a >= 1.6 {
+                    1.0
+                } else {
+                    ((3.535 * a + 2.181 * a * a) / (1.0 + 2.276 * a + 2.577 * a * a)).min(1.0)
+                }
+            }
+        }
+    }
+
+    /// Shadowing-masking G(wi, wo, m) = G1(wi, m)·G1(wo, m) (separable, as Mitsuba 3).
+    pub fn g(&self, wi: Vec3, wo: Vec3, m: Vec3) -> f32 {
+        self.smith_g1(wi, m) * self.smith_g1(wo, m)
+    }
+
+    /// Density of `sample(wi, ·)` at `m`, per unit solid angle of m: with visible normals
+    /// D_wi(m) = G1(wi, m)·max(0, wi·m)·D(m)/cos θi (Heitz 2014, eq. 38), else D(m)·cos θm.
+    pub fn pdf(&self, wi: Vec3, m: Vec3) -> f32 {
+        if self.sample_visible {
+            if !(wi.z > 0.0) {
+                return 0.0;
+            }
+            let d = self.d(m);
+            if d == 0.0 {
+                return 0.0;
+            }
+            (d * self.smith_g1(wi, m) * wi.dot(m).max(0.0) / wi.z).max(0.0)
+        } else {
+            self.d(m) * m.z.max(0.0)
+        }
+    }
+
+    /// Samples a microfacet normal for the incident direction `wi` (upper hemisphere) from the
+    /// unit square; returns (m, pdf(wi, m)). A pdf of 0 marks a sample to discard.
+    pub fn sample(&self, wi: Vec3, u: Vec2) -> (Vec3, f32) {
+        let m = if self.sample_visible {
+            if !(wi.z > 0.0) {
+                return (Vec3::Z, 0.0);
+            }
+            match self.kind {
+                MicrofacetKind::Ggx => self.sample_visible_ggx(wi, u),
+                MicrofacetKind::Beckmann => self.sample_visible_beckmann(wi, u),
+            }
+        } else {
+            self.sample_all(u)
+        };
+        if !m.is_finite() {
+            return (Vec3::Z, 0.0);
+        }
+        (m, self.pdf(wi, m))
+    }
+
+    /// D(m)·cos θm: the azimuth from tan φ = (α_v/α_u) tan 2πu₂ (exact for both kinds), then the
+    /// elevation for the roughness α(φ) of that azimuth (Walter et al. 2007, eqs. 28, 35).
+    fn sample_all(&self, u: Vec2) -> Vec3 {
+        let phi0 = 2.0 * PI * u.y;
+        let (sin_phi, cos_phi, alpha2) = if self.is_isotropic() {
+            let (s, c) = phi0.sin_cos();
+            (s, c, self.alpha_u * self.alpha_u)
+        } else {
+            let (s0, c0) = phi0.sin_cos();
+            let (s, c) = (self.alpha_v * s0).atan2(self.alpha_u * c0).sin_cos();
+            let (cu, sv) = (c / self.alpha_u, s / self.alpha_v);
+            (s, c, 1.0 / (cu * cu + sv * sv))
+        };
+        let ux = u.x.min(1.0 - f32::EPSILON / 2.0);
+        let tan2 = match self.kind {
+            MicrofacetKind::Beckmann => -alpha2 * (-ux).ln_1p(),
+            MicrofacetKind::Ggx => alpha2 * ux / (1.0 - ux),
+        };
+        let cos_t = 1.0 / (1.0 + tan2).sqrt();
+        let sin_t = tan2.sqrt() * cos_t;
+        Vec3::new(cos_phi * sin_t, sin_phi * sin_t, cos_t)
+    }
+
+    /// Heitz 2018: stretch wi to unit roughness, sample the projected hemisphere (a disk whose
+    /// far half is squashed by the visible fraction), unstretch the normal.
+    fn sample_visible_ggx(&self, wi: Vec3, u: Vec2) -> Vec3 {
+        let vh = Vec3::new(self.alpha_u * wi.x, self.alpha_v * wi.y, wi.z).normalize();
+        let len2 = vh.x * vh.x + vh.y * vh.y;
+        let t1 = if len2 > 0.0 {
+            Vec3::new(-vh.y, vh.x, 0.0) / len2.sqrt()
+        } else {
+            Vec3::X
+        };
+        let t2 = vh.cross(t1);
+        let r = u.x.sqrt();
+        let (sp, cp) = (2.0 * PI * u.y).sin_cos();
+        let p1 = r * cp;
+        let s = 0.5 * (1.0 + vh.z);
+        let p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * r * sp;
+        let nh = p1 * t1 + p2 * t2 + (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt() * vh;
+        Vec3::new(self.alpha_u * nh.x, self.alpha_v * nh.y, nh.z.max(0.0)).normalize()
+    }
+
+    /// Heitz & d'Eon 2014: stretch wi to unit roughness and rotate it into the xz-plane; there
+    /// the visible slopes (x̃, ỹ) of the unit Beckmann surface are independent, with densities
+    /// ∝ max(0, cos θ − x̃ sin θ)·e^{−x̃²} and ∝ e^{−ỹ²}; invert both CDFs, rotate back and
+    /// unstretch. m = (−x, −y, 1)/‖·‖.
+    fn sample_visible_beckmann(&self, wi: Vec3, u: Vec2) -> Vec3 {
+        let w = Vec3::new(self.alpha_u * wi.x, self.alpha_v * wi.y, wi.z).normalize();
+        let r = (w.x * w.x + w.y * w.y).sqrt();
+        let (sin_phi, cos_phi) = if r > 0.0 {
+            (w.y / r, w.x / r)
+        } else {
+            (0.0, 1.0)
+        };
+        let (cos_t, sin_t) = (w.z as f64, r as f64);
+        let (sx, sy) = beckmann_visible_slopes(cos_t, sin_t, u);
+        let (sx, sy) = (sx as f32, sy as f32);
+        let x = (cos_phi * sx - sin_phi * sy) * self.alpha_u;
+        let y = (sin_phi * sx + cos_phi * sy) * self.alpha_v;
+        Vec3::new(-x, -y, 1.0).normalize()
+    }
+}
+
+fn read_alpha(props: &mut Props, name: &str) -> Result<f32> {
+    let a = props.float(name, 0.1)?;
+    if !(a >= 0.0) {
+        return Err(props.error(name, format!("roughness must be non-negative, got {a}")));
+    }
+    if a < MIN_ALPHA {
+        props.warn(format!(
+            "'{name}' = {a} is clamped to {MIN_ALPHA}, as in Mitsuba; use the smooth model for a \
+             perfect mirror"
+        ));
+    }
+    Ok(a)
+}
+
+/// Largest unit-roughness slope sampled: the normal tails beyond it hold less than 1e-6 of
+/// the visible-slope mass (erfc(3.8)/2 ≈ 4e-8), and erf⁻¹ below stays inside its fitted range.
+const SLOPE_MAX: f64 = 3.8;
+/// erf(SLOPE_MAX) and e^{−SLOPE_MAX²}/√π.
+const ERF_SLOPE_MAX: f64 = 0.999_999_922_996_072_5;
+const GAUSS_SLOPE_MAX: f64 = 3.021_431_446_611_236e-7;
+const INV_SQRT_PI: f64 = 0.564_189_583_547_756_3;
+
+/// Samples the visible slopes of the unit-roughness Beckmann surface seen from the direction
+/// (sin θ, 0, cos θ), cos θ ≥ 0, by inverting the marginal CDF of x̃, then that of ỹ.
+///
+/// With P(x̃) ∝ (cos θ − x̃ sin θ)·e^{−x̃²}/√π on x̃ < cot θ, the CDF is
+/// C(x) = ½ cos θ (1 + erf x) + ½ sin θ e^{−x²}/√π (Heitz & d'Eon 2014, §4); ỹ is normal with
+/// variance ½. The root is found in v = erf(x̃), where dC/dv = (cos θ − x̃ sin θ)/2 has no
+/// vanishing tails: Newton's method (bisection as a safeguard) from the root of a quadratic
+/// model of C, which takes e^{−x²} ≈ 1 − v²; two or three steps reach 1e-8.
+fn beckmann_visible_slopes(cos_t: f64, sin_t: f64, u: Vec2) -> (f64, f64) {
+    let x_hi = if sin_t * SLOPE_MAX > cos_t {
+        cos_t / sin_t
+    } else {
+        SLOPE_MAX
+    };
+    let v_max = ERF_SLOPE_MAX;
+    let b = 0.5 * sin_t * INV_SQRT_PI;
+    // (C(v), dC/dv, x̃) at v.
+    let cdf = |v: f64| {
+        let x = erfinv(v);
+        (
+            0.5 * cos_t * (1.0 + v) + b * (-x * x).exp(),
+            0.5 * (cos_t - x * sin_t).max(0.0),
+            x,
+        )
+    };
+    let (mut lo, mut hi) = (-v_max, (1.0 - erfc(x_hi)).min(v_max));
+    let base = 0.5 * cos_t * (1.0 - v_max) + 0.5 * sin_t * GAUSS_SLOPE_MAX;
+    let top = cdf(hi).0;
+    let target = base + u.x as f64 * (top - base);
+    // Model: ½cos θ(1 + v) + b(1 − v²) = target, i.e. b v² − ½cos θ v + (target − ½cos θ − b) = 0;
+    // the smaller root lies on the increasing branch.
+    let k = target - 0.5 * cos_t - b;
+    let guess = if b > 1e-12 {
+        let half_c = 0.5 * cos_t;
+        let disc = (half_c * half_c - 4.0 * b * k).max(0.0).sqrt();
+        let q = 0.5 * (half_c + disc);
+        if q > 0.0 { (q / b).min(k / q) } else { 0.0 }
+    } else if cos_t > 0.0 {
+        2.0 * target / cos_t - 1.0
+    } else {
+        0.0
+    };
+    let mut v = if guess.is_finite() {
+        guess.clamp(lo, hi)
+    } else {
+        0.5 * (lo + hi)
+    };
+    let (mut f, mut df, mut x) = cdf(v);
+    for _ in 0..40 {
+        let r = f - target;
+        if r > 0.0 {
+            hi = v;
+        } else if r < 0.0 {
+            lo = v;
+        } else {
+            break;
+        }
+        let newton = v - r / df;
+        v = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        let x_prev = x;
+        (f, df, x) = cdf(v);
+        // Newton converges quadratically: a step of 1e-4 leaves an error near 1e-8.
+        if (x - x_prev).abs() <= 1e-4 * (1.0 + x.abs()) && newton == v {
+            break;
+        }
+    }
+    let y = erfinv((2.0 * u.y as f64 - 1.0).clamp(-v_max, v_max));
+    (x, y)
+}
+
+/// Inverse error function on (−1, 1), relative error about 1e-7 for |x| ≤ 1 − 6e-8: Giles'
+/// single-precision polynomials ("Approximating the erfinv function", GPU Computing Gems 2010).
+fn erfinv(x: f64) -> f64 {
+    let w = -((1.0 - x) * (1.0 + x)).ln();
+    let p = if w < 5.0 {
+        let w = w - 2.5;
+        let mut p = 2.810_226_36e-8;
+        for c in [
+            3.432_739_39e-7,
+            -3.523_387_7e-6,
+            -4.391_506_54e-6,
+            2.185_808_7e-4,
+            -1.253_725_03e-3,
+            -4.177_681_64e-3,
+            0.246_640_727,
+            1.501_409_41,
+        ] {
+            p = c + p * w;
+        }
+        p
+    } else {
+        let w = w.sqrt() - 3.0;
+        let mut p = -2.002_142_57e-4;
+        for c in [
+            1.009_505_58e-4,
+            1.349_343_22e-3,
+            -3.673_428_44e-3,
+            5.739_507_73e-3,
+            -7.622_461_3e-3,
+            9.438_870_47e-3,
+            1.001_674_06,
+            2.832_976_82,
+        ] {
+            p = c + p * w;
+        }
+        p
+    };
+    p * x
+}
+
+/// Complementary error function, relative error < 1.2e-7 everywhere: the Chebyshev-fitted
+/// form erfc(z) ≈ t·exp(−z² + P(t)), t = 1/(1 + z/2) (Press et al., Numerical Recipes, §6.2).
+pub(crate) fn erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let p = -1.265_512_23
+        + t * (1.000_023_68
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_203_98
+                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+    let r = t * (-z * z + p).exp();
+    if x >= 0.0 { r } else { 2.0 - r }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use luz_core::rng::Sampler;
+
+    /// The configurations the tests sweep: both kinds, isotropic and anisotropic.
+    pub(crate) fn configs(sample_visible: bool) -> Vec<MicrofacetDistribution> {
+        let mut v = Vec::new();
+        for kind in [MicrofacetKind::Beckmann, MicrofacetKind::Ggx] {
+            for (au, av) in [
+                (0.05, 0.05),
+                (0.3, 0.3),
+                (1.0, 1.0),
+                (0.1, 0.5),
+                (0.6, 0.15),
+            ] {
+                v.push(MicrofacetDistribution::new(kind, au, av, sample_visible));
+            }
+        }
+        v
+    }
+
+    /// ∫ f(ω) dω over the upper hemisphere by the midpoint rule in (s, φ) (see [`s_map`]),
+    /// which resolves lobes of any roughness α.
+    pub(crate) fn integrate_hemisphere(
+        alpha: f64,
+        ns: usize,
+        nphi: usize,
+        f: impl Fn(Vec3) -> f64,
+    ) -> f64 {
+        let mut sum = 0.0;
+        for i in 0..ns {
+            let (dir_z, dir_r, jac) = s_map(alpha, (i as f64 + 0.5) / ns as f64);
+            for j in 0..nphi {
+                let phi = (j as f64 + 0.5) / nphi as f64 * std::f64::consts::TAU;
+                let w = Vec3::new(
+                    (dir_r * phi.cos()) as f32,
+                    (dir_r * phi.sin()) as f32,
+                    dir_z as f32,
+                );
+                sum += f(w) * jac;
+            }
+        }
+        sum * std::f64::consts::TAU / (ns * nphi) as f64
+    }
+
+    /// A parametrization of the hemisphere by s ∈ [0, 1) and φ: tan θ = α·√(q/(1−q)) with
+    /// q = 1 − (1−s)². In q, GGX's D(m) cos θm is uniform; the square turns the (1−q)^{−1/2}
+    /// growth of integrands like D(m)·(wi·m) at grazing tilts into a bounded one.
+    /// Returns (cos θ, sin θ, dω/(ds dφ)).
+    pub(crate) fn s_map(alpha: f64, s: f64) -> (f64, f64, f64) {
+        let q = 1.0 - (1.0 - s) * (1.0 - s);
+        let t = alpha * (q / (1.0 - q)).sqrt();
+        let cos_t = 1.0 / (1.0 + t * t).sqrt();
+        let sin_t = t * cos_t;
+        // dθ/dq = (dt/dq)/(1 + t²), dt/dq = α/(2√q (1−q)^{3/2}), dq/ds = 2(1−s).
+        let dtdq = alpha / (2.0 * q.sqrt() * (1.0 - q).powf(1.5));
+        (cos_t, sin_t, sin_t * dtdq / (1.0 + t * t) * 2.0 * (1.0 - s))
+    }
+
+    /// The s of a direction (inverse of [`s_map`]).
+    pub(crate) fn s_of(alpha: f64, v: Vec3) -> f64 {
+        let t2 = ((v.x * v.x + v.y * v.y) as f64) / (v.z as f64 * v.z as f64);
+        let q = t2 / (t2 + alpha * alpha);
+        1.0 - (1.0 - q).max(0.0).sqrt()
+    }
+
+    fn alpha_ref(d: &MicrofacetDistribution) -> f64 {
+        ((d.alpha_u * d.alpha_v) as f64).sqrt()
+    }
+
+    fn dir(theta_deg: f32, phi_deg: f32) -> Vec3 {
+        let (st, ct) = theta_deg.to_radians().sin_cos();
+        let (sp, cp) = phi_deg.to_radians().sin_cos();
+        Vec3::new(st * cp, st * sp, ct)
+    }
+
+    /// Exact Smith Λ of the Beckmann distribution (Walter et al. 2007, eq. 26's Λ form):
+    /// Λ = (erf(a) − 1)/2 + e^{−a²}/(2a√π), a = 1/(α tan θ).
+    fn beckmann_lambda_exact(a: f64) -> f64 {
+        -0.5 * erfc(a) + (-a * a).exp() / (2.0 * a * std::f64::consts::PI.sqrt())
+    }
+
+    #[test]
+    fn erfc_matches_known_values() {
+        // Values from Abramowitz & Stegun, Table 7.1.
+        for (x, e) in [
+            (0.0, 1.0),
+            (0.5, 0.479_500_122_186_953_5),
+            (1.0, 0.157_299_207_050_285_1),
+            (2.0, 0.004_677_734_981_047_266),
+            (3.0, 2.209_049_699_858_544e-5),
+            (-1.0, 1.842_700_792_949_715),
+        ] {
+            assert!(
+                (erfc(x) / e - 1.0).abs() < 2e-7,
+                "erfc({x}) = {} vs {e}",
+                erfc(x)
+            );
+        }
+    }
+
+    #[test]
+    fn slope_constants_match_erfc() {
+        assert!((1.0 - erfc(SLOPE_MAX) - ERF_SLOPE_MAX).abs() < 1e-14);
+        let g = (-SLOPE_MAX * SLOPE_MAX).exp() * INV_SQRT_PI;
+        assert!((g / GAUSS_SLOPE_MAX - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn erfinv_inverts_erfc() {
+        for i in 0..=2000 {
+            let x = -3.8 + 7.6 * i as f64 / 2000.0;
+            let v = 1.0 - erfc(x);
+            let back = erfinv(v);
+            assert!(
+                (back - x).abs() < 1e-5 * (1.0 + x.abs()),
+                "erfinv(erf({x})) = {back}"
+            );
+        }
+    }
+
+    /// The sampled Beckmann slopes invert their CDFs: C(x̃)/C(cot θ) = u₁ and
+    /// (1 + erf ỹ)/2 = u₂ to 2e-6, from normal to grazing incidence.
+    #[test]
+    fn beckmann_slope_inversion_is_accurate() {
+        let mut rng = Sampler::new(17, 2);
+        for theta in [0.0f64, 1.0, 20.0, 45.0, 70.0, 85.0, 89.0, 89.99] {
+            let (s, c) = theta.to_radians().sin_cos();
+            let cdf = |x: f64| 0.5 * c * (2.0 - erfc(x)) + 0.5 * s * (-x * x).exp() * INV_SQRT_PI;
+            let hi = if s * SLOPE_MAX > c { c / s } else { SLOPE_MAX };
+            let (lo_c, hi_c) = (cdf(-SLOPE_MAX), cdf(hi));
+            for _ in 0..2000 {
+                let u = rng.next_2d();
+                let (x, y) = beckmann_visible_slopes(c, s, u);
+                assert!(x <= hi + 1e-9 && x >= -SLOPE_MAX - 1e-9, "θ={theta}: x={x}");
+                let got = (cdf(x) - lo_c) / (hi_c - lo_c);
+                assert!(
+                    (got - u.x as f64).abs() < 2e-6,
+                    "θ={theta} u={u}: C(x)={got}"
+                );
+                let got_y = 1.0 - 0.5 * erfc(y);
+                assert!((got_y - u.y as f64).abs() < 2e-6, "u={u}: {got_y}");
+            }
+        }
+    }
+
+    #[test]
+    fn d_cos_integrates_to_one() {
+        for d in configs(true) {
+            let i = integrate_hemisphere(alpha_ref(&d), 800, 256, |m| d.d(m) as f64 * m.z as f64);
+            assert!((i - 1.0).abs() < 2e-3, "{d:?}: ∫D cos = {i}");
+        }
+        // Very rough and very smooth ends.
+        for kind in [MicrofacetKind::Beckmann, MicrofacetKind::Ggx] {
+            for a in [0.002f32, 2.0] {
+                let d = MicrofacetDistribution::new(kind, a, a, true);
+                let i = integrate_hemisphere(a as f64, 800, 64, |m| d.d(m) as f64 * m.z as f64);
+                assert!((i - 1.0).abs() < 2e-3, "{d:?}: ∫D cos = {i}");
+            }
+        }
+    }
+
+    /// ∫ D(m) max(0, wi·m) dm = cos θi (1 + Λ(wi)) for the exact Λ (Heitz 2014, eq. 17): checks D
+    /// and Λ together for GGX, and D with the exact Λ for Beckmann; the visible-normal pdf then
+    /// integrates to 1 (to within the rational approximation of Beckmann's Λ).
+    #[test]
+    fn visible_normal_pdf_integrates_to_one() {
+        for d in configs(true) {
+            for (th, ph) in [
+                (0.0, 0.0),
+                (30.0, 10.0),
+                (60.0, 45.0),
+                (80.0, 100.0),
+                (89.0, 200.0),
+            ] {
+                let wi = dir(th, ph);
+                let proj = integrate_hemisphere(alpha_ref(&d), 800, 256, |m| {
+                    d.d(m) as f64 * wi.dot(m).max(0.0) as f64
+                });
+                let lambda_exact = match d.kind {
+                    MicrofacetKind::Ggx => d.lambda(wi) as f64,
+                    MicrofacetKind::Beckmann => {
+                        let (xy, z2) = d.projected_roughness(wi);
+                        if xy == 0.0 {
+                            0.0
+                        } else {
+                            beckmann_lambda_exact((z2 as f64 / xy as f64).sqrt())
+                        }
+                    }
+                };
+                let expected = wi.z as f64 * (1.0 + lambda_exact);
+                assert!(
+                    (proj / expected - 1.0).abs() < 3e-3,
+                    "{d:?} θ={th}: ∫D(wi·m)⁺ = {proj}, cos(1+Λ) = {expected}"
+                );
+                let total = integrate_hemisphere(alpha_ref(&d), 800, 256, |m| d.pdf(wi, m) as f64);
+                // GGX exact; Beckmann's G1 approximation is within 0.35% (Walter et al. 2007).
+                let tol = match d.kind {
+                    MicrofacetKind::Ggx => 3e-3,
+                    MicrofacetKind::Beckmann => 6e-3,
+                };
+                assert!((total - 1.0).abs() < tol, "{d:?} θ={th}: ∫pdf = {total}");
+            }
+        }
+    }
+
+    /// Wilson–Hilferty: P(χ²_k ≥ x) through the normal approximation of (χ²/k)^{1/3}, accurate
+    /// to a few percent of p for the hundreds of degrees of freedom used here.
+    pub(crate) fn chi2_sf(x: f64, k: f64) -> f64 {
+        let s = 2.0 / (9.0 * k);
+        let z = ((x / k).cbrt() - (1.0 - s)) / s.sqrt();
+        0.5 * erfc(z / std::f64::consts::SQRT_2)
+    }
+
+    /// Pearson's χ² of observed against expected counts, pooling bins expected below 5.
+    /// Returns (statistic, degrees of freedom).
+    pub(crate) fn chi2(observed: &[f64], expected: &[f64]) -> (f64, f64) {
+        let (mut stat, mut dof) = (0.0, 0.0);
+        let (mut po, mut pe) = (0.0, 0.0);
+        for (&o, &e) in observed.iter().zip(expected) {
+            if e < 5.0 {
+                po += o;
+                pe += e;
+            } else {
+                stat += (o - e) * (o - e) / e;
+                dof += 1.0;
+            }
+        }
+        if pe > 0.0 {
+            stat += (po - pe) * (po - pe) / pe.max(1e-9);
+            dof += 1.0;
+        }
+        (stat, dof - 1.0)
+    }
+
+    const NQ: usize = 24;
+    const NPHI: usize = 24;
+
+    /// Histogram of n samples of m over the (s, φ) bins, and the counts pdf predicts.
+    fn histogram(
+        sampler: &MicrofacetDistribution,
+        pdf: &MicrofacetDistribution,
+        wi: Vec3,
+        n: usize,
+        seed: u64,
+    ) -> (Vec<f64>, Vec<f64>) {
+        let alpha = alpha_ref(pdf);
+        let mut obs = vec![0.0; NQ * NPHI];
+        let mut rng = Sampler::new(seed, 0);
+        for _ in 0..n {
+            let (m, p) = sampler.sample(wi, rng.next_2d());
+            if !(p > 0.0) {
+                continue;
+            }
+            let q = s_of(alpha, m);
+            let phi = (m.y as f64)
+                .atan2(m.x as f64)
+                .rem_euclid(std::f64::consts::TAU);
+            let i = ((q * NQ as f64) as usize).min(NQ - 1);
+            let j = ((phi / std::f64::consts::TAU * NPHI as f64) as usize).min(NPHI - 1);
+            obs[i * NPHI + j] += 1.0;
+        }
+        let sub = 6;
+        let mut exp = vec![0.0; NQ * NPHI];
+        for i in 0..NQ {
+            for j in 0..NPHI {
+                let mut s = 0.0;
+                for a in 0..sub {
+                    let q = (i as f64 + (a as f64 + 0.5) / sub as f64) / NQ as f64;
+                    let (cz, sr, jac) = s_map(alpha, q);
+                    for b in 0..sub {
+                        let phi = (j as f64 + (b as f64 + 0.5) / sub as f64) / NPHI as f64
+                            * std::f64::consts::TAU;
+                        let m =
+                            Vec3::new((sr * phi.cos()) as f32, (sr * phi.sin()) as f32, cz as f32);
+                        s += pdf.pdf(wi, m) as f64 * jac;
+                    }
+                }
+                let area = std::f64::consts::TAU / (NQ * NPHI * sub * sub) as f64;
+                exp[i * NPHI + j] = s * area * n as f64;
+            }
+        }
+        (obs, exp)
+    }
+
+    /// The sampled normals follow `pdf`: Pearson χ² at a familywise α = 0.01 (Bonferroni over
+    /// every configuration, both sampling modes and three incident directions), 100 000
+    /// samples each, fixed seeds.
+    #[test]
+    fn sampling_matches_pdf_chi_square() {
+        let mut cases = Vec::new();
+        for visible in [true, false] {
+            for d in configs(visible) {
+                for (th, ph) in [(5.0, 0.0), (50.0, 30.0), (85.0, 250.0)] {
+                    cases.push((d, dir(th, ph)));
+                }
+            }
+        }
+        let alpha_each = 0.01 / cases.len() as f64;
+        let mut worst = 1.0f64;
+        for (k, (d, wi)) in cases.iter().enumerate() {
+            let (obs, exp) = histogram(d, d, *wi, 100_000, k as u64);
+            let (stat, dof) = chi2(&obs, &exp);
+            let p = chi2_sf(stat, dof);
+            worst = worst.min(p);
+            assert!(
+                p > alpha_each,
+                "{d:?} wi={wi}: χ²={stat:.1} dof={dof} p={p:.2e}"
+            );
+        }
+        eprintln!("{} χ² tests, smallest p = {worst:.3e}", cases.len());
+
+        // Power: normals drawn 10% rougher than the pdf says are caught.
+        for kind in [MicrofacetKind::Beckmann, MicrofacetKind::Ggx] {
+            let d = MicrofacetDistribution::new(kind, 0.3, 0.3, true);
+            let rougher = MicrofacetDistribution::new(kind, 0.33, 0.33, true);
+            let (obs, exp) = histogram(&rougher, &d, dir(50.0, 30.0), 200_000, 99);
+            let (stat, dof) = chi2(&obs, &exp);
+            let p = chi2_sf(stat, dof);
+            assert!(
+                p < 1e-6,
+                "{kind:?}: a 10% roughness error went unnoticed (p = {p:.2e})"
+            );
+        }
+    }
+
+    #[test]
+    fn sampled_pdf_is_the_pdf_and_samples_face_wi() {
+        let mut rng = Sampler::new(7, 3);
+        for visible in [true, false] {
+            for d in configs(visible) {
+                for _ in 0..2000 {
+                    let wi = luz_core::sampling::square_to_cosine_hemisphere(rng.next_2d());
+                    let (m, p) = d.sample(wi, rng.next_2d());
+                    if p == 0.0 {
+                        continue;
+                    }
+                    assert!((m.length() - 1.0).abs() < 1e-5 && m.z >= 0.0, "{m}");
+                    assert_eq!(p, d.pdf(wi, m));
+                    if visible {
+                        assert!(wi.dot(m) >= -1e-6, "a visible normal faces away: {wi} {m}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn extreme_parameters_stay_finite() {
+        let alphas = [
+            (1e-4, 1e-4),
+            (1e-3, 1e-3),
+            (1.0, 1.0),
+            (1e-4, 1e-2),
+            (0.01, 1.0),
+            (1.0, 0.01),
+            (0.0, 0.0),
+        ];
+        let mut rng = Sampler::new(11, 0);
+        let mut dirs = vec![
+            Vec3::Z,
+            -Vec3::Z,
+            Vec3::X,
+            Vec3::new(0.0, -1.0, 0.0),
+            Vec3::new(1.0, 0.0, 1e-7).normalize(),
+            Vec3::new(0.6, 0.8, 1e-7),
+            Vec3::new(0.6, 0.8, -1e-7),
+        ];
+        for _ in 0..300 {
+            let mut v = luz_core::sampling::square_to_uniform_sphere(rng.next_2d());
+            if dirs.len() % 3 == 0 {
+                v.z *= 1e-4;
+                v = v.normalize();
+            }
+            dirs.push(v);
+        }
+        let us = [
+            Vec2::ZERO,
+            Vec2::new(1.0 - f32::EPSILON, 1.0 - f32::EPSILON),
+            Vec2::new(0.5, 0.25),
+            Vec2::new(1e-7, 0.999_999),
+        ];
+        for kind in [MicrofacetKind::Beckmann, MicrofacetKind::Ggx] {
+            for visible in [true, false] {
+                for (au, av) in alphas {
+                    let d = MicrofacetDistribution::new(kind, au, av, visible);
+                    for &wi in &dirs {
+                        let l = d.lambda(wi);
+                        assert!(l.is_finite() && l >= 0.0, "{d:?} Λ({wi}) = {l}");
+                        for &m in &dirs {
+                            let v = [d.d(m), d.smith_g1(wi, m), d.g(wi, m, m), d.pdf(wi, m)];
+                            assert!(
+                                v.iter().all(|x| x.is_finite() && *x >= 0.0),
+                                "{d:?} wi={wi} m={m}: {v:?}"
+                            );
+                            assert!(v[1] <= 1.0);
+                        }
+                        for u in us.iter().copied().chain((0..20).map(|_| rng.next_2d())) {
+                            let (m, p) = d.sample(wi, u);
+                            assert!(m.is_finite() && p.is_finite() && p >= 0.0, "{d:?} {wi} {u}");
+                            if p > 0.0 {
+                                assert!((m.length() - 1.0).abs() < 1e-4, "{d:?} {wi} {u}: {m}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn lambda_and_g1_agree_and_beckmann_approximation_is_close() {
+        let mut rng = Sampler::new(5, 5);
+        for d in configs(true) {
+            for _ in 0..500 {
+                let v = luz_core::sampling::square_to_cosine_hemisphere(rng.next_2d());
+                let g1 = d.smith_g1(v, Vec3::Z);
+                let l = d.lambda(v);
+                assert!((g1 - 1.0 / (1.0 + l)).abs() < 1e-5, "{d:?} {v}");
+                if d.kind == MicrofacetKind::Beckmann {
+                    let (xy, z2) = d.projected_roughness(v);
+                    if xy > 0.0 {
+                        let exact =
+                            1.0 / (1.0 + beckmann_lambda_exact((z2 as f64 / xy as f64).sqrt()));
+                        assert!(
+                            (g1 as f64 / exact - 1.0).abs() < 4e-3,
+                            "{d:?} {v}: {g1} vs {exact}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    fn props(entries: Vec<(&str, luz_core::props::Value)>) -> Props {
+        let pos = luz_core::props::SrcPos {
+            file: "t.xml".into(),
+            line: 1,
+            col: 1,
+        };
+        let mut p = Props::new(
+            "bsdf",
+            "roughconductor",
+            pos.clone(),
+            std::path::Path::new("."),
+        );
+        for (n, v) in entries {
+            p.insert(n, v, pos.clone()).unwrap();
+        }
+        p
+    }
+
+    #[test]
+    fn props_follow_mitsuba() {
+        use luz_core::props::Value::{Bool, Float, Str};
+        let d = MicrofacetDistribution::from_props(&mut props(vec![])).unwrap();
+        assert_eq!(
+            d,
+            MicrofacetDistribution::new(MicrofacetKind::Beckmann, 0.1, 0.1, true)
+        );
+        let mut p = props(vec![
+            ("distribution", Str("GGX".into())),
+            ("alpha_u", Float(0.2)),
+            ("alpha_v", Float(0.4)),
+            ("sample_visible", Bool(false)),
+        ]);
+        let d = MicrofacetDistribution::from_props(&mut p).unwrap();
+        p.finish().unwrap();
+        assert_eq!(
+            d,
+            MicrofacetDistribution::new(MicrofacetKind::Ggx, 0.2, 0.4, false)
+        );
+        let err = |e: Vec<(&str, luz_core::props::Value)>| {
+            MicrofacetDistribution::from_props(&mut props(e))
+                .unwrap_err()
+                .to_string()
+        };
+        let e = err(vec![
+            ("alpha", Float(0.2)),
+            ("alpha_u", Float(0.1)),
+            ("alpha_v", Float(0.1)),
+        ]);
+        assert!(e.contains("not both"), "{e}");
+        let e = err(vec![("alpha_u", Float(0.1))]);
+        assert!(e.contains("together"), "{e}");
+        let e = err(vec![("distribution", Str("phong".into()))]);
+        assert!(e.contains("beckmann, ggx"), "{e}");
+        let e = err(vec![("alpha", Float(-0.1))]);
+        assert!(e.contains("non-negative"), "{e}");
+        let mut p = props(vec![("alpha", Float(0.0))]);
+        let d = MicrofacetDistribution::from_props(&mut p).unwrap();
+        assert_eq!(d.alpha_u, MIN_ALPHA);
+        assert_eq!(p.take_warnings().len(), 1);
+    }
+}
