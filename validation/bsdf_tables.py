@@ -96,6 +96,41 @@ CASES = [
      '<bsdf type="roughconductor"><string name="distribution" value="ggx"/>'
      '<float name="alpha" value="0.15"/><float name="eta" value="1.3"/>'
      '<float name="k" value="2.5"/><rgb name="specular_reflectance" value="0.7"/></bsdf>'),
+    # Smooth plastic: diffuse eval/pdf rows, the mirror lobe through `sample` rows.
+    ("plastic-default", '<bsdf type="plastic"/>'),
+    ("plastic-rgb-nonlinear",
+     '<bsdf type="plastic"><rgb name="diffuse_reflectance" value="0.9, 0.4, 0.05"/>'
+     '<boolean name="nonlinear" value="true"/></bsdf>'),
+    ("plastic-water-white",
+     '<bsdf type="plastic"><string name="int_ior" value="water"/>'
+     '<float name="diffuse_reflectance" value="1"/></bsdf>'),
+    ("plastic-ior2-tinted",
+     '<bsdf type="plastic"><float name="int_ior" value="2.0"/><float name="ext_ior" value="1.2"/>'
+     '<rgb name="diffuse_reflectance" value="0.2, 0.5, 0.7"/>'
+     '<rgb name="specular_reflectance" value="0.8, 0.6, 0.4"/></bsdf>'),
+    ("plastic-black",
+     '<bsdf type="plastic"><float name="diffuse_reflectance" value="0"/></bsdf>'),
+    # Rough plastic: eval/pdf rows (glossy and diffuse lobes, tabulated coating transmittance).
+    ("roughplastic-default", '<bsdf type="roughplastic"/>'),
+    ("roughplastic-ggx-rgb-nonlinear",
+     '<bsdf type="roughplastic"><string name="distribution" value="ggx"/>'
+     '<float name="alpha" value="0.3"/><rgb name="diffuse_reflectance" value="0.9, 0.4, 0.05"/>'
+     '<boolean name="nonlinear" value="true"/></bsdf>'),
+    ("roughplastic-beckmann-sharp-ior2",
+     '<bsdf type="roughplastic"><float name="alpha" value="0.02"/>'
+     '<float name="int_ior" value="2.0"/><float name="diffuse_reflectance" value="1"/></bsdf>'),
+    ("roughplastic-ggx-rough-water-allnormals",
+     '<bsdf type="roughplastic"><string name="distribution" value="ggx"/>'
+     '<float name="alpha" value="0.8"/><string name="int_ior" value="water"/>'
+     '<boolean name="sample_visible" value="false"/>'
+     '<rgb name="specular_reflectance" value="0.8, 0.6, 0.4"/></bsdf>'),
+    ("roughplastic-beckmann-tinted-allnormals",
+     '<bsdf type="roughplastic"><float name="alpha" value="0.2"/>'
+     '<rgb name="diffuse_reflectance" value="0.2, 0.5, 0.7"/>'
+     '<boolean name="sample_visible" value="false"/><float name="ext_ior" value="1.2"/></bsdf>'),
+    ("roughplastic-ggx-alpha1-black",
+     '<bsdf type="roughplastic"><string name="distribution" value="ggx"/>'
+     '<float name="alpha" value="1"/><float name="diffuse_reflectance" value="0"/></bsdf>'),
 ]
 
 HEADER = ["case", "kind", "wi_x", "wi_y", "wi_z", "wo_x", "wo_y", "wo_z",

@@ -165,6 +165,9 @@ def main(argv=None):
     mean_path, var_path, json_path = output_paths(out)
 
     variant = choose_variant(args.variant)
+    if (Path(__file__).resolve().parent / "mitsuba_plugins.py").is_file():
+        import mitsuba_plugins  # luz's models Mitsuba lacks (phong, blinn, ward, cooktorrance)
+        mitsuba_plugins.register()
     digest = scene_hash(scene_path)
     expected = {
         "scene_hash": digest,

@@ -168,6 +168,9 @@ def main(argv=None):
         if not mc.setup_variant(variant):
             print(f"{variant}: not available here, skipped", flush=True)
             continue
+        if (Path(__file__).resolve().parent / "mitsuba_plugins.py").is_file():
+            import mitsuba_plugins  # luz's models Mitsuba lacks (phong, blinn, ward, cooktorrance)
+            mitsuba_plugins.register()
         print(f"{variant}:", flush=True)
         r = time_variant(mc, variant, args, defines)
         results[variant] = r

@@ -6,13 +6,23 @@
 use luz_core::bsdf::Bsdf;
 use std::sync::Arc;
 
-pub mod fresnel;
-pub mod microfacet;
 mod conductor_presets;
+pub mod fresnel;
+pub mod ior;
+pub mod microfacet;
 
 luz_core::plugin_registry! { "bsdf", Arc<dyn Bsdf>;
     diffuse => ["diffuse", "lambert"],
     twosided => ["twosided"],
     conductor => ["conductor"],
     roughconductor => ["roughconductor"],
+    phong => ["phong"],
+    blinn => ["blinn"],
+    ward => ["ward"],
+    cooktorrance => ["cooktorrance"],
+    dielectric => ["dielectric"],
+    thindielectric => ["thindielectric"],
+    roughdielectric => ["roughdielectric"],
+    null => ["null"],
+    plastic => ["plastic"],
 }

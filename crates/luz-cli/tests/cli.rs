@@ -351,3 +351,191 @@ fn bad_options_are_rejected_with_a_clear_message() {
     );
 }
 
+// ---- `luz bsdf` ----
+
+/// The albedo rows of `luz bsdf`'s table: (θi, [mean; 3]).
+fn albedo_rows(stdout: &str) -> Vec<(f64, [f64; 3])> {
+    stdout
+        .lines()
+        .filter_map(|l| {
+            let t: Vec<&str> = l.split_whitespace().collect();
+            if t.len() != 10 || t[2] != "±" {
+                return None;
+            }
+            let n = |i: usize| t[i].parse::<f64>().ok();
+            Some((n(0)?, [n(1)?, n(4)?, n(7)?]))
+        })
+        .collect()
+}
+
+/// Width and height from a PNG's IHDR chunk.
+fn png_size(path: &Path) -> (u32, u32) {
+    let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(b.starts_with(b"\x89PNG\r\n\x1a\n"), "not a PNG");
+    let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
+    (be(16), be(20))
+}
+
+#[test]
+fn bsdf_prints_albedo_reciprocity_chi2_and_nan_count() {
+    let dir = TempDir::new("bsdf-table");
+    let o = luz(
+        &dir,
+        &[
+            "bsdf",
+            r#"<bsdf type="diffuse"><rgb name="reflectance" value="0.8, 0.5, 0.2"/></bsdf>"#,
+            "--samples",
+            "2000",
+        ],
+    );
+    assert_success(&o);
+    let out = String::from_utf8_lossy(&o.stdout);
+    let rows = albedo_rows(&out);
+    let thetas: Vec<f64> = rows.iter().map(|r| r.0).collect();
+    assert_eq!(
+        thetas,
+        [
+            0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 85.0, 89.0, 89.9
+        ],
+        "{out}"
+    );
+    // Cosine-weighted sampling of a Lambertian surface: every weight is the reflectance.
+    for (t, m) in &rows {
+        for (c, want) in [0.8, 0.5, 0.2].iter().enumerate() {
+            assert!((m[c] - want).abs() < 1e-5, "θi {t}: {m:?}\n{out}");
+        }
+    }
+    assert!(out.contains("reciprocity: max relative"), "{out}");
+    assert!(
+        out.contains("= 0.000e0 over"),
+        "a Lambertian f is symmetric: {out}"
+    );
+    // Four χ² lines for a one-sided reflector; each p well above α = 0.01/4 (fixed seed).
+    let ps: Vec<f64> = out
+        .lines()
+        .filter(|l| l.starts_with("chi2: θi"))
+        .map(|l| {
+            let p = l.split("p = ").nth(1).expect("p = …");
+            p.split_whitespace().next().unwrap().parse().unwrap()
+        })
+        .collect();
+    assert_eq!(ps.len(), 4, "{out}");
+    assert!(ps.iter().all(|&p| p > 0.0025), "{ps:?}");
+    assert!(out.contains("NaN/Inf/negative: 0 "), "{out}");
+}
+
+#[test]
+fn bsdf_writes_lobe_and_albedo_plots() {
+    let dir = TempDir::new("bsdf-plot");
+    std::fs::create_dir(dir.path("plots")).unwrap();
+    let o = luz(
+        &dir,
+        &[
+            "bsdf",
+            r#"<bsdf type="diffuse"/>"#,
+            "--samples",
+            "500",
+            "--plot",
+            "plots/d",
+            "--theta",
+            "30",
+        ],
+    );
+    assert_success(&o);
+    assert_eq!(png_size(&dir.path("plots/d_lobe.png")), (256, 256));
+    assert_eq!(png_size(&dir.path("plots/d_albedo.png")), (600, 400));
+    // A refracting model gets both hemispheres, side by side.
+    let o = luz(
+        &dir,
+        &[
+            "bsdf",
+            r#"<bsdf type="thindielectric"/>"#,
+            "--samples",
+            "500",
+            "--plot",
+            "plots/t",
+        ],
+    );
+    assert_success(&o);
+    assert_eq!(png_size(&dir.path("plots/t_lobe.png")), (512, 256));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("chi2: not applicable"), "{out}");
+    // A directory that does not exist is an error, not a panic.
+    let o = luz(
+        &dir,
+        &["bsdf", r#"<bsdf type="diffuse"/>"#, "--plot", "nowhere/x"],
+    );
+    assert_error(&o, &["cannot write", "nowhere/x_lobe.png"]);
+}
+
+const BSDF_SCENE: &str = r#"<scene version="3.0.0">
+<default name="r" value="0.3"/>
+<bsdf type="diffuse" id="base"><float name="reflectance" value="$r"/></bsdf>
+<bsdf type="twosided" id="both"><ref id="base"/></bsdf>
+<shape type="sphere" id="ball">
+<bsdf type="diffuse" id="inner"><float name="reflectance" value="0.7"/></bsdf>
+</shape>
+</scene>
+"#;
+
+#[test]
+fn bsdf_from_a_scene_file_by_id() {
+    let dir = TempDir::new("bsdf-file");
+    dir.write("s.xml", BSDF_SCENE);
+    let first = |args: &[&str]| -> f64 {
+        let o = luz(&dir, args);
+        assert_success(&o);
+        let out = String::from_utf8_lossy(&o.stdout).into_owned();
+        albedo_rows(&out)[0].1[0]
+    };
+    let base = ["bsdf", "--file", "s.xml", "--samples", "100", "--id"];
+    let with = |id: &'static str| [&base[..], &[id]].concat();
+    // A <ref> to an earlier BSDF and a <default> resolve as in a render.
+    assert!((first(&with("both")) - 0.3).abs() < 1e-6);
+    assert!((first(&[&with("both")[..], &["-D", "r=0.6"]].concat()) - 0.6).abs() < 1e-6);
+    // A BSDF nested in a shape.
+    assert!((first(&with("inner")) - 0.7).abs() < 1e-6);
+}
+
+#[test]
+fn bsdf_errors_are_clear_messages_with_positions() {
+    let dir = TempDir::new("bsdf-errors");
+    dir.write("s.xml", BSDF_SCENE);
+    let run = |args: &[&str]| {
+        let o = luz(&dir, args);
+        assert_eq!(o.status.code(), Some(1), "exit code 1: {}", stderr(&o));
+        o
+    };
+    assert_error(
+        &run(&["bsdf", r#"<bsdf type="diffuse">"#]),
+        &["<bsdf>:1:", "malformed XML"],
+    );
+    assert_error(
+        &run(&["bsdf", r#"<bsdf type="nope"/>"#]),
+        &["<bsdf>:1:1", "unknown bsdf type 'nope'", "diffuse"],
+    );
+    assert_error(
+        &run(&[
+            "bsdf",
+            "<bsdf type=\"diffuse\">\n  <float name=\"reflectanse\" value=\"1\"/>\n</bsdf>",
+        ]),
+        &["<bsdf>:2:3", "reflectanse"],
+    );
+    assert_error(
+        &run(&["bsdf", r#"<shape type="sphere"/>"#]),
+        &["expected a <bsdf> element, found <shape>"],
+    );
+    assert_error(
+        &run(&["bsdf", "--file", "s.xml", "--id", "missing"]),
+        &["s.xml", "no element with id 'missing'"],
+    );
+    assert_error(
+        &run(&["bsdf", "--file", "s.xml", "--id", "ball"]),
+        &["s.xml:5:1", "found <shape>"],
+    );
+    assert_error(
+        &run(&["bsdf", "--file", "absent.xml", "--id", "x"]),
+        &["cannot read scene file 'absent.xml'"],
+    );
+    assert_error(&run(&["bsdf"]), &["--file SCENE --id NAME"]);
+}

@@ -91,4 +91,12 @@ pub trait Emitter: Send + Sync {
     fn eval_infinite(&self, _d: Vec3) -> Rgb {
         Rgb::ZERO
     }
+
+    /// Estimated emitted power (luminance of the RGB flux, W), for choosing emitters in
+    /// proportion to it; called after `attach_shape` and `set_scene_bounds`. Lights at
+    /// infinity report the flux they send into the scene's bounding sphere. `None` (the
+    /// default) makes the scene fall back to uniform selection among all its emitters.
+    fn power(&self) -> Option<f32> {
+        None
+    }
 }

@@ -13,6 +13,7 @@ pub mod bsdf;
 pub mod emitter;
 pub mod geometry;
 pub mod interaction;
+pub mod medium;
 pub mod props;
 pub mod rng;
 pub mod sampling;

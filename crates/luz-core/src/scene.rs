@@ -51,10 +51,14 @@ pub struct Scene {
     pub emitters: Vec<Arc<dyn Emitter>>,
     /// Emitters at infinity (seen by escaping rays).
     infinite: Vec<u32>,
+    /// How [`Scene::sample_emitter`] picks an emitter (see [`EmitterSelection`]).
+    selection: EmitterSelection,
     /// Indexed by BVH primitive id.
     prims: Vec<Tri>,
     bvh: Option<CwBvh>,
     bounds: Aabb,
+    /// Participating media, read only by `volpath` (see [`Scene::media`]).
+    media: std::sync::OnceLock<SceneMedia>,
 }
 
 impl Scene {
@@ -116,6 +120,7 @@ impl Scene {
                     .contains(crate::emitter::EmitterFlags::INFINITE)
             })
             .collect();
+        let selection = EmitterSelection::by_power(&emitters);
 
         let mut aabbs: Vec<obvhs::aabb::Aabb> = tris
             .iter()
@@ -151,10 +156,27 @@ impl Scene {
             instances,
             emitters,
             infinite,
+            selection,
             prims,
             bvh,
             bounds,
+            media: std::sync::OnceLock::new(),
         }
+    }
+
+    /// Switches emitter selection between power-proportional (the default) and uniform (as
+    /// Mitsuba 3 does without `sampling_weight`s; kept for comparisons).
+    pub fn set_uniform_emitter_selection(&mut self, uniform: bool) {
+        self.selection = if uniform {
+            EmitterSelection::uniform(self.emitters.len())
+        } else {
+            EmitterSelection::by_power(&self.emitters)
+        };
+    }
+
+    /// Probability with which [`Scene::sample_emitter`] picks emitter `e`.
+    pub fn emitter_selection_pmf(&self, e: u32) -> f32 {
+        self.selection.pmf[e as usize]
     }
 
     pub fn bounds(&self) -> Aabb {
@@ -240,11 +262,6 @@ impl Scene {
         SurfaceInteraction::new(&g, hit.t, -ray.d, hit.instance, &*inst.bsdf, emitter)
     }
 
-    /// Probability of choosing any one emitter (uniform selection, as Mitsuba 3).
-    fn emitter_pmf(&self) -> f32 {
-        1.0 / self.emitters.len() as f32
-    }
-
     /// Picks an emitter with `u_sel` and samples a direction towards it; the sample's pdf and
     /// weight include the selection probability. Visibility is not tested.
     pub fn sample_emitter(&self, r: &RefPoint, u_sel: f32, u: Vec2) -> Option<EmitterSample> {
@@ -252,9 +269,12 @@ impl Scene {
         if n == 0 {
             return None;
         }
-        let i = ((u_sel * n as f32) as usize).min(n - 1);
+        let i = self.selection.sample(u_sel);
+        let pmf = self.selection.pmf[i];
+        if !(pmf > 0.0) {
+            return None;
+        }
         let mut s = self.emitters[i].sample_direction(r, u)?;
-        let pmf = self.emitter_pmf();
         s.pdf *= pmf;
         s.weight /= pmf;
         (s.weight.is_finite() && s.pdf > 0.0).then_some(s)
@@ -262,7 +282,12 @@ impl Scene {
 
     /// Density of [`Scene::sample_emitter`] producing `hit` on emitter `e`.
     pub fn emitter_pdf(&self, e: u32, r: &RefPoint, hit: &EmitterHit) -> f32 {
-        self.emitters[e as usize].pdf_direction(r, hit) * self.emitter_pmf()
+        let pmf = self.selection.pmf[e as usize];
+        if pmf > 0.0 {
+            self.emitters[e as usize].pdf_direction(r, hit) * pmf
+        } else {
+            0.0
+        }
     }
 
     /// Shadow test for an emitter sample taken at `r`.
@@ -303,6 +328,133 @@ impl Scene {
     }
 }
 
+/// A discrete distribution over the scene's emitters.
+struct EmitterSelection {
+    pmf: Vec<f32>,
+    /// Running sums of `pmf`; the last entry is exactly 1.
+    cdf: Vec<f32>,
+}
+
+impl EmitterSelection {
+    fn uniform(n: usize) -> Self {
+        Self::from_weights(&vec![1.0; n])
+    }
+
+    /// In proportion to [`Emitter::power`]; uniform if any emitter gives no estimate or the
+    /// estimates are unusable (all zero, negative or not finite).
+    fn by_power(emitters: &[Arc<dyn Emitter>]) -> Self {
+        let w: Option<Vec<f64>> = emitters
+            .iter()
+            .map(|e| {
+                e.power()
+                    .filter(|p| p.is_finite() && *p >= 0.0)
+                    .map(f64::from)
+            })
+            .collect();
+        match w {
+            Some(w) if w.iter().sum::<f64>() > 0.0 => Self::from_weights(&w),
+            _ => Self::uniform(emitters.len()),
+        }
+    }
+
+    fn from_weights(w: &[f64]) -> Self {
+        let total: f64 = w.iter().sum();
+        let mut acc = 0.0;
+        let mut cdf: Vec<f32> = w
+            .iter()
+            .map(|x| {
+                acc += x;
+                (acc / total) as f32
+            })
+            .collect();
+        if let Some(last) = cdf.last_mut() {
+            *last = 1.0;
+        }
+        let pmf = w.iter().map(|x| (x / total) as f32).collect();
+        EmitterSelection { pmf, cdf }
+    }
+
+    /// The index whose cdf interval holds `u` (never one of probability zero).
+    fn sample(&self, u: f32) -> usize {
+        self.cdf
+            .partition_point(|&c| c <= u)
+            .min(self.cdf.len() - 1)
+    }
+}
+
 fn to_obvhs(b: Aabb) -> obvhs::aabb::Aabb {
     obvhs::aabb::Aabb::new(Vec3A::from(b.min), Vec3A::from(b.max))
+}
+
+/// The scene's participating media and where they are: per-instance interior/exterior media and
+/// the camera's medium. Kept apart from [`Instance`] so that surface-only rendering never touches
+/// it; only integrators that handle media read it.
+#[derive(Default)]
+pub struct SceneMedia {
+    pub media: Vec<Arc<dyn crate::medium::Medium>>,
+    /// Indexed by instance; empty when no shape names a medium.
+    pub interfaces: Vec<crate::medium::MediumInterface>,
+    /// The medium the sensor sits in.
+    pub camera: Option<u32>,
+    /// Whether some instance has a pure `null` BSDF (shadow rays must look through it).
+    pub has_null_surfaces: bool,
+}
+
+impl SceneMedia {
+    /// Whether there is anything for a media-aware integrator to do.
+    pub fn is_empty(&self) -> bool {
+        self.media.is_empty() && !self.has_null_surfaces
+    }
+
+    /// The media interface of `instance` (none set for shapes that name no medium).
+    pub fn interface(&self, instance: u32) -> crate::medium::MediumInterface {
+        self.interfaces
+            .get(instance as usize)
+            .copied()
+            .unwrap_or_default()
+    }
+}
+
+impl Scene {
+    fn has_null_surfaces(&self) -> bool {
+        self.instances
+            .iter()
+            .any(|i| i.bsdf.flags() == crate::bsdf::BsdfFlags::NULL)
+    }
+
+    /// Sets the media: `interfaces` is indexed by instance (shorter means none for the rest),
+    /// `camera` is the sensor's medium; indices refer to `media`. Call once, before rendering.
+    pub fn set_media(
+        &mut self,
+        media: Vec<Arc<dyn crate::medium::Medium>>,
+        mut interfaces: Vec<crate::medium::MediumInterface>,
+        camera: Option<u32>,
+    ) {
+        let n = media.len() as u32;
+        assert!(
+            camera.is_none_or(|c| c < n)
+                && interfaces.iter().all(|m| {
+                    m.interior.is_none_or(|c| c < n) && m.exterior.is_none_or(|c| c < n)
+                }),
+            "medium index out of range"
+        );
+        interfaces.truncate(self.instances.len());
+        let has_null_surfaces = self.has_null_surfaces();
+        self.media = std::sync::OnceLock::new();
+        let _ = self.media.set(SceneMedia {
+            media,
+            interfaces,
+            camera,
+            has_null_surfaces,
+        });
+    }
+
+    /// The scene's media (none unless [`Scene::set_media`] was called; null surfaces are found
+    /// on first use).
+    pub fn media(&self) -> &SceneMedia {
+        self.media.get_or_init(|| SceneMedia {
+            has_null_surfaces: self.has_null_surfaces(),
+            ..SceneMedia::default()
+        })
+    }
 }

@@ -75,4 +75,9 @@ impl Emitter for AreaLight {
     fn eval_surface(&self, n: Vec3, uv: Vec2, w: Vec3) -> Rgb {
         if n.dot(w) > 0.0 { self.radiance.eval(uv) } else { Rgb::ZERO }
     }
+
+    /// Φ = π·A·L̄ (one-sided Lambertian emitter; L̄ the texture mean).
+    fn power(&self) -> Option<f32> {
+        Some(luz_core::PI * self.shape().area() * luz_core::luminance(self.radiance.mean()))
+    }
 }

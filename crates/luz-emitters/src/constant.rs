@@ -14,6 +14,8 @@ use luz_core::Rgb;
 
 pub struct Constant {
     radiance: Rgb,
+    /// Radius of the scene's bounding sphere.
+    radius: f32,
 }
 
 pub fn create(props: &mut Props) -> Result<Box<dyn Emitter>> {
@@ -21,7 +23,7 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Emitter>> {
     if radiance.min_element() < 0.0 {
         return Err(props.error("radiance", "must be non-negative"));
     }
-    Ok(Box::new(Constant { radiance }))
+    Ok(Box::new(Constant { radiance, radius: 0.0 }))
 }
 
 impl Emitter for Constant {
@@ -48,5 +50,15 @@ impl Emitter for Constant {
 
     fn eval_infinite(&self, _d: Vec3) -> Rgb {
         self.radiance
+    }
+
+    fn set_scene_bounds(&mut self, bounds: luz_core::geometry::Aabb) {
+        self.radius = if bounds.is_empty() { 0.0 } else { bounds.bounding_sphere().1 };
+    }
+
+    /// Flux into the scene's bounding sphere: π·(4πR²)·L (pbrt-v4's `UniformInfiniteLight::Phi`).
+    fn power(&self) -> Option<f32> {
+        let r = self.radius.max(1e-3);
+        Some(luz_core::PI * 4.0 * luz_core::PI * r * r * luz_core::luminance(self.radiance))
     }
 }

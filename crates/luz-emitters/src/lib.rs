@@ -6,4 +6,7 @@ luz_core::plugin_registry! { "emitter", Box<dyn Emitter>;
     area => ["area"],
     point => ["point"],
     constant => ["constant"],
+    spot => ["spot"],
+    directional => ["directional"],
+    envmap => ["envmap"],
 }

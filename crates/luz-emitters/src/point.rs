@@ -63,4 +63,9 @@ impl Emitter for PointLight {
     fn pdf_direction(&self, _r: &RefPoint, _hit: &EmitterHit) -> f32 {
         0.0
     }
+
+    /// Φ = 4π·I.
+    fn power(&self) -> Option<f32> {
+        Some(4.0 * luz_core::PI * luz_core::luminance(self.intensity))
+    }
 }

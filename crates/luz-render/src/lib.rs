@@ -13,6 +13,7 @@ pub mod integrators {
     luz_core::plugin_registry! { "integrator", Box<dyn Integrator>;
         path => ["path"],
         direct => ["direct"],
+        volpath => ["volpath"],
     }
 }
 

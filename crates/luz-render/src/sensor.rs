@@ -55,3 +55,14 @@ pub fn film_and_sampler(props: &mut Props) -> Result<(FilmSpec, SamplerSpec)> {
     }
     Ok((film, sampler))
 }
+
+/// The medium a `<sensor>` sits in (Mitsuba 3: a nested `<medium>` or `<ref>` to one), taken
+/// from the sensor's properties before the camera plugin reads the rest. The scene loader hands
+/// it to `Scene::set_media`; media-aware integrators start camera rays in it.
+pub fn take_medium(
+    props: &mut Props,
+) -> Result<Option<std::sync::Arc<dyn luz_core::medium::Medium>>> {
+    Ok(props
+        .take_other::<std::sync::Arc<dyn luz_core::medium::Medium>>("medium")?
+        .map(|(m, _)| m))
+}

@@ -8,6 +8,7 @@
 mod xml;
 
 use glam::DMat4;
+use luz_core::medium::{Medium, MediumInterface};
 use luz_core::props::{Error, Object, ObjectValue, Props, Result, SrcPos, Value};
 use luz_core::scene::{Scene, ShapeDesc};
 use luz_render::integrator::Integrator;
@@ -55,6 +56,74 @@ pub fn load_str(
         warnings: Vec::new(),
     };
     loader.load()
+}
+
+/// Builds one `<bsdf>` element given as text (nested BSDFs and `<ref>`s to ids inside it
+/// included); errors carry `<bsdf>:line:col`. For tests and `luz bsdf`.
+pub fn load_bsdf_str(xml: &str) -> Result<Arc<dyn luz_core::bsdf::Bsdf>> {
+    let doc = Doc::parse(xml, "<bsdf>")?;
+    bsdf_of(&doc, doc.root(), Path::new("."), &[])
+}
+
+/// Builds the `<bsdf id="id">` of a scene file (top-level or nested); the file's `<default>`s,
+/// `defines` and the top-level BSDFs and textures before it (for `<ref>`) apply as in
+/// [`load_file`].
+pub fn load_bsdf_file(
+    path: &Path,
+    id: &str,
+    defines: &[(String, String)],
+) -> Result<Arc<dyn luz_core::bsdf::Bsdf>> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::new(format!("cannot read scene file '{}': {e}", path.display())))?;
+    let doc = Doc::parse(&text, &path.display().to_string())?;
+    let Some(n) = doc.descendants_with_id(id).next() else {
+        return Err(Error::at(
+            &doc.pos(doc.root()),
+            format!("no element with id '{id}' in this file"),
+        ));
+    };
+    let base = path.parent().unwrap_or(Path::new("."));
+    bsdf_of(&doc, n, base, defines)
+}
+
+fn bsdf_of(
+    doc: &Doc,
+    n: Node,
+    base_dir: &Path,
+    defines: &[(String, String)],
+) -> Result<Arc<dyn luz_core::bsdf::Bsdf>> {
+    let mut loader = Loader {
+        doc,
+        base_dir: base_dir.to_path_buf(),
+        defaults: HashMap::new(),
+        used_defines: vec![false; defines.len()],
+        defines,
+        named: HashMap::new(),
+        warnings: Vec::new(),
+    };
+    if n.tag_name().name() != "bsdf" {
+        return Err(loader.err(
+            n,
+            format!("expected a <bsdf> element, found <{}>", n.tag_name().name()),
+        ));
+    }
+    let root = doc.root();
+    if root != n {
+        for c in xml::elements(root).filter(|c| c.tag_name().name() == "default") {
+            let name = loader.required(c, "name")?;
+            let value = loader.required(c, "value")?;
+            loader.defaults.insert(name, value);
+        }
+        for c in xml::elements(root).filter(|c| matches!(c.tag_name().name(), "bsdf" | "texture")) {
+            if doc.precedes(c, n) && !n.ancestors().any(|a| a == c) {
+                drop(loader.object(c)?);
+            }
+        }
+    }
+    match loader.object(n)?.value {
+        ObjectValue::Bsdf(b) => Ok(b),
+        _ => unreachable!("<bsdf> elements build BSDFs"),
+    }
 }
 
 const OBJECT_TAGS: &[&str] = &[
@@ -210,16 +279,23 @@ impl<'a> Loader<'a> {
         let mut emitters = Vec::new();
         let mut sensor: Option<SensorDesc> = None;
         let mut integrator: Option<Box<dyn Integrator>> = None;
+        let mut shape_media: Vec<ShapeMedia> = Vec::new();
+        let mut camera_medium: Option<Arc<dyn Medium>> = None;
         for c in xml::elements(root) {
             let tag = c.tag_name().name();
             match tag {
                 "default" => {}
-                "shape" => shapes.push(self.shape(c)?),
+                "shape" => {
+                    let (sd, media) = self.shape(c)?;
+                    shapes.push(sd);
+                    shape_media.push(media);
+                }
                 "sensor" => {
                     if sensor.is_some() {
                         return Err(self.err(c, "only one <sensor> is supported"));
                     }
                     let mut props = self.props(c)?;
+                    camera_medium = luz_render::sensor::take_medium(&mut props)?;
                     let s = luz_render::sensors::create(&mut props)?;
                     self.finish(props)?;
                     sensor = Some(s);
@@ -291,7 +367,10 @@ impl<'a> Loader<'a> {
                 &self.base_dir,
             ))?,
         };
-        let scene = Scene::new(shapes, emitters);
+        let mut scene = Scene::new(shapes, emitters);
+        if camera_medium.is_some() || shape_media.iter().flatten().any(Option::is_some) {
+            set_media(&mut scene, &shape_media, camera_medium);
+        }
         Ok(LoadedScene {
             scene,
             sensor,
@@ -306,23 +385,25 @@ impl<'a> Loader<'a> {
     }
 
     /// A `<shape>`: its BSDF and emitter are taken here, the rest goes to the shape plugin.
-    fn shape(&mut self, n: Node) -> Result<ShapeDesc> {
+    fn shape(&mut self, n: Node) -> Result<(ShapeDesc, ShapeMedia)> {
         let mut props = self.props(n)?;
         let mut bsdfs = props.bsdfs();
         if bsdfs.len() > 1 {
             return Err(Error::at(&bsdfs[1].1, "a <shape> takes at most one <bsdf>"));
         }
+        let emitter = props.take_emitter()?;
         let bsdf = match bsdfs.pop() {
             Some((_, _, b)) => b,
-            // Mitsuba's default: a diffuse BSDF of reflectance 0.5.
-            None => luz_bsdfs::create(&mut Props::new(
-                "bsdf",
-                "diffuse",
-                self.pos(n),
-                &self.base_dir,
-            ))?,
+            // Mitsuba's defaults: a diffuse BSDF of reflectance 0.5, black (0) on an emitter.
+            None => {
+                let mut p = Props::new("bsdf", "diffuse", self.pos(n), &self.base_dir);
+                if emitter.is_some() {
+                    p.insert("reflectance", Value::Float(0.0), self.pos(n))?;
+                }
+                luz_bsdfs::create(&mut p)?
+            }
         };
-        let emitter = props.take_emitter()?;
+        let media = shape_media(&mut props)?;
         let shape = luz_shapes::create(&mut props)?;
         self.finish(props)?;
         let emitter = match emitter {
@@ -333,11 +414,14 @@ impl<'a> Loader<'a> {
             }
             None => None,
         };
-        Ok(ShapeDesc {
-            shape,
-            bsdf,
-            emitter,
-        })
+        Ok((
+            ShapeDesc {
+                shape,
+                bsdf,
+                emitter,
+            },
+            media,
+        ))
     }
 
     /// Builds a nested or top-level object element other than shapes, sensors and integrators.
@@ -350,15 +434,9 @@ impl<'a> Loader<'a> {
             "film" => ObjectValue::Other(Box::new(luz_render::films::create(&mut props)?)),
             "rfilter" => ObjectValue::Other(Box::new(luz_render::rfilters::create(&mut props)?)),
             "sampler" => ObjectValue::Other(Box::new(luz_render::samplers::create(&mut props)?)),
-            "texture" | "medium" | "phase" => {
-                return Err(self.err(
-                    n,
-                    format!(
-                        "<{tag}> plugins are not supported yet (type '{}')",
-                        props.plugin
-                    ),
-                ));
-            }
+            "texture" => ObjectValue::Texture(luz_textures::create(&mut props)?),
+            "medium" => ObjectValue::Other(Box::new(luz_media::media::create(&mut props)?)),
+            "phase" => ObjectValue::Other(Box::new(luz_media::phases::create(&mut props)?)),
             _ => return Err(self.err(n, format!("<{tag}> cannot be nested here"))),
         };
         let plugin = props.plugin.clone();
@@ -368,6 +446,9 @@ impl<'a> Loader<'a> {
             let shareable = match &value {
                 ObjectValue::Bsdf(b) => Some(ObjectValue::Bsdf(b.clone())),
                 ObjectValue::Texture(t) => Some(ObjectValue::Texture(t.clone())),
+                ObjectValue::Other(o) => o
+                    .downcast_ref::<Arc<dyn Medium>>()
+                    .map(|m| ObjectValue::Other(Box::new(m.clone()))),
                 _ => None,
             };
             if let Some(v) = shareable {
@@ -433,6 +514,11 @@ impl<'a> Loader<'a> {
                 let value = match v {
                     ObjectValue::Bsdf(b) => ObjectValue::Bsdf(b.clone()),
                     ObjectValue::Texture(t) => ObjectValue::Texture(t.clone()),
+                    ObjectValue::Other(o) => ObjectValue::Other(Box::new(
+                        o.downcast_ref::<Arc<dyn Medium>>()
+                            .expect("media are the only other objects named")
+                            .clone(),
+                    )),
                     _ => unreachable!("only shareable objects are named"),
                 };
                 let obj = Object {
@@ -717,4 +803,61 @@ fn describe(n: Node, attr: &str, value: &str) -> String {
 }
 
 #[allow(dead_code)]
+/// A shape's interior and exterior media, in that order.
+type ShapeMedia = [Option<Arc<dyn Medium>>; 2];
+
+/// A shape's `interior` and `exterior` media (nested `<medium name="interior" …>` or
+/// `<ref name="interior" id="…"/>`), taken before the shape plugin reads the rest.
+fn shape_media(props: &mut Props) -> Result<ShapeMedia> {
+    let mut out: ShapeMedia = [None, None];
+    for (name, obj) in props.take_objects("medium") {
+        let k = match name.as_deref() {
+            Some("interior") => 0,
+            Some("exterior") => 1,
+            _ => {
+                return Err(Error::at(
+                    &obj.pos,
+                    "a <medium> in a <shape> needs name=\"interior\" or name=\"exterior\"",
+                ));
+            }
+        };
+        if out[k].is_some() {
+            return Err(Error::at(&obj.pos, "this medium is given twice"));
+        }
+        let ObjectValue::Other(b) = obj.value else {
+            return Err(Error::at(&obj.pos, "expected a medium"));
+        };
+        match b.downcast::<Arc<dyn Medium>>() {
+            Ok(m) => out[k] = Some(*m),
+            Err(_) => return Err(Error::at(&obj.pos, "expected a medium")),
+        }
+    }
+    Ok(out)
+}
+
+/// Hands the media to the scene: each distinct medium (shared `<ref>`s are one) gets an index.
+fn set_media(scene: &mut Scene, shape_media: &[ShapeMedia], camera: Option<Arc<dyn Medium>>) {
+    let mut media: Vec<Arc<dyn Medium>> = Vec::new();
+    let mut index = |m: &Option<Arc<dyn Medium>>| -> Option<u32> {
+        let m = m.as_ref()?;
+        let k = match media.iter().position(|o| Arc::ptr_eq(o, m)) {
+            Some(k) => k,
+            None => {
+                media.push(m.clone());
+                media.len() - 1
+            }
+        };
+        Some(k as u32)
+    };
+    let interfaces: Vec<MediumInterface> = shape_media
+        .iter()
+        .map(|[i, e]| MediumInterface {
+            interior: index(i),
+            exterior: index(e),
+        })
+        .collect();
+    let camera = index(&camera);
+    scene.set_media(media, interfaces, camera);
+}
+
 fn _assert_send(_: Arc<LoadedScene>) {}

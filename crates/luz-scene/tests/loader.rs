@@ -1116,26 +1116,45 @@ fn an_unknown_element_is_an_error() {
 
 #[test]
 fn an_unknown_plugin_type_lists_the_supported_ones() {
+    let list = |names: Vec<&str>| names.join(", ");
     let cases = [
         (
-            "<bsdf type=\"plastik\" id=\"b\"/>",
-            "unknown bsdf type 'plastik'; supported: diffuse, lambert, twosided",
+            "<bsdf type=\"plastik\" id=\"b\"/>".to_string(),
+            format!(
+                "unknown bsdf type 'plastik'; supported: {}",
+                list(luz_bsdfs::names())
+            ),
         ),
         (
-            "<shape type=\"torus\"/>",
-            "unknown shape type 'torus'; supported: rectangle, cube, sphere, disk, obj, ply",
+            "<shape type=\"torus\"/>".to_string(),
+            format!(
+                "unknown shape type 'torus'; supported: {}",
+                list(luz_shapes::names())
+            ),
         ),
         (
-            "<emitter type=\"spot\"/>",
-            "unknown emitter type 'spot'; supported: area, point, constant",
+            "<emitter type=\"laser\"/>".to_string(),
+            format!(
+                "unknown emitter type 'laser'; supported: {}",
+                list(luz_emitters::names())
+            ),
         ),
         (
-            "<integrator type=\"volpath\"/>",
-            "unknown integrator type 'volpath'; supported: path, direct",
+            "<integrator type=\"photonmapper\"/>".to_string(),
+            format!(
+                "unknown integrator type 'photonmapper'; supported: {}",
+                list(luz_render::integrators::names())
+            ),
         ),
     ];
-    for (body, msg) in cases {
-        fails(&scene(body), "test.xml:3:1:", &[msg]);
+    for (body, msg) in &cases {
+        assert!(
+            msg.contains("diffuse")
+                || msg.contains("sphere")
+                || msg.contains("point")
+                || msg.contains("path")
+        );
+        fails(&scene(body), "test.xml:3:1:", &[msg.as_str()]);
     }
     fails(
         "<scene version=\"3.0.0\">\n<sensor type=\"thinlens\"/>\n</scene>",

@@ -14,6 +14,7 @@ luz_core::plugin_registry! { "shape", Arc<dyn Shape>;
     cube => ["cube"],
     sphere => ["sphere"],
     disk => ["disk"],
+    cylinder => ["cylinder"],
     obj => ["obj"],
     ply => ["ply"],
 }

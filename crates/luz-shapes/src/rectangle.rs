@@ -10,25 +10,324 @@
 //! ```xml
 //! <shape type="rectangle"><transform name="to_world"><scale value="2"/></transform></shape>
 //! ```
+//!
+//! Points for area lights are sampled by solid angle, uniformly in the spherical rectangle the
+//! shape subtends (Ureña, Fajardo & King 2013, "An Area-Preserving Parametrization for
+//! Spherical Rectangles", §3–4). Where that is ill-conditioned — a sheared `to_world` (not a
+//! rectangle), a solid angle below 10⁻³ sr (far away: area sampling is then nearly uniform in
+//! solid angle too) or a reference point in the rectangle's plane — uniform area sampling is
+//! used; `pdf_direction` makes the same choice from the same inputs.
 
 use crate::readers::MeshData;
 use glam::{Vec2, Vec3};
+use luz_core::geometry::{Aabb, Ray};
 use luz_core::props::{Props, Result};
-use luz_core::shape::Shape;
+use luz_core::shape::{Mesh, PositionSample, PrimHit, Shape, SurfaceGeom, area_to_solid_angle};
 use std::sync::Arc;
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
     let data = MeshData {
-        positions: vec![Vec3::new(-1., -1., 0.), Vec3::new(1., -1., 0.), Vec3::new(1., 1., 0.), Vec3::new(-1., 1., 0.)],
+        positions: vec![
+            Vec3::new(-1., -1., 0.),
+            Vec3::new(1., -1., 0.),
+            Vec3::new(1., 1., 0.),
+            Vec3::new(-1., 1., 0.),
+        ],
         normals: None,
-        uvs: Some(vec![Vec2::new(0., 0.), Vec2::new(1., 0.), Vec2::new(1., 1.), Vec2::new(0., 1.)]),
+        uvs: Some(vec![
+            Vec2::new(0., 0.),
+            Vec2::new(1., 0.),
+            Vec2::new(1., 1.),
+            Vec2::new(0., 1.),
+        ]),
         triangles: vec![[0, 1, 2], [2, 3, 0]],
     };
     let to_world = props.transform("to_world")?;
     let flip_normals = props.bool("flip_normals", false)?;
     // Accepted as in Mitsuba; the faces are flat either way.
     props.bool("face_normals", true)?;
-    let mesh = luz_core::shape::Mesh::new(data.positions, None, data.uvs, data.triangles, &to_world, true, flip_normals)
-        .map_err(|e| props.error("to_world", e))?;
-    Ok(Arc::new(mesh))
+    let mesh = luz_core::shape::Mesh::new(
+        data.positions,
+        None,
+        data.uvs,
+        data.triangles,
+        &to_world,
+        true,
+        flip_normals,
+    )
+    .map_err(|e| props.error("to_world", e))?;
+    Ok(Arc::new(Rectangle::new(mesh)))
+}
+
+/// The rectangle's two triangles, plus what solid-angle sampling needs.
+pub struct Rectangle {
+    mesh: Mesh,
+    /// Corner of uv (0, 0), the unit edge directions towards uv (1, 0) and (0, 1), their lengths.
+    corner: Vec3,
+    ex: Vec3,
+    ey: Vec3,
+    len: Vec2,
+    /// Outward normal (after `flip_normals`).
+    n: Vec3,
+    /// Whether the edges are orthogonal (no shear), so the spherical parametrization applies.
+    rectangular: bool,
+}
+
+/// Smallest solid angle sampled as a spherical rectangle (below it, area sampling).
+const MIN_SOLID_ANGLE: f32 = 1e-3;
+
+/// The spherical rectangle seen from a point (Ureña et al. 2013, §3).
+struct SphRect {
+    o: Vec3,
+    x: Vec3,
+    y: Vec3,
+    z: Vec3,
+    x0: f32,
+    x1: f32,
+    y0: f32,
+    y1: f32,
+    z0: f32,
+    b0: f32,
+    b1: f32,
+    k: f32,
+    /// Solid angle.
+    s: f32,
+}
+
+impl Rectangle {
+    pub fn new(mesh: Mesh) -> Rectangle {
+        let p = &mesh.positions;
+        let (corner, e1, e3) = (p[0], p[1] - p[0], p[3] - p[0]);
+        let len = Vec2::new(e1.length(), e3.length());
+        let (ex, ey) = (e1 / len.x, e3 / len.y);
+        let rectangular = ex.is_finite() && ey.is_finite() && ex.dot(ey).abs() < 1e-5;
+        let n = mesh.sample_position(Vec2::splat(0.5)).n;
+        Rectangle {
+            mesh,
+            corner,
+            ex,
+            ey,
+            len,
+            n,
+            rectangular,
+        }
+    }
+
+    /// `None` where area sampling is used instead.
+    fn spherical(&self, o: Vec3) -> Option<SphRect> {
+        if !self.rectangular {
+            return None;
+        }
+        let z = self.ex.cross(self.ey);
+        let d = self.corner - o;
+        let (x0, y0, mut z0) = (d.dot(self.ex), d.dot(self.ey), d.dot(z));
+        // In (or numerically at) the plane: the spherical rectangle degenerates.
+        if !(z0.abs() > 1e-4 * self.len.max_element()) {
+            return None;
+        }
+        let z = if z0 > 0.0 {
+            z0 = -z0;
+            -z
+        } else {
+            z
+        };
+        let (x1, y1) = (x0 + self.len.x, y0 + self.len.y);
+        // Inner normals of the four great-circle edges, in closed form (§3, eq. 3–4).
+        let n0 = Vec3::new(0.0, z0, -y0).normalize();
+        let n1 = Vec3::new(-z0, 0.0, x1).normalize();
+        let n2 = Vec3::new(0.0, -z0, y1).normalize();
+        let n3 = Vec3::new(z0, 0.0, -x0).normalize();
+        let angle = |a: Vec3, b: Vec3| (-a.dot(b)).clamp(-1.0, 1.0).acos();
+        let (g0, g1, g2, g3) = (angle(n0, n1), angle(n1, n2), angle(n2, n3), angle(n3, n0));
+        let k = 2.0 * luz_core::PI - g2 - g3;
+        let s = g0 + g1 - k;
+        if !(s > MIN_SOLID_ANGLE) || !s.is_finite() {
+            return None;
+        }
+        Some(SphRect {
+            o,
+            x: self.ex,
+            y: self.ey,
+            z,
+            x0,
+            x1,
+            y0,
+            y1,
+            z0,
+            b0: n0.z,
+            b1: n2.z,
+            k,
+            s,
+        })
+    }
+}
+
+impl SphRect {
+    /// The point for `u` (§4, Algorithm 1), in rectangle coordinates (x, y) relative to `o`.
+    fn sample(&self, u: Vec2) -> (f32, f32) {
+        // Invert the solid angle of the sub-rectangle [x0, xu] for xu.
+        let au = u.x * self.s + self.k;
+        let fu = (au.cos() * self.b0 - self.b1) / au.sin();
+        let cu = (1.0 / (fu * fu + self.b0 * self.b0).sqrt())
+            .copysign(fu)
+            .clamp(-1.0, 1.0);
+        let xu = (-(cu * self.z0) / (1.0 - cu * cu).max(1e-12).sqrt()).clamp(self.x0, self.x1);
+        let xu = if xu.is_finite() { xu } else { self.x0 };
+        // Then y uniformly in the projected height h = y/√(d² + y²).
+        let d = (xu * xu + self.z0 * self.z0).sqrt();
+        let h0 = self.y0 / (d * d + self.y0 * self.y0).sqrt();
+        let h1 = self.y1 / (d * d + self.y1 * self.y1).sqrt();
+        let hv = h0 + u.y * (h1 - h0);
+        let hv2 = hv * hv;
+        let yv = if hv2 < 1.0 - 1e-6 {
+            hv * d / (1.0 - hv2).sqrt()
+        } else {
+            self.y1
+        };
+        (xu, yv.clamp(self.y0, self.y1))
+    }
+}
+
+impl Shape for Rectangle {
+    fn mesh(&self) -> Option<&Mesh> {
+        Some(&self.mesh)
+    }
+    fn prim_count(&self) -> u32 {
+        self.mesh.prim_count()
+    }
+    fn prim_bounds(&self, prim: u32) -> Aabb {
+        self.mesh.prim_bounds(prim)
+    }
+    fn intersect(&self, prim: u32, ray: &Ray) -> Option<PrimHit> {
+        self.mesh.intersect(prim, ray)
+    }
+    fn surface(&self, prim: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
+        self.mesh.surface(prim, ray, hit)
+    }
+    fn area(&self) -> f32 {
+        self.mesh.area()
+    }
+    fn sample_position(&self, u: Vec2) -> PositionSample {
+        self.mesh.sample_position(u)
+    }
+
+    fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<(PositionSample, f32)> {
+        let Some(q) = self.spherical(r) else {
+            let ps = self.mesh.sample_position(u);
+            let pdf = area_to_solid_angle(ps.pdf_area, r, ps.p, ps.n)?;
+            return Some((ps, pdf));
+        };
+        let (xu, yv) = q.sample(u);
+        let p = q.o + xu * q.x + yv * q.y + q.z0 * q.z;
+        let uv = Vec2::new(
+            ((xu - q.x0) / self.len.x).clamp(0.0, 1.0),
+            ((yv - q.y0) / self.len.y).clamp(0.0, 1.0),
+        );
+        let pdf = 1.0 / q.s;
+        let ps = PositionSample {
+            p,
+            n: self.n,
+            uv,
+            pdf_area: 0.0,
+        };
+        (p.is_finite() && pdf.is_finite()).then_some((ps, pdf))
+    }
+
+    fn pdf_direction(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
+        match self.spherical(r) {
+            Some(q) => 1.0 / q.s,
+            None => area_to_solid_angle(1.0 / self.mesh.area(), r, p, n).unwrap_or(0.0),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use luz_core::rng::Sampler;
+
+    fn rect(to_world: glam::Mat4) -> Rectangle {
+        let mesh = Mesh::new(
+            vec![
+                Vec3::new(-1., -1., 0.),
+                Vec3::new(1., -1., 0.),
+                Vec3::new(1., 1., 0.),
+                Vec3::new(-1., 1., 0.),
+            ],
+            None,
+            Some(vec![
+                Vec2::new(0., 0.),
+                Vec2::new(1., 0.),
+                Vec2::new(1., 1.),
+                Vec2::new(0., 1.),
+            ]),
+            vec![[0, 1, 2], [2, 3, 0]],
+            &to_world,
+            true,
+            false,
+        )
+        .unwrap();
+        Rectangle::new(mesh)
+    }
+
+    /// Solid angle of an axis-aligned rectangle [x0, x1] × [y0, y1] at height h above the
+    /// origin, by the corner formula Ω = Σ ± atan(xy / (h √(x² + y² + h²))).
+    fn solid_angle(x0: f64, x1: f64, y0: f64, y1: f64, h: f64) -> f64 {
+        let f = |x: f64, y: f64| (x * y / (h * (x * x + y * y + h * h).sqrt())).atan();
+        f(x1, y1) - f(x0, y1) - f(x1, y0) + f(x0, y0)
+    }
+
+    #[test]
+    fn solid_angle_matches_the_closed_form_and_samples_are_uniform() {
+        // Rectangle [0.5, 3.5] × [−1, 1] (scaled by 1.5 and 1, moved by 2 in x), seen from
+        // (0, 0, 0.8) above and from below.
+        let m = glam::Mat4::from_translation(Vec3::new(2.0, 0.0, 0.0))
+            * glam::Mat4::from_scale(Vec3::new(1.5, 1.0, 1.0));
+        let r = rect(m);
+        for h in [0.8f32, -0.8] {
+            let o = Vec3::new(0.0, 0.0, h);
+            let q = r.spherical(o).expect("well conditioned");
+            let want = solid_angle(0.5, 3.5, -1.0, 1.0, h.abs() as f64);
+            assert!((q.s as f64 / want - 1.0).abs() < 1e-4, "{} vs {want}", q.s);
+            // Uniform in solid angle: the fraction of samples landing in x < 2 equals the
+            // sub-rectangle's share of the solid angle (binomial, 5σ).
+            let share = solid_angle(0.5, 2.0, -1.0, 1.0, h.abs() as f64) / want;
+            let mut rng = Sampler::new(3, 0);
+            let n = 100_000;
+            let mut inside = 0;
+            for _ in 0..n {
+                let (ps, pdf) = r.sample_direction(o, rng.next_2d()).unwrap();
+                assert!(
+                    ps.p.z.abs() < 1e-5
+                        && (0.5..=3.5).contains(&ps.p.x)
+                        && ps.p.y.abs() <= 1.0 + 1e-5
+                );
+                assert!((pdf - 1.0 / q.s).abs() < 1e-6 * pdf);
+                assert!(
+                    (ps.uv.x - (ps.p.x - 0.5) / 3.0).abs() < 1e-4
+                        && (ps.uv.y - (ps.p.y + 1.0) / 2.0).abs() < 1e-4
+                );
+                inside += (ps.p.x < 2.0) as usize;
+            }
+            let frac = inside as f64 / n as f64;
+            let sd = (share * (1.0 - share) / n as f64).sqrt();
+            assert!((frac - share).abs() < 5.0 * sd, "{frac} vs {share}");
+        }
+    }
+
+    #[test]
+    fn ill_conditioned_cases_fall_back_to_area_sampling() {
+        let r = rect(glam::Mat4::IDENTITY);
+        // In the plane, and very far away.
+        assert!(r.spherical(Vec3::new(3.0, 0.0, 0.0)).is_none());
+        assert!(r.spherical(Vec3::new(0.0, 0.0, 500.0)).is_none());
+        let far = Vec3::new(0.0, 0.0, 500.0);
+        let (ps, pdf) = r.sample_direction(far, Vec2::splat(0.3)).unwrap();
+        assert!((pdf - r.pdf_direction(far, ps.p, ps.n)).abs() < 1e-3 * pdf);
+        // Sheared: not a rectangle.
+        let shear = glam::Mat4::from_cols_array(&[
+            1.0, 0.0, 0.0, 0.0, 0.5, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+        ]);
+        assert!(rect(shear).spherical(Vec3::new(0.0, 0.0, 1.0)).is_none());
+    }
 }

@@ -6,6 +6,8 @@
 //! measured, not assumed. Every block and channel gets a Welch t-test; the family of tests is held
 //! at significance α by the Bonferroni correction (each test at α / number of tests).
 
+pub mod bsdf;
+
 use luz_render::image_io::Image;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 use std::path::Path;
@@ -112,7 +114,11 @@ fn mean_var(xs: &[f64]) -> (f64, f64) {
 
 /// Two-sided Welch t-test of equal means for samples summarized by (mean, variance, count).
 pub fn welch_p(ma: f64, va: f64, na: usize, mb: f64, vb: f64, nb: usize) -> f64 {
-    let (sa, sb) = (va / na as f64, vb / nb as f64);
+    // Images are f32 and their means are sums of many rounded terms: a noiseless block (pure
+    // environment, say) differs between renderers by rounding alone. A floor of 2e-6 relative
+    // on each side's standard error stands for that rounding, so such blocks are not "biased".
+    let floor = (2e-6 * ma.abs().max(mb.abs())).powi(2);
+    let (sa, sb) = (va / na as f64 + floor, vb / nb as f64 + floor);
     let se2 = sa + sb;
     if se2 <= 0.0 {
         return if ma == mb { 1.0 } else { 0.0 };
@@ -294,6 +300,12 @@ mod tests {
         let passes = split_passes(&stacked, 2).unwrap();
         assert_eq!(passes.len(), 2);
         assert_eq!(passes[1].means[0][0], 16.0);
+    }
+
+    #[test]
+    fn noiseless_blocks_that_differ_by_rounding_pass_and_real_differences_fail() {
+        assert!(welch_p(0.25, 0.0, 8, 0.25 * (1.0 + 5e-8), 0.0, 8) > 0.5);
+        assert!(welch_p(0.25, 0.0, 8, 0.25 * (1.0 + 1e-3), 0.0, 8) < 1e-6);
     }
 
     #[test]

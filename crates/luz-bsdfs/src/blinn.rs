@@ -1,0 +1,322 @@
+//! `blinn`: Blinn–Phong (Blinn 1977, "Models of light reflection for computer synthesized
+//! pictures"), normalized so that the specular albedo is exactly Ks at normal incidence:
+//!
+//! f(wi, wo) = Kd/π + Ks·(n+2)(n+4)/(8π(2^(−n/2) + n))·max(0, n·h)^n,  h = normalize(wi + wo).
+//!
+//! | parameter              | type              | default   | meaning                                  |
+//! |------------------------|-------------------|-----------|------------------------------------------|
+//! | `diffuse_reflectance`  | rgb/float/texture | 0.5       | Kd                                       |
+//! | `specular_reflectance` | rgb/float/texture | 0.2       | Ks                                       |
+//! | `exponent`             | float             | 30        | n ≥ 0                                    |
+//! | `normalization`        | string            | `exact`   | `exact`, or `approximate`: the common (n+8)/(8π), which reflects up to ~7.5% more than it receives (albedo (n+8)(n+2^(−n/2))/((n+2)(n+4)) at normal incidence, 1.075 at n = 10) |
+//!
+//! The exact factor is 1/∫cos^n(θo/2)·cos θo dωo at normal incidence, where θh = θo/2: with
+//! x = cos θh the integral is 8π∫_{1/√2}^1 (2x^(n+3) − x^(n+1)) dx = 8π(n + 2^(−n/2))/((n+2)(n+4)).
+//! Away from the normal the lobe loses energy below the horizon, so Kd + Ks ≤ 1 conserves
+//! energy; a larger sum loads with a warning. One-sided, black unless both directions are above
+//! the surface. Mitsuba 3 has no such plugin; `validation/mitsuba_plugins.py` adds one.
+//!
+//! Sampling picks the specular lobe with probability lum(Ks)/(lum(Kd) + lum(Ks)) and draws the
+//! half vector from (n+1)/(2π)·cos^n θh, reflecting wi about it (pdf_h / (4 wo·h)); otherwise a
+//! cosine-weighted direction. cos^n θh = exp(n·ln1p(−(1 − cos θh))) with 1 − cos θh from
+//! (Hx² + Hy²)/(|H|(|H| + Hz)), H = wi + wo: exact up to very large n.
+//!
+//! ```xml
+//! <bsdf type="blinn"><float name="exponent" value="200"/></bsdf>
+//! ```
+
+use crate::phong::{
+    lum, mix_pdf, read_exponent, read_kd_ks, sample_two_lobes, spec_probability, to_rgb, unit,
+};
+use glam::{DVec3, Vec2, Vec3};
+use luz_core::Rgb;
+use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
+use luz_core::props::{Props, Result};
+use luz_core::texture::Texture;
+use std::f64::consts::{FRAC_1_PI, LN_2, PI};
+use std::sync::Arc;
+
+pub struct Blinn {
+    kd: Arc<dyn Texture>,
+    ks: Arc<dyn Texture>,
+    n: f64,
+    /// The specular lobe's normalization factor.
+    norm: f64,
+}
+
+pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
+    let (kd, ks) = read_kd_ks(props, 0.2)?;
+    let n = read_exponent(props)?;
+    let norm = match props
+        .choice("normalization", "exact", &["exact", "approximate"])?
+        .as_str()
+    {
+        "exact" => exact_normalization(n),
+        _ => (n + 8.0) / (8.0 * PI),
+    };
+    Ok(Arc::new(Blinn { kd, ks, n, norm }))
+}
+
+/// (n+2)(n+4)/(8π(2^(−n/2) + n)), 1/π at n = 0.
+pub fn exact_normalization(n: f64) -> f64 {
+    (n + 2.0) * (n + 4.0) / (8.0 * PI * ((-0.5 * n * LN_2).exp() + n))
+}
+
+impl Blinn {
+    /// cos^n θh for unit wi, wo in the upper hemisphere, and |wi + wo|.
+    fn lobe(&self, wi: DVec3, wo: DVec3) -> (f64, f64) {
+        let h = wi + wo;
+        let len = h.length();
+        if !(len > 0.0 && h.z > 0.0) {
+            return (0.0, len);
+        }
+        let one_minus_cos = (h.x * h.x + h.y * h.y) / (len * (len + h.z));
+        ((self.n * (-one_minus_cos).ln_1p()).exp(), len)
+    }
+}
+
+impl Bsdf for Blinn {
+    fn flags(&self) -> BsdfFlags {
+        BsdfFlags::DIFFUSE_REFLECTION | BsdfFlags::GLOSSY_REFLECTION
+    }
+
+    fn eval(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
+        if !(wi.z > 0.0 && wo.z > 0.0) {
+            return Rgb::ZERO;
+        }
+        let spec = self.norm * self.lobe(unit(wi), unit(wo)).0;
+        to_rgb(self.kd.eval(sp.uv).as_dvec3() * FRAC_1_PI + self.ks.eval(sp.uv).as_dvec3() * spec)
+    }
+
+    fn pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
+        if !(wi.z > 0.0 && wo.z > 0.0) {
+            return 0.0;
+        }
+        let (wi, wo) = (unit(wi), unit(wo));
+        let ps = spec_probability(lum(self.kd.eval(sp.uv)), lum(self.ks.eval(sp.uv)));
+        let (c, len) = self.lobe(wi, wo);
+        // pdf_h/(4 wo·h), and wo·h = |wi + wo|/2 for unit vectors.
+        let spec = if len > 0.0 {
+            (self.n + 1.0) / (2.0 * PI) * c / (2.0 * len)
+        } else {
+            0.0
+        };
+        mix_pdf(ps, wo, spec)
+    }
+
+    fn sample(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> Option<BsdfSample> {
+        if !(wi.z > 0.0) {
+            return None;
+        }
+        let ps = spec_probability(lum(self.kd.eval(sp.uv)), lum(self.ks.eval(sp.uv)));
+        sample_two_lobes(self, ctx, sp, wi, ps, u1, u2, |u| {
+            let wi = unit(wi);
+            // cos θh = ξ^(1/(n+1)), ξ = 1 − u ∈ (0, 1].
+            let one_minus_cos = -((1.0 - u.x as f64).ln() / (self.n + 1.0)).exp_m1();
+            let cos_t = 1.0 - one_minus_cos;
+            let sin_t = (one_minus_cos * (2.0 - one_minus_cos)).max(0.0).sqrt();
+            let phi = 2.0 * PI * u.y as f64;
+            let h = DVec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t);
+            let d = wi.dot(h);
+            (d > 0.0).then(|| 2.0 * d * h - wi)
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::phong::testkit::*;
+    use luz_core::props::Value;
+
+    fn blinn(kd: f64, ks: f64, n: f64) -> Arc<dyn Bsdf> {
+        make(
+            "blinn",
+            vec![
+                ("diffuse_reflectance", fl(kd)),
+                ("specular_reflectance", fl(ks)),
+                ("exponent", fl(n)),
+            ],
+        )
+        .0
+    }
+
+    fn approximate(n: f64) -> Arc<dyn Bsdf> {
+        make(
+            "blinn",
+            vec![
+                ("diffuse_reflectance", fl(0.0)),
+                ("specular_reflectance", fl(1.0)),
+                ("exponent", fl(n)),
+                ("normalization", Value::Str("approximate".into())),
+            ],
+        )
+        .0
+    }
+
+    #[test]
+    fn defaults_and_warnings() {
+        let (b, w) = make("blinn", vec![]);
+        assert!(w.is_empty());
+        let wi = dir_deg(40.0, 1.0);
+        let f = b.eval(&CTX, &SP, wi, Vec3::new(-wi.x, -wi.y, wi.z));
+        // h = n at the mirror direction: Kd/π + Ks·norm(30).
+        let expected = 0.5 / PI + 0.2 * 32.0 * 34.0 / (8.0 * PI * (2f64.powf(-15.0) + 30.0));
+        assert!(
+            (f.x as f64 - expected).abs() < 1e-5 * expected,
+            "{f} vs {expected}"
+        );
+        assert!((exact_normalization(0.0) - 1.0 / PI).abs() < 1e-15);
+        let (_, w) = make(
+            "blinn",
+            vec![
+                ("diffuse_reflectance", fl(0.9)),
+                ("specular_reflectance", fl(0.2)),
+            ],
+        );
+        assert_eq!(w.len(), 1, "Kd + Ks > 1 must warn");
+    }
+
+    #[test]
+    fn robust_at_extremes() {
+        for &n in &[0.0, 1.0, 30.0, 1e4, 1e6] {
+            for &(kd, ks) in &[(0.0, 0.0), (0.0, 1.0), (1.0, 0.0), (0.5, 0.5), (1.0, 1.0)] {
+                let b = blinn(kd, ks, n);
+                let label = format!("blinn n={n} kd={kd} ks={ks}");
+                assert_robust(&*b, &label);
+                assert_consistent(&*b, &label);
+            }
+            assert_robust(&*approximate(n), "blinn approximate");
+        }
+    }
+
+    #[test]
+    fn pdf_integrates_to_the_sampled_fraction() {
+        for &n in &[0.0, 1.0, 30.0, 1e4, 1e6] {
+            for &theta in &[0.0, 45.0, 80.0, 89.0] {
+                let b = blinn(0.3, 0.7, n);
+                let wi = dir_deg(theta, 1.0);
+                let mass = hemisphere_integrals(&*b, wi)[0];
+                let (frac, se) = valid_fraction(&*b, wi, 200_000, 1);
+                let label = format!("blinn n={n} θ={theta}");
+                assert!(mass <= 1.0 + 2e-3, "{label}: mass {mass}");
+                assert!(
+                    (mass - frac).abs() < 4.0 * se + 2e-3,
+                    "{label}: ∫pdf {mass} vs sampled {frac} ± {se}"
+                );
+                if theta == 0.0 {
+                    // At normal incidence wo is lost iff θh > 45°: probability 2^(−(n+1)/2).
+                    let p_spec =
+                        lum(Vec3::splat(0.7)) / (lum(Vec3::splat(0.3)) + lum(Vec3::splat(0.7)));
+                    let expected = 1.0 - p_spec * (-0.5 * (n + 1.0) * LN_2).exp();
+                    assert!(
+                        (mass - expected).abs() < 1e-3,
+                        "{label}: {mass} vs {expected}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn sampler_matches_pdf_chi_square() {
+        let cases: Vec<(f64, f64, f64, f64)> = vec![
+            // (kd, ks, n, θi°)
+            (0.0, 1.0, 0.0, 30.0),
+            (0.0, 1.0, 1.0, 30.0),
+            (0.0, 1.0, 10.0, 0.0),
+            (0.0, 1.0, 20.0, 70.0),
+            (0.0, 1.0, 200.0, 45.0),
+            (0.5, 0.5, 30.0, 60.0),
+            (0.8, 0.2, 50.0, 85.0),
+        ];
+        let alpha = 0.01 / cases.len() as f64;
+        for (i, &(kd, ks, n, th)) in cases.iter().enumerate() {
+            let p = chi2_test(
+                &*blinn(kd, ks, n),
+                dir_deg(th, 0.6),
+                200_000,
+                200 + i as u64,
+            );
+            eprintln!("blinn kd={kd} ks={ks} n={n} θ={th}: p = {p:.4}");
+            assert!(
+                p >= alpha,
+                "blinn kd={kd} ks={ks} n={n} θ={th}: chi-square p = {p:.3e} < {alpha:.1e}"
+            );
+        }
+    }
+
+    #[test]
+    fn reciprocal() {
+        for &n in &[0.0, 1.0, 30.0, 1e4] {
+            let e = reciprocity_error(&*blinn(0.3, 0.6, n), 20_000, 3);
+            assert!(e < 1e-6, "n={n}: {e}");
+        }
+    }
+
+    #[test]
+    fn energy() {
+        for &n in &[0.0, 1.0, 10.0, 100.0, 1e4] {
+            for &(kd, ks) in &[(0.0, 1.0), (0.5, 0.5)] {
+                let b = blinn(kd, ks, n);
+                for &theta in &[0.0, 30.0, 60.0, 80.0, 89.0] {
+                    let wi = dir_deg(theta, 2.0);
+                    let (m, se) = albedo_mc(&*b, wi, 50_000, 7);
+                    let label = format!("blinn kd={kd} ks={ks} n={n} θ={theta}");
+                    assert!(
+                        m[0] <= 1.0 + 3.0 * se[0],
+                        "{label}: albedo {} ± {}",
+                        m[0],
+                        se[0]
+                    );
+                    if kd > 0.0 {
+                        continue;
+                    }
+                    // The sampler's estimate agrees with the quadrature of f·cos θo.
+                    let quad = hemisphere_integrals(&*b, wi)[1];
+                    assert!(
+                        (m[0] - quad).abs() < 4.0 * se[0] + 1e-3,
+                        "{label}: MC {} ± {} vs quadrature {quad}",
+                        m[0],
+                        se[0]
+                    );
+                    if theta == 0.0 {
+                        assert!((quad - (kd + ks)).abs() < 1e-3, "{label}: {quad}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn approximate_normalization_exceeds_one() {
+        // (n+8)(n + 2^(−n/2))/((n+2)(n+4)) at normal incidence: 1.0748 at n = 10.
+        let n = 10.0;
+        let expected = (n + 8.0) * (n + 2f64.powf(-n / 2.0)) / ((n + 2.0) * (n + 4.0));
+        assert!((expected - 1.0748).abs() < 1e-4);
+        let b = approximate(n);
+        let (m, se) = albedo_mc(&*b, Vec3::Z, 200_000, 11);
+        eprintln!("approximate n=10: albedo {} ± {}", m[0], se[0]);
+        assert!(
+            m[0] > 1.0 + 5.0 * se[0],
+            "albedo {} ± {} does not exceed 1",
+            m[0],
+            se[0]
+        );
+        assert!(
+            (m[0] - expected).abs() < 4.0 * se[0],
+            "albedo {} ± {} vs {expected}",
+            m[0],
+            se[0]
+        );
+        let quad = hemisphere_integrals(&*b, Vec3::Z)[1];
+        assert!((quad - expected).abs() < 1e-4, "{quad} vs {expected}");
+    }
+}

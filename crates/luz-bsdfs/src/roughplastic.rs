@@ -1,0 +1,602 @@
+//! `roughplastic`: a rough dielectric coating over a diffuse base (Mitsuba 3's `roughplastic`;
+//! Weidlich & Wilkie 2007, "Arbitrarily Layered Micro-Facet Surfaces"; Kelemen &
+//! Szirmay-Kalos 2001 for the coupling of the two lobes through the coating's transmittance).
+//!
+//! | parameter              | type              | default         | meaning                                  |
+//! |------------------------|-------------------|-----------------|------------------------------------------|
+//! | `distribution`         | string            | `beckmann`      | `beckmann` or `ggx`                      |
+//! | `alpha`                | float             | 0.1             | roughness α of the coating (isotropic only, as Mitsuba; clamped to ≥ 1e-4) |
+//! | `sample_visible`       | boolean           | true            | sample visible normals                   |
+//! | `diffuse_reflectance`  | rgb/float/texture | 0.5             | albedo ρ of the base                     |
+//! | `specular_reflectance` | rgb/float/texture | 1               | scales the coating's glossy reflection   |
+//! | `int_ior`, `ext_ior`   | float or string   | `polypropylene`, `air` | indices inside / outside the coating |
+//! | `nonlinear`            | boolean           | false           | colour shift of internal bounces (see `plastic`) |
+//!
+//! f = F(wi·h) D(h) G(wi, wo, h) / (4 cos θi cos θo) · specular_reflectance
+//!   + ρ̃ T(θi) T(θo) / (π η²),
+//!
+//! with h the half vector, T(θ) the coating's directional transmittance and ρ̃ = ρ/(1 − R̄_int)
+//! (or ρ/(1 − ρ R̄_int) when `nonlinear`), R̄_int the coating's cosine-weighted hemispherical
+//! reflectance seen from inside. As Mitsuba 3, T is tabulated at 64 values of cos θ (linear in
+//! cos θ, 1e-6 for the first) and interpolated linearly, and both T and R̄_int are integrals of
+//! the rough dielectric over the visible normals, ∫ (1 − F(wi·m)) G1(wt, m) D_wi(m) dm (and
+//! ∫ F G1(wr, m) D_wi(m) dm for the reflectance), by tensor Gauss–Legendre quadrature on the
+//! unit square of the visible-normal sampler: 32² nodes when the light enters a denser medium,
+//! 128² otherwise (total internal reflection makes the integrand discontinuous).
+//!
+//! The glossy lobe is sampled with probability ∝ (1 − T(θi))·w, the diffuse (cosine-weighted)
+//! one ∝ T(θi)(1 − w), w = mean(specular)/(mean(diffuse) + mean(specular)). One-sided.
+//!
+//! ```xml
+//! <bsdf type="roughplastic"><string name="distribution" value="ggx"/>
+//!     <float name="alpha" value="0.2"/><rgb name="diffuse_reflectance" value="0.1, 0.3, 0.6"/></bsdf>
+//! ```
+
+use crate::fresnel::fresnel_dielectric;
+use crate::microfacet::{MicrofacetDistribution, MicrofacetKind};
+use crate::plastic::{
+    channel_mean, diffuse_scale, read_params, sampling_weight, specular_probability,
+};
+use glam::{Vec2, Vec3};
+use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint, frame};
+use luz_core::props::{Props, Result};
+use luz_core::sampling::{
+    cosine_hemisphere_pdf, square_to_cosine_hemisphere, square_to_uniform_disk_concentric,
+};
+use luz_core::texture::Texture;
+use luz_core::{INV_PI, Rgb};
+use std::sync::Arc;
+
+/// Number of cos θ values of the transmittance table (Mitsuba's `MI_ROUGH_TRANSMITTANCE_RES`).
+const TABLE_RES: usize = 64;
+
+pub struct RoughPlastic {
+    pub distribution: MicrofacetDistribution,
+    /// η = int_ior / ext_ior.
+    pub eta: f32,
+    pub diffuse_reflectance: Arc<dyn Texture>,
+    pub specular_reflectance: Arc<dyn Texture>,
+    pub nonlinear: bool,
+    pub specular_sampling_weight: f32,
+    /// T at cos θ = max(1e-6, i/63), i = 0…63.
+    pub external_transmittance: [f32; TABLE_RES],
+    /// R̄_int: cosine-weighted hemispherical reflectance of the coating from inside.
+    pub internal_reflectance: f32,
+}
+
+pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
+    let distribution = MicrofacetDistribution::from_props(props)?;
+    if !distribution.is_isotropic() {
+        return Err(props.error(
+            "alpha_u",
+            "'roughplastic' does not support anisotropic roughness (as Mitsuba 3)",
+        ));
+    }
+    let (eta, diffuse_reflectance, specular_reflectance, nonlinear) = read_params(props)?;
+    let specular_sampling_weight = sampling_weight(
+        channel_mean(diffuse_reflectance.as_ref()),
+        channel_mean(specular_reflectance.as_ref()),
+    );
+    Ok(Arc::new(RoughPlastic::new(
+        distribution,
+        eta,
+        diffuse_reflectance,
+        specular_reflectance,
+        nonlinear,
+        specular_sampling_weight,
+    )))
+}
+
+/// Gauss–Legendre nodes and weights on [−1, 1] (Newton's method on Pₙ; Abramowitz & Stegun
+/// 25.4.29).
+fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+    (0..n)
+        .map(|i| {
+            let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+            let mut dp = 1.0;
+            for _ in 0..100 {
+                // P_n(x) and P_{n−1}(x) by the three-term recurrence.
+                let (mut p0, mut p1) = (1.0, x);
+                for k in 2..=n {
+                    let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                    p0 = p1;
+                    p1 = p2;
+                }
+                dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+                let dx = p1 / dp;
+                x -= dx;
+                if dx.abs() < 1e-15 {
+                    break;
+                }
+            }
+            (x, 2.0 / ((1.0 - x * x) * dp * dp))
+        })
+        .collect()
+}
+
+/// The visible normal the tables' quadrature uses at `u`. For GGX this is the mapping of
+/// Mitsuba 3 (Heitz 2018's projected-hemisphere construction fed by the concentric disk map
+/// instead of polar coordinates), so that both renderers make the same quadrature error; the
+/// mapping changes only how the unit square covers the visible normals, not their density.
+fn table_normal(d: &MicrofacetDistribution, wi: Vec3, u: Vec2) -> Vec3 {
+    if d.kind == MicrofacetKind::Beckmann {
+        return d.sample(wi, u).0;
+    }
+    // Stretch to unit roughness; wi then lies at (sin θ, 0, cos θ) after a rotation by φ.
+    let w = Vec3::new(d.alpha_u * wi.x, d.alpha_v * wi.y, wi.z).normalize();
+    let r = (w.x * w.x + w.y * w.y).sqrt();
+    let (sin_phi, cos_phi) = if r > 0.0 {
+        (w.y / r, w.x / r)
+    } else {
+        (0.0, 1.0)
+    };
+    let (cos_t, sin_t) = (w.z, r);
+    let mut p = square_to_uniform_disk_concentric(u);
+    // Squash the far half of the disk by the visible fraction (Heitz 2018, §4).
+    let s = 0.5 * (1.0 + cos_t);
+    p.y = (1.0 - s) * (1.0 - p.x * p.x).max(0.0).sqrt() + s * p.y;
+    let z = (1.0 - p.length_squared()).max(0.0).sqrt();
+    // The point on the hemisphere around w, as a slope of the unit-roughness surface.
+    let inv = 1.0 / (sin_t * p.y + cos_t * z);
+    let (sx, sy) = ((cos_t * p.y - sin_t * z) * inv, p.x * inv);
+    let x = (cos_phi * sx - sin_phi * sy) * d.alpha_u;
+    let y = (sin_phi * sx + cos_phi * sy) * d.alpha_v;
+    Vec3::new(-x, -y, 1.0).normalize()
+}
+
+/// ∫ g(m) D_wi(m) dm over the visible normals of `wi`, by tensor Gauss–Legendre quadrature of
+/// `g(m(u))` over the unit square (`nodes` on [−1, 1] in each dimension).
+fn visible_integral(
+    d: &MicrofacetDistribution,
+    wi: Vec3,
+    nodes: &[(f64, f64)],
+    g: impl Fn(Vec3) -> f64,
+) -> f64 {
+    let mut sum = 0.0;
+    for &(x, wx) in nodes {
+        for &(y, wy) in nodes {
+            let u = Vec2::new((0.5 * x + 0.5) as f32, (0.5 * y + 0.5) as f32);
+            let m = table_normal(d, wi, u);
+            if m.is_finite() {
+                sum += 0.25 * wx * wy * g(m);
+            }
+        }
+    }
+    sum
+}
+
+fn quadrature_res(eta: f32) -> usize {
+    if eta > 1.0 { 32 } else { 128 }
+}
+
+/// Directional transmittance of the rough interface for light arriving along `wi` (upper
+/// hemisphere) with relative index `eta` below: ∫ (1 − F(wi·m)) G1(wt, m) D_wi(m) dm.
+fn rough_transmittance(
+    d: &MicrofacetDistribution,
+    wi: Vec3,
+    eta: f32,
+    nodes: &[(f64, f64)],
+) -> f64 {
+    visible_integral(d, wi, nodes, |m| {
+        let c = wi.dot(m);
+        let (f, cos_t, _, eta_ti) = fresnel_dielectric(c, eta);
+        // Refraction about m: wt = (η_ti (wi·m) + cos θt) m − η_ti wi.
+        let wt = m * (eta_ti * c + cos_t) - wi * eta_ti;
+        if wt.z * wi.z >= 0.0 {
+            0.0
+        } else {
+            ((1.0 - f) * d.smith_g1(wt, m)) as f64
+        }
+    })
+}
+
+/// Directional reflectance of the rough interface: ∫ F(wi·m) G1(wr, m) D_wi(m) dm.
+fn rough_reflectance(d: &MicrofacetDistribution, wi: Vec3, eta: f32, nodes: &[(f64, f64)]) -> f64 {
+    visible_integral(d, wi, nodes, |m| {
+        let c = wi.dot(m);
+        let wr = 2.0 * c * m - wi;
+        if wr.z <= 0.0 || wi.z <= 0.0 {
+            0.0
+        } else {
+            (fresnel_dielectric(c, eta).0 * d.smith_g1(wr, m)) as f64
+        }
+    })
+}
+
+/// The table's cos θ values: max(1e-6, i/63).
+fn table_cos(i: usize) -> f32 {
+    (i as f32 / (TABLE_RES - 1) as f32).max(1e-6)
+}
+
+impl RoughPlastic {
+    pub fn new(
+        distribution: MicrofacetDistribution,
+        eta: f32,
+        diffuse_reflectance: Arc<dyn Texture>,
+        specular_reflectance: Arc<dyn Texture>,
+        nonlinear: bool,
+        specular_sampling_weight: f32,
+    ) -> Self {
+        // The tables integrate over visible normals, whatever `sample_visible` says for
+        // sampling (as Mitsuba 3).
+        let vis = MicrofacetDistribution {
+            sample_visible: true,
+            ..distribution
+        };
+        let mut external_transmittance = [0.0f32; TABLE_RES];
+        let mut internal = 0.0f64;
+        let ext_nodes = gauss_legendre(quadrature_res(eta));
+        let int_nodes = gauss_legendre(quadrature_res(1.0 / eta));
+        for (i, t) in external_transmittance.iter_mut().enumerate() {
+            let mu = table_cos(i);
+            let wi = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
+            *t = (rough_transmittance(&vis, wi, eta, &ext_nodes) as f32).clamp(0.0, 1.0);
+            internal += rough_reflectance(&vis, wi, 1.0 / eta, &int_nodes) * mu as f64;
+        }
+        let internal_reflectance = ((2.0 * internal / TABLE_RES as f64) as f32).clamp(0.0, 1.0);
+        RoughPlastic {
+            distribution,
+            eta,
+            diffuse_reflectance,
+            specular_reflectance,
+            nonlinear,
+            specular_sampling_weight,
+            external_transmittance,
+            internal_reflectance,
+        }
+    }
+
+    /// T(cos θ) interpolated linearly in the table (Mitsuba's `lerp_gather`).
+    fn transmittance(&self, cos: f32) -> f32 {
+        let x = cos.clamp(0.0, 1.0) * (TABLE_RES - 1) as f32;
+        let i = (x as usize).min(TABLE_RES - 2);
+        let (v0, v1) = (
+            self.external_transmittance[i],
+            self.external_transmittance[i + 1],
+        );
+        let t = x - i as f32;
+        (v0 + (v1 - v0) * t).clamp(0.0, 1.0)
+    }
+
+    fn prob_specular(&self, t_i: f32) -> f32 {
+        let w = self.specular_sampling_weight;
+        specular_probability((1.0 - t_i) * w, t_i * (1.0 - w))
+    }
+}
+
+impl Bsdf for RoughPlastic {
+    fn flags(&self) -> BsdfFlags {
+        BsdfFlags::GLOSSY_REFLECTION | BsdfFlags::DIFFUSE_REFLECTION
+    }
+
+    fn eval(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
+        if !frame::same_upper(wi, wo) {
+            return Rgb::ZERO;
+        }
+        let d = &self.distribution;
+        let h = (wi + wo).normalize();
+        let dh = d.d(h);
+        let spec = if dh > 0.0 {
+            let f = fresnel_dielectric(wi.dot(h), self.eta).0;
+            let g = d.g(wi, wo, h);
+            self.specular_reflectance.eval(sp.uv) * (f * dh * g / (4.0 * wi.z * wo.z))
+        } else {
+            Rgb::ZERO
+        };
+        let rho = diffuse_scale(
+            self.diffuse_reflectance.eval(sp.uv),
+            self.internal_reflectance,
+            self.nonlinear,
+        );
+        let t = self.transmittance(wi.z) * self.transmittance(wo.z);
+        let v = spec + rho * (INV_PI * t / (self.eta * self.eta));
+        if v.is_finite() {
+            v.max(Rgb::ZERO)
+        } else {
+            Rgb::ZERO
+        }
+    }
+
+    fn pdf(&self, _: &BsdfContext, _: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
+        if !frame::same_upper(wi, wo) {
+            return 0.0;
+        }
+        let d = &self.distribution;
+        let p_spec = self.prob_specular(self.transmittance(wi.z));
+        let h = (wi + wo).normalize();
+        // Density of the reflected direction: pdf(m)/(4 wo·h) (Walter et al. 2007, eq. 14).
+        let spec = if d.sample_visible {
+            d.d(h) * d.smith_g1(wi, h) / (4.0 * wi.z)
+        } else {
+            d.pdf(wi, h) / (4.0 * wo.dot(h))
+        };
+        let p = p_spec * spec + (1.0 - p_spec) * cosine_hemisphere_pdf(wo);
+        if p.is_finite() { p.max(0.0) } else { 0.0 }
+    }
+
+    fn sample(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> Option<BsdfSample> {
+        if !(wi.z > 0.0) {
+            return None;
+        }
+        let p_spec = self.prob_specular(self.transmittance(wi.z));
+        let (wo, lobe) = if u1 < p_spec {
+            let (m, pm) = self.distribution.sample(wi, u2);
+            if !(pm > 0.0) {
+                return None;
+            }
+            (
+                (2.0 * wi.dot(m) * m - wi).normalize(),
+                BsdfFlags::GLOSSY_REFLECTION,
+            )
+        } else {
+            (
+                square_to_cosine_hemisphere(u2),
+                BsdfFlags::DIFFUSE_REFLECTION,
+            )
+        };
+        if !(wo.z > 0.0) {
+            return None;
+        }
+        let pdf = self.pdf(ctx, sp, wi, wo);
+        if !(pdf > 0.0) {
+            return None;
+        }
+        let weight = self.eval(ctx, sp, wi, wo) * (wo.z / pdf);
+        weight.is_finite().then_some(BsdfSample {
+            wo,
+            weight,
+            pdf,
+            eta: 1.0,
+            lobe,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::conductor::tests::props;
+    use crate::microfacet::tests::{chi2, chi2_sf};
+    use luz_core::props::Value;
+    use luz_core::rng::Sampler;
+    use luz_core::sampling::square_to_uniform_sphere;
+
+    fn build(entries: Vec<(&str, Value)>) -> Arc<dyn Bsdf> {
+        let mut p = props("roughplastic", entries);
+        let b = create(&mut p).unwrap();
+        p.finish().unwrap();
+        b
+    }
+
+    fn ctx() -> (BsdfContext, ShadingPoint) {
+        (BsdfContext::default(), ShadingPoint::default())
+    }
+
+    fn variants() -> Vec<(String, Arc<dyn Bsdf>)> {
+        let mut v = Vec::new();
+        for dist in ["beckmann", "ggx"] {
+            for alpha in [1e-4f32, 0.05, 0.3, 1.0] {
+                for (rho, nonlinear) in [(0.5, false), (1.0, false), (1.0, true), (0.0, false)] {
+                    v.push((
+                        format!("{dist} α={alpha} ρ={rho} nonlinear={nonlinear}"),
+                        build(vec![
+                            ("distribution", Value::Str(dist.into())),
+                            ("alpha", Value::Float(alpha as f64)),
+                            ("diffuse_reflectance", Value::Float(rho as f64)),
+                            ("nonlinear", Value::Bool(nonlinear)),
+                        ]),
+                    ));
+                }
+            }
+        }
+        v.push((
+            "η<1 unselected visible".into(),
+            build(vec![
+                ("int_ior", Value::Float(1.0)),
+                ("ext_ior", Value::Float(1.5)),
+                ("sample_visible", Value::Bool(false)),
+                ("alpha", Value::Float(0.4)),
+            ]),
+        ));
+        v
+    }
+
+    #[test]
+    fn smooth_limit_matches_fresnel() {
+        // α → 0: T(θ) → 1 − F(θ) and R̄_int → the smooth internal diffuse reflectance.
+        let d = MicrofacetDistribution::new(MicrofacetKind::Beckmann, 1e-4, 1e-4, true);
+        let eta = 1.5f32;
+        let rp = RoughPlastic::new(
+            d,
+            eta,
+            Arc::new(luz_core::texture::ConstantTexture(Rgb::splat(0.5))),
+            Arc::new(luz_core::texture::ConstantTexture(Rgb::ONE)),
+            false,
+            0.5,
+        );
+        for i in 1..TABLE_RES {
+            let mu = table_cos(i);
+            let expect = 1.0 - fresnel_dielectric(mu, eta).0;
+            assert!(
+                (rp.external_transmittance[i] - expect).abs() < 1e-3,
+                "μ={mu}"
+            );
+        }
+        let n = 100_000;
+        let mut s = 0.0f64;
+        for i in 0..n {
+            let c = (((i as f64) + 0.5) / n as f64).sqrt();
+            s += fresnel_dielectric(c as f32, 1.0 / eta).0 as f64;
+        }
+        let exact = (s / n as f64) as f32;
+        // The 64-point table rule of Mitsuba is coarse near the critical angle.
+        assert!(
+            (rp.internal_reflectance - exact).abs() < 0.02,
+            "{} vs {exact}",
+            rp.internal_reflectance
+        );
+    }
+
+    #[test]
+    fn weight_is_eval_cos_over_pdf_and_values_are_finite() {
+        let (c, sp) = ctx();
+        for (name, b) in variants() {
+            let mut rng = Sampler::new(5, 2);
+            for _ in 0..2000 {
+                let wi = square_to_uniform_sphere(rng.next_2d());
+                let wo = square_to_uniform_sphere(rng.next_2d());
+                let f = b.eval(&c, &sp, wi, wo);
+                let p = b.pdf(&c, &sp, wi, wo);
+                assert!(
+                    f.is_finite() && f.min_element() >= 0.0 && p.is_finite() && p >= 0.0,
+                    "{name}"
+                );
+                if let Some(s) = b.sample(&c, &sp, wi, rng.next_1d(), rng.next_2d()) {
+                    let f = b.eval(&c, &sp, wi, s.wo);
+                    let pdf = b.pdf(&c, &sp, wi, s.wo);
+                    let expect = f * s.wo.z / pdf;
+                    assert!(
+                        s.weight.is_finite() && s.weight.min_element() >= 0.0,
+                        "{name}"
+                    );
+                    assert!(
+                        (s.weight - expect).abs().max_element()
+                            <= 1e-3 * (1.0 + expect.max_element()),
+                        "{name}: weight {} vs {expect}",
+                        s.weight
+                    );
+                    assert!((s.pdf - pdf).abs() <= 1e-4 * pdf, "{name}");
+                }
+            }
+            for z in [1e-7f32, 1e-5, 1e-3] {
+                let wi = Vec3::new((1.0 - z * z).sqrt(), 0.0, z);
+                for wo in [
+                    wi,
+                    Vec3::new(-wi.x, 0.0, z),
+                    Vec3::new(0.0, wi.x, z),
+                    Vec3::Z,
+                ] {
+                    let f = b.eval(&c, &sp, wi, wo);
+                    let p = b.pdf(&c, &sp, wi, wo);
+                    assert!(
+                        f.is_finite() && f.min_element() >= 0.0 && p.is_finite() && p >= 0.0,
+                        "{name}"
+                    );
+                }
+                for u1 in [0.0, 0.5, 0.999] {
+                    if let Some(s) = b.sample(&c, &sp, wi, u1, Vec2::new(0.3, 0.7)) {
+                        assert!(
+                            s.weight.is_finite() && s.weight.min_element() >= 0.0,
+                            "{name}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn albedo_is_at_most_one() {
+        // Mean sample weight, 3σ one-sided bound (plus the ~1 % of the fitted Smith G1 and the
+        // table's quadrature, which can push ρ = 1 a hair above 1).
+        let (c, sp) = ctx();
+        for (name, b) in variants() {
+            for theta in [0.0f32, 45.0, 75.0, 89.0] {
+                let t = theta.to_radians();
+                let wi = Vec3::new(t.sin(), 0.0, t.cos());
+                let mut rng = Sampler::new(13, theta as u64);
+                let n = 20_000;
+                let (mut sum, mut sum2) = (0.0f64, 0.0f64);
+                for _ in 0..n {
+                    if let Some(s) = b.sample(&c, &sp, wi, rng.next_1d(), rng.next_2d()) {
+                        let w = s.weight.max_element() as f64;
+                        sum += w;
+                        sum2 += w * w;
+                    }
+                }
+                let mean = sum / n as f64;
+                let sigma = ((sum2 / n as f64 - mean * mean).max(0.0) / n as f64).sqrt();
+                assert!(
+                    mean <= 1.01 + 3.0 * sigma,
+                    "{name} θ={theta}: albedo {mean} ± {sigma}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn chi2_sampling_matches_pdf() {
+        // Pearson χ² of 100k samples in 24×24 (cos θ, φ) bins against the pdf integrated over
+        // each bin (8×8 midpoint rule). Family significance 0.01, Bonferroni over the cases.
+        let (c, sp) = ctx();
+        let cases = [
+            ("beckmann", 0.2f32, true, 0.0f32),
+            ("beckmann", 0.5, true, 60.0),
+            ("ggx", 0.3, true, 30.0),
+            ("ggx", 0.3, false, 70.0),
+            ("beckmann", 0.3, false, 45.0),
+        ];
+        let alpha_each = 0.01 / cases.len() as f64;
+        let (nz, nphi, sub) = (24usize, 24usize, 8usize);
+        for (dist, alpha, vis, theta) in cases {
+            let b = build(vec![
+                ("distribution", Value::Str(dist.into())),
+                ("alpha", Value::Float(alpha as f64)),
+                ("sample_visible", Value::Bool(vis)),
+                ("diffuse_reflectance", Value::Float(0.3)),
+            ]);
+            let t = theta.to_radians();
+            let wi = Vec3::new(t.sin(), 0.0, t.cos());
+            let n = 100_000usize;
+            let mut obs = vec![0.0f64; nz * nphi];
+            let mut rng = Sampler::new(21, theta as u64);
+            let mut got = 0usize;
+            for _ in 0..n {
+                if let Some(s) = b.sample(&c, &sp, wi, rng.next_1d(), rng.next_2d()) {
+                    let iz = ((s.wo.z * nz as f32) as usize).min(nz - 1);
+                    let phi = s.wo.y.atan2(s.wo.x).rem_euclid(std::f32::consts::TAU);
+                    let ip = ((phi / std::f32::consts::TAU * nphi as f32) as usize).min(nphi - 1);
+                    obs[iz * nphi + ip] += 1.0;
+                    got += 1;
+                }
+            }
+            let mut exp = vec![0.0f64; nz * nphi];
+            let (dz, dphi) = (1.0 / nz as f64, std::f64::consts::TAU / nphi as f64);
+            for iz in 0..nz {
+                for ip in 0..nphi {
+                    let mut s = 0.0;
+                    for a in 0..sub {
+                        for bb in 0..sub {
+                            let z = (iz as f64 + (a as f64 + 0.5) / sub as f64) * dz;
+                            let phi = (ip as f64 + (bb as f64 + 0.5) / sub as f64) * dphi;
+                            let r = (1.0 - z * z).max(0.0).sqrt();
+                            let wo =
+                                Vec3::new((r * phi.cos()) as f32, (r * phi.sin()) as f32, z as f32);
+                            s += b.pdf(&c, &sp, wi, wo) as f64;
+                        }
+                    }
+                    exp[iz * nphi + ip] = s / (sub * sub) as f64 * dz * dphi * n as f64;
+                }
+            }
+            let total: f64 = exp.iter().sum();
+            // Samples lost below the horizon are the pdf's missing mass.
+            assert!(
+                (total - got as f64).abs() < 5.0 * (n as f64).sqrt() + 0.01 * n as f64,
+                "{dist} α={alpha}: expected {total}, got {got}"
+            );
+            let (stat, dof) = chi2(&obs, &exp);
+            let p = chi2_sf(stat, dof);
+            assert!(
+                p > alpha_each,
+                "{dist} α={alpha} vis={vis} θ={theta}: χ²={stat:.1} dof={dof} p={p:.2e}"
+            );
+        }
+    }
+}

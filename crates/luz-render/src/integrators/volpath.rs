@@ -1,0 +1,512 @@
+//! `volpath`: volumetric path tracing with next-event estimation, as Mitsuba 3's `volpath`, plus
+//! equiangular sampling for point-like lights.
+//!
+//! | parameter       | type    | default | meaning                                                   |
+//! |-----------------|---------|---------|-----------------------------------------------------------|
+//! | `max_depth`     | integer | −1      | longest path in scattering events; −1 unbounded, 1 = emitters seen directly (through media: attenuated) |
+//! | `rr_depth`      | integer | 5       | Russian roulette runs once the depth exceeds this          |
+//! | `hide_emitters` | boolean | false   | emitters seen directly (also through null surfaces) render black |
+//! | `equiangular`   | boolean | true    | luz only: equiangular sampling of point and spot lights in media |
+//!
+//! Semantics follow Mitsuba 3's `volpath`:
+//! - a path starts in the sensor's medium; crossing a shape that names an interior or exterior
+//!   medium switches to the medium on the side the ray enters (shapes naming none keep the
+//!   current one);
+//! - surfaces with a `null` BSDF are crossed without counting as a scattering event (depth,
+//!   MIS and `hide_emitters` see through them);
+//! - in a medium, a free-flight distance is sampled in the path's colour channel (one chosen
+//!   uniformly per path, as Mitsuba); unlike Mitsuba, the throughput is weighted by spectral MIS
+//!   over the whole path (Miller et al. 2019, §5: divide by the channel-averaged path density),
+//!   so chromatic media show no colour noise; a scattering event counts one depth, samples an
+//!   emitter and the phase function, combined by the power heuristic;
+//! - shadow rays carry the transmittance of every medium they cross (analytic for homogeneous
+//!   media; Mitsuba's ratio tracking has the same expectation), pass through null surfaces and
+//!   are blocked by any other surface;
+//! - Russian roulette: once depth > `rr_depth`, survival probability min(max(β)·η², 0.95).
+//!
+//! Equiangular sampling (Kulla & Fajardo 2012, §3): for each ray segment in a medium, a light is
+//! picked; if it is a point-like light (delta position) a scattering distance is sampled with
+//! density ∝ 1/(D² + (t − t₀)²) over the segment and the single-scattering contribution is added,
+//! weighted by the power heuristic against distance sampling; the next-event estimate at
+//! distance-sampled scattering points takes the complementary weight for such lights.
+//!
+//! A scene without media or null surfaces runs no medium code: shadow rays are plain occlusion
+//! tests and the loop is the one of `path`.
+
+use crate::integrator::{Counters, Integrator, read_depths};
+use glam::Vec3;
+use luz_core::Rgb;
+use luz_core::bsdf::{BsdfContext, BsdfFlags};
+use luz_core::emitter::{EmitterHit, EmitterSample, RefPoint};
+use luz_core::geometry::{Ray, offset_origin};
+use luz_core::medium::{Medium, MediumSample};
+use luz_core::props::{Props, Result};
+use luz_core::rng::Sampler;
+use luz_core::sampling::power_heuristic;
+use luz_core::scene::{Scene, SceneMedia};
+
+pub struct VolpathIntegrator {
+    pub max_depth: Option<u32>,
+    pub rr_depth: u32,
+    pub hide_emitters: bool,
+    pub equiangular: bool,
+}
+
+pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
+    let (max_depth, rr_depth) = read_depths(props)?;
+    let hide_emitters = props.bool("hide_emitters", false)?;
+    let equiangular = props.bool("equiangular", true)?;
+    Ok(Box::new(VolpathIntegrator {
+        max_depth,
+        rr_depth,
+        hide_emitters,
+        equiangular,
+    }))
+}
+
+/// The previous scattering event, for weighting emission found by BSDF/phase sampling.
+struct Prev {
+    r: RefPoint,
+    pdf: f32,
+    delta: bool,
+}
+
+/// Most surfaces a shadow ray crosses before it gives up (null boundaries only).
+const MAX_SHADOW_CROSSINGS: u32 = 256;
+
+/// The equiangular density over a ray segment [0, tmax] for a light at `c` (Kulla & Fajardo
+/// 2012, eq. 5): returns (t₀, D, θa, θb) or `None` when the light is (nearly) on the ray line or
+/// the segment is empty.
+fn equiangular_frame(ray: &Ray, tmax: f32, c: Vec3) -> Option<(f32, f32, f32, f32)> {
+    let oc = c - ray.o;
+    let t0 = oc.dot(ray.d);
+    let dist = (oc - t0 * ray.d).length();
+    if !(dist > 1e-6 * (1.0 + oc.length())) {
+        return None;
+    }
+    let ta = (-t0 / dist).atan();
+    let tb = if tmax.is_finite() {
+        ((tmax - t0) / dist).atan()
+    } else {
+        std::f32::consts::FRAC_PI_2
+    };
+    (tb - ta > 1e-7).then_some((t0, dist, ta, tb))
+}
+
+/// Applies a medium event to the throughput under path-level spectral MIS: `rel` holds the
+/// path's per-channel densities divided by their mean, `beta` the throughput divided by that
+/// mean. Returns the event's channel-averaged density relative to the path's (for MIS), or
+/// `None` when no channel could have produced it.
+fn apply_medium_event(beta: &mut Rgb, rel: &mut Rgb, ev: &MediumSample) -> Option<f32> {
+    let q = *rel * ev.pdf;
+    let m = q.element_sum() / 3.0;
+    if !(m > 0.0) || !m.is_finite() {
+        return None;
+    }
+    *beta = *beta * ev.value / m;
+    *rel = q / m;
+    Some(m)
+}
+
+fn equiangular_pdf(f: (f32, f32, f32, f32), t: f32) -> f32 {
+    let (t0, dist, ta, tb) = f;
+    let x = t - t0;
+    dist / ((tb - ta) * (dist * dist + x * x))
+}
+
+impl VolpathIntegrator {
+    fn depth_allows_nee(&self, depth: u32) -> bool {
+        self.max_depth.is_none_or(|m| depth + 1 < m)
+    }
+
+    /// Transmittance from `r` to the emitter sample `es`, starting in `medium`: through null
+    /// surfaces (switching media), zero at any other surface.
+    fn shadow_transmittance(
+        &self,
+        scene: &Scene,
+        sm: &SceneMedia,
+        r: &RefPoint,
+        es: &EmitterSample,
+        mut medium: Option<u32>,
+        counters: &mut Counters,
+    ) -> Rgb {
+        counters.rays += 1;
+        if !sm.has_null_surfaces {
+            if !scene.unoccluded(r, es) {
+                return Rgb::ZERO;
+            }
+            return match medium {
+                Some(m) => {
+                    let ray = Ray::new(r.p, es.d);
+                    sm.media[m as usize].transmittance(&ray, es.dist)
+                }
+                None => Rgb::ONE,
+            };
+        }
+        let mut ray = if es.dist.is_finite() {
+            luz_core::interaction::spawn_ray_between(r.p, r.n, es.p, es.n)
+        } else {
+            let o = if r.n == Vec3::ZERO {
+                r.p
+            } else {
+                offset_origin(r.p, r.n, es.d)
+            };
+            Ray::new(o, es.d)
+        };
+        let end = ray.at(ray.tmax);
+        let mut tr = Rgb::ONE;
+        for k in 0..MAX_SHADOW_CROSSINGS {
+            if k > 0 {
+                counters.rays += 1;
+            }
+            let hit = scene.intersect(&ray);
+            let seg = hit.map_or(ray.tmax, |h| h.t);
+            if let Some(m) = medium {
+                tr *= sm.media[m as usize].transmittance(&ray, seg);
+                if tr.max_element() <= 0.0 {
+                    return Rgb::ZERO;
+                }
+            }
+            let Some(hit) = hit else {
+                return tr;
+            };
+            if scene.instances[hit.instance as usize].bsdf.flags() != BsdfFlags::NULL {
+                return Rgb::ZERO;
+            }
+            let si = scene.interaction(&ray, &hit);
+            let mi = sm.interface(hit.instance);
+            if mi.is_transition() {
+                medium = mi.target(si.ng, ray.d);
+            }
+            let o = offset_origin(si.p, si.ng, ray.d);
+            ray = if es.dist.is_finite() {
+                let rest = (end - o).dot(ray.d);
+                if !(rest > 0.0) {
+                    return tr;
+                }
+                Ray {
+                    o,
+                    d: ray.d,
+                    tmax: rest,
+                }
+            } else {
+                Ray::new(o, ray.d)
+            };
+        }
+        Rgb::ZERO
+    }
+
+    /// The equiangular single-scattering estimate over the segment [0, tmax] of `ray` in
+    /// `medium` (already multiplied by the throughput `beta`).
+    #[allow(clippy::too_many_arguments)]
+    fn equiangular_nee(
+        &self,
+        scene: &Scene,
+        sm: &SceneMedia,
+        m: &dyn Medium,
+        medium: u32,
+        ray: &Ray,
+        tmax: f32,
+        beta: Rgb,
+        rel: Rgb,
+        sampler: &mut Sampler,
+        counters: &mut Counters,
+    ) -> Rgb {
+        let u_sel = sampler.next_1d();
+        let u_em = sampler.next_2d();
+        let u_t = sampler.next_1d();
+        let probe = RefPoint {
+            p: ray.o,
+            n: Vec3::ZERO,
+        };
+        let Some(light) = scene.sample_emitter(&probe, u_sel, u_em) else {
+            return Rgb::ZERO;
+        };
+        if !(light.delta && light.dist.is_finite()) {
+            return Rgb::ZERO;
+        }
+        let Some(f) = equiangular_frame(ray, tmax, light.p) else {
+            return Rgb::ZERO;
+        };
+        let (t0, dist, ta, tb) = f;
+        let t = t0 + dist * (ta + u_t * (tb - ta)).tan();
+        if !(t > 0.0 && t < tmax) {
+            return Rgb::ZERO;
+        }
+        let pe = equiangular_pdf(f, t);
+        let x = ray.at(t);
+        let r = RefPoint {
+            p: x,
+            n: Vec3::ZERO,
+        };
+        let Some(es) = scene.sample_emitter(&r, u_sel, u_em) else {
+            return Rgb::ZERO;
+        };
+        let ph = m.phase().eval(-ray.d, es.d);
+        if !(ph > 0.0) || !(pe > 0.0) || !pe.is_finite() {
+            return Rgb::ZERO;
+        }
+        let tr = self.shadow_transmittance(scene, sm, &r, &es, Some(medium), counters);
+        if tr == Rgb::ZERO {
+            return Rgb::ZERO;
+        }
+        // The path's density with distance sampling at t, relative to the prefix's (see
+        // `apply_medium_event`); the equiangular estimate is beta·σs·Tr(t)/pe.
+        let ev = m.eval_distance(ray, t);
+        let pd = (rel * ev.pdf).element_sum() / 3.0;
+        let w = power_heuristic(pe, pd);
+        beta * ev.value * ph * es.weight * tr * (w / pe)
+    }
+}
+
+impl Integrator for VolpathIntegrator {
+    fn li(
+        &self,
+        scene: &Scene,
+        mut ray: Ray,
+        sampler: &mut Sampler,
+        counters: &mut Counters,
+    ) -> (Rgb, f32) {
+        if self.max_depth == Some(0) {
+            return (Rgb::ZERO, 0.0);
+        }
+        let sm = scene.media();
+        let ctx = BsdfContext::default();
+        let mut medium: Option<u32> = sm.camera;
+        let mut l = Rgb::ZERO;
+        let mut beta = Rgb::ONE;
+        let mut eta = 1.0f32;
+        let mut alpha = 0.0;
+        let mut prev: Option<Prev> = None;
+        let mut depth = 0u32;
+        // Path-level spectral MIS state (see `apply_medium_event`) and the path's channel.
+        let mut rel = Rgb::ONE;
+        let channel = if sm.media.is_empty() {
+            0
+        } else {
+            ((sampler.next_1d() * 3.0) as usize).min(2)
+        };
+        loop {
+            if depth > self.rr_depth {
+                let q = (beta.max_element() * eta * eta).min(0.95);
+                if sampler.next_1d() >= q {
+                    break;
+                }
+                beta /= q;
+            }
+            if self.max_depth.is_some_and(|m| depth >= m) {
+                break;
+            }
+            counters.rays += 1;
+            let hit = scene.intersect(&ray);
+
+            // ---------------- Medium: free flight, scattering ----------------
+            if let Some(mid) = medium {
+                let m = &*sm.media[mid as usize];
+                let tmax = hit.map_or(f32::INFINITY, |h| h.t);
+                let eq = self.equiangular && self.depth_allows_nee(depth);
+                if eq {
+                    l += self.equiangular_nee(
+                        scene, sm, m, mid, &ray, tmax, beta, rel, sampler, counters,
+                    );
+                }
+                let ms = m.sample_distance(&ray, tmax, channel, sampler.next_1d());
+                let Some(pd_rel) = apply_medium_event(&mut beta, &mut rel, &ms) else {
+                    break;
+                };
+                if let Some(t) = ms.t {
+                    alpha = 1.0;
+                    depth += 1;
+                    if self.max_depth.is_some_and(|md| depth >= md) || !(beta.max_element() > 0.0) {
+                        break;
+                    }
+                    let p = ray.at(t);
+                    let wi = -ray.d;
+                    let r = RefPoint { p, n: Vec3::ZERO };
+                    let phase = m.phase();
+                    // Next-event estimation.
+                    let u_sel = sampler.next_1d();
+                    let u_em = sampler.next_2d();
+                    if let Some(es) = scene.sample_emitter(&r, u_sel, u_em) {
+                        let ph = phase.eval(wi, es.d);
+                        if ph > 0.0 {
+                            let tr =
+                                self.shadow_transmittance(scene, sm, &r, &es, medium, counters);
+                            if tr != Rgb::ZERO {
+                                let w = if !es.delta {
+                                    power_heuristic(es.pdf, phase.pdf(wi, es.d))
+                                } else if eq && es.dist.is_finite() {
+                                    // Equiangular sampling competes only where it could have
+                                    // produced this light and point: it finds the light from
+                                    // the segment's origin (a spot may not shine there), with
+                                    // the same selection (`u_sel` alone picks the emitter).
+                                    let from_origin = RefPoint {
+                                        p: ray.o,
+                                        n: Vec3::ZERO,
+                                    };
+                                    let reachable = scene
+                                        .sample_emitter(&from_origin, u_sel, u_em)
+                                        .is_some_and(|s| s.delta && s.dist.is_finite());
+                                    match equiangular_frame(&ray, tmax, es.p) {
+                                        Some(f) if reachable => {
+                                            power_heuristic(pd_rel, equiangular_pdf(f, t))
+                                        }
+                                        _ => 1.0,
+                                    }
+                                } else {
+                                    1.0
+                                };
+                                l += beta * ph * es.weight * tr * w;
+                            }
+                        }
+                    }
+                    // Phase-function sampling.
+                    let Some(ps) = phase.sample(wi, sampler.next_2d()) else {
+                        break;
+                    };
+                    beta *= ps.weight;
+                    prev = Some(Prev {
+                        r,
+                        pdf: ps.pdf,
+                        delta: false,
+                    });
+                    ray = Ray::new(p, ps.wo);
+                    continue;
+                }
+                if !(beta.max_element() > 0.0) {
+                    break;
+                }
+            }
+
+            // ---------------- Surfaces and escaped rays ----------------
+            let visible = !(self.hide_emitters && depth == 0);
+            let Some(hit) = hit else {
+                if scene.has_environment() && visible {
+                    let (le, w) = match &prev {
+                        Some(p) if !p.delta => {
+                            let (le, pdf_em) = scene.environment(&p.r, ray.d);
+                            (le, power_heuristic(p.pdf, pdf_em))
+                        }
+                        Some(p) => (scene.environment(&p.r, ray.d).0, 1.0),
+                        None => (
+                            scene
+                                .environment(
+                                    &RefPoint {
+                                        p: ray.o,
+                                        n: Vec3::ZERO,
+                                    },
+                                    ray.d,
+                                )
+                                .0,
+                            1.0,
+                        ),
+                    };
+                    l += beta * le * w;
+                    if depth == 0 {
+                        alpha = 1.0;
+                    }
+                }
+                break;
+            };
+            if depth == 0 {
+                alpha = 1.0;
+            }
+            let si = scene.interaction(&ray, &hit);
+
+            if visible && si.emitter.is_some() {
+                let le = si.emitted();
+                if le != Rgb::ZERO {
+                    let w = match &prev {
+                        Some(p) if !p.delta => {
+                            let e = scene.instances[si.instance as usize]
+                                .emitter
+                                .expect("emitter present");
+                            let h = EmitterHit {
+                                d: ray.d,
+                                dist: hit.t,
+                                p: si.p,
+                                n: si.ng,
+                            };
+                            // The density is measured from the last scattering event, through
+                            // any null surfaces in between.
+                            let h = EmitterHit {
+                                dist: (si.p - p.r.p).length(),
+                                ..h
+                            };
+                            power_heuristic(p.pdf, scene.emitter_pdf(e, &p.r, &h))
+                        }
+                        _ => 1.0,
+                    };
+                    l += beta * le * w;
+                }
+            }
+
+            let flags = si.bsdf.flags();
+            let mi = if sm.interfaces.is_empty() {
+                Default::default()
+            } else {
+                sm.interface(si.instance)
+            };
+            if flags == BsdfFlags::NULL {
+                // An index-matched boundary: cross it without a scattering event.
+                if mi.is_transition() {
+                    medium = mi.target(si.ng, ray.d);
+                }
+                ray = si.spawn_ray(ray.d);
+                continue;
+            }
+            if !self.depth_allows_nee(depth) {
+                break;
+            }
+
+            // Next-event estimation.
+            let r = si.ref_point();
+            let u_sel = sampler.next_1d();
+            let u_em = sampler.next_2d();
+            if flags.has_smooth()
+                && let Some(es) = scene.sample_emitter(&r, u_sel, u_em)
+            {
+                let f = si.bsdf_eval(&ctx, es.d);
+                if f != Rgb::ZERO {
+                    let start = if mi.is_transition() {
+                        mi.target(si.ng, es.d)
+                    } else {
+                        medium
+                    };
+                    let tr = self.shadow_transmittance(scene, sm, &r, &es, start, counters);
+                    if tr != Rgb::ZERO {
+                        let w = if es.delta {
+                            1.0
+                        } else {
+                            power_heuristic(es.pdf, si.bsdf_pdf(&ctx, es.d))
+                        };
+                        l += beta * f * si.abs_cos(es.d) * es.weight * tr * w;
+                    }
+                }
+            }
+
+            // BSDF sampling.
+            let u1 = sampler.next_1d();
+            let u2 = sampler.next_2d();
+            let Some(bs) = si.bsdf_sample(&ctx, u1, u2) else {
+                break;
+            };
+            beta *= bs.weight;
+            eta *= bs.eta;
+            prev = Some(Prev {
+                r,
+                pdf: bs.pdf,
+                delta: bs.lobe.is_delta(),
+            });
+            if mi.is_transition() {
+                medium = mi.target(si.ng, bs.wo);
+            }
+            ray = si.spawn_ray(bs.wo);
+            depth += 1;
+            if !(beta.max_element() > 0.0) {
+                break;
+            }
+        }
+        (l, alpha)
+    }
+}

@@ -1,0 +1,273 @@
+//! `bitmap`: an image texture (Mitsuba 3's `bitmap`).
+//!
+//! | parameter     | type      | default    | meaning                                              |
+//! |---------------|-----------|------------|------------------------------------------------------|
+//! | `filename`    | string    | required   | PNG/JPEG (sRGB-decoded unless `raw`) or EXR (linear) |
+//! | `filter_type` | string    | `bilinear` | `bilinear` or `nearest`                              |
+//! | `wrap_mode`   | string    | `repeat`   | `repeat`, `mirror` or `clamp`                        |
+//! | `raw`         | boolean   | false      | keep PNG/JPEG values as stored (no sRGB decoding)    |
+//! | `to_uv`       | transform | identity   | applied to the surface uv before the lookup          |
+//!
+//! As Mitsuba 3: (u, v) falls in texel (⌊u·W⌋, ⌊v·H⌋), row 0 being the first row of the file;
+//! bilinear filtering interpolates between texel centres (u·W − ½, v·H − ½); wrapping acts on
+//! texel indices (mirror: …, 1, 0 | 0, 1, …, W−1 | W−1, …).
+
+use crate::UvTransform;
+use crate::image::{RgbImage, load};
+use glam::Vec2;
+use luz_core::Rgb;
+use luz_core::props::{Error, Props, Result};
+use luz_core::texture::Texture;
+use std::sync::Arc;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Filter {
+    Nearest,
+    Bilinear,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Wrap {
+    Repeat,
+    Mirror,
+    Clamp,
+}
+
+impl Wrap {
+    /// Texel index `i` wrapped into 0..n.
+    pub fn index(self, i: i64, n: u32) -> u32 {
+        let n = n as i64;
+        let j = match self {
+            Wrap::Repeat => i.rem_euclid(n),
+            Wrap::Clamp => i.clamp(0, n - 1),
+            Wrap::Mirror => {
+                let m = i.rem_euclid(2 * n);
+                if m >= n { 2 * n - 1 - m } else { m }
+            }
+        };
+        j as u32
+    }
+}
+
+pub struct Bitmap {
+    image: RgbImage,
+    filter: Filter,
+    wrap: Wrap,
+    to_uv: UvTransform,
+    mean: Rgb,
+    max: f32,
+}
+
+impl Bitmap {
+    pub fn new(image: RgbImage, filter: Filter, wrap: Wrap, to_uv: UvTransform) -> Bitmap {
+        let sum = image
+            .data
+            .iter()
+            .fold(glam::DVec3::ZERO, |s, c| s + c.as_dvec3());
+        let mean = (sum / image.data.len() as f64).as_vec3();
+        let max = image
+            .data
+            .iter()
+            .fold(0.0f32, |m, c| m.max(c.max_element()));
+        Bitmap {
+            image,
+            filter,
+            wrap,
+            to_uv,
+            mean,
+            max,
+        }
+    }
+
+    fn fetch(&self, x: i64, y: i64) -> Rgb {
+        let (w, h) = (self.image.width, self.image.height);
+        self.image
+            .texel(self.wrap.index(x, w), self.wrap.index(y, h))
+    }
+}
+
+/// ⌊x⌋ as an index, saturating for huge or non-finite coordinates.
+fn floor_index(x: f32) -> i64 {
+    if x.is_finite() { x.floor() as i64 } else { 0 }
+}
+
+pub fn create(props: &mut Props) -> Result<Arc<dyn Texture>> {
+    let path = props.path("filename")?;
+    let filter = match props
+        .choice("filter_type", "bilinear", &["bilinear", "nearest"])?
+        .as_str()
+    {
+        "nearest" => Filter::Nearest,
+        _ => Filter::Bilinear,
+    };
+    let wrap = match props
+        .choice("wrap_mode", "repeat", &["repeat", "mirror", "clamp"])?
+        .as_str()
+    {
+        "mirror" => Wrap::Mirror,
+        "clamp" => Wrap::Clamp,
+        _ => Wrap::Repeat,
+    };
+    let raw = props.bool("raw", false)?;
+    let to_uv = props
+        .transform_opt("to_uv")?
+        .map_or(UvTransform::IDENTITY, |m| UvTransform::from_mat4(&m));
+    let image = load(&path, raw).map_err(|e| Error::at(&props.pos, e))?;
+    Ok(Arc::new(Bitmap::new(image, filter, wrap, to_uv)))
+}
+
+impl Texture for Bitmap {
+    fn eval(&self, uv: Vec2) -> Rgb {
+        let uv = self.to_uv.apply(uv);
+        let res = Vec2::new(self.image.width as f32, self.image.height as f32);
+        match self.filter {
+            Filter::Nearest => {
+                let p = uv * res;
+                self.fetch(floor_index(p.x), floor_index(p.y))
+            }
+            Filter::Bilinear => {
+                let p = uv * res - 0.5;
+                let (x0, y0) = (floor_index(p.x), floor_index(p.y));
+                let fx = if p.x.is_finite() {
+                    p.x - p.x.floor()
+                } else {
+                    0.0
+                };
+                let fy = if p.y.is_finite() {
+                    p.y - p.y.floor()
+                } else {
+                    0.0
+                };
+                let top = self.fetch(x0, y0) * (1.0 - fx) + self.fetch(x0 + 1, y0) * fx;
+                let bottom = self.fetch(x0, y0 + 1) * (1.0 - fx) + self.fetch(x0 + 1, y0 + 1) * fx;
+                (top * (1.0 - fy) + bottom * fy).max(Rgb::ZERO)
+            }
+        }
+    }
+
+    fn mean(&self) -> Rgb {
+        self.mean
+    }
+
+    fn max(&self) -> f32 {
+        self.max
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    /// 4×2 texels with distinct values: red = x + 10·y.
+    fn image() -> RgbImage {
+        let mut data = Vec::new();
+        for y in 0..2 {
+            for x in 0..4 {
+                data.push(Vec3::new((x + 10 * y) as f32, 1.0, 0.5));
+            }
+        }
+        RgbImage {
+            width: 4,
+            height: 2,
+            data,
+        }
+    }
+
+    fn tex(filter: Filter, wrap: Wrap) -> Bitmap {
+        Bitmap::new(image(), filter, wrap, UvTransform::IDENTITY)
+    }
+
+    fn centre(x: i64, y: i64) -> Vec2 {
+        Vec2::new((x as f32 + 0.5) / 4.0, (y as f32 + 0.5) / 2.0)
+    }
+
+    #[test]
+    fn texel_centres_read_the_texel_for_every_filter_and_wrap() {
+        for filter in [Filter::Nearest, Filter::Bilinear] {
+            for wrap in [Wrap::Repeat, Wrap::Mirror, Wrap::Clamp] {
+                let t = tex(filter, wrap);
+                for y in 0..2 {
+                    for x in 0..4 {
+                        let v = t.eval(centre(x, y));
+                        let want = (x + 10 * y) as f32;
+                        assert!(
+                            (v.x - want).abs() < 1e-4,
+                            "{filter:?} {wrap:?} ({x},{y}): {v}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn texel_centres_outside_the_unit_square_follow_the_wrap_mode() {
+        // Texel index −1 and 4 (one period out) in x, for each mode.
+        let cases = [
+            (Wrap::Repeat, -1, 3.0),
+            (Wrap::Repeat, 4, 0.0),
+            (Wrap::Mirror, -1, 0.0),
+            (Wrap::Mirror, 4, 3.0),
+            (Wrap::Mirror, 5, 2.0),
+            (Wrap::Clamp, -3, 0.0),
+            (Wrap::Clamp, 9, 3.0),
+        ];
+        for (wrap, x, want) in cases {
+            for filter in [Filter::Nearest, Filter::Bilinear] {
+                let v = tex(filter, wrap).eval(centre(x, 0));
+                assert!((v.x - want).abs() < 1e-4, "{filter:?} {wrap:?} x={x}: {v}");
+            }
+        }
+    }
+
+    #[test]
+    fn bilinear_interpolates_between_centres_and_across_the_wrap() {
+        let t = tex(Filter::Bilinear, Wrap::Repeat);
+        // Midway between the four texels (1,0), (2,0), (1,1), (2,1).
+        let v = t.eval(Vec2::new(0.5, 0.5));
+        assert!((v.x - 6.5).abs() < 1e-4, "{v}");
+        // A quarter of the way from texel (3,0) to texel (0,0) across the u = 1 seam.
+        let v = t.eval(Vec2::new((3.5 + 0.25) / 4.0, 0.25));
+        assert!((v.x - 0.75 * 3.0).abs() < 1e-4, "{v}");
+        // Clamp: beyond the edge centre the edge value stays.
+        let c = tex(Filter::Bilinear, Wrap::Clamp);
+        let v = c.eval(Vec2::new(0.01, 0.25));
+        assert!((v.x - 0.0).abs() < 1e-4, "{v}");
+        // Matches Mitsuba 3.9.1 at (0.01, 0.01), repeat: 6.18.
+        let v = t.eval(Vec2::new(0.01, 0.01));
+        assert!((v.x - 6.18).abs() < 1e-3, "{v}");
+    }
+
+    #[test]
+    fn nearest_picks_the_texel_containing_the_point() {
+        let t = tex(Filter::Nearest, Wrap::Repeat);
+        assert_eq!(t.eval(Vec2::new(0.26, 0.49)).x, 1.0);
+        assert_eq!(t.eval(Vec2::new(0.24, 0.51)).x, 10.0);
+        assert_eq!(t.eval(Vec2::new(-0.1, 0.25)).x, 3.0);
+        assert_eq!(t.eval(Vec2::new(0.125, -0.2)).x, 10.0);
+        // Non-finite uv must not panic or produce NaN.
+        assert!(t.eval(Vec2::new(f32::NAN, f32::INFINITY)).is_finite());
+    }
+
+    #[test]
+    fn to_uv_scales_and_translates() {
+        // u' = 2u + 0.25: u = 0.0625 lands on the centre of texel 1 (u' = 0.375).
+        let m = glam::Mat4::from_translation(Vec3::new(0.25, 0.0, 0.0))
+            * glam::Mat4::from_scale(Vec3::new(2.0, 1.0, 1.0));
+        let t = Bitmap::new(
+            image(),
+            Filter::Nearest,
+            Wrap::Repeat,
+            UvTransform::from_mat4(&m),
+        );
+        assert_eq!(t.eval(Vec2::new(0.0625, 0.25)).x, 1.0);
+    }
+
+    #[test]
+    fn mean_and_max() {
+        let t = tex(Filter::Nearest, Wrap::Repeat);
+        assert!((t.mean().x - 6.5).abs() < 1e-5);
+        assert_eq!(t.max(), 13.0);
+    }
+}

@@ -1,0 +1,168 @@
+//! The glass scenes of `scenes/glass/` against their committed Mitsuba 3.9.1 references
+//! (`validation/references/glass-*.*`, made by `validation/reference.py SCENE --spp 1024
+//! --passes 16 --out validation/references/glass-NAME.exr`, llvm_ad_rgb):
+//! - `sphere-caustic`: a glass sphere and its caustic on the floor;
+//! - `straw`: the straw in a glass of water, broken at the surface;
+//! - `diamond`: a faceted brilliant, int_ior "diamond";
+//! - `frosted`: rough glass (`roughdielectric`, GGX and Beckmann) pane and spheres;
+//! - `fibre`: a glass rod carrying light from one end to the other by total internal reflection.
+//!
+//! luz renders each scene as 16 independent renders (seeds 3000…) of `spp` samples (table
+//! below: 8 to 16 spp, so 128 to 256 spp in all). Checks, per scene:
+//! - no NaN/Inf sample;
+//! - the per-channel image mean agrees with Mitsuba's within 1%;
+//! - the block bias test (`luz_validate::bias_test`): a Welch t-test per block and channel, both
+//!   sides' variances from their 16 independent passes, at a familywise α = 0.01 Bonferroni-
+//!   corrected over every block and channel of every scene. Blocks are 16×16 pixels, 32×32 in
+//!   the caustic scenes: their per-pass block means then average enough caustic samples that a
+//!   t-test on 16 passes stays honest despite the heavy-tailed caustic noise.
+//!
+//! A last check shows the test has power: the caustic sphere rendered with η = 1.45 instead of
+//! bk7's 1.5046 must fail the bias test.
+
+use luz_render::image_io::read_exr;
+use luz_tests::{render_loaded, root};
+use luz_validate::{BiasReport, Blocks, bias_test, block_means, coarsen, scene_hash, split_passes};
+
+const PASSES: u64 = 16;
+const ALPHA: f64 = 0.01;
+
+/// (scene name, luz spp per pass, test block side in pixels).
+const SCENES: &[(&str, u32, u32)] = &[
+    ("sphere-caustic", 12, 32),
+    ("straw", 8, 16),
+    ("diamond", 16, 32),
+    ("frosted", 12, 16),
+    ("fibre", 16, 32),
+];
+
+fn json_field<'a>(json: &'a str, key: &str) -> &'a str {
+    let k = format!("\"{key}\":");
+    let at = json
+        .find(&k)
+        .unwrap_or_else(|| panic!("reference json has no {key}"))
+        + k.len();
+    json[at..]
+        .trim_start()
+        .split([',', '\n', '}'])
+        .next()
+        .unwrap()
+        .trim()
+        .trim_matches('"')
+}
+
+struct Reference {
+    mean: [f64; 3],
+    passes: Vec<Blocks>,
+    block: u32,
+}
+
+fn reference(name: &str) -> Reference {
+    let scene = root().join(format!("scenes/glass/{name}.xml"));
+    let dir = root().join("validation/references");
+    let json = std::fs::read_to_string(dir.join(format!("glass-{name}.json")))
+        .unwrap_or_else(|e| panic!("reference json for {name}: {e}"));
+    assert_eq!(
+        json_field(&json, "scene_hash"),
+        scene_hash(&scene).unwrap(),
+        "the reference is stale: run validation/.venv/bin/python validation/reference.py \
+         scenes/glass/{name}.xml --spp 1024 --passes 16 --out validation/references/glass-{name}.exr"
+    );
+    let passes: usize = json_field(&json, "passes").parse().unwrap();
+    let block: u32 = json_field(&json, "block").parse().unwrap();
+    let mean = read_exr(&dir.join(format!("glass-{name}.exr")))
+        .unwrap()
+        .channel_means();
+    let stacked = read_exr(&dir.join(json_field(&json, "passes_exr"))).unwrap();
+    Reference {
+        mean,
+        passes: split_passes(&stacked, passes).unwrap(),
+        block,
+    }
+}
+
+/// luz's per-pass block means at `block` pixels and the per-channel image mean.
+fn render_blocks(xml: &str, spp: u32, block: u32) -> (Vec<Blocks>, [f64; 3]) {
+    let loaded = luz_scene::load_str(xml, "glass scene", &root().join("scenes/glass"), &[])
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut means = [0.0; 3];
+    let blocks = (0..PASSES)
+        .map(|seed| {
+            let out = render_loaded(&loaded, spp, 3000 + seed);
+            assert_eq!(out.stats.nonfinite, 0, "NaN/Inf samples");
+            let m = out.image.channel_means();
+            for c in 0..3 {
+                means[c] += m[c] / PASSES as f64;
+            }
+            block_means(&out.image, block)
+        })
+        .collect();
+    (blocks, means)
+}
+
+fn compare(name: &str, xml: &str, spp: u32, test_block: u32, alpha: f64) -> (BiasReport, [f64; 3]) {
+    let r = reference(name);
+    let factor = (test_block / r.block) as usize;
+    let ref_blocks: Vec<Blocks> = r.passes.iter().map(|b| coarsen(b, factor)).collect();
+    let (ours, mean) = render_blocks(xml, spp, r.block);
+    let ours: Vec<Blocks> = ours.iter().map(|b| coarsen(b, factor)).collect();
+    let rel = [0, 1, 2].map(|c| mean[c] / r.mean[c] - 1.0);
+    (bias_test(&ours, &ref_blocks, alpha), rel)
+}
+
+fn scene_xml(name: &str) -> String {
+    std::fs::read_to_string(root().join(format!("scenes/glass/{name}.xml"))).unwrap()
+}
+
+#[test]
+fn glass_scenes_match_mitsuba() {
+    // Bonferroni over all scenes: each scene's family gets α / number of scenes.
+    let alpha = ALPHA / SCENES.len() as f64;
+    let mut failures = Vec::new();
+    for &(name, spp, block) in SCENES {
+        let (report, rel) = compare(name, &scene_xml(name), spp, block, alpha);
+        eprintln!(
+            "{name}: {PASSES}×{spp} spp; mean vs Mitsuba {:+.3}% {:+.3}% {:+.3}%; {} block tests \
+             ({block}×{block} px), min p {:.2e} at {:?}, {} failures",
+            100.0 * rel[0],
+            100.0 * rel[1],
+            100.0 * rel[2],
+            report.tests,
+            report.min_p,
+            report.min_at,
+            report.failures.len()
+        );
+        if rel.iter().any(|r| r.abs() >= 0.01) {
+            failures.push(format!("{name}: channel means differ by {rel:?}"));
+        }
+        if !report.passed() {
+            failures.push(format!(
+                "{name}: biased blocks {:?}",
+                &report.failures[..report.failures.len().min(6)]
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn the_comparison_detects_a_wrong_index_of_refraction() {
+    let xml = scene_xml("sphere-caustic");
+    let needle = r#"<bsdf type="dielectric"/>"#;
+    assert_eq!(xml.matches(needle).count(), 1);
+    let wrong = xml.replace(
+        needle,
+        r#"<bsdf type="dielectric"><float name="int_ior" value="1.45"/></bsdf>"#,
+    );
+    let (report, _) = compare("sphere-caustic", &wrong, 12, 32, ALPHA);
+    eprintln!(
+        "η = 1.45 instead of 1.5046: {} of {} block tests fail (min p {:.2e})",
+        report.failures.len(),
+        report.tests,
+        report.min_p
+    );
+    assert!(
+        !report.passed(),
+        "a glass sphere with the wrong IOR went undetected"
+    );
+}

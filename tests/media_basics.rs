@@ -1,0 +1,204 @@
+//! Participating media under `volpath`, against closed-form answers:
+//! - transmittance: an emitter of radiance L seen through a null-bounded slab of thickness d
+//!   renders L·e^(−σt·d) (the GL_EXP fog factor) with `max_depth` = 1 (pure attenuation), for σt
+//!   from 1e-6 to 1e4, grey and chromatic;
+//! - energy: a sphere of albedo-1 medium behind a null boundary in constant radiance L renders L
+//!   (grey and chromatic extinction, isotropic and hg g = ±0.99);
+//! - a dense (σt = 1e4), albedo-0.999 sphere finishes in bounded time with no NaN/Inf and stays
+//!   between the albedo-0.99 and albedo-1 renders.
+//!
+//! Checks use 5 standard errors from independent seeds (p ≈ 6e-7 each).
+
+use luz_tests::{mean_and_stderr, render_str};
+
+fn camera(size: u32, z: f32, fov: f32) -> String {
+    format!(
+        r#"<sensor type="perspective">
+        <float name="fov" value="{fov}"/>
+        <transform name="to_world"><lookat origin="0, 0, {z}" target="0, 0, 0" up="0, 1, 0"/></transform>
+        <film type="hdrfilm">
+            <integer name="width" value="{size}"/><integer name="height" value="{size}"/>
+            <rfilter type="box"/>
+        </film>
+    </sensor>"#
+    )
+}
+
+fn slab_scene(sigma_t: [f64; 3], d: f64, l: f32) -> String {
+    format!(
+        r#"<scene version="3.0.0">
+    <integrator type="volpath"><integer name="max_depth" value="1"/></integrator>
+    {}
+    <shape type="rectangle">
+        <transform name="to_world"><scale value="10"/><translate z="{}"/></transform>
+        <emitter type="area"><rgb name="radiance" value="{l}"/></emitter>
+    </shape>
+    <shape type="cube">
+        <transform name="to_world"><scale x="10" y="10" z="{}"/></transform>
+        <bsdf type="null"/>
+        <medium type="homogeneous" name="interior">
+            <rgb name="sigma_t" value="{}, {}, {}"/>
+            <float name="albedo" value="0.8"/>
+        </medium>
+    </shape>
+</scene>"#,
+        camera(16, 4.0, 20.0),
+        -(d / 2.0 + 0.5),
+        d / 2.0,
+        sigma_t[0],
+        sigma_t[1],
+        sigma_t[2]
+    )
+}
+
+/// The film mean of e^(−τ/cos θ) for a slab of optical thickness τ facing the camera: each
+/// pixel's rays cross it at angle θ (box filter: the pixel footprint, 8×8 points per pixel).
+fn slab_attenuation(tau: f64, size: u32, fov_deg: f64) -> f64 {
+    let t = (fov_deg.to_radians() / 2.0).tan();
+    let n = size * 8;
+    let mut s = 0.0;
+    for j in 0..n {
+        for i in 0..n {
+            let x = ((i as f64 + 0.5) / n as f64 * 2.0 - 1.0) * t;
+            let y = ((j as f64 + 0.5) / n as f64 * 2.0 - 1.0) * t;
+            let inv_cos = (1.0 + x * x + y * y).sqrt();
+            s += (-tau * inv_cos).exp();
+        }
+    }
+    s / (n * n) as f64
+}
+
+#[test]
+fn slab_transmittance_is_beer_lambert() {
+    let l = 2.0f32;
+    let cases: &[([f64; 3], f64)] = &[
+        ([1e-6; 3], 1.0),
+        ([1e-3; 3], 2.0),
+        ([0.5; 3], 1.0),
+        ([1.0; 3], 2.5),
+        ([100.0; 3], 0.01),
+        ([1e4; 3], 2e-4),
+        ([0.3, 1.0, 2.5], 1.0),
+        ([1e-6, 1.0, 1e3], 1e-3),
+    ];
+    for &(sigma, d) in cases {
+        let xml = slab_scene(sigma, d, l);
+        let images: Vec<_> = (0..4)
+            .map(|seed| {
+                let out = render_str(&xml, 64, seed);
+                assert_eq!(out.stats.nonfinite, 0);
+                out.image
+            })
+            .collect();
+        for (c, &sigma_c) in sigma.iter().enumerate() {
+            let want = l as f64 * slab_attenuation(sigma_c * d, 16, 20.0);
+            let (m, se) = mean_and_stderr(&images, |_, _| true, c);
+            eprintln!("σt = {sigma_c:e}, d = {d}: channel {c}: {m:.6} ± {se:.2e}, want {want:.6}");
+            assert!(
+                (m - want).abs() <= 5.0 * se + 1e-5 * want + 1e-7,
+                "σt = {sigma_c:e}, d = {d}, channel {c}: {m} ± {se}, want {want}"
+            );
+            assert!(se <= 0.03 * want + 1e-6, "too noisy to be a test: {se}");
+        }
+    }
+}
+
+fn furnace_scene(sigma_t: &str, albedo: &str, phase: &str, l: f32) -> String {
+    format!(
+        r#"<scene version="3.0.0">
+    <integrator type="volpath"/>
+    {}
+    <emitter type="constant"><rgb name="radiance" value="{l}"/></emitter>
+    <shape type="sphere">
+        <bsdf type="null"/>
+        <medium type="homogeneous" name="interior">
+            <rgb name="sigma_t" value="{sigma_t}"/>
+            <rgb name="albedo" value="{albedo}"/>
+            {phase}
+        </medium>
+    </shape>
+</scene>"#,
+        camera(16, 4.0, 35.0)
+    )
+}
+
+#[test]
+fn albedo_one_medium_is_a_white_furnace() {
+    let l = 1.5;
+    for (sigma, phase) in [
+        ("1, 1, 1", "<phase type=\"isotropic\"/>"),
+        ("0.5, 2, 8", "<phase type=\"isotropic\"/>"),
+        (
+            "4, 4, 4",
+            "<phase type=\"hg\"><float name=\"g\" value=\"0.99\"/></phase>",
+        ),
+        (
+            "3, 1, 0.2",
+            "<phase type=\"hg\"><float name=\"g\" value=\"-0.99\"/></phase>",
+        ),
+        (
+            "20, 20, 20",
+            "<phase type=\"hg\"><float name=\"g\" value=\"0.5\"/></phase>",
+        ),
+    ] {
+        let xml = furnace_scene(sigma, "1, 1, 1", phase, l);
+        let images: Vec<_> = (0..6)
+            .map(|seed| {
+                let out = render_str(&xml, 48, seed);
+                assert_eq!(out.stats.nonfinite, 0, "{sigma} {phase}");
+                out.image
+            })
+            .collect();
+        for c in 0..3 {
+            let (m, se) = mean_and_stderr(&images, |_, _| true, c);
+            eprintln!("σt = {sigma}, {phase}: channel {c}: {m:.5} ± {se:.1e}");
+            assert!(
+                (m - l as f64).abs() <= 5.0 * se + 1e-4,
+                "σt = {sigma}, {phase}, channel {c}: {m} ± {se}, want {l}"
+            );
+            assert!(se < 0.01 * l as f64, "too noisy: {se}");
+        }
+    }
+}
+
+#[test]
+fn dense_high_albedo_medium_is_bounded_and_finite() {
+    let l = 1.0;
+    let start = std::time::Instant::now();
+    let mut means = Vec::new();
+    for albedo in ["0.99", "0.999"] {
+        let xml = furnace_scene(
+            "1e4, 1e4, 1e4",
+            &format!("{albedo}, {albedo}, {albedo}"),
+            "",
+            l,
+        );
+        let images: Vec<_> = (0..4)
+            .map(|seed| {
+                let out = render_str(&xml, 16, seed);
+                assert_eq!(out.stats.nonfinite, 0);
+                for v in &out.image.data {
+                    assert!(v.is_finite() && *v >= 0.0);
+                }
+                out.image
+            })
+            .collect();
+        // The sphere's centre pixels (it covers the middle of the 16×16 film).
+        let centre = |x: u32, y: u32| (5..11).contains(&x) && (5..11).contains(&y);
+        let (m, se) = mean_and_stderr(&images, centre, 1);
+        eprintln!("albedo {albedo}, σt = 1e4: {m:.4} ± {se:.1e}");
+        means.push((m, se));
+    }
+    let secs = start.elapsed().as_secs_f64();
+    eprintln!("dense renders took {secs:.1} s");
+    assert!(secs < 60.0, "dense media took {secs} s");
+    let (m99, se99) = means[0];
+    let (m999, se999) = means[1];
+    // More albedo reflects more; nothing reflects more than the furnace's L.
+    assert!(
+        m999 > m99 + 3.0 * (se99 * se99 + se999 * se999).sqrt(),
+        "{m99} vs {m999}"
+    );
+    assert!(m999 < l as f64, "{m999}");
+    assert!(m99 > 0.3, "{m99}");
+}

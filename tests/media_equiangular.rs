@@ -1,0 +1,97 @@
+//! Equiangular sampling (Kulla & Fajardo 2012) of a point light in fog, combined with distance
+//! sampling by MIS in `volpath`: with and without it, the renders agree (Welch t-test on 8×8
+//! blocks, familywise α = 0.01, Bonferroni), and at equal spp it has a lower variance.
+
+use luz_tests::render_str;
+use luz_validate::{Blocks, bias_test, block_means};
+
+const POINT: &str = r#"<emitter type="point"><point name="position" x="0.5" y="1.5" z="0"/><rgb name="intensity" value="20"/></emitter>"#;
+
+/// A spot whose cone the camera is outside of: equiangular sampling must not take weight from
+/// distance sampling where it cannot find the light.
+const SPOT: &str = r#"<emitter type="spot">
+        <transform name="to_world"><lookat origin="-1, 3, 0" target="0, -0.5, 0" up="0, 0, 1"/></transform>
+        <rgb name="intensity" value="40"/><float name="cutoff_angle" value="20"/>
+    </emitter>"#;
+
+fn scene(equiangular: bool, light: &str) -> String {
+    format!(
+        r#"<scene version="3.0.0">
+    <integrator type="volpath">
+        <integer name="max_depth" value="4"/>
+        <boolean name="equiangular" value="{equiangular}"/>
+    </integrator>
+    <medium type="homogeneous" id="fog">
+        <rgb name="sigma_t" value="0.15, 0.2, 0.3"/>
+        <float name="albedo" value="0.8"/>
+        <phase type="hg"><float name="g" value="0.4"/></phase>
+    </medium>
+    <sensor type="perspective">
+        <float name="fov" value="60"/>
+        <transform name="to_world"><lookat origin="0, 1, 6" target="0, 1, 0" up="0, 1, 0"/></transform>
+        <ref id="fog"/>
+        <film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="32"/><rfilter type="box"/></film>
+    </sensor>
+    {light}
+    <shape type="cube">
+        <transform name="to_world"><scale value="8"/></transform>
+        <bsdf type="null"/>
+        <ref name="interior" id="fog"/>
+    </shape>
+    <shape type="rectangle">
+        <transform name="to_world"><scale value="8"/><rotate x="1" angle="-90"/><translate y="-0.5"/></transform>
+        <bsdf type="diffuse"/>
+    </shape>
+</scene>"#
+    )
+}
+
+fn passes(equiangular: bool, light: &str) -> Vec<Blocks> {
+    let xml = scene(equiangular, light);
+    (0..16)
+        .map(|seed| {
+            let out = render_str(&xml, 16, 100 + seed);
+            assert_eq!(out.stats.nonfinite, 0);
+            block_means(&out.image, 8)
+        })
+        .collect()
+}
+
+/// Mean over blocks and channels of the across-pass variance of the block means.
+fn mean_variance(p: &[Blocks]) -> f64 {
+    let n = p.len() as f64;
+    let mut s = 0.0;
+    for i in 0..p[0].means.len() {
+        for c in 0..3 {
+            let m = p.iter().map(|b| b.means[i][c]).sum::<f64>() / n;
+            s += p.iter().map(|b| (b.means[i][c] - m).powi(2)).sum::<f64>() / (n - 1.0);
+        }
+    }
+    s / (3 * p[0].means.len()) as f64
+}
+
+#[test]
+fn equiangular_agrees_with_distance_sampling_and_reduces_variance() {
+    for (name, light) in [("point", POINT), ("spot", SPOT)] {
+        check(name, light);
+    }
+}
+
+fn check(name: &str, light: &str) {
+    let with = passes(true, light);
+    let without = passes(false, light);
+    let report = bias_test(&with, &without, 0.01);
+    eprintln!(
+        "{name}: {} tests, min p {:.3e}, {} failures",
+        report.tests,
+        report.min_p,
+        report.failures.len()
+    );
+    assert!(report.passed(), "{:?}", report.failures);
+    let (vw, vo) = (mean_variance(&with), mean_variance(&without));
+    eprintln!("{name}: block variance: equiangular {vw:.3e}, distance sampling only {vo:.3e}");
+    assert!(
+        vw < 0.5 * vo,
+        "{name}: equiangular sampling should at least halve the variance: {vw} vs {vo}"
+    );
+}
