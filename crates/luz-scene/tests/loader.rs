@@ -1868,30 +1868,24 @@ fn an_area_emitter_must_be_in_a_shape() {
 }
 
 #[test]
-fn textures_media_and_includes_are_not_supported_yet() {
+fn texture_errors_and_includes() {
+    // Textures are plugins now: their own parameter errors carry the position.
     fails(
         &scene("<texture type=\"bitmap\" id=\"t\"/>"),
         "test.xml:3:1:",
-        &["<texture>", "not supported yet", "bitmap"],
+        &["<texture type=\"bitmap\">", "filename"],
     );
     fails(
         &scene(
-            "<shape type=\"rectangle\"><bsdf type=\"diffuse\">\n<texture type=\"checkerboard\" name=\"reflectance\"/>\n</bsdf></shape>",
+            "<shape type=\"rectangle\"><bsdf type=\"diffuse\">\n<texture type=\"checkerboard\" name=\"reflectance\"><float name=\"colour0\" value=\"1\"/></texture>\n</bsdf></shape>",
         ),
-        "test.xml:4:1:",
-        &["<texture>", "not supported yet", "checkerboard"],
+        "test.xml:4:",
+        &["colour0"],
     );
     fails(
-        &scene("<medium type=\"homogeneous\" id=\"fog\"/>"),
+        &scene("<texture type=\"noise\" id=\"t\"/>"),
         "test.xml:3:1:",
-        &["<medium>", "not supported yet", "homogeneous"],
-    );
-    fails(
-        &scene(
-            "<shape type=\"sphere\">\n<medium type=\"homogeneous\" name=\"interior\"/>\n</shape>",
-        ),
-        "test.xml:4:1:",
-        &["<medium>", "not supported yet"],
+        &["unknown texture type 'noise'", "bitmap", "checkerboard"],
     );
     fails(
         &scene("<include filename=\"other.xml\"/>"),
