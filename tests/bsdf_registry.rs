@@ -108,6 +108,8 @@ const MODELS: &[Model] = &[
     // Diffuse base under a smooth coating (Mitsuba's plastic): f = ρ̃(1 − F(θi))(1 − F(θo))/(πη²) is symmetric.
     // With ρ = 1 the albedo is 1 only if F̄_int were exact; Mitsuba's fitted F̄ makes it ~0.1–0.3 % above 1 (asserted).
     m("plastic", Recip::Yes, &[ok(""), gains(r#"<float name="diffuse_reflectance" value="1"/>"#), ok(r#"<float name="diffuse_reflectance" value="0"/>"#), ok(r#"<rgb name="diffuse_reflectance" value="0.9, 0.5, 0.1"/><float name="int_ior" value="2.4"/><boolean name="nonlinear" value="true"/>"#), ok(r#"<float name="int_ior" value="1"/><float name="ext_ior" value="1.5"/>"#), gains(r#"<float name="diffuse_reflectance" value="1"/><float name="int_ior" value="1.01"/><float name="ext_ior" value="1"/>"#)]),
+    // Rough coating over a diffuse base (Mitsuba's roughplastic): both lobes symmetric in wi, wo.
+    m("roughplastic", Recip::Yes, &[ok(r#"<float name="alpha" value="0.0001"/>"#), ok(r#"<float name="alpha" value="0.001"/><float name="diffuse_reflectance" value="0"/>"#), ok(r#"<float name="alpha" value="0.5"/><string name="distribution" value="ggx"/>"#), ok(r#"<float name="alpha" value="1"/><string name="distribution" value="ggx"/><float name="diffuse_reflectance" value="0"/>"#), ok(r#"<float name="alpha" value="0.3"/><rgb name="diffuse_reflectance" value="0.9, 0.5, 0.1"/><float name="int_ior" value="2.4"/><boolean name="nonlinear" value="true"/>"#), ok(r#"<float name="alpha" value="0.3"/><boolean name="sample_visible" value="false"/><float name="int_ior" value="1"/><float name="ext_ior" value="1.5"/>"#)]),
 ];
 
 /// θi of the energy test (the `luz bsdf` table).

@@ -362,3 +362,46 @@ fn bad_parameters_are_reported() {
         assert!(err.contains(needle) && err.contains("test.xml:"), "{err}");
     }
 }
+
+/// Mitsuba 3.9.1 (`mi.load_dict({"type": …})` with default parameters, scalar_rgb,
+/// `bsdf.sample` with sample1 = 0 and 0.9999): the reflection probability at θi, and the
+/// radiance weight of the transmitted sample (1/η² for `dielectric`, 1 for `thindielectric`).
+const MITSUBA_DEFAULTS: &[(&str, f64, f64, f32)] = &[
+    ("thindielectric", 0.0, 0.077_914_33, 1.0),
+    ("thindielectric", 30.0, 0.080_739_05, 1.0),
+    ("thindielectric", 60.0, 0.164_935_41, 1.0),
+    ("thindielectric", 85.0, 0.760_275_48, 1.0),
+    ("thindielectric", 120.0, 0.164_935_41, 1.0),
+    ("dielectric", 0.0, 0.040_536_35, 0.441_976),
+    ("dielectric", 30.0, 0.042_067_78, 0.441_976),
+    ("dielectric", 60.0, 0.089_879_89, 0.441_976),
+    ("dielectric", 85.0, 0.613_261_64, 0.441_976),
+    ("dielectric", 120.0, 1.0, 1.0),
+];
+
+#[test]
+fn defaults_match_mitsuba() {
+    let sp = ShadingPoint::default();
+    let ctx = BsdfContext::default();
+    for &(plugin, deg, r_mi, w_t) in MITSUBA_DEFAULTS {
+        let b = bsdf(&format!(r#"<bsdf type="{plugin}"/>"#));
+        // θ > 90°: from below, inside the glass.
+        let wi = direction(f64::to_radians(deg), 1.0);
+        let r = b.sample(&ctx, &sp, wi, 0.0, Vec2::ZERO).unwrap();
+        let t = b.sample(&ctx, &sp, wi, 0.9999, Vec2::ZERO).unwrap();
+        assert_eq!(r.lobe, BsdfFlags::DELTA_REFLECTION);
+        assert!(
+            (r.pdf as f64 - r_mi).abs() < 2e-6,
+            "{plugin} θ={deg}: R = {} vs {r_mi}",
+            r.pdf
+        );
+        if r_mi < 1.0 {
+            assert_eq!(t.lobe, BsdfFlags::DELTA_TRANSMISSION);
+            assert!(
+                (t.weight.x - w_t).abs() < 2e-6,
+                "{plugin} θ={deg}: {}",
+                t.weight.x
+            );
+        }
+    }
+}

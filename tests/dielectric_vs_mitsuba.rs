@@ -10,7 +10,8 @@
 //! luz renders each scene as 16 independent renders (seeds 3000…) of `spp` samples (table
 //! below: 8 to 16 spp, so 128 to 256 spp in all). Checks, per scene:
 //! - no NaN/Inf sample;
-//! - the per-channel image mean agrees with Mitsuba's within 1%;
+//! - the per-channel image mean agrees with Mitsuba's within 1% (and both means are known to
+//!   better than 0.25%, one standard error, from their passes, so that 1% means something);
 //! - the block bias test (`luz_validate::bias_test`): a Welch t-test per block and channel, both
 //!   sides' variances from their 16 independent passes, at a familywise α = 0.01 Bonferroni-
 //!   corrected over every block and channel of every scene. Blocks are 16×16 pixels, 32×32 in
@@ -81,33 +82,59 @@ fn reference(name: &str) -> Reference {
     }
 }
 
-/// luz's per-pass block means at `block` pixels and the per-channel image mean.
-fn render_blocks(xml: &str, spp: u32, block: u32) -> (Vec<Blocks>, [f64; 3]) {
+/// luz's per-pass block means at `block` pixels and per-pass channel means.
+fn render_blocks(xml: &str, spp: u32, block: u32) -> (Vec<Blocks>, Vec<[f64; 3]>) {
     let loaded = luz_scene::load_str(xml, "glass scene", &root().join("scenes/glass"), &[])
         .unwrap_or_else(|e| panic!("{e}"));
-    let mut means = [0.0; 3];
-    let blocks = (0..PASSES)
+    (0..PASSES)
         .map(|seed| {
             let out = render_loaded(&loaded, spp, 3000 + seed);
             assert_eq!(out.stats.nonfinite, 0, "NaN/Inf samples");
-            let m = out.image.channel_means();
-            for c in 0..3 {
-                means[c] += m[c] / PASSES as f64;
-            }
-            block_means(&out.image, block)
+            (block_means(&out.image, block), out.image.channel_means())
         })
-        .collect();
-    (blocks, means)
+        .unzip()
 }
 
-fn compare(name: &str, xml: &str, spp: u32, test_block: u32, alpha: f64) -> (BiasReport, [f64; 3]) {
+/// Relative standard error of the mean of per-pass values, per channel.
+fn rel_stderr(per_pass: &[[f64; 3]]) -> [f64; 3] {
+    let n = per_pass.len() as f64;
+    [0, 1, 2].map(|c| {
+        let m = per_pass.iter().map(|p| p[c]).sum::<f64>() / n;
+        let v = per_pass.iter().map(|p| (p[c] - m).powi(2)).sum::<f64>() / (n - 1.0);
+        (v / n).sqrt() / m
+    })
+}
+
+/// Mean of the block means of one pass (the image mean over whole blocks).
+fn blocks_mean(b: &Blocks) -> [f64; 3] {
+    let n = b.means.len() as f64;
+    [0, 1, 2].map(|c| b.means.iter().map(|m| m[c]).sum::<f64>() / n)
+}
+
+struct Comparison {
+    report: BiasReport,
+    /// luz mean / Mitsuba mean − 1, per channel.
+    rel: [f64; 3],
+    /// Relative standard errors of the luz and Mitsuba means (largest channel).
+    se_luz: f64,
+    se_mitsuba: f64,
+}
+
+fn compare(name: &str, xml: &str, spp: u32, test_block: u32, alpha: f64) -> Comparison {
     let r = reference(name);
     let factor = (test_block / r.block) as usize;
     let ref_blocks: Vec<Blocks> = r.passes.iter().map(|b| coarsen(b, factor)).collect();
-    let (ours, mean) = render_blocks(xml, spp, r.block);
+    let (ours, per_pass) = render_blocks(xml, spp, r.block);
     let ours: Vec<Blocks> = ours.iter().map(|b| coarsen(b, factor)).collect();
-    let rel = [0, 1, 2].map(|c| mean[c] / r.mean[c] - 1.0);
-    (bias_test(&ours, &ref_blocks, alpha), rel)
+    let mean = [0, 1, 2].map(|c| per_pass.iter().map(|p| p[c]).sum::<f64>() / PASSES as f64);
+    let ref_pass_means: Vec<[f64; 3]> = r.passes.iter().map(blocks_mean).collect();
+    let max = |v: [f64; 3]| v.into_iter().fold(0.0, f64::max);
+    Comparison {
+        report: bias_test(&ours, &ref_blocks, alpha),
+        rel: [0, 1, 2].map(|c| mean[c] / r.mean[c] - 1.0),
+        se_luz: max(rel_stderr(&per_pass)),
+        se_mitsuba: max(rel_stderr(&ref_pass_means)),
+    }
 }
 
 fn scene_xml(name: &str) -> String {
@@ -120,18 +147,28 @@ fn glass_scenes_match_mitsuba() {
     let alpha = ALPHA / SCENES.len() as f64;
     let mut failures = Vec::new();
     for &(name, spp, block) in SCENES {
-        let (report, rel) = compare(name, &scene_xml(name), spp, block, alpha);
+        let Comparison {
+            report,
+            rel,
+            se_luz,
+            se_mitsuba,
+        } = compare(name, &scene_xml(name), spp, block, alpha);
         eprintln!(
-            "{name}: {PASSES}×{spp} spp; mean vs Mitsuba {:+.3}% {:+.3}% {:+.3}%; {} block tests \
-             ({block}×{block} px), min p {:.2e} at {:?}, {} failures",
+            "{name}: {PASSES}×{spp} spp; mean vs Mitsuba {:+.3}% {:+.3}% {:+.3}% (standard errors: \
+             luz {:.3}%, Mitsuba {:.3}%); {} block tests ({block}×{block} px), min p {:.2e} at \
+             {:?}, {} failures",
             100.0 * rel[0],
             100.0 * rel[1],
             100.0 * rel[2],
+            100.0 * se_luz,
+            100.0 * se_mitsuba,
             report.tests,
             report.min_p,
             report.min_at,
             report.failures.len()
         );
+        // The 1% criterion is a test only if both means are known much better than that.
+        assert!(se_luz < 0.0025 && se_mitsuba < 0.0025, "{name}: too noisy");
         if rel.iter().any(|r| r.abs() >= 0.01) {
             failures.push(format!("{name}: channel means differ by {rel:?}"));
         }
@@ -154,7 +191,7 @@ fn the_comparison_detects_a_wrong_index_of_refraction() {
         needle,
         r#"<bsdf type="dielectric"><float name="int_ior" value="1.45"/></bsdf>"#,
     );
-    let (report, _) = compare("sphere-caustic", &wrong, 12, 32, ALPHA);
+    let report = compare("sphere-caustic", &wrong, 12, 32, ALPHA).report;
     eprintln!(
         "η = 1.45 instead of 1.5046: {} of {} block tests fail (min p {:.2e})",
         report.failures.len(),

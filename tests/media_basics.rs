@@ -202,3 +202,49 @@ fn dense_high_albedo_medium_is_bounded_and_finite() {
     assert!(m999 < l as f64, "{m999}");
     assert!(m99 > 0.3, "{m99}");
 }
+
+/// The loader's media hooks: a shape's medium needs a side; a `<ref>` to a medium is shared
+/// (one medium for the shape and the sensor); unknown media and phase types are reported.
+#[test]
+fn media_elements_load_and_report_errors() {
+    let load = |body: &str| {
+        let xml = format!(
+            r#"<scene version="3.0.0">
+    <medium type="homogeneous" id="fog"><float name="sigma_t" value="0.5"/></medium>
+    <sensor type="perspective"><ref id="fog"/><film type="hdrfilm"><integer name="width" value="4"/><integer name="height" value="4"/></film></sensor>
+    {body}
+</scene>"#
+        );
+        luz_scene::load_str(&xml, "test.xml", std::path::Path::new("."), &[])
+    };
+    let ok =
+        load(r#"<shape type="sphere"><bsdf type="null"/><ref name="interior" id="fog"/></shape>"#)
+            .unwrap_or_else(|e| panic!("{e}"));
+    let media = ok.scene.media();
+    assert_eq!(media.media.len(), 1, "the shared medium is one medium");
+    assert_eq!(media.camera, Some(0));
+    assert_eq!(media.interface(0).interior, Some(0));
+    assert_eq!(media.interface(0).exterior, None);
+    assert!(media.has_null_surfaces);
+
+    let err = |body: &str| match load(body) {
+        Ok(_) => panic!("expected an error for {body}"),
+        Err(e) => e.to_string(),
+    };
+    let e = err(r#"<shape type="sphere"><ref name="inside" id="fog"/></shape>"#);
+    assert!(e.contains("interior") && e.contains("exterior"), "{e}");
+    let e = err(r#"<shape type="sphere"><medium type="heterogeneous" name="interior"/></shape>"#);
+    assert!(e.contains("unknown medium type 'heterogeneous'"), "{e}");
+    let e = err(
+        r#"<shape type="sphere"><medium type="homogeneous" name="interior"><phase type="rayleigh"/></medium></shape>"#,
+    );
+    assert!(e.contains("unknown phase type 'rayleigh'"), "{e}");
+    let e = err(
+        r#"<shape type="sphere"><medium type="homogeneous" name="interior"><phase type="hg"><float name="g" value="1"/></phase></medium></shape>"#,
+    );
+    assert!(e.contains("'g'"), "{e}");
+    let e = err(
+        r#"<shape type="sphere"><medium type="homogeneous" name="interior"><float name="albedo" value="1.5"/></medium></shape>"#,
+    );
+    assert!(e.contains("albedo"), "{e}");
+}

@@ -7,7 +7,7 @@
 
 use luz_render::image_io::read_exr;
 use luz_tests::{render_loaded, root};
-use luz_validate::{Blocks, bias_test, block_means, coarsen, scene_hash, split_passes};
+use luz_validate::{BiasReport, Blocks, bias_test, block_means, coarsen, scene_hash, split_passes};
 
 const PASSES: u64 = 16;
 
@@ -49,6 +49,24 @@ fn exact_blocks(name: &str, a: &mut [Blocks], b: &mut [Blocks]) {
 }
 
 fn check(name: &str, spp_per_pass: u32) {
+    let (rels, report) = compare(name, spp_per_pass, None);
+    for (c, rel) in rels.iter().enumerate() {
+        assert!(
+            rel.abs() < 0.02,
+            "{name}: channel {c} mean differs by {:.3}%",
+            100.0 * rel
+        );
+    }
+    assert!(
+        report.passed(),
+        "{name}: biased blocks: {:?}",
+        &report.failures[..report.failures.len().min(8)]
+    );
+}
+
+/// Renders scene `name` (or `xml`, a modified copy of it) and compares it with the reference:
+/// per-channel relative mean differences and the block bias test.
+fn compare(name: &str, spp_per_pass: u32, xml: Option<&str>) -> ([f64; 3], BiasReport) {
     let scene = root().join(format!("scenes/media/{name}.xml"));
     let dir = root().join("validation/references");
     let json =
@@ -65,15 +83,19 @@ fn check(name: &str, spp_per_pass: u32) {
         .channel_means();
     let stacked = read_exr(&dir.join(json_field(&json, "passes_exr"))).unwrap();
     let factor = (16 / block) as usize;
-    let ref16: Vec<Blocks> = split_passes(&stacked, passes)
+    let mut ref16: Vec<Blocks> = split_passes(&stacked, passes)
         .unwrap()
         .iter()
         .map(|b| coarsen(b, factor))
         .collect();
 
-    let loaded = luz_scene::load_file(&scene, &[]).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = match xml {
+        None => luz_scene::load_file(&scene, &[]),
+        Some(x) => luz_scene::load_str(x, name, &root().join("scenes/media"), &[]),
+    }
+    .unwrap_or_else(|e| panic!("{e}"));
     let mut ours = [0.0; 3];
-    let ours16: Vec<Blocks> = (0..PASSES)
+    let mut ours16: Vec<Blocks> = (0..PASSES)
         .map(|seed| {
             let out = render_loaded(&loaded, spp_per_pass, 1000 + seed);
             assert_eq!(out.stats.nonfinite, 0, "{name}: NaN/Inf samples");
@@ -84,21 +106,16 @@ fn check(name: &str, spp_per_pass: u32) {
             coarsen(&block_means(&out.image, block), factor)
         })
         .collect();
+    let mut rels = [0.0; 3];
     for c in 0..3 {
-        let rel = ours[c] / ref_mean[c] - 1.0;
+        rels[c] = ours[c] / ref_mean[c] - 1.0;
         eprintln!(
             "{name}: channel {c}: luz {:.6} mitsuba {:.6} ({:+.3}%)",
             ours[c],
             ref_mean[c],
-            100.0 * rel
-        );
-        assert!(
-            rel.abs() < 0.02,
-            "{name}: channel {c} mean differs by {:.3}%",
-            100.0 * rel
+            100.0 * rels[c]
         );
     }
-    let (mut ours16, mut ref16) = (ours16, ref16);
     exact_blocks(name, &mut ours16, &mut ref16);
     let report = bias_test(&ours16, &ref16, 0.01);
     eprintln!(
@@ -108,16 +125,37 @@ fn check(name: &str, spp_per_pass: u32) {
         report.min_at,
         report.failures.len()
     );
-    assert!(
-        report.passed(),
-        "{name}: biased blocks: {:?}",
-        &report.failures[..report.failures.len().min(8)]
+    (rels, report)
+}
+
+/// Power: the translucent scene's light 2% dimmer must be caught at the same spp.
+#[test]
+fn a_two_percent_dimmer_light_is_detected() {
+    let xml = std::fs::read_to_string(root().join("scenes/media/translucent.xml")).unwrap();
+    let light = r#"<emitter type="area"><rgb name="radiance" value="6"/></emitter>"#;
+    assert!(xml.contains(light));
+    let dim = xml.replace(
+        light,
+        r#"<emitter type="area"><rgb name="radiance" value="5.88"/></emitter>"#,
     );
+    let (_, report) = compare("translucent", 4, Some(&dim));
+    eprintln!(
+        "dimmed: {} of {} tests fail (min p {:.3e})",
+        report.failures.len(),
+        report.tests,
+        report.min_p
+    );
+    assert!(!report.passed(), "a 2% dimmer light went undetected");
 }
 
 #[test]
 fn fog_shaft_matches_mitsuba() {
     check("fog-shaft", 8);
+}
+
+#[test]
+fn fog_spot_matches_mitsuba() {
+    check("fog-spot", 8);
 }
 
 #[test]

@@ -25,4 +25,5 @@ luz_core::plugin_registry! { "bsdf", Arc<dyn Bsdf>;
     roughdielectric => ["roughdielectric"],
     null => ["null"],
     plastic => ["plastic"],
+    roughplastic => ["roughplastic"],
 }

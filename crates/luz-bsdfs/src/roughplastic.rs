@@ -45,7 +45,7 @@ use luz_core::sampling::{
 };
 use luz_core::texture::Texture;
 use luz_core::{INV_PI, Rgb};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// Number of cos θ values of the transmittance table (Mitsuba's `MI_ROUGH_TRANSMITTANCE_RES`).
 const TABLE_RES: usize = 64;
@@ -208,6 +208,47 @@ fn table_cos(i: usize) -> f32 {
     (i as f32 / (TABLE_RES - 1) as f32).max(1e-6)
 }
 
+type Tables = ([f32; TABLE_RES], f32);
+type TableKey = (MicrofacetKind, u32, u32);
+
+/// Computed tables by (distribution kind, α bits, η bits): the quadrature takes a noticeable
+/// fraction of a second, and scenes (and tests) create the same material many times.
+static TABLE_CACHE: Mutex<Vec<(TableKey, Tables)>> = Mutex::new(Vec::new());
+
+/// T at the 64 table cosines and R̄_int, for roughness `d.alpha_u` and relative index `eta`.
+fn tables(d: &MicrofacetDistribution, eta: f32) -> Tables {
+    let key = (d.kind, d.alpha_u.to_bits(), eta.to_bits());
+    if let Some(t) = TABLE_CACHE
+        .lock()
+        .ok()
+        .and_then(|c| c.iter().find(|(k, _)| *k == key).map(|(_, t)| *t))
+    {
+        return t;
+    }
+    // The tables integrate over visible normals, whatever `sample_visible` says for
+    // sampling (as Mitsuba 3).
+    let vis = MicrofacetDistribution {
+        sample_visible: true,
+        ..*d
+    };
+    let mut external_transmittance = [0.0f32; TABLE_RES];
+    let mut internal = 0.0f64;
+    let ext_nodes = gauss_legendre(quadrature_res(eta));
+    let int_nodes = gauss_legendre(quadrature_res(1.0 / eta));
+    for (i, t) in external_transmittance.iter_mut().enumerate() {
+        let mu = table_cos(i);
+        let wi = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
+        *t = (rough_transmittance(&vis, wi, eta, &ext_nodes) as f32).clamp(0.0, 1.0);
+        internal += rough_reflectance(&vis, wi, 1.0 / eta, &int_nodes) * mu as f64;
+    }
+    let internal_reflectance = ((2.0 * internal / TABLE_RES as f64) as f32).clamp(0.0, 1.0);
+    let t = (external_transmittance, internal_reflectance);
+    if let Ok(mut c) = TABLE_CACHE.lock() {
+        c.push((key, t));
+    }
+    t
+}
+
 impl RoughPlastic {
     pub fn new(
         distribution: MicrofacetDistribution,
@@ -217,23 +258,7 @@ impl RoughPlastic {
         nonlinear: bool,
         specular_sampling_weight: f32,
     ) -> Self {
-        // The tables integrate over visible normals, whatever `sample_visible` says for
-        // sampling (as Mitsuba 3).
-        let vis = MicrofacetDistribution {
-            sample_visible: true,
-            ..distribution
-        };
-        let mut external_transmittance = [0.0f32; TABLE_RES];
-        let mut internal = 0.0f64;
-        let ext_nodes = gauss_legendre(quadrature_res(eta));
-        let int_nodes = gauss_legendre(quadrature_res(1.0 / eta));
-        for (i, t) in external_transmittance.iter_mut().enumerate() {
-            let mu = table_cos(i);
-            let wi = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
-            *t = (rough_transmittance(&vis, wi, eta, &ext_nodes) as f32).clamp(0.0, 1.0);
-            internal += rough_reflectance(&vis, wi, 1.0 / eta, &int_nodes) * mu as f64;
-        }
-        let internal_reflectance = ((2.0 * internal / TABLE_RES as f64) as f32).clamp(0.0, 1.0);
+        let (external_transmittance, internal_reflectance) = tables(&distribution, eta);
         RoughPlastic {
             distribution,
             eta,
@@ -277,7 +302,9 @@ impl Bsdf for RoughPlastic {
         let h = (wi + wo).normalize();
         let dh = d.d(h);
         let spec = if dh > 0.0 {
-            let f = fresnel_dielectric(wi.dot(h), self.eta).0;
+            // wi·h = wo·h; their mean keeps f(wi, wo) = f(wo, wi) bit for bit where F is steep
+            // (near the critical angle when η < 1).
+            let f = fresnel_dielectric(0.5 * (wi.dot(h) + wo.dot(h)), self.eta).0;
             let g = d.g(wi, wo, h);
             self.specular_reflectance.eval(sp.uv) * (f * dh * g / (4.0 * wi.z * wo.z))
         } else {
@@ -389,7 +416,7 @@ mod tests {
                         build(vec![
                             ("distribution", Value::Str(dist.into())),
                             ("alpha", Value::Float(alpha as f64)),
-                            ("diffuse_reflectance", Value::Float(rho as f64)),
+                            ("diffuse_reflectance", Value::Float(rho)),
                             ("nonlinear", Value::Bool(nonlinear)),
                         ]),
                     ));
@@ -593,6 +620,7 @@ mod tests {
             );
             let (stat, dof) = chi2(&obs, &exp);
             let p = chi2_sf(stat, dof);
+            eprintln!("{dist} α={alpha} vis={vis} θ={theta}: χ²={stat:.1} dof={dof} p={p:.3}");
             assert!(
                 p > alpha_each,
                 "{dist} α={alpha} vis={vis} θ={theta}: χ²={stat:.1} dof={dof} p={p:.2e}"

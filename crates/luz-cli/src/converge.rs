@@ -5,7 +5,9 @@
 //! renders only the `spp_k − spp_{k−1}` new samples, with its own seed (`seed + k`, so its PCG32
 //! streams are independent of the earlier steps'), and the snapshot at `spp_k` is the
 //! spp-weighted mean of all increments so far — the estimate a progressive render holds after
-//! `spp_k` samples. Its time is the summed wall time of the increments (scene loading excluded),
+//! `spp_k` samples (with a box filter exactly the single render's film weighting; with wider
+//! filters each increment is normalized by its own filter weights, an equally consistent
+//! estimate). Its time is the summed wall time of the increments (scene loading excluded),
 //! i.e. what one render of `spp_k` samples costs up to the few milliseconds each extra
 //! `render` call spends starting its passes.
 //!
