@@ -15,7 +15,7 @@ use luz_render::image_io::{Image, read_exr};
 use luz_tests::{render_loaded, root};
 use luz_validate::{BiasReport, Blocks, bias_test, block_means, coarsen, scene_hash, split_passes};
 
-const PASSES: u64 = 8;
+const PASSES: u64 = 16;
 const SPP_PER_PASS: u32 = 4;
 const ALPHA: f64 = 0.01;
 

@@ -1,4 +1,4 @@
-//! Emitter selection in proportion to power (`Emitter::power`; the scene's discrete CDF in
+//! Emitter selection half uniform, half in proportion to power (`Emitter::power`; the scene's discrete CDF in
 //! `Scene::sample_emitter` / `Scene::emitter_pdf`) against uniform selection.
 //!
 //! `scenes/lights/many-lights.xml` has 24 point lights whose intensities span a factor 1000, a
@@ -61,8 +61,9 @@ fn selection_probabilities_follow_power() {
         <emitter type="spot"><float name="intensity" value="4"/><float name="cutoff_angle" value="90"/><float name="exponent" value="0"/></emitter>
     </scene>"#;
     let mut loaded = luz_scene::load_str(xml, "pmf.xml", &root(), &[]).unwrap();
-    // A hard-edged hemisphere of intensity 4 has the power of a point light of intensity 2.
-    let want = [1.0 / 6.0, 3.0 / 6.0, 2.0 / 6.0];
+    // A hard-edged hemisphere of intensity 4 has the power of a point light of intensity 2;
+    // the selection is half uniform, half by power (defensive mixing).
+    let want = [1.0 / 6.0, 3.0 / 6.0, 2.0 / 6.0].map(|x: f32| 0.5 / 3.0 + 0.5 * x);
     for (e, w) in want.iter().enumerate() {
         let p = loaded.scene.emitter_selection_pmf(e as u32);
         assert!((p - w).abs() < 2e-3, "emitter {e}: pmf {p}, want {w}");

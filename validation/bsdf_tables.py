@@ -131,6 +131,11 @@ CASES = [
     ("roughplastic-ggx-alpha1-black",
      '<bsdf type="roughplastic"><string name="distribution" value="ggx"/>'
      '<float name="alpha" value="1"/><float name="diffuse_reflectance" value="0"/></bsdf>'),
+    ("roughplastic-beckmann-denser-outside",
+     '<bsdf type="roughplastic"><float name="alpha" value="0.3"/>'
+     '<float name="int_ior" value="1.1"/><float name="ext_ior" value="1.5"/></bsdf>'),
+    ("plastic-denser-outside",
+     '<bsdf type="plastic"><float name="int_ior" value="1.1"/><float name="ext_ior" value="1.5"/></bsdf>'),
 ]
 
 HEADER = ["case", "kind", "wi_x", "wi_y", "wi_z", "wo_x", "wo_y", "wo_z",

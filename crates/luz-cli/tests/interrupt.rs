@@ -40,7 +40,7 @@ fn sigint_keeps_the_passes_already_rendered() {
     };
     let spp: u32 = get("luz:spp").parse().unwrap();
     assert!(
-        spp > 0 && spp < 100_000 && spp % 4 == 0,
+        spp > 0 && spp < 100_000 && spp.is_multiple_of(4),
         "whole passes only: {spp}"
     );
     assert_eq!(get("luz:interrupted"), "true");

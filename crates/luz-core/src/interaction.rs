@@ -46,9 +46,12 @@ impl<'a> SurfaceInteraction<'a> {
         let side = if wi.dot(g.ng) >= 0.0 { 1.0 } else { -1.0 };
         let mut ns = g.ns;
         let c = side * wi.dot(ns);
-        if c < MIN_SHADING_COS {
+        // Only where the shading normal makes wi more grazing than the surface itself does: a
+        // flat surface seen at a grazing angle keeps its normal.
+        let target = MIN_SHADING_COS.min(side * wi.dot(g.ng));
+        if c < target {
             // Rotate ns towards wi until wi sits just above its horizon on the geometric side.
-            let tilted = (ns + side * (MIN_SHADING_COS - c) * wi).normalize_or_zero();
+            let tilted = (ns + side * (target - c) * wi).normalize_or_zero();
             ns = if tilted == Vec3::ZERO { g.ng } else { tilted };
         }
         let frame = Frame::from_normal_tangent(ns, g.dpdu);

@@ -340,9 +340,14 @@ impl EmitterSelection {
         Self::from_weights(&vec![1.0; n])
     }
 
-    /// In proportion to [`Emitter::power`]; uniform if any emitter gives no estimate or the
-    /// estimates are unusable (all zero, negative or not finite).
+    /// Half uniform, half in proportion to [`Emitter::power`] (defensive mixing: every emitter
+    /// keeps at least 1/(2N), so a light whose power says little about what it contributes here —
+    /// a small nearby lamp beside the sun — is never starved, and variance is at most twice that
+    /// of uniform selection). Lights at infinity have no meaningful power next to finite ones:
+    /// they enter the power half with the mean power of the finite lights. Uniform if an
+    /// emitter gives no estimate or the estimates are unusable.
     fn by_power(emitters: &[Arc<dyn Emitter>]) -> Self {
+        let n = emitters.len();
         let w: Option<Vec<f64>> = emitters
             .iter()
             .map(|e| {
@@ -351,10 +356,35 @@ impl EmitterSelection {
                     .map(f64::from)
             })
             .collect();
-        match w {
-            Some(w) if w.iter().sum::<f64>() > 0.0 => Self::from_weights(&w),
-            _ => Self::uniform(emitters.len()),
+        let Some(mut w) = w else {
+            return Self::uniform(n);
+        };
+        let infinite: Vec<bool> = emitters
+            .iter()
+            .map(|e| e.flags().contains(crate::emitter::EmitterFlags::INFINITE))
+            .collect();
+        let finite: Vec<f64> = w
+            .iter()
+            .zip(&infinite)
+            .filter(|(_, inf)| !**inf)
+            .map(|(x, _)| *x)
+            .collect();
+        let mean_finite = if finite.is_empty() {
+            1.0
+        } else {
+            finite.iter().sum::<f64>() / finite.len() as f64
+        };
+        for (x, inf) in w.iter_mut().zip(&infinite) {
+            if *inf {
+                *x = mean_finite;
+            }
         }
+        let total: f64 = w.iter().sum();
+        if !(total > 0.0) {
+            return Self::uniform(n);
+        }
+        let mixed: Vec<f64> = w.iter().map(|x| 0.5 / n as f64 + 0.5 * x / total).collect();
+        Self::from_weights(&mixed)
     }
 
     fn from_weights(w: &[f64]) -> Self {

@@ -15,7 +15,7 @@
 use glam::{Vec2, Vec3};
 use luz_core::geometry::{Aabb, Frame, Ray, TransformExt};
 use luz_core::props::{Props, Result};
-use luz_core::sampling::{square_to_uniform_cone, square_to_uniform_sphere};
+use luz_core::sampling::square_to_uniform_sphere;
 use luz_core::shape::{PositionSample, PrimHit, Shape, SurfaceGeom, area_to_solid_angle};
 use luz_core::{INV_FOUR_PI, PI};
 use std::sync::Arc;
@@ -70,27 +70,35 @@ impl Shape for Sphere {
     }
 
     fn intersect(&self, _: u32, ray: &Ray) -> Option<PrimHit> {
-        let f = ray.o - self.center;
-        let b = f.dot(ray.d);
-        let perp = f - b * ray.d;
-        let r2 = self.radius * self.radius;
-        let disc = r2 - perp.length_squared();
+        // In double precision, as Mitsuba's scalar variants: a sphere of radius 1e5 seen from
+        // next to its surface (a planet under millimetre-sized objects) has a float32 surface
+        // error of ~1e-2, larger than what stands on it.
+        let (o, d, c) = (ray.o.as_dvec3(), ray.d.as_dvec3(), self.center.as_dvec3());
+        let f = o - c;
+        let b = f.dot(d);
+        let perp = f - b * d;
+        let r = self.radius as f64;
+        let disc = r * r - perp.length_squared();
         if disc < 0.0 {
             return None;
         }
-        let c = f.length_squared() - r2;
+        let cc = f.length_squared() - r * r;
         let q = -b - disc.sqrt().copysign(b);
-        let (mut t0, mut t1) = (c / q, q);
+        let (mut t0, mut t1) = (cc / q, q);
         if t0 > t1 {
             std::mem::swap(&mut t0, &mut t1);
         }
         let t = if t0 > 0.0 { t0 } else { t1 };
+        let t = t as f32;
         (t > 0.0 && t < ray.tmax && t.is_finite()).then_some(PrimHit { t, uv: Vec2::ZERO })
     }
 
     fn surface(&self, _: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
-        let dir = (ray.at(hit.t) - self.center).normalize();
-        let p = self.center + self.radius * dir;
+        let c = self.center.as_dvec3();
+        let hit_p = ray.o.as_dvec3() + hit.t as f64 * ray.d.as_dvec3();
+        let dir64 = (hit_p - c).normalize();
+        let p = (c + self.radius as f64 * dir64).as_vec3();
+        let dir = dir64.as_vec3();
         let local = self.frame.to_local(dir);
         let phi = local.y.atan2(local.x);
         let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
@@ -128,13 +136,17 @@ impl Shape for Sphere {
         let sin2_max = r2 / dc2;
         let cos_max = (1.0 - sin2_max).max(0.0).sqrt();
         let one_minus_cos_max = sin2_max / (1.0 + cos_max); // exact even for tiny cones
-        let local = square_to_uniform_cone(u, cos_max);
-        let (cos_t, sin2_t) = (local.z, 1.0 - local.z * local.z);
+        // cos θ = 1 − u·(1 − cos θmax), with sin²θ from (1 − cos θ)(1 + cos θ): both stay
+        // accurate for cones of 1e-6 sr and less (a sun-sized light), where 1 − cos θmax
+        // computed from cos θmax would carry percent-level error.
+        let one_minus_cos_t = u.y * one_minus_cos_max;
+        let cos_t = 1.0 - one_minus_cos_t;
+        let sin2_t = one_minus_cos_t * (2.0 - one_minus_cos_t);
+        let phi = 2.0 * PI * u.x;
         // The point where the sampled ray first meets the sphere, as an angle α at the centre
         // measured from the direction towards r.
         let cos_a = sin2_t / sin2_max.sqrt() + cos_t * (1.0 - sin2_t / sin2_max).max(0.0).sqrt();
         let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
-        let phi = local.y.atan2(local.x);
         let f = Frame::from_normal(-to_c / dc);
         let dir = f.to_world(Vec3::new(sin_a * phi.cos(), sin_a * phi.sin(), cos_a));
         let pdf = 1.0 / (2.0 * PI * one_minus_cos_max);
