@@ -50,6 +50,14 @@ import numpy as np
 from mitsuba_common import REPO_ROOT, mi, setup_variant
 
 CASES = [
+    # Lambert, and the two-sided wrapper (seen from below: mirrored directions).
+    ("diffuse-default", '<bsdf type="diffuse"/>'),
+    ("diffuse-rgb", '<bsdf type="diffuse"><rgb name="reflectance" value="0.8, 0.3, 0.05"/></bsdf>'),
+    ("twosided-diffuse",
+     '<bsdf type="twosided"><bsdf type="diffuse"><rgb name="reflectance" value="0.2, 0.6, 0.9"/></bsdf></bsdf>'),
+    ("twosided-front-back",
+     '<bsdf type="twosided"><bsdf type="diffuse"><float name="reflectance" value="0.3"/></bsdf>'
+     '<bsdf type="roughconductor"><string name="material" value="Au"/></bsdf></bsdf>'),
     # Smooth conductors: delta reflection, compared through `sample` rows.
     ("conductor-default", '<bsdf type="conductor"/>'),
     ("conductor-au", '<bsdf type="conductor"><string name="material" value="Au"/></bsdf>'),
