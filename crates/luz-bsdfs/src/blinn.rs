@@ -263,36 +263,7 @@ mod tests {
 
     #[test]
     fn energy() {
-        for &n in &[0.0, 1.0, 10.0, 100.0, 1e4] {
-            for &(kd, ks) in &[(0.0, 1.0), (0.5, 0.5)] {
-                let b = blinn(kd, ks, n);
-                for &theta in &[0.0, 30.0, 60.0, 80.0, 89.0] {
-                    let wi = dir_deg(theta, 2.0);
-                    let (m, se) = albedo_mc(&*b, wi, 50_000, 7);
-                    let label = format!("blinn kd={kd} ks={ks} n={n} θ={theta}");
-                    assert!(
-                        m[0] <= 1.0 + 3.0 * se[0],
-                        "{label}: albedo {} ± {}",
-                        m[0],
-                        se[0]
-                    );
-                    if kd > 0.0 {
-                        continue;
-                    }
-                    // The sampler's estimate agrees with the quadrature of f·cos θo.
-                    let quad = hemisphere_integrals(&*b, wi)[1];
-                    assert!(
-                        (m[0] - quad).abs() < 4.0 * se[0] + 1e-3,
-                        "{label}: MC {} ± {} vs quadrature {quad}",
-                        m[0],
-                        se[0]
-                    );
-                    if theta == 0.0 {
-                        assert!((quad - (kd + ks)).abs() < 1e-3, "{label}: {quad}");
-                    }
-                }
-            }
-        }
+        assert_energy_conserved("blinn", blinn);
     }
 
     #[test]

@@ -675,6 +675,41 @@ pub(crate) mod testkit {
         assert!((chi2_sf(99.334_12, 100.0) - 0.5).abs() < 1e-4);
         assert!((chi2_sf(135.806_7, 100.0) - 0.01).abs() < 1e-4);
     }
+
+    /// Directional albedo ≤ 1 + 3σ over exponents and angles for a normalized cosine-lobe model
+    /// `make(kd, ks, n)`; for the pure specular lobe the sampler's estimate also agrees with the
+    /// quadrature of f·cos θo, which at normal incidence is Kd + Ks exactly (normalization).
+    pub fn assert_energy_conserved(name: &str, make: fn(f64, f64, f64) -> Arc<dyn Bsdf>) {
+        for &n in &[0.0, 1.0, 10.0, 100.0, 1e4] {
+            for &(kd, ks) in &[(0.0, 1.0), (0.5, 0.5)] {
+                let b = make(kd, ks, n);
+                for &theta in &[0.0, 30.0, 60.0, 80.0, 89.0] {
+                    let wi = dir_deg(theta, 2.0);
+                    let (m, se) = albedo_mc(&*b, wi, 50_000, 7);
+                    let label = format!("{name} kd={kd} ks={ks} n={n} θ={theta}");
+                    assert!(
+                        m[0] <= 1.0 + 3.0 * se[0],
+                        "{label}: albedo {} ± {}",
+                        m[0],
+                        se[0]
+                    );
+                    if kd > 0.0 {
+                        continue;
+                    }
+                    let quad = hemisphere_integrals(&*b, wi)[1];
+                    assert!(
+                        (m[0] - quad).abs() < 4.0 * se[0] + 1e-3,
+                        "{label}: MC {} ± {} vs quadrature {quad}",
+                        m[0],
+                        se[0]
+                    );
+                    if theta == 0.0 {
+                        assert!((quad - (kd + ks)).abs() < 1e-3, "{label}: {quad}");
+                    }
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -791,36 +826,6 @@ mod tests {
 
     #[test]
     fn energy() {
-        for &n in &[0.0, 1.0, 10.0, 100.0, 1e4] {
-            for &(kd, ks) in &[(0.0, 1.0), (0.5, 0.5)] {
-                let b = phong(kd, ks, n);
-                for &theta in &[0.0, 30.0, 60.0, 80.0, 89.0] {
-                    let wi = dir_deg(theta, 2.0);
-                    let (m, se) = albedo_mc(&*b, wi, 50_000, 7);
-                    let label = format!("phong kd={kd} ks={ks} n={n} θ={theta}");
-                    assert!(
-                        m[0] <= 1.0 + 3.0 * se[0],
-                        "{label}: albedo {} ± {}",
-                        m[0],
-                        se[0]
-                    );
-                    if kd > 0.0 {
-                        continue;
-                    }
-                    // The sampler's estimate agrees with the quadrature of f·cos θo.
-                    let quad = hemisphere_integrals(&*b, wi)[1];
-                    assert!(
-                        (m[0] - quad).abs() < 4.0 * se[0] + 1e-3,
-                        "{label}: MC {} ± {} vs quadrature {quad}",
-                        m[0],
-                        se[0]
-                    );
-                    if theta == 0.0 {
-                        // Normalized: the albedo at normal incidence is Kd + Ks exactly.
-                        assert!((quad - (kd + ks)).abs() < 1e-3, "{label}: {quad}");
-                    }
-                }
-            }
-        }
+        assert_energy_conserved("phong", phong);
     }
 }
