@@ -12,27 +12,12 @@
 //!   normalization, 0.4–7.5% too bright in the specular lobe.
 
 use luz_render::image_io::{Image, read_exr};
-use luz_tests::{render_loaded, root};
+use luz_tests::{json_field, render_loaded, root};
 use luz_validate::{BiasReport, Blocks, bias_test, block_means, coarsen, scene_hash, split_passes};
 
 const PASSES: u64 = 16;
 const SPP_PER_PASS: u32 = 4;
 const ALPHA: f64 = 0.01;
-
-fn json_field<'a>(json: &'a str, key: &str) -> &'a str {
-    let k = format!("\"{key}\":");
-    let at = json
-        .find(&k)
-        .unwrap_or_else(|| panic!("reference json has no {key}"))
-        + k.len();
-    json[at..]
-        .trim_start()
-        .split([',', '\n', '}'])
-        .next()
-        .unwrap()
-        .trim()
-        .trim_matches('"')
-}
 
 struct Reference {
     mean: Image,

@@ -9,27 +9,12 @@
 //! - the same test does detect the GGX row rendered with Beckmann's distribution instead.
 
 use luz_render::image_io::read_exr;
-use luz_tests::{render_loaded, root};
+use luz_tests::{json_field, render_loaded, root};
 use luz_validate::{Blocks, bias_test, block_means, coarsen, scene_hash, split_passes};
 
 const PASSES: u64 = 8;
 const SPP_PER_PASS: u32 = 16;
 const NAME: &str = "conductors";
-
-fn json_field<'a>(json: &'a str, key: &str) -> &'a str {
-    let k = format!("\"{key}\":");
-    let at = json
-        .find(&k)
-        .unwrap_or_else(|| panic!("reference json has no {key}"))
-        + k.len();
-    json[at..]
-        .trim_start()
-        .split([',', '\n', '}'])
-        .next()
-        .unwrap()
-        .trim()
-        .trim_matches('"')
-}
 
 fn render_blocks(xml: &str, block: u32) -> (Vec<Blocks>, [f64; 3]) {
     let loaded = luz_scene::load_str(xml, "conductors.xml", &root().join("scenes"), &[])

@@ -9,27 +9,12 @@
 //! - the same test does detect a 2% darkening of the white material at the same spp.
 
 use luz_render::image_io::read_exr;
-use luz_tests::{render_loaded, root};
+use luz_tests::{json_field, render_loaded, root};
 use luz_validate::{Blocks, bias_test, block_means, coarsen, scene_hash, split_passes};
 use std::path::Path;
 
 const PASSES: u64 = 16;
 const SPP_PER_PASS: u32 = 16;
-
-fn json_field<'a>(json: &'a str, key: &str) -> &'a str {
-    let k = format!("\"{key}\":");
-    let at = json
-        .find(&k)
-        .unwrap_or_else(|| panic!("reference json has no {key}"))
-        + k.len();
-    json[at..]
-        .trim_start()
-        .split([',', '\n', '}'])
-        .next()
-        .unwrap()
-        .trim()
-        .trim_matches('"')
-}
 
 struct Reference {
     mean: luz_render::image_io::Image,

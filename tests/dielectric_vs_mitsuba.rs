@@ -22,7 +22,7 @@
 //! bk7's 1.5046 must fail the bias test.
 
 use luz_render::image_io::read_exr;
-use luz_tests::{render_loaded, root};
+use luz_tests::{json_field, render_loaded, root};
 use luz_validate::{BiasReport, Blocks, bias_test, block_means, coarsen, scene_hash, split_passes};
 
 const PASSES: u64 = 16;
@@ -36,21 +36,6 @@ const SCENES: &[(&str, u32, u32)] = &[
     ("frosted", 12, 16),
     ("fibre", 16, 32),
 ];
-
-fn json_field<'a>(json: &'a str, key: &str) -> &'a str {
-    let k = format!("\"{key}\":");
-    let at = json
-        .find(&k)
-        .unwrap_or_else(|| panic!("reference json has no {key}"))
-        + k.len();
-    json[at..]
-        .trim_start()
-        .split([',', '\n', '}'])
-        .next()
-        .unwrap()
-        .trim()
-        .trim_matches('"')
-}
 
 struct Reference {
     mean: [f64; 3],

@@ -9,26 +9,11 @@
 //! - (spot) the same test catches a 3% dimmer light, so it has the power to see such errors.
 
 use luz_render::image_io::read_exr;
-use luz_tests::{render_loaded, root};
+use luz_tests::{json_field, render_loaded, root};
 use luz_validate::{Blocks, bias_test, block_means, scene_hash, split_passes};
 
 const PASSES: u64 = 16;
 const SPP_PER_PASS: u32 = 16;
-
-fn json_field<'a>(json: &'a str, key: &str) -> &'a str {
-    let k = format!("\"{key}\":");
-    let at = json
-        .find(&k)
-        .unwrap_or_else(|| panic!("reference json has no {key}"))
-        + k.len();
-    json[at..]
-        .trim_start()
-        .split([',', '\n', '}'])
-        .next()
-        .unwrap()
-        .trim()
-        .trim_matches('"')
-}
 
 struct Reference {
     mean: [f64; 3],

@@ -6,25 +6,10 @@
 //!   α = 0.01 (Bonferroni); both sides' variances come from their independent passes.
 
 use luz_render::image_io::read_exr;
-use luz_tests::{render_loaded, root};
+use luz_tests::{json_field, render_loaded, root};
 use luz_validate::{BiasReport, Blocks, bias_test, block_means, coarsen, scene_hash, split_passes};
 
 const PASSES: u64 = 16;
-
-fn json_field<'a>(json: &'a str, key: &str) -> &'a str {
-    let k = format!("\"{key}\":");
-    let at = json
-        .find(&k)
-        .unwrap_or_else(|| panic!("reference json has no {key}"))
-        + k.len();
-    json[at..]
-        .trim_start()
-        .split([',', '\n', '}'])
-        .next()
-        .unwrap()
-        .trim()
-        .trim_matches('"')
-}
 
 /// Blocks that are the same in every pass on both sides (directly seen constant sky: no noise)
 /// cannot go through a t-test; they must agree to 1e-5 (Mitsuba's RGB → spectrum round trip

@@ -70,3 +70,20 @@ pub fn mean_and_stderr(
     let var = per.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (k - 1.0);
     (m, (var / k).sqrt())
 }
+
+/// The value of `key` in a reference's JSON (as `validation/reference.py` writes it: flat,
+/// one key per line), without quotes; panics if the key is missing.
+pub fn json_field<'a>(json: &'a str, key: &str) -> &'a str {
+    let k = format!("\"{key}\":");
+    let at = json
+        .find(&k)
+        .unwrap_or_else(|| panic!("reference json has no {key}"))
+        + k.len();
+    json[at..]
+        .trim_start()
+        .split([',', '\n', '}'])
+        .next()
+        .unwrap()
+        .trim()
+        .trim_matches('"')
+}
