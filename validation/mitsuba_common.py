@@ -118,12 +118,32 @@ def referenced_files(xml_path):
     return files
 
 
+PLUGINS_PY = Path(__file__).resolve().parent / "mitsuba_plugins.py"
+"""luz's models that Mitsuba renders through Python plugins (validation/mitsuba_plugins.py)."""
+
+
+def plugin_names():
+    """The BSDF types mitsuba_plugins.py defines (its NAMES tuple), read from the file's text so
+    that hashing a scene does not need the plugins' Dr.Jit code to import."""
+    m = re.search(r"^NAMES\s*=\s*\(([^)]*)\)", PLUGINS_PY.read_text(), re.MULTILINE)
+    return re.findall(r'"([^"]+)"', m.group(1)) if m else []
+
+
+def uses_plugins(xml_path):
+    """Whether the scene has a <bsdf> whose type Mitsuba gets from mitsuba_plugins.py."""
+    names = set(plugin_names())
+    return any(el.get("type") in names for el in ET.parse(xml_path).getroot().iter("bsdf"))
+
+
 def scene_hash(xml_path):
     """sha256 (hex) of the scene XML bytes plus the bytes of every file it references.
 
     Only content and the reference strings (part of the XML) enter the hash, so a
     scene directory can be moved without changing its hash. A missing referenced
-    file is hashed as a marker, so the hash changes once it appears.
+    file is hashed as a marker, so the hash changes once it appears. A scene that uses
+    one of the Python plugins (phong, blinn, ward, cooktorrance) also hashes
+    mitsuba_plugins.py: Mitsuba renders it with that code, so editing the plugins makes
+    its reference stale. luz_validate::scene_hash (Rust) computes the same digest.
     """
     xml_path = Path(xml_path)
     h = hashlib.sha256()
@@ -134,6 +154,9 @@ def scene_hash(xml_path):
             h.update(p.read_bytes())
         else:
             h.update(b"\0missing\0")
+    if uses_plugins(xml_path):
+        h.update(b"\0plugins\0")
+        h.update(PLUGINS_PY.read_bytes())
     return h.hexdigest()
 
 

@@ -11,6 +11,9 @@
 //! i.e. what one render of `spp_k` samples costs up to the few milliseconds each extra
 //! `render` call spends starting its passes.
 //!
+//! With `--time`, the schedule stops before the first step that, at the seconds per sample
+//! measured so far, would end past the budget, so the run stays within it up to timing noise.
+//!
 //! For every snapshot one CSV row `seconds,spp,relMSE,RMSE` is written (relMSE as
 //! [`luz_validate::rel_mse`]: mean over pixels and RGB of (x − r)² / (r² + 10⁻²); RMSE: the
 //! plain root mean squared difference over pixels and RGB), and a log–log plot of relMSE against
@@ -35,6 +38,11 @@ pub struct ConvergeArgs {
     /// Largest samples per pixel of the schedule 1, 2, 4, …
     #[arg(long, default_value_t = 256)]
     spp_max: u32,
+    /// Wall-clock budget for the whole schedule (e.g. 30s, 2m): a step is not started when,
+    /// at the time per sample measured so far, it would end past the budget (the first step
+    /// always runs). With --spp-max, whichever ends the schedule first.
+    #[arg(long, value_parser = crate::parse_duration)]
+    time: Option<std::time::Duration>,
     /// Seed of the first step (step k uses seed + k).
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -159,6 +167,12 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
     let mut acc: Option<Image> = None;
     let (mut seconds, mut done, mut nonfinite) = (0.0f64, 0u32, 0u64);
     for (k, &target) in schedule(args.spp_max).iter().enumerate() {
+        if let Some(budget) = args.time
+            && done > 0
+            && seconds + seconds / done as f64 * (target - done) as f64 > budget.as_secs_f64()
+        {
+            break;
+        }
         let settings = Settings {
             spp: target - done,
             seed: args.seed.wrapping_add(k as u64),

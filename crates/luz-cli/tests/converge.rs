@@ -244,3 +244,39 @@ fn a_reference_of_another_size_is_refused_unless_the_defines_match() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing.exr"));
 }
+
+#[test]
+fn a_time_budget_ends_the_schedule_before_a_step_that_would_overrun_it() {
+    let dir = TempDir::new("time");
+    std::fs::write(dir.path("scene.xml"), SCENE).unwrap();
+    ok(&luz(
+        &dir,
+        &["render", "scene.xml", "--spp", "16", "-o", "ref.exr", "-q"],
+    ));
+    // Without the budget this schedule would run to 2^24 spp (hours).
+    ok(&luz(
+        &dir,
+        &[
+            "converge",
+            "scene.xml",
+            "--ref",
+            "ref.exr",
+            "--spp-max",
+            "16777216",
+            "--time",
+            "1s",
+            "-q",
+        ],
+    ));
+    let rows = read_csv(&dir.path("scene.converge.csv"));
+    let last = rows.last().expect("at least the first step");
+    assert!(rows.len() >= 2, "{rows:?}");
+    assert!(last.1 < 16_777_216, "{rows:?}");
+    // The next step would have doubled the time: stopping means the budget was about to be
+    // passed (slack for a loaded machine: the per-sample time is measured, not assumed).
+    assert!(
+        last.0 < 3.0,
+        "the schedule overran its 1 s budget: {rows:?}"
+    );
+    assert!(2.0 * last.0 > 0.25, "stopped far too early: {rows:?}");
+}

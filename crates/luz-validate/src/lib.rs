@@ -190,9 +190,36 @@ pub fn rel_mse(img: &Image, reference: &Image) -> f64 {
     sum / n as f64
 }
 
+/// `validation/mitsuba_plugins.py`: luz's models that Mitsuba renders through Python plugins.
+pub fn mitsuba_plugins_py() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../validation/mitsuba_plugins.py")
+}
+
+/// The BSDF types `mitsuba_plugins.py` defines: the quoted names of its `NAMES = (…)` line.
+pub fn mitsuba_plugin_names(plugins_py: &str) -> Vec<String> {
+    let Some(line) = plugins_py
+        .lines()
+        .find(|l| l.starts_with("NAMES") && l[5..].trim_start().starts_with('='))
+    else {
+        return Vec::new();
+    };
+    line.split('"')
+        .skip(1)
+        .step_by(2)
+        .map(str::to_string)
+        .collect()
+}
+
 /// sha256 of a scene file and every file it references (`<string name="filename">`), as
-/// `validation/mitsuba_common.py::scene_hash` computes it, to detect stale references.
+/// `validation/mitsuba_common.py::scene_hash` computes it, to detect stale references. A scene
+/// with a `<bsdf>` of a type from [`mitsuba_plugin_names`] also hashes `mitsuba_plugins.py`
+/// (Mitsuba renders it with that code, so editing the plugins makes its reference stale).
 pub fn scene_hash(xml: &Path) -> Result<String, String> {
+    scene_hash_with_plugins(xml, &mitsuba_plugins_py())
+}
+
+/// [`scene_hash`] with the plugin file given (for tests).
+pub fn scene_hash_with_plugins(xml: &Path, plugins_py: &Path) -> Result<String, String> {
     use sha2::{Digest, Sha256};
     let bytes = std::fs::read(xml).map_err(|e| format!("cannot read '{}': {e}", xml.display()))?;
     let text = String::from_utf8_lossy(&bytes).into_owned();
@@ -219,6 +246,17 @@ pub fn scene_hash(xml: &Path) -> Result<String, String> {
             Ok(b) => h.update(&b),
             Err(_) => h.update(b"\0missing\0"),
         }
+    }
+    let plugins = std::fs::read(plugins_py).unwrap_or_default();
+    let names = mitsuba_plugin_names(&String::from_utf8_lossy(&plugins));
+    let uses_plugin = doc.descendants().any(|n| {
+        n.has_tag_name("bsdf")
+            && n.attribute("type")
+                .is_some_and(|t| names.iter().any(|x| x == t))
+    });
+    if uses_plugin {
+        h.update(b"\0plugins\0");
+        h.update(&plugins);
     }
     Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
 }
@@ -313,5 +351,45 @@ mod tests {
         // Variances 1.25 over n = 10 a side: standard error 0.5, t = 2, df = 18, two-sided p ≈ 0.0608.
         let p = welch_p(1.0, 1.25, 10, 0.0, 1.25, 10);
         assert!((p - 0.0608).abs() < 1e-3, "{p}");
+    }
+
+    #[test]
+    fn plugin_scenes_hash_the_plugin_code_and_other_scenes_do_not() {
+        let dir = std::env::temp_dir().join(format!("luz-hash-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let py = dir.join("plugins.py");
+        let uses = dir.join("uses.xml");
+        let plain = dir.join("plain.xml");
+        std::fs::write(
+            &uses,
+            r#"<scene version="3.0.0"><bsdf type="ward"/></scene>"#,
+        )
+        .unwrap();
+        std::fs::write(
+            &plain,
+            r#"<scene version="3.0.0"><bsdf type="diffuse"/></scene>"#,
+        )
+        .unwrap();
+        let hashes = |code: &str| {
+            std::fs::write(&py, code).unwrap();
+            (
+                scene_hash_with_plugins(&uses, &py).unwrap(),
+                scene_hash_with_plugins(&plain, &py).unwrap(),
+            )
+        };
+        let a = hashes("NAMES = (\"phong\", \"ward\")\nx = 1\n");
+        let b = hashes("NAMES = (\"phong\", \"ward\")\nx = 2\n");
+        assert_ne!(
+            a.0, b.0,
+            "editing the plugins must make a ward scene's reference stale"
+        );
+        assert_eq!(a.1, b.1, "a scene without plugins does not depend on them");
+        std::fs::remove_dir_all(&dir).unwrap();
+        // The real file's list, read the way mitsuba_common.plugin_names() reads it.
+        let real = std::fs::read_to_string(mitsuba_plugins_py()).unwrap();
+        assert_eq!(
+            mitsuba_plugin_names(&real),
+            ["phong", "blinn", "ward", "cooktorrance"]
+        );
     }
 }
