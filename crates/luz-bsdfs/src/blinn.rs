@@ -201,16 +201,10 @@ mod tests {
     fn pdf_integrates_to_the_sampled_fraction() {
         for &n in &[0.0, 1.0, 30.0, 1e4, 1e6] {
             for &theta in &[0.0, 45.0, 80.0, 89.0] {
-                let b = blinn(0.3, 0.7, n);
-                let wi = dir_deg(theta, 1.0);
-                let mass = hemisphere_integrals(&*b, wi)[0];
-                let (frac, se) = valid_fraction(&*b, wi, 200_000, 1);
                 let label = format!("blinn n={n} θ={theta}");
-                assert!(mass <= 1.0 + 2e-3, "{label}: mass {mass}");
-                assert!(
-                    (mass - frac).abs() < 4.0 * se + 2e-3,
-                    "{label}: ∫pdf {mass} vs sampled {frac} ± {se}"
-                );
+                let b = blinn(0.3, 0.7, n);
+                let mass =
+                    assert_pdf_mass_is_the_sampled_fraction(&*b, dir_deg(theta, 1.0), &label);
                 if theta == 0.0 {
                     // At normal incidence wo is lost iff θh > 45°: probability 2^(−(n+1)/2).
                     let p_spec =
@@ -227,8 +221,8 @@ mod tests {
 
     #[test]
     fn sampler_matches_pdf_chi_square() {
-        let cases: Vec<(f64, f64, f64, f64)> = vec![
-            // (kd, ks, n, θi°)
+        // (kd, ks, n, θi°)
+        let cases = [
             (0.0, 1.0, 0.0, 30.0),
             (0.0, 1.0, 1.0, 30.0),
             (0.0, 1.0, 10.0, 0.0),
@@ -236,21 +230,9 @@ mod tests {
             (0.0, 1.0, 200.0, 45.0),
             (0.5, 0.5, 30.0, 60.0),
             (0.8, 0.2, 50.0, 85.0),
-        ];
-        let alpha = 0.01 / cases.len() as f64;
-        for (i, &(kd, ks, n, th)) in cases.iter().enumerate() {
-            let p = chi2_test(
-                &*blinn(kd, ks, n),
-                dir_deg(th, 0.6),
-                200_000,
-                200 + i as u64,
-            );
-            eprintln!("blinn kd={kd} ks={ks} n={n} θ={th}: p = {p:.4}");
-            assert!(
-                p >= alpha,
-                "blinn kd={kd} ks={ks} n={n} θ={th}: chi-square p = {p:.3e} < {alpha:.1e}"
-            );
-        }
+        ]
+        .map(|(kd, ks, n, th)| (format!("blinn kd={kd} ks={ks} n={n}"), blinn(kd, ks, n), th));
+        assert_chi2_cases(&cases, 200);
     }
 
     #[test]

@@ -222,16 +222,10 @@ mod tests {
     fn pdf_integrates_to_the_sampled_fraction() {
         for &alpha in &[1e-4, 0.05, 0.3, 1.0] {
             for &theta in &[0.0, 45.0, 80.0, 89.0] {
-                let b = ct(0.3, 0.7, alpha);
-                let wi = dir_deg(theta, 1.0);
-                let mass = hemisphere_integrals(&*b, wi)[0];
-                let (frac, se) = valid_fraction(&*b, wi, 200_000, 1);
                 let label = format!("cooktorrance α={alpha} θ={theta}");
-                assert!(mass <= 1.0 + 2e-3, "{label}: mass {mass}");
-                assert!(
-                    (mass - frac).abs() < 4.0 * se + 2e-3,
-                    "{label}: ∫pdf {mass} vs sampled {frac} ± {se}"
-                );
+                let b = ct(0.3, 0.7, alpha);
+                let mass =
+                    assert_pdf_mass_is_the_sampled_fraction(&*b, dir_deg(theta, 1.0), &label);
                 if theta == 0.0 {
                     // Lost iff tan²θh > 1: probability exp(−1/α²); F(1) = F0 sets the mixture.
                     let p_spec =
@@ -248,8 +242,8 @@ mod tests {
 
     #[test]
     fn sampler_matches_pdf_chi_square() {
-        let cases: Vec<(f64, f64, f64, f64)> = vec![
-            // (kd, F0, α, θi°)
+        // (kd, F0, α, θi°)
+        let cases = [
             (0.0, 1.0, 0.1, 0.0),
             (0.0, 1.0, 0.1, 60.0),
             (0.0, 0.5, 0.5, 30.0),
@@ -257,16 +251,15 @@ mod tests {
             (0.5, 0.04, 0.2, 45.0),
             (0.5, 0.04, 0.2, 85.0),
             (0.3, 0.7, 0.05, 20.0),
-        ];
-        let alpha = 0.01 / cases.len() as f64;
-        for (i, &(kd, f0, a, th)) in cases.iter().enumerate() {
-            let p = chi2_test(&*ct(kd, f0, a), dir_deg(th, 0.6), 200_000, 400 + i as u64);
-            eprintln!("cooktorrance kd={kd} F0={f0} α={a} θ={th}: p = {p:.4}");
-            assert!(
-                p >= alpha,
-                "cooktorrance kd={kd} F0={f0} α={a} θ={th}: chi-square p = {p:.3e} < {alpha:.1e}"
-            );
-        }
+        ]
+        .map(|(kd, f0, a, th)| {
+            (
+                format!("cooktorrance kd={kd} F0={f0} α={a}"),
+                ct(kd, f0, a),
+                th,
+            )
+        });
+        assert_chi2_cases(&cases, 400);
     }
 
     #[test]

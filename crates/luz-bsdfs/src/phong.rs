@@ -676,6 +676,34 @@ pub(crate) mod testkit {
         assert!((chi2_sf(135.806_7, 100.0) - 0.01).abs() < 1e-4);
     }
 
+    /// ∫pdf over the sphere at `wi` is at most 1 and equals the fraction of draws `sample()`
+    /// returns (200 000 draws, within 4σ + 2·10⁻³ for the quadrature); returns ∫pdf.
+    pub fn assert_pdf_mass_is_the_sampled_fraction(b: &dyn Bsdf, wi: Vec3, label: &str) -> f64 {
+        let mass = hemisphere_integrals(b, wi)[0];
+        let (frac, se) = valid_fraction(b, wi, 200_000, 1);
+        assert!(mass <= 1.0 + 2e-3, "{label}: mass {mass}");
+        assert!(
+            (mass - frac).abs() < 4.0 * se + 2e-3,
+            "{label}: ∫pdf {mass} vs sampled {frac} ± {se}"
+        );
+        mass
+    }
+
+    /// χ² test of `sample()` against `pdf()` for every (label, model, θi°) case, at φi = 0.6,
+    /// 200 000 draws each, seeds `seed`, `seed + 1`, …; familywise α = 0.01 (Bonferroni over
+    /// the cases).
+    pub fn assert_chi2_cases(cases: &[(String, Arc<dyn Bsdf>, f64)], seed: u64) {
+        let alpha = 0.01 / cases.len() as f64;
+        for (i, (label, b, theta)) in cases.iter().enumerate() {
+            let p = chi2_test(&**b, dir_deg(*theta, 0.6), 200_000, seed + i as u64);
+            eprintln!("{label} θ={theta}: p = {p:.4}");
+            assert!(
+                p >= alpha,
+                "{label} θ={theta}: chi-square p = {p:.3e} < {alpha:.1e}"
+            );
+        }
+    }
+
     /// Directional albedo ≤ 1 + 3σ over exponents and angles for a normalized cosine-lobe model
     /// `make(kd, ks, n)`; for the pure specular lobe the sampler's estimate also agrees with the
     /// quadrature of f·cos θo, which at normal incidence is Kd + Ks exactly (normalization).
@@ -776,18 +804,13 @@ mod tests {
     fn pdf_integrates_to_the_sampled_fraction() {
         for &n in &[0.0, 1.0, 30.0, 1e4, 1e6] {
             for &theta in &[0.0, 45.0, 80.0, 89.0] {
+                let label = format!("phong n={n} θ={theta}");
                 let b = phong(0.3, 0.7, n);
-                let wi = dir_deg(theta, 1.0);
-                let mass = hemisphere_integrals(&*b, wi)[0];
-                let (frac, se) = valid_fraction(&*b, wi, 200_000, 1);
-                assert!(mass <= 1.0 + 2e-3, "n={n} θ={theta}: mass {mass}");
-                assert!(
-                    (mass - frac).abs() < 4.0 * se + 2e-3,
-                    "n={n} θ={theta}: ∫pdf {mass} vs sampled {frac} ± {se}"
-                );
+                let mass =
+                    assert_pdf_mass_is_the_sampled_fraction(&*b, dir_deg(theta, 1.0), &label);
                 if theta == 0.0 {
                     // The lobe around the normal lies entirely above the horizon.
-                    assert!((mass - 1.0).abs() < 1e-3, "n={n}: {mass}");
+                    assert!((mass - 1.0).abs() < 1e-3, "{label}: {mass}");
                 }
             }
         }
@@ -795,25 +818,17 @@ mod tests {
 
     #[test]
     fn sampler_matches_pdf_chi_square() {
-        let cases: Vec<(f64, f64, f64, f64)> = vec![
-            // (kd, ks, n, θi°)
+        // (kd, ks, n, θi°)
+        let cases = [
             (0.0, 1.0, 1.0, 30.0),
             (0.0, 1.0, 10.0, 0.0),
             (0.0, 1.0, 10.0, 70.0),
             (0.0, 1.0, 100.0, 45.0),
             (0.5, 0.5, 30.0, 60.0),
             (0.8, 0.2, 30.0, 85.0),
-        ];
-        let alpha = 0.01 / cases.len() as f64;
-        for (i, &(kd, ks, n, th)) in cases.iter().enumerate() {
-            let b = phong(kd, ks, n);
-            let p = chi2_test(&*b, dir_deg(th, 0.6), 200_000, 100 + i as u64);
-            eprintln!("phong kd={kd} ks={ks} n={n} θ={th}: p = {p:.4}");
-            assert!(
-                p >= alpha,
-                "phong kd={kd} ks={ks} n={n} θ={th}: chi-square p = {p:.3e} < {alpha:.1e}"
-            );
-        }
+        ]
+        .map(|(kd, ks, n, th)| (format!("phong kd={kd} ks={ks} n={n}"), phong(kd, ks, n), th));
+        assert_chi2_cases(&cases, 100);
     }
 
     #[test]

@@ -280,16 +280,10 @@ mod tests {
         ];
         for &(au, av) in &alphas {
             for &theta in &[0.0, 45.0, 80.0, 89.0] {
-                let b = ward("balanced", 0.3, 0.7, au, av);
-                let wi = dir_deg(theta, 1.0);
-                let mass = hemisphere_integrals(&*b, wi)[0];
-                let (frac, se) = valid_fraction(&*b, wi, 200_000, 1);
                 let label = format!("ward α=({au}, {av}) θ={theta}");
-                assert!(mass <= 1.0 + 2e-3, "{label}: mass {mass}");
-                assert!(
-                    (mass - frac).abs() < 4.0 * se + 2e-3,
-                    "{label}: ∫pdf {mass} vs sampled {frac} ± {se}"
-                );
+                let b = ward("balanced", 0.3, 0.7, au, av);
+                let mass =
+                    assert_pdf_mass_is_the_sampled_fraction(&*b, dir_deg(theta, 1.0), &label);
                 if theta == 0.0 && au == av {
                     // At normal incidence wo is lost iff tan²θh > 1: probability exp(−1/α²).
                     let p_spec =
@@ -310,8 +304,8 @@ mod tests {
 
     #[test]
     fn sampler_matches_pdf_chi_square() {
-        let cases: Vec<(f64, f64, f64, f64, f64)> = vec![
-            // (kd, ks, αu, αv, θi°)
+        // (kd, ks, αu, αv, θi°)
+        let cases = [
             (0.0, 1.0, 0.1, 0.1, 0.0),
             (0.0, 1.0, 0.1, 0.1, 60.0),
             (0.0, 1.0, 0.5, 0.5, 30.0),
@@ -320,21 +314,12 @@ mod tests {
             (0.0, 1.0, 0.4, 0.1, 70.0),
             (0.5, 0.5, 0.2, 0.2, 45.0),
             (0.8, 0.2, 0.1, 0.3, 85.0),
-        ];
-        let alpha = 0.01 / cases.len() as f64;
-        for (i, &(kd, ks, au, av, th)) in cases.iter().enumerate() {
-            let p = chi2_test(
-                &*ward("balanced", kd, ks, au, av),
-                dir_deg(th, 0.6),
-                200_000,
-                300 + i as u64,
-            );
-            eprintln!("ward kd={kd} ks={ks} α=({au}, {av}) θ={th}: p = {p:.4}");
-            assert!(
-                p >= alpha,
-                "ward kd={kd} ks={ks} α=({au}, {av}) θ={th}: chi-square p = {p:.3e} < {alpha:.1e}"
-            );
-        }
+        ]
+        .map(|(kd, ks, au, av, th)| {
+            let label = format!("ward kd={kd} ks={ks} α=({au}, {av})");
+            (label, ward("balanced", kd, ks, au, av), th)
+        });
+        assert_chi2_cases(&cases, 300);
     }
 
     #[test]
