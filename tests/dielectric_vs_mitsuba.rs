@@ -21,9 +21,9 @@
 //! A last check shows the test has power: the caustic sphere rendered with η = 1.45 instead of
 //! bk7's 1.5046 must fail the bias test.
 
-use luz_render::image_io::read_exr;
-use luz_tests::{json_field, render_loaded, root};
-use luz_validate::{BiasReport, Blocks, bias_test, block_means, coarsen, scene_hash, split_passes};
+use luz_tests::mitsuba::{Reference, Renders};
+use luz_tests::root;
+use luz_validate::{BiasReport, Blocks, bias_test};
 
 const PASSES: u64 = 16;
 const ALPHA: f64 = 0.01;
@@ -37,47 +37,8 @@ const SCENES: &[(&str, u32, u32)] = &[
     ("fibre", 16, 32),
 ];
 
-struct Reference {
-    mean: [f64; 3],
-    passes: Vec<Blocks>,
-    block: u32,
-}
-
-fn reference(name: &str) -> Reference {
-    let scene = root().join(format!("scenes/glass/{name}.xml"));
-    let dir = root().join("validation/references");
-    let json = std::fs::read_to_string(dir.join(format!("glass-{name}.json")))
-        .unwrap_or_else(|e| panic!("reference json for {name}: {e}"));
-    assert_eq!(
-        json_field(&json, "scene_hash"),
-        scene_hash(&scene).unwrap(),
-        "the reference is stale: run validation/.venv/bin/python validation/reference.py \
-         scenes/glass/{name}.xml --spp 1024 --passes 16 --out validation/references/glass-{name}.exr"
-    );
-    let passes: usize = json_field(&json, "passes").parse().unwrap();
-    let block: u32 = json_field(&json, "block").parse().unwrap();
-    let mean = read_exr(&dir.join(format!("glass-{name}.exr")))
-        .unwrap()
-        .channel_means();
-    let stacked = read_exr(&dir.join(json_field(&json, "passes_exr"))).unwrap();
-    Reference {
-        mean,
-        passes: split_passes(&stacked, passes).unwrap(),
-        block,
-    }
-}
-
-/// luz's per-pass block means at `block` pixels and per-pass channel means.
-fn render_blocks(xml: &str, spp: u32, block: u32) -> (Vec<Blocks>, Vec<[f64; 3]>) {
-    let loaded = luz_scene::load_str(xml, "glass scene", &root().join("scenes/glass"), &[])
-        .unwrap_or_else(|e| panic!("{e}"));
-    (0..PASSES)
-        .map(|seed| {
-            let out = render_loaded(&loaded, spp, 3000 + seed);
-            assert_eq!(out.stats.nonfinite, 0, "NaN/Inf samples");
-            (block_means(&out.image, block), out.image.channel_means())
-        })
-        .unzip()
+fn scene(name: &str) -> String {
+    format!("scenes/glass/{name}.xml")
 }
 
 /// Relative standard error of the mean of per-pass values, per channel.
@@ -106,24 +67,21 @@ struct Comparison {
 }
 
 fn compare(name: &str, xml: &str, spp: u32, test_block: u32, alpha: f64) -> Comparison {
-    let r = reference(name);
-    let factor = (test_block / r.block) as usize;
-    let ref_blocks: Vec<Blocks> = r.passes.iter().map(|b| coarsen(b, factor)).collect();
-    let (ours, per_pass) = render_blocks(xml, spp, r.block);
-    let ours: Vec<Blocks> = ours.iter().map(|b| coarsen(b, factor)).collect();
-    let mean = [0, 1, 2].map(|c| per_pass.iter().map(|p| p[c]).sum::<f64>() / PASSES as f64);
+    let r = Reference::load(&format!("glass-{name}"), &scene(name));
+    let ours = Renders::render(&scene(name), Some(xml), PASSES, spp, 3000, r.block);
     let ref_pass_means: Vec<[f64; 3]> = r.passes.iter().map(blocks_mean).collect();
+    let mean = ours.mean();
     let max = |v: [f64; 3]| v.into_iter().fold(0.0, f64::max);
     Comparison {
-        report: bias_test(&ours, &ref_blocks, alpha),
+        report: bias_test(&ours.blocks(test_block), &r.blocks(test_block), alpha),
         rel: [0, 1, 2].map(|c| mean[c] / r.mean[c] - 1.0),
-        se_luz: max(rel_stderr(&per_pass)),
+        se_luz: max(rel_stderr(&ours.pass_means)),
         se_mitsuba: max(rel_stderr(&ref_pass_means)),
     }
 }
 
 fn scene_xml(name: &str) -> String {
-    std::fs::read_to_string(root().join(format!("scenes/glass/{name}.xml"))).unwrap()
+    std::fs::read_to_string(root().join(scene(name))).unwrap()
 }
 
 #[test]

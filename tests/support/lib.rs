@@ -1,6 +1,8 @@
 //! Helpers shared by the workspace-level tests in `tests/`: rendering a scene file or string
 //! with a given spp and seed, straight through the library (no CLI, no files written).
 
+pub mod mitsuba;
+
 use luz_render::image_io::Image;
 use luz_render::renderer::{Output, Settings, render};
 use std::path::{Path, PathBuf};
