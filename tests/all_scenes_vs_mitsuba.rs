@@ -201,8 +201,17 @@ fn scene_files(dir: &Path, out: &mut Vec<PathBuf>) {
 const WRONG_REFERENCES: &[(&str, &str)] = &[
     (
         "media-dense",
-        "UNRESOLVED: luz is 0.2–0.3% above Mitsuba's volpath in this 400-mean-free-path, albedo \
-         0.995 medium (consistent over seeds at 512 spp); the cause is not found yet (issue 6)",
+        "Mitsuba is low: its ray offset (1 + max|p|)·RayEpsilon, RayEpsilon = 1500·2^-24 = \
+         8.9e-5, moves a ray that enters the null sphere 1.8e-4 inwards, so the outer 0.036 mean \
+         free paths (σt 200) are skipped on the way in but not on the way out. Single scattering of \
+         a directional light in the same sphere (max_depth 2) against a double-precision \
+         quadrature (0.040085 in R): Mitsuba scalar_rgb 0.038639 (−3.6%, predicted \
+         e^(−200·1.79e-4) = −3.5%), llvm_ad_rgb 0.038677; scaled ×10 with σt 20: −1.9% \
+         (predicted −1.95%); ×0.1 with σt 2000: −18.5% (predicted −17.9%); luz −0.06%, −0.02%, \
+         −0.4% (its offset is 2^-19·(1+max|p|), 23× smaller; tests/media_single_scatter.rs). \
+         This scene, 8×128 spp each side: Mitsuba llvm G/B 0.068378/0.065570 at scale 1, \
+         0.068450/0.065664 scaled ×10 (σt 20; stderr 1.4e-5/7e-6); luz 0.068523/0.065757 at \
+         both scales; extrapolating Mitsuba's two scales to zero offset gives 0.068514/0.065748",
     ),
     (
         "mixed-scales",

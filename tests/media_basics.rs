@@ -2,6 +2,8 @@
 //! - transmittance: an emitter of radiance L seen through a null-bounded slab of thickness d
 //!   renders L·e^(−σt·d) (the GL_EXP fog factor) with `max_depth` = 1 (pure attenuation), for σt
 //!   from 1e-6 to 1e4, grey and chromatic;
+//!   and for slabs down to 5e-6 thick (optical depth 1), thinner than the ray offset would
+//!   allow without `volpath`'s skipped-length correction;
 //! - energy: a sphere of albedo-1 medium behind a null boundary in constant radiance L renders L
 //!   (grey and chromatic extinction, isotropic and hg g = ±0.99);
 //! - a dense (σt = 1e4), albedo-0.999 sphere finishes in bounded time with no NaN/Inf and stays
@@ -100,6 +102,40 @@ fn slab_transmittance_is_beer_lambert() {
             );
             assert!(se <= 0.03 * want + 1e-6, "too noisy to be a test: {se}");
         }
+    }
+}
+
+/// Thin slabs (optical depth 1 at normal incidence): the robust ray origin 2^-19·(1 + max|p|)
+/// (about 3e-6 here) moves the ray that enters the slab that far into it; `volpath` adds the
+/// skipped length back, so transmittance stays e^(−σt·d) down to slabs a little thicker than the
+/// offset (without it, d = 1e-4 was 3% and d = 1e-5 30% too bright). Slabs thinner than the
+/// offset lose their exit face and are not tested.
+#[test]
+fn thin_slab_transmittance_is_beer_lambert() {
+    let l = 2.0f32;
+    for d in [1e-4, 3e-5, 1e-5, 5e-6] {
+        // The light 1 behind the slab (at 0.5 + d/2, as `slab_scene` puts it, some thin slabs
+        // render black even with the old code: an open question, see the report of issue 6).
+        let xml = slab_scene([1.0 / d; 3], d, l).replace(
+            &format!("<translate z=\"{}\"/>", -(d / 2.0 + 0.5)),
+            "<translate z=\"-1\"/>",
+        );
+        assert!(xml.contains("<translate z=\"-1\"/>"));
+        let images: Vec<_> = (0..4)
+            .map(|seed| {
+                let out = render_str(&xml, 64, 40 + seed);
+                assert_eq!(out.stats.nonfinite, 0);
+                out.image
+            })
+            .collect();
+        let want = l as f64 * slab_attenuation(1.0, 16, 20.0);
+        let (m, se) = mean_and_stderr(&images, |_, _| true, 1);
+        eprintln!("thin slab d = {d:e}: {m:.6} ± {se:.2e}, want {want:.6}");
+        assert!(
+            (m - want).abs() <= 5.0 * se,
+            "thin slab d = {d:e}: {m} ± {se}, want {want}"
+        );
+        assert!(se <= 0.01 * want, "too noisy to be a test: {se}");
     }
 }
 

@@ -1,7 +1,8 @@
 //! Equiangular sampling (Kulla & Fajardo 2012) of a point light in fog, combined with distance
 //! sampling by MIS in `volpath`: with and without it, the renders agree (Welch t-test on 8×8
 //! blocks, familywise α = 0.01, Bonferroni) for a point light and for a spot the camera is
-//! outside of, and for the point light it at least halves the variance at equal spp.
+//! outside of, and for both it at least halves the variance at equal spp (for the spot, thanks
+//! to clipping the ray segment to its cone).
 
 use luz_tests::render_str;
 use luz_validate::{Blocks, bias_test, block_means};
@@ -74,10 +75,8 @@ fn mean_variance(p: &[Blocks]) -> f64 {
 #[test]
 fn equiangular_agrees_with_distance_sampling_and_reduces_variance() {
     check("point", POINT, true);
-    // Without clipping the segment to the cone (the emitter interface does not expose it),
-    // equiangular sampling of a spot is unbiased but does not reduce variance: only agreement
-    // is asserted.
-    check("spot", SPOT, false);
+    // The spot's segment is clipped to its cone before equiangular sampling, so it gains too.
+    check("spot", SPOT, true);
 }
 
 fn check(name: &str, light: &str, expect_gain: bool) {

@@ -34,10 +34,15 @@ fn exact_blocks(name: &str, a: &mut [Blocks], b: &mut [Blocks]) {
 }
 
 fn check(name: &str, spp_per_pass: u32) {
+    check_within(name, spp_per_pass, 0.02);
+}
+
+/// As [`check`], with the mean tolerance `tol` (relative).
+fn check_within(name: &str, spp_per_pass: u32, tol: f64) {
     let (rels, report) = compare(name, spp_per_pass, None);
     for (c, rel) in rels.iter().enumerate() {
         assert!(
-            rel.abs() < 0.02,
+            rel.abs() < tol,
             "{name}: channel {c} mean differs by {:.3}%",
             100.0 * rel
         );
@@ -140,7 +145,10 @@ fn fog_shaft_matches_mitsuba() {
 
 #[test]
 fn fog_spot_matches_mitsuba() {
-    check("fog-spot", 8);
+    // The reference's own image mean has a standard error of 1.0/1.3/2.0% (R/G/B, from the
+    // spread of its 16 passes: the spot's hot floor spot is noisy in Mitsuba), so 2% is not a
+    // bound here; 4% is two of the reference's standard errors in blue.
+    check_within("fog-spot", 8, 0.04);
 }
 
 #[test]

@@ -44,12 +44,17 @@ use luz_core::props::{Props, Result};
 use luz_core::rng::Sampler;
 use luz_core::sampling::power_heuristic;
 use luz_core::scene::{Scene, SceneMedia};
+use std::borrow::Cow;
+use std::sync::OnceLock;
 
 pub struct VolpathIntegrator {
     pub max_depth: Option<u32>,
     pub rr_depth: u32,
     pub hide_emitters: bool,
     pub equiangular: bool,
+    /// The scene's emitter selection and point-light cones, built on first use (see
+    /// [`PointLights`]).
+    lights: OnceLock<PointLights>,
 }
 
 pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
@@ -61,6 +66,7 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
         rr_depth,
         hide_emitters,
         equiangular,
+        lights: OnceLock::new(),
     }))
 }
 
@@ -74,23 +80,238 @@ struct Prev {
 /// Most surfaces a shadow ray crosses before it gives up (null boundaries only).
 const MAX_SHADOW_CROSSINGS: u32 = 256;
 
-/// The equiangular density over a ray segment [0, tmax] for a light at `c` (Kulla & Fajardo
-/// 2012, eq. 5): returns (t₀, D, θa, θb) or `None` when the light is (nearly) on the ray line or
-/// the segment is empty.
-fn equiangular_frame(ray: &Ray, tmax: f32, c: Vec3) -> Option<(f32, f32, f32, f32)> {
+/// The equiangular density over the part [lo, hi] of a ray (Kulla & Fajardo 2012, eq. 5) for a
+/// light at `c`: returns (t₀, D, θa, θb) or `None` when the light is (nearly) on the ray line or
+/// the part is empty.
+fn equiangular_frame(ray: &Ray, lo: f32, hi: f32, c: Vec3) -> Option<(f32, f32, f32, f32)> {
     let oc = c - ray.o;
     let t0 = oc.dot(ray.d);
     let dist = (oc - t0 * ray.d).length();
     if !(dist > 1e-6 * (1.0 + oc.length())) {
         return None;
     }
-    let ta = (-t0 / dist).atan();
-    let tb = if tmax.is_finite() {
-        ((tmax - t0) / dist).atan()
+    let ta = ((lo - t0) / dist).atan();
+    let tb = if hi.is_finite() {
+        ((hi - t0) / dist).atan()
     } else {
         std::f32::consts::FRAC_PI_2
     };
     (tb - ta > 1e-7).then_some((t0, dist, ta, tb))
+}
+
+/// Directions probed around a point light to find the cone it shines into.
+const CONE_PROBES: usize = 8192;
+
+/// What equiangular sampling knows about emitter i: a point light at `apex`, shining (at most)
+/// into the cone of directions w with w·axis ≥ cos_max (`None`: no useful cone, e.g. a point
+/// light shining everywhere).
+#[derive(Clone, Copy, Debug)]
+struct PointLight {
+    apex: Vec3,
+    cone: Option<(Vec3, f32)>,
+}
+
+/// The scene's emitter selection (the same probabilities as [`Scene::sample_emitter`], as a
+/// CDF so that the integrator knows which emitter it picked) and, per emitter, its
+/// [`PointLight`] when it has a delta position. Built once per scene; `key` identifies it.
+#[derive(Clone)]
+struct PointLights {
+    key: (usize, usize),
+    cdf: Vec<f32>,
+    pmf: Vec<f32>,
+    point: Vec<Option<PointLight>>,
+}
+
+/// The i-th of n points of a Fibonacci sphere (near-uniform directions).
+fn fibonacci_dir(i: usize, n: usize) -> Vec3 {
+    let z = 1.0 - (2.0 * i as f32 + 1.0) / n as f32;
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let phi = i as f32 * 2.399_963_1;
+    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+}
+
+impl PointLights {
+    fn new(scene: &Scene) -> PointLights {
+        let n = scene.emitters.len();
+        let pmf: Vec<f32> = (0..n)
+            .map(|i| scene.emitter_selection_pmf(i as u32))
+            .collect();
+        let mut acc = 0.0;
+        let cdf = pmf
+            .iter()
+            .map(|p| {
+                acc += p;
+                acc
+            })
+            .collect();
+        let b = scene.bounds();
+        let (centre, radius) = if b.min.is_finite() && b.max.is_finite() {
+            (
+                0.5 * (b.min + b.max),
+                (0.5 * (b.max - b.min).length()).max(1e-3),
+            )
+        } else {
+            (Vec3::ZERO, 1.0)
+        };
+        let point = scene
+            .emitters
+            .iter()
+            .map(|e| {
+                if !e
+                    .flags()
+                    .contains(luz_core::emitter::EmitterFlags::DELTA_POSITION)
+                {
+                    return None;
+                }
+                Self::probe(&**e, centre, radius)
+            })
+            .collect();
+        PointLights {
+            key: Self::key(scene),
+            cdf,
+            pmf,
+            point,
+        }
+    }
+
+    fn key(scene: &Scene) -> (usize, usize) {
+        (scene as *const Scene as usize, scene.emitters.len())
+    }
+
+    /// Finds a delta-position emitter's position (from reference points around the scene) and
+    /// the cone it lights: the lit probe directions' mean axis, widened by two probe spacings.
+    /// The cone only steers equiangular sampling; the MIS weights use the same cone on both
+    /// sides, so a cone that misses part of the light costs variance, not bias.
+    fn probe(e: &dyn luz_core::emitter::Emitter, centre: Vec3, radius: f32) -> Option<PointLight> {
+        let at = |p: Vec3| {
+            e.sample_direction(&RefPoint { p, n: Vec3::ZERO }, glam::Vec2::ZERO)
+                .filter(|s| s.delta && s.dist.is_finite())
+        };
+        let apex = std::iter::once(centre)
+            .chain((0..4).flat_map(|k| {
+                (0..64).map(move |j| centre + fibonacci_dir(j, 64) * radius * (0.5 * 2f32.powi(k)))
+            }))
+            .find_map(at)?
+            .p;
+        let rho = 1.0 + apex.abs().max_element();
+        let lit: Vec<Vec3> = (0..CONE_PROBES)
+            .map(|j| fibonacci_dir(j, CONE_PROBES))
+            .filter(|&w| at(apex + w * rho).is_some())
+            .collect();
+        if lit.is_empty() || lit.len() == CONE_PROBES {
+            return Some(PointLight { apex, cone: None });
+        }
+        let axis = lit.iter().sum::<Vec3>().normalize_or_zero();
+        let cos_min = lit.iter().map(|w| w.dot(axis)).fold(1.0f32, f32::min);
+        let spacing = (4.0 * luz_core::PI / CONE_PROBES as f32).sqrt();
+        let angle = cos_min.clamp(-1.0, 1.0).acos() + 2.0 * spacing;
+        let cone = (axis != Vec3::ZERO && angle < 1.55).then(|| (axis, angle.cos()));
+        Some(PointLight { apex, cone })
+    }
+
+    /// Picks an emitter with `u` by the scene's selection probabilities.
+    fn pick(&self, u: f32) -> Option<usize> {
+        let total = *self.cdf.last()?;
+        let x = u * total;
+        let i = self
+            .cdf
+            .partition_point(|&c| c <= x)
+            .min(self.cdf.len() - 1);
+        (self.pmf[i] > 0.0).then_some(i)
+    }
+
+    /// As [`Scene::sample_emitter`], also returning the emitter's index.
+    fn sample(
+        &self,
+        scene: &Scene,
+        r: &RefPoint,
+        u_sel: f32,
+        u: glam::Vec2,
+    ) -> Option<(usize, EmitterSample)> {
+        let i = self.pick(u_sel)?;
+        let pmf = self.pmf[i];
+        let mut s = scene.emitters[i].sample_direction(r, u)?;
+        s.pdf *= pmf;
+        s.weight /= pmf;
+        (s.weight.is_finite() && s.pdf > 0.0).then_some((i, s))
+    }
+
+    /// The part of [0, tmax] of `ray` where point light `pl` can shine (the whole segment when it
+    /// has no cone), or `None` when there is none.
+    fn segment(pl: &PointLight, ray: &Ray, tmax: f32) -> Option<(f32, f32)> {
+        let Some((axis, cos_max)) = pl.cone else {
+            return (tmax > 0.0).then_some((0.0, tmax));
+        };
+        clip_to_cone(ray, tmax, pl.apex, axis, cos_max)
+    }
+}
+
+/// The interval of t in [0, tmax] where ray.at(t) − apex lies in the cone w·axis ≥ cos_max·|w|
+/// (cos_max > 0: one convex nappe), computed in double precision: the roots of
+/// ((v + t·d)·a)² − cos²·|v + t·d|² = 0 (v = o − apex) intersected with the forward half-space
+/// (v + t·d)·a ≥ 0.
+fn clip_to_cone(ray: &Ray, tmax: f32, apex: Vec3, axis: Vec3, cos_max: f32) -> Option<(f32, f32)> {
+    let v = (ray.o - apex).as_dvec3();
+    let d = ray.d.as_dvec3();
+    let a = axis.as_dvec3();
+    let k2 = (cos_max as f64).powi(2);
+    let (da, va) = (d.dot(a), v.dot(a));
+    let qa = da * da - k2 * d.length_squared();
+    let qb = 2.0 * (da * va - k2 * v.dot(d));
+    let qc = va * va - k2 * v.length_squared();
+    let inf = f64::INFINITY;
+    // Where the quadratic is non-negative: up to two intervals.
+    let mut parts: [(f64, f64); 2] = [(1.0, 0.0); 2];
+    if qa.abs() < 1e-12 {
+        if qb > 0.0 {
+            parts[0] = (-qc / qb, inf);
+        } else if qb < 0.0 {
+            parts[0] = (-inf, -qc / qb);
+        } else if qc >= 0.0 {
+            parts[0] = (-inf, inf);
+        }
+    } else {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc < 0.0 {
+            if qa > 0.0 {
+                parts[0] = (-inf, inf);
+            }
+        } else {
+            // Numerically stable roots.
+            let q = -0.5 * (qb + disc.sqrt().copysign(qb));
+            let (r1, r2) = if q != 0.0 {
+                let (x, y) = (q / qa, qc / q);
+                (x.min(y), x.max(y))
+            } else {
+                (0.0, 0.0)
+            };
+            if qa < 0.0 {
+                parts[0] = (r1, r2);
+            } else {
+                parts = [(-inf, r1), (r2, inf)];
+            }
+        }
+    }
+    // The forward nappe.
+    let half = if da > 0.0 {
+        (-va / da, inf)
+    } else if da < 0.0 {
+        (-inf, -va / da)
+    } else if va >= 0.0 {
+        (-inf, inf)
+    } else {
+        return None;
+    };
+    let (mut lo, mut hi) = (inf, -inf);
+    for (p0, p1) in parts {
+        let l = p0.max(half.0).max(0.0);
+        let h = p1.min(half.1).min(tmax as f64);
+        if l < h {
+            lo = lo.min(l);
+            hi = hi.max(h);
+        }
+    }
+    (lo < hi).then_some((lo as f32, hi as f32))
 }
 
 /// Applies a medium event to the throughput under path-level spectral MIS: `rel` holds the
@@ -106,6 +327,20 @@ fn apply_medium_event(beta: &mut Rgb, rel: &mut Rgb, ev: &MediumSample) -> Optio
     *beta = *beta * ev.value / m;
     *rel = q / m;
     Some(m)
+}
+
+/// The length of medium a ray spawned at `o` skips: `o` is the surface point `p` moved off the
+/// surface (normal `n`) by the robust-origin offset, so the ray `o + t·d` starts that far into the
+/// medium behind the surface; along the ray, the skipped part is |(o − p)·n| / |d·n| (capped at
+/// 8× the offset, i.e. exact down to |cos| = 1/8). Adding it back keeps dense media behind
+/// boundaries exact (with σt = 1e4 the offset is already 1/50 of a mean free path).
+fn skipped_length(p: Vec3, n: Vec3, o: Vec3, d: Vec3) -> f32 {
+    let off = (o - p).dot(n).abs();
+    let cos = d.dot(n).abs();
+    if !(off > 0.0) {
+        return 0.0;
+    }
+    (off / cos.max(0.125)).min(8.0 * (o - p).length())
 }
 
 fn equiangular_pdf(f: (f32, f32, f32, f32), t: f32) -> f32 {
@@ -155,6 +390,12 @@ impl VolpathIntegrator {
         };
         let end = ray.at(ray.tmax);
         let mut tr = Rgb::ONE;
+        // Medium skipped by the offset origin (see `skipped_length`).
+        let mut skip = if r.n == Vec3::ZERO {
+            0.0
+        } else {
+            skipped_length(r.p, r.n, ray.o, ray.d)
+        };
         for k in 0..MAX_SHADOW_CROSSINGS {
             if k > 0 {
                 counters.rays += 1;
@@ -162,7 +403,7 @@ impl VolpathIntegrator {
             let hit = scene.intersect(&ray);
             let seg = hit.map_or(ray.tmax, |h| h.t);
             if let Some(m) = medium {
-                tr *= sm.media[m as usize].transmittance(&ray, seg);
+                tr *= sm.media[m as usize].transmittance(&ray, seg + skip);
                 if tr.max_element() <= 0.0 {
                     return Rgb::ZERO;
                 }
@@ -179,6 +420,7 @@ impl VolpathIntegrator {
                 medium = mi.target(si.ng, ray.d);
             }
             let o = offset_origin(si.p, si.ng, ray.d);
+            skip = skipped_length(si.p, si.ng, o, ray.d);
             ray = if es.dist.is_finite() {
                 let rest = (end - o).dot(ray.d);
                 if !(rest > 0.0) {
@@ -196,17 +438,32 @@ impl VolpathIntegrator {
         Rgb::ZERO
     }
 
+    /// The scene's [`PointLights`] (built on the first call for this scene).
+    fn lights<'a>(&'a self, scene: &Scene) -> Cow<'a, PointLights> {
+        let l = self.lights.get_or_init(|| PointLights::new(scene));
+        if l.key == PointLights::key(scene) {
+            Cow::Borrowed(l)
+        } else {
+            Cow::Owned(PointLights::new(scene))
+        }
+    }
+
     /// The equiangular single-scattering estimate over the segment [0, tmax] of `ray` in
-    /// `medium` (already multiplied by the throughput `beta`).
+    /// `medium` (already multiplied by the throughput `beta`), whose first `skip` lies behind
+    /// the ray's robust origin (see `skipped_length`): a light is picked as next-event
+    /// estimation picks it; for a point light the distance is sampled over the part of the
+    /// segment inside its cone only.
     #[allow(clippy::too_many_arguments)]
     fn equiangular_nee(
         &self,
         scene: &Scene,
+        lights: &PointLights,
         sm: &SceneMedia,
         m: &dyn Medium,
         medium: u32,
         ray: &Ray,
         tmax: f32,
+        skip: f32,
         beta: Rgb,
         rel: Rgb,
         sampler: &mut Sampler,
@@ -215,35 +472,37 @@ impl VolpathIntegrator {
         let u_sel = sampler.next_1d();
         let u_em = sampler.next_2d();
         let u_t = sampler.next_1d();
-        let probe = RefPoint {
-            p: ray.o,
-            n: Vec3::ZERO,
-        };
-        let Some(light) = scene.sample_emitter(&probe, u_sel, u_em) else {
+        let Some(i) = lights.pick(u_sel) else {
             return Rgb::ZERO;
         };
-        if !(light.delta && light.dist.is_finite()) {
+        let Some(pl) = &lights.point[i] else {
             return Rgb::ZERO;
-        }
-        let Some(f) = equiangular_frame(ray, tmax, light.p) else {
+        };
+        let Some((lo, hi)) = PointLights::segment(pl, ray, tmax) else {
+            return Rgb::ZERO;
+        };
+        let Some(f) = equiangular_frame(ray, lo, hi, pl.apex) else {
             return Rgb::ZERO;
         };
         let (t0, dist, ta, tb) = f;
         let t = t0 + dist * (ta + u_t * (tb - ta)).tan();
-        if !(t > 0.0 && t < tmax) {
+        if !(t > lo && t < hi && t > 0.0 && t < tmax) {
             return Rgb::ZERO;
         }
         let pe = equiangular_pdf(f, t);
-        let x = ray.at(t);
+        // The first `skip` of the segment lies before the ray's robust origin: points sampled
+        // there are placed at the origin.
+        let x = ray.at(t.max(skip));
         let r = RefPoint {
             p: x,
             n: Vec3::ZERO,
         };
-        let Some(es) = scene.sample_emitter(&r, u_sel, u_em) else {
+        let Some(mut es) = scene.emitters[i].sample_direction(&r, u_em) else {
             return Rgb::ZERO;
         };
+        es.weight /= lights.pmf[i];
         let ph = m.phase().eval(-ray.d, es.d);
-        if !(ph > 0.0) || !(pe > 0.0) || !pe.is_finite() {
+        if !(ph > 0.0) || !(pe > 0.0) || !pe.is_finite() || !es.weight.is_finite() {
             return Rgb::ZERO;
         }
         let tr = self.shadow_transmittance(scene, sm, &r, &es, Some(medium), counters);
@@ -256,6 +515,22 @@ impl VolpathIntegrator {
         let pd = (rel * ev.pdf).element_sum() / 3.0;
         let w = power_heuristic(pe, pd);
         beta * ev.value * ph * es.weight * tr * (w / pe)
+    }
+
+    /// The equiangular density with which [`Self::equiangular_nee`] on segment [0, tmax] of
+    /// `ray` would have produced distance t for point light `i` (given that it picked `i`; 0
+    /// outside the light's cone or for other lights).
+    fn equiangular_density(lights: &PointLights, i: usize, ray: &Ray, tmax: f32, t: f32) -> f32 {
+        let Some(pl) = &lights.point[i] else {
+            return 0.0;
+        };
+        let Some((lo, hi)) = PointLights::segment(pl, ray, tmax) else {
+            return 0.0;
+        };
+        if !(t > lo && t < hi) {
+            return 0.0;
+        }
+        equiangular_frame(ray, lo, hi, pl.apex).map_or(0.0, |f| equiangular_pdf(f, t))
     }
 }
 
@@ -279,6 +554,8 @@ impl Integrator for VolpathIntegrator {
         let mut alpha = 0.0;
         let mut prev: Option<Prev> = None;
         let mut depth = 0u32;
+        // Medium the current ray's robust origin skipped (see `skipped_length`).
+        let mut skip = 0.0f32;
         // Path-level spectral MIS state (see `apply_medium_event`) and the path's channel.
         let mut rel = Rgb::ONE;
         let channel = if sm.media.is_empty() {
@@ -303,14 +580,21 @@ impl Integrator for VolpathIntegrator {
             // ---------------- Medium: free flight, scattering ----------------
             if let Some(mid) = medium {
                 let m = &*sm.media[mid as usize];
-                let tmax = hit.map_or(f32::INFINITY, |h| h.t);
+                // The segment as the medium sees it: from the surface the ray left, not from its
+                // offset origin.
+                let tmax = hit.map_or(f32::INFINITY, |h| h.t) + skip;
+                let mray = Ray {
+                    o: ray.o - skip * ray.d,
+                    ..ray
+                };
                 let eq = self.equiangular && self.depth_allows_nee(depth);
-                if eq {
+                let lights = if eq { Some(self.lights(scene)) } else { None };
+                if let Some(lights) = &lights {
                     l += self.equiangular_nee(
-                        scene, sm, m, mid, &ray, tmax, beta, rel, sampler, counters,
+                        scene, lights, sm, m, mid, &mray, tmax, skip, beta, rel, sampler, counters,
                     );
                 }
-                let ms = m.sample_distance(&ray, tmax, channel, sampler.next_1d());
+                let ms = m.sample_distance(&mray, tmax, channel, sampler.next_1d());
                 let Some(pd_rel) = apply_medium_event(&mut beta, &mut rel, &ms) else {
                     break;
                 };
@@ -320,14 +604,21 @@ impl Integrator for VolpathIntegrator {
                     if self.max_depth.is_some_and(|md| depth >= md) || !(beta.max_element() > 0.0) {
                         break;
                     }
-                    let p = ray.at(t);
+                    let p = mray.at(t.max(skip));
                     let wi = -ray.d;
                     let r = RefPoint { p, n: Vec3::ZERO };
                     let phase = m.phase();
-                    // Next-event estimation.
+                    // Next-event estimation (knowing which emitter was picked, for MIS with
+                    // equiangular sampling of point lights).
                     let u_sel = sampler.next_1d();
                     let u_em = sampler.next_2d();
-                    if let Some(es) = scene.sample_emitter(&r, u_sel, u_em) {
+                    let picked = match &lights {
+                        Some(lights) => lights.sample(scene, &r, u_sel, u_em),
+                        None => scene
+                            .sample_emitter(&r, u_sel, u_em)
+                            .map(|es| (usize::MAX, es)),
+                    };
+                    if let Some((i, es)) = picked {
                         let ph = phase.eval(wi, es.d);
                         if ph > 0.0 {
                             let tr =
@@ -335,23 +626,15 @@ impl Integrator for VolpathIntegrator {
                             if tr != Rgb::ZERO {
                                 let w = if !es.delta {
                                     power_heuristic(es.pdf, phase.pdf(wi, es.d))
-                                } else if eq && es.dist.is_finite() {
-                                    // Equiangular sampling competes only where it could have
-                                    // produced this light and point: it finds the light from
-                                    // the segment's origin (a spot may not shine there), with
-                                    // the same selection (`u_sel` alone picks the emitter).
-                                    let from_origin = RefPoint {
-                                        p: ray.o,
-                                        n: Vec3::ZERO,
-                                    };
-                                    let reachable = scene
-                                        .sample_emitter(&from_origin, u_sel, u_em)
-                                        .is_some_and(|s| s.delta && s.dist.is_finite());
-                                    match equiangular_frame(&ray, tmax, es.p) {
-                                        Some(f) if reachable => {
-                                            power_heuristic(pd_rel, equiangular_pdf(f, t))
-                                        }
-                                        _ => 1.0,
+                                } else if let Some(lights) = &lights {
+                                    // Equiangular sampling picks light i with the same
+                                    // probability; it competes where it samples (the part of
+                                    // the segment inside the light's cone).
+                                    let pe = Self::equiangular_density(lights, i, &mray, tmax, t);
+                                    if pe > 0.0 {
+                                        power_heuristic(pd_rel, pe)
+                                    } else {
+                                        1.0
                                     }
                                 } else {
                                     1.0
@@ -371,6 +654,7 @@ impl Integrator for VolpathIntegrator {
                         delta: false,
                     });
                     ray = Ray::new(p, ps.wo);
+                    skip = 0.0;
                     continue;
                 }
                 if !(beta.max_element() > 0.0) {
@@ -453,6 +737,7 @@ impl Integrator for VolpathIntegrator {
                     medium = mi.target(si.ng, ray.d);
                 }
                 ray = si.spawn_ray(ray.d);
+                skip = skipped_length(si.p, si.ng, ray.o, ray.d);
                 continue;
             }
             if !self.depth_allows_nee(depth) {
@@ -502,6 +787,7 @@ impl Integrator for VolpathIntegrator {
                 medium = mi.target(si.ng, bs.wo);
             }
             ray = si.spawn_ray(bs.wo);
+            skip = skipped_length(si.p, si.ng, ray.o, ray.d);
             depth += 1;
             if !(beta.max_element() > 0.0) {
                 break;
