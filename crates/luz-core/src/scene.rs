@@ -56,6 +56,13 @@ pub struct Scene {
     /// Indexed by BVH primitive id.
     prims: Vec<Tri>,
     bvh: Option<CwBvh>,
+    /// The BVH is built over the primitives' bounds times this power of two, and rays enter it
+    /// with their origins scaled alike (exact in floating point: t scales by the same factor).
+    /// obvhs' CWBVH node test clamps t_min to 1e-4 (its `EPSILON`, ignoring the ray's t_min), so
+    /// in world units every node closer to the origin than 1e-4 along the ray would be culled:
+    /// the far face of a 1e-4-thin slab, contact between nearby surfaces, millimetre-scale
+    /// scenes. Scaled by 2^20 that clamp is 1e-10 world units, below any ray offset.
+    bvh_scale: f32,
     bounds: Aabb,
     /// Participating media, read only by `volpath` (see [`Scene::media`]).
     media: std::sync::OnceLock<SceneMedia>,
@@ -122,11 +129,12 @@ impl Scene {
             .collect();
         let selection = EmitterSelection::by_power(&emitters);
 
+        let bvh_scale = bvh_scale(&bounds);
         let mut aabbs: Vec<obvhs::aabb::Aabb> = tris
             .iter()
             .map(|t| {
                 let b = Aabb::from_points(&[t.p0, t.p0 + t.e1, t.p0 + t.e2]);
-                to_obvhs(b)
+                to_obvhs(b, bvh_scale)
             })
             .collect();
         aabbs.extend(analytic.iter().map(|a| {
@@ -134,6 +142,7 @@ impl Scene {
                 instances[a.instance as usize]
                     .shape
                     .prim_bounds(a.prim & !ANALYTIC),
+                bvh_scale,
             )
         }));
         tris.append(&mut analytic);
@@ -159,6 +168,7 @@ impl Scene {
             selection,
             prims,
             bvh,
+            bvh_scale,
             bounds,
             media: std::sync::OnceLock::new(),
         }
@@ -183,12 +193,14 @@ impl Scene {
         self.bounds
     }
 
-    fn obvhs_ray(ray: &Ray) -> obvhs::ray::Ray {
+    /// The ray in the BVH's scaled space (see `bvh_scale`).
+    fn obvhs_ray(&self, ray: &Ray) -> obvhs::ray::Ray {
         // `+ 0.0` turns −0.0 components into +0.0: obvhs inverts −0.0 to −1/ε while its
         // traversal takes the octant from the sign bit, and such rays (e.g. exactly along an
         // axis) would miss everything.
         let d = ray.d + Vec3::ZERO;
-        obvhs::ray::Ray::new(Vec3A::from(ray.o), Vec3A::from(d), 0.0, ray.tmax)
+        let s = self.bvh_scale;
+        obvhs::ray::Ray::new(Vec3A::from(ray.o * s), Vec3A::from(d), 0.0, ray.tmax * s)
     }
 
     /// Tests BVH primitive `id`; returns its hit if closer than `tmax`.
@@ -220,8 +232,9 @@ impl Scene {
         let bvh = self.bvh.as_ref()?;
         let mut best: Option<Hit> = None;
         let mut hit = obvhs::ray::RayHit::none();
-        bvh.ray_traverse(Self::obvhs_ray(ray), &mut hit, |r, id| {
-            match self.intersect_prim(id, ray, r.tmax) {
+        let (s, inv_s) = (self.bvh_scale, 1.0 / self.bvh_scale);
+        bvh.ray_traverse(self.obvhs_ray(ray), &mut hit, |r, id| {
+            match self.intersect_prim(id, ray, r.tmax * inv_s) {
                 Some((instance, prim, h)) => {
                     best = Some(Hit {
                         t: h.t,
@@ -229,7 +242,7 @@ impl Scene {
                         prim,
                         uv: h.uv,
                     });
-                    h.t
+                    h.t * s
                 }
                 None => f32::INFINITY,
             }
@@ -242,9 +255,10 @@ impl Scene {
         let Some(bvh) = self.bvh.as_ref() else {
             return false;
         };
-        !bvh.ray_traverse_miss(Self::obvhs_ray(ray), |r, id| {
-            self.intersect_prim(id, ray, r.tmax)
-                .map_or(f32::INFINITY, |h| h.2.t)
+        let (s, inv_s) = (self.bvh_scale, 1.0 / self.bvh_scale);
+        !bvh.ray_traverse_miss(self.obvhs_ray(ray), |r, id| {
+            self.intersect_prim(id, ray, r.tmax * inv_s)
+                .map_or(f32::INFINITY, |h| h.2.t * s)
         })
     }
 
@@ -412,8 +426,20 @@ impl EmitterSelection {
     }
 }
 
-fn to_obvhs(b: Aabb) -> obvhs::aabb::Aabb {
-    obvhs::aabb::Aabb::new(Vec3A::from(b.min), Vec3A::from(b.max))
+fn to_obvhs(b: Aabb, scale: f32) -> obvhs::aabb::Aabb {
+    obvhs::aabb::Aabb::new(Vec3A::from(b.min * scale), Vec3A::from(b.max * scale))
+}
+
+/// The power of two the BVH space is scaled by (see `Scene::bvh_scale`): 2^20, less for scenes
+/// so large that scaled coordinates would leave f32's comfortable range (kept below 2^100).
+fn bvh_scale(bounds: &Aabb) -> f32 {
+    let extent = bounds.min.abs().max(bounds.max.abs()).max_element();
+    let e = if extent.is_finite() && extent > 0.0 {
+        (100 - extent.log2().ceil() as i32).min(20)
+    } else {
+        20
+    };
+    2f32.powi(e.max(0))
 }
 
 /// The scene's participating media and where they are: per-instance interior/exterior media and
