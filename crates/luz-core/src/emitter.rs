@@ -56,6 +56,16 @@ pub struct EmitterSample {
     pub weight: Rgb,
 }
 
+/// A light at one point (point and spot lights), for samplers that place points relative to it
+/// (equiangular sampling in media).
+#[derive(Clone, Copy, Debug)]
+pub struct PointSource {
+    pub position: Vec3,
+    /// `(unit axis, cos θmax)` when the light is zero outside the cone w·axis ≥ cos θmax of
+    /// directions w from it (a spot light); `None` when it may shine everywhere.
+    pub cone: Option<(Vec3, f32)>,
+}
+
 /// Where a ray met an emitter, for [`Emitter::pdf_direction`].
 #[derive(Clone, Copy, Debug)]
 pub struct EmitterHit {
@@ -81,6 +91,11 @@ pub trait Emitter: Send + Sync {
 
     /// Solid-angle density at `r` of [`Emitter::sample_direction`] producing `hit`.
     fn pdf_direction(&self, r: &RefPoint, hit: &EmitterHit) -> f32;
+
+    /// Position (and cone) of a `DELTA_POSITION` emitter; `None` for all others.
+    fn point_source(&self) -> Option<PointSource> {
+        None
+    }
 
     /// Radiance leaving a point of the emitter's surface (normal `n`, parameter `uv`) along `w`.
     fn eval_surface(&self, _n: Vec3, _uv: Vec2, _w: Vec3) -> Rgb {

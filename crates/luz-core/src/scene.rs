@@ -279,19 +279,32 @@ impl Scene {
     /// Picks an emitter with `u_sel` and samples a direction towards it; the sample's pdf and
     /// weight include the selection probability. Visibility is not tested.
     pub fn sample_emitter(&self, r: &RefPoint, u_sel: f32, u: Vec2) -> Option<EmitterSample> {
-        let n = self.emitters.len();
-        if n == 0 {
+        self.sample_emitter_indexed(r, u_sel, u).map(|(_, s)| s)
+    }
+
+    /// [`Scene::sample_emitter`], also telling which emitter (index into `emitters`) it picked.
+    pub fn sample_emitter_indexed(
+        &self,
+        r: &RefPoint,
+        u_sel: f32,
+        u: Vec2,
+    ) -> Option<(u32, EmitterSample)> {
+        let i = self.pick_emitter(u_sel)?;
+        let pmf = self.selection.pmf[i as usize];
+        let mut s = self.emitters[i as usize].sample_direction(r, u)?;
+        s.pdf *= pmf;
+        s.weight /= pmf;
+        (s.weight.is_finite() && s.pdf > 0.0).then_some((i, s))
+    }
+
+    /// The emitter [`Scene::sample_emitter`] picks with `u_sel` (it then samples it with its
+    /// own numbers), or `None` when there is none to pick.
+    pub fn pick_emitter(&self, u_sel: f32) -> Option<u32> {
+        if self.emitters.is_empty() {
             return None;
         }
         let i = self.selection.sample(u_sel);
-        let pmf = self.selection.pmf[i];
-        if !(pmf > 0.0) {
-            return None;
-        }
-        let mut s = self.emitters[i].sample_direction(r, u)?;
-        s.pdf *= pmf;
-        s.weight /= pmf;
-        (s.weight.is_finite() && s.pdf > 0.0).then_some(s)
+        (self.selection.pmf[i] > 0.0).then_some(i as u32)
     }
 
     /// Density of [`Scene::sample_emitter`] producing `hit` on emitter `e`.

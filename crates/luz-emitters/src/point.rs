@@ -9,10 +9,10 @@
 //! Irradiance at distance r on a surface facing the light: E = I/r².
 
 use glam::{Vec2, Vec3};
-use luz_core::emitter::{Emitter, EmitterFlags, EmitterHit, EmitterSample, RefPoint};
+use luz_core::Rgb;
+use luz_core::emitter::{Emitter, EmitterFlags, EmitterHit, EmitterSample, PointSource, RefPoint};
 use luz_core::geometry::TransformExt;
 use luz_core::props::{Error, Props, Result};
-use luz_core::Rgb;
 
 pub struct PointLight {
     position: Vec3,
@@ -21,25 +21,44 @@ pub struct PointLight {
 
 pub fn create(props: &mut Props) -> Result<Box<dyn Emitter>> {
     let Some(intensity) = props.rgb_opt("intensity")? else {
-        return Err(Error::at(&props.pos, "<emitter type=\"point\"> needs the parameter 'intensity'"));
+        return Err(Error::at(
+            &props.pos,
+            "<emitter type=\"point\"> needs the parameter 'intensity'",
+        ));
     };
     if intensity.min_element() < 0.0 {
         return Err(props.error("intensity", "must be non-negative"));
     }
-    let position = match (props.point_opt("position")?, props.transform_opt("to_world")?) {
+    let position = match (
+        props.point_opt("position")?,
+        props.transform_opt("to_world")?,
+    ) {
         (Some(_), Some(_)) => {
-            return Err(Error::at(&props.pos, "give either 'position' or 'to_world', not both"));
+            return Err(Error::at(
+                &props.pos,
+                "give either 'position' or 'to_world', not both",
+            ));
         }
         (Some(p), None) => p,
         (None, Some(m)) => m.point(Vec3::ZERO),
         (None, None) => Vec3::ZERO,
     };
-    Ok(Box::new(PointLight { position, intensity }))
+    Ok(Box::new(PointLight {
+        position,
+        intensity,
+    }))
 }
 
 impl Emitter for PointLight {
     fn flags(&self) -> EmitterFlags {
         EmitterFlags::DELTA_POSITION
+    }
+
+    fn point_source(&self) -> Option<PointSource> {
+        Some(PointSource {
+            position: self.position,
+            cone: None,
+        })
     }
 
     fn sample_direction(&self, r: &RefPoint, _u: Vec2) -> Option<EmitterSample> {

@@ -18,7 +18,7 @@
 
 use glam::{Mat4, Vec2, Vec3};
 use luz_core::Rgb;
-use luz_core::emitter::{Emitter, EmitterFlags, EmitterHit, EmitterSample, RefPoint};
+use luz_core::emitter::{Emitter, EmitterFlags, EmitterHit, EmitterSample, PointSource, RefPoint};
 use luz_core::geometry::TransformExt;
 use luz_core::props::{Error, Props, Result};
 
@@ -53,11 +53,16 @@ impl Falloff {
         }
     }
 
+    /// The half-angle (radians) beyond which the falloff is 0.
+    pub fn cutoff(&self) -> f32 {
+        match *self {
+            Falloff::Linear { cutoff, .. } | Falloff::Exponent { cutoff, .. } => cutoff,
+        }
+    }
+
     /// ∫ f dω over the sphere (for the power estimate), by the midpoint rule in θ.
     fn solid_angle(&self) -> f32 {
-        let cutoff = match *self {
-            Falloff::Linear { cutoff, .. } | Falloff::Exponent { cutoff, .. } => cutoff,
-        };
+        let cutoff = self.cutoff();
         const N: usize = 256;
         let dt = cutoff / N as f32;
         let sum: f32 = (0..N)
@@ -76,15 +81,32 @@ pub struct SpotLight {
     to_local: Mat4,
     intensity: Rgb,
     falloff: Falloff,
+    /// The cone outside which the light is zero (see [`SpotLight::new`]).
+    cone: Option<(Vec3, f32)>,
 }
 
 impl SpotLight {
     pub fn new(to_world: Mat4, intensity: Rgb, falloff: Falloff) -> SpotLight {
+        // The lit cone in world space is circular when `to_world` is a similarity (orthogonal
+        // axes of equal length); under a shear or an unequal scale it is elliptic and no cone
+        // is reported (equiangular sampling then covers the whole segment).
+        let [x, y, z] = [Vec3::X, Vec3::Y, Vec3::Z].map(|a| to_world.vector(a));
+        let (lx, ly, lz) = (x.length(), y.length(), z.length());
+        let tol = 1e-5 * lx.max(ly).max(lz);
+        let similar = (lx - ly).abs() <= tol
+            && (ly - lz).abs() <= tol
+            && x.dot(y).abs() <= tol * lx
+            && y.dot(z).abs() <= tol * ly
+            && x.dot(z).abs() <= tol * lz;
+        // A cutoff of (nearly) 90° lights a half-space: no convex cone to report.
+        let cos_max = falloff.cutoff().cos();
+        let cone = (similar && cos_max > 1e-3).then(|| (z / lz, cos_max));
         SpotLight {
             position: to_world.point(Vec3::ZERO),
             to_local: to_world.inverse(),
             intensity,
             falloff,
+            cone,
         }
     }
 
@@ -150,6 +172,13 @@ impl Emitter for SpotLight {
         EmitterFlags::DELTA_POSITION
     }
 
+    fn point_source(&self) -> Option<PointSource> {
+        Some(PointSource {
+            position: self.position,
+            cone: self.cone,
+        })
+    }
+
     fn sample_direction(&self, r: &RefPoint, _u: Vec2) -> Option<EmitterSample> {
         let to = self.position - r.p;
         let d2 = to.length_squared();
@@ -186,6 +215,37 @@ impl Emitter for SpotLight {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_reported_cone_is_where_the_light_is_nonzero() {
+        let falloff = Falloff::Linear {
+            beam: 10f32.to_radians(),
+            cutoff: 25f32.to_radians(),
+        };
+        let rigid = Mat4::from_translation(Vec3::new(1.0, 2.0, 3.0))
+            * Mat4::from_rotation_x(0.7)
+            * Mat4::from_scale(Vec3::splat(2.0));
+        let spot = SpotLight::new(rigid, Rgb::ONE, falloff);
+        let ps = spot.point_source().unwrap();
+        assert!((ps.position - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-6);
+        let (axis, cos_max) = ps.cone.expect("a similarity keeps the cone circular");
+        assert!((cos_max - 25f32.to_radians().cos()).abs() < 1e-6);
+        // Directions just inside the cone are lit, just outside are not.
+        let side = axis.any_orthonormal_vector();
+        for (deg, lit) in [(24.9f32, true), (25.1, false)] {
+            let w = axis * deg.to_radians().cos() + side * deg.to_radians().sin();
+            assert_eq!(spot.intensity_towards(w) != Rgb::ZERO, lit, "{deg}°");
+        }
+        // An unequal scale makes the lit region elliptic: no cone is claimed.
+        let squashed = Mat4::from_scale(Vec3::new(1.0, 3.0, 1.0));
+        assert!(
+            SpotLight::new(squashed, Rgb::ONE, falloff)
+                .point_source()
+                .unwrap()
+                .cone
+                .is_none()
+        );
+    }
 
     #[test]
     fn linear_falloff_matches_mitsuba_values() {

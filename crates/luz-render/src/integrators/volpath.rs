@@ -37,24 +37,19 @@ use crate::integrator::{Counters, Integrator, read_depths};
 use glam::Vec3;
 use luz_core::Rgb;
 use luz_core::bsdf::{BsdfContext, BsdfFlags};
-use luz_core::emitter::{EmitterHit, EmitterSample, RefPoint};
+use luz_core::emitter::{EmitterHit, EmitterSample, PointSource, RefPoint};
 use luz_core::geometry::{Ray, offset_origin};
 use luz_core::medium::{Medium, MediumSample};
 use luz_core::props::{Props, Result};
 use luz_core::rng::Sampler;
 use luz_core::sampling::power_heuristic;
 use luz_core::scene::{Scene, SceneMedia};
-use std::borrow::Cow;
-use std::sync::OnceLock;
 
 pub struct VolpathIntegrator {
     pub max_depth: Option<u32>,
     pub rr_depth: u32,
     pub hide_emitters: bool,
     pub equiangular: bool,
-    /// The scene's emitter selection and point-light cones, built on first use (see
-    /// [`PointLights`]).
-    lights: OnceLock<PointLights>,
 }
 
 pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
@@ -66,7 +61,6 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
         rr_depth,
         hide_emitters,
         equiangular,
-        lights: OnceLock::new(),
     }))
 }
 
@@ -99,151 +93,13 @@ fn equiangular_frame(ray: &Ray, lo: f32, hi: f32, c: Vec3) -> Option<(f32, f32, 
     (tb - ta > 1e-7).then_some((t0, dist, ta, tb))
 }
 
-/// Directions probed around a point light to find the cone it shines into.
-const CONE_PROBES: usize = 8192;
-
-/// What equiangular sampling knows about emitter i: a point light at `apex`, shining (at most)
-/// into the cone of directions w with w·axis ≥ cos_max (`None`: no useful cone, e.g. a point
-/// light shining everywhere).
-#[derive(Clone, Copy, Debug)]
-struct PointLight {
-    apex: Vec3,
-    cone: Option<(Vec3, f32)>,
-}
-
-/// The scene's emitter selection (the same probabilities as [`Scene::sample_emitter`], as a
-/// CDF so that the integrator knows which emitter it picked) and, per emitter, its
-/// [`PointLight`] when it has a delta position. Built once per scene; `key` identifies it.
-#[derive(Clone)]
-struct PointLights {
-    key: (usize, usize),
-    cdf: Vec<f32>,
-    pmf: Vec<f32>,
-    point: Vec<Option<PointLight>>,
-}
-
-/// The i-th of n points of a Fibonacci sphere (near-uniform directions).
-fn fibonacci_dir(i: usize, n: usize) -> Vec3 {
-    let z = 1.0 - (2.0 * i as f32 + 1.0) / n as f32;
-    let r = (1.0 - z * z).max(0.0).sqrt();
-    let phi = i as f32 * 2.399_963_1;
-    Vec3::new(r * phi.cos(), r * phi.sin(), z)
-}
-
-impl PointLights {
-    fn new(scene: &Scene) -> PointLights {
-        let n = scene.emitters.len();
-        let pmf: Vec<f32> = (0..n)
-            .map(|i| scene.emitter_selection_pmf(i as u32))
-            .collect();
-        let mut acc = 0.0;
-        let cdf = pmf
-            .iter()
-            .map(|p| {
-                acc += p;
-                acc
-            })
-            .collect();
-        let b = scene.bounds();
-        let (centre, radius) = if b.min.is_finite() && b.max.is_finite() {
-            (
-                0.5 * (b.min + b.max),
-                (0.5 * (b.max - b.min).length()).max(1e-3),
-            )
-        } else {
-            (Vec3::ZERO, 1.0)
-        };
-        let point = scene
-            .emitters
-            .iter()
-            .map(|e| {
-                if !e
-                    .flags()
-                    .contains(luz_core::emitter::EmitterFlags::DELTA_POSITION)
-                {
-                    return None;
-                }
-                Self::probe(&**e, centre, radius)
-            })
-            .collect();
-        PointLights {
-            key: Self::key(scene),
-            cdf,
-            pmf,
-            point,
-        }
-    }
-
-    fn key(scene: &Scene) -> (usize, usize) {
-        (scene as *const Scene as usize, scene.emitters.len())
-    }
-
-    /// Finds a delta-position emitter's position (from reference points around the scene) and
-    /// the cone it lights: the lit probe directions' mean axis, widened by two probe spacings.
-    /// The cone only steers equiangular sampling; the MIS weights use the same cone on both
-    /// sides, so a cone that misses part of the light costs variance, not bias.
-    fn probe(e: &dyn luz_core::emitter::Emitter, centre: Vec3, radius: f32) -> Option<PointLight> {
-        let at = |p: Vec3| {
-            e.sample_direction(&RefPoint { p, n: Vec3::ZERO }, glam::Vec2::ZERO)
-                .filter(|s| s.delta && s.dist.is_finite())
-        };
-        let apex = std::iter::once(centre)
-            .chain((0..4).flat_map(|k| {
-                (0..64).map(move |j| centre + fibonacci_dir(j, 64) * radius * (0.5 * 2f32.powi(k)))
-            }))
-            .find_map(at)?
-            .p;
-        let rho = 1.0 + apex.abs().max_element();
-        let lit: Vec<Vec3> = (0..CONE_PROBES)
-            .map(|j| fibonacci_dir(j, CONE_PROBES))
-            .filter(|&w| at(apex + w * rho).is_some())
-            .collect();
-        if lit.is_empty() || lit.len() == CONE_PROBES {
-            return Some(PointLight { apex, cone: None });
-        }
-        let axis = lit.iter().sum::<Vec3>().normalize_or_zero();
-        let cos_min = lit.iter().map(|w| w.dot(axis)).fold(1.0f32, f32::min);
-        let spacing = (4.0 * luz_core::PI / CONE_PROBES as f32).sqrt();
-        let angle = cos_min.clamp(-1.0, 1.0).acos() + 2.0 * spacing;
-        let cone = (axis != Vec3::ZERO && angle < 1.55).then(|| (axis, angle.cos()));
-        Some(PointLight { apex, cone })
-    }
-
-    /// Picks an emitter with `u` by the scene's selection probabilities.
-    fn pick(&self, u: f32) -> Option<usize> {
-        let total = *self.cdf.last()?;
-        let x = u * total;
-        let i = self
-            .cdf
-            .partition_point(|&c| c <= x)
-            .min(self.cdf.len() - 1);
-        (self.pmf[i] > 0.0).then_some(i)
-    }
-
-    /// As [`Scene::sample_emitter`], also returning the emitter's index.
-    fn sample(
-        &self,
-        scene: &Scene,
-        r: &RefPoint,
-        u_sel: f32,
-        u: glam::Vec2,
-    ) -> Option<(usize, EmitterSample)> {
-        let i = self.pick(u_sel)?;
-        let pmf = self.pmf[i];
-        let mut s = scene.emitters[i].sample_direction(r, u)?;
-        s.pdf *= pmf;
-        s.weight /= pmf;
-        (s.weight.is_finite() && s.pdf > 0.0).then_some((i, s))
-    }
-
-    /// The part of [0, tmax] of `ray` where point light `pl` can shine (the whole segment when it
-    /// has no cone), or `None` when there is none.
-    fn segment(pl: &PointLight, ray: &Ray, tmax: f32) -> Option<(f32, f32)> {
-        let Some((axis, cos_max)) = pl.cone else {
-            return (tmax > 0.0).then_some((0.0, tmax));
-        };
-        clip_to_cone(ray, tmax, pl.apex, axis, cos_max)
-    }
+/// The part of [0, tmax] of `ray` where point source `ps` can shine (the whole segment when it
+/// has no cone), or `None` when there is none.
+fn lit_segment(ps: &PointSource, ray: &Ray, tmax: f32) -> Option<(f32, f32)> {
+    let Some((axis, cos_max)) = ps.cone else {
+        return (tmax > 0.0).then_some((0.0, tmax));
+    };
+    clip_to_cone(ray, tmax, ps.position, axis, cos_max)
 }
 
 /// The interval of t in [0, tmax] where ray.at(t) − apex lies in the cone w·axis ≥ cos_max·|w|
@@ -438,16 +294,6 @@ impl VolpathIntegrator {
         Rgb::ZERO
     }
 
-    /// The scene's [`PointLights`] (built on the first call for this scene).
-    fn lights<'a>(&'a self, scene: &Scene) -> Cow<'a, PointLights> {
-        let l = self.lights.get_or_init(|| PointLights::new(scene));
-        if l.key == PointLights::key(scene) {
-            Cow::Borrowed(l)
-        } else {
-            Cow::Owned(PointLights::new(scene))
-        }
-    }
-
     /// The equiangular single-scattering estimate over the segment [0, tmax] of `ray` in
     /// `medium` (already multiplied by the throughput `beta`), whose first `skip` lies behind
     /// the ray's robust origin (see `skipped_length`): a light is picked as next-event
@@ -457,7 +303,6 @@ impl VolpathIntegrator {
     fn equiangular_nee(
         &self,
         scene: &Scene,
-        lights: &PointLights,
         sm: &SceneMedia,
         m: &dyn Medium,
         medium: u32,
@@ -472,16 +317,16 @@ impl VolpathIntegrator {
         let u_sel = sampler.next_1d();
         let u_em = sampler.next_2d();
         let u_t = sampler.next_1d();
-        let Some(i) = lights.pick(u_sel) else {
+        let Some(i) = scene.pick_emitter(u_sel) else {
             return Rgb::ZERO;
         };
-        let Some(pl) = &lights.point[i] else {
+        let Some(ps) = scene.emitters[i as usize].point_source() else {
             return Rgb::ZERO;
         };
-        let Some((lo, hi)) = PointLights::segment(pl, ray, tmax) else {
+        let Some((lo, hi)) = lit_segment(&ps, ray, tmax) else {
             return Rgb::ZERO;
         };
-        let Some(f) = equiangular_frame(ray, lo, hi, pl.apex) else {
+        let Some(f) = equiangular_frame(ray, lo, hi, ps.position) else {
             return Rgb::ZERO;
         };
         let (t0, dist, ta, tb) = f;
@@ -497,10 +342,10 @@ impl VolpathIntegrator {
             p: x,
             n: Vec3::ZERO,
         };
-        let Some(mut es) = scene.emitters[i].sample_direction(&r, u_em) else {
+        let Some(mut es) = scene.emitters[i as usize].sample_direction(&r, u_em) else {
             return Rgb::ZERO;
         };
-        es.weight /= lights.pmf[i];
+        es.weight /= scene.emitter_selection_pmf(i);
         let ph = m.phase().eval(-ray.d, es.d);
         if !(ph > 0.0) || !(pe > 0.0) || !pe.is_finite() || !es.weight.is_finite() {
             return Rgb::ZERO;
@@ -520,17 +365,17 @@ impl VolpathIntegrator {
     /// The equiangular density with which [`Self::equiangular_nee`] on segment [0, tmax] of
     /// `ray` would have produced distance t for point light `i` (given that it picked `i`; 0
     /// outside the light's cone or for other lights).
-    fn equiangular_density(lights: &PointLights, i: usize, ray: &Ray, tmax: f32, t: f32) -> f32 {
-        let Some(pl) = &lights.point[i] else {
+    fn equiangular_density(scene: &Scene, i: u32, ray: &Ray, tmax: f32, t: f32) -> f32 {
+        let Some(ps) = scene.emitters[i as usize].point_source() else {
             return 0.0;
         };
-        let Some((lo, hi)) = PointLights::segment(pl, ray, tmax) else {
+        let Some((lo, hi)) = lit_segment(&ps, ray, tmax) else {
             return 0.0;
         };
         if !(t > lo && t < hi) {
             return 0.0;
         }
-        equiangular_frame(ray, lo, hi, pl.apex).map_or(0.0, |f| equiangular_pdf(f, t))
+        equiangular_frame(ray, lo, hi, ps.position).map_or(0.0, |f| equiangular_pdf(f, t))
     }
 }
 
@@ -588,10 +433,9 @@ impl Integrator for VolpathIntegrator {
                     ..ray
                 };
                 let eq = self.equiangular && self.depth_allows_nee(depth);
-                let lights = if eq { Some(self.lights(scene)) } else { None };
-                if let Some(lights) = &lights {
+                if eq {
                     l += self.equiangular_nee(
-                        scene, lights, sm, m, mid, &mray, tmax, skip, beta, rel, sampler, counters,
+                        scene, sm, m, mid, &mray, tmax, skip, beta, rel, sampler, counters,
                     );
                 }
                 let ms = m.sample_distance(&mray, tmax, channel, sampler.next_1d());
@@ -612,13 +456,7 @@ impl Integrator for VolpathIntegrator {
                     // equiangular sampling of point lights).
                     let u_sel = sampler.next_1d();
                     let u_em = sampler.next_2d();
-                    let picked = match &lights {
-                        Some(lights) => lights.sample(scene, &r, u_sel, u_em),
-                        None => scene
-                            .sample_emitter(&r, u_sel, u_em)
-                            .map(|es| (usize::MAX, es)),
-                    };
-                    if let Some((i, es)) = picked {
+                    if let Some((i, es)) = scene.sample_emitter_indexed(&r, u_sel, u_em) {
                         let ph = phase.eval(wi, es.d);
                         if ph > 0.0 {
                             let tr =
@@ -626,11 +464,11 @@ impl Integrator for VolpathIntegrator {
                             if tr != Rgb::ZERO {
                                 let w = if !es.delta {
                                     power_heuristic(es.pdf, phase.pdf(wi, es.d))
-                                } else if let Some(lights) = &lights {
+                                } else if eq {
                                     // Equiangular sampling picks light i with the same
                                     // probability; it competes where it samples (the part of
                                     // the segment inside the light's cone).
-                                    let pe = Self::equiangular_density(lights, i, &mray, tmax, t);
+                                    let pe = Self::equiangular_density(scene, i, &mray, tmax, t);
                                     if pe > 0.0 {
                                         power_heuristic(pd_rel, pe)
                                     } else {
