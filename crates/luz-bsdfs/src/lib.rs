@@ -24,6 +24,9 @@ luz_core::plugin_registry! { "bsdf", Arc<dyn Bsdf>;
     thindielectric => ["thindielectric"],
     roughdielectric => ["roughdielectric"],
     null => ["null"],
+    blendbsdf => ["blendbsdf"],
+    mask => ["mask"],
+    normalmap => ["normalmap"],
     plastic => ["plastic"],
     roughplastic => ["roughplastic"],
 }

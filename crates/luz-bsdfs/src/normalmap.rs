@@ -1,0 +1,559 @@
+//! `normalmap`: perturbs the shading frame of a nested BSDF by a tangent-space normal map
+//! (Mitsuba 3's `normalmap`).
+//!
+//! | parameter                | type         | default  | meaning                                        |
+//! |--------------------------|--------------|----------|------------------------------------------------|
+//! | `normalmap`              | texture      | required | colour c of each texel encodes the normal n = 2c − 1 in the shading frame |
+//! | `flip_invalid_normals`   | boolean      | true     | mirror n's tangential part when it faces away from `wi` |
+//! | `use_shadowing_function` | boolean      | true     | attenuate by the bump-terminator shadowing term |
+//! | (nested)                 | one `<bsdf>` | required | the model that sees the perturbed frame        |
+//!
+//! The texture is used as it is: an 8-bit PNG is sRGB-decoded before 2c − 1 unless the bitmap
+//! says `<boolean name="raw" value="true"/>`, exactly as in Mitsuba 3 (whose documentation asks
+//! for `raw` on normal maps); EXR normal maps are linear either way.
+//!
+//! Semantics of Mitsuba 3.9.1 (checked with its `eval`, `pdf`, `sample`, scalar_rgb):
+//! 1. n = 2·c(uv) − 1 in the shading frame (x = s along ∂p/∂u made orthogonal to the normal,
+//!    y = t = n × s, z = the shading normal; luz's `SurfaceInteraction` frame is built the same
+//!    way, which Mitsuba's `sh_frame` is on rectangles and spheres); with
+//!    `flip_invalid_normals`, if cos θi·(wi·n) ≤ 0 then n ← (−nₓ, −n_y, n_z) (Schüssler et al.
+//!    2017, "Microfacet-based Normal Mapping for Robust Monte Carlo Path Tracing"); then n is
+//!    normalized.
+//! 2. The perturbed frame: n, s′ = normalize(x̂ − n·nₓ) (Gram–Schmidt of the shading s),
+//!    t′ = n × s′. wi′, wo′ are wi, wo in it. A degenerate n (zero, or along x̂) gives nothing.
+//! 3. Directions whose side flips (cos θo·cos θo′ ≤ 0) give f = pdf = 0 and no sample.
+//! 4. With `use_shadowing_function`, the value is scaled by G = 2 / (1 + √(1 + α²·tan²θo)),
+//!    α² = min(tan²θₙ / 8, 1), θo and θₙ measured from the unperturbed normal (Conty Estevez,
+//!    Lecocq & Stein 2019, "A Microfacet-Based Shadowing Function to Solve the Bump Terminator
+//!    Problem", Ray Tracing Gems, ch. 12).
+//!
+//! The cosine: Mitsuba's `eval` includes the cosine, and the nested model's is taken in the
+//! perturbed frame: eval_M = f_N(wi′, wo′)·|cos θo′|·G. luz's `eval` excludes the cosine and
+//! the integrator multiplies by |cos θo| in the unperturbed shading frame, so the same image
+//! needs f = eval_M / |cos θo|:
+//!
+//!   f(wi, wo) = f_N(wi′, wo′) · |cos θo′| / |cos θo| · G.
+//!
+//! The pdf is a solid-angle density and rotations keep solid angle: pdf = p_N(wi′, wo′). Hence
+//! weight = f·|cos θo|/pdf = W_N·G (the nested weight times G), as Mitsuba's `sample`. Near the
+//! horizon f grows like 1/|cos θo| but f·|cos θo| stays bounded (and G → 0 as cos θo → 0 when
+//! the map is tilted). The albedo is at most the nested one at wi′ (G ≤ 1, and the directions
+//! kept are a subset), so a conserving model stays conserving; reciprocity is not kept (the
+//! ratio of cosines, G(wo) and the flip depend on the direction's role).
+//!
+//! ```xml
+//! <bsdf type="normalmap">
+//!     <texture name="normalmap" type="bitmap">
+//!         <boolean name="raw" value="true"/>
+//!         <string name="filename" value="normalmap.png"/>
+//!     </texture>
+//!     <bsdf type="roughplastic"/>
+//! </bsdf>
+//! ```
+
+use glam::{Vec2, Vec3};
+use luz_core::Rgb;
+use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
+use luz_core::geometry::Frame;
+use luz_core::props::{Error, Props, Result};
+use luz_core::texture::Texture;
+use std::sync::Arc;
+
+pub struct NormalMap {
+    normals: Arc<dyn Texture>,
+    nested: Arc<dyn Bsdf>,
+    flip_invalid_normals: bool,
+    use_shadowing_function: bool,
+}
+
+pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
+    let Some(normals) = props.texture_opt("normalmap")? else {
+        return Err(Error::at(
+            &props.pos,
+            format!(
+                "{} needs the texture 'normalmap' (tangent-space normals encoded as (n + 1)/2)",
+                props.element()
+            ),
+        ));
+    };
+    let flip_invalid_normals = props.bool("flip_invalid_normals", true)?;
+    let use_shadowing_function = props.bool("use_shadowing_function", true)?;
+    let mut children = props.bsdfs();
+    if children.len() != 1 {
+        return Err(Error::at(
+            &props.pos,
+            format!(
+                "{} needs exactly one nested BSDF, found {}",
+                props.element(),
+                children.len()
+            ),
+        ));
+    }
+    let nested = children.pop().expect("one").2;
+    Ok(Arc::new(NormalMap {
+        normals,
+        nested,
+        flip_invalid_normals,
+        use_shadowing_function,
+    }))
+}
+
+/// tan²θ of a unit vector (∞ on the horizon).
+fn tan2(v: Vec3) -> f32 {
+    let c2 = v.z * v.z;
+    if c2 > 0.0 {
+        (1.0 - c2).max(0.0) / c2
+    } else {
+        f32::INFINITY
+    }
+}
+
+impl NormalMap {
+    pub fn new(
+        normals: Arc<dyn Texture>,
+        nested: Arc<dyn Bsdf>,
+        flip_invalid_normals: bool,
+        use_shadowing_function: bool,
+    ) -> Self {
+        NormalMap {
+            normals,
+            nested,
+            flip_invalid_normals,
+            use_shadowing_function,
+        }
+    }
+
+    /// The perturbed frame in shading-frame coordinates (steps 1–2 of the module
+    /// documentation); `None` for a degenerate normal.
+    fn frame(&self, sp: &ShadingPoint, wi: Vec3) -> Option<Frame> {
+        let mut n = 2.0 * self.normals.eval(sp.uv) - Vec3::ONE;
+        if self.flip_invalid_normals && wi.z * wi.dot(n) <= 0.0 {
+            n = Vec3::new(-n.x, -n.y, n.z);
+        }
+        let len2 = n.length_squared();
+        if !(len2 > 0.0 && len2.is_finite()) {
+            return None;
+        }
+        let n = n / len2.sqrt();
+        let s = Vec3::X - n * n.x;
+        let ls2 = s.length_squared();
+        if !(ls2 > 0.0) {
+            return None;
+        }
+        let s = s / ls2.sqrt();
+        Some(Frame {
+            s,
+            t: n.cross(s),
+            n,
+        })
+    }
+
+    /// The shadowing term G for the perturbed normal `n` and `wo` (both in the shading frame).
+    fn shadowing(&self, n: Vec3, wo: Vec3) -> f32 {
+        if !self.use_shadowing_function {
+            return 1.0;
+        }
+        let a2 = (0.125 * tan2(n)).min(1.0);
+        if !(a2 > 0.0) {
+            return 1.0;
+        }
+        2.0 / (1.0 + (1.0 + a2 * tan2(wo)).sqrt())
+    }
+}
+
+impl Bsdf for NormalMap {
+    fn flags(&self) -> BsdfFlags {
+        self.nested.flags()
+    }
+
+    fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
+        let Some(fr) = self.frame(sp, wi) else {
+            return Rgb::ZERO;
+        };
+        let wo_p = fr.to_local(wo);
+        if !(wo.z * wo_p.z > 0.0) {
+            return Rgb::ZERO;
+        }
+        let f = self.nested.eval(ctx, sp, fr.to_local(wi), wo_p);
+        if f == Rgb::ZERO {
+            return f;
+        }
+        let v = f * (wo_p.z.abs() / wo.z.abs() * self.shadowing(fr.n, wo));
+        if v.is_finite() { v } else { Rgb::ZERO }
+    }
+
+    fn pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
+        let Some(fr) = self.frame(sp, wi) else {
+            return 0.0;
+        };
+        let wo_p = fr.to_local(wo);
+        if !(wo.z * wo_p.z > 0.0) {
+            return 0.0;
+        }
+        self.nested.pdf(ctx, sp, fr.to_local(wi), wo_p)
+    }
+
+    fn sample(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> Option<BsdfSample> {
+        let fr = self.frame(sp, wi)?;
+        let s = self.nested.sample(ctx, sp, fr.to_local(wi), u1, u2)?;
+        let wo = fr.to_world(s.wo).normalize_or_zero();
+        if !(s.wo.z * wo.z > 0.0) {
+            return None;
+        }
+        let weight = s.weight * self.shadowing(fr.n, wo);
+        Some(BsdfSample { wo, weight, ..s })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use luz_core::props::{Object, ObjectValue, SrcPos, Value};
+    use luz_core::texture::ConstantTexture;
+    use std::path::Path;
+
+    fn pos() -> SrcPos {
+        SrcPos {
+            file: "test".into(),
+            line: 1,
+            col: 1,
+        }
+    }
+
+    fn build(
+        plugin: &str,
+        params: Vec<(&str, Value)>,
+        children: Vec<Arc<dyn Bsdf>>,
+    ) -> Result<Arc<dyn Bsdf>> {
+        let mut props = Props::new("bsdf", plugin, pos(), Path::new("."));
+        for (n, v) in params {
+            props.insert(n, v, pos())?;
+        }
+        for c in children {
+            let obj = Object {
+                tag: "bsdf".into(),
+                plugin: "nested".into(),
+                pos: pos(),
+                value: ObjectValue::Bsdf(c),
+            };
+            props.insert_object(None, obj)?;
+        }
+        let b = crate::create(&mut props)?;
+        props.finish()?;
+        Ok(b)
+    }
+
+    fn diffuse(r: f32) -> Arc<dyn Bsdf> {
+        build(
+            "diffuse",
+            vec![("reflectance", Value::Float(r as f64))],
+            vec![],
+        )
+        .unwrap()
+    }
+
+    /// A constant normal map encoding the unit normal `n`.
+    fn encoded(n: Vec3) -> Value {
+        Value::Rgb((n.normalize() + Vec3::ONE) * 0.5)
+    }
+
+    fn mapped(n: Vec3, nested: Arc<dyn Bsdf>, extra: Vec<(&str, Value)>) -> Arc<dyn Bsdf> {
+        let mut params = vec![("normalmap", encoded(n))];
+        params.extend(extra);
+        build("normalmap", params, vec![nested]).unwrap()
+    }
+
+    const CTX: BsdfContext = BsdfContext {
+        mode: luz_core::bsdf::TransportMode::Radiance,
+    };
+    const TILT: Vec3 = Vec3::new(0.3, -0.5, 0.8);
+
+    fn rel(a: f32, b: f32) -> f32 {
+        (a - b).abs() / b.abs().max(1e-12)
+    }
+
+    fn n(x: f32, y: f32, z: f32) -> Vec3 {
+        Vec3::new(x, y, z).normalize()
+    }
+
+    #[test]
+    fn diffuse_under_a_tilted_map_equals_mitsuba() {
+        // Mitsuba 3.9.1 scalar_rgb, normalmap (raw bitmap of (n + 1)/2, n ∝ (0.3, −0.5, 0.8))
+        // over diffuse 0.7. eval includes Mitsuba's cosine, so luz's eval·cos θo is compared.
+        // (wi, wo, eval, pdf, eval without shadowing, eval without flipping)
+        let cases = [
+            (
+                n(0.3, -0.2, 0.9),
+                n(-0.4, 0.1, 0.6),
+                0.095_102_85,
+                0.136_918_1,
+                0.095_842_67,
+                0.095_102_85,
+            ),
+            (n(0.1, 0.7, 0.3), n(0.5, -0.6, 0.2), 0.0, 0.0, 0.0, 0.0),
+            (
+                n(-0.6, 0.5, 0.3),
+                n(0.2, 0.2, 0.9),
+                0.181_027,
+                0.259_033_4,
+                0.181_323_3,
+                0.0,
+            ),
+            (
+                n(0.9, 0.1, 0.05),
+                n(0.6, -0.7, 0.03),
+                0.030_098_74,
+                0.193_111_2,
+                0.135_177_9,
+                0.030_098_74,
+            ),
+        ];
+        let b = mapped(TILT, diffuse(0.7), vec![]);
+        let no_shadow = mapped(
+            TILT,
+            diffuse(0.7),
+            vec![("use_shadowing_function", Value::Bool(false))],
+        );
+        let no_flip = mapped(
+            TILT,
+            diffuse(0.7),
+            vec![("flip_invalid_normals", Value::Bool(false))],
+        );
+        let sp = ShadingPoint::default();
+        let close = |a: f32, b: f32| (a - b).abs() <= 2e-4 * b.abs() + 1e-7;
+        for (wi, wo, e, p, e_ns, e_nf) in cases {
+            let f = b.eval(&CTX, &sp, wi, wo).x * wo.z;
+            assert!(close(f, e), "eval {f} vs {e} at {wi} {wo}");
+            let pdf = b.pdf(&CTX, &sp, wi, wo);
+            assert!(close(pdf, p), "pdf {pdf} vs {p}");
+            let f = no_shadow.eval(&CTX, &sp, wi, wo).x * wo.z;
+            assert!(close(f, e_ns), "no shadowing {f} vs {e_ns}");
+            let f = no_flip.eval(&CTX, &sp, wi, wo).x * wo.z;
+            assert!(close(f, e_nf), "no flip {f} vs {e_nf}");
+        }
+        // Sample, u1 = 0.5, u2 = (0.3, 0.6), first wi: Mitsuba's wo = (−0.0744279, −0.392459,
+        // 0.916753), pdf 0.2917358, weight 0.697807 (= 0.7·G).
+        let wi = n(0.3, -0.2, 0.9);
+        let s = b.sample(&CTX, &sp, wi, 0.5, Vec2::new(0.3, 0.6)).unwrap();
+        assert!((s.wo - Vec3::new(-0.074_427_9, -0.392_459, 0.916_753)).length() < 1e-4);
+        assert!(rel(s.pdf, 0.291_735_8) < 1e-3);
+        assert!(rel(s.weight.x, 0.697_807) < 1e-3);
+    }
+
+    #[test]
+    fn anisotropic_model_sees_the_tangent_mitsuba_uses() {
+        // An anisotropic nested model pins the perturbed tangent s′ (Gram–Schmidt of the
+        // shading frame's x). Mitsuba 3.9.1: normalmap(n ∝ (0.3, −0.5, 0.8)) over
+        // roughconductor ggx α_u 0.05, α_v 0.4 (material none): eval (with cosine) and pdf.
+        let rc = build(
+            "roughconductor",
+            vec![
+                ("alpha_u", Value::Float(0.05)),
+                ("alpha_v", Value::Float(0.4)),
+                ("distribution", Value::Str("ggx".into())),
+            ],
+            vec![],
+        )
+        .unwrap();
+        let b = mapped(TILT, rc, vec![]);
+        let sp = ShadingPoint::default();
+        let cases = [
+            (
+                n(0.3, -0.2, 0.9),
+                n(-0.4, 0.1, 0.6),
+                0.000_984_351_5,
+                0.001_055_326,
+            ),
+            (
+                n(0.2, 0.3, 0.9),
+                n(-0.1, -0.8, 0.5),
+                0.010_286_38,
+                0.010_833_76,
+            ),
+            (
+                n(0.6, 0.1, 0.6),
+                n(-0.3, -0.5, 0.7),
+                0.728_115_4,
+                0.736_824_1,
+            ),
+        ];
+        for (wi, wo, e, p) in cases {
+            let f = b.eval(&CTX, &sp, wi, wo).x * wo.z;
+            assert!(rel(f, e) < 2e-3, "eval {f} vs {e}");
+            let pdf = b.pdf(&CTX, &sp, wi, wo);
+            assert!(rel(pdf, p) < 2e-3, "pdf {pdf} vs {p}");
+        }
+        // The same map with x and y of the normal swapped is a different surface: the model
+        // is not rotationally symmetric, so a wrong tangent would show here.
+        let swapped = mapped(
+            Vec3::new(-0.5, 0.3, 0.8),
+            build(
+                "roughconductor",
+                vec![
+                    ("alpha_u", Value::Float(0.05)),
+                    ("alpha_v", Value::Float(0.4)),
+                    ("distribution", Value::Str("ggx".into())),
+                ],
+                vec![],
+            )
+            .unwrap(),
+            vec![],
+        );
+        let (wi, wo, e, _) = cases[2];
+        let f = swapped.eval(&CTX, &sp, wi, wo).x * wo.z;
+        assert!(rel(f, e) > 0.1, "{f} vs {e}");
+    }
+
+    #[test]
+    fn a_flat_map_changes_nothing() {
+        // n = (0, 0, 1): the perturbed frame is the shading frame and G = 1.
+        let d = diffuse(0.6);
+        let b = mapped(Vec3::Z, d.clone(), vec![]);
+        let sp = ShadingPoint::default();
+        let mut rng = luz_core::rng::Sampler::new(5, 2);
+        for _ in 0..200 {
+            let wi = luz_core::sampling::square_to_cosine_hemisphere(rng.next_2d());
+            let wo = luz_core::sampling::square_to_cosine_hemisphere(rng.next_2d());
+            if wi.z <= 0.0 || wo.z <= 0.0 {
+                continue;
+            }
+            assert!(
+                (b.eval(&CTX, &sp, wi, wo) - d.eval(&CTX, &sp, wi, wo))
+                    .abs()
+                    .max_element()
+                    < 1e-6
+            );
+            assert!((b.pdf(&CTX, &sp, wi, wo) - d.pdf(&CTX, &sp, wi, wo)).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn cosine_conversion_and_sample_weights_agree() {
+        // eval·|cos θo| is the nested value·cos θo′·G; sample weights are eval·|cos θo|/pdf.
+        let b = NormalMap::new(
+            Arc::new(ConstantTexture((n(0.5, 0.2, 0.6) + Vec3::ONE) * 0.5)),
+            diffuse(0.9),
+            true,
+            true,
+        );
+        let sp = ShadingPoint::default();
+        let mut rng = luz_core::rng::Sampler::new(11, 4);
+        let mut checked = 0;
+        for _ in 0..2000 {
+            let wi = luz_core::sampling::square_to_cosine_hemisphere(rng.next_2d());
+            if !(wi.z > 1e-3) {
+                continue;
+            }
+            let Some(s) = b.sample(&CTX, &sp, wi, rng.next_1d(), rng.next_2d()) else {
+                continue;
+            };
+            let f = b.eval(&CTX, &sp, wi, s.wo);
+            let p = b.pdf(&CTX, &sp, wi, s.wo);
+            assert!(rel(p, s.pdf) < 1e-3, "{p} {}", s.pdf);
+            let w = f * s.wo.z.abs() / p;
+            assert!(rel(s.weight.x, w.x) < 2e-3, "{} {}", s.weight, w);
+            assert!(s.weight.x <= 0.9 + 1e-6);
+            checked += 1;
+        }
+        assert!(checked > 1000, "{checked}");
+    }
+
+    #[test]
+    fn grazing_and_degenerate_normals_give_finite_values() {
+        let sp = ShadingPoint::default();
+        for normal in [
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, 0.0, -1.0),
+            Vec3::new(0.999, 0.0, 1e-4),
+            n(0.2, 0.9, 0.01),
+        ] {
+            let b = NormalMap::new(
+                Arc::new(ConstantTexture((normal + Vec3::ONE) * 0.5)),
+                diffuse(0.8),
+                true,
+                true,
+            );
+            for wi in [
+                Vec3::Z,
+                n(1.0, 0.0, 1e-7),
+                n(0.3, 0.4, 0.5),
+                n(0.3, 0.4, -0.5),
+            ] {
+                for wo in [
+                    Vec3::Z,
+                    n(-1.0, 0.0, 1e-7),
+                    n(0.0, 1.0, 1e-6),
+                    n(0.3, -0.4, 0.5),
+                ] {
+                    let f = b.eval(&CTX, &sp, wi, wo);
+                    let p = b.pdf(&CTX, &sp, wi, wo);
+                    assert!(
+                        f.is_finite() && f.min_element() >= 0.0,
+                        "{normal} {wi} {wo} {f}"
+                    );
+                    assert!(p.is_finite() && p >= 0.0);
+                    // The value the integrator uses, f·|cos θo|, stays below ρ/π·(1/cos…) bounds:
+                    // at most the nested value with cosine 0.8/π.
+                    assert!((f * wo.z.abs()).max_element() <= 0.8 * luz_core::INV_PI + 1e-6);
+                }
+                for k in 0..16 {
+                    let u = Vec2::new((k % 4) as f32 / 4.0 + 0.1, (k / 4) as f32 / 4.0 + 0.1);
+                    if let Some(s) = b.sample(&CTX, &sp, wi, 0.5, u) {
+                        assert!(s.weight.is_finite() && s.pdf > 0.0 && s.wo.is_finite());
+                        assert!(s.wo.z * wi.z > 0.0);
+                    }
+                }
+            }
+        }
+        // Mitsuba gives 0 for a zero normal and for one along x (a degenerate tangent).
+        for normal in [Vec3::ZERO, Vec3::X] {
+            let b = NormalMap::new(
+                Arc::new(ConstantTexture((normal + Vec3::ONE) * 0.5)),
+                diffuse(0.8),
+                true,
+                true,
+            );
+            let (wi, wo) = (n(0.3, -0.2, 0.9), n(-0.4, 0.1, 0.6));
+            assert_eq!(b.eval(&CTX, &sp, wi, wo), Rgb::ZERO);
+            assert!(b.sample(&CTX, &sp, wi, 0.3, Vec2::new(0.2, 0.4)).is_none());
+        }
+    }
+
+    #[test]
+    fn parameters_are_checked() {
+        let e = build("normalmap", vec![], vec![diffuse(0.5)])
+            .err()
+            .expect("no map");
+        assert!(e.to_string().contains("normalmap"), "{e}");
+        let e = build("normalmap", vec![("normalmap", encoded(Vec3::Z))], vec![])
+            .err()
+            .expect("no model");
+        assert!(e.to_string().contains("exactly one nested"), "{e}");
+        let e = build(
+            "normalmap",
+            vec![
+                ("normalmap", encoded(Vec3::Z)),
+                ("scale", Value::Float(2.0)),
+            ],
+            vec![diffuse(0.5)],
+        )
+        .err()
+        .expect("unknown parameter");
+        assert!(e.to_string().contains("scale"), "{e}");
+        let b = build(
+            "normalmap",
+            vec![("normalmap", encoded(Vec3::Z))],
+            vec![diffuse(0.5)],
+        )
+        .unwrap();
+        assert_eq!(b.flags(), BsdfFlags::DIFFUSE_REFLECTION);
+    }
+}
