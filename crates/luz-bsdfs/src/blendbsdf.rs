@@ -152,6 +152,11 @@ impl Bsdf for BlendBsdf {
             .is_finite()
             .then_some(BsdfSample { weight, pdf, ..s })
     }
+
+    fn null_transmission(&self, sp: &ShadingPoint) -> Rgb {
+        let w = self.weight_at(sp);
+        (1.0 - w) * self.bsdfs[0].null_transmission(sp) + w * self.bsdfs[1].null_transmission(sp)
+    }
 }
 
 #[cfg(test)]

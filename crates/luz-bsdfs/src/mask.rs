@@ -127,6 +127,11 @@ impl Bsdf for Mask {
             lobe: BsdfFlags::NULL,
         })
     }
+
+    fn null_transmission(&self, sp: &ShadingPoint) -> Rgb {
+        let a = self.opacity_at(sp);
+        (1.0 - a) * Rgb::ONE + a * self.nested.null_transmission(sp)
+    }
 }
 
 #[cfg(test)]

@@ -116,6 +116,17 @@ pub trait Bsdf: Send + Sync {
         u1: f32,
         u2: Vec2,
     ) -> Option<BsdfSample>;
+
+    /// The fraction of light that passes straight through without scattering (Mitsuba's
+    /// `eval_null_transmission`): 1 for `null`, 1 − α for a `mask`, 0 for ordinary surfaces.
+    /// `volpath` lets shadow rays through with this weight, as Mitsuba's `volpath` does.
+    fn null_transmission(&self, _sp: &ShadingPoint) -> Rgb {
+        if self.flags() == BsdfFlags::NULL {
+            Rgb::ONE
+        } else {
+            Rgb::ZERO
+        }
+    }
 }
 
 /// Local-frame helpers.

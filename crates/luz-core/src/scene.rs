@@ -465,7 +465,8 @@ pub struct SceneMedia {
     pub interfaces: Vec<crate::medium::MediumInterface>,
     /// The medium the sensor sits in.
     pub camera: Option<u32>,
-    /// Whether some instance has a pure `null` BSDF (shadow rays must look through it).
+    /// Whether some instance's BSDF can let light straight through (a `null` BSDF or a
+    /// `mask`: its flags have the NULL lobe), so shadow rays must look through it.
     pub has_null_surfaces: bool,
 }
 
@@ -488,7 +489,7 @@ impl Scene {
     fn has_null_surfaces(&self) -> bool {
         self.instances
             .iter()
-            .any(|i| i.bsdf.flags() == crate::bsdf::BsdfFlags::NULL)
+            .any(|i| i.bsdf.flags().intersects(crate::bsdf::BsdfFlags::NULL))
     }
 
     /// Sets the media: `interfaces` is indexed by instance (shorter means none for the rest),

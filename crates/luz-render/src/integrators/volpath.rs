@@ -267,10 +267,17 @@ impl VolpathIntegrator {
             let Some(hit) = hit else {
                 return tr;
             };
-            if scene.instances[hit.instance as usize].bsdf.flags() != BsdfFlags::NULL {
+            let bsdf = &scene.instances[hit.instance as usize].bsdf;
+            if !bsdf.flags().intersects(BsdfFlags::NULL) {
                 return Rgb::ZERO;
             }
             let si = scene.interaction(&ray, &hit);
+            // Through null surfaces with weight 1, through masks with 1 − α (Mitsuba's
+            // `eval_null_transmission`).
+            tr *= bsdf.null_transmission(&si.shading_point());
+            if tr == Rgb::ZERO {
+                return Rgb::ZERO;
+            }
             let mi = sm.interface(hit.instance);
             if mi.is_transition() {
                 medium = mi.target(si.ng, ray.d);
@@ -616,16 +623,27 @@ impl Integrator for VolpathIntegrator {
             };
             beta *= bs.weight;
             eta *= bs.eta;
-            prev = Some(Prev {
-                r,
-                pdf: bs.pdf,
-                delta: bs.lobe.is_delta(),
-            });
             if mi.is_transition() {
                 medium = mi.target(si.ng, bs.wo);
             }
             ray = si.spawn_ray(bs.wo);
             skip = skipped_length(si.p, si.ng, ray.o, ray.d);
+            // A pass-through (a mask's NULL lobe) is not a scattering event, as in Mitsuba's
+            // `volpath`: it does not count towards max_depth, and MIS at the next emitter hit
+            // still refers to the last real vertex (its weights depend on the direction only,
+            // so they still sum to 1 with next-event estimation, whose shadow rays carry the
+            // mask's 1 − α).
+            if bs.lobe == BsdfFlags::NULL {
+                if !(beta.max_element() > 0.0) {
+                    break;
+                }
+                continue;
+            }
+            prev = Some(Prev {
+                r,
+                pdf: bs.pdf,
+                delta: bs.lobe.is_delta(),
+            });
             depth += 1;
             if !(beta.max_element() > 0.0) {
                 break;
