@@ -180,14 +180,6 @@ fn theta_on(side: f64, theta: f64) -> f64 {
 /// failure here asking to delete its line; any failure not listed fails the test.
 #[rustfmt::skip]
 const KNOWN_ISSUES: &[(&str, &str, &str)] = &[
-    ("weights", r#"roughdielectric <float name="alpha" value="0.0001"/>"#, "at θi = 89.99° sample() returns directions where eval() and pdf() are 0"),
-    ("weights", r#"roughdielectric <float name="alpha" value="0.001"/>"#, "at θi = 89.99° (both sides) sample() returns directions where eval() and pdf() are 0"),
-    ("weights", r#"roughdielectric <float name="alpha" value="0.2"/><float name="int_ior" value="1.01"/>"#, "at θi = 89.9° sample.pdf differs from pdf() by 0.4 %"),
-    ("χ²", r#"roughdielectric <float name="alpha" value="1"/><float name="int_ior" value="4"/><float name="ext_ior" value="1"/><string name="distribution" value="ggx"/> θi=89:"#, "sampled directions do not follow pdf() at grazing incidence"),
-    ("χ²", r#"roughdielectric <float name="alpha_u" value="0.01"/><float name="alpha_v" value="1"/><float name="int_ior" value="1.5"/><float name="ext_ior" value="1"/> θi=80:"#, "anisotropic: sampled directions do not follow pdf()"),
-    ("χ²", r#"roughdielectric <float name="alpha_u" value="0.01"/><float name="alpha_v" value="1"/><float name="int_ior" value="1.5"/><float name="ext_ior" value="1"/> θi=89:"#, "more failed draws than 1 − ∫pdf allows"),
-    ("χ²", r#"roughdielectric <float name="alpha" value="0.2"/><float name="int_ior" value="1.01"/><float name="ext_ior" value="1"/> θi=89:"#, "more failed draws than 1 − ∫pdf allows"),
-    ("χ²", r#"roughdielectric <float name="alpha" value="0.2"/><float name="int_ior" value="1.01"/><float name="ext_ior" value="1"/> θi=91:"#, "from inside at grazing, samples land where pdf() is 0"),
 ];
 
 fn report(what: &str, failures: Vec<String>) {

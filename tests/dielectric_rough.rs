@@ -440,6 +440,207 @@ const MITSUBA: &[(&str, f32, f32, f64, (f64, f64), (f64, f64), u8, f64, f64)] = 
         0.0,
         0.0,
     ),
+    // Grazing incidence (θi = 80°–91°; wo from luz's sampler): GGX α = 1 with η = 4, Beckmann
+    // α = (0.01, 1), and Beckmann α = 0.2 with η = 1.01, where Mitsuba's f32 half vector is still
+    // accurate to 1e-4 (for the pairs where it is not, see the notes in roughdielectric.rs).
+    (
+        "ggx",
+        1.0,
+        1.0,
+        4.0,
+        (89.0, 40.107046),
+        (107.31805, 249.518191),
+        1,
+        4.3199443e-02,
+        4.4847098e-01,
+    ),
+    (
+        "ggx",
+        1.0,
+        1.0,
+        4.0,
+        (89.0, 40.107046),
+        (69.460233, 355.257739),
+        1,
+        8.3352489e-02,
+        5.6298655e-02,
+    ),
+    (
+        "ggx",
+        1.0,
+        1.0,
+        4.0,
+        (89.0, 40.107046),
+        (131.265531, 163.077249),
+        1,
+        5.7193553e-03,
+        7.5932428e-02,
+    ),
+    (
+        "ggx",
+        1.0,
+        1.0,
+        4.0,
+        (89.0, 40.107046),
+        (63.918385, 78.565998),
+        1,
+        7.8216517e-02,
+        5.6302246e-02,
+    ),
+    (
+        "beckmann",
+        0.01,
+        1.0,
+        1.5,
+        (80.0, 40.107046),
+        (117.48613, 235.144325),
+        1,
+        4.0446085e+01,
+        4.6864201e+01,
+    ),
+    (
+        "beckmann",
+        0.01,
+        1.0,
+        1.5,
+        (80.0, 40.107046),
+        (118.906724, 234.911224),
+        1,
+        2.2788770e+02,
+        2.7211768e+02,
+    ),
+    (
+        "beckmann",
+        0.01,
+        1.0,
+        1.5,
+        (80.0, 40.107046),
+        (49.626966, 168.794114),
+        1,
+        2.7438166e+00,
+        1.7773386e+00,
+    ),
+    (
+        "beckmann",
+        0.01,
+        1.0,
+        1.5,
+        (80.0, 40.107046),
+        (60.347561, 149.872789),
+        1,
+        3.1282641e+00,
+        1.5661842e+00,
+    ),
+    (
+        "beckmann",
+        0.01,
+        1.0,
+        1.5,
+        (89.0, 40.107046),
+        (111.181433, 236.494081),
+        1,
+        4.8354832e+01,
+        4.8618355e+01,
+    ),
+    (
+        "beckmann",
+        0.01,
+        1.0,
+        1.5,
+        (89.0, 40.107046),
+        (112.501778, 236.42625),
+        1,
+        2.7431996e+02,
+        2.8475696e+02,
+    ),
+    (
+        "beckmann",
+        0.01,
+        1.0,
+        1.5,
+        (89.0, 40.107046),
+        (49.680935, 175.347867),
+        1,
+        5.3123036e+00,
+        3.4372909e+00,
+    ),
+    (
+        "beckmann",
+        0.01,
+        1.0,
+        1.5,
+        (89.0, 40.107046),
+        (56.078589, 156.916101),
+        1,
+        4.3849583e+00,
+        2.4470489e+00,
+    ),
+    (
+        "beckmann",
+        0.2,
+        0.2,
+        1.01,
+        (89.9, 40.107046),
+        (92.574542, 219.417026),
+        1,
+        2.3294543e+03,
+        1.9366275e+02,
+    ),
+    (
+        "beckmann",
+        0.2,
+        0.2,
+        1.01,
+        (89.9, 40.107046),
+        (92.785175, 219.954864),
+        1,
+        1.2477007e+04,
+        1.0669852e+03,
+    ),
+    (
+        "beckmann",
+        0.2,
+        0.2,
+        1.01,
+        (89.9, 40.107046),
+        (87.527904, 219.925221),
+        1,
+        2.0096400e+02,
+        1.6153214e+01,
+    ),
+    (
+        "beckmann",
+        0.2,
+        0.2,
+        1.01,
+        (89.9, 40.107046),
+        (63.869232, 222.897341),
+        1,
+        1.0504919e-01,
+        4.6265915e-02,
+    ),
+    (
+        "beckmann",
+        0.2,
+        0.2,
+        1.01,
+        (91.0, 40.107046),
+        (95.376083, 219.81865),
+        1,
+        2.4340488e+02,
+        2.8067871e+01,
+    ),
+    (
+        "beckmann",
+        0.2,
+        0.2,
+        1.01,
+        (91.0, 40.107046),
+        (103.199911, 222.888827),
+        1,
+        4.2274612e+01,
+        9.7454338e+00,
+    ),
 ];
 
 fn mode(radiance: bool) -> BsdfContext {
@@ -452,6 +653,34 @@ fn mode(radiance: bool) -> BsdfContext {
     }
 }
 
+/// Smith's G1 of the Beckmann distribution at a = 1/(α tan θ): Walter et al.'s rational fit
+/// (2007, eq. 27), which Mitsuba uses in `eval` and `pdf`, and the exact 1/(1 + Λ) with
+/// Λ = (erf a − 1)/2 + e^{−a²}/(2a√π), erfc a = Q(½, a²).
+fn beckmann_g1_fit(a: f64) -> f64 {
+    if a >= 1.6 {
+        1.0
+    } else {
+        (3.535 * a + 2.181 * a * a) / (1.0 + 2.276 * a + 2.577 * a * a)
+    }
+}
+
+fn beckmann_g1_exact(a: f64) -> f64 {
+    let lambda =
+        -0.5 * gamma_q(0.5, a * a) + (-a * a).exp() / (2.0 * a * std::f64::consts::PI.sqrt());
+    1.0 / (1.0 + lambda)
+}
+
+/// a = 1/(α tan θ) of a direction, with α the roughness along its azimuth:
+/// α² tan²θ = ((α_u w_x)² + (α_v w_y)²)/w_z².
+fn beckmann_a(au: f64, av: f64, w: Vec3) -> f64 {
+    let w = w.as_dvec3();
+    w.z.abs() / ((au * w.x).powi(2) + (av * w.y).powi(2)).sqrt()
+}
+
+/// f matches Mitsuba's eval. The pdf matches Mitsuba's too, except that for Beckmann visible
+/// normals luz's is the density the normals are actually drawn with (by luz and by Mitsuba):
+/// Mitsuba's pdf has Walter's fit G1(wi) where the sampler's normalization is the exact G1, so
+/// it is compared with Mitsuba's × G1_exact/G1_fit (a 0.25 % correction for α = 0.5 at 60°).
 #[test]
 fn eval_and_pdf_match_mitsuba() {
     let sp = ShadingPoint::default();
@@ -461,6 +690,12 @@ fn eval_and_pdf_match_mitsuba() {
         let ctx = mode(radiance == 1);
         let f = b.eval(&ctx, &sp, wi, wo).x as f64;
         let p = b.pdf(&ctx, &sp, wi, wo) as f64;
+        let pdf_mi = if dist == "beckmann" {
+            let a = beckmann_a(au as f64, av as f64, wi);
+            pdf_mi * beckmann_g1_exact(a) / beckmann_g1_fit(a)
+        } else {
+            pdf_mi
+        };
         let close = |a: f64, m: f64| (a - m).abs() <= 2e-4 * m.abs() + 1e-12;
         assert!(
             close(f, f_mi) && close(p, pdf_mi),
@@ -600,15 +835,28 @@ fn energy_is_conserved_up_to_the_single_scattering_loss() {
     eprintln!(
         "single-scattering energy loss 1 − albedo (η = 1.5; wi at θ = 0°, 45°, 80° outside, 135° inside):"
     );
+    // Visible-normal sampling: each weight is G1(wo)·G1(wi)/G1_exact(wi) (× the colour, here
+    // 1): ≤ 1 for GGX; for Beckmann, whose G1 (Mitsuba's) is Walter's fit, ≤ the largest ratio
+    // of the fit to the exact G1, 1.0031.
+    let fit_excess = (0..=4000)
+        .map(|k| {
+            let a = 10f64.powf(-4.0 + 5.0 * k as f64 / 4000.0);
+            beckmann_g1_fit(a) / beckmann_g1_exact(a)
+        })
+        .fold(1.0, f64::max);
+    assert!(fit_excess > 1.003 && fit_excess < 1.0032, "{fit_excess}");
     for dist in ["ggx", "beckmann"] {
         let mut prev_mean_loss = -1.0;
+        let w_bound = if dist == "beckmann" { fit_excess } else { 1.0 };
         for &a in &alphas {
             let b = rough(dist, a, a, 1.5, true);
             let mut losses = Vec::new();
             for (k, &th) in angles.iter().enumerate() {
                 let (m, se, wmax) = albedo(&*b, dir(th, 30.0), 100_000, k as u64);
-                // Visible-normal sampling: each weight is G1(wo) ≤ 1 (× the colour, here 1).
-                assert!(wmax <= 1.0 + 1e-6, "{dist} α={a} θ={th}: weight {wmax}");
+                assert!(
+                    wmax as f64 <= w_bound + 1e-6,
+                    "{dist} α={a} θ={th}: weight {wmax}"
+                );
                 assert!(
                     m <= 1.0 + 4.0 * se + 1e-6,
                     "{dist} α={a} θ={th}: albedo {m} ± {se}"

@@ -197,8 +197,49 @@ impl MicrofacetDistribution {
         self.smith_g1(wi, m) * self.smith_g1(wo, m)
     }
 
+    /// Smith's 1/(1 + Λ(v)) with the exact Λ, in f64, without an orientation check: for
+    /// Beckmann Λ = (erf a − 1)/2 + e^{−a²}/(2a√π), a = 1/(α tan θ) (Walter et al. 2007, eq. 25
+    /// integrated; Heitz 2014, §5.1), where [`Self::lambda`] and [`Self::smith_g1`] use Walter's
+    /// rational fit as Mitsuba does (0.3 % off either way for a < 1.6). For GGX both are exact.
+    ///
+    /// This is the normalization of the visible normals [`Self::sample`] draws:
+    /// ∫ D(m) max(0, v·m) dm = cos θv (1 + Λ(v)) (Heitz 2014, eq. 17), so the density of the
+    /// samples is D(m)·max(0, wi·m)·`g1_exact(wi)`/cos θi. [`Self::pdf`], Mitsuba's, uses the fit
+    /// and integrates to 0.997–1.003.
+    pub fn g1_exact(&self, v: Vec3) -> f64 {
+        let (xy, z2) = self.projected_roughness(v);
+        if xy == 0.0 {
+            return 1.0;
+        }
+        match self.kind {
+            MicrofacetKind::Ggx => {
+                let t2 = xy as f64 / z2 as f64;
+                if !t2.is_finite() {
+                    return 0.0;
+                }
+                2.0 / (1.0 + (1.0 + t2).sqrt())
+            }
+            MicrofacetKind::Beckmann => {
+                let a = (z2 as f64 / xy as f64).sqrt();
+                if a == 0.0 {
+                    return 0.0;
+                }
+                // Beyond a = 6 Λ < e^{−36}: G1 = 1 to f64 precision.
+                if a > 6.0 {
+                    return 1.0;
+                }
+                // 1 + Λ = (1 + erf a)/2 + e^{−a²}/(2a√π), each term positive.
+                let one_plus_lambda =
+                    1.0 - 0.5 * erfc(a) + (-a * a).exp() * INV_SQRT_PI / (2.0 * a);
+                1.0 / one_plus_lambda
+            }
+        }
+    }
+
     /// Density of `sample(wi, ·)` at `m`, per unit solid angle of m: with visible normals
     /// D_wi(m) = G1(wi, m)·max(0, wi·m)·D(m)/cos θi (Heitz 2014, eq. 38), else D(m)·cos θm.
+    /// As in Mitsuba, G1 is [`Self::smith_g1`]: for Beckmann its rational fit makes this differ
+    /// from the exact density by up to 0.3 % (see [`Self::g1_exact`]).
     pub fn pdf(&self, wi: Vec3, m: Vec3) -> f32 {
         if self.sample_visible {
             if !(wi.z > 0.0) {
@@ -656,6 +697,41 @@ pub(crate) mod tests {
                 assert!((total - 1.0).abs() < tol, "{d:?} θ={th}: ∫pdf = {total}");
             }
         }
+    }
+
+    /// `g1_exact` is 1/(1 + Λ) for the exact Λ (both kinds), and it normalizes the visible
+    /// normals: ∫ D(m) max(0, wi·m) dm · g1_exact(wi)/cos θi = 1 to the quadrature's 1e-3, also
+    /// where Walter's fit (in `pdf`) is 0.3 % off.
+    #[test]
+    fn g1_exact_normalizes_the_visible_normals() {
+        let mut rng = Sampler::new(9, 4);
+        for d in configs(true) {
+            for _ in 0..300 {
+                let v = luz_core::sampling::square_to_cosine_hemisphere(rng.next_2d());
+                let (xy, z2) = d.projected_roughness(v);
+                let exact = match d.kind {
+                    MicrofacetKind::Ggx => 1.0 / (1.0 + d.lambda(v) as f64),
+                    MicrofacetKind::Beckmann if xy > 0.0 => {
+                        1.0 / (1.0 + beckmann_lambda_exact((z2 as f64 / xy as f64).sqrt()))
+                    }
+                    MicrofacetKind::Beckmann => 1.0,
+                };
+                let g = d.g1_exact(v);
+                assert!((g / exact - 1.0).abs() < 1e-6, "{d:?} {v}: {g} vs {exact}");
+            }
+            for (th, ph) in [(30.0, 10.0), (75.0, 45.0), (89.0, 200.0)] {
+                let wi = dir(th, ph);
+                let total = integrate_hemisphere(alpha_ref(&d), 800, 256, |m| {
+                    d.d(m) as f64 * wi.dot(m).max(0.0) as f64 * d.g1_exact(wi) / wi.z as f64
+                });
+                assert!((total - 1.0).abs() < 1e-3, "{d:?} θ={th}: ∫ = {total}");
+            }
+        }
+        // The two agree where the fit is exact by construction, and differ where it is not.
+        let d = MicrofacetDistribution::new(MicrofacetKind::Beckmann, 0.2, 0.2, true);
+        let wi = dir(89.0, 0.0);
+        let ratio = d.smith_g1(wi, Vec3::Z) as f64 / d.g1_exact(wi);
+        assert!(ratio > 1.002 && ratio < 1.0031, "{ratio}");
     }
 
     /// Wilson–Hilferty: P(χ²_k ≥ x) through the normal approximation of (χ²/k)^{1/3}, accurate

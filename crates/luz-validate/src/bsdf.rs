@@ -15,7 +15,7 @@ use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfSample, ShadingPoint};
 use luz_core::rng::Sampler;
 use luz_core::sampling::square_to_uniform_sphere;
-use statrs::distribution::{ChiSquared, ContinuousCDF};
+use statrs::distribution::{ChiSquared, ContinuousCDF, DiscreteCDF, Poisson};
 
 /// The names of every registered BSDF (`luz_bsdfs::REGISTRY`).
 pub fn registered_names() -> Vec<&'static str> {
@@ -324,10 +324,29 @@ impl Quad<'_> {
 
     /// ∫ pdf over a cell: Gauss–Legendre, subdivided where four children disagree with their
     /// parent or where the pilot samples in the cell disagree with the integral (a lobe narrower
-    /// than the quadrature nodes is found through the samples that land in it). Refining only
-    /// improves the quadrature; the integrand stays `pdf()`.
+    /// than the quadrature nodes is found through the samples that land in it). Cells along the
+    /// horizon are graded towards it first (see [`HORIZON_STRIP`]). Refining only improves the
+    /// quadrature; the integrand stays `pdf()`.
     fn cell(&self, b: [f64; 4], coarse: f64, pilot: &[(f64, f64)], depth: u32) -> f64 {
         let [u0, u1, p0, p1] = b;
+        let inside = |k: &[f64; 4]| -> Vec<(f64, f64)> {
+            pilot
+                .iter()
+                .copied()
+                .filter(|&(u, p)| u >= k[0] && u < k[1] && p >= k[2] && p < k[3])
+                .collect()
+        };
+        let on_horizon = |p: f64| (p.abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-12;
+        if (on_horizon(p0) || on_horizon(p1)) && p1 - p0 > HORIZON_STRIP {
+            // Halve in φ only: the half on the horizon is graded further, the other half is an
+            // ordinary cell.
+            let pm = 0.5 * (p0 + p1);
+            let (lo, hi) = ([u0, u1, p0, pm], [u0, u1, pm, p1]);
+            return [lo, hi]
+                .iter()
+                .map(|k| self.cell(*k, self.gauss(k[0], k[1], k[2], k[3]), &inside(k), depth))
+                .sum();
+        }
         let (um, pm) = (0.5 * (u0 + u1), 0.5 * (p0 + p1));
         let kids = [
             [u0, um, p0, pm],
@@ -343,23 +362,41 @@ impl Quad<'_> {
         if depth >= self.max_depth {
             return fine;
         }
-        let frac = pilot.len() as f64 / self.pilot_n;
-        let sigma = (frac.max(1.0 / self.pilot_n) / self.pilot_n).sqrt();
-        let disagree_pilot = !pilot.is_empty() && (fine - frac).abs() > 4.0 * sigma;
+        // Pilot counts against the quadrature: off by more than 4σ, or more samples than a
+        // Poisson count of mean λ = N·∫ gives with probability 1e-4 (a handful of samples where
+        // the nodes found almost nothing).
+        let k = pilot.len() as f64;
+        let lambda = fine.max(0.0) * self.pilot_n;
+        let disagree_pilot = !pilot.is_empty()
+            && ((lambda - k).abs() > 4.0 * k.max(1.0).sqrt()
+                || (k > lambda && poisson_at_least(pilot.len() as u64, lambda) < 1e-4));
         if (fine - coarse).abs() <= 1e-6 && !disagree_pilot {
             return fine;
         }
         let mut total = 0.0;
         for (k, e) in kids.iter().zip(ests) {
-            let inside: Vec<(f64, f64)> = pilot
-                .iter()
-                .copied()
-                .filter(|&(u, p)| u >= k[0] && u < k[1] && p >= k[2] && p < k[3])
-                .collect();
-            total += self.cell(*k, e, &inside, depth + 1);
+            total += self.cell(*k, e, &inside(k), depth + 1);
         }
         total
     }
+}
+
+/// Width (radians of φ) down to which cells along the horizon are halved towards it before the
+/// adaptive rule applies. Near grazing incidence a pdf can change within cos θi/η of the horizon
+/// (refraction needs its microfacet above the horizon; transmission leaves in a thin strip):
+/// features the Gauss nodes, 3.5 % of a cell away from its edge, would step over, with children
+/// that agree with their parent.
+const HORIZON_STRIP: f64 = 1e-6;
+
+/// P(X ≥ k) for X ~ Poisson(λ).
+fn poisson_at_least(k: u64, lambda: f64) -> f64 {
+    if k == 0 {
+        return 1.0;
+    }
+    if !(lambda > 0.0) {
+        return 0.0;
+    }
+    Poisson::new(lambda).map_or(0.0, |d| d.sf(k - 1))
 }
 
 fn cell_index(u: f64, phi: f64, nu: usize, np: usize) -> usize {
@@ -688,6 +725,105 @@ mod tests {
         };
         let w = weight_consistency(&b, &[direction(20.0, 0.0)], 1000, 2);
         assert!((w.worst_weight - 0.01).abs() < 1e-4, "{w:?}");
+    }
+
+    /// A test density on the sphere: probability `q` uniform in the band of directions at
+    /// angle θ₀ ± (about) ε/sin θ₀ from `axis` (|w·axis − cos θ₀| < ε), the rest uniform on the
+    /// lower hemisphere below z = −`gap` (nothing in the strip just under the horizon).
+    struct BandAndCap {
+        q: f32,
+        axis: Vec3,
+        cos0: f32,
+        eps: f32,
+        gap: f32,
+    }
+
+    impl Bsdf for BandAndCap {
+        fn flags(&self) -> BsdfFlags {
+            BsdfFlags::GLOSSY_REFLECTION | BsdfFlags::GLOSSY_TRANSMISSION
+        }
+        fn eval(&self, c: &BsdfContext, s: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
+            Rgb::splat(self.pdf(c, s, wi, wo) / wo.z.abs().max(1e-7))
+        }
+        fn pdf(&self, _: &BsdfContext, _: &ShadingPoint, _: Vec3, wo: Vec3) -> f32 {
+            let tau = std::f32::consts::TAU;
+            let band = if (wo.dot(self.axis) - self.cos0).abs() < self.eps {
+                self.q / (2.0 * tau * self.eps)
+            } else {
+                0.0
+            };
+            let cap = if wo.z < -self.gap {
+                (1.0 - self.q) / (tau * (1.0 - self.gap))
+            } else {
+                0.0
+            };
+            band + cap
+        }
+        fn sample(
+            &self,
+            c: &BsdfContext,
+            s: &ShadingPoint,
+            wi: Vec3,
+            u1: f32,
+            u: Vec2,
+        ) -> Option<BsdfSample> {
+            let (sp, cp) = (std::f32::consts::TAU * u.y).sin_cos();
+            let wo = if u1 < self.q {
+                let z = self.cos0 + self.eps * (2.0 * u.x - 1.0);
+                let r = (1.0 - z * z).max(0.0).sqrt();
+                let (t, b) = self.axis.any_orthonormal_pair();
+                t * (r * cp) + b * (r * sp) + self.axis * z
+            } else {
+                let z = -self.gap - (1.0 - self.gap) * u.x;
+                let r = (1.0 - z * z).max(0.0).sqrt();
+                Vec3::new(r * cp, r * sp, z)
+            };
+            let pdf = self.pdf(c, s, wi, wo);
+            (pdf > 0.0).then_some(BsdfSample {
+                wo,
+                weight: Rgb::ONE,
+                pdf,
+                eta: 1.0,
+                lobe: BsdfFlags::GLOSSY_REFLECTION,
+            })
+        }
+    }
+
+    /// A pdf that is zero in a strip 0.004 deep under the horizon (as a refraction lobe at
+    /// grazing incidence, whose microfacets would have to face down there): the Gauss nodes of
+    /// the cells along the horizon step over the strip, and their children agree with them; the
+    /// cells graded towards the horizon find it.
+    #[test]
+    fn a_gap_along_the_horizon_is_integrated() {
+        let b = BandAndCap {
+            q: 0.0,
+            axis: Vec3::Z,
+            cos0: 0.5,
+            eps: 0.01,
+            gap: 0.004,
+        };
+        let c = chi2_test(&b, direction(89.0, 0.4), 11, &Chi2Params::default());
+        assert!((c.pdf_integral - 1.0).abs() < 3e-4, "{c:?}");
+        assert!(c.p_value > 0.01, "{c:?}");
+    }
+
+    /// A faint narrow band (0.2 % of the samples, 0.006 rad wide) across the upper hemisphere,
+    /// as the edge of an anisotropic lobe: a handful of samples per cell, where the nodes see
+    /// nothing, too few for a 4σ disagreement. The Poisson test of the pilot counts finds it.
+    #[test]
+    fn a_faint_narrow_band_is_integrated() {
+        let b = BandAndCap {
+            q: 0.002,
+            axis: Vec3::new(0.34, 0.0, 0.94).normalize(),
+            cos0: 0.77,
+            eps: 0.003,
+            gap: 0.0,
+        };
+        for (seed, theta) in [(21, 30.0), (22, 70.0)] {
+            let c = chi2_test(&b, direction(theta, 0.4), seed, &Chi2Params::default());
+            assert!((c.pdf_integral - 1.0).abs() < 2e-4, "{c:?}");
+            assert!(c.p_value > 0.01, "θ = {theta}: {c:?}");
+        }
     }
 
     #[test]
