@@ -254,8 +254,17 @@ fn every_scene_with_a_reference_matches_mitsuba() {
             json_field(&t, "scene").map(PathBuf::from)
         })
         .collect();
+    // Fragments that other scenes <include> are not scenes of their own.
+    let included: Vec<PathBuf> = scenes
+        .iter()
+        .flat_map(|s| luz_validate::scene_files_used(&root().join(s)).unwrap_or_default())
+        .collect();
     for s in &scenes {
-        if !covered.contains(s) {
+        let fragment = root()
+            .join(s)
+            .canonicalize()
+            .is_ok_and(|p| included.contains(&p));
+        if !covered.contains(s) && !fragment {
             eprintln!(
                 "note: {} has no Mitsuba reference (make one with validation/.venv/bin/python validation/reference.py {} --spp 1024)",
                 s.display(),

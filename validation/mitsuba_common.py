@@ -101,20 +101,46 @@ def available_variants():
     return variants
 
 
-def referenced_files(xml_path):
-    """Return the files a scene references: `value` of every <string name="filename">.
+def referenced_files(xml_path, _paths=(), _seen=None):
+    """Return the files a scene uses: `value` of every <string name="filename">, the `filename`
+    of every <include> and <spectrum>, and recursively what included files use.
 
-    Paths are resolved relative to the XML's directory and returned in document
-    order, deduplicated.
+    A name is resolved like Mitsuba resolves it: relative to the XML's directory, else in the
+    folders of the scene's <path> elements; a file found nowhere is listed at the first place.
+    Returned in document order (an included file's own files right after it), deduplicated.
     """
-    xml_path = Path(xml_path)
+    xml_path = Path(xml_path).resolve()
+    seen = set() if _seen is None else _seen
+    seen.add(xml_path)
     root = ET.parse(xml_path).getroot()
+    base = xml_path.parent
+    paths = list(_paths) + [(base / el.get("value")).resolve()
+                            for el in root.iter("path") if el.get("value") is not None]
     files = []
-    for el in root.iter("string"):
-        if el.get("name") == "filename" and el.get("value") is not None:
-            p = (xml_path.parent / el.get("value")).resolve()
-            if p not in files:
-                files.append(p)
+
+    def resolve(name):
+        for d in [base] + paths:
+            p = (d / name).resolve()
+            if p.exists():
+                return p
+        return (base / name).resolve()
+
+    for el in root.iter():
+        if el.tag == "string" and el.get("name") == "filename":
+            name = el.get("value")
+        elif el.tag in ("include", "spectrum"):
+            name = el.get("filename")
+        else:
+            name = None
+        if name is None:
+            continue
+        p = resolve(name)
+        if p not in files:
+            files.append(p)
+        if el.tag == "include" and p.is_file() and p not in seen:
+            for q in referenced_files(p, paths, seen):
+                if q not in files:
+                    files.append(q)
     return files
 
 
@@ -130,9 +156,13 @@ def plugin_names():
 
 
 def uses_plugins(xml_path):
-    """Whether the scene has a <bsdf> whose type Mitsuba gets from mitsuba_plugins.py."""
+    """Whether the scene (or a file it includes) has a <bsdf> whose type Mitsuba gets from
+    mitsuba_plugins.py."""
     names = set(plugin_names())
-    return any(el.get("type") in names for el in ET.parse(xml_path).getroot().iter("bsdf"))
+    xmls = [Path(xml_path)] + [p for p in referenced_files(xml_path)
+                               if p.suffix == ".xml" and p.is_file()]
+    return any(el.get("type") in names
+               for x in xmls for el in ET.parse(x).getroot().iter("bsdf"))
 
 
 def scene_hash(xml_path):

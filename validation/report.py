@@ -493,7 +493,11 @@ def main(argv=None):
 
     t0 = time.perf_counter()
     subprocess.run(["cargo", "build", "--release", "-q", "-p", "luz-cli"], cwd=ROOT, check=True)
-    scenes = sorted(p.relative_to(ROOT).as_posix() for p in (ROOT / "scenes").rglob("*.xml"))
+    from mitsuba_common import referenced_files
+    all_xml = sorted((ROOT / "scenes").rglob("*.xml"))
+    # Fragments that other scenes <include> are not scenes of their own.
+    included = {q for p in all_xml for q in referenced_files(p) if q.suffix == ".xml"}
+    scenes = [p.relative_to(ROOT).as_posix() for p in all_xml if p.resolve() not in included]
     if args.scenes:
         scenes = [s for s in scenes if any(k in s for k in args.scenes)]
     if args.existing_only:

@@ -222,43 +222,127 @@ pub fn scene_hash(xml: &Path) -> Result<String, String> {
 pub fn scene_hash_with_plugins(xml: &Path, plugins_py: &Path) -> Result<String, String> {
     use sha2::{Digest, Sha256};
     let bytes = std::fs::read(xml).map_err(|e| format!("cannot read '{}': {e}", xml.display()))?;
-    let text = String::from_utf8_lossy(&bytes).into_owned();
-    let doc = roxmltree::Document::parse(&text).map_err(|e| e.to_string())?;
-    let dir = xml.parent().unwrap_or(Path::new("."));
     let mut h = Sha256::new();
     h.update(&bytes);
-    let mut seen = Vec::new();
-    for n in doc
-        .descendants()
-        .filter(|n| n.has_tag_name("string") && n.attribute("name") == Some("filename"))
-    {
-        let Some(v) = n.attribute("value") else {
-            continue;
-        };
-        let p = dir.join(v);
-        let key = p.canonicalize().unwrap_or(p.clone());
-        if seen.contains(&key) {
-            continue;
-        }
-        seen.push(key);
+    let mut files = Vec::new();
+    referenced_files(xml, &[], &mut vec![absolute(xml)], &mut files)?;
+    for p in &files {
         h.update(b"\0file\0");
-        match std::fs::read(&p) {
+        match std::fs::read(p) {
             Ok(b) => h.update(&b),
             Err(_) => h.update(b"\0missing\0"),
         }
     }
     let plugins = std::fs::read(plugins_py).unwrap_or_default();
     let names = mitsuba_plugin_names(&String::from_utf8_lossy(&plugins));
-    let uses_plugin = doc.descendants().any(|n| {
-        n.has_tag_name("bsdf")
-            && n.attribute("type")
-                .is_some_and(|t| names.iter().any(|x| x == t))
-    });
+    let mut xmls = vec![xml.to_path_buf()];
+    xmls.extend(
+        files
+            .iter()
+            .filter(|p| p.extension().is_some_and(|e| e == "xml") && p.is_file())
+            .cloned(),
+    );
+    let mut uses_plugin = false;
+    for x in &xmls {
+        let text = std::fs::read_to_string(x).map_err(|e| format!("'{}': {e}", x.display()))?;
+        let doc = roxmltree::Document::parse(&text).map_err(|e| e.to_string())?;
+        uses_plugin |= doc.descendants().any(|n| {
+            n.has_tag_name("bsdf")
+                && n.attribute("type")
+                    .is_some_and(|t| names.iter().any(|x| x == t))
+        });
+    }
     if uses_plugin {
         h.update(b"\0plugins\0");
         h.update(&plugins);
     }
     Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// The files a scene uses (see [`scene_hash`]): meshes, images, spectra, included XML files and
+/// theirs, as absolute paths in document order.
+pub fn scene_files_used(xml: &Path) -> Result<Vec<std::path::PathBuf>, String> {
+    let mut files = Vec::new();
+    referenced_files(xml, &[], &mut vec![absolute(xml)], &mut files)?;
+    Ok(files)
+}
+
+/// `p` made absolute and normalized (symlinks resolved where it exists), as Python's
+/// `Path.resolve()` does.
+fn absolute(p: &Path) -> std::path::PathBuf {
+    if let Ok(c) = p.canonicalize() {
+        return c;
+    }
+    let p = if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        std::env::current_dir().unwrap_or_default().join(p)
+    };
+    let mut out = std::path::PathBuf::new();
+    for c in p.components() {
+        match c {
+            std::path::Component::ParentDir => {
+                out.pop();
+            }
+            std::path::Component::CurDir => {}
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// The files a scene uses, as `validation/mitsuba_common.py::referenced_files` lists them: the
+/// `value` of every `<string name="filename">`, the `filename` of every `<include>` and
+/// `<spectrum>` (resolved next to the XML, else in the folders of its `<path>` elements), and
+/// recursively what included files use; in document order, deduplicated.
+fn referenced_files(
+    xml: &Path,
+    paths: &[std::path::PathBuf],
+    seen: &mut Vec<std::path::PathBuf>,
+    files: &mut Vec<std::path::PathBuf>,
+) -> Result<(), String> {
+    let text = std::fs::read_to_string(xml).map_err(|e| format!("'{}': {e}", xml.display()))?;
+    let doc = roxmltree::Document::parse(&text).map_err(|e| e.to_string())?;
+    let base = absolute(xml.parent().unwrap_or(Path::new(".")));
+    let mut paths = paths.to_vec();
+    paths.extend(
+        doc.descendants()
+            .filter(|n| n.has_tag_name("path"))
+            .filter_map(|n| n.attribute("value"))
+            .map(|v| absolute(&base.join(v))),
+    );
+    let resolve = |name: &str| {
+        std::iter::once(&base)
+            .chain(&paths)
+            .map(|d| absolute(&d.join(name)))
+            .find(|p| p.exists())
+            .unwrap_or_else(|| absolute(&base.join(name)))
+    };
+    for n in doc.descendants().filter(|n| n.is_element()) {
+        let name = match n.tag_name().name() {
+            "string" if n.attribute("name") == Some("filename") => n.attribute("value"),
+            "include" | "spectrum" => n.attribute("filename"),
+            _ => None,
+        };
+        let Some(name) = name else {
+            continue;
+        };
+        let p = resolve(name);
+        if !files.contains(&p) {
+            files.push(p.clone());
+        }
+        if n.has_tag_name("include") && p.is_file() && !seen.contains(&p) {
+            seen.push(p.clone());
+            let mut sub = Vec::new();
+            referenced_files(&p, &paths, seen, &mut sub)?;
+            for q in sub {
+                if !files.contains(&q) {
+                    files.push(q);
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -391,5 +475,38 @@ mod tests {
             mitsuba_plugin_names(&real),
             ["phong", "blinn", "ward", "cooktorrance"]
         );
+    }
+
+    #[test]
+    fn included_files_and_spectra_found_through_path_enter_the_hash() {
+        let dir = std::env::temp_dir().join(format!("luz-hash-inc-{}", std::process::id()));
+        let sub = dir.join("parts");
+        std::fs::create_dir_all(&sub).unwrap();
+        let main = dir.join("main.xml");
+        std::fs::write(
+            &main,
+            r#"<scene version="3.0.0"><path value="parts"/><include filename="parts/a.xml"/></scene>"#,
+        )
+        .unwrap();
+        let part = |spd_in_a: &str| {
+            std::fs::write(
+                sub.join("a.xml"),
+                format!(
+                    r#"<scene version="3.0.0"><bsdf type="diffuse"><spectrum name="reflectance" filename="{spd_in_a}"/></bsdf></scene>"#
+                ),
+            )
+            .unwrap();
+        };
+        let py = dir.join("none.py");
+        let hash = || scene_hash_with_plugins(&main, &py).unwrap();
+        part("c.spd");
+        std::fs::write(sub.join("c.spd"), "400 0.5\n700 0.5\n").unwrap();
+        let h0 = hash();
+        std::fs::write(sub.join("c.spd"), "400 0.5\n700 0.6\n").unwrap();
+        let h1 = hash();
+        assert_ne!(h0, h1, "a spectrum file of an included file");
+        part("c.spd ");
+        assert_ne!(hash(), h1, "the included file itself");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
