@@ -64,6 +64,10 @@ fn a_micrometre_scene_is_intersected_like_a_metre_one() {
         let inside = Ray::new(r.at(first.t) + 1e-9 * r.d, r.d);
         let second = loaded.scene.intersect(&inside).expect("bottom face");
         let across = 1e-7 / -r.d.z - 1e-9;
-        assert!((second.t - across).abs() < 2e-9, "t = {} vs {across}", second.t);
+        assert!(
+            (second.t - across).abs() < 2e-9,
+            "t = {} vs {across}",
+            second.t
+        );
     }
 }
