@@ -6,6 +6,9 @@ envmap.exr   64×32 lat-long environment: a colour per quarter of u (red, green,
 texture.png  32×32 sRGB picture: a 4×4 checker of distinct colours with a white texel row at the
              top (row 0) and a black column on the left (column 0), so flips show.
 emission.png 16×8 sRGB picture for an area light's radiance: a horizontal ramp, red to blue.
+roughness.png 16×8 8-bit grey picture for a roughness (rough-texture.xml): stripes of 2 columns
+             alternating between stored values 40 and 170 (sRGB-decoded, as Mitsuba reads an
+             8-bit bitmap unless `raw`: 0.021 and 0.402), each row 6 higher than the one above.
 """
 
 from pathlib import Path
@@ -48,6 +51,15 @@ def emission():
     return img
 
 
+def roughness():
+    w, h = 16, 8
+    img = np.zeros((h, w, 1), np.uint8)
+    for y in range(h):
+        for x in range(w):
+            img[y, x, 0] = (40 if (x // 2) % 2 == 0 else 170) + 6 * y
+    return img
+
+
 def to_srgb8(img):
     a = np.clip(img, 0.0, 1.0)
     # Values given as sRGB-encoded already: quantize only.
@@ -60,6 +72,7 @@ def main():
     mi.Bitmap(envmap()).write(str(HERE / "envmap.exr"))
     for name, img in [("texture.png", texture()), ("emission.png", emission())]:
         mi.Bitmap(to_srgb8(img), pixel_format=mi.Bitmap.PixelFormat.RGB).write(str(HERE / name))
+    mi.Bitmap(roughness(), pixel_format=mi.Bitmap.PixelFormat.Y).write(str(HERE / "roughness.png"))
 
 
 if __name__ == "__main__":

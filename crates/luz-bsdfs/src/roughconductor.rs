@@ -5,8 +5,8 @@
 //! | parameter              | type              | default    | meaning                                 |
 //! |------------------------|-------------------|------------|-----------------------------------------|
 //! | `distribution`         | string            | `beckmann` | `beckmann` or `ggx`                     |
-//! | `alpha`                | float             | 0.1        | isotropic roughness                      |
-//! | `alpha_u`, `alpha_v`   | float             | —          | anisotropic roughness (both, not with `alpha`) |
+//! | `alpha`                | float or texture  | 0.1        | isotropic roughness                      |
+//! | `alpha_u`, `alpha_v`   | float or texture  | —          | anisotropic roughness (both, not with `alpha`) |
 //! | `sample_visible`       | boolean           | true       | sample visible normals                   |
 //! | `material`             | string            | `none`     | measured metal by name; `none` is η = 0, k = 1 (a perfect mirror) |
 //! | `eta`, `k`             | rgb/float         | 0, 1       | complex index of refraction; not with `material` |
@@ -15,6 +15,12 @@
 //! The microfacet parameters are [`crate::microfacet`]'s, the index ones [`crate::conductor`]'s.
 //! One-sided, as Mitsuba's: zero unless both directions are above the surface.
 //!
+//! A roughness texture (`bitmap`, `checkerboard`, nested or by `<ref>`) is read with
+//! [`Texture::eval_1`] at the shading point's uv in `eval`, `pdf` and `sample`, and clamped to
+//! [`MIN_ALPHA`] there, as Mitsuba 3 does (`MicrofacetDistribution(m_type,
+//! m_alpha_u->eval_1(si), …)`); plain numbers are read once, so a constant roughness costs
+//! nothing per lookup.
+//!
 //! ```xml
 //! <bsdf type="roughconductor">
 //!     <string name="material" value="Cu"/>
@@ -22,10 +28,19 @@
 //!     <float name="alpha" value="0.2"/>
 //! </bsdf>
 //! ```
+//!
+//! ```xml
+//! <bsdf type="roughconductor">
+//!     <texture type="checkerboard" name="alpha">
+//!         <float name="color0" value="0.02"/>
+//!         <float name="color1" value="0.4"/>
+//!     </texture>
+//! </bsdf>
+//! ```
 
 use crate::conductor::{read_ior, read_specular_reflectance};
 use crate::fresnel::fresnel_conductor;
-use crate::microfacet::MicrofacetDistribution;
+use crate::microfacet::{MIN_ALPHA, MicrofacetDistribution, MicrofacetKind};
 use glam::{Vec2, Vec3};
 use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
@@ -34,18 +49,132 @@ use luz_core::texture::Texture;
 use std::sync::Arc;
 
 pub struct RoughConductor {
+    /// The distribution; with a roughness texture, its kind and sampling only (the roughness is
+    /// looked up per shading point).
     pub distribution: MicrofacetDistribution,
+    pub roughness: Roughness,
     pub eta: Rgb,
     pub k: Rgb,
     pub specular_reflectance: Arc<dyn Texture>,
 }
 
+/// Where a microfacet model's roughness comes from.
+#[derive(Clone)]
+pub enum Roughness {
+    /// The distribution's own α (plain `<float>`s): no lookups.
+    Constant,
+    /// `alpha` as a texture: α_u = α_v = eval_1(uv), one lookup.
+    Isotropic(Arc<dyn Texture>),
+    /// `alpha_u` and `alpha_v`, at least one a texture.
+    Anisotropic(Arc<dyn Texture>, Arc<dyn Texture>),
+}
+
+impl Roughness {
+    /// The distribution at `sp`: `base` itself for a constant roughness, else `base`'s kind and
+    /// sampling with the looked-up roughness (clamped to [`MIN_ALPHA`], NaN included, by
+    /// [`MicrofacetDistribution::new`]).
+    #[inline]
+    pub fn at(&self, base: &MicrofacetDistribution, sp: &ShadingPoint) -> MicrofacetDistribution {
+        match self {
+            Roughness::Constant => *base,
+            Roughness::Isotropic(a) => {
+                let a = a.eval_1(sp.uv);
+                MicrofacetDistribution::new(base.kind, a, a, base.sample_visible)
+            }
+            Roughness::Anisotropic(u, v) => MicrofacetDistribution::new(
+                base.kind,
+                u.eval_1(sp.uv),
+                v.eval_1(sp.uv),
+                base.sample_visible,
+            ),
+        }
+    }
+}
+
+const ALPHAS: [&str; 3] = ["alpha", "alpha_u", "alpha_v"];
+
+/// Reads `distribution`, `alpha` or `alpha_u` + `alpha_v` (floats or textures) and
+/// `sample_visible`. Without a texture this is exactly [`MicrofacetDistribution::from_props`];
+/// with one, the same names, defaults and errors, the kind and sampling going into the returned
+/// distribution (its α is then a placeholder, the textures' mean) and the textures into the
+/// [`Roughness`]. For the microfacet models whose roughness Mitsuba 3 lets vary.
+pub(crate) fn read_roughness(props: &mut Props) -> Result<(MicrofacetDistribution, Roughness)> {
+    // Type errors first, so that they name what the parameters take here.
+    for name in ALPHAS {
+        props.float_texture_opt(name)?;
+    }
+    if !ALPHAS.iter().any(|n| props.is_texture(n)) {
+        return Ok((
+            MicrofacetDistribution::from_props(props)?,
+            Roughness::Constant,
+        ));
+    }
+    let name = props.string("distribution", "beckmann")?.to_lowercase();
+    let kind = match name.as_str() {
+        "beckmann" => MicrofacetKind::Beckmann,
+        "ggx" => MicrofacetKind::Ggx,
+        _ => {
+            return Err(props.error(
+                "distribution",
+                format!("'{name}' is not supported; expected one of: beckmann, ggx"),
+            ));
+        }
+    };
+    let sample_visible = props.bool("sample_visible", true)?;
+    let (has_u, has_v) = (props.has("alpha_u"), props.has("alpha_v"));
+    let roughness = if has_u || has_v {
+        if !(has_u && has_v) {
+            let given = if has_u { "alpha_u" } else { "alpha_v" };
+            return Err(props.error(given, "'alpha_u' and 'alpha_v' must be given together"));
+        }
+        if props.has("alpha") {
+            return Err(props.error(
+                "alpha",
+                "give either 'alpha' or 'alpha_u' and 'alpha_v', not both",
+            ));
+        }
+        Roughness::Anisotropic(
+            read_alpha_texture(props, "alpha_u")?,
+            read_alpha_texture(props, "alpha_v")?,
+        )
+    } else {
+        Roughness::Isotropic(read_alpha_texture(props, "alpha")?)
+    };
+    let mean = |t: &Arc<dyn Texture>| luz_core::luminance(t.mean());
+    let (au, av) = match &roughness {
+        Roughness::Isotropic(a) => (mean(a), mean(a)),
+        Roughness::Anisotropic(u, v) => (mean(u), mean(v)),
+        Roughness::Constant => unreachable!("a texture was given"),
+    };
+    let base = MicrofacetDistribution::new(kind, au, av, sample_visible);
+    Ok((base, roughness))
+}
+
+/// A roughness texture; a plain number among them is checked as a float roughness is.
+fn read_alpha_texture(props: &mut Props, name: &str) -> Result<Arc<dyn Texture>> {
+    let t = props.float_texture(name, 0.1)?;
+    if let Some(c) = t.constant() {
+        let a = c.x;
+        if !(a >= 0.0) {
+            return Err(props.error(name, format!("roughness must be non-negative, got {a}")));
+        }
+        if a < MIN_ALPHA {
+            props.warn(format!(
+                "'{name}' = {a} is clamped to {MIN_ALPHA}, as in Mitsuba; use the smooth model \
+                 for a perfect mirror"
+            ));
+        }
+    }
+    Ok(t)
+}
+
 pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
-    let distribution = MicrofacetDistribution::from_props(props)?;
+    let (distribution, roughness) = read_roughness(props)?;
     let (eta, k) = read_ior(props)?;
     let specular_reflectance = read_specular_reflectance(props)?;
     Ok(Arc::new(RoughConductor {
         distribution,
+        roughness,
         eta,
         k,
         specular_reflectance,
@@ -55,6 +184,11 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
 impl RoughConductor {
     fn fresnel(&self, sp: &ShadingPoint, cos_i: f32) -> Rgb {
         fresnel_conductor(cos_i, self.eta, self.k) * self.specular_reflectance.eval(sp.uv)
+    }
+
+    #[inline]
+    fn distribution_at(&self, sp: &ShadingPoint) -> MicrofacetDistribution {
+        self.roughness.at(&self.distribution, sp)
     }
 }
 
@@ -67,13 +201,14 @@ impl Bsdf for RoughConductor {
         if !(wi.z > 0.0 && wo.z > 0.0) {
             return Rgb::ZERO;
         }
+        let distribution = self.distribution_at(sp);
         let m = (wi + wo).normalize_or_zero();
-        let d = self.distribution.d(m);
+        let d = distribution.d(m);
         if d == 0.0 {
             return Rgb::ZERO;
         }
-        let g1i = self.distribution.smith_g1(wi, m);
-        let g1o = self.distribution.smith_g1(wo, m);
+        let g1i = distribution.smith_g1(wi, m);
+        let g1o = distribution.smith_g1(wo, m);
         if g1i == 0.0 || g1o == 0.0 {
             return Rgb::ZERO;
         }
@@ -85,7 +220,7 @@ impl Bsdf for RoughConductor {
         self.fresnel(sp, wi.dot(m)) * v
     }
 
-    fn pdf(&self, _: &BsdfContext, _: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
+    fn pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
         if !(wi.z > 0.0 && wo.z > 0.0) {
             return 0.0;
         }
@@ -95,7 +230,7 @@ impl Bsdf for RoughConductor {
             return 0.0;
         }
         // Jacobian of the reflection m → wo: dωm/dωo = 1/(4 wo·m) (Walter et al. 2007, eq. 14).
-        let p = self.distribution.pdf(wi, m) / (4.0 * dot_o);
+        let p = self.distribution_at(sp).pdf(wi, m) / (4.0 * dot_o);
         if p.is_finite() { p } else { 0.0 }
     }
 
@@ -110,7 +245,8 @@ impl Bsdf for RoughConductor {
         if !(wi.z > 0.0) {
             return None;
         }
-        let (m0, pdf_m) = self.distribution.sample(wi, u2);
+        let distribution = self.distribution_at(sp);
+        let (m0, pdf_m) = distribution.sample(wi, u2);
         if !(pdf_m > 0.0) {
             return None;
         }
@@ -125,13 +261,13 @@ impl Bsdf for RoughConductor {
         if !(dot_i > 0.0 && dot_o > 0.0) {
             return None;
         }
-        let pdf = self.distribution.pdf(wi, m) / (4.0 * dot_o);
+        let pdf = distribution.pdf(wi, m) / (4.0 * dot_o);
         // f·cos θo/pdf, simplified: with visible normals G1(wo, m) (Heitz 2014, eq. 46), else
         // G·(wi·m)/(cos θi cos θm) (Walter et al. 2007, eq. 41); dot_o/dot_i = 1 up to rounding.
-        let w = if self.distribution.sample_visible {
-            self.distribution.smith_g1(wo, m) * dot_o / dot_i
+        let w = if distribution.sample_visible {
+            distribution.smith_g1(wo, m) * dot_o / dot_i
         } else {
-            self.distribution.g(wi, wo, m) * dot_o / (wi.z * m.z)
+            distribution.g(wi, wo, m) * dot_o / (wi.z * m.z)
         };
         if !(pdf.is_finite() && pdf > 0.0 && w.is_finite() && w > 0.0) {
             return None;
@@ -163,6 +299,7 @@ mod tests {
     fn mirror(d: MicrofacetDistribution) -> RoughConductor {
         RoughConductor {
             distribution: d,
+            roughness: Roughness::Constant,
             eta: Rgb::ZERO,
             k: Rgb::ONE,
             specular_reflectance: Arc::new(luz_core::texture::ConstantTexture(Rgb::ONE)),
@@ -324,6 +461,263 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// A roughness texture for the tests: `lo` for u < ½, `hi` elsewhere (its colour lookup is
+    /// never used by the model).
+    struct Halves {
+        lo: f32,
+        hi: f32,
+    }
+
+    impl Texture for Halves {
+        fn eval(&self, uv: Vec2) -> Rgb {
+            Rgb::splat(self.eval_1(uv))
+        }
+        fn eval_1(&self, uv: Vec2) -> f32 {
+            if uv.x < 0.5 { self.lo } else { self.hi }
+        }
+        fn mean(&self) -> Rgb {
+            Rgb::splat(0.5 * (self.lo + self.hi))
+        }
+        fn max(&self) -> f32 {
+            self.lo.max(self.hi)
+        }
+    }
+
+    fn texture(t: impl Texture + 'static) -> Value {
+        Value::Object(luz_core::props::Object {
+            tag: "texture".into(),
+            plugin: "test".into(),
+            pos: luz_core::props::SrcPos {
+                file: "t.xml".into(),
+                line: 2,
+                col: 5,
+            },
+            value: luz_core::props::ObjectValue::Texture(Arc::new(t)),
+        })
+    }
+
+    fn build(entries: Vec<(&str, Value)>) -> Result<Arc<dyn Bsdf>> {
+        let mut p = props("roughconductor", entries);
+        let b = create(&mut p)?;
+        p.finish()?;
+        Ok(b)
+    }
+
+    /// eval, pdf and sample of `a` and `b` agree bit for bit at `uv`, over directions covering
+    /// the hemisphere, grazing ones and ones below it.
+    fn assert_same_bits(a: &dyn Bsdf, b: &dyn Bsdf, uv: Vec2, what: &str, min_nonzero: usize) {
+        let c = BsdfContext::default();
+        let sp = ShadingPoint { uv };
+        let mut rng = Sampler::new(17, 4);
+        let mut nonzero = 0;
+        for k in 0..2000 {
+            let mut wi = square_to_uniform_sphere(rng.next_2d());
+            if k % 7 == 0 {
+                wi.z *= 1e-6;
+                wi = wi.normalize();
+            }
+            let wo = square_to_uniform_sphere(rng.next_2d());
+            let (fa, fb) = (a.eval(&c, &sp, wi, wo), b.eval(&c, &sp, wi, wo));
+            assert_eq!(
+                fa.to_array().map(f32::to_bits),
+                fb.to_array().map(f32::to_bits),
+                "{what} eval {wi} {wo}"
+            );
+            let (pa, pb) = (a.pdf(&c, &sp, wi, wo), b.pdf(&c, &sp, wi, wo));
+            assert_eq!(pa.to_bits(), pb.to_bits(), "{what} pdf {wi} {wo}");
+            let (u1, u2) = (rng.next_1d(), rng.next_2d());
+            match (a.sample(&c, &sp, wi, u1, u2), b.sample(&c, &sp, wi, u1, u2)) {
+                (None, None) => {}
+                (Some(x), Some(y)) => {
+                    nonzero += 1;
+                    assert_eq!(
+                        x.wo.to_array().map(f32::to_bits),
+                        y.wo.to_array().map(f32::to_bits),
+                        "{what}"
+                    );
+                    assert_eq!(
+                        x.weight.to_array().map(f32::to_bits),
+                        y.weight.to_array().map(f32::to_bits),
+                        "{what}"
+                    );
+                    assert_eq!(x.pdf.to_bits(), y.pdf.to_bits(), "{what}");
+                }
+                (x, y) => panic!(
+                    "{what}: sample {:?} vs {:?}",
+                    x.map(|s| s.wo),
+                    y.map(|s| s.wo)
+                ),
+            }
+            if fa.x > 0.0 {
+                nonzero += 1;
+            }
+        }
+        // The comparison saw the lobe (values and samples), not only zeros.
+        assert!(nonzero >= min_nonzero, "{what}: {nonzero} non-zero values");
+    }
+
+    /// A roughness given as a texture that is constant gives the same model, bit for bit, as the
+    /// same roughness given as a float: isotropic, anisotropic (one texture, one float), both
+    /// distributions, with and without visible-normal sampling. The texture path is forced (the
+    /// constant is hidden behind a texture that does not report it), and a spatially varying
+    /// texture equals, on each of its halves, the float model of that half's value.
+    #[test]
+    fn a_constant_roughness_texture_equals_the_float_bit_for_bit() {
+        for kind in ["ggx", "beckmann"] {
+            for visible in [true, false] {
+                let common = |mut v: Vec<(&'static str, Value)>| {
+                    v.push(("distribution", Value::Str(kind.into())));
+                    v.push(("sample_visible", Value::Bool(visible)));
+                    v.push(("material", Value::Str("Au".into())));
+                    v
+                };
+                let what = format!("{kind} visible={visible}");
+                let float = build(common(vec![("alpha", Value::Float(0.2))])).unwrap();
+                let tex = build(common(vec![(
+                    "alpha",
+                    texture(Halves { lo: 0.2, hi: 0.2 }),
+                )]))
+                .unwrap();
+                assert_same_bits(&*float, &*tex, Vec2::new(0.3, 0.6), &what, 500);
+                let float = build(common(vec![
+                    ("alpha_u", Value::Float(0.05)),
+                    ("alpha_v", Value::Float(0.3)),
+                ]))
+                .unwrap();
+                let tex = build(common(vec![
+                    ("alpha_u", texture(Halves { lo: 0.05, hi: 0.05 })),
+                    ("alpha_v", Value::Float(0.3)),
+                ]))
+                .unwrap();
+                assert_same_bits(
+                    &*float,
+                    &*tex,
+                    Vec2::new(0.7, 0.1),
+                    &format!("{what} aniso"),
+                    500,
+                );
+                let varying = build(common(vec![(
+                    "alpha",
+                    texture(Halves { lo: 0.02, hi: 0.4 }),
+                )]))
+                .unwrap();
+                for (u, a) in [(0.25, 0.02), (0.75, 0.4)] {
+                    let float = build(common(vec![("alpha", Value::Float(a))])).unwrap();
+                    assert_same_bits(
+                        &*float,
+                        &*varying,
+                        Vec2::new(u, 0.5),
+                        &format!("{what} u={u}"),
+                        500,
+                    );
+                }
+            }
+        }
+    }
+
+    /// `roughdielectric` reads its roughness the same way: a texture equals, on each half, the
+    /// float model of that half's value, bit for bit, for reflection and refraction from both
+    /// sides (`assert_same_bits` draws wi over the whole sphere).
+    #[test]
+    fn roughdielectric_roughness_texture_equals_the_float_bit_for_bit() {
+        let build = |entries: Vec<(&str, Value)>| {
+            let mut p = props("roughdielectric", entries);
+            let b = crate::roughdielectric::create(&mut p).unwrap();
+            p.finish().unwrap();
+            b
+        };
+        for kind in ["ggx", "beckmann"] {
+            for visible in [true, false] {
+                let common = |mut v: Vec<(&'static str, Value)>| {
+                    v.push(("distribution", Value::Str(kind.into())));
+                    v.push(("sample_visible", Value::Bool(visible)));
+                    v
+                };
+                let varying = build(common(vec![(
+                    "alpha",
+                    texture(Halves { lo: 0.05, hi: 0.4 }),
+                )]));
+                for (u, a) in [(0.25, 0.05), (0.75, 0.4)] {
+                    let float = build(common(vec![("alpha", Value::Float(a))]));
+                    let what = format!("roughdielectric {kind} visible={visible} u={u}");
+                    assert_same_bits(&*float, &*varying, Vec2::new(u, 0.5), &what, 500);
+                }
+                let aniso = build(common(vec![
+                    ("alpha_u", Value::Float(0.1)),
+                    ("alpha_v", texture(Halves { lo: 0.3, hi: 0.3 })),
+                ]));
+                let float = build(common(vec![
+                    ("alpha_u", Value::Float(0.1)),
+                    ("alpha_v", Value::Float(0.3)),
+                ]));
+                let what = format!("roughdielectric {kind} visible={visible} aniso");
+                assert_same_bits(&*float, &*aniso, Vec2::new(0.1, 0.9), &what, 500);
+            }
+        }
+    }
+
+    #[test]
+    fn roughness_parameters_take_floats_and_textures_with_clear_errors() {
+        let tex = || texture(Halves { lo: 0.1, hi: 0.3 });
+        // A texture with a float partner, and the partner checked as a float roughness is.
+        assert!(build(vec![("alpha_u", tex()), ("alpha_v", Value::Float(0.2))]).is_ok());
+        let e = build(vec![("alpha_u", tex()), ("alpha_v", Value::Float(-0.2))])
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("'alpha_v'") && e.contains("non-negative"), "{e}");
+        let e = build(vec![("alpha_u", tex())]).err().unwrap().to_string();
+        assert!(e.contains("must be given together"), "{e}");
+        let e = build(vec![
+            ("alpha", tex()),
+            ("alpha_u", tex()),
+            ("alpha_v", tex()),
+        ])
+        .err()
+        .unwrap()
+        .to_string();
+        assert!(e.contains("not both"), "{e}");
+        let e = build(vec![
+            ("alpha", tex()),
+            ("distribution", Value::Str("phong".into())),
+        ])
+        .err()
+        .unwrap()
+        .to_string();
+        assert!(e.contains("'phong' is not supported"), "{e}");
+        let e = build(vec![("alpha", Value::Rgb(Vec3::new(0.1, 0.2, 0.3)))])
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("'alpha'") && e.contains("found rgb"), "{e}");
+        // Distribution names are case-insensitive on the texture path too.
+        assert!(
+            build(vec![
+                ("alpha", tex()),
+                ("distribution", Value::Str("GGX".into()))
+            ])
+            .is_ok()
+        );
+    }
+
+    /// A texture roughness below the minimum (or NaN) is clamped per lookup, as a float one is,
+    /// and stays finite.
+    #[test]
+    fn texture_roughness_is_clamped_at_each_lookup() {
+        let tiny = build(vec![(
+            "alpha",
+            texture(Halves {
+                lo: 0.0,
+                hi: f32::NAN,
+            }),
+        )])
+        .unwrap();
+        let min = build(vec![("alpha", Value::Float(MIN_ALPHA as f64))]).unwrap();
+        for u in [0.25, 0.75] {
+            assert_same_bits(&*min, &*tiny, Vec2::new(u, 0.5), &format!("u={u}"), 500);
         }
     }
 

@@ -5,8 +5,8 @@
 //! | parameter                | type              | default    | meaning                              |
 //! |--------------------------|-------------------|------------|--------------------------------------|
 //! | `distribution`           | string            | `beckmann` | `beckmann` or `ggx`                  |
-//! | `alpha`                  | float             | 0.1        | isotropic roughness α                |
-//! | `alpha_u`, `alpha_v`     | float             | —          | anisotropic roughness (both, instead of `alpha`) |
+//! | `alpha`                  | float or texture  | 0.1        | isotropic roughness α                |
+//! | `alpha_u`, `alpha_v`     | float or texture  | —          | anisotropic roughness (both, instead of `alpha`) |
 //! | `sample_visible`         | boolean           | true       | sample visible normals               |
 //! | `int_ior`                | float or string   | `bk7`      | interior index of refraction, or a name from [`crate::ior`] |
 //! | `ext_ior`                | float or string   | `air`      | exterior index of refraction         |
@@ -14,7 +14,8 @@
 //! | `specular_transmittance` | rgb/float/texture | 1          | scales the transmitted light         |
 //!
 //! The indices must differ (as in Mitsuba: with equal indices the transmission would be a delta
-//! lobe; use `dielectric`). Roughness below 10⁻⁴ is clamped to it (`microfacet`).
+//! lobe; use `dielectric`). Roughness below 10⁻⁴ is clamped to it (`microfacet`). A roughness
+//! texture is read as in `roughconductor` ([`crate::roughconductor::Roughness`]).
 //!
 //! With η = η_t/η_i seen from the incident side and the generalized half vector
 //! m = ±normalize(wi + η·wo) (η = 1 for reflection), facing the outside normal:
@@ -56,6 +57,7 @@
 use crate::dielectric::{read_eta, read_scale};
 use crate::fresnel::fresnel_dielectric;
 use crate::microfacet::MicrofacetDistribution;
+use crate::roughconductor::{Roughness, read_roughness};
 use glam::{DVec3, Vec2, Vec3};
 use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint, TransportMode};
@@ -67,12 +69,14 @@ pub struct RoughDielectric {
     /// η = int_ior / ext_ior.
     pub eta: f32,
     pub distr: MicrofacetDistribution,
+    /// With a roughness texture, `distr` holds the kind and sampling only.
+    pub roughness: Roughness,
     pub reflectance: Arc<dyn Texture>,
     pub transmittance: Arc<dyn Texture>,
 }
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
-    let distr = MicrofacetDistribution::from_props(props)?;
+    let (distr, roughness) = read_roughness(props)?;
     let eta = read_eta(props)?;
     if eta == 1.0 {
         return Err(props.error(
@@ -85,6 +89,7 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
     Ok(Arc::new(RoughDielectric {
         eta,
         distr,
+        roughness,
         reflectance,
         transmittance,
     }))
@@ -122,8 +127,24 @@ impl RoughDielectric {
         RoughDielectric {
             eta,
             distr,
+            roughness: Roughness::Constant,
             reflectance: Arc::new(ConstantTexture(Rgb::ONE)),
             transmittance: Arc::new(ConstantTexture(Rgb::ONE)),
+        }
+    }
+
+    /// With a roughness texture, the model at `sp` with its roughness looked up (constant);
+    /// `None` for a constant roughness, which is read from `distr` without lookups.
+    fn at(&self, sp: &ShadingPoint) -> Option<RoughDielectric> {
+        match self.roughness {
+            Roughness::Constant => None,
+            ref r => Some(RoughDielectric {
+                eta: self.eta,
+                distr: r.at(&self.distr, sp),
+                roughness: Roughness::Constant,
+                reflectance: self.reflectance.clone(),
+                transmittance: self.transmittance.clone(),
+            }),
         }
     }
 
@@ -280,6 +301,9 @@ impl Bsdf for RoughDielectric {
     }
 
     fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
+        if let Some(local) = self.at(sp) {
+            return local.eval(ctx, sp, wi, wo);
+        }
         let Some(l) = self.lobe(ctx.mode, wi, wo) else {
             return Rgb::ZERO;
         };
@@ -296,7 +320,10 @@ impl Bsdf for RoughDielectric {
         }
     }
 
-    fn pdf(&self, ctx: &BsdfContext, _: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
+    fn pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
+        if let Some(local) = self.at(sp) {
+            return local.pdf(ctx, sp, wi, wo);
+        }
         self.lobe(ctx.mode, wi, wo).map_or(0.0, |l| l.pdf as f32)
     }
 
@@ -308,6 +335,9 @@ impl Bsdf for RoughDielectric {
         u1: f32,
         u2: Vec2,
     ) -> Option<BsdfSample> {
+        if let Some(local) = self.at(sp) {
+            return local.sample(ctx, sp, wi, u1, u2);
+        }
         let cos_i = wi.z;
         if !(cos_i != 0.0) {
             return None;

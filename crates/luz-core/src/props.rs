@@ -432,6 +432,61 @@ impl Props {
         }
     }
 
+    /// A scalar texture (roughness …), read by the model with [`Texture::eval_1`]: a `<float>`
+    /// (or `<integer>`), a nested `<texture>` or a `<ref>` to one. A plain number becomes a
+    /// [`ConstantTexture`], which [`Texture::constant`] reports. An `<rgb>` is refused: a
+    /// scalar parameter takes one number (Mitsuba 3 would silently average the channels).
+    pub fn float_texture(&mut self, name: &str, default: f32) -> Result<Arc<dyn Texture>> {
+        Ok(self
+            .float_texture_opt(name)?
+            .unwrap_or_else(|| Arc::new(ConstantTexture(Vec3::splat(default)))))
+    }
+
+    pub fn float_texture_opt(&mut self, name: &str) -> Result<Option<Arc<dyn Texture>>> {
+        let Some(e) = self.find(name) else {
+            return Ok(None);
+        };
+        e.used = true;
+        let number = match e.value.as_ref() {
+            Some(Value::Object(Object {
+                value: ObjectValue::Texture(t),
+                ..
+            })) => return Ok(Some(t.clone())),
+            Some(Value::Float(f)) => *f,
+            Some(Value::Int(i)) => *i as f64,
+            other => {
+                let found = other.map_or("nothing", Value::type_name);
+                let hint = if found == "rgb" {
+                    " (a scalar parameter takes one number)"
+                } else {
+                    ""
+                };
+                return Err(self.error(
+                    name,
+                    format!("expected a float or a texture, found {found}{hint}"),
+                ));
+            }
+        };
+        if !number.is_finite() {
+            return Err(self.error(name, format!("{number} is not a finite number")));
+        }
+        Ok(Some(Arc::new(ConstantTexture(Vec3::splat(number as f32)))))
+    }
+
+    /// Whether the parameter `name` was given as a texture object (nested or `<ref>`).
+    pub fn is_texture(&self, name: &str) -> bool {
+        self.entries.iter().any(|e| {
+            e.name.as_deref() == Some(name)
+                && matches!(
+                    e.value,
+                    Some(Value::Object(Object {
+                        value: ObjectValue::Texture(_),
+                        ..
+                    }))
+                )
+        })
+    }
+
     /// Takes every child object (named or not) with the given tag, in file order.
     pub fn take_objects(&mut self, tag: &str) -> Vec<(Option<String>, Object)> {
         let mut out = Vec::new();
@@ -597,6 +652,64 @@ mod tests {
         p.insert("b", Value::Float(3.5), pos(3)).unwrap();
         assert_eq!(p.float("a", 0.0).unwrap(), 3.0);
         assert!(p.int("b", 0).is_err());
+    }
+
+    #[test]
+    fn float_textures_take_numbers_and_textures_only() {
+        struct Ramp;
+        impl Texture for Ramp {
+            fn eval(&self, uv: glam::Vec2) -> crate::Rgb {
+                Vec3::splat(uv.x)
+            }
+            fn eval_1(&self, uv: glam::Vec2) -> f32 {
+                uv.x
+            }
+            fn mean(&self) -> crate::Rgb {
+                Vec3::splat(0.5)
+            }
+            fn max(&self) -> f32 {
+                1.0
+            }
+        }
+        let mut p = props();
+        p.insert("a", Value::Float(0.25), pos(2)).unwrap();
+        p.insert("b", Value::Int(2), pos(3)).unwrap();
+        let obj = Object {
+            tag: "texture".into(),
+            plugin: "ramp".into(),
+            pos: pos(4),
+            value: ObjectValue::Texture(Arc::new(Ramp)),
+        };
+        p.insert_object(Some("c"), obj).unwrap();
+        p.insert("d", Value::Rgb(Vec3::new(0.1, 0.2, 0.3)), pos(5))
+            .unwrap();
+        p.insert("e", Value::Str("0.1".into()), pos(6)).unwrap();
+        p.insert("f", Value::Float(f64::INFINITY), pos(7)).unwrap();
+        let uv = glam::Vec2::new(0.75, 0.5);
+        let a = p.float_texture("a", 0.1).unwrap();
+        assert_eq!(
+            (a.eval_1(uv), a.constant()),
+            (0.25, Some(Vec3::splat(0.25)))
+        );
+        assert_eq!(p.float_texture("b", 0.1).unwrap().eval_1(uv), 2.0);
+        assert!(p.is_texture("c") && !p.is_texture("a") && !p.is_texture("zz"));
+        let c = p.float_texture("c", 0.1).unwrap();
+        assert_eq!((c.eval_1(uv), c.constant()), (0.75, None));
+        assert_eq!(p.float_texture("zz", 0.1).unwrap().eval_1(uv), 0.1);
+        for (name, line, found) in [("d", 5, "found rgb"), ("e", 6, "found string")] {
+            let e = p.float_texture(name, 0.1).err().unwrap().to_string();
+            assert!(
+                e.starts_with(&format!("test.xml:{line}:3:"))
+                    && e.contains(&format!("expected a float or a texture, {found}")),
+                "{e}"
+            );
+        }
+        let e = p.float_texture("f", 0.1).err().unwrap().to_string();
+        assert!(
+            e.contains("test.xml:7:3") && e.contains("not a finite number"),
+            "{e}"
+        );
+        p.finish().unwrap();
     }
 
     #[test]

@@ -11,13 +11,18 @@
 //! As Mitsuba 3: (u, v) falls in texel (⌊u·W⌋, ⌊v·H⌋), row 0 being the first row of the file;
 //! bilinear filtering interpolates between texel centres (u·W − ½, v·H − ½); wrapping acts on
 //! texel indices (mirror: …, 1, 0 | 0, 1, …, W−1 | W−1, …).
+//!
+//! Read as a scalar (`eval_1`, e.g. for roughness), the texture gives the Rec. 709 luminance of
+//! the filtered RGB value (a grey's value exactly), and PNG/JPEG values are sRGB-decoded unless
+//! `raw` just as for colours; both as Mitsuba 3.9.1, where a grey 8-bit texel of 64 reads as
+//! 0.0513 (0.251 with `raw`) and the RGB texel (200, 50, 10) as 0.1459 (0.3099 with `raw`).
 
 use crate::UvTransform;
 use crate::image::{RgbImage, load};
 use glam::Vec2;
-use luz_core::Rgb;
 use luz_core::props::{Error, Props, Result};
 use luz_core::texture::Texture;
+use luz_core::{Rgb, luminance};
 use std::sync::Arc;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -145,6 +150,15 @@ impl Texture for Bitmap {
         }
     }
 
+    fn eval_1(&self, uv: Vec2) -> f32 {
+        let c = self.eval(uv);
+        if c.x == c.y && c.y == c.z {
+            c.x
+        } else {
+            luminance(c).max(0.0)
+        }
+    }
+
     fn mean(&self) -> Rgb {
         self.mean
     }
@@ -262,6 +276,82 @@ mod tests {
             UvTransform::from_mat4(&m),
         );
         assert_eq!(t.eval(Vec2::new(0.0625, 0.25)).x, 1.0);
+    }
+
+    /// 3×2 texels whose channels differ: eval_1 at each centre is the texel's Rec. 709
+    /// luminance (Mitsuba 3's `luminance`: 0.212671 R + 0.715160 G + 0.072169 B), for every
+    /// filter; a grey texel reads back exactly.
+    #[test]
+    fn eval_1_at_texel_centres_is_the_luminance() {
+        let texels = [
+            Vec3::new(0.9, 0.1, 0.0),
+            Vec3::new(0.0, 0.8, 0.3),
+            Vec3::new(0.2, 0.2, 1.0),
+            Vec3::new(0.05, 0.6, 0.6),
+            Vec3::splat(0.37),
+            Vec3::new(2.0, 0.0, 0.5),
+        ];
+        let img = RgbImage {
+            width: 3,
+            height: 2,
+            data: texels.to_vec(),
+        };
+        for filter in [Filter::Nearest, Filter::Bilinear] {
+            let t = Bitmap::new(img.clone(), filter, Wrap::Repeat, UvTransform::IDENTITY);
+            for (i, c) in texels.iter().enumerate() {
+                let uv =
+                    Vec2::new((i % 3) as f32 + 0.5, (i / 3) as f32 + 0.5) / Vec2::new(3.0, 2.0);
+                let want = 0.212671 * c.x as f64 + 0.715160 * c.y as f64 + 0.072169 * c.z as f64;
+                let got = t.eval_1(uv);
+                assert!(
+                    (got as f64 - want).abs() < 1e-6,
+                    "{filter:?} texel {i}: {got} vs {want}"
+                );
+            }
+            assert_eq!(t.eval_1(Vec2::new(1.5 / 3.0, 0.75)), 0.37);
+        }
+        // Between centres, bilinear eval_1 is the luminance of the interpolated colour.
+        let t = Bitmap::new(img, Filter::Bilinear, Wrap::Repeat, UvTransform::IDENTITY);
+        let uv = Vec2::new(0.4, 0.3);
+        assert!((t.eval_1(uv) - luminance(t.eval(uv))).abs() < 1e-7);
+    }
+
+    /// An 8-bit PNG through the loader, as Mitsuba 3.9.1 reads it (its `bitmap` `eval_1` at the
+    /// texel centres, nearest filter, printed by a script in validation/.venv): sRGB-decoded
+    /// unless `raw`, then the luminance; a grey PNG gives its (decoded) value.
+    #[test]
+    fn eval_1_of_png_files_matches_mitsuba() {
+        let dir = std::env::temp_dir().join(format!("luz-bitmap-eval1-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let rgb = dir.join("rgb.png");
+        let grey = dir.join("grey.png");
+        ::image::RgbImage::from_raw(2, 1, vec![200, 50, 10, 10, 120, 240])
+            .unwrap()
+            .save(&rgb)
+            .unwrap();
+        ::image::GrayImage::from_raw(2, 1, vec![64, 200])
+            .unwrap()
+            .save(&grey)
+            .unwrap();
+        let cases = [
+            (&rgb, false, [0.145_864_46, 0.197_853_09]),
+            (&rgb, true, [0.309_858_4, 0.412_809_7]),
+            (&grey, false, [0.051_269_44, 0.577_580_75]),
+            (&grey, true, [0.250_980_4, 0.784_313_8]),
+        ];
+        for (path, raw, want) in cases {
+            let img = load(path, raw).unwrap();
+            let t = Bitmap::new(img, Filter::Nearest, Wrap::Repeat, UvTransform::IDENTITY);
+            for (x, w) in want.iter().enumerate() {
+                let got = t.eval_1(Vec2::new((x as f32 + 0.5) / 2.0, 0.5));
+                assert!(
+                    (got - w).abs() < 2e-6,
+                    "{} raw={raw} texel {x}: {got} vs Mitsuba {w}",
+                    path.display()
+                );
+            }
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -6,6 +6,12 @@
 //! | `color0`  | rgb/float/texture | 0.4      | where frac(u) and frac(v) are on the same side of ½ |
 //! | `color1`  | rgb/float/texture | 0.2      | elsewhere                                |
 //! | `to_uv`   | transform         | identity | applied to the surface uv first          |
+//!
+//! Read as a scalar (`eval_1`, e.g. for roughness) the two patches are **swapped**, as in
+//! Mitsuba 3.9.1, whose `eval_1` tests `mask.x != mask.y` where `eval` tests `==`: `color1`'s
+//! `eval_1` where the colour lookup gives `color0`, and the reverse. luz matches it so that a
+//! roughness checkerboard renders as in Mitsuba (checked with `Texture.eval_1` there: color0 =
+//! 0.7, color1 = 0.02 gives 0.02 at uv (0.1, 0.1), where `eval` gives 0.7).
 
 use crate::UvTransform;
 use glam::{Vec2, Vec3};
@@ -33,16 +39,33 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Texture>> {
     }))
 }
 
-impl Texture for Checkerboard {
-    fn eval(&self, uv: Vec2) -> Rgb {
+impl Checkerboard {
+    /// Whether the colour lookup at `uv` gives `color0`: frac(u) and frac(v) on the same side of
+    /// ½ (after `to_uv`).
+    fn is_color0(&self, uv: Vec2) -> bool {
         let t = self.to_uv.apply(uv);
         let a = t.x - t.x.floor() > 0.5;
         let b = t.y - t.y.floor() > 0.5;
+        a == b
+    }
+}
+
+impl Texture for Checkerboard {
+    fn eval(&self, uv: Vec2) -> Rgb {
         // The nested textures are looked up at the surface uv, as Mitsuba does.
-        if a == b {
+        if self.is_color0(uv) {
             self.color0.eval(uv)
         } else {
             self.color1.eval(uv)
+        }
+    }
+
+    fn eval_1(&self, uv: Vec2) -> f32 {
+        // Mitsuba 3.9.1's swapped patches (see the module documentation).
+        if self.is_color0(uv) {
+            self.color1.eval_1(uv)
+        } else {
+            self.color0.eval_1(uv)
         }
     }
 
@@ -84,6 +107,50 @@ mod tests {
         }
         assert!((b.mean().x - 0.3).abs() < 1e-6);
         assert_eq!(b.max(), 0.4);
+    }
+
+    /// Mitsuba 3.9.1's checkerboard (color0 = 0.7, color1 = 0.02) read with `eval` and
+    /// `eval_1` at the same points: the scalar lookup has the patches swapped.
+    #[test]
+    fn eval_1_matches_mitsuba_with_its_swapped_patches() {
+        let b = Checkerboard {
+            color0: Arc::new(ConstantTexture(Vec3::splat(0.7))),
+            color1: Arc::new(ConstantTexture(Vec3::splat(0.02))),
+            to_uv: UvTransform::IDENTITY,
+        };
+        for (u, v, eval, eval_1) in [
+            (0.1, 0.1, 0.7, 0.02),
+            (0.6, 0.1, 0.02, 0.7),
+            (0.1, 0.6, 0.02, 0.7),
+            (0.6, 0.6, 0.7, 0.02),
+            (1.1, 0.1, 0.7, 0.02),
+            (-0.1, 0.1, 0.02, 0.7),
+            (0.5, 0.1, 0.7, 0.02),
+            (0.25, 0.75, 0.02, 0.7),
+        ] {
+            let uv = Vec2::new(u, v);
+            assert_eq!(b.eval(uv).x, eval, "eval ({u}, {v})");
+            assert_eq!(b.eval_1(uv), eval_1, "eval_1 ({u}, {v})");
+        }
+        // Mitsuba with to_uv = scale(2, 3): eval_1 0.02 at (0.1, 0.1), 0.7 at (0.3, 0.1) and
+        // at (0.1, 0.2).
+        let m = glam::Mat4::from_scale(Vec3::new(2.0, 3.0, 1.0));
+        let s = Checkerboard {
+            to_uv: UvTransform::from_mat4(&m),
+            ..b
+        };
+        assert_eq!(s.eval_1(Vec2::new(0.1, 0.1)), 0.02);
+        assert_eq!(s.eval_1(Vec2::new(0.3, 0.1)), 0.7);
+        assert_eq!(s.eval_1(Vec2::new(0.1, 0.2)), 0.7);
+        // Nested colours read as scalars by their own rule: an rgb gives its channel mean
+        // (Mitsuba: color0 = rgb(0.5, 0.1, 0.2) reads 0.26666668 where eval_1 takes color0).
+        let c = Checkerboard {
+            color0: Arc::new(ConstantTexture(Vec3::new(0.5, 0.1, 0.2))),
+            color1: Arc::new(ConstantTexture(Vec3::splat(0.02))),
+            to_uv: UvTransform::IDENTITY,
+        };
+        assert!((c.eval_1(Vec2::new(0.6, 0.1)) - 0.266_666_7).abs() < 1e-7);
+        assert_eq!(c.eval_1(Vec2::new(0.1, 0.1)), 0.02);
     }
 
     #[test]
