@@ -16,6 +16,7 @@ pub fn render_loaded(loaded: &luz_scene::LoadedScene, spp: u32, seed: u64) -> Ou
     let settings = Settings {
         spp,
         seed,
+        sampler: &loaded.sensor.sampler,
         time_limit: None,
         cancel: None,
         progress: None,

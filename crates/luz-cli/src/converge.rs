@@ -176,6 +176,7 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
         let settings = Settings {
             spp: target - done,
             seed: args.seed.wrapping_add(k as u64),
+            sampler: &loaded.sensor.sampler,
             time_limit: None,
             cancel: None,
             progress: None,

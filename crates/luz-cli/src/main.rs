@@ -208,6 +208,7 @@ fn run_render(args: &RenderArgs) -> Result<ExitCode, String> {
     let settings = Settings {
         spp,
         seed,
+        sampler: &loaded.sensor.sampler,
         time_limit: args.time,
         cancel: Some(&cancel),
         progress: Some(&progress),

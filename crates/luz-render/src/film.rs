@@ -1,7 +1,8 @@
 //! Films and reconstruction filters, with Mitsuba 3's definitions, and the accumulation buffer.
 //!
 //! Every sample is splatted into each pixel its filter covers, weighted by the filter at the
-//! pixel centre, and each pixel is normalized by its total weight (Mitsuba's `ImageBlock`).
+//! pixel centre, and each pixel is normalized by its total weight (Mitsuba's `ImageBlock` with
+//! `normalize = false`, and `hdrfilm`'s develop, which divides by any non-zero weight).
 
 /// A separable reconstruction filter.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -12,6 +13,10 @@ pub enum Rfilter {
     Tent { radius: f32 },
     /// exp(−x²/2σ²) − exp(−r²/2σ²) clamped at 0, r = 4σ (default σ = 0.5).
     Gaussian { stddev: f32 },
+    /// Mitchell–Netravali cubic (B, C), radius 2; Catmull–Rom is B = 0, C = ½.
+    Mitchell { b: f32, c: f32 },
+    /// Lanczos-windowed sinc with `lobes` lobes, radius = lobes.
+    Lanczos { lobes: u32 },
 }
 
 impl Rfilter {
@@ -19,6 +24,8 @@ impl Rfilter {
         match *self {
             Rfilter::Box { radius } | Rfilter::Tent { radius } => radius,
             Rfilter::Gaussian { stddev } => 4.0 * stddev,
+            Rfilter::Mitchell { .. } => 2.0,
+            Rfilter::Lanczos { lobes } => lobes as f32,
         }
     }
 
@@ -37,6 +44,8 @@ impl Rfilter {
                 let r = 4.0 * stddev;
                 ((a * x * x).exp() - (a * r * r).exp()).max(0.0)
             }
+            Rfilter::Mitchell { b, c } => crate::rfilters::mitchell::eval(b, c, x),
+            Rfilter::Lanczos { lobes } => crate::rfilters::lanczos::eval(lobes as f32, x),
         }
     }
 }
@@ -177,7 +186,9 @@ impl Accumulator {
             .data
             .iter()
             .flat_map(|p| {
-                let inv = if p[4] > 0.0 { 1.0 / p[4] } else { 0.0 };
+                // As Mitsuba's hdrfilm: any non-zero weight divides (filters with negative
+                // lobes can leave a pixel a negative total weight at low spp).
+                let inv = if p[4] != 0.0 { 1.0 / p[4] } else { 0.0 };
                 [
                     (p[0] * inv) as f32,
                     (p[1] * inv) as f32,

@@ -38,6 +38,9 @@ pub mod rfilters {
         box_filter => ["box"],
         tent => ["tent"],
         gaussian => ["gaussian"],
+        mitchell => ["mitchell"],
+        catmullrom => ["catmullrom"],
+        lanczos => ["lanczos"],
     }
 
     /// Filters wider than a few pixels are almost certainly a unit mistake.
@@ -61,5 +64,9 @@ pub mod samplers {
     use crate::sensor::SamplerSpec;
     luz_core::plugin_registry! { "sampler", SamplerSpec;
         independent => ["independent"],
+        stratified => ["stratified"],
+        multijitter => ["multijitter"],
+        orthogonal => ["orthogonal"],
+        ldsampler => ["ldsampler"],
     }
 }

@@ -4,13 +4,33 @@
 //! each pass's tile blocks are added to the film in tile order, so the image depends on the
 //! scene, spp and seed alone, never on the thread count. Interruption (Ctrl-C, a time budget)
 //! takes effect between passes: the film holds whole passes only, and `spp` says how many.
+//!
+//! Stratified samplers (`stratified`, `multijitter`, `orthogonal`, `ldsampler`): a pixel's
+//! samples form sets of N, each stratified on its own (`luz_core::rng::Pattern`); sample k is
+//! element k mod N of set k / N. N is the sampler's own rounding (as Mitsuba's
+//! `set_sample_count`) of the spp the render plans: `Settings::spp`, which is the scene's
+//! `sample_count` unless `--spp` overrides it (Mitsuba's `render(spp=…)` re-rounds the same
+//! way), or, for an unbounded render (`spp == u32::MAX`, a `--time` budget), the scene's
+//! `sample_count`. So:
+//! - the scene's spp or an `--spp` override: one set over exactly that count when it is already
+//!   of the sampler's form (a square for `stratified`, …); otherwise the set is the rounded-up
+//!   count and the render takes its first spp samples (luz renders the spp it is asked for;
+//!   Mitsuba would render the rounded count);
+//! - a `--time` budget: sets of the scene's count, as many as time allows;
+//! - an interruption (Ctrl-C, a budget ending mid-set): the samples rendered so far.
+//!
+//! A prefix of a set is still unbiased: which strata it holds is random (the permutations are
+//! seeded per pixel and set), so every sample is uniformly distributed; it is only less evenly
+//! spread than the whole set. The `independent` sampler is unchanged: one PCG32 stream per
+//! sample, no set.
 
 use crate::film::{Accumulator, Block, FilmSpec};
 use crate::image_io::Image;
 use crate::integrator::{Counters, Integrator};
 use crate::sensor::Camera;
+use crate::sensor::SamplerSpec;
 use glam::Vec2;
-use luz_core::rng::Sampler;
+use luz_core::rng::{Pattern, Sampler};
 use luz_core::scene::Scene;
 use rayon::prelude::*;
 use std::sync::Mutex;
@@ -23,7 +43,12 @@ pub const PASS_SPP: u32 = 4;
 
 pub struct Settings<'a> {
     pub spp: u32,
+    /// The seed of all streams (the scene's `<sampler>` seed unless overridden; wins over
+    /// `sampler.seed`).
     pub seed: u64,
+    /// The scene's `<sampler>`: its kind (how samples are stratified) and, for unbounded
+    /// renders, the set size.
+    pub sampler: &'a SamplerSpec,
     /// Stop starting new passes after this wall time.
     pub time_limit: Option<Duration>,
     pub cancel: Option<&'a AtomicBool>,
@@ -99,6 +124,7 @@ fn render_tile(
     tile: &Tile,
     samples: std::ops::Range<u32>,
     seed: u64,
+    pattern: Option<&Pattern>,
     stats: &Mutex<Stats>,
 ) -> Block {
     let border = film.filter.radius().ceil() as i32;
@@ -115,7 +141,11 @@ fn render_tile(
     for y in tile.y0..tile.y0 + tile.h {
         for x in tile.x0..tile.x0 + tile.w {
             for k in samples.clone() {
-                let mut sampler = Sampler::new(seed, stream(x, y, film.width, k));
+                let id = stream(x, y, film.width, k);
+                let mut sampler = match pattern {
+                    None => Sampler::new(seed, id),
+                    Some(p) => Sampler::in_pattern(seed, id, p, id >> 32, k),
+                };
                 let pos = Vec2::new(x as f32, y as f32) + sampler.next_2d();
                 let u_ap = sampler.next_2d();
                 let (ray, w) = camera.sample_ray(pos / full, u_ap);
@@ -159,6 +189,13 @@ pub fn render(
     let stats = Mutex::new(Stats::default());
     let done = AtomicU64::new(0);
     let px_per_tile: Vec<u64> = tiles.iter().map(|t| (t.w * t.h) as u64).collect();
+    // The set size of stratified samplers (see the module documentation).
+    let planned = if settings.spp == u32::MAX {
+        settings.sampler.sample_count
+    } else {
+        settings.spp
+    };
+    let pattern = Pattern::new(settings.sampler.kind, planned);
     let mut spp_done = 0;
     let mut interrupted = false;
     let cancelled = || settings.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
@@ -184,6 +221,7 @@ pub fn render(
                     t,
                     range.clone(),
                     settings.seed,
+                    pattern.as_ref(),
                     &stats,
                 );
                 let total = done.fetch_add(px_per_tile[i] * n as u64, Ordering::Relaxed)

@@ -11,11 +11,13 @@ pub trait Camera: Send + Sync {
     fn sample_ray(&self, film: Vec2, u_aperture: Vec2) -> (Ray, f32);
 }
 
-/// Mitsuba's `<sampler>`: how many samples per pixel and the seed.
+/// Mitsuba's `<sampler>`: how many samples per pixel (after the sampler's own rounding, as
+/// Mitsuba's `sample_count()`), the seed, and how the samples are stratified.
 #[derive(Clone, Debug)]
 pub struct SamplerSpec {
     pub sample_count: u32,
     pub seed: u64,
+    pub kind: luz_core::rng::Stratification,
 }
 
 impl Default for SamplerSpec {
@@ -23,6 +25,7 @@ impl Default for SamplerSpec {
         SamplerSpec {
             sample_count: 4,
             seed: 0,
+            kind: luz_core::rng::Stratification::Independent,
         }
     }
 }
