@@ -22,6 +22,8 @@ pub mod sensors {
     use crate::sensor::SensorDesc;
     luz_core::plugin_registry! { "sensor", SensorDesc;
         perspective => ["perspective"],
+        orthographic => ["orthographic"],
+        thinlens => ["thinlens"],
     }
 }
 

@@ -1157,9 +1157,9 @@ fn an_unknown_plugin_type_lists_the_supported_ones() {
         fails(&scene(body), "test.xml:3:1:", &[msg.as_str()]);
     }
     fails(
-        "<scene version=\"3.0.0\">\n<sensor type=\"thinlens\"/>\n</scene>",
+        "<scene version=\"3.0.0\">\n<sensor type=\"fisheye\"/>\n</scene>",
         "test.xml:2:1:",
-        &["unknown sensor type 'thinlens'; supported: perspective"],
+        &["unknown sensor type 'fisheye'; supported: perspective, orthographic, thinlens"],
     );
     fails(
         &sensor_scene("<film type=\"specfilm\"/>"),
@@ -1167,14 +1167,14 @@ fn an_unknown_plugin_type_lists_the_supported_ones() {
         &["unknown film type 'specfilm'; supported: hdrfilm"],
     );
     fails(
-        &sensor_scene("<sampler type=\"stratified\"/>"),
+        &sensor_scene("<sampler type=\"nosuchsampler\"/>"),
         "test.xml:3:1:",
-        &["unknown sampler type 'stratified'; supported: independent"],
+        &["unknown sampler type 'nosuchsampler'; supported: independent"],
     );
     fails(
-        &film_scene("<rfilter type=\"lanczos\"/>"),
+        &film_scene("<rfilter type=\"nosuchfilter\"/>"),
         "test.xml:4:1:",
-        &["unknown rfilter type 'lanczos'; supported: box, tent, gaussian"],
+        &["unknown rfilter type 'nosuchfilter'; supported: box, tent, gaussian"],
     );
 }
 
@@ -1414,12 +1414,7 @@ fn colours_with_the_wrong_number_of_values_are_errors() {
     fails(
         &bsdf("<spectrum name=\"reflectance\" value=\"0.1, 0.2\"/>"),
         "test.xml:4:1:",
-        &["expected a single value, found 2"],
-    );
-    fails(
-        &bsdf("<spectrum name=\"reflectance\" value=\"400:0.1, 700:0.5\"/>"),
-        "test.xml:4:1:",
-        &["wavelength:value spectra are not supported", "<rgb>"],
+        &["'0.1' is not a wavelength:value pair"],
     );
     fails(
         &scene("<shape type=\"sphere\">\n<point name=\"center\" value=\"1, 2\"/>\n</shape>"),
@@ -1867,6 +1862,107 @@ fn an_area_emitter_must_be_in_a_shape() {
     fails(&xml, "test.xml:5:1:", &["at most one <bsdf>"]);
 }
 
+/// A rough conductor (GGX, a perfect mirror) whose roughness is given by `inner` in its
+/// `<bsdf>`, after the scene-level `top`, seen head-on: f(n, n) at the rectangle points
+/// x = −½ and x = +½ (y = −½), i.e. uv (0.25, 0.25) and (0.75, 0.25).
+fn rough_mirror_at_two_points(top: &str, inner: &str) -> (f32, f32) {
+    let l = load(&scene(&format!(
+        "{top}<shape type=\"rectangle\"><bsdf type=\"roughconductor\"><string name=\"distribution\" value=\"ggx\"/>{inner}</bsdf></shape>"
+    )));
+    let f = |x: f32| bsdf_value(&l, Vec3::new(x, -0.5, 3.0), DOWN, Vec3::Z).x;
+    (f(-0.5), f(0.5))
+}
+
+#[test]
+fn roughness_takes_float_textures_nested_or_by_reference() {
+    // Mitsuba 3.9.1, roughconductor (ggx, material none) with alpha = checkerboard 0.02 / 0.4,
+    // eval at wi = wo = n (cos θo = 1): 0.497359 at uv (0.1, 0.1) and 198.944 at uv (0.6, 0.1),
+    // i.e. alpha 0.4 and 0.02: its checkerboard's eval_1 has the patches of eval swapped.
+    let board = r#"<texture type="checkerboard" name="alpha"><float name="color0" value="0.02"/><float name="color1" value="0.4"/></texture>"#;
+    let (a, b) = rough_mirror_at_two_points("", board);
+    assert_near(a, 0.497_359, 1e-5);
+    assert_near(b / 198.944, 1.0, 1e-5);
+    // The same texture defined at the top level and used by <ref>.
+    let top = board.replace(r#"name="alpha""#, r#"id="rough""#);
+    let (c, d) = rough_mirror_at_two_points(&top, r#"<ref name="alpha" id="rough"/>"#);
+    assert_eq!((c, d), (a, b));
+    // A plain float is the same everywhere.
+    let (e, f) = rough_mirror_at_two_points("", r#"<float name="alpha" value="0.4"/>"#);
+    assert_eq!(e, f);
+    assert_near(e, 0.497_359, 1e-5);
+}
+
+#[test]
+fn roughness_texture_errors_say_where_and_why() {
+    let rough = |body: &str| {
+        scene(&format!(
+            "<shape type=\"rectangle\"><bsdf type=\"roughconductor\">\n{body}\n</bsdf></shape>"
+        ))
+    };
+    let board = r#"<texture type="checkerboard" name="alpha"/>"#;
+    // An rgb is not a roughness.
+    fails(
+        &rough(r#"<rgb name="alpha" value="0.1, 0.2, 0.3"/>"#),
+        "test.xml:4:1:",
+        &["'alpha'", "expected a float or a texture, found rgb"],
+    );
+    // Neither is a BSDF, nested or referenced.
+    fails(
+        &rough(r#"<bsdf type="diffuse" name="alpha"/>"#),
+        "test.xml:4:1:",
+        &["'alpha'", "found bsdf"],
+    );
+    fails(
+        &scene(
+            "<bsdf type=\"diffuse\" id=\"d\"/>\n<shape type=\"rectangle\"><bsdf type=\"roughconductor\">\n<texture type=\"checkerboard\" name=\"alpha_u\"/><ref name=\"alpha_v\" id=\"d\"/>\n</bsdf></shape>",
+        ),
+        "test.xml:5:",
+        &["'alpha_v'", "found bsdf"],
+    );
+    // The pairing rules of float roughness hold with textures.
+    fails(
+        &rough(&format!(
+            "{board}\n<float name=\"alpha_u\" value=\"0.1\"/>\n<float name=\"alpha_v\" value=\"0.1\"/>"
+        )),
+        "test.xml:4:1:",
+        &["'alpha'", "not both"],
+    );
+    fails(
+        &rough(r#"<texture type="checkerboard" name="alpha_v"/>"#),
+        "test.xml:4:1:",
+        &["'alpha_u' and 'alpha_v' must be given together"],
+    );
+    // A float partner of a texture is checked as a float roughness.
+    fails(
+        &rough(
+            "<texture type=\"checkerboard\" name=\"alpha_u\"/>\n<float name=\"alpha_v\" value=\"-0.1\"/>",
+        ),
+        "test.xml:5:1:",
+        &["'alpha_v'", "non-negative"],
+    );
+    // The texture's own errors carry its position.
+    fails(
+        &rough(
+            r#"<texture type="checkerboard" name="alpha"><float name="colour1" value="0.1"/></texture>"#,
+        ),
+        "test.xml:4:",
+        &["colour1"],
+    );
+    // roughplastic's alpha is a plain float in Mitsuba 3.9.1 too ("The property "alpha" has the
+    // wrong type (expected float, got object)"): a texture there is refused where it stands.
+    fails(
+        &scene(&format!(
+            "<shape type=\"rectangle\"><bsdf type=\"roughplastic\">\n{board}\n</bsdf></shape>"
+        )),
+        "test.xml:4:1:",
+        &[
+            "<bsdf type=\"roughplastic\">",
+            "'alpha'",
+            "expected a float, found texture",
+        ],
+    );
+}
+
 #[test]
 fn texture_errors_and_includes() {
     // Textures are plugins now: their own parameter errors carry the position.
@@ -1890,7 +1986,7 @@ fn texture_errors_and_includes() {
     fails(
         &scene("<include filename=\"other.xml\"/>"),
         "test.xml:3:1:",
-        &["<include> is not supported"],
+        &["<include filename=\"other.xml\">: file not found"],
     );
 }
 
@@ -1919,4 +2015,599 @@ fn the_default_bsdf_is_grey_diffuse_but_black_on_emitters() {
     let f = |i: usize| l.scene.instances[i].bsdf.eval(&ctx, &sp, Vec3::Z, Vec3::Z);
     assert!((f(0).x - 0.5 / std::f32::consts::PI).abs() < 1e-6);
     assert_eq!(f(1), Vec3::ZERO);
+}
+
+// ---------------------------------------------------------------------------------------------
+// <include>, <alias>, <path> and <spectrum> (Mitsuba 3.9.1's semantics, checked with its parser)
+// ---------------------------------------------------------------------------------------------
+
+/// A fresh folder for one test's files, and a writer for files in it.
+struct Files(PathBuf);
+
+impl Files {
+    fn new(test: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!("luz-loader-{}-{test}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Files(dir)
+    }
+    fn write(&self, name: &str, text: &str) -> PathBuf {
+        let p = self.0.join(name);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+    /// `path:line:col:` of a position in one of the files.
+    fn at(&self, name: &str, line: u32, col: u32) -> String {
+        format!("{}:{line}:{col}:", self.0.join(name).display())
+    }
+}
+
+impl Drop for Files {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+#[track_caller]
+fn load_path(p: &Path) -> LoadedScene {
+    load_file(p, &[]).unwrap_or_else(|e| panic!("the scene should load, got: {e}"))
+}
+
+#[track_caller]
+fn load_path_fails(p: &Path, at: &str, needles: &[&str]) -> String {
+    let msg = match load_file(p, &[]) {
+        Ok(_) => panic!("{} loaded; expected an error at {at}", p.display()),
+        Err(e) => e.to_string(),
+    };
+    assert!(
+        msg.starts_with(at),
+        "expected the error at '{at}', got: {msg}"
+    );
+    for n in needles {
+        assert!(msg.contains(n), "expected '{n}' in the error: {msg}");
+    }
+    msg
+}
+
+/// ρ of the diffuse BSDF of instance `k`, seen head-on.
+fn reflectance_of(l: &LoadedScene, k: usize) -> Vec3 {
+    l.scene.instances[k].bsdf.eval(
+        &BsdfContext::default(),
+        &ShadingPoint::default(),
+        Vec3::Z,
+        Vec3::Z,
+    ) * luz_core::PI
+}
+
+#[test]
+fn include_merges_scenes_and_single_objects_relative_to_the_including_file() {
+    let f = Files::new("include");
+    f.write(
+        "parts/objects.xml",
+        r#"<scene version="3.0.0">
+    <default name="rho" value="0.25"/>
+    <bsdf type="diffuse" id="grey"><float name="reflectance" value="$rho"/></bsdf>
+    <include filename="deeper/lamp.xml"/>
+</scene>"#,
+    );
+    // Relative to parts/, the file that includes it.
+    f.write(
+        "parts/deeper/lamp.xml",
+        r#"<shape version="3.0.0" type="rectangle"><transform name="to_world"><translate z="-3"/></transform>
+    <emitter type="area"><rgb name="radiance" value="2"/></emitter></shape>"#,
+    );
+    f.write(
+        "parts/inner.xml",
+        r#"<bsdf version="3.0.0" type="diffuse"><rgb name="reflectance" value="0.1, 0.2, 0.3"/></bsdf>"#,
+    );
+    let main = f.write(
+        "main.xml",
+        &scene(
+            r#"<include filename="parts/objects.xml"/>
+<shape type="rectangle"><ref id="grey"/></shape>
+<shape type="rectangle"><bsdf type="twosided"><include filename="parts/inner.xml"/></bsdf></shape>"#,
+        ),
+    );
+    let l = load_path(&main);
+    assert_eq!(l.scene.instances.len(), 3);
+    assert_eq!(l.scene.emitters.len(), 1);
+    assert_close(reflectance_of(&l, 1), Vec3::splat(0.25), 1e-6);
+    assert_close(reflectance_of(&l, 2), Vec3::new(0.1, 0.2, 0.3), 1e-6);
+    // The main file's defaults apply in included files; theirs only add new names.
+    let main2 = f.write(
+        "main2.xml",
+        &format!(
+            "<scene version=\"3.0.0\">\n<default name=\"rho\" value=\"0.75\"/>\n{SENSOR}\n<include filename=\"parts/objects.xml\"/>\n<shape type=\"rectangle\"><ref id=\"grey\"/></shape>\n</scene>"
+        ),
+    );
+    assert_close(
+        reflectance_of(&load_path(&main2), 1),
+        Vec3::splat(0.75),
+        1e-6,
+    );
+    // A -D override used only in an included file counts as used.
+    let defines = [("rho".to_string(), "0.6".to_string())];
+    let l = load_file(&main, &defines).unwrap_or_else(|e| panic!("{e}"));
+    assert_close(reflectance_of(&l, 1), Vec3::splat(0.6), 1e-6);
+    // A film from an included file inside the sensor.
+    f.write(
+        "film.xml",
+        r#"<film version="3.0.0" type="hdrfilm"><integer name="width" value="6"/><integer name="height" value="4"/></film>"#,
+    );
+    let main3 = f.write(
+        "main3.xml",
+        "<scene version=\"3.0.0\"><sensor type=\"orthographic\"><include filename=\"film.xml\"/></sensor></scene>",
+    );
+    let film = &load_path(&main3).sensor.film;
+    assert_eq!((film.width, film.height), (6, 4));
+}
+
+#[test]
+fn include_errors_are_at_the_included_files_positions() {
+    let f = Files::new("include-errors");
+    f.write(
+        "bad.xml",
+        "<scene version=\"3.0.0\">\n<shape type=\"sphere\">\n<float name=\"radius\" value=\"-1\"/>\n</shape>\n</scene>",
+    );
+    let main = f.write("main.xml", &scene("<include filename=\"bad.xml\"/>"));
+    load_path_fails(
+        &main,
+        &f.at("bad.xml", 3, 1),
+        &[
+            "radius",
+            &format!(
+                "included at {}",
+                f.at("main.xml", 3, 1).trim_end_matches(':')
+            ),
+        ],
+    );
+    // Malformed XML in the included file: its position too.
+    f.write(
+        "broken.xml",
+        "<scene version=\"3.0.0\">\n<shape type=\"sphere\">\n</scene>",
+    );
+    let main = f.write("main.xml", &scene("<include filename=\"broken.xml\"/>"));
+    load_path_fails(&main, &f.at("broken.xml", 3, 1), &["malformed XML"]);
+    // The root of an included file needs its version, as in Mitsuba.
+    f.write("nover.xml", "<scene>\n</scene>");
+    let main = f.write("main.xml", &scene("<include filename=\"nover.xml\"/>"));
+    load_path_fails(&main, &f.at("nover.xml", 1, 1), &["'version'"]);
+    // A missing file, and a file that is not an object inside an object.
+    let main = f.write("main.xml", &scene("<include filename=\"nothere.xml\"/>"));
+    load_path_fails(
+        &main,
+        &f.at("main.xml", 3, 1),
+        &["nothere.xml", "file not found"],
+    );
+    f.write(
+        "float.xml",
+        "<float version=\"3.0.0\" name=\"x\" value=\"1\"/>",
+    );
+    let main = f.write(
+        "main.xml",
+        &scene("<shape type=\"sphere\">\n<include filename=\"float.xml\"/>\n</shape>"),
+    );
+    load_path_fails(
+        &main,
+        &f.at("float.xml", 1, 1),
+        &["root must be <scene> or an object"],
+    );
+    let main = f.write(
+        "main.xml",
+        &scene("<include filename=\"bad.xml\" kind=\"x\"/>"),
+    );
+    load_path_fails(&main, &f.at("main.xml", 3, 1), &["'kind'"]);
+}
+
+#[test]
+fn an_include_cycle_is_an_error_at_the_include_that_closes_it() {
+    let f = Files::new("include-cycle");
+    f.write(
+        "a.xml",
+        "<scene version=\"3.0.0\">\n  <include filename=\"sub/b.xml\"/>\n</scene>",
+    );
+    f.write(
+        "sub/b.xml",
+        "<scene version=\"3.0.0\">\n\n    <include filename=\"../a.xml\"/>\n</scene>",
+    );
+    let main = f.write("main.xml", &scene("<include filename=\"a.xml\"/>"));
+    load_path_fails(
+        &main,
+        &f.at("sub/b.xml", 3, 5),
+        &["include cycle", "a.xml includes", "b.xml"],
+    );
+    // A file including itself, and the scene file including itself.
+    f.write(
+        "self.xml",
+        "<scene version=\"3.0.0\">\n<include filename=\"self.xml\"/>\n</scene>",
+    );
+    let main = f.write("main.xml", &scene("<include filename=\"self.xml\"/>"));
+    load_path_fails(&main, &f.at("self.xml", 2, 1), &["include cycle"]);
+    let main = f.write("main.xml", &scene("<include filename=\"main.xml\"/>"));
+    load_path_fails(&main, &f.at("main.xml", 3, 1), &["include cycle"]);
+    // The same file twice, not nested, is fine (its ids must differ, though).
+    f.write(
+        "plain.xml",
+        "<scene version=\"3.0.0\"><shape type=\"sphere\"/></scene>",
+    );
+    let main = f.write(
+        "main.xml",
+        &scene("<include filename=\"plain.xml\"/>\n<include filename=\"plain.xml\"/>"),
+    );
+    assert_eq!(load_path(&main).scene.instances.len(), 2);
+    f.write(
+        "ided.xml",
+        "<scene version=\"3.0.0\">\n<bsdf type=\"diffuse\" id=\"m\"/></scene>",
+    );
+    let main = f.write(
+        "main.xml",
+        &scene("<include filename=\"ided.xml\"/>\n<include filename=\"ided.xml\"/>"),
+    );
+    load_path_fails(
+        &main,
+        &f.at("ided.xml", 2, 1),
+        &["id 'm' is already used at"],
+    );
+}
+
+#[test]
+fn alias_gives_an_object_a_second_id() {
+    let l = load(&scene(
+        r#"<bsdf type="diffuse" id="a"><float name="reflectance" value="0.3"/></bsdf>
+<alias id="a" as="b"/>
+<shape type="rectangle"><ref id="b"/></shape>
+<shape type="rectangle"><bsdf type="twosided"><alias id="b" as="c"/><ref id="c"/></bsdf></shape>"#,
+    ));
+    assert_close(reflectance_of(&l, 0), Vec3::splat(0.3), 1e-6);
+    assert_close(reflectance_of(&l, 1), Vec3::splat(0.3), 1e-6);
+    fails(
+        &scene("<alias id=\"later\" as=\"x\"/>\n<bsdf type=\"diffuse\" id=\"later\"/>"),
+        "test.xml:3:1:",
+        &[
+            "<alias id=\"later\">",
+            "no object with this id is defined before",
+        ],
+    );
+    fails(
+        &scene(
+            "<bsdf type=\"diffuse\" id=\"a\"/>\n<bsdf type=\"diffuse\" id=\"b\"/>\n<alias id=\"a\" as=\"b\"/>",
+        ),
+        "test.xml:5:1:",
+        &["<alias as=\"b\">", "already used at test.xml:4:1"],
+    );
+    fails(
+        &scene("<bsdf type=\"diffuse\" id=\"a\"/>\n<alias id=\"a\"/>"),
+        "test.xml:4:1:",
+        &["<alias> needs the attribute 'as'"],
+    );
+    // An id taken by an alias cannot be given to a later object.
+    fails(
+        &scene(
+            "<bsdf type=\"diffuse\" id=\"a\"/>\n<alias id=\"a\" as=\"b\"/>\n<bsdf type=\"diffuse\" id=\"b\"/>",
+        ),
+        "test.xml:5:1:",
+        &["id 'b' is already used at test.xml:3:1"],
+    );
+}
+
+#[test]
+fn path_adds_a_folder_for_file_names() {
+    let f = Files::new("path");
+    std::fs::create_dir_all(f.0.join("assets/meshes")).unwrap();
+    std::fs::copy(
+        meshes().join("quad.ply"),
+        f.0.join("assets/meshes/only-here.ply"),
+    )
+    .unwrap();
+    f.write("assets/grey.spd", "400 0.5\n700 0.5\n");
+    // Plugins are built after parsing in Mitsuba, so a later <path> serves an earlier mesh;
+    // a spectrum file is read while parsing, so only an earlier <path> serves it.
+    let main = f.write(
+        "main.xml",
+        &scene(
+            r#"<shape type="ply"><string name="filename" value="only-here.ply"/></shape>
+<path value="assets"/>
+<path value="meshes"/>
+<shape type="rectangle"><bsdf type="diffuse"><spectrum name="reflectance" filename="grey.spd"/></bsdf></shape>"#,
+        ),
+    );
+    let l = load_path(&main);
+    assert_near(
+        hit_t(&l, Vec3::new(0.5, 0.5, 2.0), DOWN).unwrap(),
+        2.0,
+        1e-5,
+    );
+    let rho = reflectance_of(&l, 1);
+    assert!(
+        (rho - Vec3::splat(0.5)).abs().max_element() < 0.005,
+        "{rho}"
+    );
+    let main = f.write(
+        "main.xml",
+        &scene(
+            "<shape type=\"rectangle\"><bsdf type=\"diffuse\">\n<spectrum name=\"reflectance\" filename=\"grey.spd\"/></bsdf></shape>\n<path value=\"assets\"/>",
+        ),
+    );
+    load_path_fails(
+        &main,
+        &f.at("main.xml", 4, 1),
+        &["grey.spd", "file not found"],
+    );
+    let main = f.write("main.xml", &scene("<path value=\"nowhere\"/>"));
+    load_path_fails(
+        &main,
+        &f.at("main.xml", 3, 1),
+        &["<path value=\"nowhere\">", "no such folder"],
+    );
+    let main = f.write(
+        "main.xml",
+        &scene("<shape type=\"sphere\">\n<path value=\"assets\"/>\n</shape>"),
+    );
+    load_path_fails(
+        &main,
+        &f.at("main.xml", 4, 1),
+        &["only be a child of the root"],
+    );
+}
+
+#[test]
+fn spectra_become_the_colours_of_mitsubas_rgb_variants() {
+    // Expected values: Mitsuba 3.9.1 scalar_rgb, mi.traverse of the same elements.
+    let l = load(&scene(
+        r#"<shape type="rectangle"><bsdf type="diffuse"><spectrum name="reflectance" value="400:0.1, 500:0.5, 600:0.9, 700:0.3"/></bsdf></shape>
+<shape type="rectangle"><transform name="to_world"><translate z="-2"/></transform><emitter type="area"><spectrum name="radiance" value="400:0.1, 500:0.5, 600:0.9, 700:0.3"/></emitter></shape>
+<shape type="rectangle"><transform name="to_world"><translate z="-4"/></transform><emitter type="area"><spectrum name="radiance" value="2.5"/></emitter></shape>
+<shape type="rectangle"><transform name="to_world"><translate z="-6"/></transform><bsdf type="diffuse"><spectrum name="reflectance" value="0.25"/></bsdf></shape>"#,
+    ));
+    let rel = |a: Vec3, b: Vec3| ((a - b) / b).abs().max_element();
+    let rho = reflectance_of(&l, 0);
+    assert!(
+        rel(rho, Vec3::new(0.854797, 0.68754, 0.265015)) < 2e-5,
+        "{rho}"
+    );
+    let emitted = |z: f32| {
+        let ray = Ray::new(Vec3::new(0.1, 0.0, z), DOWN);
+        let hit = l.scene.intersect(&ray).expect("hit");
+        l.scene.interaction(&ray, &hit).emitted()
+    };
+    let e = emitted(-1.0);
+    assert!(rel(e, Vec3::new(0.999234, 0.6597, 0.229444)) < 2e-5, "{e}");
+    // A uniform emitter spectrum is the equal-energy white of sRGB, not grey.
+    let e = emitted(-3.0);
+    assert!(rel(e, Vec3::new(3.01198, 2.37073, 2.27229)) < 2e-5, "{e}");
+    assert_close(reflectance_of(&l, 3), Vec3::splat(0.25), 1e-7);
+    assert!(l.warnings.is_empty(), "{:?}", l.warnings);
+
+    // A point light's uniform intensity gets the same colour (2 → (2.40959, 1.89658, 1.81783)).
+    let l = load(&scene(
+        r#"<emitter type="point"><point name="position" x="0" y="0" z="1"/><spectrum name="intensity" value="2"/></emitter>"#,
+    ));
+    let r = RefPoint {
+        p: Vec3::ZERO,
+        n: Vec3::ZERO,
+    };
+    let s = l.scene.emitters[0]
+        .sample_direction(&r, Vec2::splat(0.5))
+        .unwrap();
+    assert!(
+        rel(s.weight, Vec3::new(2.40959, 1.89658, 1.81783)) < 2e-5,
+        "{}",
+        s.weight
+    );
+
+    // The same spectrum from a .spd file (comments, blank lines, CRLF), and out of gamut.
+    let f = Files::new("spd");
+    f.write(
+        "s.spd",
+        "# a test spectrum\n400 0.1\n500 0.5   # green\n\n600\t0.9\r\n700 0.3\n",
+    );
+    let main = f.write(
+        "main.xml",
+        &scene(
+            "<shape type=\"rectangle\"><bsdf type=\"diffuse\"><spectrum name=\"reflectance\" filename=\"s.spd\"/></bsdf></shape>\n<shape type=\"rectangle\"><bsdf type=\"diffuse\">\n<spectrum name=\"reflectance\" value=\"400:1.5, 500:2.5, 600:0.9, 700:3\"/></bsdf></shape>",
+        ),
+    );
+    let l = load_path(&main);
+    assert!(rel(reflectance_of(&l, 0), rho) < 1e-6);
+    assert!(rel(reflectance_of(&l, 1), Vec3::new(0.923008, 1.0, 1.0)) < 2e-5);
+    assert_eq!(l.warnings.len(), 1, "{:?}", l.warnings);
+    assert!(
+        l.warnings[0].starts_with(&f.at("main.xml", 5, 1)) && l.warnings[0].contains("clipped"),
+        "{:?}",
+        l.warnings
+    );
+}
+
+#[test]
+fn malformed_spectra_are_errors_at_their_element() {
+    let bsdf = |s: &str| {
+        scene(&format!(
+            "<shape type=\"rectangle\"><bsdf type=\"diffuse\">\n{s}\n</bsdf></shape>"
+        ))
+    };
+    for (s, needle) in [
+        (
+            r#"<spectrum name="reflectance" value="500:0.5, 400:0.1"/>"#,
+            "wavelengths must increase",
+        ),
+        (
+            r#"<spectrum name="reflectance" value="400:0.5, 400:0.1"/>"#,
+            "wavelengths must increase",
+        ),
+        (
+            r#"<spectrum name="reflectance" value="500:1"/>"#,
+            "at least two",
+        ),
+        (
+            r#"<spectrum name="reflectance" value="400:0.1, 500:x"/>"#,
+            "'500:x' is not a wavelength:value pair",
+        ),
+        (
+            r#"<spectrum name="reflectance" value="400:nan, 500:1"/>"#,
+            "'400:nan'",
+        ),
+        (
+            r#"<spectrum name="reflectance" value="0.5, 500:1"/>"#,
+            "'0.5' is not a wavelength:value pair",
+        ),
+        (
+            r#"<spectrum name="reflectance" value="inf"/>"#,
+            "not a finite number",
+        ),
+        (
+            r#"<spectrum name="reflectance" value="1" filename="a.spd"/>"#,
+            "either a 'value' or a 'filename'",
+        ),
+        (
+            r#"<spectrum name="reflectance"/>"#,
+            "either a 'value' or a 'filename'",
+        ),
+        (
+            r#"<spectrum name="reflectance" filename="none.spd"/>"#,
+            "file not found",
+        ),
+    ] {
+        fails(&bsdf(s), "test.xml:4:1:", &[needle]);
+    }
+    let f = Files::new("spd-errors");
+    f.write("bad.spd", "400 0.1\n500 0.5 0.7\n");
+    f.write("bad.txt", "400 0.1\n500 0.5\n");
+    for (file, needle) in [
+        ("bad.spd", "bad.spd:2: expected 'wavelength value'"),
+        ("bad.txt", "'.spd'"),
+    ] {
+        let main = f.write(
+            "main.xml",
+            &bsdf(&format!(
+                "<spectrum name=\"reflectance\" filename=\"{file}\"/>"
+            )),
+        );
+        load_path_fails(&main, &f.at("main.xml", 4, 1), &[needle]);
+    }
+}
+
+#[test]
+fn orthographic_and_thinlens_sensors_load() {
+    let l = load(
+        "<scene version=\"3.0.0\"><sensor type=\"orthographic\"><transform name=\"to_world\"><scale value=\"2\"/><lookat origin=\"0, 0, 5\" target=\"0, 0, 0\" up=\"0, 1, 0\"/></transform><film type=\"hdrfilm\"><integer name=\"width\" value=\"8\"/><integer name=\"height\" value=\"8\"/></film></sensor></scene>",
+    );
+    // Film corner (0, 0): local (1, 1) scaled by 2; looking down −z from z = 5 with +x to the
+    // image's left means world x = −2.
+    let r = camera_ray(&l, 0.0, 0.0);
+    assert_close(r.d, DOWN, 1e-6);
+    assert_close(r.o, Vec3::new(-2.0, 2.0, 5.0 - 0.02), 1e-5);
+    let l = load(
+        "<scene version=\"3.0.0\"><sensor type=\"thinlens\"><float name=\"aperture_radius\" value=\"0.5\"/><float name=\"focus_distance\" value=\"4\"/><float name=\"fov\" value=\"45\"/><film type=\"hdrfilm\"><integer name=\"width\" value=\"8\"/><integer name=\"height\" value=\"8\"/></film></sensor></scene>",
+    );
+    let (a, _) = l
+        .sensor
+        .camera
+        .sample_ray(Vec2::splat(0.5), Vec2::new(0.0, 0.5));
+    let (b, _) = l
+        .sensor
+        .camera
+        .sample_ray(Vec2::splat(0.5), Vec2::new(1.0, 0.5));
+    // From opposite edges of the lens to the same point on the axis at z = 4.
+    assert_close(
+        a.o + a.d * ((4.0 - a.o.z) / a.d.z),
+        Vec3::new(0.0, 0.0, 4.0),
+        1e-5,
+    );
+    assert_close(
+        b.o + b.d * ((4.0 - b.o.z) / b.d.z),
+        Vec3::new(0.0, 0.0, 4.0),
+        1e-5,
+    );
+    assert!(
+        (a.o.x + 0.5).abs() < 0.01 && (b.o.x - 0.5).abs() < 0.01,
+        "{} {}",
+        a.o,
+        b.o
+    );
+    fails(
+        "<scene version=\"3.0.0\">\n<sensor type=\"thinlens\">\n<float name=\"aperture_radius\" value=\"0.1\"/>\n<float name=\"principal_point_offset_x\" value=\"0.1\"/>\n</sensor>\n</scene>",
+        "test.xml:4:1:",
+        &["principal_point_offset_x"],
+    );
+}
+
+#[test]
+fn instances_place_copies_of_a_shapegroups_meshes() {
+    let l = load(&scene(
+        r#"<shape type="shapegroup" id="g">
+    <shape type="rectangle"><bsdf type="diffuse"><rgb name="reflectance" value="0.2, 0.4, 0.6"/></bsdf></shape>
+    <shape type="ply"><string name="filename" value="quad.ply"/><transform name="to_world"><translate x="3" z="-1"/></transform></shape>
+</shape>
+<shape type="instance"><ref id="g"/><transform name="to_world"><translate x="10"/></transform></shape>
+<shape type="instance"><ref id="g"/><transform name="to_world"><scale value="2"/><translate y="-10"/></transform></shape>"#,
+    ));
+    // The group alone renders nothing; each instance adds both shapes.
+    assert_eq!(l.scene.instances.len(), 4);
+    assert_eq!(hit_t(&l, Vec3::new(0.2, 0.2, 5.0), DOWN), None);
+    assert_near(
+        hit_t(&l, Vec3::new(10.2, 0.2, 5.0), DOWN).unwrap(),
+        5.0,
+        1e-5,
+    );
+    // The scaled instance: the rectangle spans ±2, the quad x ∈ [4, 8] at z = −2.
+    assert_near(
+        hit_t(&l, Vec3::new(1.9, -8.1, 5.0), DOWN).unwrap(),
+        5.0,
+        1e-5,
+    );
+    assert_near(
+        hit_t(&l, Vec3::new(6.0, -10.0, 5.0), DOWN).unwrap(),
+        7.0,
+        1e-5,
+    );
+    assert_near(
+        hit_t(&l, Vec3::new(13.0, 0.0, 5.0), DOWN).unwrap(),
+        6.0,
+        1e-5,
+    );
+    assert_eq!(hit_t(&l, Vec3::new(3.0, 0.0, 5.0), DOWN), None);
+    let rho = bsdf_value(&l, Vec3::new(10.2, 0.2, 5.0), DOWN, Vec3::Z) * luz_core::PI;
+    assert_close(rho, Vec3::new(0.2, 0.4, 0.6), 1e-6);
+
+    let group = "<shape type=\"shapegroup\" id=\"g\"><shape type=\"rectangle\"/></shape>";
+    for (body, at, needle) in [
+        (
+            "<shape type=\"shapegroup\" id=\"g\">\n<shape type=\"rectangle\"><emitter type=\"area\"><rgb name=\"radiance\" value=\"1\"/></emitter></shape>\n</shape>".to_string(),
+            "test.xml:4:1:",
+            "emitters in a shapegroup are not supported",
+        ),
+        (
+            "<shape type=\"shapegroup\" id=\"g\">\n<shape type=\"sphere\"/>\n</shape>\n<shape type=\"instance\"><ref id=\"g\"/></shape>".to_string(),
+            "test.xml:6:1:",
+            "luz instances only mesh shapes",
+        ),
+        (
+            format!("{group}\n<shape type=\"instance\"><ref id=\"g\"/>\n<bsdf type=\"diffuse\"/></shape>"),
+            "test.xml:5:1:",
+            "it takes only a <ref> to a shapegroup",
+        ),
+        (
+            "<shape type=\"instance\">\n<ref id=\"nothing\"/></shape>".to_string(),
+            "test.xml:4:1:",
+            "no shapegroup with this id",
+        ),
+        (
+            "<bsdf type=\"diffuse\" id=\"b\"/>\n<shape type=\"instance\">\n<ref id=\"b\"/></shape>".to_string(),
+            "test.xml:5:1:",
+            "is not a shapegroup",
+        ),
+        (
+            "<shape type=\"shapegroup\" id=\"g\">\n<shape type=\"shapegroup\" id=\"h\"/>\n</shape>".to_string(),
+            "test.xml:4:1:",
+            "cannot be nested in a shapegroup",
+        ),
+        (
+            format!("{group}\n<shape type=\"instance\"/>"),
+            "test.xml:4:1:",
+            "needs a <ref",
+        ),
+    ] {
+        fails(&scene(&body), at, &[needle]);
+    }
 }
