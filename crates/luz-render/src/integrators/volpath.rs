@@ -34,6 +34,7 @@
 //! tests and the loop is the one of `path`.
 
 use crate::integrator::{Counters, Integrator, read_depths};
+use crate::integrators::path::PathIntegrator;
 use glam::Vec3;
 use luz_core::Rgb;
 use luz_core::bsdf::{BsdfContext, BsdfFlags};
@@ -50,6 +51,11 @@ pub struct VolpathIntegrator {
     pub rr_depth: u32,
     pub hide_emitters: bool,
     pub equiangular: bool,
+    /// What a scene without media and without pass-through surfaces is rendered with: `path`
+    /// with the same depths, its Russian roulette one bounce later (Mitsuba's `volpath` tests
+    /// depth > rr_depth before a segment, its `path` depth ≥ rr_depth after a bounce, so
+    /// volpath's rr_depth d is path's d + 1). The estimators are then the same.
+    surfaces: PathIntegrator,
 }
 
 pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
@@ -61,6 +67,11 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
         rr_depth,
         hide_emitters,
         equiangular,
+        surfaces: PathIntegrator {
+            max_depth,
+            rr_depth: rr_depth.saturating_add(1),
+            hide_emitters,
+        },
     }))
 }
 
@@ -398,6 +409,11 @@ impl Integrator for VolpathIntegrator {
             return (Rgb::ZERO, 0.0);
         }
         let sm = scene.media();
+        if sm.is_empty() {
+            // No medium and nothing to pass through: the path integrator's estimator, at no
+            // cost for media bookkeeping (see `VolpathIntegrator::surfaces`).
+            return self.surfaces.li(scene, ray, sampler, counters);
+        }
         let ctx = BsdfContext::default();
         let mut medium: Option<u32> = sm.camera;
         let mut l = Rgb::ZERO;
