@@ -162,51 +162,10 @@ impl Bsdf for BlendBsdf {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use luz_core::props::{Object, ObjectValue, SrcPos, Value};
+    use crate::phong::testkit::{build, diffuse};
+    use luz_core::props::Value;
     use luz_core::texture::ConstantTexture;
-    use std::path::Path;
 
-    fn pos() -> SrcPos {
-        SrcPos {
-            file: "test".into(),
-            line: 1,
-            col: 1,
-        }
-    }
-
-    /// Builds a plugin through the registry from parameters and nested BSDFs, and checks that
-    /// it read everything.
-    fn build(
-        plugin: &str,
-        params: Vec<(&str, Value)>,
-        children: Vec<Arc<dyn Bsdf>>,
-    ) -> Result<Arc<dyn Bsdf>> {
-        let mut props = Props::new("bsdf", plugin, pos(), Path::new("."));
-        for (n, v) in params {
-            props.insert(n, v, pos())?;
-        }
-        for c in children {
-            let obj = Object {
-                tag: "bsdf".into(),
-                plugin: "nested".into(),
-                pos: pos(),
-                value: ObjectValue::Bsdf(c),
-            };
-            props.insert_object(None, obj)?;
-        }
-        let b = crate::create(&mut props)?;
-        props.finish()?;
-        Ok(b)
-    }
-
-    fn diffuse(r: f32) -> Arc<dyn Bsdf> {
-        build(
-            "diffuse",
-            vec![("reflectance", Value::Float(r as f64))],
-            vec![],
-        )
-        .unwrap()
-    }
 
     fn conductor() -> Arc<dyn Bsdf> {
         // Mitsuba's `material="none"`: η = 0, k = 1, a perfect mirror (F = 1).

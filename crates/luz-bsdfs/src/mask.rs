@@ -137,48 +137,9 @@ impl Bsdf for Mask {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use luz_core::props::{Object, ObjectValue, SrcPos, Value};
-    use std::path::Path;
+    use crate::phong::testkit::{build, diffuse};
+    use luz_core::props::Value;
 
-    fn pos() -> SrcPos {
-        SrcPos {
-            file: "test".into(),
-            line: 1,
-            col: 1,
-        }
-    }
-
-    fn build(
-        plugin: &str,
-        params: Vec<(&str, Value)>,
-        children: Vec<Arc<dyn Bsdf>>,
-    ) -> Result<Arc<dyn Bsdf>> {
-        let mut props = Props::new("bsdf", plugin, pos(), Path::new("."));
-        for (n, v) in params {
-            props.insert(n, v, pos())?;
-        }
-        for c in children {
-            let obj = Object {
-                tag: "bsdf".into(),
-                plugin: "nested".into(),
-                pos: pos(),
-                value: ObjectValue::Bsdf(c),
-            };
-            props.insert_object(None, obj)?;
-        }
-        let b = crate::create(&mut props)?;
-        props.finish()?;
-        Ok(b)
-    }
-
-    fn diffuse(r: f32) -> Arc<dyn Bsdf> {
-        build(
-            "diffuse",
-            vec![("reflectance", Value::Float(r as f64))],
-            vec![],
-        )
-        .unwrap()
-    }
 
     const CTX: BsdfContext = BsdfContext {
         mode: luz_core::bsdf::TransportMode::Radiance,

@@ -255,6 +255,49 @@ pub(crate) mod testkit {
         (b, w)
     }
 
+    pub fn pos() -> SrcPos {
+        SrcPos {
+            file: "test".into(),
+            line: 1,
+            col: 1,
+        }
+    }
+
+    /// Builds a plugin through the registry from parameters and nested BSDFs (for wrappers), and
+    /// checks that it read everything.
+    pub fn build(
+        plugin: &str,
+        params: Vec<(&str, Value)>,
+        children: Vec<Arc<dyn Bsdf>>,
+    ) -> luz_core::props::Result<Arc<dyn Bsdf>> {
+        let mut props = Props::new("bsdf", plugin, pos(), Path::new("."));
+        for (n, v) in params {
+            props.insert(n, v, pos())?;
+        }
+        for c in children {
+            let obj = luz_core::props::Object {
+                tag: "bsdf".into(),
+                plugin: "nested".into(),
+                pos: pos(),
+                value: luz_core::props::ObjectValue::Bsdf(c),
+            };
+            props.insert_object(None, obj)?;
+        }
+        let b = crate::create(&mut props)?;
+        props.finish()?;
+        Ok(b)
+    }
+
+    /// A `diffuse` of grey reflectance `r`.
+    pub fn diffuse(r: f32) -> Arc<dyn Bsdf> {
+        build(
+            "diffuse",
+            vec![("reflectance", Value::Float(r as f64))],
+            vec![],
+        )
+        .unwrap()
+    }
+
     pub fn fl(x: f64) -> Value {
         Value::Float(x)
     }
