@@ -69,6 +69,23 @@ impl MicrofacetDistribution {
     /// Reads `distribution`, `alpha` or `alpha_u` + `alpha_v`, and `sample_visible` with
     /// Mitsuba 3's names, defaults and errors (see the module table).
     pub fn from_props(props: &mut Props) -> Result<Self> {
+        let (kind, sample_visible, alphas) = Self::read_kind(props)?;
+        let (alpha_u, alpha_v) = match alphas {
+            AlphaParams::Anisotropic => {
+                (read_alpha(props, "alpha_u")?, read_alpha(props, "alpha_v")?)
+            }
+            AlphaParams::Isotropic => {
+                let a = read_alpha(props, "alpha")?;
+                (a, a)
+            }
+        };
+        Ok(Self::new(kind, alpha_u, alpha_v, sample_visible))
+    }
+
+    /// Reads `distribution` and `sample_visible`, and which roughness parameters are given
+    /// (`alpha_u` and `alpha_v` together, not with `alpha`; else `alpha`, defaulted), with
+    /// Mitsuba 3's errors; the roughness values are left to the caller (floats or textures).
+    pub(crate) fn read_kind(props: &mut Props) -> Result<(MicrofacetKind, bool, AlphaParams)> {
         let name = props.string("distribution", "beckmann")?.to_lowercase();
         let kind = match name.as_str() {
             "beckmann" => MicrofacetKind::Beckmann,
@@ -82,7 +99,7 @@ impl MicrofacetDistribution {
         };
         let sample_visible = props.bool("sample_visible", true)?;
         let (has_u, has_v) = (props.has("alpha_u"), props.has("alpha_v"));
-        let (alpha_u, alpha_v) = if has_u || has_v {
+        let alphas = if has_u || has_v {
             if !(has_u && has_v) {
                 let given = if has_u { "alpha_u" } else { "alpha_v" };
                 return Err(props.error(given, "'alpha_u' and 'alpha_v' must be given together"));
@@ -93,12 +110,11 @@ impl MicrofacetDistribution {
                     "give either 'alpha' or 'alpha_u' and 'alpha_v', not both",
                 ));
             }
-            (read_alpha(props, "alpha_u")?, read_alpha(props, "alpha_v")?)
+            AlphaParams::Anisotropic
         } else {
-            let a = read_alpha(props, "alpha")?;
-            (a, a)
+            AlphaParams::Isotropic
         };
-        Ok(Self::new(kind, alpha_u, alpha_v, sample_visible))
+        Ok((kind, sample_visible, alphas))
     }
 
     pub fn is_isotropic(&self) -> bool {
@@ -337,6 +353,15 @@ impl MicrofacetDistribution {
         let y = (sin_phi * sx + cos_phi * sy) * self.alpha_v;
         Vec3::new(-x, -y, 1.0).normalize()
     }
+}
+
+/// Which roughness parameters a microfacet model was given.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum AlphaParams {
+    /// `alpha` (or nothing: its default).
+    Isotropic,
+    /// `alpha_u` and `alpha_v`.
+    Anisotropic,
 }
 
 fn read_alpha(props: &mut Props, name: &str) -> Result<f32> {

@@ -40,7 +40,7 @@
 
 use crate::conductor::{read_ior, read_specular_reflectance};
 use crate::fresnel::fresnel_conductor;
-use crate::microfacet::{MIN_ALPHA, MicrofacetDistribution, MicrofacetKind};
+use crate::microfacet::{AlphaParams, MIN_ALPHA, MicrofacetDistribution};
 use glam::{Vec2, Vec3};
 use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
@@ -109,36 +109,13 @@ pub(crate) fn read_roughness(props: &mut Props) -> Result<(MicrofacetDistributio
             Roughness::Constant,
         ));
     }
-    let name = props.string("distribution", "beckmann")?.to_lowercase();
-    let kind = match name.as_str() {
-        "beckmann" => MicrofacetKind::Beckmann,
-        "ggx" => MicrofacetKind::Ggx,
-        _ => {
-            return Err(props.error(
-                "distribution",
-                format!("'{name}' is not supported; expected one of: beckmann, ggx"),
-            ));
-        }
-    };
-    let sample_visible = props.bool("sample_visible", true)?;
-    let (has_u, has_v) = (props.has("alpha_u"), props.has("alpha_v"));
-    let roughness = if has_u || has_v {
-        if !(has_u && has_v) {
-            let given = if has_u { "alpha_u" } else { "alpha_v" };
-            return Err(props.error(given, "'alpha_u' and 'alpha_v' must be given together"));
-        }
-        if props.has("alpha") {
-            return Err(props.error(
-                "alpha",
-                "give either 'alpha' or 'alpha_u' and 'alpha_v', not both",
-            ));
-        }
-        Roughness::Anisotropic(
+    let (kind, sample_visible, alphas) = MicrofacetDistribution::read_kind(props)?;
+    let roughness = match alphas {
+        AlphaParams::Anisotropic => Roughness::Anisotropic(
             read_alpha_texture(props, "alpha_u")?,
             read_alpha_texture(props, "alpha_v")?,
-        )
-    } else {
-        Roughness::Isotropic(read_alpha_texture(props, "alpha")?)
+        ),
+        AlphaParams::Isotropic => Roughness::Isotropic(read_alpha_texture(props, "alpha")?),
     };
     let mean = |t: &Arc<dyn Texture>| luz_core::luminance(t.mean());
     let (au, av) = match &roughness {
