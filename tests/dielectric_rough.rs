@@ -655,7 +655,7 @@ fn mode(radiance: bool) -> BsdfContext {
 
 /// Smith's G1 of the Beckmann distribution at a = 1/(α tan θ): Walter et al.'s rational fit
 /// (2007, eq. 27), which Mitsuba uses in `eval` and `pdf`, and the exact 1/(1 + Λ) with
-/// Λ = (erf a − 1)/2 + e^{−a²}/(2a√π), erfc a = Q(½, a²).
+/// Λ = (erf a − 1)/2 + e^{−a²}/(2a√π) = −erfc(a)/2 + e^{−a²}/(2a√π).
 fn beckmann_g1_fit(a: f64) -> f64 {
     if a >= 1.6 {
         1.0
@@ -665,8 +665,8 @@ fn beckmann_g1_fit(a: f64) -> f64 {
 }
 
 fn beckmann_g1_exact(a: f64) -> f64 {
-    let lambda =
-        -0.5 * gamma_q(0.5, a * a) + (-a * a).exp() / (2.0 * a * std::f64::consts::PI.sqrt());
+    let lambda = -0.5 * statrs::function::erf::erfc(a)
+        + (-a * a).exp() / (2.0 * a * std::f64::consts::PI.sqrt());
     1.0 / (1.0 + lambda)
 }
 
@@ -906,82 +906,7 @@ fn energy_is_conserved_up_to_the_single_scattering_loss() {
 // ---------------------------------------------------------------------------------------------
 // χ² goodness of fit.
 
-/// ln Γ(x) for x > 0 (Lanczos, g = 7, 9 terms; relative error < 1e-13).
-fn ln_gamma(x: f64) -> f64 {
-    const C: [f64; 9] = [
-        0.999_999_999_999_809_9,
-        676.520_368_121_885_1,
-        -1_259.139_216_722_402_8,
-        771.323_428_777_653_1,
-        -176.615_029_162_140_6,
-        12.507_343_278_686_905,
-        -0.138_571_095_265_720_12,
-        9.984_369_578_019_572e-6,
-        1.505_632_735_149_311_6e-7,
-    ];
-    if x < 0.5 {
-        let pi = std::f64::consts::PI;
-        return (pi / (pi * x).sin()).ln() - ln_gamma(1.0 - x);
-    }
-    let x = x - 1.0;
-    let mut a = C[0];
-    let t = x + 7.5;
-    for (i, &c) in C.iter().enumerate().skip(1) {
-        a += c / (x + i as f64);
-    }
-    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
-}
-
-/// Regularized upper incomplete gamma Q(a, x): the series for x < a + 1, Lentz's continued
-/// fraction otherwise (Numerical Recipes §6.2).
-fn gamma_q(a: f64, x: f64) -> f64 {
-    if x <= 0.0 {
-        return 1.0;
-    }
-    let lead = -x + a * x.ln() - ln_gamma(a);
-    if x < a + 1.0 {
-        let (mut sum, mut term, mut ap) = (1.0 / a, 1.0 / a, a);
-        for _ in 0..10_000 {
-            ap += 1.0;
-            term *= x / ap;
-            sum += term;
-            if term.abs() < sum.abs() * 1e-15 {
-                break;
-            }
-        }
-        1.0 - sum * lead.exp()
-    } else {
-        let tiny = 1e-300;
-        let mut b = x + 1.0 - a;
-        let mut c = 1.0 / tiny;
-        let mut d = 1.0 / b;
-        let mut h = d;
-        for i in 1..10_000 {
-            let an = -(i as f64) * (i as f64 - a);
-            b += 2.0;
-            d = an * d + b;
-            if d.abs() < tiny {
-                d = tiny;
-            }
-            c = b + an / c;
-            if c.abs() < tiny {
-                c = tiny;
-            }
-            d = 1.0 / d;
-            let del = d * c;
-            h *= del;
-            if (del - 1.0).abs() < 1e-15 {
-                break;
-            }
-        }
-        lead.exp() * h
-    }
-}
-
-/// P(χ²_k ≥ x).
-fn chi2_sf(x: f64, k: f64) -> f64 {
-    gamma_q(0.5 * k, 0.5 * x)
-}
+use luz_validate::chi2_sf;
 
 const NR: usize = 20;
 const NPHI: usize = 24;

@@ -567,78 +567,10 @@ pub(crate) mod testkit {
         worst
     }
 
-    /// ln Γ(x), x > 0 (Lanczos approximation, g = 7, 9 terms).
-    fn ln_gamma(x: f64) -> f64 {
-        const C: [f64; 9] = [
-            0.999_999_999_999_809_9,
-            676.520_368_121_885_1,
-            -1_259.139_216_722_402_8,
-            771.323_428_777_653_1,
-            -176.615_029_162_140_6,
-            12.507_343_278_686_905,
-            -0.138_571_095_265_720_12,
-            9.984_369_578_019_572e-6,
-            1.505_632_735_149_311_6e-7,
-        ];
-        if x < 0.5 {
-            return (PI / (PI * x).sin()).ln() - ln_gamma(1.0 - x);
-        }
-        let x = x - 1.0;
-        let mut a = C[0];
-        let t = x + 7.5;
-        for (i, &c) in C.iter().enumerate().skip(1) {
-            a += c / (x + i as f64);
-        }
-        0.5 * (2.0 * PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
-    }
-
-    /// Regularized upper incomplete gamma Q(a, x) (series below a + 1, continued fraction above).
-    fn gamma_q(a: f64, x: f64) -> f64 {
-        if x <= 0.0 {
-            return 1.0;
-        }
-        let front = (-x + a * x.ln() - ln_gamma(a)).exp();
-        if x < a + 1.0 {
-            let (mut term, mut sum) = (1.0 / a, 1.0 / a);
-            for k in 1..10_000 {
-                term *= x / (a + k as f64);
-                sum += term;
-                if term.abs() < sum.abs() * 1e-16 {
-                    break;
-                }
-            }
-            (1.0 - sum * front).clamp(0.0, 1.0)
-        } else {
-            let tiny = 1e-300;
-            let mut bb = x + 1.0 - a;
-            let mut c = 1.0 / tiny;
-            let mut d = 1.0 / bb;
-            let mut h = d;
-            for i in 1..10_000 {
-                let an = -(i as f64) * (i as f64 - a);
-                bb += 2.0;
-                d = an * d + bb;
-                if d.abs() < tiny {
-                    d = tiny;
-                }
-                c = bb + an / c;
-                if c.abs() < tiny {
-                    c = tiny;
-                }
-                d = 1.0 / d;
-                let del = d * c;
-                h *= del;
-                if (del - 1.0).abs() < 1e-16 {
-                    break;
-                }
-            }
-            (front * h).clamp(0.0, 1.0)
-        }
-    }
-
-    /// Upper tail of the chi-square distribution with `dof` degrees of freedom.
+    /// P(χ²_dof ≥ x), the upper tail of the chi-square distribution (statrs).
     pub fn chi2_sf(x: f64, dof: f64) -> f64 {
-        gamma_q(0.5 * dof, 0.5 * x)
+        use statrs::distribution::{ChiSquared, ContinuousCDF};
+        ChiSquared::new(dof).map_or(f64::NAN, |d| if x > 0.0 { d.sf(x) } else { 1.0 })
     }
 
     /// Chi-square goodness of fit of `sample` against `pdf` for one `wi`: `n` samples binned in

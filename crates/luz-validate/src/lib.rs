@@ -171,6 +171,16 @@ pub fn bias_test(a: &[Blocks], b: &[Blocks], alpha: f64) -> BiasReport {
     report
 }
 
+/// P(χ²_dof ≥ x), the upper tail of the chi-square distribution (statrs).
+pub fn chi2_sf(x: f64, dof: f64) -> f64 {
+    use statrs::distribution::{ChiSquared, ContinuousCDF};
+    match ChiSquared::new(dof) {
+        Ok(d) if x > 0.0 => d.sf(x),
+        Ok(_) => 1.0,
+        Err(_) => f64::NAN,
+    }
+}
+
 /// Relative mean squared error of `img` against `reference`: mean over pixels and channels of
 /// (x − r)² / (r² + ε), ε = 1e-2 (the usual guard for dark pixels).
 pub fn rel_mse(img: &Image, reference: &Image) -> f64 {
