@@ -26,7 +26,7 @@
 //! ```
 
 use crate::phong::{
-    lum, mix_pdf, read_exponent, read_kd_ks, sample_two_lobes, spec_probability, to_rgb, unit,
+    lum, mix_pdf, read_exponent, read_kd_ks, reflect_about, sample_two_lobes, spec_probability, to_rgb, unit,
 };
 use glam::{DVec3, Vec2, Vec3};
 use luz_core::Rgb;
@@ -124,8 +124,7 @@ impl Bsdf for Blinn {
             let sin_t = (one_minus_cos * (2.0 - one_minus_cos)).max(0.0).sqrt();
             let phi = 2.0 * PI * u.y as f64;
             let h = DVec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t);
-            let d = wi.dot(h);
-            (d > 0.0).then(|| 2.0 * d * h - wi)
+            reflect_about(wi, h)
         })
     }
 }

@@ -31,7 +31,9 @@
 //! </bsdf>
 //! ```
 
-use crate::phong::{lum, mix_pdf, read_kd_ks, sample_two_lobes, spec_probability, to_rgb, unit};
+use crate::phong::{
+    lum, mix_pdf, read_kd_ks, reflect_about, sample_two_lobes, spec_probability, to_rgb, unit,
+};
 use crate::ward::read_alpha;
 use glam::{DVec3, Vec2, Vec3};
 use luz_core::Rgb;
@@ -137,8 +139,7 @@ impl Bsdf for CookTorrance {
             let sin_t = tan2.sqrt() * cos_t;
             let phi = 2.0 * PI * u.y as f64;
             let h = DVec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t);
-            let d = wi.dot(h);
-            (d > 0.0).then(|| 2.0 * d * h - wi)
+            reflect_about(wi, h)
         })
     }
 }

@@ -126,6 +126,12 @@ pub(crate) fn unit(v: Vec3) -> DVec3 {
     v.as_dvec3().normalize()
 }
 
+/// `wi` mirrored about the sampled half vector `h`, or `None` when `h` faces away from `wi`.
+pub(crate) fn reflect_about(wi: DVec3, h: DVec3) -> Option<DVec3> {
+    let d = wi.dot(h);
+    (d > 0.0).then(|| 2.0 * d * h - wi)
+}
+
 /// Back to f32, saturating values too large for it (only reachable for cosines below ~1e-20).
 pub(crate) fn to_rgb(v: DVec3) -> Rgb {
     v.max(DVec3::ZERO)
@@ -414,30 +420,7 @@ pub(crate) mod testkit {
         assert!(checked > 1000, "{label}: only {checked} samples");
     }
 
-    /// Gauss–Legendre nodes and weights on [−1, 1] (Newton on Legendre polynomials).
-    pub fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
-        (0..n)
-            .map(|i| {
-                let mut x = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-                let mut dp = 1.0;
-                for _ in 0..100 {
-                    let (mut p0, mut p1) = (1.0, x);
-                    for k in 2..=n {
-                        let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
-                        p0 = p1;
-                        p1 = p2;
-                    }
-                    dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
-                    let dx = p1 / dp;
-                    x -= dx;
-                    if dx.abs() < 1e-15 {
-                        break;
-                    }
-                }
-                (x, 2.0 / ((1.0 - x * x) * dp * dp))
-            })
-            .collect()
-    }
+    pub(crate) use crate::roughplastic::gauss_legendre;
 
     /// Breakpoints in [lo, hi] clustered geometrically around each centre, in half decades
     /// from 1 down to 10^(−depth/2).

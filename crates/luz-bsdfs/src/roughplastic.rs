@@ -89,7 +89,7 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
 
 /// Gauss–Legendre nodes and weights on [−1, 1] (Newton's method on Pₙ; Abramowitz & Stegun
 /// 25.4.29).
-fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+pub(crate) fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
     (0..n)
         .map(|i| {
             let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();

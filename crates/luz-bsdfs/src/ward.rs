@@ -33,7 +33,9 @@
 //! </bsdf>
 //! ```
 
-use crate::phong::{lum, mix_pdf, read_kd_ks, sample_two_lobes, spec_probability, to_rgb, unit};
+use crate::phong::{
+    lum, mix_pdf, read_kd_ks, reflect_about, sample_two_lobes, spec_probability, to_rgb, unit,
+};
 use glam::{DVec3, Vec2, Vec3};
 use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
@@ -170,8 +172,7 @@ impl Bsdf for Ward {
             let cos_t = 1.0 / (1.0 + tan2).sqrt();
             let sin_t = tan2.sqrt() * cos_t;
             let h = DVec3::new(sin_t * cos_p, sin_t * sin_p, cos_t);
-            let d = wi.dot(h);
-            (d > 0.0).then(|| 2.0 * d * h - wi)
+            reflect_about(wi, h)
         })
     }
 }
