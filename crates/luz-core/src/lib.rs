@@ -10,6 +10,7 @@
 //! returns f without the cosine; solid-angle pdfs unless a name says otherwise.
 
 pub mod bsdf;
+pub mod bvh;
 pub mod emitter;
 pub mod geometry;
 pub mod interaction;

@@ -1,13 +1,13 @@
-//! The scene: shape instances and emitters behind one BVH (obvhs' compressed wide BVH8).
+//! The scene: shape instances and emitters behind one BVH (luz's 4-wide BVH, `bvh.rs`).
 
 use crate::Rgb;
 use crate::bsdf::Bsdf;
+use crate::bvh::{Bvh4, Primitive, TriangleRef};
 use crate::emitter::{Emitter, EmitterHit, EmitterSample, RefPoint};
 use crate::geometry::{Aabb, Ray};
 use crate::interaction::SurfaceInteraction;
-use crate::shape::{PrimHit, Shape, intersect_triangle};
-use glam::{Vec2, Vec3, Vec3A};
-use obvhs::cwbvh::CwBvh;
+use crate::shape::{PrimHit, Shape};
+use glam::{Vec2, Vec3};
 use std::sync::Arc;
 
 /// A shape with its material and, for area lights, its emitter.
@@ -24,19 +24,12 @@ pub struct Instance {
     pub emitter: Option<u32>,
 }
 
-/// A BVH primitive, stored in BVH leaf order so that traversal reads it with one access: a
-/// flattened mesh triangle (48 bytes), or a marker for an analytic shape's primitive.
+/// Which instance and which of its primitives a BVH primitive id names.
 #[derive(Clone, Copy)]
-struct Tri {
-    p0: Vec3,
-    e1: Vec3,
-    e2: Vec3,
+struct PrimOwner {
     instance: u32,
-    /// Primitive index within the instance; `ANALYTIC` set for non-mesh primitives.
     prim: u32,
 }
-
-const ANALYTIC: u32 = 1 << 31;
 
 #[derive(Clone, Copy, Debug)]
 pub struct Hit {
@@ -54,15 +47,8 @@ pub struct Scene {
     /// How [`Scene::sample_emitter`] picks an emitter (see [`EmitterSelection`]).
     selection: EmitterSelection,
     /// Indexed by BVH primitive id.
-    prims: Vec<Tri>,
-    bvh: Option<CwBvh>,
-    /// The BVH is built over the primitives' bounds times this power of two, and rays enter it
-    /// with their origins scaled alike (exact in floating point: t scales by the same factor).
-    /// obvhs' CWBVH node test clamps t_min to 1e-4 (its `EPSILON`, ignoring the ray's t_min), so
-    /// in world units every node closer to the origin than 1e-4 along the ray would be culled:
-    /// the far face of a 1e-4-thin slab, contact between nearby surfaces, millimetre-scale
-    /// scenes. Scaled by 2^20 that clamp is 1e-10 world units, below any ray offset.
-    bvh_scale: f32,
+    owners: Vec<PrimOwner>,
+    bvh: Option<Bvh4>,
     bounds: Aabb,
     /// Participating media, read only by `volpath` (see [`Scene::media`]).
     media: std::sync::OnceLock<SceneMedia>,
@@ -72,34 +58,35 @@ impl Scene {
     pub fn new(shapes: Vec<ShapeDesc>, mut standalone: Vec<Box<dyn Emitter>>) -> Scene {
         let mut instances = Vec::with_capacity(shapes.len());
         let mut pending: Vec<Box<dyn Emitter>> = Vec::new();
-        let mut tris = Vec::new();
-        let mut analytic = Vec::new();
+        let mut prims = Vec::new();
+        let mut owners = Vec::new();
         let mut bounds = Aabb::EMPTY;
         for (i, sd) in shapes.into_iter().enumerate() {
-            let i = i as u32;
+            let instance = i as u32;
+            let mut own = |prim: u32| {
+                owners.push(PrimOwner { instance, prim });
+                owners.len() as u32 - 1
+            };
             match sd.shape.mesh() {
                 Some(m) => {
                     for (k, t) in m.triangles.iter().enumerate() {
                         let [a, b, c] = t.map(|j| m.positions[j as usize]);
-                        tris.push(Tri {
+                        prims.push(Primitive::Triangle(TriangleRef {
                             p0: a,
                             e1: b - a,
                             e2: c - a,
-                            instance: i,
-                            prim: k as u32,
+                            id: own(k as u32),
+                        }));
+                    }
+                }
+                None => {
+                    for k in 0..sd.shape.prim_count() {
+                        prims.push(Primitive::Analytic {
+                            bounds: sd.shape.prim_bounds(k),
+                            id: own(k),
                         });
                     }
                 }
-                None => analytic.extend((0..sd.shape.prim_count()).map(|k| {
-                    assert!(k < ANALYTIC, "too many primitives in one shape");
-                    Tri {
-                        p0: Vec3::ZERO,
-                        e1: Vec3::ZERO,
-                        e2: Vec3::ZERO,
-                        instance: i,
-                        prim: k | ANALYTIC,
-                    }
-                })),
             }
             for k in 0..sd.shape.prim_count() {
                 bounds = bounds.union(sd.shape.prim_bounds(k));
@@ -129,46 +116,14 @@ impl Scene {
             .collect();
         let selection = EmitterSelection::by_power(&emitters);
 
-        let bvh_scale = bvh_scale(&bounds);
-        let mut aabbs: Vec<obvhs::aabb::Aabb> = tris
-            .iter()
-            .map(|t| {
-                let b = Aabb::from_points(&[t.p0, t.p0 + t.e1, t.p0 + t.e2]);
-                to_obvhs(b, bvh_scale)
-            })
-            .collect();
-        aabbs.extend(analytic.iter().map(|a| {
-            to_obvhs(
-                instances[a.instance as usize]
-                    .shape
-                    .prim_bounds(a.prim & !ANALYTIC),
-                bvh_scale,
-            )
-        }));
-        tris.append(&mut analytic);
-        let (bvh, prims) = if aabbs.is_empty() {
-            (None, Vec::new())
-        } else {
-            let bvh = obvhs::cwbvh::builder::build_cwbvh(
-                &aabbs,
-                obvhs::BvhBuildParams::fast_build(),
-                &mut std::time::Duration::default(),
-            );
-            let prims = bvh
-                .primitive_indices
-                .iter()
-                .map(|&i| tris[i as usize])
-                .collect();
-            (Some(bvh), prims)
-        };
+        let bvh = Bvh4::build(&prims);
         Scene {
             instances,
             emitters,
             infinite,
             selection,
-            prims,
+            owners,
             bvh,
-            bvh_scale,
             bounds,
             media: std::sync::OnceLock::new(),
         }
@@ -193,72 +148,42 @@ impl Scene {
         self.bounds
     }
 
-    /// The ray in the BVH's scaled space (see `bvh_scale`).
-    fn obvhs_ray(&self, ray: &Ray) -> obvhs::ray::Ray {
-        // `+ 0.0` turns −0.0 components into +0.0: obvhs inverts −0.0 to −1/ε while its
-        // traversal takes the octant from the sign bit, and such rays (e.g. exactly along an
-        // axis) would miss everything.
-        let d = ray.d + Vec3::ZERO;
-        let s = self.bvh_scale;
-        obvhs::ray::Ray::new(Vec3A::from(ray.o * s), Vec3A::from(d), 0.0, ray.tmax * s)
+    /// The BVH's size and expected traversal cost (none for an empty scene).
+    pub fn bvh_stats(&self) -> Option<crate::bvh::BvhStats> {
+        self.bvh.as_ref().map(|b| b.stats())
     }
 
-    /// Tests BVH primitive `id`; returns its hit if closer than `tmax`.
+    /// Intersects analytic primitive `id` (a BVH primitive id) for the BVH's traversal.
     #[inline]
-    fn intersect_prim(&self, id: usize, ray: &Ray, tmax: f32) -> Option<(u32, u32, PrimHit)> {
-        let t = &self.prims[id];
-        if t.prim & ANALYTIC == 0 {
-            intersect_triangle(ray.o, ray.d, t.p0, t.e1, t.e2, tmax).map(|(th, b1, b2)| {
-                (
-                    t.instance,
-                    t.prim,
-                    PrimHit {
-                        t: th,
-                        uv: Vec2::new(b1, b2),
-                    },
-                )
-            })
-        } else {
-            let k = t.prim & !ANALYTIC;
-            let r = Ray { tmax, ..*ray };
-            self.instances[t.instance as usize]
-                .shape
-                .intersect(k, &r)
-                .map(|h| (t.instance, k, h))
-        }
+    fn intersect_analytic(&self, id: u32, ray: &Ray, tmax: f32) -> Option<(f32, f32, f32)> {
+        let o = self.owners[id as usize];
+        let r = Ray { tmax, ..*ray };
+        self.instances[o.instance as usize]
+            .shape
+            .intersect(o.prim, &r)
+            .map(|h| (h.t, h.uv.x, h.uv.y))
     }
 
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
-        let mut best: Option<Hit> = None;
-        let mut hit = obvhs::ray::RayHit::none();
-        let (s, inv_s) = (self.bvh_scale, 1.0 / self.bvh_scale);
-        bvh.ray_traverse(self.obvhs_ray(ray), &mut hit, |r, id| {
-            match self.intersect_prim(id, ray, r.tmax * inv_s) {
-                Some((instance, prim, h)) => {
-                    best = Some(Hit {
-                        t: h.t,
-                        instance,
-                        prim,
-                        uv: h.uv,
-                    });
-                    h.t * s
-                }
-                None => f32::INFINITY,
-            }
-        });
-        best
+        let h = bvh.intersect(ray.o, ray.d, ray.tmax, |id, tmax| {
+            self.intersect_analytic(id, ray, tmax)
+        })?;
+        let o = self.owners[h.id as usize];
+        Some(Hit {
+            t: h.t,
+            instance: o.instance,
+            prim: o.prim,
+            uv: Vec2::new(h.u, h.v),
+        })
     }
 
     /// Whether anything lies on the ray before `ray.tmax`.
     pub fn occluded(&self, ray: &Ray) -> bool {
-        let Some(bvh) = self.bvh.as_ref() else {
-            return false;
-        };
-        let (s, inv_s) = (self.bvh_scale, 1.0 / self.bvh_scale);
-        !bvh.ray_traverse_miss(self.obvhs_ray(ray), |r, id| {
-            self.intersect_prim(id, ray, r.tmax * inv_s)
-                .map_or(f32::INFINITY, |h| h.2.t * s)
+        self.bvh.as_ref().is_some_and(|bvh| {
+            bvh.occluded(ray.o, ray.d, ray.tmax, |id, tmax| {
+                self.intersect_analytic(id, ray, tmax)
+            })
         })
     }
 
@@ -437,22 +362,6 @@ impl EmitterSelection {
             .partition_point(|&c| c <= u)
             .min(self.cdf.len() - 1)
     }
-}
-
-fn to_obvhs(b: Aabb, scale: f32) -> obvhs::aabb::Aabb {
-    obvhs::aabb::Aabb::new(Vec3A::from(b.min * scale), Vec3A::from(b.max * scale))
-}
-
-/// The power of two the BVH space is scaled by (see `Scene::bvh_scale`): 2^20, less for scenes
-/// so large that scaled coordinates would leave f32's comfortable range (kept below 2^100).
-fn bvh_scale(bounds: &Aabb) -> f32 {
-    let extent = bounds.min.abs().max(bounds.max.abs()).max_element();
-    let e = if extent.is_finite() && extent > 0.0 {
-        (100 - extent.log2().ceil() as i32).min(20)
-    } else {
-        20
-    };
-    2f32.powi(e.max(0))
 }
 
 /// The scene's participating media and where they are: per-instance interior/exterior media and

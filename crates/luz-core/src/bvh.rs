@@ -1,0 +1,825 @@
+//! luz's ray-traversal BVH: a 4-wide tree whose nodes test their four children's boxes in one
+//! SSE instruction per slab, and whose leaves hold triangles four at a time in SoA blocks
+//! (Wald et al. 2008, "Getting Rid of Packets"; Embree's BVH4 + triangle4 layout).
+//!
+//! obvhs builds the binary tree (PLOC with reinsertion); [`Bvh4::build`] collapses it to four
+//! children per node by opening, at each node, the child of largest surface area until four are
+//! open, and makes a leaf of every subtree of at most [`LEAF_TRIS`] triangles.
+//!
+//! Primitives are of two kinds, triangles (intersected here, Möller–Trumbore over four lanes)
+//! and opaque "analytic" primitives that the caller intersects with a closure (spheres,
+//! cylinders, disks). Triangle tests do exactly the arithmetic of
+//! [`crate::shape::intersect_triangle`] lane by lane, so a hit's t and barycentrics are the same
+//! bits as the scalar test's.
+//!
+//! Traversal is exact for rays starting on a surface: there is no t_min clamp (rays are offset
+//! from their surfaces instead, see [`crate::geometry::offset_origin`]), and slab distances are
+//! widened by 2γ₃ so that float rounding never culls a box the ray touches (pbrt-v4 §6.8.2).
+
+use crate::geometry::Aabb;
+use glam::Vec3;
+use wide::f32x4;
+
+/// Largest triangle count of a leaf (one SoA block).
+pub const LEAF_TRIS: usize = 4;
+
+/// A triangle given as its first vertex and two edges, with the id the caller wants back.
+#[derive(Clone, Copy, Debug)]
+pub struct TriangleRef {
+    pub p0: Vec3,
+    pub e1: Vec3,
+    pub e2: Vec3,
+    pub id: u32,
+}
+
+/// A primitive the BVH holds: a triangle, or an opaque primitive the caller intersects.
+#[derive(Clone, Copy, Debug)]
+pub enum Primitive {
+    Triangle(TriangleRef),
+    Analytic { bounds: Aabb, id: u32 },
+}
+
+impl Primitive {
+    fn bounds(&self) -> Aabb {
+        match self {
+            Primitive::Triangle(t) => Aabb::from_points(&[t.p0, t.p0 + t.e1, t.p0 + t.e2]),
+            Primitive::Analytic { bounds, .. } => *bounds,
+        }
+    }
+}
+
+/// What a closest-hit query found: the caller's id, t and the triangle's barycentrics (b1, b2)
+/// or the analytic primitive's own parameterization.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BvhHit {
+    pub t: f32,
+    pub id: u32,
+    /// Whether `id` names an analytic primitive.
+    pub analytic: bool,
+    pub u: f32,
+    pub v: f32,
+}
+
+/// What [`Bvh4::stats`] reports.
+#[derive(Clone, Copy, Debug)]
+pub struct BvhStats {
+    pub nodes: usize,
+    pub tri_blocks: usize,
+    pub triangles: usize,
+    pub analytic: usize,
+    pub depth: usize,
+    /// Expected inner-node and leaf visits of a ray through the root box, by the surface-area
+    /// heuristic (no early exit).
+    pub node_visits: f64,
+    pub leaf_visits: f64,
+}
+
+/// Four triangles in SoA form. Unused lanes are degenerate (zero edges) and never hit.
+#[derive(Clone, Copy)]
+#[repr(C, align(16))]
+struct Tri4 {
+    p0: [f32x4; 3],
+    e1: [f32x4; 3],
+    e2: [f32x4; 3],
+    id: [u32; 4],
+}
+
+/// A child reference: the top two bits give the kind.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+struct Child(u32);
+
+const KIND_SHIFT: u32 = 30;
+const INNER: u32 = 0;
+const TRIS: u32 = 1;
+const ANALYTIC: u32 = 2;
+const EMPTY: Child = Child(u32::MAX);
+const INDEX_MASK: u32 = (1 << KIND_SHIFT) - 1;
+
+impl Child {
+    fn new(kind: u32, index: usize) -> Child {
+        assert!(index < INDEX_MASK as usize, "BVH too large");
+        Child(kind << KIND_SHIFT | index as u32)
+    }
+    fn kind(self) -> u32 {
+        self.0 >> KIND_SHIFT
+    }
+    fn index(self) -> usize {
+        (self.0 & INDEX_MASK) as usize
+    }
+}
+
+/// Four children's boxes in SoA form: `bounds[0]` the minima, `bounds[1]` the maxima per axis.
+/// Empty slots have min = +∞, max = −∞, which the ordered slab test never enters.
+#[derive(Clone, Copy)]
+#[repr(C, align(16))]
+struct Node4 {
+    bounds: [[f32x4; 3]; 2],
+    child: [Child; 4],
+}
+
+pub struct Bvh4 {
+    nodes: Vec<Node4>,
+    tris: Vec<Tri4>,
+    /// The caller's ids of analytic primitives, indexed by an `ANALYTIC` child.
+    analytic: Vec<u32>,
+    root: Child,
+    bounds: Aabb,
+    /// Whether the tree is too deep for the fixed traversal stack.
+    deep: bool,
+}
+
+/// The ray as the traversal uses it: splatted origin, reciprocal direction, and per axis which
+/// of a box's bounds the ray meets first (its octant).
+struct TraversalRay {
+    o: [f32x4; 3],
+    d: [f32x4; 3],
+    inv_d: [f32x4; 3],
+    near: [usize; 3],
+}
+
+/// 1 + 2γ₃ with γₙ = nε/(1 − nε), ε = 2⁻²⁴ (pbrt-v4 eq. 6.22): widens a slab's far distance so
+/// that rounding in the slab test cannot cull a box the ray touches.
+const SLAB_WIDEN: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+
+/// Entries of the fixed traversal stack. A 4-wide tree pushes at most three entries per level,
+/// so trees deeper than `STACK / 3` (degenerate input: thousands of coincident triangles) use a
+/// growable stack instead (`Bvh4::deep`).
+const STACK: usize = 64;
+
+/// The traversal stack: a fixed array for ordinary trees, a `Vec` for degenerate ones.
+trait Stack<T: Copy> {
+    fn push(&mut self, v: T);
+    fn pop(&mut self) -> Option<T>;
+}
+
+struct ArrayStack<T> {
+    items: [T; STACK],
+    len: usize,
+}
+
+impl<T: Copy> Stack<T> for ArrayStack<T> {
+    #[inline(always)]
+    fn push(&mut self, v: T) {
+        self.items[self.len] = v;
+        self.len += 1;
+    }
+    #[inline(always)]
+    fn pop(&mut self) -> Option<T> {
+        self.len = self.len.checked_sub(1)?;
+        Some(self.items[self.len])
+    }
+}
+
+impl<T: Copy> Stack<T> for Vec<T> {
+    fn push(&mut self, v: T) {
+        Vec::push(self, v);
+    }
+    fn pop(&mut self) -> Option<T> {
+        Vec::pop(self)
+    }
+}
+
+impl TraversalRay {
+    #[inline(always)]
+    fn new(o: Vec3, d: Vec3) -> TraversalRay {
+        // A zero component becomes a tiny one of the same sign: 1/d stays finite, so that
+        // (bound − o)·(1/d) is ±∞ or finite, never 0·∞ = NaN.
+        let tiny = Vec3::splat(1e-30);
+        let d_safe = Vec3::select(d.abs().cmplt(tiny), tiny.copysign(d), d);
+        let inv = d_safe.recip();
+        TraversalRay {
+            o: [f32x4::splat(o.x), f32x4::splat(o.y), f32x4::splat(o.z)],
+            d: [f32x4::splat(d.x), f32x4::splat(d.y), f32x4::splat(d.z)],
+            inv_d: [
+                f32x4::splat(inv.x),
+                f32x4::splat(inv.y),
+                f32x4::splat(inv.z),
+            ],
+            near: [
+                (inv.x < 0.0) as usize,
+                (inv.y < 0.0) as usize,
+                (inv.z < 0.0) as usize,
+            ],
+        }
+    }
+
+    /// Entry distances of the four boxes, and which of them the ray enters before `tmax`.
+    #[inline(always)]
+    fn slabs(&self, n: &Node4, tmax: f32) -> ([f32; 4], u32) {
+        let mut tnear = f32x4::splat(0.0);
+        let mut tfar = f32x4::splat(tmax);
+        for a in 0..3 {
+            let near = self.near[a] & 1;
+            let t0 = (n.bounds[near][a] - self.o[a]) * self.inv_d[a];
+            let t1 = (n.bounds[near ^ 1][a] - self.o[a]) * self.inv_d[a];
+            // The distances are never NaN (see `TraversalRay::new`), so NaN-blind min/max do.
+            tnear = tnear.fast_max(t0);
+            tfar = tfar.fast_min(t1);
+        }
+        let hit = tnear.simd_le(tfar * f32x4::splat(SLAB_WIDEN));
+        (tnear.to_array(), hit.to_bitmask())
+    }
+
+    /// Möller–Trumbore on four triangles, lane by lane the arithmetic of
+    /// `shape::intersect_triangle`: returns (t, b1, b2) per lane and the lanes hit before `tmax`.
+    #[inline(always)]
+    fn triangles(&self, b: &Tri4, tmax: f32) -> (f32x4, f32x4, f32x4, u32) {
+        let [dx, dy, dz] = self.d;
+        let [e1x, e1y, e1z] = b.e1;
+        let [e2x, e2y, e2z] = b.e2;
+        // pv = d × e2
+        let pvx = dy * e2z - e2y * dz;
+        let pvy = dz * e2x - e2z * dx;
+        let pvz = dx * e2y - e2x * dy;
+        let det = e1x * pvx + e1y * pvy + e1z * pvz;
+        let inv = f32x4::splat(1.0) / det;
+        let tvx = self.o[0] - b.p0[0];
+        let tvy = self.o[1] - b.p0[1];
+        let tvz = self.o[2] - b.p0[2];
+        let b1 = (tvx * pvx + tvy * pvy + tvz * pvz) * inv;
+        // qv = tv × e1
+        let qvx = tvy * e1z - e1y * tvz;
+        let qvy = tvz * e1x - e1z * tvx;
+        let qvz = tvx * e1y - e1x * tvy;
+        let b2 = (dx * qvx + dy * qvy + dz * qvz) * inv;
+        let t = (e2x * qvx + e2y * qvy + e2z * qvz) * inv;
+        let zero = f32x4::splat(0.0);
+        let one = f32x4::splat(1.0);
+        // The scalar test also rejects det = 0 and non-finite det; these checks imply it: such a
+        // det makes 1/det infinite or zero, so b1 is ±∞ or NaN, or b1 = b2 = t = 0.
+        let ok = b1.simd_ge(zero)
+            & b1.simd_le(one)
+            & b2.simd_ge(zero)
+            & (b1 + b2).simd_le(one)
+            & t.simd_gt(zero)
+            & t.simd_lt(f32x4::splat(tmax));
+        (t, b1, b2, ok.to_bitmask())
+    }
+}
+
+impl Bvh4 {
+    /// Builds the tree over `prims`; `None` if there are none.
+    pub fn build(prims: &[Primitive]) -> Option<Bvh4> {
+        if prims.is_empty() {
+            return None;
+        }
+        let aabbs: Vec<obvhs::aabb::Aabb> = prims
+            .iter()
+            .map(|p| {
+                let b = p.bounds();
+                obvhs::aabb::Aabb::new(b.min.into(), b.max.into())
+            })
+            .collect();
+        let mut bvh2 = obvhs::ploc::PlocBuilder::with_capacity(aabbs.len()).build(
+            obvhs::ploc::PlocSearchDistance::Low,
+            &aabbs,
+            (0..aabbs.len() as u32).collect(),
+            obvhs::ploc::SortPrecision::U64,
+            2,
+        );
+        obvhs::bvh2::reinsertion::ReinsertionOptimizer::default().run(&mut bvh2, 0.02, None);
+        let mut b = Builder {
+            bvh2: &bvh2,
+            prims,
+            counts: vec![0; bvh2.nodes.len()],
+            out: Bvh4 {
+                nodes: Vec::new(),
+                tris: Vec::new(),
+                analytic: Vec::new(),
+                root: EMPTY,
+                bounds: Aabb::EMPTY,
+                deep: false,
+            },
+        };
+        b.count();
+        let root = b.build();
+        let n = &bvh2.nodes[0];
+        b.out.bounds = Aabb {
+            min: n.aabb.min.into(),
+            max: n.aabb.max.into(),
+        };
+        b.out.root = root;
+        b.out.deep = 3 * b.out.depth(root) + 1 > STACK;
+        Some(b.out)
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// Size and expected cost of the tree (for benchmarks and tuning).
+    pub fn stats(&self) -> BvhStats {
+        let area = |b: &Aabb| {
+            let e = (b.max - b.min).max(Vec3::ZERO);
+            e.x * e.y + e.y * e.z + e.z * e.x
+        };
+        let root_area = area(&self.bounds).max(f32::MIN_POSITIVE);
+        let mut st = BvhStats {
+            nodes: self.nodes.len(),
+            tri_blocks: self.tris.len(),
+            triangles: self
+                .tris
+                .iter()
+                .map(|b| b.id.iter().filter(|&&i| i != u32::MAX).count())
+                .sum(),
+            analytic: self.analytic.len(),
+            depth: self.depth(self.root),
+            node_visits: 0.0,
+            leaf_visits: 0.0,
+        };
+        // Expected visits of a random ray that hits the root box: area ratios (the SAH).
+        let mut todo = vec![(self.root, 1.0f32)];
+        while let Some((c, p)) = todo.pop() {
+            match c.kind() {
+                INNER if c != EMPTY => {
+                    st.node_visits += p as f64;
+                    let n = &self.nodes[c.index()];
+                    for k in 0..4 {
+                        if n.child[k] == EMPTY {
+                            continue;
+                        }
+                        let b = Aabb {
+                            min: Vec3::from_array([0, 1, 2].map(|a| n.bounds[0][a].to_array()[k])),
+                            max: Vec3::from_array([0, 1, 2].map(|a| n.bounds[1][a].to_array()[k])),
+                        };
+                        todo.push((n.child[k], area(&b) / root_area));
+                    }
+                }
+                TRIS | ANALYTIC => st.leaf_visits += p as f64,
+                _ => {}
+            }
+        }
+        st
+    }
+
+    /// Levels of inner nodes on the longest path from `c` (without recursion: depth is input).
+    fn depth(&self, c: Child) -> usize {
+        let mut deepest = 0;
+        let mut todo = vec![(c, 0usize)];
+        while let Some((c, d)) = todo.pop() {
+            if c.kind() == INNER && c != EMPTY {
+                deepest = deepest.max(d + 1);
+                todo.extend(self.nodes[c.index()].child.iter().map(|&k| (k, d + 1)));
+            }
+        }
+        deepest
+    }
+
+    /// The closest hit with 0 < t < `tmax` of the ray `o + t·d`; `analytic(id, tmax)` intersects
+    /// the caller's analytic primitive `id`, returning (t, u, v) of a hit closer than `tmax`.
+    #[inline]
+    pub fn intersect<F>(&self, o: Vec3, d: Vec3, tmax: f32, analytic: F) -> Option<BvhHit>
+    where
+        F: FnMut(u32, f32) -> Option<(f32, f32, f32)>,
+    {
+        if self.deep {
+            self.closest(o, d, tmax, analytic, Vec::new())
+        } else {
+            let stack = ArrayStack {
+                items: [(EMPTY, 0.0); STACK],
+                len: 0,
+            };
+            self.closest(o, d, tmax, analytic, stack)
+        }
+    }
+
+    #[inline(always)]
+    fn closest<F, S>(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        mut tmax: f32,
+        mut analytic: F,
+        mut stack: S,
+    ) -> Option<BvhHit>
+    where
+        F: FnMut(u32, f32) -> Option<(f32, f32, f32)>,
+        S: Stack<(Child, f32)>,
+    {
+        let ray = TraversalRay::new(o, d);
+        let mut best: Option<BvhHit> = None;
+        let mut cur = self.root;
+        loop {
+            match cur.kind() {
+                INNER => {
+                    let n = &self.nodes[cur.index()];
+                    let (tn, mut mask) = ray.slabs(n, tmax);
+                    if mask != 0 {
+                        // Push the hit children far to near, then continue with the nearest.
+                        let mut hits = [(EMPTY, 0.0f32); 4];
+                        let mut k = 0;
+                        while mask != 0 {
+                            let i = mask.trailing_zeros() as usize;
+                            mask &= mask - 1;
+                            // Insertion by distance, nearest last.
+                            let mut j = k;
+                            while j > 0 && hits[j - 1].1 < tn[i] {
+                                hits[j] = hits[j - 1];
+                                j -= 1;
+                            }
+                            hits[j] = (n.child[i], tn[i]);
+                            k += 1;
+                        }
+                        for h in &hits[..k - 1] {
+                            stack.push(*h);
+                        }
+                        cur = hits[k - 1].0;
+                        continue;
+                    }
+                }
+                TRIS => {
+                    let b = &self.tris[cur.index()];
+                    let (t, b1, b2, mut mask) = ray.triangles(b, tmax);
+                    if mask != 0 {
+                        let (t, b1, b2) = (t.to_array(), b1.to_array(), b2.to_array());
+                        while mask != 0 {
+                            let i = mask.trailing_zeros() as usize;
+                            mask &= mask - 1;
+                            if t[i] < tmax {
+                                tmax = t[i];
+                                best = Some(BvhHit {
+                                    t: t[i],
+                                    id: b.id[i],
+                                    analytic: false,
+                                    u: b1[i],
+                                    v: b2[i],
+                                });
+                            }
+                        }
+                    }
+                }
+                _ => {
+                    let id = self.analytic[cur.index()];
+                    if let Some((t, u, v)) = analytic(id, tmax)
+                        && t < tmax
+                    {
+                        tmax = t;
+                        best = Some(BvhHit {
+                            t,
+                            id,
+                            analytic: true,
+                            u,
+                            v,
+                        });
+                    }
+                }
+            }
+            // Next entry on the stack that is still closer than the best hit.
+            loop {
+                let Some((c, tn)) = stack.pop() else {
+                    return best;
+                };
+                if tn <= tmax * SLAB_WIDEN {
+                    cur = c;
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Whether anything lies on the ray `o + t·d` with 0 < t < `tmax`; `analytic(id, tmax)` as
+    /// for [`Bvh4::intersect`].
+    #[inline]
+    pub fn occluded<F>(&self, o: Vec3, d: Vec3, tmax: f32, analytic: F) -> bool
+    where
+        F: FnMut(u32, f32) -> Option<(f32, f32, f32)>,
+    {
+        if self.deep {
+            self.any(o, d, tmax, analytic, Vec::new())
+        } else {
+            let stack = ArrayStack {
+                items: [EMPTY; STACK],
+                len: 0,
+            };
+            self.any(o, d, tmax, analytic, stack)
+        }
+    }
+
+    #[inline(always)]
+    fn any<F, S>(&self, o: Vec3, d: Vec3, tmax: f32, mut analytic: F, mut stack: S) -> bool
+    where
+        F: FnMut(u32, f32) -> Option<(f32, f32, f32)>,
+        S: Stack<Child>,
+    {
+        let ray = TraversalRay::new(o, d);
+        let mut cur = self.root;
+        loop {
+            match cur.kind() {
+                INNER => {
+                    let n = &self.nodes[cur.index()];
+                    let (_, mut mask) = ray.slabs(n, tmax);
+                    while mask != 0 {
+                        let i = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        stack.push(n.child[i]);
+                    }
+                }
+                TRIS => {
+                    if ray.triangles(&self.tris[cur.index()], tmax).3 != 0 {
+                        return true;
+                    }
+                }
+                _ => {
+                    if analytic(self.analytic[cur.index()], tmax).is_some_and(|h| h.0 < tmax) {
+                        return true;
+                    }
+                }
+            }
+            match stack.pop() {
+                Some(c) => cur = c,
+                None => return false,
+            }
+        }
+    }
+}
+
+/// Collapses obvhs' binary tree; iterative throughout, since the depth comes from the input.
+struct Builder<'a> {
+    bvh2: &'a obvhs::bvh2::Bvh2,
+    prims: &'a [Primitive],
+    /// Per binary node: its triangle count, saturated to `usize::MAX` if it holds an analytic
+    /// primitive.
+    counts: Vec<usize>,
+    out: Bvh4,
+}
+
+impl Builder<'_> {
+    fn children(&self, i: usize) -> Option<[usize; 2]> {
+        let n = &self.bvh2.nodes[i];
+        (n.prim_count == 0).then(|| [n.first_index as usize, n.first_index as usize + 1])
+    }
+
+    fn leaf_prims(&self, i: usize) -> &[u32] {
+        let n = &self.bvh2.nodes[i];
+        &self.bvh2.primitive_indices
+            [n.first_index as usize..(n.first_index + n.prim_count) as usize]
+    }
+
+    /// Fills `counts`: children after their parent in a depth-first order, so the reversed
+    /// order sees children first.
+    fn count(&mut self) {
+        let mut order = Vec::with_capacity(self.bvh2.nodes.len());
+        let mut todo = vec![0usize];
+        while let Some(i) = todo.pop() {
+            order.push(i);
+            if let Some(c) = self.children(i) {
+                todo.extend(c);
+            }
+        }
+        for &i in order.iter().rev() {
+            self.counts[i] = match self.children(i) {
+                Some([l, r]) => self.counts[l].saturating_add(self.counts[r]),
+                None => self
+                    .leaf_prims(i)
+                    .iter()
+                    .map(|&p| match self.prims[p as usize] {
+                        Primitive::Triangle(_) => 1,
+                        Primitive::Analytic { .. } => usize::MAX,
+                    })
+                    .fold(0usize, usize::saturating_add),
+            };
+        }
+    }
+
+    /// Whether binary node `i` becomes a leaf of the 4-wide tree.
+    fn is_leaf(&self, i: usize) -> bool {
+        self.counts[i] <= LEAF_TRIS || self.children(i).is_none()
+    }
+
+    /// Builds the 4-wide tree below binary node 0 and returns its root.
+    fn build(&mut self) -> Child {
+        // (binary node, where its reference goes: node and slot, or the root).
+        let mut root = EMPTY;
+        let mut todo: Vec<(usize, Option<(usize, usize)>)> = vec![(0, None)];
+        while let Some((i, dst)) = todo.pop() {
+            let c = if self.is_leaf(i) {
+                self.leaf(i)
+            } else {
+                let open = self.open(i);
+                let slot = self.out.nodes.len();
+                let mut node = Node4 {
+                    bounds: [
+                        [f32x4::splat(f32::INFINITY); 3],
+                        [f32x4::splat(f32::NEG_INFINITY); 3],
+                    ],
+                    child: [EMPTY; 4],
+                };
+                for (k, &j) in open.iter().enumerate() {
+                    let b = &self.bvh2.nodes[j].aabb;
+                    for a in 0..3 {
+                        node.bounds[0][a].as_mut_array()[k] = b.min[a];
+                        node.bounds[1][a].as_mut_array()[k] = b.max[a];
+                    }
+                    todo.push((j, Some((slot, k))));
+                }
+                self.out.nodes.push(node);
+                Child::new(INNER, slot)
+            };
+            match dst {
+                Some((n, k)) => self.out.nodes[n].child[k] = c,
+                None => root = c,
+            }
+        }
+        root
+    }
+
+    /// The up to four binary nodes under inner node `i` that become its 4-wide children: the
+    /// largest (by surface area) non-leaf is opened until there are four.
+    fn open(&self, i: usize) -> Vec<usize> {
+        let mut open: Vec<usize> = self.children(i).into_iter().flatten().collect();
+        while open.len() < 4 {
+            let largest = open
+                .iter()
+                .enumerate()
+                .filter(|(_, j)| !self.is_leaf(**j))
+                .max_by(|a, b| {
+                    let area = |j: usize| self.bvh2.nodes[j].aabb.half_area();
+                    area(*a.1).total_cmp(&area(*b.1))
+                })
+                .map(|(k, _)| k);
+            let Some(k) = largest else { break };
+            let j = open.swap_remove(k);
+            open.extend(self.children(j).into_iter().flatten());
+        }
+        open
+    }
+
+    fn leaf(&mut self, i: usize) -> Child {
+        let mut ids = Vec::new();
+        let mut todo = vec![i];
+        while let Some(j) = todo.pop() {
+            match self.children(j) {
+                Some(c) => todo.extend(c),
+                None => ids.extend_from_slice(self.leaf_prims(j)),
+            }
+        }
+        if let [p] = ids[..]
+            && let Primitive::Analytic { id, .. } = self.prims[p as usize]
+        {
+            self.out.analytic.push(id);
+            return Child::new(ANALYTIC, self.out.analytic.len() - 1);
+        }
+        let zero = f32x4::splat(0.0);
+        let mut b = Tri4 {
+            p0: [zero; 3],
+            e1: [zero; 3],
+            e2: [zero; 3],
+            id: [u32::MAX; 4],
+        };
+        for (k, &p) in ids.iter().enumerate() {
+            let Primitive::Triangle(t) = self.prims[p as usize] else {
+                unreachable!("a leaf of several primitives holds triangles only")
+            };
+            for a in 0..3 {
+                b.p0[a].as_mut_array()[k] = t.p0[a];
+                b.e1[a].as_mut_array()[k] = t.e1[a];
+                b.e2[a].as_mut_array()[k] = t.e2[a];
+            }
+            b.id[k] = t.id;
+        }
+        self.out.tris.push(b);
+        Child::new(TRIS, self.out.tris.len() - 1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Sampler;
+    use crate::shape::intersect_triangle;
+
+    fn random_tris(n: usize, seed: u64) -> Vec<TriangleRef> {
+        let mut s = Sampler::new(seed, 0);
+        let mut v = |scale: f32| {
+            Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * scale - Vec3::splat(scale / 2.0)
+        };
+        (0..n)
+            .map(|i| {
+                let p0 = v(10.0);
+                TriangleRef {
+                    p0,
+                    e1: v(1.0),
+                    e2: v(1.0),
+                    id: i as u32,
+                }
+            })
+            .collect()
+    }
+
+    /// Brute force over all triangles, first-found wins ties (as the BVH's lanes do not promise).
+    fn brute(tris: &[TriangleRef], o: Vec3, d: Vec3) -> Option<(f32, u32)> {
+        let mut best: Option<(f32, u32)> = None;
+        for t in tris {
+            let tmax = best.map_or(f32::INFINITY, |b| b.0);
+            if let Some((th, _, _)) = intersect_triangle(o, d, t.p0, t.e1, t.e2, tmax) {
+                best = Some((th, t.id));
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn closest_hits_and_occlusion_match_brute_force() {
+        for (n, seed) in [(1, 1), (3, 2), (5, 3), (64, 4), (2000, 5)] {
+            let tris = random_tris(n, seed);
+            let prims: Vec<Primitive> = tris.iter().map(|t| Primitive::Triangle(*t)).collect();
+            let bvh = Bvh4::build(&prims).unwrap();
+            let mut s = Sampler::new(99, seed);
+            for _ in 0..2000 {
+                let o = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 16.0 - Vec3::splat(8.0);
+                let d = crate::sampling::square_to_uniform_sphere(s.next_2d());
+                let want = brute(&tris, o, d);
+                let got = bvh.intersect(o, d, f32::INFINITY, |_, _| None);
+                assert_eq!(got.map(|h| h.t), want.map(|w| w.0), "n={n} o={o} d={d}");
+                if let (Some(g), Some(w)) = (got, want) {
+                    // Same t: the same triangle unless two share that distance.
+                    let tw = tris[g.id as usize];
+                    assert!(
+                        intersect_triangle(o, d, tw.p0, tw.e1, tw.e2, f32::INFINITY)
+                            .is_some_and(|h| h.0 == w.0)
+                    );
+                    for tmax in [w.0 * 0.999, w.0 * 1.001] {
+                        assert_eq!(
+                            bvh.occluded(o, d, tmax, |_, _| None),
+                            tmax > w.0,
+                            "n={n} tmax={tmax} t={}",
+                            w.0
+                        );
+                    }
+                } else {
+                    assert!(!bvh.occluded(o, d, f32::INFINITY, |_, _| None));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn axis_aligned_rays_and_flat_boxes_are_found() {
+        // A triangle in the plane z = 0 (a box of zero thickness) hit by rays along the axes,
+        // with exactly zero direction components.
+        let t = TriangleRef {
+            p0: Vec3::new(0.0, 0.0, 0.0),
+            e1: Vec3::X,
+            e2: Vec3::Y,
+            id: 7,
+        };
+        let bvh = Bvh4::build(&[Primitive::Triangle(t)]).unwrap();
+        for d in [Vec3::Z, -Vec3::Z, Vec3::new(-0.0, 0.0, -1.0)] {
+            let o = Vec3::new(0.25, 0.25, 0.0) - d;
+            let h = bvh.intersect(o, d, f32::INFINITY, |_, _| None).unwrap();
+            assert_eq!((h.t, h.id), (1.0, 7));
+        }
+        // In the plane, parallel to it: no hit, no NaN trouble.
+        assert!(
+            bvh.intersect(
+                Vec3::new(-1.0, 0.25, 0.0),
+                Vec3::X,
+                f32::INFINITY,
+                |_, _| None
+            )
+            .is_none()
+        );
+    }
+
+    #[test]
+    fn analytic_primitives_go_to_the_closure() {
+        let b = |c: f32| Aabb {
+            min: Vec3::new(c - 0.5, -0.5, -0.5),
+            max: Vec3::new(c + 0.5, 0.5, 0.5),
+        };
+        let prims: Vec<Primitive> = (0..10)
+            .map(|i| Primitive::Analytic {
+                bounds: b(i as f32 * 2.0),
+                id: 100 + i,
+            })
+            .chain(random_tris(3, 8).into_iter().map(|mut t| {
+                t.p0 += Vec3::new(0.0, 50.0, 0.0);
+                Primitive::Triangle(t)
+            }))
+            .collect();
+        let bvh = Bvh4::build(&prims).unwrap();
+        // Unit "spheres" as boxes: hit at the near face, x = centre − 0.5.
+        let hit = |id: u32, tmax: f32| {
+            let c = (id - 100) as f32 * 2.0;
+            let t = c - 0.5 + 10.0;
+            (t < tmax).then_some((t, 0.0, 0.0))
+        };
+        let h = bvh
+            .intersect(Vec3::new(-10.0, 0.0, 0.0), Vec3::X, f32::INFINITY, hit)
+            .unwrap();
+        assert_eq!((h.id, h.analytic, h.t), (100, true, 9.5));
+        let h = bvh.intersect(
+            Vec3::new(30.0, 0.0, 0.0),
+            -Vec3::X,
+            f32::INFINITY,
+            |id, tmax| {
+                let c = (id - 100) as f32 * 2.0;
+                let t = 30.0 - (c + 0.5);
+                (t < tmax).then_some((t, 0.0, 0.0))
+            },
+        );
+        assert_eq!(h.map(|h| h.id), Some(109));
+        assert!(bvh.occluded(Vec3::new(-10.0, 0.0, 0.0), Vec3::X, 10.0, hit));
+        assert!(!bvh.occluded(Vec3::new(-10.0, 0.0, 0.0), Vec3::X, 9.0, hit));
+    }
+}
