@@ -1,12 +1,13 @@
-//! luz's ray-traversal BVH: a 4-wide tree whose nodes test their four children's boxes in one
-//! SSE instruction per slab, and whose leaves hold triangles four at a time in SoA blocks
-//! (Wald et al. 2008, "Getting Rid of Packets"; Embree's BVH4 + triangle4 layout).
+//! luz's ray-traversal BVH: an 8-wide tree whose nodes test their eight children's boxes in one
+//! AVX instruction per slab, and whose leaves hold up to eight triangles in one SoA block
+//! (Wald et al. 2008, "Getting Rid of Packets"; Embree's BVH8 layout). The lane widths are the
+//! two type aliases below; the workspace compiles for x86-64-v3 (AVX2, `.cargo/config.toml`).
 //!
-//! obvhs builds the binary tree (PLOC with reinsertion); [`Bvh4::build`] collapses it to four
-//! children per node by opening, at each node, the child of largest surface area until four are
+//! obvhs builds the binary tree (PLOC with reinsertion); [`Bvh::build`] collapses it to eight
+//! children per node by opening, at each node, the child of largest surface area until eight are
 //! open, and makes a leaf of every subtree of at most [`LEAF_TRIS`] triangles.
 //!
-//! Primitives are of two kinds, triangles (intersected here, Möller–Trumbore over four lanes)
+//! Primitives are of two kinds, triangles (intersected here, Möller–Trumbore over the lanes)
 //! and opaque "analytic" primitives that the caller intersects with a closure (spheres,
 //! cylinders, disks). Triangle tests do exactly the arithmetic of
 //! [`crate::shape::intersect_triangle`] lane by lane, so a hit's t and barycentrics are the same
@@ -18,10 +19,17 @@
 
 use crate::geometry::Aabb;
 use glam::Vec3;
-use wide::f32x4;
+use wide::f32x8;
+
+/// Lanes of a node's box test: the children per node.
+type NodeLanes = f32x8;
+const NODE_W: usize = 8;
+/// Lanes of a leaf block's triangle test: the triangles per block.
+type TriLanes = f32x8;
+const TRI_W: usize = 8;
 
 /// Largest triangle count of a leaf (one SoA block).
-pub const LEAF_TRIS: usize = 4;
+pub const LEAF_TRIS: usize = TRI_W;
 
 /// A triangle given as its first vertex and two edges, with the id the caller wants back.
 #[derive(Clone, Copy, Debug)]
@@ -60,7 +68,7 @@ pub struct BvhHit {
     pub v: f32,
 }
 
-/// What [`Bvh4::stats`] reports.
+/// What [`Bvh::stats`] reports.
 #[derive(Clone, Copy, Debug)]
 pub struct BvhStats {
     pub nodes: usize,
@@ -77,11 +85,11 @@ pub struct BvhStats {
 /// Four triangles in SoA form. Unused lanes are degenerate (zero edges) and never hit.
 #[derive(Clone, Copy)]
 #[repr(C, align(16))]
-struct Tri4 {
-    p0: [f32x4; 3],
-    e1: [f32x4; 3],
-    e2: [f32x4; 3],
-    id: [u32; 4],
+struct TriBlock {
+    p0: [TriLanes; 3],
+    e1: [TriLanes; 3],
+    e2: [TriLanes; 3],
+    id: [u32; TRI_W],
 }
 
 /// A child reference: the top two bits give the kind.
@@ -112,14 +120,14 @@ impl Child {
 /// Empty slots have min = +∞, max = −∞, which the ordered slab test never enters.
 #[derive(Clone, Copy)]
 #[repr(C, align(16))]
-struct Node4 {
-    bounds: [[f32x4; 3]; 2],
-    child: [Child; 4],
+struct Node {
+    bounds: [[NodeLanes; 3]; 2],
+    child: [Child; NODE_W],
 }
 
-pub struct Bvh4 {
-    nodes: Vec<Node4>,
-    tris: Vec<Tri4>,
+pub struct Bvh {
+    nodes: Vec<Node>,
+    tris: Vec<TriBlock>,
     /// The caller's ids of analytic primitives, indexed by an `ANALYTIC` child.
     analytic: Vec<u32>,
     root: Child,
@@ -131,9 +139,10 @@ pub struct Bvh4 {
 /// The ray as the traversal uses it: splatted origin, reciprocal direction, and per axis which
 /// of a box's bounds the ray meets first (its octant).
 struct TraversalRay {
-    o: [f32x4; 3],
-    d: [f32x4; 3],
-    inv_d: [f32x4; 3],
+    o: [NodeLanes; 3],
+    inv_d: [NodeLanes; 3],
+    o_t: [TriLanes; 3],
+    d_t: [TriLanes; 3],
     near: [usize; 3],
 }
 
@@ -141,9 +150,9 @@ struct TraversalRay {
 /// that rounding in the slab test cannot cull a box the ray touches.
 const SLAB_WIDEN: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
 
-/// Entries of the fixed traversal stack. A 4-wide tree pushes at most three entries per level,
-/// so trees deeper than `STACK / 3` (degenerate input: thousands of coincident triangles) use a
-/// growable stack instead (`Bvh4::deep`).
+/// Entries of the fixed traversal stack. The tree pushes at most `NODE_W − 1` entries per level,
+/// so trees deeper than `STACK / (NODE_W − 1)` (degenerate input: thousands of coincident
+/// triangles) use a growable stack instead (`Bvh::deep`).
 const STACK: usize = 64;
 
 /// The traversal stack: a fixed array for ordinary trees, a `Vec` for degenerate ones.
@@ -188,13 +197,10 @@ impl TraversalRay {
         let d_safe = Vec3::select(d.abs().cmplt(tiny), tiny.copysign(d), d);
         let inv = d_safe.recip();
         TraversalRay {
-            o: [f32x4::splat(o.x), f32x4::splat(o.y), f32x4::splat(o.z)],
-            d: [f32x4::splat(d.x), f32x4::splat(d.y), f32x4::splat(d.z)],
-            inv_d: [
-                f32x4::splat(inv.x),
-                f32x4::splat(inv.y),
-                f32x4::splat(inv.z),
-            ],
+            o: [o.x, o.y, o.z].map(NodeLanes::splat),
+            inv_d: [inv.x, inv.y, inv.z].map(NodeLanes::splat),
+            o_t: [o.x, o.y, o.z].map(TriLanes::splat),
+            d_t: [d.x, d.y, d.z].map(TriLanes::splat),
             near: [
                 (inv.x < 0.0) as usize,
                 (inv.y < 0.0) as usize,
@@ -203,11 +209,11 @@ impl TraversalRay {
         }
     }
 
-    /// Entry distances of the four boxes, and which of them the ray enters before `tmax`.
+    /// Entry distances of the node's boxes, and which of them the ray enters before `tmax`.
     #[inline(always)]
-    fn slabs(&self, n: &Node4, tmax: f32) -> ([f32; 4], u32) {
-        let mut tnear = f32x4::splat(0.0);
-        let mut tfar = f32x4::splat(tmax);
+    fn slabs(&self, n: &Node, tmax: f32) -> ([f32; NODE_W], u32) {
+        let mut tnear = NodeLanes::splat(0.0);
+        let mut tfar = NodeLanes::splat(tmax);
         for a in 0..3 {
             let near = self.near[a] & 1;
             let t0 = (n.bounds[near][a] - self.o[a]) * self.inv_d[a];
@@ -216,15 +222,15 @@ impl TraversalRay {
             tnear = tnear.fast_max(t0);
             tfar = tfar.fast_min(t1);
         }
-        let hit = tnear.simd_le(tfar * f32x4::splat(SLAB_WIDEN));
+        let hit = tnear.simd_le(tfar * NodeLanes::splat(SLAB_WIDEN));
         (tnear.to_array(), hit.to_bitmask())
     }
 
-    /// Möller–Trumbore on four triangles, lane by lane the arithmetic of
+    /// Möller–Trumbore on a block's triangles, lane by lane the arithmetic of
     /// `shape::intersect_triangle`: returns (t, b1, b2) per lane and the lanes hit before `tmax`.
     #[inline(always)]
-    fn triangles(&self, b: &Tri4, tmax: f32) -> (f32x4, f32x4, f32x4, u32) {
-        let [dx, dy, dz] = self.d;
+    fn triangles(&self, b: &TriBlock, tmax: f32) -> (TriLanes, TriLanes, TriLanes, u32) {
+        let [dx, dy, dz] = self.d_t;
         let [e1x, e1y, e1z] = b.e1;
         let [e2x, e2y, e2z] = b.e2;
         // pv = d × e2
@@ -232,10 +238,10 @@ impl TraversalRay {
         let pvy = dz * e2x - e2z * dx;
         let pvz = dx * e2y - e2x * dy;
         let det = e1x * pvx + e1y * pvy + e1z * pvz;
-        let inv = f32x4::splat(1.0) / det;
-        let tvx = self.o[0] - b.p0[0];
-        let tvy = self.o[1] - b.p0[1];
-        let tvz = self.o[2] - b.p0[2];
+        let inv = TriLanes::splat(1.0) / det;
+        let tvx = self.o_t[0] - b.p0[0];
+        let tvy = self.o_t[1] - b.p0[1];
+        let tvz = self.o_t[2] - b.p0[2];
         let b1 = (tvx * pvx + tvy * pvy + tvz * pvz) * inv;
         // qv = tv × e1
         let qvx = tvy * e1z - e1y * tvz;
@@ -243,8 +249,8 @@ impl TraversalRay {
         let qvz = tvx * e1y - e1x * tvy;
         let b2 = (dx * qvx + dy * qvy + dz * qvz) * inv;
         let t = (e2x * qvx + e2y * qvy + e2z * qvz) * inv;
-        let zero = f32x4::splat(0.0);
-        let one = f32x4::splat(1.0);
+        let zero = TriLanes::splat(0.0);
+        let one = TriLanes::splat(1.0);
         // The scalar test also rejects det = 0 and non-finite det; these checks imply it: such a
         // det makes 1/det infinite or zero, so b1 is ±∞ or NaN, or b1 = b2 = t = 0.
         let ok = b1.simd_ge(zero)
@@ -252,14 +258,14 @@ impl TraversalRay {
             & b2.simd_ge(zero)
             & (b1 + b2).simd_le(one)
             & t.simd_gt(zero)
-            & t.simd_lt(f32x4::splat(tmax));
+            & t.simd_lt(TriLanes::splat(tmax));
         (t, b1, b2, ok.to_bitmask())
     }
 }
 
-impl Bvh4 {
+impl Bvh {
     /// Builds the tree over `prims`; `None` if there are none.
-    pub fn build(prims: &[Primitive]) -> Option<Bvh4> {
+    pub fn build(prims: &[Primitive]) -> Option<Bvh> {
         if prims.is_empty() {
             return None;
         }
@@ -282,7 +288,7 @@ impl Bvh4 {
             bvh2: &bvh2,
             prims,
             counts: vec![0; bvh2.nodes.len()],
-            out: Bvh4 {
+            out: Bvh {
                 nodes: Vec::new(),
                 tris: Vec::new(),
                 analytic: Vec::new(),
@@ -299,7 +305,7 @@ impl Bvh4 {
             max: n.aabb.max.into(),
         };
         b.out.root = root;
-        b.out.deep = 3 * b.out.depth(root) + 1 > STACK;
+        b.out.deep = (NODE_W - 1) * b.out.depth(root) + 1 > STACK;
         Some(b.out)
     }
 
@@ -334,7 +340,7 @@ impl Bvh4 {
                 INNER if c != EMPTY => {
                     st.node_visits += p as f64;
                     let n = &self.nodes[c.index()];
-                    for k in 0..4 {
+                    for k in 0..NODE_W {
                         if n.child[k] == EMPTY {
                             continue;
                         }
@@ -406,7 +412,7 @@ impl Bvh4 {
                     let (tn, mut mask) = ray.slabs(n, tmax);
                     if mask != 0 {
                         // Push the hit children far to near, then continue with the nearest.
-                        let mut hits = [(EMPTY, 0.0f32); 4];
+                        let mut hits = [(EMPTY, 0.0f32); NODE_W];
                         let mut k = 0;
                         while mask != 0 {
                             let i = mask.trailing_zeros() as usize;
@@ -478,7 +484,7 @@ impl Bvh4 {
     }
 
     /// Whether anything lies on the ray `o + t·d` with 0 < t < `tmax`; `analytic(id, tmax)` as
-    /// for [`Bvh4::intersect`].
+    /// for [`Bvh::intersect`].
     #[inline]
     pub fn occluded<F>(&self, o: Vec3, d: Vec3, tmax: f32, analytic: F) -> bool
     where
@@ -540,7 +546,7 @@ struct Builder<'a> {
     /// Per binary node: its triangle count, saturated to `usize::MAX` if it holds an analytic
     /// primitive.
     counts: Vec<usize>,
-    out: Bvh4,
+    out: Bvh,
 }
 
 impl Builder<'_> {
@@ -581,12 +587,12 @@ impl Builder<'_> {
         }
     }
 
-    /// Whether binary node `i` becomes a leaf of the 4-wide tree.
+    /// Whether binary node `i` becomes a leaf of the wide tree.
     fn is_leaf(&self, i: usize) -> bool {
         self.counts[i] <= LEAF_TRIS || self.children(i).is_none()
     }
 
-    /// Builds the 4-wide tree below binary node 0 and returns its root.
+    /// Builds the wide tree below binary node 0 and returns its root.
     fn build(&mut self) -> Child {
         // (binary node, where its reference goes: node and slot, or the root).
         let mut root = EMPTY;
@@ -597,12 +603,12 @@ impl Builder<'_> {
             } else {
                 let open = self.open(i);
                 let slot = self.out.nodes.len();
-                let mut node = Node4 {
+                let mut node = Node {
                     bounds: [
-                        [f32x4::splat(f32::INFINITY); 3],
-                        [f32x4::splat(f32::NEG_INFINITY); 3],
+                        [NodeLanes::splat(f32::INFINITY); 3],
+                        [NodeLanes::splat(f32::NEG_INFINITY); 3],
                     ],
-                    child: [EMPTY; 4],
+                    child: [EMPTY; NODE_W],
                 };
                 for (k, &j) in open.iter().enumerate() {
                     let b = &self.bvh2.nodes[j].aabb;
@@ -623,11 +629,11 @@ impl Builder<'_> {
         root
     }
 
-    /// The up to four binary nodes under inner node `i` that become its 4-wide children: the
-    /// largest (by surface area) non-leaf is opened until there are four.
+    /// The up to `NODE_W` binary nodes under inner node `i` that become its children in the wide
+    /// tree: the largest (by surface area) non-leaf is opened until there are `NODE_W`.
     fn open(&self, i: usize) -> Vec<usize> {
         let mut open: Vec<usize> = self.children(i).into_iter().flatten().collect();
-        while open.len() < 4 {
+        while open.len() < NODE_W {
             let largest = open
                 .iter()
                 .enumerate()
@@ -659,12 +665,12 @@ impl Builder<'_> {
             self.out.analytic.push(id);
             return Child::new(ANALYTIC, self.out.analytic.len() - 1);
         }
-        let zero = f32x4::splat(0.0);
-        let mut b = Tri4 {
+        let zero = TriLanes::splat(0.0);
+        let mut b = TriBlock {
             p0: [zero; 3],
             e1: [zero; 3],
             e2: [zero; 3],
-            id: [u32::MAX; 4],
+            id: [u32::MAX; TRI_W],
         };
         for (k, &p) in ids.iter().enumerate() {
             let Primitive::Triangle(t) = self.prims[p as usize] else {
@@ -723,7 +729,7 @@ mod tests {
         for (n, seed) in [(1, 1), (3, 2), (5, 3), (64, 4), (2000, 5)] {
             let tris = random_tris(n, seed);
             let prims: Vec<Primitive> = tris.iter().map(|t| Primitive::Triangle(*t)).collect();
-            let bvh = Bvh4::build(&prims).unwrap();
+            let bvh = Bvh::build(&prims).unwrap();
             let mut s = Sampler::new(99, seed);
             for _ in 0..2000 {
                 let o = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 16.0 - Vec3::splat(8.0);
@@ -763,7 +769,7 @@ mod tests {
             e2: Vec3::Y,
             id: 7,
         };
-        let bvh = Bvh4::build(&[Primitive::Triangle(t)]).unwrap();
+        let bvh = Bvh::build(&[Primitive::Triangle(t)]).unwrap();
         for d in [Vec3::Z, -Vec3::Z, Vec3::new(-0.0, 0.0, -1.0)] {
             let o = Vec3::new(0.25, 0.25, 0.0) - d;
             let h = bvh.intersect(o, d, f32::INFINITY, |_, _| None).unwrap();
@@ -797,7 +803,7 @@ mod tests {
                 Primitive::Triangle(t)
             }))
             .collect();
-        let bvh = Bvh4::build(&prims).unwrap();
+        let bvh = Bvh::build(&prims).unwrap();
         // Unit "spheres" as boxes: hit at the near face, x = centre − 0.5.
         let hit = |id: u32, tmax: f32| {
             let c = (id - 100) as f32 * 2.0;

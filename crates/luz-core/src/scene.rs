@@ -1,8 +1,8 @@
-//! The scene: shape instances and emitters behind one BVH (luz's 4-wide BVH, `bvh.rs`).
+//! The scene: shape instances and emitters behind one BVH (luz's 8-wide BVH, `bvh.rs`).
 
 use crate::Rgb;
 use crate::bsdf::Bsdf;
-use crate::bvh::{Bvh4, Primitive, TriangleRef};
+use crate::bvh::{Bvh, Primitive, TriangleRef};
 use crate::emitter::{Emitter, EmitterHit, EmitterSample, RefPoint};
 use crate::geometry::{Aabb, Ray};
 use crate::interaction::SurfaceInteraction;
@@ -48,7 +48,7 @@ pub struct Scene {
     selection: EmitterSelection,
     /// Indexed by BVH primitive id.
     owners: Vec<PrimOwner>,
-    bvh: Option<Bvh4>,
+    bvh: Option<Bvh>,
     bounds: Aabb,
     /// Participating media, read only by `volpath` (see [`Scene::media`]).
     media: std::sync::OnceLock<SceneMedia>,
@@ -116,7 +116,7 @@ impl Scene {
             .collect();
         let selection = EmitterSelection::by_power(&emitters);
 
-        let bvh = Bvh4::build(&prims);
+        let bvh = Bvh::build(&prims);
         Scene {
             instances,
             emitters,
