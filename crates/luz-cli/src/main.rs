@@ -91,7 +91,25 @@ fn parse_duration(s: &str) -> Result<Duration, String> {
     Ok(Duration::from_secs_f64(secs))
 }
 
+/// The workspace is compiled for x86-64-v3 (`.cargo/config.toml`); say so instead of dying of an
+/// illegal instruction on an older CPU.
+#[inline(never)]
+fn check_cpu() -> Result<(), String> {
+    #[cfg(target_arch = "x86_64")]
+    if !(std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma"))
+    {
+        return Err("this build of luz needs a CPU with AVX2 and FMA (x86-64-v3); rebuild \
+                    without `-C target-cpu=x86-64-v3` in .cargo/config.toml for older CPUs"
+            .into());
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
+    if let Err(e) = check_cpu() {
+        eprintln!("error: {e}");
+        return ExitCode::from(1);
+    }
     let cli = Cli::parse();
     match cli.command {
         Command::Render(args) => match run_render(&args) {
