@@ -19,6 +19,9 @@ pub enum Rfilter {
     Lanczos { lobes: u32 },
 }
 
+/// exp(−8), the gaussian's value at its radius 4σ.
+const GAUSSIAN_BIAS: f32 = 3.354_626_3e-4;
+
 impl Rfilter {
     pub fn radius(&self) -> f32 {
         match *self {
@@ -41,8 +44,8 @@ impl Rfilter {
             Rfilter::Tent { radius } => (1.0 - x.abs() / radius).max(0.0),
             Rfilter::Gaussian { stddev } => {
                 let a = -0.5 / (stddev * stddev);
-                let r = 4.0 * stddev;
-                ((a * x * x).exp() - (a * r * r).exp()).max(0.0)
+                // The bias exp(a·r²) with r = 4σ is exp(−8) whatever σ.
+                ((a * x * x).exp() - GAUSSIAN_BIAS).max(0.0)
             }
             Rfilter::Mitchell { b, c } => crate::rfilters::mitchell::eval(b, c, x),
             Rfilter::Lanczos { lobes } => crate::rfilters::lanczos::eval(lobes as f32, x),
@@ -209,6 +212,11 @@ impl Accumulator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn gaussian_bias_is_exp_of_minus_eight() {
+        assert_eq!(GAUSSIAN_BIAS, (-8.0f32).exp());
+    }
 
     #[test]
     fn mitsuba_filter_definitions() {

@@ -59,7 +59,7 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
     Ok(Arc::new(Rectangle::new(mesh)))
 }
 
-/// The rectangle's two triangles, plus what solid-angle sampling needs.
+/// The rectangle's two triangles, plus what sampling needs.
 pub struct Rectangle {
     mesh: Mesh,
     /// Corner of uv (0, 0), the unit edge directions towards uv (1, 0) and (0, 1), their lengths.
@@ -67,6 +67,13 @@ pub struct Rectangle {
     ex: Vec3,
     ey: Vec3,
     len: Vec2,
+    /// The edges themselves (`ex·len.x`, `ey·len.y`): uv ↦ corner + u·e1 + v·e3 covers the shape
+    /// uniformly, sheared or not.
+    e1: Vec3,
+    e3: Vec3,
+    /// `ex × ey` and the centre, for the solid-angle estimate.
+    z: Vec3,
+    centre: Vec3,
     /// Outward normal (after `flip_normals`).
     n: Vec3,
     /// Whether the edges are orthogonal (no shear), so the spherical parametrization applies.
@@ -111,6 +118,10 @@ impl Rectangle {
             ex,
             ey,
             len,
+            e1,
+            e3,
+            z: ex.cross(ey),
+            centre: corner + 0.5 * (e1 + e3),
             n,
             rectangular,
         }
@@ -123,9 +134,8 @@ impl Rectangle {
         }
         // Where the rectangle subtends little, area sampling is nearly as good and far cheaper:
         // decide from the small-angle estimate A·|cos θ|/d² before the spherical set-up.
-        let z = self.ex.cross(self.ey);
-        let centre = self.corner + 0.5 * (self.len.x * self.ex + self.len.y * self.ey);
-        let to_c = centre - o;
+        let z = self.z;
+        let to_c = self.centre - o;
         let d2 = to_c.length_squared();
         let approx = self.len.x * self.len.y * z.dot(to_c).abs() / (d2 * d2.sqrt());
         if !(approx > CHEAP_SOLID_ANGLE) {
@@ -219,13 +229,19 @@ impl Shape for Rectangle {
     fn area(&self) -> f32 {
         self.mesh.area()
     }
+    /// Uniform in area through the uv parametrization (as Mitsuba's `rectangle`).
     fn sample_position(&self, u: Vec2) -> PositionSample {
-        self.mesh.sample_position(u)
+        PositionSample {
+            p: self.corner + u.x * self.e1 + u.y * self.e3,
+            n: self.n,
+            uv: u,
+            pdf_area: 1.0 / self.mesh.area(),
+        }
     }
 
     fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<(PositionSample, f32)> {
         let Some(q) = self.spherical(r) else {
-            let ps = self.mesh.sample_position(u);
+            let ps = self.sample_position(u);
             let pdf = area_to_solid_angle(ps.pdf_area, r, ps.p, ps.n)?;
             return Some((ps, pdf));
         };
