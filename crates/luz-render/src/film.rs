@@ -4,6 +4,10 @@
 //! pixel centre, and each pixel is normalized by its total weight (Mitsuba's `ImageBlock` with
 //! `normalize = false`, and `hdrfilm`'s develop, which divides by any non-zero weight).
 
+/// exp(−r²/2σ²) at the gaussian's radius r = 4σ: exp(−8) whatever σ is (a constant, so that
+/// the splat does not depend on the optimizer hoisting a second `exp` out of its loops).
+const GAUSSIAN_TAIL: f32 = 3.354_626_3e-4;
+
 /// A separable reconstruction filter.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Rfilter {
@@ -41,8 +45,7 @@ impl Rfilter {
             Rfilter::Tent { radius } => (1.0 - x.abs() / radius).max(0.0),
             Rfilter::Gaussian { stddev } => {
                 let a = -0.5 / (stddev * stddev);
-                let r = 4.0 * stddev;
-                ((a * x * x).exp() - (a * r * r).exp()).max(0.0)
+                ((a * x * x).exp() - GAUSSIAN_TAIL).max(0.0)
             }
             Rfilter::Mitchell { b, c } => crate::rfilters::mitchell::eval(b, c, x),
             Rfilter::Lanczos { lobes } => crate::rfilters::lanczos::eval(lobes as f32, x),
@@ -78,14 +81,16 @@ pub struct FilmSpec {
     pub sample_border: bool,
 }
 
-/// Weighted sums for a rectangle of pixels: (r, g, b, alpha, weight) each.
+/// Weighted sums for a rectangle of pixels: (Σw·r, Σw·g, Σw·b, Σw·alpha, Σw) each, in f64: no
+/// sum of finite float samples can overflow it (f32 values are below 2^128), and long renders add
+/// without loss.
 #[derive(Clone)]
 pub struct Block {
     pub x0: i32,
     pub y0: i32,
     pub width: u32,
     pub height: u32,
-    pub data: Vec<[f32; 5]>,
+    pub data: Vec<[f64; 5]>,
 }
 
 impl Block {
@@ -124,13 +129,13 @@ impl Block {
             }
             let row = ((y - self.y0) as u32 * self.width) as usize;
             for (k, &wxk) in wx.iter().enumerate().take(nx) {
-                let w = wxk * wy;
+                let w = wxk as f64 * wy as f64;
                 if w == 0.0 {
                     continue;
                 }
                 let px = &mut self.data[row + (lo_x + k as i32 - self.x0) as usize];
                 for c in 0..4 {
-                    px[c] += w * value[c];
+                    px[c] += w * value[c] as f64;
                 }
                 px[4] += w;
             }
@@ -138,8 +143,8 @@ impl Block {
     }
 }
 
-/// The film's accumulation buffer over the crop window, in f64 so that thousands of samples per
-/// pixel add without loss.
+/// The film's accumulation buffer over the crop window: the blocks' f64 sums, added in tile
+/// order.
 pub struct Accumulator {
     pub x0: i32,
     pub y0: i32,
@@ -174,7 +179,7 @@ impl Accumulator {
                 let src = &b.data[(by as u32 * b.width + bx as u32) as usize];
                 let dst = &mut self.data[(y as u32 * self.width + x as u32) as usize];
                 for c in 0..5 {
-                    dst[c] += src[c] as f64;
+                    dst[c] += src[c];
                 }
             }
         }
