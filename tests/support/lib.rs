@@ -5,6 +5,7 @@ pub mod mitsuba;
 
 use luz_render::image_io::Image;
 use luz_render::renderer::{Output, Settings, render};
+use luz_render::samples::Samples;
 use std::path::{Path, PathBuf};
 
 /// The repository root.
@@ -14,7 +15,7 @@ pub fn root() -> PathBuf {
 
 pub fn render_loaded(loaded: &luz_scene::LoadedScene, spp: u32, seed: u64) -> Output {
     let settings = Settings {
-        spp,
+        samples: Samples::first(spp),
         seed,
         sampler: &loaded.sensor.sampler,
         time_limit: None,

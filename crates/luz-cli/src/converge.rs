@@ -24,6 +24,7 @@
 
 use luz_render::image_io::{Image, read_exr};
 use luz_render::renderer::{Settings, render};
+use luz_render::samples::Samples;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -174,7 +175,7 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
             break;
         }
         let settings = Settings {
-            spp: target - done,
+            samples: Samples::first(target - done),
             seed: args.seed.wrapping_add(k as u64),
             sampler: &loaded.sensor.sampler,
             time_limit: None,

@@ -5,6 +5,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use luz_render::film::PixelFormat;
 use luz_render::image_io::{write_exr, write_png};
 use luz_render::renderer::{Settings, render};
+use luz_render::samples::Samples;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -12,6 +13,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 mod converge;
+mod merge;
 
 #[derive(Parser)]
 #[command(
@@ -32,6 +34,8 @@ enum Command {
     Bsdf(BsdfArgs),
     /// Render at 1, 2, 4, … spp against a reference: CSV of seconds, spp, relMSE, RMSE and a plot.
     Converge(converge::ConvergeArgs),
+    /// Sum part files (`luz render --part`/`--samples`) into the image of all their samples.
+    Merge(merge::MergeArgs),
 }
 
 #[derive(clap::Args)]
@@ -56,6 +60,14 @@ struct RenderArgs {
     /// Override a scene parameter: -D name=value (replaces `<default name=… value=…>`).
     #[arg(short = 'D', value_parser = parse_define)]
     define: Vec<(String, String)>,
+    /// Render part K of N (0-based) of the frame's samples and write a part file for
+    /// `luz merge`: samples ⌊K·spp/N⌋..⌊(K+1)·spp/N⌋, or with --time and no --spp whole sample
+    /// sets K, K+N, K+2N, … until the budget.
+    #[arg(long, value_name = "K/N", value_parser = luz_render::samples::parse_part)]
+    part: Option<(u32, u32)>,
+    /// Render samples A..B of the --spp total (default: the scene's) and write a part file.
+    #[arg(long, value_name = "A..B", value_parser = luz_render::samples::parse_range, conflicts_with = "part")]
+    samples: Option<std::ops::Range<u32>>,
     /// No progress bar.
     #[arg(short, long)]
     quiet: bool,
@@ -115,6 +127,13 @@ fn main() -> ExitCode {
                 ExitCode::from(1)
             }
         },
+        Command::Merge(args) => match merge::run(&args) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(1)
+            }
+        },
     }
 }
 
@@ -128,9 +147,15 @@ fn run_render(args: &RenderArgs) -> Result<ExitCode, String> {
             .build_global()
             .map_err(|e| e.to_string())?;
     }
-    let output = match &args.output {
-        Some(o) => o.clone(),
-        None => args.scene.with_extension("exr"),
+    // A part of a farm render writes the film's sums (see luz_render::part).
+    let is_part = args.part.is_some() || args.samples.is_some();
+    let output = match (&args.output, args.part, &args.samples) {
+        (Some(o), _, _) => o.clone(),
+        (None, Some((k, n)), _) => args.scene.with_extension(format!("part-{k}-of-{n}.exr")),
+        (None, None, Some(r)) => args
+            .scene
+            .with_extension(format!("samples-{}-{}.exr", r.start, r.end)),
+        (None, None, None) => args.scene.with_extension("exr"),
     };
     if output
         .extension()
@@ -149,15 +174,30 @@ fn run_render(args: &RenderArgs) -> Result<ExitCode, String> {
         eprintln!("warning: {w}");
     }
     let film = &loaded.sensor.film;
-    let spp = args.spp.unwrap_or(if args.time.is_some() {
-        u32::MAX
-    } else {
-        loaded.sensor.sampler.sample_count
-    });
-    if spp == 0 {
+    // The declared total: --spp, else the scene's count, else (a time budget) none.
+    let total = match args.spp {
+        Some(n) => Some(n),
+        None if args.time.is_some() => None,
+        None => Some(loaded.sensor.sampler.sample_count),
+    };
+    if total == Some(0) {
         return Err("--spp must be at least 1".into());
     }
+    let samples = match (args.part, &args.samples) {
+        (Some((k, n)), _) => Samples::part(k, n, total)?,
+        (None, Some(r)) => Samples::range(
+            r.clone(),
+            total.ok_or("--samples A..B is a range of the --spp total: give --spp with --time")?,
+        )?,
+        (None, None) => total.map_or_else(Samples::unbounded, Samples::first),
+    };
+    let spp = samples.count().map_or(u32::MAX, |n| n as u32);
     let seed = args.seed.unwrap_or(loaded.sensor.sampler.seed);
+    let hash = if is_part {
+        luz_validate::scene_hash(&args.scene)?
+    } else {
+        String::new()
+    };
     let load_secs = t_load.elapsed().as_secs_f64();
 
     let cancel = Arc::new(AtomicBool::new(false));
@@ -206,7 +246,7 @@ fn run_render(args: &RenderArgs) -> Result<ExitCode, String> {
         ));
     };
     let settings = Settings {
-        spp,
+        samples: samples.clone(),
         seed,
         sampler: &loaded.sensor.sampler,
         time_limit: args.time,
@@ -247,25 +287,57 @@ fn run_render(args: &RenderArgs) -> Result<ExitCode, String> {
             format!("{:.3}", out.stats.wall.as_secs_f64()),
         ),
     ];
-    let alpha = film.pixel_format == PixelFormat::Rgba;
-    write_exr(&output, &out.image, alpha, film.component_format, &attrs)?;
-    write_png(&png, &out.image)?;
-
+    if is_part {
+        let mut info = luz_render::part::PartInfo::new(
+            film,
+            args.scene.display().to_string(),
+            hash,
+            &args.define,
+            &loaded.sensor.sampler,
+            seed,
+            total,
+            args.part,
+        );
+        info.samples = out.rendered.clone();
+        info.seconds = out.stats.wall.as_secs_f64();
+        info.nonfinite = out.stats.nonfinite;
+        info.interrupted = out.interrupted;
+        luz_render::part::write_part(&output, &info, &out.film)?;
+    } else {
+        let alpha = film.pixel_format == PixelFormat::Rgba;
+        write_exr(&output, &out.image, alpha, film.component_format, &attrs)?;
+        write_png(&png, &out.image)?;
+    }
     let s = &out.stats;
     let secs = s.wall.as_secs_f64().max(1e-9);
+    let what = if is_part {
+        format!(
+            "samples {} of {}{}",
+            out.rendered,
+            total.map_or("an unbounded render".into(), |t| t.to_string()),
+            args.part
+                .map_or(String::new(), |(k, n)| format!(" (part {k}/{n})"))
+        )
+    } else {
+        format!("{} spp", out.spp)
+    };
     println!(
-        "{}: {}x{} at {} spp in {:.2} s (load {:.2} s): {:.2} Msamples/s, {:.2} Mrays/s, {} NaN/Inf samples -> {}, {}",
+        "{}: {}x{} at {} in {:.2} s (load {:.2} s): {:.2} Msamples/s, {:.2} Mrays/s, {} NaN/Inf samples -> {}{}",
         args.scene.display(),
         film.crop_width,
         film.crop_height,
-        out.spp,
+        what,
         secs,
         load_secs,
         s.samples as f64 / secs * 1e-6,
         s.rays as f64 / secs * 1e-6,
         s.nonfinite,
         output.display(),
-        png.display()
+        if is_part {
+            String::new()
+        } else {
+            format!(", {}", png.display())
+        }
     );
     for b in &s.first_nonfinite {
         eprintln!(

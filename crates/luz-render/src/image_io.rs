@@ -53,6 +53,16 @@ fn commit(tmp: &Path, path: &Path, result: Result<(), String>) -> Result<(), Str
     }
 }
 
+/// Writes `path` by `write(temporary)` to a temporary sibling, renamed into place on success.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), String>,
+) -> Result<(), String> {
+    let tmp = temp_sibling(path);
+    let result = write(&tmp);
+    commit(&tmp, path, result)
+}
+
 /// Writes RGB or RGBA (as `channels` of the image says; `alpha` false drops it) with string
 /// attributes in the header.
 pub fn write_exr(

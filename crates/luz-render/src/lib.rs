@@ -4,7 +4,9 @@
 pub mod film;
 pub mod image_io;
 pub mod integrator;
+pub mod part;
 pub mod renderer;
+pub mod samples;
 pub mod sensor;
 
 /// Light transport algorithms.

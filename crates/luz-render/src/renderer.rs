@@ -19,6 +19,12 @@
 //! - a `--time` budget: sets of the scene's count, as many as time allows;
 //! - an interruption (Ctrl-C, a budget ending mid-set): the samples rendered so far.
 //!
+//! The samples a render takes are a range of the global indices of a declared total
+//! (`Settings::samples`; the ordinary render is 0..spp of spp), or, for a part of an unbounded
+//! farm render, interleaved whole sets (see [`crate::samples`]). The sets are built over the
+//! declared total whatever the range, so parts that cover 0..total sum to the single render;
+//! `Output::rendered` says which indices the film holds.
+//!
 //! A prefix of a set is still unbiased: which strata it holds is random (the permutations are
 //! seeded per pixel and set), so every sample is uniformly distributed; it is only less evenly
 //! spread than the whole set. The `independent` sampler is unchanged: one PCG32 stream per
@@ -27,6 +33,7 @@
 use crate::film::{Accumulator, Block, FilmSpec};
 use crate::image_io::Image;
 use crate::integrator::{Counters, Integrator};
+use crate::samples::{Order, Ranges, Samples};
 use crate::sensor::Camera;
 use crate::sensor::SamplerSpec;
 use glam::Vec2;
@@ -42,7 +49,9 @@ pub const TILE: u32 = 32;
 pub const PASS_SPP: u32 = 4;
 
 pub struct Settings<'a> {
-    pub spp: u32,
+    /// Which of the global sample indices to render: `Samples::first(spp)` for the ordinary
+    /// render, `Samples::unbounded()` for a time budget, a range or part for a farm.
+    pub samples: Samples,
     /// The seed of all streams (the scene's `<sampler>` seed unless overridden; wins over
     /// `sampler.seed`).
     pub seed: u64,
@@ -76,8 +85,12 @@ pub struct Stats {
 pub struct Output {
     /// RGBA, the crop window.
     pub image: Image,
+    /// The film's sums (Σw·RGBA, Σw) that `image` normalizes: what a part file stores.
+    pub film: Accumulator,
     /// Samples per pixel actually rendered.
     pub spp: u32,
+    /// Their indices.
+    pub rendered: Ranges,
     pub stats: Stats,
     pub interrupted: bool,
 }
@@ -190,22 +203,32 @@ pub fn render(
     let done = AtomicU64::new(0);
     let px_per_tile: Vec<u64> = tiles.iter().map(|t| (t.w * t.h) as u64).collect();
     // The set size of stratified samplers (see the module documentation).
-    let planned = if settings.spp == u32::MAX {
-        settings.sampler.sample_count
-    } else {
-        settings.spp
-    };
+    let planned = settings
+        .samples
+        .total
+        .unwrap_or(settings.sampler.sample_count);
     let pattern = Pattern::new(settings.sampler.kind, planned);
+    let set = pattern.map_or(settings.sampler.sample_count, |p| p.count());
+    // Passes of PASS_SPP over each range of indices, flagged at the start of a range. Parts of
+    // an unbounded render stop at the start of a set only, other renders between passes.
+    let whole_sets = matches!(settings.samples.order, Order::Sets { .. });
+    let passes = settings.samples.chunks(set).flat_map(|c| {
+        (c.start..c.end).step_by(PASS_SPP as usize).map(move |k| {
+            let end = k.saturating_add(PASS_SPP).min(c.end);
+            (k..end, k == c.start)
+        })
+    });
     let mut spp_done = 0;
+    let mut rendered = Ranges::new();
     let mut interrupted = false;
     let cancelled = || settings.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-    while spp_done < settings.spp {
-        if cancelled() || settings.time_limit.is_some_and(|t| start.elapsed() >= t) {
+    for (range, set_start) in passes {
+        let time_over = settings.time_limit.is_some_and(|t| start.elapsed() >= t);
+        if cancelled() || (time_over && (set_start || !whole_sets)) {
             interrupted = settings.time_limit.is_none() || cancelled();
             break;
         }
-        let n = PASS_SPP.min(settings.spp - spp_done);
-        let range = spp_done..spp_done + n;
+        let n = range.end - range.start;
         let blocks: Vec<Option<Block>> = tiles
             .par_iter()
             .enumerate()
@@ -239,13 +262,16 @@ pub fn render(
         for b in blocks.iter().flatten() {
             acc.add(b);
         }
+        rendered.add(range);
         spp_done += n;
     }
     let mut stats = stats.into_inner().expect("stats lock");
     stats.wall = start.elapsed();
     Output {
         image: acc.develop(),
+        film: acc,
         spp: spp_done,
+        rendered,
         stats,
         interrupted,
     }
