@@ -11,14 +11,4 @@ if ! command -v parallel >/dev/null; then
   apt-get update -qq
   apt-get install -y -qq --no-install-recommends parallel >/dev/null
 fi
-echo "install-deps.sh: GNU parallel is missing: install it (Debian: apt-get install parallel)" >&2
-    exit 1
-  fi
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq
-  apt-get install -y -qq --no-install-recommends parallel >/dev/null
-fi
-# GNU parallel asks once for a citation notice; --will-cite is its documented way to say yes.
-mkdir -p "$HOME/.parallel"
-touch "$HOME/.parallel/will-cite"
 echo "install-deps.sh: $(parallel --version | head -n 1)"

@@ -322,6 +322,19 @@ const WEIGHT: &str = "weight";
 /// `info.samples`) as its header.
 pub fn write_part(path: &Path, info: &PartInfo, film: &Accumulator) -> Result<(), String> {
     use exr::prelude::*;
+    if let Some(i) = film
+        .data
+        .iter()
+        .position(|p| p.iter().any(|&v| !(v as f32).is_finite()))
+    {
+        return Err(format!(
+            "cannot write '{}': the sums of pixel ({}, {}) ({:?}) do not fit float32",
+            path.display(),
+            film.x0 + (i as u32 % film.width) as i32,
+            film.y0 + (i as u32 / film.width) as i32,
+            film.data[i]
+        ));
+    }
     let size = (film.width as usize, film.height as usize);
     let channel = |c: usize| -> Vec<f32> { film.data.iter().map(|p| p[c] as f32).collect() };
     let mut list = vec![AnyChannel::new(WEIGHT, FlatSamples::F32(channel(4)))];
@@ -638,5 +651,100 @@ fn same_file(a: &Path, b: &Path) -> bool {
     match (a.canonicalize(), b.canonicalize()) {
         (Ok(x), Ok(y)) => x == y,
         _ => a == b,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::film::Rfilter;
+
+    fn film_spec() -> FilmSpec {
+        FilmSpec {
+            width: 8,
+            height: 6,
+            crop_x: 2,
+            crop_y: 1,
+            crop_width: 3,
+            crop_height: 2,
+            filter: Rfilter::Gaussian { stddev: 0.5 },
+            pixel_format: PixelFormat::Rgba,
+            component_format: ComponentFormat::Float16,
+            sample_border: false,
+        }
+    }
+
+    fn info(samples: &str) -> PartInfo {
+        let mut i = PartInfo::new(
+            &film_spec(),
+            "s.xml".into(),
+            "abc".into(),
+            &[("b".into(), "1".into()), ("a".into(), "x, y".into())],
+            &crate::sensor::SamplerSpec::default(),
+            5,
+            Some(16),
+            Some((1, 2)),
+        );
+        i.samples = Ranges::parse(samples).unwrap();
+        i.seconds = 1.25;
+        i
+    }
+
+    fn temp(name: &str) -> PathBuf {
+        std::env::temp_dir().join(format!("luz-part-{}-{name}", std::process::id()))
+    }
+
+    #[test]
+    fn a_part_file_round_trips_its_header_and_float32_sums() {
+        let mut film = Accumulator::new(&film_spec());
+        for (i, p) in film.data.iter_mut().enumerate() {
+            *p = [0.1 * i as f64, 1.0 / 3.0, 2.5, 0.75, 4.0 + i as f64];
+        }
+        let path = temp("round-trip.exr");
+        write_part(&path, &info("8..16"), &film).unwrap();
+        let p = read_part(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        assert_eq!(p.info, info("8..16"));
+        assert_eq!(p.info.defines, r#"a="x, y", b="1""#);
+        assert_eq!((p.film.x0, p.film.y0, p.film.width), (2, 1, 3));
+        for (a, b) in p.film.data.iter().zip(&film.data) {
+            for c in 0..5 {
+                assert_eq!(a[c], b[c] as f32 as f64);
+            }
+        }
+    }
+
+    #[test]
+    fn sums_beyond_float32_are_an_error_not_infinity() {
+        let mut film = Accumulator::new(&film_spec());
+        film.data[4][0] = 1e39;
+        let path = temp("overflow.exr");
+        let e = write_part(&path, &info("0..4"), &film).unwrap_err();
+        assert!(e.contains("pixel (3, 2)") && e.contains("float32"), "{e}");
+        assert!(!path.exists());
+    }
+
+    #[test]
+    fn the_headers_decide_what_merges() {
+        let a = (PathBuf::from("a.exr"), info("0..8"));
+        let b = (PathBuf::from("b.exr"), info("8..16"));
+        let (merged, order, missing, _) = check(&[b.clone(), a.clone()], false).unwrap();
+        assert_eq!(order, vec![1, 0], "summed in the order of the first sample");
+        assert_eq!(merged.samples.to_string(), "0..16");
+        assert_eq!(merged.seconds, 2.5);
+        assert!(missing.is_empty());
+        let e = check(&[a.clone()], false).unwrap_err();
+        assert!(
+            e.contains("samples 8..16 of 16") && e.contains("part 1/2"),
+            "{e}"
+        );
+        let mut c = b.clone();
+        c.1.filter = format!("{:?}", Rfilter::Box { radius: 0.5 });
+        let e = check(&[a.clone(), c], false).unwrap_err();
+        assert!(e.contains("'b.exr' does not belong with 'a.exr'") && e.contains("filter"));
+        let mut d = b.clone();
+        d.1.samples = Ranges::parse("4..16").unwrap();
+        let e = check(&[a, d], false).unwrap_err();
+        assert!(e.contains("overlap") && e.contains("4..8"), "{e}");
     }
 }
