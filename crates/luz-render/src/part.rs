@@ -733,7 +733,7 @@ mod tests {
         assert_eq!(merged.samples.to_string(), "0..16");
         assert_eq!(merged.seconds, 2.5);
         assert!(missing.is_empty());
-        let e = check(&[a.clone()], false).unwrap_err();
+        let e = check(std::slice::from_ref(&a), false).unwrap_err();
         assert!(
             e.contains("samples 8..16 of 16") && e.contains("part 1/2"),
             "{e}"
