@@ -11,6 +11,8 @@
 #                     every machine needs luz and the scene at the same paths, and OUT_DIR on a
 #                     filesystem they share (NFS), since parts are written in place
 #   LUZ=path          the luz binary (default: luz on PATH)
+#   FRAMES=A-B        frames A to B, each passing -D frame=F (FRAME_DEFINE names another
+#                     <default>): parts of every frame in one run, merged into OUT_DIR/frame-F.exr
 #
 # Part K is `luz render --part K/N`; `--halt now,fail=1` stops the others when one fails, and
 # the merge refuses an incomplete set.
@@ -26,7 +28,7 @@ shift 3
 if [ "${1:-}" = "--" ]; then shift; fi
 luz=$(command -v "${LUZ:-luz}") || { echo "render.sh: no luz binary (set LUZ)" >&2; exit 2; }
 name=$(basename "${scene%.*}")
-mkdir -p "$out/parts"
+mkdir -p "$out"
 opts=(--halt now,fail=1)
 if [ -n "${SSHLOGINFILE:-}" ]; then
   opts+=(--sshloginfile "$SSHLOGINFILE")
@@ -37,6 +39,19 @@ fi
 threads=()
 if [ -n "${THREADS:-}" ]; then threads=(--threads "$THREADS"); fi
 # -q quotes each argument, so paths with spaces survive the shell parallel (or ssh) runs.
-seq 0 $((parts - 1)) | parallel "${opts[@]}" -q \
-  "$luz" render "$scene" --part "{}/$parts" "${threads[@]}" -q "$@" -o "$out/parts/part-{}.exr"
-"$luz" merge "$out"/parts/part-*.exr -o "$out/$name.exr"
+if [ -z "${FRAMES:-}" ]; then
+  mkdir -p "$out/parts"
+  seq 0 $((parts - 1)) | parallel "${opts[@]}" -q \
+    "$luz" render "$scene" --part "{}/$parts" "${threads[@]}" -q "$@" -o "$out/parts/part-{}.exr"
+  "$luz" merge "$out"/parts/part-*.exr -o "$out/$name.exr"
+else
+  frames=$(seq "${FRAMES%-*}" "${FRAMES#*-}")
+  define=${FRAME_DEFINE:-frame}
+  for f in $frames; do mkdir -p "$out/frame-$f"; done
+  # {1} is the frame, {2} the part: frames × parts jobs in one run.
+  parallel "${opts[@]}" -q "$luz" render "$scene" --part "{2}/$parts" -D "$define={1}" \
+    "${threads[@]}" -q "$@" -o "$out/frame-{1}/part-{2}.exr" ::: $frames ::: $(seq 0 $((parts - 1)))
+  for f in $frames; do
+    "$luz" merge "$out/frame-$f"/part-*.exr -o "$out/frame-$f.exr"
+  done
+fi

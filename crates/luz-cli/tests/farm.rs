@@ -672,4 +672,44 @@ fn gnu_parallel_renders_the_parts_as_local_processes() {
         println!("GNU parallel ({out}): max relative difference to the single render {rel:.3e}");
         assert!(rel <= F32_ROUNDING, "{rel:e}");
     }
+    // Frames × parts in one run: the turntable's frames 0-1 (-D frame=F), 3 parts each.
+    let turntable = farm().join("example/turntable.xml");
+    let o = ok(Command::new("bash")
+        .current_dir(&dir.0)
+        .arg(farm().join("parallel/render.sh"))
+        .arg(&turntable)
+        .args(["frames", "3", "--", "--spp", "8"])
+        .env("LUZ", env!("CARGO_BIN_EXE_luz"))
+        .env("FRAMES", "0-1")
+        .env("SSHLOGINFILE", "machines")
+        .output()
+        .expect("run farm/parallel/render.sh"));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout)
+            .matches("merged 3 parts")
+            .count(),
+        2
+    );
+    let t = turntable.to_str().unwrap();
+    ok(luz(
+        &dir,
+        &[
+            "render",
+            "-q",
+            t,
+            "--spp",
+            "8",
+            "-D",
+            "frame=1",
+            "-o",
+            "frame-1.exr",
+        ],
+    ));
+    let merged = read_exr(&dir.path("frames/frame-1.exr")).unwrap();
+    assert_eq!(
+        attr(&dir.path("frames/frame-1.exr"), "luz:defines"),
+        "frame=\"1\""
+    );
+    let (rel, _) = max_diff(&exr(&dir, "frame-1.exr"), &merged);
+    assert!(rel <= F32_ROUNDING, "{rel:e}");
 }
