@@ -117,25 +117,26 @@ impl Block {
             return;
         }
         const MAX: usize = 16;
-        let mut wx = [0.0f32; MAX];
+        let mut wx = [0.0f64; MAX];
         let nx = ((hi_x - lo_x + 1) as usize).min(MAX);
         for (k, w) in wx.iter_mut().enumerate().take(nx) {
-            *w = filter.eval(lo_x as f32 + k as f32 + 0.5 - pos.x);
+            *w = filter.eval(lo_x as f32 + k as f32 + 0.5 - pos.x) as f64;
         }
+        let v = value.map(f64::from);
+        let first = (lo_x - self.x0) as usize;
         for y in lo_y..=hi_y {
-            let wy = filter.eval(y as f32 + 0.5 - pos.y);
+            let wy = filter.eval(y as f32 + 0.5 - pos.y) as f64;
             if wy == 0.0 {
                 continue;
             }
-            let row = ((y - self.y0) as u32 * self.width) as usize;
-            for (k, &wxk) in wx.iter().enumerate().take(nx) {
-                let w = wxk as f64 * wy as f64;
+            let row = ((y - self.y0) as u32 * self.width) as usize + first;
+            for (px, &wxk) in self.data[row..row + nx].iter_mut().zip(&wx[..nx]) {
+                let w = wxk * wy;
                 if w == 0.0 {
                     continue;
                 }
-                let px = &mut self.data[row + (lo_x + k as i32 - self.x0) as usize];
                 for c in 0..4 {
-                    px[c] += w * value[c] as f64;
+                    px[c] += w * v[c];
                 }
                 px[4] += w;
             }
