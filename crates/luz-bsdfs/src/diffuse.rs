@@ -47,6 +47,14 @@ impl Bsdf for Diffuse {
         if wi.z > 0.0 { cosine_hemisphere_pdf(wo) } else { 0.0 }
     }
 
+    fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        if !(wi.z > 0.0) {
+            return (Rgb::ZERO, 0.0);
+        }
+        let f = if wo.z > 0.0 { self.reflectance.eval(sp.uv) * INV_PI } else { Rgb::ZERO };
+        (f, cosine_hemisphere_pdf(wo))
+    }
+
     fn sample(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, _u1: f32, u2: Vec2) -> Option<BsdfSample> {
         if !(wi.z > 0.0) {
             return None;

@@ -58,6 +58,10 @@ impl Bsdf for TwoSided {
         if wi.z >= 0.0 { self.front.pdf(ctx, sp, wi, wo) } else { self.back.pdf(ctx, sp, flip(wi), flip(wo)) }
     }
 
+    fn eval_pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        if wi.z >= 0.0 { self.front.eval_pdf(ctx, sp, wi, wo) } else { self.back.eval_pdf(ctx, sp, flip(wi), flip(wo)) }
+    }
+
     fn sample(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, u1: f32, u2: Vec2) -> Option<BsdfSample> {
         if wi.z >= 0.0 {
             self.front.sample(ctx, sp, wi, u1, u2)

@@ -107,6 +107,11 @@ pub trait Bsdf: Send + Sync {
     fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb;
     /// Solid-angle pdf of sampling `wo` given `wi`. Zero for delta lobes.
     fn pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32;
+    /// `(eval, pdf)` in one call, for next-event estimation's MIS weight; models whose two
+    /// share work override it (the registry tests check it equals the pair).
+    fn eval_pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        (self.eval(ctx, sp, wi, wo), self.pdf(ctx, sp, wi, wo))
+    }
     /// Samples `wo`; `u1` picks a lobe, `u2` the direction within it.
     fn sample(
         &self,

@@ -229,7 +229,7 @@ impl TraversalRay {
     /// Möller–Trumbore on a block's triangles, lane by lane the arithmetic of
     /// `shape::intersect_triangle`: returns (t, b1, b2) per lane and the lanes hit before `tmax`.
     #[inline(always)]
-    fn triangles(&self, b: &TriBlock, tmax: f32) -> (TriLanes, TriLanes, TriLanes, u32) {
+    fn triangles(&self, b: &TriBlock, tmax: f32) -> (TriLanes, TriLanes, TriLanes, TriLanes) {
         let [dx, dy, dz] = self.d_t;
         let [e1x, e1y, e1z] = b.e1;
         let [e2x, e2y, e2z] = b.e2;
@@ -259,7 +259,7 @@ impl TraversalRay {
             & (b1 + b2).simd_le(one)
             & t.simd_gt(zero)
             & t.simd_lt(TriLanes::splat(tmax));
-        (t, b1, b2, ok.to_bitmask())
+        (t, b1, b2, ok)
     }
 }
 
@@ -411,9 +411,17 @@ impl Bvh {
                     let n = &self.nodes[cur.index()];
                     let (tn, mut mask) = ray.slabs(n, tmax);
                     if mask != 0 {
+                        let i = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        if mask == 0 {
+                            // One child hit (the common case): no ordering to do.
+                            cur = n.child[i];
+                            continue;
+                        }
                         // Push the hit children far to near, then continue with the nearest.
                         let mut hits = [(EMPTY, 0.0f32); NODE_W];
-                        let mut k = 0;
+                        hits[0] = (n.child[i], tn[i]);
+                        let mut k = 1;
                         while mask != 0 {
                             let i = mask.trailing_zeros() as usize;
                             mask &= mask - 1;
@@ -435,23 +443,27 @@ impl Bvh {
                 }
                 TRIS => {
                     let b = &self.tris[cur.index()];
-                    let (t, b1, b2, mut mask) = ray.triangles(b, tmax);
+                    let (t, b1, b2, ok) = ray.triangles(b, tmax);
+                    let mask = ok.to_bitmask();
                     if mask != 0 {
-                        let (t, b1, b2) = (t.to_array(), b1.to_array(), b2.to_array());
-                        while mask != 0 {
-                            let i = mask.trailing_zeros() as usize;
-                            mask &= mask - 1;
-                            if t[i] < tmax {
-                                tmax = t[i];
-                                best = Some(BvhHit {
-                                    t: t[i],
-                                    id: b.id[i],
-                                    analytic: false,
-                                    u: b1[i],
-                                    v: b2[i],
-                                });
-                            }
-                        }
+                        // The nearest of the lanes hit (all closer than tmax); ties go to the
+                        // lowest lane, as a scan in lane order would.
+                        let i = if mask & (mask - 1) == 0 {
+                            mask.trailing_zeros() as usize
+                        } else {
+                            let tm = ok.select(t, TriLanes::splat(f32::INFINITY));
+                            let m = TriLanes::splat(tm.reduce_min());
+                            tm.simd_eq(m).to_bitmask().trailing_zeros() as usize
+                        };
+                        let t = t.to_array();
+                        tmax = t[i];
+                        best = Some(BvhHit {
+                            t: t[i],
+                            id: b.id[i],
+                            analytic: false,
+                            u: b1.to_array()[i],
+                            v: b2.to_array()[i],
+                        });
                     }
                 }
                 _ => {
@@ -521,7 +533,7 @@ impl Bvh {
                     }
                 }
                 TRIS => {
-                    if ray.triangles(&self.tris[cur.index()], tmax).3 != 0 {
+                    if ray.triangles(&self.tris[cur.index()], tmax).3.any() {
                         return true;
                     }
                 }

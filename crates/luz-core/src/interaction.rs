@@ -115,6 +115,16 @@ impl<'a> SurfaceInteraction<'a> {
             .eval(ctx, &self.shading_point(), self.wi_local, wo_l)
     }
 
+    /// `(bsdf_eval, bsdf_pdf)` for the same `wo`, with one frame change and one model call.
+    pub fn bsdf_eval_pdf(&self, ctx: &BsdfContext, wo: Vec3) -> (Rgb, f32) {
+        let wo_l = self.frame.to_local(wo);
+        if !self.consistent(wo_l, wo) {
+            return (Rgb::ZERO, 0.0);
+        }
+        self.bsdf
+            .eval_pdf(ctx, &self.shading_point(), self.wi_local, wo_l)
+    }
+
     pub fn bsdf_pdf(&self, ctx: &BsdfContext, wo: Vec3) -> f32 {
         let wo_l = self.frame.to_local(wo);
         if !self.consistent(wo_l, wo) {

@@ -46,7 +46,8 @@ fn bad_rgb(c: Rgb) -> bool {
 pub struct ScanReport {
     pub evals: u64,
     pub samples: u64,
-    /// eval values (any channel) that are NaN, infinite or negative.
+    /// eval values (any channel) that are NaN, infinite or negative, and `eval_pdf` results
+    /// that are not bit for bit `(eval, pdf)`.
     pub bad_eval: u64,
     pub bad_pdf: u64,
     /// Samples with a non-finite or negative weight or pdf, a non-unit or non-finite `wo`, or a
@@ -114,6 +115,15 @@ pub fn scan(bsdf: &dyn Bsdf, grid: usize, seed: u64) -> ScanReport {
             if bad(p) {
                 r.bad_pdf += 1;
                 r.note(format!("pdf(wi={wi}, wo={wo}) = {p}"));
+            }
+            let (f2, p2) = bsdf.eval_pdf(&ctx, &sp, wi, wo);
+            if f2.to_array().map(f32::to_bits) != f.to_array().map(f32::to_bits)
+                || p2.to_bits() != p.to_bits()
+            {
+                r.bad_eval += 1;
+                r.note(format!(
+                    "eval_pdf(wi={wi}, wo={wo}) = ({f2}, {p2}), eval and pdf give ({f}, {p})"
+                ));
             }
         }
         let mut us: Vec<(f32, Vec2)> = Vec::new();

@@ -101,11 +101,11 @@ impl Integrator for PathIntegrator {
             let u_em = sampler.next_2d();
             if si.bsdf.flags().has_smooth()
                 && let Some(es) = scene.sample_emitter(&r, u_sel, u_em) {
-                    let f = si.bsdf_eval(&ctx, es.d);
+                    let (f, bsdf_pdf) = if es.delta { (si.bsdf_eval(&ctx, es.d), 0.0) } else { si.bsdf_eval_pdf(&ctx, es.d) };
                     if f != Rgb::ZERO {
                         counters.rays += 1;
                         if scene.unoccluded(&r, &es) {
-                            let w = if es.delta { 1.0 } else { power_heuristic(es.pdf, si.bsdf_pdf(&ctx, es.d)) };
+                            let w = if es.delta { 1.0 } else { power_heuristic(es.pdf, bsdf_pdf) };
                             l += beta * f * si.abs_cos(es.d) * es.weight * w;
                         }
                     }
