@@ -17,10 +17,10 @@
 //! For every snapshot one CSV row `seconds,spp,relMSE,RMSE` is written (relMSE as
 //! [`luz_validate::rel_mse`]: mean over pixels and RGB of (x − r)² / (r² + 10⁻²); RMSE: the
 //! plain root mean squared difference over pixels and RGB), and a log–log plot of relMSE against
-//! seconds goes to a PNG next to the CSV. The plot is drawn pixel by pixel with the `image` crate
-//! (no font dependency): decade grid lines, decade labels in a built-in 3×5 digit font, the
-//! measured curve in blue, and a grey line of slope −1 through the first point (what an
-//! unbiased Monte Carlo estimator at constant cost per sample follows).
+//! seconds goes to a PNG next to the CSV ([`crate::plot::convergence`]): titled with the scene and
+//! reference names, axis titles with units, decade grid, the measured curve in blue with each
+//! point's spp, and a grey line of slope −1 through the first point (what an unbiased Monte Carlo
+//! estimator at constant cost per sample follows), with a legend.
 
 use luz_render::image_io::{Image, read_exr};
 use luz_render::renderer::{Settings, render};
@@ -226,11 +226,25 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
         );
     }
     write_atomic(&csv, text.as_bytes())?;
-    let plot = plot(&rows);
-    let tmp = csv.with_extension("png.tmp");
-    plot.save_with_format(&tmp, image::ImageFormat::Png)
-        .map_err(|e| format!("cannot write '{}': {e}", png.display()))?;
-    std::fs::rename(&tmp, &png).map_err(|e| format!("cannot write '{}': {e}", png.display()))?;
+    let points: Vec<crate::plot::ConvergencePoint> = rows
+        .iter()
+        .map(|r| crate::plot::ConvergencePoint {
+            seconds: r.seconds,
+            spp: r.spp,
+            rel_mse: r.rel_mse,
+        })
+        .collect();
+    let name = |p: &Path| {
+        p.file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    let title = format!(
+        "Convergence of {} against {}",
+        name(&args.scene),
+        name(&args.reference)
+    );
+    crate::plot::convergence(&points, &title)?.0.save(&png)?;
     if !args.quiet {
         println!(
             "{}: {} steps to {} spp in {:.2} s, {} NaN/Inf samples -> {}, {}",
@@ -251,178 +265,6 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
     std::fs::write(&tmp, bytes)
         .and_then(|()| std::fs::rename(&tmp, path))
         .map_err(|e| format!("cannot write '{}': {e}", path.display()))
-}
-
-pub const PLOT_W: u32 = 640;
-pub const PLOT_H: u32 = 480;
-const MARGIN_L: i64 = 70;
-const MARGIN_R: i64 = 20;
-const MARGIN_T: i64 = 20;
-const MARGIN_B: i64 = 40;
-
-/// 3×5 glyphs for axis labels: bit 2 of each row is the left column.
-fn glyph(c: char) -> [u8; 5] {
-    match c {
-        '0' => [7, 5, 5, 5, 7],
-        '1' => [2, 6, 2, 2, 7],
-        '2' => [7, 1, 7, 4, 7],
-        '3' => [7, 1, 7, 1, 7],
-        '4' => [5, 5, 7, 1, 1],
-        '5' => [7, 4, 7, 1, 7],
-        '6' => [7, 4, 7, 5, 7],
-        '7' => [7, 1, 1, 1, 1],
-        '8' => [7, 5, 7, 5, 7],
-        '9' => [7, 5, 7, 1, 7],
-        'e' => [0, 7, 7, 4, 7],
-        '-' => [0, 0, 7, 0, 0],
-        's' => [0, 7, 6, 1, 7],
-        _ => [0; 5],
-    }
-}
-
-struct Canvas(image::RgbImage);
-
-impl Canvas {
-    fn set(&mut self, x: i64, y: i64, c: [u8; 3]) {
-        if x >= 0 && y >= 0 && (x as u32) < self.0.width() && (y as u32) < self.0.height() {
-            self.0.put_pixel(x as u32, y as u32, image::Rgb(c));
-        }
-    }
-    /// Bresenham line; `dash` > 0 draws `dash` pixels on, `dash` off.
-    fn line(&mut self, (x0, y0): (i64, i64), (x1, y1): (i64, i64), c: [u8; 3], dash: i64) {
-        let (dx, dy) = ((x1 - x0).abs(), -(y1 - y0).abs());
-        let (sx, sy) = (if x0 < x1 { 1 } else { -1 }, if y0 < y1 { 1 } else { -1 });
-        let (mut x, mut y, mut err, mut i) = (x0, y0, dx + dy, 0i64);
-        loop {
-            if dash == 0 || (i / dash) % 2 == 0 {
-                self.set(x, y, c);
-            }
-            i += 1;
-            if x == x1 && y == y1 {
-                break;
-            }
-            let e2 = 2 * err;
-            if e2 >= dy {
-                err += dy;
-                x += sx;
-            }
-            if e2 <= dx {
-                err += dx;
-                y += sy;
-            }
-        }
-    }
-    fn dot(&mut self, (x, y): (i64, i64), c: [u8; 3]) {
-        for dy in -2..=2 {
-            for dx in -2..=2 {
-                if dx * dx + dy * dy <= 5 {
-                    self.set(x + dx, y + dy, c);
-                }
-            }
-        }
-    }
-    /// Text at scale 2 with its top-left corner at (x, y).
-    fn text(&mut self, x: i64, y: i64, s: &str, c: [u8; 3]) {
-        for (k, ch) in s.chars().enumerate() {
-            let g = glyph(ch);
-            for (row, bits) in g.iter().enumerate() {
-                for col in 0..3 {
-                    if bits >> (2 - col) & 1 == 1 {
-                        for (ox, oy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                            self.set(x + k as i64 * 8 + col * 2 + ox, y + row as i64 * 2 + oy, c);
-                        }
-                    }
-                }
-            }
-        }
-    }
-}
-
-/// Decade range [floor(log10 lo), ceil(log10 hi)], at least one decade wide.
-fn decades(lo: f64, hi: f64) -> (i32, i32) {
-    let a = lo.log10().floor() as i32;
-    let b = (hi.log10().ceil() as i32).max(a + 1);
-    (a, b)
-}
-
-/// Log–log plot of relMSE (y) against seconds (x). Non-positive values are left out.
-pub fn plot(rows: &[Row]) -> image::RgbImage {
-    let mut cv = Canvas(image::RgbImage::from_pixel(
-        PLOT_W,
-        PLOT_H,
-        image::Rgb([255, 255, 255]),
-    ));
-    let pts: Vec<(f64, f64)> = rows
-        .iter()
-        .filter(|r| r.seconds > 0.0 && r.rel_mse > 0.0 && r.rel_mse.is_finite())
-        .map(|r| (r.seconds, r.rel_mse))
-        .collect();
-    let (x0, x1, y0, y1) = (
-        MARGIN_L,
-        PLOT_W as i64 - MARGIN_R,
-        PLOT_H as i64 - MARGIN_B,
-        MARGIN_T,
-    );
-    let black = [0, 0, 0];
-    let grid = [225, 225, 225];
-    if pts.is_empty() {
-        cv.line((x0, y0), (x1, y0), black, 0);
-        cv.line((x0, y0), (x0, y1), black, 0);
-        return cv.0;
-    }
-    let fold = |f: fn(f64, f64) -> f64, init: f64, sel: fn(&(f64, f64)) -> f64| {
-        pts.iter().map(sel).fold(init, f)
-    };
-    let (dx0, dx1) = decades(
-        fold(f64::min, f64::INFINITY, |p| p.0),
-        fold(f64::max, 0.0, |p| p.0),
-    );
-    let (dy0, dy1) = decades(
-        fold(f64::min, f64::INFINITY, |p| p.1),
-        fold(f64::max, 0.0, |p| p.1),
-    );
-    let px = |s: f64| {
-        x0 + ((s.log10() - dx0 as f64) / (dx1 - dx0) as f64 * (x1 - x0) as f64).round() as i64
-    };
-    let py = |e: f64| {
-        y0 - ((e.log10() - dy0 as f64) / (dy1 - dy0) as f64 * (y0 - y1) as f64).round() as i64
-    };
-    for d in dx0..=dx1 {
-        let x = px(10f64.powi(d));
-        cv.line((x, y0), (x, y1), grid, 0);
-        let label = format!("1e{d}s");
-        cv.text(x - 4 * label.len() as i64, y0 + 8, &label, black);
-    }
-    for d in dy0..=dy1 {
-        let y = py(10f64.powi(d));
-        cv.line((x0, y), (x1, y), grid, 0);
-        let label = format!("1e{d}");
-        cv.text(x0 - 8 - 8 * label.len() as i64, y - 5, &label, black);
-    }
-    cv.line((x0, y0), (x1, y0), black, 0);
-    cv.line((x0, y0), (x0, y1), black, 0);
-    // Slope −1 through the first point, clipped to the frame.
-    let (s0, e0) = pts[0];
-    let s_end = 10f64.powi(dx1);
-    let e_end = e0 * s0 / s_end;
-    let (s_end, e_end) = if e_end < 10f64.powi(dy0) {
-        let e = 10f64.powi(dy0);
-        (e0 * s0 / e, e)
-    } else {
-        (s_end, e_end)
-    };
-    cv.line((px(s0), py(e0)), (px(s_end), py(e_end)), [150, 150, 150], 4);
-    let blue = [31, 90, 200];
-    for w in pts.windows(2) {
-        let a = (px(w[0].0), py(w[0].1));
-        let b = (px(w[1].0), py(w[1].1));
-        cv.line(a, b, blue, 0);
-        cv.line((a.0, a.1 + 1), (b.0, b.1 + 1), blue, 0);
-    }
-    for &(s, e) in &pts {
-        cv.dot((px(s), py(e)), blue);
-    }
-    cv.0
 }
 
 #[cfg(test)]
@@ -447,38 +289,5 @@ mod tests {
         };
         assert!((rmse(&img(0.75), &img(0.5)) - 0.25).abs() < 1e-7);
         assert_eq!(rmse(&img(0.5), &img(0.5)), 0.0);
-    }
-
-    #[test]
-    fn plot_draws_the_points_where_the_axes_say() {
-        let rows = [
-            Row {
-                seconds: 0.1,
-                spp: 1,
-                rel_mse: 1.0,
-                rmse: 1.0,
-            },
-            Row {
-                seconds: 10.0,
-                spp: 100,
-                rel_mse: 0.01,
-                rmse: 0.1,
-            },
-        ];
-        let img = plot(&rows);
-        assert_eq!((img.width(), img.height()), (PLOT_W, PLOT_H));
-        // x decades −1..1 span the frame, y decades −2..0: the first point is top-left, the
-        // last bottom-right, both drawn in blue.
-        let blue = image::Rgb([31u8, 90, 200]);
-        assert_eq!(*img.get_pixel(MARGIN_L as u32, MARGIN_T as u32), blue);
-        assert_eq!(
-            *img.get_pixel(PLOT_W - MARGIN_R as u32, PLOT_H - MARGIN_B as u32),
-            blue
-        );
-        // The centre of the frame (1 s, relMSE 0.1) lies on the straight segment between them.
-        let cx = (MARGIN_L + (PLOT_W as i64 - MARGIN_R)) / 2;
-        let cy = (MARGIN_T + (PLOT_H as i64 - MARGIN_B)) / 2;
-        let near_blue = (-2..=2).any(|d| *img.get_pixel(cx as u32, (cy + d) as u32) == blue);
-        assert!(near_blue);
     }
 }

@@ -4,7 +4,6 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use luz_render::film::PixelFormat;
 use luz_render::image_io::{write_exr, write_png};
-use luz_render::renderer::{Settings, render};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -12,6 +11,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 mod converge;
+mod plot;
 
 #[derive(Parser)]
 #[command(
@@ -149,15 +149,10 @@ fn run_render(args: &RenderArgs) -> Result<ExitCode, String> {
         eprintln!("warning: {w}");
     }
     let film = &loaded.sensor.film;
-    let spp = args.spp.unwrap_or(if args.time.is_some() {
-        u32::MAX
-    } else {
-        loaded.sensor.sampler.sample_count
-    });
-    if spp == 0 {
-        return Err("--spp must be at least 1".into());
-    }
-    let seed = args.seed.unwrap_or(loaded.sensor.sampler.seed);
+    let mut settings = loaded
+        .render_settings(args.spp, args.seed, args.time)
+        .map_err(|e| format!("--{e}"))?; // the library names the option without its dashes
+    let (spp, seed) = (settings.spp, settings.seed);
     let load_secs = t_load.elapsed().as_secs_f64();
 
     let cancel = Arc::new(AtomicBool::new(false));
@@ -205,21 +200,9 @@ fn run_render(args: &RenderArgs) -> Result<ExitCode, String> {
             done as f64 / secs * 1e-6
         ));
     };
-    let settings = Settings {
-        spp,
-        seed,
-        sampler: &loaded.sensor.sampler,
-        time_limit: args.time,
-        cancel: Some(&cancel),
-        progress: Some(&progress),
-    };
-    let out = render(
-        &loaded.scene,
-        &*loaded.sensor.camera,
-        &*loaded.integrator,
-        film,
-        &settings,
-    );
+    settings.cancel = Some(&cancel);
+    settings.progress = Some(&progress);
+    let out = loaded.render(&settings);
     bar.finish_and_clear();
 
     if out.spp == 0 {
@@ -292,9 +275,7 @@ use bsdf_cmd::BsdfArgs;
 
 /// `luz bsdf`: the checks of `luz_validate::bsdf` on one BSDF, as a table and optional plots.
 mod bsdf_cmd {
-    use glam::Vec3;
-    use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, ShadingPoint};
-    use luz_validate::bsdf::{Chi2Params, albedo, chi2_test, direction, reciprocity, scan};
+    use luz_core::bsdf::BsdfFlags;
     use std::path::{Path, PathBuf};
 
     #[derive(clap::Args)]
@@ -324,11 +305,6 @@ mod bsdf_cmd {
         pub theta: f64,
     }
 
-    /// θi of the albedo table.
-    const THETAS: &[f64] = &[
-        0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 85.0, 89.0, 89.9,
-    ];
-
     pub fn run(args: &BsdfArgs) -> Result<(), String> {
         let bsdf = match (&args.xml, &args.file, &args.id) {
             (Some(xml), None, _) => luz_scene::load_bsdf_str(xml).map_err(|e| e.to_string())?,
@@ -352,7 +328,8 @@ mod bsdf_cmd {
             ));
         }
         let b = &*bsdf;
-        let flags = b.flags();
+        let report = luz_validate::bsdf::report(b, args.samples, args.seed);
+        let flags = report.flags;
         println!("flags: {}", flag_names(flags));
 
         println!(
@@ -361,16 +338,15 @@ mod bsdf_cmd {
         );
         println!("  θi [°]         R                   G                   B");
         let mut curve = Vec::new();
-        for (k, &t) in THETAS.iter().enumerate() {
-            let (m, e) = albedo(b, direction(t, 0.0), args.samples, args.seed + k as u64);
+        for &(t, m, e) in &report.albedo {
             println!(
                 "  {t:>5.1}  {:.5} ± {:.5}   {:.5} ± {:.5}   {:.5} ± {:.5}",
                 m[0], e[0], m[1], e[1], m[2], e[2]
             );
-            curve.push((t, m));
+            curve.push((t, m, e));
         }
 
-        let r = reciprocity(b, 100_000, args.seed);
+        let r = &report.reciprocity;
         let note = if flags.intersects(BsdfFlags::TRANSMISSION) {
             " (a transmitting model: refraction is not symmetric in f)"
         } else {
@@ -381,28 +357,24 @@ mod bsdf_cmd {
             r.worst, r.pairs
         );
 
-        if flags.has_smooth() {
-            let mut angles = vec![0.0, 45.0, 80.0, 89.0];
-            if flags.intersects(BsdfFlags::TRANSMISSION | BsdfFlags::TWO_SIDED) {
-                angles.push(135.0);
-            }
-            let params = Chi2Params::default();
-            for (k, t) in angles.into_iter().enumerate() {
-                let c = chi2_test(b, direction(t, 0.4), args.seed + k as u64, &params);
-                println!(
-                    "chi2: θi = {t:>5.1}°: p = {:.4} (χ² = {:.1}, {} dof, ∫pdf = {:.4}){}",
-                    c.p_value,
-                    c.statistic,
-                    c.dof,
-                    c.pdf_integral,
-                    c.note.map(|n| format!(": {n}")).unwrap_or_default()
-                );
-            }
-        } else {
+        if report.chi2.is_empty() {
             println!("chi2: not applicable (only delta lobes: no density to test)");
         }
+        for (t, c) in &report.chi2 {
+            println!(
+                "chi2: θi = {t:>5.1}°: p = {:.4} (χ² = {:.1}, {} dof, ∫pdf = {:.4}){}",
+                c.p_value,
+                c.statistic,
+                c.dof,
+                c.pdf_integral,
+                c.note
+                    .as_ref()
+                    .map(|n| format!(": {n}"))
+                    .unwrap_or_default()
+            );
+        }
 
-        let s = scan(b, 12, args.seed);
+        let s = &report.scan;
         println!(
             "NaN/Inf/negative: {} ({} eval, {} pdf, {} sample) of {} evals and {} samples",
             s.failures(),
@@ -419,17 +391,17 @@ mod bsdf_cmd {
         if let Some(prefix) = &args.plot {
             let lobe = with_suffix(prefix, "_lobe.png");
             let alb = with_suffix(prefix, "_albedo.png");
-            plot_lobe(b, args.theta, &lobe)?;
-            plot_albedo(&curve, &alb)?;
+            let label = match (&args.xml, &args.file, &args.id) {
+                (Some(xml), _, _) => xml.clone(),
+                (_, Some(file), Some(id)) => format!("<bsdf id=\"{id}\"> of {}", file.display()),
+                _ => String::new(),
+            };
+            crate::plot::lobe(b, args.theta, &label)?.save(&lobe)?;
+            crate::plot::albedo(&curve, &label)?.save(&alb)?;
             println!(
-                "wrote {} (f·|cos θo| at θi = {}°, log scale over 4 decades, equal-area disks: upper hemisphere left{}; the cross marks the mirror direction) and {} (albedo vs θi 0–90°, grid every 10° and 0.1, the line at 1 darker)",
+                "wrote {} (f·|cos θo| at θi = {}°) and {} (albedo vs θi)",
                 lobe.display(),
                 args.theta,
-                if flags.intersects(BsdfFlags::TRANSMISSION | BsdfFlags::TWO_SIDED) {
-                    ", lower right"
-                } else {
-                    ""
-                },
                 alb.display()
             );
         }
@@ -437,21 +409,7 @@ mod bsdf_cmd {
     }
 
     fn flag_names(f: BsdfFlags) -> String {
-        let names = [
-            (BsdfFlags::NULL, "null"),
-            (BsdfFlags::DIFFUSE_REFLECTION, "diffuse-reflection"),
-            (BsdfFlags::DIFFUSE_TRANSMISSION, "diffuse-transmission"),
-            (BsdfFlags::GLOSSY_REFLECTION, "glossy-reflection"),
-            (BsdfFlags::GLOSSY_TRANSMISSION, "glossy-transmission"),
-            (BsdfFlags::DELTA_REFLECTION, "delta-reflection"),
-            (BsdfFlags::DELTA_TRANSMISSION, "delta-transmission"),
-            (BsdfFlags::TWO_SIDED, "two-sided"),
-        ];
-        let v: Vec<&str> = names
-            .iter()
-            .filter(|(b, _)| f.intersects(*b))
-            .map(|(_, n)| *n)
-            .collect();
+        let v = luz_validate::bsdf::flag_names(f);
         if v.is_empty() {
             "none".into()
         } else {
@@ -463,165 +421,5 @@ mod bsdf_cmd {
         let mut s = prefix.as_os_str().to_owned();
         s.push(suffix);
         PathBuf::from(s)
-    }
-
-    fn save(img: &image::RgbImage, path: &Path) -> Result<(), String> {
-        img.save(path)
-            .map_err(|e| format!("cannot write '{}': {e}", path.display()))
-    }
-
-    /// A perceptually ordered dark-to-bright ramp (black, purple, orange, yellow-white).
-    fn ramp(t: f64) -> [u8; 3] {
-        const STOPS: [[f64; 3]; 5] = [
-            [0.0, 0.0, 0.02],
-            [0.34, 0.06, 0.43],
-            [0.73, 0.21, 0.33],
-            [0.98, 0.55, 0.04],
-            [0.99, 1.0, 0.64],
-        ];
-        let x = t.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
-        let i = (x as usize).min(STOPS.len() - 2);
-        let f = x - i as f64;
-        std::array::from_fn(|c| {
-            ((STOPS[i][c] * (1.0 - f) + STOPS[i + 1][c] * f) * 255.0).round() as u8
-        })
-    }
-
-    /// f·|cos θo| (luminance) over one or two equal-area hemisphere disks (r² = 1 − |cos θ|).
-    fn plot_lobe(b: &dyn Bsdf, theta: f64, path: &Path) -> Result<(), String> {
-        const S: u32 = 256;
-        let ctx = BsdfContext::default();
-        let sp = ShadingPoint::default();
-        let wi = direction(theta, 0.0);
-        let two = b
-            .flags()
-            .intersects(BsdfFlags::TRANSMISSION | BsdfFlags::TWO_SIDED);
-        let sides: &[f32] = if two { &[1.0, -1.0] } else { &[1.0] };
-        let w = S * sides.len() as u32;
-        let dir = |side: f32, px: u32, py: u32| -> Option<Vec3> {
-            let x = (px as f32 + 0.5) / S as f32 * 2.0 - 1.0;
-            let y = 1.0 - (py as f32 + 0.5) / S as f32 * 2.0;
-            let r2 = x * x + y * y;
-            if r2 >= 1.0 {
-                return None;
-            }
-            let c = 1.0 - r2;
-            let s = (2.0 - r2).max(0.0).sqrt();
-            Some(Vec3::new(x * s, y * s, side * c).normalize())
-        };
-        let mut values = vec![None; (w * S) as usize];
-        let mut vmax = 0.0f64;
-        for (k, &side) in sides.iter().enumerate() {
-            for py in 0..S {
-                for px in 0..S {
-                    if let Some(wo) = dir(side, px, py) {
-                        let f = b.eval(&ctx, &sp, wi, wo);
-                        let v = luz_core::luminance(f) as f64 * wo.z.abs() as f64;
-                        let v = if v.is_finite() { v.max(0.0) } else { 0.0 };
-                        vmax = vmax.max(v);
-                        values[(py * w + k as u32 * S + px) as usize] = Some(v);
-                    }
-                }
-            }
-        }
-        let mut img = image::RgbImage::new(w, S);
-        for (i, v) in values.iter().enumerate() {
-            let px = match v {
-                None => [48, 48, 48],
-                Some(v) if *v <= 0.0 || vmax <= 0.0 => [0, 0, 0],
-                Some(v) => ramp(1.0 + (v / vmax).log10() / 4.0),
-            };
-            img.put_pixel(i as u32 % w, i as u32 / w, image::Rgb(px));
-        }
-        // The mirror direction, where a specular lobe peaks.
-        let m = Vec3::new(-wi.x, -wi.y, wi.z);
-        let k = if m.z >= 0.0 {
-            0
-        } else {
-            1.min(sides.len() - 1)
-        };
-        let r = (1.0 - m.z.abs()).max(0.0).sqrt();
-        let hor = (m.x * m.x + m.y * m.y).sqrt();
-        let (ux, uy) = if hor > 1e-6 {
-            (m.x / hor * r, m.y / hor * r)
-        } else {
-            (0.0, 0.0)
-        };
-        let cx = ((ux + 1.0) * 0.5 * S as f32) as i64 + (k as u32 * S) as i64;
-        let cy = ((1.0 - uy) * 0.5 * S as f32) as i64;
-        for d in -6i64..=6 {
-            for (x, y) in [(cx + d, cy), (cx, cy + d)] {
-                if x >= 0 && y >= 0 && (x as u32) < w && (y as u32) < S {
-                    img.put_pixel(x as u32, y as u32, image::Rgb([255, 255, 255]));
-                }
-            }
-        }
-        save(&img, path)
-    }
-
-    fn put(img: &mut image::RgbImage, x: f64, y: f64, c: [u8; 3]) {
-        let (x, y) = (x.round() as i64, y.round() as i64);
-        if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
-            img.put_pixel(x as u32, y as u32, image::Rgb(c));
-        }
-    }
-
-    fn line(img: &mut image::RgbImage, a: (f64, f64), b: (f64, f64), c: [u8; 3]) {
-        let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) * 2.0)
-            .ceil()
-            .max(1.0) as usize;
-        for i in 0..=n {
-            let f = i as f64 / n as f64;
-            put(img, a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f, c);
-        }
-    }
-
-    /// Albedo per channel against θi, drawn with the `image` crate (no fonts: the axes are
-    /// described on stdout).
-    fn plot_albedo(curve: &[(f64, [f64; 3])], path: &Path) -> Result<(), String> {
-        let (w, h, margin) = (600u32, 400u32, 30u32);
-        let ymax = curve
-            .iter()
-            .flat_map(|(_, m)| m.iter().copied())
-            .filter(|v| v.is_finite())
-            .fold(1.2f64, |a, v| a.max(v * 1.1));
-        let mut img = image::RgbImage::from_pixel(w, h, image::Rgb([255, 255, 255]));
-        let (pw, ph) = ((w - 2 * margin) as f64, (h - 2 * margin) as f64);
-        let to_px = |t: f64, a: f64| -> (f64, f64) {
-            (
-                margin as f64 + t / 90.0 * pw,
-                (h - margin) as f64 - (a / ymax).clamp(0.0, 1.0) * ph,
-            )
-        };
-        for t in (0..=9).map(|k| k as f64 * 10.0) {
-            line(&mut img, to_px(t, 0.0), to_px(t, ymax), [220, 220, 220]);
-        }
-        let mut a = 0.0;
-        while a <= ymax + 1e-9 {
-            line(&mut img, to_px(0.0, a), to_px(90.0, a), [220, 220, 220]);
-            a += 0.1;
-        }
-        line(&mut img, to_px(0.0, 1.0), to_px(90.0, 1.0), [90, 90, 90]);
-        line(&mut img, to_px(0.0, 0.0), to_px(90.0, 0.0), [0, 0, 0]);
-        line(&mut img, to_px(0.0, 0.0), to_px(0.0, ymax), [0, 0, 0]);
-        let colours = [[220, 30, 30], [20, 160, 40], [30, 60, 220]];
-        for c in 0..3 {
-            for pair in curve.windows(2) {
-                let (p, q) = (
-                    to_px(pair[0].0, pair[0].1[c]),
-                    to_px(pair[1].0, pair[1].1[c]),
-                );
-                line(&mut img, p, q, colours[c]);
-            }
-            for (t, m) in curve {
-                let (x, y) = to_px(*t, m[c]);
-                for dx in -2..=2 {
-                    for dy in -2..=2 {
-                        put(&mut img, x + dx as f64, y + dy as f64, colours[c]);
-                    }
-                }
-            }
-        }
-        save(&img, path)
     }
 }

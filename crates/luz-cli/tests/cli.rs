@@ -442,8 +442,8 @@ fn bsdf_writes_lobe_and_albedo_plots() {
         ],
     );
     assert_success(&o);
-    assert_eq!(png_size(&dir.path("plots/d_lobe.png")), (256, 256));
-    assert_eq!(png_size(&dir.path("plots/d_albedo.png")), (600, 400));
+    assert_eq!(png_size(&dir.path("plots/d_lobe.png")), (650, 626));
+    assert_eq!(png_size(&dir.path("plots/d_albedo.png")), (820, 580));
     // A refracting model gets both hemispheres, side by side.
     let o = luz(
         &dir,
@@ -457,7 +457,7 @@ fn bsdf_writes_lobe_and_albedo_plots() {
         ],
     );
     assert_success(&o);
-    assert_eq!(png_size(&dir.path("plots/t_lobe.png")), (512, 256));
+    assert_eq!(png_size(&dir.path("plots/t_lobe.png")), (1110, 626));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("chi2: not applicable"), "{out}");
     // A directory that does not exist is an error, not a panic.

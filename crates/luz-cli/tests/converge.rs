@@ -178,7 +178,7 @@ fn error_falls_as_one_over_spp_and_matches_independent_renders() {
     let png = image::open(dir.path("c.png"))
         .expect("plot written")
         .to_rgb8();
-    assert_eq!((png.width(), png.height()), (640, 480));
+    assert_eq!((png.width(), png.height()), (860, 600));
     assert!(
         png.pixels().any(|p| p.0 == [31, 90, 200]),
         "the curve is drawn"

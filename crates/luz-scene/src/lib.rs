@@ -44,6 +44,55 @@ pub struct LoadedScene {
     pub warnings: Vec<String>,
 }
 
+impl LoadedScene {
+    /// The settings of a render of this scene (what `luz render` and `luz.render` do with their
+    /// `--spp`, `--seed` and `--time`): `spp` and `seed` override the scene's `<sampler>`;
+    /// without `spp`, a `time` budget renders until the budget ends (unbounded spp), otherwise
+    /// the sampler's `sample_count`. Errors for 0 spp and for a budget that is not a positive,
+    /// finite duration.
+    pub fn render_settings<'a>(
+        &'a self,
+        spp: Option<u32>,
+        seed: Option<u64>,
+        time: Option<std::time::Duration>,
+    ) -> std::result::Result<luz_render::renderer::Settings<'a>, String> {
+        let sampler = &self.sensor.sampler;
+        let spp = spp.unwrap_or(if time.is_some() {
+            u32::MAX
+        } else {
+            sampler.sample_count
+        });
+        if spp == 0 {
+            return Err("spp must be at least 1".into());
+        }
+        if time.is_some_and(|t| t.is_zero()) {
+            return Err("time must be positive".into());
+        }
+        Ok(luz_render::renderer::Settings {
+            spp,
+            seed: seed.unwrap_or(sampler.seed),
+            sampler,
+            time_limit: time,
+            cancel: None,
+            progress: None,
+        })
+    }
+
+    /// Renders the scene's sensor with `settings` (see [`luz_render::renderer::render`]).
+    pub fn render(
+        &self,
+        settings: &luz_render::renderer::Settings,
+    ) -> luz_render::renderer::Output {
+        luz_render::renderer::render(
+            &self.scene,
+            &*self.sensor.camera,
+            &*self.integrator,
+            &self.sensor.film,
+            settings,
+        )
+    }
+}
+
 /// Loads a scene file; `defines` override its `<default>`s (the `-D name=value` of the CLI).
 pub fn load_file(path: &Path, defines: &[(String, String)]) -> Result<LoadedScene> {
     let text = std::fs::read_to_string(path)

@@ -12,7 +12,7 @@
 
 use glam::{Vec2, Vec3};
 use luz_core::Rgb;
-use luz_core::bsdf::{Bsdf, BsdfContext, BsdfSample, ShadingPoint};
+use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
 use luz_core::rng::Sampler;
 use luz_core::sampling::square_to_uniform_sphere;
 use statrs::distribution::{ChiSquared, ContinuousCDF, DiscreteCDF, Poisson};
@@ -617,10 +617,122 @@ pub fn reciprocity(bsdf: &dyn Bsdf, n: usize, seed: u64) -> ReciprocityReport {
     r
 }
 
+/// θi (degrees) of the directional-albedo table of `luz bsdf` and `luz.Bsdf.albedo`.
+pub const ALBEDO_THETAS: &[f64] = &[
+    0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 85.0, 89.0, 89.9,
+];
+
+/// The names of the lobes in `flags` (`diffuse-reflection`, `two-sided`, …), in bit order.
+pub fn flag_names(flags: BsdfFlags) -> Vec<&'static str> {
+    FLAG_NAMES
+        .iter()
+        .filter(|(b, _)| flags.intersects(*b))
+        .map(|(_, n)| *n)
+        .collect()
+}
+
+/// Every single-bit flag with its name.
+pub const FLAG_NAMES: &[(BsdfFlags, &str)] = &[
+    (BsdfFlags::NULL, "null"),
+    (BsdfFlags::DIFFUSE_REFLECTION, "diffuse-reflection"),
+    (BsdfFlags::DIFFUSE_TRANSMISSION, "diffuse-transmission"),
+    (BsdfFlags::GLOSSY_REFLECTION, "glossy-reflection"),
+    (BsdfFlags::GLOSSY_TRANSMISSION, "glossy-transmission"),
+    (BsdfFlags::DELTA_REFLECTION, "delta-reflection"),
+    (BsdfFlags::DELTA_TRANSMISSION, "delta-transmission"),
+    (BsdfFlags::TWO_SIDED, "two-sided"),
+];
+
+/// [`albedo`] at each θi of `thetas` (degrees, azimuth 0), the k-th with seed `seed + k`: the
+/// table `luz bsdf` prints.
+pub fn albedo_table(
+    bsdf: &dyn Bsdf,
+    thetas: &[f64],
+    samples: usize,
+    seed: u64,
+) -> Vec<([f64; 3], [f64; 3])> {
+    thetas
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            albedo(
+                bsdf,
+                direction(t, 0.0),
+                samples,
+                seed.wrapping_add(k as u64),
+            )
+        })
+        .collect()
+}
+
+/// θi (degrees) at which `luz bsdf` runs [`chi2_test`]: none for a model with only delta lobes
+/// (no density to test); 0°, 45°, 80°, 89°, and 135° (from below) for a model that transmits or
+/// is two-sided.
+pub fn chi2_angles(flags: BsdfFlags) -> Vec<f64> {
+    if !flags.has_smooth() {
+        return Vec::new();
+    }
+    let mut angles = vec![0.0, 45.0, 80.0, 89.0];
+    if flags.intersects(BsdfFlags::TRANSMISSION | BsdfFlags::TWO_SIDED) {
+        angles.push(135.0);
+    }
+    angles
+}
+
+/// Azimuth (radians) of the incident directions of the χ² tests of [`report`].
+pub const CHI2_PHI: f64 = 0.4;
+
+/// Everything `luz bsdf` reports on one model.
+#[derive(Clone, Debug)]
+pub struct Report {
+    pub flags: BsdfFlags,
+    /// (θi in degrees, mean, standard error) per θi of [`ALBEDO_THETAS`].
+    pub albedo: Vec<(f64, [f64; 3], [f64; 3])>,
+    /// Over 100 000 pairs.
+    pub reciprocity: ReciprocityReport,
+    /// (θi in degrees, result) per angle of [`chi2_angles`], at azimuth [`CHI2_PHI`].
+    pub chi2: Vec<(f64, Chi2Result)>,
+    /// [`scan`] with a grid of 12.
+    pub scan: ScanReport,
+}
+
+/// The checks of `luz bsdf`: the albedo table with `samples` draws per θi, reciprocity, the χ²
+/// tests at [`chi2_angles`] (default [`Chi2Params`]) and the NaN/Inf scan, seeded from `seed`.
+pub fn report(bsdf: &dyn Bsdf, samples: usize, seed: u64) -> Report {
+    let flags = bsdf.flags();
+    let albedo = ALBEDO_THETAS
+        .iter()
+        .zip(albedo_table(bsdf, ALBEDO_THETAS, samples, seed))
+        .map(|(&t, (m, e))| (t, m, e))
+        .collect();
+    let params = Chi2Params::default();
+    let chi2 = chi2_angles(flags)
+        .into_iter()
+        .enumerate()
+        .map(|(k, t)| {
+            (
+                t,
+                chi2_test(
+                    bsdf,
+                    direction(t, CHI2_PHI),
+                    seed.wrapping_add(k as u64),
+                    &params,
+                ),
+            )
+        })
+        .collect();
+    Report {
+        flags,
+        albedo,
+        reciprocity: reciprocity(bsdf, 100_000, seed),
+        chi2,
+        scan: scan(bsdf, 12, seed),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use luz_core::bsdf::BsdfFlags;
 
     /// A Lambertian reflector written here, so that the checks are tested against a model
     /// whose answers are known in closed form.
