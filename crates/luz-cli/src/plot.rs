@@ -601,7 +601,7 @@ pub fn albedo(curve: &[(f64, [f64; 3], [f64; 3])], label: &str) -> Result<Canvas
         let ymax = curve
             .iter()
             .flat_map(|(_, m, e)| (0..3).map(move |c| finite(m[c] + e[c])))
-            .fold(1.2f64, |a, v| a.max(v * 1.08));
+            .fold(1.5f64, |a, v| a.max(v * 1.08)); // room for the legend above albedo = 1
         let grey = curve.iter().all(|(_, m, _)| m[0] == m[1] && m[1] == m[2]);
         root.draw(&Text::new(
             "Directional albedo against the angle of incidence",

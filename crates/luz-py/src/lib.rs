@@ -46,6 +46,17 @@ fn scene_error(py: Python<'_>, e: luz_core::props::Error) -> PyErr {
     err
 }
 
+/// The loader's warnings (e.g. a reflectance above 1) as Python `UserWarning`s, as the CLI
+/// prints them; they stay in `Scene.warnings` too.
+fn warn_all(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
+    let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+    for w in warnings {
+        let msg = std::ffi::CString::new(w.replace('\0', " ")).unwrap_or_default();
+        PyErr::warn(py, &category, &msg, 2)?;
+    }
+    Ok(())
+}
+
 fn value_error(msg: impl Into<String>) -> PyErr {
     PyValueError::new_err(msg.into())
 }
@@ -328,9 +339,6 @@ impl Scene {
     }
 }
 
-/// load_file(path, **defines)
-/// --
-///
 /// Loads a Mitsuba 3 XML scene file. Keyword arguments override the scene's `<default>`s, as
 /// `-D name=value` does on the command line (numbers and booleans are written as Mitsuba reads
 /// them); an override the scene does not use is an error. Raises `SceneError` (a `ValueError`)
@@ -346,15 +354,13 @@ fn load_file(
     let loaded = py
         .detach(|| luz_scene::load_file(&path, &d))
         .map_err(|e| scene_error(py, e))?;
+    warn_all(py, &loaded.warnings)?;
     Ok(Scene {
         loaded,
         name: path.display().to_string(),
     })
 }
 
-/// load_string(xml, **defines)
-/// --
-///
 /// Loads a scene given as XML text; file names in it resolve against the current directory.
 /// Positions in errors name the file "<string>".
 #[pyfunction]
@@ -365,6 +371,7 @@ fn load_string(py: Python<'_>, xml: &str, defines: Option<&Bound<'_, PyDict>>) -
     let loaded = py
         .detach(|| luz_scene::load_str(&xml, "<string>", std::path::Path::new("."), &d))
         .map_err(|e| scene_error(py, e))?;
+    warn_all(py, &loaded.warnings)?;
     Ok(Scene {
         loaded,
         name: "<string>".into(),
@@ -374,9 +381,6 @@ fn load_string(py: Python<'_>, xml: &str, defines: Option<&Bound<'_, PyDict>>) -
 /// What `_render` hands to `luz.render`, which wraps it as a `luz.Image`.
 type RenderResult<'py> = (Bound<'py, PyAny>, u32, Option<u32>, u64, bool, f64, u64);
 
-/// _render(scene, spp=None, seed=None, threads=None, time=None)
-/// --
-///
 /// Renders `scene`; returns (image, spp reached, spp requested or None when unbounded, seed,
 /// interrupted, seconds, NaN/Inf samples). See `luz.render`.
 #[pyfunction]
@@ -495,9 +499,6 @@ fn _render<'py>(
 // ---------------------------------------------------------------------------------------------
 // Images.
 
-/// _write(path, img, attributes)
-/// --
-///
 /// Writes an (H, W, 3|4) image: a float32 EXR (RGB or RGBA, `attributes` as header strings) or
 /// an 8-bit sRGB PNG, by the extension of `path`; atomically (temporary file, then rename).
 #[pyfunction]
@@ -536,9 +537,6 @@ fn _write(
     .map_err(PyOSError::new_err)
 }
 
-/// read(path)
-/// --
-///
 /// Reads the first RGB(A) layer of an EXR as an (H, W, 4) float32 array (alpha 1 where the file
 /// has none).
 #[pyfunction]
@@ -585,9 +583,6 @@ impl BiasReport {
     }
 }
 
-/// bias_test(renders, reference, blocks=16, alpha=0.01)
-/// --
-///
 /// Tests whether independent renders (a sequence of at least two (H, W, 3|4) arrays, e.g. luz
 /// renders with different seeds) and independent reference renders (at least two, e.g.
 /// Mitsuba's with different seeds) have the same mean in every `blocks`×`blocks` pixel block
@@ -783,9 +778,6 @@ impl Bsdf {
         )
     }
 
-    /// eval(wi, wo, uv=None, mode="radiance")
-    /// --
-    ///
     /// f(wi, wo) per row, WITHOUT the cosine: an (N, 3) float32 array of RGB values in sr⁻¹.
     /// `wi`, `wo`: (N, 3) unit vectors in the local frame (z = normal), or one (3,) vector used
     /// for every row. `uv`: texture coordinates (N, 2) or (2,). `mode`: "radiance" or
@@ -826,9 +818,6 @@ impl Bsdf {
             .into_any())
     }
 
-    /// pdf(wi, wo, uv=None, mode="radiance")
-    /// --
-    ///
     /// The solid-angle density of sampling wo given wi, per row: an (N,) float32 array (0 for
     /// delta lobes). Arguments as for `eval`.
     #[pyo3(signature = (wi, wo, uv=None, mode="radiance"))]
@@ -863,9 +852,6 @@ impl Bsdf {
         Ok(Array1::from_vec(out).into_pyarray(py).into_any())
     }
 
-    /// sample(wi, u1, u2, uv=None, mode="radiance")
-    /// --
-    ///
     /// Draws wo given wi per row: `u1` (N,) picks the lobe, `u2` (N, 2) the direction, both in
     /// [0, 1] (a single value / pair is used for every row). Returns `BsdfSamples`.
     #[pyo3(signature = (wi, u1, u2, uv=None, mode="radiance"))]
@@ -967,9 +953,6 @@ impl Bsdf {
         })
     }
 
-    /// albedo(theta_i=None, samples=100000, seed=0)
-    /// --
-    ///
     /// Directional albedo ∫ f |cos θo| dωo by sampling (delta lobes included), for incidence
     /// θi in degrees from the normal (azimuth 0): one angle, a sequence, or None for the angles
     /// of `luz bsdf`'s table. Returns (mean, standard error): arrays of shape (3,) for one
@@ -1008,9 +991,6 @@ impl Bsdf {
         Ok((m, e))
     }
 
-    /// chi2(theta_i, phi_i=None, samples=40000, res=10, seed=0)
-    /// --
-    ///
     /// Pearson's χ² test that `sample` draws directions with the density `pdf` at incidence
     /// (θi, φi) in degrees (φi None: the azimuth `luz bsdf` uses, 0.4 rad), over a grid of
     /// `res` × 2·`res` cells: dict of p_value, statistic, dof, pdf_integral (∫pdf over the
@@ -1041,9 +1021,6 @@ impl Bsdf {
         chi2_dict(py, theta_i, &r)
     }
 
-    /// reciprocity(pairs=100000, seed=0)
-    /// --
-    ///
     /// max relative |f(wi, wo) − f(wo, wi)| over random pairs in the upper hemisphere: dict of
     /// worst, pairs (with a non-zero value) and worst_case.
     #[pyo3(signature = (pairs=100_000, seed=0))]
@@ -1060,9 +1037,6 @@ impl Bsdf {
         reciprocity_dict(py, &r)
     }
 
-    /// scan(grid=12, seed=0)
-    /// --
-    ///
     /// Counts NaN, infinite and negative results of eval, pdf and sample over a grid of
     /// directions (cos θ down to 1e-7, both hemispheres): dict of failures, bad_eval, bad_pdf,
     /// bad_sample, evals, samples and the first few failures described.
@@ -1075,9 +1049,6 @@ impl Bsdf {
         scan_dict(py, &r)
     }
 
-    /// check(samples=100000, seed=0)
-    /// --
-    ///
     /// Everything `luz bsdf` prints, as numbers: dict of flags, albedo (theta_i, mean, stderr
     /// arrays), reciprocity, chi2 (a list, one dict per θi; empty for delta-only models) and
     /// scan.
@@ -1108,9 +1079,6 @@ impl Bsdf {
     }
 }
 
-/// load_bsdf(xml)
-/// --
-///
 /// Builds one `<bsdf>` element given as XML text (nested BSDFs included), e.g.
 /// `load_bsdf('<bsdf type="ward"><string name="variant" value="ward-duer"/></bsdf>')`. Raises
 /// `SceneError` with "<bsdf>:line:col".
@@ -1123,9 +1091,6 @@ fn load_bsdf(py: Python<'_>, xml: &str) -> PyResult<Bsdf> {
     })
 }
 
-/// load_bsdf_file(path, id, **defines)
-/// --
-///
 /// Builds the `<bsdf id="id">` of a scene file (its `<default>`s and `defines` apply).
 #[pyfunction]
 #[pyo3(signature = (path, id, **defines))]
@@ -1143,9 +1108,6 @@ fn load_bsdf_file(
     })
 }
 
-/// bsdf_names()
-/// --
-///
 /// Every BSDF type luz registers (the names scene files use), in registry order.
 #[pyfunction]
 fn bsdf_names() -> Vec<&'static str> {

@@ -98,3 +98,13 @@ def test_an_unwritable_path_raises_os_error(tmp_path):
         luz.write(tmp_path / "no" / "such" / "dir.exr", np.zeros((4, 4, 3), np.float32))
     with pytest.raises(OSError, match="cannot read"):
         luz.read(tmp_path / "missing.exr")
+
+
+def test_loader_warnings_are_python_warnings():
+    xml = (
+        "<scene version='3.0.0'><bsdf type='diffuse'/><sensor type='perspective'><film type='hdrfilm'>"
+        "<integer name='width' value='8'/><integer name='height' value='8'/></film></sensor></scene>"
+    )
+    with pytest.warns(UserWarning, match=r"<string>:1:24: <bsdf> at the top level without an id is never used"):
+        scene = luz.load_string(xml)
+    assert len(scene.warnings) == 1 and "never used" in scene.warnings[0]
