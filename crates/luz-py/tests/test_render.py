@@ -94,3 +94,28 @@ def test_keyboard_interrupt_stops_between_passes_and_returns_the_image(root):
     assert 0.2 < float(img[..., 0].mean()) < 0.28, "the passes rendered, not an empty film"
     # The interpreter goes on: another render works.
     assert luz.render(scene, spp=4, seed=5).spp == 4
+
+
+def test_other_python_threads_run_while_rendering(root):
+    """The GIL is released: a Python thread keeps ticking during the render (with the GIL held
+    it could not run a single bytecode until the render returned)."""
+    scene = luz.load_file(root / CORNELL)
+    ticks = []
+    stop = threading.Event()
+
+    def tick():
+        while not stop.is_set():
+            ticks.append(time.monotonic())
+            time.sleep(0.002)
+
+    th = threading.Thread(target=tick)
+    th.start()
+    try:
+        t0 = time.monotonic()
+        luz.render(scene, spp=4, seed=9)
+        t1 = time.monotonic()
+    finally:
+        stop.set()
+        th.join()
+    during = [t for t in ticks if t0 < t < t1]
+    assert len(during) >= 10, (len(during), t1 - t0)
