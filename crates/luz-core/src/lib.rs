@@ -20,6 +20,7 @@ pub mod rng;
 pub mod sampling;
 pub mod scene;
 pub mod shape;
+pub mod simd_math;
 pub mod texture;
 
 pub use glam::{Mat4, Vec2, Vec3};

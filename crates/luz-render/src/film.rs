@@ -53,6 +53,42 @@ impl Rfilter {
     }
 }
 
+/// Taps a splat evaluates per axis at most.
+pub const MAX_TAPS: usize = 16;
+const _: () = assert!(MAX_TAPS == 16, "eval_taps writes whole 8-lane chunks");
+
+impl Rfilter {
+    /// The filter at the centres of pixels `first, first + 1, …` (`n` ≤ [`MAX_TAPS`] of them)
+    /// relative to `p`: `out[k] = eval((first + k) + ½ − p)`. The gaussian's exponentials are
+    /// evaluated eight at a time.
+    pub fn eval_taps(&self, first: i32, n: usize, p: f32, out: &mut [f64; MAX_TAPS]) {
+        let n = n.min(MAX_TAPS);
+        let x = |k: usize| (first + k as i32) as f32 + 0.5 - p;
+        match *self {
+            Rfilter::Gaussian { stddev } => {
+                let a = wide::f32x8::splat(-0.5 / (stddev * stddev));
+                let lanes = wide::f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+                for c in 0..n.div_ceil(8) {
+                    let xs = wide::f32x8::splat(x(8 * c)) + lanes;
+                    let w = (luz_core::simd_math::exp(a * xs * xs)
+                        - wide::f32x8::splat(GAUSSIAN_TAIL))
+                    .fast_max(wide::f32x8::splat(0.0))
+                    .to_array();
+                    // Whole lanes (`out` holds two vectors' worth); those past n go unused.
+                    for (o, w) in out[8 * c..8 * c + 8].iter_mut().zip(w) {
+                        *o = w as f64;
+                    }
+                }
+            }
+            _ => {
+                for (k, o) in out.iter_mut().enumerate().take(n) {
+                    *o = self.eval(x(k)) as f64;
+                }
+            }
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PixelFormat {
     Rgb,
@@ -116,16 +152,14 @@ impl Block {
         if lo_x > hi_x || lo_y > hi_y {
             return;
         }
-        const MAX: usize = 16;
-        let mut wx = [0.0f64; MAX];
-        let nx = ((hi_x - lo_x + 1) as usize).min(MAX);
-        for (k, w) in wx.iter_mut().enumerate().take(nx) {
-            *w = filter.eval(lo_x as f32 + k as f32 + 0.5 - pos.x) as f64;
-        }
+        let nx = ((hi_x - lo_x + 1) as usize).min(MAX_TAPS);
+        let ny = ((hi_y - lo_y + 1) as usize).min(MAX_TAPS);
+        let (mut wx, mut wy) = ([0.0f64; MAX_TAPS], [0.0f64; MAX_TAPS]);
+        filter.eval_taps(lo_x, nx, pos.x, &mut wx);
+        filter.eval_taps(lo_y, ny, pos.y, &mut wy);
         let v = value.map(f64::from);
         let first = (lo_x - self.x0) as usize;
-        for y in lo_y..=hi_y {
-            let wy = filter.eval(y as f32 + 0.5 - pos.y) as f64;
+        for (y, &wy) in (lo_y..).zip(&wy[..ny]) {
             if wy == 0.0 {
                 continue;
             }
@@ -215,6 +249,46 @@ impl Accumulator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn taps_are_the_filter_at_pixel_centres() {
+        let filters = [
+            Rfilter::Box { radius: 0.5 },
+            Rfilter::Tent { radius: 1.3 },
+            Rfilter::Gaussian { stddev: 0.5 },
+            Rfilter::Gaussian { stddev: 1.7 },
+            Rfilter::Mitchell {
+                b: 1.0 / 3.0,
+                c: 1.0 / 3.0,
+            },
+            Rfilter::Lanczos { lobes: 3 },
+        ];
+        let mut s = luz_core::rng::Sampler::new(5, 0);
+        for f in filters {
+            for _ in 0..1000 {
+                let p = 100.0 * s.next_1d();
+                let first = (p - 0.5 - f.radius()).ceil() as i32;
+                let n = (2.0 * f.radius()).floor() as usize + 1;
+                let mut out = [0.0; MAX_TAPS];
+                f.eval_taps(first, n, p, &mut out);
+                for k in 0..n.min(MAX_TAPS) {
+                    let want = f.eval((first + k as i32) as f32 + 0.5 - p) as f64;
+                    // The gaussian's vector exp is within 2 ulp of libm's: the weight minus the
+                    // tail within a few 1e-7 of the peak, 1.
+                    let tol = if matches!(f, Rfilter::Gaussian { .. }) {
+                        4e-7
+                    } else {
+                        0.0
+                    };
+                    assert!(
+                        (out[k] - want).abs() <= tol,
+                        "{f:?} tap {k}: {} vs {want}",
+                        out[k]
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn gaussian_tail_is_exp_of_minus_eight() {

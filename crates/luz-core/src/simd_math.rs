@@ -1,0 +1,53 @@
+//! Elementary functions over eight lanes, for hot loops that evaluate many at once (filter
+//! weights of a splat). Deterministic: plain arithmetic, no platform intrinsics beyond what
+//! `wide` maps to, so a given build gives the same bits on every call.
+
+use wide::{f32x8, i32x8, u32x8};
+
+/// e^x per lane, within 2 ulp of the correctly rounded value for x in [−87, 88] (clamped
+/// outside). Range reduction x = n·ln 2 + r with ln 2 split in two parts (Cody & Waite), then
+/// the degree-7 minimax polynomial of Cephes' `expf` on |r| ≤ ln 2 / 2, scaled by 2ⁿ through
+/// the exponent bits.
+#[inline]
+pub fn exp(x: f32x8) -> f32x8 {
+    const LOG2E: f32 = std::f32::consts::LOG2_E;
+    const LN2_HI: f32 = 0.693_359_4;
+    const LN2_LO: f32 = -2.121_944_4e-4;
+    let x = x.fast_max(f32x8::splat(-87.0)).fast_min(f32x8::splat(88.0));
+    let n = (x * f32x8::splat(LOG2E)).round();
+    let r = x - n * f32x8::splat(LN2_HI) - n * f32x8::splat(LN2_LO);
+    let p = f32x8::splat(1.987_569_1e-4);
+    let p = p * r + f32x8::splat(1.398_2e-3);
+    let p = p * r + f32x8::splat(8.333_452e-3);
+    let p = p * r + f32x8::splat(4.166_579_6e-2);
+    let p = p * r + f32x8::splat(1.666_666_5e-1);
+    let p = p * r + f32x8::splat(5.000_000_1e-1);
+    let y = p * (r * r) + r + f32x8::splat(1.0);
+    let bits: i32x8 = (n.round_int() + i32x8::splat(127)) << 23;
+    y * f32x8::from_bits(wide::bytemuck::cast::<i32x8, u32x8>(bits))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exp_is_within_two_ulp_of_libm() {
+        let mut worst = 0.0f64;
+        for i in 0..200_000 {
+            let x0 = -87.0 + 175.0 * i as f32 / 200_000.0;
+            let xs: [f32; 8] = std::array::from_fn(|k| x0 + k as f32 * 1e-4);
+            let got = exp(f32x8::from(xs)).to_array();
+            for (x, g) in xs.iter().zip(got) {
+                let want = (*x as f64).exp();
+                let ulp = (want as f32).abs() as f64 * f32::EPSILON as f64;
+                worst = worst.max((g as f64 - want).abs() / ulp);
+            }
+        }
+        assert!(worst <= 2.0, "worst error {worst} ulp");
+        // Clamped, finite, at the ends.
+        let e = exp(f32x8::from([-1e4, 1e4, -87.0, 88.0, 0.0, -0.0, 1.0, -1.0])).to_array();
+        assert!(e.iter().all(|v| v.is_finite() && *v >= 0.0), "{e:?}");
+        assert_eq!(e[4], 1.0);
+    }
+}
