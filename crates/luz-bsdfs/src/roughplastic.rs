@@ -231,15 +231,25 @@ fn tables(d: &MicrofacetDistribution, eta: f32) -> Tables {
         sample_visible: true,
         ..*d
     };
-    let mut external_transmittance = [0.0f32; TABLE_RES];
-    let mut internal = 0.0f64;
     let ext_nodes = gauss_legendre(quadrature_res(eta));
     let int_nodes = gauss_legendre(quadrature_res(1.0 / eta));
-    for (i, t) in external_transmittance.iter_mut().enumerate() {
-        let mu = table_cos(i);
-        let wi = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
-        *t = (rough_transmittance(&vis, wi, eta, &ext_nodes) as f32).clamp(0.0, 1.0);
-        internal += rough_reflectance(&vis, wi, 1.0 / eta, &int_nodes) * mu as f64;
+    // Rows in parallel (a second per material on one core otherwise); summed in row order, so
+    // the result does not depend on the thread count.
+    use rayon::prelude::*;
+    let rows: Vec<(f32, f64)> = (0..TABLE_RES)
+        .into_par_iter()
+        .map(|i| {
+            let mu = table_cos(i);
+            let wi = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
+            let t = (rough_transmittance(&vis, wi, eta, &ext_nodes) as f32).clamp(0.0, 1.0);
+            (t, rough_reflectance(&vis, wi, 1.0 / eta, &int_nodes) * mu as f64)
+        })
+        .collect();
+    let mut external_transmittance = [0.0f32; TABLE_RES];
+    let mut internal = 0.0f64;
+    for (t, (e, r)) in external_transmittance.iter_mut().zip(rows) {
+        *t = e;
+        internal += r;
     }
     let internal_reflectance = ((2.0 * internal / TABLE_RES as f64) as f32).clamp(0.0, 1.0);
     let t = (external_transmittance, internal_reflectance);
