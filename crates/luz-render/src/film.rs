@@ -80,6 +80,15 @@ impl Rfilter {
                     }
                 }
             }
+            Rfilter::Mitchell { b, c } => {
+                for ch in 0..n.div_ceil(8) {
+                    let xs = wide::f32x8::from(std::array::from_fn::<f32, 8, _>(|k| x(8 * ch + k)));
+                    let w = crate::rfilters::mitchell::eval8(b, c, xs).to_array();
+                    for (o, w) in out[8 * ch..8 * ch + 8].iter_mut().zip(w) {
+                        *o = w as f64;
+                    }
+                }
+            }
             _ => {
                 for (k, o) in out.iter_mut().enumerate().take(n) {
                     *o = self.eval(x(k)) as f64;

@@ -40,6 +40,24 @@ pub fn eval(b: f32, c: f32, x: f32) -> f32 {
     v * (1.0 / 6.0)
 }
 
+/// [`eval`] on eight lanes, with the same arithmetic lane by lane (the same bits).
+pub fn eval8(b: f32, c: f32, x: wide::f32x8) -> wide::f32x8 {
+    use wide::f32x8;
+    let x = x.abs();
+    let (x2, x3) = (x * x, x * x * x);
+    let near = f32x8::splat(12.0 - 9.0 * b - 6.0 * c) * x3
+        + f32x8::splat(-18.0 + 12.0 * b + 6.0 * c) * x2
+        + f32x8::splat(6.0 - 2.0 * b);
+    let far = f32x8::splat(-b - 6.0 * c) * x3
+        + f32x8::splat(6.0 * b + 30.0 * c) * x2
+        + f32x8::splat(-12.0 * b - 48.0 * c) * x
+        + f32x8::splat(8.0 * b + 24.0 * c);
+    let v = x
+        .simd_lt(f32x8::splat(1.0))
+        .select(near, x.simd_lt(f32x8::splat(2.0)).select(far, f32x8::splat(0.0)));
+    v * f32x8::splat(1.0 / 6.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
