@@ -107,6 +107,18 @@ pub trait Emitter: Send + Sync {
         Rgb::ZERO
     }
 
+    /// [`Emitter::eval_infinite`] and [`Emitter::pdf_direction`] of the same escaped direction
+    /// `d` seen from `r`, in one call (a map that locates `d` once overrides it).
+    fn eval_infinite_pdf(&self, r: &RefPoint, d: Vec3) -> (Rgb, f32) {
+        let hit = EmitterHit {
+            d,
+            dist: f32::INFINITY,
+            p: r.p,
+            n: Vec3::ZERO,
+        };
+        (self.eval_infinite(d), self.pdf_direction(r, &hit))
+    }
+
     /// Estimated emitted power (luminance of the RGB flux, W), for choosing emitters in
     /// proportion to it; called after `attach_shape` and `set_scene_bounds`. Lights at
     /// infinity report the flux they send into the scene's bounding sphere. `None` (the

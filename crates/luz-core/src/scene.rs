@@ -266,17 +266,24 @@ impl Scene {
     pub fn environment(&self, r: &RefPoint, d: Vec3) -> (Rgb, f32) {
         let mut l = Rgb::ZERO;
         let mut pdf = 0.0;
-        let hit = EmitterHit {
-            d,
-            dist: f32::INFINITY,
-            p: r.p,
-            n: Vec3::ZERO,
-        };
         for &e in &self.infinite {
-            l += self.emitters[e as usize].eval_infinite(d);
-            pdf += self.emitter_pdf(e, r, &hit);
+            let (le, p) = self.emitters[e as usize].eval_infinite_pdf(r, d);
+            l += le;
+            let pmf = self.selection.pmf[e as usize];
+            if pmf > 0.0 {
+                pdf += p * pmf;
+            }
         }
         (l, pdf)
+    }
+
+    /// Radiance from lights at infinity along `d` (without the density of
+    /// [`Scene::environment`], for rays no MIS weight is needed for).
+    pub fn environment_radiance(&self, d: Vec3) -> Rgb {
+        self.infinite
+            .iter()
+            .map(|&e| self.emitters[e as usize].eval_infinite(d))
+            .sum()
     }
 }
 

@@ -133,8 +133,12 @@ impl EnvMap {
 
     /// Unscaled bilinear lookup, as Mitsuba 3.
     fn lookup(&self, local: Vec3) -> Rgb {
+        self.lookup_at(self.cell_coords(local))
+    }
+
+    /// [`EnvMap::lookup`] at cell coordinates.
+    fn lookup_at(&self, s: Vec2) -> Rgb {
         let (w, h) = (self.image.width as usize, self.image.height as usize);
-        let s = self.cell_coords(local);
         let i = (s.x.floor() as usize).min(w - 1);
         let j = (s.y.floor() as usize).min(h - 2);
         let fx = (s.x - i as f32).clamp(0.0, 1.0);
@@ -146,11 +150,15 @@ impl EnvMap {
 
     /// Solid-angle density of a local direction.
     fn pdf_local(&self, local: Vec3) -> f32 {
+        self.pdf_at(self.cell_coords(local))
+    }
+
+    /// [`EnvMap::pdf_local`] at cell coordinates.
+    fn pdf_at(&self, s: Vec2) -> f32 {
         let Some(rows) = &self.rows else {
             return 0.0;
         };
         let (w, h) = (self.image.width as usize, self.image.height as usize);
-        let s = self.cell_coords(local);
         let i = (s.x.floor() as usize).min(w - 1);
         let j = (s.y.floor() as usize).min(h - 2);
         let Some(cols) = &self.cols[j] else {
@@ -211,12 +219,13 @@ impl Emitter for EnvMap {
         if d == Vec3::ZERO || !d.is_finite() {
             return None;
         }
-        let local = self.local(d)?;
-        let pdf = self.pdf_local(local);
+        // The pdf of the direction as `pdf_direction` will see it: from d, not from (i, j).
+        let cell = self.cell_coords(self.local(d)?);
+        let pdf = self.pdf_at(cell);
         if !(pdf > 0.0) {
             return None;
         }
-        let weight = self.lookup(local) * self.scale / pdf;
+        let weight = self.lookup_at(cell) * self.scale / pdf;
         Some(EmitterSample {
             d,
             dist: f32::INFINITY,
@@ -235,6 +244,16 @@ impl Emitter for EnvMap {
     fn eval_infinite(&self, d: Vec3) -> Rgb {
         self.local(d)
             .map_or(Rgb::ZERO, |l| self.lookup(l) * self.scale)
+    }
+
+    fn eval_infinite_pdf(&self, _r: &RefPoint, d: Vec3) -> (Rgb, f32) {
+        match self.local(d) {
+            Some(l) => {
+                let cell = self.cell_coords(l);
+                (self.lookup_at(cell) * self.scale, self.pdf_at(cell))
+            }
+            None => (Rgb::ZERO, 0.0),
+        }
     }
 
     /// Flux into the scene's bounding sphere: πR²·∫L dω.

@@ -47,7 +47,7 @@ impl Integrator for DirectIntegrator {
             let le = if self.hide_emitters {
                 Rgb::ZERO
             } else {
-                scene.environment(&luz_core::emitter::RefPoint { p: ray.o, n: glam::Vec3::ZERO }, ray.d).0
+                scene.environment_radiance(ray.d)
             };
             return (le, if scene.has_environment() { 1.0 } else { 0.0 });
         };

@@ -60,8 +60,8 @@ impl Integrator for PathIntegrator {
                             let (le, pdf_em) = scene.environment(&p.r, ray.d);
                             (le, power_heuristic(p.pdf, pdf_em))
                         }
-                        Some(p) => (scene.environment(&p.r, ray.d).0, 1.0),
-                        None => (scene.environment(&RefPoint { p: ray.o, n: glam::Vec3::ZERO }, ray.d).0, 1.0),
+                        Some(_) => (scene.environment_radiance(ray.d), 1.0),
+                        None => (scene.environment_radiance(ray.d), 1.0),
                     };
                     l += beta * le * w;
                     if depth == 0 {
