@@ -49,7 +49,7 @@ impl Frame {
         if !(len2 > 1e-12) {
             return Self::from_normal(n);
         }
-        let s = s / len2.sqrt();
+        let s = s * (1.0 / len2.sqrt());
         Frame {
             s,
             t: n.cross(s),

@@ -142,7 +142,8 @@ impl<'a> SurfaceInteraction<'a> {
         if !(s.pdf > 0.0) || s.wo.z == 0.0 || !s.weight.is_finite() {
             return None;
         }
-        let wo = self.frame.to_world(s.wo).normalize();
+        // The frame is orthonormal, so a unit local direction stays unit (to a few ulps).
+        let wo = self.frame.to_world(s.wo);
         if !self.consistent(s.wo, wo) {
             return None;
         }
