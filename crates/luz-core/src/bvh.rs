@@ -66,6 +66,19 @@ pub struct BvhHit {
     pub analytic: bool,
     pub u: f32,
     pub v: f32,
+    /// What the analytic primitive's closure said about its hit (zeros for triangles): e.g.
+    /// which member and primitive of an instanced group.
+    pub payload: [u32; 2],
+}
+
+/// A hit on an analytic primitive, as the caller's closure reports it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AnalyticHit {
+    pub t: f32,
+    pub u: f32,
+    pub v: f32,
+    /// Passed on in [`BvhHit::payload`].
+    pub payload: [u32; 2],
 }
 
 /// What [`Bvh::stats`] reports.
@@ -371,12 +384,13 @@ impl Bvh {
         deepest
     }
 
-    /// The closest hit with 0 < t < `tmax` of the ray `o + t·d`; `analytic(id, tmax)` intersects
-    /// the caller's analytic primitive `id`, returning (t, u, v) of a hit closer than `tmax`.
+    /// The closest hit with 0 < t < `tmax` of the ray `o + t·d`; `analytic(id, tmax, any)`
+    /// intersects the caller's analytic primitive `id`, returning a hit closer than `tmax` (the
+    /// closest one; with `any`, as for [`Bvh::occluded`], any one).
     #[inline]
     pub fn intersect<F>(&self, o: Vec3, d: Vec3, tmax: f32, analytic: F) -> Option<BvhHit>
     where
-        F: FnMut(u32, f32) -> Option<(f32, f32, f32)>,
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
     {
         if self.deep {
             self.closest(o, d, tmax, analytic, Vec::new())
@@ -399,7 +413,7 @@ impl Bvh {
         mut stack: S,
     ) -> Option<BvhHit>
     where
-        F: FnMut(u32, f32) -> Option<(f32, f32, f32)>,
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
         S: Stack<(Child, f32)>,
     {
         let ray = TraversalRay::new(o, d);
@@ -463,21 +477,23 @@ impl Bvh {
                             analytic: false,
                             u: b1.to_array()[i],
                             v: b2.to_array()[i],
+                            payload: [0; 2],
                         });
                     }
                 }
                 _ => {
                     let id = self.analytic[cur.index()];
-                    if let Some((t, u, v)) = analytic(id, tmax)
-                        && t < tmax
+                    if let Some(h) = analytic(id, tmax, false)
+                        && h.t < tmax
                     {
-                        tmax = t;
+                        tmax = h.t;
                         best = Some(BvhHit {
-                            t,
+                            t: h.t,
                             id,
                             analytic: true,
-                            u,
-                            v,
+                            u: h.u,
+                            v: h.v,
+                            payload: h.payload,
                         });
                     }
                 }
@@ -495,12 +511,12 @@ impl Bvh {
         }
     }
 
-    /// Whether anything lies on the ray `o + t·d` with 0 < t < `tmax`; `analytic(id, tmax)` as
-    /// for [`Bvh::intersect`].
+    /// Whether anything lies on the ray `o + t·d` with 0 < t < `tmax`; `analytic` as for
+    /// [`Bvh::intersect`], called with `any` set.
     #[inline]
     pub fn occluded<F>(&self, o: Vec3, d: Vec3, tmax: f32, analytic: F) -> bool
     where
-        F: FnMut(u32, f32) -> Option<(f32, f32, f32)>,
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
     {
         if self.deep {
             self.any(o, d, tmax, analytic, Vec::new())
@@ -516,7 +532,7 @@ impl Bvh {
     #[inline(always)]
     fn any<F, S>(&self, o: Vec3, d: Vec3, tmax: f32, mut analytic: F, mut stack: S) -> bool
     where
-        F: FnMut(u32, f32) -> Option<(f32, f32, f32)>,
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
         S: Stack<Child>,
     {
         let ray = TraversalRay::new(o, d);
@@ -538,7 +554,9 @@ impl Bvh {
                     }
                 }
                 _ => {
-                    if analytic(self.analytic[cur.index()], tmax).is_some_and(|h| h.0 < tmax) {
+                    // The closure reports only hits closer than tmax (in `any` mode their t
+                    // need not be computed).
+                    if analytic(self.analytic[cur.index()], tmax, true).is_some() {
                         return true;
                     }
                 }
@@ -747,7 +765,7 @@ mod tests {
                 let o = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 16.0 - Vec3::splat(8.0);
                 let d = crate::sampling::square_to_uniform_sphere(s.next_2d());
                 let want = brute(&tris, o, d);
-                let got = bvh.intersect(o, d, f32::INFINITY, |_, _| None);
+                let got = bvh.intersect(o, d, f32::INFINITY, |_, _, _| None);
                 assert_eq!(got.map(|h| h.t), want.map(|w| w.0), "n={n} o={o} d={d}");
                 if let (Some(g), Some(w)) = (got, want) {
                     // Same t: the same triangle unless two share that distance.
@@ -758,14 +776,14 @@ mod tests {
                     );
                     for tmax in [w.0 * 0.999, w.0 * 1.001] {
                         assert_eq!(
-                            bvh.occluded(o, d, tmax, |_, _| None),
+                            bvh.occluded(o, d, tmax, |_, _, _| None),
                             tmax > w.0,
                             "n={n} tmax={tmax} t={}",
                             w.0
                         );
                     }
                 } else {
-                    assert!(!bvh.occluded(o, d, f32::INFINITY, |_, _| None));
+                    assert!(!bvh.occluded(o, d, f32::INFINITY, |_, _, _| None));
                 }
             }
         }
@@ -784,7 +802,7 @@ mod tests {
         let bvh = Bvh::build(&[Primitive::Triangle(t)]).unwrap();
         for d in [Vec3::Z, -Vec3::Z, Vec3::new(-0.0, 0.0, -1.0)] {
             let o = Vec3::new(0.25, 0.25, 0.0) - d;
-            let h = bvh.intersect(o, d, f32::INFINITY, |_, _| None).unwrap();
+            let h = bvh.intersect(o, d, f32::INFINITY, |_, _, _| None).unwrap();
             assert_eq!((h.t, h.id), (1.0, 7));
         }
         // In the plane, parallel to it: no hit, no NaN trouble.
@@ -793,7 +811,7 @@ mod tests {
                 Vec3::new(-1.0, 0.25, 0.0),
                 Vec3::X,
                 f32::INFINITY,
-                |_, _| None
+                |_, _, _| None
             )
             .is_none()
         );
@@ -817,23 +835,33 @@ mod tests {
             .collect();
         let bvh = Bvh::build(&prims).unwrap();
         // Unit "spheres" as boxes: hit at the near face, x = centre − 0.5.
-        let hit = |id: u32, tmax: f32| {
+        let hit = |id: u32, tmax: f32, _| {
             let c = (id - 100) as f32 * 2.0;
             let t = c - 0.5 + 10.0;
-            (t < tmax).then_some((t, 0.0, 0.0))
+            (t < tmax).then_some(AnalyticHit {
+                t,
+                u: 0.0,
+                v: 0.0,
+                payload: [7, 0],
+            })
         };
         let h = bvh
             .intersect(Vec3::new(-10.0, 0.0, 0.0), Vec3::X, f32::INFINITY, hit)
             .unwrap();
-        assert_eq!((h.id, h.analytic, h.t), (100, true, 9.5));
+        assert_eq!((h.id, h.analytic, h.t, h.payload), (100, true, 9.5, [7, 0]));
         let h = bvh.intersect(
             Vec3::new(30.0, 0.0, 0.0),
             -Vec3::X,
             f32::INFINITY,
-            |id, tmax| {
+            |id, tmax, _| {
                 let c = (id - 100) as f32 * 2.0;
                 let t = 30.0 - (c + 0.5);
-                (t < tmax).then_some((t, 0.0, 0.0))
+                (t < tmax).then_some(AnalyticHit {
+                    t,
+                    u: 0.0,
+                    v: 0.0,
+                    payload: [0; 2],
+                })
             },
         );
         assert_eq!(h.map(|h| h.id), Some(109));

@@ -13,6 +13,7 @@ pub mod bsdf;
 pub mod bvh;
 pub mod emitter;
 pub mod geometry;
+pub mod group;
 pub mod interaction;
 pub mod medium;
 pub mod props;

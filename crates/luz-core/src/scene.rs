@@ -2,9 +2,10 @@
 
 use crate::Rgb;
 use crate::bsdf::Bsdf;
-use crate::bvh::{Bvh, Primitive, TriangleRef};
+use crate::bvh::{AnalyticHit, Bvh, Primitive, TriangleRef};
 use crate::emitter::{Emitter, EmitterHit, EmitterSample, RefPoint};
 use crate::geometry::{Aabb, Ray};
+use crate::group::{Placement, ShapeGroup};
 use crate::interaction::SurfaceInteraction;
 use crate::shape::{PrimHit, Shape};
 use glam::{Vec2, Vec3};
@@ -17,18 +18,60 @@ pub struct ShapeDesc {
     pub emitter: Option<Box<dyn Emitter>>,
 }
 
+/// A shape group placed in the scene by `to_world` (Mitsuba's `instance`).
+pub struct InstanceDesc {
+    pub group: Arc<ShapeGroup>,
+    pub to_world: glam::Mat4,
+}
+
 pub struct Instance {
     pub shape: Arc<dyn Shape>,
     pub bsdf: Arc<dyn Bsdf>,
     /// Index into [`Scene::emitters`].
     pub emitter: Option<u32>,
+    /// For a member of a placed shape group: the placement (index into the scene's
+    /// placements); the shape is then in the group's space.
+    pub placement: Option<u32>,
 }
 
-/// Which instance and which of its primitives a BVH primitive id names.
+/// Which instance and which of its primitives a BVH primitive id names; for a placed group,
+/// `instance` is [`PLACED`] and `prim` the placement.
 #[derive(Clone, Copy)]
 struct PrimOwner {
     instance: u32,
     prim: u32,
+}
+
+const PLACED: u32 = u32::MAX;
+
+/// The BVH primitives of `shape` (its triangles, or its analytic primitives); `own(prim)` gives
+/// each its BVH id.
+pub(crate) fn shape_primitives(
+    shape: &dyn Shape,
+    mut own: impl FnMut(u32) -> u32,
+    out: &mut Vec<Primitive>,
+) {
+    match shape.mesh() {
+        Some(m) => {
+            for (k, t) in m.triangles.iter().enumerate() {
+                let [a, b, c] = t.map(|j| m.positions[j as usize]);
+                out.push(Primitive::Triangle(TriangleRef {
+                    p0: a,
+                    e1: b - a,
+                    e2: c - a,
+                    id: own(k as u32),
+                }));
+            }
+        }
+        None => {
+            for k in 0..shape.prim_count() {
+                out.push(Primitive::Analytic {
+                    bounds: shape.prim_bounds(k),
+                    id: own(k),
+                });
+            }
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -48,14 +91,31 @@ pub struct Scene {
     selection: EmitterSelection,
     /// Indexed by BVH primitive id.
     owners: Vec<PrimOwner>,
+    /// Placed shape groups (Mitsuba's `instance`s).
+    placements: Vec<PlacedGroup>,
     bvh: Option<Bvh>,
     bounds: Aabb,
     /// Participating media, read only by `volpath` (see [`Scene::media`]).
     media: std::sync::OnceLock<SceneMedia>,
 }
 
+/// A placement and the index of its first member's instance entry.
+struct PlacedGroup {
+    placement: Placement,
+    first: u32,
+}
+
 impl Scene {
-    pub fn new(shapes: Vec<ShapeDesc>, mut standalone: Vec<Box<dyn Emitter>>) -> Scene {
+    pub fn new(shapes: Vec<ShapeDesc>, standalone: Vec<Box<dyn Emitter>>) -> Scene {
+        Self::with_groups(shapes, Vec::new(), standalone)
+    }
+
+    /// A scene of `shapes`, shape groups placed by `placed`, and emitters not on shapes.
+    pub fn with_groups(
+        shapes: Vec<ShapeDesc>,
+        placed: Vec<Placement>,
+        mut standalone: Vec<Box<dyn Emitter>>,
+    ) -> Scene {
         let mut instances = Vec::with_capacity(shapes.len());
         let mut pending: Vec<Box<dyn Emitter>> = Vec::new();
         let mut prims = Vec::new();
@@ -63,31 +123,11 @@ impl Scene {
         let mut bounds = Aabb::EMPTY;
         for (i, sd) in shapes.into_iter().enumerate() {
             let instance = i as u32;
-            let mut own = |prim: u32| {
+            let own = |prim: u32| {
                 owners.push(PrimOwner { instance, prim });
                 owners.len() as u32 - 1
             };
-            match sd.shape.mesh() {
-                Some(m) => {
-                    for (k, t) in m.triangles.iter().enumerate() {
-                        let [a, b, c] = t.map(|j| m.positions[j as usize]);
-                        prims.push(Primitive::Triangle(TriangleRef {
-                            p0: a,
-                            e1: b - a,
-                            e2: c - a,
-                            id: own(k as u32),
-                        }));
-                    }
-                }
-                None => {
-                    for k in 0..sd.shape.prim_count() {
-                        prims.push(Primitive::Analytic {
-                            bounds: sd.shape.prim_bounds(k),
-                            id: own(k),
-                        });
-                    }
-                }
-            }
+            shape_primitives(&*sd.shape, own, &mut prims);
             for k in 0..sd.shape.prim_count() {
                 bounds = bounds.union(sd.shape.prim_bounds(k));
             }
@@ -99,6 +139,35 @@ impl Scene {
                 shape: sd.shape,
                 bsdf: sd.bsdf,
                 emitter,
+                placement: None,
+            });
+        }
+        // Placed groups: one BVH primitive each, and an instance entry per member.
+        let mut placements = Vec::with_capacity(placed.len());
+        for p in placed {
+            let k = placements.len() as u32;
+            let first = instances.len() as u32;
+            for m in &p.group.members {
+                instances.push(Instance {
+                    shape: m.shape.clone(),
+                    bsdf: m.bsdf.clone(),
+                    emitter: None,
+                    placement: Some(k),
+                });
+            }
+            let wb = p.world_bounds();
+            bounds = bounds.union(wb);
+            owners.push(PrimOwner {
+                instance: PLACED,
+                prim: k,
+            });
+            prims.push(Primitive::Analytic {
+                bounds: wb,
+                id: owners.len() as u32 - 1,
+            });
+            placements.push(PlacedGroup {
+                placement: p,
+                first,
             });
         }
         // Area emitters first (their indices are already in the instances), then the others.
@@ -123,6 +192,7 @@ impl Scene {
             infinite,
             selection,
             owners,
+            placements,
             bvh,
             bounds,
             media: std::sync::OnceLock::new(),
@@ -153,27 +223,60 @@ impl Scene {
         self.bvh.as_ref().map(|b| b.stats())
     }
 
-    /// Intersects analytic primitive `id` (a BVH primitive id) for the BVH's traversal.
+    /// Intersects analytic primitive `id` (a BVH primitive id) for the BVH's traversal: an
+    /// analytic shape's primitive, or a placed group (its hit's `sub` the group's member).
     #[inline]
-    fn intersect_analytic(&self, id: u32, ray: &Ray, tmax: f32) -> Option<(f32, f32, f32)> {
+    fn intersect_analytic(&self, id: u32, ray: &Ray, tmax: f32, any: bool) -> Option<AnalyticHit> {
         let o = self.owners[id as usize];
+        if o.instance == PLACED {
+            let pg = &self.placements[o.prim as usize];
+            let (lo, ld) = pg.placement.local_ray(ray.o, ray.d);
+            let group = &pg.placement.group;
+            if any {
+                // Occlusion asks only whether: t is not needed.
+                return group.occluded(lo, ld, tmax).then_some(AnalyticHit {
+                    t: 0.0,
+                    u: 0.0,
+                    v: 0.0,
+                    payload: [0; 2],
+                });
+            }
+            let h = group.intersect(lo, ld, tmax)?;
+            // The member's instance entry and its primitive.
+            return Some(AnalyticHit {
+                t: h.t,
+                u: h.uv.x,
+                v: h.uv.y,
+                payload: [pg.first + h.member, h.prim],
+            });
+        }
         let r = Ray { tmax, ..*ray };
         self.instances[o.instance as usize]
             .shape
             .intersect(o.prim, &r)
-            .map(|h| (h.t, h.uv.x, h.uv.y))
+            .map(|h| AnalyticHit {
+                t: h.t,
+                u: h.uv.x,
+                v: h.uv.y,
+                payload: [o.instance, o.prim],
+            })
     }
 
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
-        let h = bvh.intersect(ray.o, ray.d, ray.tmax, |id, tmax| {
-            self.intersect_analytic(id, ray, tmax)
+        let h = bvh.intersect(ray.o, ray.d, ray.tmax, |id, tmax, any| {
+            self.intersect_analytic(id, ray, tmax, any)
         })?;
-        let o = self.owners[h.id as usize];
+        let (instance, prim) = if h.analytic {
+            (h.payload[0], h.payload[1])
+        } else {
+            let o = self.owners[h.id as usize];
+            (o.instance, o.prim)
+        };
         Some(Hit {
             t: h.t,
-            instance: o.instance,
-            prim: o.prim,
+            instance,
+            prim,
             uv: Vec2::new(h.u, h.v),
         })
     }
@@ -181,22 +284,29 @@ impl Scene {
     /// Whether anything lies on the ray before `ray.tmax`.
     pub fn occluded(&self, ray: &Ray) -> bool {
         self.bvh.as_ref().is_some_and(|bvh| {
-            bvh.occluded(ray.o, ray.d, ray.tmax, |id, tmax| {
-                self.intersect_analytic(id, ray, tmax)
+            bvh.occluded(ray.o, ray.d, ray.tmax, |id, tmax, any| {
+                self.intersect_analytic(id, ray, tmax, any)
             })
         })
     }
 
     pub fn interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction<'_> {
         let inst = &self.instances[hit.instance as usize];
-        let g = inst.shape.surface(
-            hit.prim,
-            ray,
-            &PrimHit {
-                t: hit.t,
-                uv: hit.uv,
-            },
-        );
+        let g = match inst.placement {
+            None => inst.shape.surface(
+                hit.prim,
+                ray,
+                &PrimHit {
+                    t: hit.t,
+                    uv: hit.uv,
+                },
+            ),
+            Some(k) => {
+                let pg = &self.placements[k as usize];
+                let member = hit.instance - pg.first;
+                pg.placement.surface(member, hit.prim, ray, hit.t, hit.uv)
+            }
+        };
         let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
         SurfaceInteraction::new(&g, hit.t, -ray.d, hit.instance, &*inst.bsdf, emitter)
     }

@@ -21,7 +21,7 @@ pub fn exp(x: f32x8) -> f32x8 {
     let p = p * r + f32x8::splat(8.333_452e-3);
     let p = p * r + f32x8::splat(4.166_579_6e-2);
     let p = p * r + f32x8::splat(1.666_666_5e-1);
-    let p = p * r + f32x8::splat(5.000_000_1e-1);
+    let p = p * r + f32x8::splat(0.5);
     let y = p * (r * r) + r + f32x8::splat(1.0);
     let bits: i32x8 = (n.round_int() + i32x8::splat(127)) << 23;
     y * f32x8::from_bits(wide::bytemuck::cast::<i32x8, u32x8>(bits))

@@ -24,6 +24,7 @@ pub mod spectrum;
 mod xml;
 
 use glam::DMat4;
+use luz_core::group::{GroupMember, Placement, ShapeGroup};
 use luz_core::medium::{Medium, MediumInterface};
 use luz_core::props::{Error, Object, ObjectValue, Props, Result, SrcPos, Value};
 use luz_core::scene::{Scene, ShapeDesc};
@@ -240,16 +241,9 @@ struct State<'d> {
     groups: HashMap<String, Group>,
 }
 
-/// A shapegroup's shapes, built once; each `instance` adds transformed copies of them.
+/// A shapegroup: its shapes and their BVH, built once and shared by every `instance` of it.
 struct Group {
-    members: Vec<GroupMember>,
-}
-
-struct GroupMember {
-    pos: SrcPos,
-    plugin: String,
-    shape: Arc<dyn luz_core::shape::Shape>,
-    bsdf: Arc<dyn luz_core::bsdf::Bsdf>,
+    group: Arc<ShapeGroup>,
 }
 
 impl<'d> State<'d> {
@@ -283,6 +277,8 @@ enum Target<'p> {
 struct Parts {
     shapes: Vec<ShapeDesc>,
     shape_media: Vec<ShapeMedia>,
+    /// The `instance`s of shapegroups.
+    placed: Vec<Placement>,
     emitters: Vec<Box<dyn luz_core::emitter::Emitter>>,
     sensor: Option<SensorDesc>,
     integrator: Option<Box<dyn Integrator>>,
@@ -431,7 +427,7 @@ impl<'a, 'd> Loader<'a, 'd> {
                 &self.st.main_dir,
             ))?,
         };
-        let mut scene = Scene::new(parts.shapes, parts.emitters);
+        let mut scene = Scene::with_groups(parts.shapes, parts.placed, parts.emitters);
         let any_media = parts.shape_media.iter().flatten().any(Option::is_some);
         if parts.camera_medium.is_some() || any_media {
             set_media(&mut scene, &parts.shape_media, parts.camera_medium);
@@ -500,10 +496,8 @@ impl<'a, 'd> Loader<'a, 'd> {
             "shape" => match self.attr(c, "type")?.as_deref() {
                 Some("shapegroup") => self.shapegroup(c)?,
                 Some("instance") => {
-                    for sd in self.instance(c)? {
-                        parts.shapes.push(sd);
-                        parts.shape_media.push([None, None]);
-                    }
+                    let placement = self.instance(c)?;
+                    parts.placed.push(placement);
                 }
                 _ => {
                     let (sd, media) = self.shape(c)?;
@@ -754,15 +748,14 @@ impl<'a, 'd> Loader<'a, 'd> {
                 return Err(self.err(c, "media on the shapes of a shapegroup are not supported"));
             }
             members.push(GroupMember {
-                pos: self.pos(c),
-                plugin,
                 shape: sd.shape,
                 bsdf: sd.bsdf,
             });
         }
         match id {
             Some(id) => {
-                self.st.groups.insert(id, Group { members });
+                let group = Arc::new(ShapeGroup::new(members));
+                self.st.groups.insert(id, Group { group });
             }
             None => self.st.warnings.push(format!(
                 "{}: a shapegroup without an id is never used",
@@ -773,9 +766,10 @@ impl<'a, 'd> Loader<'a, 'd> {
     }
 
     /// `<shape type="instance">` with a `<ref>` to one shapegroup and an optional `to_world`:
-    /// the group's shapes, transformed. luz copies the group's meshes into the scene for each
-    /// instance (the scene has no two-level BVH), so only mesh shapes can be instanced.
-    fn instance(&mut self, n: Node) -> Result<Vec<ShapeDesc>> {
+    /// the group placed by `to_world`. Every instance shares the group's shapes and BVH (the
+    /// scene's BVH holds one box per instance: a two-level BVH), so 10⁴ instances of a large
+    /// group cost 10⁴ transforms, not 10⁴ copies.
+    fn instance(&mut self, n: Node) -> Result<Placement> {
         self.check_attrs(n, &["type", "id", "name"])?;
         self.register_id(n)?;
         let mut group: Option<(String, Node)> = None;
@@ -820,34 +814,12 @@ impl<'a, 'd> Loader<'a, 'd> {
             };
             return Err(self.err(r, msg));
         };
-        let mut out = Vec::with_capacity(g.members.len());
-        for m in &g.members {
-            let Some(mesh) = m.shape.mesh() else {
-                return Err(self.err(
-                    n,
-                    format!(
-                        "the shapegroup's <shape type=\"{}\"> at {} is not a mesh; luz instances only mesh shapes (rectangle, cube, obj, ply)",
-                        m.plugin, m.pos
-                    ),
-                ));
-            };
-            let copy = luz_core::shape::Mesh::new(
-                mesh.positions.clone(),
-                mesh.normals.clone(),
-                mesh.uvs.clone(),
-                mesh.triangles.clone(),
-                &to_world,
-                mesh.face_normals,
-                mesh.flip_normals,
+        Placement::new(g.group.clone(), to_world).ok_or_else(|| {
+            self.err(
+                n,
+                "the instance's to_world cannot be inverted (a zero or non-finite scale); an instance needs an invertible transform",
             )
-            .map_err(|e| self.err(n, format!("the instance of the shape at {}: {e}", m.pos)))?;
-            out.push(ShapeDesc {
-                shape: Arc::new(copy),
-                bsdf: m.bsdf.clone(),
-                emitter: None,
-            });
-        }
-        Ok(out)
+        })
     }
 
     /// `<alias id="a" as="b"/>`: `b` names the object `a` (defined before, in any file) from

@@ -2533,7 +2533,7 @@ fn orthographic_and_thinlens_sensors_load() {
 }
 
 #[test]
-fn instances_place_copies_of_a_shapegroups_meshes() {
+fn instances_place_a_shapegroups_shapes() {
     let l = load(&scene(
         r#"<shape type="shapegroup" id="g">
     <shape type="rectangle"><bsdf type="diffuse"><rgb name="reflectance" value="0.2, 0.4, 0.6"/></bsdf></shape>
@@ -2570,6 +2570,27 @@ fn instances_place_copies_of_a_shapegroups_meshes() {
     let rho = bsdf_value(&l, Vec3::new(10.2, 0.2, 5.0), DOWN, Vec3::Z) * luz_core::PI;
     assert_close(rho, Vec3::new(0.2, 0.4, 0.6), 1e-6);
 
+    // Analytic shapes are instanced too: a unit sphere, scaled by 2 and moved to x = 20.
+    let l = load(&scene(
+        r#"<shape type="shapegroup" id="s"><shape type="sphere"/></shape>
+<shape type="instance"><ref id="s"/><transform name="to_world"><scale value="2"/><translate x="20"/></transform></shape>"#,
+    ));
+    assert_near(
+        hit_t(&l, Vec3::new(20.0, 0.0, 5.0), DOWN).unwrap(),
+        3.0,
+        1e-5,
+    );
+    assert_near(
+        hit_t(&l, Vec3::new(21.0, 0.0, 5.0), DOWN).unwrap(),
+        5.0 - 3f32.sqrt(),
+        1e-5,
+    );
+    assert_eq!(hit_t(&l, Vec3::new(22.1, 0.0, 5.0), DOWN), None);
+    let (ng, ns) = normals(&l, Vec3::new(21.0, 0.0, 5.0), DOWN);
+    let want = Vec3::new(1.0, 0.0, 3f32.sqrt()) / 2.0;
+    assert_close(ng, want, 1e-5);
+    assert_close(ns, want, 1e-5);
+
     let group = "<shape type=\"shapegroup\" id=\"g\"><shape type=\"rectangle\"/></shape>";
     for (body, at, needle) in [
         (
@@ -2578,9 +2599,9 @@ fn instances_place_copies_of_a_shapegroups_meshes() {
             "emitters in a shapegroup are not supported",
         ),
         (
-            "<shape type=\"shapegroup\" id=\"g\">\n<shape type=\"sphere\"/>\n</shape>\n<shape type=\"instance\"><ref id=\"g\"/></shape>".to_string(),
-            "test.xml:6:1:",
-            "luz instances only mesh shapes",
+            format!("{group}\n<shape type=\"instance\"><ref id=\"g\"/><transform name=\"to_world\"><scale x=\"0\"/></transform></shape>"),
+            "test.xml:4:1:",
+            "cannot be inverted",
         ),
         (
             format!("{group}\n<shape type=\"instance\"><ref id=\"g\"/>\n<bsdf type=\"diffuse\"/></shape>"),
