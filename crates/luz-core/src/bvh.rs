@@ -282,10 +282,11 @@ impl Bvh {
         if prims.is_empty() {
             return None;
         }
-        let aabbs: Vec<obvhs::aabb::Aabb> = prims
-            .iter()
-            .map(|p| {
-                let b = p.bounds();
+        let boxes: Vec<Aabb> = prims.iter().map(Primitive::bounds).collect();
+        let clusters = Clusters::new(&boxes);
+        let aabbs: Vec<obvhs::aabb::Aabb> = (0..clusters.len())
+            .map(|c| {
+                let b = boxes[clusters.members(c)[0] as usize];
                 obvhs::aabb::Aabb::new(b.min.into(), b.max.into())
             })
             .collect();
@@ -300,6 +301,8 @@ impl Bvh {
         let mut b = Builder {
             bvh2: &bvh2,
             prims,
+            boxes: &boxes,
+            clusters: &clusters,
             counts: vec![0; bvh2.nodes.len()],
             out: Bvh {
                 nodes: Vec::new(),
@@ -569,10 +572,83 @@ impl Bvh {
     }
 }
 
+/// Primitives grouped by bit-identical bounds. Duplicated or coincident triangles tie in every
+/// merge cost PLOC compares, and obvhs then merges one pair per pass: quadratic time and a
+/// chain-shaped tree. So PLOC sees each distinct box once, and the collapse spreads a cluster's
+/// members over a balanced subtree ([`Builder::leaf_or_split`]).
+struct Clusters {
+    /// The members of cluster c are `members[first[c]..first[c + 1]]` (primitive indices).
+    first: Vec<u32>,
+    members: Vec<u32>,
+}
+
+impl Clusters {
+    fn new(boxes: &[Aabb]) -> Clusters {
+        use rayon::prelude::*;
+        let key = |p: u32| {
+            let b = &boxes[p as usize];
+            let [a, c, d] = b.min.to_array().map(f32::to_bits);
+            let [e, f, g] = b.max.to_array().map(f32::to_bits);
+            [a, c, d, e, f, g]
+        };
+        let hash = |p: u32| {
+            key(p).iter().fold(0u64, |h, &v| {
+                (h.rotate_left(26) ^ v as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+            })
+        };
+        // Sorted by (hash of the box's bits, index): equal boxes are runs, members in index
+        // order; a run is split by the exact bits when two boxes share a hash.
+        let mut order: Vec<(u64, u32)> = (0..boxes.len() as u32)
+            .into_par_iter()
+            .map(|p| (hash(p), p))
+            .collect();
+        order.par_sort_unstable();
+        let mut members: Vec<u32> = order.iter().map(|&(_, p)| p).collect();
+        let mut first = Vec::with_capacity(boxes.len() + 1);
+        let mut start = 0;
+        while start < order.len() {
+            let h = order[start].0;
+            let end = start + order[start..].iter().take_while(|w| w.0 == h).count();
+            let run = &mut members[start..end];
+            let k0 = key(run[0]);
+            if run.iter().all(|&p| key(p) == k0) {
+                first.push(start as u32);
+            } else {
+                run.sort_unstable_by_key(|&p| (key(p), p));
+                for k in 0..run.len() {
+                    if k == 0 || key(run[k]) != key(run[k - 1]) {
+                        first.push((start + k) as u32);
+                    }
+                }
+            }
+            start = end;
+        }
+        first.push(members.len() as u32);
+        Clusters { first, members }
+    }
+
+    fn len(&self) -> u32 {
+        self.first.len() as u32 - 1
+    }
+
+    fn members(&self, c: u32) -> &[u32] {
+        &self.members[self.first[c as usize] as usize..self.first[c as usize + 1] as usize]
+    }
+}
+
+/// A piece of the wide tree still to build: the subtree under a binary node, or a list of
+/// primitives (part of a cluster).
+enum Work {
+    Binary(usize),
+    Prims(Vec<u32>),
+}
+
 /// Collapses obvhs' binary tree; iterative throughout, since the depth comes from the input.
 struct Builder<'a> {
     bvh2: &'a obvhs::bvh2::Bvh2,
     prims: &'a [Primitive],
+    boxes: &'a [Aabb],
+    clusters: &'a Clusters,
     /// Per binary node: its triangle count, saturated to `usize::MAX` if it holds an analytic
     /// primitive.
     counts: Vec<usize>,
@@ -585,10 +661,12 @@ impl Builder<'_> {
         (n.prim_count == 0).then(|| [n.first_index as usize, n.first_index as usize + 1])
     }
 
-    fn leaf_prims(&self, i: usize) -> &[u32] {
+    /// The primitives of binary leaf `i` (the members of its clusters).
+    fn leaf_prims(&self, i: usize) -> impl Iterator<Item = u32> + '_ {
         let n = &self.bvh2.nodes[i];
-        &self.bvh2.primitive_indices
-            [n.first_index as usize..(n.first_index + n.prim_count) as usize]
+        self.bvh2.primitive_indices[n.first_index as usize..(n.first_index + n.prim_count) as usize]
+            .iter()
+            .flat_map(|&c| self.clusters.members(c).iter().copied())
     }
 
     /// Fills `counts`: children after their parent in a depth-first order, so the reversed
@@ -607,8 +685,7 @@ impl Builder<'_> {
                 Some([l, r]) => self.counts[l].saturating_add(self.counts[r]),
                 None => self
                     .leaf_prims(i)
-                    .iter()
-                    .map(|&p| match self.prims[p as usize] {
+                    .map(|p| match self.prims[p as usize] {
                         Primitive::Triangle(_) => 1,
                         Primitive::Analytic { .. } => usize::MAX,
                     })
@@ -624,32 +701,40 @@ impl Builder<'_> {
 
     /// Builds the wide tree below binary node 0 and returns its root.
     fn build(&mut self) -> Child {
-        // (binary node, where its reference goes: node and slot, or the root).
+        // (what to build, where its reference goes: node and slot, or the root).
         let mut root = EMPTY;
-        let mut todo: Vec<(usize, Option<(usize, usize)>)> = vec![(0, None)];
-        while let Some((i, dst)) = todo.pop() {
-            let c = if self.is_leaf(i) {
-                self.leaf(i)
-            } else {
-                let open = self.open(i);
-                let slot = self.out.nodes.len();
-                let mut node = Node {
-                    bounds: [
-                        [NodeLanes::splat(f32::INFINITY); 3],
-                        [NodeLanes::splat(f32::NEG_INFINITY); 3],
-                    ],
-                    child: [EMPTY; NODE_W],
-                };
-                for (k, &j) in open.iter().enumerate() {
-                    let b = &self.bvh2.nodes[j].aabb;
-                    for a in 0..3 {
-                        node.bounds[0][a].as_mut_array()[k] = b.min[a];
-                        node.bounds[1][a].as_mut_array()[k] = b.max[a];
-                    }
-                    todo.push((j, Some((slot, k))));
+        let mut todo: Vec<(Work, Option<(usize, usize)>)> = vec![(Work::Binary(0), None)];
+        while let Some((w, dst)) = todo.pop() {
+            let c = match w {
+                Work::Binary(i) if !self.is_leaf(i) => {
+                    let open = self.open(i);
+                    let boxes = open.iter().map(|&j| {
+                        let b = &self.bvh2.nodes[j].aabb;
+                        Aabb {
+                            min: b.min.into(),
+                            max: b.max.into(),
+                        }
+                    });
+                    let slot = self.inner(boxes);
+                    todo.extend(
+                        open.iter()
+                            .enumerate()
+                            .map(|(k, &j)| (Work::Binary(j), Some((slot, k)))),
+                    );
+                    Child::new(INNER, slot)
                 }
-                self.out.nodes.push(node);
-                Child::new(INNER, slot)
+                Work::Binary(i) => {
+                    let mut ids = Vec::new();
+                    let mut below = vec![i];
+                    while let Some(j) = below.pop() {
+                        match self.children(j) {
+                            Some(c) => below.extend(c),
+                            None => ids.extend(self.leaf_prims(j)),
+                        }
+                    }
+                    self.leaf_or_split(ids, &mut todo)
+                }
+                Work::Prims(ids) => self.leaf_or_split(ids, &mut todo),
             };
             match dst {
                 Some((n, k)) => self.out.nodes[n].child[k] = c,
@@ -657,6 +742,62 @@ impl Builder<'_> {
             }
         }
         root
+    }
+
+    /// A new inner node with children of bounds `boxes` (up to `NODE_W`); returns its index.
+    fn inner(&mut self, boxes: impl Iterator<Item = Aabb>) -> usize {
+        let mut node = Node {
+            bounds: [
+                [NodeLanes::splat(f32::INFINITY); 3],
+                [NodeLanes::splat(f32::NEG_INFINITY); 3],
+            ],
+            child: [EMPTY; NODE_W],
+        };
+        for (k, b) in boxes.enumerate() {
+            for a in 0..3 {
+                node.bounds[0][a].as_mut_array()[k] = b.min[a];
+                node.bounds[1][a].as_mut_array()[k] = b.max[a];
+            }
+        }
+        self.out.nodes.push(node);
+        self.out.nodes.len() - 1
+    }
+
+    /// A leaf of `ids` if they fit one (one analytic primitive, or up to [`LEAF_TRIS`]
+    /// triangles); otherwise (the members of a large cluster of identical boxes) an inner node
+    /// over `NODE_W` equal parts of them, queued on `todo`: a balanced tree of depth log₈ n.
+    fn leaf_or_split(
+        &mut self,
+        ids: Vec<u32>,
+        todo: &mut Vec<(Work, Option<(usize, usize)>)>,
+    ) -> Child {
+        let all_tris = ids
+            .iter()
+            .all(|&p| matches!(self.prims[p as usize], Primitive::Triangle(_)));
+        if ids.len() == 1 || (all_tris && ids.len() <= LEAF_TRIS) {
+            return self.leaf(&ids);
+        }
+        // Parts of a whole number of full subtrees, so that the leaves are full.
+        let mut part = if all_tris { LEAF_TRIS } else { 1 };
+        while part * NODE_W < ids.len() {
+            part *= NODE_W;
+        }
+        let parts: Vec<Vec<u32>> = ids.chunks(part).map(<[u32]>::to_vec).collect();
+        let boxes: Vec<Aabb> = parts
+            .iter()
+            .map(|part| {
+                part.iter()
+                    .fold(Aabb::EMPTY, |b, &p| b.union(self.boxes[p as usize]))
+            })
+            .collect();
+        let slot = self.inner(boxes.into_iter());
+        todo.extend(
+            parts
+                .into_iter()
+                .enumerate()
+                .map(|(k, part)| (Work::Prims(part), Some((slot, k)))),
+        );
+        Child::new(INNER, slot)
     }
 
     /// The up to `NODE_W` binary nodes under inner node `i` that become its children in the wide
@@ -680,15 +821,8 @@ impl Builder<'_> {
         open
     }
 
-    fn leaf(&mut self, i: usize) -> Child {
-        let mut ids = Vec::new();
-        let mut todo = vec![i];
-        while let Some(j) = todo.pop() {
-            match self.children(j) {
-                Some(c) => todo.extend(c),
-                None => ids.extend_from_slice(self.leaf_prims(j)),
-            }
-        }
+    /// The leaf of `ids`: one analytic primitive, or up to [`LEAF_TRIS`] triangles.
+    fn leaf(&mut self, ids: &[u32]) -> Child {
         if let [p] = ids[..]
             && let Primitive::Analytic { id, .. } = self.prims[p as usize]
         {
@@ -867,5 +1001,131 @@ mod tests {
         assert_eq!(h.map(|h| h.id), Some(109));
         assert!(bvh.occluded(Vec3::new(-10.0, 0.0, 0.0), Vec3::X, 10.0, hit));
         assert!(!bvh.occluded(Vec3::new(-10.0, 0.0, 0.0), Vec3::X, 9.0, hit));
+    }
+}
+
+#[cfg(test)]
+mod hostile {
+    use super::*;
+
+    fn tri(p0: Vec3, e1: Vec3, e2: Vec3, id: u32) -> Primitive {
+        Primitive::Triangle(TriangleRef { p0, e1, e2, id })
+    }
+
+    /// Tens of thousands of coincident triangles (a hostile mesh) used to make PLOC merge one
+    /// pair per pass: minutes of build time and a chain 8571 nodes deep. Clustered, the tree
+    /// is balanced and its leaves full.
+    #[test]
+    fn coincident_triangles_give_a_balanced_tree() {
+        let n = 60_000u32;
+        // Degenerate (zero area, never hit) and duplicated (all hit at the same t).
+        let degenerate: Vec<Primitive> = (0..n)
+            .map(|i| tri(Vec3::splat(1.0), Vec3::ZERO, Vec3::ZERO, i))
+            .collect();
+        let bvh = Bvh::build(&degenerate).unwrap();
+        let st = bvh.stats();
+        assert!(st.depth <= 6, "{st:?}");
+        assert_eq!(st.tri_blocks, n.div_ceil(LEAF_TRIS as u32) as usize);
+        assert!(
+            bvh.intersect(
+                Vec3::ZERO,
+                Vec3::ONE.normalize(),
+                f32::INFINITY,
+                |_, _, _| None
+            )
+            .is_none()
+        );
+        let mut dup: Vec<Primitive> = (0..n)
+            .map(|i| tri(Vec3::new(0.0, 0.0, 1.0), Vec3::X, Vec3::Y, i))
+            .collect();
+        dup.push(tri(Vec3::new(0.0, 0.0, 2.0), Vec3::X, Vec3::Y, n));
+        let bvh = Bvh::build(&dup).unwrap();
+        let st = bvh.stats();
+        assert!(st.depth <= 6, "{st:?}");
+        let h = bvh
+            .intersect(
+                Vec3::new(0.25, 0.25, 5.0),
+                -Vec3::Z,
+                f32::INFINITY,
+                |_, _, _| None,
+            )
+            .unwrap();
+        assert_eq!(h.t, 3.0);
+        let h = bvh
+            .intersect(
+                Vec3::new(0.25, 0.25, -5.0),
+                Vec3::Z,
+                f32::INFINITY,
+                |_, _, _| None,
+            )
+            .unwrap();
+        assert_eq!(h.t, 6.0);
+        assert!(h.id < n);
+        assert!(bvh.occluded(Vec3::new(0.25, 0.25, -5.0), Vec3::Z, 6.5, |_, _, _| None));
+        assert!(!bvh.occluded(Vec3::new(0.25, 0.25, -5.0), Vec3::Z, 5.5, |_, _, _| None));
+    }
+
+    /// Identical analytic boxes (a thousand copies of one sphere) are spread over a balanced
+    /// tree too, one analytic leaf each.
+    #[test]
+    fn coincident_analytic_primitives_all_reach_the_closure() {
+        let b = Aabb {
+            min: Vec3::splat(-1.0),
+            max: Vec3::splat(1.0),
+        };
+        let prims: Vec<Primitive> = (0..1000)
+            .map(|id| Primitive::Analytic { bounds: b, id })
+            .collect();
+        let bvh = Bvh::build(&prims).unwrap();
+        assert!(bvh.stats().depth <= 5, "{:?}", bvh.stats());
+        let mut seen = vec![false; 1000];
+        let _ = bvh.intersect(
+            Vec3::new(0.0, 0.0, 5.0),
+            -Vec3::Z,
+            f32::INFINITY,
+            |id, _, _| {
+                seen[id as usize] = true;
+                None
+            },
+        );
+        assert!(seen.iter().all(|&s| s));
+    }
+
+    /// Huge boxes (a sphere of radius 1e13 crashed obvhs' CWBVH conversion) build and keep the
+    /// small triangle beside them findable. Beyond about 1e18 the triangle test's products
+    /// overflow float32, so the loader refuses such coordinates.
+    #[test]
+    fn huge_boxes_build_and_trace() {
+        for s in [1e13f32, 1e16, 1e18] {
+            let prims = vec![
+                tri(
+                    Vec3::new(-s, -s, 0.0),
+                    Vec3::new(2.0 * s, 0.0, 0.0),
+                    Vec3::new(0.0, 2.0 * s, 0.0),
+                    0,
+                ),
+                tri(Vec3::new(0.0, 0.0, 1.0), Vec3::X, Vec3::Y, 1),
+            ];
+            let bvh = Bvh::build(&prims).unwrap();
+            let h = bvh
+                .intersect(
+                    Vec3::new(0.1, 0.1, 5.0),
+                    -Vec3::Z,
+                    f32::INFINITY,
+                    |_, _, _| None,
+                )
+                .unwrap();
+            assert_eq!((h.t, h.id), (4.0, 1), "s = {s}");
+            let h = bvh
+                .intersect(
+                    Vec3::new(-5.0, 0.1, 5.0),
+                    -Vec3::Z,
+                    f32::INFINITY,
+                    |_, _, _| None,
+                )
+                .unwrap();
+            // Möller–Trumbore's error scales with the triangle's size.
+            assert!((h.t - 5.0).abs() < 1e-3 && h.id == 0, "s = {s}: {h:?}");
+        }
     }
 }

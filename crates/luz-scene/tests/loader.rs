@@ -2600,8 +2600,8 @@ fn instances_place_a_shapegroups_shapes() {
         ),
         (
             format!("{group}\n<shape type=\"instance\"><ref id=\"g\"/><transform name=\"to_world\"><scale x=\"0\"/></transform></shape>"),
-            "test.xml:4:1:",
-            "cannot be inverted",
+            "test.xml:4:37:",
+            "the transform is singular",
         ),
         (
             format!("{group}\n<shape type=\"instance\"><ref id=\"g\"/>\n<bsdf type=\"diffuse\"/></shape>"),
