@@ -143,6 +143,9 @@ pub struct Props {
     entries: Vec<Entry>,
     queried: Vec<String>,
     warnings: Vec<String>,
+    /// The files [`Props::path`] resolved (meshes, bitmaps …): the loader lists them among the
+    /// scene's inputs.
+    files: Vec<PathBuf>,
 }
 
 impl Props {
@@ -156,6 +159,7 @@ impl Props {
             entries: Vec::new(),
             queried: Vec::new(),
             warnings: Vec::new(),
+            files: Vec::new(),
         }
     }
 
@@ -213,6 +217,11 @@ impl Props {
 
     pub fn take_warnings(&mut self) -> Vec<String> {
         std::mem::take(&mut self.warnings)
+    }
+
+    /// The files [`Props::path`] resolved for the plugin, taken.
+    pub fn take_files(&mut self) -> Vec<PathBuf> {
+        std::mem::take(&mut self.files)
     }
 
     fn note(&mut self, name: &str) {
@@ -277,10 +286,7 @@ impl Props {
             _ => None,
         })?;
         match v {
-            Some(f) if !f.is_finite() => {
-                Err(self.error(name, format!("{f} is not a finite number")))
-            }
-            Some(f) => Ok(Some(f as f32)),
+            Some(f) => to_f32(f).map(Some).map_err(|m| self.error(name, m)),
             None => Ok(None),
         }
     }
@@ -345,12 +351,20 @@ impl Props {
 
     /// A colour: `<rgb>` or a `<float>` (grey).
     pub fn rgb_opt(&mut self, name: &str) -> Result<Option<Vec3>> {
-        self.get(name, "an rgb colour or a float", |v| match v {
-            Value::Rgb(c) => Some(*c),
-            Value::Float(f) => Some(Vec3::splat(*f as f32)),
-            Value::Int(i) => Some(Vec3::splat(*i as f32)),
+        let c = self.get(name, "an rgb colour or a float", |v| match v {
+            Value::Rgb(c) => Some(Ok(*c)),
+            Value::Float(f) => Some(to_f32(*f).map(Vec3::splat)),
+            Value::Int(i) => Some(Ok(Vec3::splat(*i as f32))),
             _ => None,
-        })
+        })?;
+        match c {
+            Some(Err(m)) => Err(self.error(name, m)),
+            Some(Ok(c)) if !c.is_finite() => {
+                Err(self.error(name, format!("{c} overflows float32 (not finite)")))
+            }
+            Some(Ok(c)) => Ok(Some(c)),
+            None => Ok(None),
+        }
     }
 
     pub fn rgb(&mut self, name: &str, default: Vec3) -> Result<Vec3> {
@@ -385,7 +399,11 @@ impl Props {
     /// A file name parameter resolved against the scene's directory.
     pub fn path(&mut self, name: &str) -> Result<PathBuf> {
         match self.string_opt(name)? {
-            Some(s) => Ok(self.base_dir.join(s)),
+            Some(s) => {
+                let p = self.base_dir.join(s);
+                self.files.push(p.clone());
+                Ok(p)
+            }
             None => Err(Error::at(
                 &self.pos,
                 format!("{} needs the parameter '{name}'", self.element()),
@@ -411,7 +429,11 @@ impl Props {
                 ..
             })) => Some(t.clone()),
             Some(Value::Rgb(c)) => Some(Arc::new(ConstantTexture(*c))),
-            Some(Value::Float(f)) => Some(Arc::new(ConstantTexture(Vec3::splat(*f as f32)))),
+            Some(Value::Float(f)) => {
+                let f = *f;
+                let v = to_f32(f).map_err(|m| self.error(name, m))?;
+                Some(Arc::new(ConstantTexture(Vec3::splat(v))))
+            }
             Some(Value::Int(i)) => Some(Arc::new(ConstantTexture(Vec3::splat(*i as f32)))),
             _ => None,
         };
@@ -467,10 +489,8 @@ impl Props {
                 ));
             }
         };
-        if !number.is_finite() {
-            return Err(self.error(name, format!("{number} is not a finite number")));
-        }
-        Ok(Some(Arc::new(ConstantTexture(Vec3::splat(number as f32)))))
+        let number = to_f32(number).map_err(|m| self.error(name, m))?;
+        Ok(Some(Arc::new(ConstantTexture(Vec3::splat(number)))))
     }
 
     /// Whether the parameter `name` was given as a texture object (nested or `<ref>`).
@@ -590,6 +610,117 @@ impl Props {
         }
         Ok(())
     }
+}
+
+/// The largest magnitude a float parameter can have: luz computes in single precision (f32).
+const F32_MAX: f64 = f32::MAX as f64;
+
+/// A number of the scene file as the f32 luz computes with: a finite f64 beyond ±3.4e38 would
+/// become ±∞ (a radius of 1e39 is finite in f64, infinite in f32), so it is refused.
+pub fn to_f32(v: f64) -> std::result::Result<f32, String> {
+    if !v.is_finite() {
+        return Err(format!("{v} is not a finite number"));
+    }
+    // Rounding to f32 maps values just above f32::MAX (below the halfway point to 2^128) to
+    // f32::MAX; what rounds to infinity is refused.
+    let f = v as f32;
+    if !f.is_finite() {
+        return Err(format!(
+            "{v} overflows float32 (luz computes in single precision; the largest magnitude is {F32_MAX:e})"
+        ));
+    }
+    Ok(f)
+}
+
+/// Input files: the most bytes luz reads into memory from one XML file (scene or include).
+pub const MAX_XML_BYTES: u64 = 256 << 20;
+/// The most bytes of one mesh file (OBJ, PLY): meshes index vertices with u32 anyway.
+pub const MAX_MESH_BYTES: u64 = 4 << 30;
+/// The most bytes of one image file (EXR, PNG, JPEG) and of one `.spd` spectrum file.
+pub const MAX_IMAGE_BYTES: u64 = 4 << 30;
+pub const MAX_SPD_BYTES: u64 = 16 << 20;
+
+/// `size` bytes for messages ("12.5 MiB").
+pub fn show_bytes(size: u64) -> String {
+    if size < 1 << 10 {
+        format!("{size} bytes")
+    } else if size < 1 << 20 {
+        format!("{:.1} KiB", size as f64 / 1024.0)
+    } else if size < 1 << 30 {
+        format!("{:.1} MiB", size as f64 / (1u64 << 20) as f64)
+    } else {
+        format!("{:.1} GiB", size as f64 / (1u64 << 30) as f64)
+    }
+}
+
+/// Checks, before opening it, that `path` is a regular file of at most `max` bytes: a
+/// directory, a FIFO (opening would block), a device (`/dev/zero` never ends) or a socket is
+/// refused with what it is. `what` names the file in messages ("mesh file"). Returns its size.
+pub fn check_input_file(path: &Path, what: &str, max: u64) -> std::result::Result<u64, String> {
+    let shown = path.display();
+    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read {what} '{shown}': {e}"))?;
+    let ft = meta.file_type();
+    if ft.is_dir() {
+        return Err(format!("{what} '{shown}' is a directory, not a file"));
+    }
+    if !ft.is_file() {
+        return Err(format!(
+            "{what} '{shown}' is not a regular file ({}); luz reads only regular files",
+            file_kind(&ft)
+        ));
+    }
+    if meta.len() > max {
+        return Err(format!(
+            "{what} '{shown}' is {} ({} bytes); luz reads {what}s of at most {}",
+            show_bytes(meta.len()),
+            meta.len(),
+            show_bytes(max)
+        ));
+    }
+    Ok(meta.len())
+}
+
+/// What a file that is neither a regular file nor a directory is, for messages.
+fn file_kind(ft: &std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if ft.is_fifo() {
+            return "a FIFO";
+        }
+        if ft.is_char_device() {
+            return "a character device";
+        }
+        if ft.is_block_device() {
+            return "a block device";
+        }
+        if ft.is_socket() {
+            return "a socket";
+        }
+    }
+    let _ = ft;
+    "not a file"
+}
+
+/// Reads a file checked by [`check_input_file`]; reads at most `max` bytes even if the file
+/// grows after the check.
+pub fn read_input_file(path: &Path, what: &str, max: u64) -> std::result::Result<Vec<u8>, String> {
+    use std::io::Read;
+    let size = check_input_file(path, what, max)?;
+    let shown = path.display();
+    let file =
+        std::fs::File::open(path).map_err(|e| format!("cannot open {what} '{shown}': {e}"))?;
+    let mut bytes = Vec::with_capacity(size as usize);
+    file.take(max + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read {what} '{shown}': {e}"))?;
+    if bytes.len() as u64 > max {
+        return Err(format!(
+            "{what} '{shown}' grew beyond {} while it was read",
+            show_bytes(max)
+        ));
+    }
+    Ok(bytes)
 }
 
 #[cfg(test)]

@@ -110,6 +110,7 @@ impl Loader<'_, '_> {
             sensor,
             integrator,
             warnings: std::mem::take(&mut self.st.warnings),
+            input_files: std::mem::take(&mut self.st.input_files),
         })
     }
 

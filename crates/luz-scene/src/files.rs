@@ -3,9 +3,10 @@
 
 use crate::Loader;
 use crate::assembly::Target;
+use crate::limits::{MAX_INCLUDE_DEPTH, MAX_INCLUDES, read_xml, shorten};
 use crate::objects::{OBJECT_TAGS, PROPERTY_TAGS, share};
 use crate::xml::{self, Doc, Node};
-use luz_core::props::{Error, Result, SrcPos};
+use luz_core::props::{Error, MAX_XML_BYTES, Result, SrcPos, check_input_file};
 use std::path::{Path, PathBuf};
 
 impl Loader<'_, '_> {
@@ -51,15 +52,38 @@ impl Loader<'_, '_> {
         let name = self.attr(n, "name")?;
         let mut search = vec![self.file_dir.clone()];
         search.extend(self.st.resolver.iter().cloned());
-        let Some(path) = resolve(&file, &search).filter(|p| p.is_file()) else {
+        let Some(path) = resolve(&file, &search) else {
             return Err(self.err(
                 n,
                 format!(
-                    "<include filename=\"{file}\">: file not found (looked in {})",
+                    "<include filename=\"{}\">: file not found (looked in {})",
+                    shorten(&file),
                     list_dirs(&search)
                 ),
             ));
         };
+        let shown = shorten(&file);
+        check_input_file(&path, "included file", MAX_XML_BYTES)
+            .map_err(|m| self.err(n, format!("<include filename=\"{shown}\">: {m}")))?;
+        if self.st.includes.len() > MAX_INCLUDE_DEPTH {
+            return Err(self.err(
+                n,
+                format!(
+                    "<include filename=\"{shown}\">: includes nested {} deep; luz follows at most {MAX_INCLUDE_DEPTH} levels of <include>",
+                    self.st.includes.len()
+                ),
+            ));
+        }
+        self.st.include_count += 1;
+        if self.st.include_count > MAX_INCLUDES {
+            return Err(self.err(
+                n,
+                format!(
+                    "<include filename=\"{shown}\">: this is the {}th <include> of the load; luz reads at most {MAX_INCLUDES} included files per scene (repeats counted)",
+                    self.st.include_count
+                ),
+            ));
+        }
         let canon = path.canonicalize().unwrap_or_else(|_| path.clone());
         if let Some(k) = self.st.includes.iter().position(|p| *p == canon) {
             let chain: Vec<String> = self.st.includes[k..]
@@ -75,13 +99,15 @@ impl Loader<'_, '_> {
                 ),
             ));
         }
-        let text = std::fs::read_to_string(&path).map_err(|e| {
-            self.err(
-                n,
-                format!("<include>: cannot read '{}': {e}", path.display()),
-            )
-        })?;
         let at = self.pos(n);
+        let text = read_xml(&path, "included file").map_err(|e| {
+            if e.pos.is_some() {
+                included_from(e, &at)
+            } else {
+                self.err(n, format!("<include filename=\"{shown}\">: {}", e.msg))
+            }
+        })?;
+        self.st.read_file(&canon);
         let doc =
             Doc::parse(&text, &path.display().to_string()).map_err(|e| included_from(e, &at))?;
         let saved = self.st.resolver.clone();
@@ -171,6 +197,9 @@ impl Loader<'_, '_> {
                 n,
                 format!("<alias as=\"{to}\">: id '{to}' is already used at {prev}"),
             ));
+        }
+        if let Some(e) = self.st.extent.get(&id).copied() {
+            self.st.extent.insert(to.clone(), e);
         }
         if let Some((p, tag, plugin, v)) = self.st.named.get(&id) {
             let entry = (p.clone(), tag.clone(), plugin.clone(), share(v));

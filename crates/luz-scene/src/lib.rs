@@ -22,6 +22,7 @@
 
 mod assembly;
 mod files;
+mod limits;
 mod objects;
 pub mod spectrum;
 mod transform;
@@ -47,6 +48,10 @@ pub struct LoadedScene {
     pub integrator: Box<dyn Integrator>,
     /// Non-fatal findings (e.g. a reflectance above 1), with their positions.
     pub warnings: Vec<String>,
+    /// Every file the load read, canonicalized, without repeats, in the order first read: the
+    /// scene file, includes, meshes, bitmaps, spectra, environment maps (so that an output is
+    /// never written over an input).
+    pub input_files: Vec<PathBuf>,
 }
 
 impl LoadedScene {
@@ -104,13 +109,13 @@ impl LoadedScene {
 
 /// Loads a scene file; `defines` override its `<default>`s (the `-D name=value` of the CLI).
 pub fn load_file(path: &Path, defines: &[(String, String)]) -> Result<LoadedScene> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Error::new(format!("cannot read scene file '{}': {e}", path.display())))?;
+    let text = limits::read_xml(path, "scene file")?;
     let base = parent_dir(path);
     let doc = Doc::parse(&text, &path.display().to_string())?;
     let mut st = State::new(&base, defines);
-    st.includes
-        .push(path.canonicalize().unwrap_or_else(|_| path.to_path_buf()));
+    let canon = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+    st.input_files.push(canon.clone());
+    st.includes.push(canon);
     Loader::new(&doc, &base, &mut st).load()
 }
 
@@ -141,8 +146,7 @@ pub fn load_bsdf_file(
     id: &str,
     defines: &[(String, String)],
 ) -> Result<Arc<dyn luz_core::bsdf::Bsdf>> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Error::new(format!("cannot read scene file '{}': {e}", path.display())))?;
+    let text = limits::read_xml(path, "scene file")?;
     let doc = Doc::parse(&text, &path.display().to_string())?;
     let Some(n) = doc.descendants_with_id(id).next() else {
         return Err(Error::at(
@@ -210,6 +214,33 @@ struct State<'d> {
     includes: Vec<PathBuf>,
     /// `<shape type="shapegroup">`s by id.
     groups: HashMap<String, Group>,
+    /// How many `<include>`s this load has read (repeats counted; [`limits::MAX_INCLUDES`]).
+    include_count: usize,
+    /// The bytes `$name` substitution has produced ([`limits::MAX_SUBSTITUTED_BYTES`]).
+    substituted: usize,
+    /// The files read so far, canonicalized ([`LoadedScene::input_files`]).
+    input_files: Vec<PathBuf>,
+    /// Depth and tree size of each named object ([`limits::MAX_OBJECT_DEPTH`]), for `<ref>`s.
+    extent: HashMap<String, Extent>,
+    /// The extents of the children of the objects being built (in any file), innermost last:
+    /// an object's own extent is its deepest child's depth plus one and its children's sizes
+    /// plus one.
+    building: Vec<Extent>,
+}
+
+/// How deep an object nests and how many objects its tree holds (each `<ref>` use counted).
+#[derive(Clone, Copy, Default)]
+struct Extent {
+    depth: usize,
+    size: u64,
+}
+
+impl Extent {
+    /// An object's extent with a child of extent `c`.
+    fn add_child(&mut self, c: Extent) {
+        self.depth = self.depth.max(c.depth);
+        self.size = self.size.saturating_add(c.size);
+    }
 }
 
 /// A shapegroup: its shapes and their BVH, built once and shared by every `instance` of it.
@@ -231,6 +262,19 @@ impl<'d> State<'d> {
             plugin_dirs: vec![main_dir.to_path_buf()],
             includes: Vec::new(),
             groups: HashMap::new(),
+            include_count: 0,
+            substituted: 0,
+            input_files: Vec::new(),
+            extent: HashMap::new(),
+            building: Vec::new(),
+        }
+    }
+
+    /// Records a file the load read (canonicalized, once).
+    fn read_file(&mut self, path: &Path) {
+        let p = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+        if !self.input_files.contains(&p) {
+            self.input_files.push(p);
         }
     }
 }

@@ -2,8 +2,9 @@
 //! plugin registry; `<ref>`s, ids and shapes (with their BSDF, emitter and media).
 
 use crate::assembly::Target;
+use crate::limits::{MAX_OBJECT_DEPTH, MAX_OBJECT_TREE};
 use crate::xml::{self, Node};
-use crate::{Loader, ShapeMedia};
+use crate::{Extent, Loader, ShapeMedia};
 use luz_core::medium::Medium;
 use luz_core::props::{Error, Object, ObjectValue, Props, Result, Value};
 use luz_core::scene::ShapeDesc;
@@ -96,6 +97,9 @@ impl Loader<'_, '_> {
 
     pub(crate) fn finish(&mut self, mut props: Props) -> Result<()> {
         self.st.warnings.extend(props.take_warnings());
+        for f in props.take_files() {
+            self.st.read_file(&f);
+        }
         props.finish()
     }
 
@@ -142,7 +146,20 @@ impl Loader<'_, '_> {
     /// Builds a nested or top-level object element other than shapes, sensors and integrators.
     pub(crate) fn object(&mut self, n: Node) -> Result<Object> {
         let tag = n.tag_name().name().to_string();
-        let mut props = self.props(n)?;
+        if self.st.building.len() >= MAX_OBJECT_DEPTH {
+            return Err(self.err(
+                n,
+                format!(
+                    "<{tag}> is nested in {} objects; luz supports objects nested at most {MAX_OBJECT_DEPTH} deep",
+                    self.st.building.len()
+                ),
+            ));
+        }
+        self.st.building.push(Extent::default());
+        let built = self.props(n);
+        let children = self.st.building.pop().unwrap_or_default();
+        let mut props = built?;
+        let extent = self.check_extent(n, children)?;
         let value = match tag.as_str() {
             "bsdf" => ObjectValue::Bsdf(luz_bsdfs::create(&mut props)?),
             "emitter" => ObjectValue::Emitter(luz_emitters::create(&mut props)?),
@@ -158,6 +175,7 @@ impl Loader<'_, '_> {
         let id = props.id.clone();
         self.finish(props)?;
         if let Some(id) = id {
+            self.st.extent.insert(id.clone(), extent);
             let shareable = match &value {
                 ObjectValue::Bsdf(_) | ObjectValue::Texture(_) => Some(share(&value)),
                 ObjectValue::Other(o) if o.is::<Arc<dyn Medium>>() => Some(share(&value)),
@@ -175,6 +193,39 @@ impl Loader<'_, '_> {
             pos: self.pos(n),
             value,
         })
+    }
+
+    /// The extent of the object `n` whose children have the extent `children` (see
+    /// [`Extent`]); added to the object being built around it. Too deep (through `<ref>`s) or
+    /// too large a tree is an error at `n`.
+    fn check_extent(&mut self, n: Node, children: Extent) -> Result<Extent> {
+        let extent = Extent {
+            depth: children.depth + 1,
+            size: children.size.saturating_add(1),
+        };
+        let tag = n.tag_name().name();
+        if extent.depth > MAX_OBJECT_DEPTH {
+            return Err(self.err(
+                n,
+                format!(
+                    "<{tag}> nests objects {} deep through <ref>s; luz supports objects nested at most {MAX_OBJECT_DEPTH} deep",
+                    extent.depth
+                ),
+            ));
+        }
+        if extent.size > MAX_OBJECT_TREE {
+            return Err(self.err(
+                n,
+                format!(
+                    "<{tag}> holds {} objects counting every <ref> use (each is evaluated on its own); luz supports at most {MAX_OBJECT_TREE} objects in one object",
+                    extent.size
+                ),
+            ));
+        }
+        if let Some(parent) = self.st.building.last_mut() {
+            parent.add_child(extent);
+        }
+        Ok(extent)
     }
 
     /// The property bag of an object element: its properties and built children.
@@ -240,6 +291,10 @@ impl Loader<'_, '_> {
                 pos: self.pos(c),
                 value: share(v),
             };
+            let extent = self.st.extent.get(&id).copied().unwrap_or_default();
+            if let Some(parent) = self.st.building.last_mut() {
+                parent.add_child(extent);
+            }
             props.insert_object(name.as_deref(), obj)?;
         } else if OBJECT_TAGS.contains(&ctag) {
             let name = self.attr(c, "name")?;

@@ -3,9 +3,10 @@
 
 use crate::Loader;
 use crate::files::{list_dirs, resolve};
+use crate::limits::{MAX_SUBSTITUTED_BYTES, MAX_VALUE_BYTES, shorten};
 use crate::spectrum::{SpectrumKind, pairs_to_rgb, uniform_to_rgb};
 use crate::xml::Node;
-use luz_core::props::{Result, Value};
+use luz_core::props::{MAX_SPD_BYTES, Result, Value, read_input_file, show_bytes, to_f32};
 use std::path::Path;
 
 impl Loader<'_, '_> {
@@ -43,7 +44,7 @@ impl Loader<'_, '_> {
             if name.is_empty() {
                 return Err(self.err(
                     n,
-                    format!("'$' not followed by a parameter name in '{raw}'"),
+                    format!("'$' not followed by a parameter name in '{}'", shorten(raw)),
                 ));
             }
             let value = if let Some(k) = self.st.defines.iter().rposition(|(k, _)| k == name) {
@@ -62,9 +63,38 @@ impl Loader<'_, '_> {
             };
             out.push_str(&value);
             rest = &after[len..];
+            self.check_expansion(n, raw, out.len() + rest.len())?;
         }
         out.push_str(rest);
+        self.st.substituted += out.len();
+        if self.st.substituted > MAX_SUBSTITUTED_BYTES {
+            return Err(self.err(
+                n,
+                format!(
+                    "'$' substitution has produced {} in this load; luz allows at most {} in all",
+                    show_bytes(self.st.substituted as u64),
+                    show_bytes(MAX_SUBSTITUTED_BYTES as u64)
+                ),
+            ));
+        }
         Ok(out)
+    }
+
+    /// Refuses a value whose substitution grows beyond [`MAX_VALUE_BYTES`] (checked as it
+    /// grows, before the bytes are allocated).
+    fn check_expansion(&self, n: Node, raw: &str, len: usize) -> Result<()> {
+        if len > MAX_VALUE_BYTES {
+            return Err(self.err(
+                n,
+                format!(
+                    "'{}' expands to more than {} by '$' substitution; luz allows values of at most {}",
+                    shorten(raw),
+                    show_bytes(len as u64),
+                    show_bytes(MAX_VALUE_BYTES as u64)
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// Rejects attributes other than `allowed`.
@@ -92,7 +122,12 @@ impl Loader<'_, '_> {
                 t.parse::<f64>()
                     .ok()
                     .filter(|v| v.is_finite())
-                    .ok_or_else(|| self.err(n, format!("{what}: '{t}' is not a finite number")))
+                    .ok_or_else(|| {
+                        self.err(
+                            n,
+                            format!("{what}: '{}' is not a finite number", shorten(t)),
+                        )
+                    })
             })
             .collect()
     }
@@ -130,13 +165,21 @@ impl Loader<'_, '_> {
         Ok(out)
     }
 
+    /// `v` as the f32s luz computes with: a value that overflows float32 is an error.
+    fn floats32(&self, n: Node, what: &str, v: &[f64]) -> Result<Vec<f32>> {
+        v.iter()
+            .map(|&x| to_f32(x).map_err(|m| self.err(n, format!("{what}: {m}"))))
+            .collect()
+    }
+
     /// A property element of an element with tag `parent`.
     pub(crate) fn property(&mut self, n: Node, parent: &str) -> Result<Value> {
         let tag = n.tag_name().name();
         let what = |s: &str| {
             format!(
-                "<{tag} name=\"{}\" value=\"{s}\">",
-                n.attribute("name").unwrap_or("")
+                "<{tag} name=\"{}\" value=\"{}\">",
+                shorten(n.attribute("name").unwrap_or("")),
+                shorten(s)
             )
         };
         match tag {
@@ -147,10 +190,12 @@ impl Loader<'_, '_> {
             "integer" => {
                 self.check_attrs(n, &["name", "value"])?;
                 let s = self.required(n, "value")?;
-                s.trim()
-                    .parse::<i64>()
-                    .map(Value::Int)
-                    .map_err(|_| self.err(n, format!("{}: '{s}' is not an integer", what(&s))))
+                s.trim().parse::<i64>().map(Value::Int).map_err(|_| {
+                    self.err(
+                        n,
+                        format!("{}: '{}' is not an integer", what(&s), shorten(&s)),
+                    )
+                })
             }
             "boolean" => {
                 self.check_attrs(n, &["name", "value"])?;
@@ -169,13 +214,10 @@ impl Loader<'_, '_> {
                 self.check_attrs(n, &["name", "value"])?;
                 let s = self.required(n, "value")?;
                 let v = self.numbers(n, &s, &what(&s))?;
+                let v = self.floats32(n, &what(&s), &v)?;
                 match v.len() {
-                    1 => Ok(Value::Rgb(glam::Vec3::splat(v[0] as f32))),
-                    3 => Ok(Value::Rgb(glam::Vec3::new(
-                        v[0] as f32,
-                        v[1] as f32,
-                        v[2] as f32,
-                    ))),
+                    1 => Ok(Value::Rgb(glam::Vec3::splat(v[0]))),
+                    3 => Ok(Value::Rgb(glam::Vec3::new(v[0], v[1], v[2]))),
                     k => Err(self.err(
                         n,
                         format!("{}: expected 1 or 3 numbers, found {k}", what(&s)),
@@ -185,8 +227,15 @@ impl Loader<'_, '_> {
             "spectrum" => self.spectrum(n, parent),
             "point" | "vector" => {
                 self.check_attrs(n, &["name", "value", "x", "y", "z"])?;
-                let [x, y, z] = self.xyz(n, 0.0, false)?;
-                let v = glam::Vec3::new(x as f32, y as f32, z as f32);
+                let xyz = self.xyz(n, 0.0, false)?;
+                let what = format!(
+                    "<{tag} name=\"{}\">",
+                    shorten(n.attribute("name").unwrap_or(""))
+                );
+                let [x, y, z] = self.floats32(n, &what, &xyz)?[..] else {
+                    unreachable!("xyz gives three numbers")
+                };
+                let v = glam::Vec3::new(x, y, z);
                 Ok(if tag == "point" {
                     Value::Point(v)
                 } else {
@@ -216,7 +265,14 @@ impl Loader<'_, '_> {
                     .collect();
                 if tokens.len() == 1 && !tokens[0].contains(':') {
                     let x = self.numbers(n, tokens[0], &what)?[0];
-                    return Ok(Value::Rgb(uniform_to_rgb(x, kind)));
+                    let rgb = uniform_to_rgb(x, kind);
+                    if !rgb.is_finite() {
+                        let m = to_f32(x)
+                            .err()
+                            .unwrap_or_else(|| "overflows float32".into());
+                        return Err(self.err(n, format!("{what}: {m}")));
+                    }
+                    return Ok(Value::Rgb(rgb));
                 }
                 let mut pairs = Vec::with_capacity(tokens.len());
                 for t in tokens {
@@ -242,7 +298,7 @@ impl Loader<'_, '_> {
             }
             (None, Some(f)) => {
                 let what = describe(n, "filename", &f);
-                let Some(path) = resolve(&f, &self.st.resolver).filter(|p| p.is_file()) else {
+                let Some(path) = resolve(&f, &self.st.resolver) else {
                     return Err(self.err(
                         n,
                         format!(
@@ -262,6 +318,16 @@ impl Loader<'_, '_> {
             }
         };
         let (rgb, unclipped) = pairs_to_rgb(&wavelengths, &values, kind);
+        if !rgb.is_finite() {
+            return Err(self.err(
+                n,
+                format!(
+                    "<spectrum name=\"{}\">: its colour {rgb} overflows float32 (luz computes in single precision; the largest magnitude is {:e})",
+                    shorten(&name),
+                    f32::MAX
+                ),
+            ));
+        }
         if let Some(u) = unclipped {
             self.st.warnings.push(format!(
                 "{}: <spectrum name=\"{name}\">: the colour {u} is outside {}; clipped to {rgb} (as Mitsuba does)",
@@ -298,7 +364,7 @@ impl Loader<'_, '_> {
     }
 
     /// A `.spd` file: a "wavelength value" pair per line, `#` starts a comment.
-    pub(crate) fn spd_file(&self, n: Node, what: &str, path: &Path) -> Result<Vec<(f64, f64)>> {
+    pub(crate) fn spd_file(&mut self, n: Node, what: &str, path: &Path) -> Result<Vec<(f64, f64)>> {
         let is_spd = path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("spd"));
@@ -308,8 +374,10 @@ impl Loader<'_, '_> {
                 format!("{what}: spectrum files must be '.spd' text files"),
             ));
         }
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| self.err(n, format!("{what}: cannot read '{}': {e}", path.display())))?;
+        let bytes = read_input_file(path, "spectrum file", MAX_SPD_BYTES)
+            .map_err(|m| self.err(n, format!("{what}: {m}")))?;
+        self.st.read_file(path);
+        let text = String::from_utf8_lossy(&bytes);
         let mut pairs = Vec::new();
         for (i, line) in text.lines().enumerate() {
             let line = line.split('#').next().unwrap_or("");
@@ -343,8 +411,9 @@ impl Loader<'_, '_> {
 /// `<float name="radius" value="…">` or `<translate x="…">`: an attribute for messages.
 pub(crate) fn describe(n: Node, attr: &str, value: &str) -> String {
     let tag = n.tag_name().name();
+    let value = shorten(value);
     match n.attribute("name") {
-        Some(name) => format!("<{tag} name=\"{name}\" {attr}=\"{value}\">"),
+        Some(name) => format!("<{tag} name=\"{}\" {attr}=\"{value}\">", shorten(name)),
         None => format!("<{tag} {attr}=\"{value}\">"),
     }
 }

@@ -1,5 +1,6 @@
 //! Thin layer over roxmltree: positions, element iteration, id lookups.
 
+use crate::limits::MAX_XML_DEPTH;
 use luz_core::props::{Error, Result, SrcPos};
 use std::sync::Arc;
 
@@ -24,7 +25,37 @@ impl<'i> Doc<'i> {
                 format!("malformed XML: {e}"),
             )
         })?;
-        Ok(Doc { doc, file })
+        let doc = Doc { doc, file };
+        doc.check_depth()?;
+        Ok(doc)
+    }
+
+    /// Refuses elements nested deeper than [`MAX_XML_DEPTH`] (the loader recurses per level),
+    /// at the first such element; walks the tree without recursion.
+    fn check_depth(&self) -> Result<()> {
+        // Nodes come in document order, each after its parent: one pass, no recursion.
+        let mut depths: Vec<usize> = Vec::new();
+        for n in self.doc.root().descendants() {
+            let i = n.id().get() as usize;
+            let parent = n.parent().map_or(0, |p| {
+                depths.get(p.id().get() as usize).copied().unwrap_or(0)
+            });
+            let depth = parent + usize::from(n.is_element());
+            if depths.len() <= i {
+                depths.resize(i + 1, 0);
+            }
+            depths[i] = depth;
+            if depth > MAX_XML_DEPTH {
+                return Err(Error::at(
+                    &self.pos(n),
+                    format!(
+                        "<{}> is nested {depth} elements deep; luz reads at most {MAX_XML_DEPTH} levels of nested elements",
+                        n.tag_name().name()
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     pub fn root(&self) -> Node<'_, 'i> {
