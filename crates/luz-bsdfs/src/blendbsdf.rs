@@ -46,6 +46,9 @@ use std::sync::Arc;
 pub struct BlendBsdf {
     weight: Arc<dyn Texture>,
     bsdfs: [Arc<dyn Bsdf>; 2],
+    /// The union of both models' flags, computed once: asking both on every call would visit
+    /// a chain of n blends of one shared `Arc` 2^n times.
+    flags: BsdfFlags,
 }
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
@@ -71,10 +74,7 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
     }
     let second = children.pop().expect("two").2;
     let first = children.pop().expect("two").2;
-    Ok(Arc::new(BlendBsdf {
-        weight,
-        bsdfs: [first, second],
-    }))
+    Ok(Arc::new(BlendBsdf::new(weight, first, second)))
 }
 
 /// Largest f32 below 1, so that a rescaled `u1` stays in [0, 1).
@@ -82,9 +82,11 @@ const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
 
 impl BlendBsdf {
     pub fn new(weight: Arc<dyn Texture>, first: Arc<dyn Bsdf>, second: Arc<dyn Bsdf>) -> Self {
+        let flags = first.flags() | second.flags();
         BlendBsdf {
             weight,
             bsdfs: [first, second],
+            flags,
         }
     }
 
@@ -97,7 +99,7 @@ impl BlendBsdf {
 
 impl Bsdf for BlendBsdf {
     fn flags(&self) -> BsdfFlags {
-        self.bsdfs[0].flags() | self.bsdfs[1].flags()
+        self.flags
     }
 
     fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {

@@ -44,6 +44,9 @@ use std::sync::Arc;
 pub struct Mask {
     opacity: Arc<dyn Texture>,
     nested: Arc<dyn Bsdf>,
+    /// The nested model's flags and `NULL`, computed once (a chain of wrappers then answers
+    /// `flags()` in O(1), not by walking the chain on every call).
+    flags: BsdfFlags,
 }
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
@@ -62,7 +65,7 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
         ));
     }
     let nested = children.pop().expect("one").2;
-    Ok(Arc::new(Mask { opacity, nested }))
+    Ok(Arc::new(Mask::new(opacity, nested)))
 }
 
 /// Largest f32 below 1, so that a rescaled `u1` stays in [0, 1).
@@ -70,7 +73,12 @@ const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
 
 impl Mask {
     pub fn new(opacity: Arc<dyn Texture>, nested: Arc<dyn Bsdf>) -> Self {
-        Mask { opacity, nested }
+        let flags = nested.flags() | BsdfFlags::NULL;
+        Mask {
+            opacity,
+            nested,
+            flags,
+        }
     }
 
     /// α at the shading point, clamped to [0, 1] (a NaN texel counts as 0).
@@ -82,7 +90,7 @@ impl Mask {
 
 impl Bsdf for Mask {
     fn flags(&self) -> BsdfFlags {
-        self.nested.flags() | BsdfFlags::NULL
+        self.flags
     }
 
     fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {

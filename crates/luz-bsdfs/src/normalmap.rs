@@ -62,6 +62,8 @@ use std::sync::Arc;
 pub struct NormalMap {
     normals: Arc<dyn Texture>,
     nested: Arc<dyn Bsdf>,
+    /// The nested model's flags, computed once (O(1) `flags()` through chains of wrappers).
+    flags: BsdfFlags,
     flip_invalid_normals: bool,
     use_shadowing_function: bool,
 }
@@ -90,12 +92,12 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
         ));
     }
     let nested = children.pop().expect("one").2;
-    Ok(Arc::new(NormalMap {
+    Ok(Arc::new(NormalMap::new(
         normals,
         nested,
         flip_invalid_normals,
         use_shadowing_function,
-    }))
+    )))
 }
 
 /// tan²θ of a unit vector (∞ on the horizon).
@@ -115,9 +117,11 @@ impl NormalMap {
         flip_invalid_normals: bool,
         use_shadowing_function: bool,
     ) -> Self {
+        let flags = nested.flags();
         NormalMap {
             normals,
             nested,
+            flags,
             flip_invalid_normals,
             use_shadowing_function,
         }
@@ -163,7 +167,7 @@ impl NormalMap {
 
 impl Bsdf for NormalMap {
     fn flags(&self) -> BsdfFlags {
-        self.nested.flags()
+        self.flags
     }
 
     fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {

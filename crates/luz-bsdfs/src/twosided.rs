@@ -16,6 +16,9 @@ use std::sync::Arc;
 pub struct TwoSided {
     front: Arc<dyn Bsdf>,
     back: Arc<dyn Bsdf>,
+    /// Both sides' flags, computed once: asking the sides on every call would visit a chain of
+    /// n twosided wrappers sharing one `Arc` for both sides 2^n times.
+    flags: BsdfFlags,
 }
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
@@ -33,12 +36,12 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
             return Err(Error::at(&props.pos, format!("{} needs one or two nested BSDFs, found {n}", props.element())));
         }
     };
-    for b in [&front, &back] {
-        if b.flags().intersects(BsdfFlags::TRANSMISSION) {
-            return Err(Error::at(&props.pos, "twosided cannot wrap a BSDF that transmits light"));
-        }
+    let (ff, bf) = (front.flags(), back.flags());
+    if ff.intersects(BsdfFlags::TRANSMISSION) || bf.intersects(BsdfFlags::TRANSMISSION) {
+        return Err(Error::at(&props.pos, "twosided cannot wrap a BSDF that transmits light"));
     }
-    Ok(Arc::new(TwoSided { front, back }))
+    let flags = ff | bf | BsdfFlags::TWO_SIDED;
+    Ok(Arc::new(TwoSided { front, back, flags }))
 }
 
 fn flip(v: Vec3) -> Vec3 {
@@ -47,7 +50,7 @@ fn flip(v: Vec3) -> Vec3 {
 
 impl Bsdf for TwoSided {
     fn flags(&self) -> BsdfFlags {
-        self.front.flags() | self.back.flags() | BsdfFlags::TWO_SIDED
+        self.flags
     }
 
     fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {

@@ -612,9 +612,6 @@ impl Props {
     }
 }
 
-/// The largest magnitude a float parameter can have: luz computes in single precision (f32).
-const F32_MAX: f64 = f32::MAX as f64;
-
 /// A number of the scene file as the f32 luz computes with: a finite f64 beyond ±3.4e38 would
 /// become ±∞ (a radius of 1e39 is finite in f64, infinite in f32), so it is refused.
 pub fn to_f32(v: f64) -> std::result::Result<f32, String> {
@@ -626,7 +623,8 @@ pub fn to_f32(v: f64) -> std::result::Result<f32, String> {
     let f = v as f32;
     if !f.is_finite() {
         return Err(format!(
-            "{v} overflows float32 (luz computes in single precision; the largest magnitude is {F32_MAX:e})"
+            "{v:e} overflows float32 (luz computes in single precision; the largest magnitude is {:e})",
+            f32::MAX
         ));
     }
     Ok(f)

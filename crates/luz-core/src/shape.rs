@@ -152,6 +152,13 @@ impl Mesh {
             face_n.push(cr.normalize_or_zero() * sign);
         }
         let area = acc as f32;
+        // Edges of f32 positions can still give an infinite (or ∞ − ∞ = NaN) cross product.
+        if !area.is_finite() {
+            return Err(
+                "the mesh's surface area overflows float32 (its vertices are too far apart for single precision)"
+                    .into(),
+            );
+        }
         if !(area > 0.0) {
             return Err("mesh has zero surface area".into());
         }

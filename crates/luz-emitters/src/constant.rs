@@ -20,8 +20,8 @@ pub struct Constant {
 
 pub fn create(props: &mut Props) -> Result<Box<dyn Emitter>> {
     let radiance = props.rgb("radiance", Vec3::ONE)?;
-    if radiance.min_element() < 0.0 {
-        return Err(props.error("radiance", "must be non-negative"));
+    if !(radiance.min_element() >= 0.0) || !radiance.is_finite() {
+        return Err(props.error("radiance", "must be finite and non-negative"));
     }
     Ok(Box::new(Constant { radiance, radius: 0.0 }))
 }

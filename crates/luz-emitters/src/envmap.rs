@@ -193,7 +193,24 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Emitter>> {
     if image.height < 2 {
         return Err(props.error("filename", "an environment map needs at least 2 rows"));
     }
-    Ok(Box::new(EnvMap::new(image, scale, to_world)))
+    // Radiance is texel × scale in f32: finite texels and a finite scale can still overflow.
+    let brightest = image.data.iter().fold(0.0f32, |m, c| m.max(c.max_element()));
+    if !(brightest * scale).is_finite() {
+        return Err(props.error(
+            "scale",
+            format!(
+                "{scale} × the brightest texel ({brightest:e}) overflows float32 (luz computes radiance in single precision)"
+            ),
+        ));
+    }
+    let env = EnvMap::new(image, scale, to_world);
+    if !((env.lum_integral * scale as f64) as f32).is_finite() {
+        return Err(props.error(
+            "scale",
+            "the map's total emitted power (its luminance integral × scale) overflows float32",
+        ));
+    }
+    Ok(Box::new(env))
 }
 
 impl Emitter for EnvMap {

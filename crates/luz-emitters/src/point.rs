@@ -26,8 +26,8 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Emitter>> {
             "<emitter type=\"point\"> needs the parameter 'intensity'",
         ));
     };
-    if intensity.min_element() < 0.0 {
-        return Err(props.error("intensity", "must be non-negative"));
+    if !(intensity.min_element() >= 0.0) || !intensity.is_finite() {
+        return Err(props.error("intensity", "must be finite and non-negative"));
     }
     let position = match (
         props.point_opt("position")?,

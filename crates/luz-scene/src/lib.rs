@@ -303,8 +303,10 @@ impl<'a, 'd> Loader<'a, 'd> {
         self.doc.pos(n)
     }
 
+    /// An error at `n`; a message grown huge by an echoed name is cut (values are shortened
+    /// where they are quoted, see [`limits::shorten`]).
     fn err(&self, n: Node, msg: impl Into<String>) -> Error {
-        Error::at(&self.pos(n), msg)
+        Error::at(&self.pos(n), limits::cap_message(msg.into()))
     }
 }
 

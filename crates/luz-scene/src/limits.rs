@@ -47,6 +47,22 @@ pub(crate) fn shorten(s: &str) -> String {
     }
 }
 
+/// The longest message the loader gives: a safety net for names (tags, attribute names) that
+/// a message quotes without [`shorten`].
+const MAX_MESSAGE_BYTES: usize = 4096;
+
+/// `msg`, cut to its first [`MAX_MESSAGE_BYTES`] if longer.
+pub(crate) fn cap_message(msg: String) -> String {
+    if msg.len() <= MAX_MESSAGE_BYTES {
+        return msg;
+    }
+    let mut end = MAX_MESSAGE_BYTES;
+    while !msg.is_char_boundary(end) {
+        end -= 1;
+    }
+    format!("{}… (message of {} bytes cut)", &msg[..end], msg.len())
+}
+
 /// Reads an XML file (scene or include): a regular file of at most [`MAX_XML_BYTES`], in UTF-8
 /// (else an error at the line:col of the first invalid byte). `what` names it in messages.
 pub(crate) fn read_xml(path: &Path, what: &str) -> Result<String> {

@@ -322,7 +322,7 @@ impl Loader<'_, '_> {
             return Err(self.err(
                 n,
                 format!(
-                    "<spectrum name=\"{}\">: its colour {rgb} overflows float32 (luz computes in single precision; the largest magnitude is {:e})",
+                    "<spectrum name=\"{}\">: its colour {rgb} is not finite: it overflows float32 (luz computes in single precision; the largest magnitude is {:e})",
                     shorten(&name),
                     f32::MAX
                 ),

@@ -1,6 +1,6 @@
 //! Thin layer over roxmltree: positions, element iteration, id lookups.
 
-use crate::limits::MAX_XML_DEPTH;
+use crate::limits::{self, MAX_XML_DEPTH};
 use luz_core::props::{Error, Result, SrcPos};
 use std::sync::Arc;
 
@@ -16,13 +16,32 @@ impl<'i> Doc<'i> {
         let file: Arc<str> = file.into();
         let doc = roxmltree::Document::parse(text).map_err(|e| {
             let p = e.pos();
+            let (line, col, msg) = match e {
+                // roxmltree places these at 1:1; the problem is where the text ends.
+                roxmltree::Error::UnexpectedEndOfStream | roxmltree::Error::UnclosedRootNode => {
+                    let (line, col) = end_pos(text);
+                    let root = first_tag(text).map_or(String::new(), |t| format!(" <{t}>"));
+                    (
+                        line,
+                        col,
+                        format!(
+                            "malformed XML: the file ends before the root element{root} is closed (is it truncated?)"
+                        ),
+                    )
+                }
+                roxmltree::Error::NoRootNode => {
+                    let (line, col) = end_pos(text);
+                    (line, col, "malformed XML: the file has no root element".into())
+                }
+                e => (p.row, p.col, format!("malformed XML: {e}")),
+            };
             Error::at(
                 &SrcPos {
                     file: file.clone(),
-                    line: p.row,
-                    col: p.col,
+                    line,
+                    col,
                 },
-                format!("malformed XML: {e}"),
+                limits::cap_message(msg),
             )
         })?;
         let doc = Doc { doc, file };
@@ -88,4 +107,27 @@ impl<'i> Doc<'i> {
 /// Child elements (comments and text skipped).
 pub fn elements<'a, 'i>(n: Node<'a, 'i>) -> impl Iterator<Item = Node<'a, 'i>> {
     n.children().filter(|c| c.is_element())
+}
+
+/// The line and column just after the last character of `text`.
+fn end_pos(text: &str) -> (u32, u32) {
+    let line = 1 + text.matches('\n').count();
+    let last = text.rfind('\n').map_or(text, |i| &text[i + 1..]);
+    (line as u32, 1 + last.chars().count() as u32)
+}
+
+/// The name of the first element of `text` (skipping `<?…?>`, `<!…>`), for messages.
+fn first_tag(text: &str) -> Option<String> {
+    let mut rest = text;
+    while let Some(i) = rest.find('<') {
+        rest = &rest[i + 1..];
+        if rest.starts_with('?') || rest.starts_with('!') {
+            continue;
+        }
+        let end = rest
+            .find(|c: char| c.is_whitespace() || c == '>' || c == '/')
+            .unwrap_or(rest.len());
+        return (end > 0).then(|| limits::shorten(&rest[..end]));
+    }
+    None
 }

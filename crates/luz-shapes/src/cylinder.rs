@@ -68,6 +68,9 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
             "a cylinder's to_world may rotate, translate and scale, but not shear it or make its cross-section elliptic",
         ));
     }
+    if !(2.0 * PI * lx * lz).is_finite() {
+        return Err(props.error("radius", "the cylinder's area 2πrl overflows float32"));
+    }
     Ok(Arc::new(Cylinder::from_frame(
         to_world.point(p0),
         Frame {

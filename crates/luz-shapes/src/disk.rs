@@ -29,6 +29,9 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
     let flip = props.bool("flip_normals", false)?;
     let (du, dv) = (to_world.vector(Vec3::X), to_world.vector(Vec3::Y));
     let area = PI * du.cross(dv).length();
+    if !area.is_finite() && du.is_finite() && dv.is_finite() {
+        return Err(props.error("to_world", "the disk's area overflows float32"));
+    }
     if !(area > 0.0) || to_world.determinant() == 0.0 {
         return Err(props.error("to_world", "the transform collapses the disk"));
     }

@@ -46,7 +46,15 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
     // A mirroring transform turns the sphere inside out only in orientation, not in shape.
     let mirrored = ax.cross(ay).dot(az) < 0.0;
     let frame = Frame { s: ax / sx, t: ay / sy, n: if mirrored { -az / sz } else { az / sz } };
-    Ok(Arc::new(Sphere { center: m.point(center), radius: radius * sx, frame, flip }))
+    let (center, radius) = (m.point(center), radius * sx);
+    // Sampling divides by the area 4πr²: it must stay a finite f32.
+    if !(4.0 * PI * radius * radius).is_finite() || !center.is_finite() {
+        return Err(props.error(
+            "radius",
+            format!("the sphere's area 4πr² (r = {radius:e} in world space) overflows float32"),
+        ));
+    }
+    Ok(Arc::new(Sphere { center, radius, frame, flip }))
 }
 
 impl Sphere {

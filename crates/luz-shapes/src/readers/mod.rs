@@ -61,8 +61,11 @@ fn non_finite<T: std::fmt::Display>(
     Some(format!("vertex {i} has a non-finite {what} {}", values[i]))
 }
 
-/// Opens a mesh file for reading, with the error message both readers share.
+/// Opens a mesh file for reading, with the error message both readers share. A directory, a
+/// FIFO or a device (`/dev/zero`) is refused before it is opened, and so is a file above
+/// [`MAX_MESH_BYTES`](luz_core::props::MAX_MESH_BYTES).
 pub(crate) fn open(path: &std::path::Path) -> Result<std::fs::File, String> {
+    luz_core::props::check_input_file(path, "mesh file", luz_core::props::MAX_MESH_BYTES)?;
     std::fs::File::open(path)
         .map_err(|e| format!("cannot open mesh file '{}': {e}", path.display()))
 }

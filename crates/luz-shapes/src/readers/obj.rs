@@ -26,6 +26,7 @@ pub fn read_obj(path: &Path, flip_tex_coords: bool) -> Result<MeshData, String> 
     let shown = path.display();
     let mut bytes = Vec::new();
     super::open(path)?
+        .take(luz_core::props::MAX_MESH_BYTES)
         .read_to_end(&mut bytes)
         .map_err(|e| format!("cannot read OBJ file '{shown}': {e}"))?;
     let text = String::from_utf8_lossy(&bytes);
