@@ -1507,7 +1507,7 @@ fn a_missing_mesh_file_is_an_error_at_the_filename() {
             "test.xml:4:1:",
             &[
                 "parameter 'filename'",
-                "cannot open mesh file",
+                "cannot read mesh file",
                 &format!("missing.{kind}"),
             ],
         );

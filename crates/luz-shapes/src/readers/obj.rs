@@ -422,7 +422,7 @@ mod tests {
     fn missing_file() {
         let path = std::env::temp_dir().join("luz-obj-test-no-such-file.obj");
         let err = read_obj(&path, true).unwrap_err();
-        assert!(err.starts_with("cannot open mesh file '"), "{err}");
+        assert!(err.starts_with("cannot read mesh file '"), "{err}");
         assert!(err.contains(&path.display().to_string()), "{err}");
     }
 

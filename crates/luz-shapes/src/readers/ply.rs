@@ -573,7 +573,7 @@ mod tests {
     fn missing_file() {
         let path = std::env::temp_dir().join("luz-ply-test-no-such-file.ply");
         let err = read_ply(&path, false).unwrap_err();
-        assert!(err.starts_with("cannot open mesh file '"), "{err}");
+        assert!(err.starts_with("cannot read mesh file '"), "{err}");
         assert!(err.contains(&path.display().to_string()), "{err}");
     }
 
