@@ -79,7 +79,7 @@ impl Loader<'_, '_> {
             return Err(self.err(
                 n,
                 format!(
-                    "<include filename=\"{shown}\">: this is the {}th <include> of the load; luz reads at most {MAX_INCLUDES} included files per scene (repeats counted)",
+                    "<include filename=\"{shown}\">: include number {} of this load; luz reads at most {MAX_INCLUDES} included files per scene (repeats counted)",
                     self.st.include_count
                 ),
             ));

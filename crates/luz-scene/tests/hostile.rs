@@ -162,7 +162,7 @@ fn an_include_tree_that_doubles_is_refused_after_1000_includes() {
     contains_all(
         &msg,
         &[
-            "this is the 1001th <include> of the load",
+            "include number 1001 of this load",
             "at most 1000 included files",
             "(in the file included at",
         ],
