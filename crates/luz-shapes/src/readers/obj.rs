@@ -26,6 +26,7 @@ pub fn read_obj(path: &Path, flip_tex_coords: bool) -> Result<MeshData, String> 
     let shown = path.display();
     let mut bytes = Vec::new();
     super::open(path)?
+        .take(luz_core::props::MAX_MESH_BYTES)
         .read_to_end(&mut bytes)
         .map_err(|e| format!("cannot read OBJ file '{shown}': {e}"))?;
     let text = String::from_utf8_lossy(&bytes);
@@ -421,7 +422,7 @@ mod tests {
     fn missing_file() {
         let path = std::env::temp_dir().join("luz-obj-test-no-such-file.obj");
         let err = read_obj(&path, true).unwrap_err();
-        assert!(err.starts_with("cannot open mesh file '"), "{err}");
+        assert!(err.starts_with("cannot read mesh file '"), "{err}");
         assert!(err.contains(&path.display().to_string()), "{err}");
     }
 
