@@ -111,6 +111,7 @@ impl Loader<'_, '_> {
             integrator,
             warnings: std::mem::take(&mut self.st.warnings),
             input_files: std::mem::take(&mut self.st.input_files),
+            world_shift: None,
         })
     }
 

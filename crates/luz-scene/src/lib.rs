@@ -24,6 +24,7 @@ mod assembly;
 mod files;
 mod limits;
 mod objects;
+mod recentre;
 pub mod spectrum;
 mod transform;
 mod values;
@@ -52,6 +53,11 @@ pub struct LoadedScene {
     /// scene file, includes, meshes, bitmaps, spectra, environment maps (so that an output is
     /// never written over an input).
     pub input_files: Vec<PathBuf>,
+    /// For a scene far from the origin: the translation c the loader removed (world point p is
+    /// at p − c in `scene` and `sensor`), so that its float32 geometry and ray offsets are those
+    /// of the same scene at the origin. The image does not change; only ray queries in world
+    /// coordinates need it.
+    pub world_shift: Option<glam::DVec3>,
 }
 
 impl LoadedScene {
@@ -112,11 +118,7 @@ pub fn load_file(path: &Path, defines: &[(String, String)]) -> Result<LoadedScen
     let text = limits::read_xml(path, "scene file")?;
     let base = parent_dir(path);
     let doc = Doc::parse(&text, &path.display().to_string())?;
-    let mut st = State::new(&base, defines);
-    let canon = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
-    st.input_files.push(canon.clone());
-    st.includes.push(canon);
-    Loader::new(&doc, &base, &mut st).load()
+    load_doc(&doc, &base, defines, Some(path))
 }
 
 /// Loads a scene from a string; `file` names it in messages, `base_dir` resolves file names.
@@ -127,8 +129,37 @@ pub fn load_str(
     defines: &[(String, String)],
 ) -> Result<LoadedScene> {
     let doc = Doc::parse(text, file)?;
-    let mut st = State::new(base_dir, defines);
-    Loader::new(&doc, base_dir, &mut st).load()
+    load_doc(&doc, base_dir, defines, None)
+}
+
+/// Loads `doc`, and loads it again moved to the origin if it lies far from it
+/// ([`recentre`]).
+fn load_doc(
+    doc: &Doc,
+    base: &Path,
+    defines: &[(String, String)],
+    path: Option<&Path>,
+) -> Result<LoadedScene> {
+    let once = |shift| {
+        let mut st = State::new(base, defines);
+        st.shift = shift;
+        if let Some(path) = path {
+            let canon = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+            st.input_files.push(canon.clone());
+            st.includes.push(canon);
+        }
+        Loader::new(doc, base, &mut st).load()
+    };
+    let first = once(None)?;
+    match recentre::shift_for(first.scene.bounds()) {
+        None => Ok(first),
+        Some(c) => {
+            drop(first);
+            let mut l = once(Some(c))?;
+            l.world_shift = Some(c);
+            Ok(l)
+        }
+    }
 }
 
 /// Builds one `<bsdf>` element given as text (nested BSDFs and `<ref>`s to ids inside it
@@ -226,6 +257,8 @@ struct State<'d> {
     /// an object's own extent is its deepest child's depth plus one and its children's sizes
     /// plus one.
     building: Vec<Extent>,
+    /// The translation removed from the scene (see [`recentre`]).
+    shift: Option<glam::DVec3>,
 }
 
 /// How deep an object nests and how many objects its tree holds (each `<ref>` use counted).
@@ -267,6 +300,7 @@ impl<'d> State<'d> {
             input_files: Vec::new(),
             extent: HashMap::new(),
             building: Vec::new(),
+            shift: None,
         }
     }
 

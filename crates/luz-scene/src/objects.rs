@@ -254,6 +254,7 @@ impl Loader<'_, '_> {
         for c in xml::elements(n) {
             self.prop_child(c, &mut props)?;
         }
+        self.complete_world(n, &mut props)?;
         Ok(props)
     }
 

@@ -12,7 +12,7 @@ impl Loader<'_, '_> {
     pub(crate) fn transform_property(&mut self, n: Node) -> Result<Value> {
         self.check_attrs(n, &["name"])?;
         let m = self.transform(n)?;
-        let m = m.as_mat4();
+        let m = self.world_transform(n, m).as_mat4();
         if !m.is_finite() || m.determinant() == 0.0 {
             return Err(self.err(
                 n,

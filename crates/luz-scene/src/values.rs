@@ -228,6 +228,7 @@ impl Loader<'_, '_> {
             "point" | "vector" => {
                 self.check_attrs(n, &["name", "value", "x", "y", "z"])?;
                 let xyz = self.xyz(n, 0.0, false)?;
+                let xyz = self.world_point(n, xyz);
                 let what = format!(
                     "<{tag} name=\"{}\">",
                     shorten(n.attribute("name").unwrap_or(""))
