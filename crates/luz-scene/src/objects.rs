@@ -124,6 +124,7 @@ impl Loader<'_, '_> {
         };
         let media = shape_media(&mut props)?;
         let shape = luz_shapes::create(&mut props)?;
+        crate::recentre::check_extent(&*shape).map_err(|m| self.err(n, m))?;
         self.finish(props)?;
         let emitter = match emitter {
             Some((mut e, pos)) => {

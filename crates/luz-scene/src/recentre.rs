@@ -25,6 +25,22 @@ const FAR: f32 = 8.0;
 /// And at least this far (units): nearer, offsets are below 2⁻¹⁹·(1 + 64) ≈ 1.2·10⁻⁴ anyway.
 const MIN_SHIFT: f32 = 64.0;
 
+/// The largest coordinate a shape may reach. Beyond it, the products of float32 ray–triangle
+/// arithmetic (edge × edge ≈ coordinate²) overflow and the shape can no longer be hit.
+pub(crate) const MAX_COORDINATE: f32 = 1e18;
+
+/// An error if `shape` reaches beyond ±[`MAX_COORDINATE`].
+pub(crate) fn check_extent(shape: &dyn luz_core::shape::Shape) -> Result<(), String> {
+    let b = (0..shape.prim_count()).fold(Aabb::EMPTY, |b, k| b.union(shape.prim_bounds(k)));
+    let far = b.min.abs().max(b.max.abs()).max_element();
+    if b.is_empty() || far <= MAX_COORDINATE {
+        return Ok(());
+    }
+    Err(format!(
+        "the shape reaches coordinate {far:e}, beyond ±{MAX_COORDINATE:e}: float32 ray intersection overflows there (luz supports |x|, |y|, |z| ≤ {MAX_COORDINATE:e}; scale the scene down)"
+    ))
+}
+
 /// The translation c to remove from a scene whose shapes span `bounds`, or `None` if the scene
 /// is near enough to the origin as it is.
 pub(crate) fn shift_for(bounds: Aabb) -> Option<DVec3> {

@@ -525,3 +525,30 @@ fn input_files_lists_every_file_read() {
         vec![canon("main.xml"), canon("part.xml"), canon("tri.obj")]
     );
 }
+
+/// Shapes reaching beyond 1e18 (a sphere of radius 1e13 and a rectangle scaled 1e20 crashed
+/// obvhs' CWBVH conversion) are refused with their position: float32 ray–triangle products
+/// overflow there. A thin sliver (finite area) and a small sphere far away.
+#[test]
+fn shapes_beyond_1e18_are_refused() {
+    let xml = "<scene version=\"3.0.0\"><sensor type=\"perspective\"/>\n<shape type=\"rectangle\"><transform name=\"to_world\"><scale x=\"3e18\" y=\"1e-9\"/></transform></shape>\n</scene>";
+    let e = luz_scene::load_str(xml, "big.xml", std::path::Path::new("."), &[])
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(
+        e.starts_with("big.xml:2:1:") && e.contains("beyond ±1e18"),
+        "{e}"
+    );
+    let ok = xml.replace("3e18", "3e17");
+    assert!(luz_scene::load_str(&ok, "big.xml", std::path::Path::new("."), &[]).is_ok());
+    let far = "<scene version=\"3.0.0\"><sensor type=\"perspective\"/>\n<shape type=\"sphere\"><point name=\"center\" x=\"5e18\" y=\"0\" z=\"0\"/></shape>\n</scene>";
+    let e = luz_scene::load_str(far, "far.xml", std::path::Path::new("."), &[])
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(
+        e.starts_with("far.xml:2:1:") && e.contains("beyond ±1e18"),
+        "{e}"
+    );
+}
