@@ -51,17 +51,6 @@ fn scene(offset: [f64; 3]) -> String {
 fn a_scene_translated_by_2e4_renders_the_same_image() {
     let near = scene([0.0; 3]);
     let far = scene([2e4, -2e4, 2e4]);
-    let est = |xml: &str, seed0: u64| -> Vec<_> {
-        (0..8)
-            .map(|k| {
-                let out = render_str(xml, 32, seed0 + k);
-                assert_eq!(out.stats.nonfinite, 0);
-                block_means(&out.image, 12)
-            })
-            .collect()
-    };
-    let a = est(&near, 0);
-    let b = est(&far, 100);
     if let Ok(dir) = std::env::var("LUZ_TEST_DUMP") {
         for (name, xml) in [("near", &near), ("far", &far)] {
             let img = render_str(xml, 64, 0).image;
@@ -72,6 +61,24 @@ fn a_scene_translated_by_2e4_renders_the_same_image() {
             .unwrap();
         }
     }
+    assert_same_image(&near, &far, 32);
+}
+
+/// Renders `near` and `far` eight times each (independent seeds) at `spp` and asserts that the
+/// block bias test (α = 0.01) passes, and that it has power: a uniformly 3% darker far render
+/// fails it.
+fn assert_same_image(near: &str, far: &str, spp: u32) {
+    let est = |xml: &str, seed0: u64| -> Vec<_> {
+        (0..8)
+            .map(|k| {
+                let out = render_str(xml, spp, seed0 + k);
+                assert_eq!(out.stats.nonfinite, 0);
+                block_means(&out.image, 12)
+            })
+            .collect()
+    };
+    let a = est(near, 0);
+    let b = est(far, 100);
     let report = bias_test(&a, &b, 0.01);
     assert!(
         report.passed(),
@@ -80,7 +87,6 @@ fn a_scene_translated_by_2e4_renders_the_same_image() {
         report.tests,
         &report.failures[..report.failures.len().min(5)]
     );
-    // The test has power: a uniformly 3% darker far render would fail it.
     let darker: Vec<_> = b
         .iter()
         .map(|bl| luz_validate::Blocks {
@@ -177,33 +183,7 @@ fn a_specular_scene_translated_by_2e4_passes_the_bias_test() {
             .world_shift
             .is_none()
     );
-    let est = |xml: &str, seed0: u64| -> Vec<_> {
-        (0..8)
-            .map(|k| {
-                let out = render_str(xml, 64, seed0 + k);
-                assert_eq!(out.stats.nonfinite, 0);
-                block_means(&out.image, 12)
-            })
-            .collect()
-    };
-    let a = est(&near, 0);
-    let b = est(&far, 100);
-    let report = bias_test(&a, &b, 0.01);
-    assert!(
-        report.passed(),
-        "{} of {} block tests failed, e.g. {:?}",
-        report.failures.len(),
-        report.tests,
-        &report.failures[..report.failures.len().min(5)]
-    );
-    let darker: Vec<_> = b
-        .iter()
-        .map(|bl| luz_validate::Blocks {
-            means: bl.means.iter().map(|m| m.map(|v| v * 0.97)).collect(),
-            ..bl.clone()
-        })
-        .collect();
-    assert!(!bias_test(&a, &darker, 0.01).passed());
+    assert_same_image(&near, &far, 64);
     // Sharper: with the same seed both scenes trace the same paths, so their blocks differ only
     // by what the geometry's precision changes. Recentred, within 1% (it was 0.67–1.30 in 16×16
     // blocks of a 192² render without recentring).

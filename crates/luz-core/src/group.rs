@@ -42,31 +42,11 @@ impl ShapeGroup {
         let mut owners = Vec::new();
         let mut bounds = Aabb::EMPTY;
         for (i, m) in members.iter().enumerate() {
-            let mut own = |prim: u32| {
+            let own = |prim: u32| {
                 owners.push((i as u32, prim));
                 owners.len() as u32 - 1
             };
-            match m.shape.mesh() {
-                Some(mesh) => {
-                    for (k, t) in mesh.triangles.iter().enumerate() {
-                        let [a, b, c] = t.map(|j| mesh.positions[j as usize]);
-                        prims.push(Primitive::Triangle(TriangleRef {
-                            p0: a,
-                            e1: b - a,
-                            e2: c - a,
-                            id: own(k as u32),
-                        }));
-                    }
-                }
-                None => {
-                    for k in 0..m.shape.prim_count() {
-                        prims.push(Primitive::Analytic {
-                            bounds: m.shape.prim_bounds(k),
-                            id: own(k),
-                        });
-                    }
-                }
-            }
+            crate::scene::shape_primitives(&*m.shape, own, &mut prims);
             for k in 0..m.shape.prim_count() {
                 bounds = bounds.union(m.shape.prim_bounds(k));
             }
