@@ -22,14 +22,14 @@
 //! point's spp, and a grey line of slope −1 through the first point (what an unbiased Monte Carlo
 //! estimator at constant cost per sample follows), with a legend.
 
-use luz_render::image_io::{Image, read_exr};
+use luz_render::image_io::{Image, Transaction, check_writable, read_exr, refuse_overwriting};
 use luz_render::renderer::{Settings, render};
 use luz_render::samples::Samples;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-#[derive(clap::Args)]
+#[derive(clap::Args, Debug)]
 pub struct ConvergeArgs {
     /// Mitsuba 3 XML scene file.
     scene: PathBuf,
@@ -54,8 +54,8 @@ pub struct ConvergeArgs {
     /// the plot is written beside it with .png.
     #[arg(short, long)]
     output: Option<PathBuf>,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
+    /// Worker threads (default: all cores; more than the machine runs at once are capped).
+    #[arg(long, value_parser = crate::parse_threads)]
     threads: Option<usize>,
     /// Print nothing but errors.
     #[arg(short, long)]
@@ -110,15 +110,8 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
     if args.spp_max == 0 {
         return Err("--spp-max must be at least 1".into());
     }
-    if let Some(n) = args.threads {
-        if n == 0 {
-            return Err("--threads must be at least 1".into());
-        }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .map_err(|e| e.to_string())?;
-    }
+    crate::thread_pool(args.threads)?;
+    crate::check_scene_file(&args.scene)?;
     let csv = match &args.output {
         Some(o) => o.clone(),
         None => {
@@ -137,6 +130,11 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
         return Err(format!("the output '{}' must end in .csv", csv.display()));
     }
     let png = csv.with_extension("png");
+    let outputs = [csv.clone(), png.clone()];
+    let mut inputs = crate::scene_inputs(&args.scene);
+    inputs.push(args.reference.clone());
+    refuse_overwriting(&outputs, &inputs)?;
+    check_writable(&outputs)?;
     let reference = read_exr(&args.reference)?;
     let loaded = luz_scene::load_file(&args.scene, &args.define).map_err(|e| e.to_string())?;
     let film = &loaded.sensor.film;
@@ -226,7 +224,7 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
             r.seconds, r.spp, r.rel_mse, r.rmse
         );
     }
-    write_atomic(&csv, text.as_bytes())?;
+
     let points: Vec<crate::plot::ConvergencePoint> = rows
         .iter()
         .map(|r| crate::plot::ConvergencePoint {
@@ -245,7 +243,13 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
         name(&args.scene),
         name(&args.reference)
     );
-    crate::plot::convergence(&points, &title)?.0.save(&png)?;
+    let plot = crate::plot::convergence(&points, &title)?.0;
+    let mut files = Transaction::new();
+    files.stage(&csv, |tmp| {
+        std::fs::write(tmp, text.as_bytes()).map_err(|e| e.to_string())
+    })?;
+    files.stage(&png, |tmp| plot.encode(tmp))?;
+    files.commit()?;
     if !args.quiet {
         println!(
             "{}: {} steps to {} spp in {:.2} s, {} NaN/Inf samples -> {}, {}",
@@ -259,13 +263,6 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
         );
     }
     Ok(ExitCode::SUCCESS)
-}
-
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    let tmp = path.with_extension("csv.tmp");
-    std::fs::write(&tmp, bytes)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| format!("cannot write '{}': {e}", path.display()))
 }
 
 #[cfg(test)]

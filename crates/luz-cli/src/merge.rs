@@ -1,10 +1,13 @@
 //! `luz merge`: sums part files into the image of all their samples (see `luz_render::part`).
 
-use luz_render::image_io::{write_exr, write_png};
+use luz_render::image_io::{
+    Transaction, check_writable, encode_exr, encode_png, nonfinite_pixels, refuse_overwriting,
+};
 use luz_render::part::{merge, write_part};
 use std::path::PathBuf;
+use std::process::ExitCode;
 
-#[derive(clap::Args)]
+#[derive(clap::Args, Debug)]
 pub struct MergeArgs {
     /// Part files written by `luz render --part K/N` or `--samples A..B` (or `luz merge --raw`),
     /// in any order.
@@ -22,7 +25,7 @@ pub struct MergeArgs {
     pub raw: bool,
 }
 
-pub fn run(args: &MergeArgs) -> Result<(), String> {
+pub fn run(args: &MergeArgs) -> Result<ExitCode, String> {
     if args
         .output
         .extension()
@@ -33,6 +36,14 @@ pub fn run(args: &MergeArgs) -> Result<(), String> {
             args.output.display()
         ));
     }
+    let png = args.output.with_extension("png");
+    let outputs = if args.raw {
+        vec![args.output.clone()]
+    } else {
+        vec![args.output.clone(), png.clone()]
+    };
+    refuse_overwriting(&outputs, &args.parts)?;
+    check_writable(&outputs)?;
     // A raw merge is itself a part: it may hold some of the samples only.
     let m = merge(&args.parts, args.partial || args.raw)?;
     let info = &m.info;
@@ -40,6 +51,7 @@ pub fn run(args: &MergeArgs) -> Result<(), String> {
     let total = info
         .total
         .map_or("an unbounded render".to_string(), |t| t.to_string());
+    let mut bad_pixels = None;
     if args.raw {
         write_part(&args.output, info, &m.film)?;
     } else {
@@ -71,28 +83,33 @@ pub fn run(args: &MergeArgs) -> Result<(), String> {
         let attrs: Vec<(String, String)> =
             attrs.into_iter().map(|(k, v)| (k.to_string(), v)).collect();
         let image = m.film.develop();
-        write_exr(
-            &args.output,
-            &image,
-            info.alpha,
-            info.component_format,
-            &attrs,
-        )?;
-        write_png(&args.output.with_extension("png"), &image)?;
+        let (bad, first) = nonfinite_pixels(&image, info.alpha, info.component_format);
+        let mut attrs = attrs;
+        attrs.push(("luz:nonfinite_pixels".into(), bad.to_string()));
+        let mut files = Transaction::new();
+        files.stage(&args.output, |tmp| {
+            encode_exr(tmp, &image, info.alpha, info.component_format, &attrs)
+        })?;
+        files.stage(&png, |tmp| encode_png(tmp, &image))?;
+        files.commit()?;
+        bad_pixels = Some((bad, first, image.width as u64 * image.height as u64));
     }
     println!(
-        "merged {} parts: {}x{}, samples {} of {total} ({spp} spp), {:.2} s of rendering, {} NaN/Inf samples -> {}{}",
+        "merged {} parts: {}x{}, samples {} of {total} ({spp} spp), {:.2} s of rendering, {} NaN/Inf samples{} -> {}{}",
         m.files,
         info.crop[2],
         info.crop[3],
         info.samples,
         info.seconds,
         info.nonfinite,
+        bad_pixels.map_or(String::new(), |(b, _, _)| format!(
+            ", {b} non-finite pixels"
+        )),
         args.output.display(),
         if args.raw {
             " (raw: a part)".to_string()
         } else {
-            format!(", {}", args.output.with_extension("png").display())
+            format!(", {}", png.display())
         }
     );
     if !m.missing.is_empty() && !args.raw {
@@ -106,5 +123,16 @@ pub fn run(args: &MergeArgs) -> Result<(), String> {
         let ks: Vec<String> = m.missing_parts.iter().map(|k| format!("{k}/{n}")).collect();
         eprintln!("warning: part {} of the split missing", ks.join(", "));
     }
-    Ok(())
+    if let Some((bad, first, pixels)) = bad_pixels
+        && bad > 0
+    {
+        let (x, y) = first.unwrap_or_default();
+        return Err(format!(
+            "{bad} of {pixels} pixels of '{}' are not finite (+Inf or NaN), the first at ({x}, {y}): {}; \
+             the file was written for inspection, but it is not a valid image",
+            args.output.display(),
+            crate::render::overflow_hint(info.component_format)
+        ));
+    }
+    Ok(ExitCode::SUCCESS)
 }

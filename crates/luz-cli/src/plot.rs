@@ -234,21 +234,15 @@ impl Canvas {
 
     /// Writes a PNG: to a temporary sibling first, renamed over `path` once complete.
     pub fn save(self, path: &Path) -> Result<(), String> {
+        luz_render::image_io::write_atomically(path, |tmp| self.encode(tmp))
+    }
+
+    /// Writes the PNG to `tmp` directly (for a `luz_render::image_io::Transaction`).
+    pub fn encode(self, tmp: &Path) -> Result<(), String> {
         let img = image::RgbImage::from_raw(self.width, self.height, self.rgb)
             .ok_or("plot buffer of the wrong size")?;
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-        let written = img
-            .save_with_format(&tmp, image::ImageFormat::Png)
+        img.save_with_format(tmp, image::ImageFormat::Png)
             .map_err(|e| e.to_string())
-            .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
-        if written.is_err() {
-            let _ = std::fs::remove_file(&tmp);
-        }
-        written.map_err(|e| format!("cannot write '{}': {e}", path.display()))
     }
 }
 

@@ -4,12 +4,26 @@ use luz_core::Rgb;
 use luz_core::geometry::Ray;
 use luz_core::rng::Sampler;
 use luz_core::scene::Scene;
+use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Per-thread counters an integrator updates.
+/// Per-thread counters an integrator updates, and the renderer's stop flag.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Counters {
+pub struct Counters<'a> {
     /// Rays traced (closest-hit and shadow).
     pub rays: u64,
+    /// Raised when the render must stop (Ctrl-C, SIGTERM, the time budget). An integrator whose
+    /// sample can take long (many light samples per hit, paths without a depth limit) checks it
+    /// in its loops and returns at once; the renderer then discards the whole pass, so what it
+    /// returns after the flag is up is never used.
+    pub stop: Option<&'a AtomicBool>,
+}
+
+impl Counters<'_> {
+    /// Whether the render is stopping (see [`Counters::stop`]).
+    #[inline]
+    pub fn stopped(&self) -> bool {
+        self.stop.is_some_and(|s| s.load(Ordering::Relaxed))
+    }
 }
 
 pub trait Integrator: Send + Sync {
@@ -19,7 +33,7 @@ pub trait Integrator: Send + Sync {
         scene: &Scene,
         ray: Ray,
         sampler: &mut Sampler,
-        counters: &mut Counters,
+        counters: &mut Counters<'_>,
     ) -> (Rgb, f32);
 }
 

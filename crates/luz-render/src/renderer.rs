@@ -2,8 +2,16 @@
 //!
 //! Determinism: sample k of pixel (x, y) always draws from the PCG32 stream (seed, pixel, k), and
 //! each pass's tile blocks are added to the film in tile order, so the image depends on the
-//! scene, spp and seed alone, never on the thread count. Interruption (Ctrl-C, a time budget)
-//! takes effect between passes: the film holds whole passes only, and `spp` says how many.
+//! scene, spp and seed alone, never on the thread count.
+//!
+//! Stopping (Ctrl-C, SIGTERM, the time budget) takes effect within a sample, whatever a pass
+//! costs: a watcher thread turns `Settings::cancel` and the clock into one stop flag, which each
+//! tile checks after every sample and the integrators check in their loops. The pass a stop cuts
+//! short is discarded: the film holds whole passes only, so every pixel holds the same sample
+//! indices (`Output::rendered`), the image is the unbiased estimate of those samples and a part
+//! file's header says exactly what it holds. Keeping the finished tiles of the cut pass would
+//! give pixels different sample counts, which neither the `luz:spp` header nor a part's sample
+//! ranges can state. The cost is at most one pass (`PASS_SPP` samples per pixel) of work.
 //!
 //! Stratified samplers (`stratified`, `multijitter`, `orthogonal`, `ldsampler`): a pixel's
 //! samples form sets of N, each stratified on its own (`luz_core::rng::Pattern`); sample k is
@@ -16,8 +24,9 @@
 //!   of the sampler's form (a square for `stratified`, …); otherwise the set is the rounded-up
 //!   count and the render takes its first spp samples (luz renders the spp it is asked for;
 //!   Mitsuba would render the rounded count);
-//! - a `--time` budget: sets of the scene's count, as many as time allows;
-//! - an interruption (Ctrl-C, a budget ending mid-set): the samples rendered so far.
+//! - a `--time` budget: sets of the scene's count, as many as time allows, the last one a
+//!   prefix of whole passes when the budget ends inside it;
+//! - an interruption (Ctrl-C, a budget ending mid-set): the passes rendered so far.
 //!
 //! The samples a render takes are a range of the global indices of a declared total
 //! (`Settings::samples`; the ordinary render is 0..spp of spp), or, for a part of an unbounded
@@ -33,15 +42,14 @@
 use crate::film::{Accumulator, Block, FilmSpec};
 use crate::image_io::Image;
 use crate::integrator::{Counters, Integrator};
-use crate::samples::{Order, Ranges, Samples};
+use crate::samples::{Ranges, Samples};
 use crate::sensor::Camera;
 use crate::sensor::SamplerSpec;
 use glam::Vec2;
 use luz_core::rng::{Pattern, Sampler};
 use luz_core::scene::Scene;
 use rayon::prelude::*;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 pub const TILE: u32 = 32;
@@ -58,7 +66,7 @@ pub struct Settings<'a> {
     /// The scene's `<sampler>`: its kind (how samples are stratified) and, for unbounded
     /// renders, the set size.
     pub sampler: &'a SamplerSpec,
-    /// Stop starting new passes after this wall time.
+    /// The wall-time budget: the render stops when it ends, within a pass (see [`render`]).
     pub time_limit: Option<Duration>,
     pub cancel: Option<&'a AtomicBool>,
     /// Called from worker threads with the number of samples finished so far.
@@ -82,6 +90,29 @@ pub struct Stats {
     pub wall: Duration,
 }
 
+/// Why a render ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stop {
+    /// Every sample asked for was rendered.
+    Done,
+    /// The time budget ended (not an interruption: what a budget render is for).
+    Budget,
+    /// `Settings::cancel` was raised (Ctrl-C, SIGTERM).
+    Cancelled,
+}
+
+/// The pass a stop cut short: discarded, so that every pixel holds the same samples.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Discarded {
+    /// Its sample indices.
+    pub samples: std::ops::Range<u32>,
+    /// Tiles it had finished, of how many.
+    pub tiles_done: usize,
+    pub tiles: usize,
+    /// Its time until the stop.
+    pub seconds: f64,
+}
+
 pub struct Output {
     /// RGBA, the crop window.
     pub image: Image,
@@ -92,7 +123,11 @@ pub struct Output {
     /// Their indices.
     pub rendered: Ranges,
     pub stats: Stats,
+    /// Stopped by `Settings::cancel` (`stopped == Stop::Cancelled`).
     pub interrupted: bool,
+    pub stopped: Stop,
+    /// The pass a stop cut short, if one did.
+    pub discarded: Option<Discarded>,
 }
 
 struct Tile {
@@ -128,6 +163,9 @@ fn stream(x: u32, y: u32, width: u32, k: u32) -> u64 {
     ((y as u64 * width as u64 + x as u64) << 32) | k as u64
 }
 
+/// Renders samples `samples` of every pixel of `tile`: its block and what it counted, or `None`
+/// if `stop` was raised meanwhile (the integrators return early then, so none of the tile's
+/// samples may be used).
 #[allow(clippy::too_many_arguments)]
 fn render_tile(
     scene: &Scene,
@@ -138,8 +176,8 @@ fn render_tile(
     samples: std::ops::Range<u32>,
     seed: u64,
     pattern: Option<&Pattern>,
-    stats: &Mutex<Stats>,
-) -> Block {
+    stop: &AtomicBool,
+) -> Option<(Block, Stats)> {
     let border = film.filter.radius().ceil() as i32;
     let mut block = Block::new(
         tile.x0 as i32 - border,
@@ -148,9 +186,11 @@ fn render_tile(
         tile.h + 2 * border as u32,
     );
     let full = Vec2::new(film.width as f32, film.height as f32);
-    let mut counters = Counters::default();
-    let mut bad = Vec::new();
-    let mut nonfinite = 0;
+    let mut counters = Counters {
+        rays: 0,
+        stop: Some(stop),
+    };
+    let mut stats = Stats::default();
     for y in tile.y0..tile.y0 + tile.h {
         for x in tile.x0..tile.x0 + tile.w {
             for k in samples.clone() {
@@ -163,11 +203,16 @@ fn render_tile(
                 let u_ap = sampler.next_2d();
                 let (ray, w) = camera.sample_ray(pos / full, u_ap);
                 let (l, alpha) = integrator.li(scene, ray, &mut sampler, &mut counters);
+                // After the integrator: if it saw the flag, this load sees it too (the flag is
+                // only ever raised), so a sample it cut short is never splatted.
+                if stop.load(Ordering::Relaxed) {
+                    return None;
+                }
                 let l = l * w;
                 if !l.is_finite() {
-                    nonfinite += 1;
-                    if bad.len() < 8 {
-                        bad.push(BadSample { x, y, sample: k });
+                    stats.nonfinite += 1;
+                    if stats.first_nonfinite.len() < MAX_BAD {
+                        stats.first_nonfinite.push(BadSample { x, y, sample: k });
                     }
                     continue;
                 }
@@ -175,15 +220,53 @@ fn render_tile(
             }
         }
     }
-    let mut s = stats.lock().expect("stats lock");
-    s.rays += counters.rays;
-    s.samples += (tile.w * tile.h) as u64 * samples.len() as u64;
-    s.nonfinite += nonfinite;
-    let room = 8usize.saturating_sub(s.first_nonfinite.len());
-    s.first_nonfinite.extend(bad.into_iter().take(room));
-    block
+    stats.rays = counters.rays;
+    stats.samples = (tile.w * tile.h) as u64 * samples.len() as u64;
+    Some((block, stats))
 }
 
+/// How many non-finite samples [`Stats::first_nonfinite`] lists.
+const MAX_BAD: usize = 8;
+
+impl Stats {
+    /// Adds the counts of a tile of a kept pass.
+    fn absorb(&mut self, t: Stats) {
+        self.samples += t.samples;
+        self.rays += t.rays;
+        self.nonfinite += t.nonfinite;
+        let room = MAX_BAD.saturating_sub(self.first_nonfinite.len());
+        self.first_nonfinite
+            .extend(t.first_nonfinite.into_iter().take(room));
+    }
+}
+
+/// How often the stop watcher looks at `Settings::cancel` and the clock.
+const POLL: Duration = Duration::from_millis(10);
+
+/// Raises `stop` once `settings.cancel` is raised or the time budget has run out, looking every
+/// [`POLL`], until `finished`. One flag for both lets the tiles and integrators check a single
+/// atomic, never the clock.
+fn watch(settings: &Settings, start: Instant, stop: &AtomicBool, finished: &AtomicBool) {
+    while !finished.load(Ordering::Acquire) {
+        let cancelled = settings.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+        let left = settings
+            .time_limit
+            .map(|t| t.saturating_sub(start.elapsed()));
+        if cancelled || left.is_some_and(|l| l.is_zero()) {
+            stop.store(true, Ordering::Relaxed);
+            return;
+        }
+        std::thread::park_timeout(left.map_or(POLL, |l| l.min(POLL)));
+    }
+}
+
+/// Renders `settings.samples` of every pixel, in passes of [`PASS_SPP`], until they are done,
+/// `settings.cancel` is raised or the time budget ends. A stop takes effect within a sample
+/// (each tile checks after every sample, the integrators in their loops), i.e. within a few
+/// milliseconds of the flag whatever the pass costs; the pass it cuts short is discarded whole
+/// ([`Output::discarded`] says how far it got), so the film holds whole passes only: every pixel
+/// has the same samples, those [`Output::rendered`] lists, and the image and a part file's
+/// header say exactly what they hold.
 pub fn render(
     scene: &Scene,
     camera: &dyn Camera,
@@ -192,6 +275,29 @@ pub fn render(
     settings: &Settings,
 ) -> Output {
     let start = Instant::now();
+    let stop = AtomicBool::new(false);
+    let finished = AtomicBool::new(false);
+    std::thread::scope(|s| {
+        let watcher = (settings.cancel.is_some() || settings.time_limit.is_some())
+            .then(|| s.spawn(|| watch(settings, start, &stop, &finished)));
+        let out = render_passes(scene, camera, integrator, film, settings, start, &stop);
+        finished.store(true, Ordering::Release);
+        if let Some(w) = &watcher {
+            w.thread().unpark();
+        }
+        out
+    })
+}
+
+fn render_passes(
+    scene: &Scene,
+    camera: &dyn Camera,
+    integrator: &dyn Integrator,
+    film: &FilmSpec,
+    settings: &Settings,
+    start: Instant,
+    stop: &AtomicBool,
+) -> Output {
     let border = if film.sample_border {
         film.filter.radius().ceil() as u32
     } else {
@@ -199,7 +305,7 @@ pub fn render(
     };
     let tiles = tiles(film, border);
     let mut acc = Accumulator::new(film);
-    let stats = Mutex::new(Stats::default());
+    let mut stats = Stats::default();
     let done = AtomicU64::new(0);
     let px_per_tile: Vec<u64> = tiles.iter().map(|t| (t.w * t.h) as u64).collect();
     // The set size of stratified samplers (see the module documentation).
@@ -209,34 +315,33 @@ pub fn render(
         .unwrap_or(settings.sampler.sample_count);
     let pattern = Pattern::new(settings.sampler.kind, planned);
     let set = pattern.map_or(settings.sampler.sample_count, |p| p.count());
-    // Passes of PASS_SPP over each range of indices, flagged at the start of a range. Parts of
-    // an unbounded render stop at the start of a set only, other renders between passes.
-    let whole_sets = matches!(settings.samples.order, Order::Sets { .. });
+    // Passes of PASS_SPP over each range of indices (a range, or the sets of a part).
     let passes = settings.samples.chunks(set).flat_map(|c| {
-        (c.start..c.end).step_by(PASS_SPP as usize).map(move |k| {
-            let end = k.saturating_add(PASS_SPP).min(c.end);
-            (k..end, k == c.start)
-        })
+        (c.start..c.end)
+            .step_by(PASS_SPP as usize)
+            .map(move |k| k..k.saturating_add(PASS_SPP).min(c.end))
     });
     let mut spp_done = 0;
     let mut rendered = Ranges::new();
-    let mut interrupted = false;
-    let cancelled = || settings.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-    for (range, set_start) in passes {
-        let time_over = settings.time_limit.is_some_and(|t| start.elapsed() >= t);
-        if cancelled() || (time_over && (set_start || !whole_sets)) {
-            interrupted = settings.time_limit.is_none() || cancelled();
+    let mut discarded = None;
+    let over_budget = || settings.time_limit.is_some_and(|t| start.elapsed() >= t);
+    let mut complete = true;
+    for range in passes {
+        if stop.load(Ordering::Relaxed) || over_budget() {
+            complete = false;
             break;
         }
         let n = range.end - range.start;
-        let blocks: Vec<Option<Block>> = tiles
+        let pass_start = Instant::now();
+        let tiles_done = AtomicUsize::new(0);
+        let results: Vec<Option<(Block, Stats)>> = tiles
             .par_iter()
             .enumerate()
             .map(|(i, t)| {
-                if cancelled() {
+                if stop.load(Ordering::Relaxed) {
                     return None;
                 }
-                let b = render_tile(
+                let r = render_tile(
                     scene,
                     camera,
                     integrator,
@@ -245,27 +350,41 @@ pub fn render(
                     range.clone(),
                     settings.seed,
                     pattern.as_ref(),
-                    &stats,
-                );
+                    stop,
+                )?;
+                tiles_done.fetch_add(1, Ordering::Relaxed);
                 let total = done.fetch_add(px_per_tile[i] * n as u64, Ordering::Relaxed)
                     + px_per_tile[i] * n as u64;
                 if let Some(p) = settings.progress {
                     p(total);
                 }
-                Some(b)
+                Some(r)
             })
             .collect();
-        if blocks.iter().any(|b| b.is_none()) {
-            interrupted = true;
+        if results.iter().any(Option::is_none) {
+            discarded = Some(Discarded {
+                samples: range,
+                tiles_done: tiles_done.into_inner(),
+                tiles: tiles.len(),
+                seconds: pass_start.elapsed().as_secs_f64(),
+            });
+            complete = false;
             break;
         }
-        for b in blocks.iter().flatten() {
-            acc.add(b);
+        // In tile order: the same sums whatever the thread count.
+        for (b, t) in results.into_iter().flatten() {
+            acc.add(&b);
+            stats.absorb(t);
         }
         rendered.add(range);
         spp_done += n;
     }
-    let mut stats = stats.into_inner().expect("stats lock");
+    let cancelled = settings.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    let stopped = match (complete, cancelled) {
+        (true, _) => Stop::Done,
+        (false, true) => Stop::Cancelled,
+        (false, false) => Stop::Budget,
+    };
     stats.wall = start.elapsed();
     Output {
         image: acc.develop(),
@@ -273,6 +392,8 @@ pub fn render(
         spp: spp_done,
         rendered,
         stats,
-        interrupted,
+        interrupted: stopped == Stop::Cancelled,
+        stopped,
+        discarded,
     }
 }

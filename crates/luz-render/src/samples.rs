@@ -12,8 +12,9 @@
 //!   range ⌊K·T/N⌋..⌊(K+1)·T/N⌋; `--samples A..B` takes A..B;
 //! - no total (a `--time` budget): the indices form sets of S samples (S = the stratified set
 //!   size of the scene's `sample_count`, or that count for `independent`); part K of N takes
-//!   whole sets K, K + N, K + 2N, … until its budget, so parts never overlap whatever each one
-//!   manages in its time, and each holds whole, evenly stratified sets.
+//!   sets K, K + N, K + 2N, … until its budget, so parts never overlap whatever each one
+//!   manages in its time. The budget stops a part within a pass (see [`crate::renderer`]), so
+//!   its last set may be a prefix of whole passes: still unbiased, only less evenly stratified.
 
 use std::fmt;
 use std::ops::Range;
@@ -31,8 +32,8 @@ pub struct Samples {
 pub enum Order {
     /// The indices of one range, in passes (`u32::MAX` as the end: until the time budget).
     Range(Range<u32>),
-    /// Whole sets `part`, `part + parts`, `part + 2·parts`, … until the time budget; the budget
-    /// is checked between sets, so a part holds whole sets unless it is interrupted.
+    /// Sets `part`, `part + parts`, `part + 2·parts`, … until the time budget, which may end the
+    /// last one after some of its passes.
     Sets { part: u32, parts: u32 },
 }
 
@@ -266,6 +267,11 @@ pub fn parse_range(s: &str) -> Result<Range<u32>, String> {
     let (a, b) = s.split_once("..").ok_or_else(bad)?;
     let a: u32 = a.trim().parse().map_err(|_| bad())?;
     let b: u32 = b.trim().parse().map_err(|_| bad())?;
+    if a >= b {
+        return Err(format!(
+            "the sample range {a}..{b} is empty: give A..B with A < B (e.g. 0..64)"
+        ));
+    }
     Ok(a..b)
 }
 
@@ -349,7 +355,9 @@ mod tests {
         assert!(parse_part("1-4").is_err());
         assert_eq!(parse_range("16..48"), Ok(16..48));
         assert!(parse_range("16-48").is_err());
-        assert!(Samples::range(parse_range("8..4").unwrap(), 16).is_err());
+        assert!(parse_range("8..4").unwrap_err().contains("empty"));
+        assert!(parse_range("8..8").unwrap_err().contains("empty"));
+        assert!(Samples::range(8..4, 16).is_err());
         assert!(Samples::range(8..32, 16).unwrap_err().contains("past"));
     }
 }

@@ -60,7 +60,12 @@ impl Integrator for DirectIntegrator {
         let (ne_eff, nb_eff) = (if smooth { ne } else { 0.0 }, nb);
 
         if smooth {
-            for _ in 0..self.emitter_samples {
+            for i in 0..self.emitter_samples {
+                // A stop (Ctrl-C, the time budget) ends even a sample of many light samples
+                // (the renderer discards the pass); checked every 64 light samples.
+                if i % 64 == 63 && counters.stopped() {
+                    return (Rgb::ZERO, 0.0);
+                }
                 let u_sel = sampler.next_1d();
                 let Some(es) = scene.sample_emitter(&r, u_sel, sampler.next_2d()) else { continue };
                 let f = si.bsdf_eval(&ctx, es.d);
@@ -76,7 +81,10 @@ impl Integrator for DirectIntegrator {
             }
         }
 
-        for _ in 0..self.bsdf_samples {
+        for i in 0..self.bsdf_samples {
+            if i % 64 == 63 && counters.stopped() {
+                return (Rgb::ZERO, 0.0);
+            }
             let u1 = sampler.next_1d();
             let Some(bs) = si.bsdf_sample(&ctx, u1, sampler.next_2d()) else { continue };
             let delta = bs.lobe.is_delta();

@@ -51,6 +51,11 @@ impl Integrator for PathIntegrator {
         let mut prev: Option<Prev> = None;
         let mut depth = 0u32;
         loop {
+            // A path without a depth limit (max_depth -1 and a large rr_depth in a closed
+            // scene) may bounce for ever: a stop ends it (the renderer discards the pass).
+            if counters.stopped() {
+                return (Rgb::ZERO, 0.0);
+            }
             counters.rays += 1;
             let visible = !(self.hide_emitters && depth == 0);
             let Some(hit) = scene.intersect(&ray) else {

@@ -432,6 +432,10 @@ impl Integrator for VolpathIntegrator {
             ((sampler.next_1d() * 3.0) as usize).min(2)
         };
         loop {
+            // As `path`: a stop ends a path that could otherwise go on for ever.
+            if counters.stopped() {
+                return (Rgb::ZERO, 0.0);
+            }
             if depth > self.rr_depth {
                 let q = (beta.max_element() * eta * eta).min(0.95);
                 if sampler.next_1d() >= q {
