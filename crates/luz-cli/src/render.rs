@@ -95,7 +95,8 @@ fn nothing_rendered(out: &Output, time: Option<Duration>) -> String {
     match (out.stopped, time) {
         (Stop::Budget, Some(t)) => format!(
             "the time budget of {:.3} s ended before the first pass finished{pass}: nothing was \
-             written; give a longer --time, or fewer samples per pixel or light samples in the scene",
+             written; give a longer --time, or make a sample cheaper (fewer emitter samples, a \
+             max_depth for paths)",
             t.as_secs_f64()
         ),
         _ => format!("interrupted before the first pass finished{pass}: nothing was written"),
