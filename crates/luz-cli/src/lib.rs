@@ -96,7 +96,14 @@ pub fn parse_duration(s: &str) -> Result<Duration, String> {
     .find_map(|&(u, k)| t.strip_suffix(u).map(|n| (n, k)))
     .unwrap_or((t, 1.0));
     let v: f64 = num.trim().parse().map_err(|_| {
-        format!("'{s}' is not a duration like 30s, 2m, 500ms or 1.5h (units: ms, s, m, min, h)")
+        // A number followed by letters that are not a unit.
+        let unit = t.trim_start_matches(|c: char| !c.is_ascii_alphabetic() || c == 'e');
+        let number = &t[..t.len() - unit.len()];
+        if !unit.is_empty() && number.trim().parse::<f64>().is_ok() {
+            format!("unknown time unit '{unit}' in '{s}'; use ms, s, m, min or h")
+        } else {
+            format!("'{s}' is not a duration like 30s, 2m, 500ms or 1.5h (units: ms, s, m, min, h)")
+        }
     })?;
     let secs = v * scale;
     if !(secs > 0.0) {
@@ -114,6 +121,20 @@ pub fn parse_duration(s: &str) -> Result<Duration, String> {
         ));
     }
     Ok(d)
+}
+
+/// `--spp`: samples per pixel, from 1 to 2³² − 2 (2³² − 1 stands for "unbounded" in the
+/// renderer's sample ranges).
+pub fn parse_spp(s: &str) -> Result<u32, String> {
+    match s.trim().parse::<u32>() {
+        Ok(0) => Err("--spp must be at least 1".into()),
+        Ok(u32::MAX) => Err(format!("--spp must be at most {}", u32::MAX - 1)),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!(
+            "'{s}' is not a number of samples per pixel (a whole number from 1 to {})",
+            u32::MAX - 1
+        )),
+    }
 }
 
 /// `--threads`: a number of worker threads, at least 1.
@@ -232,8 +253,9 @@ mod tests {
             ("1e-12s", "nanosecond"),
             ("", "not a duration"),
             ("s", "not a duration"),
-            ("3 days", "not a duration"),
-            ("1x", "not a duration"),
+            ("1x", "unknown time unit 'x'"),
+            ("5 days", "unknown time unit 'days'"),
+            ("1e3e", "not a duration"),
         ] {
             let e = parse_duration(bad).unwrap_err();
             assert!(e.contains(why), "'{bad}': {e}");
@@ -245,6 +267,10 @@ mod tests {
         assert_eq!(parse_define("a=b=c"), Ok(("a".into(), "b=c".into())));
         assert_eq!(parse_define("a="), Ok(("a".into(), String::new())));
         assert!(parse_define("a").is_err() && parse_define("=x").is_err());
+        assert_eq!(parse_spp("4"), Ok(4));
+        assert!(parse_spp("0").unwrap_err().contains("at least 1"));
+        assert!(parse_spp("4294967295").unwrap_err().contains("at most"));
+        assert!(parse_spp("4294967296").is_err() && parse_spp("-1").is_err());
         assert_eq!(parse_threads("3"), Ok(3));
         assert!(parse_threads("0").unwrap_err().contains("at least 1"));
         assert!(parse_threads("1e9").is_err() && parse_threads("-2").is_err());

@@ -20,7 +20,7 @@ pub struct RenderArgs {
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// Samples per pixel (default: the scene's sampler `sample_count`).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..u32::MAX as i64))]
+    #[arg(long, value_parser = crate::parse_spp)]
     pub spp: Option<u32>,
     /// Seed of the sampler streams (default: the scene's sampler `seed`).
     #[arg(long)]

@@ -534,7 +534,7 @@ fn an_interrupted_part_merges_as_the_samples_it_holds() {
 }
 
 #[test]
-fn time_budget_parts_hold_interleaved_whole_sets() {
+fn time_budget_parts_hold_interleaved_sets() {
     let dir = TempDir::new("time");
     let s = scene(&dir);
     // sample_count 16 of a stratified sampler: sets of 16.
@@ -563,9 +563,15 @@ fn time_budget_parts_hold_interleaved_whole_sets() {
         assert!(!p.info.interrupted, "a budget is not an interruption");
         let ranges = p.info.samples.ranges();
         assert!(!ranges.is_empty());
-        for r in ranges {
-            // Whole sets, each set k mod 3 (adjacent sets of one part never touch).
-            assert!(r.start % 16 == 0 && r.len() == 16, "part {k}: {r:?}");
+        for (j, r) in ranges.iter().enumerate() {
+            // Whole sets, each set k mod 3 (adjacent sets of one part never touch); the budget
+            // stops a part within a pass, so its last set may be a prefix of whole passes.
+            let last = j + 1 == ranges.len();
+            assert!(r.start % 16 == 0, "part {k}: {r:?}");
+            assert!(
+                r.len() == 16 || (last && r.len() < 16 && r.len() % 4 == 0),
+                "part {k}: {r:?}"
+            );
             assert_eq!((r.start / 16) % 3, k, "part {k}: {r:?}");
         }
         // Sets k, k + 3, … with none skipped.

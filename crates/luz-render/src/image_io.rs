@@ -187,8 +187,18 @@ impl Transaction {
         Self::default()
     }
 
-    /// Writes the new content of `path` with `write(temporary)`, and checks it is there.
+    /// Writes the new content of `path` with `write(temporary)`, and checks it is there. An
+    /// error changes no file (and, the caller dropping the transaction, leaves none behind).
     pub fn stage(
+        &mut self,
+        path: &Path,
+        write: impl FnOnce(&Path) -> Result<(), String>,
+    ) -> Result<(), String> {
+        self.stage_file(path, write)
+            .map_err(|e| format!("{e}; no file was changed"))
+    }
+
+    fn stage_file(
         &mut self,
         path: &Path,
         write: impl FnOnce(&Path) -> Result<(), String>,

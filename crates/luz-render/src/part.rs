@@ -207,6 +207,22 @@ impl PartInfo {
                 .collect::<Result<_, _>>()?;
             <[u32; 4]>::try_from(c).map_err(|_| bad("luz:crop", v))?
         };
+        // As `hdrfilm` allows: at most 32768 pixels per side, a non-empty crop inside the film
+        // (so that a forged header cannot ask the merge for an absurd allocation).
+        let side = 1u32 << 15;
+        if !(1..=side).contains(&w) || !(1..=side).contains(&h) {
+            return Err(format!(
+                "'{name}': the part header's resolution {w}x{h} is not 1 to {side} pixels per side"
+            ));
+        }
+        let inside = |o: u32, n: u32, full: u32| n > 0 && o as u64 + n as u64 <= full as u64;
+        if !inside(crop[0], crop[2], w) || !inside(crop[1], crop[3], h) {
+            return Err(format!(
+                "'{name}': the part header's crop window {}x{} at ({}, {}) is not a non-empty \
+                 window of the {w}x{h} film",
+                crop[2], crop[3], crop[0], crop[1]
+            ));
+        }
         let total = match get("luz:spp_total")? {
             "unbounded" => None,
             v => Some(v.parse().map_err(|_| bad("luz:spp_total", v))?),
@@ -711,6 +727,30 @@ mod tests {
             for c in 0..5 {
                 assert_eq!(a[c], b[c] as f32 as f64);
             }
+        }
+    }
+
+    #[test]
+    fn forged_resolutions_and_crop_windows_are_refused() {
+        let path = Path::new("forged.exr");
+        let with = |key: &str, value: &str| {
+            let mut a = info("0..8").to_attributes();
+            a.iter_mut().find(|(k, _)| k == key).unwrap().1 = value.into();
+            PartInfo::from_attributes(path, &a)
+        };
+        assert_eq!(with("luz:seed", "5"), Ok(info("0..8")));
+        for (key, value, needle) in [
+            ("luz:resolution", "4294967295x4294967295", "1 to 32768"),
+            ("luz:resolution", "0x6", "1 to 32768"),
+            ("luz:crop", "0 0 100000 1", "crop window"),
+            ("luz:crop", "4294967295 0 2 2", "crop window"),
+            ("luz:crop", "0 0 0 2", "crop window"),
+        ] {
+            let e = with(key, value).unwrap_err();
+            assert!(
+                e.contains("forged.exr") && e.contains(needle),
+                "{value}: {e}"
+            );
         }
     }
 
