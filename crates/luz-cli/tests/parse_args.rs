@@ -95,7 +95,7 @@ fn check_valid(c: &Command, argv: &[OsString]) {
     match c {
         Command::Render(r) => {
             if let Some(s) = r.spp {
-                assert!(s >= 1 && s < u32::MAX, "{argv:?}: --spp {s}");
+                assert!((1..u32::MAX).contains(&s), "{argv:?}: --spp {s}");
             }
             if let Some(t) = r.threads {
                 assert!(t >= 1, "{argv:?}");

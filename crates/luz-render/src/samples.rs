@@ -357,7 +357,8 @@ mod tests {
         assert!(parse_range("16-48").is_err());
         assert!(parse_range("8..4").unwrap_err().contains("empty"));
         assert!(parse_range("8..8").unwrap_err().contains("empty"));
-        assert!(Samples::range(8..4, 16).is_err());
+        let (a, b) = (8, 4);
+        assert!(Samples::range(a..b, 16).is_err());
         assert!(Samples::range(8..32, 16).unwrap_err().contains("past"));
     }
 }
