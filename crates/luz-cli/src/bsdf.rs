@@ -67,18 +67,23 @@ pub fn run(args: &BsdfArgs) -> Result<ExitCode, String> {
     let b = &*bsdf;
     let report = luz_validate::bsdf::report(b, args.samples, args.seed);
     let flags = report.flags;
-    println!("flags: {}", flag_names(flags));
+    crate::say!("flags: {}", flag_names(flags));
 
-    println!(
+    crate::say!(
         "directional albedo ∫ f |cos θo| dωo ({} samples per θi, ± standard error):",
         args.samples
     );
-    println!("  θi [°]         R                   G                   B");
+    crate::say!("  θi [°]         R                   G                   B");
     let mut curve = Vec::new();
     for &(t, m, e) in &report.albedo {
-        println!(
+        crate::say!(
             "  {t:>5.1}  {:.5} ± {:.5}   {:.5} ± {:.5}   {:.5} ± {:.5}",
-            m[0], e[0], m[1], e[1], m[2], e[2]
+            m[0],
+            e[0],
+            m[1],
+            e[1],
+            m[2],
+            e[2]
         );
         curve.push((t, m, e));
     }
@@ -89,16 +94,17 @@ pub fn run(args: &BsdfArgs) -> Result<ExitCode, String> {
     } else {
         ""
     };
-    println!(
+    crate::say!(
         "reciprocity: max relative |f(wi,wo) - f(wo,wi)| = {:.3e} over {} pairs{note}",
-        r.worst, r.pairs
+        r.worst,
+        r.pairs
     );
 
     if report.chi2.is_empty() {
-        println!("chi2: not applicable (only delta lobes: no density to test)");
+        crate::say!("chi2: not applicable (only delta lobes: no density to test)");
     }
     for (t, c) in &report.chi2 {
-        println!(
+        crate::say!(
             "chi2: θi = {t:>5.1}°: p = {:.4} (χ² = {:.1}, {} dof, ∫pdf = {:.4}){}",
             c.p_value,
             c.statistic,
@@ -112,7 +118,7 @@ pub fn run(args: &BsdfArgs) -> Result<ExitCode, String> {
     }
 
     let s = &report.scan;
-    println!(
+    crate::say!(
         "NaN/Inf/negative: {} ({} eval, {} pdf, {} sample) of {} evals and {} samples",
         s.failures(),
         s.bad_eval,
@@ -122,7 +128,7 @@ pub fn run(args: &BsdfArgs) -> Result<ExitCode, String> {
         s.samples
     );
     for f in &s.first {
-        println!("  {f}");
+        crate::say!("  {f}");
     }
 
     if let Some(prefix) = &args.plot {
@@ -143,7 +149,7 @@ pub fn run(args: &BsdfArgs) -> Result<ExitCode, String> {
         files.stage(&lobe, |tmp| lobe_plot.encode(tmp))?;
         files.stage(&alb, |tmp| albedo_plot.encode(tmp))?;
         files.commit()?;
-        println!(
+        crate::say!(
             "wrote {} (f·|cos θo| at θi = {}°) and {} (albedo vs θi)",
             lobe.display(),
             args.theta,
@@ -152,7 +158,7 @@ pub fn run(args: &BsdfArgs) -> Result<ExitCode, String> {
     }
     let failed = failures(&report);
     if failed.is_empty() {
-        println!("all checks passed");
+        crate::say!("all checks passed");
         return Ok(ExitCode::SUCCESS);
     }
     Err(format!(

@@ -208,9 +208,12 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
             rmse: rmse(img, &reference),
         };
         if !args.quiet {
-            println!(
+            crate::say!(
                 "{:>7} spp  {:>9.3} s  relMSE {:.4e}  RMSE {:.4e}",
-                row.spp, row.seconds, row.rel_mse, row.rmse
+                row.spp,
+                row.seconds,
+                row.rel_mse,
+                row.rmse
             );
         }
         rows.push(row);
@@ -251,7 +254,7 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
     files.stage(&png, |tmp| plot.encode(tmp))?;
     files.commit()?;
     if !args.quiet {
-        println!(
+        crate::say!(
             "{}: {} steps to {} spp in {:.2} s, {} NaN/Inf samples -> {}, {}",
             args.scene.display(),
             rows.len(),

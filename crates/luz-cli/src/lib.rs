@@ -7,6 +7,25 @@
 //! budget or a signal (Ctrl-C, SIGTERM, SIGHUP) stops a render within a sample and keeps its
 //! finished passes, and non-finite pixels are an error.
 
+/// `println!` that ignores a closed or full stdout (`luz … | head -1`): a report line is not
+/// worth a panic after the files are written.
+#[macro_export]
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
+/// `eprintln!` that ignores a closed stderr.
+#[macro_export]
+macro_rules! tell {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
+
 use clap::{Parser, Subcommand};
 use std::ffi::OsString;
 use std::process::ExitCode;
@@ -66,7 +85,7 @@ pub fn run(command: &Command) -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e}");
+            crate::tell!("error: {e}");
             ExitCode::from(1)
         }
     }
@@ -157,7 +176,7 @@ pub fn thread_pool(threads: Option<usize>) -> Result<(), String> {
     };
     let available = std::thread::available_parallelism().map_or(1, |a| a.get());
     let n = if n > available {
-        eprintln!(
+        crate::tell!(
             "warning: --threads {n} is more than the {available} threads this machine runs at once; using {available}"
         );
         available
@@ -183,7 +202,7 @@ pub fn stop_on_signals() -> Result<Arc<AtomicBool>, String> {
             luz_render::image_io::remove_temporary_files();
             std::process::exit(130);
         }
-        eprintln!(
+        crate::tell!(
             "\nstopping: writing the passes finished so far (signal again to quit without writing)"
         );
     })

@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     if let Err(e) = luz_cli::check_cpu() {
-        eprintln!("error: {e}");
+        luz_cli::tell!("error: {e}");
         return ExitCode::from(1);
     }
     match luz_cli::parse_args(std::env::args_os()) {

@@ -94,7 +94,7 @@ pub fn run(args: &MergeArgs) -> Result<ExitCode, String> {
         files.commit()?;
         bad_pixels = Some((bad, first, image.width as u64 * image.height as u64));
     }
-    println!(
+    crate::say!(
         "merged {} parts: {}x{}, samples {} of {total} ({spp} spp), {:.2} s of rendering, {} NaN/Inf samples{} -> {}{}",
         m.files,
         info.crop[2],
@@ -113,7 +113,7 @@ pub fn run(args: &MergeArgs) -> Result<ExitCode, String> {
         }
     );
     if !m.missing.is_empty() && !args.raw {
-        eprintln!(
+        crate::tell!(
             "warning: samples {} are missing: the image holds {spp} of {total} spp",
             m.missing
         );
@@ -121,7 +121,7 @@ pub fn run(args: &MergeArgs) -> Result<ExitCode, String> {
     if !m.missing_parts.is_empty() && !args.raw {
         let n = info.parts.as_ref().map_or(0, |p| p.1);
         let ks: Vec<String> = m.missing_parts.iter().map(|k| format!("{k}/{n}")).collect();
-        eprintln!("warning: part {} of the split missing", ks.join(", "));
+        crate::tell!("warning: part {} of the split missing", ks.join(", "));
     }
     if let Some((bad, first, pixels)) = bad_pixels
         && bad > 0

@@ -133,7 +133,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode, String> {
     let t_load = std::time::Instant::now();
     let loaded = luz_scene::load_file(&args.scene, &args.define).map_err(|e| e.to_string())?;
     for w in &loaded.warnings {
-        eprintln!("warning: {w}");
+        crate::tell!("warning: {w}");
     }
     let film = &loaded.sensor.film;
     let mut settings = loaded
@@ -245,15 +245,20 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode, String> {
         args, &out, total, is_part, load_secs, bad_pixels, &output, &png,
     );
     for b in &out.stats.first_nonfinite {
-        eprintln!(
+        crate::tell!(
             "warning: non-finite sample at pixel ({}, {}), sample {} (dropped)",
-            b.x, b.y, b.sample
+            b.x,
+            b.y,
+            b.sample
         );
     }
     if let Some(d) = &out.discarded {
-        eprintln!(
+        crate::tell!(
             "note: the pass of samples {}..{} was cut short ({} of {} tiles) and is not in the image",
-            d.samples.start, d.samples.end, d.tiles_done, d.tiles
+            d.samples.start,
+            d.samples.end,
+            d.tiles_done,
+            d.tiles
         );
     }
     if !is_part && bad_pixels > 0 {
@@ -267,7 +272,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode, String> {
         ));
     }
     if out.interrupted {
-        eprintln!("interrupted: wrote {} of {} spp", out.spp, spp_str(spp));
+        crate::tell!("interrupted: wrote {} of {} spp", out.spp, spp_str(spp));
         return Ok(ExitCode::from(130));
     }
     Ok(ExitCode::SUCCESS)
@@ -360,7 +365,7 @@ fn summary(
     } else {
         format!(", {bad_pixels} non-finite pixels")
     };
-    println!(
+    crate::say!(
         "{}: {}x{} at {} in {:.2} s (load {:.2} s): {:.2} Msamples/s, {:.2} Mrays/s, {} NaN/Inf samples{pixels} -> {}{}",
         args.scene.display(),
         film.0,

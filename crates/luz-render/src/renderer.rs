@@ -278,15 +278,38 @@ pub fn render(
     let stop = AtomicBool::new(false);
     let finished = AtomicBool::new(false);
     std::thread::scope(|s| {
+        // Without a watcher (none needed, or the OS refused a thread) the passes still check
+        // the flag and the clock between them.
         let watcher = (settings.cancel.is_some() || settings.time_limit.is_some())
-            .then(|| s.spawn(|| watch(settings, start, &stop, &finished)));
-        let out = render_passes(scene, camera, integrator, film, settings, start, &stop);
-        finished.store(true, Ordering::Release);
-        if let Some(w) = &watcher {
-            w.thread().unpark();
-        }
-        out
+            .then(|| {
+                std::thread::Builder::new()
+                    .name("luz-stop-watch".into())
+                    .spawn_scoped(s, || watch(settings, start, &stop, &finished))
+                    .ok()
+            })
+            .flatten();
+        // Ends the watcher however render_passes returns (a panic too: the scope joins it).
+        let _done = Finished {
+            flag: &finished,
+            watcher: watcher.as_ref().map(|w| w.thread().clone()),
+        };
+        render_passes(scene, camera, integrator, film, settings, start, &stop)
     })
+}
+
+/// Tells the stop watcher the render is over, when dropped.
+struct Finished<'a> {
+    flag: &'a AtomicBool,
+    watcher: Option<std::thread::Thread>,
+}
+
+impl Drop for Finished<'_> {
+    fn drop(&mut self) {
+        self.flag.store(true, Ordering::Release);
+        if let Some(t) = &self.watcher {
+            t.unpark();
+        }
+    }
 }
 
 fn render_passes(
@@ -325,9 +348,10 @@ fn render_passes(
     let mut rendered = Ranges::new();
     let mut discarded = None;
     let over_budget = || settings.time_limit.is_some_and(|t| start.elapsed() >= t);
+    let cancelled = || settings.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     let mut complete = true;
     for range in passes {
-        if stop.load(Ordering::Relaxed) || over_budget() {
+        if stop.load(Ordering::Relaxed) || over_budget() || cancelled() {
             complete = false;
             break;
         }
@@ -379,8 +403,7 @@ fn render_passes(
         rendered.add(range);
         spp_done += n;
     }
-    let cancelled = settings.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-    let stopped = match (complete, cancelled) {
+    let stopped = match (complete, cancelled()) {
         (true, _) => Stop::Done,
         (false, true) => Stop::Cancelled,
         (false, false) => Stop::Budget,
