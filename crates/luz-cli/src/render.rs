@@ -126,12 +126,15 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode, String> {
     };
     // Before the render: an output that is an input, or that cannot be written, is an error
     // now rather than after hours of rendering.
-    let inputs = crate::scene_inputs(&args.scene);
+    let mut inputs = crate::scene_inputs(&args.scene);
     refuse_overwriting(&outputs, &inputs)?;
     check_writable(&outputs)?;
 
     let t_load = std::time::Instant::now();
     let loaded = luz_scene::load_file(&args.scene, &args.define).map_err(|e| e.to_string())?;
+    // Every file the load read (includes, meshes, textures …), as the loader resolved them.
+    inputs.extend(loaded.input_files.iter().cloned());
+    refuse_overwriting(&outputs, &inputs)?;
     for w in &loaded.warnings {
         crate::tell!("warning: {w}");
     }

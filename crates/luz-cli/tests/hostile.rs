@@ -518,3 +518,26 @@ fn a_bsdf_failing_its_checks_exits_non_zero() {
     assert_success(&o);
     assert!(String::from_utf8_lossy(&o.stdout).contains("all checks passed"));
 }
+
+/// An image the scene reads through an `<include>` (a texture) is an input too: rendering to
+/// the EXR whose PNG preview has its name is refused, and the texture is left unchanged.
+#[test]
+fn a_texture_read_through_an_include_is_not_overwritten() {
+    let dir = TempDir::new("texture");
+    dir.write("a.xml", SCENE);
+    assert_success(&luz(&dir, &["render", "-q", "a.xml", "-o", "a.exr"]));
+    let texture = std::fs::read(dir.path("a.png")).unwrap();
+    dir.write(
+        "inc.xml",
+        r#"<scene version="3.0.0"><shape type="rectangle"><bsdf type="diffuse"><texture type="bitmap" name="reflectance"><string name="filename" value="a.png"/></texture></bsdf></shape></scene>"#,
+    );
+    let main = SCENE.replace(
+        "<shape type=\"rectangle\"><bsdf",
+        "<include filename=\"inc.xml\"/>\n<shape type=\"rectangle\"><bsdf",
+    );
+    dir.write("b.xml", &main);
+    let o = luz(&dir, &["render", "-q", "b.xml", "-o", "a.exr"]);
+    assert_error(&o, &["refusing to write", "a.png"]);
+    assert_eq!(std::fs::read(dir.path("a.png")).unwrap(), texture);
+    dir.assert_no_temporary_files();
+}

@@ -6,7 +6,7 @@
 //! billion triangles.
 
 use crate::bsdf::Bsdf;
-use crate::bvh::{AnalyticHit, Bvh, Primitive, TriangleRef};
+use crate::bvh::{AnalyticHit, Bvh};
 use crate::geometry::{Aabb, Ray, TransformExt};
 use crate::shape::{PrimHit, Shape, SurfaceGeom};
 use glam::{Mat3, Mat4, Vec2, Vec3};
