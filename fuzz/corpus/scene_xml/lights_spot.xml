@@ -1,0 +1,49 @@
+<?xml version="1.0" encoding="utf-8"?>
+<!-- Two spot lights over a floor and a sphere: one with cutoff 30 and beam width 15 degrees, one with Mitsuba's defaults (20, 15). -->
+<scene version="3.0.0">
+    <default name="spp" value="64"/>
+    <integrator type="path">
+        <integer name="max_depth" value="3"/>
+    </integrator>
+    <sensor type="perspective">
+        <float name="fov" value="45"/>
+        <transform name="to_world">
+            <lookat origin="0, 3.2, 4.2" target="0, 0.3, 0" up="0, 1, 0"/>
+        </transform>
+        <sampler type="independent">
+            <integer name="sample_count" value="$spp"/>
+        </sampler>
+        <film type="hdrfilm">
+            <integer name="width" value="128"/>
+            <integer name="height" value="128"/>
+            <rfilter type="box"/>
+            <string name="pixel_format" value="rgb"/>
+        </film>
+    </sensor>
+    <shape type="rectangle">
+        <transform name="to_world">
+            <scale value="3"/>
+            <rotate x="1" angle="-90"/>
+        </transform>
+        <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.7, 0.7"/></bsdf>
+    </shape>
+    <shape type="sphere">
+        <point name="center" value="0, 0.6, 0"/>
+        <float name="radius" value="0.6"/>
+        <bsdf type="diffuse"><rgb name="reflectance" value="0.8, 0.5, 0.3"/></bsdf>
+    </shape>
+    <emitter type="spot">
+        <rgb name="intensity" value="40, 36, 30"/>
+        <float name="cutoff_angle" value="30"/>
+        <float name="beam_width" value="15"/>
+        <transform name="to_world">
+            <lookat origin="1.5, 3.5, 1" target="0, 0, 0" up="0, 1, 0"/>
+        </transform>
+    </emitter>
+    <emitter type="spot">
+        <rgb name="intensity" value="10, 20, 40"/>
+        <transform name="to_world">
+            <lookat origin="-2, 2, -1" target="-0.3, 0, 0.5" up="0, 1, 0"/>
+        </transform>
+    </emitter>
+</scene>

@@ -1,0 +1,1 @@
+<scene version="3.0.0"><sensor type="perspective"/><shape type="sphere"/></scene>
