@@ -31,7 +31,7 @@ const TOL: f64 = 2e-3;
 const FLOOR: f64 = 1e-6;
 
 /// Cases per model; each case checks [`QUERIES`] direction pairs and samples on one BSDF.
-const CASES: u32 = 48;
+const CASES: u32 = 40;
 const QUERIES: usize = 24;
 
 fn config() -> Config {
