@@ -31,6 +31,7 @@ pub const TARGETS: &[(&str, Harness)] = &[
     ("obj", obj),
     ("ply", ply),
     ("texture", texture),
+    ("cli_args", cli_args),
 ];
 
 /// The harness of a target name (see [`TARGETS`]).
@@ -202,4 +203,22 @@ fn scratch_dir() -> Result<&'static Path, String> {
     .as_ref()
     .map(PathBuf::as_path)
     .map_err(Clone::clone)
+}
+
+/// The most arguments [`cli_args`] passes (clap's work grows with their count, not a finding).
+const MAX_ARGS: usize = 256;
+
+/// The CLI's argument parsing (`luz_cli::parse_args`): the bytes split at NUL into arguments
+/// (not necessarily UTF-8, as a shell may pass), after the program name. An `Err` is a usage
+/// error clap would print; a panic is a finding.
+pub fn cli_args(data: &[u8]) -> Outcome {
+    use std::os::unix::ffi::OsStrExt;
+    let args = std::iter::once(std::ffi::OsString::from("luz")).chain(
+        data.split(|&b| b == 0)
+            .take(MAX_ARGS)
+            .map(|a| std::ffi::OsStr::from_bytes(a).to_os_string()),
+    );
+    luz_cli::parse_args(args)
+        .map(|_| ())
+        .map_err(|e| e.to_string())
 }

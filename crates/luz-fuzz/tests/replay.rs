@@ -104,6 +104,11 @@ fn replay_texture() {
     replay_target("texture");
 }
 
+#[test]
+fn replay_cli_args() {
+    replay_target("cli_args");
+}
+
 /// Every target of the library has a corpus directory, so a new target cannot go unreplayed.
 #[test]
 fn every_target_has_a_corpus() {
