@@ -10,6 +10,10 @@ use std::sync::Arc;
 /// this bounds its stack: a few thousand nested `<bsdf>`s would otherwise overflow it. Real
 /// scenes nest a handful of levels (scene › shape › bsdf › bsdf › texture).
 pub(crate) const MAX_XML_DEPTH: usize = 256;
+/// XML nodes (elements, text, comments) of one file: roxmltree keeps ~80 bytes a node, so a
+/// 256 MiB file of empty elements would take gigabytes; 4·10⁶ nodes is ~300 MB, and a scene of
+/// 10⁵ shapes has ~10⁶.
+pub(crate) const MAX_XML_NODES: u32 = 4_000_000;
 
 /// The deepest nesting of objects, counting `<ref>`s (an object referring to an object nested
 /// 64 deep is 65 deep): the renderer recurses through nested BSDFs and textures on every

@@ -1,6 +1,6 @@
 //! Thin layer over roxmltree: positions, element iteration, id lookups.
 
-use crate::limits::{self, MAX_XML_DEPTH};
+use crate::limits::{self, MAX_XML_DEPTH, MAX_XML_NODES};
 use luz_core::props::{Error, Result, SrcPos};
 use std::sync::Arc;
 
@@ -14,7 +14,17 @@ pub struct Doc<'i> {
 impl<'i> Doc<'i> {
     pub fn parse(text: &'i str, file: &str) -> Result<Self> {
         let file: Arc<str> = file.into();
-        let doc = roxmltree::Document::parse(text).map_err(|e| {
+        let options = roxmltree::ParsingOptions {
+            nodes_limit: MAX_XML_NODES,
+            ..roxmltree::ParsingOptions::default()
+        };
+        let doc = roxmltree::Document::parse_with_options(text, options).map_err(|e| {
+            if let roxmltree::Error::NodesLimitReached = e {
+                // roxmltree does not say where: the file as a whole is too large.
+                return Error::new(format!(
+                    "{file}: the file holds more than {MAX_XML_NODES} XML nodes (elements, text, comments); luz reads at most {MAX_XML_NODES} per file"
+                ));
+            }
             let p = e.pos();
             let (line, col, msg) = match e {
                 // roxmltree places these at 1:1; the problem is where the text ends.

@@ -552,3 +552,21 @@ fn shapes_beyond_1e18_are_refused() {
         "{e}"
     );
 }
+
+/// Millions of tiny elements (a few MiB of `<a/>`) would take gigabytes in the XML tree: the
+/// node count is capped, with a message naming the file and the limit.
+#[test]
+fn millions_of_xml_nodes_are_refused() {
+    let xml = format!(
+        "<scene version=\"3.0.0\">{}</scene>",
+        "<a/>".repeat(4_000_001)
+    );
+    let e = luz_scene::load_str(&xml, "many.xml", std::path::Path::new("."), &[])
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(
+        e.starts_with("many.xml: the file holds more than 4000000 XML nodes"),
+        "{e}"
+    );
+}
