@@ -541,3 +541,18 @@ fn a_texture_read_through_an_include_is_not_overwritten() {
     assert_eq!(std::fs::read(dir.path("a.png")).unwrap(), texture);
     dir.assert_no_temporary_files();
 }
+
+/// Without a budget, a scene whose paths never end (a closed white sphere, roulette pushed out
+/// of reach) still finishes: every path stops at 2²⁰ segments (`MAX_PATH_SEGMENTS`).
+#[test]
+fn endless_paths_end_without_a_budget() {
+    let dir = TempDir::new("endless");
+    let one_pixel = ENDLESS_PATHS.replace("value=\"8\"", "value=\"1\"").replace(
+        "name=\"sample_count\" value=\"4\"",
+        "name=\"sample_count\" value=\"1\"",
+    );
+    dir.write("e.xml", &one_pixel);
+    let o = luz(&dir, &["render", "-q", "e.xml", "--threads", "1"]);
+    assert_success(&o);
+    assert_eq!(attr(&dir.path("e.exr"), "luz:spp"), "1");
+}

@@ -37,15 +37,22 @@ pub trait Integrator: Send + Sync {
     ) -> (Rgb, f32);
 }
 
-/// Mitsuba's depth parameters: `max_depth` −1 is unbounded; `rr_depth` is the depth from which
-/// Russian roulette runs.
+/// The longest path any `max_depth` allows (−1 included): 2²⁰ segments. Russian roulette ends
+/// real paths far sooner (past `rr_depth` a lossless bounce survives with probability 0.95);
+/// only a closed scene with roulette pushed out of reach (`rr_depth` 2·10⁹) gets here, whose
+/// paths would otherwise bounce for ever, so that one sample never ended. Throughput lost at
+/// 2²⁰ bounces is ρ^(2²⁰): e^−10 of it for an albedo of 0.99999.
+pub const MAX_PATH_SEGMENTS: u32 = 1 << 20;
+
+/// Mitsuba's depth parameters: `max_depth` −1 is unbounded (up to [`MAX_PATH_SEGMENTS`]);
+/// `rr_depth` is the depth from which Russian roulette runs.
 pub fn read_depths(
     props: &mut luz_core::props::Props,
 ) -> luz_core::props::Result<(Option<u32>, u32)> {
     let max_depth = props.int("max_depth", -1)?;
     let max_depth = match max_depth {
-        -1 => None,
-        d if d >= 0 && d <= u32::MAX as i64 => Some(d as u32),
+        -1 => Some(MAX_PATH_SEGMENTS),
+        d if d >= 0 && d <= u32::MAX as i64 => Some((d as u32).min(MAX_PATH_SEGMENTS)),
         d => {
             return Err(props.error(
                 "max_depth",

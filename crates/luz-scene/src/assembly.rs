@@ -329,11 +329,14 @@ impl Loader<'_, '_> {
             };
             return Err(self.err(r, msg));
         };
-        Placement::new(g.group.clone(), to_world).ok_or_else(|| {
+        let placement = Placement::new(g.group.clone(), to_world).ok_or_else(|| {
             self.err(
                 n,
                 "the instance's to_world cannot be inverted (a zero or non-finite scale); an instance needs an invertible transform",
             )
-        })
+        })?;
+        crate::recentre::check_bounds(placement.world_bounds(), "instance")
+            .map_err(|m| self.err(n, m))?;
+        Ok(placement)
     }
 }

@@ -32,12 +32,17 @@ pub(crate) const MAX_COORDINATE: f32 = 1e18;
 /// An error if `shape` reaches beyond ±[`MAX_COORDINATE`].
 pub(crate) fn check_extent(shape: &dyn luz_core::shape::Shape) -> Result<(), String> {
     let b = (0..shape.prim_count()).fold(Aabb::EMPTY, |b, k| b.union(shape.prim_bounds(k)));
+    check_bounds(b, "shape")
+}
+
+/// An error if `b`, the bounds of a `what` (shape, instance), reach beyond ±[`MAX_COORDINATE`].
+pub(crate) fn check_bounds(b: Aabb, what: &str) -> Result<(), String> {
     let far = b.min.abs().max(b.max.abs()).max_element();
     if b.is_empty() || far <= MAX_COORDINATE {
         return Ok(());
     }
     Err(format!(
-        "the shape reaches coordinate {far:e}, beyond ±{MAX_COORDINATE:e}: float32 ray intersection overflows there (luz supports |x|, |y|, |z| ≤ {MAX_COORDINATE:e}; scale the scene down)"
+        "the {what} reaches coordinate {far:e}, beyond ±{MAX_COORDINATE:e}: float32 ray intersection overflows there (luz supports |x|, |y|, |z| ≤ {MAX_COORDINATE:e}; scale the scene down)"
     ))
 }
 

@@ -551,6 +551,16 @@ fn shapes_beyond_1e18_are_refused() {
         e.starts_with("far.xml:2:1:") && e.contains("beyond ±1e18"),
         "{e}"
     );
+    // An instance scaling its group beyond the limit.
+    let inst = "<scene version=\"3.0.0\"><sensor type=\"perspective\"/><shape type=\"shapegroup\" id=\"g\"><shape type=\"sphere\"/></shape>\n<shape type=\"instance\"><ref id=\"g\"/><transform name=\"to_world\"><scale x=\"1e19\"/></transform></shape>\n</scene>";
+    let e = luz_scene::load_str(inst, "inst.xml", std::path::Path::new("."), &[])
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(
+        e.starts_with("inst.xml:2:1:") && e.contains("the instance reaches"),
+        "{e}"
+    );
 }
 
 /// Millions of tiny elements (a few MiB of `<a/>`) would take gigabytes in the XML tree: the
