@@ -3,7 +3,7 @@
 //!
 //! | parameter       | type    | default | meaning                                                   |
 //! |-----------------|---------|---------|-----------------------------------------------------------|
-//! | `max_depth`     | integer | −1      | longest path in segments; −1 unbounded, 1 = emitters seen directly only |
+//! | `max_depth`     | integer | −1      | longest path in segments; −1 unbounded (at most 2²⁰, `MAX_PATH_SEGMENTS`), 1 = emitters seen directly only |
 //! | `rr_depth`      | integer | 5       | depth from which Russian roulette may end paths            |
 //! | `hide_emitters` | boolean | false   | directly visible emitters render black                     |
 //!

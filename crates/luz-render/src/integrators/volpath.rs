@@ -3,7 +3,7 @@
 //!
 //! | parameter       | type    | default | meaning                                                   |
 //! |-----------------|---------|---------|-----------------------------------------------------------|
-//! | `max_depth`     | integer | −1      | longest path in scattering events; −1 unbounded, 1 = emitters seen directly (through media: attenuated) |
+//! | `max_depth`     | integer | −1      | longest path in scattering events; −1 unbounded (at most 2²⁰), 1 = emitters seen directly (through media: attenuated) |
 //! | `rr_depth`      | integer | 5       | Russian roulette runs once the depth exceeds this          |
 //! | `hide_emitters` | boolean | false   | emitters seen directly (also through null surfaces) render black |
 //! | `equiangular`   | boolean | true    | luz only: equiangular sampling of point and spot lights in media |
