@@ -1,73 +1,11 @@
 //! The `luz` binary end to end: what it writes, what its options change, and how it fails.
 
 use luz_render::image_io::{read_exr, read_exr_attributes};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 use std::time::{Duration, Instant};
 
-/// A fresh directory per test, removed when the test ends.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("luz-cli-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("create the test directory");
-        TempDir(dir)
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-
-    fn write(&self, name: &str, text: &str) -> PathBuf {
-        let p = self.path(name);
-        std::fs::write(&p, text).expect("write a test file");
-        p
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-/// Runs `luz` in `dir` with the given arguments.
-fn luz(dir: &TempDir, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_luz"))
-        .current_dir(&dir.0)
-        .args(args)
-        .output()
-        .expect("run luz")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-#[track_caller]
-fn assert_success(o: &Output) {
-    assert!(
-        o.status.success(),
-        "luz failed with {:?}\nstdout: {}\nstderr: {}",
-        o.status,
-        String::from_utf8_lossy(&o.stdout),
-        stderr(o)
-    );
-}
-
-/// Asserts that luz failed cleanly (an error, not a panic) with `needles` on stderr.
-#[track_caller]
-fn assert_error(o: &Output, needles: &[&str]) {
-    let err = stderr(o);
-    assert!(!o.status.success(), "luz should have failed; stderr: {err}");
-    assert!(!err.contains("panicked"), "luz panicked: {err}");
-    assert!(err.contains("error"), "no error message: {err}");
-    for n in needles {
-        assert!(err.contains(n), "expected '{n}' on stderr: {err}");
-    }
-}
+mod common;
+use common::*;
 
 /// A 16×16 scene: a diffuse square facing the camera, lit by a small area light between them.
 const SCENE: &str = r#"<scene version="3.0.0">
@@ -96,17 +34,9 @@ const BAD_SCENE: &str = r#"<scene version="3.0.0">
 </scene>
 "#;
 
-fn attr(file: &Path, key: &str) -> String {
-    let attrs = read_exr_attributes(file).unwrap_or_else(|e| panic!("{e}"));
-    match attrs.iter().find(|(k, _)| k == key) {
-        Some((_, v)) => v.clone(),
-        None => panic!("no attribute {key} in {}: {attrs:?}", file.display()),
-    }
-}
-
 #[test]
 fn renders_a_scene_to_exr_and_png_beside_it() {
-    let dir = TempDir::new("render");
+    let dir = TempDir::new("cli", "render");
     dir.write("tiny.xml", SCENE);
     let o = luz(&dir, &["render", "-q", "tiny.xml"]);
     assert_success(&o);
@@ -135,7 +65,7 @@ fn renders_a_scene_to_exr_and_png_beside_it() {
 
 #[test]
 fn spp_seed_and_output_options() {
-    let dir = TempDir::new("options");
+    let dir = TempDir::new("cli", "options");
     dir.write("tiny.xml", SCENE);
     std::fs::create_dir(dir.path("out")).unwrap();
     let o = luz(
@@ -189,7 +119,7 @@ fn spp_seed_and_output_options() {
 
 #[test]
 fn defines_override_scene_defaults() {
-    let dir = TempDir::new("define");
+    let dir = TempDir::new("cli", "define");
     dir.write("tiny.xml", SCENE);
     assert_success(&luz(&dir, &["render", "-q", "tiny.xml", "-D", "spp=2"]));
     assert_eq!(attr(&dir.path("tiny.exr"), "luz:spp"), "2");
@@ -208,7 +138,7 @@ fn defines_override_scene_defaults() {
 
 #[test]
 fn a_scene_error_is_reported_at_its_position_and_nothing_is_overwritten() {
-    let dir = TempDir::new("bad");
+    let dir = TempDir::new("cli", "bad");
     dir.write("bad.xml", BAD_SCENE);
     let precious = b"an earlier render".to_vec();
     std::fs::write(dir.path("out.exr"), &precious).unwrap();
@@ -231,7 +161,7 @@ fn a_scene_error_is_reported_at_its_position_and_nothing_is_overwritten() {
 
 #[test]
 fn a_missing_scene_file_is_a_clear_error() {
-    let dir = TempDir::new("missing");
+    let dir = TempDir::new("cli", "missing");
     let o = luz(&dir, &["render", "-q", "nothing.xml"]);
     assert_error(&o, &["error: cannot read scene file 'nothing.xml'"]);
     assert!(!dir.path("nothing.exr").exists());
@@ -239,7 +169,7 @@ fn a_missing_scene_file_is_a_clear_error() {
 
 #[test]
 fn thread_count_does_not_change_the_image() {
-    let dir = TempDir::new("threads");
+    let dir = TempDir::new("cli", "threads");
     dir.write("tiny.xml", SCENE);
     for (threads, out) in [("1", "t1.exr"), ("2", "t2.exr")] {
         let o = luz(
@@ -290,7 +220,7 @@ fn thread_count_does_not_change_the_image() {
 
 #[test]
 fn a_time_budget_stops_the_render_and_records_the_spp_reached() {
-    let dir = TempDir::new("time");
+    let dir = TempDir::new("cli", "time");
     dir.write("tiny.xml", SCENE);
     let start = Instant::now();
     let o = luz(&dir, &["render", "-q", "tiny.xml", "--time", "1s"]);
@@ -317,7 +247,7 @@ fn a_time_budget_stops_the_render_and_records_the_spp_reached() {
 
 #[test]
 fn bad_options_are_rejected_with_a_clear_message() {
-    let dir = TempDir::new("options-bad");
+    let dir = TempDir::new("cli", "options-bad");
     dir.write("tiny.xml", SCENE);
     for bad in ["spp", "=2", ""] {
         let o = luz(&dir, &["render", "-q", "tiny.xml", "-D", bad]);
@@ -378,7 +308,7 @@ fn png_size(path: &Path) -> (u32, u32) {
 
 #[test]
 fn bsdf_prints_albedo_reciprocity_chi2_and_nan_count() {
-    let dir = TempDir::new("bsdf-table");
+    let dir = TempDir::new("cli", "bsdf-table");
     let o = luz(
         &dir,
         &[
@@ -426,7 +356,7 @@ fn bsdf_prints_albedo_reciprocity_chi2_and_nan_count() {
 
 #[test]
 fn bsdf_writes_lobe_and_albedo_plots() {
-    let dir = TempDir::new("bsdf-plot");
+    let dir = TempDir::new("cli", "bsdf-plot");
     std::fs::create_dir(dir.path("plots")).unwrap();
     let o = luz(
         &dir,
@@ -480,7 +410,7 @@ const BSDF_SCENE: &str = r#"<scene version="3.0.0">
 
 #[test]
 fn bsdf_from_a_scene_file_by_id() {
-    let dir = TempDir::new("bsdf-file");
+    let dir = TempDir::new("cli", "bsdf-file");
     dir.write("s.xml", BSDF_SCENE);
     let first = |args: &[&str]| -> f64 {
         let o = luz(&dir, args);
@@ -499,7 +429,7 @@ fn bsdf_from_a_scene_file_by_id() {
 
 #[test]
 fn bsdf_errors_are_clear_messages_with_positions() {
-    let dir = TempDir::new("bsdf-errors");
+    let dir = TempDir::new("cli", "bsdf-errors");
     dir.write("s.xml", BSDF_SCENE);
     let run = |args: &[&str]| {
         let o = luz(&dir, args);

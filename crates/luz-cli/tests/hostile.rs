@@ -3,102 +3,12 @@
 //! radiance and a BSDF that fails its own checks. Whatever happens luz ends with a correct image
 //! or a clear error, in bounded time, and never destroys a file.
 
-use luz_render::image_io::{read_exr, read_exr_attributes};
-use std::path::{Path, PathBuf};
+use luz_render::image_io::read_exr;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-/// A fresh directory per test, removed when the test ends.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("luz-hostile-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("create the test directory");
-        TempDir(dir)
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-
-    fn write(&self, name: &str, text: &str) -> PathBuf {
-        let p = self.path(name);
-        std::fs::write(&p, text).expect("write a test file");
-        p
-    }
-
-    /// The names in the directory, sorted.
-    fn entries(&self) -> Vec<String> {
-        let mut v: Vec<String> = std::fs::read_dir(&self.0)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        v.sort();
-        v
-    }
-
-    #[track_caller]
-    fn assert_no_temporary_files(&self) {
-        let e = self.entries();
-        assert!(
-            !e.iter().any(|n| n.ends_with(".tmp") || n.ends_with(".bak")),
-            "temporary files left: {e:?}"
-        );
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn luz_cmd(dir: &TempDir, args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_luz"));
-    c.current_dir(&dir.0).args(args);
-    c
-}
-
-fn luz(dir: &TempDir, args: &[&str]) -> Output {
-    luz_cmd(dir, args).output().expect("run luz")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-#[track_caller]
-fn assert_success(o: &Output) {
-    assert!(
-        o.status.success(),
-        "luz failed with {:?}\nstdout: {}\nstderr: {}",
-        o.status,
-        String::from_utf8_lossy(&o.stdout),
-        stderr(o)
-    );
-}
-
-/// Asserts that luz failed cleanly (an error, not a panic) with `needles` on stderr.
-#[track_caller]
-fn assert_error(o: &Output, needles: &[&str]) {
-    let err = stderr(o);
-    assert!(!o.status.success(), "luz should have failed; stderr: {err}");
-    assert!(!err.contains("panicked"), "luz panicked: {err}");
-    assert!(err.contains("error"), "no error message: {err}");
-    for n in needles {
-        assert!(err.contains(n), "expected '{n}' on stderr: {err}");
-    }
-}
-
-fn attr(file: &Path, key: &str) -> String {
-    let attrs = read_exr_attributes(file).unwrap_or_else(|e| panic!("{e}"));
-    match attrs.iter().find(|(k, _)| k == key) {
-        Some((_, v)) => v.clone(),
-        None => panic!("no attribute {key} in {}: {attrs:?}", file.display()),
-    }
-}
+mod common;
+use common::*;
 
 /// A 16×16 scene: a diffuse square lit by a small area light; `$radiance`, `$es` (emitter
 /// samples of the `direct` integrator), `$spp`, `$res` and `$cf` (the film's component format)
@@ -140,7 +50,7 @@ const ENDLESS_PATHS: &str = r#"<scene version="3.0.0">
 
 #[test]
 fn a_scene_named_like_the_output_is_refused_and_left_unchanged() {
-    let dir = TempDir::new("same");
+    let dir = TempDir::new("hostile", "same");
     let scene = dir.write("s.exr", SCENE);
     // The default output of s.exr is s.exr itself.
     let o = luz(&dir, &["render", "-q", "s.exr"]);
@@ -182,7 +92,7 @@ fn a_scene_named_like_the_output_is_refused_and_left_unchanged() {
 
 #[test]
 fn a_png_path_that_is_a_directory_leaves_the_old_exr_unchanged() {
-    let dir = TempDir::new("pngdir");
+    let dir = TempDir::new("hostile", "pngdir");
     dir.write("s.xml", SCENE);
     let old = dir.write("out.exr", "an old image");
     std::fs::create_dir(dir.path("out.png")).unwrap();
@@ -208,7 +118,7 @@ fn a_png_path_that_is_a_directory_leaves_the_old_exr_unchanged() {
 
 #[test]
 fn a_write_failing_after_the_render_leaves_no_temporary_file_and_the_old_exr() {
-    let dir = TempDir::new("late");
+    let dir = TempDir::new("hostile", "late");
     dir.write("s.xml", SCENE);
     let old = dir.write("out.exr", "an old image");
     // The PNG's path becomes a directory while the render runs: the EXR is written to its
@@ -249,7 +159,7 @@ fn a_write_failing_after_the_render_leaves_no_temporary_file_and_the_old_exr() {
 
 #[test]
 fn unwritable_destinations_are_refused_before_rendering() {
-    let dir = TempDir::new("dest");
+    let dir = TempDir::new("hostile", "dest");
     dir.write("s.xml", SCENE);
     let o = luz(&dir, &["render", "-q", "s.xml", "-o", "missing/out.exr"]);
     assert_error(&o, &["cannot write 'missing/out.exr'"]);
@@ -272,7 +182,7 @@ fn timed(dir: &TempDir, args: &[&str]) -> (Output, Duration) {
 
 #[test]
 fn a_time_budget_stops_inside_a_pass_whatever_a_sample_costs() {
-    let dir = TempDir::new("budget");
+    let dir = TempDir::new("hostile", "budget");
     dir.write("s.xml", SCENE);
     dir.write("endless.xml", ENDLESS_PATHS);
     // 300 000 light samples per hit: one pass of 4 spp takes about a minute; 1 s is asked.
@@ -326,7 +236,7 @@ fn a_time_budget_stops_inside_a_pass_whatever_a_sample_costs() {
 
 #[test]
 fn a_budget_beyond_what_a_duration_holds_is_a_clear_error() {
-    let dir = TempDir::new("huge");
+    let dir = TempDir::new("hostile", "huge");
     dir.write("s.xml", SCENE);
     for t in ["1e30s", "1e400s", "inf"] {
         let o = luz(&dir, &["render", "-q", "s.xml", "--time", t]);
@@ -354,7 +264,7 @@ fn signalled(dir: &TempDir, args: &[&str], signal: &str, after: Duration) -> Out
 
 #[test]
 fn sigterm_keeps_the_passes_rendered_as_ctrl_c_does() {
-    let dir = TempDir::new("sigterm");
+    let dir = TempDir::new("hostile", "sigterm");
     dir.write("s.xml", SCENE);
     // Passes of a fraction of a second, far from the 100 000 spp asked.
     let t = Instant::now();
@@ -402,7 +312,7 @@ fn sigterm_keeps_the_passes_rendered_as_ctrl_c_does() {
 
 #[test]
 fn a_stop_during_a_long_first_pass_says_nothing_was_written() {
-    let dir = TempDir::new("sigint-first");
+    let dir = TempDir::new("hostile", "sigint-first");
     dir.write("s.xml", SCENE);
     let t = Instant::now();
     let o = signalled(
@@ -425,7 +335,7 @@ fn a_stop_during_a_long_first_pass_says_nothing_was_written() {
 
 #[test]
 fn thousands_of_threads_are_capped_with_a_warning() {
-    let dir = TempDir::new("threads");
+    let dir = TempDir::new("hostile", "threads");
     dir.write("s.xml", SCENE);
     let (o, t) = timed(&dir, &["render", "-q", "s.xml", "--threads", "10000"]);
     assert_success(&o);
@@ -442,7 +352,7 @@ fn thousands_of_threads_are_capped_with_a_warning() {
 
 #[test]
 fn infinite_pixels_are_an_error_and_counted_in_the_summary() {
-    let dir = TempDir::new("inf");
+    let dir = TempDir::new("hostile", "inf");
     dir.write("s.xml", SCENE);
     // Reflected radiance far beyond float16's 65504 (the film's default component format).
     let o = luz(
@@ -500,7 +410,7 @@ fn infinite_pixels_are_an_error_and_counted_in_the_summary() {
 
 #[test]
 fn a_bsdf_failing_its_checks_exits_non_zero() {
-    let dir = TempDir::new("bsdf");
+    let dir = TempDir::new("hostile", "bsdf");
     let o = luz(
         &dir,
         &[
@@ -523,7 +433,7 @@ fn a_bsdf_failing_its_checks_exits_non_zero() {
 /// the EXR whose PNG preview has its name is refused, and the texture is left unchanged.
 #[test]
 fn a_texture_read_through_an_include_is_not_overwritten() {
-    let dir = TempDir::new("texture");
+    let dir = TempDir::new("hostile", "texture");
     dir.write("a.xml", SCENE);
     assert_success(&luz(&dir, &["render", "-q", "a.xml", "-o", "a.exr"]));
     let texture = std::fs::read(dir.path("a.png")).unwrap();
@@ -546,7 +456,7 @@ fn a_texture_read_through_an_include_is_not_overwritten() {
 /// of reach) still finishes: every path stops at 2²⁰ segments (`MAX_PATH_SEGMENTS`).
 #[test]
 fn endless_paths_end_without_a_budget() {
-    let dir = TempDir::new("endless");
+    let dir = TempDir::new("hostile", "endless");
     let one_pixel = ENDLESS_PATHS.replace("value=\"8\"", "value=\"1\"").replace(
         "name=\"sample_count\" value=\"4\"",
         "name=\"sample_count\" value=\"1\"",
