@@ -57,7 +57,7 @@ fn main() {
                 };
                 let f = luz_core::geometry::Frame::from_normal(n);
                 bounce.push(si.spawn_ray(f.to_world(local)));
-                if let Some(es) = scene.sample_emitter(&si.ref_point(), s.next_1d(), s.next_2d())
+                if let Some(es) = scene.sample_emitter(&si.ref_point(), s.next_2d())
                     && es.dist.is_finite()
                 {
                     shadow.push(si.spawn_ray_to(es.p, es.n));

@@ -82,7 +82,7 @@ fn selection_probabilities_follow_power() {
     let mut counts = [0usize; 3];
     for k in 0..n {
         let u = (k as f32 + 0.5) / n as f32;
-        if let Some(s) = loaded.scene.sample_emitter(&r, u, glam::Vec2::splat(0.5)) {
+        if let Some(s) = loaded.scene.sample_emitter(&r, glam::Vec2::new(u, 0.5)) {
             let e = if s.p.z > 1.0 {
                 0
             } else if s.p.z < -1.0 {

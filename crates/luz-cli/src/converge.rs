@@ -11,6 +11,13 @@
 //! i.e. what one render of `spp_k` samples costs up to the few milliseconds each extra
 //! `render` call spends starting its passes.
 //!
+//! A **stratified** sampler (`stratified`, `multijitter`, `orthogonal`, `ldsampler`) is the
+//! exception: its sets are built over the spp a render asks for, and a union of the increments'
+//! small sets (1, 1, 2, 4, …) is stratified far worse than one set of `spp_k`. So with such a
+//! sampler every step is a **fresh render** of `spp_k` samples (seed + k), timed on its own:
+//! the error and time a user gets by asking for `spp_k`, as Mitsuba re-rounds its sampler to
+//! the spp of each render. The schedule then costs about twice its last step.
+//!
 //! With `--time`, the schedule stops before the first step that, at the seconds per sample
 //! measured so far, would end past the budget, so the run stays within it up to timing noise.
 //!
@@ -162,18 +169,23 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
         ));
     }
 
+    let fresh = loaded.sensor.sampler.kind != luz_core::rng::Stratification::Independent;
     let mut rows = Vec::new();
     let mut acc: Option<Image> = None;
     let (mut seconds, mut done, mut nonfinite) = (0.0f64, 0u32, 0u64);
+    // Wall time and samples of all steps so far (differs from `seconds`, `done` when fresh).
+    let (mut spent, mut rendered) = (0.0f64, 0u64);
     for (k, &target) in schedule(args.spp_max).iter().enumerate() {
+        // Samples this step renders, and the time the schedule will have spent after it.
+        let new = if fresh { target } else { target - done };
         if let Some(budget) = args.time
             && done > 0
-            && seconds + seconds / done as f64 * (target - done) as f64 > budget.as_secs_f64()
+            && spent + spent / rendered as f64 * new as f64 > budget.as_secs_f64()
         {
             break;
         }
         let settings = Settings {
-            samples: Samples::first(target - done),
+            samples: Samples::first(new),
             seed: args.seed.wrapping_add(k as u64),
             sampler: &loaded.sensor.sampler,
             time_limit: None,
@@ -187,17 +199,20 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
             film,
             &settings,
         );
-        seconds += out.stats.wall.as_secs_f64();
+        let wall = out.stats.wall.as_secs_f64();
+        spent += wall;
+        rendered += new as u64;
+        seconds = if fresh { wall } else { seconds + wall };
         nonfinite += out.stats.nonfinite;
-        let w_new = (target - done) as f64 / target as f64;
+        let w_new = new as f64 / target as f64;
         acc = Some(match acc {
-            None => out.image,
-            Some(mut a) => {
+            Some(mut a) if !fresh => {
                 for (x, y) in a.data.iter_mut().zip(&out.image.data) {
                     *x = ((1.0 - w_new) * *x as f64 + w_new * *y as f64) as f32;
                 }
                 a
             }
+            _ => out.image,
         });
         done = target;
         let img = acc.as_ref().expect("set above");
@@ -255,11 +270,12 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
     files.commit()?;
     if !args.quiet {
         crate::say!(
-            "{}: {} steps to {} spp in {:.2} s, {} NaN/Inf samples -> {}, {}",
+            "{}: {} steps to {} spp{} in {:.2} s, {} NaN/Inf samples -> {}, {}",
             args.scene.display(),
             rows.len(),
             done,
-            seconds,
+            if fresh { " (a fresh render per step: stratified sampler)" } else { "" },
+            spent,
             nonfinite,
             csv.display(),
             png.display()

@@ -280,3 +280,47 @@ fn a_time_budget_ends_the_schedule_before_a_step_that_would_overrun_it() {
     );
     assert!(2.0 * last.0 > 0.25, "stopped far too early: {rows:?}");
 }
+
+#[test]
+fn with_a_stratified_sampler_every_step_is_a_fresh_render_of_its_spp() {
+    // A union of the increments' small sets (1, 1, 2, 4, …) stratifies far worse than one set
+    // of spp_k: each step must be the render a user gets by asking for spp_k.
+    let dir = TempDir::new("stratified");
+    setup(&dir);
+    // float32 output: hdrfilm's default float16 would round the single renders' pixels.
+    let scene = SCENE
+        .replace(
+            "<film ",
+            r#"<sampler type="multijitter"><integer name="sample_count" value="4"/></sampler><film "#,
+        )
+        .replace(
+            "</film>",
+            r#"<string name="component_format" value="float32"/></film>"#,
+        );
+    std::fs::write(dir.path("mj.xml"), scene).unwrap();
+    let seed = 5;
+    ok(&luz(
+        &dir,
+        &[
+            "converge", "mj.xml", "--ref", "ref.exr", "--spp-max", "16", "--seed", "5", "-o",
+            "c.csv", "-q",
+        ],
+    ));
+    let rows = read_csv(&dir.path("c.csv"));
+    assert_eq!(rows.iter().map(|r| r.1).collect::<Vec<_>>(), [1, 2, 4, 8, 16]);
+    let reference = read_exr(&dir.path("ref.exr")).unwrap();
+    for (k, r) in rows.iter().enumerate() {
+        let (spp, s) = (r.1.to_string(), (seed + k).to_string());
+        ok(&luz(
+            &dir,
+            &["render", "mj.xml", "--spp", &spp, "--seed", &s, "-o", "one.exr", "-q"],
+        ));
+        let single = rel_mse(&read_exr(&dir.path("one.exr")).unwrap(), &reference);
+        // The CSV holds 7 significant digits.
+        assert!(
+            (r.2 / single - 1.0).abs() < 1e-5,
+            "step {k} ({spp} spp): converge {} vs `luz render --spp {spp} --seed {s}` {single}",
+            r.2
+        );
+    }
+}

@@ -311,29 +311,33 @@ impl Scene {
         SurfaceInteraction::new(&g, hit.t, -ray.d, hit.instance, &*inst.bsdf, emitter)
     }
 
-    /// Picks an emitter with `u_sel` and samples a direction towards it; the sample's pdf and
-    /// weight include the selection probability. Visibility is not tested.
-    pub fn sample_emitter(&self, r: &RefPoint, u_sel: f32, u: Vec2) -> Option<EmitterSample> {
-        self.sample_emitter_indexed(r, u_sel, u).map(|(_, s)| s)
+    /// Picks an emitter with `u.x` and samples a direction towards it with `u`, its x rescaled
+    /// to [0, 1) within the picked emitter's interval (as Mitsuba 3's `Scene::sample_emitter`):
+    /// one 2D sample does both, so the samples that pick an emitter are still a stratified set
+    /// when `u` comes from one. The sample's pdf and weight include the selection probability.
+    /// Visibility is not tested.
+    pub fn sample_emitter(&self, r: &RefPoint, u: Vec2) -> Option<EmitterSample> {
+        self.sample_emitter_indexed(r, u).map(|(_, s)| s)
     }
 
     /// [`Scene::sample_emitter`], also telling which emitter (index into `emitters`) it picked.
-    pub fn sample_emitter_indexed(
-        &self,
-        r: &RefPoint,
-        u_sel: f32,
-        u: Vec2,
-    ) -> Option<(u32, EmitterSample)> {
-        let i = self.pick_emitter(u_sel)?;
-        let pmf = self.selection.pmf[i as usize];
-        let mut s = self.emitters[i as usize].sample_direction(r, u)?;
+    pub fn sample_emitter_indexed(&self, r: &RefPoint, u: Vec2) -> Option<(u32, EmitterSample)> {
+        if self.emitters.is_empty() {
+            return None;
+        }
+        let (i, ux) = self.selection.sample_reuse(u.x);
+        let pmf = self.selection.pmf[i];
+        if !(pmf > 0.0) {
+            return None;
+        }
+        let mut s = self.emitters[i].sample_direction(r, Vec2::new(ux, u.y))?;
         s.pdf *= pmf;
         s.weight /= pmf;
-        (s.weight.is_finite() && s.pdf > 0.0).then_some((i, s))
+        (s.weight.is_finite() && s.pdf > 0.0).then_some((i as u32, s))
     }
 
-    /// The emitter [`Scene::sample_emitter`] picks with `u_sel` (it then samples it with its
-    /// own numbers), or `None` when there is none to pick.
+    /// The emitter [`Scene::sample_emitter`] picks when its sample's x is `u_sel`, or `None`
+    /// when there is none to pick.
     pub fn pick_emitter(&self, u_sel: f32) -> Option<u32> {
         if self.emitters.is_empty() {
             return None;
@@ -478,6 +482,15 @@ impl EmitterSelection {
         self.cdf
             .partition_point(|&c| c <= u)
             .min(self.cdf.len() - 1)
+    }
+
+    /// [`EmitterSelection::sample`], and `u`'s position within the picked interval, in [0, 1).
+    fn sample_reuse(&self, u: f32) -> (usize, f32) {
+        let i = self.sample(u);
+        let lo = if i == 0 { 0.0 } else { self.cdf[i - 1] };
+        let width = self.cdf[i] - lo;
+        let x = if width > 0.0 { (u - lo) / width } else { 0.0 };
+        (i, x.clamp(0.0, 1.0 - f32::EPSILON * 0.5))
     }
 }
 

@@ -66,8 +66,7 @@ impl Integrator for DirectIntegrator {
                 if i % 64 == 63 && counters.stopped() {
                     return (Rgb::ZERO, 0.0);
                 }
-                let u_sel = sampler.next_1d();
-                let Some(es) = scene.sample_emitter(&r, u_sel, sampler.next_2d()) else { continue };
+                let Some(es) = scene.sample_emitter(&r, sampler.next_2d()) else { continue };
                 let f = si.bsdf_eval(&ctx, es.d);
                 if f == Rgb::ZERO {
                     continue;

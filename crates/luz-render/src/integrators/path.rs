@@ -102,10 +102,9 @@ impl Integrator for PathIntegrator {
 
             // Next-event estimation.
             let r = si.ref_point();
-            let u_sel = sampler.next_1d();
             let u_em = sampler.next_2d();
             if si.bsdf.flags().has_smooth()
-                && let Some(es) = scene.sample_emitter(&r, u_sel, u_em) {
+                && let Some(es) = scene.sample_emitter(&r, u_em) {
                     let (f, bsdf_pdf) = if es.delta { (si.bsdf_eval(&ctx, es.d), 0.0) } else { si.bsdf_eval_pdf(&ctx, es.d) };
                     if f != Rgb::ZERO {
                         counters.rays += 1;

@@ -481,9 +481,8 @@ impl Integrator for VolpathIntegrator {
                     let phase = m.phase();
                     // Next-event estimation (knowing which emitter was picked, for MIS with
                     // equiangular sampling of point lights).
-                    let u_sel = sampler.next_1d();
                     let u_em = sampler.next_2d();
-                    if let Some((i, es)) = scene.sample_emitter_indexed(&r, u_sel, u_em) {
+                    if let Some((i, es)) = scene.sample_emitter_indexed(&r, u_em) {
                         let ph = phase.eval(wi, es.d);
                         if ph > 0.0 {
                             let tr =
@@ -600,10 +599,9 @@ impl Integrator for VolpathIntegrator {
 
             // Next-event estimation.
             let r = si.ref_point();
-            let u_sel = sampler.next_1d();
             let u_em = sampler.next_2d();
             if flags.has_smooth()
-                && let Some(es) = scene.sample_emitter(&r, u_sel, u_em)
+                && let Some(es) = scene.sample_emitter(&r, u_em)
             {
                 let f = si.bsdf_eval(&ctx, es.d);
                 if f != Rgb::ZERO {
