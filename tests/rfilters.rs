@@ -1,7 +1,7 @@
 //! Mitsuba 3's reconstruction filters with negative lobes (`mitchell`, `catmullrom`, `lanczos`)
 //! against Mitsuba, pixel by pixel: `scenes/features/rfilter-mitchell.xml` (a directly visible
 //! bright light and a checkerboard: sharp edges, where the lobes ring) rendered by luz as 10
-//! independent renders of 16 spp, and by Mitsuba 3.9.1 (`validation/references/
+//! independent renders of 32 spp, and by Mitsuba 3.9.1 (`validation/references/
 //! features-rfilter-*`, 1024 spp as 16 passes, with per-pixel variances). A Welch t-test on every
 //! pixel and channel (49 152 tests) at a familywise α = 0.01 (Bonferroni) finds no difference;
 //! the same test tells the filters apart (luz's box- and gaussian-filtered images fail against
@@ -14,7 +14,10 @@ use luz_validate::welch_p;
 
 const SCENE: &str = "scenes/features/rfilter-mitchell.xml";
 const PASSES: u64 = 10;
-const SPP: u32 = 16;
+/// 32 spp per pass: at 16 the sparse pixels beside the light (a few non-zero samples per pass,
+/// some weighted negatively by the lobes) are skewed enough to push Welch's p below the
+/// Bonferroni threshold by chance (min p 1.8e-7 against 2.0e-7 after a change of sample stream).
+const SPP: u32 = 32;
 
 /// Per-pixel mean and sample variance over luz renders with `filter`.
 fn luz_passes(filter: &str, passes: u64, spp: u32) -> (Vec<f64>, Vec<f64>, u32, u32) {

@@ -8,7 +8,11 @@ For each spp, renders the scene --seeds times with luz (`luz render --spp N --se
 with Mitsuba (`mi.render(scene, spp=N, seed=S)`), seeds 5000.. (apart from the references'),
 and computes each render's relMSE against the scene's reference in validation/references/. Prints the mean relMSE per renderer and the ratio luz / Mitsuba with a
 95% bootstrap interval over the seeds (2000 resamples, fixed generator seed): a ratio whose
-interval lies above 1 means luz is noisier at equal spp. Both renderers see the same sampler
+interval lies above 1 means luz is noisier at equal spp. The ratio of the median relMSEs is
+printed too: where rare, very bright samples (caustics of small lights seen through
+near-specular surfaces) make the per-render relMSE heavy-tailed, the mean over a few renders
+is decided by how many fireflies each renderer happened to draw, and the median compares the
+estimators' ordinary noise. Both renderers see the same sampler
 and sample count (an --spp-style override: Mitsuba re-rounds its sampler to N, luz builds its
 set over N).
 """
@@ -45,11 +49,11 @@ def ref_for(scene):
     raise SystemExit(f"variance.py: no reference without defines for {scene}; pass --ref")
 
 
-def bootstrap_ratio(a, b, rng, n=2000):
+def bootstrap_ratio(a, b, rng, stat=np.mean, n=2000):
     a, b = np.asarray(a), np.asarray(b)
     ia = rng.integers(0, len(a), (n, len(a)))
     ib = rng.integers(0, len(b), (n, len(b)))
-    r = a[ia].mean(axis=1) / b[ib].mean(axis=1)
+    r = stat(a[ia], axis=1) / stat(b[ib], axis=1)
     return float(np.percentile(r, 2.5)), float(np.percentile(r, 97.5))
 
 
@@ -90,9 +94,13 @@ def main(argv=None):
                 mit.append(rel_mse(img, ref))
             ratio = np.mean(luz) / np.mean(mit)
             lo, hi = bootstrap_ratio(luz, mit, rng)
-            print(f"  {spp:>5} spp: luz {np.mean(luz):.4e}  Mitsuba {np.mean(mit):.4e}  "
-                  f"ratio {ratio:.3f} [{lo:.3f}, {hi:.3f}]", flush=True)
-            out["rows"].append({"spp": spp, "luz": luz, "mitsuba": mit, "ratio": ratio, "ci95": [lo, hi]})
+            mratio = np.median(luz) / np.median(mit)
+            mlo, mhi = bootstrap_ratio(luz, mit, rng, np.median)
+            print(f"  {spp:>5} spp: mean relMSE luz {np.mean(luz):.4e}  Mitsuba {np.mean(mit):.4e}  "
+                  f"ratio {ratio:.3f} [{lo:.3f}, {hi:.3f}];  median ratio {mratio:.3f} [{mlo:.3f}, {mhi:.3f}]",
+                  flush=True)
+            out["rows"].append({"spp": spp, "luz": luz, "mitsuba": mit, "ratio": ratio, "ci95": [lo, hi],
+                                "median_ratio": mratio, "median_ci95": [mlo, mhi]})
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=1))
 

@@ -72,6 +72,10 @@ pub struct EnvMap {
     /// Over the H − 1 rows of cells, then over the W cells of each row.
     rows: Option<Discrete>,
     cols: Vec<Option<Discrete>>,
+    /// Per row band j: cos θ at its upper and lower edge ([`band_cos`]), and 1 / its cells'
+    /// solid angle (0 for a band of no area), so that sampling and densities take no cosine.
+    bands: Vec<(f32, f32)>,
+    inv_cell_area: Vec<f32>,
     /// ∫ luminance dω of the unscaled map.
     lum_integral: f64,
     /// Radius of the scene's bounding sphere.
@@ -100,6 +104,14 @@ impl EnvMap {
             row_w.push(sum);
             cols.push(Discrete::new(&cells));
         }
+        let bands: Vec<(f32, f32)> = (0..h - 1).map(|j| band_cos(j, h)).collect();
+        let inv_cell_area = bands
+            .iter()
+            .map(|&(c0, c1)| {
+                let area = (2.0 * PI / w as f32) * (c0 - c1);
+                if area > 0.0 { 1.0 / area } else { 0.0 }
+            })
+            .collect();
         EnvMap {
             image,
             scale,
@@ -107,6 +119,8 @@ impl EnvMap {
             to_local: to_world.inverse(),
             rows: Discrete::new(&row_w),
             cols,
+            bands,
+            inv_cell_area,
             lum_integral,
             radius: 0.0,
         }
@@ -161,15 +175,16 @@ impl EnvMap {
         let (w, h) = (self.image.width as usize, self.image.height as usize);
         let i = (s.x.floor() as usize).min(w - 1);
         let j = (s.y.floor() as usize).min(h - 2);
-        let Some(cols) = &self.cols[j] else {
-            return 0.0;
-        };
-        let (c0, c1) = band_cos(j, h);
-        let area = (2.0 * PI / w as f32) * (c0 - c1);
-        if !(area > 0.0) {
-            return 0.0;
+        self.cell_pdf(rows, i, j)
+    }
+
+    /// Solid-angle density of cell (i, j): its probability over its solid angle.
+    #[inline]
+    fn cell_pdf(&self, rows: &Discrete, i: usize, j: usize) -> f32 {
+        match &self.cols[j] {
+            Some(cols) => rows.pmf[j] * cols.pmf[i] * self.inv_cell_area[j],
+            None => 0.0,
         }
-        rows.pmf[j] * cols.pmf[i] / area
     }
 }
 
@@ -224,25 +239,28 @@ impl Emitter for EnvMap {
 
     fn sample_direction(&self, r: &RefPoint, u: Vec2) -> Option<EmitterSample> {
         let rows = self.rows.as_ref()?;
-        let (w, h) = (self.image.width as usize, self.image.height as usize);
+        let (w, h) = (self.image.width as f32, self.image.height as f32);
         let (j, ty) = rows.sample(u.y);
         let (i, tx) = self.cols[j].as_ref()?.sample(u.x);
-        let (c0, c1) = band_cos(j, h);
+        let (c0, c1) = self.bands[j];
         let cos_t = (c0 - ty * (c0 - c1)).clamp(-1.0, 1.0);
         let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-        let phi = 2.0 * PI * (i as f32 + 0.5 + tx) / w as f32;
-        let local = Vec3::new(sin_t * phi.sin(), cos_t, -sin_t * phi.cos());
+        // Cell coordinates of the sample (see `cell_coords`): x = i + tx, y = θ/π·(H − 1).
+        let x = i as f32 + tx;
+        let (sin_p, cos_p) = (2.0 * PI * (x + 0.5) / w).sin_cos();
+        let local = Vec3::new(sin_t * sin_p, cos_t, -sin_t * cos_p);
         let d = self.to_world.vector(local).normalize_or_zero();
         if d == Vec3::ZERO || !d.is_finite() {
             return None;
         }
-        // The pdf of the direction as `pdf_direction` will see it: from d, not from (i, j).
-        let cell = self.cell_coords(self.local(d)?);
-        let pdf = self.pdf_at(cell);
+        // The sampled cell's density: what `pdf_direction` computes from d, except where
+        // rounding moves d across a cell border (measure zero).
+        let pdf = self.cell_pdf(rows, i, j);
         if !(pdf > 0.0) {
             return None;
         }
-        let weight = self.lookup_at(cell) * self.scale / pdf;
+        let y = cos_t.acos() * luz_core::INV_PI * (h - 1.0);
+        let weight = self.lookup_at(Vec2::new(x, y)) * self.scale / pdf;
         Some(EmitterSample {
             d,
             dist: f32::INFINITY,
