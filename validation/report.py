@@ -243,8 +243,10 @@ def save_error_map(path, img, ref):
 # ---------------------------------------------------------------- renders
 
 def luz_passes(scene, defines, spp, tmp):
-    """LUZ_PASSES independent luz renders; returns (list of images, wall seconds, NaN/Inf count)."""
+    """LUZ_PASSES independent luz renders; returns (list of images, wall seconds, NaN/Inf count,
+    speed: medians of Msamples/s, Mrays/s and load seconds as luz reports them)."""
     imgs, wall, bad = [], 0.0, 0
+    rates, rays, loads = [], [], []
     from mitsuba_common import read_exr
     for k in range(LUZ_PASSES):
         out = Path(tmp) / "luz.exr"
@@ -256,8 +258,13 @@ def luz_passes(scene, defines, spp, tmp):
         words = p.stdout.split()
         wall += float(words[words.index("in") + 1])
         bad += int(words[words.index("NaN/Inf") - 1])
+        rates.append(float(words[words.index("Msamples/s,") - 1]))
+        rays.append(float(words[words.index("Mrays/s,") - 1]))
+        loads.append(float(words[words.index("(load") + 1]))
         imgs.append(read_exr(out).astype(np.float64))
-    return imgs, wall, bad
+    speed = {"Msamples_per_s": statistics.median(rates), "Mrays_per_s": statistics.median(rays),
+             "load_s": statistics.median(loads)}
+    return imgs, wall, bad, speed
 
 
 def luz_converge(scene, defines, ref_exr, spp_max, out_csv):
@@ -290,10 +297,14 @@ def mitsuba_schedule(variant, scene, defines, ref, spp_max, time_cap):
     is_jit = variant.startswith(("llvm", "cuda"))
     if is_jit:
         dr.set_flag(dr.JitFlag.KernelHistory, True)
+    t0 = time.perf_counter()
     scene_obj = mi.load_file(str(scene), **dict(defines))
+    load_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
     for warm in (1, 4):
         timed_render(mi, dr, scene_obj, warm, 99)
-    jit_stats(dr, is_jit)
+    warmup_s = time.perf_counter() - t0
+    warm_st = jit_stats(dr, is_jit)
     rows = []
     for k, spp in enumerate(schedule(spp_max)):
         load0 = loadavg()
@@ -310,7 +321,8 @@ def mitsuba_schedule(variant, scene, defines, ref, spp_max, time_cap):
             break
     if is_jit:
         dr.set_flag(dr.JitFlag.KernelHistory, False)
-    return {"rows": rows}
+    return {"rows": rows, "load_s": round(load_s, 4), "warmup_s": round(warmup_s, 4),
+            "warmup_compile_s": round(warm_st["compile_s"], 4)}
 
 
 def efficiency_ratio(luz_rows, other_rows):
@@ -372,7 +384,7 @@ def process(scene_rel, args, tmp):
     defines = luz_defines(meta)
 
     spp_pass = max(2, args.spp_max // LUZ_PASSES)
-    imgs, luz_wall, nonfinite = luz_passes(scene, defines, spp_pass, tmp)
+    imgs, luz_wall, nonfinite, res["luz_speed"] = luz_passes(scene, defines, spp_pass, tmp)
     mean = np.mean(imgs, axis=0)
     save_png(out / "luz.png", mean)
     save_png(out / "mitsuba.png", ref)
@@ -429,6 +441,52 @@ def known_wrong_references():
     return set(re.findall(r'\(\s*"([^"]+)",', block))
 
 
+def speed_table(results, args):
+    """Per scene, at spp-max: seconds and throughput of each renderer, whole-process extras (load;
+    Mitsuba's warm-up renders, which compile its kernels), and luz's ratios."""
+    lines = ["", "## Speed at spp-max", "",
+             f"At {args.spp_max} spp (the last schedule point): render seconds (luz: `luz converge`'s step; "
+             "Mitsuba: one timed render, kernel compilation excluded), Msamples/s (luz as it reports it over "
+             "its 8 bias-test renders, median; Mitsuba: pixels × spp / seconds), Mrays/s (luz's count of "
+             "ray queries; Mitsuba does not report one), scene load seconds, Mitsuba's warm-up "
+             "renders at 1 and 4 spp (the JIT compile, from Dr.Jit's on-disk cache when warm), and luz's "
+             "ratios: time = Mitsuba s ÷ luz s (above 1: luz is faster), relMSE = luz ÷ Mitsuba at equal "
+             "spp (one render each here; `variance.md` has intervals), efficiency as in the table above.", ""]
+    head = "| scene | luz s | luz Msamples/s | luz Mrays/s | luz load s |"
+    rule = "|---|---|---|---|---|"
+    for v in args.variants:
+        head += f" {v} s | {v} Msamples/s | {v} load s | {v} warm-up s | time {v} ÷ luz | relMSE luz ÷ {v} | efficiency luz ÷ {v} |"
+        rule += "---|---|---|---|---|---|---|"
+    lines += [head, rule]
+    for r in results:
+        last = r["luz"]["rows"][-1] if r["luz"]["rows"] else None
+        sp = r.get("luz_speed", {})
+        star = " (py)" if r.get("mitsuba_python_plugins") else ""
+        row = (f"| {r['name']}{star} | {fmt(last and last['seconds'], '.3f')} | {fmt(sp.get('Msamples_per_s'), '.2f')} | "
+               f"{fmt(sp.get('Mrays_per_s'), '.2f')} | {fmt(sp.get('load_s'), '.2f')} |")
+        w, h = r["reference"]["width"], r["reference"]["height"]
+        for v in args.variants:
+            m = r["mitsuba"][v]
+            mrows = {x["spp"]: x for x in m.get("rows", [])}
+            o = mrows.get(last["spp"]) if last else None
+            rate = w * h * o["spp"] / o["seconds"] / 1e6 if o else None
+            tr = o["seconds"] / last["seconds"] if o and last["seconds"] > 0 else None
+            er = last["relMSE"] / o["relMSE"] if o and o["relMSE"] > 0 else None
+            row += (f" {fmt(o and o['seconds'], '.3f')} | {fmt(rate, '.2f')} | {fmt(m.get('load_s'), '.2f')} | "
+                    f"{fmt(m.get('warmup_s'), '.2f')} | {fmt(tr, '.2f')} | {fmt(er, '.2f')} | "
+                    f"{fmt(r['efficiency'][v]['luz_over_mitsuba_median'], '.2f')} |")
+        lines.append(row)
+    effs = {v: [r["efficiency"][v]["luz_over_mitsuba_median"] for r in results
+                if r["efficiency"][v]["luz_over_mitsuba_median"] is not None and not r.get("mitsuba_python_plugins")]
+            for v in args.variants}
+    for v, e in effs.items():
+        if e:
+            lines += ["", f"Median efficiency ratio luz ÷ {v} over the {len(e)} scenes Mitsuba renders natively: "
+                      f"{statistics.median(e):.2f} (min {min(e):.2f}, max {max(e):.2f}; "
+                      f"{sum(x >= 2 for x in e)} scenes at 2 or more)."]
+    return lines
+
+
 def write_readme(out, results, args, wall_total, failures):
     lines = ["# luz vs Mitsuba 3: cross-check report", "",
              f"Generated by `validation/report.py` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}), "
@@ -459,6 +517,7 @@ def write_readme(out, results, args, wall_total, failures):
         lines.append(f"| {r['name']} | {r['reference']['width']}×{r['reference']['height']} | {li['spp']} | "
                      f"{li['relMSE']:.3e} | {li['RMSE']:.3e} | {d} | {verdict} | {li['nonfinite']} | {effs} | "
                      f"{statistics.median(loads):.1f} |")
+    lines += speed_table(results, args)
     if failures:
         lines += ["", "Scenes that could not be processed:", ""]
         lines += [f"- `{s}`: {e}" for s, e in failures]
