@@ -81,6 +81,10 @@ pub struct AnalyticHit {
     pub payload: [u32; 2],
 }
 
+/// [`Bvh::intersect_passable`]'s answer for a ray something stops.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Blocked;
+
 /// What [`Bvh::stats`] reports.
 #[derive(Clone, Copy, Debug)]
 pub struct BvhStats {
@@ -406,17 +410,65 @@ impl Bvh {
         }
     }
 
+    /// [`Bvh::intersect`] for a shadow ray that passes some surfaces (null BSDFs, masks) and is
+    /// stopped by all others (`blocks(id, analytic, payload)`): `Err(Blocked)` when the traversal
+    /// meets a blocker before the closest hit found so far, else the closest hit or `None`. So:
+    /// a blocker closer than every passable hit gives `Blocked`; no blocker on the ray gives the
+    /// closest (passable) hit; a blocker only beyond the closest passable hit may give either —
+    /// both are right for a caller that walks on through passable hits (the blocker stops the
+    /// ray then or later). Cheaper than a closest-hit query for blocked rays: the traversal ends
+    /// at the first blocker it meets.
+    #[inline]
+    pub fn intersect_passable<F, P>(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        tmax: f32,
+        analytic: F,
+        blocks: P,
+    ) -> Result<Option<BvhHit>, Blocked>
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+        P: Fn(u32, bool, [u32; 2]) -> bool,
+    {
+        if self.deep {
+            self.closest_or_blocked::<true, _, _, _>(o, d, tmax, analytic, blocks, Vec::new())
+        } else {
+            let stack = ArrayStack {
+                items: [(EMPTY, 0.0); STACK],
+                len: 0,
+            };
+            self.closest_or_blocked::<true, _, _, _>(o, d, tmax, analytic, blocks, stack)
+        }
+    }
+
     #[inline(always)]
-    fn closest<F, S>(
+    fn closest<F, S>(&self, o: Vec3, d: Vec3, tmax: f32, analytic: F, stack: S) -> Option<BvhHit>
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+        S: Stack<(Child, f32)>,
+    {
+        let never = |_: u32, _: bool, _: [u32; 2]| false;
+        match self.closest_or_blocked::<false, _, _, _>(o, d, tmax, analytic, never, stack) {
+            Ok(h) => h,
+            Err(Blocked) => unreachable!("nothing blocks a closest-hit query"),
+        }
+    }
+
+    /// The closest hit; with `STOP`, `Err(Blocked)` at the first hit `blocks` accepts.
+    #[inline(always)]
+    fn closest_or_blocked<const STOP: bool, F, P, S>(
         &self,
         o: Vec3,
         d: Vec3,
         mut tmax: f32,
         mut analytic: F,
+        blocks: P,
         mut stack: S,
-    ) -> Option<BvhHit>
+    ) -> Result<Option<BvhHit>, Blocked>
     where
         F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+        P: Fn(u32, bool, [u32; 2]) -> bool,
         S: Stack<(Child, f32)>,
     {
         let ray = TraversalRay::new(o, d);
@@ -462,6 +514,16 @@ impl Bvh {
                     let b = &self.tris[cur.index()];
                     let (t, b1, b2, ok) = ray.triangles(b, tmax);
                     let mask = ok.to_bitmask();
+                    if STOP {
+                        let mut m = mask;
+                        while m != 0 {
+                            let i = m.trailing_zeros() as usize;
+                            m &= m - 1;
+                            if blocks(b.id[i], false, [0; 2]) {
+                                return Err(Blocked);
+                            }
+                        }
+                    }
                     if mask != 0 {
                         // The nearest of the lanes hit (all closer than tmax); ties go to the
                         // lowest lane, as a scan in lane order would.
@@ -489,6 +551,9 @@ impl Bvh {
                     if let Some(h) = analytic(id, tmax, false)
                         && h.t < tmax
                     {
+                        if STOP && blocks(id, true, h.payload) {
+                            return Err(Blocked);
+                        }
                         tmax = h.t;
                         best = Some(BvhHit {
                             t: h.t,
@@ -504,7 +569,7 @@ impl Bvh {
             // Next entry on the stack that is still closer than the best hit.
             loop {
                 let Some((c, tn)) = stack.pop() else {
-                    return best;
+                    return Ok(best);
                 };
                 if tn <= tmax * SLAB_WIDEN {
                     cur = c;
@@ -920,6 +985,56 @@ mod tests {
                     assert!(!bvh.occluded(o, d, f32::INFINITY, |_, _, _| None));
                 }
             }
+        }
+    }
+
+    #[test]
+    fn passable_queries_stop_at_any_blocker_and_else_find_the_closest_hit() {
+        // Every third triangle blocks; the rest are passable (null surfaces).
+        let blocks = |id: u32, _: bool, _: [u32; 2]| id.is_multiple_of(3);
+        for (n, seed) in [(1, 11), (5, 12), (64, 13), (2000, 14)] {
+            let tris = random_tris(n, seed);
+            let prims: Vec<Primitive> = tris.iter().map(|t| Primitive::Triangle(*t)).collect();
+            let bvh = Bvh::build(&prims).unwrap();
+            let mut s = Sampler::new(98, seed);
+            let (mut blocked, mut passed) = (0, 0);
+            for _ in 0..2000 {
+                let o = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 16.0 - Vec3::splat(8.0);
+                let d = crate::sampling::square_to_uniform_sphere(s.next_2d());
+                let tmax = 2.0 + 14.0 * s.next_1d();
+                let hits: Vec<(f32, u32)> = tris
+                    .iter()
+                    .filter_map(|t| {
+                        intersect_triangle(o, d, t.p0, t.e1, t.e2, tmax).map(|h| (h.0, t.id))
+                    })
+                    .collect();
+                let got = bvh.intersect_passable(o, d, tmax, |_, _, _| None, blocks);
+                let first = |block: bool| {
+                    hits.iter()
+                        .filter(|h| h.1.is_multiple_of(3) == block)
+                        .map(|h| h.0)
+                        .fold(f32::INFINITY, f32::min)
+                };
+                let (blocker, pass) = (first(true), first(false));
+                if blocker < pass {
+                    assert_eq!(got, Err(Blocked), "n={n} o={o} d={d}: {hits:?}");
+                    blocked += 1;
+                } else if blocker.is_infinite() {
+                    let got = got.expect("no blocker on the ray");
+                    assert_eq!(got.map(|h| h.t), pass.is_finite().then_some(pass), "n={n}");
+                    passed += got.is_some() as usize;
+                } else {
+                    // A blocker beyond the closest passable hit: either answer.
+                    assert!(
+                        got == Err(Blocked) || got.is_ok_and(|h| h.is_some_and(|h| h.t == pass))
+                    );
+                }
+            }
+            // Both outcomes occur often among 2000 triangles.
+            assert!(
+                n < 2000 || (blocked > 50 && passed > 50),
+                "{blocked} {passed}"
+            );
         }
     }
 

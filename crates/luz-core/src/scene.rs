@@ -281,6 +281,50 @@ impl Scene {
         })
     }
 
+    /// The next hit on a shadow ray that passes the instances `passable` marks (null BSDFs,
+    /// masks; see [`SceneMedia::passable`]) and is stopped by every other: `Err(Blocked)` when
+    /// the traversal meets a stopping surface before the closest hit so far, else the closest
+    /// (passable) hit or `None` ([`crate::bvh::Bvh::intersect_passable`] says exactly when).
+    pub fn intersect_passable(
+        &self,
+        ray: &Ray,
+        passable: &[bool],
+    ) -> Result<Option<Hit>, crate::bvh::Blocked> {
+        let Some(bvh) = self.bvh.as_ref() else {
+            return Ok(None);
+        };
+        let blocks = |id: u32, analytic: bool, payload: [u32; 2]| {
+            let o = self.owners[id as usize];
+            let instance = if analytic && o.instance == PLACED {
+                payload[0]
+            } else {
+                o.instance
+            };
+            !passable.get(instance as usize).copied().unwrap_or(false)
+        };
+        let h = bvh.intersect_passable(
+            ray.o,
+            ray.d,
+            ray.tmax,
+            |id, tmax, any| self.intersect_analytic(id, ray, tmax, any),
+            blocks,
+        )?;
+        Ok(h.map(|h| {
+            let (instance, prim) = if h.analytic {
+                (h.payload[0], h.payload[1])
+            } else {
+                let o = self.owners[h.id as usize];
+                (o.instance, o.prim)
+            };
+            Hit {
+                t: h.t,
+                instance,
+                prim,
+                uv: Vec2::new(h.u, h.v),
+            }
+        }))
+    }
+
     /// Whether anything lies on the ray before `ray.tmax`.
     pub fn occluded(&self, ray: &Ray) -> bool {
         self.bvh.as_ref().is_some_and(|bvh| {
@@ -507,6 +551,9 @@ pub struct SceneMedia {
     /// Whether some instance's BSDF can let light straight through (a `null` BSDF or a
     /// `mask`: its flags have the NULL lobe), so shadow rays must look through it.
     pub has_null_surfaces: bool,
+    /// Per instance, whether its BSDF has the NULL lobe (empty when none has): the surfaces a
+    /// shadow ray may pass ([`Scene::intersect_passable`]).
+    pub passable: Vec<bool>,
 }
 
 impl SceneMedia {
@@ -529,6 +576,17 @@ impl Scene {
         self.instances
             .iter()
             .any(|i| i.bsdf.flags().intersects(crate::bsdf::BsdfFlags::NULL))
+    }
+
+    /// [`SceneMedia::passable`].
+    fn passable(&self) -> Vec<bool> {
+        if !self.has_null_surfaces() {
+            return Vec::new();
+        }
+        self.instances
+            .iter()
+            .map(|i| i.bsdf.flags().intersects(crate::bsdf::BsdfFlags::NULL))
+            .collect()
     }
 
     /// Sets the media: `interfaces` is indexed by instance (shorter means none for the rest),
@@ -555,6 +613,7 @@ impl Scene {
             interfaces,
             camera,
             has_null_surfaces,
+            passable: self.passable(),
         });
     }
 
@@ -563,6 +622,7 @@ impl Scene {
     pub fn media(&self) -> &SceneMedia {
         self.media.get_or_init(|| SceneMedia {
             has_null_surfaces: self.has_null_surfaces(),
+            passable: self.passable(),
             ..SceneMedia::default()
         })
     }

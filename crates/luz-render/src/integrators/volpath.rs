@@ -267,7 +267,11 @@ impl VolpathIntegrator {
             if k > 0 {
                 counters.rays += 1;
             }
-            let hit = scene.intersect(&ray);
+            // Any surface but a passable one stops the ray: the query ends at the first such
+            // hit instead of looking for the closest.
+            let Ok(hit) = scene.intersect_passable(&ray, &sm.passable) else {
+                return Rgb::ZERO;
+            };
             let seg = hit.map_or(ray.tmax, |h| h.t);
             if let Some(m) = medium {
                 tr *= sm.media[m as usize].transmittance(&ray, seg + skip);
@@ -279,9 +283,7 @@ impl VolpathIntegrator {
                 return tr;
             };
             let bsdf = &scene.instances[hit.instance as usize].bsdf;
-            if !bsdf.flags().intersects(BsdfFlags::NULL) {
-                return Rgb::ZERO;
-            }
+            debug_assert!(bsdf.flags().intersects(BsdfFlags::NULL));
             let si = scene.interaction(&ray, &hit);
             // Through null surfaces with weight 1, through masks with 1 − α (Mitsuba's
             // `eval_null_transmission`).
