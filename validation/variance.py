@@ -9,8 +9,9 @@ with Mitsuba (`mi.render(scene, spp=N, seed=S)`), seeds 5000.. (apart from the r
 and computes each render's relMSE against the scene's reference in validation/references/. Prints the mean relMSE per renderer and the ratio luz / Mitsuba with a
 95% bootstrap interval over the seeds (2000 resamples, fixed generator seed): a ratio whose
 interval lies above 1 means luz is noisier at equal spp. Both renderers see the same sampler
-and sample count (an --spp-style override: Mitsuba re-rounds its sampler to N, luz builds its
-set over N).
+and render the same number of samples: Mitsuba's sampler rounds a requested N as it rounds
+`sample_count` (`orthogonal`: 16 -> 25), and luz, whose `--spp N` renders exactly N, is given
+that rounded count, so that the ratio compares equal spp (the rounded count is printed).
 """
 
 import argparse
@@ -76,7 +77,11 @@ def main(argv=None):
     print(f"{args.scene}: reference {ref_path.name}, {args.seeds} seeds per point")
     with tempfile.TemporaryDirectory() as tmp:
         exr = Path(tmp) / "luz.exr"
-        for spp in (int(x) for x in args.spp.split(",")):
+        sampler = scene.sensors()[0].sampler()
+        for asked in (int(x) for x in args.spp.split(",")):
+            # What mi.render(spp=asked) renders (its set_sample_count rounding).
+            sampler.set_sample_count(asked)
+            spp = sampler.sample_count()
             luz, mit = [], []
             for k in range(args.seeds):
                 seed = 5000 + k
@@ -90,9 +95,10 @@ def main(argv=None):
                 mit.append(rel_mse(img, ref))
             ratio = np.mean(luz) / np.mean(mit)
             lo, hi = bootstrap_ratio(luz, mit, rng)
-            print(f"  {spp:>5} spp: luz {np.mean(luz):.4e}  Mitsuba {np.mean(mit):.4e}  "
+            shown = f"{asked:>5} spp" + (f" (rendered {spp})" if spp != asked else "")
+            print(f"  {shown}: luz {np.mean(luz):.4e}  Mitsuba {np.mean(mit):.4e}  "
                   f"ratio {ratio:.3f} [{lo:.3f}, {hi:.3f}]", flush=True)
-            out["rows"].append({"spp": spp, "luz": luz, "mitsuba": mit, "ratio": ratio, "ci95": [lo, hi]})
+            out["rows"].append({"spp": spp, "asked": asked, "luz": luz, "mitsuba": mit, "ratio": ratio, "ci95": [lo, hi]})
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=1))
 
