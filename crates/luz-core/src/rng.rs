@@ -1,6 +1,7 @@
 //! Random numbers: PCG32 streams (O'Neill 2014), the generator Mitsuba's `independent` sampler
 //! uses, and the stratified sample sets of Mitsuba 3's other samplers (`stratified`,
-//! `multijitter`, `orthogonal`, `ldsampler`), which draw their jitter from the same streams.
+//! `multijitter`, `orthogonal`, `ldsampler`), which draw their jitter from the same streams, and
+//! luz's own `sobol` (Owen-scrambled Sobol points, hash-based, no stream).
 
 use rand::Rng;
 use rand_pcg::Pcg32;
@@ -28,20 +29,18 @@ impl Sampler {
     /// the PCG32 stream `(seed, stream)`, as for [`Sampler::new`]. Any prefix of a set is an
     /// unbiased sample (the permutations are random), so a render may stop anywhere.
     pub fn in_pattern(seed: u64, stream: u64, pattern: &Pattern, pixel: u64, k: u32) -> Self {
-        let epoch = k / pattern.count;
-        let index = k % pattern.count;
+        // Sobol: one progressive sequence per pixel, indexed by k itself.
+        let (epoch, index) = match pattern.kind {
+            Stratification::Sobol => (0, k),
+            _ => (k / pattern.count, k % pattern.count),
+        };
         let set_seed = mix64(
             mix64(seed ^ 0x5851_f42d_4c95_7f2d)
                 ^ pixel.wrapping_mul(0x9e37_79b9_7f4a_7c15)
                 ^ ((epoch as u64) << 40 | 0x2545_f491),
         );
         let mut s = Sampler::new(seed, stream);
-        s.set = Some(SetState {
-            pattern: *pattern,
-            index,
-            seed: set_seed,
-            dim: 0,
-        });
+        s.set = Some(SetState::new(*pattern, index, set_seed));
         s
     }
 
@@ -92,6 +91,9 @@ pub enum Stratification {
     /// `ldsampler`: a scrambled (0,2)-sequence (van der Corput × Sobol) per 2D dimension, the
     /// sample order shuffled per dimension (Kollig & Keller 2002).
     LowDiscrepancy,
+    /// `sobol` (luz's own): one Owen-scrambled (van der Corput, Sobol 2) sequence per pixel and
+    /// 2D dimension, its index shuffled per dimension (Burley 2020); any sample count.
+    Sobol,
 }
 
 /// Largest sample set a pattern is built over; more samples form further sets.
@@ -104,7 +106,7 @@ impl Stratification {
     pub fn round_count(self, n: u32) -> u32 {
         let n = n.max(1) as u64;
         let r = match self {
-            Stratification::Independent => n,
+            Stratification::Independent | Stratification::Sobol => n,
             Stratification::Stratified { .. } => {
                 let r = ceil_sqrt(n);
                 r * r
@@ -183,6 +185,21 @@ pub struct Pattern {
     a: u32,
     /// multijitter: rows; orthogonal: strength.
     b: u32,
+    /// The ranges the sampler shuffles with [`permute`], precomputed with their Kensler masks
+    /// (`masks[r]` = the smallest 2^k − 1 ≥ `ranges[r]` − 1): range 0 is the sample index's
+    /// (`count`; Bush arrays: p^t rows), 1 and 2 the sampler's inner permutations (multijitter:
+    /// columns, rows; orthogonal: p, and p (Bose) or p^(t−1) (Bush)).
+    ranges: [u32; 3],
+    masks: [u32; 3],
+}
+
+/// Kensler's mask for a permutation of [0, l): all bits up to the highest one of l − 1.
+const fn kensler_mask(l: u32) -> u32 {
+    if l <= 1 {
+        0
+    } else {
+        u32::MAX >> (l - 1).leading_zeros()
+    }
 }
 
 impl Pattern {
@@ -214,13 +231,29 @@ impl Pattern {
                 }
                 (p as u32, strength)
             }
-            Stratification::LowDiscrepancy => (0, 0),
+            Stratification::LowDiscrepancy | Stratification::Sobol => (0, 0),
         };
         let count = match kind {
             Stratification::Orthogonal { .. } => a * a,
             _ => count,
         };
-        Some(Pattern { kind, count, a, b })
+        let ranges = match kind {
+            Stratification::Multijitter { .. } => [count, a, b],
+            Stratification::Orthogonal { .. } if b == 2 => [count, a, a],
+            Stratification::Orthogonal { .. } => {
+                let big = a.pow(b);
+                [big, a, big / a]
+            }
+            _ => [count, 1, 1],
+        };
+        Some(Pattern {
+            kind,
+            count,
+            a,
+            b,
+            ranges,
+            masks: ranges.map(kensler_mask),
+        })
     }
 
     /// The number of samples in one set.
@@ -231,6 +264,12 @@ impl Pattern {
     pub fn kind(&self) -> Stratification {
         self.kind
     }
+
+    /// `i` (below `ranges[r]`) shuffled by the permutation `seed` selects.
+    #[inline(always)]
+    fn permute(&self, r: usize, i: u32, seed: u32) -> u32 {
+        permute_masked(i, self.ranges[r], self.masks[r], seed)
+    }
 }
 
 /// One sample's position in its set, and how many dimensions it has used.
@@ -240,48 +279,91 @@ struct SetState {
     index: u32,
     seed: u64,
     dim: u32,
+    /// What every dimension of this sample shares, computed once: orthogonal: the sample's row
+    /// of the array and (Bose) its two base-p digits; ldsampler: the pixel's XOR scrambles of
+    /// 1D values, x and y; sobol: the sample index bit-reversed.
+    fixed: [u32; 3],
 }
 
 const ONE_MINUS_EPS: f32 = 1.0 - 1.0 / 16_777_216.0;
 
 /// (stratum + jitter) / strata, in double precision (a stratum index of 2^24 leaves no float
 /// bits for the jitter) and kept below 1 (the rounding to float may reach it).
-#[inline]
+#[inline(always)]
 fn cell(stratum: u32, jitter: f32, strata: u32) -> f32 {
     (((stratum as f64 + jitter as f64) / strata as f64) as f32).min(ONE_MINUS_EPS)
 }
 
+#[inline(always)]
+fn jitter(rng: &mut Pcg32, on: bool) -> f32 {
+    if on { uniform(rng) } else { 0.5 }
+}
+
+/// A 32-bit integer hash (Wellons' "lowbias32", 2018): derives a further permutation seed from
+/// one that already comes out of [`mix64`].
+#[inline(always)]
+fn hash32(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7feb_352d);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846c_a68b);
+    x ^ (x >> 16)
+}
+
 impl SetState {
-    /// A 32-bit seed for dimension `dim` and purpose `salt`.
-    #[inline]
-    fn hash(&self, dim: u32, salt: u32) -> u32 {
-        (mix64(self.seed ^ ((dim as u64) << 32 | salt as u64)) >> 16) as u32
+    fn new(pattern: Pattern, index: u32, seed: u64) -> SetState {
+        let mut s = SetState {
+            pattern,
+            index,
+            seed,
+            dim: 0,
+            fixed: [0; 3],
+        };
+        // Values every dimension of the sample would otherwise recompute.
+        let h = s.dim_hash(u32::MAX);
+        match pattern.kind {
+            Stratification::Orthogonal { .. } => {
+                let row = pattern.permute(0, index, h as u32);
+                let p = pattern.a;
+                s.fixed = [row, row / p, row % p];
+            }
+            Stratification::LowDiscrepancy => {
+                s.fixed = [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)];
+            }
+            Stratification::Sobol => s.fixed[0] = index.reverse_bits(),
+            _ => {}
+        }
+        s
     }
 
-    fn jitter(&self, rng: &mut Pcg32, on: bool) -> f32 {
-        if on { uniform(rng) } else { 0.5 }
+    /// 64 hashed bits for dimension `dim` of this set (two 32-bit permutation seeds).
+    #[inline(always)]
+    fn dim_hash(&self, dim: u32) -> u64 {
+        mix64(self.seed ^ (dim as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15))
     }
 
     #[inline(never)]
     fn next_1d(&mut self, rng: &mut Pcg32) -> f32 {
         let d = self.dim;
-        let n = self.pattern.count;
-        match self.pattern.kind {
+        self.dim += 1;
+        let pat = &self.pattern;
+        match pat.kind {
             Stratification::Independent => uniform(rng),
-            Stratification::Stratified { jitter } | Stratification::Multijitter { jitter } => {
-                self.dim += 1;
-                let p = permute(self.index, n, self.hash(d, 1));
-                cell(p, self.jitter(rng, jitter), n)
+            Stratification::Stratified { jitter: on }
+            | Stratification::Multijitter { jitter: on } => {
+                let p = pat.permute(0, self.index, self.dim_hash(d) as u32);
+                cell(p, jitter(rng, on), pat.count)
             }
-            Stratification::Orthogonal { jitter, .. } => {
-                self.dim += 1;
-                self.orthogonal(d, rng, jitter)
-            }
+            Stratification::Orthogonal { jitter: on, .. } => self.orthogonal(d, rng, on),
             Stratification::LowDiscrepancy => {
-                self.dim += 1;
-                let i = permute(self.index, n, self.hash(d, 1));
-                let scramble = self.hash(u32::MAX, 2);
-                bits_to_unit(i.reverse_bits() ^ scramble)
+                let i = pat.permute(0, self.index, self.dim_hash(d) as u32);
+                bits_to_unit(i.reverse_bits() ^ self.fixed[0])
+            }
+            Stratification::Sobol => {
+                let h = self.dim_hash(d);
+                let j = self.sobol_index(h as u32);
+                // Van der Corput's point j is reverse(j); Owen-scrambled it is reverse(lk(j)).
+                bits_to_unit(laine_karras(j, (h >> 32) as u32).reverse_bits())
             }
         }
     }
@@ -289,73 +371,93 @@ impl SetState {
     #[inline(never)]
     fn next_2d(&mut self, rng: &mut Pcg32) -> glam::Vec2 {
         let d = self.dim;
-        let n = self.pattern.count;
-        match self.pattern.kind {
+        self.dim += 1;
+        let pat = &self.pattern;
+        let n = pat.count;
+        match pat.kind {
             Stratification::Independent => {
                 let x = uniform(rng);
                 glam::Vec2::new(x, uniform(rng))
             }
-            Stratification::Stratified { jitter } => {
-                self.dim += 1;
-                let r = self.pattern.a;
-                let p = permute(self.index, n, self.hash(d, 1));
+            Stratification::Stratified { jitter: on } => {
+                let r = pat.a;
+                let p = pat.permute(0, self.index, self.dim_hash(d) as u32);
                 let (x, y) = (p % r, p / r);
-                let jx = self.jitter(rng, jitter);
-                let jy = self.jitter(rng, jitter);
+                let jx = jitter(rng, on);
+                let jy = jitter(rng, on);
                 glam::Vec2::new(cell(x, jx, r), cell(y, jy, r))
             }
-            Stratification::Multijitter { jitter } => {
+            Stratification::Multijitter { jitter: on } => {
                 // Kensler 2013, §3 (correlated multi-jittering): cell (x, y) of an m×n grid, and
                 // inside it the sub-cell given by permutations of the column and row indices
                 // that every sample of the same column (row) shares.
-                self.dim += 1;
-                let (m, rows) = (self.pattern.a, self.pattern.b);
-                let s = permute(self.index, n, self.hash(d, 1));
+                let (m, rows) = (pat.a, pat.b);
+                let h = self.dim_hash(d);
+                let s = pat.permute(0, self.index, h as u32);
                 let (x, y) = (s % m, s / m);
-                let sx = permute(x, m, self.hash(d, 2));
-                let sy = permute(y, rows, self.hash(d, 3));
-                let jx = self.jitter(rng, jitter);
-                let jy = self.jitter(rng, jitter);
+                let sx = pat.permute(1, x, (h >> 32) as u32);
+                let sy = pat.permute(2, y, hash32(h as u32));
+                let jx = jitter(rng, on);
+                let jy = jitter(rng, on);
                 glam::Vec2::new(cell(x * rows + sy, jx, n), cell(y * m + sx, jy, n))
             }
-            Stratification::Orthogonal { jitter, .. } => {
+            Stratification::Orthogonal { jitter: on, .. } => {
                 // Two consecutive columns of the orthogonal array, as Mitsuba.
-                self.dim += 2;
-                let u = self.orthogonal(d, rng, jitter);
-                glam::Vec2::new(u, self.orthogonal(d + 1, rng, jitter))
+                self.dim += 1;
+                let u = self.orthogonal(d, rng, on);
+                glam::Vec2::new(u, self.orthogonal(d + 1, rng, on))
             }
             Stratification::LowDiscrepancy => {
                 // The first 4^k points of (van der Corput, Sobol dimension 2) form a
                 // (0, 2k, 2)-net in base 2; XOR (random digit) scrambling keeps that.
-                self.dim += 1;
-                let i = permute(self.index, n, self.hash(d, 1));
-                let sx = self.hash(u32::MAX, 3);
-                let sy = self.hash(u32::MAX, 4);
+                let i = pat.permute(0, self.index, self.dim_hash(d) as u32);
                 glam::Vec2::new(
-                    bits_to_unit(i.reverse_bits() ^ sx),
-                    bits_to_unit(sobol2(i) ^ sy),
+                    bits_to_unit(i.reverse_bits() ^ self.fixed[1]),
+                    bits_to_unit(sobol2(i) ^ self.fixed[2]),
                 )
             }
+            Stratification::Sobol => {
+                // Burley 2020, §3–4: the sample's index Owen-scrambled (a nested uniform
+                // shuffle, which maps each aligned block of 2^k indices onto an aligned block,
+                // so every 2^k prefix stays a (0, k, 2)-net), then the point (van der Corput,
+                // Sobol 2) at that index Owen-scrambled per axis. Seeds differ per dimension.
+                let h = self.dim_hash(d);
+                let j = self.sobol_index(h as u32);
+                let sx = (h >> 32) as u32;
+                let x = laine_karras(j, sx);
+                let y = laine_karras(sobol2_reversed(j), hash32(sx));
+                // One 64-bit reversal reverses both (and swaps them).
+                let both = ((x as u64) << 32 | y as u64).reverse_bits();
+                glam::Vec2::new(bits_to_unit(both as u32), bits_to_unit((both >> 32) as u32))
+            }
         }
+    }
+
+    /// The sample index Owen-scrambled with `seed` ([`owen_scramble`], from the reversal
+    /// computed once per sample).
+    #[inline(always)]
+    fn sobol_index(&self, seed: u32) -> u32 {
+        laine_karras(self.fixed[0], seed).reverse_bits()
     }
 
     /// Column `j` of an orthogonal-array-based Latin hypercube for this sample (Jarosz et al.
     /// 2019, §4–5): the sample is row `permute(index)` of the array (the same row in every
     /// column); the column's symbol picks the coarse stratum and a partner column the sub-stratum,
     /// so each column alone is stratified into p² (Bose) or p^t (Bush) intervals.
-    fn orthogonal(&self, j: u32, rng: &mut Pcg32, jitter: bool) -> f32 {
-        let p = self.pattern.a;
-        let strength = self.pattern.b;
-        let row_seed = self.hash(u32::MAX, 5);
-        if strength == 2 {
+    #[inline(always)]
+    fn orthogonal(&self, j: u32, rng: &mut Pcg32, on: bool) -> f32 {
+        let pat = &self.pattern;
+        let p = pat.a;
+        if pat.b == 2 {
+            let h = self.dim_hash(j);
+            let (seed_stratum, seed_sub) = (h as u32, (h >> 32) as u32);
             // Bose's OA(p², p + 1, p, 2): columns a0, a1 and a0 + c·a1 (mod p).
-            let i = permute(self.index, p * p, row_seed);
-            let (a0, a1) = ((i / p) as u64, (i % p) as u64);
+            let (a0, a1) = (self.fixed[1] as u64, self.fixed[2] as u64);
             let col = |c: u32| -> u32 {
                 match c {
                     0 => a0 as u32,
                     1 => a1 as u32,
-                    _ => ((a0 + ((c - 1) as u64 % p as u64) * a1) % p as u64) as u32,
+                    _ => ((a0 + ((c - 1) % p) as u64 * a1) % p as u64) as u32,
                 }
             };
             let partner = if j == 0 {
@@ -367,68 +469,133 @@ impl SetState {
             } else {
                 j + 1
             };
-            let stratum = permute(col(j), p, self.hash(j, 6));
-            let sub = permute(col(partner), p, self.hash(j, 7));
+            let stratum = pat.permute(1, col(j), seed_stratum);
+            let sub = pat.permute(2, col(partner), seed_sub);
             // (stratum + (sub + jitter) / p) / p = (stratum·p + sub + jitter) / p².
-            cell(stratum * p + sub, self.jitter(rng, jitter), p * p)
+            cell(stratum * p + sub, jitter(rng, on), p * p)
         } else {
-            // Bush's OA(p^t, p, p, t): row i's base-p digits are the coefficients of a
-            // polynomial of degree < t, evaluated at the column index (mod p).
-            let big = p.pow(strength);
-            let i = permute(self.index, big, row_seed);
-            let x = (j % p) as u64;
-            let mut phi = 0u64;
-            let mut rest = i;
-            let mut digits = [0u64; 32];
-            for digit in digits.iter_mut().take(strength as usize) {
-                *digit = (rest % p) as u64;
-                rest /= p;
-            }
-            for l in (0..strength as usize).rev() {
-                phi = (phi * x + digits[l]) % p as u64;
-            }
-            let stm = big / p;
-            let stratum = permute(phi as u32, p, self.hash(j, 6));
-            let sub = permute((i / p) % stm, stm, self.hash(j, 7));
-            cell(stratum * stm + sub, self.jitter(rng, jitter), big)
+            self.bush(j, rng, on)
         }
+    }
+
+    /// Column `j` of a Bush array (strength t > 2; see [`SetState::orthogonal`]), out of line:
+    /// its digit buffer would otherwise enlarge the stack frame of every sample request.
+    #[inline(never)]
+    #[cold]
+    fn bush(&self, j: u32, rng: &mut Pcg32, on: bool) -> f32 {
+        let pat = &self.pattern;
+        let (p, strength) = (pat.a, pat.b);
+        let h = self.dim_hash(j);
+        let (seed_stratum, seed_sub) = (h as u32, (h >> 32) as u32);
+        let i = self.fixed[0];
+        // Bush's OA(p^t, p, p, t): row i's base-p digits are the coefficients of a polynomial
+        // of degree < t, evaluated at the column index (mod p).
+        let big = pat.ranges[0];
+        let x = (j % p) as u64;
+        let mut digits = [0u64; 32];
+        let mut rest = i;
+        for digit in digits.iter_mut().take(strength as usize) {
+            *digit = (rest % p) as u64;
+            rest /= p;
+        }
+        let mut phi = 0u64;
+        for l in (0..strength as usize).rev() {
+            phi = (phi * x + digits[l]) % p as u64;
+        }
+        let stm = pat.ranges[2];
+        let stratum = pat.permute(1, phi as u32, seed_stratum);
+        let sub = pat.permute(2, (i / p) % stm, seed_sub);
+        cell(stratum * stm + sub, jitter(rng, on), big)
     }
 }
 
 /// The top 24 bits of `bits` as a number in [0, 1).
-#[inline]
+#[inline(always)]
 fn bits_to_unit(bits: u32) -> f32 {
     (bits >> 8) as f32 * (1.0 / 16_777_216.0)
 }
 
 /// Sobol's second dimension as a 32-bit fraction: the generator matrix is Pascal's triangle
 /// mod 2, built column by column as v ← v ⊕ (v ≫ 1) (Kollig & Keller 2002, §3).
-pub fn sobol2(mut i: u32) -> u32 {
+#[inline(always)]
+pub fn sobol2(i: u32) -> u32 {
+    sobol2_reversed(i).reverse_bits()
+}
+
+/// [`sobol2`] with its bits reversed (the form Owen scrambling works on), by byte tables of the
+/// generator matrix's columns: four lookups instead of a loop over i's bits.
+#[inline(always)]
+fn sobol2_reversed(i: u32) -> u32 {
+    let t = &SOBOL2_REVERSED;
+    t[0][(i & 0xff) as usize]
+        ^ t[1][(i >> 8 & 0xff) as usize]
+        ^ t[2][(i >> 16 & 0xff) as usize]
+        ^ t[3][(i >> 24) as usize]
+}
+
+/// `SOBOL2_REVERSED[b][x]`: the XOR of the bit-reversed generator columns 8b + t of Sobol's
+/// second dimension over the bits t set in x.
+static SOBOL2_REVERSED: [[u32; 256]; 4] = sobol2_tables();
+
+const fn sobol2_tables() -> [[u32; 256]; 4] {
+    let mut columns = [0u32; 32];
     let mut v = 1u32 << 31;
-    let mut r = 0u32;
-    while i != 0 {
-        if i & 1 != 0 {
-            r ^= v;
-        }
-        i >>= 1;
+    let mut c = 0;
+    while c < 32 {
+        columns[c] = v.reverse_bits();
         v ^= v >> 1;
+        c += 1;
     }
-    r
+    let mut t = [[0u32; 256]; 4];
+    let mut b = 0;
+    while b < 4 {
+        let mut x: usize = 1;
+        while x < 256 {
+            // x = lowest bit + the rest, whose entry is already known.
+            let low = x.trailing_zeros() as usize;
+            t[b][x] = t[b][x & (x - 1)] ^ columns[8 * b + low];
+            x += 1;
+        }
+        b += 1;
+    }
+    t
+}
+
+/// A Laine–Karras style permutation of 32-bit integers: every step (adding, multiplying by an
+/// odd number, x ⊕= x·even) makes output bit k depend only on input bits 0…k, so applied to
+/// bit-reversed values it is an Owen scrambling (Burley 2020, §3). Constants: Vegdahl 2021,
+/// "Building a better LK hash".
+#[inline(always)]
+fn laine_karras(mut x: u32, seed: u32) -> u32 {
+    x ^= x.wrapping_mul(0x3d20_adea);
+    x = x.wrapping_add(seed);
+    x = x.wrapping_mul((seed >> 16) | 1);
+    x ^= x.wrapping_mul(0x0552_6c56);
+    x ^= x.wrapping_mul(0x53a2_2864);
+    x
+}
+
+/// Owen scrambling of the 32-bit fraction `bits` (most significant bit first): bit k of the
+/// result is bit k flipped by a hash of the bits above it. Maps every aligned block of 2^m
+/// values onto an aligned block of 2^m values.
+#[inline(always)]
+pub fn owen_scramble(bits: u32, seed: u32) -> u32 {
+    laine_karras(bits.reverse_bits(), seed).reverse_bits()
 }
 
 /// A pseudo-random permutation of [0, l), selected by `p` (Kensler 2013, §3, "permute"): an
 /// invertible hash on the smallest power-of-two range containing l, cycle-walked back into
 /// [0, l), then rotated by p. `i` must be below `l`.
-pub fn permute(mut i: u32, l: u32, p: u32) -> u32 {
+pub fn permute(i: u32, l: u32, p: u32) -> u32 {
     if l <= 1 {
         return 0;
     }
-    let mut w = l - 1;
-    w |= w >> 1;
-    w |= w >> 2;
-    w |= w >> 4;
-    w |= w >> 8;
-    w |= w >> 16;
+    permute_masked(i, l, kensler_mask(l), p)
+}
+
+/// [`permute`] with `w = kensler_mask(l)` given (patterns precompute it), `l` ≥ 1.
+#[inline(always)]
+fn permute_masked(mut i: u32, l: u32, w: u32, p: u32) -> u32 {
     loop {
         i ^= p;
         i = i.wrapping_mul(0xe170_893d);
@@ -452,7 +619,12 @@ pub fn permute(mut i: u32, l: u32, p: u32) -> u32 {
             break;
         }
     }
-    ((i as u64 + p as u64) % l as u64) as u32
+    if w == l - 1 {
+        // A power of two divides 2^32: the wrapped sum has the same residue.
+        i.wrapping_add(p) & w
+    } else {
+        ((i as u64 + p as u64) % l as u64) as u32
+    }
 }
 
 #[cfg(test)]

@@ -72,5 +72,6 @@ pub mod samplers {
         multijitter => ["multijitter"],
         orthogonal => ["orthogonal"],
         ldsampler => ["ldsampler"],
+        sobol => ["sobol"],
     }
 }
