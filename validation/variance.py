@@ -2,7 +2,7 @@
 
 Usage:
     validation/.venv/bin/python validation/variance.py SCENE.xml [--spp 16,64] [--seeds 8]
-        [--variant llvm_ad_rgb] [-D key=value ...] [--json OUT.json]
+        [--variant llvm_ad_rgb] [-D key=value ...] [--mitsuba-D key=value ...] [--json OUT.json]
 
 For each spp, renders the scene --seeds times with luz (`luz render --spp N --seed S`) and
 with Mitsuba (`mi.render(scene, spp=N, seed=S)`), seeds 5000.. (apart from the references'),
@@ -12,6 +12,8 @@ interval lies above 1 means luz is noisier at equal spp. Both renderers see the 
 and render the same number of samples: Mitsuba's sampler rounds a requested N as it rounds
 `sample_count` (`orthogonal`: 16 -> 25), and luz, whose `--spp N` renders exactly N, is given
 that rounded count, so that the ratio compares equal spp (the rounded count is printed).
+--mitsuba-D overrides a define for Mitsuba alone, to compare a sampler Mitsuba lacks (luz's
+`sobol`) with one of Mitsuba's: `-D sampler=sobol --mitsuba-D sampler=multijitter`.
 """
 
 import argparse
@@ -62,6 +64,8 @@ def main(argv=None):
     ap.add_argument("--variant", default="llvm_ad_rgb")
     ap.add_argument("--ref", help="reference EXR (default: the one validation/references/*.json names)")
     ap.add_argument("-D", dest="defines", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--mitsuba-D", dest="mitsuba_defines", action="append", default=[],
+                    metavar="KEY=VALUE", help="a define for Mitsuba only (overrides -D)")
     ap.add_argument("--json")
     args = ap.parse_args(argv)
     ref_path = Path(args.ref) if args.ref else ref_for(args.scene)
@@ -70,7 +74,7 @@ def main(argv=None):
         raise SystemExit(f"variance.py: Mitsuba variant {args.variant} is not available")
     import mitsuba as mi
 
-    defines = dict(d.split("=", 1) for d in args.defines)
+    defines = dict(d.split("=", 1) for d in args.defines + args.mitsuba_defines)
     scene = mi.load_file(str(args.scene), **defines)
     rng = np.random.default_rng(12345)
     out = {"scene": args.scene, "reference": str(ref_path), "variant": args.variant, "rows": []}
