@@ -285,6 +285,13 @@ struct SetState {
     fixed: [u32; 3],
 }
 
+/// Kensler 2013's multipliers for a dimension's permutation seeds (Listing 3): the sample
+/// index's shuffle and the two inner permutations (multijitter: columns, rows; orthogonal:
+/// stratum, sub-stratum).
+const SHUFFLE: u32 = 0x5163_3e2d;
+const INNER_A: u32 = 0xa511_e9b3;
+const INNER_B: u32 = 0x63d8_3595;
+
 const ONE_MINUS_EPS: f32 = 1.0 - 1.0 / 16_777_216.0;
 
 /// (stratum + jitter) / strata, in double precision (a stratum index of 2^24 leaves no float
@@ -320,14 +327,15 @@ impl SetState {
             fixed: [0; 3],
         };
         // Values every dimension of the sample would otherwise recompute.
-        let h = s.dim_hash(u32::MAX);
         match pattern.kind {
             Stratification::Orthogonal { .. } => {
+                let h = s.dim_hash(u32::MAX);
                 let row = pattern.permute(0, index, h as u32);
                 let p = pattern.a;
                 s.fixed = [row, row / p, row % p];
             }
             Stratification::LowDiscrepancy => {
+                let h = s.dim_hash(u32::MAX);
                 s.fixed = [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)];
             }
             Stratification::Sobol => s.fixed[0] = index.reverse_bits(),
@@ -336,10 +344,18 @@ impl SetState {
         s
     }
 
-    /// 64 hashed bits for dimension `dim` of this set (two 32-bit permutation seeds).
+    /// 64 hashed bits for dimension `dim` of this set (two 32-bit scrambling seeds).
     #[inline(always)]
     fn dim_hash(&self, dim: u32) -> u64 {
         mix64(self.seed ^ (dim as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15))
+    }
+
+    /// The seed of permutation `C` of dimension `dim`: (set seed + dim)·C, as Kensler 2013 seeds
+    /// his permutations (pattern·constant; his hash mixes the seed itself), which costs two
+    /// instructions where a hash per dimension cost ten. `C` is one of his odd constants.
+    #[inline(always)]
+    fn perm_seed<const C: u32>(&self, dim: u32) -> u32 {
+        (self.seed as u32).wrapping_add(dim).wrapping_mul(C)
     }
 
     #[inline(never)]
@@ -351,12 +367,12 @@ impl SetState {
             Stratification::Independent => uniform(rng),
             Stratification::Stratified { jitter: on }
             | Stratification::Multijitter { jitter: on } => {
-                let p = pat.permute(0, self.index, self.dim_hash(d) as u32);
+                let p = pat.permute(0, self.index, self.perm_seed::<SHUFFLE>(d));
                 cell(p, jitter(rng, on), pat.count)
             }
             Stratification::Orthogonal { jitter: on, .. } => self.orthogonal(d, rng, on),
             Stratification::LowDiscrepancy => {
-                let i = pat.permute(0, self.index, self.dim_hash(d) as u32);
+                let i = pat.permute(0, self.index, self.perm_seed::<SHUFFLE>(d));
                 bits_to_unit(i.reverse_bits() ^ self.fixed[0])
             }
             Stratification::Sobol => {
@@ -381,7 +397,7 @@ impl SetState {
             }
             Stratification::Stratified { jitter: on } => {
                 let r = pat.a;
-                let p = pat.permute(0, self.index, self.dim_hash(d) as u32);
+                let p = pat.permute(0, self.index, self.perm_seed::<SHUFFLE>(d));
                 let (x, y) = (p % r, p / r);
                 let jx = jitter(rng, on);
                 let jy = jitter(rng, on);
@@ -392,11 +408,10 @@ impl SetState {
                 // inside it the sub-cell given by permutations of the column and row indices
                 // that every sample of the same column (row) shares.
                 let (m, rows) = (pat.a, pat.b);
-                let h = self.dim_hash(d);
-                let s = pat.permute(0, self.index, h as u32);
+                let s = pat.permute(0, self.index, self.perm_seed::<SHUFFLE>(d));
                 let (x, y) = (s % m, s / m);
-                let sx = pat.permute(1, x, (h >> 32) as u32);
-                let sy = pat.permute(2, y, hash32(h as u32));
+                let sx = pat.permute(1, x, self.perm_seed::<INNER_A>(d));
+                let sy = pat.permute(2, y, self.perm_seed::<INNER_B>(d));
                 let jx = jitter(rng, on);
                 let jy = jitter(rng, on);
                 glam::Vec2::new(cell(x * rows + sy, jx, n), cell(y * m + sx, jy, n))
@@ -410,7 +425,7 @@ impl SetState {
             Stratification::LowDiscrepancy => {
                 // The first 4^k points of (van der Corput, Sobol dimension 2) form a
                 // (0, 2k, 2)-net in base 2; XOR (random digit) scrambling keeps that.
-                let i = pat.permute(0, self.index, self.dim_hash(d) as u32);
+                let i = pat.permute(0, self.index, self.perm_seed::<SHUFFLE>(d));
                 glam::Vec2::new(
                     bits_to_unit(i.reverse_bits() ^ self.fixed[1]),
                     bits_to_unit(sobol2(i) ^ self.fixed[2]),
@@ -449,8 +464,8 @@ impl SetState {
         let pat = &self.pattern;
         let p = pat.a;
         if pat.b == 2 {
-            let h = self.dim_hash(j);
-            let (seed_stratum, seed_sub) = (h as u32, (h >> 32) as u32);
+            let (seed_stratum, seed_sub) =
+                (self.perm_seed::<INNER_A>(j), self.perm_seed::<INNER_B>(j));
             // Bose's OA(p², p + 1, p, 2): columns a0, a1 and a0 + c·a1 (mod p).
             let (a0, a1) = (self.fixed[1] as u64, self.fixed[2] as u64);
             let col = |c: u32| -> u32 {
@@ -485,8 +500,7 @@ impl SetState {
     fn bush(&self, j: u32, rng: &mut Pcg32, on: bool) -> f32 {
         let pat = &self.pattern;
         let (p, strength) = (pat.a, pat.b);
-        let h = self.dim_hash(j);
-        let (seed_stratum, seed_sub) = (h as u32, (h >> 32) as u32);
+        let (seed_stratum, seed_sub) = (self.perm_seed::<INNER_A>(j), self.perm_seed::<INNER_B>(j));
         let i = self.fixed[0];
         // Bush's OA(p^t, p, p, t): row i's base-p digits are the coefficients of a polynomial
         // of degree < t, evaluated at the column index (mod p).
