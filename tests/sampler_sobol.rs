@@ -1,8 +1,9 @@
 //! luz's own `sobol` sampler (Owen-scrambled (0,2)-sequence per 2D dimension, Burley 2020):
-//! - its points, through `luz_core::rng` as the renderer uses it: every value in [0, 1); the
-//!   first 2^k samples of a pixel — and the next 2^k — form a (0, k, 2)-net in base 2 in every
-//!   2D dimension (every elementary interval of area 2^−k holds exactly one point, counted) and
-//!   are stratified into 2^k strata in every 1D one; pixels, seeds and dimensions differ;
+//! - its points, through `luz_core::rng` as the renderer uses it: every value in [0, 1); for a
+//!   set size N and 2^m ≥ N the next power of two, the first 2^k samples of a pixel (k ≥ m) —
+//!   and the next 2^k — form a (0, k, 2)-net in base 2 in every 2D dimension (every elementary
+//!   interval of area 2^−k holds exactly one point, counted) and are stratified into 2^k strata
+//!   in every 1D one; pixels, seeds and dimensions differ;
 //! - its image: `scenes/features/sampler-multijitter.xml` rendered with `sobol` agrees with the
 //!   Mitsuba reference (per-channel means within 1%, Welch t-test per 16×16 block and channel,
 //!   familywise α = 0.01), as the Mitsuba samplers' do in `tests/samplers.rs`;
@@ -34,8 +35,12 @@ fn draw(pattern: &Pattern, seed: u64, pixel: u64, k: u32) -> Vec<[f32; 2]> {
         .collect()
 }
 
+fn pattern_for(planned: u32) -> Pattern {
+    Pattern::new(Stratification::Sobol, planned).expect("sobol has a pattern")
+}
+
 fn pattern() -> Pattern {
-    Pattern::new(Stratification::Sobol, 16).expect("sobol has a pattern")
+    pattern_for(16)
 }
 
 fn stratum(u: f32, n: u32) -> usize {
@@ -71,37 +76,52 @@ fn values_lie_in_the_unit_interval() {
 
 #[test]
 fn aligned_blocks_of_2k_samples_are_02_nets_in_every_2d_dimension() {
-    let p = pattern();
-    for k in 0..=10u32 {
-        let n = 1u32 << k;
-        for pixel in [0u64, 5, 123_456] {
-            // The first 2^k samples, and the next 2^k (a later aligned block).
-            for start in [0, n] {
-                let samples: Vec<Vec<[f32; 2]>> =
-                    (start..start + n).map(|i| draw(&p, 7, pixel, i)).collect();
-                for (d, &two) in PROGRAM.iter().enumerate() {
-                    let label = format!("k={k} pixel {pixel} samples {start}.. dim {d}");
-                    if !two {
-                        one_per_cell(
-                            &label,
-                            n as usize,
-                            samples.iter().map(|s| stratum(s[d][0], n)),
-                        );
-                        continue;
-                    }
-                    // Every elementary interval of area 2^−k: 2^a columns × 2^(k−a) rows.
-                    for a in 0..=k {
-                        let (cx, cy) = (1u32 << a, 1u32 << (k - a));
-                        one_per_cell(
-                            &format!("{label} box {cx}×{cy}"),
-                            n as usize,
-                            samples
-                                .iter()
-                                .map(|s| stratum(s[d][1], cy) * cx as usize + stratum(s[d][0], cx)),
-                        );
-                    }
+    // (planned samples, m): the index shuffle works in blocks of 2^m ≥ planned.
+    for (planned, m) in [(1u32, 0u32), (4, 2), (10, 4), (16, 4), (64, 6)] {
+        let p = pattern_for(planned);
+        assert_eq!(p.count(), planned, "sobol does not round");
+        for k in m..=m + 4 {
+            let n = 1u32 << k;
+            for pixel in [0u64, 5, 123_456] {
+                // The first 2^k samples, and the next 2^k (a later aligned block).
+                for start in [0, n] {
+                    let samples: Vec<Vec<[f32; 2]>> =
+                        (start..start + n).map(|i| draw(&p, 7, pixel, i)).collect();
+                    check_net(
+                        &format!("N={planned} k={k} pixel {pixel} samples {start}.."),
+                        k,
+                        &samples,
+                    );
                 }
             }
+        }
+    }
+}
+
+/// Asserts that the 2^k `samples` are stratified into 2^k strata in each 1D dimension and
+/// form a (0, k, 2)-net in each 2D one.
+fn check_net(label: &str, k: u32, samples: &[Vec<[f32; 2]>]) {
+    let n = 1u32 << k;
+    for (d, &two) in PROGRAM.iter().enumerate() {
+        let label = format!("{label} dim {d}");
+        if !two {
+            one_per_cell(
+                &label,
+                n as usize,
+                samples.iter().map(|s| stratum(s[d][0], n)),
+            );
+            continue;
+        }
+        // Every elementary interval of area 2^−k: 2^a columns × 2^(k−a) rows.
+        for a in 0..=k {
+            let (cx, cy) = (1u32 << a, 1u32 << (k - a));
+            one_per_cell(
+                &format!("{label} box {cx}×{cy}"),
+                n as usize,
+                samples
+                    .iter()
+                    .map(|s| stratum(s[d][1], cy) * cx as usize + stratum(s[d][0], cx)),
+            );
         }
     }
 }

@@ -92,7 +92,8 @@ pub enum Stratification {
     /// sample order shuffled per dimension (Kollig & Keller 2002).
     LowDiscrepancy,
     /// `sobol` (luz's own): one Owen-scrambled (van der Corput, Sobol 2) sequence per pixel and
-    /// 2D dimension, its index shuffled per dimension (Burley 2020); any sample count.
+    /// 2D dimension (Burley 2020), its index shuffled per dimension in blocks of the sample
+    /// count rounded up to a power of two; any sample count.
     Sobol,
 }
 
@@ -244,6 +245,8 @@ impl Pattern {
                 let big = a.pow(b);
                 [big, a, big / a]
             }
+            // Sobol's index blocks (see `SetState::sobol_index`).
+            Stratification::Sobol => [count.next_power_of_two(), 1, 1],
             _ => [count, 1, 1],
         };
         Some(Pattern {
@@ -281,7 +284,7 @@ struct SetState {
     dim: u32,
     /// What every dimension of this sample shares, computed once: orthogonal: the sample's row
     /// of the array and (Bose) its two base-p digits; ldsampler: the pixel's XOR scrambles of
-    /// 1D values, x and y; sobol: the sample index bit-reversed.
+    /// 1D values, x and y.
     fixed: [u32; 3],
 }
 
@@ -338,7 +341,6 @@ impl SetState {
                 let h = s.dim_hash(u32::MAX);
                 s.fixed = [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)];
             }
-            Stratification::Sobol => s.fixed[0] = index.reverse_bits(),
             _ => {}
         }
         s
@@ -432,10 +434,8 @@ impl SetState {
                 )
             }
             Stratification::Sobol => {
-                // Burley 2020, §3–4: the sample's index Owen-scrambled (a nested uniform
-                // shuffle, which maps each aligned block of 2^k indices onto an aligned block,
-                // so every 2^k prefix stays a (0, k, 2)-net), then the point (van der Corput,
-                // Sobol 2) at that index Owen-scrambled per axis. Seeds differ per dimension.
+                // The point (van der Corput, Sobol 2) at the sample's shuffled index, Owen-
+                // scrambled per axis by hashing (Burley 2020, §3); seeds differ per dimension.
                 let h = self.dim_hash(d);
                 let j = self.sobol_index(h as u32);
                 let sx = (h >> 32) as u32;
@@ -448,11 +448,19 @@ impl SetState {
         }
     }
 
-    /// The sample index Owen-scrambled with `seed` ([`owen_scramble`], from the reversal
-    /// computed once per sample).
+    /// The Sobol index sample `index` takes in a dimension whose shuffle `seed` selects: a
+    /// random permutation (Kensler's) inside each aligned block of 2^m indices, 2^m the set
+    /// size rounded up to a power of two, new for every block. A block of 2^m indices of a
+    /// (0,2)-sequence is a (0, m, 2)-net, and so is any aligned union of blocks (the first
+    /// 2^(m+j) samples); the permutation decorrelates the dimensions. (An Owen-scrambled index,
+    /// which would keep every 2^k prefix a net, left the dimensions correlated: relMSE 1.02×
+    /// Mitsuba's multijitter at 64 spp on the sampler scene, against 0.88× this way.)
     #[inline(always)]
     fn sobol_index(&self, seed: u32) -> u32 {
-        laine_karras(self.fixed[0], seed).reverse_bits()
+        let w = self.pattern.masks[0];
+        let block = self.index & !w;
+        let seed = seed.wrapping_add(block.wrapping_mul(0x9e37_79b9));
+        block | self.pattern.permute(0, self.index & w, seed)
     }
 
     /// Column `j` of an orthogonal-array-based Latin hypercube for this sample (Jarosz et al.
@@ -587,14 +595,6 @@ fn laine_karras(mut x: u32, seed: u32) -> u32 {
     x ^= x.wrapping_mul(0x0552_6c56);
     x ^= x.wrapping_mul(0x53a2_2864);
     x
-}
-
-/// Owen scrambling of the 32-bit fraction `bits` (most significant bit first): bit k of the
-/// result is bit k flipped by a hash of the bits above it. Maps every aligned block of 2^m
-/// values onto an aligned block of 2^m values.
-#[inline(always)]
-pub fn owen_scramble(bits: u32, seed: u32) -> u32 {
-    laine_karras(bits.reverse_bits(), seed).reverse_bits()
 }
 
 /// A pseudo-random permutation of [0, l), selected by `p` (Kensler 2013, §3, "permute"): an
