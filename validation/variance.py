@@ -2,7 +2,8 @@
 
 Usage:
     validation/.venv/bin/python validation/variance.py SCENE.xml [--spp 16,64] [--seeds 8]
-        [--variant llvm_ad_rgb] [-D key=value ...] [--ref REF.exr] [--json OUT.json]
+        [--variant llvm_ad_rgb] [-D key=value ...] [--mitsuba-D key=value ...] [--ref REF.exr]
+        [--json OUT.json]
     validation/.venv/bin/python validation/variance.py --all [--table validation/report/variance.md]
 
 For each spp, renders the scene --seeds times with luz (`luz render --spp N --seed S`) and
@@ -13,9 +14,12 @@ interval lies above 1 means luz is noisier at equal spp. The ratio of the median
 printed too: where rare, very bright samples (caustics of small lights seen through
 near-specular surfaces) make the per-render relMSE heavy-tailed, the mean over a few renders
 is decided by how many fireflies each renderer happened to draw, and the median compares the
-estimators' ordinary noise. Both renderers see the same sampler
-and sample count (an --spp-style override: Mitsuba re-rounds its sampler to N, luz builds its
-set over N).
+estimators' ordinary noise. Both renderers see the same sampler and render the same number
+of samples: Mitsuba's sampler rounds a requested N as it rounds `sample_count` (`orthogonal`:
+16 -> 25), and luz, whose `--spp N` renders exactly N, is given that rounded count, so that the
+ratio compares equal spp (the rounded count is printed). --mitsuba-D overrides a define for
+Mitsuba alone, to compare a sampler Mitsuba lacks (luz's `sobol`) with one of Mitsuba's:
+`-D sampler=sobol --mitsuba-D sampler=multijitter`.
 """
 
 import argparse
@@ -58,14 +62,18 @@ def bootstrap_ratio(a, b, rng, stat=np.mean, n=2000):
     return float(np.percentile(r, 2.5)), float(np.percentile(r, 97.5))
 
 
-def measure(mi, variant, scene_path, defines, ref, spps, seeds, rng, log):
+def measure(mi, variant, scene_path, defines, ref, spps, seeds, rng, log, mitsuba_defines=None):
     """relMSE per seed of luz and Mitsuba at each spp, with the ratios and their intervals."""
-    scene = mi.load_file(str(scene_path), **defines)
+    scene = mi.load_file(str(scene_path), **{**defines, **(mitsuba_defines or {})})
+    sampler = scene.sensors()[0].sampler()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         exr = Path(tmp) / "luz.exr"
-        for spp in spps:
-            luz, mit, luz_s = [], [], []
+        for asked in spps:
+            # What mi.render(spp=asked) renders (its set_sample_count rounding).
+            sampler.set_sample_count(asked)
+            spp = sampler.sample_count()
+            luz, mit = [], []
             for k in range(seeds):
                 seed = 5000 + k
                 cmd = [str(LUZ), "render", str(scene_path), "--spp", str(spp), "--seed", str(seed), "-q",
@@ -80,9 +88,10 @@ def measure(mi, variant, scene_path, defines, ref, spps, seeds, rng, log):
             lo, hi = bootstrap_ratio(luz, mit, rng)
             mratio = np.median(luz) / np.median(mit)
             mlo, mhi = bootstrap_ratio(luz, mit, rng, np.median)
-            log(f"  {spp:>5} spp: mean relMSE luz {np.mean(luz):.4e}  Mitsuba {np.mean(mit):.4e}  "
+            shown = f"{asked:>5} spp" + (f" (rendered {spp})" if spp != asked else "")
+            log(f"  {shown}: mean relMSE luz {np.mean(luz):.4e}  Mitsuba {np.mean(mit):.4e}  "
                 f"ratio {ratio:.3f} [{lo:.3f}, {hi:.3f}];  median ratio {mratio:.3f} [{mlo:.3f}, {mhi:.3f}]")
-            rows.append({"spp": spp, "luz": luz, "mitsuba": mit, "ratio": ratio, "ci95": [lo, hi],
+            rows.append({"spp": spp, "asked": asked, "luz": luz, "mitsuba": mit, "ratio": ratio, "ci95": [lo, hi],
                          "median_ratio": mratio, "median_ci95": [mlo, mhi]})
     return rows
 
@@ -122,6 +131,8 @@ def main(argv=None):
     ap.add_argument("--variant", default="llvm_ad_rgb")
     ap.add_argument("--ref", help="reference EXR (default: the one validation/references/*.json names)")
     ap.add_argument("-D", dest="defines", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--mitsuba-D", dest="mitsuba_defines", action="append", default=[],
+                    metavar="KEY=VALUE", help="a define for Mitsuba only (overrides -D)")
     ap.add_argument("--json")
     args = ap.parse_args(argv)
     if not args.all and not args.scene:
@@ -155,7 +166,9 @@ def main(argv=None):
     ref_path = Path(args.ref) if args.ref else ref_for(args.scene)
     defines = dict(d.split("=", 1) for d in args.defines)
     log(f"{args.scene}: reference {ref_path.name}, {args.seeds} seeds per point")
-    rows = measure(mi, args.variant, Path(args.scene), defines, mc.read_exr(ref_path), spps, args.seeds, rng, log)
+    mdefines = dict(d.split("=", 1) for d in args.mitsuba_defines)
+    rows = measure(mi, args.variant, Path(args.scene), defines, mc.read_exr(ref_path), spps, args.seeds, rng, log,
+                   mdefines)
     if args.json:
         Path(args.json).write_text(json.dumps({"scene": args.scene, "reference": str(ref_path),
                                                "variant": args.variant, "rows": rows}, indent=1))
