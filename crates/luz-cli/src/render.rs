@@ -166,7 +166,7 @@ pub fn run(args: &RenderArgs) -> Result<ExitCode, String> {
     } else {
         String::new()
     };
-    let load_secs = t_load.elapsed().as_secs_f64();
+    let load_secs = (t_load.elapsed().as_secs_f64(), loaded.build_secs);
 
     let cancel = crate::stop_on_signals()?;
     let pixels = (film.crop_width as u64 * film.crop_height as u64).max(1);
@@ -344,7 +344,8 @@ fn summary(
     out: &Output,
     total: Option<u32>,
     is_part: bool,
-    load_secs: f64,
+    // (the whole load, the part of it that assembled the scene and built its BVH)
+    load_secs: (f64, f64),
     bad_pixels: u64,
     output: &std::path::Path,
     png: &std::path::Path,
@@ -369,13 +370,14 @@ fn summary(
         format!(", {bad_pixels} non-finite pixels")
     };
     crate::say!(
-        "{}: {}x{} at {} in {:.2} s (load {:.2} s): {:.2} Msamples/s, {:.2} Mrays/s, {} NaN/Inf samples{pixels} -> {}{}",
+        "{}: {}x{} at {} in {:.2} s (load {:.3} s, BVH {:.3} s): {:.2} Msamples/s, {:.2} Mrays/s, {} NaN/Inf samples{pixels} -> {}{}",
         args.scene.display(),
         film.0,
         film.1,
         what,
         secs,
-        load_secs,
+        load_secs.0,
+        load_secs.1,
         s.samples as f64 / secs * 1e-6,
         s.rays as f64 / secs * 1e-6,
         s.nonfinite,

@@ -100,7 +100,9 @@ impl Loader<'_, '_> {
                 &self.st.main_dir,
             ))?,
         };
+        let t_build = std::time::Instant::now();
         let mut scene = Scene::with_groups(parts.shapes, parts.placed, parts.emitters);
+        let build_secs = t_build.elapsed().as_secs_f64();
         let any_media = parts.shape_media.iter().flatten().any(Option::is_some);
         if parts.camera_medium.is_some() || any_media {
             set_media(&mut scene, &parts.shape_media, parts.camera_medium);
@@ -112,6 +114,7 @@ impl Loader<'_, '_> {
             warnings: std::mem::take(&mut self.st.warnings),
             input_files: std::mem::take(&mut self.st.input_files),
             world_shift: None,
+            build_secs,
         })
     }
 

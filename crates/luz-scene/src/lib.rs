@@ -58,6 +58,9 @@ pub struct LoadedScene {
     /// of the same scene at the origin. The image does not change; only ray queries in world
     /// coordinates need it.
     pub world_shift: Option<glam::DVec3>,
+    /// Seconds of the load spent assembling the scene from its shapes (the BVH primitives and
+    /// the BVH build); the rest is reading the XML and the files it names. For scale reports.
+    pub build_secs: f64,
 }
 
 impl LoadedScene {
