@@ -278,51 +278,38 @@ impl TraversalRay {
 
 impl Bvh {
     /// Builds the tree over `prims`; `None` if there are none.
+    ///
+    /// At the peak (PLOC) the memory is obvhs' node arrays and morton codes per distinct box
+    /// beside `prims`: boxes are recomputed from `prims` where needed rather than kept in a
+    /// list, and PLOC's leaves are written straight into its own array.
     pub fn build(prims: &[Primitive]) -> Option<Bvh> {
+        Self::build_split(prims, PAR_TRIS)
+    }
+
+    /// [`Bvh::build`] with subtrees of at most `par_tris` triangles collapsed in parallel.
+    fn build_split(prims: &[Primitive], par_tris: u32) -> Option<Bvh> {
         if prims.is_empty() {
             return None;
         }
-        let boxes: Vec<Aabb> = prims.iter().map(Primitive::bounds).collect();
-        let clusters = Clusters::new(&boxes);
-        let aabbs: Vec<obvhs::aabb::Aabb> = (0..clusters.len())
-            .map(|c| {
-                let b = boxes[clusters.members(c)[0] as usize];
-                obvhs::aabb::Aabb::new(b.min.into(), b.max.into())
-            })
-            .collect();
-        let mut bvh2 = obvhs::ploc::PlocBuilder::with_capacity(aabbs.len()).build(
-            obvhs::ploc::PlocSearchDistance::Low,
-            &aabbs,
-            (0..aabbs.len() as u32).collect(),
-            obvhs::ploc::SortPrecision::U64,
-            2,
-        );
+        let clusters = Clusters::new(prims);
+        let mut bvh2 = binary_tree(prims, &clusters);
         obvhs::bvh2::reinsertion::ReinsertionOptimizer::default().run(&mut bvh2, 0.02, None);
-        let mut b = Builder {
+        let ctx = Ctx {
+            counts: subtree_counts(&bvh2, prims, &clusters),
             bvh2: &bvh2,
             prims,
-            boxes: &boxes,
             clusters: &clusters,
-            counts: vec![0; bvh2.nodes.len()],
-            out: Bvh {
-                nodes: Vec::new(),
-                tris: Vec::new(),
-                analytic: Vec::new(),
-                root: EMPTY,
-                bounds: Aabb::EMPTY,
-                deep: false,
-            },
         };
-        b.count();
-        let root = b.build();
-        let n = &bvh2.nodes[0];
-        b.out.bounds = Aabb {
-            min: n.aabb.min.into(),
-            max: n.aabb.max.into(),
+        let mut out = empty_out();
+        let root = ctx.collapse(&mut out, par_tris);
+        let b = bvh2.nodes[0].aabb();
+        out.bounds = Aabb {
+            min: b.min.into(),
+            max: b.max.into(),
         };
-        b.out.root = root;
-        b.out.deep = (NODE_W - 1) * b.out.depth(root) + 1 > STACK;
-        Some(b.out)
+        out.root = root;
+        out.deep = (NODE_W - 1) * out.depth(root) + 1 > STACK;
+        Some(out)
     }
 
     pub fn bounds(&self) -> Aabb {
@@ -583,10 +570,10 @@ struct Clusters {
 }
 
 impl Clusters {
-    fn new(boxes: &[Aabb]) -> Clusters {
+    fn new(prims: &[Primitive]) -> Clusters {
         use rayon::prelude::*;
         let key = |p: u32| {
-            let b = &boxes[p as usize];
+            let b = prims[p as usize].bounds();
             let [a, c, d] = b.min.to_array().map(f32::to_bits);
             let [e, f, g] = b.max.to_array().map(f32::to_bits);
             [a, c, d, e, f, g]
@@ -598,13 +585,13 @@ impl Clusters {
         };
         // Sorted by (hash of the box's bits, index): equal boxes are runs, members in index
         // order; a run is split by the exact bits when two boxes share a hash.
-        let mut order: Vec<(u64, u32)> = (0..boxes.len() as u32)
+        let mut order: Vec<(u64, u32)> = (0..prims.len() as u32)
             .into_par_iter()
             .map(|p| (hash(p), p))
             .collect();
         order.par_sort_unstable();
-        let mut members: Vec<u32> = order.iter().map(|&(_, p)| p).collect();
-        let mut first = Vec::with_capacity(boxes.len() + 1);
+        let mut members: Vec<u32> = order.par_iter().map(|&(_, p)| p).collect();
+        let mut first = Vec::with_capacity(prims.len() + 1);
         let mut start = 0;
         while start < order.len() {
             let h = order[start].0;
@@ -636,6 +623,86 @@ impl Clusters {
     }
 }
 
+/// obvhs' PLOC over the clusters' boxes, one leaf per cluster (a leaf's `first_index` indexes
+/// `primitive_indices`, the identity, so it is the cluster). The leaves are written straight
+/// into the builder's node array rather than passed as a list of boxes that PLOC would copy.
+fn binary_tree(prims: &[Primitive], clusters: &Clusters) -> obvhs::bvh2::Bvh2 {
+    use obvhs::{aabb::Aabb as OAabb, bvh2::node::Bvh2Node};
+    use rayon::prelude::*;
+    let n = clusters.len();
+    let mut ploc = obvhs::ploc::PlocBuilder::new();
+    ploc.current_nodes = (0..n)
+        .into_par_iter()
+        .map(|c| {
+            let b = prims[clusters.members(c)[0] as usize].bounds();
+            Bvh2Node::new(OAabb::new(b.min.into(), b.max.into()), 1, c)
+        })
+        .collect();
+    let total = ploc
+        .current_nodes
+        .par_iter()
+        .map(|n| *n.aabb())
+        .reduce(OAabb::empty, |a, b| a.union(&b));
+    let mut bvh2 = obvhs::bvh2::Bvh2::zeroed(0);
+    bvh2.reset_for_reuse(n as usize, Some((0..n).collect()));
+    // Search distance 6 is obvhs' `PlocSearchDistance::Low`; distance 1 for the first two
+    // passes, as `PlocBuilder::build` with a threshold of 2.
+    ploc.build_ploc_from_leaves::<6, false>(&mut bvh2, total, obvhs::ploc::SortPrecision::U64, 2);
+    bvh2
+}
+
+/// Per binary node: its triangle count, saturated to `u32::MAX` if it holds an analytic
+/// primitive (triangle ids are `u32`, so a real count never reaches it).
+fn subtree_counts(bvh2: &obvhs::bvh2::Bvh2, prims: &[Primitive], clusters: &Clusters) -> Vec<u32> {
+    use rayon::prelude::*;
+    let any_analytic = prims
+        .par_iter()
+        .any(|p| matches!(p, Primitive::Analytic { .. }));
+    let weight = |c: &u32| -> u32 {
+        let m = clusters.members(*c);
+        if !any_analytic {
+            return m.len() as u32;
+        }
+        m.iter()
+            .map(|&p| match prims[p as usize] {
+                Primitive::Triangle(_) => 1,
+                Primitive::Analytic { .. } => u32::MAX,
+            })
+            .fold(0, u32::saturating_add)
+    };
+    let mut counts: Vec<u32> = bvh2
+        .nodes
+        .par_iter()
+        .map(|n| {
+            let (first, count) = (n.first_index as usize, n.prim_count as usize);
+            if n.prim_count == 0 {
+                0
+            } else {
+                bvh2.primitive_indices[first..first + count]
+                    .iter()
+                    .map(weight)
+                    .fold(0, u32::saturating_add)
+            }
+        })
+        .collect();
+    // Inner nodes children first: the reverse of a depth-first order, which puts children after
+    // their parent (reinsertion leaves no index order to rely on).
+    let mut order = Vec::with_capacity(bvh2.nodes.len());
+    let mut todo = vec![0u32];
+    while let Some(i) = todo.pop() {
+        let n = &bvh2.nodes[i as usize];
+        if n.prim_count == 0 {
+            order.push(i);
+            todo.extend([n.first_index, n.first_index + 1]);
+        }
+    }
+    for &i in order.iter().rev() {
+        let f = bvh2.nodes[i as usize].first_index as usize;
+        counts[i as usize] = counts[f].saturating_add(counts[f + 1]);
+    }
+    counts
+}
+
 /// A piece of the wide tree still to build: the subtree under a binary node, or a list of
 /// primitives (part of a cluster).
 enum Work {
@@ -643,19 +710,43 @@ enum Work {
     Prims(Vec<u32>),
 }
 
-/// Collapses obvhs' binary tree; iterative throughout, since the depth comes from the input.
-struct Builder<'a> {
+/// Where a built child's reference goes: a slot (node, lane) of the output, or the root.
+type Dst = Option<(usize, usize)>;
+
+/// Subtrees of at most this many triangles are collapsed as separate rayon tasks, each into
+/// arrays of its own that are appended afterwards (a few dozen tasks at 10⁶ triangles).
+const PAR_TRIS: u32 = 1 << 14;
+
+/// What the collapse of obvhs' binary tree reads; iterative throughout, since the depth comes
+/// from the input.
+struct Ctx<'a> {
     bvh2: &'a obvhs::bvh2::Bvh2,
     prims: &'a [Primitive],
-    boxes: &'a [Aabb],
     clusters: &'a Clusters,
-    /// Per binary node: its triangle count, saturated to `usize::MAX` if it holds an analytic
-    /// primitive.
-    counts: Vec<usize>,
-    out: Bvh,
+    /// See [`subtree_counts`].
+    counts: Vec<u32>,
 }
 
-impl Builder<'_> {
+/// An empty output: the arrays of a [`Bvh`] being built.
+fn empty_out() -> Bvh {
+    Bvh {
+        nodes: Vec::new(),
+        tris: Vec::new(),
+        analytic: Vec::new(),
+        root: EMPTY,
+        bounds: Aabb::EMPTY,
+        deep: false,
+    }
+}
+
+fn place(out: &mut Bvh, root: &mut Child, dst: Dst, c: Child) {
+    match dst {
+        Some((n, k)) => out.nodes[n].child[k] = c,
+        None => *root = c,
+    }
+}
+
+impl Ctx<'_> {
     fn children(&self, i: usize) -> Option<[usize; 2]> {
         let n = &self.bvh2.nodes[i];
         (n.prim_count == 0).then(|| [n.first_index as usize, n.first_index as usize + 1])
@@ -669,60 +760,60 @@ impl Builder<'_> {
             .flat_map(|&c| self.clusters.members(c).iter().copied())
     }
 
-    /// Fills `counts`: children after their parent in a depth-first order, so the reversed
-    /// order sees children first.
-    fn count(&mut self) {
-        let mut order = Vec::with_capacity(self.bvh2.nodes.len());
-        let mut todo = vec![0usize];
-        while let Some(i) = todo.pop() {
-            order.push(i);
-            if let Some(c) = self.children(i) {
-                todo.extend(c);
-            }
-        }
-        for &i in order.iter().rev() {
-            self.counts[i] = match self.children(i) {
-                Some([l, r]) => self.counts[l].saturating_add(self.counts[r]),
-                None => self
-                    .leaf_prims(i)
-                    .map(|p| match self.prims[p as usize] {
-                        Primitive::Triangle(_) => 1,
-                        Primitive::Analytic { .. } => usize::MAX,
-                    })
-                    .fold(0usize, usize::saturating_add),
-            };
-        }
-    }
-
     /// Whether binary node `i` becomes a leaf of the wide tree.
     fn is_leaf(&self, i: usize) -> bool {
-        self.counts[i] <= LEAF_TRIS || self.children(i).is_none()
+        self.counts[i] as usize <= LEAF_TRIS || self.children(i).is_none()
     }
 
-    /// Builds the wide tree below binary node 0 and returns its root.
-    fn build(&mut self) -> Child {
-        // (what to build, where its reference goes: node and slot, or the root).
+    /// Builds the wide tree into `out` and returns its root: the levels above subtrees of at
+    /// most `par_tris` triangles here, those subtrees in parallel. Each subtree is built
+    /// exactly as a serial build would (the shape of the tree does not depend on the split),
+    /// and appended with its indices shifted.
+    fn collapse(&self, out: &mut Bvh, par_tris: u32) -> Child {
+        use rayon::prelude::*;
         let mut root = EMPTY;
-        let mut todo: Vec<(Work, Option<(usize, usize)>)> = vec![(Work::Binary(0), None)];
+        let mut tasks: Vec<Work> = Vec::new();
+        let mut dsts: Vec<Dst> = Vec::new();
+        let mut todo: Vec<(Work, Dst)> = vec![(Work::Binary(0), None)];
+        while let Some((w, dst)) = todo.pop() {
+            match w {
+                Work::Binary(i) if !self.is_leaf(i) && self.counts[i] > par_tris => {
+                    let c = self.expand(i, out, &mut todo);
+                    place(out, &mut root, dst, c);
+                }
+                w => {
+                    tasks.push(w);
+                    dsts.push(dst);
+                }
+            }
+        }
+        let parts: Vec<(Bvh, Child)> = tasks
+            .into_par_iter()
+            .map(|w| {
+                let mut part = empty_out();
+                let c = self.build(w, &mut part);
+                (part, c)
+            })
+            .collect();
+        // Reserved exactly; each part is freed as soon as it is copied.
+        out.nodes.reserve_exact(parts.iter().map(|p| p.0.nodes.len()).sum());
+        out.tris.reserve_exact(parts.iter().map(|p| p.0.tris.len()).sum());
+        out.analytic
+            .reserve_exact(parts.iter().map(|p| p.0.analytic.len()).sum());
+        for ((part, c), dst) in parts.into_iter().zip(dsts) {
+            let c = append(out, part, c);
+            place(out, &mut root, dst, c);
+        }
+        root
+    }
+
+    /// Builds the wide tree of `w` into `out`; returns its root.
+    fn build(&self, w: Work, out: &mut Bvh) -> Child {
+        let mut root = EMPTY;
+        let mut todo: Vec<(Work, Dst)> = vec![(w, None)];
         while let Some((w, dst)) = todo.pop() {
             let c = match w {
-                Work::Binary(i) if !self.is_leaf(i) => {
-                    let open = self.open(i);
-                    let boxes = open.iter().map(|&j| {
-                        let b = &self.bvh2.nodes[j].aabb;
-                        Aabb {
-                            min: b.min.into(),
-                            max: b.max.into(),
-                        }
-                    });
-                    let slot = self.inner(boxes);
-                    todo.extend(
-                        open.iter()
-                            .enumerate()
-                            .map(|(k, &j)| (Work::Binary(j), Some((slot, k)))),
-                    );
-                    Child::new(INNER, slot)
-                }
+                Work::Binary(i) if !self.is_leaf(i) => self.expand(i, out, &mut todo),
                 Work::Binary(i) => {
                     let mut ids = Vec::new();
                     let mut below = vec![i];
@@ -732,50 +823,43 @@ impl Builder<'_> {
                             None => ids.extend(self.leaf_prims(j)),
                         }
                     }
-                    self.leaf_or_split(ids, &mut todo)
+                    self.leaf_or_split(ids, out, &mut todo)
                 }
-                Work::Prims(ids) => self.leaf_or_split(ids, &mut todo),
+                Work::Prims(ids) => self.leaf_or_split(ids, out, &mut todo),
             };
-            match dst {
-                Some((n, k)) => self.out.nodes[n].child[k] = c,
-                None => root = c,
-            }
+            place(out, &mut root, dst, c);
         }
         root
     }
 
-    /// A new inner node with children of bounds `boxes` (up to `NODE_W`); returns its index.
-    fn inner(&mut self, boxes: impl Iterator<Item = Aabb>) -> usize {
-        let mut node = Node {
-            bounds: [
-                [NodeLanes::splat(f32::INFINITY); 3],
-                [NodeLanes::splat(f32::NEG_INFINITY); 3],
-            ],
-            child: [EMPTY; NODE_W],
-        };
-        for (k, b) in boxes.enumerate() {
-            for a in 0..3 {
-                node.bounds[0][a].as_mut_array()[k] = b.min[a];
-                node.bounds[1][a].as_mut_array()[k] = b.max[a];
+    /// The inner node of binary node `i` (not a wide leaf): its children are queued on `todo`.
+    fn expand(&self, i: usize, out: &mut Bvh, todo: &mut Vec<(Work, Dst)>) -> Child {
+        let open = self.open(i);
+        let boxes = open.iter().map(|&j| {
+            let b = self.bvh2.nodes[j].aabb();
+            Aabb {
+                min: b.min.into(),
+                max: b.max.into(),
             }
-        }
-        self.out.nodes.push(node);
-        self.out.nodes.len() - 1
+        });
+        let slot = inner(out, boxes);
+        todo.extend(
+            open.iter()
+                .enumerate()
+                .map(|(k, &j)| (Work::Binary(j), Some((slot, k)))),
+        );
+        Child::new(INNER, slot)
     }
 
     /// A leaf of `ids` if they fit one (one analytic primitive, or up to [`LEAF_TRIS`]
     /// triangles); otherwise (the members of a large cluster of identical boxes) an inner node
     /// over `NODE_W` equal parts of them, queued on `todo`: a balanced tree of depth log₈ n.
-    fn leaf_or_split(
-        &mut self,
-        ids: Vec<u32>,
-        todo: &mut Vec<(Work, Option<(usize, usize)>)>,
-    ) -> Child {
+    fn leaf_or_split(&self, ids: Vec<u32>, out: &mut Bvh, todo: &mut Vec<(Work, Dst)>) -> Child {
         let all_tris = ids
             .iter()
             .all(|&p| matches!(self.prims[p as usize], Primitive::Triangle(_)));
         if ids.len() == 1 || (all_tris && ids.len() <= LEAF_TRIS) {
-            return self.leaf(&ids);
+            return self.leaf(&ids, out);
         }
         // Parts of a whole number of full subtrees, so that the leaves are full.
         let mut part = if all_tris { LEAF_TRIS } else { 1 };
@@ -786,11 +870,12 @@ impl Builder<'_> {
         let boxes: Vec<Aabb> = parts
             .iter()
             .map(|part| {
-                part.iter()
-                    .fold(Aabb::EMPTY, |b, &p| b.union(self.boxes[p as usize]))
+                part.iter().fold(Aabb::EMPTY, |b, &p| {
+                    b.union(self.prims[p as usize].bounds())
+                })
             })
             .collect();
-        let slot = self.inner(boxes.into_iter());
+        let slot = inner(out, boxes.into_iter());
         todo.extend(
             parts
                 .into_iter()
@@ -810,7 +895,7 @@ impl Builder<'_> {
                 .enumerate()
                 .filter(|(_, j)| !self.is_leaf(**j))
                 .max_by(|a, b| {
-                    let area = |j: usize| self.bvh2.nodes[j].aabb.half_area();
+                    let area = |j: usize| self.bvh2.nodes[j].aabb().half_area();
                     area(*a.1).total_cmp(&area(*b.1))
                 })
                 .map(|(k, _)| k);
@@ -822,12 +907,12 @@ impl Builder<'_> {
     }
 
     /// The leaf of `ids`: one analytic primitive, or up to [`LEAF_TRIS`] triangles.
-    fn leaf(&mut self, ids: &[u32]) -> Child {
+    fn leaf(&self, ids: &[u32], out: &mut Bvh) -> Child {
         if let [p] = ids[..]
             && let Primitive::Analytic { id, .. } = self.prims[p as usize]
         {
-            self.out.analytic.push(id);
-            return Child::new(ANALYTIC, self.out.analytic.len() - 1);
+            out.analytic.push(id);
+            return Child::new(ANALYTIC, out.analytic.len() - 1);
         }
         let zero = TriLanes::splat(0.0);
         let mut b = TriBlock {
@@ -847,9 +932,48 @@ impl Builder<'_> {
             }
             b.id[k] = t.id;
         }
-        self.out.tris.push(b);
-        Child::new(TRIS, self.out.tris.len() - 1)
+        out.tris.push(b);
+        Child::new(TRIS, out.tris.len() - 1)
     }
+}
+
+/// A new inner node of `out` with children of bounds `boxes` (up to `NODE_W`); returns its index.
+fn inner(out: &mut Bvh, boxes: impl Iterator<Item = Aabb>) -> usize {
+    let mut node = Node {
+        bounds: [
+            [NodeLanes::splat(f32::INFINITY); 3],
+            [NodeLanes::splat(f32::NEG_INFINITY); 3],
+        ],
+        child: [EMPTY; NODE_W],
+    };
+    for (k, b) in boxes.enumerate() {
+        for a in 0..3 {
+            node.bounds[0][a].as_mut_array()[k] = b.min[a];
+            node.bounds[1][a].as_mut_array()[k] = b.max[a];
+        }
+    }
+    out.nodes.push(node);
+    out.nodes.len() - 1
+}
+
+/// Appends a separately built subtree (`part`, root `c`) to `out`, shifting its references by
+/// where its arrays land; returns its root's reference in `out`.
+fn append(out: &mut Bvh, part: Bvh, c: Child) -> Child {
+    let off = [out.nodes.len(), out.tris.len(), out.analytic.len()];
+    let shift = move |c: Child| {
+        if c == EMPTY {
+            c
+        } else {
+            Child::new(c.kind(), c.index() + off[c.kind() as usize])
+        }
+    };
+    out.nodes.extend(part.nodes.into_iter().map(|mut n| {
+        n.child = n.child.map(shift);
+        n
+    }));
+    out.tris.extend_from_slice(&part.tris);
+    out.analytic.extend_from_slice(&part.analytic);
+    shift(c)
 }
 
 #[cfg(test)]
@@ -919,6 +1043,32 @@ mod tests {
                 } else {
                     assert!(!bvh.occluded(o, d, f32::INFINITY, |_, _, _| None));
                 }
+            }
+        }
+    }
+
+    /// The parallel collapse builds the same tree as a serial one: same size, depth and SAH
+    /// cost, and the same hit (t and triangle) for every ray.
+    #[test]
+    fn parallel_collapse_builds_the_serial_tree() {
+        let tris = random_tris(20_000, 6);
+        let prims: Vec<Primitive> = tris.iter().map(|t| Primitive::Triangle(*t)).collect();
+        let serial = Bvh::build_split(&prims, u32::MAX).unwrap();
+        for par in [64, 1000, PAR_TRIS] {
+            let split = Bvh::build_split(&prims, par).unwrap();
+            let (a, b) = (serial.stats(), split.stats());
+            assert_eq!(
+                (a.nodes, a.tri_blocks, a.triangles, a.depth),
+                (b.nodes, b.tri_blocks, b.triangles, b.depth)
+            );
+            assert!((a.node_visits - b.node_visits).abs() < 1e-9 * a.node_visits, "{a:?} {b:?}");
+            assert!((a.leaf_visits - b.leaf_visits).abs() < 1e-9 * a.leaf_visits, "{a:?} {b:?}");
+            let mut s = Sampler::new(7, par as u64);
+            for _ in 0..2000 {
+                let o = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 16.0 - Vec3::splat(8.0);
+                let d = crate::sampling::square_to_uniform_sphere(s.next_2d());
+                let hit = |b: &Bvh| b.intersect(o, d, f32::INFINITY, |_, _, _| None);
+                assert_eq!(hit(&serial), hit(&split), "par={par} o={o} d={d}");
             }
         }
     }
