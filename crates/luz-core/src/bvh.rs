@@ -300,14 +300,27 @@ impl Bvh {
             prims,
             clusters: &clusters,
         };
-        let mut out = empty_out();
-        let root = ctx.collapse(&mut out, par_tris);
-        let b = bvh2.nodes[0].aabb();
-        out.bounds = Aabb {
-            min: b.min.into(),
-            max: b.max.into(),
+        let mut tree = Part::default();
+        let root = ctx.collapse(&mut tree, par_tris);
+        // The triangle blocks (the bulk of the tree's memory) are made only now, from the
+        // leaves' primitive lists, straight into an array of the exact size.
+        let tris = {
+            use rayon::prelude::*;
+            tree.leaves.par_iter().map(|l| ctx.block(l)).collect()
         };
-        out.root = root;
+        drop(tree.leaves);
+        let b = bvh2.nodes[0].aabb();
+        let mut out = Bvh {
+            nodes: tree.nodes,
+            tris,
+            analytic: tree.analytic,
+            root,
+            bounds: Aabb {
+                min: b.min.into(),
+                max: b.max.into(),
+            },
+            deep: false,
+        };
         out.deep = (NODE_W - 1) * out.depth(root) + 1 > STACK;
         Some(out)
     }
@@ -611,7 +624,37 @@ impl Clusters {
             start = end;
         }
         first.push(members.len() as u32);
-        Clusters { first, members }
+        Self::in_primitive_order(first, members)
+    }
+
+    /// The same clusters numbered by their lowest member. Hash order is random in space, and
+    /// every later pass (PLOC's leaves, the counts, the collapse) reads the clusters and their
+    /// primitives through it; in primitive order (a mesh's triangles come in spatially coherent
+    /// runs) neighbouring leaves read neighbouring memory.
+    fn in_primitive_order(first: Vec<u32>, members: Vec<u32>) -> Clusters {
+        use rayon::prelude::*;
+        if first.len() == members.len() + 1 {
+            // All singletons (the common case): cluster c is primitive c.
+            let n = members.len() as u32;
+            return Clusters {
+                first: (0..=n).collect(),
+                members: (0..n).collect(),
+            };
+        }
+        // Members of a run are in index order, so a run's lowest member is its first.
+        let mut runs: Vec<[u32; 2]> = first.windows(2).map(|w| [w[0], w[1]]).collect();
+        runs.par_sort_unstable_by_key(|r| members[r[0] as usize]);
+        let mut first = Vec::with_capacity(runs.len() + 1);
+        let mut sorted = Vec::with_capacity(members.len());
+        for [a, b] in runs {
+            first.push(sorted.len() as u32);
+            sorted.extend_from_slice(&members[a as usize..b as usize]);
+        }
+        first.push(sorted.len() as u32);
+        Clusters {
+            first,
+            members: sorted,
+        }
     }
 
     fn len(&self) -> u32 {
@@ -727,19 +770,17 @@ struct Ctx<'a> {
     counts: Vec<u32>,
 }
 
-/// An empty output: the arrays of a [`Bvh`] being built.
-fn empty_out() -> Bvh {
-    Bvh {
-        nodes: Vec::new(),
-        tris: Vec::new(),
-        analytic: Vec::new(),
-        root: EMPTY,
-        bounds: Aabb::EMPTY,
-        deep: false,
-    }
+/// A wide tree (or subtree) being built: its nodes, analytic ids, and its triangle leaves as
+/// lists of primitive indices (`u32::MAX` in unused lanes), 32 bytes each where the finished
+/// block takes 320.
+#[derive(Default)]
+struct Part {
+    nodes: Vec<Node>,
+    leaves: Vec<[u32; TRI_W]>,
+    analytic: Vec<u32>,
 }
 
-fn place(out: &mut Bvh, root: &mut Child, dst: Dst, c: Child) {
+fn place(out: &mut Part, root: &mut Child, dst: Dst, c: Child) {
     match dst {
         Some((n, k)) => out.nodes[n].child[k] = c,
         None => *root = c,
@@ -769,7 +810,7 @@ impl Ctx<'_> {
     /// most `par_tris` triangles here, those subtrees in parallel. Each subtree is built
     /// exactly as a serial build would (the shape of the tree does not depend on the split),
     /// and appended with its indices shifted.
-    fn collapse(&self, out: &mut Bvh, par_tris: u32) -> Child {
+    fn collapse(&self, out: &mut Part, par_tris: u32) -> Child {
         use rayon::prelude::*;
         let mut root = EMPTY;
         let mut tasks: Vec<Work> = Vec::new();
@@ -787,17 +828,18 @@ impl Ctx<'_> {
                 }
             }
         }
-        let parts: Vec<(Bvh, Child)> = tasks
+        let parts: Vec<(Part, Child)> = tasks
             .into_par_iter()
             .map(|w| {
-                let mut part = empty_out();
+                let mut part = Part::default();
                 let c = self.build(w, &mut part);
                 (part, c)
             })
             .collect();
         // Reserved exactly; each part is freed as soon as it is copied.
         out.nodes.reserve_exact(parts.iter().map(|p| p.0.nodes.len()).sum());
-        out.tris.reserve_exact(parts.iter().map(|p| p.0.tris.len()).sum());
+        out.leaves
+            .reserve_exact(parts.iter().map(|p| p.0.leaves.len()).sum());
         out.analytic
             .reserve_exact(parts.iter().map(|p| p.0.analytic.len()).sum());
         for ((part, c), dst) in parts.into_iter().zip(dsts) {
@@ -808,7 +850,7 @@ impl Ctx<'_> {
     }
 
     /// Builds the wide tree of `w` into `out`; returns its root.
-    fn build(&self, w: Work, out: &mut Bvh) -> Child {
+    fn build(&self, w: Work, out: &mut Part) -> Child {
         let mut root = EMPTY;
         let mut todo: Vec<(Work, Dst)> = vec![(w, None)];
         while let Some((w, dst)) = todo.pop() {
@@ -833,7 +875,7 @@ impl Ctx<'_> {
     }
 
     /// The inner node of binary node `i` (not a wide leaf): its children are queued on `todo`.
-    fn expand(&self, i: usize, out: &mut Bvh, todo: &mut Vec<(Work, Dst)>) -> Child {
+    fn expand(&self, i: usize, out: &mut Part, todo: &mut Vec<(Work, Dst)>) -> Child {
         let open = self.open(i);
         let boxes = open.iter().map(|&j| {
             let b = self.bvh2.nodes[j].aabb();
@@ -854,7 +896,7 @@ impl Ctx<'_> {
     /// A leaf of `ids` if they fit one (one analytic primitive, or up to [`LEAF_TRIS`]
     /// triangles); otherwise (the members of a large cluster of identical boxes) an inner node
     /// over `NODE_W` equal parts of them, queued on `todo`: a balanced tree of depth log₈ n.
-    fn leaf_or_split(&self, ids: Vec<u32>, out: &mut Bvh, todo: &mut Vec<(Work, Dst)>) -> Child {
+    fn leaf_or_split(&self, ids: Vec<u32>, out: &mut Part, todo: &mut Vec<(Work, Dst)>) -> Child {
         let all_tris = ids
             .iter()
             .all(|&p| matches!(self.prims[p as usize], Primitive::Triangle(_)));
@@ -906,14 +948,23 @@ impl Ctx<'_> {
         open
     }
 
-    /// The leaf of `ids`: one analytic primitive, or up to [`LEAF_TRIS`] triangles.
-    fn leaf(&self, ids: &[u32], out: &mut Bvh) -> Child {
+    /// The leaf of `ids`: one analytic primitive, or up to [`LEAF_TRIS`] triangles (whose
+    /// block [`Ctx::block`] makes at the end).
+    fn leaf(&self, ids: &[u32], out: &mut Part) -> Child {
         if let [p] = ids[..]
             && let Primitive::Analytic { id, .. } = self.prims[p as usize]
         {
             out.analytic.push(id);
             return Child::new(ANALYTIC, out.analytic.len() - 1);
         }
+        let mut l = [u32::MAX; TRI_W];
+        l[..ids.len()].copy_from_slice(ids);
+        out.leaves.push(l);
+        Child::new(TRIS, out.leaves.len() - 1)
+    }
+
+    /// The SoA block of a leaf's triangles.
+    fn block(&self, leaf: &[u32; TRI_W]) -> TriBlock {
         let zero = TriLanes::splat(0.0);
         let mut b = TriBlock {
             p0: [zero; 3],
@@ -921,7 +972,7 @@ impl Ctx<'_> {
             e2: [zero; 3],
             id: [u32::MAX; TRI_W],
         };
-        for (k, &p) in ids.iter().enumerate() {
+        for (k, &p) in leaf.iter().take_while(|&&p| p != u32::MAX).enumerate() {
             let Primitive::Triangle(t) = self.prims[p as usize] else {
                 unreachable!("a leaf of several primitives holds triangles only")
             };
@@ -932,13 +983,12 @@ impl Ctx<'_> {
             }
             b.id[k] = t.id;
         }
-        out.tris.push(b);
-        Child::new(TRIS, out.tris.len() - 1)
+        b
     }
 }
 
 /// A new inner node of `out` with children of bounds `boxes` (up to `NODE_W`); returns its index.
-fn inner(out: &mut Bvh, boxes: impl Iterator<Item = Aabb>) -> usize {
+fn inner(out: &mut Part, boxes: impl Iterator<Item = Aabb>) -> usize {
     let mut node = Node {
         bounds: [
             [NodeLanes::splat(f32::INFINITY); 3],
@@ -958,8 +1008,8 @@ fn inner(out: &mut Bvh, boxes: impl Iterator<Item = Aabb>) -> usize {
 
 /// Appends a separately built subtree (`part`, root `c`) to `out`, shifting its references by
 /// where its arrays land; returns its root's reference in `out`.
-fn append(out: &mut Bvh, part: Bvh, c: Child) -> Child {
-    let off = [out.nodes.len(), out.tris.len(), out.analytic.len()];
+fn append(out: &mut Part, part: Part, c: Child) -> Child {
+    let off = [out.nodes.len(), out.leaves.len(), out.analytic.len()];
     let shift = move |c: Child| {
         if c == EMPTY {
             c
@@ -971,7 +1021,7 @@ fn append(out: &mut Bvh, part: Bvh, c: Child) -> Child {
         n.child = n.child.map(shift);
         n
     }));
-    out.tris.extend_from_slice(&part.tris);
+    out.leaves.extend_from_slice(&part.leaves);
     out.analytic.extend_from_slice(&part.analytic);
     shift(c)
 }

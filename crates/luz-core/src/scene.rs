@@ -118,8 +118,15 @@ impl Scene {
     ) -> Scene {
         let mut instances = Vec::with_capacity(shapes.len());
         let mut pending: Vec<Box<dyn Emitter>> = Vec::new();
-        let mut prims = Vec::new();
-        let mut owners = Vec::new();
+        // Exact sizes: grown by doubling, these two would hold up to twice their memory while
+        // the BVH is built.
+        let total = shapes
+            .iter()
+            .map(|sd| sd.shape.prim_count() as usize)
+            .sum::<usize>()
+            + placed.len();
+        let mut prims = Vec::with_capacity(total);
+        let mut owners = Vec::with_capacity(total);
         let mut bounds = Aabb::EMPTY;
         for (i, sd) in shapes.into_iter().enumerate() {
             let instance = i as u32;
