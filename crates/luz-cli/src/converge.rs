@@ -274,7 +274,11 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
             args.scene.display(),
             rows.len(),
             done,
-            if fresh { " (a fresh render per step: stratified sampler)" } else { "" },
+            if fresh {
+                " (a fresh render per step: stratified sampler)"
+            } else {
+                ""
+            },
             spent,
             nonfinite,
             csv.display(),

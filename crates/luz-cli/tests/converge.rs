@@ -302,18 +302,32 @@ fn with_a_stratified_sampler_every_step_is_a_fresh_render_of_its_spp() {
     ok(&luz(
         &dir,
         &[
-            "converge", "mj.xml", "--ref", "ref.exr", "--spp-max", "16", "--seed", "5", "-o",
-            "c.csv", "-q",
+            "converge",
+            "mj.xml",
+            "--ref",
+            "ref.exr",
+            "--spp-max",
+            "16",
+            "--seed",
+            "5",
+            "-o",
+            "c.csv",
+            "-q",
         ],
     ));
     let rows = read_csv(&dir.path("c.csv"));
-    assert_eq!(rows.iter().map(|r| r.1).collect::<Vec<_>>(), [1, 2, 4, 8, 16]);
+    assert_eq!(
+        rows.iter().map(|r| r.1).collect::<Vec<_>>(),
+        [1, 2, 4, 8, 16]
+    );
     let reference = read_exr(&dir.path("ref.exr")).unwrap();
     for (k, r) in rows.iter().enumerate() {
         let (spp, s) = (r.1.to_string(), (seed + k).to_string());
         ok(&luz(
             &dir,
-            &["render", "mj.xml", "--spp", &spp, "--seed", &s, "-o", "one.exr", "-q"],
+            &[
+                "render", "mj.xml", "--spp", &spp, "--seed", &s, "-o", "one.exr", "-q",
+            ],
         ));
         let single = rel_mse(&read_exr(&dir.path("one.exr")).unwrap(), &reference);
         // The CSV holds 7 significant digits.

@@ -302,23 +302,27 @@ impl Bvh {
         };
         let mut tree = Part::default();
         let root = ctx.collapse(&mut tree, par_tris);
-        // The triangle blocks (the bulk of the tree's memory) are made only now, from the
-        // leaves' primitive lists, straight into an array of the exact size.
+        let b = bvh2.nodes[0].aabb();
+        let bounds = Aabb {
+            min: b.min.into(),
+            max: b.max.into(),
+        };
+        drop(ctx);
+        drop(bvh2);
+        drop(clusters);
+        // The triangle blocks (the bulk of the tree's memory) are made only now that the binary
+        // tree is freed, from the leaves' primitive lists, into an array of the exact size.
         let tris = {
             use rayon::prelude::*;
-            tree.leaves.par_iter().map(|l| ctx.block(l)).collect()
+            tree.leaves.par_iter().map(|l| block(prims, l)).collect()
         };
         drop(tree.leaves);
-        let b = bvh2.nodes[0].aabb();
         let mut out = Bvh {
             nodes: tree.nodes,
             tris,
             analytic: tree.analytic,
             root,
-            bounds: Aabb {
-                min: b.min.into(),
-                max: b.max.into(),
-            },
+            bounds,
             deep: false,
         };
         out.deep = (NODE_W - 1) * out.depth(root) + 1 > STACK;
@@ -837,7 +841,8 @@ impl Ctx<'_> {
             })
             .collect();
         // Reserved exactly; each part is freed as soon as it is copied.
-        out.nodes.reserve_exact(parts.iter().map(|p| p.0.nodes.len()).sum());
+        out.nodes
+            .reserve_exact(parts.iter().map(|p| p.0.nodes.len()).sum());
         out.leaves
             .reserve_exact(parts.iter().map(|p| p.0.leaves.len()).sum());
         out.analytic
@@ -949,7 +954,7 @@ impl Ctx<'_> {
     }
 
     /// The leaf of `ids`: one analytic primitive, or up to [`LEAF_TRIS`] triangles (whose
-    /// block [`Ctx::block`] makes at the end).
+    /// block [`block`] makes at the end).
     fn leaf(&self, ids: &[u32], out: &mut Part) -> Child {
         if let [p] = ids[..]
             && let Primitive::Analytic { id, .. } = self.prims[p as usize]
@@ -962,29 +967,29 @@ impl Ctx<'_> {
         out.leaves.push(l);
         Child::new(TRIS, out.leaves.len() - 1)
     }
+}
 
-    /// The SoA block of a leaf's triangles.
-    fn block(&self, leaf: &[u32; TRI_W]) -> TriBlock {
-        let zero = TriLanes::splat(0.0);
-        let mut b = TriBlock {
-            p0: [zero; 3],
-            e1: [zero; 3],
-            e2: [zero; 3],
-            id: [u32::MAX; TRI_W],
+/// The SoA block of a leaf's triangles (indices into `prims`).
+fn block(prims: &[Primitive], leaf: &[u32; TRI_W]) -> TriBlock {
+    let zero = TriLanes::splat(0.0);
+    let mut b = TriBlock {
+        p0: [zero; 3],
+        e1: [zero; 3],
+        e2: [zero; 3],
+        id: [u32::MAX; TRI_W],
+    };
+    for (k, &p) in leaf.iter().take_while(|&&p| p != u32::MAX).enumerate() {
+        let Primitive::Triangle(t) = prims[p as usize] else {
+            unreachable!("a leaf of several primitives holds triangles only")
         };
-        for (k, &p) in leaf.iter().take_while(|&&p| p != u32::MAX).enumerate() {
-            let Primitive::Triangle(t) = self.prims[p as usize] else {
-                unreachable!("a leaf of several primitives holds triangles only")
-            };
-            for a in 0..3 {
-                b.p0[a].as_mut_array()[k] = t.p0[a];
-                b.e1[a].as_mut_array()[k] = t.e1[a];
-                b.e2[a].as_mut_array()[k] = t.e2[a];
-            }
-            b.id[k] = t.id;
+        for a in 0..3 {
+            b.p0[a].as_mut_array()[k] = t.p0[a];
+            b.e1[a].as_mut_array()[k] = t.e1[a];
+            b.e2[a].as_mut_array()[k] = t.e2[a];
         }
-        b
+        b.id[k] = t.id;
     }
+    b
 }
 
 /// A new inner node of `out` with children of bounds `boxes` (up to `NODE_W`); returns its index.
@@ -1111,8 +1116,14 @@ mod tests {
                 (a.nodes, a.tri_blocks, a.triangles, a.depth),
                 (b.nodes, b.tri_blocks, b.triangles, b.depth)
             );
-            assert!((a.node_visits - b.node_visits).abs() < 1e-9 * a.node_visits, "{a:?} {b:?}");
-            assert!((a.leaf_visits - b.leaf_visits).abs() < 1e-9 * a.leaf_visits, "{a:?} {b:?}");
+            assert!(
+                (a.node_visits - b.node_visits).abs() < 1e-9 * a.node_visits,
+                "{a:?} {b:?}"
+            );
+            assert!(
+                (a.leaf_visits - b.leaf_visits).abs() < 1e-9 * a.leaf_visits,
+                "{a:?} {b:?}"
+            );
             let mut s = Sampler::new(7, par as u64);
             for _ in 0..2000 {
                 let o = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 16.0 - Vec3::splat(8.0);

@@ -5,6 +5,7 @@
 
 pub mod obj;
 pub mod ply;
+mod ply_binary;
 
 /// A triangle mesh as read from a file, in the file's own (object) space.
 #[derive(Clone, Debug, Default)]

@@ -7,20 +7,20 @@
 //! list `vertex_indices` (or `vertex_index`), split into fans. Every other
 //! element and property is skipped.
 
-use std::io::BufReader;
+use std::io::{BufReader, Read};
 use std::path::Path;
 
 use glam::{Vec2, Vec3};
 use ply_rs_bw::parser::{Parser, Reader};
 use ply_rs_bw::ply::{
-    BeginList, ElementDef, Header, Property, PropertyAccess, PropertyAccessResult, PropertyType,
-    ScalarType,
+    BeginList, ElementDef, Encoding, Header, Property, PropertyAccess, PropertyAccessResult,
+    PropertyType, ScalarType,
 };
 
 use super::MeshData;
 
 /// Accepted texture coordinate property pairs, in order of preference.
-const UV_NAMES: [[&str; 2]; 4] = [
+pub(crate) const UV_NAMES: [[&str; 2]; 4] = [
     ["u", "v"],
     ["s", "t"],
     ["texture_u", "texture_v"],
@@ -28,7 +28,7 @@ const UV_NAMES: [[&str; 2]; 4] = [
 ];
 
 /// Accepted names of the face index list, in order of preference.
-const INDEX_NAMES: [&str; 2] = ["vertex_indices", "vertex_index"];
+pub(crate) const INDEX_NAMES: [&str; 2] = ["vertex_indices", "vertex_index"];
 
 /// Reads a PLY file into one triangle mesh.
 ///
@@ -41,6 +41,28 @@ pub fn read_ply(path: &Path, flip_tex_coords: bool) -> Result<MeshData, String> 
         .read_header(&mut reader)
         .map_err(|e| format!("cannot parse PLY header of '{shown}': {}", one_line(&e)))?;
     let layout = Layout::of(&header).map_err(|e| format!("unsupported PLY file '{shown}': {e}"))?;
+    if header.encoding != Encoding::Ascii {
+        // The rest of the file (the BufReader's buffer first), read whole: a third of the
+        // memory a parse element by element took.
+        let mut data = Vec::new();
+        reader
+            .get_mut()
+            .take(luz_core::props::MAX_MESH_BYTES)
+            .read_to_end(&mut data)
+            .map_err(|e| format!("cannot read PLY file '{shown}': {e}"))?;
+        let mesh = super::ply_binary::read(
+            &shown.to_string(),
+            &data,
+            &header,
+            layout.normals,
+            layout.uv,
+            layout.face_index,
+            header.encoding == Encoding::BinaryBigEndian,
+            flip_tex_coords,
+        )?;
+        super::validate(&mesh, path)?;
+        return Ok(mesh);
+    }
 
     let mut vertices: Option<Vec<[f64; SLOTS]>> = None;
     let mut faces: Option<Vec<Vec<i64>>> = None;

@@ -1,0 +1,289 @@
+//! The payload of a binary PLY file (either byte order), read in one pass over its bytes.
+//!
+//! `ply_rs_bw` hands every property of every element to a callback by name and builds a list
+//! per face; at millions of triangles that was most of the reader's time and about 100 bytes
+//! per face. Here the header (parsed by `ply_rs_bw`) decides once which property goes where,
+//! and vertices and triangles go straight into the mesh's arrays. The ASCII encoding stays
+//! with `ply_rs_bw` (see [`super::ply`]).
+
+use glam::{Vec2, Vec3};
+use ply_rs_bw::ply::{ElementDef, Header, PropertyType, ScalarType};
+
+use super::MeshData;
+use super::ply::{INDEX_NAMES, UV_NAMES};
+
+/// A PLY scalar type (`ScalarType`, which is not `Copy`).
+#[derive(Clone, Copy)]
+enum Ty {
+    I8,
+    U8,
+    I16,
+    U16,
+    I32,
+    U32,
+    F32,
+    F64,
+}
+
+impl From<&ScalarType> for Ty {
+    fn from(t: &ScalarType) -> Ty {
+        match t {
+            ScalarType::Char => Ty::I8,
+            ScalarType::UChar => Ty::U8,
+            ScalarType::Short => Ty::I16,
+            ScalarType::UShort => Ty::U16,
+            ScalarType::Int => Ty::I32,
+            ScalarType::UInt => Ty::U32,
+            ScalarType::Float => Ty::F32,
+            ScalarType::Double => Ty::F64,
+        }
+    }
+}
+
+/// What to do with one property of an element.
+#[derive(Clone, Copy)]
+enum Field {
+    /// A scalar kept in slot k of the vertex (x y z, nx ny nz, u v).
+    Keep(Ty, usize),
+    /// The face's index list: count type, index type.
+    Indices(Ty, Ty),
+    Skip(Ty),
+    SkipList(Ty, Ty),
+}
+
+impl Field {
+    /// The fewest bytes the property takes in a record (an empty list: its count).
+    fn min_bytes(self) -> usize {
+        match self {
+            Field::Keep(t, _) | Field::Skip(t) => size(t),
+            Field::Indices(count, _) | Field::SkipList(count, _) => size(count),
+        }
+    }
+}
+
+/// A cursor over the payload bytes.
+struct Bytes<'a> {
+    data: &'a [u8],
+    at: usize,
+    big: bool,
+}
+
+impl Bytes<'_> {
+    fn take<const N: usize>(&mut self) -> Option<[u8; N]> {
+        let b: [u8; N] = self.data.get(self.at..self.at + N)?.try_into().ok()?;
+        self.at += N;
+        Some(if self.big { reverse(b) } else { b })
+    }
+
+    /// One value of type `t` as f64 (exact for every PLY scalar type).
+    fn scalar(&mut self, t: Ty) -> Option<f64> {
+        Some(match t {
+            Ty::I8 => i8::from_le_bytes(self.take()?) as f64,
+            Ty::U8 => u8::from_le_bytes(self.take()?) as f64,
+            Ty::I16 => i16::from_le_bytes(self.take()?) as f64,
+            Ty::U16 => u16::from_le_bytes(self.take()?) as f64,
+            Ty::I32 => i32::from_le_bytes(self.take()?) as f64,
+            Ty::U32 => u32::from_le_bytes(self.take()?) as f64,
+            Ty::F32 => f32::from_le_bytes(self.take()?) as f64,
+            Ty::F64 => f64::from_le_bytes(self.take()?),
+        })
+    }
+
+    /// An integer of type `t` (list counts and indices; the header check made them integers).
+    fn integer(&mut self, t: Ty) -> Option<i64> {
+        Some(match t {
+            Ty::I8 => i8::from_le_bytes(self.take()?) as i64,
+            Ty::U8 => u8::from_le_bytes(self.take()?) as i64,
+            Ty::I16 => i16::from_le_bytes(self.take()?) as i64,
+            Ty::U16 => u16::from_le_bytes(self.take()?) as i64,
+            Ty::I32 => i32::from_le_bytes(self.take()?) as i64,
+            Ty::U32 => u32::from_le_bytes(self.take()?) as i64,
+            // Only the count of a skipped list can be a float (the header check refuses float
+            // face indices); it is truncated, and a negative or NaN one fails in `skip`.
+            Ty::F32 => f32::from_le_bytes(self.take()?) as i64,
+            Ty::F64 => f64::from_le_bytes(self.take()?) as i64,
+        })
+    }
+
+    /// Moves past `n` bytes; `None` past the end.
+    fn advance(&mut self, n: usize) -> Option<()> {
+        self.at = self.at.checked_add(n).filter(|&e| e <= self.data.len())?;
+        Some(())
+    }
+
+    /// Moves past a property that is not kept.
+    fn skip(&mut self, f: Field) -> Option<()> {
+        match f {
+            Field::Keep(t, _) | Field::Skip(t) => self.advance(size(t)),
+            Field::Indices(count, item) | Field::SkipList(count, item) => {
+                let n = usize::try_from(self.integer(count)?).ok()?;
+                self.advance(n.checked_mul(size(item))?)
+            }
+        }
+    }
+}
+
+fn reverse<const N: usize>(mut b: [u8; N]) -> [u8; N] {
+    b.reverse();
+    b
+}
+
+fn size(t: Ty) -> usize {
+    match t {
+        Ty::I8 | Ty::U8 => 1,
+        Ty::I16 | Ty::U16 => 2,
+        Ty::I32 | Ty::U32 | Ty::F32 => 4,
+        Ty::F64 => 8,
+    }
+}
+
+/// How the properties of `element` are read: vertex slots by name (texture coordinates under
+/// `UV_NAMES[uv]`), or the face list `INDEX_NAMES[index]`.
+fn fields(element: &ElementDef, uv: Option<usize>, index: Option<usize>) -> Vec<Field> {
+    let slot = |name: &str| -> Option<usize> {
+        let fixed = ["x", "y", "z", "nx", "ny", "nz"]
+            .iter()
+            .position(|n| *n == name);
+        fixed.or_else(|| {
+            let pair = UV_NAMES.get(uv?)?;
+            pair.iter().position(|n| *n == name).map(|k| 6 + k)
+        })
+    };
+    element
+        .properties
+        .values()
+        .map(|p| match (&p.data_type, element.name.as_str()) {
+            (PropertyType::Scalar(t), "vertex") => match slot(&p.name) {
+                Some(k) => Field::Keep(t.into(), k),
+                None => Field::Skip(t.into()),
+            },
+            (PropertyType::List(c, i), "face")
+                if index.is_some_and(|k| INDEX_NAMES[k] == p.name) =>
+            {
+                Field::Indices(c.into(), i.into())
+            }
+            (PropertyType::Scalar(t), _) => Field::Skip(t.into()),
+            (PropertyType::List(c, i), _) => Field::SkipList(c.into(), i.into()),
+        })
+        .collect()
+}
+
+/// The mesh in a binary payload `data` (everything after `end_header`), `big` for big endian.
+/// Errors say which element and which record the file could not provide.
+pub(crate) fn read(
+    shown: &str,
+    data: &[u8],
+    header: &Header,
+    normals: bool,
+    uv: Option<usize>,
+    face_index: Option<usize>,
+    big: bool,
+    flip_tex_coords: bool,
+) -> Result<MeshData, String> {
+    let vertex_count = header.elements.get("vertex").map_or(0, |e| e.count);
+    let mut mesh = MeshData {
+        positions: Vec::new(),
+        normals: normals.then(Vec::new),
+        uvs: uv.map(|_| Vec::new()),
+        triangles: Vec::new(),
+    };
+    let mut bytes = Bytes { data, at: 0, big };
+    let (mut have_vertices, mut have_faces) = (false, false);
+    for (name, element) in &header.elements {
+        if have_vertices && (have_faces || face_index.is_none()) {
+            break; // everything needed is read; the rest of the file does not matter
+        }
+        let fields = fields(element, uv, face_index);
+        let truncated = |k: usize| {
+            format!(
+                "cannot parse PLY file '{shown}' (element '{name}'): the file ends inside {name} {k} of {}",
+                element.count
+            )
+        };
+        // The header's count, but no more records than the bytes left can hold: a header may
+        // claim billions.
+        let min_bytes: usize = fields.iter().map(|f| f.min_bytes()).sum();
+        let records = element
+            .count
+            .min((data.len() - bytes.at) / min_bytes.max(1));
+        if name == "vertex" && !have_vertices {
+            have_vertices = true;
+            mesh.positions.reserve_exact(records);
+            if let Some(n) = mesh.normals.as_mut() {
+                n.reserve_exact(records);
+            }
+            if let Some(t) = mesh.uvs.as_mut() {
+                t.reserve_exact(records);
+            }
+            for k in 0..element.count {
+                let mut v = [0.0f64; 8];
+                for f in &fields {
+                    let ok = match *f {
+                        Field::Keep(t, slot) => bytes.scalar(t).map(|x| v[slot] = x),
+                        _ => bytes.skip(*f),
+                    };
+                    ok.ok_or_else(|| truncated(k))?;
+                }
+                let vec3 = |at: usize| Vec3::new(v[at] as f32, v[at + 1] as f32, v[at + 2] as f32);
+                mesh.positions.push(vec3(0));
+                if let Some(n) = mesh.normals.as_mut() {
+                    n.push(vec3(3));
+                }
+                if let Some(t) = mesh.uvs.as_mut() {
+                    let tv = if flip_tex_coords { 1.0 - v[7] } else { v[7] };
+                    t.push(Vec2::new(v[6] as f32, tv as f32));
+                }
+            }
+        } else if name == "face" && !have_faces && face_index.is_some() {
+            have_faces = true;
+            mesh.triangles.reserve(records);
+            let mut corners = Vec::new();
+            for k in 0..element.count {
+                for f in &fields {
+                    match *f {
+                        Field::Indices(count, item) => {
+                            let n = bytes.integer(count).ok_or_else(|| truncated(k))?;
+                            corners.clear();
+                            for _ in 0..n.max(0) {
+                                let i = bytes.integer(item).ok_or_else(|| truncated(k))?;
+                                corners.push(
+                                    corner(i, k, vertex_count)
+                                        .map_err(|e| format!("invalid PLY file '{shown}': {e}"))?,
+                                );
+                            }
+                            if corners.len() < 3 {
+                                return Err(format!(
+                                    "invalid PLY file '{shown}': face {k} has {} vertices, at least 3 are needed",
+                                    corners.len()
+                                ));
+                            }
+                            for j in 1..corners.len() - 1 {
+                                mesh.triangles
+                                    .push([corners[0], corners[j], corners[j + 1]]);
+                            }
+                        }
+                        _ => bytes.skip(*f).ok_or_else(|| truncated(k))?,
+                    }
+                }
+            }
+        } else {
+            for k in 0..element.count {
+                for f in &fields {
+                    bytes.skip(*f).ok_or_else(|| truncated(k))?;
+                }
+            }
+        }
+    }
+    Ok(mesh)
+}
+
+/// Index `i` of face `face`, checked against the vertex count.
+fn corner(i: i64, face: usize, count: usize) -> Result<u32, String> {
+    match u32::try_from(i) {
+        Ok(v) if (v as usize) < count => Ok(v),
+        _ => Err(format!(
+            "face {face} refers to vertex {i}, which is out of range \
+             (the file has {count} vertices)"
+        )),
+    }
+}
