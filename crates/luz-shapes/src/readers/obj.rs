@@ -4,12 +4,15 @@
 //! index tuple becomes one vertex, all objects and groups of the file end up in
 //! one mesh, polygons are split into fans, and materials are ignored.
 //!
-//! Before `tobj` parses the file, a light pass over the text checks the lines
-//! `tobj` would otherwise reject without a line number (or accept wrongly) and
-//! blanks the statements that play no part in a single merged mesh (`o`, `g`,
-//! `s`, `l`, `mtllib`, `usemtl`). With those gone `tobj` sees one model, so the
-//! vertex tuples are shared across the whole file just as in Mitsuba.
+//! Two passes over the text: the first reads the `v`, `vt` and `vn` statements
+//! (so that a face may name data defined after it, as OBJ allows), the second
+//! the faces, each corner checked against the data defined so far (relative
+//! indices) or in all (absolute ones). Vertices are numbered in the order the
+//! faces first name them. Every problem names its line. `o`, `g`, `s`, `l`,
+//! `p`, `mtllib`, `usemtl` and unknown statements play no part in one merged
+//! mesh and are skipped.
 
+use std::collections::HashMap;
 use std::io::Read;
 use std::path::Path;
 
@@ -30,92 +33,11 @@ pub fn read_obj(path: &Path, flip_tex_coords: bool) -> Result<MeshData, String> 
         .read_to_end(&mut bytes)
         .map_err(|e| format!("cannot read OBJ file '{shown}': {e}"))?;
     let text = String::from_utf8_lossy(&bytes);
-    let cleaned = prepare(&text).map_err(|e| format!("invalid OBJ file '{shown}': {e}"))?;
-
-    let options = tobj::LoadOptions {
-        single_index: true,
-        triangulate: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    // Materials are not used; a loader that finds none keeps a missing .mtl harmless.
-    let (models, _materials) = tobj::load_obj_buf(&mut cleaned.as_bytes(), &options, |_| {
-        Ok((Vec::new(), Default::default()))
-    })
-    .map_err(|e| format!("cannot parse OBJ file '{shown}': {e}"))?;
-
-    let mesh = merge_models(&models, flip_tex_coords)
+    let data = read_data(&text).map_err(|e| format!("invalid OBJ file '{shown}': {e}"))?;
+    let mesh = read_faces(&text, &data, flip_tex_coords)
         .map_err(|e| format!("invalid OBJ file '{shown}': {e}"))?;
     super::validate(&mesh, path)?;
     Ok(mesh)
-}
-
-/// Joins the models `tobj` returned into one mesh, offsetting their indices.
-fn merge_models(models: &[tobj::Model], flip_tex_coords: bool) -> Result<MeshData, String> {
-    let mut all_normals = true;
-    let mut all_uvs = true;
-    let mut vertex_total = 0usize;
-    for model in models {
-        let mesh = &model.mesh;
-        let count = mesh.positions.len() / 3;
-        vertex_total += count;
-        all_normals &= mesh.normals.len() == 3 * count;
-        all_uvs &= mesh.texcoords.len() == 2 * count;
-    }
-    if u32::try_from(vertex_total).is_err() {
-        return Err(format!(
-            "{vertex_total} vertices are more than a mesh can index"
-        ));
-    }
-
-    let mut out = MeshData {
-        positions: Vec::with_capacity(vertex_total),
-        normals: all_normals.then(|| Vec::with_capacity(vertex_total)),
-        uvs: all_uvs.then(|| Vec::with_capacity(vertex_total)),
-        triangles: Vec::new(),
-    };
-    for model in models {
-        let mesh = &model.mesh;
-        // Fits: vertex_total was checked above and this is a partial sum of it.
-        let offset = out.positions.len() as u32;
-        let count = mesh.positions.len() / 3;
-        out.positions.extend(
-            mesh.positions
-                .chunks_exact(3)
-                .map(|p| Vec3::new(p[0], p[1], p[2])),
-        );
-        if let Some(normals) = out.normals.as_mut() {
-            normals.extend(
-                mesh.normals
-                    .chunks_exact(3)
-                    .map(|n| Vec3::new(n[0], n[1], n[2])),
-            );
-        }
-        if let Some(uvs) = out.uvs.as_mut() {
-            uvs.extend(mesh.texcoords.chunks_exact(2).map(|t| {
-                let v = if flip_tex_coords { 1.0 - t[1] } else { t[1] };
-                Vec2::new(t[0], v)
-            }));
-        }
-        if mesh.indices.len() % 3 != 0 {
-            return Err(format!(
-                "object '{}' has {} face indices, not a whole number of triangles",
-                model.name,
-                mesh.indices.len()
-            ));
-        }
-        for tri in mesh.indices.chunks_exact(3) {
-            if let Some(&bad) = tri.iter().find(|&&i| i as usize >= count) {
-                return Err(format!(
-                    "object '{}' refers to vertex {bad} out of range ({count} vertices)",
-                    model.name
-                ));
-            }
-            out.triangles
-                .push([tri[0] + offset, tri[1] + offset, tri[2] + offset]);
-        }
-    }
-    Ok(out)
 }
 
 /// How many `v`, `vt` and `vn` statements a file has.
@@ -126,72 +48,96 @@ struct Counts {
     normals: usize,
 }
 
-/// Checks the statements of an OBJ text and returns the text to hand to `tobj`,
-/// with the statements that do not matter for one merged mesh blanked out
-/// (kept as empty lines, so line numbers stay the same).
-fn prepare(text: &str) -> Result<String, String> {
-    let mut totals = Counts::default();
-    for line in text.lines() {
-        match line.split_whitespace().next() {
-            Some("v") => totals.positions += 1,
-            Some("vt") => totals.texcoords += 1,
-            Some("vn") => totals.normals += 1,
-            _ => {}
+/// The vertex data of a file, in file order.
+#[derive(Default)]
+struct Data {
+    positions: Vec<Vec3>,
+    texcoords: Vec<Vec2>,
+    normals: Vec<Vec3>,
+}
+
+impl Data {
+    fn counts(&self) -> Counts {
+        Counts {
+            positions: self.positions.len(),
+            texcoords: self.texcoords.len(),
+            normals: self.normals.len(),
         }
     }
+}
 
-    let mut out = String::with_capacity(text.len());
-    let mut seen = Counts::default();
+/// The first pass: every `v`, `vt` and `vn` statement, checked.
+fn read_data(text: &str) -> Result<Data, String> {
+    let mut data = Data::default();
     for (number, line) in text.lines().enumerate() {
         let number = number + 1;
         let mut words = line.split_whitespace();
-        let keep = match words.next() {
-            Some("v") => {
-                check_floats(words, 3, "vertex position", number, line)?;
-                seen.positions += 1;
-                true
-            }
+        match words.next() {
+            Some("v") => data.positions.push(position(words, number, line)?),
             Some("vt") => {
-                check_floats(words, 2, "texture coordinate", number, line)?;
-                seen.texcoords += 1;
-                true
+                let [u, v, _] = floats(&mut words, 2, "texture coordinate", number, line)?;
+                data.texcoords.push(Vec2::new(u, v));
             }
             Some("vn") => {
-                check_floats(words, 3, "vertex normal", number, line)?;
-                seen.normals += 1;
-                true
+                let n = floats(&mut words, 3, "vertex normal", number, line)?;
+                data.normals.push(Vec3::from_array(n));
             }
-            Some("f") => {
-                check_face(words, &seen, &totals, number)?;
-                true
-            }
-            Some("o" | "g" | "s" | "l" | "p" | "mtllib" | "usemtl") => false,
-            _ => true,
-        };
-        if keep {
-            out.push_str(line);
+            _ => {}
         }
-        out.push('\n');
     }
-    Ok(out)
+    Ok(data)
 }
 
-/// Requires the first `n` words to be numbers.
-fn check_floats<'a>(
+/// A `v` statement: x y z, then nothing, a weight w that divides them, or an r g b colour
+/// (ignored), as `tobj` (the reader luz used before) reads it.
+fn position<'a>(
     mut words: impl Iterator<Item = &'a str>,
+    number: usize,
+    line: &str,
+) -> Result<Vec3, String> {
+    let p = Vec3::from_array(floats(&mut words, 3, "vertex position", number, line)?);
+    let rest: Vec<&str> = words.collect();
+    match rest[..] {
+        [] => Ok(p),
+        [w] => match w.parse::<f32>() {
+            Ok(w) if w != 0.0 => Ok(p / w),
+            Ok(_) => Err(format!(
+                "line {number}: vertex position '{}' has a weight w of 0",
+                line.trim()
+            )),
+            Err(_) => Err(format!(
+                "line {number}: malformed number '{w}' in vertex position '{}'",
+                line.trim()
+            )),
+        },
+        [_, _, _] => Ok(p),
+        _ => Err(format!(
+            "line {number}: vertex position '{}' has {} numbers; x y z, x y z w or \
+             x y z r g b are supported",
+            line.trim(),
+            3 + rest.len()
+        )),
+    }
+}
+
+/// The first `n` (up to 3) words as numbers; the rest of the array is 0.
+fn floats<'a>(
+    words: &mut impl Iterator<Item = &'a str>,
     n: usize,
     what: &str,
     number: usize,
     line: &str,
-) -> Result<(), String> {
-    for k in 0..n {
+) -> Result<[f32; 3], String> {
+    let mut out = [0.0; 3];
+    for (k, slot) in out.iter_mut().enumerate().take(n) {
         match words.next() {
-            Some(word) if word.parse::<f32>().is_ok() => {}
             Some(word) => {
-                return Err(format!(
-                    "line {number}: malformed number '{word}' in {what} '{}'",
-                    line.trim()
-                ));
+                *slot = word.parse::<f32>().map_err(|_| {
+                    format!(
+                        "line {number}: malformed number '{word}' in {what} '{}'",
+                        line.trim()
+                    )
+                })?;
             }
             None => {
                 return Err(format!(
@@ -201,50 +147,134 @@ fn check_floats<'a>(
             }
         }
     }
-    Ok(())
+    Ok(out)
 }
 
-/// Checks one `f` statement: at least three corners, each `v`, `v/vt`,
-/// `v//vn` or `v/vt/vn` with indices that refer to existing data.
+/// No texture coordinate or normal index in a corner.
+const NONE: u32 = u32::MAX;
+
+/// Vertex numbers of (position, texcoord, normal) index tuples, in first-use order.
+enum VertexMap {
+    /// Files without `vt` and `vn` data: a vertex per position, looked up directly.
+    Positions(Vec<u32>),
+    Tuples(HashMap<[u32; 3], u32>),
+}
+
+/// The second pass: the faces, as fans of triangles over the vertex tuples they name.
+fn read_faces(text: &str, data: &Data, flip_tex_coords: bool) -> Result<MeshData, String> {
+    let totals = data.counts();
+    let mut map = if totals.texcoords == 0 && totals.normals == 0 {
+        VertexMap::Positions(vec![NONE; totals.positions])
+    } else {
+        VertexMap::Tuples(HashMap::new())
+    };
+    let mut mesh = MeshData::default();
+    let mut normals = Vec::new();
+    let mut uvs = Vec::new();
+    let (mut all_normals, mut all_uvs) = (true, true);
+    let mut seen = Counts::default();
+    let mut corners: Vec<u32> = Vec::new();
+    for (number, line) in text.lines().enumerate() {
+        let number = number + 1;
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => seen.positions += 1,
+            Some("vt") => seen.texcoords += 1,
+            Some("vn") => seen.normals += 1,
+            Some("f") => {
+                corners.clear();
+                for word in words {
+                    let tuple = corner(word, &seen, &totals, number)?;
+                    let next = mesh.positions.len() as u32;
+                    let slot = match &mut map {
+                        VertexMap::Positions(v) => &mut v[tuple[0] as usize],
+                        VertexMap::Tuples(m) => m.entry(tuple).or_insert(NONE),
+                    };
+                    if *slot == NONE {
+                        if next == NONE {
+                            return Err(format!(
+                                "line {number}: more vertices than a mesh can index"
+                            ));
+                        }
+                        *slot = next;
+                        mesh.positions.push(data.positions[tuple[0] as usize]);
+                        match tuple[1] {
+                            NONE => all_uvs = false,
+                            t => {
+                                let uv = data.texcoords[t as usize];
+                                let v = if flip_tex_coords { 1.0 - uv.y } else { uv.y };
+                                uvs.push(Vec2::new(uv.x, v));
+                            }
+                        }
+                        match tuple[2] {
+                            NONE => all_normals = false,
+                            n => normals.push(data.normals[n as usize]),
+                        }
+                    }
+                    corners.push(*slot);
+                }
+                if corners.len() < 3 {
+                    return Err(format!(
+                        "line {number}: face has {} vertices, at least 3 are needed",
+                        corners.len()
+                    ));
+                }
+                for k in 1..corners.len() - 1 {
+                    mesh.triangles
+                        .push([corners[0], corners[k], corners[k + 1]]);
+                }
+            }
+            _ => {}
+        }
+    }
+    mesh.normals = (all_normals && !mesh.positions.is_empty()).then_some(normals);
+    mesh.uvs = (all_uvs && !mesh.positions.is_empty()).then_some(uvs);
+    Ok(mesh)
+}
+
+/// One face corner, `v`, `v/vt`, `v//vn` or `v/vt/vn`, as 0-based indices into the file's
+/// data ([`NONE`] where absent), checked to refer to existing data.
 ///
 /// Positive indices may refer to data defined later in the file; negative
 /// (relative) ones count back from the data defined so far.
-fn check_face<'a>(
-    words: impl Iterator<Item = &'a str>,
-    seen: &Counts,
-    totals: &Counts,
-    number: usize,
-) -> Result<(), String> {
-    let mut corners = 0usize;
-    for word in words {
-        corners += 1;
-        let mut parts = word.split('/');
-        let kinds = [
-            ("vertex", seen.positions, totals.positions),
-            ("texture coordinate", seen.texcoords, totals.texcoords),
-            ("normal", seen.normals, totals.normals),
-        ];
-        for (slot, (what, so_far, total)) in kinds.into_iter().enumerate() {
-            let Some(part) = parts.next() else { break };
-            if part.is_empty() {
-                if slot == 0 {
-                    return Err(format!(
-                        "line {number}: face corner '{word}' has no vertex index"
-                    ));
-                }
-                continue;
+fn corner(word: &str, seen: &Counts, totals: &Counts, number: usize) -> Result<[u32; 3], String> {
+    let mut out = [NONE; 3];
+    let mut parts = word.split('/');
+    let kinds = [
+        ("vertex", seen.positions, totals.positions),
+        ("texture coordinate", seen.texcoords, totals.texcoords),
+        ("normal", seen.normals, totals.normals),
+    ];
+    for (slot, (what, so_far, total)) in kinds.into_iter().enumerate() {
+        let Some(part) = parts.next() else { break };
+        if part.is_empty() {
+            if slot == 0 {
+                return Err(format!(
+                    "line {number}: face corner '{word}' has no vertex index"
+                ));
             }
-            let index: i64 = part.parse().map_err(|_| {
-                format!("line {number}: malformed index '{part}' in face corner '{word}'")
-            })?;
-            let in_range = if index > 0 {
-                usize::try_from(index).is_ok_and(|i| i <= total)
-            } else if index < 0 {
-                usize::try_from(index.unsigned_abs()).is_ok_and(|i| i <= so_far)
-            } else {
-                false
-            };
-            if !in_range {
+            continue;
+        }
+        let index: i64 = part.parse().map_err(|_| {
+            format!("line {number}: malformed index '{part}' in face corner '{word}'")
+        })?;
+        // 0-based; in range of what a u32 vertex list can hold, since `total` counts lines.
+        let resolved = if index > 0 {
+            usize::try_from(index)
+                .ok()
+                .filter(|&i| i <= total)
+                .map(|i| i - 1)
+        } else if index < 0 {
+            usize::try_from(index.unsigned_abs())
+                .ok()
+                .filter(|&i| i <= so_far)
+                .map(|i| so_far - i)
+        } else {
+            None
+        };
+        match resolved.and_then(|i| u32::try_from(i).ok()) {
+            Some(i) => out[slot] = i,
+            None => {
                 let defined = if index < 0 { so_far } else { total };
                 return Err(format!(
                     "line {number}: face {what} index {index} is out of range \
@@ -252,18 +282,13 @@ fn check_face<'a>(
                 ));
             }
         }
-        if parts.next().is_some() {
-            return Err(format!(
-                "line {number}: face corner '{word}' has more than three indices"
-            ));
-        }
     }
-    if corners < 3 {
+    if parts.next().is_some() {
         return Err(format!(
-            "line {number}: face has {corners} vertices, at least 3 are needed"
+            "line {number}: face corner '{word}' has more than three indices"
         ));
     }
-    Ok(())
+    Ok(out)
 }
 
 #[cfg(test)]

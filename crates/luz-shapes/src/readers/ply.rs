@@ -682,6 +682,19 @@ mod tests {
         assert!(err.contains("must be a list of integers"), "{err}");
     }
 
+    /// A binary header may claim more records than the payload holds: an error naming where
+    /// the file ends, not an allocation of the claimed size.
+    #[test]
+    fn binary_counts_beyond_the_payload_are_errors() {
+        let mut bytes = b"ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\n\
+            property float x\nproperty float y\nproperty float z\nelement face 1\n\
+            property list uchar int vertex_indices\nend_header\n"
+            .to_vec();
+        bytes.extend([0u8; 36]);
+        let err = read_err("huge_count.ply", &bytes);
+        assert!(err.contains("ends inside vertex 3 of 4000000000"), "{err}");
+    }
+
     #[test]
     fn truncated_binary() {
         let bytes = std::fs::read(fixture("sphere_smooth.ply")).unwrap();
