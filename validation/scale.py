@@ -268,14 +268,15 @@ def report(res):
         "",
         f"Made by `validation/scale.py` {res['label']}; {res['cpus']} CPUs, shared. Medians of the runs"
         " (one at 10⁷). `load` is the whole scene load of `luz render`, `BVH` the part of it that"
-        " assembled the scene and built its BVH; `µs/tri` is load / triangles; `cores` is (user + sys)"
-        " / wall of a 16×16, 1-spp run (almost all load); `B/tri` is that run's peak RSS / triangles;"
+        " assembled the scene and built its BVH; `µs/tri` is load / triangles; `CPU s` is user + sys"
+        " of a 16×16, 1-spp run (almost all load; the measure least disturbed by other work on the"
+        " machine) and `cores` that over its wall time; `B/tri` is that run's peak RSS / triangles;"
         f" `Mrays/s` from a 256×256 render at {res['spp']} spp (PLY), against"
         f" {res['bare_mrays_s']:.2f} Mrays/s for the Cornell box itself; `mi load` is Mitsuba 3"
         " llvm_ad_rgb `load_file` of the PLY scene (its BVH included).",
         "",
-        "| triangles | format | load s | BVH s | µs/tri | cores | peak B/tri | render B/tri | Mrays/s | ÷ box | mi load s | luz ÷ mi | loadavg |",
-        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| triangles | format | load s | BVH s | µs/tri | CPU s | cores | peak B/tri | render B/tri | Mrays/s | ÷ box | mi load s | luz ÷ mi | loadavg |",
+        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for e in res["sizes"]:
         n = e["triangles"]
@@ -291,7 +292,7 @@ def report(res):
             mi_ratio = f"{load / med(mr, 'load_s'):.2f}" if mr else ""
             lines.append(
                 f"| {n:,} | {fmt} | {load:.3f} | {med(r, 'bvh_s'):.3f} | {load / n * 1e6:.2f} | "
-                f"{med(r, 'cores'):.2f} | {med(r, 'peak_rss') / n:.0f} | {rbt} | {mrays} | {ratio} | "
+                f"{med(r, 'cpu_s'):.2f} | {med(r, 'cores'):.2f} | {med(r, 'peak_rss') / n:.0f} | {rbt} | {mrays} | {ratio} | "
                 f"{mi_load} | {mi_ratio} | {med(r, 'loadavg'):.2f} |")
     lines.append("")
     return "\n".join(lines)

@@ -54,9 +54,7 @@ pub fn read_ply(path: &Path, flip_tex_coords: bool) -> Result<MeshData, String> 
             &shown.to_string(),
             &data,
             &header,
-            layout.normals,
-            layout.uv,
-            layout.face_index,
+            &layout,
             header.encoding == Encoding::BinaryBigEndian,
             flip_tex_coords,
         )?;
@@ -111,12 +109,12 @@ fn one_line(error: &ply_rs_bw::parser::ParseError) -> String {
 }
 
 /// What the header says the file holds.
-struct Layout {
-    normals: bool,
+pub(crate) struct Layout {
+    pub(crate) normals: bool,
     /// Index into [`UV_NAMES`] of the texture coordinate pair, if any.
-    uv: Option<usize>,
+    pub(crate) uv: Option<usize>,
     /// Index into [`INDEX_NAMES`] of the face index list, if there is a face element.
-    face_index: Option<usize>,
+    pub(crate) face_index: Option<usize>,
 }
 
 impl Layout {

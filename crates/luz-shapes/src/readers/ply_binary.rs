@@ -10,7 +10,7 @@ use glam::{Vec2, Vec3};
 use ply_rs_bw::ply::{ElementDef, Header, PropertyType, ScalarType};
 
 use super::MeshData;
-use super::ply::{INDEX_NAMES, UV_NAMES};
+use super::ply::{INDEX_NAMES, Layout, UV_NAMES};
 
 /// A PLY scalar type (`ScalarType`, which is not `Copy`).
 #[derive(Clone, Copy)]
@@ -174,12 +174,11 @@ pub(crate) fn read(
     shown: &str,
     data: &[u8],
     header: &Header,
-    normals: bool,
-    uv: Option<usize>,
-    face_index: Option<usize>,
+    layout: &Layout,
     big: bool,
     flip_tex_coords: bool,
 ) -> Result<MeshData, String> {
+    let (normals, uv, face_index) = (layout.normals, layout.uv, layout.face_index);
     let vertex_count = header.elements.get("vertex").map_or(0, |e| e.count);
     let mut mesh = MeshData {
         positions: Vec::new(),
