@@ -265,7 +265,8 @@ pub(crate) fn read(
                     }
                 }
             }
-        } else {
+        } else if !fields.is_empty() {
+            // (An element without properties takes no bytes, whatever its count.)
             for k in 0..element.count {
                 for f in &fields {
                     bytes.skip(*f).ok_or_else(|| truncated(k))?;
