@@ -7,20 +7,20 @@
 //! list `vertex_indices` (or `vertex_index`), split into fans. Every other
 //! element and property is skipped.
 
-use std::io::BufReader;
+use std::io::{BufReader, Read};
 use std::path::Path;
 
 use glam::{Vec2, Vec3};
 use ply_rs_bw::parser::{Parser, Reader};
 use ply_rs_bw::ply::{
-    BeginList, ElementDef, Header, Property, PropertyAccess, PropertyAccessResult, PropertyType,
-    ScalarType,
+    BeginList, ElementDef, Encoding, Header, Property, PropertyAccess, PropertyAccessResult,
+    PropertyType, ScalarType,
 };
 
 use super::MeshData;
 
 /// Accepted texture coordinate property pairs, in order of preference.
-const UV_NAMES: [[&str; 2]; 4] = [
+pub(crate) const UV_NAMES: [[&str; 2]; 4] = [
     ["u", "v"],
     ["s", "t"],
     ["texture_u", "texture_v"],
@@ -28,7 +28,7 @@ const UV_NAMES: [[&str; 2]; 4] = [
 ];
 
 /// Accepted names of the face index list, in order of preference.
-const INDEX_NAMES: [&str; 2] = ["vertex_indices", "vertex_index"];
+pub(crate) const INDEX_NAMES: [&str; 2] = ["vertex_indices", "vertex_index"];
 
 /// Reads a PLY file into one triangle mesh.
 ///
@@ -41,6 +41,26 @@ pub fn read_ply(path: &Path, flip_tex_coords: bool) -> Result<MeshData, String> 
         .read_header(&mut reader)
         .map_err(|e| format!("cannot parse PLY header of '{shown}': {}", one_line(&e)))?;
     let layout = Layout::of(&header).map_err(|e| format!("unsupported PLY file '{shown}': {e}"))?;
+    if header.encoding != Encoding::Ascii {
+        // The rest of the file (the BufReader's buffer first), read whole: a third of the
+        // memory a parse element by element took.
+        let mut data = Vec::new();
+        reader
+            .get_mut()
+            .take(luz_core::props::MAX_MESH_BYTES)
+            .read_to_end(&mut data)
+            .map_err(|e| format!("cannot read PLY file '{shown}': {e}"))?;
+        let mesh = super::ply_binary::read(
+            &shown.to_string(),
+            &data,
+            &header,
+            &layout,
+            header.encoding == Encoding::BinaryBigEndian,
+            flip_tex_coords,
+        )?;
+        super::validate(&mesh, path)?;
+        return Ok(mesh);
+    }
 
     let mut vertices: Option<Vec<[f64; SLOTS]>> = None;
     let mut faces: Option<Vec<Vec<i64>>> = None;
@@ -89,12 +109,12 @@ fn one_line(error: &ply_rs_bw::parser::ParseError) -> String {
 }
 
 /// What the header says the file holds.
-struct Layout {
-    normals: bool,
+pub(crate) struct Layout {
+    pub(crate) normals: bool,
     /// Index into [`UV_NAMES`] of the texture coordinate pair, if any.
-    uv: Option<usize>,
+    pub(crate) uv: Option<usize>,
     /// Index into [`INDEX_NAMES`] of the face index list, if there is a face element.
-    face_index: Option<usize>,
+    pub(crate) face_index: Option<usize>,
 }
 
 impl Layout {
@@ -658,6 +678,19 @@ mod tests {
             0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
         let err = read_err("float_faces.ply", text.as_bytes());
         assert!(err.contains("must be a list of integers"), "{err}");
+    }
+
+    /// A binary header may claim more records than the payload holds: an error naming where
+    /// the file ends, not an allocation of the claimed size.
+    #[test]
+    fn binary_counts_beyond_the_payload_are_errors() {
+        let mut bytes = b"ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\n\
+            property float x\nproperty float y\nproperty float z\nelement face 1\n\
+            property list uchar int vertex_indices\nend_header\n"
+            .to_vec();
+        bytes.extend([0u8; 36]);
+        let err = read_err("huge_count.ply", &bytes);
+        assert!(err.contains("ends inside vertex 3 of 4000000000"), "{err}");
     }
 
     #[test]
