@@ -11,10 +11,16 @@
 //! top (+y). Lookups are bilinear between texel centres, which sit at u = (i + ½)/W in u
 //! (wrapping around) and at v = j/(H − 1) in v (the first and last rows lie on the poles).
 //!
-//! Sampling: the W × (H − 1) cells between texel centres get probabilities proportional to
-//! the mean luminance of their four corners times their solid angle (Δφ·Δcosθ); within a cell,
-//! φ and cosθ are uniform, so the solid-angle density is constant on each cell (a 2D
-//! piecewise-constant distribution: marginal over rows, conditional over columns; pbrt-v4 §A.5).
+//! Sampling, as Mitsuba 3's (a bilinear `Hierarchical2D` warp over luminance × sin θ): each
+//! texel gets the weight w = luminance · sin θ of its row; the W × (H − 1) cells between texel
+//! centres are picked in proportion to the mean of their four corner weights (a row, then a cell
+//! of the row: pbrt-v4 §A.5's marginal and conditional), and inside the cell the point is drawn
+//! from the bilinear interpolant of those weights (its y from the linear marginal, then x from
+//! the linear conditional). The density in cell coordinates is then bilinear(w)/Σ cell means,
+//! and in solid angle that over sin θ · Δθ · Δφ: proportional to the bilinearly interpolated
+//! luminance up to how far sin θ is from linear across a cell, which is what a lookup returns.
+//! (A piecewise-constant density per cell, luz's first version, left the bilinear variation
+//! inside each cell to the estimator: 1.37× Mitsuba's relMSE on scenes/lights/envmap.xml.)
 
 use glam::{Mat4, Vec2, Vec3};
 use luz_core::emitter::{Emitter, EmitterFlags, EmitterHit, EmitterSample, RefPoint};
@@ -23,9 +29,8 @@ use luz_core::props::{Error, Props, Result};
 use luz_core::{PI, Rgb, luminance};
 use luz_textures::image::{RgbImage, load};
 
-/// A discrete distribution with its running sums (last entry exactly 1).
+/// A discrete distribution as its running sums (last entry exactly 1).
 struct Discrete {
-    pmf: Vec<f32>,
     cdf: Vec<f32>,
 }
 
@@ -45,10 +50,7 @@ impl Discrete {
             })
             .collect();
         *cdf.last_mut().expect("non-empty") = 1.0;
-        Some(Discrete {
-            pmf: w.iter().map(|x| (x / total) as f32).collect(),
-            cdf,
-        })
+        Some(Discrete { cdf })
     }
 
     /// The index whose interval holds `u`, and `u` rescaled to [0, 1) within it.
@@ -72,10 +74,11 @@ pub struct EnvMap {
     /// Over the H − 1 rows of cells, then over the W cells of each row.
     rows: Option<Discrete>,
     cols: Vec<Option<Discrete>>,
-    /// Per row band j: cos θ at its upper and lower edge ([`band_cos`]), and 1 / its cells'
-    /// solid angle (0 for a band of no area), so that sampling and densities take no cosine.
-    bands: Vec<(f32, f32)>,
-    inv_cell_area: Vec<f32>,
+    /// Texel weights luminance · sin θ (W × H, row-major), the corners of the bilinear patches.
+    weights: Vec<f32>,
+    /// 1 / (Σ cell means · Δθ · Δφ): bilinear(w) times this over sin θ is the solid-angle
+    /// density (0 when the map is black).
+    pdf_norm: f32,
     /// ∫ luminance dω of the unscaled map.
     lum_integral: f64,
     /// Radius of the scene's bounding sphere.
@@ -90,28 +93,37 @@ impl EnvMap {
         let mut cols = Vec::with_capacity(h - 1);
         let mut lum_integral = 0.0;
         let dphi = 2.0 * std::f64::consts::PI / w as f64;
+        let dtheta = std::f64::consts::PI / (h - 1) as f64;
+        // The last row is the pole θ = π: sin θ exactly 0 there (and at the first).
+        let sin_row = |j: usize| if j == h - 1 { 0.0 } else { (j as f64 * dtheta).sin() };
+        let weights: Vec<f32> = (0..h)
+            .flat_map(|j| (0..w).map(move |i| (i, j)))
+            .map(|(i, j)| (lum(i, j) * sin_row(j)) as f32)
+            .collect();
+        let wt = |x: usize, y: usize| weights[y * w + x % w] as f64;
+        let mut total = 0.0;
         for j in 0..h - 1 {
             let dcos = band_cos(j, h).0 as f64 - band_cos(j, h).1 as f64;
+            let mut lum_row = 0.0;
             let cells: Vec<f64> = (0..w)
                 .map(|i| {
-                    let mean =
-                        0.25 * (lum(i, j) + lum(i + 1, j) + lum(i, j + 1) + lum(i + 1, j + 1));
-                    mean * dcos.max(0.0)
+                    lum_row += 0.25
+                        * (lum(i, j) + lum(i + 1, j) + lum(i, j + 1) + lum(i + 1, j + 1))
+                        * dcos.max(0.0);
+                    0.25 * (wt(i, j) + wt(i + 1, j) + wt(i, j + 1) + wt(i + 1, j + 1))
                 })
                 .collect();
             let sum: f64 = cells.iter().sum();
-            lum_integral += sum * dphi;
+            total += sum;
+            lum_integral += lum_row * dphi;
             row_w.push(sum);
             cols.push(Discrete::new(&cells));
         }
-        let bands: Vec<(f32, f32)> = (0..h - 1).map(|j| band_cos(j, h)).collect();
-        let inv_cell_area = bands
-            .iter()
-            .map(|&(c0, c1)| {
-                let area = (2.0 * PI / w as f32) * (c0 - c1);
-                if area > 0.0 { 1.0 / area } else { 0.0 }
-            })
-            .collect();
+        let pdf_norm = if total > 0.0 {
+            (1.0 / (total * dtheta * dphi)) as f32
+        } else {
+            0.0
+        };
         EnvMap {
             image,
             scale,
@@ -119,8 +131,8 @@ impl EnvMap {
             to_local: to_world.inverse(),
             rows: Discrete::new(&row_w),
             cols,
-            bands,
-            inv_cell_area,
+            weights,
+            pdf_norm,
             lum_integral,
             radius: 0.0,
         }
@@ -169,23 +181,45 @@ impl EnvMap {
 
     /// [`EnvMap::pdf_local`] at cell coordinates.
     fn pdf_at(&self, s: Vec2) -> f32 {
-        let Some(rows) = &self.rows else {
-            return 0.0;
-        };
         let (w, h) = (self.image.width as usize, self.image.height as usize);
         let i = (s.x.floor() as usize).min(w - 1);
         let j = (s.y.floor() as usize).min(h - 2);
-        self.cell_pdf(rows, i, j)
+        let fx = (s.x - i as f32).clamp(0.0, 1.0);
+        let fy = (s.y - j as f32).clamp(0.0, 1.0);
+        let sin_t = (PI * s.y / (h - 1) as f32).sin();
+        self.patch_pdf(i, j, fx, fy, sin_t)
     }
 
-    /// Solid-angle density of cell (i, j): its probability over its solid angle.
+    /// The four corner weights of cell (i, j): (w00, w10, w01, w11), x then y.
     #[inline]
-    fn cell_pdf(&self, rows: &Discrete, i: usize, j: usize) -> f32 {
-        match &self.cols[j] {
-            Some(cols) => rows.pmf[j] * cols.pmf[i] * self.inv_cell_area[j],
-            None => 0.0,
-        }
+    fn corners(&self, i: usize, j: usize) -> [f32; 4] {
+        let w = self.image.width as usize;
+        let at = |x: usize, y: usize| self.weights[y * w + x % w];
+        [at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1)]
     }
+
+    /// Solid-angle density at (fx, fy) in cell (i, j), where sin θ = `sin_t`.
+    #[inline]
+    fn patch_pdf(&self, i: usize, j: usize, fx: f32, fy: f32, sin_t: f32) -> f32 {
+        if !(sin_t > 0.0) {
+            return 0.0;
+        }
+        let [w00, w10, w01, w11] = self.corners(i, j);
+        let top = w00 + fx * (w10 - w00);
+        let bottom = w01 + fx * (w11 - w01);
+        let bilinear = (top + fy * (bottom - top)).max(0.0);
+        bilinear * self.pdf_norm / sin_t
+    }
+}
+
+/// A sample of the density on [0, 1] that is linear from `a` at 0 to `b` at 1 (a, b ≥ 0):
+/// the inverse of its cdf, in the cancellation-free form of pbrt-v4's `SampleLinear`.
+fn sample_linear(u: f32, a: f32, b: f32) -> f32 {
+    if !(a + b > 0.0) {
+        return u;
+    }
+    let x = u * (a + b) / (a + (a * a + u * (b * b - a * a)).max(0.0).sqrt());
+    if x.is_finite() { x.clamp(0.0, 1.0 - f32::EPSILON) } else { u }
 }
 
 /// cos θ at the upper and lower edge of row band `j` (θ = π·j/(H − 1)).
@@ -242,24 +276,25 @@ impl Emitter for EnvMap {
         let (w, h) = (self.image.width as f32, self.image.height as f32);
         let (j, ty) = rows.sample(u.y);
         let (i, tx) = self.cols[j].as_ref()?.sample(u.x);
-        let (c0, c1) = self.bands[j];
-        let cos_t = (c0 - ty * (c0 - c1)).clamp(-1.0, 1.0);
-        let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-        // Cell coordinates of the sample (see `cell_coords`): x = i + tx, y = θ/π·(H − 1).
-        let x = i as f32 + tx;
+        // Inside the cell: y from the bilinear patch's linear marginal, x from its conditional.
+        let [w00, w10, w01, w11] = self.corners(i, j);
+        let fy = sample_linear(ty, w00 + w10, w01 + w11);
+        let fx = sample_linear(tx, w00 + fy * (w01 - w00), w10 + fy * (w11 - w10));
+        // Cell coordinates (see `cell_coords`): x = i + fx, y = θ/π·(H − 1).
+        let (x, y) = (i as f32 + fx, j as f32 + fy);
+        let (sin_t, cos_t) = (PI * y / (h - 1.0)).sin_cos();
         let (sin_p, cos_p) = (2.0 * PI * (x + 0.5) / w).sin_cos();
         let local = Vec3::new(sin_t * sin_p, cos_t, -sin_t * cos_p);
         let d = self.to_world.vector(local).normalize_or_zero();
         if d == Vec3::ZERO || !d.is_finite() {
             return None;
         }
-        // The sampled cell's density: what `pdf_direction` computes from d, except where
-        // rounding moves d across a cell border (measure zero).
-        let pdf = self.cell_pdf(rows, i, j);
-        if !(pdf > 0.0) {
+        // The density at the sampled point: what `pdf_direction` computes from d up to the
+        // rounding of the direction.
+        let pdf = self.patch_pdf(i, j, fx, fy, sin_t);
+        if !(pdf > 0.0) || !pdf.is_finite() {
             return None;
         }
-        let y = cos_t.acos() * luz_core::INV_PI * (h - 1.0);
         let weight = self.lookup_at(Vec2::new(x, y)) * self.scale / pdf;
         Some(EmitterSample {
             d,
