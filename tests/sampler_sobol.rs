@@ -12,9 +12,7 @@
 //! - loading: `sample_count` is not rounded, `seed` is read, Mitsuba's `jitter` is refused.
 
 use luz_core::rng::{Pattern, Sampler, Stratification};
-use luz_tests::mitsuba::{Reference, Renders, assert_means_within, assert_unbiased};
-use luz_tests::{render_loaded, root};
-use luz_validate::{bias_test, rel_mse};
+use luz_tests::sampler_scene::{self, load_sensor};
 
 /// One request of a sample's dimension sequence: true for 2D.
 const PROGRAM: [bool; 7] = [true, true, false, true, false, true, true];
@@ -148,49 +146,14 @@ fn points_differ_between_pixels_seeds_and_dimensions() {
     );
 }
 
-const SCENE: &str = "scenes/features/sampler-multijitter.xml";
-
-fn scene_with(sampler: &str) -> String {
-    let xml = std::fs::read_to_string(root().join(SCENE)).unwrap();
-    let default = r#"<default name="sampler" value="multijitter"/>"#;
-    assert!(xml.contains(default));
-    xml.replace(
-        default,
-        &format!(r#"<default name="sampler" value="{sampler}"/>"#),
-    )
-}
-
 #[test]
 fn sobol_converges_to_the_mitsuba_image() {
-    let r = Reference::load("features-sampler-multijitter", SCENE);
-    let ours = Renders::render(SCENE, Some(&scene_with("sobol")), 8, 16, 500, r.block);
-    assert_means_within("sobol", ours.mean(), r.mean, 0.01);
-    assert_unbiased("sobol", &bias_test(&ours.blocks(16), &r.blocks(16), 0.01));
+    sampler_scene::assert_converges_to_mitsuba("sobol");
 }
 
 #[test]
 fn sobol_has_a_lower_rel_mse_than_independent_at_equal_spp() {
-    let dir = root().join("validation/references");
-    let reference =
-        luz_render::image_io::read_exr(&dir.join("features-sampler-multijitter.exr")).unwrap();
-    let path = root().join(SCENE);
-    let rel = |sampler: &str, spp: u32| -> f64 {
-        let loaded = luz_scene::load_str(
-            &scene_with(sampler),
-            "sampler-multijitter.xml",
-            path.parent().unwrap(),
-            &[],
-        )
-        .unwrap_or_else(|e| panic!("{e}"));
-        (0..2)
-            .map(|s| {
-                let out = render_loaded(&loaded, spp, 900 + s);
-                assert_eq!(out.stats.nonfinite, 0);
-                rel_mse(&out.image, &reference)
-            })
-            .sum::<f64>()
-            / 2.0
-    };
+    let rel = sampler_scene::rel_mse_at;
     let sobol = rel("sobol", 16);
     let ratio = sobol / rel("independent", 16);
     eprintln!(
@@ -201,13 +164,6 @@ fn sobol_has_a_lower_rel_mse_than_independent_at_equal_spp() {
         ratio < 0.97,
         "sobol: relMSE not lower than independent's ({ratio:.3})"
     );
-}
-
-fn load_sensor(inner: &str) -> Result<luz_scene::LoadedScene, String> {
-    let xml = format!(
-        "<scene version=\"3.0.0\">\n<sensor type=\"perspective\">\n{inner}\n</sensor>\n</scene>"
-    );
-    luz_scene::load_str(&xml, "test.xml", &root(), &[]).map_err(|e| e.to_string())
 }
 
 #[test]

@@ -15,9 +15,8 @@
 //!   and for the `mitchell`, `catmullrom` and `lanczos` reconstruction filters.
 
 use luz_core::rng::{Pattern, Sampler, Stratification};
-use luz_tests::mitsuba::{Reference, Renders, assert_means_within, assert_unbiased};
+use luz_tests::sampler_scene::{self, SCENE, load_sensor};
 use luz_tests::{render_loaded, root};
-use luz_validate::{bias_test, rel_mse};
 
 /// One request of a sample's dimension sequence.
 #[derive(Clone, Copy)]
@@ -315,54 +314,19 @@ fn sets_differ_between_pixels_seeds_and_sets() {
     assert!(Pattern::new(Stratification::Independent, 16).is_none());
 }
 
-const SCENE: &str = "scenes/features/sampler-multijitter.xml";
 const KINDS: [&str; 4] = ["stratified", "multijitter", "orthogonal", "ldsampler"];
-
-fn scene_with(sampler: &str) -> String {
-    let xml = std::fs::read_to_string(root().join(SCENE)).unwrap();
-    let default = r#"<default name="sampler" value="multijitter"/>"#;
-    assert!(xml.contains(default));
-    xml.replace(
-        default,
-        &format!(r#"<default name="sampler" value="{sampler}"/>"#),
-    )
-}
 
 #[test]
 fn every_sampler_converges_to_the_mitsuba_image() {
-    let r = Reference::load("features-sampler-multijitter", SCENE);
     for kind in KINDS {
         // 8 renders of 16 spp (orthogonal: the first 16 of a set of 25).
-        let ours = Renders::render(SCENE, Some(&scene_with(kind)), 8, 16, 500, r.block);
-        assert_means_within(kind, ours.mean(), r.mean, 0.01);
-        assert_unbiased(kind, &bias_test(&ours.blocks(16), &r.blocks(16), 0.01));
+        sampler_scene::assert_converges_to_mitsuba(kind);
     }
 }
 
 #[test]
 fn stratified_samplers_have_lower_rel_mse_than_independent_at_equal_spp() {
-    let dir = root().join("validation/references");
-    let reference =
-        luz_render::image_io::read_exr(&dir.join("features-sampler-multijitter.exr")).unwrap();
-    let path = root().join(SCENE);
-    let rel = |sampler: &str, spp: u32| -> f64 {
-        let loaded = luz_scene::load_str(
-            &scene_with(sampler),
-            "sampler-multijitter.xml",
-            path.parent().unwrap(),
-            &[],
-        )
-        .unwrap_or_else(|e| panic!("{e}"));
-        // The mean relMSE of 2 seeds.
-        (0..2)
-            .map(|s| {
-                let out = render_loaded(&loaded, spp, 900 + s);
-                assert_eq!(out.stats.nonfinite, 0);
-                rel_mse(&out.image, &reference)
-            })
-            .sum::<f64>()
-            / 2.0
-    };
+    let rel = sampler_scene::rel_mse_at;
     for kind in KINDS {
         // Equal spp at a count every sampler takes as a full set.
         let spp = if kind == "orthogonal" { 25 } else { 16 };
@@ -373,13 +337,6 @@ fn stratified_samplers_have_lower_rel_mse_than_independent_at_equal_spp() {
             "{kind}: relMSE not lower than independent's ({ratio:.3})"
         );
     }
-}
-
-fn load_sensor(inner: &str) -> Result<luz_scene::LoadedScene, String> {
-    let xml = format!(
-        "<scene version=\"3.0.0\">\n<sensor type=\"perspective\">\n{inner}\n</sensor>\n</scene>"
-    );
-    luz_scene::load_str(&xml, "test.xml", &root(), &[]).map_err(|e| e.to_string())
 }
 
 #[test]

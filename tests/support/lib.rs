@@ -2,6 +2,7 @@
 //! with a given spp and seed, straight through the library (no CLI, no files written).
 
 pub mod mitsuba;
+pub mod sampler_scene;
 
 use luz_render::image_io::Image;
 use luz_render::renderer::{Output, Settings, render};
