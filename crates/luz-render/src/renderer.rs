@@ -13,7 +13,8 @@
 //! give pixels different sample counts, which neither the `luz:spp` header nor a part's sample
 //! ranges can state. The cost is at most one pass (`PASS_SPP` samples per pixel) of work.
 //!
-//! Stratified samplers (`stratified`, `multijitter`, `orthogonal`, `ldsampler`): a pixel's
+//! Stratified samplers (`stratified`, `multijitter`, `orthogonal`, `ldsampler`, and luz's own
+//! `sobol`, which does not round its count): a pixel's
 //! samples form sets of N, each stratified on its own (`luz_core::rng::Pattern`); sample k is
 //! element k mod N of set k / N. N is the sampler's own rounding (as Mitsuba's
 //! `set_sample_count`) of the spp the render plans: `Settings::spp`, which is the scene's
