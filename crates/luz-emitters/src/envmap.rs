@@ -187,7 +187,7 @@ impl EnvMap {
         let fx = (s.x - i as f32).clamp(0.0, 1.0);
         let fy = (s.y - j as f32).clamp(0.0, 1.0);
         let sin_t = (PI * s.y / (h - 1) as f32).sin();
-        self.patch_pdf(i, j, fx, fy, sin_t)
+        self.patch_pdf(self.corners(i, j), fx, fy, sin_t)
     }
 
     /// The four corner weights of cell (i, j): (w00, w10, w01, w11), x then y.
@@ -198,13 +198,14 @@ impl EnvMap {
         [at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1)]
     }
 
-    /// Solid-angle density at (fx, fy) in cell (i, j), where sin θ = `sin_t`.
+    /// Solid-angle density at (fx, fy) in the cell of corner weights `corners`
+    /// ([`EnvMap::corners`]), where sin θ = `sin_t`.
     #[inline]
-    fn patch_pdf(&self, i: usize, j: usize, fx: f32, fy: f32, sin_t: f32) -> f32 {
+    fn patch_pdf(&self, corners: [f32; 4], fx: f32, fy: f32, sin_t: f32) -> f32 {
         if !(sin_t > 0.0) {
             return 0.0;
         }
-        let [w00, w10, w01, w11] = self.corners(i, j);
+        let [w00, w10, w01, w11] = corners;
         let top = w00 + fx * (w10 - w00);
         let bottom = w01 + fx * (w11 - w01);
         let bilinear = (top + fy * (bottom - top)).max(0.0);
@@ -277,7 +278,8 @@ impl Emitter for EnvMap {
         let (j, ty) = rows.sample(u.y);
         let (i, tx) = self.cols[j].as_ref()?.sample(u.x);
         // Inside the cell: y from the bilinear patch's linear marginal, x from its conditional.
-        let [w00, w10, w01, w11] = self.corners(i, j);
+        let corners = self.corners(i, j);
+        let [w00, w10, w01, w11] = corners;
         let fy = sample_linear(ty, w00 + w10, w01 + w11);
         let fx = sample_linear(tx, w00 + fy * (w01 - w00), w10 + fy * (w11 - w10));
         // Cell coordinates (see `cell_coords`): x = i + fx, y = θ/π·(H − 1).
@@ -291,7 +293,7 @@ impl Emitter for EnvMap {
         }
         // The density at the sampled point: what `pdf_direction` computes from d up to the
         // rounding of the direction.
-        let pdf = self.patch_pdf(i, j, fx, fy, sin_t);
+        let pdf = self.patch_pdf(corners, fx, fy, sin_t);
         if !(pdf > 0.0) || !pdf.is_finite() {
             return None;
         }

@@ -19,6 +19,14 @@ pub struct MeshData {
     pub triangles: Vec<[u32; 3]>,
 }
 
+/// The triangles of a polygon (at least 3 corners) as a fan around its first corner, as every
+/// reader triangulates faces (Mitsuba's OBJ and PLY loaders do the same).
+pub(crate) fn fan(corners: &[u32], out: &mut Vec<[u32; 3]>) {
+    for k in 1..corners.len().saturating_sub(1) {
+        out.push([corners[0], corners[k], corners[k + 1]]);
+    }
+}
+
 /// Checks what both readers promise about a finished mesh: at least one
 /// triangle, finite attributes, and indices inside the vertex arrays.
 pub(crate) fn validate(mesh: &MeshData, path: &std::path::Path) -> Result<(), String> {

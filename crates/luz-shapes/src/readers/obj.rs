@@ -219,10 +219,7 @@ fn read_faces(text: &str, data: &Data, flip_tex_coords: bool) -> Result<MeshData
                         corners.len()
                     ));
                 }
-                for k in 1..corners.len() - 1 {
-                    mesh.triangles
-                        .push([corners[0], corners[k], corners[k + 1]]);
-                }
+                super::fan(&corners, &mut mesh.triangles);
             }
             _ => {}
         }

@@ -406,9 +406,7 @@ fn build(
                 }
             }
         }
-        for k in 1..corners.len() - 1 {
-            triangles.push([corners[0], corners[k], corners[k + 1]]);
-        }
+        super::fan(&corners, &mut triangles);
     }
     Ok(MeshData {
         positions,

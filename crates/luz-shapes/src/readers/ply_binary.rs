@@ -256,10 +256,7 @@ pub(crate) fn read(
                                     corners.len()
                                 ));
                             }
-                            for j in 1..corners.len() - 1 {
-                                mesh.triangles
-                                    .push([corners[0], corners[j], corners[j + 1]]);
-                            }
+                            super::fan(&corners, &mut mesh.triangles);
                         }
                         _ => bytes.skip(*f).ok_or_else(|| truncated(k))?,
                     }
