@@ -163,6 +163,10 @@ impl Block {
         }
         let nx = ((hi_x - lo_x + 1) as usize).min(MAX_TAPS);
         let ny = ((hi_y - lo_y + 1) as usize).min(MAX_TAPS);
+        if let Rfilter::Box { radius } = *filter {
+            self.put_box(radius, lo_x, nx, lo_y, ny, pos, value);
+            return;
+        }
         let (mut wx, mut wy) = ([0.0f64; MAX_TAPS], [0.0f64; MAX_TAPS]);
         filter.eval_taps(lo_x, nx, pos.x, &mut wx);
         filter.eval_taps(lo_y, ny, pos.y, &mut wy);
@@ -182,6 +186,40 @@ impl Block {
                     px[c] += w * v[c];
                 }
                 px[4] += w;
+            }
+        }
+    }
+}
+
+impl Block {
+    /// [`Block::put`] for the box filter, whose taps are 0 or 1: the same sums (a weight of 1
+    /// adds the value itself) without evaluating the filter per tap, and usually one pixel.
+    fn put_box(
+        &mut self,
+        radius: f32,
+        lo_x: i32,
+        nx: usize,
+        lo_y: i32,
+        ny: usize,
+        pos: glam::Vec2,
+        value: [f32; 4],
+    ) {
+        let v = value.map(f64::from);
+        let inside = |i: i32, p: f32| (i as f32 + 0.5 - p).abs() <= radius;
+        for y in (lo_y..).take(ny) {
+            if !inside(y, pos.y) {
+                continue;
+            }
+            let row = ((y - self.y0) as u32 * self.width) as usize;
+            for x in (lo_x..).take(nx) {
+                if !inside(x, pos.x) {
+                    continue;
+                }
+                let px = &mut self.data[row + (x - self.x0) as usize];
+                for c in 0..4 {
+                    px[c] += v[c];
+                }
+                px[4] += 1.0;
             }
         }
     }
