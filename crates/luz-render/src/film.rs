@@ -170,22 +170,17 @@ impl Block {
         let (mut wx, mut wy) = ([0.0f64; MAX_TAPS], [0.0f64; MAX_TAPS]);
         filter.eval_taps(lo_x, nx, pos.x, &mut wx);
         filter.eval_taps(lo_y, ny, pos.y, &mut wy);
-        let v = value.map(f64::from);
+        let v = wide::f64x4::from(value.map(f64::from));
         let first = (lo_x - self.x0) as usize;
         for (y, &wy) in (lo_y..).zip(&wy[..ny]) {
-            if wy == 0.0 {
-                continue;
-            }
             let row = ((y - self.y0) as u32 * self.width) as usize + first;
+            // No test for zero weights: the value is finite (the renderer drops non-finite
+            // samples), so a zero tap adds exact zeros and the sums are the same bits.
             for (px, &wxk) in self.data[row..row + nx].iter_mut().zip(&wx[..nx]) {
                 let w = wxk * wy;
-                if w == 0.0 {
-                    continue;
-                }
-                for c in 0..4 {
-                    px[c] += w * v[c];
-                }
-                px[4] += w;
+                let rgba = wide::f64x4::from([px[0], px[1], px[2], px[3]]) + v * w;
+                let [r, g, b, a] = rgba.to_array();
+                *px = [r, g, b, a, px[4] + w];
             }
         }
     }
