@@ -164,7 +164,13 @@ impl Block {
         let nx = ((hi_x - lo_x + 1) as usize).min(MAX_TAPS);
         let ny = ((hi_y - lo_y + 1) as usize).min(MAX_TAPS);
         if let Rfilter::Box { radius } = *filter {
-            self.put_box(radius, lo_x, nx, lo_y, ny, pos, value);
+            self.put_box(
+                radius,
+                lo_x..lo_x + nx as i32,
+                lo_y..lo_y + ny as i32,
+                pos,
+                value,
+            );
             return;
         }
         let (mut wx, mut wy) = ([0.0f64; MAX_TAPS], [0.0f64; MAX_TAPS]);
@@ -189,24 +195,23 @@ impl Block {
 impl Block {
     /// [`Block::put`] for the box filter, whose taps are 0 or 1: the same sums (a weight of 1
     /// adds the value itself) without evaluating the filter per tap, and usually one pixel.
+    /// `xs` and `ys` are the pixels the splat's footprint covers within the block.
     fn put_box(
         &mut self,
         radius: f32,
-        lo_x: i32,
-        nx: usize,
-        lo_y: i32,
-        ny: usize,
+        xs: std::ops::Range<i32>,
+        ys: std::ops::Range<i32>,
         pos: glam::Vec2,
         value: [f32; 4],
     ) {
         let v = value.map(f64::from);
         let inside = |i: i32, p: f32| (i as f32 + 0.5 - p).abs() <= radius;
-        for y in (lo_y..).take(ny) {
+        for y in ys {
             if !inside(y, pos.y) {
                 continue;
             }
             let row = ((y - self.y0) as u32 * self.width) as usize;
-            for x in (lo_x..).take(nx) {
+            for x in xs.clone() {
                 if !inside(x, pos.x) {
                     continue;
                 }

@@ -138,6 +138,36 @@ struct Tile {
     h: u32,
 }
 
+/// Renders the tiles `order` lists, each worker of the thread pool taking the next one when it
+/// is free (list scheduling: a tile is never queued behind a slow one while a thread idles, as
+/// a static split of the list would let it be). Returns the results by tile index, `None` where
+/// a stop left a tile unrendered, and each tile's seconds.
+fn run_tiles<T: Send>(
+    order: &[usize],
+    render: &(dyn Fn(usize) -> Option<T> + Sync),
+) -> (Vec<Option<T>>, Vec<f64>) {
+    let next = AtomicUsize::new(0);
+    let per_worker: Vec<Vec<(usize, Option<T>, f64)>> = (0..rayon::current_num_threads())
+        .into_par_iter()
+        .map(|_| {
+            let mut mine = Vec::new();
+            while let Some(&i) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
+                let t0 = Instant::now();
+                let r = render(i);
+                mine.push((i, r, t0.elapsed().as_secs_f64()));
+            }
+            mine
+        })
+        .collect();
+    let mut results: Vec<Option<T>> = (0..order.len()).map(|_| None).collect();
+    let mut seconds = vec![0.0; order.len()];
+    for (i, r, t) in per_worker.into_iter().flatten() {
+        results[i] = r;
+        seconds[i] = t;
+    }
+    (results, seconds)
+}
+
 fn tiles(film: &FilmSpec, border: u32) -> Vec<Tile> {
     let (x_lo, y_lo) = (
         film.crop_x.saturating_sub(border),
@@ -351,6 +381,8 @@ fn render_passes(
     let over_budget = || settings.time_limit.is_some_and(|t| start.elapsed() >= t);
     let cancelled = || settings.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     let mut complete = true;
+    // The order the workers take tiles in (results are added in tile order whatever it is).
+    let mut order: Vec<usize> = (0..tiles.len()).collect();
     for range in passes {
         if stop.load(Ordering::Relaxed) || over_budget() || cancelled() {
             complete = false;
@@ -359,33 +391,33 @@ fn render_passes(
         let n = range.end - range.start;
         let pass_start = Instant::now();
         let tiles_done = AtomicUsize::new(0);
-        let results: Vec<Option<(Block, Stats)>> = tiles
-            .par_iter()
-            .enumerate()
-            .map(|(i, t)| {
-                if stop.load(Ordering::Relaxed) {
-                    return None;
-                }
-                let r = render_tile(
-                    scene,
-                    camera,
-                    integrator,
-                    film,
-                    t,
-                    range.clone(),
-                    settings.seed,
-                    pattern.as_ref(),
-                    stop,
-                )?;
-                tiles_done.fetch_add(1, Ordering::Relaxed);
-                let total = done.fetch_add(px_per_tile[i] * n as u64, Ordering::Relaxed)
-                    + px_per_tile[i] * n as u64;
-                if let Some(p) = settings.progress {
-                    p(total);
-                }
-                Some(r)
-            })
-            .collect();
+        let render_one = |i: usize| -> Option<(Block, Stats)> {
+            if stop.load(Ordering::Relaxed) {
+                return None;
+            }
+            let r = render_tile(
+                scene,
+                camera,
+                integrator,
+                film,
+                &tiles[i],
+                range.clone(),
+                settings.seed,
+                pattern.as_ref(),
+                stop,
+            )?;
+            tiles_done.fetch_add(1, Ordering::Relaxed);
+            let total = done.fetch_add(px_per_tile[i] * n as u64, Ordering::Relaxed)
+                + px_per_tile[i] * n as u64;
+            if let Some(p) = settings.progress {
+                p(total);
+            }
+            Some(r)
+        };
+        let (results, seconds) = run_tiles(&order, &render_one);
+        // The next pass starts with the tiles this one found slowest (longest processing time
+        // first: the pass's last tile is then a cheap one, and no thread waits long at its end).
+        order.sort_by(|&a, &b| seconds[b].total_cmp(&seconds[a]).then(a.cmp(&b)));
         if results.iter().any(Option::is_none) {
             discarded = Some(Discarded {
                 samples: range,
@@ -419,5 +451,40 @@ fn render_passes(
         interrupted: stopped == Stop::Cancelled,
         stopped,
         discarded,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn run_tiles_returns_every_result_by_tile_index_whatever_the_order() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .unwrap();
+        let order = [4, 0, 3, 1, 2];
+        let (results, seconds) = pool.install(|| run_tiles(&order, &|i| Some(i * 10)));
+        assert_eq!(
+            results,
+            vec![Some(0), Some(10), Some(20), Some(30), Some(40)]
+        );
+        assert_eq!(seconds.len(), 5);
+        assert!(seconds.iter().all(|&s| s >= 0.0));
+        // A tile the renderer gives up on (a stop) stays `None`; the others are still there.
+        let (results, _) = pool.install(|| run_tiles(&order, &|i| (i != 3).then_some(i)));
+        assert_eq!(results, vec![Some(0), Some(1), Some(2), None, Some(4)]);
+    }
+
+    #[test]
+    fn run_tiles_renders_each_tile_once() {
+        let calls: Vec<AtomicUsize> = (0..64).map(|_| AtomicUsize::new(0)).collect();
+        let order: Vec<usize> = (0..64).rev().collect();
+        run_tiles(&order, &|i| {
+            calls[i].fetch_add(1, Ordering::Relaxed);
+            Some(())
+        });
+        assert!(calls.iter().all(|c| c.load(Ordering::Relaxed) == 1));
     }
 }
