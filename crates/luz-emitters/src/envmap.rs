@@ -148,7 +148,7 @@ impl EnvMap {
         let (w, h) = (self.image.width as f32, self.image.height as f32);
         let u = local.x.atan2(-local.z) * luz_core::INV_TWO_PI - 0.5 / w;
         let u = u - u.floor();
-        let v = local.y.clamp(-1.0, 1.0).acos() * luz_core::INV_PI;
+        let v = luz_core::simd_math::acos(local.y.clamp(-1.0, 1.0)) * luz_core::INV_PI;
         Vec2::new((u * w).min(w * (1.0 - f32::EPSILON)), v * (h - 1.0))
     }
 

@@ -159,7 +159,7 @@ impl Rectangle {
         let n1 = Vec3::new(-z0, 0.0, x1).normalize();
         let n2 = Vec3::new(0.0, -z0, y1).normalize();
         let n3 = Vec3::new(z0, 0.0, -x0).normalize();
-        let angle = |a: Vec3, b: Vec3| (-a.dot(b)).clamp(-1.0, 1.0).acos();
+        let angle = |a: Vec3, b: Vec3| luz_core::simd_math::acos((-a.dot(b)).clamp(-1.0, 1.0));
         let (g0, g1, g2, g3) = (angle(n0, n1), angle(n1, n2), angle(n2, n3), angle(n3, n0));
         let k = 2.0 * luz_core::PI - g2 - g3;
         let s = g0 + g1 - k;

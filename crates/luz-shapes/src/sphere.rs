@@ -110,7 +110,7 @@ impl Shape for Sphere {
         let local = self.frame.to_local(dir);
         let phi = local.y.atan2(local.x);
         let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
-        let theta = local.z.clamp(-1.0, 1.0).acos();
+        let theta = luz_core::simd_math::acos(local.z.clamp(-1.0, 1.0));
         let uv = Vec2::new(phi / (2.0 * PI), theta / PI);
         let dpdu = self.frame.to_world(Vec3::new(-local.y, local.x, 0.0)) * (2.0 * PI * self.radius);
         let n = self.oriented(dir);
