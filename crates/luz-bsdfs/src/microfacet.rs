@@ -300,7 +300,7 @@ impl MicrofacetDistribution {
             (s, c, self.alpha_u * self.alpha_u)
         } else {
             let (s0, c0) = phi0.sin_cos();
-            let (s, c) = (self.alpha_v * s0).atan2(self.alpha_u * c0).sin_cos();
+            let (s, c) = luz_core::simd_math::atan2(self.alpha_v * s0, self.alpha_u * c0).sin_cos();
             let (cu, sv) = (c / self.alpha_u, s / self.alpha_v);
             (s, c, 1.0 / (cu * cu + sv * sv))
         };

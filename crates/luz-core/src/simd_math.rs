@@ -61,6 +61,54 @@ pub fn acos(x: f32) -> f32 {
     if x < 0.0 { std::f32::consts::PI - r } else { r }
 }
 
+/// arctan x, within 2e-7 relatively of the exact value (measured by the test): reduced to
+/// |t| ≤ tan(π/8) by atan x = π/2 − atan(1/x) and atan x = π/4 + atan((x − 1)/(x + 1)), then the
+/// minimax polynomial of Cephes' `atanf` (Moshier 1989). NaN for NaN.
+#[inline]
+pub fn atan(x: f32) -> f32 {
+    const TAN_3PI_8: f32 = 2.414_213_5;
+    const TAN_PI_8: f32 = 0.414_213_57;
+    let a = x.abs();
+    let (base, t) = if a > TAN_3PI_8 {
+        (std::f32::consts::FRAC_PI_2, -1.0 / a)
+    } else if a > TAN_PI_8 {
+        (std::f32::consts::FRAC_PI_4, (a - 1.0) / (a + 1.0))
+    } else {
+        (0.0, a)
+    };
+    let z = t * t;
+    let p =
+        (((8.053_745e-2 * z - 1.387_768_5e-1) * z + 1.997_771_1e-1) * z - 3.333_295e-1) * z * t + t;
+    (base + p).copysign(x)
+}
+
+/// atan2(y, x) in (−π, π] for finite arguments (the angle of (x, y), as libm's for every input
+/// but infinite ones), within 2.5e-7 relatively: the octant by comparisons, then [`atan`] of a
+/// ratio in [0, 1].
+#[inline]
+pub fn atan2(y: f32, x: f32) -> f32 {
+    let (ax, ay) = (x.abs(), y.abs());
+    let swap = ay > ax;
+    let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
+    let t = if den > 0.0 { num / den } else { 0.0 };
+    let a = atan(t);
+    let a = if swap {
+        std::f32::consts::FRAC_PI_2 - a
+    } else {
+        a
+    };
+    let a = if x.is_sign_negative() {
+        std::f32::consts::PI - a
+    } else {
+        a
+    };
+    if x.is_nan() || y.is_nan() {
+        f32::NAN
+    } else {
+        a.copysign(y)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -114,5 +162,58 @@ mod tests {
             (0.0, std::f32::consts::PI, std::f32::consts::FRAC_PI_2)
         );
         assert!(acos(1.0 + 1e-6).is_nan() && acos(-1.5).is_nan() && acos(f32::NAN).is_nan());
+    }
+
+    #[test]
+    fn atan_and_atan2_are_within_a_few_1e7_of_the_exact_values() {
+        let mut worst = 0.0f64;
+        let mut rel = |got: f32, want: f64| {
+            if want != 0.0 {
+                worst = worst.max((got as f64 - want).abs() / want.abs());
+            } else {
+                assert_eq!(got, 0.0);
+            }
+        };
+        for i in -200_000..=200_000 {
+            // Magnitudes from 1e-12 to 1e12, both signs.
+            let x = (i as f32 / 200_000.0 * 12.0 * std::f32::consts::LN_10).exp()
+                * if i % 2 == 0 { 1.0 } else { -1.0 };
+            rel(atan(x), (x as f64).atan());
+        }
+        let worst_atan = worst;
+        worst = 0.0;
+        let mut rel = |got: f32, want: f64| {
+            worst = worst.max((got as f64 - want).abs() / want.abs().max(1e-30))
+        };
+        for i in 0..400_000 {
+            let phi = -std::f64::consts::PI + std::f64::consts::TAU * (i as f64 + 0.5) / 400_000.0;
+            for r in [1e-20f32, 1e-3, 1.0, 7.5e3, 1e20] {
+                let (x, y) = ((phi.cos() as f32) * r, (phi.sin() as f32) * r);
+                rel(atan2(y, x), (y as f64).atan2(x as f64));
+            }
+        }
+        assert!(
+            worst_atan <= 2e-7 && worst <= 2.5e-7,
+            "atan {worst_atan:e}, atan2 {worst:e}"
+        );
+        // libm's conventions on the axes and at the origin.
+        for (y, x) in [
+            (0.0f32, 1.0f32),
+            (0.0, -1.0),
+            (-0.0, -1.0),
+            (1.0, 0.0),
+            (-1.0, 0.0),
+            (0.0, 0.0),
+            (-0.0, -0.0),
+            (0.0, -0.0),
+        ] {
+            assert_eq!(atan2(y, x), y.atan2(x), "atan2({y}, {x})");
+        }
+        assert!(
+            atan(f32::NAN).is_nan()
+                && atan2(f32::NAN, 1.0).is_nan()
+                && atan2(1.0, f32::NAN).is_nan()
+        );
+        assert_eq!(atan(f32::INFINITY), std::f32::consts::FRAC_PI_2);
     }
 }

@@ -146,7 +146,7 @@ impl EnvMap {
     /// Continuous cell coordinates of a local direction: x ∈ [0, W), y ∈ [0, H − 1].
     fn cell_coords(&self, local: Vec3) -> Vec2 {
         let (w, h) = (self.image.width as f32, self.image.height as f32);
-        let u = local.x.atan2(-local.z) * luz_core::INV_TWO_PI - 0.5 / w;
+        let u = luz_core::simd_math::atan2(local.x, -local.z) * luz_core::INV_TWO_PI - 0.5 / w;
         let u = u - u.floor();
         let v = luz_core::simd_math::acos(local.y.clamp(-1.0, 1.0)) * luz_core::INV_PI;
         Vec2::new((u * w).min(w * (1.0 - f32::EPSILON)), v * (h - 1.0))

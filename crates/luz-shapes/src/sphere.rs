@@ -108,7 +108,7 @@ impl Shape for Sphere {
         let p = (c + self.radius as f64 * dir64).as_vec3();
         let dir = dir64.as_vec3();
         let local = self.frame.to_local(dir);
-        let phi = local.y.atan2(local.x);
+        let phi = luz_core::simd_math::atan2(local.y, local.x);
         let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
         let theta = luz_core::simd_math::acos(local.z.clamp(-1.0, 1.0));
         let uv = Vec2::new(phi / (2.0 * PI), theta / PI);
