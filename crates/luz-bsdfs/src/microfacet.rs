@@ -294,12 +294,11 @@ impl MicrofacetDistribution {
     /// D(m)·cos θm: the azimuth from tan φ = (α_v/α_u) tan 2πu₂ (exact for both kinds), then the
     /// elevation for the roughness α(φ) of that azimuth (Walter et al. 2007, eqs. 28, 35).
     fn sample_all(&self, u: Vec2) -> Vec3 {
-        let phi0 = 2.0 * PI * u.y;
         let (sin_phi, cos_phi, alpha2) = if self.is_isotropic() {
-            let (s, c) = phi0.sin_cos();
+            let (s, c) = luz_core::simd_math::sin_cos_turns(u.y);
             (s, c, self.alpha_u * self.alpha_u)
         } else {
-            let (s0, c0) = phi0.sin_cos();
+            let (s0, c0) = luz_core::simd_math::sin_cos_turns(u.y);
             let (s, c) = luz_core::simd_math::atan2(self.alpha_v * s0, self.alpha_u * c0).sin_cos();
             let (cu, sv) = (c / self.alpha_u, s / self.alpha_v);
             (s, c, 1.0 / (cu * cu + sv * sv))
@@ -326,7 +325,7 @@ impl MicrofacetDistribution {
         };
         let t2 = vh.cross(t1);
         let r = u.x.sqrt();
-        let (sp, cp) = (2.0 * PI * u.y).sin_cos();
+        let (sp, cp) = luz_core::simd_math::sin_cos_turns(u.y);
         let p1 = r * cp;
         let s = 0.5 * (1.0 + vh.z);
         let p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * r * sp;

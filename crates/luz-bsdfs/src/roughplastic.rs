@@ -118,6 +118,7 @@ pub(crate) fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
 /// Mitsuba 3 (Heitz 2018's projected-hemisphere construction fed by the concentric disk map
 /// instead of polar coordinates), so that both renderers make the same quadrature error; the
 /// mapping changes only how the unit square covers the visible normals, not their density.
+#[inline(always)]
 fn table_normal(d: &MicrofacetDistribution, wi: Vec3, u: Vec2) -> Vec3 {
     if d.kind == MicrofacetKind::Beckmann {
         return d.sample(wi, u).0;

@@ -5,17 +5,21 @@ use crate::{INV_FOUR_PI, INV_PI, INV_TWO_PI, PI};
 use glam::{Vec2, Vec3};
 
 /// Concentric map of the square onto the unit disk.
+#[inline]
 pub fn square_to_uniform_disk_concentric(u: Vec2) -> Vec2 {
     let o = 2.0 * u - Vec2::ONE;
     if o.x == 0.0 && o.y == 0.0 {
         return Vec2::ZERO;
     }
-    let (r, theta) = if o.x.abs() > o.y.abs() {
-        (o.x, (PI / 4.0) * (o.y / o.x))
+    // θ = (π/4)(y/x), or π/2 − (π/4)(x/y) in the other half, whose cosine and sine are the
+    // sine and cosine of (π/4)(x/y): both need sin and cos on [−π/4, π/4] only.
+    if o.x.abs() > o.y.abs() {
+        let (s, c) = crate::simd_math::sin_cos_octant((PI / 4.0) * (o.y / o.x));
+        Vec2::new(o.x * c, o.x * s)
     } else {
-        (o.y, PI / 2.0 - (PI / 4.0) * (o.x / o.y))
-    };
-    Vec2::new(r * theta.cos(), r * theta.sin())
+        let (s, c) = crate::simd_math::sin_cos_octant((PI / 4.0) * (o.x / o.y));
+        Vec2::new(o.y * s, o.y * c)
+    }
 }
 
 /// Cosine-weighted hemisphere around +z (Malley's method); pdf = cosθ/π.
@@ -32,8 +36,8 @@ pub fn cosine_hemisphere_pdf(v: Vec3) -> f32 {
 pub fn square_to_uniform_sphere(u: Vec2) -> Vec3 {
     let z = 1.0 - 2.0 * u.y;
     let r = (1.0 - z * z).max(0.0).sqrt();
-    let phi = 2.0 * PI * u.x;
-    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    let (s, c) = crate::simd_math::sin_cos_turns(u.x);
+    Vec3::new(r * c, r * s, z)
 }
 
 pub const UNIFORM_SPHERE_PDF: f32 = INV_FOUR_PI;
@@ -43,8 +47,8 @@ pub const UNIFORM_HEMISPHERE_PDF: f32 = INV_TWO_PI;
 pub fn square_to_uniform_cone(u: Vec2, cos_max: f32) -> Vec3 {
     let cos_t = 1.0 - u.y * (1.0 - cos_max);
     let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-    let phi = 2.0 * PI * u.x;
-    Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t)
+    let (s, c) = crate::simd_math::sin_cos_turns(u.x);
+    Vec3::new(sin_t * c, sin_t * s, cos_t)
 }
 
 /// Uniform barycentrics (b1, b2) on a triangle (pbrt-v4 §6.5.4: square-root parametrization).
