@@ -25,29 +25,30 @@ impl Sampler {
 
     /// Sample `k` of pixel `pixel` when the pixel's samples form sets of `pattern.count()`
     /// stratified samples: sample `k` is element `k mod count` of set number `k / count`, each set
-    /// stratified on its own with permutations seeded by `(seed, pixel, set)`. Jitter comes from
-    /// the PCG32 stream `(seed, stream)`, as for [`Sampler::new`]. Any prefix of a set is an
-    /// unbiased sample (the permutations are random), so a render may stop anywhere.
-    pub fn in_pattern(seed: u64, stream: u64, pattern: &Pattern, pixel: u64, k: u32) -> Self {
+    /// stratified on its own with permutations seeded by `(seed, pixel, set)`. Everything,
+    /// jitter included, is a function of `(seed, pixel, k)` (`stream` is not used: the set seed
+    /// and the index already tell the samples apart). Any prefix of a set is an unbiased sample
+    /// (the permutations are random), so a render may stop anywhere.
+    pub fn in_pattern(seed: u64, _stream: u64, pattern: &Pattern, pixel: u64, k: u32) -> Self {
         // Sobol: one progressive sequence per pixel, indexed by k itself.
         let (epoch, index) = match pattern.kind {
             Stratification::Sobol => (0, k),
             _ => (k / pattern.count, k % pattern.count),
         };
-        let set_seed = mix64(
-            mix64(seed ^ 0x5851_f42d_4c95_7f2d)
-                ^ pixel.wrapping_mul(0x9e37_79b9_7f4a_7c15)
-                ^ ((epoch as u64) << 40 | 0x2545_f491),
-        );
-        let mut s = Sampler::new(seed, stream);
-        s.set = Some(SetState::new(*pattern, index, set_seed));
-        s
+        // (pixel, epoch) → 64 distinct bits (the renderer's pixel ids are below 2^32), mixed
+        // with the render's seed.
+        let set_seed = mix64(mix64(seed ^ 0x5851_f42d_4c95_7f2d) ^ (pixel << 32 | epoch as u64));
+        Sampler {
+            // Not used by the stratified path; a constant costs nothing to build.
+            rng: Pcg32::new(0, 0),
+            set: Some(SetState::new(*pattern, index, set_seed)),
+        }
     }
 
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
         if let Some(set) = &mut self.set {
-            return set.next_1d(&mut self.rng);
+            return set.next_1d();
         }
         uniform(&mut self.rng)
     }
@@ -55,7 +56,7 @@ impl Sampler {
     #[inline]
     pub fn next_2d(&mut self) -> glam::Vec2 {
         if let Some(set) = &mut self.set {
-            return set.next_2d(&mut self.rng);
+            return set.next_2d();
         }
         let x = uniform(&mut self.rng);
         glam::Vec2::new(x, uniform(&mut self.rng))
@@ -186,12 +187,18 @@ pub struct Pattern {
     a: u32,
     /// multijitter: rows; orthogonal: strength.
     b: u32,
-    /// The ranges the sampler shuffles with [`permute`], precomputed with their Kensler masks
-    /// (`masks[r]` = the smallest 2^k − 1 ≥ `ranges[r]` − 1): range 0 is the sample index's
-    /// (`count`; Bush arrays: p^t rows), 1 and 2 the sampler's inner permutations (multijitter:
-    /// columns, rows; orthogonal: p, and p (Bose) or p^(t−1) (Bush)).
+    /// The ranges the sampler shuffles: range 0 is the sample index's (`count`; Bush arrays:
+    /// p^t rows; sobol: `count` rounded up to a power of two), 1 and 2 the sampler's inner
+    /// permutations (multijitter: columns, rows; orthogonal: p, and p (Bose) or p^(t−1) (Bush)).
     ranges: [u32; 3],
-    masks: [u32; 3],
+    /// The permutation family that shuffles each range (see [`Shuffle`]).
+    shuffles: [Shuffle; 3],
+    /// Whether range r's key is drawn from fresh hash bits: the keys drawn before it in the same
+    /// dimension would leave fewer than 24 bits of precision (see [`draw`]).
+    fresh: [bool; 3],
+    /// `2^−24 / strata` as f64 bits, for [`cell`]: [0] for `count` strata, [1] for the 2D grid's
+    /// `a` strata (stratified) or p^t (Bush arrays).
+    inv: [u64; 2],
 }
 
 /// Kensler's mask for a permutation of [0, l): all bits up to the highest one of l − 1.
@@ -249,13 +256,39 @@ impl Pattern {
             Stratification::Sobol => [count.next_power_of_two(), 1, 1],
             _ => [count, 1, 1],
         };
+        let shuffles = ranges.map(Shuffle::for_range);
+        // Orthogonal arrays draw range 0's key (the row) once per sample from a hash of its own;
+        // the others draw every key of a dimension from one hash while it has bits to spare.
+        let first = if matches!(kind, Stratification::Orthogonal { .. }) {
+            1
+        } else {
+            0
+        };
+        let mut fresh = [false; 3];
+        let mut used = 0;
+        for r in first..3 {
+            let bits = shuffles[r].key_bits();
+            if used + bits > 40 {
+                fresh[r] = true;
+                used = 0;
+            }
+            used += bits;
+        }
+        let second = match kind {
+            Stratification::Stratified { .. } => a,
+            Stratification::Orthogonal { .. } if b > 2 => ranges[0],
+            _ => count,
+        };
+        let inv = [count, second].map(|s| (1.0 / (16_777_216.0 * s as f64)).to_bits());
         Some(Pattern {
             kind,
             count,
             a,
             b,
             ranges,
-            masks: ranges.map(kensler_mask),
+            shuffles,
+            fresh,
+            inv,
         })
     }
 
@@ -268,11 +301,226 @@ impl Pattern {
         self.kind
     }
 
-    /// `i` (below `ranges[r]`) shuffled by the permutation `seed` selects.
+    /// `i` (below `ranges[r]`) shuffled by the permutation whose key is drawn from `bits` (or,
+    /// if range r needs fresh bits, from a hash of `h`, the dimension's hash, which `bits`
+    /// then continues).
     #[inline(always)]
-    fn permute(&self, r: usize, i: u32, seed: u32) -> u32 {
-        permute_masked(i, self.ranges[r], self.masks[r], seed)
+    fn shuffle(&self, r: usize, i: u32, h: u64, bits: &mut u64) -> u32 {
+        if self.fresh[r] {
+            *bits = mix64(h ^ FRESH[r]);
+        }
+        let s = self.shuffles[r];
+        let key = s.key(bits);
+        s.apply(i, key)
     }
+}
+
+/// Keys of the further hashes a dimension may need (`Pattern::fresh`).
+const FRESH: [u64; 3] = [0x94d0_49bb_1331_11eb, 0xd6e8_feb8_6659_fd93, 0xa076_1d64_78bd_642f];
+
+/// A permutation family on [0, l), chosen per range by `l`. Where one exists cheaply, the family
+/// is sharply 2-transitive: for a uniformly random key and any i ≠ j, the pair (π(i), π(j)) is
+/// uniform over the l(l − 1) distinct pairs, as for a uniformly random permutation. A sample
+/// set's variance depends on its permutations only through such pairs (it is a sum over pairs
+/// of samples), so these families stratify exactly as well as random permutations do — and at
+/// a few instructions each, where Kensler's hash costs some forty. The affine maps x ↦ a·x + b
+/// over a finite field with l elements (a ≠ 0) are such a family (e.g. Dixon & Mortimer,
+/// "Permutation Groups", §7.7); fields exist for prime powers l, and luz uses them for the two
+/// kinds that are cheap: GF(2^k) (powers of two, by log/exp tables) and GF(p) (primes). Other
+/// sizes use Kensler's hash, which is what Mitsuba uses for every size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Shuffle {
+    /// l ≤ 1: nothing to shuffle.
+    Trivial,
+    /// l = 2^k, 1 ≤ k ≤ [`FIELD_BITS`]: x ↦ g^e·x ⊕ b in GF(2^k); `order` = 2^k − 1 (the
+    /// exponents e), `log` and `exp` the offsets of GF(2^k)'s tables in [`FIELD`].
+    Field { order: u32, log: u32, exp: u32 },
+    /// l = p prime below 2^16: x ↦ a·x + b mod p, with Lemire's remainder (`magic` = ⌈2^64/p⌉;
+    /// Lemire, Kaser & Kurz 2019, "Faster remainder by direct computation").
+    Prime { p: u32, magic: u64 },
+    /// Other l: Kensler's [`permute`], `mask` its mask for l.
+    Hash { l: u32, mask: u32 },
+}
+
+/// What selects one permutation of a [`Shuffle`] family (a multiplier and an offset, or for
+/// Kensler's hash a seed in `a`).
+#[derive(Clone, Copy)]
+struct Key {
+    a: u32,
+    b: u32,
+}
+
+impl Shuffle {
+    fn for_range(l: u32) -> Shuffle {
+        if l <= 1 {
+            Shuffle::Trivial
+        } else if l.is_power_of_two() && l.trailing_zeros() <= FIELD_BITS {
+            let k = l.trailing_zeros();
+            Shuffle::Field {
+                order: l - 1,
+                log: field_log_offset(k) as u32,
+                exp: field_exp_offset(k) as u32,
+            }
+        } else if l < 1 << 16 && is_prime(l as u64) {
+            Shuffle::Prime {
+                p: l,
+                magic: u64::MAX / l as u64 + 1,
+            }
+        } else {
+            Shuffle::Hash {
+                l,
+                mask: kensler_mask(l),
+            }
+        }
+    }
+
+    /// How many bits of a hash drawing a key consumes (at most).
+    fn key_bits(self) -> u32 {
+        match self {
+            Shuffle::Trivial => 0,
+            Shuffle::Field { order, .. } => 2 * (32 - order.leading_zeros()),
+            Shuffle::Prime { p, .. } => 2 * (32 - p.leading_zeros()),
+            Shuffle::Hash { .. } => 32,
+        }
+    }
+
+    /// A uniformly random key, drawn from the hash bits `bits`.
+    #[inline(always)]
+    fn key(self, bits: &mut u64) -> Key {
+        match self {
+            Shuffle::Trivial => Key { a: 0, b: 0 },
+            Shuffle::Field { order, .. } => {
+                let e = draw(bits, order as u64);
+                Key {
+                    a: e,
+                    b: draw(bits, order as u64 + 1),
+                }
+            }
+            Shuffle::Prime { p, .. } => {
+                let a = 1 + draw(bits, p as u64 - 1);
+                Key {
+                    a,
+                    b: draw(bits, p as u64),
+                }
+            }
+            Shuffle::Hash { .. } => Key {
+                a: draw(bits, 1 << 32),
+                b: 0,
+            },
+        }
+    }
+
+    /// `i` (in range) under the permutation `key` selects.
+    #[inline(always)]
+    fn apply(self, i: u32, key: Key) -> u32 {
+        match self {
+            Shuffle::Trivial => 0,
+            Shuffle::Field { log, exp, .. } => {
+                let t = &FIELD;
+                // g^e · x = exp[log x + e]; log 0 points at a run of zeros (0 · anything = 0).
+                let lx = t.log[(log + i) as usize] as u32;
+                t.exp[(exp + lx + key.a) as usize] as u32 ^ key.b
+            }
+            Shuffle::Prime { p, magic } => {
+                // a·i + b < p² < 2^32, the range of Lemire's 32-bit remainder.
+                let x = key.a * i + key.b;
+                ((magic.wrapping_mul(x as u64) as u128 * p as u128) >> 64) as u32
+            }
+            Shuffle::Hash { l, mask } => permute_masked(i, l, mask, key.a),
+        }
+    }
+}
+
+/// A number uniform in [0, n) (n ≤ 2^32) from the hash bits `bits`, read as a fraction in
+/// [0, 1): ⌊bits·n / 2^64⌋; `bits` keeps the fraction's remainder (bits·n mod 2^64), which is
+/// uniform again and independent of the number drawn, up to a bias of n / 2^(bits of precision
+/// left). One multiplication per number; `Pattern::fresh` keeps at least 24 bits for each.
+#[inline(always)]
+fn draw(bits: &mut u64, n: u64) -> u32 {
+    let m = *bits as u128 * n as u128;
+    *bits = m as u64;
+    (m >> 64) as u32
+}
+
+/// Fields GF(2^k) up to this k have tables (4096 elements; larger powers of two use Kensler's
+/// hash).
+const FIELD_BITS: u32 = 12;
+
+/// Where GF(2^k)'s log table starts in [`FIELD`]: after those of k' = 1 … k − 1 (2^k' each).
+const fn field_log_offset(k: u32) -> usize {
+    (1 << k) - 2
+}
+
+/// Where GF(2^k)'s exp table starts: after those of k' < k (3·(2^k' − 1) each).
+const fn field_exp_offset(k: u32) -> usize {
+    3 * ((1 << k) - 2) - 3 * (k as usize - 1)
+}
+
+const FIELD_LOG_LEN: usize = field_log_offset(FIELD_BITS + 1);
+const FIELD_EXP_LEN: usize = field_exp_offset(FIELD_BITS + 1);
+
+/// Log and exp tables of GF(2^k), k = 1 … [`FIELD_BITS`], for a generator g (a root of the first
+/// primitive polynomial of degree k): `exp[e]` = g^(e mod 2^k − 1) for e < 2(2^k − 1), then
+/// 2^k − 1 zeros; `log[x]` = the e < 2^k − 1 with g^e = x, and `log[0]` = 2(2^k − 1), the
+/// zeros, so that exp[log x + e] = g^e·x for every x.
+struct FieldTables {
+    log: [u16; FIELD_LOG_LEN],
+    exp: [u16; FIELD_EXP_LEN],
+}
+
+static FIELD: FieldTables = field_tables();
+
+/// Multiplication by x in GF(2)[x] / `poly` (degree k).
+const fn times_x(v: u32, poly: u32, k: u32) -> u32 {
+    let v = v << 1;
+    if v & (1 << k) != 0 { v ^ poly } else { v }
+}
+
+/// The first primitive polynomial of degree k (bit i = coefficient of x^i): the one in whose
+/// quotient ring x has order 2^k − 1, i.e. its powers run through every non-zero element.
+const fn primitive_polynomial(k: u32) -> u32 {
+    let order = (1u32 << k) - 1;
+    let mut poly = (1 << k) | 1;
+    loop {
+        let mut v = 1;
+        let mut n = 0;
+        loop {
+            v = times_x(v, poly, k);
+            n += 1;
+            if v == 1 || n > order {
+                break;
+            }
+        }
+        if n == order {
+            return poly;
+        }
+        poly += 2;
+    }
+}
+
+const fn field_tables() -> FieldTables {
+    let mut t = FieldTables {
+        log: [0; FIELD_LOG_LEN],
+        exp: [0; FIELD_EXP_LEN],
+    };
+    let mut k = 1;
+    while k <= FIELD_BITS {
+        let order = (1usize << k) - 1;
+        let poly = primitive_polynomial(k);
+        let (lo, eo) = (field_log_offset(k), field_exp_offset(k));
+        let mut v = 1u32;
+        let mut e = 0;
+        while e < order {
+            t.exp[eo + e] = v as u16;
+            t.exp[eo + e + order] = v as u16;
+            t.log[lo + v as usize] = e as u16;
+            v = times_x(v, poly, k);
+            e += 1;
+        }
+        t.log[lo] = (2 * order) as u16;
+        k += 1;
+    }
+    t
 }
 
 /// One sample's position in its set, and how many dimensions it has used.
@@ -282,34 +530,45 @@ struct SetState {
     index: u32,
     seed: u64,
     dim: u32,
+    /// The sample's jitter stream: a SplitMix64 state (Steele, Lea & Flood 2014), one step
+    /// per jittered dimension; its 64 bits jitter both axes of a 2D request.
+    jitter: u64,
     /// What every dimension of this sample shares, computed once: orthogonal: the sample's row
     /// of the array and (Bose) its two base-p digits; ldsampler: the pixel's XOR scrambles of
     /// 1D values, x and y.
     fixed: [u32; 3],
 }
 
-/// Kensler 2013's multipliers for a dimension's permutation seeds (Listing 3): the sample
-/// index's shuffle and the two inner permutations (multijitter: columns, rows; orthogonal:
-/// stratum, sub-stratum).
-const SHUFFLE: u32 = 0x5163_3e2d;
-const INNER_A: u32 = 0xa511_e9b3;
-const INNER_B: u32 = 0x63d8_3595;
+/// SplitMix64's increment (2^64 / φ, odd).
+const GOLDEN: u64 = 0x9e37_79b9_7f4a_7c15;
+
+/// The jitter of an unjittered sample: both halves 1/2.
+const CENTRE: u64 = 0x8000_0000_8000_0000;
+
+/// The next 64 jitter bits of a sample whose jitter stream is `state` (high half: x, low half:
+/// y), or [`CENTRE`].
+#[inline(always)]
+fn jitter(state: &mut u64, on: bool) -> u64 {
+    if on {
+        *state = state.wrapping_add(GOLDEN);
+        mix64(*state)
+    } else {
+        CENTRE
+    }
+}
 
 const ONE_MINUS_EPS: f32 = 1.0 - 1.0 / 16_777_216.0;
 
-/// (stratum + jitter) / strata, in double precision (a stratum index of 2^24 leaves no float
-/// bits for the jitter) and kept below 1 (the rounding to float may reach it).
+/// (stratum + jitter) / strata, the jitter being the top 24 bits of `bits` and `inv` the bits of
+/// 2^−24 / strata: exact in double precision below 2^29 strata, and kept below 1 (the rounding to
+/// float may reach it).
 #[inline(always)]
-fn cell(stratum: u32, jitter: f32, strata: u32) -> f32 {
-    (((stratum as f64 + jitter as f64) / strata as f64) as f32).min(ONE_MINUS_EPS)
+fn cell(stratum: u32, bits: u32, inv: u64) -> f32 {
+    let fixed = (stratum as u64) << 24 | (bits >> 8) as u64;
+    ((fixed as f64 * f64::from_bits(inv)) as f32).min(ONE_MINUS_EPS)
 }
 
-#[inline(always)]
-fn jitter(rng: &mut Pcg32, on: bool) -> f32 {
-    if on { uniform(rng) } else { 0.5 }
-}
-
-/// A 32-bit integer hash (Wellons' "lowbias32", 2018): derives a further permutation seed from
+/// A 32-bit integer hash (Wellons' "lowbias32", 2018): derives a further scrambling seed from
 /// one that already comes out of [`mix64`].
 #[inline(always)]
 fn hash32(mut x: u32) -> u32 {
@@ -327,18 +586,21 @@ impl SetState {
             index,
             seed,
             dim: 0,
+            // Distinct samples start their streams at distinct, unrelated points.
+            jitter: (seed ^ 0x2545_f491_4f6c_dd1d)
+                .wrapping_add((index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
             fixed: [0; 3],
         };
         // Values every dimension of the sample would otherwise recompute.
         match pattern.kind {
             Stratification::Orthogonal { .. } => {
-                let h = s.dim_hash(u32::MAX);
-                let row = pattern.permute(0, index, h as u32);
+                let h = mix64(seed ^ 0x6a09_e667_f3bc_c909);
+                let row = pattern.shuffle(0, index, h, &mut h.clone());
                 let p = pattern.a;
                 s.fixed = [row, row / p, row % p];
             }
             Stratification::LowDiscrepancy => {
-                let h = s.dim_hash(u32::MAX);
+                let h = mix64(seed ^ 0xbb67_ae85_84ca_a73b);
                 s.fixed = [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)];
             }
             _ => {}
@@ -346,88 +608,96 @@ impl SetState {
         s
     }
 
-    /// 64 hashed bits for dimension `dim` of this set (two 32-bit scrambling seeds).
+    /// 64 hashed bits for dimension `dim` of this set, shared by all its samples: SplitMix64's
+    /// output for the set's stream (its seed advanced by dim + 1 increments).
     #[inline(always)]
     fn dim_hash(&self, dim: u32) -> u64 {
-        mix64(self.seed ^ (dim as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15))
+        mix64(self.seed.wrapping_add((dim as u64 + 1).wrapping_mul(GOLDEN)))
     }
 
-    /// The seed of permutation `C` of dimension `dim`: (set seed + dim)·C, as Kensler 2013 seeds
-    /// his permutations (pattern·constant; his hash mixes the seed itself), which costs two
-    /// instructions where a hash per dimension cost ten. `C` is one of his odd constants.
-    #[inline(always)]
-    fn perm_seed<const C: u32>(&self, dim: u32) -> u32 {
-        (self.seed as u32).wrapping_add(dim).wrapping_mul(C)
-    }
 
     #[inline(never)]
-    fn next_1d(&mut self, rng: &mut Pcg32) -> f32 {
+    fn next_1d(&mut self) -> f32 {
         let d = self.dim;
         self.dim += 1;
         let pat = &self.pattern;
         match pat.kind {
-            Stratification::Independent => uniform(rng),
+            // Not a pattern (`Pattern::new` has none); a uniform value all the same.
+            Stratification::Independent => bits_to_unit((jitter(&mut self.jitter, true) >> 32) as u32),
             Stratification::Stratified { jitter: on }
             | Stratification::Multijitter { jitter: on } => {
-                let p = pat.permute(0, self.index, self.perm_seed::<SHUFFLE>(d));
-                cell(p, jitter(rng, on), pat.count)
+                let h = self.dim_hash(d);
+                let p = pat.shuffle(0, self.index, h, &mut h.clone());
+                cell(p, (jitter(&mut self.jitter, on) >> 32) as u32, pat.inv[0])
             }
-            Stratification::Orthogonal { jitter: on, .. } => self.orthogonal(d, rng, on),
+            Stratification::Orthogonal { jitter: on, .. } => {
+                let j = (jitter(&mut self.jitter, on) >> 32) as u32;
+                self.orthogonal(d, j)
+            }
             Stratification::LowDiscrepancy => {
-                let i = pat.permute(0, self.index, self.perm_seed::<SHUFFLE>(d));
+                let h = self.dim_hash(d);
+                let i = pat.shuffle(0, self.index, h, &mut h.clone());
                 bits_to_unit(i.reverse_bits() ^ self.fixed[0])
             }
             Stratification::Sobol => {
                 let h = self.dim_hash(d);
-                let j = self.sobol_index(h as u32);
+                let j = self.sobol_index(h);
                 // Van der Corput's point j is reverse(j); Owen-scrambled it is reverse(lk(j)).
-                bits_to_unit(laine_karras(j, (h >> 32) as u32).reverse_bits())
+                bits_to_unit(laine_karras(j, h as u32).reverse_bits())
             }
         }
     }
 
     #[inline(never)]
-    fn next_2d(&mut self, rng: &mut Pcg32) -> glam::Vec2 {
+    fn next_2d(&mut self) -> glam::Vec2 {
         let d = self.dim;
         self.dim += 1;
         let pat = &self.pattern;
-        let n = pat.count;
         match pat.kind {
             Stratification::Independent => {
-                let x = uniform(rng);
-                glam::Vec2::new(x, uniform(rng))
+                let j = jitter(&mut self.jitter, true);
+                glam::Vec2::new(bits_to_unit((j >> 32) as u32), bits_to_unit(j as u32))
             }
             Stratification::Stratified { jitter: on } => {
                 let r = pat.a;
-                let p = pat.permute(0, self.index, self.perm_seed::<SHUFFLE>(d));
+                let h = self.dim_hash(d);
+                let p = pat.shuffle(0, self.index, h, &mut h.clone());
                 let (x, y) = (p % r, p / r);
-                let jx = jitter(rng, on);
-                let jy = jitter(rng, on);
-                glam::Vec2::new(cell(x, jx, r), cell(y, jy, r))
+                let j = jitter(&mut self.jitter, on);
+                glam::Vec2::new(
+                    cell(x, (j >> 32) as u32, pat.inv[1]),
+                    cell(y, j as u32, pat.inv[1]),
+                )
             }
             Stratification::Multijitter { jitter: on } => {
                 // Kensler 2013, §3 (correlated multi-jittering): cell (x, y) of an m×n grid, and
                 // inside it the sub-cell given by permutations of the column and row indices
                 // that every sample of the same column (row) shares.
                 let (m, rows) = (pat.a, pat.b);
-                let s = pat.permute(0, self.index, self.perm_seed::<SHUFFLE>(d));
+                let h = self.dim_hash(d);
+                let mut bits = h;
+                let s = pat.shuffle(0, self.index, h, &mut bits);
                 let (x, y) = (s % m, s / m);
-                let sx = pat.permute(1, x, self.perm_seed::<INNER_A>(d));
-                let sy = pat.permute(2, y, self.perm_seed::<INNER_B>(d));
-                let jx = jitter(rng, on);
-                let jy = jitter(rng, on);
-                glam::Vec2::new(cell(x * rows + sy, jx, n), cell(y * m + sx, jy, n))
+                let sx = pat.shuffle(1, x, h, &mut bits);
+                let sy = pat.shuffle(2, y, h, &mut bits);
+                let j = jitter(&mut self.jitter, on);
+                glam::Vec2::new(
+                    cell(x * rows + sy, (j >> 32) as u32, pat.inv[0]),
+                    cell(y * m + sx, j as u32, pat.inv[0]),
+                )
             }
             Stratification::Orthogonal { jitter: on, .. } => {
                 // Two consecutive columns of the orthogonal array, as Mitsuba.
                 self.dim += 1;
-                let u = self.orthogonal(d, rng, on);
-                glam::Vec2::new(u, self.orthogonal(d + 1, rng, on))
+                let j = jitter(&mut self.jitter, on);
+                let u = self.orthogonal(d, (j >> 32) as u32);
+                glam::Vec2::new(u, self.orthogonal(d + 1, j as u32))
             }
             Stratification::LowDiscrepancy => {
                 // The first 4^k points of (van der Corput, Sobol dimension 2) form a
                 // (0, 2k, 2)-net in base 2; XOR (random digit) scrambling keeps that.
-                let i = pat.permute(0, self.index, self.perm_seed::<SHUFFLE>(d));
+                let h = self.dim_hash(d);
+                let i = pat.shuffle(0, self.index, h, &mut h.clone());
                 glam::Vec2::new(
                     bits_to_unit(i.reverse_bits() ^ self.fixed[1]),
                     bits_to_unit(sobol2(i) ^ self.fixed[2]),
@@ -437,8 +707,8 @@ impl SetState {
                 // The point (van der Corput, Sobol 2) at the sample's shuffled index, Owen-
                 // scrambled per axis by hashing (Burley 2020, §3); seeds differ per dimension.
                 let h = self.dim_hash(d);
-                let j = self.sobol_index(h as u32);
-                let sx = (h >> 32) as u32;
+                let j = self.sobol_index(h);
+                let sx = h as u32;
                 let x = laine_karras(j, sx);
                 let y = laine_karras(sobol2_reversed(j), hash32(sx));
                 // One 64-bit reversal reverses both (and swaps them).
@@ -448,32 +718,36 @@ impl SetState {
         }
     }
 
-    /// The Sobol index sample `index` takes in a dimension whose shuffle `seed` selects: a
-    /// random permutation (Kensler's) inside each aligned block of 2^m indices, 2^m the set
-    /// size rounded up to a power of two, new for every block. A block of 2^m indices of a
-    /// (0,2)-sequence is a (0, m, 2)-net, and so is any aligned union of blocks (the first
-    /// 2^(m+j) samples); the permutation decorrelates the dimensions. (An Owen-scrambled index,
-    /// which would keep every 2^k prefix a net, left the dimensions correlated: relMSE 1.02×
-    /// Mitsuba's multijitter at 64 spp on the sampler scene, against 0.88× this way.)
+    /// The Sobol index sample `index` takes in a dimension whose hash is `h`: a random
+    /// permutation inside each aligned block of 2^m indices, 2^m the set size rounded up to a
+    /// power of two, new for every block. A block of 2^m indices of a (0,2)-sequence is a
+    /// (0, m, 2)-net, and so is any aligned union of blocks (the first 2^(m+j) samples); the
+    /// permutation decorrelates the dimensions. (An Owen-scrambled index, which would keep every
+    /// 2^k prefix a net, left the dimensions correlated: relMSE 1.02× Mitsuba's multijitter at
+    /// 64 spp on the sampler scene, against 0.88× this way.) The key comes from the top bits of
+    /// `h` (the first block) or a hash of `h` and the block; the Owen scrambles use its low 32.
     #[inline(always)]
-    fn sobol_index(&self, seed: u32) -> u32 {
-        let w = self.pattern.masks[0];
+    fn sobol_index(&self, h: u64) -> u32 {
+        let w = self.pattern.ranges[0] - 1;
         let block = self.index & !w;
-        let seed = seed.wrapping_add(block.wrapping_mul(0x9e37_79b9));
-        block | self.pattern.permute(0, self.index & w, seed)
+        let mut bits = if block == 0 {
+            h
+        } else {
+            mix64(h ^ (block as u64).wrapping_mul(GOLDEN))
+        };
+        block | self.pattern.shuffle(0, self.index & w, h, &mut bits)
     }
 
     /// Column `j` of an orthogonal-array-based Latin hypercube for this sample (Jarosz et al.
-    /// 2019, §4–5): the sample is row `permute(index)` of the array (the same row in every
-    /// column); the column's symbol picks the coarse stratum and a partner column the sub-stratum,
-    /// so each column alone is stratified into p² (Bose) or p^t (Bush) intervals.
+    /// 2019, §4–5), jittered by the top 24 bits of `jitter`: the sample is row
+    /// `permute(index)` of the array (the same row in every column); the column's symbol picks
+    /// the coarse stratum and a partner column the sub-stratum, so each column alone is
+    /// stratified into p² (Bose) or p^t (Bush) intervals.
     #[inline(always)]
-    fn orthogonal(&self, j: u32, rng: &mut Pcg32, on: bool) -> f32 {
+    fn orthogonal(&self, j: u32, jitter: u32) -> f32 {
         let pat = &self.pattern;
         let p = pat.a;
         if pat.b == 2 {
-            let (seed_stratum, seed_sub) =
-                (self.perm_seed::<INNER_A>(j), self.perm_seed::<INNER_B>(j));
             // Bose's OA(p², p + 1, p, 2): columns a0, a1 and a0 + c·a1 (mod p).
             let (a0, a1) = (self.fixed[1] as u64, self.fixed[2] as u64);
             let col = |c: u32| -> u32 {
@@ -492,12 +766,14 @@ impl SetState {
             } else {
                 j + 1
             };
-            let stratum = pat.permute(1, col(j), seed_stratum);
-            let sub = pat.permute(2, col(partner), seed_sub);
+            let h = self.dim_hash(j);
+            let mut bits = h;
+            let stratum = pat.shuffle(1, col(j), h, &mut bits);
+            let sub = pat.shuffle(2, col(partner), h, &mut bits);
             // (stratum + (sub + jitter) / p) / p = (stratum·p + sub + jitter) / p².
-            cell(stratum * p + sub, jitter(rng, on), p * p)
+            cell(stratum * p + sub, jitter, pat.inv[0])
         } else {
-            self.bush(j, rng, on)
+            self.bush(j, jitter)
         }
     }
 
@@ -505,14 +781,12 @@ impl SetState {
     /// its digit buffer would otherwise enlarge the stack frame of every sample request.
     #[inline(never)]
     #[cold]
-    fn bush(&self, j: u32, rng: &mut Pcg32, on: bool) -> f32 {
+    fn bush(&self, j: u32, jitter: u32) -> f32 {
         let pat = &self.pattern;
         let (p, strength) = (pat.a, pat.b);
-        let (seed_stratum, seed_sub) = (self.perm_seed::<INNER_A>(j), self.perm_seed::<INNER_B>(j));
         let i = self.fixed[0];
         // Bush's OA(p^t, p, p, t): row i's base-p digits are the coefficients of a polynomial
         // of degree < t, evaluated at the column index (mod p).
-        let big = pat.ranges[0];
         let x = (j % p) as u64;
         let mut digits = [0u64; 32];
         let mut rest = i;
@@ -525,9 +799,11 @@ impl SetState {
             phi = (phi * x + digits[l]) % p as u64;
         }
         let stm = pat.ranges[2];
-        let stratum = pat.permute(1, phi as u32, seed_stratum);
-        let sub = pat.permute(2, (i / p) % stm, seed_sub);
-        cell(stratum * stm + sub, jitter(rng, on), big)
+        let h = self.dim_hash(j);
+        let mut bits = h;
+        let stratum = pat.shuffle(1, phi as u32, h, &mut bits);
+        let sub = pat.shuffle(2, (i / p) % stm, h, &mut bits);
+        cell(stratum * stm + sub, jitter, pat.inv[1])
     }
 }
 
