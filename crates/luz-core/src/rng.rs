@@ -48,7 +48,7 @@ impl Sampler {
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
         if let Some(set) = &mut self.set {
-            return set.next_1d();
+            return (set.one)(set);
         }
         uniform(&mut self.rng)
     }
@@ -56,7 +56,7 @@ impl Sampler {
     #[inline]
     pub fn next_2d(&mut self) -> glam::Vec2 {
         if let Some(set) = &mut self.set {
-            return set.next_2d();
+            return (set.two)(set);
         }
         let x = uniform(&mut self.rng);
         glam::Vec2::new(x, uniform(&mut self.rng))
@@ -196,6 +196,11 @@ pub struct Pattern {
     /// Whether range r's key is drawn from fresh hash bits: the keys drawn before it in the same
     /// dimension would leave fewer than 24 bits of precision (see [`draw`]).
     fresh: [bool; 3],
+    /// Range r's GF(2^k) parameters (order, log offset, exp offset), where it is a field.
+    field: [[u32; 3]; 3],
+    /// Whether every range a dimension shuffles is a field that needs no fresh bits (the
+    /// requests then skip the family dispatch; see `SetState::one`).
+    fields: bool,
     /// `2^−24 / strata` as f64 bits, for [`cell`]: [0] for `count` strata, [1] for the 2D grid's
     /// `a` strata (stratified) or p^t (Bush arrays).
     inv: [u64; 2],
@@ -279,6 +284,17 @@ impl Pattern {
             Stratification::Orthogonal { .. } if b > 2 => ranges[0],
             _ => count,
         };
+        let field = shuffles.map(|s| match s {
+            Shuffle::Field { order, log, exp } => [order, log, exp],
+            _ => [0; 3],
+        });
+        let used = match kind {
+            Stratification::Multijitter { .. } => 3,
+            Stratification::Orthogonal { .. } => 0,
+            _ => 1,
+        };
+        let fields = used > 0
+            && (0..used).all(|r| matches!(shuffles[r], Shuffle::Field { .. }) && !fresh[r]);
         let inv = [count, second].map(|s| (1.0 / (16_777_216.0 * s as f64)).to_bits());
         Some(Pattern {
             kind,
@@ -288,6 +304,8 @@ impl Pattern {
             ranges,
             shuffles,
             fresh,
+            field,
+            fields,
             inv,
         })
     }
@@ -415,12 +433,7 @@ impl Shuffle {
     fn apply(self, i: u32, key: Key) -> u32 {
         match self {
             Shuffle::Trivial => 0,
-            Shuffle::Field { log, exp, .. } => {
-                let t = &FIELD;
-                // g^e · x = exp[log x + e]; log 0 points at a run of zeros (0 · anything = 0).
-                let lx = t.log[(log + i) as usize] as u32;
-                t.exp[(exp + lx + key.a) as usize] as u32 ^ key.b
-            }
+            Shuffle::Field { log, exp, .. } => field_apply(log, exp, i, key.a, key.b),
             Shuffle::Prime { p, magic } => {
                 // a·i + b < p² < 2^32, the range of Lemire's 32-bit remainder.
                 let x = key.a * i + key.b;
@@ -429,6 +442,15 @@ impl Shuffle {
             Shuffle::Hash { l, mask } => permute_masked(i, l, mask, key.a),
         }
     }
+}
+
+/// x ↦ g^e·x ⊕ b in the field whose tables start at `log`, `exp` in [`FIELD`]: g^e·x =
+/// exp[log x + e], and log 0 points at a run of zeros (0 · anything = 0).
+#[inline(always)]
+fn field_apply(log: u32, exp: u32, x: u32, e: u32, b: u32) -> u32 {
+    let t = &FIELD;
+    let lx = t.log[(log + x) as usize] as u32;
+    t.exp[(exp + lx + e) as usize] as u32 ^ b
 }
 
 /// A number uniform in [0, n) (n ≤ 2^32) from the hash bits `bits`, read as a fraction in
@@ -528,19 +550,43 @@ const fn field_tables() -> FieldTables {
 struct SetState {
     pattern: Pattern,
     index: u32,
-    seed: u64,
     dim: u32,
-    /// The sample's jitter stream: a SplitMix64 state (Steele, Lea & Flood 2014), one step
-    /// per jittered dimension; its 64 bits jitter both axes of a 2D request.
+    seed: u64,
+    /// The sample's jitter stream: a wyrand state, one step per jittered request; its 64 bits
+    /// jitter both axes of a 2D request.
     jitter: u64,
     /// What every dimension of this sample shares, computed once: orthogonal: the sample's row
     /// of the array and (Bose) its two base-p digits; ldsampler: the pixel's XOR scrambles of
     /// 1D values, x and y.
     fixed: [u32; 3],
+    /// The 1D and 2D requests of this pattern's kind, chosen once per sample (and specialized
+    /// for patterns whose ranges are all powers of two): one indirect call instead of a match
+    /// on the kind and on every range's permutation family.
+    one: fn(&mut SetState) -> f32,
+    two: fn(&mut SetState) -> glam::Vec2,
 }
 
-/// SplitMix64's increment (2^64 / φ, odd).
-const GOLDEN: u64 = 0x9e37_79b9_7f4a_7c15;
+/// Whether a kind jitters its samples inside their strata.
+#[inline(always)]
+fn jittered(kind: Stratification) -> bool {
+    match kind {
+        Stratification::Stratified { jitter }
+        | Stratification::Multijitter { jitter }
+        | Stratification::Orthogonal { jitter, .. } => jitter,
+        _ => true,
+    }
+}
+
+/// wyrand's increment (Wang Yi 2019, "wyhash"; also its hash key below).
+const WY: u64 = 0xa076_1d64_78bd_642f;
+
+/// wyrand's output for the state `s`: the two halves of the 128-bit product s·(s ⊕ k), XORed.
+/// A generator that passes BigCrush and PractRand, at one multiplication per 64 bits.
+#[inline(always)]
+fn wymix(s: u64) -> u64 {
+    let t = s as u128 * (s ^ 0xe703_7ed1_a0b4_28db) as u128;
+    (t >> 64) as u64 ^ t as u64
+}
 
 /// The jitter of an unjittered sample: both halves 1/2.
 const CENTRE: u64 = 0x8000_0000_8000_0000;
@@ -550,8 +596,8 @@ const CENTRE: u64 = 0x8000_0000_8000_0000;
 #[inline(always)]
 fn jitter(state: &mut u64, on: bool) -> u64 {
     if on {
-        *state = state.wrapping_add(GOLDEN);
-        mix64(*state)
+        *state = state.wrapping_add(WY);
+        wymix(*state)
     } else {
         CENTRE
     }
@@ -564,7 +610,8 @@ const ONE_MINUS_EPS: f32 = 1.0 - 1.0 / 16_777_216.0;
 /// float may reach it).
 #[inline(always)]
 fn cell(stratum: u32, bits: u32, inv: u64) -> f32 {
-    let fixed = (stratum as u64) << 24 | (bits >> 8) as u64;
+    // Below 2^56: a signed conversion (one instruction; the unsigned one takes several).
+    let fixed = ((stratum as u64) << 24 | (bits >> 8) as u64) as i64;
     ((fixed as f64 * f64::from_bits(inv)) as f32).min(ONE_MINUS_EPS)
 }
 
@@ -579,8 +626,74 @@ fn hash32(mut x: u32) -> u32 {
     x ^ (x >> 16)
 }
 
+/// How a sample request shuffles range r of its pattern: through [`Pattern::shuffle`] (any
+/// family), or, where the pattern's ranges are all GF(2^k) and need no fresh bits
+/// (`Pattern::fields`), straight through the field tables.
+trait Family {
+    fn shuffle(pat: &Pattern, r: usize, i: u32, h: u64, bits: &mut u64) -> u32;
+}
+
+struct AnyFamily;
+struct FieldFamily;
+
+impl Family for AnyFamily {
+    #[inline(always)]
+    fn shuffle(pat: &Pattern, r: usize, i: u32, h: u64, bits: &mut u64) -> u32 {
+        pat.shuffle(r, i, h, bits)
+    }
+}
+
+impl Family for FieldFamily {
+    #[inline(always)]
+    fn shuffle(pat: &Pattern, r: usize, i: u32, _h: u64, bits: &mut u64) -> u32 {
+        let [order, log, exp] = pat.field[r];
+        let e = draw(bits, order as u64);
+        let b = draw(bits, order as u64 + 1);
+        field_apply(log, exp, i, e, b)
+    }
+}
+
 impl SetState {
     fn new(pattern: Pattern, index: u32, seed: u64) -> SetState {
+        let fields = pattern.fields;
+        let (one, two): (fn(&mut SetState) -> f32, fn(&mut SetState) -> glam::Vec2) =
+            match pattern.kind {
+                Stratification::Independent => (SetState::uniform_1d, SetState::uniform_2d),
+                Stratification::Stratified { .. } if fields => (
+                    SetState::strata_1d::<FieldFamily>,
+                    SetState::stratified_2d::<FieldFamily>,
+                ),
+                Stratification::Stratified { .. } => (
+                    SetState::strata_1d::<AnyFamily>,
+                    SetState::stratified_2d::<AnyFamily>,
+                ),
+                Stratification::Multijitter { .. } if fields => (
+                    SetState::strata_1d::<FieldFamily>,
+                    SetState::multijitter_2d::<FieldFamily>,
+                ),
+                Stratification::Multijitter { .. } => (
+                    SetState::strata_1d::<AnyFamily>,
+                    SetState::multijitter_2d::<AnyFamily>,
+                ),
+                Stratification::Orthogonal { .. } => {
+                    (SetState::orthogonal_1d, SetState::orthogonal_2d)
+                }
+                Stratification::LowDiscrepancy if fields => (
+                    SetState::ld_1d::<FieldFamily>,
+                    SetState::ld_2d::<FieldFamily>,
+                ),
+                Stratification::LowDiscrepancy => {
+                    (SetState::ld_1d::<AnyFamily>, SetState::ld_2d::<AnyFamily>)
+                }
+                Stratification::Sobol if fields => (
+                    SetState::sobol_1d::<FieldFamily>,
+                    SetState::sobol_2d::<FieldFamily>,
+                ),
+                Stratification::Sobol => (
+                    SetState::sobol_1d::<AnyFamily>,
+                    SetState::sobol_2d::<AnyFamily>,
+                ),
+            };
         let mut s = SetState {
             pattern,
             index,
@@ -590,6 +703,8 @@ impl SetState {
             jitter: (seed ^ 0x2545_f491_4f6c_dd1d)
                 .wrapping_add((index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
             fixed: [0; 3],
+            one,
+            two,
         };
         // Values every dimension of the sample would otherwise recompute.
         match pattern.kind {
@@ -608,114 +723,125 @@ impl SetState {
         s
     }
 
-    /// 64 hashed bits for dimension `dim` of this set, shared by all its samples: SplitMix64's
+    /// 64 hashed bits for dimension `dim` of this set, shared by all its samples: wyrand's
     /// output for the set's stream (its seed advanced by dim + 1 increments).
     #[inline(always)]
     fn dim_hash(&self, dim: u32) -> u64 {
-        mix64(self.seed.wrapping_add((dim as u64 + 1).wrapping_mul(GOLDEN)))
+        wymix(self.seed.wrapping_add((dim as u64 + 1).wrapping_mul(WY)))
     }
 
-
-    #[inline(never)]
-    fn next_1d(&mut self) -> f32 {
+    /// This request's dimension (the next one) and its hash.
+    #[inline(always)]
+    fn next_dim(&mut self) -> (u32, u64) {
         let d = self.dim;
         self.dim += 1;
-        let pat = &self.pattern;
-        match pat.kind {
-            // Not a pattern (`Pattern::new` has none); a uniform value all the same.
-            Stratification::Independent => bits_to_unit((jitter(&mut self.jitter, true) >> 32) as u32),
-            Stratification::Stratified { jitter: on }
-            | Stratification::Multijitter { jitter: on } => {
-                let h = self.dim_hash(d);
-                let p = pat.shuffle(0, self.index, h, &mut h.clone());
-                cell(p, (jitter(&mut self.jitter, on) >> 32) as u32, pat.inv[0])
-            }
-            Stratification::Orthogonal { jitter: on, .. } => {
-                let j = (jitter(&mut self.jitter, on) >> 32) as u32;
-                self.orthogonal(d, j)
-            }
-            Stratification::LowDiscrepancy => {
-                let h = self.dim_hash(d);
-                let i = pat.shuffle(0, self.index, h, &mut h.clone());
-                bits_to_unit(i.reverse_bits() ^ self.fixed[0])
-            }
-            Stratification::Sobol => {
-                let h = self.dim_hash(d);
-                let j = self.sobol_index(h);
-                // Van der Corput's point j is reverse(j); Owen-scrambled it is reverse(lk(j)).
-                bits_to_unit(laine_karras(j, h as u32).reverse_bits())
-            }
-        }
+        (d, self.dim_hash(d))
     }
 
-    #[inline(never)]
-    fn next_2d(&mut self) -> glam::Vec2 {
+    /// Not a pattern (`Pattern::new` has none for `independent`); uniform values all the same.
+    fn uniform_1d(&mut self) -> f32 {
+        bits_to_unit((jitter(&mut self.jitter, true) >> 32) as u32)
+    }
+
+    fn uniform_2d(&mut self) -> glam::Vec2 {
+        let j = jitter(&mut self.jitter, true);
+        glam::Vec2::new(bits_to_unit((j >> 32) as u32), bits_to_unit(j as u32))
+    }
+
+    /// stratified and multijitter, 1D: N strata.
+    fn strata_1d<F: Family>(&mut self) -> f32 {
+        let (_, h) = self.next_dim();
+        let on = jittered(self.pattern.kind);
+        let pat = &self.pattern;
+        let p = F::shuffle(pat, 0, self.index, h, &mut h.clone());
+        cell(p, (jitter(&mut self.jitter, on) >> 32) as u32, pat.inv[0])
+    }
+
+    fn stratified_2d<F: Family>(&mut self) -> glam::Vec2 {
+        let (_, h) = self.next_dim();
+        let on = jittered(self.pattern.kind);
+        let pat = &self.pattern;
+        let r = pat.a;
+        let p = F::shuffle(pat, 0, self.index, h, &mut h.clone());
+        let (x, y) = (p % r, p / r);
+        let j = jitter(&mut self.jitter, on);
+        glam::Vec2::new(
+            cell(x, (j >> 32) as u32, pat.inv[1]),
+            cell(y, j as u32, pat.inv[1]),
+        )
+    }
+
+    /// Kensler 2013, §3 (correlated multi-jittering): cell (x, y) of an m×n grid, and inside it
+    /// the sub-cell given by permutations of the column and row indices that every sample of
+    /// the same column (row) shares.
+    fn multijitter_2d<F: Family>(&mut self) -> glam::Vec2 {
+        let (_, h) = self.next_dim();
+        let on = jittered(self.pattern.kind);
+        let pat = &self.pattern;
+        let (m, rows) = (pat.a, pat.b);
+        let mut bits = h;
+        let s = F::shuffle(pat, 0, self.index, h, &mut bits);
+        let (x, y) = (s % m, s / m);
+        let sx = F::shuffle(pat, 1, x, h, &mut bits);
+        let sy = F::shuffle(pat, 2, y, h, &mut bits);
+        let j = jitter(&mut self.jitter, on);
+        glam::Vec2::new(
+            cell(x * rows + sy, (j >> 32) as u32, pat.inv[0]),
+            cell(y * m + sx, j as u32, pat.inv[0]),
+        )
+    }
+
+    fn orthogonal_1d(&mut self) -> f32 {
         let d = self.dim;
         self.dim += 1;
-        let pat = &self.pattern;
-        match pat.kind {
-            Stratification::Independent => {
-                let j = jitter(&mut self.jitter, true);
-                glam::Vec2::new(bits_to_unit((j >> 32) as u32), bits_to_unit(j as u32))
-            }
-            Stratification::Stratified { jitter: on } => {
-                let r = pat.a;
-                let h = self.dim_hash(d);
-                let p = pat.shuffle(0, self.index, h, &mut h.clone());
-                let (x, y) = (p % r, p / r);
-                let j = jitter(&mut self.jitter, on);
-                glam::Vec2::new(
-                    cell(x, (j >> 32) as u32, pat.inv[1]),
-                    cell(y, j as u32, pat.inv[1]),
-                )
-            }
-            Stratification::Multijitter { jitter: on } => {
-                // Kensler 2013, §3 (correlated multi-jittering): cell (x, y) of an m×n grid, and
-                // inside it the sub-cell given by permutations of the column and row indices
-                // that every sample of the same column (row) shares.
-                let (m, rows) = (pat.a, pat.b);
-                let h = self.dim_hash(d);
-                let mut bits = h;
-                let s = pat.shuffle(0, self.index, h, &mut bits);
-                let (x, y) = (s % m, s / m);
-                let sx = pat.shuffle(1, x, h, &mut bits);
-                let sy = pat.shuffle(2, y, h, &mut bits);
-                let j = jitter(&mut self.jitter, on);
-                glam::Vec2::new(
-                    cell(x * rows + sy, (j >> 32) as u32, pat.inv[0]),
-                    cell(y * m + sx, j as u32, pat.inv[0]),
-                )
-            }
-            Stratification::Orthogonal { jitter: on, .. } => {
-                // Two consecutive columns of the orthogonal array, as Mitsuba.
-                self.dim += 1;
-                let j = jitter(&mut self.jitter, on);
-                let u = self.orthogonal(d, (j >> 32) as u32);
-                glam::Vec2::new(u, self.orthogonal(d + 1, j as u32))
-            }
-            Stratification::LowDiscrepancy => {
-                // The first 4^k points of (van der Corput, Sobol dimension 2) form a
-                // (0, 2k, 2)-net in base 2; XOR (random digit) scrambling keeps that.
-                let h = self.dim_hash(d);
-                let i = pat.shuffle(0, self.index, h, &mut h.clone());
-                glam::Vec2::new(
-                    bits_to_unit(i.reverse_bits() ^ self.fixed[1]),
-                    bits_to_unit(sobol2(i) ^ self.fixed[2]),
-                )
-            }
-            Stratification::Sobol => {
-                // The point (van der Corput, Sobol 2) at the sample's shuffled index, Owen-
-                // scrambled per axis by hashing (Burley 2020, §3); seeds differ per dimension.
-                let h = self.dim_hash(d);
-                let j = self.sobol_index(h);
-                let sx = h as u32;
-                let x = laine_karras(j, sx);
-                let y = laine_karras(sobol2_reversed(j), hash32(sx));
-                // One 64-bit reversal reverses both (and swaps them).
-                let both = ((x as u64) << 32 | y as u64).reverse_bits();
-                glam::Vec2::new(bits_to_unit(both as u32), bits_to_unit((both >> 32) as u32))
-            }
-        }
+        let j = jitter(&mut self.jitter, jittered(self.pattern.kind));
+        self.orthogonal(d, (j >> 32) as u32)
+    }
+
+    /// Two consecutive columns of the orthogonal array, as Mitsuba.
+    fn orthogonal_2d(&mut self) -> glam::Vec2 {
+        let d = self.dim;
+        self.dim += 2;
+        let j = jitter(&mut self.jitter, jittered(self.pattern.kind));
+        let u = self.orthogonal(d, (j >> 32) as u32);
+        glam::Vec2::new(u, self.orthogonal(d + 1, j as u32))
+    }
+
+    fn ld_1d<F: Family>(&mut self) -> f32 {
+        let (_, h) = self.next_dim();
+        let i = F::shuffle(&self.pattern, 0, self.index, h, &mut h.clone());
+        bits_to_unit(i.reverse_bits() ^ self.fixed[0])
+    }
+
+    /// The first 4^k points of (van der Corput, Sobol dimension 2) form a (0, 2k, 2)-net in base
+    /// 2; XOR (random digit) scrambling keeps that.
+    fn ld_2d<F: Family>(&mut self) -> glam::Vec2 {
+        let (_, h) = self.next_dim();
+        let i = F::shuffle(&self.pattern, 0, self.index, h, &mut h.clone());
+        glam::Vec2::new(
+            bits_to_unit(i.reverse_bits() ^ self.fixed[1]),
+            bits_to_unit(sobol2(i) ^ self.fixed[2]),
+        )
+    }
+
+    fn sobol_1d<F: Family>(&mut self) -> f32 {
+        let (_, h) = self.next_dim();
+        let j = self.sobol_index::<F>(h);
+        // Van der Corput's point j is reverse(j); Owen-scrambled it is reverse(lk(j)).
+        bits_to_unit(laine_karras(j, h as u32).reverse_bits())
+    }
+
+    /// The point (van der Corput, Sobol 2) at the sample's shuffled index, Owen-scrambled per
+    /// axis by hashing (Burley 2020, §3); seeds differ per dimension.
+    fn sobol_2d<F: Family>(&mut self) -> glam::Vec2 {
+        let (_, h) = self.next_dim();
+        let j = self.sobol_index::<F>(h);
+        let sx = h as u32;
+        let x = laine_karras(j, sx);
+        let y = laine_karras(sobol2_reversed(j), hash32(sx));
+        // One 64-bit reversal reverses both (and swaps them).
+        let both = ((x as u64) << 32 | y as u64).reverse_bits();
+        glam::Vec2::new(bits_to_unit(both as u32), bits_to_unit((both >> 32) as u32))
     }
 
     /// The Sobol index sample `index` takes in a dimension whose hash is `h`: a random
@@ -727,15 +853,15 @@ impl SetState {
     /// 64 spp on the sampler scene, against 0.88× this way.) The key comes from the top bits of
     /// `h` (the first block) or a hash of `h` and the block; the Owen scrambles use its low 32.
     #[inline(always)]
-    fn sobol_index(&self, h: u64) -> u32 {
+    fn sobol_index<F: Family>(&self, h: u64) -> u32 {
         let w = self.pattern.ranges[0] - 1;
         let block = self.index & !w;
         let mut bits = if block == 0 {
             h
         } else {
-            mix64(h ^ (block as u64).wrapping_mul(GOLDEN))
+            mix64(h ^ (block as u64).wrapping_mul(WY))
         };
-        block | self.pattern.shuffle(0, self.index & w, h, &mut bits)
+        block | F::shuffle(&self.pattern, 0, self.index & w, h, &mut bits)
     }
 
     /// Column `j` of an orthogonal-array-based Latin hypercube for this sample (Jarosz et al.
