@@ -5,6 +5,7 @@
 
 use rand::Rng;
 use rand_pcg::Pcg32;
+use std::num::NonZeroU32;
 
 /// Uniform samples in [0, 1) from one PCG32 stream, or, for the stratified samplers, one sample
 /// of a pixel's stratified sample set (see [`Pattern`]).
@@ -37,7 +38,7 @@ impl Sampler {
         };
         // (pixel, epoch) → 64 distinct bits (the renderer's pixel ids are below 2^32), mixed
         // with the render's seed.
-        let set_seed = mix64(mix64(seed ^ 0x5851_f42d_4c95_7f2d) ^ (pixel << 32 | epoch as u64));
+        let set_seed = mix64(wymix(seed ^ 0x5851_f42d_4c95_7f2d) ^ (pixel << 32 | epoch as u64));
         Sampler {
             // Not used by the stratified path; a constant costs nothing to build.
             rng: Pcg32::new(0, 0),
@@ -196,6 +197,12 @@ pub struct Pattern {
     /// Whether range r's key is drawn from fresh hash bits: the keys drawn before it in the same
     /// dimension would leave fewer than 24 bits of precision (see [`draw`]).
     fresh: [bool; 3],
+    /// Whether samples are jittered inside their strata (else at their centres).
+    jitter: bool,
+    /// `a` (stratified, multijitter: the grid's columns), known not to be zero.
+    columns: NonZeroU32,
+    /// Which request functions the samples use (an index into `REQUESTS`).
+    requests: u8,
     /// Range r's GF(2^k) parameters (order, log offset, exp offset), where it is a field.
     field: [[u32; 3]; 3],
     /// Whether every range a dimension shuffles is a field that needs no fresh bits (the
@@ -304,6 +311,9 @@ impl Pattern {
             ranges,
             shuffles,
             fresh,
+            jitter: jittered(kind),
+            columns: NonZeroU32::new(a).unwrap_or(NonZeroU32::MIN),
+            requests: requests(kind, fields),
             field,
             fields,
             inv,
@@ -449,8 +459,9 @@ impl Shuffle {
 #[inline(always)]
 fn field_apply(log: u32, exp: u32, x: u32, e: u32, b: u32) -> u32 {
     let t = &FIELD;
-    let lx = t.log[(log + x) as usize] as u32;
-    t.exp[(exp + lx + e) as usize] as u32 ^ b
+    // The masks change no index in range (`Pattern` only builds offsets of real tables).
+    let lx = t.log[(log + x) as usize & (FIELD_LOG_LEN - 1)] as u32;
+    t.exp[(exp + lx + e) as usize & (FIELD_EXP_LEN - 1)] as u32 ^ b
 }
 
 /// A number uniform in [0, n) (n ≤ 2^32) from the hash bits `bits`, read as a fraction in
@@ -478,8 +489,9 @@ const fn field_exp_offset(k: u32) -> usize {
     3 * ((1 << k) - 2) - 3 * (k as usize - 1)
 }
 
-const FIELD_LOG_LEN: usize = field_log_offset(FIELD_BITS + 1);
-const FIELD_EXP_LEN: usize = field_exp_offset(FIELD_BITS + 1);
+// Powers of two, so that an index masked to the length needs no bounds check.
+const FIELD_LOG_LEN: usize = field_log_offset(FIELD_BITS + 1).next_power_of_two();
+const FIELD_EXP_LEN: usize = field_exp_offset(FIELD_BITS + 1).next_power_of_two();
 
 /// Log and exp tables of GF(2^k), k = 1 … [`FIELD_BITS`], for a generator g (a root of the first
 /// primitive polynomial of degree k): `exp[e]` = g^(e mod 2^k − 1) for e < 2(2^k − 1), then
@@ -552,6 +564,9 @@ struct SetState {
     index: u32,
     dim: u32,
     seed: u64,
+    /// `seed` advanced by one wyrand increment per request (the requests that do not need their
+    /// dimension's number).
+    stream: u64,
     /// The sample's jitter stream: a wyrand state, one step per jittered request; its 64 bits
     /// jitter both axes of a 2D request.
     jitter: u64,
@@ -562,8 +577,8 @@ struct SetState {
     /// The 1D and 2D requests of this pattern's kind, chosen once per sample (and specialized
     /// for patterns whose ranges are all powers of two): one indirect call instead of a match
     /// on the kind and on every range's permutation family.
-    one: fn(&mut SetState) -> f32,
-    two: fn(&mut SetState) -> glam::Vec2,
+    one: Request1d,
+    two: Request2d,
 }
 
 /// Whether a kind jitters its samples inside their strata.
@@ -574,6 +589,55 @@ fn jittered(kind: Stratification) -> bool {
         | Stratification::Multijitter { jitter }
         | Stratification::Orthogonal { jitter, .. } => jitter,
         _ => true,
+    }
+}
+
+type Request1d = fn(&mut SetState) -> f32;
+type Request2d = fn(&mut SetState) -> glam::Vec2;
+
+/// The request functions of each kind, by `Pattern::requests`; the `FieldFamily` ones where
+/// every range the requests shuffle is a field.
+static REQUESTS: [(Request1d, Request2d); 10] = [
+    (SetState::uniform_1d, SetState::uniform_2d),
+    (
+        SetState::strata_1d::<AnyFamily>,
+        SetState::stratified_2d::<AnyFamily>,
+    ),
+    (
+        SetState::strata_1d::<FieldFamily>,
+        SetState::stratified_2d::<FieldFamily>,
+    ),
+    (
+        SetState::strata_1d::<AnyFamily>,
+        SetState::multijitter_2d::<AnyFamily>,
+    ),
+    (
+        SetState::strata_1d::<FieldFamily>,
+        SetState::multijitter_2d::<FieldFamily>,
+    ),
+    (SetState::orthogonal_1d, SetState::orthogonal_2d),
+    (SetState::ld_1d::<AnyFamily>, SetState::ld_2d::<AnyFamily>),
+    (SetState::ld_1d::<FieldFamily>, SetState::ld_2d::<FieldFamily>),
+    (
+        SetState::sobol_1d::<AnyFamily>,
+        SetState::sobol_2d::<AnyFamily>,
+    ),
+    (
+        SetState::sobol_1d::<FieldFamily>,
+        SetState::sobol_2d::<FieldFamily>,
+    ),
+];
+
+/// The index in [`REQUESTS`] of a kind's request functions.
+fn requests(kind: Stratification, fields: bool) -> u8 {
+    let f = fields as u8;
+    match kind {
+        Stratification::Independent => 0,
+        Stratification::Stratified { .. } => 1 + f,
+        Stratification::Multijitter { .. } => 3 + f,
+        Stratification::Orthogonal { .. } => 5,
+        Stratification::LowDiscrepancy => 6 + f,
+        Stratification::Sobol => 8 + f,
     }
 }
 
@@ -655,49 +719,12 @@ impl Family for FieldFamily {
 
 impl SetState {
     fn new(pattern: Pattern, index: u32, seed: u64) -> SetState {
-        let fields = pattern.fields;
-        let (one, two): (fn(&mut SetState) -> f32, fn(&mut SetState) -> glam::Vec2) =
-            match pattern.kind {
-                Stratification::Independent => (SetState::uniform_1d, SetState::uniform_2d),
-                Stratification::Stratified { .. } if fields => (
-                    SetState::strata_1d::<FieldFamily>,
-                    SetState::stratified_2d::<FieldFamily>,
-                ),
-                Stratification::Stratified { .. } => (
-                    SetState::strata_1d::<AnyFamily>,
-                    SetState::stratified_2d::<AnyFamily>,
-                ),
-                Stratification::Multijitter { .. } if fields => (
-                    SetState::strata_1d::<FieldFamily>,
-                    SetState::multijitter_2d::<FieldFamily>,
-                ),
-                Stratification::Multijitter { .. } => (
-                    SetState::strata_1d::<AnyFamily>,
-                    SetState::multijitter_2d::<AnyFamily>,
-                ),
-                Stratification::Orthogonal { .. } => {
-                    (SetState::orthogonal_1d, SetState::orthogonal_2d)
-                }
-                Stratification::LowDiscrepancy if fields => (
-                    SetState::ld_1d::<FieldFamily>,
-                    SetState::ld_2d::<FieldFamily>,
-                ),
-                Stratification::LowDiscrepancy => {
-                    (SetState::ld_1d::<AnyFamily>, SetState::ld_2d::<AnyFamily>)
-                }
-                Stratification::Sobol if fields => (
-                    SetState::sobol_1d::<FieldFamily>,
-                    SetState::sobol_2d::<FieldFamily>,
-                ),
-                Stratification::Sobol => (
-                    SetState::sobol_1d::<AnyFamily>,
-                    SetState::sobol_2d::<AnyFamily>,
-                ),
-            };
+        let (one, two) = REQUESTS[pattern.requests as usize];
         let mut s = SetState {
             pattern,
             index,
             seed,
+            stream: seed,
             dim: 0,
             // Distinct samples start their streams at distinct, unrelated points.
             jitter: (seed ^ 0x2545_f491_4f6c_dd1d)
@@ -730,12 +757,12 @@ impl SetState {
         wymix(self.seed.wrapping_add((dim as u64 + 1).wrapping_mul(WY)))
     }
 
-    /// This request's dimension (the next one) and its hash.
+    /// This request's dimension hash ([`SetState::dim_hash`] of the next dimension, advancing
+    /// `stream` rather than multiplying out the dimension).
     #[inline(always)]
-    fn next_dim(&mut self) -> (u32, u64) {
-        let d = self.dim;
-        self.dim += 1;
-        (d, self.dim_hash(d))
+    fn next_dim(&mut self) -> u64 {
+        self.stream = self.stream.wrapping_add(WY);
+        wymix(self.stream)
     }
 
     /// Not a pattern (`Pattern::new` has none for `independent`); uniform values all the same.
@@ -750,18 +777,18 @@ impl SetState {
 
     /// stratified and multijitter, 1D: N strata.
     fn strata_1d<F: Family>(&mut self) -> f32 {
-        let (_, h) = self.next_dim();
-        let on = jittered(self.pattern.kind);
+        let h = self.next_dim();
+        let on = self.pattern.jitter;
         let pat = &self.pattern;
         let p = F::shuffle(pat, 0, self.index, h, &mut h.clone());
         cell(p, (jitter(&mut self.jitter, on) >> 32) as u32, pat.inv[0])
     }
 
     fn stratified_2d<F: Family>(&mut self) -> glam::Vec2 {
-        let (_, h) = self.next_dim();
-        let on = jittered(self.pattern.kind);
+        let h = self.next_dim();
+        let on = self.pattern.jitter;
         let pat = &self.pattern;
-        let r = pat.a;
+        let r = pat.columns;
         let p = F::shuffle(pat, 0, self.index, h, &mut h.clone());
         let (x, y) = (p % r, p / r);
         let j = jitter(&mut self.jitter, on);
@@ -775,13 +802,14 @@ impl SetState {
     /// the sub-cell given by permutations of the column and row indices that every sample of
     /// the same column (row) shares.
     fn multijitter_2d<F: Family>(&mut self) -> glam::Vec2 {
-        let (_, h) = self.next_dim();
-        let on = jittered(self.pattern.kind);
+        let h = self.next_dim();
+        let on = self.pattern.jitter;
         let pat = &self.pattern;
-        let (m, rows) = (pat.a, pat.b);
+        let (m, rows) = (pat.columns, pat.b);
         let mut bits = h;
         let s = F::shuffle(pat, 0, self.index, h, &mut bits);
         let (x, y) = (s % m, s / m);
+        let m = m.get();
         let sx = F::shuffle(pat, 1, x, h, &mut bits);
         let sy = F::shuffle(pat, 2, y, h, &mut bits);
         let j = jitter(&mut self.jitter, on);
@@ -794,7 +822,7 @@ impl SetState {
     fn orthogonal_1d(&mut self) -> f32 {
         let d = self.dim;
         self.dim += 1;
-        let j = jitter(&mut self.jitter, jittered(self.pattern.kind));
+        let j = jitter(&mut self.jitter, self.pattern.jitter);
         self.orthogonal(d, (j >> 32) as u32)
     }
 
@@ -802,13 +830,13 @@ impl SetState {
     fn orthogonal_2d(&mut self) -> glam::Vec2 {
         let d = self.dim;
         self.dim += 2;
-        let j = jitter(&mut self.jitter, jittered(self.pattern.kind));
+        let j = jitter(&mut self.jitter, self.pattern.jitter);
         let u = self.orthogonal(d, (j >> 32) as u32);
         glam::Vec2::new(u, self.orthogonal(d + 1, j as u32))
     }
 
     fn ld_1d<F: Family>(&mut self) -> f32 {
-        let (_, h) = self.next_dim();
+        let h = self.next_dim();
         let i = F::shuffle(&self.pattern, 0, self.index, h, &mut h.clone());
         bits_to_unit(i.reverse_bits() ^ self.fixed[0])
     }
@@ -816,7 +844,7 @@ impl SetState {
     /// The first 4^k points of (van der Corput, Sobol dimension 2) form a (0, 2k, 2)-net in base
     /// 2; XOR (random digit) scrambling keeps that.
     fn ld_2d<F: Family>(&mut self) -> glam::Vec2 {
-        let (_, h) = self.next_dim();
+        let h = self.next_dim();
         let i = F::shuffle(&self.pattern, 0, self.index, h, &mut h.clone());
         glam::Vec2::new(
             bits_to_unit(i.reverse_bits() ^ self.fixed[1]),
@@ -825,7 +853,7 @@ impl SetState {
     }
 
     fn sobol_1d<F: Family>(&mut self) -> f32 {
-        let (_, h) = self.next_dim();
+        let h = self.next_dim();
         let j = self.sobol_index::<F>(h);
         // Van der Corput's point j is reverse(j); Owen-scrambled it is reverse(lk(j)).
         bits_to_unit(laine_karras(j, h as u32).reverse_bits())
@@ -834,7 +862,7 @@ impl SetState {
     /// The point (van der Corput, Sobol 2) at the sample's shuffled index, Owen-scrambled per
     /// axis by hashing (Burley 2020, §3); seeds differ per dimension.
     fn sobol_2d<F: Family>(&mut self) -> glam::Vec2 {
-        let (_, h) = self.next_dim();
+        let h = self.next_dim();
         let j = self.sobol_index::<F>(h);
         let sx = h as u32;
         let x = laine_karras(j, sx);
