@@ -34,11 +34,11 @@ impl Sampler {
         // Sobol: one progressive sequence per pixel, indexed by k itself.
         let (epoch, index) = match pattern.kind {
             Stratification::Sobol => (0, k),
-            _ => (k / pattern.count, k % pattern.count),
+            _ => (k / pattern.sets, k % pattern.sets),
         };
         // (pixel, epoch) → 64 distinct bits (the renderer's pixel ids are below 2^32), mixed
         // with the render's seed.
-        let set_seed = mix64(wymix(seed ^ 0x5851_f42d_4c95_7f2d) ^ (pixel << 32 | epoch as u64));
+        let set_seed = wymix(wymix(seed ^ 0x5851_f42d_4c95_7f2d) ^ (pixel << 32 | epoch as u64));
         Sampler {
             // Not used by the stratified path; a constant costs nothing to build.
             rng: Pcg32::new(0, 0),
@@ -201,6 +201,8 @@ pub struct Pattern {
     jitter: bool,
     /// `a` (stratified, multijitter: the grid's columns), known not to be zero.
     columns: NonZeroU32,
+    /// `count`, known not to be zero.
+    sets: NonZeroU32,
     /// Which request functions the samples use (an index into `REQUESTS`).
     requests: u8,
     /// Range r's GF(2^k) parameters (order, log offset, exp offset), where it is a field.
@@ -313,6 +315,7 @@ impl Pattern {
             fresh,
             jitter: jittered(kind),
             columns: NonZeroU32::new(a).unwrap_or(NonZeroU32::MIN),
+            sets: NonZeroU32::new(count).unwrap_or(NonZeroU32::MIN),
             requests: requests(kind, fields),
             field,
             fields,
@@ -567,9 +570,8 @@ struct SetState {
     /// `seed` advanced by one wyrand increment per request (the requests that do not need their
     /// dimension's number).
     stream: u64,
-    /// The sample's jitter stream: a wyrand state, one step per jittered request; its 64 bits
-    /// jitter both axes of a 2D request.
-    jitter: u64,
+    /// The sample's jitter key (see [`jitter`]).
+    key: u64,
     /// What every dimension of this sample shares, computed once: orthogonal: the sample's row
     /// of the array and (Bose) its two base-p digits; ldsampler: the pixel's XOR scrambles of
     /// 1D values, x and y.
@@ -597,23 +599,39 @@ type Request2d = fn(&mut SetState) -> glam::Vec2;
 
 /// The request functions of each kind, by `Pattern::requests`; the `FieldFamily` ones where
 /// every range the requests shuffle is a field.
-static REQUESTS: [(Request1d, Request2d); 10] = [
+static REQUESTS: [(Request1d, Request2d); 14] = [
     (SetState::uniform_1d, SetState::uniform_2d),
     (
-        SetState::strata_1d::<AnyFamily>,
-        SetState::stratified_2d::<AnyFamily>,
+        SetState::strata_1d::<AnyFamily, false>,
+        SetState::stratified_2d::<AnyFamily, false>,
     ),
     (
-        SetState::strata_1d::<FieldFamily>,
-        SetState::stratified_2d::<FieldFamily>,
+        SetState::strata_1d::<AnyFamily, true>,
+        SetState::stratified_2d::<AnyFamily, true>,
     ),
     (
-        SetState::strata_1d::<AnyFamily>,
-        SetState::multijitter_2d::<AnyFamily>,
+        SetState::strata_1d::<FieldFamily, false>,
+        SetState::stratified_2d::<FieldFamily, false>,
     ),
     (
-        SetState::strata_1d::<FieldFamily>,
-        SetState::multijitter_2d::<FieldFamily>,
+        SetState::strata_1d::<FieldFamily, true>,
+        SetState::stratified_2d::<FieldFamily, true>,
+    ),
+    (
+        SetState::strata_1d::<AnyFamily, false>,
+        SetState::multijitter_2d::<AnyFamily, false>,
+    ),
+    (
+        SetState::strata_1d::<AnyFamily, true>,
+        SetState::multijitter_2d::<AnyFamily, true>,
+    ),
+    (
+        SetState::strata_1d::<FieldFamily, false>,
+        SetState::multijitter_2d::<FieldFamily, false>,
+    ),
+    (
+        SetState::strata_1d::<FieldFamily, true>,
+        SetState::multijitter_2d::<FieldFamily, true>,
     ),
     (SetState::orthogonal_1d, SetState::orthogonal_2d),
     (SetState::ld_1d::<AnyFamily>, SetState::ld_2d::<AnyFamily>),
@@ -628,16 +646,16 @@ static REQUESTS: [(Request1d, Request2d); 10] = [
     ),
 ];
 
-/// The index in [`REQUESTS`] of a kind's request functions.
+/// The index in [`REQUESTS`] of a kind's request functions (by family and jitter).
 fn requests(kind: Stratification, fields: bool) -> u8 {
-    let f = fields as u8;
+    let variant = 2 * fields as u8 + jittered(kind) as u8;
     match kind {
         Stratification::Independent => 0,
-        Stratification::Stratified { .. } => 1 + f,
-        Stratification::Multijitter { .. } => 3 + f,
-        Stratification::Orthogonal { .. } => 5,
-        Stratification::LowDiscrepancy => 6 + f,
-        Stratification::Sobol => 8 + f,
+        Stratification::Stratified { .. } => 1 + variant,
+        Stratification::Multijitter { .. } => 5 + variant,
+        Stratification::Orthogonal { .. } => 9,
+        Stratification::LowDiscrepancy => 10 + fields as u8,
+        Stratification::Sobol => 12 + fields as u8,
     }
 }
 
@@ -655,16 +673,12 @@ fn wymix(s: u64) -> u64 {
 /// The jitter of an unjittered sample: both halves 1/2.
 const CENTRE: u64 = 0x8000_0000_8000_0000;
 
-/// The next 64 jitter bits of a sample whose jitter stream is `state` (high half: x, low half:
-/// y), or [`CENTRE`].
+/// The 64 jitter bits of a request whose dimension hash is `h`, for the sample whose jitter key
+/// is `key` (high half: x, low half: y), or [`CENTRE`] without jitter. The key tells the samples
+/// of a set apart, the hash the dimensions.
 #[inline(always)]
-fn jitter(state: &mut u64, on: bool) -> u64 {
-    if on {
-        *state = state.wrapping_add(WY);
-        wymix(*state)
-    } else {
-        CENTRE
-    }
+fn jitter(h: u64, key: u64, on: bool) -> u64 {
+    if on { wymix(h ^ key) } else { CENTRE }
 }
 
 const ONE_MINUS_EPS: f32 = 1.0 - 1.0 / 16_777_216.0;
@@ -726,28 +740,35 @@ impl SetState {
             seed,
             stream: seed,
             dim: 0,
-            // Distinct samples start their streams at distinct, unrelated points.
-            jitter: (seed ^ 0x2545_f491_4f6c_dd1d)
-                .wrapping_add((index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
+            key: mix64(seed ^ (index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
             fixed: [0; 3],
             one,
             two,
         };
         // Values every dimension of the sample would otherwise recompute.
-        match pattern.kind {
-            Stratification::Orthogonal { .. } => {
-                let h = mix64(seed ^ 0x6a09_e667_f3bc_c909);
-                let row = pattern.shuffle(0, index, h, &mut h.clone());
-                let p = pattern.a;
-                s.fixed = [row, row / p, row % p];
-            }
-            Stratification::LowDiscrepancy => {
-                let h = mix64(seed ^ 0xbb67_ae85_84ca_a73b);
-                s.fixed = [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)];
-            }
-            _ => {}
+        if matches!(
+            pattern.kind,
+            Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy
+        ) {
+            s.fix();
         }
         s
+    }
+
+    /// `fixed` for orthogonal and ldsampler, out of line (the other kinds build their samples
+    /// with no call).
+    #[inline(never)]
+    fn fix(&mut self) {
+        let (pattern, seed) = (&self.pattern, self.seed);
+        if let Stratification::Orthogonal { .. } = pattern.kind {
+            let h = mix64(seed ^ 0x6a09_e667_f3bc_c909);
+            let row = pattern.shuffle(0, self.index, h, &mut h.clone());
+            let p = pattern.a;
+            self.fixed = [row, row / p, row % p];
+        } else {
+            let h = mix64(seed ^ 0xbb67_ae85_84ca_a73b);
+            self.fixed = [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)];
+        }
     }
 
     /// 64 hashed bits for dimension `dim` of this set, shared by all its samples: wyrand's
@@ -767,31 +788,31 @@ impl SetState {
 
     /// Not a pattern (`Pattern::new` has none for `independent`); uniform values all the same.
     fn uniform_1d(&mut self) -> f32 {
-        bits_to_unit((jitter(&mut self.jitter, true) >> 32) as u32)
+        let h = self.next_dim();
+        bits_to_unit((jitter(h, self.key, true) >> 32) as u32)
     }
 
     fn uniform_2d(&mut self) -> glam::Vec2 {
-        let j = jitter(&mut self.jitter, true);
+        let h = self.next_dim();
+        let j = jitter(h, self.key, true);
         glam::Vec2::new(bits_to_unit((j >> 32) as u32), bits_to_unit(j as u32))
     }
 
     /// stratified and multijitter, 1D: N strata.
-    fn strata_1d<F: Family>(&mut self) -> f32 {
+    fn strata_1d<F: Family, const J: bool>(&mut self) -> f32 {
         let h = self.next_dim();
-        let on = self.pattern.jitter;
         let pat = &self.pattern;
         let p = F::shuffle(pat, 0, self.index, h, &mut h.clone());
-        cell(p, (jitter(&mut self.jitter, on) >> 32) as u32, pat.inv[0])
+        cell(p, (jitter(h, self.key, J) >> 32) as u32, pat.inv[0])
     }
 
-    fn stratified_2d<F: Family>(&mut self) -> glam::Vec2 {
+    fn stratified_2d<F: Family, const J: bool>(&mut self) -> glam::Vec2 {
         let h = self.next_dim();
-        let on = self.pattern.jitter;
         let pat = &self.pattern;
         let r = pat.columns;
         let p = F::shuffle(pat, 0, self.index, h, &mut h.clone());
         let (x, y) = (p % r, p / r);
-        let j = jitter(&mut self.jitter, on);
+        let j = jitter(h, self.key, J);
         glam::Vec2::new(
             cell(x, (j >> 32) as u32, pat.inv[1]),
             cell(y, j as u32, pat.inv[1]),
@@ -801,9 +822,8 @@ impl SetState {
     /// Kensler 2013, §3 (correlated multi-jittering): cell (x, y) of an m×n grid, and inside it
     /// the sub-cell given by permutations of the column and row indices that every sample of
     /// the same column (row) shares.
-    fn multijitter_2d<F: Family>(&mut self) -> glam::Vec2 {
+    fn multijitter_2d<F: Family, const J: bool>(&mut self) -> glam::Vec2 {
         let h = self.next_dim();
-        let on = self.pattern.jitter;
         let pat = &self.pattern;
         let (m, rows) = (pat.columns, pat.b);
         let mut bits = h;
@@ -812,7 +832,7 @@ impl SetState {
         let m = m.get();
         let sx = F::shuffle(pat, 1, x, h, &mut bits);
         let sy = F::shuffle(pat, 2, y, h, &mut bits);
-        let j = jitter(&mut self.jitter, on);
+        let j = jitter(h, self.key, J);
         glam::Vec2::new(
             cell(x * rows + sy, (j >> 32) as u32, pat.inv[0]),
             cell(y * m + sx, j as u32, pat.inv[0]),
@@ -822,7 +842,7 @@ impl SetState {
     fn orthogonal_1d(&mut self) -> f32 {
         let d = self.dim;
         self.dim += 1;
-        let j = jitter(&mut self.jitter, self.pattern.jitter);
+        let j = jitter(self.dim_hash(d), self.key, self.pattern.jitter);
         self.orthogonal(d, (j >> 32) as u32)
     }
 
@@ -830,7 +850,7 @@ impl SetState {
     fn orthogonal_2d(&mut self) -> glam::Vec2 {
         let d = self.dim;
         self.dim += 2;
-        let j = jitter(&mut self.jitter, self.pattern.jitter);
+        let j = jitter(self.dim_hash(d), self.key, self.pattern.jitter);
         let u = self.orthogonal(d, (j >> 32) as u32);
         glam::Vec2::new(u, self.orthogonal(d + 1, j as u32))
     }
