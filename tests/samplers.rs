@@ -303,6 +303,63 @@ fn without_jitter_samples_sit_at_stratum_centres() {
     }
 }
 
+/// Pearson's chi-square of `counts` against `expected` per cell (cells with `expected` 0 must
+/// be empty), and its degrees of freedom.
+fn chi_square(counts: &[u32], expected: &[f64]) -> (f64, f64) {
+    let mut chi2 = 0.0;
+    let mut dof = -1.0;
+    for (&c, &e) in counts.iter().zip(expected) {
+        if e == 0.0 {
+            assert_eq!(c, 0, "a cell that cannot occur was hit");
+            continue;
+        }
+        chi2 += (c as f64 - e).powi(2) / e;
+        dof += 1.0;
+    }
+    (chi2, dof)
+}
+
+#[test]
+fn permutations_are_independent_between_dimensions_and_pairwise_uniform_within_a_set() {
+    // Over many pixels (random permutations), for the sets of each sampler at 16 samples:
+    // (a) one sample's strata in two 1D dimensions are jointly uniform on 16×16 (the dimensions'
+    //     permutations are independent), and (b) two samples' strata in one dimension are
+    //     uniform on the 240 ordered pairs of distinct strata (the pair law of a uniformly
+    //     random permutation, which is what a set's variance depends on). Pearson's chi-square
+    //     must stay below dof + 6·sqrt(2·dof) (about 6 standard deviations).
+    let kinds = [
+        Stratification::Stratified { jitter: true },
+        Stratification::Multijitter { jitter: true },
+        Stratification::LowDiscrepancy,
+        Stratification::Sobol,
+    ];
+    let pixels = 24_000u64;
+    for kind in kinds {
+        let p = Pattern::new(kind, 16).unwrap();
+        let mut joint = vec![0u32; 256];
+        let mut pairs = vec![0u32; 256];
+        for pixel in 0..pixels {
+            let a = draw(&p, 3, pixel, 0, &PROGRAM);
+            let b = draw(&p, 3, pixel, 1, &PROGRAM);
+            joint[stratum(a[2][0], 16) * 16 + stratum(a[4][0], 16)] += 1;
+            pairs[stratum(a[2][0], 16) * 16 + stratum(b[2][0], 16)] += 1;
+        }
+        let uniform = vec![pixels as f64 / 256.0; 256];
+        let distinct: Vec<f64> = (0..256)
+            .map(|c| if c / 16 == c % 16 { 0.0 } else { pixels as f64 / 240.0 })
+            .collect();
+        for (what, counts, expected) in [
+            ("two dimensions", &joint, &uniform),
+            ("two samples", &pairs, &distinct),
+        ] {
+            let (chi2, dof) = chi_square(counts, expected);
+            let bound = dof + 6.0 * (2.0 * dof).sqrt();
+            eprintln!("{kind:?} {what}: chi2 {chi2:.1} (dof {dof})");
+            assert!(chi2 < bound, "{kind:?} {what}: chi2 {chi2:.1} ≥ {bound:.1}");
+        }
+    }
+}
+
 #[test]
 fn sets_differ_between_pixels_seeds_and_sets() {
     let p = Pattern::new(Stratification::Multijitter { jitter: true }, 16).unwrap();

@@ -1143,6 +1143,123 @@ mod tests {
         }
     }
 
+    /// Every key of the family of range `l`, enumerated (small ranges only).
+    fn all_keys(s: Shuffle) -> Vec<Key> {
+        match s {
+            Shuffle::Field { order, .. } => (0..order)
+                .flat_map(|a| (0..=order).map(move |b| Key { a, b }))
+                .collect(),
+            Shuffle::Prime { p, .. } => (1..p)
+                .flat_map(|a| (0..p).map(move |b| Key { a, b }))
+                .collect(),
+            _ => panic!("{s:?} has no enumerable keys"),
+        }
+    }
+
+    #[test]
+    fn field_tables_invert_each_other_and_their_generators_are_primitive() {
+        for k in 1..=FIELD_BITS {
+            let (lo, eo) = (field_log_offset(k), field_exp_offset(k));
+            let order = (1usize << k) - 1;
+            let mut seen = vec![false; order + 1];
+            for e in 0..order {
+                let x = FIELD.exp[eo + e] as usize;
+                assert!(x != 0 && x <= order && !seen[x], "k={k}: g^{e} = {x} repeats");
+                seen[x] = true;
+                assert_eq!(FIELD.exp[eo + e + order] as usize, x, "k={k} e={e}");
+                assert_eq!(FIELD.log[lo + x] as usize, e, "k={k} x={x}");
+            }
+            // log 0 plus any exponent lands on a zero: 0 · g^e = 0.
+            assert_eq!(FIELD.log[lo] as usize, 2 * order);
+            assert!((0..order).all(|e| FIELD.exp[eo + 2 * order + e] == 0));
+        }
+        // The tables of the largest field end inside the arrays.
+        assert!(field_exp_offset(FIELD_BITS + 1) <= FIELD_EXP_LEN);
+        assert!(field_log_offset(FIELD_BITS + 1) <= FIELD_LOG_LEN);
+    }
+
+    #[test]
+    fn each_range_gets_the_family_its_size_allows() {
+        assert_eq!(Shuffle::for_range(1), Shuffle::Trivial);
+        assert!(matches!(Shuffle::for_range(16), Shuffle::Field { order: 15, .. }));
+        assert!(matches!(Shuffle::for_range(4096), Shuffle::Field { .. }));
+        assert!(matches!(Shuffle::for_range(8192), Shuffle::Hash { .. }));
+        assert!(matches!(Shuffle::for_range(11), Shuffle::Prime { p: 11, .. }));
+        assert!(matches!(Shuffle::for_range(25), Shuffle::Hash { l: 25, .. }));
+    }
+
+    #[test]
+    fn field_and_prime_families_are_sharply_two_transitive() {
+        // Over all keys, every ordered pair of distinct points goes to every ordered pair of
+        // distinct points exactly once: the pair law of a uniformly random permutation.
+        for l in [2u32, 3, 4, 5, 7, 8, 11, 13, 16, 32] {
+            let s = Shuffle::for_range(l);
+            let keys = all_keys(s);
+            assert_eq!(keys.len() as u32, l * (l - 1), "l={l}");
+            for key in &keys {
+                let mut seen = vec![false; l as usize];
+                for i in 0..l {
+                    let j = s.apply(i, *key) as usize;
+                    assert!(j < l as usize && !seen[j], "l={l}: not a bijection");
+                    seen[j] = true;
+                }
+            }
+            for (i, j) in [(0, 1), (1, 0), (0, l - 1), (l / 2, l - 1)] {
+                if i == j {
+                    continue;
+                }
+                let mut count = vec![0u32; (l * l) as usize];
+                for key in &keys {
+                    count[(s.apply(i, *key) * l + s.apply(j, *key)) as usize] += 1;
+                }
+                for x in 0..l {
+                    for y in 0..l {
+                        let want = (x != y) as u32;
+                        assert_eq!(count[(x * l + y) as usize], want, "l={l} ({i},{j})->({x},{y})");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn keys_drawn_from_hash_bits_are_uniform() {
+        // Multijitter at 16 samples draws six numbers from one hash: each must be uniform on
+        // its range (chi-square over 2^16 hashes, 6 sigma of its standard deviation).
+        let sizes = [15u64, 16, 3, 4, 3, 4];
+        let n = 1 << 16;
+        let mut counts: Vec<Vec<u32>> = sizes.iter().map(|&s| vec![0; s as usize]).collect();
+        for t in 0..n {
+            let mut bits = wymix(0x1234_5678 + t * WY);
+            for (c, &s) in counts.iter_mut().zip(&sizes) {
+                c[draw(&mut bits, s) as usize] += 1;
+            }
+        }
+        for (c, &s) in counts.iter().zip(&sizes) {
+            let e = n as f64 / s as f64;
+            let chi2: f64 = c.iter().map(|&k| (k as f64 - e).powi(2) / e).sum();
+            let dof = s as f64 - 1.0;
+            assert!(chi2 < dof + 6.0 * (2.0 * dof).sqrt(), "size {s}: chi2 {chi2}");
+        }
+    }
+
+    #[test]
+    fn every_family_is_a_bijection_under_hashed_keys() {
+        for l in [2u32, 6, 9, 12, 16, 25, 97, 100, 121, 4096, 5000, 8192] {
+            let s = Shuffle::for_range(l);
+            for t in 0..4u64 {
+                let mut bits = mix64(t);
+                let key = s.key(&mut bits);
+                let mut seen = vec![false; l as usize];
+                for i in 0..l {
+                    let j = s.apply(i, key) as usize;
+                    assert!(j < l as usize && !seen[j], "l={l} {s:?}");
+                    seen[j] = true;
+                }
+            }
+        }
+    }
+
     #[test]
     fn mitsuba_sample_count_rounding() {
         // Values printed by Mitsuba 3.9.1's sampler.sample_count() for these inputs.
