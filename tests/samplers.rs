@@ -346,7 +346,13 @@ fn permutations_are_independent_between_dimensions_and_pairwise_uniform_within_a
         }
         let uniform = vec![pixels as f64 / 256.0; 256];
         let distinct: Vec<f64> = (0..256)
-            .map(|c| if c / 16 == c % 16 { 0.0 } else { pixels as f64 / 240.0 })
+            .map(|c| {
+                if c / 16 == c % 16 {
+                    0.0
+                } else {
+                    pixels as f64 / 240.0
+                }
+            })
             .collect();
         for (what, counts, expected) in [
             ("two dimensions", &joint, &uniform),

@@ -347,7 +347,11 @@ impl Pattern {
 }
 
 /// Keys of the further hashes a dimension may need (`Pattern::fresh`).
-const FRESH: [u64; 3] = [0x94d0_49bb_1331_11eb, 0xd6e8_feb8_6659_fd93, 0xa076_1d64_78bd_642f];
+const FRESH: [u64; 3] = [
+    0x94d0_49bb_1331_11eb,
+    0xd6e8_feb8_6659_fd93,
+    0xa076_1d64_78bd_642f,
+];
 
 /// A permutation family on [0, l), chosen per range by `l`. Where one exists cheaply, the family
 /// is sharply 2-transitive: for a uniformly random key and any i ≠ j, the pair (π(i), π(j)) is
@@ -635,7 +639,10 @@ static REQUESTS: [(Request1d, Request2d); 14] = [
     ),
     (SetState::orthogonal_1d, SetState::orthogonal_2d),
     (SetState::ld_1d::<AnyFamily>, SetState::ld_2d::<AnyFamily>),
-    (SetState::ld_1d::<FieldFamily>, SetState::ld_2d::<FieldFamily>),
+    (
+        SetState::ld_1d::<FieldFamily>,
+        SetState::ld_2d::<FieldFamily>,
+    ),
     (
         SetState::sobol_1d::<AnyFamily>,
         SetState::sobol_2d::<AnyFamily>,
@@ -708,6 +715,8 @@ fn hash32(mut x: u32) -> u32 {
 /// family), or, where the pattern's ranges are all GF(2^k) and need no fresh bits
 /// (`Pattern::fields`), straight through the field tables.
 trait Family {
+    /// Whether shuffled indices are below 2^[`FIELD_BITS`] (they are for fields).
+    const SMALL: bool;
     fn shuffle(pat: &Pattern, r: usize, i: u32, h: u64, bits: &mut u64) -> u32;
 }
 
@@ -715,6 +724,7 @@ struct AnyFamily;
 struct FieldFamily;
 
 impl Family for AnyFamily {
+    const SMALL: bool = false;
     #[inline(always)]
     fn shuffle(pat: &Pattern, r: usize, i: u32, h: u64, bits: &mut u64) -> u32 {
         pat.shuffle(r, i, h, bits)
@@ -722,6 +732,7 @@ impl Family for AnyFamily {
 }
 
 impl Family for FieldFamily {
+    const SMALL: bool = true;
     #[inline(always)]
     fn shuffle(pat: &Pattern, r: usize, i: u32, _h: u64, bits: &mut u64) -> u32 {
         let [order, log, exp] = pat.field[r];
@@ -858,7 +869,7 @@ impl SetState {
     fn ld_1d<F: Family>(&mut self) -> f32 {
         let h = self.next_dim();
         let i = F::shuffle(&self.pattern, 0, self.index, h, &mut h.clone());
-        bits_to_unit(i.reverse_bits() ^ self.fixed[0])
+        bits_to_unit(ld_point::<F>(i)[0] ^ self.fixed[0])
     }
 
     /// The first 4^k points of (van der Corput, Sobol dimension 2) form a (0, 2k, 2)-net in base
@@ -866,9 +877,10 @@ impl SetState {
     fn ld_2d<F: Family>(&mut self) -> glam::Vec2 {
         let h = self.next_dim();
         let i = F::shuffle(&self.pattern, 0, self.index, h, &mut h.clone());
+        let [x, y] = ld_point::<F>(i);
         glam::Vec2::new(
-            bits_to_unit(i.reverse_bits() ^ self.fixed[1]),
-            bits_to_unit(sobol2(i) ^ self.fixed[2]),
+            bits_to_unit(x ^ self.fixed[1]),
+            bits_to_unit(y ^ self.fixed[2]),
         )
     }
 
@@ -979,6 +991,42 @@ impl SetState {
         let sub = pat.shuffle(2, (i / p) % stm, h, &mut bits);
         cell(stratum * stm + sub, jitter, pat.inv[1])
     }
+}
+
+/// Point `i` of the (van der Corput, Sobol 2) sequence as 32-bit fractions: from [`LD_POINTS`]
+/// where `F` keeps indices small (one load for two bit reversals and Sobol's matrix), computed
+/// otherwise.
+#[inline(always)]
+fn ld_point<F: Family>(i: u32) -> [u32; 2] {
+    if F::SMALL {
+        LD_POINTS[i as usize & (LD_POINTS.len() - 1)]
+    } else {
+        [i.reverse_bits(), sobol2(i)]
+    }
+}
+
+/// The first 2^[`FIELD_BITS`] points of (van der Corput, Sobol 2), for `ldsampler`'s sets
+/// (at most 4096 samples use fields; see [`ld_point`]).
+static LD_POINTS: [[u32; 2]; 1 << FIELD_BITS] = ld_points();
+
+const fn ld_points() -> [[u32; 2]; 1 << FIELD_BITS] {
+    let mut t = [[0u32; 2]; 1 << FIELD_BITS];
+    let mut i = 0;
+    while i < t.len() {
+        // Sobol 2: XOR of the generator columns v_b over the bits b of i, v_0 = 2^31 and
+        // v_(b+1) = v_b ⊕ (v_b ≫ 1) (as in `sobol2_tables`).
+        let (mut v, mut y, mut rest) = (1u32 << 31, 0u32, i);
+        while rest != 0 {
+            if rest & 1 != 0 {
+                y ^= v;
+            }
+            v ^= v >> 1;
+            rest >>= 1;
+        }
+        t[i] = [(i as u32).reverse_bits(), y];
+        i += 1;
+    }
+    t
 }
 
 /// The top 24 bits of `bits` as a number in [0, 1).
@@ -1164,7 +1212,10 @@ mod tests {
             let mut seen = vec![false; order + 1];
             for e in 0..order {
                 let x = FIELD.exp[eo + e] as usize;
-                assert!(x != 0 && x <= order && !seen[x], "k={k}: g^{e} = {x} repeats");
+                assert!(
+                    x != 0 && x <= order && !seen[x],
+                    "k={k}: g^{e} = {x} repeats"
+                );
                 seen[x] = true;
                 assert_eq!(FIELD.exp[eo + e + order] as usize, x, "k={k} e={e}");
                 assert_eq!(FIELD.log[lo + x] as usize, e, "k={k} x={x}");
@@ -1181,11 +1232,20 @@ mod tests {
     #[test]
     fn each_range_gets_the_family_its_size_allows() {
         assert_eq!(Shuffle::for_range(1), Shuffle::Trivial);
-        assert!(matches!(Shuffle::for_range(16), Shuffle::Field { order: 15, .. }));
+        assert!(matches!(
+            Shuffle::for_range(16),
+            Shuffle::Field { order: 15, .. }
+        ));
         assert!(matches!(Shuffle::for_range(4096), Shuffle::Field { .. }));
         assert!(matches!(Shuffle::for_range(8192), Shuffle::Hash { .. }));
-        assert!(matches!(Shuffle::for_range(11), Shuffle::Prime { p: 11, .. }));
-        assert!(matches!(Shuffle::for_range(25), Shuffle::Hash { l: 25, .. }));
+        assert!(matches!(
+            Shuffle::for_range(11),
+            Shuffle::Prime { p: 11, .. }
+        ));
+        assert!(matches!(
+            Shuffle::for_range(25),
+            Shuffle::Hash { l: 25, .. }
+        ));
     }
 
     #[test]
@@ -1215,7 +1275,11 @@ mod tests {
                 for x in 0..l {
                     for y in 0..l {
                         let want = (x != y) as u32;
-                        assert_eq!(count[(x * l + y) as usize], want, "l={l} ({i},{j})->({x},{y})");
+                        assert_eq!(
+                            count[(x * l + y) as usize],
+                            want,
+                            "l={l} ({i},{j})->({x},{y})"
+                        );
                     }
                 }
             }
@@ -1239,7 +1303,10 @@ mod tests {
             let e = n as f64 / s as f64;
             let chi2: f64 = c.iter().map(|&k| (k as f64 - e).powi(2) / e).sum();
             let dof = s as f64 - 1.0;
-            assert!(chi2 < dof + 6.0 * (2.0 * dof).sqrt(), "size {s}: chi2 {chi2}");
+            assert!(
+                chi2 < dof + 6.0 * (2.0 * dof).sqrt(),
+                "size {s}: chi2 {chi2}"
+            );
         }
     }
 
@@ -1290,6 +1357,13 @@ mod tests {
             assert_eq!(got, expected, "{kind:?}");
         }
         assert_eq!(Stratification::Independent.round_count(7), 7);
+    }
+
+    #[test]
+    fn the_ldsampler_table_holds_the_sequence() {
+        for i in 0..1u32 << FIELD_BITS {
+            assert_eq!(LD_POINTS[i as usize], [i.reverse_bits(), sobol2(i)], "{i}");
+        }
     }
 
     #[test]
