@@ -207,9 +207,13 @@ pub struct Pattern {
     requests: u8,
     /// Range r's GF(2^k) parameters (order, log offset, exp offset), where it is a field.
     field: [[u32; 3]; 3],
-    /// Whether every range a dimension shuffles is a field that needs no fresh bits (the
-    /// requests then skip the family dispatch; see `SetState::one`).
-    fields: bool,
+    /// Range r's [`SMALL`] parameters (number of keys, table offset, k), where it is a field
+    /// of at most 2^[`SMALL_BITS`] elements.
+    small: [[u32; 3]; 3],
+    /// Whether every range a dimension shuffles is a field that needs no fresh bits (1), and
+    /// also small (2), or neither (0): the requests then skip the family dispatch (see
+    /// `SetState::one`).
+    family: u8,
     /// `2^−24 / strata` as f64 bits, for [`cell`]: [0] for `count` strata, [1] for the 2D grid's
     /// `a` strata (stratified) or p^t (Bush arrays).
     inv: [u64; 2],
@@ -302,8 +306,17 @@ impl Pattern {
             Stratification::Orthogonal { .. } => 0,
             _ => 1,
         };
+        let small = field.map(|[order, _, _]| {
+            let k = 32 - order.leading_zeros();
+            [order << k, small_offset(k) as u32, k]
+        });
         let fields = used > 0
             && (0..used).all(|r| matches!(shuffles[r], Shuffle::Field { .. }) && !fresh[r]);
+        let family = if fields && (0..used).all(|r| field[r][0] < 1 << SMALL_BITS) {
+            2
+        } else {
+            fields as u8
+        };
         let inv = [count, second].map(|s| (1.0 / (16_777_216.0 * s as f64)).to_bits());
         Some(Pattern {
             kind,
@@ -316,9 +329,10 @@ impl Pattern {
             jitter: jittered(kind),
             columns: NonZeroU32::new(a).unwrap_or(NonZeroU32::MIN),
             sets: NonZeroU32::new(count).unwrap_or(NonZeroU32::MIN),
-            requests: requests(kind, fields),
+            requests: requests(kind, family),
             field,
-            fields,
+            small,
+            family,
             inv,
         })
     }
@@ -461,6 +475,50 @@ impl Shuffle {
     }
 }
 
+/// Fields up to this size have every permutation of their affine family tabulated ([`SMALL`]).
+const SMALL_BITS: u32 = 5;
+
+/// Where GF(2^k)'s permutations start in [`SMALL`]: after those of k' < k ((2^k' − 1)·4^k').
+const fn small_offset(k: u32) -> usize {
+    let mut off = 0;
+    let mut j = 1;
+    while j < k {
+        off += ((1 << j) - 1) << (2 * j);
+        j += 1;
+    }
+    off
+}
+
+// A power of two, so that a masked index needs no bounds check.
+const SMALL_LEN: usize = small_offset(SMALL_BITS + 1).next_power_of_two();
+
+/// `SMALL[small_offset(k) + (e·2^k + b)·2^k + x]` = g^e·x ⊕ b in GF(2^k), for k ≤ [`SMALL_BITS`]:
+/// the permutation of key (e, b) as one row, so that applying it is one load.
+static SMALL: [u8; SMALL_LEN] = small_tables();
+
+const fn small_tables() -> [u8; SMALL_LEN] {
+    let f = field_tables();
+    let mut t = [0u8; SMALL_LEN];
+    let mut k = 1;
+    while k <= SMALL_BITS {
+        let n = 1usize << k;
+        let (lo, eo, so) = (field_log_offset(k), field_exp_offset(k), small_offset(k));
+        let mut c = 0;
+        while c < (n - 1) * n {
+            let (e, b) = (c / n, c % n);
+            let mut x = 0;
+            while x < n {
+                let lx = f.log[lo + x] as usize;
+                t[so + c * n + x] = (f.exp[eo + lx + e] as usize ^ b) as u8;
+                x += 1;
+            }
+            c += 1;
+        }
+        k += 1;
+    }
+    t
+}
+
 /// x ↦ g^e·x ⊕ b in the field whose tables start at `log`, `exp` in [`FIELD`]: g^e·x =
 /// exp[log x + e], and log 0 points at a run of zeros (0 · anything = 0).
 #[inline(always)]
@@ -601,9 +659,9 @@ fn jittered(kind: Stratification) -> bool {
 type Request1d = fn(&mut SetState) -> f32;
 type Request2d = fn(&mut SetState) -> glam::Vec2;
 
-/// The request functions of each kind, by `Pattern::requests`; the `FieldFamily` ones where
-/// every range the requests shuffle is a field.
-static REQUESTS: [(Request1d, Request2d); 14] = [
+/// The request functions of each kind, by `Pattern::requests`; the `FieldFamily` and
+/// `SmallFamily` ones where every range the requests shuffle is a field (a small one).
+static REQUESTS: [(Request1d, Request2d); 20] = [
     (SetState::uniform_1d, SetState::uniform_2d),
     (
         SetState::strata_1d::<AnyFamily, false>,
@@ -622,6 +680,14 @@ static REQUESTS: [(Request1d, Request2d); 14] = [
         SetState::stratified_2d::<FieldFamily, true>,
     ),
     (
+        SetState::strata_1d::<SmallFamily, false>,
+        SetState::stratified_2d::<SmallFamily, false>,
+    ),
+    (
+        SetState::strata_1d::<SmallFamily, true>,
+        SetState::stratified_2d::<SmallFamily, true>,
+    ),
+    (
         SetState::strata_1d::<AnyFamily, false>,
         SetState::multijitter_2d::<AnyFamily, false>,
     ),
@@ -637,11 +703,26 @@ static REQUESTS: [(Request1d, Request2d); 14] = [
         SetState::strata_1d::<FieldFamily, true>,
         SetState::multijitter_2d::<FieldFamily, true>,
     ),
+    (
+        SetState::strata_1d::<SmallFamily, false>,
+        SetState::multijitter_2d::<SmallFamily, false>,
+    ),
+    (
+        SetState::strata_1d::<SmallFamily, true>,
+        SetState::multijitter_2d::<SmallFamily, true>,
+    ),
     (SetState::orthogonal_1d, SetState::orthogonal_2d),
-    (SetState::ld_1d::<AnyFamily>, SetState::ld_2d::<AnyFamily>),
+    (
+        SetState::ld_1d::<AnyFamily>,
+        SetState::ld_2d::<AnyFamily>,
+    ),
     (
         SetState::ld_1d::<FieldFamily>,
         SetState::ld_2d::<FieldFamily>,
+    ),
+    (
+        SetState::ld_1d::<SmallFamily>,
+        SetState::ld_2d::<SmallFamily>,
     ),
     (
         SetState::sobol_1d::<AnyFamily>,
@@ -651,18 +732,22 @@ static REQUESTS: [(Request1d, Request2d); 14] = [
         SetState::sobol_1d::<FieldFamily>,
         SetState::sobol_2d::<FieldFamily>,
     ),
+    (
+        SetState::sobol_1d::<SmallFamily>,
+        SetState::sobol_2d::<SmallFamily>,
+    ),
 ];
 
 /// The index in [`REQUESTS`] of a kind's request functions (by family and jitter).
-fn requests(kind: Stratification, fields: bool) -> u8 {
-    let variant = 2 * fields as u8 + jittered(kind) as u8;
+fn requests(kind: Stratification, family: u8) -> u8 {
+    let variant = 2 * family + jittered(kind) as u8;
     match kind {
         Stratification::Independent => 0,
         Stratification::Stratified { .. } => 1 + variant,
-        Stratification::Multijitter { .. } => 5 + variant,
-        Stratification::Orthogonal { .. } => 9,
-        Stratification::LowDiscrepancy => 10 + fields as u8,
-        Stratification::Sobol => 12 + fields as u8,
+        Stratification::Multijitter { .. } => 7 + variant,
+        Stratification::Orthogonal { .. } => 13,
+        Stratification::LowDiscrepancy => 14 + family,
+        Stratification::Sobol => 17 + family,
     }
 }
 
@@ -722,12 +807,24 @@ trait Family {
 
 struct AnyFamily;
 struct FieldFamily;
+struct SmallFamily;
 
 impl Family for AnyFamily {
     const SMALL: bool = false;
     #[inline(always)]
     fn shuffle(pat: &Pattern, r: usize, i: u32, h: u64, bits: &mut u64) -> u32 {
         pat.shuffle(r, i, h, bits)
+    }
+}
+
+impl Family for SmallFamily {
+    const SMALL: bool = true;
+    #[inline(always)]
+    fn shuffle(pat: &Pattern, r: usize, i: u32, _h: u64, bits: &mut u64) -> u32 {
+        // Key c = e·2^k + b, uniform over the (2^k − 1)·2^k keys: one draw, one load.
+        let [keys, offset, k] = pat.small[r];
+        let c = draw(bits, keys as u64);
+        SMALL[(offset + (c << k) + i) as usize & (SMALL_LEN - 1)] as u32
     }
 }
 
@@ -1357,6 +1454,29 @@ mod tests {
             assert_eq!(got, expected, "{kind:?}");
         }
         assert_eq!(Stratification::Independent.round_count(7), 7);
+    }
+
+    #[test]
+    fn the_small_tables_hold_the_field_permutations() {
+        for k in 1..=SMALL_BITS {
+            let n = 1u32 << k;
+            let s = Shuffle::for_range(n);
+            let Shuffle::Field { log, exp, .. } = s else {
+                panic!("{s:?}")
+            };
+            for e in 0..n - 1 {
+                for b in 0..n {
+                    for x in 0..n {
+                        let c = (e * n + b) as usize;
+                        assert_eq!(
+                            SMALL[small_offset(k) + c * n as usize + x as usize] as u32,
+                            field_apply(log, exp, x, e, b),
+                            "k={k} e={e} b={b} x={x}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]
