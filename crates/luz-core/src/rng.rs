@@ -712,10 +712,7 @@ static REQUESTS: [(Request1d, Request2d); 20] = [
         SetState::multijitter_2d::<SmallFamily, true>,
     ),
     (SetState::orthogonal_1d, SetState::orthogonal_2d),
-    (
-        SetState::ld_1d::<AnyFamily>,
-        SetState::ld_2d::<AnyFamily>,
-    ),
+    (SetState::ld_1d::<AnyFamily>, SetState::ld_2d::<AnyFamily>),
     (
         SetState::ld_1d::<FieldFamily>,
         SetState::ld_2d::<FieldFamily>,
@@ -950,17 +947,20 @@ impl SetState {
     fn orthogonal_1d(&mut self) -> f32 {
         let d = self.dim;
         self.dim += 1;
-        let j = jitter(self.dim_hash(d), self.key, self.pattern.jitter);
-        self.orthogonal(d, (j >> 32) as u32)
+        let h = self.dim_hash(d);
+        let j = jitter(h, self.key, self.pattern.jitter);
+        self.orthogonal(d, (j >> 32) as u32, h)
     }
 
     /// Two consecutive columns of the orthogonal array, as Mitsuba.
     fn orthogonal_2d(&mut self) -> glam::Vec2 {
         let d = self.dim;
         self.dim += 2;
-        let j = jitter(self.dim_hash(d), self.key, self.pattern.jitter);
-        let u = self.orthogonal(d, (j >> 32) as u32);
-        glam::Vec2::new(u, self.orthogonal(d + 1, j as u32))
+        let h = self.dim_hash(d);
+        let j = jitter(h, self.key, self.pattern.jitter);
+        let u = self.orthogonal(d, (j >> 32) as u32, h);
+        let v = self.orthogonal(d + 1, j as u32, self.dim_hash(d + 1));
+        glam::Vec2::new(u, v)
     }
 
     fn ld_1d<F: Family>(&mut self) -> f32 {
@@ -1022,22 +1022,24 @@ impl SetState {
     }
 
     /// Column `j` of an orthogonal-array-based Latin hypercube for this sample (Jarosz et al.
-    /// 2019, §4–5), jittered by the top 24 bits of `jitter`: the sample is row
+    /// 2019, §4–5), jittered by the top 24 bits of `jitter`, `h` the column's hash: the sample is row
     /// `permute(index)` of the array (the same row in every column); the column's symbol picks
     /// the coarse stratum and a partner column the sub-stratum, so each column alone is
     /// stratified into p² (Bose) or p^t (Bush) intervals.
     #[inline(always)]
-    fn orthogonal(&self, j: u32, jitter: u32) -> f32 {
+    fn orthogonal(&self, j: u32, jitter: u32, h: u64) -> f32 {
         let pat = &self.pattern;
         let p = pat.a;
         if pat.b == 2 {
-            // Bose's OA(p², p + 1, p, 2): columns a0, a1 and a0 + c·a1 (mod p).
-            let (a0, a1) = (self.fixed[1] as u64, self.fixed[2] as u64);
+            // Bose's OA(p², p + 1, p, 2): columns a0, a1 and a0 + c·a1 (mod p); below 2^32, as
+            // p² ≤ MAX_SET.
+            let (a0, a1) = (self.fixed[1], self.fixed[2]);
+            let q = pat.columns;
             let col = |c: u32| -> u32 {
                 match c {
-                    0 => a0 as u32,
-                    1 => a1 as u32,
-                    _ => ((a0 + ((c - 1) % p) as u64 * a1) % p as u64) as u32,
+                    0 => a0,
+                    1 => a1,
+                    _ => (a0 + ((c - 1) % q) * a1) % q,
                 }
             };
             let partner = if j == 0 {
@@ -1049,14 +1051,13 @@ impl SetState {
             } else {
                 j + 1
             };
-            let h = self.dim_hash(j);
             let mut bits = h;
             let stratum = pat.shuffle(1, col(j), h, &mut bits);
             let sub = pat.shuffle(2, col(partner), h, &mut bits);
             // (stratum + (sub + jitter) / p) / p = (stratum·p + sub + jitter) / p².
             cell(stratum * p + sub, jitter, pat.inv[0])
         } else {
-            self.bush(j, jitter)
+            self.bush(j, jitter, h)
         }
     }
 
@@ -1064,7 +1065,7 @@ impl SetState {
     /// its digit buffer would otherwise enlarge the stack frame of every sample request.
     #[inline(never)]
     #[cold]
-    fn bush(&self, j: u32, jitter: u32) -> f32 {
+    fn bush(&self, j: u32, jitter: u32, h: u64) -> f32 {
         let pat = &self.pattern;
         let (p, strength) = (pat.a, pat.b);
         let i = self.fixed[0];
@@ -1082,7 +1083,6 @@ impl SetState {
             phi = (phi * x + digits[l]) % p as u64;
         }
         let stm = pat.ranges[2];
-        let h = self.dim_hash(j);
         let mut bits = h;
         let stratum = pat.shuffle(1, phi as u32, h, &mut bits);
         let sub = pat.shuffle(2, (i / p) % stm, h, &mut bits);
