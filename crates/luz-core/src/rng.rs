@@ -1,14 +1,16 @@
 //! Random numbers: PCG32 streams (O'Neill 2014), the generator Mitsuba's `independent` sampler
 //! uses, and the stratified sample sets of Mitsuba 3's other samplers (`stratified`,
-//! `multijitter`, `orthogonal`, `ldsampler`), which draw their jitter from the same streams, and
-//! luz's own `sobol` (Owen-scrambled Sobol points, hash-based, no stream).
+//! `multijitter`, `orthogonal`, `ldsampler`) and of luz's own `sobol` (Owen-scrambled Sobol
+//! points). The sets are hash-based, with no stream: every value is a function of (seed, pixel,
+//! sample, dimension); their permutations come from exactly pairwise-uniform families (see
+//! [`Shuffle`]), which costs a few instructions per dimension.
 
 use rand::Rng;
 use rand_pcg::Pcg32;
 use std::num::NonZeroU32;
 
 /// Uniform samples in [0, 1) from one PCG32 stream, or, for the stratified samplers, one sample
-/// of a pixel's stratified sample set (see [`Pattern`]).
+/// of a pixel's stratified sample set (see [`Pattern`]; no stream then).
 pub struct Sampler {
     rng: Pcg32,
     set: Option<SetState>,
