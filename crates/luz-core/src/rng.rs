@@ -1,13 +1,16 @@
 //! Random numbers: PCG32 streams (O'Neill 2014), the generator Mitsuba's `independent` sampler
 //! uses, and the stratified sample sets of Mitsuba 3's other samplers (`stratified`,
-//! `multijitter`, `orthogonal`, `ldsampler`), which draw their jitter from the same streams, and
-//! luz's own `sobol` (Owen-scrambled Sobol points, hash-based, no stream).
+//! `multijitter`, `orthogonal`, `ldsampler`) and of luz's own `sobol` (Owen-scrambled Sobol
+//! points). The sets are hash-based, with no stream: every value is a function of (seed, pixel,
+//! sample, dimension); their permutations come from exactly pairwise-uniform families (see
+//! [`Shuffle`]), which costs a few instructions per dimension.
 
 use rand::Rng;
 use rand_pcg::Pcg32;
+use std::num::NonZeroU32;
 
 /// Uniform samples in [0, 1) from one PCG32 stream, or, for the stratified samplers, one sample
-/// of a pixel's stratified sample set (see [`Pattern`]).
+/// of a pixel's stratified sample set (see [`Pattern`]; no stream then).
 pub struct Sampler {
     rng: Pcg32,
     set: Option<SetState>,
@@ -25,29 +28,30 @@ impl Sampler {
 
     /// Sample `k` of pixel `pixel` when the pixel's samples form sets of `pattern.count()`
     /// stratified samples: sample `k` is element `k mod count` of set number `k / count`, each set
-    /// stratified on its own with permutations seeded by `(seed, pixel, set)`. Jitter comes from
-    /// the PCG32 stream `(seed, stream)`, as for [`Sampler::new`]. Any prefix of a set is an
-    /// unbiased sample (the permutations are random), so a render may stop anywhere.
-    pub fn in_pattern(seed: u64, stream: u64, pattern: &Pattern, pixel: u64, k: u32) -> Self {
+    /// stratified on its own with permutations seeded by `(seed, pixel, set)`. Everything,
+    /// jitter included, is a function of `(seed, pixel, k)` (`stream` is not used: the set seed
+    /// and the index already tell the samples apart). Any prefix of a set is an unbiased sample
+    /// (the permutations are random), so a render may stop anywhere.
+    pub fn in_pattern(seed: u64, _stream: u64, pattern: &Pattern, pixel: u64, k: u32) -> Self {
         // Sobol: one progressive sequence per pixel, indexed by k itself.
         let (epoch, index) = match pattern.kind {
             Stratification::Sobol => (0, k),
-            _ => (k / pattern.count, k % pattern.count),
+            _ => (k / pattern.sets, k % pattern.sets),
         };
-        let set_seed = mix64(
-            mix64(seed ^ 0x5851_f42d_4c95_7f2d)
-                ^ pixel.wrapping_mul(0x9e37_79b9_7f4a_7c15)
-                ^ ((epoch as u64) << 40 | 0x2545_f491),
-        );
-        let mut s = Sampler::new(seed, stream);
-        s.set = Some(SetState::new(*pattern, index, set_seed));
-        s
+        // (pixel, epoch) → 64 distinct bits (the renderer's pixel ids are below 2^32), mixed
+        // with the render's seed.
+        let set_seed = wymix(wymix(seed ^ 0x5851_f42d_4c95_7f2d) ^ (pixel << 32 | epoch as u64));
+        Sampler {
+            // Not used by the stratified path; a constant costs nothing to build.
+            rng: Pcg32::new(0, 0),
+            set: Some(SetState::new(*pattern, index, set_seed)),
+        }
     }
 
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
         if let Some(set) = &mut self.set {
-            return set.next_1d(&mut self.rng);
+            return (set.one)(set);
         }
         uniform(&mut self.rng)
     }
@@ -55,7 +59,7 @@ impl Sampler {
     #[inline]
     pub fn next_2d(&mut self) -> glam::Vec2 {
         if let Some(set) = &mut self.set {
-            return set.next_2d(&mut self.rng);
+            return (set.two)(set);
         }
         let x = uniform(&mut self.rng);
         glam::Vec2::new(x, uniform(&mut self.rng))
@@ -186,12 +190,35 @@ pub struct Pattern {
     a: u32,
     /// multijitter: rows; orthogonal: strength.
     b: u32,
-    /// The ranges the sampler shuffles with [`permute`], precomputed with their Kensler masks
-    /// (`masks[r]` = the smallest 2^k − 1 ≥ `ranges[r]` − 1): range 0 is the sample index's
-    /// (`count`; Bush arrays: p^t rows), 1 and 2 the sampler's inner permutations (multijitter:
-    /// columns, rows; orthogonal: p, and p (Bose) or p^(t−1) (Bush)).
+    /// The ranges the sampler shuffles: range 0 is the sample index's (`count`; Bush arrays:
+    /// p^t rows; sobol: `count` rounded up to a power of two), 1 and 2 the sampler's inner
+    /// permutations (multijitter: columns, rows; orthogonal: p, and p (Bose) or p^(t−1) (Bush)).
     ranges: [u32; 3],
-    masks: [u32; 3],
+    /// The permutation family that shuffles each range (see [`Shuffle`]).
+    shuffles: [Shuffle; 3],
+    /// Whether range r's key is drawn from fresh hash bits: the keys drawn before it in the same
+    /// dimension would leave fewer than 24 bits of precision (see [`draw`]).
+    fresh: [bool; 3],
+    /// Whether samples are jittered inside their strata (else at their centres).
+    jitter: bool,
+    /// `a` (stratified, multijitter: the grid's columns), known not to be zero.
+    columns: NonZeroU32,
+    /// `count`, known not to be zero.
+    sets: NonZeroU32,
+    /// Which request functions the samples use (an index into `REQUESTS`).
+    requests: u8,
+    /// Range r's GF(2^k) parameters (order, log offset, exp offset), where it is a field.
+    field: [[u32; 3]; 3],
+    /// Range r's [`SMALL`] parameters (number of keys, table offset, k), where it is a field
+    /// of at most 2^[`SMALL_BITS`] elements.
+    small: [[u32; 3]; 3],
+    /// Whether every range a dimension shuffles is a field that needs no fresh bits (1), and
+    /// also small (2), or neither (0): the requests then skip the family dispatch (see
+    /// `SetState::one`).
+    family: u8,
+    /// `2^−24 / strata` as f64 bits, for [`cell`]: [0] for `count` strata, [1] for the 2D grid's
+    /// `a` strata (stratified) or p^t (Bush arrays).
+    inv: [u64; 2],
 }
 
 /// Kensler's mask for a permutation of [0, l): all bits up to the highest one of l − 1.
@@ -249,13 +276,66 @@ impl Pattern {
             Stratification::Sobol => [count.next_power_of_two(), 1, 1],
             _ => [count, 1, 1],
         };
+        let shuffles = ranges.map(Shuffle::for_range);
+        // Orthogonal arrays draw range 0's key (the row) once per sample from a hash of its own;
+        // the others draw every key of a dimension from one hash while it has bits to spare.
+        let first = if matches!(kind, Stratification::Orthogonal { .. }) {
+            1
+        } else {
+            0
+        };
+        let mut fresh = [false; 3];
+        let mut used = 0;
+        for r in first..3 {
+            let bits = shuffles[r].key_bits();
+            if used + bits > 40 {
+                fresh[r] = true;
+                used = 0;
+            }
+            used += bits;
+        }
+        let second = match kind {
+            Stratification::Stratified { .. } => a,
+            Stratification::Orthogonal { .. } if b > 2 => ranges[0],
+            _ => count,
+        };
+        let field = shuffles.map(|s| match s {
+            Shuffle::Field { order, log, exp } => [order, log, exp],
+            _ => [0; 3],
+        });
+        let used = match kind {
+            Stratification::Multijitter { .. } => 3,
+            Stratification::Orthogonal { .. } => 0,
+            _ => 1,
+        };
+        let small = field.map(|[order, _, _]| {
+            let k = 32 - order.leading_zeros();
+            [order << k, small_offset(k) as u32, k]
+        });
+        let fields = used > 0
+            && (0..used).all(|r| matches!(shuffles[r], Shuffle::Field { .. }) && !fresh[r]);
+        let family = if fields && (0..used).all(|r| field[r][0] < 1 << SMALL_BITS) {
+            2
+        } else {
+            fields as u8
+        };
+        let inv = [count, second].map(|s| (1.0 / (16_777_216.0 * s as f64)).to_bits());
         Some(Pattern {
             kind,
             count,
             a,
             b,
             ranges,
-            masks: ranges.map(kensler_mask),
+            shuffles,
+            fresh,
+            jitter: jittered(kind),
+            columns: NonZeroU32::new(a).unwrap_or(NonZeroU32::MIN),
+            sets: NonZeroU32::new(count).unwrap_or(NonZeroU32::MIN),
+            requests: requests(kind, family),
+            field,
+            small,
+            family,
+            inv,
         })
     }
 
@@ -268,11 +348,280 @@ impl Pattern {
         self.kind
     }
 
-    /// `i` (below `ranges[r]`) shuffled by the permutation `seed` selects.
+    /// `i` (below `ranges[r]`) shuffled by the permutation whose key is drawn from `bits` (or,
+    /// if range r needs fresh bits, from a hash of `h`, the dimension's hash, which `bits`
+    /// then continues).
     #[inline(always)]
-    fn permute(&self, r: usize, i: u32, seed: u32) -> u32 {
-        permute_masked(i, self.ranges[r], self.masks[r], seed)
+    fn shuffle(&self, r: usize, i: u32, h: u64, bits: &mut u64) -> u32 {
+        if self.fresh[r] {
+            *bits = mix64(h ^ FRESH[r]);
+        }
+        let s = self.shuffles[r];
+        let key = s.key(bits);
+        s.apply(i, key)
     }
+}
+
+/// Keys of the further hashes a dimension may need (`Pattern::fresh`).
+const FRESH: [u64; 3] = [
+    0x94d0_49bb_1331_11eb,
+    0xd6e8_feb8_6659_fd93,
+    0xa076_1d64_78bd_642f,
+];
+
+/// A permutation family on [0, l), chosen per range by `l`. Where one exists cheaply, the family
+/// is sharply 2-transitive: for a uniformly random key and any i ≠ j, the pair (π(i), π(j)) is
+/// uniform over the l(l − 1) distinct pairs, as for a uniformly random permutation. A sample
+/// set's variance depends on its permutations only through such pairs (it is a sum over pairs
+/// of samples), so these families stratify exactly as well as random permutations do — and at
+/// a few instructions each, where Kensler's hash costs some forty. The affine maps x ↦ a·x + b
+/// over a finite field with l elements (a ≠ 0) are such a family (e.g. Dixon & Mortimer,
+/// "Permutation Groups", §7.7); fields exist for prime powers l, and luz uses them for the two
+/// kinds that are cheap: GF(2^k) (powers of two, by log/exp tables) and GF(p) (primes). Other
+/// sizes use Kensler's hash, which is what Mitsuba uses for every size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Shuffle {
+    /// l ≤ 1: nothing to shuffle.
+    Trivial,
+    /// l = 2^k, 1 ≤ k ≤ [`FIELD_BITS`]: x ↦ g^e·x ⊕ b in GF(2^k); `order` = 2^k − 1 (the
+    /// exponents e), `log` and `exp` the offsets of GF(2^k)'s tables in [`FIELD`].
+    Field { order: u32, log: u32, exp: u32 },
+    /// l = p prime below 2^16: x ↦ a·x + b mod p, with Lemire's remainder (`magic` = ⌈2^64/p⌉;
+    /// Lemire, Kaser & Kurz 2019, "Faster remainder by direct computation").
+    Prime { p: u32, magic: u64 },
+    /// Other l: Kensler's [`permute`], `mask` its mask for l.
+    Hash { l: u32, mask: u32 },
+}
+
+/// What selects one permutation of a [`Shuffle`] family (a multiplier and an offset, or for
+/// Kensler's hash a seed in `a`).
+#[derive(Clone, Copy)]
+struct Key {
+    a: u32,
+    b: u32,
+}
+
+impl Shuffle {
+    fn for_range(l: u32) -> Shuffle {
+        if l <= 1 {
+            Shuffle::Trivial
+        } else if l.is_power_of_two() && l.trailing_zeros() <= FIELD_BITS {
+            let k = l.trailing_zeros();
+            Shuffle::Field {
+                order: l - 1,
+                log: field_log_offset(k) as u32,
+                exp: field_exp_offset(k) as u32,
+            }
+        } else if l < 1 << 16 && is_prime(l as u64) {
+            Shuffle::Prime {
+                p: l,
+                magic: u64::MAX / l as u64 + 1,
+            }
+        } else {
+            Shuffle::Hash {
+                l,
+                mask: kensler_mask(l),
+            }
+        }
+    }
+
+    /// How many bits of a hash drawing a key consumes (at most).
+    fn key_bits(self) -> u32 {
+        match self {
+            Shuffle::Trivial => 0,
+            Shuffle::Field { order, .. } => 2 * (32 - order.leading_zeros()),
+            Shuffle::Prime { p, .. } => 2 * (32 - p.leading_zeros()),
+            Shuffle::Hash { .. } => 32,
+        }
+    }
+
+    /// A uniformly random key, drawn from the hash bits `bits`.
+    #[inline(always)]
+    fn key(self, bits: &mut u64) -> Key {
+        match self {
+            Shuffle::Trivial => Key { a: 0, b: 0 },
+            Shuffle::Field { order, .. } => {
+                let e = draw(bits, order as u64);
+                Key {
+                    a: e,
+                    b: draw(bits, order as u64 + 1),
+                }
+            }
+            Shuffle::Prime { p, .. } => {
+                let a = 1 + draw(bits, p as u64 - 1);
+                Key {
+                    a,
+                    b: draw(bits, p as u64),
+                }
+            }
+            Shuffle::Hash { .. } => Key {
+                a: draw(bits, 1 << 32),
+                b: 0,
+            },
+        }
+    }
+
+    /// `i` (in range) under the permutation `key` selects.
+    #[inline(always)]
+    fn apply(self, i: u32, key: Key) -> u32 {
+        match self {
+            Shuffle::Trivial => 0,
+            Shuffle::Field { log, exp, .. } => field_apply(log, exp, i, key.a, key.b),
+            Shuffle::Prime { p, magic } => {
+                // a·i + b < p² < 2^32, the range of Lemire's 32-bit remainder.
+                let x = key.a * i + key.b;
+                ((magic.wrapping_mul(x as u64) as u128 * p as u128) >> 64) as u32
+            }
+            Shuffle::Hash { l, mask } => permute_masked(i, l, mask, key.a),
+        }
+    }
+}
+
+/// Fields up to this size have every permutation of their affine family tabulated ([`SMALL`]).
+const SMALL_BITS: u32 = 5;
+
+/// Where GF(2^k)'s permutations start in [`SMALL`]: after those of k' < k ((2^k' − 1)·4^k').
+const fn small_offset(k: u32) -> usize {
+    let mut off = 0;
+    let mut j = 1;
+    while j < k {
+        off += ((1 << j) - 1) << (2 * j);
+        j += 1;
+    }
+    off
+}
+
+// A power of two, so that a masked index needs no bounds check.
+const SMALL_LEN: usize = small_offset(SMALL_BITS + 1).next_power_of_two();
+
+/// `SMALL[small_offset(k) + (e·2^k + b)·2^k + x]` = g^e·x ⊕ b in GF(2^k), for k ≤ [`SMALL_BITS`]:
+/// the permutation of key (e, b) as one row, so that applying it is one load.
+static SMALL: [u8; SMALL_LEN] = small_tables();
+
+const fn small_tables() -> [u8; SMALL_LEN] {
+    let f = field_tables();
+    let mut t = [0u8; SMALL_LEN];
+    let mut k = 1;
+    while k <= SMALL_BITS {
+        let n = 1usize << k;
+        let (lo, eo, so) = (field_log_offset(k), field_exp_offset(k), small_offset(k));
+        let mut c = 0;
+        while c < (n - 1) * n {
+            let (e, b) = (c / n, c % n);
+            let mut x = 0;
+            while x < n {
+                let lx = f.log[lo + x] as usize;
+                t[so + c * n + x] = (f.exp[eo + lx + e] as usize ^ b) as u8;
+                x += 1;
+            }
+            c += 1;
+        }
+        k += 1;
+    }
+    t
+}
+
+/// x ↦ g^e·x ⊕ b in the field whose tables start at `log`, `exp` in [`FIELD`]: g^e·x =
+/// exp[log x + e], and log 0 points at a run of zeros (0 · anything = 0).
+#[inline(always)]
+fn field_apply(log: u32, exp: u32, x: u32, e: u32, b: u32) -> u32 {
+    let t = &FIELD;
+    // The masks change no index in range (`Pattern` only builds offsets of real tables).
+    let lx = t.log[(log + x) as usize & (FIELD_LOG_LEN - 1)] as u32;
+    t.exp[(exp + lx + e) as usize & (FIELD_EXP_LEN - 1)] as u32 ^ b
+}
+
+/// A number uniform in [0, n) (n ≤ 2^32) from the hash bits `bits`, read as a fraction in
+/// [0, 1): ⌊bits·n / 2^64⌋; `bits` keeps the fraction's remainder (bits·n mod 2^64), which is
+/// uniform again and independent of the number drawn, up to a bias of n / 2^(bits of precision
+/// left). One multiplication per number; `Pattern::fresh` keeps at least 24 bits for each.
+#[inline(always)]
+fn draw(bits: &mut u64, n: u64) -> u32 {
+    let m = *bits as u128 * n as u128;
+    *bits = m as u64;
+    (m >> 64) as u32
+}
+
+/// Fields GF(2^k) up to this k have tables (4096 elements; larger powers of two use Kensler's
+/// hash).
+const FIELD_BITS: u32 = 12;
+
+/// Where GF(2^k)'s log table starts in [`FIELD`]: after those of k' = 1 … k − 1 (2^k' each).
+const fn field_log_offset(k: u32) -> usize {
+    (1 << k) - 2
+}
+
+/// Where GF(2^k)'s exp table starts: after those of k' < k (3·(2^k' − 1) each).
+const fn field_exp_offset(k: u32) -> usize {
+    3 * ((1 << k) - 2) - 3 * (k as usize - 1)
+}
+
+// Powers of two, so that an index masked to the length needs no bounds check.
+const FIELD_LOG_LEN: usize = field_log_offset(FIELD_BITS + 1).next_power_of_two();
+const FIELD_EXP_LEN: usize = field_exp_offset(FIELD_BITS + 1).next_power_of_two();
+
+/// Log and exp tables of GF(2^k), k = 1 … [`FIELD_BITS`], for a generator g (a root of the first
+/// primitive polynomial of degree k): `exp[e]` = g^(e mod 2^k − 1) for e < 2(2^k − 1), then
+/// 2^k − 1 zeros; `log[x]` = the e < 2^k − 1 with g^e = x, and `log[0]` = 2(2^k − 1), the
+/// zeros, so that exp[log x + e] = g^e·x for every x.
+struct FieldTables {
+    log: [u16; FIELD_LOG_LEN],
+    exp: [u16; FIELD_EXP_LEN],
+}
+
+static FIELD: FieldTables = field_tables();
+
+/// Multiplication by x in GF(2)[x] / `poly` (degree k).
+const fn times_x(v: u32, poly: u32, k: u32) -> u32 {
+    let v = v << 1;
+    if v & (1 << k) != 0 { v ^ poly } else { v }
+}
+
+/// The first primitive polynomial of degree k (bit i = coefficient of x^i): the one in whose
+/// quotient ring x has order 2^k − 1, i.e. its powers run through every non-zero element.
+const fn primitive_polynomial(k: u32) -> u32 {
+    let order = (1u32 << k) - 1;
+    let mut poly = (1 << k) | 1;
+    loop {
+        let mut v = 1;
+        let mut n = 0;
+        loop {
+            v = times_x(v, poly, k);
+            n += 1;
+            if v == 1 || n > order {
+                break;
+            }
+        }
+        if n == order {
+            return poly;
+        }
+        poly += 2;
+    }
+}
+
+const fn field_tables() -> FieldTables {
+    let mut t = FieldTables {
+        log: [0; FIELD_LOG_LEN],
+        exp: [0; FIELD_EXP_LEN],
+    };
+    let mut k = 1;
+    while k <= FIELD_BITS {
+        let order = (1usize << k) - 1;
+        let poly = primitive_polynomial(k);
+        let (lo, eo) = (field_log_offset(k), field_exp_offset(k));
+        let mut v = 1u32;
+        let mut e = 0;
+        while e < order {
+            t.exp[eo + e] = v as u16;
+            t.exp[eo + e + order] = v as u16;
+            t.log[lo + v as usize] = e as u16;
+            v = times_x(v, poly, k);
+            e += 1;
+        }
+        t.log[lo] = (2 * order) as u16;
+        k += 1;
+    }
+    t
 }
 
 /// One sample's position in its set, and how many dimensions it has used.
@@ -280,36 +629,162 @@ impl Pattern {
 struct SetState {
     pattern: Pattern,
     index: u32,
-    seed: u64,
     dim: u32,
+    seed: u64,
+    /// `seed` advanced by one wyrand increment per request (the requests that do not need their
+    /// dimension's number).
+    stream: u64,
+    /// The sample's jitter key (see [`jitter`]).
+    key: u64,
     /// What every dimension of this sample shares, computed once: orthogonal: the sample's row
     /// of the array and (Bose) its two base-p digits; ldsampler: the pixel's XOR scrambles of
     /// 1D values, x and y.
     fixed: [u32; 3],
+    /// The 1D and 2D requests of this pattern's kind, chosen once per sample (and specialized
+    /// for patterns whose ranges are all powers of two): one indirect call instead of a match
+    /// on the kind and on every range's permutation family.
+    one: Request1d,
+    two: Request2d,
 }
 
-/// Kensler 2013's multipliers for a dimension's permutation seeds (Listing 3): the sample
-/// index's shuffle and the two inner permutations (multijitter: columns, rows; orthogonal:
-/// stratum, sub-stratum).
-const SHUFFLE: u32 = 0x5163_3e2d;
-const INNER_A: u32 = 0xa511_e9b3;
-const INNER_B: u32 = 0x63d8_3595;
+/// Whether a kind jitters its samples inside their strata.
+#[inline(always)]
+fn jittered(kind: Stratification) -> bool {
+    match kind {
+        Stratification::Stratified { jitter }
+        | Stratification::Multijitter { jitter }
+        | Stratification::Orthogonal { jitter, .. } => jitter,
+        _ => true,
+    }
+}
+
+type Request1d = fn(&mut SetState) -> f32;
+type Request2d = fn(&mut SetState) -> glam::Vec2;
+
+/// The request functions of each kind, by `Pattern::requests`; the `FieldFamily` and
+/// `SmallFamily` ones where every range the requests shuffle is a field (a small one).
+static REQUESTS: [(Request1d, Request2d); 20] = [
+    (SetState::uniform_1d, SetState::uniform_2d),
+    (
+        SetState::strata_1d::<AnyFamily, false>,
+        SetState::stratified_2d::<AnyFamily, false>,
+    ),
+    (
+        SetState::strata_1d::<AnyFamily, true>,
+        SetState::stratified_2d::<AnyFamily, true>,
+    ),
+    (
+        SetState::strata_1d::<FieldFamily, false>,
+        SetState::stratified_2d::<FieldFamily, false>,
+    ),
+    (
+        SetState::strata_1d::<FieldFamily, true>,
+        SetState::stratified_2d::<FieldFamily, true>,
+    ),
+    (
+        SetState::strata_1d::<SmallFamily, false>,
+        SetState::stratified_2d::<SmallFamily, false>,
+    ),
+    (
+        SetState::strata_1d::<SmallFamily, true>,
+        SetState::stratified_2d::<SmallFamily, true>,
+    ),
+    (
+        SetState::strata_1d::<AnyFamily, false>,
+        SetState::multijitter_2d::<AnyFamily, false>,
+    ),
+    (
+        SetState::strata_1d::<AnyFamily, true>,
+        SetState::multijitter_2d::<AnyFamily, true>,
+    ),
+    (
+        SetState::strata_1d::<FieldFamily, false>,
+        SetState::multijitter_2d::<FieldFamily, false>,
+    ),
+    (
+        SetState::strata_1d::<FieldFamily, true>,
+        SetState::multijitter_2d::<FieldFamily, true>,
+    ),
+    (
+        SetState::strata_1d::<SmallFamily, false>,
+        SetState::multijitter_2d::<SmallFamily, false>,
+    ),
+    (
+        SetState::strata_1d::<SmallFamily, true>,
+        SetState::multijitter_2d::<SmallFamily, true>,
+    ),
+    (SetState::orthogonal_1d, SetState::orthogonal_2d),
+    (SetState::ld_1d::<AnyFamily>, SetState::ld_2d::<AnyFamily>),
+    (
+        SetState::ld_1d::<FieldFamily>,
+        SetState::ld_2d::<FieldFamily>,
+    ),
+    (
+        SetState::ld_1d::<SmallFamily>,
+        SetState::ld_2d::<SmallFamily>,
+    ),
+    (
+        SetState::sobol_1d::<AnyFamily>,
+        SetState::sobol_2d::<AnyFamily>,
+    ),
+    (
+        SetState::sobol_1d::<FieldFamily>,
+        SetState::sobol_2d::<FieldFamily>,
+    ),
+    (
+        SetState::sobol_1d::<SmallFamily>,
+        SetState::sobol_2d::<SmallFamily>,
+    ),
+];
+
+/// The index in [`REQUESTS`] of a kind's request functions (by family and jitter).
+fn requests(kind: Stratification, family: u8) -> u8 {
+    let variant = 2 * family + jittered(kind) as u8;
+    match kind {
+        Stratification::Independent => 0,
+        Stratification::Stratified { .. } => 1 + variant,
+        Stratification::Multijitter { .. } => 7 + variant,
+        Stratification::Orthogonal { .. } => 13,
+        Stratification::LowDiscrepancy => 14 + family,
+        Stratification::Sobol => 17 + family,
+    }
+}
+
+/// wyrand's increment (Wang Yi 2019, "wyhash"; also its hash key below).
+const WY: u64 = 0xa076_1d64_78bd_642f;
+
+/// wyrand's output for the state `s`: the two halves of the 128-bit product s·(s ⊕ k), XORed.
+/// A generator that passes BigCrush and PractRand, at one multiplication per 64 bits.
+#[inline(always)]
+fn wymix(s: u64) -> u64 {
+    let t = s as u128 * (s ^ 0xe703_7ed1_a0b4_28db) as u128;
+    (t >> 64) as u64 ^ t as u64
+}
+
+/// The jitter of an unjittered sample: both halves 1/2.
+const CENTRE: u64 = 0x8000_0000_8000_0000;
+
+/// The 64 jitter bits of a request whose dimension hash is `h`, for the sample whose jitter key
+/// is `key` (high half: x, low half: y), or [`CENTRE`] without jitter. The key tells the samples
+/// of a set apart, the hash the dimensions.
+#[inline(always)]
+fn jitter(h: u64, key: u64, on: bool) -> u64 {
+    if on { wymix(h ^ key) } else { CENTRE }
+}
 
 const ONE_MINUS_EPS: f32 = 1.0 - 1.0 / 16_777_216.0;
 
-/// (stratum + jitter) / strata, in double precision (a stratum index of 2^24 leaves no float
-/// bits for the jitter) and kept below 1 (the rounding to float may reach it).
+/// (stratum + jitter) / strata, the jitter being the top 24 bits of `bits` and `inv` the bits of
+/// 2^−24 / strata: exact in double precision below 2^29 strata, and kept below 1 (the rounding to
+/// float may reach it).
 #[inline(always)]
-fn cell(stratum: u32, jitter: f32, strata: u32) -> f32 {
-    (((stratum as f64 + jitter as f64) / strata as f64) as f32).min(ONE_MINUS_EPS)
+fn cell(stratum: u32, bits: u32, inv: u64) -> f32 {
+    // Below 2^56: a signed conversion (one instruction; the unsigned one takes several).
+    let fixed = ((stratum as u64) << 24 | (bits >> 8) as u64) as i64;
+    ((fixed as f64 * f64::from_bits(inv)) as f32).min(ONE_MINUS_EPS)
 }
 
-#[inline(always)]
-fn jitter(rng: &mut Pcg32, on: bool) -> f32 {
-    if on { uniform(rng) } else { 0.5 }
-}
-
-/// A 32-bit integer hash (Wellons' "lowbias32", 2018): derives a further permutation seed from
+/// A 32-bit integer hash (Wellons' "lowbias32", 2018): derives a further scrambling seed from
 /// one that already comes out of [`mix64`].
 #[inline(always)]
 fn hash32(mut x: u32) -> u32 {
@@ -320,167 +795,253 @@ fn hash32(mut x: u32) -> u32 {
     x ^ (x >> 16)
 }
 
+/// How a sample request shuffles range r of its pattern: through [`Pattern::shuffle`] (any
+/// family), or, where the pattern's ranges are all GF(2^k) and need no fresh bits
+/// (`Pattern::fields`), straight through the field tables.
+trait Family {
+    /// Whether shuffled indices are below 2^[`FIELD_BITS`] (they are for fields).
+    const SMALL: bool;
+    fn shuffle(pat: &Pattern, r: usize, i: u32, h: u64, bits: &mut u64) -> u32;
+}
+
+struct AnyFamily;
+struct FieldFamily;
+struct SmallFamily;
+
+impl Family for AnyFamily {
+    const SMALL: bool = false;
+    #[inline(always)]
+    fn shuffle(pat: &Pattern, r: usize, i: u32, h: u64, bits: &mut u64) -> u32 {
+        pat.shuffle(r, i, h, bits)
+    }
+}
+
+impl Family for SmallFamily {
+    const SMALL: bool = true;
+    #[inline(always)]
+    fn shuffle(pat: &Pattern, r: usize, i: u32, _h: u64, bits: &mut u64) -> u32 {
+        // Key c = e·2^k + b, uniform over the (2^k − 1)·2^k keys: one draw, one load.
+        let [keys, offset, k] = pat.small[r];
+        let c = draw(bits, keys as u64);
+        SMALL[(offset + (c << k) + i) as usize & (SMALL_LEN - 1)] as u32
+    }
+}
+
+impl Family for FieldFamily {
+    const SMALL: bool = true;
+    #[inline(always)]
+    fn shuffle(pat: &Pattern, r: usize, i: u32, _h: u64, bits: &mut u64) -> u32 {
+        let [order, log, exp] = pat.field[r];
+        let e = draw(bits, order as u64);
+        let b = draw(bits, order as u64 + 1);
+        field_apply(log, exp, i, e, b)
+    }
+}
+
 impl SetState {
     fn new(pattern: Pattern, index: u32, seed: u64) -> SetState {
+        let (one, two) = REQUESTS[pattern.requests as usize];
         let mut s = SetState {
             pattern,
             index,
             seed,
+            stream: seed,
             dim: 0,
+            key: mix64(seed ^ (index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
             fixed: [0; 3],
+            one,
+            two,
         };
         // Values every dimension of the sample would otherwise recompute.
-        match pattern.kind {
-            Stratification::Orthogonal { .. } => {
-                let h = s.dim_hash(u32::MAX);
-                let row = pattern.permute(0, index, h as u32);
-                let p = pattern.a;
-                s.fixed = [row, row / p, row % p];
-            }
-            Stratification::LowDiscrepancy => {
-                let h = s.dim_hash(u32::MAX);
-                s.fixed = [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)];
-            }
-            _ => {}
+        if matches!(
+            pattern.kind,
+            Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy
+        ) {
+            s.fix();
         }
         s
     }
 
-    /// 64 hashed bits for dimension `dim` of this set (two 32-bit scrambling seeds).
+    /// `fixed` for orthogonal and ldsampler, out of line (the other kinds build their samples
+    /// with no call).
+    #[inline(never)]
+    fn fix(&mut self) {
+        let (pattern, seed) = (&self.pattern, self.seed);
+        if let Stratification::Orthogonal { .. } = pattern.kind {
+            let h = mix64(seed ^ 0x6a09_e667_f3bc_c909);
+            let row = pattern.shuffle(0, self.index, h, &mut h.clone());
+            let p = pattern.a;
+            self.fixed = [row, row / p, row % p];
+        } else {
+            let h = mix64(seed ^ 0xbb67_ae85_84ca_a73b);
+            self.fixed = [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)];
+        }
+    }
+
+    /// 64 hashed bits for dimension `dim` of this set, shared by all its samples: wyrand's
+    /// output for the set's stream (its seed advanced by dim + 1 increments).
     #[inline(always)]
     fn dim_hash(&self, dim: u32) -> u64 {
-        mix64(self.seed ^ (dim as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15))
+        wymix(self.seed.wrapping_add((dim as u64 + 1).wrapping_mul(WY)))
     }
 
-    /// The seed of permutation `C` of dimension `dim`: (set seed + dim)·C, as Kensler 2013 seeds
-    /// his permutations (pattern·constant; his hash mixes the seed itself), which costs two
-    /// instructions where a hash per dimension cost ten. `C` is one of his odd constants.
+    /// This request's dimension hash ([`SetState::dim_hash`] of the next dimension, advancing
+    /// `stream` rather than multiplying out the dimension).
     #[inline(always)]
-    fn perm_seed<const C: u32>(&self, dim: u32) -> u32 {
-        (self.seed as u32).wrapping_add(dim).wrapping_mul(C)
+    fn next_dim(&mut self) -> u64 {
+        self.stream = self.stream.wrapping_add(WY);
+        wymix(self.stream)
     }
 
-    #[inline(never)]
-    fn next_1d(&mut self, rng: &mut Pcg32) -> f32 {
+    /// Not a pattern (`Pattern::new` has none for `independent`); uniform values all the same.
+    fn uniform_1d(&mut self) -> f32 {
+        let h = self.next_dim();
+        bits_to_unit((jitter(h, self.key, true) >> 32) as u32)
+    }
+
+    fn uniform_2d(&mut self) -> glam::Vec2 {
+        let h = self.next_dim();
+        let j = jitter(h, self.key, true);
+        glam::Vec2::new(bits_to_unit((j >> 32) as u32), bits_to_unit(j as u32))
+    }
+
+    /// stratified and multijitter, 1D: N strata.
+    fn strata_1d<F: Family, const J: bool>(&mut self) -> f32 {
+        let h = self.next_dim();
+        let pat = &self.pattern;
+        let p = F::shuffle(pat, 0, self.index, h, &mut h.clone());
+        cell(p, (jitter(h, self.key, J) >> 32) as u32, pat.inv[0])
+    }
+
+    fn stratified_2d<F: Family, const J: bool>(&mut self) -> glam::Vec2 {
+        let h = self.next_dim();
+        let pat = &self.pattern;
+        let r = pat.columns;
+        let p = F::shuffle(pat, 0, self.index, h, &mut h.clone());
+        let (x, y) = (p % r, p / r);
+        let j = jitter(h, self.key, J);
+        glam::Vec2::new(
+            cell(x, (j >> 32) as u32, pat.inv[1]),
+            cell(y, j as u32, pat.inv[1]),
+        )
+    }
+
+    /// Kensler 2013, §3 (correlated multi-jittering): cell (x, y) of an m×n grid, and inside it
+    /// the sub-cell given by permutations of the column and row indices that every sample of
+    /// the same column (row) shares.
+    fn multijitter_2d<F: Family, const J: bool>(&mut self) -> glam::Vec2 {
+        let h = self.next_dim();
+        let pat = &self.pattern;
+        let (m, rows) = (pat.columns, pat.b);
+        let mut bits = h;
+        let s = F::shuffle(pat, 0, self.index, h, &mut bits);
+        let (x, y) = (s % m, s / m);
+        let m = m.get();
+        let sx = F::shuffle(pat, 1, x, h, &mut bits);
+        let sy = F::shuffle(pat, 2, y, h, &mut bits);
+        let j = jitter(h, self.key, J);
+        glam::Vec2::new(
+            cell(x * rows + sy, (j >> 32) as u32, pat.inv[0]),
+            cell(y * m + sx, j as u32, pat.inv[0]),
+        )
+    }
+
+    fn orthogonal_1d(&mut self) -> f32 {
         let d = self.dim;
         self.dim += 1;
-        let pat = &self.pattern;
-        match pat.kind {
-            Stratification::Independent => uniform(rng),
-            Stratification::Stratified { jitter: on }
-            | Stratification::Multijitter { jitter: on } => {
-                let p = pat.permute(0, self.index, self.perm_seed::<SHUFFLE>(d));
-                cell(p, jitter(rng, on), pat.count)
-            }
-            Stratification::Orthogonal { jitter: on, .. } => self.orthogonal(d, rng, on),
-            Stratification::LowDiscrepancy => {
-                let i = pat.permute(0, self.index, self.perm_seed::<SHUFFLE>(d));
-                bits_to_unit(i.reverse_bits() ^ self.fixed[0])
-            }
-            Stratification::Sobol => {
-                let h = self.dim_hash(d);
-                let j = self.sobol_index(h as u32);
-                // Van der Corput's point j is reverse(j); Owen-scrambled it is reverse(lk(j)).
-                bits_to_unit(laine_karras(j, (h >> 32) as u32).reverse_bits())
-            }
-        }
+        let h = self.dim_hash(d);
+        let j = jitter(h, self.key, self.pattern.jitter);
+        self.orthogonal(d, (j >> 32) as u32, h)
     }
 
-    #[inline(never)]
-    fn next_2d(&mut self, rng: &mut Pcg32) -> glam::Vec2 {
+    /// Two consecutive columns of the orthogonal array, as Mitsuba.
+    fn orthogonal_2d(&mut self) -> glam::Vec2 {
         let d = self.dim;
-        self.dim += 1;
-        let pat = &self.pattern;
-        let n = pat.count;
-        match pat.kind {
-            Stratification::Independent => {
-                let x = uniform(rng);
-                glam::Vec2::new(x, uniform(rng))
-            }
-            Stratification::Stratified { jitter: on } => {
-                let r = pat.a;
-                let p = pat.permute(0, self.index, self.perm_seed::<SHUFFLE>(d));
-                let (x, y) = (p % r, p / r);
-                let jx = jitter(rng, on);
-                let jy = jitter(rng, on);
-                glam::Vec2::new(cell(x, jx, r), cell(y, jy, r))
-            }
-            Stratification::Multijitter { jitter: on } => {
-                // Kensler 2013, §3 (correlated multi-jittering): cell (x, y) of an m×n grid, and
-                // inside it the sub-cell given by permutations of the column and row indices
-                // that every sample of the same column (row) shares.
-                let (m, rows) = (pat.a, pat.b);
-                let s = pat.permute(0, self.index, self.perm_seed::<SHUFFLE>(d));
-                let (x, y) = (s % m, s / m);
-                let sx = pat.permute(1, x, self.perm_seed::<INNER_A>(d));
-                let sy = pat.permute(2, y, self.perm_seed::<INNER_B>(d));
-                let jx = jitter(rng, on);
-                let jy = jitter(rng, on);
-                glam::Vec2::new(cell(x * rows + sy, jx, n), cell(y * m + sx, jy, n))
-            }
-            Stratification::Orthogonal { jitter: on, .. } => {
-                // Two consecutive columns of the orthogonal array, as Mitsuba.
-                self.dim += 1;
-                let u = self.orthogonal(d, rng, on);
-                glam::Vec2::new(u, self.orthogonal(d + 1, rng, on))
-            }
-            Stratification::LowDiscrepancy => {
-                // The first 4^k points of (van der Corput, Sobol dimension 2) form a
-                // (0, 2k, 2)-net in base 2; XOR (random digit) scrambling keeps that.
-                let i = pat.permute(0, self.index, self.perm_seed::<SHUFFLE>(d));
-                glam::Vec2::new(
-                    bits_to_unit(i.reverse_bits() ^ self.fixed[1]),
-                    bits_to_unit(sobol2(i) ^ self.fixed[2]),
-                )
-            }
-            Stratification::Sobol => {
-                // The point (van der Corput, Sobol 2) at the sample's shuffled index, Owen-
-                // scrambled per axis by hashing (Burley 2020, §3); seeds differ per dimension.
-                let h = self.dim_hash(d);
-                let j = self.sobol_index(h as u32);
-                let sx = (h >> 32) as u32;
-                let x = laine_karras(j, sx);
-                let y = laine_karras(sobol2_reversed(j), hash32(sx));
-                // One 64-bit reversal reverses both (and swaps them).
-                let both = ((x as u64) << 32 | y as u64).reverse_bits();
-                glam::Vec2::new(bits_to_unit(both as u32), bits_to_unit((both >> 32) as u32))
-            }
-        }
+        self.dim += 2;
+        let h = self.dim_hash(d);
+        let j = jitter(h, self.key, self.pattern.jitter);
+        let u = self.orthogonal(d, (j >> 32) as u32, h);
+        let v = self.orthogonal(d + 1, j as u32, self.dim_hash(d + 1));
+        glam::Vec2::new(u, v)
     }
 
-    /// The Sobol index sample `index` takes in a dimension whose shuffle `seed` selects: a
-    /// random permutation (Kensler's) inside each aligned block of 2^m indices, 2^m the set
-    /// size rounded up to a power of two, new for every block. A block of 2^m indices of a
-    /// (0,2)-sequence is a (0, m, 2)-net, and so is any aligned union of blocks (the first
-    /// 2^(m+j) samples); the permutation decorrelates the dimensions. (An Owen-scrambled index,
-    /// which would keep every 2^k prefix a net, left the dimensions correlated: relMSE 1.02×
-    /// Mitsuba's multijitter at 64 spp on the sampler scene, against 0.88× this way.)
+    fn ld_1d<F: Family>(&mut self) -> f32 {
+        let h = self.next_dim();
+        let i = F::shuffle(&self.pattern, 0, self.index, h, &mut h.clone());
+        bits_to_unit(ld_point::<F>(i)[0] ^ self.fixed[0])
+    }
+
+    /// The first 4^k points of (van der Corput, Sobol dimension 2) form a (0, 2k, 2)-net in base
+    /// 2; XOR (random digit) scrambling keeps that.
+    fn ld_2d<F: Family>(&mut self) -> glam::Vec2 {
+        let h = self.next_dim();
+        let i = F::shuffle(&self.pattern, 0, self.index, h, &mut h.clone());
+        let [x, y] = ld_point::<F>(i);
+        glam::Vec2::new(
+            bits_to_unit(x ^ self.fixed[1]),
+            bits_to_unit(y ^ self.fixed[2]),
+        )
+    }
+
+    fn sobol_1d<F: Family>(&mut self) -> f32 {
+        let h = self.next_dim();
+        let j = self.sobol_index::<F>(h);
+        // Van der Corput's point j is reverse(j); Owen-scrambled it is reverse(lk(j)).
+        bits_to_unit(laine_karras(j, h as u32).reverse_bits())
+    }
+
+    /// The point (van der Corput, Sobol 2) at the sample's shuffled index, Owen-scrambled per
+    /// axis by hashing (Burley 2020, §3); seeds differ per dimension.
+    fn sobol_2d<F: Family>(&mut self) -> glam::Vec2 {
+        let h = self.next_dim();
+        let j = self.sobol_index::<F>(h);
+        let sx = h as u32;
+        let x = laine_karras(j, sx);
+        let y = laine_karras(sobol2_reversed(j), hash32(sx));
+        // One 64-bit reversal reverses both (and swaps them).
+        let both = ((x as u64) << 32 | y as u64).reverse_bits();
+        glam::Vec2::new(bits_to_unit(both as u32), bits_to_unit((both >> 32) as u32))
+    }
+
+    /// The Sobol index sample `index` takes in a dimension whose hash is `h`: a random
+    /// permutation inside each aligned block of 2^m indices, 2^m the set size rounded up to a
+    /// power of two, new for every block. A block of 2^m indices of a (0,2)-sequence is a
+    /// (0, m, 2)-net, and so is any aligned union of blocks (the first 2^(m+j) samples); the
+    /// permutation decorrelates the dimensions. (An Owen-scrambled index, which would keep every
+    /// 2^k prefix a net, left the dimensions correlated: relMSE 1.02× Mitsuba's multijitter at
+    /// 64 spp on the sampler scene, against 0.88× this way.) The key comes from the top bits of
+    /// `h` (the first block) or a hash of `h` and the block; the Owen scrambles use its low 32.
     #[inline(always)]
-    fn sobol_index(&self, seed: u32) -> u32 {
-        let w = self.pattern.masks[0];
+    fn sobol_index<F: Family>(&self, h: u64) -> u32 {
+        let w = self.pattern.ranges[0] - 1;
         let block = self.index & !w;
-        let seed = seed.wrapping_add(block.wrapping_mul(0x9e37_79b9));
-        block | self.pattern.permute(0, self.index & w, seed)
+        let mut bits = if block == 0 {
+            h
+        } else {
+            mix64(h ^ (block as u64).wrapping_mul(WY))
+        };
+        block | F::shuffle(&self.pattern, 0, self.index & w, h, &mut bits)
     }
 
     /// Column `j` of an orthogonal-array-based Latin hypercube for this sample (Jarosz et al.
-    /// 2019, §4–5): the sample is row `permute(index)` of the array (the same row in every
-    /// column); the column's symbol picks the coarse stratum and a partner column the sub-stratum,
-    /// so each column alone is stratified into p² (Bose) or p^t (Bush) intervals.
+    /// 2019, §4–5), jittered by the top 24 bits of `jitter`, `h` the column's hash: the sample is row
+    /// `permute(index)` of the array (the same row in every column); the column's symbol picks
+    /// the coarse stratum and a partner column the sub-stratum, so each column alone is
+    /// stratified into p² (Bose) or p^t (Bush) intervals.
     #[inline(always)]
-    fn orthogonal(&self, j: u32, rng: &mut Pcg32, on: bool) -> f32 {
+    fn orthogonal(&self, j: u32, jitter: u32, h: u64) -> f32 {
         let pat = &self.pattern;
         let p = pat.a;
         if pat.b == 2 {
-            let (seed_stratum, seed_sub) =
-                (self.perm_seed::<INNER_A>(j), self.perm_seed::<INNER_B>(j));
-            // Bose's OA(p², p + 1, p, 2): columns a0, a1 and a0 + c·a1 (mod p).
-            let (a0, a1) = (self.fixed[1] as u64, self.fixed[2] as u64);
+            // Bose's OA(p², p + 1, p, 2): columns a0, a1 and a0 + c·a1 (mod p); below 2^32, as
+            // p² ≤ MAX_SET.
+            let (a0, a1) = (self.fixed[1], self.fixed[2]);
+            let q = pat.columns;
             let col = |c: u32| -> u32 {
                 match c {
-                    0 => a0 as u32,
-                    1 => a1 as u32,
-                    _ => ((a0 + ((c - 1) % p) as u64 * a1) % p as u64) as u32,
+                    0 => a0,
+                    1 => a1,
+                    _ => (a0 + ((c - 1) % q) * a1) % q,
                 }
             };
             let partner = if j == 0 {
@@ -492,12 +1053,13 @@ impl SetState {
             } else {
                 j + 1
             };
-            let stratum = pat.permute(1, col(j), seed_stratum);
-            let sub = pat.permute(2, col(partner), seed_sub);
+            let mut bits = h;
+            let stratum = pat.shuffle(1, col(j), h, &mut bits);
+            let sub = pat.shuffle(2, col(partner), h, &mut bits);
             // (stratum + (sub + jitter) / p) / p = (stratum·p + sub + jitter) / p².
-            cell(stratum * p + sub, jitter(rng, on), p * p)
+            cell(stratum * p + sub, jitter, pat.inv[0])
         } else {
-            self.bush(j, rng, on)
+            self.bush(j, jitter, h)
         }
     }
 
@@ -505,14 +1067,12 @@ impl SetState {
     /// its digit buffer would otherwise enlarge the stack frame of every sample request.
     #[inline(never)]
     #[cold]
-    fn bush(&self, j: u32, rng: &mut Pcg32, on: bool) -> f32 {
+    fn bush(&self, j: u32, jitter: u32, h: u64) -> f32 {
         let pat = &self.pattern;
         let (p, strength) = (pat.a, pat.b);
-        let (seed_stratum, seed_sub) = (self.perm_seed::<INNER_A>(j), self.perm_seed::<INNER_B>(j));
         let i = self.fixed[0];
         // Bush's OA(p^t, p, p, t): row i's base-p digits are the coefficients of a polynomial
         // of degree < t, evaluated at the column index (mod p).
-        let big = pat.ranges[0];
         let x = (j % p) as u64;
         let mut digits = [0u64; 32];
         let mut rest = i;
@@ -525,10 +1085,47 @@ impl SetState {
             phi = (phi * x + digits[l]) % p as u64;
         }
         let stm = pat.ranges[2];
-        let stratum = pat.permute(1, phi as u32, seed_stratum);
-        let sub = pat.permute(2, (i / p) % stm, seed_sub);
-        cell(stratum * stm + sub, jitter(rng, on), big)
+        let mut bits = h;
+        let stratum = pat.shuffle(1, phi as u32, h, &mut bits);
+        let sub = pat.shuffle(2, (i / p) % stm, h, &mut bits);
+        cell(stratum * stm + sub, jitter, pat.inv[1])
     }
+}
+
+/// Point `i` of the (van der Corput, Sobol 2) sequence as 32-bit fractions: from [`LD_POINTS`]
+/// where `F` keeps indices small (one load for two bit reversals and Sobol's matrix), computed
+/// otherwise.
+#[inline(always)]
+fn ld_point<F: Family>(i: u32) -> [u32; 2] {
+    if F::SMALL {
+        LD_POINTS[i as usize & (LD_POINTS.len() - 1)]
+    } else {
+        [i.reverse_bits(), sobol2(i)]
+    }
+}
+
+/// The first 2^[`FIELD_BITS`] points of (van der Corput, Sobol 2), for `ldsampler`'s sets
+/// (at most 4096 samples use fields; see [`ld_point`]).
+static LD_POINTS: [[u32; 2]; 1 << FIELD_BITS] = ld_points();
+
+const fn ld_points() -> [[u32; 2]; 1 << FIELD_BITS] {
+    let mut t = [[0u32; 2]; 1 << FIELD_BITS];
+    let mut i = 0;
+    while i < t.len() {
+        // Sobol 2: XOR of the generator columns v_b over the bits b of i, v_0 = 2^31 and
+        // v_(b+1) = v_b ⊕ (v_b ≫ 1) (as in `sobol2_tables`).
+        let (mut v, mut y, mut rest) = (1u32 << 31, 0u32, i);
+        while rest != 0 {
+            if rest & 1 != 0 {
+                y ^= v;
+            }
+            v ^= v >> 1;
+            rest >>= 1;
+        }
+        t[i] = [(i as u32).reverse_bits(), y];
+        i += 1;
+    }
+    t
 }
 
 /// The top 24 bits of `bits` as a number in [0, 1).
@@ -693,6 +1290,142 @@ mod tests {
         }
     }
 
+    /// Every key of the family of range `l`, enumerated (small ranges only).
+    fn all_keys(s: Shuffle) -> Vec<Key> {
+        match s {
+            Shuffle::Field { order, .. } => (0..order)
+                .flat_map(|a| (0..=order).map(move |b| Key { a, b }))
+                .collect(),
+            Shuffle::Prime { p, .. } => (1..p)
+                .flat_map(|a| (0..p).map(move |b| Key { a, b }))
+                .collect(),
+            _ => panic!("{s:?} has no enumerable keys"),
+        }
+    }
+
+    #[test]
+    fn field_tables_invert_each_other_and_their_generators_are_primitive() {
+        for k in 1..=FIELD_BITS {
+            let (lo, eo) = (field_log_offset(k), field_exp_offset(k));
+            let order = (1usize << k) - 1;
+            let mut seen = vec![false; order + 1];
+            for e in 0..order {
+                let x = FIELD.exp[eo + e] as usize;
+                assert!(
+                    x != 0 && x <= order && !seen[x],
+                    "k={k}: g^{e} = {x} repeats"
+                );
+                seen[x] = true;
+                assert_eq!(FIELD.exp[eo + e + order] as usize, x, "k={k} e={e}");
+                assert_eq!(FIELD.log[lo + x] as usize, e, "k={k} x={x}");
+            }
+            // log 0 plus any exponent lands on a zero: 0 · g^e = 0.
+            assert_eq!(FIELD.log[lo] as usize, 2 * order);
+            assert!((0..order).all(|e| FIELD.exp[eo + 2 * order + e] == 0));
+        }
+        // The tables of the largest field end inside the arrays.
+        assert!(field_exp_offset(FIELD_BITS + 1) <= FIELD_EXP_LEN);
+        assert!(field_log_offset(FIELD_BITS + 1) <= FIELD_LOG_LEN);
+    }
+
+    #[test]
+    fn each_range_gets_the_family_its_size_allows() {
+        assert_eq!(Shuffle::for_range(1), Shuffle::Trivial);
+        assert!(matches!(
+            Shuffle::for_range(16),
+            Shuffle::Field { order: 15, .. }
+        ));
+        assert!(matches!(Shuffle::for_range(4096), Shuffle::Field { .. }));
+        assert!(matches!(Shuffle::for_range(8192), Shuffle::Hash { .. }));
+        assert!(matches!(
+            Shuffle::for_range(11),
+            Shuffle::Prime { p: 11, .. }
+        ));
+        assert!(matches!(
+            Shuffle::for_range(25),
+            Shuffle::Hash { l: 25, .. }
+        ));
+    }
+
+    #[test]
+    fn field_and_prime_families_are_sharply_two_transitive() {
+        // Over all keys, every ordered pair of distinct points goes to every ordered pair of
+        // distinct points exactly once: the pair law of a uniformly random permutation.
+        for l in [2u32, 3, 4, 5, 7, 8, 11, 13, 16, 32] {
+            let s = Shuffle::for_range(l);
+            let keys = all_keys(s);
+            assert_eq!(keys.len() as u32, l * (l - 1), "l={l}");
+            for key in &keys {
+                let mut seen = vec![false; l as usize];
+                for i in 0..l {
+                    let j = s.apply(i, *key) as usize;
+                    assert!(j < l as usize && !seen[j], "l={l}: not a bijection");
+                    seen[j] = true;
+                }
+            }
+            for (i, j) in [(0, 1), (1, 0), (0, l - 1), (l / 2, l - 1)] {
+                if i == j {
+                    continue;
+                }
+                let mut count = vec![0u32; (l * l) as usize];
+                for key in &keys {
+                    count[(s.apply(i, *key) * l + s.apply(j, *key)) as usize] += 1;
+                }
+                for x in 0..l {
+                    for y in 0..l {
+                        let want = (x != y) as u32;
+                        assert_eq!(
+                            count[(x * l + y) as usize],
+                            want,
+                            "l={l} ({i},{j})->({x},{y})"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn keys_drawn_from_hash_bits_are_uniform() {
+        // Multijitter at 16 samples draws six numbers from one hash: each must be uniform on
+        // its range (chi-square over 2^16 hashes, 6 sigma of its standard deviation).
+        let sizes = [15u64, 16, 3, 4, 3, 4];
+        let n = 1 << 16;
+        let mut counts: Vec<Vec<u32>> = sizes.iter().map(|&s| vec![0; s as usize]).collect();
+        for t in 0..n {
+            let mut bits = wymix(0x1234_5678 + t * WY);
+            for (c, &s) in counts.iter_mut().zip(&sizes) {
+                c[draw(&mut bits, s) as usize] += 1;
+            }
+        }
+        for (c, &s) in counts.iter().zip(&sizes) {
+            let e = n as f64 / s as f64;
+            let chi2: f64 = c.iter().map(|&k| (k as f64 - e).powi(2) / e).sum();
+            let dof = s as f64 - 1.0;
+            assert!(
+                chi2 < dof + 6.0 * (2.0 * dof).sqrt(),
+                "size {s}: chi2 {chi2}"
+            );
+        }
+    }
+
+    #[test]
+    fn every_family_is_a_bijection_under_hashed_keys() {
+        for l in [2u32, 6, 9, 12, 16, 25, 97, 100, 121, 4096, 5000, 8192] {
+            let s = Shuffle::for_range(l);
+            for t in 0..4u64 {
+                let mut bits = mix64(t);
+                let key = s.key(&mut bits);
+                let mut seen = vec![false; l as usize];
+                for i in 0..l {
+                    let j = s.apply(i, key) as usize;
+                    assert!(j < l as usize && !seen[j], "l={l} {s:?}");
+                    seen[j] = true;
+                }
+            }
+        }
+    }
+
     #[test]
     fn mitsuba_sample_count_rounding() {
         // Values printed by Mitsuba 3.9.1's sampler.sample_count() for these inputs.
@@ -723,6 +1456,36 @@ mod tests {
             assert_eq!(got, expected, "{kind:?}");
         }
         assert_eq!(Stratification::Independent.round_count(7), 7);
+    }
+
+    #[test]
+    fn the_small_tables_hold_the_field_permutations() {
+        for k in 1..=SMALL_BITS {
+            let n = 1u32 << k;
+            let s = Shuffle::for_range(n);
+            let Shuffle::Field { log, exp, .. } = s else {
+                panic!("{s:?}")
+            };
+            for e in 0..n - 1 {
+                for b in 0..n {
+                    for x in 0..n {
+                        let c = (e * n + b) as usize;
+                        assert_eq!(
+                            SMALL[small_offset(k) + c * n as usize + x as usize] as u32,
+                            field_apply(log, exp, x, e, b),
+                            "k={k} e={e} b={b} x={x}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_ldsampler_table_holds_the_sequence() {
+        for i in 0..1u32 << FIELD_BITS {
+            assert_eq!(LD_POINTS[i as usize], [i.reverse_bits(), sobol2(i)], "{i}");
+        }
     }
 
     #[test]
