@@ -1,7 +1,7 @@
 //! The tile renderer: passes of a few samples per pixel over 32×32 tiles, in parallel.
 //!
 //! Determinism: sample k of pixel (x, y) is a function of (seed, pixel, k) alone — the PCG32
-//! stream (seed, pixel, k) for `independent`, a hash of (seed, pixel, set, dimension) for the
+//! stream (seed, pixel, k) for `independent`, a hash of (seed, pixel, k, dimension) for the
 //! stratified samplers — and each pass's tile blocks are added to the film in tile order
 //! whichever worker rendered them and when, so the image depends on the scene, spp and seed
 //! alone, never on the thread count.
