@@ -21,6 +21,8 @@ use crate::geometry::Aabb;
 use glam::Vec3;
 use wide::f32x8;
 
+mod chunked;
+
 /// Lanes of a node's box test: the children per node.
 type NodeLanes = f32x8;
 const NODE_W: usize = 8;
@@ -287,7 +289,11 @@ impl Bvh {
     /// beside `prims`: boxes are recomputed from `prims` where needed rather than kept in a
     /// list, and PLOC's leaves are written straight into its own array.
     pub fn build(prims: &[Primitive]) -> Option<Bvh> {
-        Self::build_split(prims, PAR_TRIS)
+        if prims.len() >= chunked::MIN_PRIMS {
+            Self::build_chunked(prims, chunked::CHUNK_PRIMS)
+        } else {
+            Self::build_split(prims, PAR_TRIS)
+        }
     }
 
     /// [`Bvh::build`] with subtrees of at most `par_tris` triangles collapsed in parallel.
@@ -295,27 +301,28 @@ impl Bvh {
         if prims.is_empty() {
             return None;
         }
-        let clusters = Clusters::new(prims);
+        let clusters = Clusters::new(prims, (0..prims.len() as u32).collect());
         let mut bvh2 = binary_tree(prims, &clusters);
         obvhs::bvh2::reinsertion::ReinsertionOptimizer::default().run(&mut bvh2, 0.02, None);
         let ctx = Ctx {
-            counts: subtree_counts(&bvh2, prims, &clusters),
+            counts: subtree_counts(&bvh2, prims, &clusters, any_analytic(prims)),
             bvh2: &bvh2,
             prims,
             clusters: &clusters,
         };
         let mut tree = Part::default();
         let root = ctx.collapse(&mut tree, par_tris);
-        let b = bvh2.nodes[0].aabb();
-        let bounds = Aabb {
-            min: b.min.into(),
-            max: b.max.into(),
-        };
+        let bounds = to_aabb(bvh2.nodes[0].aabb());
         drop(ctx);
         drop(bvh2);
         drop(clusters);
-        // The triangle blocks (the bulk of the tree's memory) are made only now that the binary
-        // tree is freed, from the leaves' primitive lists, into an array of the exact size.
+        Some(Self::finish(prims, tree, root, bounds))
+    }
+
+    /// The finished tree of `tree` (root `root`, box `bounds`). The triangle blocks (the bulk of
+    /// the tree's memory) are made only now that the binary trees are freed, from the leaves'
+    /// primitive lists, into an array of the exact size.
+    fn finish(prims: &[Primitive], tree: Part, root: Child, bounds: Aabb) -> Bvh {
         let tris = {
             use rayon::prelude::*;
             tree.leaves.par_iter().map(|l| block(prims, l)).collect()
@@ -330,7 +337,7 @@ impl Bvh {
             deep: false,
         };
         out.deep = (NODE_W - 1) * out.depth(root) + 1 > STACK;
-        Some(out)
+        out
     }
 
     pub fn bounds(&self) -> Aabb {
@@ -652,7 +659,8 @@ struct Clusters {
 }
 
 impl Clusters {
-    fn new(prims: &[Primitive]) -> Clusters {
+    /// The clusters of primitives `ids` (indices into `prims`, ascending).
+    fn new(prims: &[Primitive], ids: Vec<u32>) -> Clusters {
         use rayon::prelude::*;
         let key = |p: u32| {
             let b = prims[p as usize].bounds();
@@ -667,13 +675,10 @@ impl Clusters {
         };
         // Sorted by (hash of the box's bits, index): equal boxes are runs, members in index
         // order; a run is split by the exact bits when two boxes share a hash.
-        let mut order: Vec<(u64, u32)> = (0..prims.len() as u32)
-            .into_par_iter()
-            .map(|p| (hash(p), p))
-            .collect();
+        let mut order: Vec<(u64, u32)> = ids.par_iter().map(|&p| (hash(p), p)).collect();
         order.par_sort_unstable();
         let mut members: Vec<u32> = order.par_iter().map(|&(_, p)| p).collect();
-        let mut first = Vec::with_capacity(prims.len() + 1);
+        let mut first = Vec::with_capacity(ids.len() + 1);
         let mut start = 0;
         while start < order.len() {
             let h = order[start].0;
@@ -693,6 +698,15 @@ impl Clusters {
             start = end;
         }
         first.push(members.len() as u32);
+        drop(order);
+        if first.len() == members.len() + 1 {
+            // All singletons (the common case): cluster c is primitive `ids[c]`.
+            let n = ids.len() as u32;
+            return Clusters {
+                first: (0..=n).collect(),
+                members: ids,
+            };
+        }
         Self::in_primitive_order(first, members)
     }
 
@@ -702,14 +716,6 @@ impl Clusters {
     /// runs) neighbouring leaves read neighbouring memory.
     fn in_primitive_order(first: Vec<u32>, members: Vec<u32>) -> Clusters {
         use rayon::prelude::*;
-        if first.len() == members.len() + 1 {
-            // All singletons (the common case): cluster c is primitive c.
-            let n = members.len() as u32;
-            return Clusters {
-                first: (0..=n).collect(),
-                members: (0..n).collect(),
-            };
-        }
         // Members of a run are in index order, so a run's lowest member is its first.
         let mut runs: Vec<[u32; 2]> = first.windows(2).map(|w| [w[0], w[1]]).collect();
         runs.par_sort_unstable_by_key(|r| members[r[0] as usize]);
@@ -739,14 +745,20 @@ impl Clusters {
 /// `primitive_indices`, the identity, so it is the cluster). The leaves are written straight
 /// into the builder's node array rather than passed as a list of boxes that PLOC would copy.
 fn binary_tree(prims: &[Primitive], clusters: &Clusters) -> obvhs::bvh2::Bvh2 {
+    ploc_tree(clusters.len(), |c| {
+        prims[clusters.members(c)[0] as usize].bounds()
+    })
+}
+
+/// obvhs' PLOC over `n` leaves, leaf `c` of box `box_of(c)` with `first_index` c.
+fn ploc_tree(n: u32, box_of: impl Fn(u32) -> Aabb + Sync) -> obvhs::bvh2::Bvh2 {
     use obvhs::{aabb::Aabb as OAabb, bvh2::node::Bvh2Node};
     use rayon::prelude::*;
-    let n = clusters.len();
     let mut ploc = obvhs::ploc::PlocBuilder::new();
     ploc.current_nodes = (0..n)
         .into_par_iter()
         .map(|c| {
-            let b = prims[clusters.members(c)[0] as usize].bounds();
+            let b = box_of(c);
             Bvh2Node::new(OAabb::new(b.min.into(), b.max.into()), 1, c)
         })
         .collect();
@@ -763,13 +775,30 @@ fn binary_tree(prims: &[Primitive], clusters: &Clusters) -> obvhs::bvh2::Bvh2 {
     bvh2
 }
 
+/// Whether any of `prims` is analytic.
+fn any_analytic(prims: &[Primitive]) -> bool {
+    use rayon::prelude::*;
+    prims
+        .par_iter()
+        .any(|p| matches!(p, Primitive::Analytic { .. }))
+}
+
+fn to_aabb(b: &obvhs::aabb::Aabb) -> Aabb {
+    Aabb {
+        min: b.min.into(),
+        max: b.max.into(),
+    }
+}
+
 /// Per binary node: its triangle count, saturated to `u32::MAX` if it holds an analytic
 /// primitive (triangle ids are `u32`, so a real count never reaches it).
-fn subtree_counts(bvh2: &obvhs::bvh2::Bvh2, prims: &[Primitive], clusters: &Clusters) -> Vec<u32> {
+fn subtree_counts(
+    bvh2: &obvhs::bvh2::Bvh2,
+    prims: &[Primitive],
+    clusters: &Clusters,
+    any_analytic: bool,
+) -> Vec<u32> {
     use rayon::prelude::*;
-    let any_analytic = prims
-        .par_iter()
-        .any(|p| matches!(p, Primitive::Analytic { .. }));
     let weight = |c: &u32| -> u32 {
         let m = clusters.members(*c);
         if !any_analytic {
@@ -998,24 +1027,9 @@ impl Ctx<'_> {
     }
 
     /// The up to `NODE_W` binary nodes under inner node `i` that become its children in the wide
-    /// tree: the largest (by surface area) non-leaf is opened until there are `NODE_W`.
+    /// tree (see [`open_largest`]).
     fn open(&self, i: usize) -> Vec<usize> {
-        let mut open: Vec<usize> = self.children(i).into_iter().flatten().collect();
-        while open.len() < NODE_W {
-            let largest = open
-                .iter()
-                .enumerate()
-                .filter(|(_, j)| !self.is_leaf(**j))
-                .max_by(|a, b| {
-                    let area = |j: usize| self.bvh2.nodes[j].aabb().half_area();
-                    area(*a.1).total_cmp(&area(*b.1))
-                })
-                .map(|(k, _)| k);
-            let Some(k) = largest else { break };
-            let j = open.swap_remove(k);
-            open.extend(self.children(j).into_iter().flatten());
-        }
-        open
+        open_largest(self.bvh2, i, |j| self.is_leaf(j))
     }
 
     /// The leaf of `ids`: one analytic primitive, or up to [`LEAF_TRIS`] triangles (whose
@@ -1032,6 +1046,36 @@ impl Ctx<'_> {
         out.leaves.push(l);
         Child::new(TRIS, out.leaves.len() - 1)
     }
+}
+
+/// The up to `NODE_W` nodes of `bvh2` under inner node `i` that become its children in the wide
+/// tree: the largest (by surface area) node that is not a wide leaf (`is_leaf`) is opened until
+/// there are `NODE_W`.
+fn open_largest(
+    bvh2: &obvhs::bvh2::Bvh2,
+    i: usize,
+    is_leaf: impl Fn(usize) -> bool,
+) -> Vec<usize> {
+    let children = |j: usize| {
+        let n = &bvh2.nodes[j];
+        (n.prim_count == 0).then(|| [n.first_index as usize, n.first_index as usize + 1])
+    };
+    let mut open: Vec<usize> = children(i).into_iter().flatten().collect();
+    while open.len() < NODE_W {
+        let largest = open
+            .iter()
+            .enumerate()
+            .filter(|(_, j)| !is_leaf(**j))
+            .max_by(|a, b| {
+                let area = |j: usize| bvh2.nodes[j].aabb().half_area();
+                area(*a.1).total_cmp(&area(*b.1))
+            })
+            .map(|(k, _)| k);
+        let Some(k) = largest else { break };
+        let j = open.swap_remove(k);
+        open.extend(children(j).into_iter().flatten());
+    }
+    open
 }
 
 /// The SoA block of a leaf's triangles (indices into `prims`).
@@ -1079,6 +1123,12 @@ fn inner(out: &mut Part, boxes: impl Iterator<Item = Aabb>) -> usize {
 /// Appends a separately built subtree (`part`, root `c`) to `out`, shifting its references by
 /// where its arrays land; returns its root's reference in `out`.
 fn append(out: &mut Part, part: Part, c: Child) -> Child {
+    let shift = append_part(out, part);
+    shift(c)
+}
+
+/// Appends a separately built part to `out`; returns the map of its references to `out`'s.
+fn append_part(out: &mut Part, part: Part) -> impl Fn(Child) -> Child + use<> {
     let off = [out.nodes.len(), out.leaves.len(), out.analytic.len()];
     let shift = move |c: Child| {
         if c == EMPTY {
@@ -1093,7 +1143,7 @@ fn append(out: &mut Part, part: Part, c: Child) -> Child {
     }));
     out.leaves.extend_from_slice(&part.leaves);
     out.analytic.extend_from_slice(&part.analytic);
-    shift(c)
+    shift
 }
 
 #[cfg(test)]
@@ -1197,6 +1247,105 @@ mod tests {
                 assert_eq!(hit(&serial), hit(&split), "par={par} o={o} d={d}");
             }
         }
+    }
+
+    /// Every primitive id the tree's leaves hold, sorted.
+    fn leaf_ids(bvh: &Bvh) -> Vec<u32> {
+        let mut ids: Vec<u32> = bvh
+            .tris
+            .iter()
+            .flat_map(|b| b.id.into_iter().filter(|&i| i != u32::MAX))
+            .chain(bvh.analytic.iter().copied())
+            .collect();
+        ids.sort_unstable();
+        ids
+    }
+
+    /// The chunked build holds every primitive exactly once and finds the brute-force closest
+    /// hit, with a tree about as good (by the SAH) as the one-piece build's.
+    #[test]
+    fn chunked_build_matches_brute_force_and_the_one_piece_tree() {
+        let tris = random_tris(30_000, 21);
+        let prims: Vec<Primitive> = tris.iter().map(|t| Primitive::Triangle(*t)).collect();
+        let whole = Bvh::build_split(&prims, PAR_TRIS).unwrap();
+        for chunk in [1000, 4096, 20_000] {
+            let bvh = Bvh::build_chunked(&prims, chunk).unwrap();
+            assert_eq!(leaf_ids(&bvh), (0..30_000).collect::<Vec<u32>>());
+            let (a, b) = (whole.stats(), bvh.stats());
+            assert!(b.node_visits < 1.25 * a.node_visits, "{a:?} {b:?}");
+            assert!(b.leaf_visits < 1.1 * a.leaf_visits, "{a:?} {b:?}");
+            let mut s = Sampler::new(31, chunk as u64);
+            for _ in 0..700 {
+                let o = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 16.0 - Vec3::splat(8.0);
+                let d = crate::sampling::square_to_uniform_sphere(s.next_2d());
+                let want = brute(&tris, o, d);
+                let got = bvh.intersect(o, d, f32::INFINITY, |_, _, _| None);
+                assert_eq!(got.map(|h| h.t), want.map(|w| w.0), "chunk={chunk} o={o} d={d}");
+                if let Some(w) = want {
+                    for tmax in [w.0 * 0.999, w.0 * 1.001] {
+                        assert_eq!(bvh.occluded(o, d, tmax, |_, _, _| None), tmax > w.0);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The chunked build of a mixed input: coincident triangles (a cluster larger than a chunk),
+    /// triangles large against the scene (the top tree's), analytic primitives; each primitive
+    /// once, a shallow tree, and brute-force closest hits.
+    #[test]
+    fn chunked_build_of_coincident_large_and_analytic_primitives() {
+        let mut tris = random_tris(6000, 22);
+        let n = tris.len() as u32;
+        tris.extend((0..3000).map(|i| TriangleRef {
+            p0: Vec3::new(1.0, 2.0, 3.0),
+            e1: Vec3::X * 0.1,
+            e2: Vec3::Y * 0.1,
+            id: n + i,
+        }));
+        let n = tris.len() as u32;
+        tris.extend((0..2).map(|i| TriangleRef {
+            p0: Vec3::new(-20.0, -20.0, -9.0 + 18.0 * i as f32),
+            e1: Vec3::X * 40.0,
+            e2: Vec3::Y * 40.0,
+            id: n + i,
+        }));
+        let mut prims: Vec<Primitive> = tris.iter().map(|t| Primitive::Triangle(*t)).collect();
+        let first_analytic = prims.len() as u32;
+        prims.extend((0..50).map(|i| {
+            let c = Vec3::new(i as f32 * 0.3 - 7.0, 0.0, 30.0);
+            Primitive::Analytic {
+                bounds: Aabb {
+                    min: c - Vec3::splat(0.1),
+                    max: c + Vec3::splat(0.1),
+                },
+                id: first_analytic + i,
+            }
+        }));
+        let bvh = Bvh::build_chunked(&prims, 1024).unwrap();
+        assert_eq!(leaf_ids(&bvh), (0..prims.len() as u32).collect::<Vec<u32>>());
+        let st = bvh.stats();
+        assert!(st.depth <= 10, "{st:?}");
+        let mut s = Sampler::new(32, 0);
+        for _ in 0..700 {
+            let o = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 16.0 - Vec3::splat(8.0);
+            let d = crate::sampling::square_to_uniform_sphere(s.next_2d());
+            let want = brute(&tris, o, d);
+            let got = bvh.intersect(o, d, f32::INFINITY, |_, _, _| None);
+            assert_eq!(got.map(|h| h.t), want.map(|w| w.0), "o={o} d={d}");
+        }
+        // Every analytic box is reached by a ray along the row of them.
+        let mut seen = [false; 50];
+        let _ = bvh.intersect(
+            Vec3::new(-10.0, 0.0, 30.0),
+            Vec3::X,
+            f32::INFINITY,
+            |id, _, _| {
+                seen[(id - first_analytic) as usize] = true;
+                None
+            },
+        );
+        assert!(seen.iter().all(|&s| s));
     }
 
     #[test]

@@ -1,0 +1,279 @@
+//! The build of large inputs in spatial chunks. obvhs' PLOC passes and reinsertion are mostly
+//! serial and hold ~150 bytes per box of temporaries; so the primitives are split top-down (at
+//! the median centroid along the longest axis, a k-d split) into chunks of at most
+//! [`CHUNK_PRIMS`], each chunk gets its own PLOC tree, reinsertion and collapse as one rayon
+//! task (a few MB of temporaries each, in flight on as many threads as there are), and a small
+//! SAH tree over the chunks' top subtrees joins them. Measured at 10⁶ triangles (a bumpy sphere
+//! in a room): CPU time of load + build −30%, peak RSS −20%; the tree's SAH cost about equal
+//! (inner-node visits +5%, leaf visits −13%).
+//!
+//! A chunk exports not its root but the up to eight subtrees its collapse would open there, so
+//! that the joining tree can regroup them: no half-empty level appears where the chunks meet.
+//! Primitives whose box is large against the whole scene's (a room's walls around a detailed
+//! mesh) would stretch whichever chunk their centroid falls in over the scene; they join the
+//! top tree directly instead.
+
+use super::*;
+use rayon::prelude::*;
+
+/// Inputs of at least this many primitives are built in chunks (smaller ones in one piece: the
+/// split gains nothing there and keeps the exact tree of [`Bvh::build_split`]).
+pub(super) const MIN_PRIMS: usize = 1 << 17;
+
+/// Largest primitive count of a chunk; the median splits make chunks of half to all of it.
+pub(super) const CHUNK_PRIMS: usize = 1 << 14;
+
+/// A primitive goes to the top tree if its box's surface area exceeds this fraction of the
+/// scene box's.
+const LARGE_AREA: f32 = 1.0 / 64.0;
+
+/// At most this many primitives go to the top tree (the largest ones).
+const MAX_LARGE: usize = 1024;
+
+/// A subtree of the finished tree and its box: what the top tree is built over.
+type Item = (Child, Aabb);
+
+impl Bvh {
+    /// [`Bvh::build`] in chunks of at most `chunk` primitives.
+    pub(super) fn build_chunked(prims: &[Primitive], chunk: usize) -> Option<Bvh> {
+        if prims.is_empty() {
+            return None;
+        }
+        let any_analytic = any_analytic(prims);
+        let (large, ids, ranges) = split(prims, chunk.max(1));
+        let mut parts: Vec<(Part, Vec<Item>)> = ranges
+            .par_iter()
+            .map(|r| build_chunk(prims, ids[r.clone()].to_vec(), any_analytic))
+            .collect();
+        drop(ids);
+        // The large primitives: a chunk of their own (their collapse groups, say, a wall's two
+        // triangles into one leaf).
+        if !large.is_empty() {
+            parts.push(build_chunk(prims, large, any_analytic));
+        }
+        let mut out = Part::default();
+        // The top tree adds fewer inner nodes than it has items (each has two children or more).
+        let n_items: usize = parts.iter().map(|p| p.1.len()).sum();
+        out.nodes
+            .reserve_exact(parts.iter().map(|p| p.0.nodes.len()).sum::<usize>() + n_items);
+        out.leaves
+            .reserve_exact(parts.iter().map(|p| p.0.leaves.len()).sum());
+        out.analytic
+            .reserve_exact(parts.iter().map(|p| p.0.analytic.len()).sum());
+        let mut items: Vec<Item> = Vec::new();
+        for (part, its) in parts {
+            let shift = append_part(&mut out, part);
+            items.extend(its.into_iter().map(|(c, b)| (shift(c), b)));
+        }
+        let bounds = items.iter().fold(Aabb::EMPTY, |a, it| a.union(it.1));
+        let root = join(&items, &mut out);
+        Some(Self::finish(prims, out, root, bounds))
+    }
+}
+
+/// Splits `prims` into the large ones (see [`LARGE_AREA`]) and chunks of the rest of at most
+/// `chunk` primitives: `ids[range]` for each range, each ascending (primitive order is memory
+/// order, see [`Clusters::in_primitive_order`]).
+fn split(prims: &[Primitive], chunk: usize) -> (Vec<u32>, Vec<u32>, Vec<std::ops::Range<usize>>) {
+    let half_area = |b: &Aabb| {
+        let e = (b.max - b.min).max(Vec3::ZERO);
+        e.x * e.y + e.y * e.z + e.z * e.x
+    };
+    let scene = prims
+        .par_iter()
+        .map(Primitive::bounds)
+        .reduce(|| Aabb::EMPTY, |a, b| a.union(b));
+    let threshold = half_area(&scene) * LARGE_AREA;
+    let mut large: Vec<(f32, u32)> = prims
+        .par_iter()
+        .enumerate()
+        .filter_map(|(p, prim)| {
+            let a = half_area(&prim.bounds());
+            (a > threshold).then_some((a, p as u32))
+        })
+        .collect();
+    if large.len() > MAX_LARGE {
+        large.select_nth_unstable_by(MAX_LARGE, |a, b| b.0.total_cmp(&a.0));
+        large.truncate(MAX_LARGE);
+    }
+    let mut is_large = vec![false; prims.len()];
+    for &(_, p) in &large {
+        is_large[p as usize] = true;
+    }
+    let mut centroids: Vec<([f32; 3], u32)> = prims
+        .par_iter()
+        .enumerate()
+        .filter(|(p, _)| !is_large[*p])
+        .map(|(p, prim)| {
+            let b = prim.bounds();
+            (((b.min + b.max) * 0.5).to_array(), p as u32)
+        })
+        .collect();
+    drop(is_large);
+    let mut ranges = Vec::new();
+    kd_split(&mut centroids, 0, chunk, &mut ranges);
+    ranges.sort_unstable_by_key(|r: &std::ops::Range<usize>| r.start);
+    let mut ids: Vec<u32> = centroids.par_iter().map(|c| c.1).collect();
+    drop(centroids);
+    for r in &ranges {
+        ids[r.clone()].sort_unstable();
+    }
+    let mut large: Vec<u32> = large.into_iter().map(|l| l.1).collect();
+    large.sort_unstable();
+    (large, ids, ranges)
+}
+
+/// Splits `c` (at offset `at` of the whole list) at the median centroid along the longest axis
+/// of its centroids' box until parts have at most `chunk` members; pushes the parts' ranges.
+fn kd_split(
+    c: &mut [([f32; 3], u32)],
+    at: usize,
+    chunk: usize,
+    out: &mut Vec<std::ops::Range<usize>>,
+) {
+    if c.len() <= chunk {
+        if !c.is_empty() {
+            out.push(at..at + c.len());
+        }
+        return;
+    }
+    let (lo, hi) = c.iter().fold(
+        ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
+        |(lo, hi), (p, _)| {
+            (
+                [0, 1, 2].map(|a| lo[a].min(p[a])),
+                [0, 1, 2].map(|a| hi[a].max(p[a])),
+            )
+        },
+    );
+    let ext = [0, 1, 2].map(|a| hi[a] - lo[a]);
+    let axis = (0..3).max_by(|&a, &b| ext[a].total_cmp(&ext[b])).unwrap_or(0);
+    let mid = c.len() / 2;
+    // All centroids equal (coincident primitives): any split is as good, the order is kept.
+    if ext[axis] > 0.0 {
+        c.select_nth_unstable_by(mid, |a, b| a.0[axis].total_cmp(&b.0[axis]));
+    }
+    let (l, r) = c.split_at_mut(mid);
+    let (mut ol, mut or) = (Vec::new(), Vec::new());
+    rayon::join(
+        || kd_split(l, at, chunk, &mut ol),
+        || kd_split(r, at + mid, chunk, &mut or),
+    );
+    out.extend(ol);
+    out.extend(or);
+}
+
+/// One chunk's wide subtrees, the up to eight its root would open to, in a part of their own.
+fn build_chunk(prims: &[Primitive], ids: Vec<u32>, any_analytic: bool) -> (Part, Vec<Item>) {
+    let clusters = Clusters::new(prims, ids);
+    let mut bvh2 = binary_tree(prims, &clusters);
+    obvhs::bvh2::reinsertion::ReinsertionOptimizer::default().run(&mut bvh2, 0.02, None);
+    let ctx = Ctx {
+        counts: subtree_counts(&bvh2, prims, &clusters, any_analytic),
+        bvh2: &bvh2,
+        prims,
+        clusters: &clusters,
+    };
+    // One wide level's worth: exporting two or three (64, 512 subtrees) measured worse.
+    let tops = if ctx.is_leaf(0) { vec![0] } else { ctx.open(0) };
+    let mut part = Part::default();
+    let items = tops
+        .into_iter()
+        .map(|j| {
+            let c = ctx.build(Work::Binary(j), &mut part);
+            (c, to_aabb(bvh2.nodes[j].aabb()))
+        })
+        .collect();
+    (part, items)
+}
+
+/// The wide tree over `items` (subtrees already in `out`): collapsed from a binary SAH tree over
+/// their boxes ([`sah_tree`]) as [`Ctx::collapse`] does, a binary leaf being its item. Returns the
+/// root.
+fn join(items: &[Item], out: &mut Part) -> Child {
+    let bvh2 = sah_tree(items);
+    let is_leaf = |j: usize| bvh2.nodes[j].prim_count > 0;
+    let mut root = EMPTY;
+    let mut todo: Vec<(usize, Dst)> = vec![(0, None)];
+    while let Some((i, dst)) = todo.pop() {
+        let n = &bvh2.nodes[i];
+        let c = if is_leaf(i) {
+            // PLOC's leaves hold one box each.
+            items[bvh2.primitive_indices[n.first_index as usize] as usize].0
+        } else {
+            let open = open_largest(&bvh2, i, is_leaf);
+            let slot = inner(out, open.iter().map(|&j| to_aabb(bvh2.nodes[j].aabb())));
+            todo.extend(
+                open.iter()
+                    .enumerate()
+                    .map(|(k, &j)| (j, Some((slot, k)))),
+            );
+            Child::new(INNER, slot)
+        };
+        place(out, &mut root, dst, c);
+    }
+    root
+}
+
+/// A binary tree over `items` by the surface-area heuristic with a full sweep (all split
+/// positions along each axis, items ordered by their boxes' centres; MacDonald & Booth 1990):
+/// the join has a few hundred to a few thousand items, of very different sizes (the chunks' top
+/// subtrees and the large primitives), where PLOC's nearest-neighbour merges do worse. As an
+/// obvhs tree: leaf k is item k (`primitive_indices` the identity), a node's children adjacent.
+fn sah_tree(items: &[Item]) -> obvhs::bvh2::Bvh2 {
+    use obvhs::{aabb::Aabb as OAabb, bvh2::node::Bvh2Node};
+    let oaabb = |b: Aabb| OAabb::new(b.min.into(), b.max.into());
+    let half_area = |b: &Aabb| {
+        let e = (b.max - b.min).max(Vec3::ZERO);
+        e.x * e.y + e.y * e.z + e.z * e.x
+    };
+    let centre = |k: u32| {
+        let b = items[k as usize].1;
+        (b.min + b.max) * 0.5
+    };
+    let mut order: Vec<u32> = (0..items.len() as u32).collect();
+    let mut nodes = vec![Bvh2Node::default()];
+    let mut todo = vec![(0usize, 0..order.len())];
+    let mut right_areas = vec![0.0f32; order.len()];
+    while let Some((i, range)) = todo.pop() {
+        let part = &mut order[range.clone()];
+        let bounds = part
+            .iter()
+            .fold(Aabb::EMPTY, |a, &k| a.union(items[k as usize].1));
+        if let [k] = part[..] {
+            nodes[i] = Bvh2Node::new(oaabb(bounds), 1, k);
+            continue;
+        }
+        // The best (cost, axis, left count); ties keep the first found, and coincident centres
+        // still split (at the median if nothing is better).
+        let n = part.len();
+        let mut best = (f32::INFINITY, 0usize, n / 2);
+        for axis in 0..3 {
+            part.sort_by(|&a, &b| centre(a)[axis].total_cmp(&centre(b)[axis]));
+            let mut acc = Aabb::EMPTY;
+            for j in (1..n).rev() {
+                acc = acc.union(items[part[j] as usize].1);
+                right_areas[j] = half_area(&acc);
+            }
+            let mut acc = Aabb::EMPTY;
+            for j in 1..n {
+                acc = acc.union(items[part[j - 1] as usize].1);
+                let cost = half_area(&acc) * j as f32 + right_areas[j] * (n - j) as f32;
+                if cost < best.0 {
+                    best = (cost, axis, j);
+                }
+            }
+        }
+        let (_, axis, split) = best;
+        part.sort_by(|&a, &b| centre(a)[axis].total_cmp(&centre(b)[axis]));
+        let left = nodes.len();
+        nodes.extend([Bvh2Node::default(); 2]);
+        nodes[i] = Bvh2Node::new(oaabb(bounds), 0, left as u32);
+        todo.push((left, range.start..range.start + split));
+        todo.push((left + 1, range.start + split..range.end));
+    }
+    let mut bvh2 = obvhs::bvh2::Bvh2::zeroed(0);
+    bvh2.nodes = nodes;
+    bvh2.primitive_indices = (0..items.len() as u32).collect();
+    bvh2
+}
