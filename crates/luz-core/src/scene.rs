@@ -53,15 +53,25 @@ pub(crate) fn shape_primitives(
 ) {
     match shape.mesh() {
         Some(m) => {
-            for (k, t) in m.triangles.iter().enumerate() {
+            use rayon::prelude::*;
+            // `own` numbers consecutively (its callers push to a list), so the ids are
+            // first + k, and the triangles are made in parallel.
+            let n = m.triangles.len() as u32;
+            if n == 0 {
+                return;
+            }
+            let first = own(0);
+            let last = (1..n).fold(first, |_, k| own(k));
+            debug_assert_eq!(last, first + n - 1);
+            out.par_extend(m.triangles.par_iter().enumerate().map(|(k, t)| {
                 let [a, b, c] = t.map(|j| m.positions[j as usize]);
-                out.push(Primitive::Triangle(TriangleRef {
+                Primitive::Triangle(TriangleRef {
                     p0: a,
                     e1: b - a,
                     e2: c - a,
-                    id: own(k as u32),
-                }));
-            }
+                    id: first + k as u32,
+                })
+            }));
         }
         None => {
             for k in 0..shape.prim_count() {
@@ -135,9 +145,13 @@ impl Scene {
                 owners.len() as u32 - 1
             };
             shape_primitives(&*sd.shape, own, &mut prims);
-            for k in 0..sd.shape.prim_count() {
-                bounds = bounds.union(sd.shape.prim_bounds(k));
-            }
+            bounds = bounds.union({
+                use rayon::prelude::*;
+                (0..sd.shape.prim_count())
+                    .into_par_iter()
+                    .map(|k| sd.shape.prim_bounds(k))
+                    .reduce(|| Aabb::EMPTY, |a, b| a.union(b))
+            });
             let emitter = sd.emitter.map(|e| {
                 pending.push(e);
                 (pending.len() - 1) as u32

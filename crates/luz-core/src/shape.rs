@@ -110,10 +110,11 @@ impl Mesh {
         if triangles.is_empty() {
             return Err("mesh has no triangles".into());
         }
+        use rayon::prelude::*;
         let n = positions.len();
         if let Some(t) = triangles
-            .iter()
-            .find(|t| t.iter().any(|&i| i as usize >= n))
+            .par_iter()
+            .find_first(|t| t.iter().any(|&i| i as usize >= n))
         {
             return Err(format!(
                 "triangle {t:?} refers to a vertex beyond the {n} vertices"
@@ -124,8 +125,8 @@ impl Mesh {
         {
             return Err("normals or texture coordinates do not match the vertex count".into());
         }
-        let positions: Vec<Vec3> = positions.iter().map(|&p| to_world.point(p)).collect();
-        if positions.iter().any(|p| !p.is_finite()) {
+        let positions: Vec<Vec3> = positions.par_iter().map(|&p| to_world.point(p)).collect();
+        if positions.par_iter().any(|p| !p.is_finite()) {
             return Err("mesh has non-finite vertex positions".into());
         }
         let normals = if face_normals {
@@ -134,22 +135,26 @@ impl Mesh {
             let inv_t = to_world.inverse().transpose();
             Some(match normals {
                 Some(ns) => ns
-                    .iter()
+                    .par_iter()
                     .map(|&v| inv_t.transform_vector3(v).normalize_or_zero())
                     .collect(),
                 None => angle_weighted_normals(&positions, &triangles),
             })
         };
-        let mut area_cdf = Vec::with_capacity(triangles.len());
-        let mut face_n = Vec::with_capacity(triangles.len());
         let sign = if flip_normals { -1.0 } else { 1.0 };
+        // Face normals and cross-product lengths in parallel; the area sum in triangle order.
+        let (face_n, mut area_cdf): (Vec<Vec3>, Vec<f32>) = triangles
+            .par_iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| positions[i as usize]);
+                let cr = (b - a).cross(c - a);
+                (cr.normalize_or_zero() * sign, cr.length())
+            })
+            .unzip();
         let mut acc = 0.0f64;
-        for t in &triangles {
-            let [a, b, c] = t.map(|i| positions[i as usize]);
-            let cr = (b - a).cross(c - a);
-            acc += 0.5 * cr.length() as f64;
-            area_cdf.push(acc as f32);
-            face_n.push(cr.normalize_or_zero() * sign);
+        for a in &mut area_cdf {
+            acc += 0.5 * *a as f64;
+            *a = acc as f32;
         }
         let area = acc as f32;
         // Edges of f32 positions can still give an infinite (or ∞ − ∞ = NaN) cross product.
@@ -254,21 +259,37 @@ pub fn intersect_triangle(
 }
 
 fn angle_weighted_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
-    let mut acc = vec![Vec3::ZERO; positions.len()];
-    for t in triangles {
+    use rayon::prelude::*;
+    // The corners' weighted normals (three acos each, the cost) are computed in parallel, a
+    // block of triangles at a time; they are summed per vertex in triangle order, as a serial
+    // loop would, so the normals do not depend on the thread count.
+    const BLOCK: usize = 1 << 16;
+    let corners = |t: &[u32; 3]| {
         let p = t.map(|i| positions[i as usize]);
         let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
         if n == Vec3::ZERO {
-            continue;
+            return None;
         }
-        for k in 0..3 {
+        Some([0, 1, 2].map(|k| {
             let e1 = (p[(k + 1) % 3] - p[k]).normalize_or_zero();
             let e2 = (p[(k + 2) % 3] - p[k]).normalize_or_zero();
             let angle = e1.dot(e2).clamp(-1.0, 1.0).acos();
-            acc[t[k] as usize] += n * angle;
+            n * angle
+        }))
+    };
+    let mut acc = vec![Vec3::ZERO; positions.len()];
+    let mut block = Vec::with_capacity(BLOCK.min(triangles.len()));
+    for ts in triangles.chunks(BLOCK) {
+        ts.par_iter().map(corners).collect_into_vec(&mut block);
+        for (t, c) in ts.iter().zip(&block) {
+            if let Some(c) = c {
+                for k in 0..3 {
+                    acc[t[k] as usize] += c[k];
+                }
+            }
         }
     }
-    acc.into_iter().map(|n| n.normalize_or_zero()).collect()
+    acc.into_par_iter().map(|n| n.normalize_or_zero()).collect()
 }
 
 impl Shape for Mesh {

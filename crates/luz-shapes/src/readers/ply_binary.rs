@@ -214,6 +214,36 @@ pub(crate) fn read(
             if let Some(t) = mesh.uvs.as_mut() {
                 t.reserve_exact(records);
             }
+            // Records of scalars only (the usual vertex) have a fixed size: read at offsets.
+            let record: Option<usize> = fields
+                .iter()
+                .map(|f| match *f {
+                    Field::Keep(t, _) | Field::Skip(t) => Some(size(t)),
+                    _ => None,
+                })
+                .sum();
+            if let Some(rs) = record.filter(|&rs| {
+                rs > 0 && element.count.saturating_mul(rs) <= data.len() - bytes.at
+            }) {
+                let mut keep = Vec::new();
+                let mut off = 0;
+                for f in &fields {
+                    if let Field::Keep(t, slot) = *f {
+                        keep.push((off, t, slot));
+                    }
+                    off += f.min_bytes();
+                }
+                let payload = &data[bytes.at..bytes.at + element.count * rs];
+                bytes.at += element.count * rs;
+                for r in payload.chunks_exact(rs) {
+                    let mut v = [0.0f64; 8];
+                    for &(off, t, slot) in &keep {
+                        v[slot] = scalar_at(&r[off..], t, big);
+                    }
+                    push_vertex(&mut mesh, &v, flip_tex_coords);
+                }
+                continue;
+            }
             for k in 0..element.count {
                 let mut v = [0.0f64; 8];
                 for f in &fields {
@@ -223,15 +253,7 @@ pub(crate) fn read(
                     };
                     ok.ok_or_else(|| truncated(k))?;
                 }
-                let vec3 = |at: usize| Vec3::new(v[at] as f32, v[at + 1] as f32, v[at + 2] as f32);
-                mesh.positions.push(vec3(0));
-                if let Some(n) = mesh.normals.as_mut() {
-                    n.push(vec3(3));
-                }
-                if let Some(t) = mesh.uvs.as_mut() {
-                    let tv = if flip_tex_coords { 1.0 - v[7] } else { v[7] };
-                    t.push(Vec2::new(v[6] as f32, tv as f32));
-                }
+                push_vertex(&mut mesh, &v, flip_tex_coords);
             }
         } else if name == "face" && !have_faces && face_index.is_some() {
             have_faces = true;
@@ -242,6 +264,17 @@ pub(crate) fn read(
                     match *f {
                         Field::Indices(count, item) => {
                             let n = bytes.integer(count).ok_or_else(|| truncated(k))?;
+                            if n == 3 {
+                                // A triangle (nearly every face): no corner list, no fan.
+                                let mut t = [0u32; 3];
+                                for c in &mut t {
+                                    let i = bytes.integer(item).ok_or_else(|| truncated(k))?;
+                                    *c = corner(i, k, vertex_count)
+                                        .map_err(|e| format!("invalid PLY file '{shown}': {e}"))?;
+                                }
+                                mesh.triangles.push(t);
+                                continue;
+                            }
                             corners.clear();
                             for _ in 0..n.max(0) {
                                 let i = bytes.integer(item).ok_or_else(|| truncated(k))?;
@@ -272,6 +305,26 @@ pub(crate) fn read(
         }
     }
     Ok(mesh)
+}
+
+/// Appends the vertex of slots `v` (x y z, nx ny nz, u v) to `mesh`.
+fn push_vertex(mesh: &mut MeshData, v: &[f64; 8], flip_tex_coords: bool) {
+    let vec3 = |at: usize| Vec3::new(v[at] as f32, v[at + 1] as f32, v[at + 2] as f32);
+    mesh.positions.push(vec3(0));
+    if let Some(n) = mesh.normals.as_mut() {
+        n.push(vec3(3));
+    }
+    if let Some(t) = mesh.uvs.as_mut() {
+        let tv = if flip_tex_coords { 1.0 - v[7] } else { v[7] };
+        t.push(Vec2::new(v[6] as f32, tv as f32));
+    }
+}
+
+/// The scalar of type `t` at the start of `b` (which holds at least its bytes) as f64.
+fn scalar_at(b: &[u8], t: Ty, big: bool) -> f64 {
+    let mut bytes = Bytes { data: b, at: 0, big };
+    // The caller sized `b` by the record layout, so the value is there.
+    bytes.scalar(t).unwrap_or(f64::NAN)
 }
 
 /// Index `i` of face `face`, checked against the vertex count.
