@@ -658,6 +658,9 @@ struct Clusters {
     members: Vec<u32>,
 }
 
+/// Lists up to this long are sorted serially in [`Clusters::new`].
+const SERIAL_SORT: usize = 1 << 16;
+
 impl Clusters {
     /// The clusters of primitives `ids` (indices into `prims`, ascending).
     fn new(prims: &[Primitive], ids: Vec<u32>) -> Clusters {
@@ -676,7 +679,13 @@ impl Clusters {
         // Sorted by (hash of the box's bits, index): equal boxes are runs, members in index
         // order; a run is split by the exact bits when two boxes share a hash.
         let mut order: Vec<(u64, u32)> = ids.par_iter().map(|&p| (hash(p), p)).collect();
-        order.par_sort_unstable();
+        // The keys are distinct, so either sort gives the same order; a chunk of the chunked
+        // build is one task already, where rayon's sort only adds overhead.
+        if order.len() > SERIAL_SORT {
+            order.par_sort_unstable();
+        } else {
+            order.sort_unstable();
+        }
         let mut members: Vec<u32> = order.par_iter().map(|&(_, p)| p).collect();
         let mut first = Vec::with_capacity(ids.len() + 1);
         let mut start = 0;
@@ -684,8 +693,8 @@ impl Clusters {
             let h = order[start].0;
             let end = start + order[start..].iter().take_while(|w| w.0 == h).count();
             let run = &mut members[start..end];
-            let k0 = key(run[0]);
-            if run.iter().all(|&p| key(p) == k0) {
+            // (A run of one, nearly every run, needs no look at the boxes.)
+            if run.len() == 1 || run.iter().all(|&p| key(p) == key(run[0])) {
                 first.push(start as u32);
             } else {
                 run.sort_unstable_by_key(|&p| (key(p), p));
@@ -1051,11 +1060,7 @@ impl Ctx<'_> {
 /// The up to `NODE_W` nodes of `bvh2` under inner node `i` that become its children in the wide
 /// tree: the largest (by surface area) node that is not a wide leaf (`is_leaf`) is opened until
 /// there are `NODE_W`.
-fn open_largest(
-    bvh2: &obvhs::bvh2::Bvh2,
-    i: usize,
-    is_leaf: impl Fn(usize) -> bool,
-) -> Vec<usize> {
+fn open_largest(bvh2: &obvhs::bvh2::Bvh2, i: usize, is_leaf: impl Fn(usize) -> bool) -> Vec<usize> {
     let children = |j: usize| {
         let n = &bvh2.nodes[j];
         (n.prim_count == 0).then(|| [n.first_index as usize, n.first_index as usize + 1])
@@ -1280,7 +1285,11 @@ mod tests {
                 let d = crate::sampling::square_to_uniform_sphere(s.next_2d());
                 let want = brute(&tris, o, d);
                 let got = bvh.intersect(o, d, f32::INFINITY, |_, _, _| None);
-                assert_eq!(got.map(|h| h.t), want.map(|w| w.0), "chunk={chunk} o={o} d={d}");
+                assert_eq!(
+                    got.map(|h| h.t),
+                    want.map(|w| w.0),
+                    "chunk={chunk} o={o} d={d}"
+                );
                 if let Some(w) = want {
                     for tmax in [w.0 * 0.999, w.0 * 1.001] {
                         assert_eq!(bvh.occluded(o, d, tmax, |_, _, _| None), tmax > w.0);
@@ -1323,7 +1332,10 @@ mod tests {
             }
         }));
         let bvh = Bvh::build_chunked(&prims, 1024).unwrap();
-        assert_eq!(leaf_ids(&bvh), (0..prims.len() as u32).collect::<Vec<u32>>());
+        assert_eq!(
+            leaf_ids(&bvh),
+            (0..prims.len() as u32).collect::<Vec<u32>>()
+        );
         let st = bvh.stats();
         assert!(st.depth <= 10, "{st:?}");
         let mut s = Sampler::new(32, 0);

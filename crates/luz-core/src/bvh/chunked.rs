@@ -43,7 +43,12 @@ impl Bvh {
         let (large, ids, ranges) = split(prims, chunk.max(1));
         let mut parts: Vec<(Part, Vec<Item>)> = ranges
             .par_iter()
-            .map(|r| build_chunk(prims, ids[r.clone()].to_vec(), any_analytic))
+            .map(|r| {
+                // Ascending: primitive order is memory order (see `Clusters::in_primitive_order`).
+                let mut ids = ids[r.clone()].to_vec();
+                ids.sort_unstable();
+                build_chunk(prims, ids, any_analytic)
+            })
             .collect();
         drop(ids);
         // The large primitives: a chunk of their own (their collapse groups, say, a wall's two
@@ -72,8 +77,7 @@ impl Bvh {
 }
 
 /// Splits `prims` into the large ones (see [`LARGE_AREA`]) and chunks of the rest of at most
-/// `chunk` primitives: `ids[range]` for each range, each ascending (primitive order is memory
-/// order, see [`Clusters::in_primitive_order`]).
+/// `chunk` primitives: `ids[range]` for each range.
 fn split(prims: &[Primitive], chunk: usize) -> (Vec<u32>, Vec<u32>, Vec<std::ops::Range<usize>>) {
     let half_area = |b: &Aabb| {
         let e = (b.max - b.min).max(Vec3::ZERO);
@@ -113,18 +117,16 @@ fn split(prims: &[Primitive], chunk: usize) -> (Vec<u32>, Vec<u32>, Vec<std::ops
     let mut ranges = Vec::new();
     kd_split(&mut centroids, 0, chunk, &mut ranges);
     ranges.sort_unstable_by_key(|r: &std::ops::Range<usize>| r.start);
-    let mut ids: Vec<u32> = centroids.par_iter().map(|c| c.1).collect();
+    let ids: Vec<u32> = centroids.par_iter().map(|c| c.1).collect();
     drop(centroids);
-    for r in &ranges {
-        ids[r.clone()].sort_unstable();
-    }
     let mut large: Vec<u32> = large.into_iter().map(|l| l.1).collect();
     large.sort_unstable();
     (large, ids, ranges)
 }
 
-/// Splits `c` (at offset `at` of the whole list) at the median centroid along the longest axis
-/// of its centroids' box until parts have at most `chunk` members; pushes the parts' ranges.
+/// Splits `c` (at offset `at` of the whole list) at the middle of the longest axis of its
+/// centroids' box (one partition pass; at the median when that leaves a side with less than an
+/// eighth) until parts have at most `chunk` members; pushes the parts' ranges.
 fn kd_split(
     c: &mut [([f32; 3], u32)],
     at: usize,
@@ -137,21 +139,42 @@ fn kd_split(
         }
         return;
     }
-    let (lo, hi) = c.iter().fold(
-        ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
-        |(lo, hi), (p, _)| {
-            (
-                [0, 1, 2].map(|a| lo[a].min(p[a])),
-                [0, 1, 2].map(|a| hi[a].max(p[a])),
-            )
-        },
-    );
+    let bounds = |c: &[([f32; 3], u32)]| {
+        c.iter().fold(
+            ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
+            |(lo, hi), (p, _)| {
+                (
+                    [0, 1, 2].map(|a| lo[a].min(p[a])),
+                    [0, 1, 2].map(|a| hi[a].max(p[a])),
+                )
+            },
+        )
+    };
+    let (lo, hi) = if c.len() > 1 << 16 {
+        c.par_chunks(1 << 14).map(bounds).reduce(
+            || ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
+            |a, b| {
+                (
+                    [0, 1, 2].map(|k| a.0[k].min(b.0[k])),
+                    [0, 1, 2].map(|k| a.1[k].max(b.1[k])),
+                )
+            },
+        )
+    } else {
+        bounds(c)
+    };
     let ext = [0, 1, 2].map(|a| hi[a] - lo[a]);
-    let axis = (0..3).max_by(|&a, &b| ext[a].total_cmp(&ext[b])).unwrap_or(0);
-    let mid = c.len() / 2;
-    // All centroids equal (coincident primitives): any split is as good, the order is kept.
-    if ext[axis] > 0.0 {
-        c.select_nth_unstable_by(mid, |a, b| a.0[axis].total_cmp(&b.0[axis]));
+    let axis = (0..3)
+        .max_by(|&a, &b| ext[a].total_cmp(&ext[b]))
+        .unwrap_or(0);
+    let middle = lo[axis] + 0.5 * ext[axis];
+    let mut mid = partition(c, |p| p.0[axis] < middle);
+    if mid < c.len() / 8 || mid > c.len() - c.len() / 8 {
+        mid = c.len() / 2;
+        // All centroids equal (coincident primitives): any split is as good, the order is kept.
+        if ext[axis] > 0.0 {
+            c.select_nth_unstable_by(mid, |a, b| a.0[axis].total_cmp(&b.0[axis]));
+        }
     }
     let (l, r) = c.split_at_mut(mid);
     let (mut ol, mut or) = (Vec::new(), Vec::new());
@@ -161,6 +184,18 @@ fn kd_split(
     );
     out.extend(ol);
     out.extend(or);
+}
+
+/// Reorders `c` so that the members `left` accepts come first; returns how many there are.
+fn partition<T>(c: &mut [T], left: impl Fn(&T) -> bool) -> usize {
+    let mut k = 0;
+    for j in 0..c.len() {
+        if left(&c[j]) {
+            c.swap(k, j);
+            k += 1;
+        }
+    }
+    k
 }
 
 /// One chunk's wide subtrees, the up to eight its root would open to, in a part of their own.
@@ -203,11 +238,7 @@ fn join(items: &[Item], out: &mut Part) -> Child {
         } else {
             let open = open_largest(&bvh2, i, is_leaf);
             let slot = inner(out, open.iter().map(|&j| to_aabb(bvh2.nodes[j].aabb())));
-            todo.extend(
-                open.iter()
-                    .enumerate()
-                    .map(|(k, &j)| (j, Some((slot, k)))),
-            );
+            todo.extend(open.iter().enumerate().map(|(k, &j)| (j, Some((slot, k)))));
             Child::new(INNER, slot)
         };
         place(out, &mut root, dst, c);

@@ -222,9 +222,9 @@ pub(crate) fn read(
                     _ => None,
                 })
                 .sum();
-            if let Some(rs) = record.filter(|&rs| {
-                rs > 0 && element.count.saturating_mul(rs) <= data.len() - bytes.at
-            }) {
+            if let Some(rs) = record
+                .filter(|&rs| rs > 0 && element.count.saturating_mul(rs) <= data.len() - bytes.at)
+            {
                 let mut keep = Vec::new();
                 let mut off = 0;
                 for f in &fields {
@@ -322,7 +322,11 @@ fn push_vertex(mesh: &mut MeshData, v: &[f64; 8], flip_tex_coords: bool) {
 
 /// The scalar of type `t` at the start of `b` (which holds at least its bytes) as f64.
 fn scalar_at(b: &[u8], t: Ty, big: bool) -> f64 {
-    let mut bytes = Bytes { data: b, at: 0, big };
+    let mut bytes = Bytes {
+        data: b,
+        at: 0,
+        big,
+    };
     // The caller sized `b` by the record layout, so the value is there.
     bytes.scalar(t).unwrap_or(f64::NAN)
 }
