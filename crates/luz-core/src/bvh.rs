@@ -5,7 +5,8 @@
 //!
 //! obvhs builds the binary tree (PLOC with reinsertion); [`Bvh::build`] collapses it to eight
 //! children per node by opening, at each node, the child of largest surface area until eight are
-//! open, and makes a leaf of every subtree of at most [`LEAF_TRIS`] triangles.
+//! open, and makes a leaf of every subtree of at most [`LEAF_TRIS`] triangles. Large inputs are
+//! built in spatial chunks, in parallel, joined by a small SAH tree (`bvh/chunked.rs`).
 //!
 //! Primitives are of two kinds, triangles (intersected here, Möller–Trumbore over the lanes)
 //! and opaque "analytic" primitives that the caller intersects with a closure (spheres,
@@ -1358,6 +1359,33 @@ mod tests {
             },
         );
         assert!(seen.iter().all(|&s| s));
+    }
+
+    /// Coincident triangles spread over many chunks: the join over their identical subtrees is
+    /// balanced, not a chain.
+    #[test]
+    fn chunked_build_of_coincident_triangles_is_shallow() {
+        let prims: Vec<Primitive> = (0..20_000)
+            .map(|id| {
+                Primitive::Triangle(TriangleRef {
+                    p0: Vec3::ONE,
+                    e1: Vec3::X,
+                    e2: Vec3::Y,
+                    id,
+                })
+            })
+            .collect();
+        let bvh = Bvh::build_chunked(&prims, 256).unwrap();
+        assert_eq!(leaf_ids(&bvh), (0..20_000).collect::<Vec<u32>>());
+        let st = bvh.stats();
+        assert!(st.depth <= 8 && !bvh.deep, "{st:?}");
+        let h = bvh.intersect(
+            Vec3::new(1.2, 1.2, 3.0),
+            -Vec3::Z,
+            f32::INFINITY,
+            |_, _, _| None,
+        );
+        assert_eq!(h.map(|h| h.t), Some(2.0));
     }
 
     #[test]

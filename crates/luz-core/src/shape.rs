@@ -142,15 +142,17 @@ impl Mesh {
             })
         };
         let sign = if flip_normals { -1.0 } else { 1.0 };
-        // Face normals and cross-product lengths in parallel; the area sum in triangle order.
-        let (face_n, mut area_cdf): (Vec<Vec3>, Vec<f32>) = triangles
+        // Face normals and cross-product lengths in parallel, each collected in place (exact
+        // sizes); the area sum in triangle order.
+        let cross = |t: &[u32; 3]| {
+            let [a, b, c] = t.map(|i| positions[i as usize]);
+            (b - a).cross(c - a)
+        };
+        let face_n: Vec<Vec3> = triangles
             .par_iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| positions[i as usize]);
-                let cr = (b - a).cross(c - a);
-                (cr.normalize_or_zero() * sign, cr.length())
-            })
-            .unzip();
+            .map(|t| cross(t).normalize_or_zero() * sign)
+            .collect();
+        let mut area_cdf: Vec<f32> = triangles.par_iter().map(|t| cross(t).length()).collect();
         let mut acc = 0.0f64;
         for a in &mut area_cdf {
             acc += 0.5 * *a as f64;
@@ -263,7 +265,7 @@ fn angle_weighted_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec
     // The corners' weighted normals (three acos each, the cost) are computed in parallel, a
     // block of triangles at a time; they are summed per vertex in triangle order, as a serial
     // loop would, so the normals do not depend on the thread count.
-    const BLOCK: usize = 1 << 16;
+    const BLOCK: usize = 1 << 13;
     let corners = |t: &[u32; 3]| {
         let p = t.map(|i| positions[i as usize]);
         let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();

@@ -275,11 +275,13 @@ fn sah_tree(items: &[Item]) -> obvhs::bvh2::Bvh2 {
             nodes[i] = Bvh2Node::new(oaabb(bounds), 1, k);
             continue;
         }
-        // The best (cost, axis, left count); ties keep the first found, and coincident centres
-        // still split (at the median if nothing is better).
+        // The best (cost, axis, left count). Items of one centre (coincident primitives over
+        // many chunks) would tie at every position and make a chain: they split at the median.
         let n = part.len();
         let mut best = (f32::INFINITY, 0usize, n / 2);
-        for axis in 0..3 {
+        let c0 = centre(part[0]);
+        let spread = part.iter().any(|&k| centre(k) != c0);
+        for axis in (0..3).filter(|_| spread) {
             part.sort_by(|&a, &b| centre(a)[axis].total_cmp(&centre(b)[axis]));
             let mut acc = Aabb::EMPTY;
             for j in (1..n).rev() {
