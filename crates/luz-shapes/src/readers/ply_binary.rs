@@ -89,20 +89,12 @@ impl Bytes<'_> {
         })
     }
 
-    /// An integer of type `t` (list counts and indices; the header check made them integers).
+    /// An integer of type `t` (list counts and indices; the header check made them integers):
+    /// [`Bytes::scalar`] truncated, exact for every integer type. Only the count of a skipped
+    /// list can be a float (the header check refuses float face indices); a negative or NaN one
+    /// fails in `skip`.
     fn integer(&mut self, t: Ty) -> Option<i64> {
-        Some(match t {
-            Ty::I8 => i8::from_le_bytes(self.take()?) as i64,
-            Ty::U8 => u8::from_le_bytes(self.take()?) as i64,
-            Ty::I16 => i16::from_le_bytes(self.take()?) as i64,
-            Ty::U16 => u16::from_le_bytes(self.take()?) as i64,
-            Ty::I32 => i32::from_le_bytes(self.take()?) as i64,
-            Ty::U32 => u32::from_le_bytes(self.take()?) as i64,
-            // Only the count of a skipped list can be a float (the header check refuses float
-            // face indices); it is truncated, and a negative or NaN one fails in `skip`.
-            Ty::F32 => f32::from_le_bytes(self.take()?) as i64,
-            Ty::F64 => f64::from_le_bytes(self.take()?) as i64,
-        })
+        self.scalar(t).map(|v| v as i64)
     }
 
     /// Moves past `n` bytes; `None` past the end.
