@@ -26,7 +26,9 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-LUZ = ROOT / "target" / "release" / "luz"
+# The binary the bench times: the `dist` profile (fat LTO, one codegen unit; Cargo.toml), the one
+# a user builds to render with (README). `--profile release` times the test build instead.
+LUZ = ROOT / "target" / "dist" / "luz"
 
 
 def time_luz(scene, spp, repeats, tmp):
@@ -56,11 +58,15 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--variants", default="scalar_rgb,llvm_ad_rgb")
     ap.add_argument("--out", type=Path)
+    ap.add_argument("--profile", default="dist",
+                    help="cargo profile of the luz binary timed (default dist: what a user renders with)")
     args = ap.parse_args(argv)
     out = args.out or HERE / "report" / f"bench-{args.scene.stem}"
     out.parent.mkdir(parents=True, exist_ok=True)
 
-    subprocess.run(["cargo", "build", "--release", "-q", "-p", "luz-cli"], cwd=ROOT, check=True)
+    global LUZ
+    subprocess.run(["cargo", "build", "--profile", args.profile, "-q", "-p", "luz-cli"], cwd=ROOT, check=True)
+    LUZ = ROOT / "target" / args.profile / "luz"
     with tempfile.TemporaryDirectory() as tmp:
         print(f"luz: {args.scene} at {args.spp} spp", flush=True)
         luz = time_luz(args.scene, args.spp, args.repeats, tmp)

@@ -52,7 +52,9 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-LUZ = ROOT / "target" / "release" / "luz"
+# The binary the bench times: the `dist` profile (fat LTO, one codegen unit; Cargo.toml), the one
+# a user builds to render with (README). `--profile release` times the test build instead.
+LUZ = ROOT / "target" / "dist" / "luz"
 REFS = HERE / "references"
 ALPHA = 0.01
 TEST_BLOCK = 16
@@ -445,7 +447,7 @@ def speed_table(results, args):
     """Per scene, at spp-max: seconds and throughput of each renderer, whole-process extras (load;
     Mitsuba's warm-up renders, which compile its kernels), and luz's ratios."""
     lines = ["", "## Speed at spp-max", "",
-             f"At {args.spp_max} spp (the last schedule point): render seconds (luz: `luz converge`'s step; "
+             f"At {args.spp_max} spp (the last schedule point), luz built with `--profile {args.profile}`: render seconds (luz: `luz converge`'s step; "
              "Mitsuba: one timed render, kernel compilation excluded), Msamples/s (luz as it reports it over "
              "its 8 bias-test renders, median; Mitsuba: pixels × spp / seconds), Mrays/s (luz's count of "
              "ray queries; Mitsuba does not report one), scene load seconds, Mitsuba's warm-up "
@@ -562,13 +564,17 @@ def main(argv=None):
     ap.add_argument("--existing-only", action="store_true",
                     help="only scenes that already have a reference (others are listed, not rendered)")
     ap.add_argument("--out", type=Path, default=HERE / "report")
+    ap.add_argument("--profile", default="dist",
+                    help="cargo profile of the luz binary timed (default dist: what a user renders with)")
     args = ap.parse_args(argv)
     args.variants = [v.strip() for v in args.variants.split(",") if v.strip()]
     if args.spp_max < LUZ_PASSES:
         ap.error(f"--spp-max must be at least {LUZ_PASSES}")
 
     t0 = time.perf_counter()
-    subprocess.run(["cargo", "build", "--release", "-q", "-p", "luz-cli"], cwd=ROOT, check=True)
+    global LUZ
+    subprocess.run(["cargo", "build", "--profile", args.profile, "-q", "-p", "luz-cli"], cwd=ROOT, check=True)
+    LUZ = ROOT / "target" / args.profile / "luz"
     from mitsuba_common import referenced_files
     all_xml = sorted((ROOT / "scenes").rglob("*.xml"))
     # Fragments that other scenes <include> are not scenes of their own.
