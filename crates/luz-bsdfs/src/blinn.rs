@@ -32,13 +32,13 @@ use glam::{DVec3, Vec2, Vec3};
 use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
 use luz_core::props::{Props, Result};
-use luz_core::texture::Texture;
+use luz_core::texture::RgbParam;
 use std::f64::consts::{FRAC_1_PI, LN_2, PI};
 use std::sync::Arc;
 
 pub struct Blinn {
-    kd: Arc<dyn Texture>,
-    ks: Arc<dyn Texture>,
+    kd: RgbParam,
+    ks: RgbParam,
     n: f64,
     /// The specular lobe's normalization factor.
     norm: f64,
@@ -54,7 +54,12 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
         "exact" => exact_normalization(n),
         _ => (n + 8.0) / (8.0 * PI),
     };
-    Ok(Arc::new(Blinn { kd, ks, n, norm }))
+    Ok(Arc::new(Blinn {
+        kd: kd.into(),
+        ks: ks.into(),
+        n,
+        norm,
+    }))
 }
 
 /// (n+2)(n+4)/(8π(2^(−n/2) + n)), 1/π at n = 0.

@@ -22,13 +22,13 @@ use glam::{Vec2, Vec3};
 use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint, frame};
 use luz_core::props::{Props, Result};
-use luz_core::texture::Texture;
+use luz_core::texture::{RgbParam, Texture};
 use std::sync::Arc;
 
 pub struct Conductor {
     pub eta: Rgb,
     pub k: Rgb,
-    pub specular_reflectance: Arc<dyn Texture>,
+    pub specular_reflectance: RgbParam,
 }
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
@@ -37,7 +37,7 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
     Ok(Arc::new(Conductor {
         eta,
         k,
-        specular_reflectance,
+        specular_reflectance: specular_reflectance.into(),
     }))
 }
 

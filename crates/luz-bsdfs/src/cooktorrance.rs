@@ -39,13 +39,13 @@ use glam::{DVec3, Vec2, Vec3};
 use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
 use luz_core::props::{Props, Result};
-use luz_core::texture::Texture;
+use luz_core::texture::RgbParam;
 use std::f64::consts::{FRAC_1_PI, PI};
 use std::sync::Arc;
 
 pub struct CookTorrance {
-    kd: Arc<dyn Texture>,
-    f0: Arc<dyn Texture>,
+    kd: RgbParam,
+    f0: RgbParam,
     alpha: f64,
 }
 
@@ -58,7 +58,11 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
         ));
     }
     let alpha = read_alpha(props, "alpha", 0.1)?;
-    Ok(Arc::new(CookTorrance { kd, f0, alpha }))
+    Ok(Arc::new(CookTorrance {
+        kd: kd.into(),
+        f0: f0.into(),
+        alpha,
+    }))
 }
 
 /// Schlick's approximation, (1 − c)⁵ weighting towards 1 at grazing angles.

@@ -30,14 +30,14 @@ use luz_core::bsdf::{
     Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint, TransportMode, frame,
 };
 use luz_core::props::{Props, Result};
-use luz_core::texture::Texture;
+use luz_core::texture::{RgbParam, Texture};
 use std::sync::Arc;
 
 pub struct Dielectric {
     /// η = int_ior / ext_ior.
     pub eta: f32,
-    pub reflectance: Arc<dyn Texture>,
-    pub transmittance: Arc<dyn Texture>,
+    pub reflectance: RgbParam,
+    pub transmittance: RgbParam,
 }
 
 /// Reads `specular_reflectance` or `specular_transmittance` (default 1, non-negative).
@@ -69,8 +69,8 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
     let transmittance = read_scale(props, "specular_transmittance")?;
     Ok(Arc::new(Dielectric {
         eta,
-        reflectance,
-        transmittance,
+        reflectance: reflectance.into(),
+        transmittance: transmittance.into(),
     }))
 }
 

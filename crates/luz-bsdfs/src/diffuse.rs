@@ -15,12 +15,12 @@ use glam::{Vec2, Vec3};
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
 use luz_core::props::{Props, Result};
 use luz_core::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
-use luz_core::texture::Texture;
+use luz_core::texture::RgbParam;
 use luz_core::{INV_PI, Rgb};
 use std::sync::Arc;
 
 pub struct Diffuse {
-    pub reflectance: Arc<dyn Texture>,
+    pub reflectance: RgbParam,
 }
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
@@ -31,7 +31,9 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
     if reflectance.max() > 1.0 {
         props.warn("reflectance above 1 reflects more light than it receives");
     }
-    Ok(Arc::new(Diffuse { reflectance }))
+    Ok(Arc::new(Diffuse {
+        reflectance: RgbParam::new(reflectance),
+    }))
 }
 
 impl Bsdf for Diffuse {

@@ -36,20 +36,24 @@ use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
 use luz_core::props::{Props, Result};
 use luz_core::sampling::square_to_cosine_hemisphere;
-use luz_core::texture::Texture;
+use luz_core::texture::{RgbParam, Texture};
 use std::f64::consts::{FRAC_1_PI, PI};
 use std::sync::Arc;
 
 pub struct Phong {
-    kd: Arc<dyn Texture>,
-    ks: Arc<dyn Texture>,
+    kd: RgbParam,
+    ks: RgbParam,
     n: f64,
 }
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
     let (kd, ks) = read_kd_ks(props, 0.2)?;
     let n = read_exponent(props)?;
-    Ok(Arc::new(Phong { kd, ks, n }))
+    Ok(Arc::new(Phong {
+        kd: kd.into(),
+        ks: ks.into(),
+        n,
+    }))
 }
 
 impl Phong {

@@ -38,15 +38,15 @@ use glam::{Vec2, Vec3};
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint, frame};
 use luz_core::props::{Props, Result};
 use luz_core::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
-use luz_core::texture::Texture;
+use luz_core::texture::{RgbParam, Texture};
 use luz_core::{INV_PI, Rgb};
 use std::sync::Arc;
 
 pub struct Plastic {
     /// η = int_ior / ext_ior.
     pub eta: f32,
-    pub diffuse_reflectance: Arc<dyn Texture>,
-    pub specular_reflectance: Arc<dyn Texture>,
+    pub diffuse_reflectance: RgbParam,
+    pub specular_reflectance: RgbParam,
     pub nonlinear: bool,
     /// Diffuse Fresnel reflectance of the coating seen from inside, F̄(1/η).
     pub fdr_int: f32,
@@ -138,8 +138,8 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
     );
     Ok(Arc::new(Plastic {
         eta,
-        diffuse_reflectance,
-        specular_reflectance,
+        diffuse_reflectance: diffuse_reflectance.into(),
+        specular_reflectance: specular_reflectance.into(),
         nonlinear,
         fdr_int: fresnel_diffuse_reflectance(1.0 / eta),
         specular_sampling_weight,

@@ -45,7 +45,7 @@ use glam::{Vec2, Vec3};
 use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
 use luz_core::props::{Props, Result};
-use luz_core::texture::Texture;
+use luz_core::texture::{RgbParam, Texture};
 use std::sync::Arc;
 
 pub struct RoughConductor {
@@ -55,7 +55,7 @@ pub struct RoughConductor {
     pub roughness: Roughness,
     pub eta: Rgb,
     pub k: Rgb,
-    pub specular_reflectance: Arc<dyn Texture>,
+    pub specular_reflectance: RgbParam,
 }
 
 /// Where a microfacet model's roughness comes from.
@@ -154,7 +154,7 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
         roughness,
         eta,
         k,
-        specular_reflectance,
+        specular_reflectance: specular_reflectance.into(),
     }))
 }
 
@@ -279,7 +279,7 @@ mod tests {
             roughness: Roughness::Constant,
             eta: Rgb::ZERO,
             k: Rgb::ONE,
-            specular_reflectance: Arc::new(luz_core::texture::ConstantTexture(Rgb::ONE)),
+            specular_reflectance: luz_core::texture::RgbParam::constant(Rgb::ONE),
         }
     }
 

@@ -62,7 +62,7 @@ use glam::{DVec3, Vec2, Vec3};
 use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint, TransportMode};
 use luz_core::props::{Props, Result};
-use luz_core::texture::Texture;
+use luz_core::texture::RgbParam;
 use std::sync::Arc;
 
 pub struct RoughDielectric {
@@ -71,8 +71,8 @@ pub struct RoughDielectric {
     pub distr: MicrofacetDistribution,
     /// With a roughness texture, `distr` holds the kind and sampling only.
     pub roughness: Roughness,
-    pub reflectance: Arc<dyn Texture>,
-    pub transmittance: Arc<dyn Texture>,
+    pub reflectance: RgbParam,
+    pub transmittance: RgbParam,
 }
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
@@ -90,8 +90,8 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
         eta,
         distr,
         roughness,
-        reflectance,
-        transmittance,
+        reflectance: reflectance.into(),
+        transmittance: transmittance.into(),
     }))
 }
 
@@ -123,13 +123,12 @@ struct Lobe {
 
 impl RoughDielectric {
     pub fn new(eta: f32, distr: MicrofacetDistribution) -> Self {
-        use luz_core::texture::ConstantTexture;
         RoughDielectric {
             eta,
             distr,
             roughness: Roughness::Constant,
-            reflectance: Arc::new(ConstantTexture(Rgb::ONE)),
-            transmittance: Arc::new(ConstantTexture(Rgb::ONE)),
+            reflectance: RgbParam::constant(Rgb::ONE),
+            transmittance: RgbParam::constant(Rgb::ONE),
         }
     }
 

@@ -43,7 +43,7 @@ use luz_core::props::{Props, Result};
 use luz_core::sampling::{
     cosine_hemisphere_pdf, square_to_cosine_hemisphere, square_to_uniform_disk_concentric,
 };
-use luz_core::texture::Texture;
+use luz_core::texture::{RgbParam, Texture};
 use luz_core::{INV_PI, Rgb};
 use std::sync::{Arc, Mutex};
 
@@ -54,8 +54,8 @@ pub struct RoughPlastic {
     pub distribution: MicrofacetDistribution,
     /// η = int_ior / ext_ior.
     pub eta: f32,
-    pub diffuse_reflectance: Arc<dyn Texture>,
-    pub specular_reflectance: Arc<dyn Texture>,
+    pub diffuse_reflectance: RgbParam,
+    pub specular_reflectance: RgbParam,
     pub nonlinear: bool,
     pub specular_sampling_weight: f32,
     /// T at cos θ = max(1e-6, i/63), i = 0…63.
@@ -273,8 +273,8 @@ impl RoughPlastic {
         RoughPlastic {
             distribution,
             eta,
-            diffuse_reflectance,
-            specular_reflectance,
+            diffuse_reflectance: diffuse_reflectance.into(),
+            specular_reflectance: specular_reflectance.into(),
             nonlinear,
             specular_sampling_weight,
             external_transmittance,

@@ -24,14 +24,14 @@ use glam::{Vec2, Vec3};
 use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint, frame};
 use luz_core::props::{Props, Result};
-use luz_core::texture::Texture;
+use luz_core::texture::RgbParam;
 use std::sync::Arc;
 
 pub struct ThinDielectric {
     /// η = int_ior / ext_ior.
     pub eta: f32,
-    pub reflectance: Arc<dyn Texture>,
-    pub transmittance: Arc<dyn Texture>,
+    pub reflectance: RgbParam,
+    pub transmittance: RgbParam,
 }
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
@@ -40,8 +40,8 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
     let transmittance = read_scale(props, "specular_transmittance")?;
     Ok(Arc::new(ThinDielectric {
         eta,
-        reflectance,
-        transmittance,
+        reflectance: reflectance.into(),
+        transmittance: transmittance.into(),
     }))
 }
 
@@ -107,8 +107,8 @@ mod tests {
     fn sheet(eta: f32) -> ThinDielectric {
         ThinDielectric {
             eta,
-            reflectance: Arc::new(ConstantTexture(Rgb::ONE)),
-            transmittance: Arc::new(ConstantTexture(Rgb::ONE)),
+            reflectance: RgbParam::constant(Rgb::ONE),
+            transmittance: RgbParam::constant(Rgb::ONE),
         }
     }
 

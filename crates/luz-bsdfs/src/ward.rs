@@ -40,7 +40,7 @@ use glam::{DVec3, Vec2, Vec3};
 use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
 use luz_core::props::{Props, Result};
-use luz_core::texture::Texture;
+use luz_core::texture::RgbParam;
 use std::f64::consts::{FRAC_1_PI, PI};
 use std::sync::Arc;
 
@@ -52,8 +52,8 @@ pub enum Variant {
 }
 
 pub struct Ward {
-    kd: Arc<dyn Texture>,
-    ks: Arc<dyn Texture>,
+    kd: RgbParam,
+    ks: RgbParam,
     variant: Variant,
     au: f64,
     av: f64,
@@ -95,8 +95,8 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
         )
     };
     Ok(Arc::new(Ward {
-        kd,
-        ks,
+        kd: kd.into(),
+        ks: ks.into(),
         variant,
         au,
         av,

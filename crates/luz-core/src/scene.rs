@@ -390,7 +390,12 @@ impl Scene {
         if self.emitters.is_empty() {
             return None;
         }
-        let (i, ux) = self.selection.sample_reuse(u.x);
+        let (i, ux) = if self.emitters.len() == 1 {
+            // What `sample_reuse` gives for one emitter (its cdf is [1]), without the search.
+            (0, u.x.clamp(0.0, 1.0 - f32::EPSILON * 0.5))
+        } else {
+            self.selection.sample_reuse(u.x)
+        };
         let pmf = self.selection.pmf[i];
         if !(pmf > 0.0) {
             return None;

@@ -8,6 +8,7 @@
 
 use crate::Rgb;
 use glam::Vec2;
+use std::sync::Arc;
 
 pub trait Texture: Send + Sync {
     fn eval(&self, uv: Vec2) -> Rgb;
@@ -22,6 +23,50 @@ pub trait Texture: Send + Sync {
     /// instead of at every lookup.
     fn constant(&self) -> Option<Rgb> {
         None
+    }
+}
+
+/// A colour parameter read at every lookup (a BSDF's albedo, an emitter's radiance): a constant
+/// one, the usual case, is kept inline and read without a call through the trait object.
+#[derive(Clone)]
+pub struct RgbParam {
+    constant: Option<Rgb>,
+    texture: Arc<dyn Texture>,
+}
+
+impl RgbParam {
+    pub fn new(texture: Arc<dyn Texture>) -> RgbParam {
+        RgbParam {
+            constant: texture.constant(),
+            texture,
+        }
+    }
+
+    /// The colour `c` everywhere.
+    pub fn constant(c: Rgb) -> RgbParam {
+        RgbParam::new(Arc::new(ConstantTexture(c)))
+    }
+
+    /// [`Texture::eval`], bit for bit.
+    #[inline(always)]
+    pub fn eval(&self, uv: Vec2) -> Rgb {
+        match self.constant {
+            Some(c) => c,
+            None => self.texture.eval(uv),
+        }
+    }
+}
+
+impl From<Arc<dyn Texture>> for RgbParam {
+    fn from(texture: Arc<dyn Texture>) -> RgbParam {
+        RgbParam::new(texture)
+    }
+}
+
+impl std::ops::Deref for RgbParam {
+    type Target = dyn Texture;
+    fn deref(&self) -> &(dyn Texture + 'static) {
+        &*self.texture
     }
 }
 

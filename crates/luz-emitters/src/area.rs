@@ -16,11 +16,11 @@ use luz_core::Rgb;
 use luz_core::emitter::{Emitter, EmitterFlags, EmitterHit, EmitterSample, RefPoint};
 use luz_core::props::{Error, Props, Result};
 use luz_core::shape::Shape;
-use luz_core::texture::Texture;
+use luz_core::texture::RgbParam;
 use std::sync::Arc;
 
 pub struct AreaLight {
-    radiance: Arc<dyn Texture>,
+    radiance: RgbParam,
     shape: Option<Arc<dyn Shape>>,
 }
 
@@ -31,7 +31,10 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Emitter>> {
     if !(radiance.mean().min_element() >= 0.0) || !radiance.mean().is_finite() {
         return Err(props.error("radiance", "must be finite and non-negative"));
     }
-    Ok(Box::new(AreaLight { radiance, shape: None }))
+    Ok(Box::new(AreaLight {
+        radiance: RgbParam::new(radiance),
+        shape: None,
+    }))
 }
 
 impl AreaLight {
