@@ -96,6 +96,46 @@ impl Rfilter {
             }
         }
     }
+
+    /// [`Rfilter::eval_taps`] for both axes of a splat whose footprint has at most four pixels
+    /// on each (a radius-2 filter: the default gaussian, Mitchell, Catmull-Rom): both in one
+    /// eight-lane evaluation, x taps in lanes 0–3 and y taps in lanes 4–7, each lane computed as
+    /// `eval_taps` computes it (the same bits). `false`, with nothing written, for other filters
+    /// or larger footprints.
+    pub fn eval_taps_xy(
+        &self,
+        (first_x, nx, px): (i32, usize, f32),
+        (first_y, ny, py): (i32, usize, f32),
+        wx: &mut [f64; MAX_TAPS],
+        wy: &mut [f64; MAX_TAPS],
+    ) -> bool {
+        if nx > 4 || ny > 4 {
+            return false;
+        }
+        let x = |k: usize| (first_x + k as i32) as f32 + 0.5 - px;
+        let y = |k: usize| (first_y + k as i32) as f32 + 0.5 - py;
+        let w = match *self {
+            Rfilter::Gaussian { stddev } => {
+                let a = wide::f32x8::splat(-0.5 / (stddev * stddev));
+                let (x0, y0) = (x(0), y(0));
+                let xs = wide::f32x8::from([x0, x0, x0, x0, y0, y0, y0, y0])
+                    + wide::f32x8::from([0.0, 1.0, 2.0, 3.0, 0.0, 1.0, 2.0, 3.0]);
+                (luz_core::simd_math::exp(a * xs * xs) - wide::f32x8::splat(GAUSSIAN_TAIL))
+                    .fast_max(wide::f32x8::splat(0.0))
+            }
+            Rfilter::Mitchell { b, c } => {
+                let xs = wide::f32x8::from([x(0), x(1), x(2), x(3), y(0), y(1), y(2), y(3)]);
+                crate::rfilters::mitchell::eval8(b, c, xs)
+            }
+            _ => return false,
+        };
+        let w = w.to_array();
+        for k in 0..4 {
+            wx[k] = w[k] as f64;
+            wy[k] = w[4 + k] as f64;
+        }
+        true
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -174,8 +214,10 @@ impl Block {
             return;
         }
         let (mut wx, mut wy) = ([0.0f64; MAX_TAPS], [0.0f64; MAX_TAPS]);
-        filter.eval_taps(lo_x, nx, pos.x, &mut wx);
-        filter.eval_taps(lo_y, ny, pos.y, &mut wy);
+        if !filter.eval_taps_xy((lo_x, nx, pos.x), (lo_y, ny, pos.y), &mut wx, &mut wy) {
+            filter.eval_taps(lo_x, nx, pos.x, &mut wx);
+            filter.eval_taps(lo_y, ny, pos.y, &mut wy);
+        }
         let v = wide::f64x4::from(value.map(f64::from));
         let first = (lo_x - self.x0) as usize;
         for (y, &wy) in (lo_y..).zip(&wy[..ny]) {
@@ -335,6 +377,45 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn both_axes_in_one_evaluation_give_the_bits_of_one_axis_at_a_time() {
+        let radius2 = [
+            Rfilter::Gaussian { stddev: 0.5 },
+            Rfilter::Mitchell {
+                b: 1.0 / 3.0,
+                c: 1.0 / 3.0,
+            },
+            Rfilter::Mitchell { b: 0.0, c: 0.5 },
+        ];
+        let mut s = luz_core::rng::Sampler::new(9, 0);
+        for f in radius2 {
+            for _ in 0..2000 {
+                let (px, py) = (300.0 * s.next_1d(), 300.0 * s.next_1d());
+                let first = |p: f32| (p - 0.5 - f.radius()).ceil() as i32;
+                let last = |p: f32| (p - 0.5 + f.radius()).floor() as i32;
+                let n = |p: f32| (last(p) - first(p) + 1) as usize;
+                let (fx, fy) = ((first(px), n(px), px), (first(py), n(py), py));
+                let (mut wx, mut wy) = ([0.0; MAX_TAPS], [0.0; MAX_TAPS]);
+                let (mut ex, mut ey) = ([0.0; MAX_TAPS], [0.0; MAX_TAPS]);
+                f.eval_taps(fx.0, fx.1, px, &mut ex);
+                f.eval_taps(fy.0, fy.1, py, &mut ey);
+                if f.eval_taps_xy(fx, fy, &mut wx, &mut wy) {
+                    assert!(fx.1 <= 4 && fy.1 <= 4);
+                    assert_eq!(wx[..fx.1], ex[..fx.1], "{f:?} x taps at {px}");
+                    assert_eq!(wy[..fy.1], ey[..fy.1], "{f:?} y taps at {py}");
+                } else {
+                    assert!(fx.1 > 4 || fy.1 > 4, "{f:?} refused {fx:?} {fy:?}");
+                }
+            }
+        }
+        // Other filters and wider footprints are left to `eval_taps`.
+        let mut w = ([0.0; MAX_TAPS], [0.0; MAX_TAPS]);
+        let tent = Rfilter::Tent { radius: 1.0 };
+        assert!(!tent.eval_taps_xy((0, 2, 0.5), (0, 2, 0.5), &mut w.0, &mut w.1));
+        let wide = Rfilter::Gaussian { stddev: 1.7 };
+        assert!(!wide.eval_taps_xy((0, 7, 3.0), (0, 3, 0.5), &mut w.0, &mut w.1));
     }
 
     #[test]
