@@ -102,7 +102,6 @@ impl Bsdf for ThinDielectric {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use luz_core::texture::ConstantTexture;
 
     fn sheet(eta: f32) -> ThinDielectric {
         ThinDielectric {
