@@ -9,14 +9,32 @@ use std::time::Duration;
 fn sigint_keeps_the_passes_already_rendered() {
     let dir = std::env::temp_dir().join(format!("luz-interrupt-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/cornell-box.xml");
+    // The Cornell box (a file with no external references) at 64×64: a 4-spp pass takes
+    // milliseconds, so the first passes are done by the signal even on a loaded machine (at
+    // 256×256 a pass took over 2.5 s there once).
+    let box_xml = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/cornell-box.xml");
+    let xml = std::fs::read_to_string(box_xml)
+        .unwrap()
+        .replace(r#"name="width" value="256""#, r#"name="width" value="64""#)
+        .replace(
+            r#"name="height" value="256""#,
+            r#"name="height" value="64""#,
+        );
+    assert!(
+        xml.contains(r#"value="64""#),
+        "the box's film size is where this test expects it"
+    );
+    let scene = dir.join("cornell-box-64.xml");
+    std::fs::write(&scene, xml).unwrap();
     let out = dir.join("partial.exr");
     let mut child = Command::new(env!("CARGO_BIN_EXE_luz"))
-        .args(["render", scene, "--spp", "100000", "-q", "-o"])
+        .args(["render"])
+        .arg(&scene)
+        .args(["--spp", "100000", "-q", "-o"])
         .arg(&out)
         .spawn()
         .expect("start luz");
-    // Long enough for a few 4-spp passes of the 256×256 box, far short of 100000 spp.
+    // Long enough for many 4-spp passes of the 64×64 box, far short of 100000 spp.
     std::thread::sleep(Duration::from_millis(2500));
     let status = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
