@@ -135,6 +135,83 @@ pub fn sin_cos_turns(u: f32) -> (f32, f32) {
     }
 }
 
+/// tan x for |x| < π/2 (the equiangular sampler's angles): [`sin_cos_octant`] on |x| ≤ π/4,
+/// and cot(π/2 − |x|) above, with π/2 split in two parts (Cody & Waite) so that the reduced
+/// angle carries no rounding of π/2. Within 3e-7 relatively of tan of the given f32 while
+/// |x| ≤ π/2 − 1e-3 (measured by the test); nearer the pole the result is as steep as tan
+/// itself (libm's `tanf` of the same input is no closer to the intended angle).
+#[inline]
+pub fn tan(x: f32) -> f32 {
+    const PI_2_HI: f32 = 1.570_796_4; // π/2 rounded to f32 (above π/2 by 4.37e-8)
+    const PI_2_LO: f32 = -4.371_139e-8; // π/2 − PI_2_HI
+    let a = x.abs();
+    if a <= std::f32::consts::FRAC_PI_4 {
+        let (s, c) = sin_cos_octant(x);
+        return s / c;
+    }
+    let r = (PI_2_HI - a) + PI_2_LO;
+    let (s, c) = sin_cos_octant(r);
+    (c / s).copysign(x)
+}
+
+/// ln x for finite x > 0 (0 gives −∞; negative or NaN inputs give NaN). x = m·2ᵉ with
+/// m in [√½, √2), then Cephes' `logf` minimax polynomial in f = m − 1 (Moshier 1989) and ln 2
+/// in two parts: within 2 ulp (measured by the test). For −ln(1 − u) in free-flight sampling,
+/// where 1 − u is exact for the samplers' u and f = m − 1 is exact near 1 (Sterbenz), so small
+/// u keep their relative accuracy.
+#[inline]
+pub fn ln(x: f32) -> f32 {
+    if !(x > 0.0) || x == f32::INFINITY {
+        return if x == 0.0 {
+            f32::NEG_INFINITY
+        } else if x == f32::INFINITY {
+            x
+        } else {
+            f32::NAN
+        };
+    }
+    // Subnormals scaled into the normal range first.
+    let (x, bias) = if x < f32::MIN_POSITIVE {
+        (x * 16_777_216.0, -24)
+    } else {
+        (x, 0)
+    };
+    let bits = x.to_bits();
+    let mut e = ((bits >> 23) as i32) - 126 + bias;
+    // m in [0.5, 1)
+    let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f00_0000);
+    if m < std::f32::consts::FRAC_1_SQRT_2 {
+        e -= 1;
+        m = m + m - 1.0;
+    } else {
+        m -= 1.0;
+    }
+    let f = m;
+    let z = f * f;
+    let p = 7.037_683_6e-2;
+    let p = p * f - 1.151_461e-1;
+    let p = p * f + 1.167_699_9e-1;
+    let p = p * f - 1.242_014_1e-1;
+    let p = p * f + 1.424_932_3e-1;
+    let p = p * f - 1.666_805_8e-1;
+    let p = p * f + 2.000_071_4e-1;
+    let p = p * f - 2.499_999_4e-1;
+    let p = p * f + 3.333_333e-1;
+    let e = e as f32;
+    let y = f * z * p + e * -2.121_944_4e-4 - 0.5 * z;
+    f + y + e * 0.693_359_4
+}
+
+/// e^(−σᵢ·t) for the three channels in one eight-lane [`exp`]: 1 where σᵢ = 0 (also for
+/// t = ∞), 0 where σᵢ·t > 87.33 (where libm's `expf` is subnormal or 0), so that a transmittance
+/// that libm makes 0 is 0 here too.
+#[inline]
+pub fn exp_neg_product(sigma: [f32; 3], t: f32) -> [f32; 3] {
+    let x = sigma.map(|s| if s == 0.0 { 0.0 } else { -s * t });
+    let e = exp(f32x8::from([x[0], x[1], x[2], 0.0, 0.0, 0.0, 0.0, 0.0])).to_array();
+    std::array::from_fn(|i| if x[i] < -87.33 { 0.0 } else { e[i] })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -157,6 +234,77 @@ mod tests {
         let e = exp(f32x8::from([-1e4, 1e4, -87.0, 88.0, 0.0, -0.0, 1.0, -1.0])).to_array();
         assert!(e.iter().all(|v| v.is_finite() && *v >= 0.0), "{e:?}");
         assert_eq!(e[4], 1.0);
+    }
+
+    #[test]
+    fn tan_is_within_3e7_of_the_exact_value_away_from_the_pole() {
+        let mut worst = 0.0f64;
+        let n = 1 << 21;
+        let edge = std::f32::consts::FRAC_PI_2 - 1e-3;
+        for i in -n..=n {
+            let x = edge * i as f32 / n as f32;
+            let want = (x as f64).tan();
+            let err = (tan(x) as f64 - want).abs();
+            worst = worst.max(if want == 0.0 { err } else { err / want.abs() });
+        }
+        assert!(worst <= 3e-7, "worst relative error {worst:e}");
+        // Nearer the pole: large, finite, of the right sign, increasing.
+        let near = std::f32::consts::FRAC_PI_2 - 1e-6;
+        assert!(tan(near) > 1e5 && tan(near).is_finite() && tan(-near) == -tan(near));
+        assert!(tan(near) > tan(near - 1e-6));
+        assert_eq!(tan(0.0), 0.0);
+    }
+
+    #[test]
+    fn ln_is_within_two_ulp_of_the_exact_value() {
+        let mut worst = 0.0f64;
+        let mut check = |x: f32| {
+            let want = (x as f64).ln();
+            let got = ln(x) as f64;
+            let ulp = ((want as f32).abs().max(f32::MIN_POSITIVE) as f64) * f32::EPSILON as f64;
+            worst = worst.max((got - want).abs() / ulp);
+        };
+        for i in 0..1_000_000 {
+            // 1 − u for u on the samplers' grid, then magnitudes from 1e-30 to 1e30.
+            check(1.0 - i as f32 / 16_777_216.0);
+            check(1.0 - (i as f32 + 0.5) / 1_000_000.0);
+            check((i as f32 / 1_000_000.0 * 60.0 - 30.0).exp2() * std::f32::consts::LN_10);
+        }
+        check(f32::MIN_POSITIVE / 8.0);
+        assert!(worst <= 2.0, "worst error {worst} ulp");
+        assert_eq!(ln(1.0), 0.0);
+        assert_eq!(ln(0.0), f32::NEG_INFINITY);
+        assert_eq!(ln(f32::INFINITY), f32::INFINITY);
+        assert!(ln(-1.0).is_nan() && ln(f32::NAN).is_nan());
+        // −ln(1 − u) keeps its relative accuracy for the smallest u of the grid.
+        let u = 1.0 / 16_777_216.0f32;
+        assert!(((-ln(1.0 - u)) as f64 / u as f64 - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn exp_neg_product_is_libm_transmittance_to_two_ulp() {
+        for (sigma, t) in [
+            ([0.1f32, 0.15, 0.22], 3.7f32),
+            ([0.0, 2.0, 1e4], 0.5),
+            ([0.0, 0.0, 0.0], f32::INFINITY),
+            ([1.0, 50.0, 100.0], 1.0),
+            ([1e-3, 1e-4, 1e-5], 1e3),
+        ] {
+            let got = exp_neg_product(sigma, t);
+            for i in 0..3 {
+                let want = if sigma[i] == 0.0 {
+                    1.0
+                } else {
+                    (-sigma[i] * t).exp()
+                };
+                let tol = 2.0 * want * f32::EPSILON + if want < 1e-37 { 1e-37 } else { 0.0 };
+                assert!((got[i] - want).abs() <= tol, "{sigma:?} {t}: {got:?}");
+            }
+        }
+        assert_eq!(
+            exp_neg_product([0.0, 1.0, 1e4], f32::INFINITY),
+            [1.0, 0.0, 0.0]
+        );
     }
 
     #[test]

@@ -62,17 +62,9 @@ impl Homogeneous {
     }
 }
 
-/// exp(−σ·t) per channel, 1 where σ = 0 (also for t = ∞).
+/// exp(−σ·t) per channel, 1 where σ = 0 (also for t = ∞); the three in one vector exp.
 fn tr(sigma: Rgb, t: f32) -> Rgb {
-    Rgb::new(tr1(sigma.x, t), tr1(sigma.y, t), tr1(sigma.z, t))
-}
-
-fn tr1(sigma: f32, t: f32) -> f32 {
-    if sigma == 0.0 {
-        1.0
-    } else {
-        (-sigma * t).exp()
-    }
+    Rgb::from_array(luz_core::simd_math::exp_neg_product(sigma.to_array(), t))
 }
 
 impl Medium for Homogeneous {
@@ -98,9 +90,10 @@ impl Medium for Homogeneous {
 
     fn sample_distance(&self, ray: &Ray, tmax: f32, channel: usize, u: f32) -> MediumSample {
         let s = self.sigma_t[channel.min(2)];
-        // t = −ln(1 − u)/σ; ln_1p keeps small u exact, and u < 1 keeps t finite.
+        // t = −ln(1 − u)/σ: 1 − u is exact for the samplers' u (see `simd_math::ln`), and
+        // u < 1 keeps t finite.
         let t = if s > 0.0 {
-            -(-u).ln_1p() / s
+            -luz_core::simd_math::ln(1.0 - u) / s
         } else {
             f32::INFINITY
         };

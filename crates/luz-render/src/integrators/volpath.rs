@@ -44,6 +44,7 @@ use luz_core::medium::{Medium, MediumSample};
 use luz_core::props::{Props, Result};
 use luz_core::rng::Sampler;
 use luz_core::sampling::power_heuristic;
+use luz_core::simd_math::{atan, tan};
 use luz_core::scene::{Scene, SceneMedia};
 
 pub struct VolpathIntegrator {
@@ -95,9 +96,9 @@ fn equiangular_frame(ray: &Ray, lo: f32, hi: f32, c: Vec3) -> Option<(f32, f32, 
     if !(dist > 1e-6 * (1.0 + oc.length())) {
         return None;
     }
-    let ta = ((lo - t0) / dist).atan();
+    let ta = atan((lo - t0) / dist);
     let tb = if hi.is_finite() {
-        ((hi - t0) / dist).atan()
+        atan((hi - t0) / dist)
     } else {
         std::f32::consts::FRAC_PI_2
     };
@@ -350,7 +351,7 @@ impl VolpathIntegrator {
             return Rgb::ZERO;
         };
         let (t0, dist, ta, tb) = f;
-        let t = t0 + dist * (ta + u_t * (tb - ta)).tan();
+        let t = t0 + dist * tan(ta + u_t * (tb - ta));
         if !(t > lo && t < hi && t > 0.0 && t < tmax) {
             return Rgb::ZERO;
         }
