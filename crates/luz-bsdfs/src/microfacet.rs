@@ -271,6 +271,20 @@ impl MicrofacetDistribution {
         }
     }
 
+    /// [`Self::pdf`] for a caller that already has `d` = D(m) and `g1_wi` = G1(wi, m): the same
+    /// arithmetic, so the same bits.
+    #[inline]
+    pub fn pdf_from(&self, wi: Vec3, m: Vec3, d: f32, g1_wi: f32) -> f32 {
+        if self.sample_visible {
+            if !(wi.z > 0.0) || d == 0.0 {
+                return 0.0;
+            }
+            (d * g1_wi * wi.dot(m).max(0.0) / wi.z).max(0.0)
+        } else {
+            d * m.z.max(0.0)
+        }
+    }
+
     /// Samples a microfacet normal for the incident direction `wi` (upper hemisphere) from the
     /// unit square; returns (m, pdf(wi, m)). A pdf of 0 marks a sample to discard.
     pub fn sample(&self, wi: Vec3, u: Vec2) -> (Vec3, f32) {

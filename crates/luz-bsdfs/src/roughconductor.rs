@@ -197,6 +197,37 @@ impl Bsdf for RoughConductor {
         self.fresnel(sp, wi.dot(m)) * v
     }
 
+    /// `(eval, pdf)` with one roughness lookup, half vector, D and G1(wi) for both (the same
+    /// bits as the two calls).
+    fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        if !(wi.z > 0.0 && wo.z > 0.0) {
+            return (Rgb::ZERO, 0.0);
+        }
+        let distribution = self.distribution_at(sp);
+        let m = (wi + wo).normalize_or_zero();
+        let d = distribution.d(m);
+        let g1i = distribution.smith_g1(wi, m);
+        let (dot_i, dot_o) = (wi.dot(m), wo.dot(m));
+        let pdf = if dot_i > 0.0 && dot_o > 0.0 {
+            let p = distribution.pdf_from(wi, m, d, g1i) / (4.0 * dot_o);
+            if p.is_finite() { p } else { 0.0 }
+        } else {
+            0.0
+        };
+        if d == 0.0 {
+            return (Rgb::ZERO, pdf);
+        }
+        let g1o = distribution.smith_g1(wo, m);
+        if g1i == 0.0 || g1o == 0.0 {
+            return (Rgb::ZERO, pdf);
+        }
+        let v = 0.25 * d * (g1i / wi.z) * (g1o / wo.z);
+        if !v.is_finite() {
+            return (Rgb::ZERO, pdf);
+        }
+        (self.fresnel(sp, dot_i) * v, pdf)
+    }
+
     fn pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
         if !(wi.z > 0.0 && wo.z > 0.0) {
             return 0.0;
