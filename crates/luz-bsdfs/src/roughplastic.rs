@@ -335,6 +335,48 @@ impl Bsdf for RoughPlastic {
         }
     }
 
+    /// `(eval, pdf)` sharing the half vector, D(h), G1(wi, h) and the transmittance at wi (the
+    /// same bits as the two calls, as the proptest checks).
+    fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        if !frame::same_upper(wi, wo) {
+            return (Rgb::ZERO, 0.0);
+        }
+        let d = &self.distribution;
+        let h = (wi + wo).normalize();
+        let dh = d.d(h);
+        let g1i = d.smith_g1(wi, h);
+        let ti = self.transmittance(wi.z);
+        // As `eval`.
+        let spec = if dh > 0.0 {
+            let f = fresnel_dielectric(0.5 * (wi.dot(h) + wo.dot(h)), self.eta).0;
+            let g = g1i * d.smith_g1(wo, h);
+            self.specular_reflectance.eval(sp.uv) * (f * dh * g / (4.0 * wi.z * wo.z))
+        } else {
+            Rgb::ZERO
+        };
+        let rho = diffuse_scale(
+            self.diffuse_reflectance.eval(sp.uv),
+            self.internal_reflectance,
+            self.nonlinear,
+        );
+        let t = ti * self.transmittance(wo.z);
+        let v = spec + rho * (INV_PI * t / (self.eta * self.eta));
+        let v = if v.is_finite() {
+            v.max(Rgb::ZERO)
+        } else {
+            Rgb::ZERO
+        };
+        // As `pdf`.
+        let p_spec = self.prob_specular(ti);
+        let spec_pdf = if d.sample_visible {
+            dh * g1i / (4.0 * wi.z)
+        } else {
+            d.pdf_from(wi, h, dh, g1i) / (4.0 * wo.dot(h))
+        };
+        let p = p_spec * spec_pdf + (1.0 - p_spec) * cosine_hemisphere_pdf(wo);
+        (v, if p.is_finite() { p.max(0.0) } else { 0.0 })
+    }
+
     fn pdf(&self, _: &BsdfContext, _: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
         if !frame::same_upper(wi, wo) {
             return 0.0;
