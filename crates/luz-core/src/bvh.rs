@@ -50,6 +50,34 @@ pub enum Primitive {
     Analytic { bounds: Aabb, id: u32 },
 }
 
+/// Where the builder reads its primitives: a list of them, or a scene's shapes read in place
+/// (so that a large scene's whole list, 44 bytes per triangle, is never held: the chunked
+/// build gathers each chunk's primitives into a small list of its own, and the triangle blocks
+/// are made from the source at the end).
+pub trait PrimitiveSource: Sync {
+    fn len(&self) -> usize;
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Primitive `p` (`p < len()`). Called a few times per primitive, from several threads;
+    /// every call returns the same bits.
+    fn get(&self, p: u32) -> Primitive;
+    /// Whether any primitive is analytic.
+    fn any_analytic(&self) -> bool;
+}
+
+impl PrimitiveSource for [Primitive] {
+    fn len(&self) -> usize {
+        <[Primitive]>::len(self)
+    }
+    fn get(&self, p: u32) -> Primitive {
+        self[p as usize]
+    }
+    fn any_analytic(&self) -> bool {
+        any_analytic(self)
+    }
+}
+
 impl Primitive {
     fn bounds(&self) -> Aabb {
         match self {
@@ -290,10 +318,22 @@ impl Bvh {
     /// beside `prims`: boxes are recomputed from `prims` where needed rather than kept in a
     /// list, and PLOC's leaves are written straight into its own array.
     pub fn build(prims: &[Primitive]) -> Option<Bvh> {
-        if prims.len() >= chunked::MIN_PRIMS {
-            Self::build_chunked(prims, chunked::CHUNK_PRIMS)
+        Self::build_from(prims)
+    }
+
+    /// [`Bvh::build`] over the primitives of `src`. Small inputs are gathered into a list and
+    /// built in one piece; large ones in chunks, each gathered on its own (see
+    /// [`PrimitiveSource`]). The tree is the one [`Bvh::build`] makes of the same list.
+    pub fn build_from<S: PrimitiveSource + ?Sized>(src: &S) -> Option<Bvh> {
+        use rayon::prelude::*;
+        if src.len() >= chunked::MIN_PRIMS {
+            Self::build_chunked_from(src, chunked::CHUNK_PRIMS)
         } else {
-            Self::build_split(prims, PAR_TRIS)
+            let prims: Vec<Primitive> = (0..src.len() as u32)
+                .into_par_iter()
+                .map(|p| src.get(p))
+                .collect();
+            Self::build_split(&prims, PAR_TRIS)
         }
     }
 
@@ -323,7 +363,12 @@ impl Bvh {
     /// The finished tree of `tree` (root `root`, box `bounds`). The triangle blocks (the bulk of
     /// the tree's memory) are made only now that the binary trees are freed, from the leaves'
     /// primitive lists, into an array of the exact size.
-    fn finish(prims: &[Primitive], tree: Part, root: Child, bounds: Aabb) -> Bvh {
+    fn finish<S: PrimitiveSource + ?Sized>(
+        prims: &S,
+        tree: Part,
+        root: Child,
+        bounds: Aabb,
+    ) -> Bvh {
         let tris = {
             use rayon::prelude::*;
             tree.leaves.par_iter().map(|l| block(prims, l)).collect()
@@ -1085,7 +1130,7 @@ fn open_largest(bvh2: &obvhs::bvh2::Bvh2, i: usize, is_leaf: impl Fn(usize) -> b
 }
 
 /// The SoA block of a leaf's triangles (indices into `prims`).
-fn block(prims: &[Primitive], leaf: &[u32; TRI_W]) -> TriBlock {
+fn block<S: PrimitiveSource + ?Sized>(prims: &S, leaf: &[u32; TRI_W]) -> TriBlock {
     let zero = TriLanes::splat(0.0);
     let mut b = TriBlock {
         p0: [zero; 3],
@@ -1094,7 +1139,7 @@ fn block(prims: &[Primitive], leaf: &[u32; TRI_W]) -> TriBlock {
         id: [u32::MAX; TRI_W],
     };
     for (k, &p) in leaf.iter().take_while(|&&p| p != u32::MAX).enumerate() {
-        let Primitive::Triangle(t) = prims[p as usize] else {
+        let Primitive::Triangle(t) = prims.get(p) else {
             unreachable!("a leaf of several primitives holds triangles only")
         };
         for a in 0..3 {

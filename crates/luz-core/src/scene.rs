@@ -34,8 +34,8 @@ pub struct Instance {
     pub placement: Option<u32>,
 }
 
-/// Which instance and which of its primitives a BVH primitive id names; for a placed group,
-/// `instance` is [`PLACED`] and `prim` the placement.
+/// Which instance and which of its primitives an analytic BVH primitive id names; for a placed
+/// group, `instance` is [`PLACED`] and `prim` the placement.
 #[derive(Clone, Copy)]
 struct PrimOwner {
     instance: u32,
@@ -43,6 +43,100 @@ struct PrimOwner {
 }
 
 const PLACED: u32 = u32::MAX;
+
+/// A run of consecutive BVH primitives of the scene: one shape's, or one placement's.
+#[derive(Clone, Copy)]
+enum PrimRun<'a> {
+    /// A mesh's triangles; the first one's BVH id.
+    Mesh(&'a crate::shape::Mesh, u32),
+    /// An analytic shape's primitives; the first one's BVH id.
+    Analytic(&'a dyn Shape, u32),
+    /// A placed group: its world box and BVH id.
+    Placed(Aabb, u32),
+}
+
+/// The scene's BVH primitives read in place from its shapes, for [`Bvh::build_from`]: the
+/// primitive list (44 bytes per triangle) is never made whole.
+struct ScenePrims<'a> {
+    /// Index of each run's first primitive, ascending.
+    first: Vec<u32>,
+    runs: Vec<PrimRun<'a>>,
+    len: u32,
+}
+
+impl<'a> ScenePrims<'a> {
+    /// The primitives of `instances` (shapes placed directly), in order, then one per
+    /// placement: BVH ids count triangles and analytic primitives separately, in this order.
+    fn new(instances: &'a [Instance], placements: &[PlacedGroup]) -> ScenePrims<'a> {
+        let mut out = ScenePrims {
+            first: Vec::new(),
+            runs: Vec::new(),
+            len: 0,
+        };
+        let (mut tris, mut analytic) = (0u32, 0u32);
+        let push = |out: &mut ScenePrims<'a>, run: PrimRun<'a>, count: u32| {
+            if count > 0 {
+                out.first.push(out.len);
+                out.runs.push(run);
+                out.len += count;
+            }
+        };
+        for inst in instances {
+            let count = inst.shape.prim_count();
+            match inst.shape.mesh() {
+                Some(m) => {
+                    push(&mut out, PrimRun::Mesh(m, tris), count);
+                    tris += count;
+                }
+                None => {
+                    push(&mut out, PrimRun::Analytic(&*inst.shape, analytic), count);
+                    analytic += count;
+                }
+            }
+        }
+        for pg in placements {
+            push(
+                &mut out,
+                PrimRun::Placed(pg.placement.world_bounds(), analytic),
+                1,
+            );
+            analytic += 1;
+        }
+        out
+    }
+}
+
+impl crate::bvh::PrimitiveSource for ScenePrims<'_> {
+    fn len(&self) -> usize {
+        self.len as usize
+    }
+
+    fn get(&self, p: u32) -> Primitive {
+        let r = self.first.partition_point(|&f| f <= p) - 1;
+        let k = p - self.first[r];
+        match self.runs[r] {
+            // As `shape_primitives` makes them.
+            PrimRun::Mesh(m, id) => {
+                let [a, b, c] = m.triangles[k as usize].map(|j| m.positions[j as usize]);
+                Primitive::Triangle(TriangleRef {
+                    p0: a,
+                    e1: b - a,
+                    e2: c - a,
+                    id: id + k,
+                })
+            }
+            PrimRun::Analytic(shape, id) => Primitive::Analytic {
+                bounds: shape.prim_bounds(k),
+                id: id + k,
+            },
+            PrimRun::Placed(bounds, id) => Primitive::Analytic { bounds, id },
+        }
+    }
+
+    fn any_analytic(&self) -> bool {
+        self.runs.iter().any(|r| !matches!(r, PrimRun::Mesh(..)))
+    }
+}
 
 /// The BVH primitives of `shape` (its triangles, or its analytic primitives); `own(prim)` gives
 /// each its BVH id.
@@ -99,8 +193,13 @@ pub struct Scene {
     infinite: Vec<u32>,
     /// How [`Scene::sample_emitter`] picks an emitter (see [`EmitterSelection`]).
     selection: EmitterSelection,
-    /// Indexed by BVH primitive id.
-    owners: Vec<PrimOwner>,
+    /// Triangle BVH ids are numbered over the meshes in instance order: mesh `k`'s first id is
+    /// `tri_first[k]` (ascending), its instance `tri_instance[k]` (a binary search over the
+    /// meshes, not an entry per triangle).
+    tri_first: Vec<u32>,
+    tri_instance: Vec<u32>,
+    /// Indexed by analytic BVH primitive id (analytic shapes' primitives and placed groups).
+    analytic: Vec<PrimOwner>,
     /// Placed shape groups (Mitsuba's `instance`s).
     placements: Vec<PlacedGroup>,
     bvh: Option<Bvh>,
@@ -128,26 +227,23 @@ impl Scene {
     ) -> Scene {
         let mut instances = Vec::with_capacity(shapes.len());
         let mut pending: Vec<Box<dyn Emitter>> = Vec::new();
-        // Exact sizes: grown by doubling, these two would hold up to twice their memory while
-        // the BVH is built.
-        let total = shapes
-            .iter()
-            .map(|sd| sd.shape.prim_count() as usize)
-            .sum::<usize>()
-            + placed.len();
-        let mut prims = Vec::with_capacity(total);
-        let mut owners = Vec::with_capacity(total);
+        let (mut tri_first, mut tri_instance) = (Vec::new(), Vec::new());
+        let mut analytic = Vec::new();
+        let mut triangles = 0u32;
         let mut bounds = Aabb::EMPTY;
         for (i, sd) in shapes.into_iter().enumerate() {
             let instance = i as u32;
-            let own = |prim: u32| {
-                owners.push(PrimOwner { instance, prim });
-                owners.len() as u32 - 1
-            };
-            shape_primitives(&*sd.shape, own, &mut prims);
+            let count = sd.shape.prim_count();
+            if sd.shape.mesh().is_some() {
+                tri_first.push(triangles);
+                tri_instance.push(instance);
+                triangles += count;
+            } else {
+                analytic.extend((0..count).map(|prim| PrimOwner { instance, prim }));
+            }
             bounds = bounds.union({
                 use rayon::prelude::*;
-                (0..sd.shape.prim_count())
+                (0..count)
                     .into_par_iter()
                     .map(|k| sd.shape.prim_bounds(k))
                     .reduce(|| Aabb::EMPTY, |a, b| a.union(b))
@@ -164,6 +260,7 @@ impl Scene {
             });
         }
         // Placed groups: one BVH primitive each, and an instance entry per member.
+        let shape_instances = instances.len();
         let mut placements = Vec::with_capacity(placed.len());
         for p in placed {
             let k = placements.len() as u32;
@@ -176,21 +273,17 @@ impl Scene {
                     placement: Some(k),
                 });
             }
-            let wb = p.world_bounds();
-            bounds = bounds.union(wb);
-            owners.push(PrimOwner {
+            bounds = bounds.union(p.world_bounds());
+            analytic.push(PrimOwner {
                 instance: PLACED,
                 prim: k,
-            });
-            prims.push(Primitive::Analytic {
-                bounds: wb,
-                id: owners.len() as u32 - 1,
             });
             placements.push(PlacedGroup {
                 placement: p,
                 first,
             });
         }
+        let bvh = Bvh::build_from(&ScenePrims::new(&instances[..shape_instances], &placements));
         // Area emitters first (their indices are already in the instances), then the others.
         pending.append(&mut standalone);
         for e in &mut pending {
@@ -205,14 +298,14 @@ impl Scene {
             })
             .collect();
         let selection = EmitterSelection::by_power(&emitters);
-
-        let bvh = Bvh::build(&prims);
         Scene {
             instances,
             emitters,
             infinite,
             selection,
-            owners,
+            tri_first,
+            tri_instance,
+            analytic,
             placements,
             bvh,
             bounds,
@@ -248,7 +341,7 @@ impl Scene {
     /// analytic shape's primitive, or a placed group (its hit's `sub` the group's member).
     #[inline]
     fn intersect_analytic(&self, id: u32, ray: &Ray, tmax: f32, any: bool) -> Option<AnalyticHit> {
-        let o = self.owners[id as usize];
+        let o = self.analytic[id as usize];
         if o.instance == PLACED {
             let pg = &self.placements[o.prim as usize];
             let (lo, ld) = pg.placement.local_ray(ray.o, ray.d);
@@ -283,6 +376,14 @@ impl Scene {
             })
     }
 
+    /// The instance and triangle of triangle BVH id `id`.
+    #[inline]
+    fn triangle_owner(&self, id: u32) -> (u32, u32) {
+        // The first mesh's first id is 0, so the point is at least 1.
+        let k = self.tri_first.partition_point(|&f| f <= id) - 1;
+        (self.tri_instance[k], id - self.tri_first[k])
+    }
+
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
         let h = bvh.intersect(ray.o, ray.d, ray.tmax, |id, tmax, any| {
@@ -291,8 +392,7 @@ impl Scene {
         let (instance, prim) = if h.analytic {
             (h.payload[0], h.payload[1])
         } else {
-            let o = self.owners[h.id as usize];
-            (o.instance, o.prim)
+            self.triangle_owner(h.id)
         };
         Some(Hit {
             t: h.t,
@@ -315,11 +415,13 @@ impl Scene {
             return Ok(None);
         };
         let blocks = |id: u32, analytic: bool, payload: [u32; 2]| {
-            let o = self.owners[id as usize];
-            let instance = if analytic && o.instance == PLACED {
-                payload[0]
+            let instance = if !analytic {
+                self.triangle_owner(id).0
             } else {
-                o.instance
+                match self.analytic[id as usize] {
+                    o if o.instance == PLACED => payload[0],
+                    o => o.instance,
+                }
             };
             !passable.get(instance as usize).copied().unwrap_or(false)
         };
@@ -334,8 +436,7 @@ impl Scene {
             let (instance, prim) = if h.analytic {
                 (h.payload[0], h.payload[1])
             } else {
-                let o = self.owners[h.id as usize];
-                (o.instance, o.prim)
+                self.triangle_owner(h.id)
             };
             Hit {
                 t: h.t,

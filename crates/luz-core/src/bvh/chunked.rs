@@ -35,11 +35,20 @@ type Item = (Child, Aabb);
 
 impl Bvh {
     /// [`Bvh::build`] in chunks of at most `chunk` primitives.
+    #[cfg(test)]
     pub(super) fn build_chunked(prims: &[Primitive], chunk: usize) -> Option<Bvh> {
+        Self::build_chunked_from(prims, chunk)
+    }
+
+    /// [`Bvh::build_chunked`] over the primitives of `prims`, read chunk by chunk.
+    pub(super) fn build_chunked_from<S: PrimitiveSource + ?Sized>(
+        prims: &S,
+        chunk: usize,
+    ) -> Option<Bvh> {
         if prims.is_empty() {
             return None;
         }
-        let any_analytic = any_analytic(prims);
+        let any_analytic = prims.any_analytic();
         let (large, ids, ranges) = split(prims, chunk.max(1));
         let mut parts: Vec<(Part, Vec<Item>)> = ranges
             .par_iter()
@@ -78,22 +87,23 @@ impl Bvh {
 
 /// Splits `prims` into the large ones (see [`LARGE_AREA`]) and chunks of the rest of at most
 /// `chunk` primitives: `ids[range]` for each range.
-fn split(prims: &[Primitive], chunk: usize) -> (Vec<u32>, Vec<u32>, Vec<std::ops::Range<usize>>) {
+fn split<S: PrimitiveSource + ?Sized>(
+    prims: &S,
+    chunk: usize,
+) -> (Vec<u32>, Vec<u32>, Vec<std::ops::Range<usize>>) {
     let half_area = |b: &Aabb| {
         let e = (b.max - b.min).max(Vec3::ZERO);
         e.x * e.y + e.y * e.z + e.z * e.x
     };
-    let scene = prims
-        .par_iter()
-        .map(Primitive::bounds)
+    let all = || (0..prims.len() as u32).into_par_iter();
+    let scene = all()
+        .map(|p| prims.get(p).bounds())
         .reduce(|| Aabb::EMPTY, |a, b| a.union(b));
     let threshold = half_area(&scene) * LARGE_AREA;
-    let mut large: Vec<(f32, u32)> = prims
-        .par_iter()
-        .enumerate()
-        .filter_map(|(p, prim)| {
-            let a = half_area(&prim.bounds());
-            (a > threshold).then_some((a, p as u32))
+    let mut large: Vec<(f32, u32)> = all()
+        .filter_map(|p| {
+            let a = half_area(&prims.get(p).bounds());
+            (a > threshold).then_some((a, p))
         })
         .collect();
     if large.len() > MAX_LARGE {
@@ -104,13 +114,11 @@ fn split(prims: &[Primitive], chunk: usize) -> (Vec<u32>, Vec<u32>, Vec<std::ops
     for &(_, p) in &large {
         is_large[p as usize] = true;
     }
-    let mut centroids: Vec<([f32; 3], u32)> = prims
-        .par_iter()
-        .enumerate()
-        .filter(|(p, _)| !is_large[*p])
-        .map(|(p, prim)| {
-            let b = prim.bounds();
-            (((b.min + b.max) * 0.5).to_array(), p as u32)
+    let mut centroids: Vec<([f32; 3], u32)> = all()
+        .filter(|&p| !is_large[p as usize])
+        .map(|p| {
+            let b = prims.get(p).bounds();
+            (((b.min + b.max) * 0.5).to_array(), p)
         })
         .collect();
     drop(is_large);
@@ -198,9 +206,18 @@ fn partition<T>(c: &mut [T], left: impl Fn(&T) -> bool) -> usize {
     k
 }
 
-/// One chunk's wide subtrees, the up to eight its root would open to, in a part of their own.
-fn build_chunk(prims: &[Primitive], ids: Vec<u32>, any_analytic: bool) -> (Part, Vec<Item>) {
-    let clusters = Clusters::new(prims, ids);
+/// One chunk's wide subtrees, the up to eight its root would open to, in a part of their own;
+/// its leaves list indices into `src`. `ids` ascending.
+fn build_chunk<S: PrimitiveSource + ?Sized>(
+    src: &S,
+    ids: Vec<u32>,
+    any_analytic: bool,
+) -> (Part, Vec<Item>) {
+    // The chunk's primitives in a list of their own (under a MB: in cache), indexed locally.
+    // Local order is `ids`' order, so the clusters, their order and the tree are those of the
+    // whole list's indices.
+    let prims: &[Primitive] = &ids.iter().map(|&p| src.get(p)).collect::<Vec<_>>();
+    let clusters = Clusters::new(prims, (0..ids.len() as u32).collect());
     let mut bvh2 = binary_tree(prims, &clusters);
     obvhs::bvh2::reinsertion::ReinsertionOptimizer::default().run(&mut bvh2, 0.02, None);
     let ctx = Ctx {
@@ -219,6 +236,11 @@ fn build_chunk(prims: &[Primitive], ids: Vec<u32>, any_analytic: bool) -> (Part,
             (c, to_aabb(bvh2.nodes[j].aabb()))
         })
         .collect();
+    for l in &mut part.leaves {
+        for p in l.iter_mut().take_while(|p| **p != u32::MAX) {
+            *p = ids[*p as usize];
+        }
+    }
     (part, items)
 }
 
