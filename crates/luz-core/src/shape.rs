@@ -87,8 +87,6 @@ pub struct Mesh {
     pub triangles: Vec<[u32; 3]>,
     pub face_normals: bool,
     pub flip_normals: bool,
-    /// Unit face normals (flipped with `flip_normals`).
-    face_n: Vec<Vec3>,
     /// Cumulative triangle areas for area sampling.
     area_cdf: Vec<f32>,
     area: f32,
@@ -141,17 +139,13 @@ impl Mesh {
                 None => angle_weighted_normals(&positions, &triangles),
             })
         };
-        let sign = if flip_normals { -1.0 } else { 1.0 };
-        // Face normals and cross-product lengths in parallel, each collected in place (exact
-        // sizes); the area sum in triangle order.
+        // Cross-product lengths in parallel, collected in place (exact size); the area sum in
+        // triangle order. (Face normals are not stored: [`Mesh::face_normal`] recomputes one
+        // per hit from the vertices, the same bits for 12 bytes per triangle less.)
         let cross = |t: &[u32; 3]| {
             let [a, b, c] = t.map(|i| positions[i as usize]);
             (b - a).cross(c - a)
         };
-        let face_n: Vec<Vec3> = triangles
-            .par_iter()
-            .map(|t| cross(t).normalize_or_zero() * sign)
-            .collect();
         let mut area_cdf: Vec<f32> = triangles.par_iter().map(|t| cross(t).length()).collect();
         let mut acc = 0.0f64;
         for a in &mut area_cdf {
@@ -176,7 +170,6 @@ impl Mesh {
             triangles,
             face_normals,
             flip_normals,
-            face_n,
             area_cdf,
             area,
         })
@@ -186,6 +179,13 @@ impl Mesh {
         self.triangles[prim as usize].map(|i| self.positions[i as usize])
     }
 
+    /// The unit face normal of a triangle with vertices `p` (flipped with `flip_normals`).
+    #[inline]
+    fn face_normal(&self, [p0, p1, p2]: [Vec3; 3]) -> Vec3 {
+        let sign = if self.flip_normals { -1.0 } else { 1.0 };
+        (p1 - p0).cross(p2 - p0).normalize_or_zero() * sign
+    }
+
     /// Geometry at barycentrics (b1, b2) of a triangle.
     pub fn geom_at(&self, prim: u32, b: Vec2) -> SurfaceGeom {
         let idx = self.triangles[prim as usize];
@@ -193,7 +193,7 @@ impl Mesh {
         let b0 = 1.0 - b.x - b.y;
         let p = b0 * p0 + b.x * p1 + b.y * p2;
         let sign = if self.flip_normals { -1.0 } else { 1.0 };
-        let mut ng = self.face_n[prim as usize];
+        let mut ng = self.face_normal([p0, p1, p2]);
         let ns = match &self.normals {
             Some(ns) => {
                 let [n0, n1, n2] = idx.map(|i| ns[i as usize]);
@@ -337,7 +337,7 @@ impl Shape for Mesh {
         let idx = self.triangles[i];
         let [p0, p1, p2] = idx.map(|k| self.positions[k as usize]);
         let b0 = 1.0 - b.x - b.y;
-        let mut n = self.face_n[i];
+        let mut n = self.face_normal([p0, p1, p2]);
         if let Some(ns) = &self.normals {
             let sign = if self.flip_normals { -1.0 } else { 1.0 };
             let [n0, n1, n2] = idx.map(|k| ns[k as usize]);
