@@ -374,10 +374,23 @@ impl Bvh {
             tree.leaves.par_iter().map(|l| block(prims, l)).collect()
         };
         drop(tree.leaves);
+        Self::assemble(tree.nodes, tris, tree.analytic, root, bounds)
+    }
+
+    /// The tree of these arrays. Their spare capacity is left as it is: it takes address space,
+    /// not memory, where trimming it would copy the arrays (over-aligned types are reallocated
+    /// by a new allocation and a copy).
+    fn assemble(
+        nodes: Vec<Node>,
+        tris: Vec<TriBlock>,
+        analytic: Vec<u32>,
+        root: Child,
+        bounds: Aabb,
+    ) -> Bvh {
         let mut out = Bvh {
-            nodes: tree.nodes,
+            nodes,
             tris,
-            analytic: tree.analytic,
+            analytic,
             root,
             bounds,
             deep: false,
@@ -1180,14 +1193,7 @@ fn append(out: &mut Part, part: Part, c: Child) -> Child {
 
 /// Appends a separately built part to `out`; returns the map of its references to `out`'s.
 fn append_part(out: &mut Part, part: Part) -> impl Fn(Child) -> Child + use<> {
-    let off = [out.nodes.len(), out.leaves.len(), out.analytic.len()];
-    let shift = move |c: Child| {
-        if c == EMPTY {
-            c
-        } else {
-            Child::new(c.kind(), c.index() + off[c.kind() as usize])
-        }
-    };
+    let shift = shifter([out.nodes.len(), out.leaves.len(), out.analytic.len()]);
     out.nodes.extend(part.nodes.into_iter().map(|mut n| {
         n.child = n.child.map(shift);
         n
@@ -1195,6 +1201,18 @@ fn append_part(out: &mut Part, part: Part) -> impl Fn(Child) -> Child + use<> {
     out.leaves.extend_from_slice(&part.leaves);
     out.analytic.extend_from_slice(&part.analytic);
     shift
+}
+
+/// The map of a part's references to those of arrays it is appended to at offsets `off`
+/// (inner nodes, triangle leaves, analytic leaves).
+fn shifter(off: [usize; 3]) -> impl Fn(Child) -> Child + Copy {
+    move |c: Child| {
+        if c == EMPTY {
+            c
+        } else {
+            Child::new(c.kind(), c.index() + off[c.kind() as usize])
+        }
+    }
 }
 
 #[cfg(test)]

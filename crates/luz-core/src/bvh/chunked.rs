@@ -15,6 +15,7 @@
 
 use super::*;
 use rayon::prelude::*;
+use std::sync::{Mutex, PoisonError};
 
 /// Inputs of at least this many primitives are built in chunks (smaller ones in one piece: the
 /// split gains nothing there and keeps the exact tree of [`Bvh::build_split`]).
@@ -50,39 +51,55 @@ impl Bvh {
         }
         let any_analytic = prims.any_analytic();
         let (large, ids, ranges) = split(prims, chunk.max(1));
-        let mut parts: Vec<(Part, Vec<Item>)> = ranges
+        // Reserved above the finished tree's size (5–8 triangles per block, 3–5 blocks per
+        // node), so that appending seldom reallocates (a copy: see `Bvh::assemble`); only the
+        // pages written take memory.
+        let n = prims.len();
+        let joined = Mutex::new(Joined {
+            nodes: Vec::with_capacity(n / 8 + 64),
+            tris: Vec::with_capacity(n / 3 + 64),
+            analytic: Vec::new(),
+        });
+        let mut items: Vec<Vec<Item>> = ranges
             .par_iter()
             .map(|r| {
                 // Ascending: primitive order is memory order (see `Clusters::in_primitive_order`).
                 let mut ids = ids[r.clone()].to_vec();
                 ids.sort_unstable();
-                build_chunk(prims, ids, any_analytic)
+                build_chunk(prims, ids, any_analytic, &joined)
             })
             .collect();
         drop(ids);
         // The large primitives: a chunk of their own (their collapse groups, say, a wall's two
         // triangles into one leaf).
         if !large.is_empty() {
-            parts.push(build_chunk(prims, large, any_analytic));
+            items.push(build_chunk(prims, large, any_analytic, &joined));
         }
-        let mut out = Part::default();
-        // The top tree adds fewer inner nodes than it has items (each has two children or more).
-        let n_items: usize = parts.iter().map(|p| p.1.len()).sum();
-        out.nodes
-            .reserve_exact(parts.iter().map(|p| p.0.nodes.len()).sum::<usize>() + n_items);
-        out.leaves
-            .reserve_exact(parts.iter().map(|p| p.0.leaves.len()).sum());
-        out.analytic
-            .reserve_exact(parts.iter().map(|p| p.0.analytic.len()).sum());
-        let mut items: Vec<Item> = Vec::new();
-        for (part, its) in parts {
-            let shift = append_part(&mut out, part);
-            items.extend(its.into_iter().map(|(c, b)| (shift(c), b)));
-        }
+        let Joined {
+            nodes,
+            tris,
+            analytic,
+        } = joined.into_inner().unwrap_or_else(PoisonError::into_inner);
+        let items: Vec<Item> = items.into_iter().flatten().collect();
         let bounds = items.iter().fold(Aabb::EMPTY, |a, it| a.union(it.1));
+        let mut out = Part {
+            nodes,
+            leaves: Vec::new(),
+            analytic,
+        };
         let root = join(&items, &mut out);
-        Some(Self::finish(prims, out, root, bounds))
+        Some(Self::assemble(out.nodes, tris, out.analytic, root, bounds))
     }
+}
+
+/// The finished tree's arrays, which each chunk appends its part to when it is done (so that
+/// no chunk's part waits for the others: parts freed at once are reused by the next chunk
+/// instead of piling up as free memory the allocator keeps). The order of the parts depends on
+/// which chunk finishes first; the tree, and so every query's answer, does not.
+struct Joined {
+    nodes: Vec<Node>,
+    tris: Vec<TriBlock>,
+    analytic: Vec<u32>,
 }
 
 /// Splits `prims` into the large ones (see [`LARGE_AREA`]) and chunks of the rest of at most
@@ -206,18 +223,21 @@ fn partition<T>(c: &mut [T], left: impl Fn(&T) -> bool) -> usize {
     k
 }
 
-/// One chunk's wide subtrees, the up to eight its root would open to, in a part of their own;
-/// its leaves list indices into `src`. `ids` ascending.
+/// One chunk's wide subtrees, the up to eight its root would open to, appended to `joined`
+/// (their triangle blocks made at once, from the chunk's own list); returns them with their
+/// boxes. `ids` ascending.
 fn build_chunk<S: PrimitiveSource + ?Sized>(
     src: &S,
     ids: Vec<u32>,
     any_analytic: bool,
-) -> (Part, Vec<Item>) {
+    joined: &Mutex<Joined>,
+) -> Vec<Item> {
     // The chunk's primitives in a list of their own (under a MB: in cache), indexed locally.
     // Local order is `ids`' order, so the clusters, their order and the tree are those of the
-    // whole list's indices.
+    // whole list's indices; blocks and analytic leaves take the ids from the primitives.
     let prims: &[Primitive] = &ids.iter().map(|&p| src.get(p)).collect::<Vec<_>>();
-    let clusters = Clusters::new(prims, (0..ids.len() as u32).collect());
+    drop(ids);
+    let clusters = Clusters::new(prims, (0..prims.len() as u32).collect());
     let mut bvh2 = binary_tree(prims, &clusters);
     obvhs::bvh2::reinsertion::ReinsertionOptimizer::default().run(&mut bvh2, 0.02, None);
     let ctx = Ctx {
@@ -229,19 +249,26 @@ fn build_chunk<S: PrimitiveSource + ?Sized>(
     // One wide level's worth: exporting two or three (64, 512 subtrees) measured worse.
     let tops = if ctx.is_leaf(0) { vec![0] } else { ctx.open(0) };
     let mut part = Part::default();
-    let items = tops
+    let items: Vec<Item> = tops
         .into_iter()
         .map(|j| {
             let c = ctx.build(Work::Binary(j), &mut part);
             (c, to_aabb(bvh2.nodes[j].aabb()))
         })
         .collect();
-    for l in &mut part.leaves {
-        for p in l.iter_mut().take_while(|p| **p != u32::MAX) {
-            *p = ids[*p as usize];
-        }
-    }
-    (part, items)
+    drop(ctx);
+    drop(bvh2);
+    drop(clusters);
+    let mut j = joined.lock().unwrap_or_else(PoisonError::into_inner);
+    let shift = shifter([j.nodes.len(), j.tris.len(), j.analytic.len()]);
+    j.nodes.extend(part.nodes.into_iter().map(|mut n| {
+        n.child = n.child.map(&shift);
+        n
+    }));
+    j.tris.extend(part.leaves.iter().map(|l| block(prims, l)));
+    j.analytic.extend_from_slice(&part.analytic);
+    drop(j);
+    items.into_iter().map(|(c, b)| (shift(c), b)).collect()
 }
 
 /// The wide tree over `items` (subtrees already in `out`): collapsed from a binary SAH tree over
