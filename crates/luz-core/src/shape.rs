@@ -87,8 +87,8 @@ pub struct Mesh {
     pub triangles: Vec<[u32; 3]>,
     pub face_normals: bool,
     pub flip_normals: bool,
-    /// Cumulative triangle areas for area sampling.
-    area_cdf: Vec<f32>,
+    /// Cumulative triangle areas for area sampling, made on first use.
+    area_cdf: std::sync::OnceLock<Vec<f32>>,
     area: f32,
 }
 
@@ -139,20 +139,16 @@ impl Mesh {
                 None => angle_weighted_normals(&positions, &triangles),
             })
         };
-        // Cross-product lengths in parallel, collected in place (exact size); the area sum in
-        // triangle order. (Face normals are not stored: [`Mesh::face_normal`] recomputes one
+        // Cross-product lengths in parallel; the area sum in triangle order. (Face normals are not stored: [`Mesh::face_normal`] recomputes one
         // per hit from the vertices, the same bits for 12 bytes per triangle less.)
-        let cross = |t: &[u32; 3]| {
-            let [a, b, c] = t.map(|i| positions[i as usize]);
-            (b - a).cross(c - a)
-        };
-        let mut area_cdf: Vec<f32> = triangles.par_iter().map(|t| cross(t).length()).collect();
-        let mut acc = 0.0f64;
-        for a in &mut area_cdf {
-            acc += 0.5 * *a as f64;
-            *a = acc as f32;
-        }
-        let area = acc as f32;
+        // The cumulative areas are not kept: only emitters sample by area, and they make them
+        // on first use ([`Mesh::area_cdf`]; 4 bytes per triangle less for every other mesh).
+        let lengths: Vec<f32> = triangles
+            .par_iter()
+            .map(|t| cross_length(&positions, t))
+            .collect();
+        let area = lengths.iter().fold(0.0f64, |acc, &l| acc + 0.5 * l as f64) as f32;
+        drop(lengths);
         // Edges of f32 positions can still give an infinite (or ∞ − ∞ = NaN) cross product.
         if !area.is_finite() {
             return Err(
@@ -170,13 +166,29 @@ impl Mesh {
             triangles,
             face_normals,
             flip_normals,
-            area_cdf,
+            area_cdf: std::sync::OnceLock::new(),
             area,
         })
     }
 
     pub fn vertices(&self, prim: u32) -> [Vec3; 3] {
         self.triangles[prim as usize].map(|i| self.positions[i as usize])
+    }
+
+    /// The cumulative triangle areas, summed in f64 in triangle order (the sum whose total is
+    /// `area`). Made serially: a rayon task blocked on the `OnceLock` while the thread that
+    /// holds it waits on stolen work could deadlock.
+    fn area_cdf(&self) -> &[f32] {
+        self.area_cdf.get_or_init(|| {
+            let mut acc = 0.0f64;
+            self.triangles
+                .iter()
+                .map(|t| {
+                    acc += 0.5 * cross_length(&self.positions, t) as f64;
+                    acc as f32
+                })
+                .collect()
+        })
     }
 
     /// The unit face normal of a triangle with vertices `p` (flipped with `flip_normals`).
@@ -228,6 +240,12 @@ impl Mesh {
             uv,
         }
     }
+}
+
+/// The length of a triangle's edge cross product (twice its area).
+fn cross_length(positions: &[Vec3], t: &[u32; 3]) -> f32 {
+    let [a, b, c] = t.map(|i| positions[i as usize]);
+    (b - a).cross(c - a).length()
 }
 
 /// Möller–Trumbore ray/triangle test (Möller & Trumbore 1997); returns (t, b1, b2).
@@ -321,12 +339,10 @@ impl Shape for Mesh {
     }
     fn sample_position(&self, u: Vec2) -> PositionSample {
         let target = u.x * self.area;
-        let i = self
-            .area_cdf
-            .partition_point(|&c| c <= target)
-            .min(self.area_cdf.len() - 1);
-        let lo = if i == 0 { 0.0 } else { self.area_cdf[i - 1] };
-        let width = self.area_cdf[i] - lo;
+        let cdf = self.area_cdf();
+        let i = cdf.partition_point(|&c| c <= target).min(cdf.len() - 1);
+        let lo = if i == 0 { 0.0 } else { cdf[i - 1] };
+        let width = cdf[i] - lo;
         let ux = if width > 0.0 {
             ((target - lo) / width).clamp(0.0, 1.0 - f32::EPSILON)
         } else {

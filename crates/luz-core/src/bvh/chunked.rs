@@ -245,6 +245,7 @@ fn build_chunk<S: PrimitiveSource + ?Sized>(
         bvh2: &bvh2,
         prims,
         clusters: &clusters,
+        merge_leaves: true,
     };
     // One wide level's worth: exporting two or three (64, 512 subtrees) measured worse.
     let tops = if ctx.is_leaf(0) { vec![0] } else { ctx.open(0) };

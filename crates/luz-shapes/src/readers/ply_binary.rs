@@ -199,14 +199,8 @@ pub(crate) fn read(
             .min((data.len() - bytes.at) / min_bytes.max(1));
         if name == "vertex" && !have_vertices {
             have_vertices = true;
-            mesh.positions.reserve_exact(records);
-            if let Some(n) = mesh.normals.as_mut() {
-                n.reserve_exact(records);
-            }
-            if let Some(t) = mesh.uvs.as_mut() {
-                t.reserve_exact(records);
-            }
-            // Records of scalars only (the usual vertex) have a fixed size: read at offsets.
+            // Records of scalars only (the usual vertex) have a fixed size: read at offsets, in
+            // parallel.
             let record: Option<usize> = fields
                 .iter()
                 .map(|f| match *f {
@@ -227,14 +221,15 @@ pub(crate) fn read(
                 }
                 let payload = &data[bytes.at..bytes.at + element.count * rs];
                 bytes.at += element.count * rs;
-                for r in payload.chunks_exact(rs) {
-                    let mut v = [0.0f64; 8];
-                    for &(off, t, slot) in &keep {
-                        v[slot] = scalar_at(&r[off..], t, big);
-                    }
-                    push_vertex(&mut mesh, &v, flip_tex_coords);
-                }
+                read_vertices(&mut mesh, payload, rs, &keep, big, flip_tex_coords);
                 continue;
+            }
+            mesh.positions.reserve_exact(records);
+            if let Some(n) = mesh.normals.as_mut() {
+                n.reserve_exact(records);
+            }
+            if let Some(t) = mesh.uvs.as_mut() {
+                t.reserve_exact(records);
             }
             for k in 0..element.count {
                 let mut v = [0.0f64; 8];
@@ -249,6 +244,13 @@ pub(crate) fn read(
             }
         } else if name == "face" && !have_faces && face_index.is_some() {
             have_faces = true;
+            if let Some((tris, end)) =
+                fixed_triangles(&fields, &data[bytes.at..], element.count, big, vertex_count)
+            {
+                mesh.triangles = tris;
+                bytes.at += end;
+                continue;
+            }
             mesh.triangles.reserve(records);
             let mut corners = Vec::new();
             for k in 0..element.count {
@@ -297,6 +299,90 @@ pub(crate) fn read(
         }
     }
     Ok(mesh)
+}
+
+/// The vertices of fixed-size records (`rs` bytes, properties kept as `keep`: offset, type,
+/// slot) in `payload`, in parallel: the values [`push_vertex`] would append, one pass per array.
+fn read_vertices(
+    mesh: &mut MeshData,
+    payload: &[u8],
+    rs: usize,
+    keep: &[(usize, Ty, usize)],
+    big: bool,
+    flip_tex_coords: bool,
+) {
+    use rayon::prelude::*;
+    // The record's slots `from..from + N` (the others are not read).
+    let slots = |r: &[u8], from: usize| {
+        let mut v = [0.0f64; 8];
+        for &(off, t, slot) in keep.iter().filter(|k| (from..from + 3).contains(&k.2)) {
+            v[slot] = scalar_at(&r[off..], t, big);
+        }
+        v
+    };
+    let vec3 = |v: [f64; 8], at: usize| Vec3::new(v[at] as f32, v[at + 1] as f32, v[at + 2] as f32);
+    let records = || payload.par_chunks_exact(rs);
+    mesh.positions = records().map(|r| vec3(slots(r, 0), 0)).collect();
+    if mesh.normals.is_some() {
+        mesh.normals = Some(records().map(|r| vec3(slots(r, 3), 3)).collect());
+    }
+    if mesh.uvs.is_some() {
+        mesh.uvs = Some(
+            records()
+                .map(|r| {
+                    let v = slots(r, 6);
+                    let tv = if flip_tex_coords { 1.0 - v[7] } else { v[7] };
+                    Vec2::new(v[6] as f32, tv as f32)
+                })
+                .collect(),
+        );
+    }
+}
+
+/// The triangles of a face element whose records have a fixed size: scalars and the index list
+/// only, every list of three valid indices. Read in parallel; with the bytes they took. `None`
+/// when the element is not of that form or any record is not such a triangle (the serial
+/// reader then reads it and reports the first bad record as it always did).
+fn fixed_triangles(
+    fields: &[Field],
+    data: &[u8],
+    count: usize,
+    big: bool,
+    vertex_count: usize,
+) -> Option<(Vec<[u32; 3]>, usize)> {
+    use rayon::prelude::*;
+    let mut list = None;
+    let mut rs = 0;
+    for f in fields {
+        match *f {
+            Field::Skip(t) => rs += size(t),
+            Field::Indices(c, item) if list.is_none() => {
+                list = Some((rs, c, item));
+                rs += size(c) + 3 * size(item);
+            }
+            _ => return None,
+        }
+    }
+    let (at, c, item) = list?;
+    let end = count.checked_mul(rs).filter(|&e| e <= data.len())?;
+    let int_at = |b: &[u8], t: Ty| scalar_at(b, t, big) as i64;
+    let tris = data[..end]
+        .par_chunks_exact(rs)
+        .map(|r| {
+            if int_at(&r[at..], c) != 3 {
+                return None;
+            }
+            let first = at + size(c);
+            let corner = |k: usize| {
+                let i = int_at(&r[first + k * size(item)..], item);
+                u32::try_from(i)
+                    .ok()
+                    .filter(|&v| (v as usize) < vertex_count)
+            };
+            Some([corner(0)?, corner(1)?, corner(2)?])
+        })
+        .collect::<Option<Vec<[u32; 3]>>>()?;
+    Some((tris, end))
 }
 
 /// Appends the vertex of slots `v` (x y z, nx ny nz, u v) to `mesh`.
