@@ -350,7 +350,6 @@ impl Bvh {
             bvh2: &bvh2,
             prims,
             clusters: &clusters,
-            merge_leaves: false,
         };
         let mut tree = Part::default();
         let root = ctx.collapse(&mut tree, par_tris);
@@ -935,8 +934,6 @@ struct Ctx<'a> {
     clusters: &'a Clusters,
     /// See [`subtree_counts`].
     counts: Vec<u32>,
-    /// Whether sibling leaves are merged into fuller ones (see [`Ctx::groups`]).
-    merge_leaves: bool,
 }
 
 /// A wide tree (or subtree) being built: its nodes, analytic ids, and its triangle leaves as
@@ -1050,68 +1047,16 @@ impl Ctx<'_> {
     /// The inner node of binary node `i` (not a wide leaf): its children are queued on `todo`.
     fn expand(&self, i: usize, out: &mut Part, todo: &mut Vec<(Work, Dst)>) -> Child {
         let open = self.open(i);
-        if !self.merge_leaves {
-            let slot = inner(
-                out,
-                open.iter().map(|&j| to_aabb(self.bvh2.nodes[j].aabb())),
-            );
-            todo.extend(
-                open.iter()
-                    .enumerate()
-                    .map(|(k, &j)| (Work::Binary(j), Some((slot, k)))),
-            );
-            return Child::new(INNER, slot);
-        }
-        let groups = self.groups(open);
-        let slot = inner(out, groups.iter().map(|g| g.2));
-        todo.extend(groups.into_iter().enumerate().map(|(k, (g, _, _))| {
-            let w = match g[..] {
-                [j] => Work::Binary(j),
-                _ => Work::Prims(g.iter().flat_map(|&j| self.subtree_prims(j)).collect()),
-            };
-            (w, Some((slot, k)))
-        }));
+        let slot = inner(
+            out,
+            open.iter().map(|&j| to_aabb(self.bvh2.nodes[j].aabb())),
+        );
+        todo.extend(
+            open.iter()
+                .enumerate()
+                .map(|(k, &j)| (Work::Binary(j), Some((slot, k)))),
+        );
         Child::new(INNER, slot)
-    }
-
-    /// The children `open` of a wide node in groups (members, triangle count, box): sibling
-    /// wide leaves whose triangles fit one block are merged while the merged box's surface area
-    /// is at most the sum of theirs, so that by the SAH the expected block tests do not grow
-    /// (a block tests its eight lanes at once) and the blocks are fuller: 320 bytes hold eight
-    /// triangles, not the five or six a subtree of at most eight gives on average. The pair
-    /// that saves the most area goes first.
-    fn groups(&self, open: Vec<usize>) -> Vec<(Vec<usize>, u32, Aabb)> {
-        let half_area = |b: &Aabb| {
-            let e = (b.max - b.min).max(Vec3::ZERO);
-            e.x * e.y + e.y * e.z + e.z * e.x
-        };
-        let mut groups: Vec<(Vec<usize>, u32, Aabb)> = open
-            .into_iter()
-            .map(|j| (vec![j], self.counts[j], to_aabb(self.bvh2.nodes[j].aabb())))
-            .collect();
-        loop {
-            let mut best: Option<(f32, usize, usize)> = None;
-            for a in 0..groups.len() {
-                for b in a + 1..groups.len() {
-                    let (ga, gb) = (&groups[a], &groups[b]);
-                    // (Analytic counts saturate: they never fit.)
-                    if ga.1.saturating_add(gb.1) as usize > LEAF_TRIS {
-                        continue;
-                    }
-                    let gain = half_area(&ga.2.union(gb.2)) - half_area(&ga.2) - half_area(&gb.2);
-                    if gain <= 0.0 && best.is_none_or(|(g, _, _)| gain < g) {
-                        best = Some((gain, a, b));
-                    }
-                }
-            }
-            let Some((_, a, b)) = best else { break };
-            let gb = groups.swap_remove(b);
-            let ga = &mut groups[a];
-            ga.0.extend(gb.0);
-            ga.1 += gb.1;
-            ga.2 = ga.2.union(gb.2);
-        }
-        groups
     }
 
     /// A leaf of `ids` if they fit one (one analytic primitive, or up to [`LEAF_TRIS`]

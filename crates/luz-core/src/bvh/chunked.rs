@@ -24,6 +24,9 @@ pub(super) const MIN_PRIMS: usize = 1 << 17;
 /// Largest primitive count of a chunk; the median splits make chunks of half to all of it.
 pub(super) const CHUNK_PRIMS: usize = 1 << 14;
 
+/// Subtrees of at most this many triangles are packed into full leaves (see [`packed`]).
+const PACK_REGION: usize = 16;
+
 /// A primitive goes to the top tree if its box's surface area exceeds this fraction of the
 /// scene box's.
 const LARGE_AREA: f32 = 1.0 / 64.0;
@@ -240,12 +243,24 @@ fn build_chunk<S: PrimitiveSource + ?Sized>(
     let clusters = Clusters::new(prims, (0..prims.len() as u32).collect());
     let mut bvh2 = binary_tree(prims, &clusters);
     obvhs::bvh2::reinsertion::ReinsertionOptimizer::default().run(&mut bvh2, 0.02, None);
+    let counts = subtree_counts(&bvh2, prims, &clusters, any_analytic);
+    let groups = packed(&bvh2, &counts, &clusters);
+    drop(counts);
+    drop(bvh2);
+    drop(clusters);
+    let clusters = groups;
+    let mut bvh2 = ploc_tree(clusters.len(), |g| {
+        clusters
+            .members(g)
+            .iter()
+            .fold(Aabb::EMPTY, |b, &p| b.union(prims[p as usize].bounds()))
+    });
+    obvhs::bvh2::reinsertion::ReinsertionOptimizer::default().run(&mut bvh2, 0.02, None);
     let ctx = Ctx {
         counts: subtree_counts(&bvh2, prims, &clusters, any_analytic),
         bvh2: &bvh2,
         prims,
         clusters: &clusters,
-        merge_leaves: true,
     };
     // One wide level's worth: exporting two or three (64, 512 subtrees) measured worse.
     let tops = if ctx.is_leaf(0) { vec![0] } else { ctx.open(0) };
@@ -270,6 +285,50 @@ fn build_chunk<S: PrimitiveSource + ?Sized>(
     j.analytic.extend_from_slice(&part.analytic);
     drop(j);
     items.into_iter().map(|(c, b)| (shift(c), b)).collect()
+}
+
+/// The primitives of a chunk packed into leaf-sized groups, over which its final tree is built
+/// (each group a leaf): the subtrees of its binary tree (`counts` per node, see
+/// [`subtree_counts`]) of at most [`PACK_REGION`] triangles, each cut in depth-first order into
+/// groups of [`LEAF_TRIS`]. Leaves made of whole subtrees of at most [`LEAF_TRIS`] hold 5.9
+/// triangles on average (a block of eight lanes is then 55 bytes per triangle, not 40);
+/// measured at 10⁶ triangles, regions of 16 / 24 / 32 / 64 give 6.4 / 6.8 / 7.0 / 7.4 per
+/// block, peak RSS −4% / −7% / −9% / −11%, SAH leaf visits +4% / +7% / +9% / +16% (node visits
+/// equal): 16 keeps the render as fast. A cluster too large for that (identical boxes) or an
+/// analytic primitive is a group of its own.
+fn packed(bvh2: &obvhs::bvh2::Bvh2, counts: &[u32], clusters: &Clusters) -> Clusters {
+    let mut first = Vec::new();
+    let mut members = Vec::with_capacity(clusters.members.len());
+    let mut todo = vec![0usize];
+    while let Some(i) = todo.pop() {
+        let n = &bvh2.nodes[i];
+        let big = counts[i] as usize > PACK_REGION;
+        if big && n.prim_count == 0 {
+            // Left child first.
+            todo.extend([n.first_index as usize + 1, n.first_index as usize]);
+            continue;
+        }
+        let start = members.len();
+        let mut below = vec![i];
+        while let Some(j) = below.pop() {
+            let m = &bvh2.nodes[j];
+            if m.prim_count == 0 {
+                below.extend([m.first_index as usize + 1, m.first_index as usize]);
+            } else {
+                let (f, c) = (m.first_index as usize, m.prim_count as usize);
+                for &cl in &bvh2.primitive_indices[f..f + c] {
+                    members.extend_from_slice(clusters.members(cl));
+                }
+            }
+        }
+        if big {
+            first.push(start as u32);
+        } else {
+            first.extend((start..members.len()).step_by(LEAF_TRIS).map(|k| k as u32));
+        }
+    }
+    first.push(members.len() as u32);
+    Clusters { first, members }
 }
 
 /// The wide tree over `items` (subtrees already in `out`): collapsed from a binary SAH tree over
