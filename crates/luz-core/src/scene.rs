@@ -749,3 +749,122 @@ impl Scene {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bsdf::{BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
+    use crate::rng::Sampler;
+    use crate::shape::Mesh;
+    use glam::Mat4;
+
+    struct Black;
+    impl Bsdf for Black {
+        fn flags(&self) -> BsdfFlags {
+            BsdfFlags::DIFFUSE_REFLECTION
+        }
+        fn eval(&self, _: &BsdfContext, _: &ShadingPoint, _: Vec3, _: Vec3) -> Rgb {
+            Rgb::ZERO
+        }
+        fn pdf(&self, _: &BsdfContext, _: &ShadingPoint, _: Vec3, _: Vec3) -> f32 {
+            0.0
+        }
+        fn sample(
+            &self,
+            _: &BsdfContext,
+            _: &ShadingPoint,
+            _: Vec3,
+            _: f32,
+            _: Vec2,
+        ) -> Option<BsdfSample> {
+            None
+        }
+    }
+
+    /// A bumpy grid of 2n² triangles over [x − 1, x + 1] × [−1, 1] at height `z`.
+    fn grid(n: u32, x0: f32, z: f32) -> Mesh {
+        let mut p = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let (x, y) = (
+                    i as f32 / n as f32 * 2.0 - 1.0,
+                    j as f32 / n as f32 * 2.0 - 1.0,
+                );
+                p.push(Vec3::new(
+                    x0 + x,
+                    y,
+                    z + 0.1 * (9.0 * x).sin() * (7.0 * y).cos(),
+                ));
+            }
+        }
+        let mut t = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let a = j * (n + 1) + i;
+                t.push([a, a + 1, a + n + 2]);
+                t.push([a, a + n + 2, a + n + 1]);
+            }
+        }
+        Mesh::new(p, None, None, t, &Mat4::IDENTITY, false, false).unwrap()
+    }
+
+    /// A scene large enough for the chunked build, read in place from its meshes (three of
+    /// them: the triangle ids count across meshes): every hit names the instance and triangle
+    /// that brute force finds.
+    #[test]
+    fn hits_of_a_chunked_scene_name_their_mesh_and_triangle() {
+        let meshes: Vec<Arc<Mesh>> = vec![
+            Arc::new(grid(4, -2.0, 0.5)),
+            Arc::new(grid(260, 0.0, 0.0)),
+            Arc::new(grid(7, 2.0, -0.5)),
+        ];
+        let total: usize = meshes.iter().map(|m| m.triangles.len()).sum();
+        assert!(total >= 1 << 17, "{total}");
+        let shapes = meshes
+            .iter()
+            .map(|m| ShapeDesc {
+                shape: m.clone(),
+                bsdf: Arc::new(Black),
+                emitter: None,
+            })
+            .collect();
+        let scene = Scene::new(shapes, Vec::new());
+        let mut s = Sampler::new(5, 6);
+        let mut per_instance = [0; 3];
+        for _ in 0..300 {
+            let o = Vec3::new(s.next_1d() * 6.4 - 3.2, s.next_1d() * 2.2 - 1.1, 2.0);
+            let d = (Vec3::new(s.next_1d() - 0.5, s.next_1d() - 0.5, -4.0)).normalize();
+            let ray = Ray {
+                o,
+                d,
+                tmax: f32::INFINITY,
+            };
+            let mut want: Option<(f32, u32, u32)> = None;
+            for (i, m) in meshes.iter().enumerate() {
+                for k in 0..m.prim_count() {
+                    if let Some(h) = m.intersect(k, &ray)
+                        && want.is_none_or(|w| h.t < w.0)
+                    {
+                        want = Some((h.t, i as u32, k));
+                    }
+                }
+            }
+            let got = scene.intersect(&ray).map(|h| (h.t, h.instance, h.prim));
+            assert_eq!(got, want, "o={o} d={d}");
+            if let Some(w) = want {
+                per_instance[w.1 as usize] += 1;
+                let shadow = Ray {
+                    tmax: w.0 * 0.999,
+                    ..ray
+                };
+                assert!(!scene.occluded(&shadow));
+                assert!(scene.occluded(&Ray {
+                    tmax: w.0 * 1.001,
+                    ..ray
+                }));
+            }
+        }
+        // (The grids overlap where their bumps meet: x = ±1.)
+        assert!(per_instance.iter().all(|&c| c > 0), "{per_instance:?}");
+    }
+}
