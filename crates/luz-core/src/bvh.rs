@@ -50,6 +50,34 @@ pub enum Primitive {
     Analytic { bounds: Aabb, id: u32 },
 }
 
+/// Where the builder reads its primitives: a list of them, or a scene's shapes read in place
+/// (so that a large scene's whole list, 44 bytes per triangle, is never held: the chunked
+/// build gathers each chunk's primitives into a small list of its own, and the triangle blocks
+/// are made from the source at the end).
+pub trait PrimitiveSource: Sync {
+    fn len(&self) -> usize;
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Primitive `p` (`p < len()`). Called a few times per primitive, from several threads;
+    /// every call returns the same bits.
+    fn get(&self, p: u32) -> Primitive;
+    /// Whether any primitive is analytic.
+    fn any_analytic(&self) -> bool;
+}
+
+impl PrimitiveSource for [Primitive] {
+    fn len(&self) -> usize {
+        <[Primitive]>::len(self)
+    }
+    fn get(&self, p: u32) -> Primitive {
+        self[p as usize]
+    }
+    fn any_analytic(&self) -> bool {
+        any_analytic(self)
+    }
+}
+
 impl Primitive {
     fn bounds(&self) -> Aabb {
         match self {
@@ -290,10 +318,22 @@ impl Bvh {
     /// beside `prims`: boxes are recomputed from `prims` where needed rather than kept in a
     /// list, and PLOC's leaves are written straight into its own array.
     pub fn build(prims: &[Primitive]) -> Option<Bvh> {
-        if prims.len() >= chunked::MIN_PRIMS {
-            Self::build_chunked(prims, chunked::CHUNK_PRIMS)
+        Self::build_from(prims)
+    }
+
+    /// [`Bvh::build`] over the primitives of `src`. Small inputs are gathered into a list and
+    /// built in one piece; large ones in chunks, each gathered on its own (see
+    /// [`PrimitiveSource`]). The tree is the one [`Bvh::build`] makes of the same list.
+    pub fn build_from<S: PrimitiveSource + ?Sized>(src: &S) -> Option<Bvh> {
+        use rayon::prelude::*;
+        if src.len() >= chunked::MIN_PRIMS {
+            Self::build_chunked_from(src, chunked::CHUNK_PRIMS)
         } else {
-            Self::build_split(prims, PAR_TRIS)
+            let prims: Vec<Primitive> = (0..src.len() as u32)
+                .into_par_iter()
+                .map(|p| src.get(p))
+                .collect();
+            Self::build_split(&prims, PAR_TRIS)
         }
     }
 
@@ -323,16 +363,34 @@ impl Bvh {
     /// The finished tree of `tree` (root `root`, box `bounds`). The triangle blocks (the bulk of
     /// the tree's memory) are made only now that the binary trees are freed, from the leaves'
     /// primitive lists, into an array of the exact size.
-    fn finish(prims: &[Primitive], tree: Part, root: Child, bounds: Aabb) -> Bvh {
+    fn finish<S: PrimitiveSource + ?Sized>(
+        prims: &S,
+        tree: Part,
+        root: Child,
+        bounds: Aabb,
+    ) -> Bvh {
         let tris = {
             use rayon::prelude::*;
             tree.leaves.par_iter().map(|l| block(prims, l)).collect()
         };
         drop(tree.leaves);
+        Self::assemble(tree.nodes, tris, tree.analytic, root, bounds)
+    }
+
+    /// The tree of these arrays. Their spare capacity is left as it is: it takes address space,
+    /// not memory, where trimming it would copy the arrays (over-aligned types are reallocated
+    /// by a new allocation and a copy).
+    fn assemble(
+        nodes: Vec<Node>,
+        tris: Vec<TriBlock>,
+        analytic: Vec<u32>,
+        root: Child,
+        bounds: Aabb,
+    ) -> Bvh {
         let mut out = Bvh {
-            nodes: tree.nodes,
+            nodes,
             tris,
-            analytic: tree.analytic,
+            analytic,
             root,
             bounds,
             deep: false,
@@ -965,17 +1023,7 @@ impl Ctx<'_> {
         while let Some((w, dst)) = todo.pop() {
             let c = match w {
                 Work::Binary(i) if !self.is_leaf(i) => self.expand(i, out, &mut todo),
-                Work::Binary(i) => {
-                    let mut ids = Vec::new();
-                    let mut below = vec![i];
-                    while let Some(j) = below.pop() {
-                        match self.children(j) {
-                            Some(c) => below.extend(c),
-                            None => ids.extend(self.leaf_prims(j)),
-                        }
-                    }
-                    self.leaf_or_split(ids, out, &mut todo)
-                }
+                Work::Binary(i) => self.leaf_or_split(self.subtree_prims(i), out, &mut todo),
                 Work::Prims(ids) => self.leaf_or_split(ids, out, &mut todo),
             };
             place(out, &mut root, dst, c);
@@ -983,17 +1031,26 @@ impl Ctx<'_> {
         root
     }
 
+    /// The primitives under binary node `i`.
+    fn subtree_prims(&self, i: usize) -> Vec<u32> {
+        let mut ids = Vec::new();
+        let mut below = vec![i];
+        while let Some(j) = below.pop() {
+            match self.children(j) {
+                Some(c) => below.extend(c),
+                None => ids.extend(self.leaf_prims(j)),
+            }
+        }
+        ids
+    }
+
     /// The inner node of binary node `i` (not a wide leaf): its children are queued on `todo`.
     fn expand(&self, i: usize, out: &mut Part, todo: &mut Vec<(Work, Dst)>) -> Child {
         let open = self.open(i);
-        let boxes = open.iter().map(|&j| {
-            let b = self.bvh2.nodes[j].aabb();
-            Aabb {
-                min: b.min.into(),
-                max: b.max.into(),
-            }
-        });
-        let slot = inner(out, boxes);
+        let slot = inner(
+            out,
+            open.iter().map(|&j| to_aabb(self.bvh2.nodes[j].aabb())),
+        );
         todo.extend(
             open.iter()
                 .enumerate()
@@ -1085,7 +1142,7 @@ fn open_largest(bvh2: &obvhs::bvh2::Bvh2, i: usize, is_leaf: impl Fn(usize) -> b
 }
 
 /// The SoA block of a leaf's triangles (indices into `prims`).
-fn block(prims: &[Primitive], leaf: &[u32; TRI_W]) -> TriBlock {
+fn block<S: PrimitiveSource + ?Sized>(prims: &S, leaf: &[u32; TRI_W]) -> TriBlock {
     let zero = TriLanes::splat(0.0);
     let mut b = TriBlock {
         p0: [zero; 3],
@@ -1094,7 +1151,7 @@ fn block(prims: &[Primitive], leaf: &[u32; TRI_W]) -> TriBlock {
         id: [u32::MAX; TRI_W],
     };
     for (k, &p) in leaf.iter().take_while(|&&p| p != u32::MAX).enumerate() {
-        let Primitive::Triangle(t) = prims[p as usize] else {
+        let Primitive::Triangle(t) = prims.get(p) else {
             unreachable!("a leaf of several primitives holds triangles only")
         };
         for a in 0..3 {
@@ -1135,14 +1192,7 @@ fn append(out: &mut Part, part: Part, c: Child) -> Child {
 
 /// Appends a separately built part to `out`; returns the map of its references to `out`'s.
 fn append_part(out: &mut Part, part: Part) -> impl Fn(Child) -> Child + use<> {
-    let off = [out.nodes.len(), out.leaves.len(), out.analytic.len()];
-    let shift = move |c: Child| {
-        if c == EMPTY {
-            c
-        } else {
-            Child::new(c.kind(), c.index() + off[c.kind() as usize])
-        }
-    };
+    let shift = shifter([out.nodes.len(), out.leaves.len(), out.analytic.len()]);
     out.nodes.extend(part.nodes.into_iter().map(|mut n| {
         n.child = n.child.map(shift);
         n
@@ -1150,6 +1200,18 @@ fn append_part(out: &mut Part, part: Part) -> impl Fn(Child) -> Child + use<> {
     out.leaves.extend_from_slice(&part.leaves);
     out.analytic.extend_from_slice(&part.analytic);
     shift
+}
+
+/// The map of a part's references to those of arrays it is appended to at offsets `off`
+/// (inner nodes, triangle leaves, analytic leaves).
+fn shifter(off: [usize; 3]) -> impl Fn(Child) -> Child + Copy {
+    move |c: Child| {
+        if c == EMPTY {
+            c
+        } else {
+            Child::new(c.kind(), c.index() + off[c.kind() as usize])
+        }
+    }
 }
 
 #[cfg(test)]

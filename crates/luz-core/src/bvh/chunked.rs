@@ -15,6 +15,7 @@
 
 use super::*;
 use rayon::prelude::*;
+use std::sync::{Mutex, PoisonError};
 
 /// Inputs of at least this many primitives are built in chunks (smaller ones in one piece: the
 /// split gains nothing there and keeps the exact tree of [`Bvh::build_split`]).
@@ -22,6 +23,9 @@ pub(super) const MIN_PRIMS: usize = 1 << 17;
 
 /// Largest primitive count of a chunk; the median splits make chunks of half to all of it.
 pub(super) const CHUNK_PRIMS: usize = 1 << 14;
+
+/// Subtrees of at most this many triangles are packed into full leaves (see [`packed`]).
+const PACK_REGION: usize = 16;
 
 /// A primitive goes to the top tree if its box's surface area exceeds this fraction of the
 /// scene box's.
@@ -35,65 +39,91 @@ type Item = (Child, Aabb);
 
 impl Bvh {
     /// [`Bvh::build`] in chunks of at most `chunk` primitives.
+    #[cfg(test)]
     pub(super) fn build_chunked(prims: &[Primitive], chunk: usize) -> Option<Bvh> {
+        Self::build_chunked_from(prims, chunk)
+    }
+
+    /// [`Bvh::build_chunked`] over the primitives of `prims`, read chunk by chunk.
+    pub(super) fn build_chunked_from<S: PrimitiveSource + ?Sized>(
+        prims: &S,
+        chunk: usize,
+    ) -> Option<Bvh> {
         if prims.is_empty() {
             return None;
         }
-        let any_analytic = any_analytic(prims);
+        let any_analytic = prims.any_analytic();
         let (large, ids, ranges) = split(prims, chunk.max(1));
-        let mut parts: Vec<(Part, Vec<Item>)> = ranges
+        // Reserved above the finished tree's size (5–8 triangles per block, 3–5 blocks per
+        // node), so that appending seldom reallocates (a copy: see `Bvh::assemble`); only the
+        // pages written take memory.
+        let n = prims.len();
+        let joined = Mutex::new(Joined {
+            nodes: Vec::with_capacity(n / 8 + 64),
+            tris: Vec::with_capacity(n / 3 + 64),
+            analytic: Vec::new(),
+        });
+        let mut items: Vec<Vec<Item>> = ranges
             .par_iter()
             .map(|r| {
                 // Ascending: primitive order is memory order (see `Clusters::in_primitive_order`).
                 let mut ids = ids[r.clone()].to_vec();
                 ids.sort_unstable();
-                build_chunk(prims, ids, any_analytic)
+                build_chunk(prims, ids, any_analytic, &joined)
             })
             .collect();
         drop(ids);
         // The large primitives: a chunk of their own (their collapse groups, say, a wall's two
         // triangles into one leaf).
         if !large.is_empty() {
-            parts.push(build_chunk(prims, large, any_analytic));
+            items.push(build_chunk(prims, large, any_analytic, &joined));
         }
-        let mut out = Part::default();
-        // The top tree adds fewer inner nodes than it has items (each has two children or more).
-        let n_items: usize = parts.iter().map(|p| p.1.len()).sum();
-        out.nodes
-            .reserve_exact(parts.iter().map(|p| p.0.nodes.len()).sum::<usize>() + n_items);
-        out.leaves
-            .reserve_exact(parts.iter().map(|p| p.0.leaves.len()).sum());
-        out.analytic
-            .reserve_exact(parts.iter().map(|p| p.0.analytic.len()).sum());
-        let mut items: Vec<Item> = Vec::new();
-        for (part, its) in parts {
-            let shift = append_part(&mut out, part);
-            items.extend(its.into_iter().map(|(c, b)| (shift(c), b)));
-        }
+        let Joined {
+            nodes,
+            tris,
+            analytic,
+        } = joined.into_inner().unwrap_or_else(PoisonError::into_inner);
+        let items: Vec<Item> = items.into_iter().flatten().collect();
         let bounds = items.iter().fold(Aabb::EMPTY, |a, it| a.union(it.1));
+        let mut out = Part {
+            nodes,
+            leaves: Vec::new(),
+            analytic,
+        };
         let root = join(&items, &mut out);
-        Some(Self::finish(prims, out, root, bounds))
+        Some(Self::assemble(out.nodes, tris, out.analytic, root, bounds))
     }
+}
+
+/// The finished tree's arrays, which each chunk appends its part to when it is done (so that
+/// no chunk's part waits for the others: parts freed at once are reused by the next chunk
+/// instead of piling up as free memory the allocator keeps). The order of the parts depends on
+/// which chunk finishes first; the tree, and so every query's answer, does not.
+struct Joined {
+    nodes: Vec<Node>,
+    tris: Vec<TriBlock>,
+    analytic: Vec<u32>,
 }
 
 /// Splits `prims` into the large ones (see [`LARGE_AREA`]) and chunks of the rest of at most
 /// `chunk` primitives: `ids[range]` for each range.
-fn split(prims: &[Primitive], chunk: usize) -> (Vec<u32>, Vec<u32>, Vec<std::ops::Range<usize>>) {
+fn split<S: PrimitiveSource + ?Sized>(
+    prims: &S,
+    chunk: usize,
+) -> (Vec<u32>, Vec<u32>, Vec<std::ops::Range<usize>>) {
     let half_area = |b: &Aabb| {
         let e = (b.max - b.min).max(Vec3::ZERO);
         e.x * e.y + e.y * e.z + e.z * e.x
     };
-    let scene = prims
-        .par_iter()
-        .map(Primitive::bounds)
+    let all = || (0..prims.len() as u32).into_par_iter();
+    let scene = all()
+        .map(|p| prims.get(p).bounds())
         .reduce(|| Aabb::EMPTY, |a, b| a.union(b));
     let threshold = half_area(&scene) * LARGE_AREA;
-    let mut large: Vec<(f32, u32)> = prims
-        .par_iter()
-        .enumerate()
-        .filter_map(|(p, prim)| {
-            let a = half_area(&prim.bounds());
-            (a > threshold).then_some((a, p as u32))
+    let mut large: Vec<(f32, u32)> = all()
+        .filter_map(|p| {
+            let a = half_area(&prims.get(p).bounds());
+            (a > threshold).then_some((a, p))
         })
         .collect();
     if large.len() > MAX_LARGE {
@@ -104,13 +134,11 @@ fn split(prims: &[Primitive], chunk: usize) -> (Vec<u32>, Vec<u32>, Vec<std::ops
     for &(_, p) in &large {
         is_large[p as usize] = true;
     }
-    let mut centroids: Vec<([f32; 3], u32)> = prims
-        .par_iter()
-        .enumerate()
-        .filter(|(p, _)| !is_large[*p])
-        .map(|(p, prim)| {
-            let b = prim.bounds();
-            (((b.min + b.max) * 0.5).to_array(), p as u32)
+    let mut centroids: Vec<([f32; 3], u32)> = all()
+        .filter(|&p| !is_large[p as usize])
+        .map(|p| {
+            let b = prims.get(p).bounds();
+            (((b.min + b.max) * 0.5).to_array(), p)
         })
         .collect();
     drop(is_large);
@@ -198,10 +226,35 @@ fn partition<T>(c: &mut [T], left: impl Fn(&T) -> bool) -> usize {
     k
 }
 
-/// One chunk's wide subtrees, the up to eight its root would open to, in a part of their own.
-fn build_chunk(prims: &[Primitive], ids: Vec<u32>, any_analytic: bool) -> (Part, Vec<Item>) {
-    let clusters = Clusters::new(prims, ids);
+/// One chunk's wide subtrees, the up to eight its root would open to, appended to `joined`
+/// (their triangle blocks made at once, from the chunk's own list); returns them with their
+/// boxes. `ids` ascending.
+fn build_chunk<S: PrimitiveSource + ?Sized>(
+    src: &S,
+    ids: Vec<u32>,
+    any_analytic: bool,
+    joined: &Mutex<Joined>,
+) -> Vec<Item> {
+    // The chunk's primitives in a list of their own (under a MB: in cache), indexed locally.
+    // Local order is `ids`' order, so the clusters, their order and the tree are those of the
+    // whole list's indices; blocks and analytic leaves take the ids from the primitives.
+    let prims: &[Primitive] = &ids.iter().map(|&p| src.get(p)).collect::<Vec<_>>();
+    drop(ids);
+    let clusters = Clusters::new(prims, (0..prims.len() as u32).collect());
     let mut bvh2 = binary_tree(prims, &clusters);
+    obvhs::bvh2::reinsertion::ReinsertionOptimizer::default().run(&mut bvh2, 0.02, None);
+    let counts = subtree_counts(&bvh2, prims, &clusters, any_analytic);
+    let groups = packed(&bvh2, &counts, &clusters);
+    drop(counts);
+    drop(bvh2);
+    drop(clusters);
+    let clusters = groups;
+    let mut bvh2 = ploc_tree(clusters.len(), |g| {
+        clusters
+            .members(g)
+            .iter()
+            .fold(Aabb::EMPTY, |b, &p| b.union(prims[p as usize].bounds()))
+    });
     obvhs::bvh2::reinsertion::ReinsertionOptimizer::default().run(&mut bvh2, 0.02, None);
     let ctx = Ctx {
         counts: subtree_counts(&bvh2, prims, &clusters, any_analytic),
@@ -212,14 +265,70 @@ fn build_chunk(prims: &[Primitive], ids: Vec<u32>, any_analytic: bool) -> (Part,
     // One wide level's worth: exporting two or three (64, 512 subtrees) measured worse.
     let tops = if ctx.is_leaf(0) { vec![0] } else { ctx.open(0) };
     let mut part = Part::default();
-    let items = tops
+    let items: Vec<Item> = tops
         .into_iter()
         .map(|j| {
             let c = ctx.build(Work::Binary(j), &mut part);
             (c, to_aabb(bvh2.nodes[j].aabb()))
         })
         .collect();
-    (part, items)
+    drop(ctx);
+    drop(bvh2);
+    drop(clusters);
+    let mut j = joined.lock().unwrap_or_else(PoisonError::into_inner);
+    let shift = shifter([j.nodes.len(), j.tris.len(), j.analytic.len()]);
+    j.nodes.extend(part.nodes.into_iter().map(|mut n| {
+        n.child = n.child.map(&shift);
+        n
+    }));
+    j.tris.extend(part.leaves.iter().map(|l| block(prims, l)));
+    j.analytic.extend_from_slice(&part.analytic);
+    drop(j);
+    items.into_iter().map(|(c, b)| (shift(c), b)).collect()
+}
+
+/// The primitives of a chunk packed into leaf-sized groups, over which its final tree is built
+/// (each group a leaf): the subtrees of its binary tree (`counts` per node, see
+/// [`subtree_counts`]) of at most [`PACK_REGION`] triangles, each cut in depth-first order into
+/// groups of [`LEAF_TRIS`]. Leaves made of whole subtrees of at most [`LEAF_TRIS`] hold 5.9
+/// triangles on average (a block of eight lanes is then 55 bytes per triangle, not 40);
+/// measured at 10⁶ triangles, regions of 16 / 24 / 32 / 64 give 6.4 / 6.8 / 7.0 / 7.4 per
+/// block, peak RSS −4% / −7% / −9% / −11%, SAH leaf visits +4% / +7% / +9% / +16% (node visits
+/// equal): 16 keeps the render as fast. A cluster too large for that (identical boxes) or an
+/// analytic primitive is a group of its own.
+fn packed(bvh2: &obvhs::bvh2::Bvh2, counts: &[u32], clusters: &Clusters) -> Clusters {
+    let mut first = Vec::new();
+    let mut members = Vec::with_capacity(clusters.members.len());
+    let mut todo = vec![0usize];
+    while let Some(i) = todo.pop() {
+        let n = &bvh2.nodes[i];
+        let big = counts[i] as usize > PACK_REGION;
+        if big && n.prim_count == 0 {
+            // Left child first.
+            todo.extend([n.first_index as usize + 1, n.first_index as usize]);
+            continue;
+        }
+        let start = members.len();
+        let mut below = vec![i];
+        while let Some(j) = below.pop() {
+            let m = &bvh2.nodes[j];
+            if m.prim_count == 0 {
+                below.extend([m.first_index as usize + 1, m.first_index as usize]);
+            } else {
+                let (f, c) = (m.first_index as usize, m.prim_count as usize);
+                for &cl in &bvh2.primitive_indices[f..f + c] {
+                    members.extend_from_slice(clusters.members(cl));
+                }
+            }
+        }
+        if big {
+            first.push(start as u32);
+        } else {
+            first.extend((start..members.len()).step_by(LEAF_TRIS).map(|k| k as u32));
+        }
+    }
+    first.push(members.len() as u32);
+    Clusters { first, members }
 }
 
 /// The wide tree over `items` (subtrees already in `out`): collapsed from a binary SAH tree over
