@@ -44,6 +44,22 @@ struct PrimOwner {
 
 const PLACED: u32 = u32::MAX;
 
+/// The `s` for [`Scene::tri_shift`]: the bits of the largest mesh's last triangle index, if the
+/// meshes' numbers fit in the bits left (every id then stays below `u32::MAX`, the BVH's empty
+/// lane). Else `None`: ids are consecutive and the owner a binary search.
+fn triangle_id_shift(instances: &[Instance]) -> Option<u32> {
+    let counts = instances
+        .iter()
+        .filter_map(|i| i.shape.mesh().map(|m| m.triangles.len()));
+    let (mut meshes, mut largest) = (0u64, 1u64);
+    for c in counts {
+        meshes += 1;
+        largest = largest.max(c as u64);
+    }
+    let shift = 64 - (largest - 1).leading_zeros();
+    (meshes << shift < u32::MAX as u64).then_some(shift)
+}
+
 /// A run of consecutive BVH primitives of the scene: one shape's, or one placement's.
 #[derive(Clone, Copy)]
 enum PrimRun<'a> {
@@ -67,13 +83,17 @@ struct ScenePrims<'a> {
 impl<'a> ScenePrims<'a> {
     /// The primitives of `instances` (shapes placed directly), in order, then one per
     /// placement: BVH ids count triangles and analytic primitives separately, in this order.
-    fn new(instances: &'a [Instance], placements: &[PlacedGroup]) -> ScenePrims<'a> {
+    fn new(
+        instances: &'a [Instance],
+        placements: &[PlacedGroup],
+        tri_first: &[u32],
+    ) -> ScenePrims<'a> {
         let mut out = ScenePrims {
             first: Vec::new(),
             runs: Vec::new(),
             len: 0,
         };
-        let (mut tris, mut analytic) = (0u32, 0u32);
+        let (mut meshes, mut analytic) = (0usize, 0u32);
         let push = |out: &mut ScenePrims<'a>, run: PrimRun<'a>, count: u32| {
             if count > 0 {
                 out.first.push(out.len);
@@ -85,8 +105,8 @@ impl<'a> ScenePrims<'a> {
             let count = inst.shape.prim_count();
             match inst.shape.mesh() {
                 Some(m) => {
-                    push(&mut out, PrimRun::Mesh(m, tris), count);
-                    tris += count;
+                    push(&mut out, PrimRun::Mesh(m, tri_first[meshes]), count);
+                    meshes += 1;
                 }
                 None => {
                     push(&mut out, PrimRun::Analytic(&*inst.shape, analytic), count);
@@ -198,6 +218,10 @@ pub struct Scene {
     /// meshes, not an entry per triangle).
     tri_first: Vec<u32>,
     tri_instance: Vec<u32>,
+    /// When every mesh's triangle count fits in `s` bits and the meshes in the rest, mesh `k`'s
+    /// ids are `k << s | triangle` (`tri_first[k] = k << s`): the owner is a shift and a mask,
+    /// not a search (see [`triangle_id_shift`]).
+    tri_shift: Option<u32>,
     /// Indexed by analytic BVH primitive id (analytic shapes' primitives and placed groups).
     analytic: Vec<PrimOwner>,
     /// Placed shape groups (Mitsuba's `instance`s).
@@ -283,7 +307,17 @@ impl Scene {
                 first,
             });
         }
-        let bvh = Bvh::build_from(&ScenePrims::new(&instances[..shape_instances], &placements));
+        let tri_shift = triangle_id_shift(&instances[..shape_instances]);
+        if let Some(shift) = tri_shift {
+            for (k, f) in tri_first.iter_mut().enumerate() {
+                *f = (k as u32) << shift;
+            }
+        }
+        let bvh = Bvh::build_from(&ScenePrims::new(
+            &instances[..shape_instances],
+            &placements,
+            &tri_first,
+        ));
         // Area emitters first (their indices are already in the instances), then the others.
         pending.append(&mut standalone);
         for e in &mut pending {
@@ -305,6 +339,7 @@ impl Scene {
             selection,
             tri_first,
             tri_instance,
+            tri_shift,
             analytic,
             placements,
             bvh,
@@ -379,6 +414,9 @@ impl Scene {
     /// The instance and triangle of triangle BVH id `id`.
     #[inline]
     fn triangle_owner(&self, id: u32) -> (u32, u32) {
+        if let Some(s) = self.tri_shift {
+            return (self.tri_instance[(id >> s) as usize], id & ((1 << s) - 1));
+        }
         // The first mesh's first id is 0, so the point is at least 1.
         let k = self.tri_first.partition_point(|&f| f <= id) - 1;
         (self.tri_instance[k], id - self.tri_first[k])
