@@ -34,6 +34,7 @@ impl Sampler {
     /// (the permutations are random), so a render may stop anywhere.
     pub fn in_pattern(seed: u64, _stream: u64, pattern: &Pattern, pixel: u64, k: u32) -> Self {
         // Sobol: one progressive sequence per pixel, indexed by k itself.
+        let pattern = pattern.0;
         let (epoch, index) = match pattern.kind {
             Stratification::Sobol => (0, k),
             _ => (k / pattern.sets, k % pattern.sets),
@@ -44,7 +45,7 @@ impl Sampler {
         Sampler {
             // Not used by the stratified path; a constant costs nothing to build.
             rng: Pcg32::new(0, 0),
-            set: Some(SetState::new(*pattern, index, set_seed)),
+            set: Some(SetState::new(pattern, index, set_seed)),
         }
     }
 
@@ -182,8 +183,17 @@ fn orthogonal_prime(n: u64) -> u64 {
 
 /// The stratified set a render draws each pixel's samples from: a [`Stratification`] and the set
 /// size `count` it is built over (the sampler's rounding of the planned sample count).
+///
+/// A reference to the pattern's interned [`Layout`] (one per distinct layout for the life of the
+/// process, see [`intern`]): every sample's [`SetState`] holds it, so building a sample copies
+/// one pointer rather than the whole layout.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Pattern {
+pub struct Pattern(&'static Layout);
+
+/// What a pattern's requests read: the ranges, their permutation families, the request
+/// functions and the constants they use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Layout {
     kind: Stratification,
     count: u32,
     /// stratified: grid resolution; multijitter: columns; orthogonal: the prime.
@@ -228,6 +238,20 @@ const fn kensler_mask(l: u32) -> u32 {
     } else {
         u32::MAX >> (l - 1).leading_zeros()
     }
+}
+
+/// The one `'static` copy of `layout`: patterns are made once per render, and a process sees few
+/// distinct ones (a kind and a set size each), so the copies are kept for its life rather than
+/// reference-counted by every sample.
+fn intern(layout: Layout) -> &'static Layout {
+    static LAYOUTS: std::sync::Mutex<Vec<&'static Layout>> = std::sync::Mutex::new(Vec::new());
+    let mut all = LAYOUTS.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(&l) = all.iter().find(|&&l| *l == layout) {
+        return l;
+    }
+    let l: &'static Layout = Box::leak(Box::new(layout));
+    all.push(l);
+    l
 }
 
 impl Pattern {
@@ -320,7 +344,7 @@ impl Pattern {
             fields as u8
         };
         let inv = [count, second].map(|s| (1.0 / (16_777_216.0 * s as f64)).to_bits());
-        Some(Pattern {
+        Some(Pattern(intern(Layout {
             kind,
             count,
             a,
@@ -331,23 +355,25 @@ impl Pattern {
             jitter: jittered(kind),
             columns: NonZeroU32::new(a).unwrap_or(NonZeroU32::MIN),
             sets: NonZeroU32::new(count).unwrap_or(NonZeroU32::MIN),
-            requests: requests(kind, family),
+            requests: requests(kind, family, a, b),
             field,
             small,
             family,
             inv,
-        })
+        })))
     }
 
     /// The number of samples in one set.
     pub fn count(&self) -> u32 {
-        self.count
+        self.0.count
     }
 
     pub fn kind(&self) -> Stratification {
-        self.kind
+        self.0.kind
     }
+}
 
+impl Layout {
     /// `i` (below `ranges[r]`) shuffled by the permutation whose key is drawn from `bits` (or,
     /// if range r needs fresh bits, from a hash of `h`, the dimension's hash, which `bits`
     /// then continues).
@@ -627,7 +653,7 @@ const fn field_tables() -> FieldTables {
 /// One sample's position in its set, and how many dimensions it has used.
 #[derive(Clone, Copy, Debug)]
 struct SetState {
-    pattern: Pattern,
+    pattern: &'static Layout,
     index: u32,
     dim: u32,
     seed: u64,
@@ -663,7 +689,7 @@ type Request2d = fn(&mut SetState) -> glam::Vec2;
 
 /// The request functions of each kind, by `Pattern::requests`; the `FieldFamily` and
 /// `SmallFamily` ones where every range the requests shuffle is a field (a small one).
-static REQUESTS: [(Request1d, Request2d); 20] = [
+static REQUESTS: [(Request1d, Request2d); 26] = [
     (SetState::uniform_1d, SetState::uniform_2d),
     (
         SetState::strata_1d::<AnyFamily, false>,
@@ -735,14 +761,47 @@ static REQUESTS: [(Request1d, Request2d); 20] = [
         SetState::sobol_1d::<SmallFamily>,
         SetState::sobol_2d::<SmallFamily>,
     ),
+    // multijitter on square 2^K × 2^K grids (see `SetState::multijitter_square_2d`).
+    (
+        SetState::strata_pow2_1d::<2, true, false>,
+        SetState::multijitter_square_2d::<1, 2, true, false>,
+    ),
+    (
+        SetState::strata_pow2_1d::<2, true, true>,
+        SetState::multijitter_square_2d::<1, 2, true, true>,
+    ),
+    (
+        SetState::strata_pow2_1d::<4, true, false>,
+        SetState::multijitter_square_2d::<2, 4, true, false>,
+    ),
+    (
+        SetState::strata_pow2_1d::<4, true, true>,
+        SetState::multijitter_square_2d::<2, 4, true, true>,
+    ),
+    (
+        SetState::strata_pow2_1d::<6, false, false>,
+        SetState::multijitter_square_2d::<3, 6, false, false>,
+    ),
+    (
+        SetState::strata_pow2_1d::<6, false, true>,
+        SetState::multijitter_square_2d::<3, 6, false, true>,
+    ),
 ];
 
-/// The index in [`REQUESTS`] of a kind's request functions (by family and jitter).
-fn requests(kind: Stratification, family: u8) -> u8 {
+/// The index in [`REQUESTS`] of a kind's request functions (by family and jitter; `a`, `b` the
+/// multijitter grid's columns and rows).
+fn requests(kind: Stratification, family: u8, a: u32, b: u32) -> u8 {
     let variant = 2 * family + jittered(kind) as u8;
     match kind {
         Stratification::Independent => 0,
         Stratification::Stratified { .. } => 1 + variant,
+        // Square grids of 2, 4 or 8 columns have requests with their sizes as constants (the
+        // same values as the general ones: the same families, keys and tables).
+        Stratification::Multijitter { .. }
+            if a == b && matches!((a, family), (2 | 4, 2) | (8, 1)) =>
+        {
+            20 + 2 * a.trailing_zeros() as u8 - 2 + jittered(kind) as u8
+        }
         Stratification::Multijitter { .. } => 7 + variant,
         Stratification::Orthogonal { .. } => 13,
         Stratification::LowDiscrepancy => 14 + family,
@@ -801,7 +860,7 @@ fn hash32(mut x: u32) -> u32 {
 trait Family {
     /// Whether shuffled indices are below 2^[`FIELD_BITS`] (they are for fields).
     const SMALL: bool;
-    fn shuffle(pat: &Pattern, r: usize, i: u32, h: u64, bits: &mut u64) -> u32;
+    fn shuffle(pat: &Layout, r: usize, i: u32, h: u64, bits: &mut u64) -> u32;
 }
 
 struct AnyFamily;
@@ -811,7 +870,7 @@ struct SmallFamily;
 impl Family for AnyFamily {
     const SMALL: bool = false;
     #[inline(always)]
-    fn shuffle(pat: &Pattern, r: usize, i: u32, h: u64, bits: &mut u64) -> u32 {
+    fn shuffle(pat: &Layout, r: usize, i: u32, h: u64, bits: &mut u64) -> u32 {
         pat.shuffle(r, i, h, bits)
     }
 }
@@ -819,7 +878,7 @@ impl Family for AnyFamily {
 impl Family for SmallFamily {
     const SMALL: bool = true;
     #[inline(always)]
-    fn shuffle(pat: &Pattern, r: usize, i: u32, _h: u64, bits: &mut u64) -> u32 {
+    fn shuffle(pat: &Layout, r: usize, i: u32, _h: u64, bits: &mut u64) -> u32 {
         // Key c = e·2^k + b, uniform over the (2^k − 1)·2^k keys: one draw, one load.
         let [keys, offset, k] = pat.small[r];
         let c = draw(bits, keys as u64);
@@ -830,7 +889,7 @@ impl Family for SmallFamily {
 impl Family for FieldFamily {
     const SMALL: bool = true;
     #[inline(always)]
-    fn shuffle(pat: &Pattern, r: usize, i: u32, _h: u64, bits: &mut u64) -> u32 {
+    fn shuffle(pat: &Layout, r: usize, i: u32, _h: u64, bits: &mut u64) -> u32 {
         let [order, log, exp] = pat.field[r];
         let e = draw(bits, order as u64);
         let b = draw(bits, order as u64 + 1);
@@ -838,43 +897,65 @@ impl Family for FieldFamily {
     }
 }
 
+/// `i` (below 2^B) shuffled by an affine map of GF(2^B) whose key is drawn from `bits`: what
+/// `SmallFamily` (`TABLE`, B ≤ [`SMALL_BITS`]) or `FieldFamily` compute for such a range, with
+/// the range's constants known at compile time.
+#[inline(always)]
+fn pow2_shuffle<const B: u32, const TABLE: bool>(i: u32, bits: &mut u64) -> u32 {
+    let order = (1u32 << B) - 1;
+    if TABLE {
+        let c = draw(bits, (order as u64) << B);
+        SMALL[(small_offset(B) as u32 + (c << B) + i) as usize & (SMALL_LEN - 1)] as u32
+    } else {
+        let e = draw(bits, order as u64);
+        let b = draw(bits, order as u64 + 1);
+        field_apply(
+            field_log_offset(B) as u32,
+            field_exp_offset(B) as u32,
+            i,
+            e,
+            b,
+        )
+    }
+}
+
 impl SetState {
-    fn new(pattern: Pattern, index: u32, seed: u64) -> SetState {
+    fn new(pattern: &'static Layout, index: u32, seed: u64) -> SetState {
         let (one, two) = REQUESTS[pattern.requests as usize];
-        let mut s = SetState {
+        SetState {
             pattern,
             index,
             seed,
             stream: seed,
             dim: 0,
-            key: mix64(seed ^ (index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
-            fixed: [0; 3],
+            // wyrand's output for an index-dependent state (one multiplication).
+            key: wymix(seed ^ (index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
+            // Values every dimension of the sample would otherwise recompute.
+            fixed: if matches!(
+                pattern.kind,
+                Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy
+            ) {
+                SetState::fixed(pattern, index, seed)
+            } else {
+                [0; 3]
+            },
             one,
             two,
-        };
-        // Values every dimension of the sample would otherwise recompute.
-        if matches!(
-            pattern.kind,
-            Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy
-        ) {
-            s.fix();
         }
-        s
     }
 
     /// `fixed` for orthogonal and ldsampler, out of line (the other kinds build their samples
     /// with no call).
     #[inline(never)]
-    fn fix(&mut self) {
-        let (pattern, seed) = (&self.pattern, self.seed);
+    fn fixed(pattern: &Layout, index: u32, seed: u64) -> [u32; 3] {
         if let Stratification::Orthogonal { .. } = pattern.kind {
             let h = mix64(seed ^ 0x6a09_e667_f3bc_c909);
-            let row = pattern.shuffle(0, self.index, h, &mut h.clone());
+            let row = pattern.shuffle(0, index, h, &mut h.clone());
             let p = pattern.a;
-            self.fixed = [row, row / p, row % p];
+            [row, row / p, row % p]
         } else {
             let h = mix64(seed ^ 0xbb67_ae85_84ca_a73b);
-            self.fixed = [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)];
+            [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)]
         }
     }
 
@@ -944,6 +1025,36 @@ impl SetState {
             cell(x * rows + sy, (j >> 32) as u32, pat.inv[0]),
             cell(y * m + sx, j as u32, pat.inv[0]),
         )
+    }
+
+    /// [`SetState::multijitter_2d`] on a 2^K × 2^K grid (`K2` = 2K), every range a field
+    /// (`TABLE`: all small, as `SmallFamily`; else as `FieldFamily`): the sizes, table offsets
+    /// and 1/N are constants, and the grid's division a shift.
+    fn multijitter_square_2d<const K: u32, const K2: u32, const TABLE: bool, const J: bool>(
+        &mut self,
+    ) -> glam::Vec2 {
+        let h = self.next_dim();
+        let mut bits = h;
+        let s = pow2_shuffle::<K2, TABLE>(self.index, &mut bits);
+        let mask = (1 << K) - 1;
+        let (x, y) = (s & mask, s >> K);
+        let sx = pow2_shuffle::<K, TABLE>(x, &mut bits);
+        let sy = pow2_shuffle::<K, TABLE>(y, &mut bits);
+        let j = jitter(h, self.key, J);
+        let inv = (1.0 / (16_777_216.0 * (1u64 << K2) as f64)).to_bits();
+        glam::Vec2::new(
+            cell(x << K | sy, (j >> 32) as u32, inv),
+            cell(y << K | sx, j as u32, inv),
+        )
+    }
+
+    /// [`SetState::strata_1d`] for a set of 2^B samples (fields: see
+    /// [`SetState::multijitter_square_2d`]).
+    fn strata_pow2_1d<const B: u32, const TABLE: bool, const J: bool>(&mut self) -> f32 {
+        let h = self.next_dim();
+        let p = pow2_shuffle::<B, TABLE>(self.index, &mut h.clone());
+        let inv = (1.0 / (16_777_216.0 * (1u64 << B) as f64)).to_bits();
+        cell(p, (jitter(h, self.key, J) >> 32) as u32, inv)
     }
 
     fn orthogonal_1d(&mut self) -> f32 {
