@@ -222,6 +222,11 @@ struct Layout {
     /// Range r's [`SMALL`] parameters (number of keys, table offset, k), where it is a field
     /// of at most 2^[`SMALL_BITS`] elements.
     small: [[u32; 3]; 3],
+    /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): the [`PRIME`] parameters of p (number of keys
+    /// p(p − 1), table offset, p), zeros otherwise.
+    bose: [u32; 3],
+    /// ⌈2^64 / a⌉ (orthogonal: Lemire's remainder mod p, [`mod_p`]), 0 where a = 0.
+    magic: u64,
     /// Whether every range a dimension shuffles is a field that needs no fresh bits (1), and
     /// also small (2), or neither (0): the requests then skip the family dispatch (see
     /// `SetState::one`).
@@ -343,6 +348,12 @@ impl Pattern {
         } else {
             fields as u8
         };
+        let bose = match kind {
+            Stratification::Orthogonal { strength: 2, .. } if a <= PRIME_MAX => {
+                [a * (a - 1), prime_offset(a) as u32, a]
+            }
+            _ => [0; 3],
+        };
         let inv = [count, second].map(|s| (1.0 / (16_777_216.0 * s as f64)).to_bits());
         Some(Pattern(intern(Layout {
             kind,
@@ -358,6 +369,8 @@ impl Pattern {
             requests: requests(kind, family, a, b),
             field,
             small,
+            bose,
+            magic: if a > 0 { u64::MAX / a as u64 + 1 } else { 0 },
             family,
             inv,
         })))
@@ -547,6 +560,77 @@ const fn small_tables() -> [u8; SMALL_LEN] {
     t
 }
 
+/// Primes up to this have every permutation of their affine family tabulated ([`PRIME`]).
+const PRIME_MAX: u32 = 23;
+
+/// Where the permutations of GF(p) start in [`PRIME`]: after those of the primes q < p
+/// (q(q − 1) rows of q each).
+const fn prime_offset(p: u32) -> usize {
+    let mut off = 0;
+    let mut q = 2;
+    while q < p {
+        if is_prime_const(q) {
+            off += (q * q * (q - 1)) as usize;
+        }
+        q += 1;
+    }
+    off
+}
+
+const fn is_prime_const(x: u32) -> bool {
+    let mut i = 2;
+    while i * i <= x {
+        if x % i == 0 {
+            return false;
+        }
+        i += 1;
+    }
+    x >= 2
+}
+
+// A power of two, so that a masked index needs no bounds check.
+const PRIME_LEN: usize = prime_offset(PRIME_MAX + 1).next_power_of_two();
+
+/// `PRIME[prime_offset(p) + c·p + x]` = a·x + b mod p with a = 1 + ⌊c / p⌋, b = c mod p, for
+/// the primes p ≤ [`PRIME_MAX`]: the affine maps of GF(p) (sharply 2-transitive, see
+/// [`Shuffle`]), one row per key c < p(p − 1), so that applying one is one load.
+static PRIME: [u8; PRIME_LEN] = prime_tables();
+
+const fn prime_tables() -> [u8; PRIME_LEN] {
+    let mut t = [0u8; PRIME_LEN];
+    let mut p = 2;
+    while p <= PRIME_MAX {
+        if is_prime_const(p) {
+            let off = prime_offset(p);
+            let mut c = 0;
+            while c < p * (p - 1) {
+                let (a, b) = (1 + c / p, c % p);
+                let mut x = 0;
+                while x < p {
+                    t[off + (c * p + x) as usize] = ((a * x + b) % p) as u8;
+                    x += 1;
+                }
+                c += 1;
+            }
+        }
+        p += 1;
+    }
+    t
+}
+
+/// x mod p for x < 2^32, `magic` = ⌈2^64 / p⌉ (Lemire, Kaser & Kurz 2019).
+#[inline(always)]
+fn mod_p(x: u32, p: u32, magic: u64) -> u32 {
+    ((magic.wrapping_mul(x as u64) as u128 * p as u128) >> 64) as u32
+}
+
+/// The column whose symbols give column `j`'s sub-strata in a Bose array (Jarosz et al. 2019,
+/// §5: columns paired 0–1, 2–3, …).
+#[inline(always)]
+fn bose_partner(j: u32) -> u32 {
+    if j < 2 { 1 - j } else { j ^ 1 }
+}
+
 /// x ↦ g^e·x ⊕ b in the field whose tables start at `log`, `exp` in [`FIELD`]: g^e·x =
 /// exp[log x + e], and log 0 points at a run of zeros (0 · anything = 0).
 #[inline(always)]
@@ -689,7 +773,7 @@ type Request2d = fn(&mut SetState) -> glam::Vec2;
 
 /// The request functions of each kind, by `Pattern::requests`; the `FieldFamily` and
 /// `SmallFamily` ones where every range the requests shuffle is a field (a small one).
-static REQUESTS: [(Request1d, Request2d); 26] = [
+static REQUESTS: [(Request1d, Request2d); 28] = [
     (SetState::uniform_1d, SetState::uniform_2d),
     (
         SetState::strata_1d::<AnyFamily, false>,
@@ -786,6 +870,15 @@ static REQUESTS: [(Request1d, Request2d); 26] = [
         SetState::strata_pow2_1d::<6, false, true>,
         SetState::multijitter_square_2d::<3, 6, false, true>,
     ),
+    // orthogonal, Bose arrays of p ≤ PRIME_MAX (see `SetState::orthogonal_bose_2d`).
+    (
+        SetState::orthogonal_bose_1d::<false>,
+        SetState::orthogonal_bose_2d::<false>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<true>,
+        SetState::orthogonal_bose_2d::<true>,
+    ),
 ];
 
 /// The index in [`REQUESTS`] of a kind's request functions (by family and jitter; `a`, `b` the
@@ -803,6 +896,9 @@ fn requests(kind: Stratification, family: u8, a: u32, b: u32) -> u8 {
             20 + 2 * a.trailing_zeros() as u8 - 2 + jittered(kind) as u8
         }
         Stratification::Multijitter { .. } => 7 + variant,
+        Stratification::Orthogonal { strength: 2, .. } if a <= PRIME_MAX => {
+            26 + jittered(kind) as u8
+        }
         Stratification::Orthogonal { .. } => 13,
         Stratification::LowDiscrepancy => 14 + family,
         Stratification::Sobol => 17 + family,
@@ -1074,6 +1170,66 @@ impl SetState {
         let u = self.orthogonal(d, (j >> 32) as u32, h);
         let v = self.orthogonal(d + 1, j as u32, self.dim_hash(d + 1));
         glam::Vec2::new(u, v)
+    }
+
+    /// Column `c`'s symbol in the sample's row of Bose's OA(p², p + 1, p, 2): the row's digits
+    /// a0, a1 for columns 0 and 1, a0 + ((c − 1) mod p)·a1 mod p after them (as Mitsuba: the
+    /// columns repeat past p + 1).
+    #[inline(always)]
+    fn bose_symbol(&self, c: u32) -> u32 {
+        let (a0, a1) = (self.fixed[1], self.fixed[2]);
+        let (p, magic) = (self.pattern.a, self.pattern.magic);
+        match c {
+            0 => a0,
+            1 => a1,
+            _ => mod_p(a0 + mod_p(c - 1, p, magic) * a1, p, magic),
+        }
+    }
+
+    /// A column's value in [0, 1) from its symbol `u` and its partner's `v`: stratum π(u), sub-
+    /// stratum π′(v), both affine maps of GF(p) from [`PRIME`] keyed by the column's hash `h`.
+    #[inline(always)]
+    fn bose_column(&self, u: u32, v: u32, h: u64, jitter: u32) -> f32 {
+        let [keys, offset, p] = self.pattern.bose;
+        let mut bits = h;
+        let mut perm = |x: u32| {
+            let c = draw(&mut bits, keys as u64);
+            PRIME[(offset + c * p + x) as usize & (PRIME_LEN - 1)] as u32
+        };
+        let stratum = perm(u);
+        let sub = perm(v);
+        cell(stratum * p + sub, jitter, self.pattern.inv[0])
+    }
+
+    /// [`SetState::orthogonal_1d`] for a Bose array of p ≤ [`PRIME_MAX`] (tabulated
+    /// permutations).
+    fn orthogonal_bose_1d<const J: bool>(&mut self) -> f32 {
+        let d = self.dim;
+        self.dim += 1;
+        let h = self.dim_hash(d);
+        let j = jitter(h, self.key, J);
+        let (u, v) = (self.bose_symbol(d), self.bose_symbol(bose_partner(d)));
+        self.bose_column(u, v, h, (j >> 32) as u32)
+    }
+
+    /// [`SetState::orthogonal_2d`] for a Bose array of p ≤ [`PRIME_MAX`]: columns d and d + 1;
+    /// when d is even they are each other's partners, so two symbols serve both.
+    fn orthogonal_bose_2d<const J: bool>(&mut self) -> glam::Vec2 {
+        let d = self.dim;
+        self.dim += 2;
+        let h0 = self.dim_hash(d);
+        let h1 = self.dim_hash(d + 1);
+        let j = jitter(h0, self.key, J);
+        let (u, v) = (self.bose_symbol(d), self.bose_symbol(d + 1));
+        let (pu, pv) = if d.is_multiple_of(2) {
+            (v, u)
+        } else {
+            (self.bose_symbol(d - 1), self.bose_symbol(d + 2))
+        };
+        glam::Vec2::new(
+            self.bose_column(u, pu, h0, (j >> 32) as u32),
+            self.bose_column(v, pv, h1, j as u32),
+        )
     }
 
     fn ld_1d<F: Family>(&mut self) -> f32 {
