@@ -1217,8 +1217,9 @@ impl SetState {
     fn orthogonal_bose_2d<const J: bool>(&mut self) -> glam::Vec2 {
         let d = self.dim;
         self.dim += 2;
-        let h0 = self.dim_hash(d);
-        let h1 = self.dim_hash(d + 1);
+        // dim_hash(d) and dim_hash(d + 1), the second one increment further.
+        let state = self.seed.wrapping_add((d as u64 + 1).wrapping_mul(WY));
+        let (h0, h1) = (wymix(state), wymix(state.wrapping_add(WY)));
         let j = jitter(h0, self.key, J);
         let (u, v) = (self.bose_symbol(d), self.bose_symbol(d + 1));
         let (pu, pv) = if d.is_multiple_of(2) {
@@ -1262,9 +1263,12 @@ impl SetState {
     fn sobol_2d<F: Family>(&mut self) -> glam::Vec2 {
         let h = self.next_dim();
         let j = self.sobol_index::<F>(h);
+        // The x seed is h's low half; the y seed the high half of h·WY, which depends on all of
+        // h (the index key above takes h's top bits): two instructions, not a second hash.
         let sx = h as u32;
+        let sy = (h.wrapping_mul(WY) >> 32) as u32;
         let x = laine_karras(j, sx);
-        let y = laine_karras(sobol2_reversed(j), hash32(sx));
+        let y = laine_karras(sobol2_reversed(j), sy);
         // One 64-bit reversal reverses both (and swaps them).
         let both = ((x as u64) << 32 | y as u64).reverse_bits();
         glam::Vec2::new(bits_to_unit(both as u32), bits_to_unit((both >> 32) as u32))
@@ -1413,6 +1417,10 @@ pub fn sobol2(i: u32) -> u32 {
 #[inline(always)]
 fn sobol2_reversed(i: u32) -> u32 {
     let t = &SOBOL2_REVERSED;
+    if i < 256 {
+        // The first 256 points (every sample of a pixel up to 256 spp): one lookup.
+        return t[0][i as usize];
+    }
     t[0][(i & 0xff) as usize]
         ^ t[1][(i >> 8 & 0xff) as usize]
         ^ t[2][(i >> 16 & 0xff) as usize]
