@@ -225,8 +225,6 @@ struct Layout {
     /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): the [`PRIME`] parameters of p (number of keys
     /// p(p − 1), table offset, p), zeros otherwise.
     bose: [u32; 3],
-    /// ⌈2^64 / a⌉ (orthogonal: Lemire's remainder mod p, [`mod_p`]), 0 where a = 0.
-    magic: u64,
     /// Whether every range a dimension shuffles is a field that needs no fresh bits (1), and
     /// also small (2), or neither (0): the requests then skip the family dispatch (see
     /// `SetState::one`).
@@ -370,7 +368,6 @@ impl Pattern {
             field,
             small,
             bose,
-            magic: if a > 0 { u64::MAX / a as u64 + 1 } else { 0 },
             family,
             inv,
         })))
@@ -618,19 +615,6 @@ const fn prime_tables() -> [u8; PRIME_LEN] {
     t
 }
 
-/// x mod p for x < 2^32, `magic` = ⌈2^64 / p⌉ (Lemire, Kaser & Kurz 2019).
-#[inline(always)]
-fn mod_p(x: u32, p: u32, magic: u64) -> u32 {
-    ((magic.wrapping_mul(x as u64) as u128 * p as u128) >> 64) as u32
-}
-
-/// The column whose symbols give column `j`'s sub-strata in a Bose array (Jarosz et al. 2019,
-/// §5: columns paired 0–1, 2–3, …).
-#[inline(always)]
-fn bose_partner(j: u32) -> u32 {
-    if j < 2 { 1 - j } else { j ^ 1 }
-}
-
 /// x ↦ g^e·x ⊕ b in the field whose tables start at `log`, `exp` in [`FIELD`]: g^e·x =
 /// exp[log x + e], and log 0 points at a run of zeros (0 · anything = 0).
 #[inline(always)]
@@ -750,6 +734,8 @@ struct SetState {
     /// of the array and (Bose) its two base-p digits; ldsampler: the pixel's XOR scrambles of
     /// 1D values, x and y.
     fixed: [u32; 3],
+    /// Bose arrays: the symbol a0 + (dim − 1)·a1 mod p (see [`SetState::bose_symbols`]).
+    sym: u32,
     /// The 1D and 2D requests of this pattern's kind, chosen once per sample (and specialized
     /// for patterns whose ranges are all powers of two): one indirect call instead of a match
     /// on the kind and on every range's permutation family.
@@ -1018,6 +1004,17 @@ fn pow2_shuffle<const B: u32, const TABLE: bool>(i: u32, bits: &mut u64) -> u32 
 impl SetState {
     fn new(pattern: &'static Layout, index: u32, seed: u64) -> SetState {
         let (one, two) = REQUESTS[pattern.requests as usize];
+        // Values every dimension of the sample would otherwise recompute.
+        let (fixed, sym) = match pattern.kind {
+            Stratification::Orthogonal { .. } => {
+                let f = SetState::fixed(pattern, index, seed);
+                // a0 − a1 mod p: the progression's term before column 1's a0.
+                let z = f[1] + pattern.a - f[2];
+                (f, if z >= pattern.a { z - pattern.a } else { z })
+            }
+            Stratification::LowDiscrepancy => (SetState::fixed(pattern, index, seed), 0),
+            _ => ([0; 3], 0),
+        };
         SetState {
             pattern,
             index,
@@ -1026,15 +1023,8 @@ impl SetState {
             dim: 0,
             // wyrand's output for an index-dependent state (one multiplication).
             key: wymix(seed ^ (index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
-            // Values every dimension of the sample would otherwise recompute.
-            fixed: if matches!(
-                pattern.kind,
-                Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy
-            ) {
-                SetState::fixed(pattern, index, seed)
-            } else {
-                [0; 3]
-            },
+            fixed,
+            sym,
             one,
             two,
         }
@@ -1172,17 +1162,29 @@ impl SetState {
         glam::Vec2::new(u, v)
     }
 
+    /// `x + y mod p` for symbols x, y < p.
+    #[inline(always)]
+    fn add_mod(&self, x: u32, y: u32) -> u32 {
+        let (z, p) = (x + y, self.pattern.a);
+        if z >= p { z - p } else { z }
+    }
+
     /// Column `c`'s symbol in the sample's row of Bose's OA(p², p + 1, p, 2): the row's digits
     /// a0, a1 for columns 0 and 1, a0 + ((c − 1) mod p)·a1 mod p after them (as Mitsuba: the
-    /// columns repeat past p + 1).
+    /// columns repeat past p + 1). From c ≥ 1 on the latter is an arithmetic progression of
+    /// step a1 (mod p): `sym` holds its term for the next column, so a column costs an addition.
+    /// Returns the symbols of column d = `dim` and of d + δ for δ = −1, 1, 2 (where d + δ ≥ 0).
     #[inline(always)]
-    fn bose_symbol(&self, c: u32) -> u32 {
-        let (a0, a1) = (self.fixed[1], self.fixed[2]);
-        let (p, magic) = (self.pattern.a, self.pattern.magic);
-        match c {
-            0 => a0,
-            1 => a1,
-            _ => mod_p(a0 + mod_p(c - 1, p, magic) * a1, p, magic),
+    fn bose_symbols(&self) -> (u32, [u32; 3]) {
+        let (a0, a1, s) = (self.fixed[1], self.fixed[2], self.sym);
+        let p = self.pattern.a;
+        let up = self.add_mod(s, a1);
+        let up2 = self.add_mod(up, a1);
+        match self.dim {
+            0 => (a0, [0, a1, up2]),
+            1 => (a1, [a0, up, up2]),
+            2 => (s, [a1, up, up2]),
+            _ => (s, [self.add_mod(s, p - a1), up, up2]),
         }
     }
 
@@ -1202,31 +1204,34 @@ impl SetState {
     }
 
     /// [`SetState::orthogonal_1d`] for a Bose array of p ≤ [`PRIME_MAX`] (tabulated
-    /// permutations).
+    /// permutations; columns paired 0–1, 2–3, …: Jarosz et al. 2019, §5).
     fn orthogonal_bose_1d<const J: bool>(&mut self) -> f32 {
         let d = self.dim;
+        let (u, [down, up, _]) = self.bose_symbols();
+        let v = if d.is_multiple_of(2) { up } else { down };
+        self.sym = self.add_mod(self.sym, self.fixed[2]);
         self.dim += 1;
         let h = self.dim_hash(d);
         let j = jitter(h, self.key, J);
-        let (u, v) = (self.bose_symbol(d), self.bose_symbol(bose_partner(d)));
         self.bose_column(u, v, h, (j >> 32) as u32)
     }
 
     /// [`SetState::orthogonal_2d`] for a Bose array of p ≤ [`PRIME_MAX`]: columns d and d + 1;
-    /// when d is even they are each other's partners, so two symbols serve both.
+    /// when d is even they are each other's partners.
     fn orthogonal_bose_2d<const J: bool>(&mut self) -> glam::Vec2 {
         let d = self.dim;
+        let (u, [down, v, up2]) = self.bose_symbols();
+        let (pu, pv) = if d.is_multiple_of(2) {
+            (v, u)
+        } else {
+            (down, up2)
+        };
+        self.sym = self.add_mod(self.add_mod(self.sym, self.fixed[2]), self.fixed[2]);
         self.dim += 2;
         // dim_hash(d) and dim_hash(d + 1), the second one increment further.
         let state = self.seed.wrapping_add((d as u64 + 1).wrapping_mul(WY));
         let (h0, h1) = (wymix(state), wymix(state.wrapping_add(WY)));
         let j = jitter(h0, self.key, J);
-        let (u, v) = (self.bose_symbol(d), self.bose_symbol(d + 1));
-        let (pu, pv) = if d.is_multiple_of(2) {
-            (v, u)
-        } else {
-            (self.bose_symbol(d - 1), self.bose_symbol(d + 2))
-        };
         glam::Vec2::new(
             self.bose_column(u, pu, h0, (j >> 32) as u32),
             self.bose_column(v, pv, h1, j as u32),
@@ -1697,6 +1702,65 @@ mod tests {
                     assert!(j < l as usize && !seen[j], "l={l} {s:?}");
                     seen[j] = true;
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn bose_symbols_follow_the_array_whatever_the_request_order() {
+        // Column c's symbol: a0, a1, then a0 + ((c − 1) mod p)·a1 mod p (Bose's OA(p², p + 1,
+        // p, 2) as Mitsuba extends it), against the progression the requests keep, after every
+        // sequence of six 1D/2D requests.
+        for planned in [4, 9, 25, 49, 121] {
+            let kind = Stratification::Orthogonal {
+                strength: 2,
+                jitter: true,
+            };
+            let pat = Pattern::new(kind, planned).unwrap();
+            let p = pat.0.a;
+            assert_eq!(REQUESTS[pat.0.requests as usize].1 as usize, {
+                SetState::orthogonal_bose_2d::<true> as Request2d as usize
+            });
+            for index in 0..p * p {
+                for order in 0..64u32 {
+                    let mut s = SetState::new(pat.0, index, 0x1234_5678 + index as u64);
+                    let (a0, a1) = (s.fixed[1], s.fixed[2]);
+                    assert!(a0 < p && a1 < p);
+                    let col = |c: u32| match c {
+                        0 => a0,
+                        1 => a1,
+                        _ => (a0 + ((c - 1) % p) * a1) % p,
+                    };
+                    for r in 0..6 {
+                        let d = s.dim;
+                        let (u, [down, up, up2]) = s.bose_symbols();
+                        assert_eq!(u, col(d), "p {p} column {d}");
+                        if d > 0 {
+                            assert_eq!(down, col(d - 1), "p {p} column {d} − 1");
+                        }
+                        assert_eq!((up, up2), (col(d + 1), col(d + 2)), "p {p} column {d}");
+                        if order >> r & 1 == 1 {
+                            s.orthogonal_bose_2d::<true>();
+                        } else {
+                            s.orthogonal_bose_1d::<true>();
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn prime_tables_hold_the_affine_maps() {
+        for p in (2..=PRIME_MAX).filter(|&p| is_prime(p as u64)) {
+            let off = prime_offset(p);
+            for c in 0..p * (p - 1) {
+                let row: Vec<u32> = (0..p)
+                    .map(|x| PRIME[off + (c * p + x) as usize] as u32)
+                    .collect();
+                let (a, b) = (1 + c / p, c % p);
+                let want: Vec<u32> = (0..p).map(|x| (a * x + b) % p).collect();
+                assert_eq!(row, want, "p {p} key {c}");
             }
         }
     }
