@@ -364,7 +364,7 @@ impl Pattern {
             jitter: jittered(kind),
             columns: NonZeroU32::new(a).unwrap_or(NonZeroU32::MIN),
             sets: NonZeroU32::new(count).unwrap_or(NonZeroU32::MIN),
-            requests: requests(kind, family, a, b),
+            requests: requests(kind, family, a, b, ranges[0]),
             field,
             small,
             bose,
@@ -759,7 +759,7 @@ type Request2d = fn(&mut SetState) -> glam::Vec2;
 
 /// The request functions of each kind, by `Pattern::requests`; the `FieldFamily` and
 /// `SmallFamily` ones where every range the requests shuffle is a field (a small one).
-static REQUESTS: [(Request1d, Request2d); 28] = [
+static REQUESTS: [(Request1d, Request2d); 35] = [
     (SetState::uniform_1d, SetState::uniform_2d),
     (
         SetState::strata_1d::<AnyFamily, false>,
@@ -865,11 +865,19 @@ static REQUESTS: [(Request1d, Request2d); 28] = [
         SetState::orthogonal_bose_1d::<true>,
         SetState::orthogonal_bose_2d::<true>,
     ),
+    // sobol on 2^B-sample blocks, B = 1 … 5, and ldsampler on 4 and 16 samples (`Pow2`).
+    (SetState::sobol_1d::<Pow2<1>>, SetState::sobol_2d::<Pow2<1>>),
+    (SetState::sobol_1d::<Pow2<2>>, SetState::sobol_2d::<Pow2<2>>),
+    (SetState::sobol_1d::<Pow2<3>>, SetState::sobol_2d::<Pow2<3>>),
+    (SetState::sobol_1d::<Pow2<4>>, SetState::sobol_2d::<Pow2<4>>),
+    (SetState::sobol_1d::<Pow2<5>>, SetState::sobol_2d::<Pow2<5>>),
+    (SetState::ld_1d::<Pow2<2>>, SetState::ld_2d::<Pow2<2>>),
+    (SetState::ld_1d::<Pow2<4>>, SetState::ld_2d::<Pow2<4>>),
 ];
 
 /// The index in [`REQUESTS`] of a kind's request functions (by family and jitter; `a`, `b` the
-/// multijitter grid's columns and rows).
-fn requests(kind: Stratification, family: u8, a: u32, b: u32) -> u8 {
+/// multijitter grid's columns and rows, `range0` the size of range 0).
+fn requests(kind: Stratification, family: u8, a: u32, b: u32, range0: u32) -> u8 {
     let variant = 2 * family + jittered(kind) as u8;
     match kind {
         Stratification::Independent => 0,
@@ -886,7 +894,11 @@ fn requests(kind: Stratification, family: u8, a: u32, b: u32) -> u8 {
             26 + jittered(kind) as u8
         }
         Stratification::Orthogonal { .. } => 13,
+        Stratification::LowDiscrepancy if family == 2 && matches!(range0, 4 | 16) => {
+            33 + (range0 == 16) as u8
+        }
         Stratification::LowDiscrepancy => 14 + family,
+        Stratification::Sobol if family == 2 => 27 + range0.trailing_zeros() as u8,
         Stratification::Sobol => 17 + family,
     }
 }
@@ -942,12 +954,26 @@ fn hash32(mut x: u32) -> u32 {
 trait Family {
     /// Whether shuffled indices are below 2^[`FIELD_BITS`] (they are for fields).
     const SMALL: bool;
+    /// Range 0's size where it is known at compile time ([`Pow2`]), else 0.
+    const RANGE0: u32 = 0;
     fn shuffle(pat: &Layout, r: usize, i: u32, h: u64, bits: &mut u64) -> u32;
 }
 
 struct AnyFamily;
 struct FieldFamily;
 struct SmallFamily;
+/// `SmallFamily` for a range 0 of 2^B ≤ 2^[`SMALL_BITS`] elements, its constants known at
+/// compile time (the same permutations: see [`pow2_shuffle`]).
+struct Pow2<const B: u32>;
+
+impl<const B: u32> Family for Pow2<B> {
+    const SMALL: bool = true;
+    const RANGE0: u32 = 1 << B;
+    #[inline(always)]
+    fn shuffle(_pat: &Layout, _r: usize, i: u32, _h: u64, bits: &mut u64) -> u32 {
+        pow2_shuffle::<B, true>(i, bits)
+    }
+}
 
 impl Family for AnyFamily {
     const SMALL: bool = false;
@@ -1289,7 +1315,11 @@ impl SetState {
     /// `h` (the first block) or a hash of `h` and the block; the Owen scrambles use its low 32.
     #[inline(always)]
     fn sobol_index<F: Family>(&self, h: u64) -> u32 {
-        let w = self.pattern.ranges[0] - 1;
+        let w = if F::RANGE0 > 0 {
+            F::RANGE0 - 1
+        } else {
+            self.pattern.ranges[0] - 1
+        };
         let block = self.index & !w;
         let mut bits = if block == 0 {
             h
