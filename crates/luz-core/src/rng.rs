@@ -577,7 +577,7 @@ const fn prime_offset(p: u32) -> usize {
 const fn is_prime_const(x: u32) -> bool {
     let mut i = 2;
     while i * i <= x {
-        if x % i == 0 {
+        if x.is_multiple_of(i) {
             return false;
         }
         i += 1;
@@ -1266,7 +1266,7 @@ impl SetState {
 
     fn ld_1d<F: Family>(&mut self) -> f32 {
         let h = self.next_dim();
-        let i = F::shuffle(&self.pattern, 0, self.index, h, &mut h.clone());
+        let i = F::shuffle(self.pattern, 0, self.index, h, &mut h.clone());
         bits_to_unit(ld_point::<F>(i)[0] ^ self.fixed[0])
     }
 
@@ -1274,7 +1274,7 @@ impl SetState {
     /// 2; XOR (random digit) scrambling keeps that.
     fn ld_2d<F: Family>(&mut self) -> glam::Vec2 {
         let h = self.next_dim();
-        let i = F::shuffle(&self.pattern, 0, self.index, h, &mut h.clone());
+        let i = F::shuffle(self.pattern, 0, self.index, h, &mut h.clone());
         let [x, y] = ld_point::<F>(i);
         glam::Vec2::new(
             bits_to_unit(x ^ self.fixed[1]),
@@ -1326,7 +1326,7 @@ impl SetState {
         } else {
             mix64(h ^ (block as u64).wrapping_mul(WY))
         };
-        block | F::shuffle(&self.pattern, 0, self.index & w, h, &mut bits)
+        block | F::shuffle(self.pattern, 0, self.index & w, h, &mut bits)
     }
 
     /// Column `j` of an orthogonal-array-based Latin hypercube for this sample (Jarosz et al.
