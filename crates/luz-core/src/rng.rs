@@ -1294,10 +1294,12 @@ impl SetState {
     fn sobol_2d<F: Family>(&mut self) -> glam::Vec2 {
         let h = self.next_dim();
         let j = self.sobol_index::<F>(h);
-        // The x seed is h's low half; the y seed the high half of h·WY, which depends on all of
-        // h (the index key above takes h's top bits): two instructions, not a second hash.
+        // The x seed is h's low half; the y seed a wyrand output of h (one multiplication).
+        // (The high half of h·WY, two instructions, left the y scramble related to the index
+        // key, which takes h's top bits: relMSE at 4 spp 0.785 [0.767, 0.803] × Mitsuba's
+        // against 0.762 [0.748, 0.777] with an independent seed.)
         let sx = h as u32;
-        let sy = (h.wrapping_mul(WY) >> 32) as u32;
+        let sy = wymix(h ^ FRESH[1]) as u32;
         let x = laine_karras(j, sx);
         let y = laine_karras(sobol2_reversed(j), sy);
         // One 64-bit reversal reverses both (and swaps them).
