@@ -1294,10 +1294,11 @@ impl SetState {
     fn sobol_2d<F: Family>(&mut self) -> glam::Vec2 {
         let h = self.next_dim();
         let j = self.sobol_index::<F>(h);
-        // The x seed is h's low half; the y seed a wyrand output of h (one multiplication).
-        // (The high half of h·WY, two instructions, left the y scramble related to the index
-        // key, which takes h's top bits: relMSE at 4 spp 0.785 [0.767, 0.803] × Mitsuba's
-        // against 0.762 [0.748, 0.777] with an independent seed.)
+        // The x seed is h's low half; the y seed a wyrand output of h (one multiplication), not
+        // a function of it as simple as the index key's (h's top bits). The high half of h·WY
+        // (two instructions) measured the same within noise (relMSE × Mitsuba's at 4 spp, 32
+        // seeds: 0.784 [0.773, 0.797], against 0.778 [0.767, 0.789] this way and 0.774 [0.763,
+        // 0.786] with `hash32`), but its relation to the key is not ruled out.
         let sx = h as u32;
         let sy = wymix(h ^ FRESH[1]) as u32;
         let x = laine_karras(j, sx);
