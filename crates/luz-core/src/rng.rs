@@ -34,6 +34,7 @@ impl Sampler {
     /// (the permutations are random), so a render may stop anywhere.
     pub fn in_pattern(seed: u64, _stream: u64, pattern: &Pattern, pixel: u64, k: u32) -> Self {
         // Sobol: one progressive sequence per pixel, indexed by k itself.
+        let pattern = pattern.0;
         let (epoch, index) = match pattern.kind {
             Stratification::Sobol => (0, k),
             _ => (k / pattern.sets, k % pattern.sets),
@@ -44,7 +45,7 @@ impl Sampler {
         Sampler {
             // Not used by the stratified path; a constant costs nothing to build.
             rng: Pcg32::new(0, 0),
-            set: Some(SetState::new(*pattern, index, set_seed)),
+            set: Some(SetState::new(pattern, index, set_seed)),
         }
     }
 
@@ -182,8 +183,17 @@ fn orthogonal_prime(n: u64) -> u64 {
 
 /// The stratified set a render draws each pixel's samples from: a [`Stratification`] and the set
 /// size `count` it is built over (the sampler's rounding of the planned sample count).
+///
+/// A reference to the pattern's interned [`Layout`] (one per distinct layout for the life of the
+/// process, see [`intern`]): every sample's [`SetState`] holds it, so building a sample copies
+/// one pointer rather than the whole layout.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Pattern {
+pub struct Pattern(&'static Layout);
+
+/// What a pattern's requests read: the ranges, their permutation families, the request
+/// functions and the constants they use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Layout {
     kind: Stratification,
     count: u32,
     /// stratified: grid resolution; multijitter: columns; orthogonal: the prime.
@@ -212,6 +222,9 @@ pub struct Pattern {
     /// Range r's [`SMALL`] parameters (number of keys, table offset, k), where it is a field
     /// of at most 2^[`SMALL_BITS`] elements.
     small: [[u32; 3]; 3],
+    /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): the [`PRIME`] parameters of p (number of keys
+    /// p(p − 1), table offset, p), zeros otherwise.
+    bose: [u32; 3],
     /// Whether every range a dimension shuffles is a field that needs no fresh bits (1), and
     /// also small (2), or neither (0): the requests then skip the family dispatch (see
     /// `SetState::one`).
@@ -228,6 +241,20 @@ const fn kensler_mask(l: u32) -> u32 {
     } else {
         u32::MAX >> (l - 1).leading_zeros()
     }
+}
+
+/// The one `'static` copy of `layout`: patterns are made once per render, and a process sees few
+/// distinct ones (a kind and a set size each), so the copies are kept for its life rather than
+/// reference-counted by every sample.
+fn intern(layout: Layout) -> &'static Layout {
+    static LAYOUTS: std::sync::Mutex<Vec<&'static Layout>> = std::sync::Mutex::new(Vec::new());
+    let mut all = LAYOUTS.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(&l) = all.iter().find(|&&l| *l == layout) {
+        return l;
+    }
+    let l: &'static Layout = Box::leak(Box::new(layout));
+    all.push(l);
+    l
 }
 
 impl Pattern {
@@ -319,8 +346,14 @@ impl Pattern {
         } else {
             fields as u8
         };
+        let bose = match kind {
+            Stratification::Orthogonal { strength: 2, .. } if a <= PRIME_MAX => {
+                [a * (a - 1), prime_offset(a) as u32, a]
+            }
+            _ => [0; 3],
+        };
         let inv = [count, second].map(|s| (1.0 / (16_777_216.0 * s as f64)).to_bits());
-        Some(Pattern {
+        Some(Pattern(intern(Layout {
             kind,
             count,
             a,
@@ -331,23 +364,26 @@ impl Pattern {
             jitter: jittered(kind),
             columns: NonZeroU32::new(a).unwrap_or(NonZeroU32::MIN),
             sets: NonZeroU32::new(count).unwrap_or(NonZeroU32::MIN),
-            requests: requests(kind, family),
+            requests: requests(kind, family, a, b, ranges[0]),
             field,
             small,
+            bose,
             family,
             inv,
-        })
+        })))
     }
 
     /// The number of samples in one set.
     pub fn count(&self) -> u32 {
-        self.count
+        self.0.count
     }
 
     pub fn kind(&self) -> Stratification {
-        self.kind
+        self.0.kind
     }
+}
 
+impl Layout {
     /// `i` (below `ranges[r]`) shuffled by the permutation whose key is drawn from `bits` (or,
     /// if range r needs fresh bits, from a hash of `h`, the dimension's hash, which `bits`
     /// then continues).
@@ -521,6 +557,64 @@ const fn small_tables() -> [u8; SMALL_LEN] {
     t
 }
 
+/// Primes up to this have every permutation of their affine family tabulated ([`PRIME`]).
+const PRIME_MAX: u32 = 23;
+
+/// Where the permutations of GF(p) start in [`PRIME`]: after those of the primes q < p
+/// (q(q − 1) rows of q each).
+const fn prime_offset(p: u32) -> usize {
+    let mut off = 0;
+    let mut q = 2;
+    while q < p {
+        if is_prime_const(q) {
+            off += (q * q * (q - 1)) as usize;
+        }
+        q += 1;
+    }
+    off
+}
+
+const fn is_prime_const(x: u32) -> bool {
+    let mut i = 2;
+    while i * i <= x {
+        if x.is_multiple_of(i) {
+            return false;
+        }
+        i += 1;
+    }
+    x >= 2
+}
+
+// A power of two, so that a masked index needs no bounds check.
+const PRIME_LEN: usize = prime_offset(PRIME_MAX + 1).next_power_of_two();
+
+/// `PRIME[prime_offset(p) + c·p + x]` = a·x + b mod p with a = 1 + ⌊c / p⌋, b = c mod p, for
+/// the primes p ≤ [`PRIME_MAX`]: the affine maps of GF(p) (sharply 2-transitive, see
+/// [`Shuffle`]), one row per key c < p(p − 1), so that applying one is one load.
+static PRIME: [u8; PRIME_LEN] = prime_tables();
+
+const fn prime_tables() -> [u8; PRIME_LEN] {
+    let mut t = [0u8; PRIME_LEN];
+    let mut p = 2;
+    while p <= PRIME_MAX {
+        if is_prime_const(p) {
+            let off = prime_offset(p);
+            let mut c = 0;
+            while c < p * (p - 1) {
+                let (a, b) = (1 + c / p, c % p);
+                let mut x = 0;
+                while x < p {
+                    t[off + (c * p + x) as usize] = ((a * x + b) % p) as u8;
+                    x += 1;
+                }
+                c += 1;
+            }
+        }
+        p += 1;
+    }
+    t
+}
+
 /// x ↦ g^e·x ⊕ b in the field whose tables start at `log`, `exp` in [`FIELD`]: g^e·x =
 /// exp[log x + e], and log 0 points at a run of zeros (0 · anything = 0).
 #[inline(always)]
@@ -627,7 +721,7 @@ const fn field_tables() -> FieldTables {
 /// One sample's position in its set, and how many dimensions it has used.
 #[derive(Clone, Copy, Debug)]
 struct SetState {
-    pattern: Pattern,
+    pattern: &'static Layout,
     index: u32,
     dim: u32,
     seed: u64,
@@ -640,6 +734,8 @@ struct SetState {
     /// of the array and (Bose) its two base-p digits; ldsampler: the pixel's XOR scrambles of
     /// 1D values, x and y.
     fixed: [u32; 3],
+    /// Bose arrays: the symbol a0 + (dim − 1)·a1 mod p (see [`SetState::bose_symbols`]).
+    sym: u32,
     /// The 1D and 2D requests of this pattern's kind, chosen once per sample (and specialized
     /// for patterns whose ranges are all powers of two): one indirect call instead of a match
     /// on the kind and on every range's permutation family.
@@ -663,7 +759,7 @@ type Request2d = fn(&mut SetState) -> glam::Vec2;
 
 /// The request functions of each kind, by `Pattern::requests`; the `FieldFamily` and
 /// `SmallFamily` ones where every range the requests shuffle is a field (a small one).
-static REQUESTS: [(Request1d, Request2d); 20] = [
+static REQUESTS: [(Request1d, Request2d); 35] = [
     (SetState::uniform_1d, SetState::uniform_2d),
     (
         SetState::strata_1d::<AnyFamily, false>,
@@ -735,17 +831,74 @@ static REQUESTS: [(Request1d, Request2d); 20] = [
         SetState::sobol_1d::<SmallFamily>,
         SetState::sobol_2d::<SmallFamily>,
     ),
+    // multijitter on square 2^K × 2^K grids (see `SetState::multijitter_square_2d`).
+    (
+        SetState::strata_pow2_1d::<2, true, false>,
+        SetState::multijitter_square_2d::<1, 2, true, false>,
+    ),
+    (
+        SetState::strata_pow2_1d::<2, true, true>,
+        SetState::multijitter_square_2d::<1, 2, true, true>,
+    ),
+    (
+        SetState::strata_pow2_1d::<4, true, false>,
+        SetState::multijitter_square_2d::<2, 4, true, false>,
+    ),
+    (
+        SetState::strata_pow2_1d::<4, true, true>,
+        SetState::multijitter_square_2d::<2, 4, true, true>,
+    ),
+    (
+        SetState::strata_pow2_1d::<6, false, false>,
+        SetState::multijitter_square_2d::<3, 6, false, false>,
+    ),
+    (
+        SetState::strata_pow2_1d::<6, false, true>,
+        SetState::multijitter_square_2d::<3, 6, false, true>,
+    ),
+    // orthogonal, Bose arrays of p ≤ PRIME_MAX (see `SetState::orthogonal_bose_2d`).
+    (
+        SetState::orthogonal_bose_1d::<false>,
+        SetState::orthogonal_bose_2d::<false>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<true>,
+        SetState::orthogonal_bose_2d::<true>,
+    ),
+    // sobol on 2^B-sample blocks, B = 1 … 5, and ldsampler on 4 and 16 samples (`Pow2`).
+    (SetState::sobol_1d::<Pow2<1>>, SetState::sobol_2d::<Pow2<1>>),
+    (SetState::sobol_1d::<Pow2<2>>, SetState::sobol_2d::<Pow2<2>>),
+    (SetState::sobol_1d::<Pow2<3>>, SetState::sobol_2d::<Pow2<3>>),
+    (SetState::sobol_1d::<Pow2<4>>, SetState::sobol_2d::<Pow2<4>>),
+    (SetState::sobol_1d::<Pow2<5>>, SetState::sobol_2d::<Pow2<5>>),
+    (SetState::ld_1d::<Pow2<2>>, SetState::ld_2d::<Pow2<2>>),
+    (SetState::ld_1d::<Pow2<4>>, SetState::ld_2d::<Pow2<4>>),
 ];
 
-/// The index in [`REQUESTS`] of a kind's request functions (by family and jitter).
-fn requests(kind: Stratification, family: u8) -> u8 {
+/// The index in [`REQUESTS`] of a kind's request functions (by family and jitter; `a`, `b` the
+/// multijitter grid's columns and rows, `range0` the size of range 0).
+fn requests(kind: Stratification, family: u8, a: u32, b: u32, range0: u32) -> u8 {
     let variant = 2 * family + jittered(kind) as u8;
     match kind {
         Stratification::Independent => 0,
         Stratification::Stratified { .. } => 1 + variant,
+        // Square grids of 2, 4 or 8 columns have requests with their sizes as constants (the
+        // same values as the general ones: the same families, keys and tables).
+        Stratification::Multijitter { .. }
+            if a == b && matches!((a, family), (2 | 4, 2) | (8, 1)) =>
+        {
+            20 + 2 * a.trailing_zeros() as u8 - 2 + jittered(kind) as u8
+        }
         Stratification::Multijitter { .. } => 7 + variant,
+        Stratification::Orthogonal { strength: 2, .. } if a <= PRIME_MAX => {
+            26 + jittered(kind) as u8
+        }
         Stratification::Orthogonal { .. } => 13,
+        Stratification::LowDiscrepancy if family == 2 && matches!(range0, 4 | 16) => {
+            33 + (range0 == 16) as u8
+        }
         Stratification::LowDiscrepancy => 14 + family,
+        Stratification::Sobol if family == 2 => 27 + range0.trailing_zeros() as u8,
         Stratification::Sobol => 17 + family,
     }
 }
@@ -801,17 +954,31 @@ fn hash32(mut x: u32) -> u32 {
 trait Family {
     /// Whether shuffled indices are below 2^[`FIELD_BITS`] (they are for fields).
     const SMALL: bool;
-    fn shuffle(pat: &Pattern, r: usize, i: u32, h: u64, bits: &mut u64) -> u32;
+    /// Range 0's size where it is known at compile time ([`Pow2`]), else 0.
+    const RANGE0: u32 = 0;
+    fn shuffle(pat: &Layout, r: usize, i: u32, h: u64, bits: &mut u64) -> u32;
 }
 
 struct AnyFamily;
 struct FieldFamily;
 struct SmallFamily;
+/// `SmallFamily` for a range 0 of 2^B ≤ 2^[`SMALL_BITS`] elements, its constants known at
+/// compile time (the same permutations: see [`pow2_shuffle`]).
+struct Pow2<const B: u32>;
+
+impl<const B: u32> Family for Pow2<B> {
+    const SMALL: bool = true;
+    const RANGE0: u32 = 1 << B;
+    #[inline(always)]
+    fn shuffle(_pat: &Layout, _r: usize, i: u32, _h: u64, bits: &mut u64) -> u32 {
+        pow2_shuffle::<B, true>(i, bits)
+    }
+}
 
 impl Family for AnyFamily {
     const SMALL: bool = false;
     #[inline(always)]
-    fn shuffle(pat: &Pattern, r: usize, i: u32, h: u64, bits: &mut u64) -> u32 {
+    fn shuffle(pat: &Layout, r: usize, i: u32, h: u64, bits: &mut u64) -> u32 {
         pat.shuffle(r, i, h, bits)
     }
 }
@@ -819,7 +986,7 @@ impl Family for AnyFamily {
 impl Family for SmallFamily {
     const SMALL: bool = true;
     #[inline(always)]
-    fn shuffle(pat: &Pattern, r: usize, i: u32, _h: u64, bits: &mut u64) -> u32 {
+    fn shuffle(pat: &Layout, r: usize, i: u32, _h: u64, bits: &mut u64) -> u32 {
         // Key c = e·2^k + b, uniform over the (2^k − 1)·2^k keys: one draw, one load.
         let [keys, offset, k] = pat.small[r];
         let c = draw(bits, keys as u64);
@@ -830,7 +997,7 @@ impl Family for SmallFamily {
 impl Family for FieldFamily {
     const SMALL: bool = true;
     #[inline(always)]
-    fn shuffle(pat: &Pattern, r: usize, i: u32, _h: u64, bits: &mut u64) -> u32 {
+    fn shuffle(pat: &Layout, r: usize, i: u32, _h: u64, bits: &mut u64) -> u32 {
         let [order, log, exp] = pat.field[r];
         let e = draw(bits, order as u64);
         let b = draw(bits, order as u64 + 1);
@@ -838,43 +1005,69 @@ impl Family for FieldFamily {
     }
 }
 
+/// `i` (below 2^B) shuffled by an affine map of GF(2^B) whose key is drawn from `bits`: what
+/// `SmallFamily` (`TABLE`, B ≤ [`SMALL_BITS`]) or `FieldFamily` compute for such a range, with
+/// the range's constants known at compile time.
+#[inline(always)]
+fn pow2_shuffle<const B: u32, const TABLE: bool>(i: u32, bits: &mut u64) -> u32 {
+    let order = (1u32 << B) - 1;
+    if TABLE {
+        let c = draw(bits, (order as u64) << B);
+        SMALL[(small_offset(B) as u32 + (c << B) + i) as usize & (SMALL_LEN - 1)] as u32
+    } else {
+        let e = draw(bits, order as u64);
+        let b = draw(bits, order as u64 + 1);
+        field_apply(
+            field_log_offset(B) as u32,
+            field_exp_offset(B) as u32,
+            i,
+            e,
+            b,
+        )
+    }
+}
+
 impl SetState {
-    fn new(pattern: Pattern, index: u32, seed: u64) -> SetState {
+    fn new(pattern: &'static Layout, index: u32, seed: u64) -> SetState {
         let (one, two) = REQUESTS[pattern.requests as usize];
-        let mut s = SetState {
+        // Values every dimension of the sample would otherwise recompute.
+        let (fixed, sym) = match pattern.kind {
+            Stratification::Orthogonal { .. } => {
+                let f = SetState::fixed(pattern, index, seed);
+                // a0 − a1 mod p: the progression's term before column 1's a0.
+                let z = f[1] + pattern.a - f[2];
+                (f, if z >= pattern.a { z - pattern.a } else { z })
+            }
+            Stratification::LowDiscrepancy => (SetState::fixed(pattern, index, seed), 0),
+            _ => ([0; 3], 0),
+        };
+        SetState {
             pattern,
             index,
             seed,
             stream: seed,
             dim: 0,
-            key: mix64(seed ^ (index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
-            fixed: [0; 3],
+            // wyrand's output for an index-dependent state (one multiplication).
+            key: wymix(seed ^ (index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
+            fixed,
+            sym,
             one,
             two,
-        };
-        // Values every dimension of the sample would otherwise recompute.
-        if matches!(
-            pattern.kind,
-            Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy
-        ) {
-            s.fix();
         }
-        s
     }
 
     /// `fixed` for orthogonal and ldsampler, out of line (the other kinds build their samples
     /// with no call).
     #[inline(never)]
-    fn fix(&mut self) {
-        let (pattern, seed) = (&self.pattern, self.seed);
+    fn fixed(pattern: &Layout, index: u32, seed: u64) -> [u32; 3] {
         if let Stratification::Orthogonal { .. } = pattern.kind {
             let h = mix64(seed ^ 0x6a09_e667_f3bc_c909);
-            let row = pattern.shuffle(0, self.index, h, &mut h.clone());
+            let row = pattern.shuffle(0, index, h, &mut h.clone());
             let p = pattern.a;
-            self.fixed = [row, row / p, row % p];
+            [row, row / p, row % p]
         } else {
             let h = mix64(seed ^ 0xbb67_ae85_84ca_a73b);
-            self.fixed = [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)];
+            [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)]
         }
     }
 
@@ -946,6 +1139,36 @@ impl SetState {
         )
     }
 
+    /// [`SetState::multijitter_2d`] on a 2^K × 2^K grid (`K2` = 2K), every range a field
+    /// (`TABLE`: all small, as `SmallFamily`; else as `FieldFamily`): the sizes, table offsets
+    /// and 1/N are constants, and the grid's division a shift.
+    fn multijitter_square_2d<const K: u32, const K2: u32, const TABLE: bool, const J: bool>(
+        &mut self,
+    ) -> glam::Vec2 {
+        let h = self.next_dim();
+        let mut bits = h;
+        let s = pow2_shuffle::<K2, TABLE>(self.index, &mut bits);
+        let mask = (1 << K) - 1;
+        let (x, y) = (s & mask, s >> K);
+        let sx = pow2_shuffle::<K, TABLE>(x, &mut bits);
+        let sy = pow2_shuffle::<K, TABLE>(y, &mut bits);
+        let j = jitter(h, self.key, J);
+        let inv = (1.0 / (16_777_216.0 * (1u64 << K2) as f64)).to_bits();
+        glam::Vec2::new(
+            cell(x << K | sy, (j >> 32) as u32, inv),
+            cell(y << K | sx, j as u32, inv),
+        )
+    }
+
+    /// [`SetState::strata_1d`] for a set of 2^B samples (fields: see
+    /// [`SetState::multijitter_square_2d`]).
+    fn strata_pow2_1d<const B: u32, const TABLE: bool, const J: bool>(&mut self) -> f32 {
+        let h = self.next_dim();
+        let p = pow2_shuffle::<B, TABLE>(self.index, &mut h.clone());
+        let inv = (1.0 / (16_777_216.0 * (1u64 << B) as f64)).to_bits();
+        cell(p, (jitter(h, self.key, J) >> 32) as u32, inv)
+    }
+
     fn orthogonal_1d(&mut self) -> f32 {
         let d = self.dim;
         self.dim += 1;
@@ -965,9 +1188,85 @@ impl SetState {
         glam::Vec2::new(u, v)
     }
 
+    /// `x + y mod p` for symbols x, y < p.
+    #[inline(always)]
+    fn add_mod(&self, x: u32, y: u32) -> u32 {
+        let (z, p) = (x + y, self.pattern.a);
+        if z >= p { z - p } else { z }
+    }
+
+    /// Column `c`'s symbol in the sample's row of Bose's OA(p², p + 1, p, 2): the row's digits
+    /// a0, a1 for columns 0 and 1, a0 + ((c − 1) mod p)·a1 mod p after them (as Mitsuba: the
+    /// columns repeat past p + 1). From c ≥ 1 on the latter is an arithmetic progression of
+    /// step a1 (mod p): `sym` holds its term for the next column, so a column costs an addition.
+    /// Returns the symbols of column d = `dim` and of d + δ for δ = −1, 1, 2 (where d + δ ≥ 0).
+    #[inline(always)]
+    fn bose_symbols(&self) -> (u32, [u32; 3]) {
+        let (a0, a1, s) = (self.fixed[1], self.fixed[2], self.sym);
+        let p = self.pattern.a;
+        let up = self.add_mod(s, a1);
+        let up2 = self.add_mod(up, a1);
+        match self.dim {
+            0 => (a0, [0, a1, up2]),
+            1 => (a1, [a0, up, up2]),
+            2 => (s, [a1, up, up2]),
+            _ => (s, [self.add_mod(s, p - a1), up, up2]),
+        }
+    }
+
+    /// A column's value in [0, 1) from its symbol `u` and its partner's `v`: stratum π(u), sub-
+    /// stratum π′(v), both affine maps of GF(p) from [`PRIME`] keyed by the column's hash `h`.
+    #[inline(always)]
+    fn bose_column(&self, u: u32, v: u32, h: u64, jitter: u32) -> f32 {
+        let [keys, offset, p] = self.pattern.bose;
+        let mut bits = h;
+        let mut perm = |x: u32| {
+            let c = draw(&mut bits, keys as u64);
+            PRIME[(offset + c * p + x) as usize & (PRIME_LEN - 1)] as u32
+        };
+        let stratum = perm(u);
+        let sub = perm(v);
+        cell(stratum * p + sub, jitter, self.pattern.inv[0])
+    }
+
+    /// [`SetState::orthogonal_1d`] for a Bose array of p ≤ [`PRIME_MAX`] (tabulated
+    /// permutations; columns paired 0–1, 2–3, …: Jarosz et al. 2019, §5).
+    fn orthogonal_bose_1d<const J: bool>(&mut self) -> f32 {
+        let d = self.dim;
+        let (u, [down, up, _]) = self.bose_symbols();
+        let v = if d.is_multiple_of(2) { up } else { down };
+        self.sym = self.add_mod(self.sym, self.fixed[2]);
+        self.dim += 1;
+        let h = self.dim_hash(d);
+        let j = jitter(h, self.key, J);
+        self.bose_column(u, v, h, (j >> 32) as u32)
+    }
+
+    /// [`SetState::orthogonal_2d`] for a Bose array of p ≤ [`PRIME_MAX`]: columns d and d + 1;
+    /// when d is even they are each other's partners.
+    fn orthogonal_bose_2d<const J: bool>(&mut self) -> glam::Vec2 {
+        let d = self.dim;
+        let (u, [down, v, up2]) = self.bose_symbols();
+        let (pu, pv) = if d.is_multiple_of(2) {
+            (v, u)
+        } else {
+            (down, up2)
+        };
+        self.sym = self.add_mod(self.add_mod(self.sym, self.fixed[2]), self.fixed[2]);
+        self.dim += 2;
+        // dim_hash(d) and dim_hash(d + 1), the second one increment further.
+        let state = self.seed.wrapping_add((d as u64 + 1).wrapping_mul(WY));
+        let (h0, h1) = (wymix(state), wymix(state.wrapping_add(WY)));
+        let j = jitter(h0, self.key, J);
+        glam::Vec2::new(
+            self.bose_column(u, pu, h0, (j >> 32) as u32),
+            self.bose_column(v, pv, h1, j as u32),
+        )
+    }
+
     fn ld_1d<F: Family>(&mut self) -> f32 {
         let h = self.next_dim();
-        let i = F::shuffle(&self.pattern, 0, self.index, h, &mut h.clone());
+        let i = F::shuffle(self.pattern, 0, self.index, h, &mut h.clone());
         bits_to_unit(ld_point::<F>(i)[0] ^ self.fixed[0])
     }
 
@@ -975,7 +1274,7 @@ impl SetState {
     /// 2; XOR (random digit) scrambling keeps that.
     fn ld_2d<F: Family>(&mut self) -> glam::Vec2 {
         let h = self.next_dim();
-        let i = F::shuffle(&self.pattern, 0, self.index, h, &mut h.clone());
+        let i = F::shuffle(self.pattern, 0, self.index, h, &mut h.clone());
         let [x, y] = ld_point::<F>(i);
         glam::Vec2::new(
             bits_to_unit(x ^ self.fixed[1]),
@@ -995,9 +1294,15 @@ impl SetState {
     fn sobol_2d<F: Family>(&mut self) -> glam::Vec2 {
         let h = self.next_dim();
         let j = self.sobol_index::<F>(h);
+        // The x seed is h's low half; the y seed a wyrand output of h (one multiplication), not
+        // a function of it as simple as the index key's (h's top bits). The high half of h·WY
+        // (two instructions) measured the same within noise (relMSE × Mitsuba's at 4 spp, 32
+        // seeds: 0.784 [0.773, 0.797], against 0.778 [0.767, 0.789] this way and 0.774 [0.763,
+        // 0.786] with `hash32`), but its relation to the key is not ruled out.
         let sx = h as u32;
+        let sy = wymix(h ^ FRESH[1]) as u32;
         let x = laine_karras(j, sx);
-        let y = laine_karras(sobol2_reversed(j), hash32(sx));
+        let y = laine_karras(sobol2_reversed(j), sy);
         // One 64-bit reversal reverses both (and swaps them).
         let both = ((x as u64) << 32 | y as u64).reverse_bits();
         glam::Vec2::new(bits_to_unit(both as u32), bits_to_unit((both >> 32) as u32))
@@ -1013,14 +1318,18 @@ impl SetState {
     /// `h` (the first block) or a hash of `h` and the block; the Owen scrambles use its low 32.
     #[inline(always)]
     fn sobol_index<F: Family>(&self, h: u64) -> u32 {
-        let w = self.pattern.ranges[0] - 1;
+        let w = if F::RANGE0 > 0 {
+            F::RANGE0 - 1
+        } else {
+            self.pattern.ranges[0] - 1
+        };
         let block = self.index & !w;
         let mut bits = if block == 0 {
             h
         } else {
             mix64(h ^ (block as u64).wrapping_mul(WY))
         };
-        block | F::shuffle(&self.pattern, 0, self.index & w, h, &mut bits)
+        block | F::shuffle(self.pattern, 0, self.index & w, h, &mut bits)
     }
 
     /// Column `j` of an orthogonal-array-based Latin hypercube for this sample (Jarosz et al.
@@ -1146,6 +1455,10 @@ pub fn sobol2(i: u32) -> u32 {
 #[inline(always)]
 fn sobol2_reversed(i: u32) -> u32 {
     let t = &SOBOL2_REVERSED;
+    if i < 256 {
+        // The first 256 points (every sample of a pixel up to 256 spp): one lookup.
+        return t[0][i as usize];
+    }
     t[0][(i & 0xff) as usize]
         ^ t[1][(i >> 8 & 0xff) as usize]
         ^ t[2][(i >> 16 & 0xff) as usize]
@@ -1422,6 +1735,65 @@ mod tests {
                     assert!(j < l as usize && !seen[j], "l={l} {s:?}");
                     seen[j] = true;
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn bose_symbols_follow_the_array_whatever_the_request_order() {
+        // Column c's symbol: a0, a1, then a0 + ((c − 1) mod p)·a1 mod p (Bose's OA(p², p + 1,
+        // p, 2) as Mitsuba extends it), against the progression the requests keep, after every
+        // sequence of six 1D/2D requests.
+        for planned in [4, 9, 25, 49, 121] {
+            let kind = Stratification::Orthogonal {
+                strength: 2,
+                jitter: true,
+            };
+            let pat = Pattern::new(kind, planned).unwrap();
+            let p = pat.0.a;
+            assert_eq!(REQUESTS[pat.0.requests as usize].1 as usize, {
+                SetState::orthogonal_bose_2d::<true> as Request2d as usize
+            });
+            for index in 0..p * p {
+                for order in 0..64u32 {
+                    let mut s = SetState::new(pat.0, index, 0x1234_5678 + index as u64);
+                    let (a0, a1) = (s.fixed[1], s.fixed[2]);
+                    assert!(a0 < p && a1 < p);
+                    let col = |c: u32| match c {
+                        0 => a0,
+                        1 => a1,
+                        _ => (a0 + ((c - 1) % p) * a1) % p,
+                    };
+                    for r in 0..6 {
+                        let d = s.dim;
+                        let (u, [down, up, up2]) = s.bose_symbols();
+                        assert_eq!(u, col(d), "p {p} column {d}");
+                        if d > 0 {
+                            assert_eq!(down, col(d - 1), "p {p} column {d} − 1");
+                        }
+                        assert_eq!((up, up2), (col(d + 1), col(d + 2)), "p {p} column {d}");
+                        if order >> r & 1 == 1 {
+                            s.orthogonal_bose_2d::<true>();
+                        } else {
+                            s.orthogonal_bose_1d::<true>();
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn prime_tables_hold_the_affine_maps() {
+        for p in (2..=PRIME_MAX).filter(|&p| is_prime(p as u64)) {
+            let off = prime_offset(p);
+            for c in 0..p * (p - 1) {
+                let row: Vec<u32> = (0..p)
+                    .map(|x| PRIME[off + (c * p + x) as usize] as u32)
+                    .collect();
+                let (a, b) = (1 + c / p, c % p);
+                let want: Vec<u32> = (0..p).map(|x| (a * x + b) % p).collect();
+                assert_eq!(row, want, "p {p} key {c}");
             }
         }
     }
