@@ -174,31 +174,13 @@ impl Bsdf for RoughConductor {
         BsdfFlags::GLOSSY_REFLECTION
     }
 
-    fn eval(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
-        if !(wi.z > 0.0 && wo.z > 0.0) {
-            return Rgb::ZERO;
-        }
-        let distribution = self.distribution_at(sp);
-        let m = (wi + wo).normalize_or_zero();
-        let d = distribution.d(m);
-        if d == 0.0 {
-            return Rgb::ZERO;
-        }
-        let g1i = distribution.smith_g1(wi, m);
-        let g1o = distribution.smith_g1(wo, m);
-        if g1i == 0.0 || g1o == 0.0 {
-            return Rgb::ZERO;
-        }
-        // G1(v)/cos θv stays below 2/α at grazing angles, so the quotient never overflows.
-        let v = 0.25 * d * (g1i / wi.z) * (g1o / wo.z);
-        if !v.is_finite() {
-            return Rgb::ZERO;
-        }
-        self.fresnel(sp, wi.dot(m)) * v
+    /// The value part of [`Bsdf::eval_pdf`] (its pdf part is a few instructions more).
+    fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
+        self.eval_pdf(ctx, sp, wi, wo).0
     }
 
-    /// `(eval, pdf)` with one roughness lookup, half vector, D and G1(wi) for both (the same
-    /// bits as the two calls).
+    /// `(eval, pdf)` with one roughness lookup, half vector, D and G1(wi) for both; the pdf has
+    /// the bits of [`Bsdf::pdf`] (as the proptest checks).
     fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
         if !(wi.z > 0.0 && wo.z > 0.0) {
             return (Rgb::ZERO, 0.0);
@@ -221,6 +203,7 @@ impl Bsdf for RoughConductor {
         if g1i == 0.0 || g1o == 0.0 {
             return (Rgb::ZERO, pdf);
         }
+        // G1(v)/cos θv stays below 2/α at grazing angles, so the quotient never overflows.
         let v = 0.25 * d * (g1i / wi.z) * (g1o / wo.z);
         if !v.is_finite() {
             return (Rgb::ZERO, pdf);

@@ -305,38 +305,13 @@ impl Bsdf for RoughPlastic {
         BsdfFlags::GLOSSY_REFLECTION | BsdfFlags::DIFFUSE_REFLECTION
     }
 
-    fn eval(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
-        if !frame::same_upper(wi, wo) {
-            return Rgb::ZERO;
-        }
-        let d = &self.distribution;
-        let h = (wi + wo).normalize();
-        let dh = d.d(h);
-        let spec = if dh > 0.0 {
-            // wi·h = wo·h; their mean keeps f(wi, wo) = f(wo, wi) bit for bit where F is steep
-            // (near the critical angle when η < 1).
-            let f = fresnel_dielectric(0.5 * (wi.dot(h) + wo.dot(h)), self.eta).0;
-            let g = d.g(wi, wo, h);
-            self.specular_reflectance.eval(sp.uv) * (f * dh * g / (4.0 * wi.z * wo.z))
-        } else {
-            Rgb::ZERO
-        };
-        let rho = diffuse_scale(
-            self.diffuse_reflectance.eval(sp.uv),
-            self.internal_reflectance,
-            self.nonlinear,
-        );
-        let t = self.transmittance(wi.z) * self.transmittance(wo.z);
-        let v = spec + rho * (INV_PI * t / (self.eta * self.eta));
-        if v.is_finite() {
-            v.max(Rgb::ZERO)
-        } else {
-            Rgb::ZERO
-        }
+    /// The value part of [`Bsdf::eval_pdf`] (its pdf part is a few instructions more).
+    fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
+        self.eval_pdf(ctx, sp, wi, wo).0
     }
 
-    /// `(eval, pdf)` sharing the half vector, D(h), G1(wi, h) and the transmittance at wi (the
-    /// same bits as the two calls, as the proptest checks).
+    /// `(eval, pdf)` sharing the half vector, D(h), G1(wi, h) and the transmittance at wi; the
+    /// pdf has the bits of [`Bsdf::pdf`] (as the proptest checks).
     fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
         if !frame::same_upper(wi, wo) {
             return (Rgb::ZERO, 0.0);
@@ -346,8 +321,9 @@ impl Bsdf for RoughPlastic {
         let dh = d.d(h);
         let g1i = d.smith_g1(wi, h);
         let ti = self.transmittance(wi.z);
-        // As `eval`.
         let spec = if dh > 0.0 {
+            // wi·h = wo·h; their mean keeps f(wi, wo) = f(wo, wi) bit for bit where F is steep
+            // (near the critical angle when η < 1).
             let f = fresnel_dielectric(0.5 * (wi.dot(h) + wo.dot(h)), self.eta).0;
             let g = g1i * d.smith_g1(wo, h);
             self.specular_reflectance.eval(sp.uv) * (f * dh * g / (4.0 * wi.z * wo.z))
@@ -366,7 +342,7 @@ impl Bsdf for RoughPlastic {
         } else {
             Rgb::ZERO
         };
-        // As `pdf`.
+        // The density, as `pdf` computes it.
         let p_spec = self.prob_specular(ti);
         let spec_pdf = if d.sample_visible {
             dh * g1i / (4.0 * wi.z)
