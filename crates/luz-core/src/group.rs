@@ -187,7 +187,7 @@ impl Placement {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::Rgb;
     use crate::bsdf::{BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
@@ -195,7 +195,8 @@ mod tests {
     use crate::scene::{Scene, ShapeDesc};
     use crate::shape::Mesh;
 
-    struct Black;
+    /// A BSDF that reflects nothing, for geometry-only tests (also `scene`'s).
+    pub(crate) struct Black;
     impl Bsdf for Black {
         fn flags(&self) -> BsdfFlags {
             BsdfFlags::DIFFUSE_REFLECTION

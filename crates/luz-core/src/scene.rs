@@ -529,12 +529,7 @@ impl Scene {
         if self.emitters.is_empty() {
             return None;
         }
-        let (i, ux) = if self.emitters.len() == 1 {
-            // What `sample_reuse` gives for one emitter (its cdf is [1]), without the search.
-            (0, u.x.clamp(0.0, 1.0 - f32::EPSILON * 0.5))
-        } else {
-            self.selection.sample_reuse(u.x)
-        };
+        let (i, ux) = self.selection.sample_reuse(u.x);
         let pmf = self.selection.pmf[i];
         if !(pmf > 0.0) {
             return None;
@@ -695,6 +690,10 @@ impl EmitterSelection {
 
     /// [`EmitterSelection::sample`], and `u`'s position within the picked interval, in [0, 1).
     fn sample_reuse(&self, u: f32) -> (usize, f32) {
+        if self.cdf.len() == 1 {
+            // One emitter (cdf [1]): what the search and rescaling below give, without them.
+            return (0, u.clamp(0.0, 1.0 - f32::EPSILON * 0.5));
+        }
         let i = self.sample(u);
         let lo = if i == 0 { 0.0 } else { self.cdf[i - 1] };
         let width = self.cdf[i] - lo;
@@ -796,33 +795,10 @@ impl Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bsdf::{BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
+    use crate::group::tests::Black;
     use crate::rng::Sampler;
     use crate::shape::Mesh;
     use glam::Mat4;
-
-    struct Black;
-    impl Bsdf for Black {
-        fn flags(&self) -> BsdfFlags {
-            BsdfFlags::DIFFUSE_REFLECTION
-        }
-        fn eval(&self, _: &BsdfContext, _: &ShadingPoint, _: Vec3, _: Vec3) -> Rgb {
-            Rgb::ZERO
-        }
-        fn pdf(&self, _: &BsdfContext, _: &ShadingPoint, _: Vec3, _: Vec3) -> f32 {
-            0.0
-        }
-        fn sample(
-            &self,
-            _: &BsdfContext,
-            _: &ShadingPoint,
-            _: Vec3,
-            _: f32,
-            _: Vec2,
-        ) -> Option<BsdfSample> {
-            None
-        }
-    }
 
     /// A bumpy grid of 2n² triangles over [x − 1, x + 1] × [−1, 1] at height `z`.
     fn grid(n: u32, x0: f32, z: f32) -> Mesh {
