@@ -4,8 +4,9 @@ Usage:
     validation/.venv/bin/python validation/bench.py SCENE.xml [--spp 256] [--repeats 3]
         [--variants scalar_rgb,llvm_ad_rgb] [--out validation/report/bench-NAME]
 
-Builds luz in release mode, then alternates: luz renders (`luz render --spp N`, all cores,
-render time as luz reports it, scene loading excluded), then Mitsuba's variants through
+Builds luz (`--profile`; by default the PGO build of validation/pgo.py), then alternates: luz
+renders (`luz render --spp N`, all cores, render time as luz reports it, scene loading
+excluded), then Mitsuba's variants through
 time_mitsuba.py (warm-up render first, so LLVM kernel compilation is excluded and reported
 separately). Medians over --repeats, and the ratio luz time / Mitsuba time per variant
 (below 1: luz is faster). Writes OUT.json and OUT.md.
@@ -26,9 +27,10 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-# The binary the bench times: the `dist` profile (fat LTO, one codegen unit; Cargo.toml), the one
-# a user builds to render with (README). `--profile release` times the test build instead.
-LUZ = ROOT / "target" / "dist" / "luz"
+# The binary the bench times: the `dist` profile (fat LTO, one codegen unit; Cargo.toml) built with
+# profile-guided optimization (validation/pgo.py), the one a user builds to render with (README).
+# `--profile dist` or `--profile release` times another build instead.
+LUZ = ROOT / "target" / "pgo" / "luz"
 
 
 def time_luz(scene, spp, repeats, tmp):
@@ -58,15 +60,17 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--variants", default="scalar_rgb,llvm_ad_rgb")
     ap.add_argument("--out", type=Path)
-    ap.add_argument("--profile", default="dist",
-                    help="cargo profile of the luz binary timed (default dist: what a user renders with)")
+    ap.add_argument("--profile", default="pgo",
+                    help="luz binary timed: pgo (default: the dist profile with profile-guided "
+                         "optimization, validation/pgo.py, what a user renders with), or a cargo "
+                         "profile (dist, release)")
     args = ap.parse_args(argv)
     out = args.out or HERE / "report" / f"bench-{args.scene.stem}"
     out.parent.mkdir(parents=True, exist_ok=True)
 
     global LUZ
-    subprocess.run(["cargo", "build", "--profile", args.profile, "-q", "-p", "luz-cli"], cwd=ROOT, check=True)
-    LUZ = ROOT / "target" / args.profile / "luz"
+    from pgo import luz_binary
+    LUZ = luz_binary(args.profile)
     with tempfile.TemporaryDirectory() as tmp:
         print(f"luz: {args.scene} at {args.spp} spp", flush=True)
         luz = time_luz(args.scene, args.spp, args.repeats, tmp)

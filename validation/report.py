@@ -52,9 +52,10 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-# The binary the bench times: the `dist` profile (fat LTO, one codegen unit; Cargo.toml), the one
-# a user builds to render with (README). `--profile release` times the test build instead.
-LUZ = ROOT / "target" / "dist" / "luz"
+# The binary the bench times: the `dist` profile (fat LTO, one codegen unit; Cargo.toml) built with
+# profile-guided optimization (validation/pgo.py), the one a user builds to render with (README).
+# `--profile dist` or `--profile release` times another build instead.
+LUZ = ROOT / "target" / "pgo" / "luz"
 REFS = HERE / "references"
 ALPHA = 0.01
 TEST_BLOCK = 16
@@ -564,8 +565,10 @@ def main(argv=None):
     ap.add_argument("--existing-only", action="store_true",
                     help="only scenes that already have a reference (others are listed, not rendered)")
     ap.add_argument("--out", type=Path, default=HERE / "report")
-    ap.add_argument("--profile", default="dist",
-                    help="cargo profile of the luz binary timed (default dist: what a user renders with)")
+    ap.add_argument("--profile", default="pgo",
+                    help="luz binary timed: pgo (default: the dist profile with profile-guided "
+                         "optimization, validation/pgo.py, what a user renders with), or a cargo "
+                         "profile (dist, release)")
     args = ap.parse_args(argv)
     args.variants = [v.strip() for v in args.variants.split(",") if v.strip()]
     if args.spp_max < LUZ_PASSES:
@@ -573,8 +576,8 @@ def main(argv=None):
 
     t0 = time.perf_counter()
     global LUZ
-    subprocess.run(["cargo", "build", "--profile", args.profile, "-q", "-p", "luz-cli"], cwd=ROOT, check=True)
-    LUZ = ROOT / "target" / args.profile / "luz"
+    from pgo import luz_binary
+    LUZ = luz_binary(args.profile)
     from mitsuba_common import referenced_files
     all_xml = sorted((ROOT / "scenes").rglob("*.xml"))
     # Fragments that other scenes <include> are not scenes of their own.

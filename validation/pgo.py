@@ -1,0 +1,129 @@
+"""Build luz's shipped binary with profile-guided optimization (PGO): `target/pgo/luz`.
+
+Usage:
+    validation/.venv/bin/python validation/pgo.py [--train SCENES...] [--spp 8]
+
+Three steps, each a plain cargo/rustc feature (the rustc book, "Profile-guided Optimization"):
+1. build the `dist` profile (fat LTO, one codegen unit) instrumented, `-Cprofile-generate`,
+   into `target/pgo-gen`;
+2. render the training scenes with it (default: every scene under `scenes/`, at --spp, both
+   cores), which writes the branch and call counts of each run, and merge them with the
+   toolchain's own `llvm-profdata` (the `llvm-tools` rustup component, installed if missing:
+   a profile must come from the LLVM that rustc is built on);
+3. build `dist` again with `-Cprofile-use`, into `target/pgo-use`, and copy the binary to
+   `target/pgo/luz`.
+
+PGO changes only code layout, inlining and branch order, never the arithmetic: the images are
+bit-identical to the `dist` binary's (checked here on the Cornell box before the binary is
+kept). The rustflags of `.cargo/config.toml` are passed on, since RUSTFLAGS replaces them.
+"""
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import tomllib
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+OUT = ROOT / "target" / "pgo" / "luz"
+
+
+def config_rustflags():
+    """The `[build] rustflags` of the workspace's `.cargo/config.toml`, as one string."""
+    cfg = tomllib.loads((ROOT / ".cargo" / "config.toml").read_text())
+    return " ".join(cfg.get("build", {}).get("rustflags", []))
+
+
+def llvm_profdata():
+    """The `llvm-profdata` of the active toolchain, installing `llvm-tools` if it is missing."""
+    sysroot = subprocess.run(["rustc", "--print", "sysroot"], cwd=ROOT, capture_output=True,
+                             text=True, check=True).stdout.strip()
+    host = next(line.split(": ", 1)[1] for line in subprocess.run(
+        ["rustc", "-vV"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.splitlines()
+        if line.startswith("host: "))
+    tool = Path(sysroot) / "lib" / "rustlib" / host / "bin" / "llvm-profdata"
+    if not tool.exists():
+        print("pgo.py: installing the llvm-tools component (rustup component add llvm-tools)", flush=True)
+        r = subprocess.run(["rustup", "component", "add", "llvm-tools"], cwd=ROOT)
+        if r.returncode != 0 or not tool.exists():
+            raise SystemExit(f"pgo.py: no llvm-profdata at {tool}; install it with "
+                             "`rustup component add llvm-tools` and run again")
+    return tool
+
+
+def build(flags, target_dir):
+    env = dict(os.environ, RUSTFLAGS=flags)
+    subprocess.run(["cargo", "build", "--profile", "dist", "-q", "-p", "luz-cli",
+                    "--target-dir", str(target_dir)], cwd=ROOT, env=env, check=True)
+    return target_dir / "dist" / "luz"
+
+
+def training_scenes():
+    """Every scene under `scenes/` except the fragments other scenes include (the files of a
+    directory named after a scene beside it, as `features/include-spectrum/`)."""
+    return [p for p in sorted((ROOT / "scenes").rglob("*.xml"))
+            if not p.parent.with_suffix(".xml").exists()]
+
+
+def same_image(a, b, scene, tmp):
+    """Whether binaries a and b render `scene` to the same bytes (EXR pixels)."""
+    outs = []
+    for i, binary in enumerate((a, b)):
+        o = Path(tmp) / f"check{i}.exr"
+        subprocess.run([str(binary), "render", str(scene), "--spp", "2", "-o", str(o), "-q"],
+                       check=True, capture_output=True)
+        outs.append(o.read_bytes())
+    return outs[0] == outs[1]
+
+
+def luz_binary(profile):
+    """Builds the luz binary of `profile` and returns its path: a cargo profile (`dist`,
+    `release`), or `pgo` for the PGO build of `dist` made by this script."""
+    if profile == "pgo":
+        main([])
+        return OUT
+    subprocess.run(["cargo", "build", "--profile", profile, "-q", "-p", "luz-cli"], cwd=ROOT, check=True)
+    return ROOT / "target" / profile / "luz"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--train", nargs="*", type=Path, help="training scenes (default: all of scenes/)")
+    ap.add_argument("--spp", type=int, default=8, help="samples per pixel of each training render")
+    args = ap.parse_args(argv)
+    profdata_tool = llvm_profdata()
+    base = config_rustflags()
+    scenes = args.train or training_scenes()
+    with tempfile.TemporaryDirectory() as tmp:
+        raw = Path(tmp) / "raw"
+        print("pgo.py: instrumented build", flush=True)
+        gen = build(f"{base} -Cprofile-generate={raw}", ROOT / "target" / "pgo-gen")
+        for s in scenes:
+            r = subprocess.run([str(gen), "render", str(s), "--spp", str(args.spp), "-o",
+                                str(Path(tmp) / "train.exr"), "-q"], capture_output=True, text=True)
+            if r.returncode != 0:
+                raise SystemExit(f"pgo.py: training render of {s} failed:\n{r.stderr}")
+        print(f"pgo.py: trained on {len(scenes)} scenes at {args.spp} spp", flush=True)
+        merged = Path(tmp) / "luz.profdata"
+        subprocess.run([str(profdata_tool), "merge", "-o", str(merged), *map(str, raw.glob("*.profraw"))],
+                       check=True)
+        print("pgo.py: optimized build", flush=True)
+        use = build(f"{base} -Cprofile-use={merged}", ROOT / "target" / "pgo-use")
+        print(f"pgo.py: checking {use} against the dist binary", flush=True)
+        # The same arithmetic as the plain dist binary: identical pixels, else keep nothing.
+        subprocess.run(["cargo", "build", "--profile", "dist", "-q", "-p", "luz-cli"], cwd=ROOT, check=True)
+        if not same_image(use, ROOT / "target" / "dist" / "luz", ROOT / "scenes" / "cornell-box.xml", tmp):
+            raise SystemExit("pgo.py: the PGO binary's Cornell box differs from the dist binary's")
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    tmp_out = OUT.with_suffix(".tmp")
+    shutil.copy2(use, tmp_out)
+    os.replace(tmp_out, OUT)
+    print(f"pgo.py: {OUT}", flush=True)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
