@@ -69,14 +69,42 @@ def training_scenes():
             if not p.parent.with_suffix(".xml").exists()]
 
 
+def exr_pixels(path):
+    """A single-part EXR's header attributes (name → bytes, without luz's `render_seconds`,
+    which differs from run to run) and its chunks by tile or scanline coordinates (they are
+    written in the order their compression finishes, not in a fixed one)."""
+    data = path.read_bytes()
+    pos, attrs = 8, {}  # after the magic number and version
+    while data[pos] != 0:
+        name_end = data.index(b"\0", pos)
+        type_end = data.index(b"\0", name_end + 1)
+        size = int.from_bytes(data[type_end + 1:type_end + 5], "little")
+        attrs[data[pos:name_end]] = data[type_end + 5:type_end + 5 + size]
+        pos = type_end + 5 + size
+    attrs.pop(b"luz:render_seconds", None)
+    count = int.from_bytes(attrs[b"chunkCount"], "little")
+    # Each chunk: its coordinates (tile x, y, level x, y; or the first scanline), the size of
+    # its data, the data (OpenEXR file layout, "Chunk Layout").
+    coords = 16 if b"tiles" in attrs else 4
+    pos += 1 + 8 * count
+    chunks = {}
+    for _ in range(count):
+        key = data[pos:pos + coords]
+        size = int.from_bytes(data[pos + coords:pos + coords + 4], "little")
+        chunks[key] = data[pos + coords + 4:pos + coords + 4 + size]
+        pos += coords + 4 + size
+    return attrs, chunks
+
+
 def same_image(a, b, scene, tmp):
-    """Whether binaries a and b render `scene` to the same bytes (EXR pixels)."""
+    """Whether binaries a and b render `scene` to the same EXR (pixels and metadata but the
+    render time)."""
     outs = []
     for i, binary in enumerate((a, b)):
         o = Path(tmp) / f"check{i}.exr"
         subprocess.run([str(binary), "render", str(scene), "--spp", "2", "-o", str(o), "-q"],
                        check=True, capture_output=True)
-        outs.append(o.read_bytes())
+        outs.append(exr_pixels(o))
     return outs[0] == outs[1]
 
 
@@ -99,7 +127,10 @@ def main(argv=None):
     base = config_rustflags()
     scenes = args.train or training_scenes()
     with tempfile.TemporaryDirectory() as tmp:
-        raw = Path(tmp) / "raw"
+        # A fixed directory for the counts, so that the instrumented build's flags stay the same
+        # and cargo reuses it while the sources are unchanged.
+        raw = ROOT / "target" / "pgo-gen" / "profraw"
+        shutil.rmtree(raw, ignore_errors=True)
         print("pgo.py: instrumented build", flush=True)
         gen = build(f"{base} -Cprofile-generate={raw}", ROOT / "target" / "pgo-gen")
         for s in scenes:

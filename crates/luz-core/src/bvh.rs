@@ -595,16 +595,22 @@ impl Bvh {
                         }
                     }
                     if mask != 0 {
-                        // The nearest of the lanes hit (all closer than tmax); ties go to the
-                        // lowest lane, as a scan in lane order would.
-                        let i = if mask & (mask - 1) == 0 {
-                            mask.trailing_zeros() as usize
-                        } else {
-                            let tm = ok.select(t, TriLanes::splat(f32::INFINITY));
-                            let m = TriLanes::splat(tm.reduce_min());
-                            tm.simd_eq(m).to_bitmask().trailing_zeros() as usize
-                        };
+                        // The nearest of the lanes hit (all closer than tmax, none NaN); ties
+                        // go to the lowest lane. A scan of the (usually one or two) hit lanes,
+                        // not `wide`'s `reduce_min`: its shuffles are inline `pshufd`, legacy
+                        // SSE amid AVX code, which stalled the core (perf: a tenth of the path
+                        // integrator's time on the Cornell box went to the 5% of block tests
+                        // with two or more hits).
                         let t = t.to_array();
+                        let mut i = mask.trailing_zeros() as usize;
+                        let mut rest = mask & (mask - 1);
+                        while rest != 0 {
+                            let j = rest.trailing_zeros() as usize;
+                            rest &= rest - 1;
+                            if t[j] < t[i] {
+                                i = j;
+                            }
+                        }
                         tmax = t[i];
                         best = Some(BvhHit {
                             t: t[i],
