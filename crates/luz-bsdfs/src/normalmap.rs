@@ -197,6 +197,24 @@ impl Bsdf for NormalMap {
         self.nested.pdf(ctx, sp, fr.to_local(wi), wo_p)
     }
 
+    /// `(eval, pdf)` with one normal-map lookup and frame, and the nested model's own
+    /// `eval_pdf`: the bits of [`Bsdf::eval`] and [`Bsdf::pdf`].
+    fn eval_pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        let Some(fr) = self.frame(sp, wi) else {
+            return (Rgb::ZERO, 0.0);
+        };
+        let wo_p = fr.to_local(wo);
+        if !(wo.z * wo_p.z > 0.0) {
+            return (Rgb::ZERO, 0.0);
+        }
+        let (f, pdf) = self.nested.eval_pdf(ctx, sp, fr.to_local(wi), wo_p);
+        if f == Rgb::ZERO {
+            return (f, pdf);
+        }
+        let v = f * (wo_p.z.abs() / wo.z.abs() * self.shadowing(fr.n, wo));
+        (if v.is_finite() { v } else { Rgb::ZERO }, pdf)
+    }
+
     fn sample(
         &self,
         ctx: &BsdfContext,

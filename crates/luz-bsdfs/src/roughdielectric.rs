@@ -259,6 +259,21 @@ impl RoughDielectric {
         }
     }
 
+    /// f of a lobe times its reflectance or transmittance texture; 0 where not finite.
+    fn value(&self, sp: &ShadingPoint, l: &Lobe) -> Rgb {
+        let tex = if l.reflect {
+            self.reflectance.eval(sp.uv)
+        } else {
+            self.transmittance.eval(sp.uv)
+        };
+        let value = tex * l.f as f32;
+        if value.is_finite() {
+            value.max(Rgb::ZERO)
+        } else {
+            Rgb::ZERO
+        }
+    }
+
     /// f and the pdf of `h`, the pair (wi, wo) and its microfacet.
     fn values(&self, mode: TransportMode, wi: Vec3, wo: Vec3, h: &Half) -> Option<Lobe> {
         let d = self.distr.d(h.m) as f64;
@@ -303,20 +318,18 @@ impl Bsdf for RoughDielectric {
         if let Some(local) = self.at(sp) {
             return local.eval(ctx, sp, wi, wo);
         }
-        let Some(l) = self.lobe(ctx.mode, wi, wo) else {
-            return Rgb::ZERO;
-        };
-        let tex = if l.reflect {
-            self.reflectance.eval(sp.uv)
-        } else {
-            self.transmittance.eval(sp.uv)
-        };
-        let value = tex * l.f as f32;
-        if value.is_finite() {
-            value.max(Rgb::ZERO)
-        } else {
-            Rgb::ZERO
+        self.lobe(ctx.mode, wi, wo)
+            .map_or(Rgb::ZERO, |l| self.value(sp, &l))
+    }
+
+    /// `(eval, pdf)` from one roughness lookup, half vector, D, G and Fresnel: the bits of
+    /// [`Bsdf::eval`] and [`Bsdf::pdf`], which compute the same [`Lobe`].
+    fn eval_pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        if let Some(local) = self.at(sp) {
+            return local.eval_pdf(ctx, sp, wi, wo);
         }
+        self.lobe(ctx.mode, wi, wo)
+            .map_or((Rgb::ZERO, 0.0), |l| (self.value(sp, &l), l.pdf as f32))
     }
 
     fn pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
