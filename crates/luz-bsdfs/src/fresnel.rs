@@ -2,6 +2,7 @@
 //! `fresnel.h`). Angles are measured from the normal on the incident side.
 
 use luz_core::Rgb;
+use wide::f64x4;
 
 /// Unpolarized Fresnel reflectance of a dielectric interface and the refracted cosine.
 ///
@@ -44,35 +45,45 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> (f32, f32, f32, f32) {
 /// channel, for an incident cosine in [0, 1] (exact form; pbrt-v4 §9.5.3, Mitsuba 3's
 /// `fresnel_conductor`).
 pub fn fresnel_conductor(cos_i: f32, eta: Rgb, k: Rgb) -> Rgb {
-    let c = cos_i.clamp(0.0, 1.0);
-    Rgb::new(
-        conductor_1(c, eta.x, k.x),
-        conductor_1(c, eta.y, k.y),
-        conductor_1(c, eta.z, k.z),
+    // The three channels side by side in one f64x4 (the fourth lane is a dummy): the same IEEE
+    // operations in the same order as one channel at a time, so the same bits, a third of the
+    // instructions.
+    let c = cos_i.clamp(0.0, 1.0) as f64;
+    let r = conductor_x4(
+        c,
+        f64x4::from_array([eta.x as f64, eta.y as f64, eta.z as f64, 1.0]),
+        f64x4::from_array([k.x as f64, k.y as f64, k.z as f64, 0.0]),
     )
+    .to_array();
+    let finish = |r: f64| {
+        if r.is_finite() {
+            r.clamp(0.0, 1.0) as f32
+        } else {
+            1.0
+        }
+    };
+    Rgb::new(finish(r[0]), finish(r[1]), finish(r[2]))
 }
 
-fn conductor_1(c: f32, eta: f32, k: f32) -> f32 {
+/// The unclamped reflectance of each lane's η + ik at the incident cosine `c`.
+#[inline]
+fn conductor_x4(c: f64, eta: f64x4, k: f64x4) -> f64x4 {
     // Computed in f64: the intermediate terms cancel badly for large k at grazing angles.
-    let (c, eta, k) = (c as f64, eta as f64, k as f64);
     let c2 = c * c;
     let s2 = 1.0 - c2;
     let (e2, k2) = (eta * eta, k * k);
-    let t0 = e2 - k2 - s2;
-    let a2b2 = (t0 * t0 + 4.0 * e2 * k2).sqrt();
-    let a = (0.5 * (a2b2 + t0)).max(0.0).sqrt();
-    let t1 = a2b2 + c2;
-    let t2 = 2.0 * c * a;
+    let t0 = e2 - k2 - f64x4::splat(s2);
+    let a2b2 = (t0 * t0 + f64x4::splat(4.0) * e2 * k2).sqrt();
+    let a = (f64x4::splat(0.5) * (a2b2 + t0))
+        .max(f64x4::ZERO)
+        .sqrt();
+    let t1 = a2b2 + f64x4::splat(c2);
+    let t2 = f64x4::splat(2.0 * c) * a;
     let rs = (t1 - t2) / (t1 + t2);
-    let t3 = c2 * a2b2 + s2 * s2;
-    let t4 = t2 * s2;
+    let t3 = f64x4::splat(c2) * a2b2 + f64x4::splat(s2 * s2);
+    let t4 = t2 * f64x4::splat(s2);
     let rp = rs * (t3 - t4) / (t3 + t4);
-    let r = 0.5 * (rs + rp);
-    if r.is_finite() {
-        r.clamp(0.0, 1.0) as f32
-    } else {
-        1.0
-    }
+    f64x4::splat(0.5) * (rs + rp)
 }
 
 /// Refracts `wi` (local frame, pointing away from the surface) given the transmitted cosine and
@@ -163,5 +174,50 @@ mod tests {
         assert!((fresnel_conductor(1.0, Rgb::splat(eta), Rgb::splat(k)).x - f0).abs() < 1e-5);
         assert!((fresnel_conductor(0.0, Rgb::splat(eta), Rgb::splat(k)).x - 1.0).abs() < 1e-5);
         assert!(fresnel_conductor(1e-7, Rgb::splat(eta), Rgb::splat(100.0)).is_finite());
+    }
+    /// The one-channel f64 form the three-lane code computes, operation for operation.
+    fn conductor_scalar(c: f32, eta: f32, k: f32) -> f32 {
+        let (c, eta, k) = (c.clamp(0.0, 1.0) as f64, eta as f64, k as f64);
+        let c2 = c * c;
+        let s2 = 1.0 - c2;
+        let (e2, k2) = (eta * eta, k * k);
+        let t0 = e2 - k2 - s2;
+        let a2b2 = (t0 * t0 + 4.0 * e2 * k2).sqrt();
+        let a = (0.5 * (a2b2 + t0)).max(0.0).sqrt();
+        let t1 = a2b2 + c2;
+        let t2 = 2.0 * c * a;
+        let rs = (t1 - t2) / (t1 + t2);
+        let t3 = c2 * a2b2 + s2 * s2;
+        let t4 = t2 * s2;
+        let rp = rs * (t3 - t4) / (t3 + t4);
+        let r = 0.5 * (rs + rp);
+        if r.is_finite() {
+            r.clamp(0.0, 1.0) as f32
+        } else {
+            1.0
+        }
+    }
+
+    /// Each lane of the vector code has the bits of the scalar form, over the measured metals
+    /// and extreme indices, at every angle including the horizon and normal incidence.
+    #[test]
+    fn conductor_lanes_have_the_scalar_bits() {
+        let mut iors: Vec<(Rgb, Rgb)> = ["Au", "Cu", "Al", "Ag", "Cr", "W", "none"]
+            .iter()
+            .filter_map(|m| crate::conductor::preset(m))
+            .collect();
+        iors.push((Rgb::new(0.0, 1e-3, 40.0), Rgb::new(1.0, 0.0, 1e3)));
+        iors.push((Rgb::new(1.5, 1.0, 0.2), Rgb::new(1e-6, 5.0, 0.0)));
+        assert!(iors.len() >= 5, "{}", iors.len());
+        for (eta, k) in iors {
+            for i in 0..=2000 {
+                let c = if i == 2000 { 1e-7 } else { i as f32 / 1999.0 };
+                let f = fresnel_conductor(c, eta, k);
+                for (ch, v) in f.to_array().into_iter().enumerate() {
+                    let want = conductor_scalar(c, eta[ch], k[ch]);
+                    assert_eq!(v.to_bits(), want.to_bits(), "cos {c} η {eta} k {k} ch {ch}");
+                }
+            }
+        }
     }
 }

@@ -399,6 +399,14 @@ const ERF_SLOPE_MAX: f64 = 0.999_999_922_996_072_5;
 const GAUSS_SLOPE_MAX: f64 = 3.021_431_446_611_236e-7;
 const INV_SQRT_PI: f64 = 0.564_189_583_547_756_3;
 
+/// The top of [`beckmann_visible_slopes`]' range in v = erf(x̃) when it is x̃ = SLOPE_MAX, and
+/// e^{−x̃²} at its erf⁻¹: computed once by the functions the sampler uses.
+static SLOPE_MAX_TOP: std::sync::LazyLock<(f64, f64)> = std::sync::LazyLock::new(|| {
+    let v = (1.0 - erfc(SLOPE_MAX)).min(ERF_SLOPE_MAX);
+    let x = erfinv(v);
+    (v, (-x * x).exp())
+});
+
 /// Samples the visible slopes of the unit-roughness Beckmann surface seen from the direction
 /// (sin θ, 0, cos θ), cos θ ≥ 0, by inverting the marginal CDF of x̃, then that of ỹ.
 ///
@@ -424,9 +432,18 @@ fn beckmann_visible_slopes(cos_t: f64, sin_t: f64, u: Vec2) -> (f64, f64) {
             x,
         )
     };
-    let (mut lo, mut hi) = (-v_max, (1.0 - erfc(x_hi)).min(v_max));
+    // Unless wi is within atan(1/SLOPE_MAX) of the horizon, x_hi is SLOPE_MAX and the top of
+    // the range, erf⁻¹ of it and its Gaussian are constants (the same function values).
+    let (v_top, gauss_top) = if x_hi == SLOPE_MAX {
+        *SLOPE_MAX_TOP
+    } else {
+        let v = (1.0 - erfc(x_hi)).min(v_max);
+        let x = erfinv(v);
+        (v, (-x * x).exp())
+    };
+    let (mut lo, mut hi) = (-v_max, v_top);
     let base = 0.5 * cos_t * (1.0 - v_max) + 0.5 * sin_t * GAUSS_SLOPE_MAX;
-    let top = cdf(hi).0;
+    let top = 0.5 * cos_t * (1.0 + hi) + b * gauss_top;
     let target = base + u.x as f64 * (top - base);
     // Model: ½cos θ(1 + v) + b(1 − v²) = target, i.e. b v² − ½cos θ v + (target − ½cos θ − b) = 0;
     // the smaller root lies on the increasing branch.

@@ -252,7 +252,10 @@ impl Bsdf for RoughConductor {
         if !(dot_i > 0.0 && dot_o > 0.0) {
             return None;
         }
-        let pdf = distribution.pdf(wi, m) / (4.0 * dot_o);
+        // pdf(wi, m) is pdf_m when the half vector rounds back to the sampled normal.
+        let same = m.to_array().map(f32::to_bits) == m0.to_array().map(f32::to_bits);
+        let pdf_wi_m = if same { pdf_m } else { distribution.pdf(wi, m) };
+        let pdf = pdf_wi_m / (4.0 * dot_o);
         // f·cos θo/pdf, simplified: with visible normals G1(wo, m) (Heitz 2014, eq. 46), else
         // G·(wi·m)/(cos θi cos θm) (Walter et al. 2007, eq. 41); dot_o/dot_i = 1 up to rounding.
         let w = if distribution.sample_visible {

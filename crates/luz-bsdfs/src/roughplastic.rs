@@ -400,11 +400,12 @@ impl Bsdf for RoughPlastic {
         if !(wo.z > 0.0) {
             return None;
         }
-        let pdf = self.pdf(ctx, sp, wi, wo);
+        // One evaluation for both: eval_pdf's pdf has the bits of `pdf`.
+        let (f, pdf) = self.eval_pdf(ctx, sp, wi, wo);
         if !(pdf > 0.0) {
             return None;
         }
-        let weight = self.eval(ctx, sp, wi, wo) * (wo.z / pdf);
+        let weight = f * (wo.z / pdf);
         weight.is_finite().then_some(BsdfSample {
             wo,
             weight,
