@@ -288,9 +288,21 @@ impl MicrofacetDistribution {
     /// Samples a microfacet normal for the incident direction `wi` (upper hemisphere) from the
     /// unit square; returns (m, pdf(wi, m)). A pdf of 0 marks a sample to discard.
     pub fn sample(&self, wi: Vec3, u: Vec2) -> (Vec3, f32) {
+        match self.sample_normal(wi, u) {
+            Some(m) => (m, self.pdf(wi, m)),
+            None => (Vec3::Z, 0.0),
+        }
+    }
+
+    /// The normal [`Self::sample`] draws, without its density (for callers that evaluate the
+    /// density of the direction they derive from it instead); `None` where `sample` gives
+    /// pdf 0 for want of a normal (`wi` not in the upper hemisphere with visible normals, a
+    /// non-finite result).
+    #[inline]
+    pub fn sample_normal(&self, wi: Vec3, u: Vec2) -> Option<Vec3> {
         let m = if self.sample_visible {
             if !(wi.z > 0.0) {
-                return (Vec3::Z, 0.0);
+                return None;
             }
             match self.kind {
                 MicrofacetKind::Ggx => self.sample_visible_ggx(wi, u),
@@ -299,10 +311,7 @@ impl MicrofacetDistribution {
         } else {
             self.sample_all(u)
         };
-        if !m.is_finite() {
-            return (Vec3::Z, 0.0);
-        }
-        (m, self.pdf(wi, m))
+        m.is_finite().then_some(m)
     }
 
     /// D(m)·cos θm: the azimuth from tan φ = (α_v/α_u) tan 2πu₂ (exact for both kinds), then the

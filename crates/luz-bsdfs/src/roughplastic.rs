@@ -121,7 +121,8 @@ pub(crate) fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
 #[inline(always)]
 fn table_normal(d: &MicrofacetDistribution, wi: Vec3, u: Vec2) -> Vec3 {
     if d.kind == MicrofacetKind::Beckmann {
-        return d.sample(wi, u).0;
+        // `sample`'s normal (Vec3::Z where it has none), without the density it also computes.
+        return d.sample_normal(wi, u).unwrap_or(Vec3::Z);
     }
     // Stretch to unit roughness; wi then lies at (sin θ, 0, cos θ) after a rotation by φ.
     let w = Vec3::new(d.alpha_u * wi.x, d.alpha_v * wi.y, wi.z).normalize();
