@@ -361,6 +361,14 @@ impl MicrofacetDistribution {
     /// ∝ max(0, cos θ − x̃ sin θ)·e^{−x̃²} and ∝ e^{−ỹ²}; invert both CDFs, rotate back and
     /// unstretch. m = (−x, −y, 1)/‖·‖.
     fn sample_visible_beckmann(&self, wi: Vec3, u: Vec2) -> Vec3 {
+        let view = self.beckmann_view(wi);
+        let (sx, sy) = beckmann_visible_slopes(view.cos_t, view.sin_t, u);
+        self.beckmann_normal(&view, sx, sy)
+    }
+
+    /// `wi` stretched to unit roughness, as [`Self::sample_visible_beckmann`] sees it.
+    #[inline]
+    pub(crate) fn beckmann_view(&self, wi: Vec3) -> BeckmannView {
         let w = Vec3::new(self.alpha_u * wi.x, self.alpha_v * wi.y, wi.z).normalize();
         let r = (w.x * w.x + w.y * w.y).sqrt();
         let (sin_phi, cos_phi) = if r > 0.0 {
@@ -368,13 +376,33 @@ impl MicrofacetDistribution {
         } else {
             (0.0, 1.0)
         };
-        let (cos_t, sin_t) = (w.z as f64, r as f64);
-        let (sx, sy) = beckmann_visible_slopes(cos_t, sin_t, u);
+        BeckmannView {
+            sin_phi,
+            cos_phi,
+            cos_t: w.z as f64,
+            sin_t: r as f64,
+        }
+    }
+
+    /// The normal of the unit-roughness slopes (x̃, ỹ) drawn for `view`: rotated back by φ and
+    /// unstretched.
+    #[inline]
+    pub(crate) fn beckmann_normal(&self, view: &BeckmannView, sx: f64, sy: f64) -> Vec3 {
         let (sx, sy) = (sx as f32, sy as f32);
+        let (sin_phi, cos_phi) = (view.sin_phi, view.cos_phi);
         let x = (cos_phi * sx - sin_phi * sy) * self.alpha_u;
         let y = (sin_phi * sx + cos_phi * sy) * self.alpha_v;
         Vec3::new(-x, -y, 1.0).normalize()
     }
+}
+
+/// An incident direction stretched to unit roughness and rotated into the xz-plane by φ:
+/// (sin θ, 0, cos θ), θ in f64 for the slope inversion.
+pub(crate) struct BeckmannView {
+    sin_phi: f32,
+    cos_phi: f32,
+    pub(crate) cos_t: f64,
+    pub(crate) sin_t: f64,
 }
 
 /// Which roughness parameters a microfacet model was given.
@@ -425,6 +453,11 @@ static SLOPE_MAX_TOP: std::sync::LazyLock<(f64, f64)> = std::sync::LazyLock::new
 /// vanishing tails: Newton's method (bisection as a safeguard) from the root of a quadratic
 /// model of C, which takes e^{−x²} ≈ 1 − v²; two or three steps reach 1e-8.
 fn beckmann_visible_slopes(cos_t: f64, sin_t: f64, u: Vec2) -> (f64, f64) {
+    (beckmann_slope_x(cos_t, sin_t, u.x), beckmann_slope_y(u.y))
+}
+
+/// The x̃ of [`beckmann_visible_slopes`], which depends on u₁ only.
+pub(crate) fn beckmann_slope_x(cos_t: f64, sin_t: f64, ux: f32) -> f64 {
     let x_hi = if sin_t * SLOPE_MAX > cos_t {
         cos_t / sin_t
     } else {
@@ -453,7 +486,7 @@ fn beckmann_visible_slopes(cos_t: f64, sin_t: f64, u: Vec2) -> (f64, f64) {
     let (mut lo, mut hi) = (-v_max, v_top);
     let base = 0.5 * cos_t * (1.0 - v_max) + 0.5 * sin_t * GAUSS_SLOPE_MAX;
     let top = 0.5 * cos_t * (1.0 + hi) + b * gauss_top;
-    let target = base + u.x as f64 * (top - base);
+    let target = base + ux as f64 * (top - base);
     // Model: ½cos θ(1 + v) + b(1 − v²) = target, i.e. b v² − ½cos θ v + (target − ½cos θ − b) = 0;
     // the smaller root lies on the increasing branch.
     let k = target - 0.5 * cos_t - b;
@@ -495,8 +528,12 @@ fn beckmann_visible_slopes(cos_t: f64, sin_t: f64, u: Vec2) -> (f64, f64) {
             break;
         }
     }
-    let y = erfinv((2.0 * u.y as f64 - 1.0).clamp(-v_max, v_max));
-    (x, y)
+    x
+}
+
+/// The ỹ of [`beckmann_visible_slopes`] (normal with variance ½), which depends on u₂ only.
+pub(crate) fn beckmann_slope_y(uy: f32) -> f64 {
+    erfinv((2.0 * uy as f64 - 1.0).clamp(-ERF_SLOPE_MAX, ERF_SLOPE_MAX))
 }
 
 /// Inverse error function on (−1, 1), relative error about 1e-7 for |x| ≤ 1 − 6e-8: Giles'

@@ -33,7 +33,9 @@
 //! ```
 
 use crate::fresnel::fresnel_dielectric;
-use crate::microfacet::{MicrofacetDistribution, MicrofacetKind};
+use crate::microfacet::{
+    MicrofacetDistribution, MicrofacetKind, beckmann_slope_x, beckmann_slope_y,
+};
 use crate::plastic::{
     channel_mean, diffuse_scale, read_params, sampling_weight, specular_probability,
 };
@@ -114,16 +116,13 @@ pub(crate) fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The visible normal the tables' quadrature uses at `u`. For GGX this is the mapping of
-/// Mitsuba 3 (Heitz 2018's projected-hemisphere construction fed by the concentric disk map
-/// instead of polar coordinates), so that both renderers make the same quadrature error; the
-/// mapping changes only how the unit square covers the visible normals, not their density.
+/// The GGX visible normal the tables' quadrature uses at `u`: the mapping of Mitsuba 3
+/// (Heitz 2018's projected-hemisphere construction fed by the concentric disk map instead of
+/// polar coordinates), so that both renderers make the same quadrature error; the mapping
+/// changes only how the unit square covers the visible normals, not their density. (Beckmann
+/// uses its sampler's normals, see [`visible_integral`].)
 #[inline(always)]
 fn table_normal(d: &MicrofacetDistribution, wi: Vec3, u: Vec2) -> Vec3 {
-    if d.kind == MicrofacetKind::Beckmann {
-        // `sample`'s normal (Vec3::Z where it has none), without the density it also computes.
-        return d.sample_normal(wi, u).unwrap_or(Vec3::Z);
-    }
     // Stretch to unit roughness; wi then lies at (sin θ, 0, cos θ) after a rotation by φ.
     let w = Vec3::new(d.alpha_u * wi.x, d.alpha_v * wi.y, wi.z).normalize();
     let r = (w.x * w.x + w.y * w.y).sqrt();
@@ -154,10 +153,27 @@ fn visible_integral(
     nodes: &[(f64, f64)],
     g: impl Fn(Vec3) -> f64,
 ) -> f64 {
+    let u_of = |x: f64| (0.5 * x + 0.5) as f32;
     let mut sum = 0.0;
+    if d.kind == MicrofacetKind::Beckmann {
+        // The normals of `MicrofacetDistribution::sample` (Vec3::Z where it has none), whose
+        // slope x̃ depends on u₁ only and ỹ on u₂ only: one inversion per node and dimension
+        // instead of one per node pair.
+        let view = d.beckmann_view(wi);
+        let ys: Vec<f64> = nodes.iter().map(|&(y, _)| beckmann_slope_y(u_of(y))).collect();
+        for &(x, wx) in nodes {
+            let sx = beckmann_slope_x(view.cos_t, view.sin_t, u_of(x));
+            for (&(_, wy), &sy) in nodes.iter().zip(&ys) {
+                let m = d.beckmann_normal(&view, sx, sy);
+                let m = if m.is_finite() { m } else { Vec3::Z };
+                sum += 0.25 * wx * wy * g(m);
+            }
+        }
+        return sum;
+    }
     for &(x, wx) in nodes {
         for &(y, wy) in nodes {
-            let u = Vec2::new((0.5 * x + 0.5) as f32, (0.5 * y + 0.5) as f32);
+            let u = Vec2::new(u_of(x), u_of(y));
             let m = table_normal(d, wi, u);
             if m.is_finite() {
                 sum += 0.25 * wx * wy * g(m);
@@ -593,6 +609,31 @@ mod tests {
                     mean <= 1.01 + 3.0 * sigma,
                     "{name} θ={theta}: albedo {mean} ± {sigma}"
                 );
+            }
+        }
+    }
+
+    /// The Beckmann quadrature, which inverts each slope once per node, sums the very
+    /// normals of `MicrofacetDistribution::sample` at every node pair: the same bits as the
+    /// direct double loop.
+    #[test]
+    fn beckmann_quadrature_uses_the_sampled_normals() {
+        let nodes = gauss_legendre(24);
+        for alpha in [1e-4f32, 0.05, 0.3, 1.0] {
+            let d = MicrofacetDistribution::new(MicrofacetKind::Beckmann, alpha, alpha, true);
+            for mu in [1e-6f32, 0.01, 0.3, 0.7, 1.0] {
+                let wi = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
+                let g = |m: Vec3| (3.0 * m.x + 5.0 * m.y + m.z) as f64 + (m.z as f64).powi(3);
+                let mut direct = 0.0;
+                for &(x, wx) in &nodes {
+                    for &(y, wy) in &nodes {
+                        let u = Vec2::new((0.5 * x + 0.5) as f32, (0.5 * y + 0.5) as f32);
+                        let m = d.sample(wi, u).0;
+                        direct += 0.25 * wx * wy * g(m);
+                    }
+                }
+                let fast = visible_integral(&d, wi, &nodes, g);
+                assert_eq!(fast.to_bits(), direct.to_bits(), "α={alpha} μ={mu}: {fast} vs {direct}");
             }
         }
     }
