@@ -465,13 +465,11 @@ pub(crate) fn beckmann_slope_x(cos_t: f64, sin_t: f64, ux: f32) -> f64 {
     };
     let v_max = ERF_SLOPE_MAX;
     let b = 0.5 * sin_t * INV_SQRT_PI;
-    // (C(v), dC/dv, x̃) at v.
-    let cdf = |v: f64| {
-        let x = erfinv(v);
+    // (C(v), dC/dv) at v, given x̃ = erf⁻¹(v).
+    let cdf = |v: f64, x: f64| {
         (
             0.5 * cos_t * (1.0 + v) + b * (-x * x).exp(),
             0.5 * (cos_t - x * sin_t).max(0.0),
-            x,
         )
     };
     // Unless wi is within atan(1/SLOPE_MAX) of the horizon, x_hi is SLOPE_MAX and the top of
@@ -505,7 +503,8 @@ pub(crate) fn beckmann_slope_x(cos_t: f64, sin_t: f64, ux: f32) -> f64 {
     } else {
         0.5 * (lo + hi)
     };
-    let (mut f, mut df, mut x) = cdf(v);
+    let mut x = erfinv(v);
+    let (mut f, mut df) = cdf(v, x);
     for _ in 0..40 {
         let r = f - target;
         if r > 0.0 {
@@ -522,11 +521,13 @@ pub(crate) fn beckmann_slope_x(cos_t: f64, sin_t: f64, ux: f32) -> f64 {
             0.5 * (lo + hi)
         };
         let x_prev = x;
-        (f, df, x) = cdf(v);
-        // Newton converges quadratically: a step of 1e-4 leaves an error near 1e-8.
+        x = erfinv(v);
+        // Newton converges quadratically: a step of 1e-4 leaves an error near 1e-8 (and the
+        // CDF at the last point is not needed).
         if (x - x_prev).abs() <= 1e-4 * (1.0 + x.abs()) && newton == v {
             break;
         }
+        (f, df) = cdf(v, x);
     }
     x
 }
