@@ -143,8 +143,15 @@ impl Texture for Bitmap {
                 } else {
                     0.0
                 };
-                let top = self.fetch(x0, y0) * (1.0 - fx) + self.fetch(x0 + 1, y0) * fx;
-                let bottom = self.fetch(x0, y0 + 1) * (1.0 - fx) + self.fetch(x0 + 1, y0 + 1) * fx;
+                // Each of the two columns and rows wrapped once (not once per texel); wrapping
+                // add: ⌊x⌋ saturates at i64::MAX for huge coordinates.
+                let (w, h) = (self.image.width, self.image.height);
+                let (x1, y1) = (x0.wrapping_add(1), y0.wrapping_add(1));
+                let (xa, xb) = (self.wrap.index(x0, w), self.wrap.index(x1, w));
+                let (ya, yb) = (self.wrap.index(y0, h), self.wrap.index(y1, h));
+                let t = |x, y| self.image.texel(x, y);
+                let top = t(xa, ya) * (1.0 - fx) + t(xb, ya) * fx;
+                let bottom = t(xa, yb) * (1.0 - fx) + t(xb, yb) * fx;
                 (top * (1.0 - fy) + bottom * fy).max(Rgb::ZERO)
             }
         }
