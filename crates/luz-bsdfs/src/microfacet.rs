@@ -515,6 +515,12 @@ pub(crate) fn beckmann_slope_x(cos_t: f64, sin_t: f64, ux: f32) -> f64 {
             break;
         }
         let newton = v - r / df;
+        if newton == v {
+            // The step rounds to nothing: v is the root to f64 precision. (Otherwise v, now
+            // an end of the bracket, would fail the test below and bisection would run out
+            // the iterations: 15 % of the samples at normal incidence took 40.)
+            break;
+        }
         v = if newton > lo && newton < hi {
             newton
         } else {
