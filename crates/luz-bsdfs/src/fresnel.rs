@@ -74,9 +74,7 @@ fn conductor_x4(c: f64, eta: f64x4, k: f64x4) -> f64x4 {
     let (e2, k2) = (eta * eta, k * k);
     let t0 = e2 - k2 - f64x4::splat(s2);
     let a2b2 = (t0 * t0 + f64x4::splat(4.0) * e2 * k2).sqrt();
-    let a = (f64x4::splat(0.5) * (a2b2 + t0))
-        .max(f64x4::ZERO)
-        .sqrt();
+    let a = (f64x4::splat(0.5) * (a2b2 + t0)).max(f64x4::ZERO).sqrt();
     let t1 = a2b2 + f64x4::splat(c2);
     let t2 = f64x4::splat(2.0 * c) * a;
     let rs = (t1 - t2) / (t1 + t2);
