@@ -17,7 +17,7 @@
 //! ```
 
 use crate::conductor_presets::PRESETS;
-use crate::fresnel::fresnel_conductor;
+use crate::fresnel::ConductorIndex;
 use glam::{Vec2, Vec3};
 use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint, frame};
@@ -26,8 +26,8 @@ use luz_core::texture::{RgbParam, Texture};
 use std::sync::Arc;
 
 pub struct Conductor {
-    pub eta: Rgb,
-    pub k: Rgb,
+    /// The complex index of refraction η + ik.
+    pub index: ConductorIndex,
     pub specular_reflectance: RgbParam,
 }
 
@@ -35,8 +35,7 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
     let (eta, k) = read_ior(props)?;
     let specular_reflectance = read_specular_reflectance(props)?;
     Ok(Arc::new(Conductor {
-        eta,
-        k,
+        index: ConductorIndex::new(eta, k),
         specular_reflectance: specular_reflectance.into(),
     }))
 }
@@ -120,7 +119,7 @@ impl Bsdf for Conductor {
             return None;
         }
         let weight =
-            fresnel_conductor(wi.z, self.eta, self.k) * self.specular_reflectance.eval(sp.uv);
+            self.index.fresnel(wi.z) * self.specular_reflectance.eval(sp.uv);
         Some(BsdfSample {
             wo: frame::reflect(wi),
             weight,

@@ -45,43 +45,63 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> (f32, f32, f32, f32) {
 /// channel, for an incident cosine in [0, 1] (exact form; pbrt-v4 §9.5.3, Mitsuba 3's
 /// `fresnel_conductor`).
 pub fn fresnel_conductor(cos_i: f32, eta: Rgb, k: Rgb) -> Rgb {
-    // The three channels side by side in one f64x4 (the fourth lane is a dummy): the same IEEE
-    // operations in the same order as one channel at a time, so the same bits, a third of the
-    // instructions.
-    let c = cos_i.clamp(0.0, 1.0) as f64;
-    let r = conductor_x4(
-        c,
-        f64x4::from_array([eta.x as f64, eta.y as f64, eta.z as f64, 1.0]),
-        f64x4::from_array([k.x as f64, k.y as f64, k.z as f64, 0.0]),
-    )
-    .to_array();
-    let finish = |r: f64| {
-        if r.is_finite() {
-            r.clamp(0.0, 1.0) as f32
-        } else {
-            1.0
-        }
-    };
-    Rgb::new(finish(r[0]), finish(r[1]), finish(r[2]))
+    ConductorIndex::new(eta, k).fresnel(cos_i)
 }
 
-/// The unclamped reflectance of each lane's η + ik at the incident cosine `c`.
-#[inline]
-fn conductor_x4(c: f64, eta: f64x4, k: f64x4) -> f64x4 {
-    // Computed in f64: the intermediate terms cancel badly for large k at grazing angles.
-    let c2 = c * c;
-    let s2 = 1.0 - c2;
-    let (e2, k2) = (eta * eta, k * k);
-    let t0 = e2 - k2 - f64x4::splat(s2);
-    let a2b2 = (t0 * t0 + f64x4::splat(4.0) * e2 * k2).sqrt();
-    let a = (f64x4::splat(0.5) * (a2b2 + t0)).max(f64x4::ZERO).sqrt();
-    let t1 = a2b2 + f64x4::splat(c2);
-    let t2 = f64x4::splat(2.0 * c) * a;
-    let rs = (t1 - t2) / (t1 + t2);
-    let t3 = f64x4::splat(c2) * a2b2 + f64x4::splat(s2 * s2);
-    let t4 = t2 * f64x4::splat(s2);
-    let rp = rs * (t3 - t4) / (t3 + t4);
-    f64x4::splat(0.5) * (rs + rp)
+/// A conductor's complex index η + ik with the per-channel terms of [`fresnel_conductor`] that
+/// do not depend on the angle (η², k², 4η²k²) computed once, the three channels side by side in
+/// f64x4 lanes (the fourth a dummy): the same IEEE operations in the same order as one channel
+/// at a time, so the same bits, in a fraction of the instructions.
+#[derive(Clone, Copy, Debug)]
+pub struct ConductorIndex {
+    e2: f64x4,
+    k2: f64x4,
+    four_e2k2: f64x4,
+}
+
+impl ConductorIndex {
+    pub fn new(eta: Rgb, k: Rgb) -> Self {
+        let eta = f64x4::from_array([eta.x as f64, eta.y as f64, eta.z as f64, 1.0]);
+        let k = f64x4::from_array([k.x as f64, k.y as f64, k.z as f64, 0.0]);
+        let (e2, k2) = (eta * eta, k * k);
+        ConductorIndex {
+            e2,
+            k2,
+            four_e2k2: f64x4::splat(4.0) * e2 * k2,
+        }
+    }
+
+    /// [`fresnel_conductor`] of this index.
+    #[inline]
+    pub fn fresnel(&self, cos_i: f32) -> Rgb {
+        let r = self.reflectance_x4(cos_i.clamp(0.0, 1.0) as f64).to_array();
+        let finish = |r: f64| {
+            if r.is_finite() {
+                r.clamp(0.0, 1.0) as f32
+            } else {
+                1.0
+            }
+        };
+        Rgb::new(finish(r[0]), finish(r[1]), finish(r[2]))
+    }
+
+    /// The unclamped reflectance of each lane at the incident cosine `c`.
+    #[inline]
+    fn reflectance_x4(&self, c: f64) -> f64x4 {
+        // Computed in f64: the intermediate terms cancel badly for large k at grazing angles.
+        let c2 = c * c;
+        let s2 = 1.0 - c2;
+        let t0 = self.e2 - self.k2 - f64x4::splat(s2);
+        let a2b2 = (t0 * t0 + self.four_e2k2).sqrt();
+        let a = (f64x4::splat(0.5) * (a2b2 + t0)).max(f64x4::ZERO).sqrt();
+        let t1 = a2b2 + f64x4::splat(c2);
+        let t2 = f64x4::splat(2.0 * c) * a;
+        let rs = (t1 - t2) / (t1 + t2);
+        let t3 = f64x4::splat(c2) * a2b2 + f64x4::splat(s2 * s2);
+        let t4 = t2 * f64x4::splat(s2);
+        let rp = rs * (t3 - t4) / (t3 + t4);
+        f64x4::splat(0.5) * (rs + rp)
+    }
 }
 
 /// Refracts `wi` (local frame, pointing away from the surface) given the transmitted cosine and
@@ -211,6 +231,7 @@ mod tests {
             for i in 0..=2000 {
                 let c = if i == 2000 { 1e-7 } else { i as f32 / 1999.0 };
                 let f = fresnel_conductor(c, eta, k);
+                assert_eq!(f, ConductorIndex::new(eta, k).fresnel(c));
                 for (ch, v) in f.to_array().into_iter().enumerate() {
                     let want = conductor_scalar(c, eta[ch], k[ch]);
                     assert_eq!(v.to_bits(), want.to_bits(), "cos {c} η {eta} k {k} ch {ch}");

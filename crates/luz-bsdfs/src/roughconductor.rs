@@ -39,7 +39,7 @@
 //! ```
 
 use crate::conductor::{read_ior, read_specular_reflectance};
-use crate::fresnel::fresnel_conductor;
+use crate::fresnel::ConductorIndex;
 use crate::microfacet::{AlphaParams, MIN_ALPHA, MicrofacetDistribution};
 use glam::{Vec2, Vec3};
 use luz_core::Rgb;
@@ -53,8 +53,8 @@ pub struct RoughConductor {
     /// looked up per shading point).
     pub distribution: MicrofacetDistribution,
     pub roughness: Roughness,
-    pub eta: Rgb,
-    pub k: Rgb,
+    /// The complex index of refraction η + ik.
+    pub index: ConductorIndex,
     pub specular_reflectance: RgbParam,
 }
 
@@ -152,15 +152,14 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
     Ok(Arc::new(RoughConductor {
         distribution,
         roughness,
-        eta,
-        k,
+        index: ConductorIndex::new(eta, k),
         specular_reflectance: specular_reflectance.into(),
     }))
 }
 
 impl RoughConductor {
     fn fresnel(&self, sp: &ShadingPoint, cos_i: f32) -> Rgb {
-        fresnel_conductor(cos_i, self.eta, self.k) * self.specular_reflectance.eval(sp.uv)
+        self.index.fresnel(cos_i) * self.specular_reflectance.eval(sp.uv)
     }
 
     #[inline]
@@ -294,8 +293,7 @@ mod tests {
         RoughConductor {
             distribution: d,
             roughness: Roughness::Constant,
-            eta: Rgb::ZERO,
-            k: Rgb::ONE,
+            index: ConductorIndex::new(Rgb::ZERO, Rgb::ONE),
             specular_reflectance: luz_core::texture::RgbParam::constant(Rgb::ONE),
         }
     }
@@ -303,8 +301,7 @@ mod tests {
     fn gold(d: MicrofacetDistribution) -> RoughConductor {
         let (eta, k) = crate::conductor::preset("Au").unwrap();
         RoughConductor {
-            eta,
-            k,
+            index: ConductorIndex::new(eta, k),
             ..mirror(d)
         }
     }
