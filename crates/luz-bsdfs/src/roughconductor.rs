@@ -236,8 +236,16 @@ impl Bsdf for RoughConductor {
             return None;
         }
         let distribution = self.distribution_at(sp);
-        let (m0, pdf_m) = distribution.sample(wi, u2);
-        if !(pdf_m > 0.0) {
+        // The normal only: the pdf is that of the half vector of (wi, wo) below, which rounding
+        // moves off m0 in most samples. Kept where the sampler's density is positive, as
+        // `RoughDielectric::sample` does.
+        let m0 = distribution.sample_normal(wi, u2)?;
+        let faces = if distribution.sample_visible {
+            wi.dot(m0) > 0.0
+        } else {
+            m0.z > 0.0
+        };
+        if !faces {
             return None;
         }
         let wo = 2.0 * wi.dot(m0) * m0 - wi;
@@ -251,10 +259,7 @@ impl Bsdf for RoughConductor {
         if !(dot_i > 0.0 && dot_o > 0.0) {
             return None;
         }
-        // pdf(wi, m) is pdf_m when the half vector rounds back to the sampled normal.
-        let same = m.to_array().map(f32::to_bits) == m0.to_array().map(f32::to_bits);
-        let pdf_wi_m = if same { pdf_m } else { distribution.pdf(wi, m) };
-        let pdf = pdf_wi_m / (4.0 * dot_o);
+        let pdf = distribution.pdf(wi, m) / (4.0 * dot_o);
         // f·cos θo/pdf, simplified: with visible normals G1(wo, m) (Heitz 2014, eq. 46), else
         // G·(wi·m)/(cos θi cos θm) (Walter et al. 2007, eq. 41); dot_o/dot_i = 1 up to rounding.
         let w = if distribution.sample_visible {
