@@ -43,6 +43,8 @@ impl Wrap {
     pub fn index(self, i: i64, n: u32) -> u32 {
         let n = n as i64;
         let j = match self {
+            // Most lookups fall inside the image: no division for them.
+            Wrap::Repeat if (0..n).contains(&i) => i,
             Wrap::Repeat => i.rem_euclid(n),
             Wrap::Clamp => i.clamp(0, n - 1),
             Wrap::Mirror => {
