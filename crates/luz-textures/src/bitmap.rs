@@ -369,4 +369,24 @@ mod tests {
         assert!((t.mean().x - 6.5).abs() < 1e-5);
         assert_eq!(t.max(), 13.0);
     }
+    /// Each wrap mode against its definition, inside, at both edges, far outside and at the
+    /// extremes of i64 (which ⌊x⌋ of huge coordinates saturates to).
+    #[test]
+    fn wrap_index_follows_its_definition() {
+        for n in [1u32, 2, 3, 7, 64] {
+            let nn = n as i64;
+            let mut is: Vec<i64> = (-3 * nn - 2..=3 * nn + 2).collect();
+            is.extend([i64::MIN, i64::MIN + 1, i64::MAX - 1, i64::MAX]);
+            for i in is {
+                assert_eq!(Wrap::Repeat.index(i, n) as i64, i.rem_euclid(nn), "repeat {i} {n}");
+                assert_eq!(Wrap::Clamp.index(i, n) as i64, i.clamp(0, nn - 1), "clamp {i} {n}");
+                let m = i.rem_euclid(2 * nn);
+                let mirror = if m >= nn { 2 * nn - 1 - m } else { m };
+                assert_eq!(Wrap::Mirror.index(i, n) as i64, mirror, "mirror {i} {n}");
+            }
+        }
+        assert_eq!(Wrap::Repeat.index(-1, 5), 4);
+        assert_eq!(Wrap::Mirror.index(-1, 5), 0);
+        assert_eq!(Wrap::Mirror.index(5, 5), 4);
+    }
 }
