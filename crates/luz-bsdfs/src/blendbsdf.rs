@@ -126,6 +126,24 @@ impl Bsdf for BlendBsdf {
         p
     }
 
+    /// `(eval, pdf)` with one weight lookup and each nested model's own `eval_pdf`: the bits
+    /// of [`Bsdf::eval`] and [`Bsdf::pdf`].
+    fn eval_pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        let w = self.weight_at(sp);
+        let (mut f, mut p) = (Rgb::ZERO, 0.0);
+        if w < 1.0 {
+            let (fa, pa) = self.bsdfs[0].eval_pdf(ctx, sp, wi, wo);
+            f += (1.0 - w) * fa;
+            p += (1.0 - w) * pa;
+        }
+        if w > 0.0 {
+            let (fb, pb) = self.bsdfs[1].eval_pdf(ctx, sp, wi, wo);
+            f += w * fb;
+            p += w * pb;
+        }
+        (f, p)
+    }
+
     fn sample(
         &self,
         ctx: &BsdfContext,

@@ -111,6 +111,18 @@ impl Bsdf for Mask {
         }
     }
 
+    /// `(eval, pdf)` with one opacity lookup and the nested model's own `eval_pdf`: the bits
+    /// of [`Bsdf::eval`] and [`Bsdf::pdf`].
+    fn eval_pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        let a = self.opacity_at(sp);
+        if a > 0.0 {
+            let (f, p) = self.nested.eval_pdf(ctx, sp, wi, wo);
+            (a * f, a * p)
+        } else {
+            (Rgb::ZERO, 0.0)
+        }
+    }
+
     fn sample(
         &self,
         ctx: &BsdfContext,
