@@ -132,21 +132,42 @@ impl RoughDielectric {
         }
     }
 
-    /// With a roughness texture, the model at `sp` with its roughness looked up (constant);
-    /// `None` for a constant roughness, which is read from `distr` without lookups.
-    fn at(&self, sp: &ShadingPoint) -> Option<RoughDielectric> {
-        match self.roughness {
-            Roughness::Constant => None,
-            ref r => Some(RoughDielectric {
-                eta: self.eta,
-                distr: r.at(&self.distr, sp),
-                roughness: Roughness::Constant,
-                reflectance: self.reflectance.clone(),
-                transmittance: self.transmittance.clone(),
-            }),
+    /// The interface at `sp`: the roughness looked up for a texture (the constant
+    /// distribution itself otherwise).
+    #[inline]
+    fn interface(&self, sp: &ShadingPoint) -> Interface {
+        Interface {
+            eta: self.eta,
+            distr: self.roughness.at(&self.distr, sp),
         }
     }
 
+    /// f of a lobe times its reflectance or transmittance texture; 0 where not finite.
+    fn value(&self, sp: &ShadingPoint, l: &Lobe) -> Rgb {
+        let tex = if l.reflect {
+            self.reflectance.eval(sp.uv)
+        } else {
+            self.transmittance.eval(sp.uv)
+        };
+        let value = tex * l.f as f32;
+        if value.is_finite() {
+            value.max(Rgb::ZERO)
+        } else {
+            Rgb::ZERO
+        }
+    }
+
+}
+
+/// The rough interface at one shading point (η and the distribution, the roughness looked
+/// up): what `eval`, `pdf` and `sample` evaluate, without the textures.
+#[derive(Clone, Copy)]
+struct Interface {
+    eta: f32,
+    distr: MicrofacetDistribution,
+}
+
+impl Interface {
     /// The distribution normals are sampled from: the model's own with visible normals, else
     /// widened by Walter et al.'s factor 1.2 − 0.2√|cos θi| (§5.3), as Mitsuba.
     fn sampling_distr(&self, cos_i: f32) -> MicrofacetDistribution {
@@ -259,21 +280,6 @@ impl RoughDielectric {
         }
     }
 
-    /// f of a lobe times its reflectance or transmittance texture; 0 where not finite.
-    fn value(&self, sp: &ShadingPoint, l: &Lobe) -> Rgb {
-        let tex = if l.reflect {
-            self.reflectance.eval(sp.uv)
-        } else {
-            self.transmittance.eval(sp.uv)
-        };
-        let value = tex * l.f as f32;
-        if value.is_finite() {
-            value.max(Rgb::ZERO)
-        } else {
-            Rgb::ZERO
-        }
-    }
-
     /// f and the pdf of `h`, the pair (wi, wo) and its microfacet.
     fn values(&self, mode: TransportMode, wi: Vec3, wo: Vec3, h: &Half) -> Option<Lobe> {
         let d = self.distr.d(h.m) as f64;
@@ -315,28 +321,23 @@ impl Bsdf for RoughDielectric {
     }
 
     fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
-        if let Some(local) = self.at(sp) {
-            return local.eval(ctx, sp, wi, wo);
-        }
-        self.lobe(ctx.mode, wi, wo)
+        self.interface(sp)
+            .lobe(ctx.mode, wi, wo)
             .map_or(Rgb::ZERO, |l| self.value(sp, &l))
     }
 
     /// `(eval, pdf)` from one roughness lookup, half vector, D, G and Fresnel: the bits of
     /// [`Bsdf::eval`] and [`Bsdf::pdf`], which compute the same [`Lobe`].
     fn eval_pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
-        if let Some(local) = self.at(sp) {
-            return local.eval_pdf(ctx, sp, wi, wo);
-        }
-        self.lobe(ctx.mode, wi, wo)
+        self.interface(sp)
+            .lobe(ctx.mode, wi, wo)
             .map_or((Rgb::ZERO, 0.0), |l| (self.value(sp, &l), l.pdf as f32))
     }
 
     fn pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
-        if let Some(local) = self.at(sp) {
-            return local.pdf(ctx, sp, wi, wo);
-        }
-        self.lobe(ctx.mode, wi, wo).map_or(0.0, |l| l.pdf as f32)
+        self.interface(sp)
+            .lobe(ctx.mode, wi, wo)
+            .map_or(0.0, |l| l.pdf as f32)
     }
 
     fn sample(
@@ -347,14 +348,12 @@ impl Bsdf for RoughDielectric {
         u1: f32,
         u2: Vec2,
     ) -> Option<BsdfSample> {
-        if let Some(local) = self.at(sp) {
-            return local.sample(ctx, sp, wi, u1, u2);
-        }
+        let it = self.interface(sp);
         let cos_i = wi.z;
         if !(cos_i != 0.0) {
             return None;
         }
-        let sd = self.sampling_distr(cos_i);
+        let sd = it.sampling_distr(cos_i);
         let wi_up = if cos_i < 0.0 { -wi } else { wi };
         // The normal only: the pdf and weight are those of the direction derived from it
         // (`lobe` below), so the sampler's own density of m would be discarded.
@@ -403,11 +402,11 @@ impl Bsdf for RoughDielectric {
         // where its f32 rounding hides the normal (|h| = |wi + η wo| comparable to 1e-7/α:
         // in practice η within 1e-4 of 1, whose transmission lobe is that narrow) are they
         // those of the sampled normal.
-        let l = match self.lobe(ctx.mode, wi, wo) {
+        let l = match it.lobe(ctx.mode, wi, wo) {
             Some(l) if l.pdf > 0.0 && l.reflect == reflect => l,
             _ => {
-                let h = self.half_through(wi_d, wo_d, m_d, reflect)?;
-                self.values(ctx.mode, wi, wo, &h)?
+                let h = it.half_through(wi_d, wo_d, m_d, reflect)?;
+                it.values(ctx.mode, wi, wo, &h)?
             }
         };
         if !(l.pdf > 0.0) {
@@ -610,7 +609,7 @@ mod tests {
                 let total = integrate_hemisphere(alpha, 1600, 512, |m| {
                     let wi_m = wi.as_dvec3().dot(m.as_dvec3());
                     if wi_m * wi.z as f64 > 0.0 {
-                        b.normal_pdf(wi, m, wi_m)
+                        b.interface(&ShadingPoint::default()).normal_pdf(wi, m, wi_m)
                     } else {
                         0.0
                     }
