@@ -288,9 +288,21 @@ impl MicrofacetDistribution {
     /// Samples a microfacet normal for the incident direction `wi` (upper hemisphere) from the
     /// unit square; returns (m, pdf(wi, m)). A pdf of 0 marks a sample to discard.
     pub fn sample(&self, wi: Vec3, u: Vec2) -> (Vec3, f32) {
+        match self.sample_normal(wi, u) {
+            Some(m) => (m, self.pdf(wi, m)),
+            None => (Vec3::Z, 0.0),
+        }
+    }
+
+    /// The normal [`Self::sample`] draws, without its density (for callers that evaluate the
+    /// density of the direction they derive from it instead); `None` where `sample` gives
+    /// pdf 0 for want of a normal (`wi` not in the upper hemisphere with visible normals, a
+    /// non-finite result).
+    #[inline]
+    pub fn sample_normal(&self, wi: Vec3, u: Vec2) -> Option<Vec3> {
         let m = if self.sample_visible {
             if !(wi.z > 0.0) {
-                return (Vec3::Z, 0.0);
+                return None;
             }
             match self.kind {
                 MicrofacetKind::Ggx => self.sample_visible_ggx(wi, u),
@@ -299,10 +311,7 @@ impl MicrofacetDistribution {
         } else {
             self.sample_all(u)
         };
-        if !m.is_finite() {
-            return (Vec3::Z, 0.0);
-        }
-        (m, self.pdf(wi, m))
+        m.is_finite().then_some(m)
     }
 
     /// D(m)·cos θm: the azimuth from tan φ = (α_v/α_u) tan 2πu₂ (exact for both kinds), then the
@@ -352,6 +361,14 @@ impl MicrofacetDistribution {
     /// ∝ max(0, cos θ − x̃ sin θ)·e^{−x̃²} and ∝ e^{−ỹ²}; invert both CDFs, rotate back and
     /// unstretch. m = (−x, −y, 1)/‖·‖.
     fn sample_visible_beckmann(&self, wi: Vec3, u: Vec2) -> Vec3 {
+        let view = self.beckmann_view(wi);
+        let (sx, sy) = beckmann_visible_slopes(view.cos_t, view.sin_t, u);
+        self.beckmann_normal(&view, sx, sy)
+    }
+
+    /// `wi` stretched to unit roughness, as [`Self::sample_visible_beckmann`] sees it.
+    #[inline]
+    pub(crate) fn beckmann_view(&self, wi: Vec3) -> BeckmannView {
         let w = Vec3::new(self.alpha_u * wi.x, self.alpha_v * wi.y, wi.z).normalize();
         let r = (w.x * w.x + w.y * w.y).sqrt();
         let (sin_phi, cos_phi) = if r > 0.0 {
@@ -359,13 +376,33 @@ impl MicrofacetDistribution {
         } else {
             (0.0, 1.0)
         };
-        let (cos_t, sin_t) = (w.z as f64, r as f64);
-        let (sx, sy) = beckmann_visible_slopes(cos_t, sin_t, u);
+        BeckmannView {
+            sin_phi,
+            cos_phi,
+            cos_t: w.z as f64,
+            sin_t: r as f64,
+        }
+    }
+
+    /// The normal of the unit-roughness slopes (x̃, ỹ) drawn for `view`: rotated back by φ and
+    /// unstretched.
+    #[inline]
+    pub(crate) fn beckmann_normal(&self, view: &BeckmannView, sx: f64, sy: f64) -> Vec3 {
         let (sx, sy) = (sx as f32, sy as f32);
+        let (sin_phi, cos_phi) = (view.sin_phi, view.cos_phi);
         let x = (cos_phi * sx - sin_phi * sy) * self.alpha_u;
         let y = (sin_phi * sx + cos_phi * sy) * self.alpha_v;
         Vec3::new(-x, -y, 1.0).normalize()
     }
+}
+
+/// An incident direction stretched to unit roughness and rotated into the xz-plane by φ:
+/// (sin θ, 0, cos θ), θ in f64 for the slope inversion.
+pub(crate) struct BeckmannView {
+    sin_phi: f32,
+    cos_phi: f32,
+    pub(crate) cos_t: f64,
+    pub(crate) sin_t: f64,
 }
 
 /// Which roughness parameters a microfacet model was given.
@@ -399,6 +436,14 @@ const ERF_SLOPE_MAX: f64 = 0.999_999_922_996_072_5;
 const GAUSS_SLOPE_MAX: f64 = 3.021_431_446_611_236e-7;
 const INV_SQRT_PI: f64 = 0.564_189_583_547_756_3;
 
+/// The top of [`beckmann_visible_slopes`]' range in v = erf(x̃) when it is x̃ = SLOPE_MAX, and
+/// e^{−x̃²} at its erf⁻¹: computed once by the functions the sampler uses.
+static SLOPE_MAX_TOP: std::sync::LazyLock<(f64, f64)> = std::sync::LazyLock::new(|| {
+    let v = (1.0 - erfc(SLOPE_MAX)).min(ERF_SLOPE_MAX);
+    let x = erfinv(v);
+    (v, (-x * x).exp())
+});
+
 /// Samples the visible slopes of the unit-roughness Beckmann surface seen from the direction
 /// (sin θ, 0, cos θ), cos θ ≥ 0, by inverting the marginal CDF of x̃, then that of ỹ.
 ///
@@ -408,6 +453,11 @@ const INV_SQRT_PI: f64 = 0.564_189_583_547_756_3;
 /// vanishing tails: Newton's method (bisection as a safeguard) from the root of a quadratic
 /// model of C, which takes e^{−x²} ≈ 1 − v²; two or three steps reach 1e-8.
 fn beckmann_visible_slopes(cos_t: f64, sin_t: f64, u: Vec2) -> (f64, f64) {
+    (beckmann_slope_x(cos_t, sin_t, u.x), beckmann_slope_y(u.y))
+}
+
+/// The x̃ of [`beckmann_visible_slopes`], which depends on u₁ only.
+pub(crate) fn beckmann_slope_x(cos_t: f64, sin_t: f64, ux: f32) -> f64 {
     let x_hi = if sin_t * SLOPE_MAX > cos_t {
         cos_t / sin_t
     } else {
@@ -415,19 +465,26 @@ fn beckmann_visible_slopes(cos_t: f64, sin_t: f64, u: Vec2) -> (f64, f64) {
     };
     let v_max = ERF_SLOPE_MAX;
     let b = 0.5 * sin_t * INV_SQRT_PI;
-    // (C(v), dC/dv, x̃) at v.
-    let cdf = |v: f64| {
-        let x = erfinv(v);
+    // (C(v), dC/dv) at v, given x̃ = erf⁻¹(v).
+    let cdf = |v: f64, x: f64| {
         (
             0.5 * cos_t * (1.0 + v) + b * (-x * x).exp(),
             0.5 * (cos_t - x * sin_t).max(0.0),
-            x,
         )
     };
-    let (mut lo, mut hi) = (-v_max, (1.0 - erfc(x_hi)).min(v_max));
+    // Unless wi is within atan(1/SLOPE_MAX) of the horizon, x_hi is SLOPE_MAX and the top of
+    // the range, erf⁻¹ of it and its Gaussian are constants (the same function values).
+    let (v_top, gauss_top) = if x_hi == SLOPE_MAX {
+        *SLOPE_MAX_TOP
+    } else {
+        let v = (1.0 - erfc(x_hi)).min(v_max);
+        let x = erfinv(v);
+        (v, (-x * x).exp())
+    };
+    let (mut lo, mut hi) = (-v_max, v_top);
     let base = 0.5 * cos_t * (1.0 - v_max) + 0.5 * sin_t * GAUSS_SLOPE_MAX;
-    let top = cdf(hi).0;
-    let target = base + u.x as f64 * (top - base);
+    let top = 0.5 * cos_t * (1.0 + hi) + b * gauss_top;
+    let target = base + ux as f64 * (top - base);
     // Model: ½cos θ(1 + v) + b(1 − v²) = target, i.e. b v² − ½cos θ v + (target − ½cos θ − b) = 0;
     // the smaller root lies on the increasing branch.
     let k = target - 0.5 * cos_t - b;
@@ -446,7 +503,8 @@ fn beckmann_visible_slopes(cos_t: f64, sin_t: f64, u: Vec2) -> (f64, f64) {
     } else {
         0.5 * (lo + hi)
     };
-    let (mut f, mut df, mut x) = cdf(v);
+    let mut x = erfinv(v);
+    let (mut f, mut df) = cdf(v, x);
     for _ in 0..40 {
         let r = f - target;
         if r > 0.0 {
@@ -457,20 +515,32 @@ fn beckmann_visible_slopes(cos_t: f64, sin_t: f64, u: Vec2) -> (f64, f64) {
             break;
         }
         let newton = v - r / df;
+        if newton == v {
+            // The step rounds to nothing: v is the root to f64 precision. (Otherwise v, now
+            // an end of the bracket, would fail the test below and bisection would run out
+            // the iterations: 15 % of the samples at normal incidence took 40.)
+            break;
+        }
         v = if newton > lo && newton < hi {
             newton
         } else {
             0.5 * (lo + hi)
         };
         let x_prev = x;
-        (f, df, x) = cdf(v);
-        // Newton converges quadratically: a step of 1e-4 leaves an error near 1e-8.
+        x = erfinv(v);
+        // Newton converges quadratically: a step of 1e-4 leaves an error near 1e-8 (and the
+        // CDF at the last point is not needed).
         if (x - x_prev).abs() <= 1e-4 * (1.0 + x.abs()) && newton == v {
             break;
         }
+        (f, df) = cdf(v, x);
     }
-    let y = erfinv((2.0 * u.y as f64 - 1.0).clamp(-v_max, v_max));
-    (x, y)
+    x
+}
+
+/// The ỹ of [`beckmann_visible_slopes`] (normal with variance ½), which depends on u₂ only.
+pub(crate) fn beckmann_slope_y(uy: f32) -> f64 {
+    erfinv((2.0 * uy as f64 - 1.0).clamp(-ERF_SLOPE_MAX, ERF_SLOPE_MAX))
 }
 
 /// Inverse error function on (−1, 1), relative error about 1e-7 for |x| ≤ 1 − 6e-8: Giles'

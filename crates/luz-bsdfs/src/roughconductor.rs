@@ -39,7 +39,7 @@
 //! ```
 
 use crate::conductor::{read_ior, read_specular_reflectance};
-use crate::fresnel::fresnel_conductor;
+use crate::fresnel::ConductorIndex;
 use crate::microfacet::{AlphaParams, MIN_ALPHA, MicrofacetDistribution};
 use glam::{Vec2, Vec3};
 use luz_core::Rgb;
@@ -53,8 +53,8 @@ pub struct RoughConductor {
     /// looked up per shading point).
     pub distribution: MicrofacetDistribution,
     pub roughness: Roughness,
-    pub eta: Rgb,
-    pub k: Rgb,
+    /// The complex index of refraction η + ik.
+    pub index: ConductorIndex,
     pub specular_reflectance: RgbParam,
 }
 
@@ -152,15 +152,14 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
     Ok(Arc::new(RoughConductor {
         distribution,
         roughness,
-        eta,
-        k,
+        index: ConductorIndex::new(eta, k),
         specular_reflectance: specular_reflectance.into(),
     }))
 }
 
 impl RoughConductor {
     fn fresnel(&self, sp: &ShadingPoint, cos_i: f32) -> Rgb {
-        fresnel_conductor(cos_i, self.eta, self.k) * self.specular_reflectance.eval(sp.uv)
+        self.index.fresnel(cos_i) * self.specular_reflectance.eval(sp.uv)
     }
 
     #[inline]
@@ -237,8 +236,16 @@ impl Bsdf for RoughConductor {
             return None;
         }
         let distribution = self.distribution_at(sp);
-        let (m0, pdf_m) = distribution.sample(wi, u2);
-        if !(pdf_m > 0.0) {
+        // The normal only: the pdf is that of the half vector of (wi, wo) below, which rounding
+        // moves off m0 in most samples. Kept where the sampler's density is positive, as
+        // `RoughDielectric::sample` does.
+        let m0 = distribution.sample_normal(wi, u2)?;
+        let faces = if distribution.sample_visible {
+            wi.dot(m0) > 0.0
+        } else {
+            m0.z > 0.0
+        };
+        if !faces {
             return None;
         }
         let wo = 2.0 * wi.dot(m0) * m0 - wi;
@@ -291,8 +298,7 @@ mod tests {
         RoughConductor {
             distribution: d,
             roughness: Roughness::Constant,
-            eta: Rgb::ZERO,
-            k: Rgb::ONE,
+            index: ConductorIndex::new(Rgb::ZERO, Rgb::ONE),
             specular_reflectance: luz_core::texture::RgbParam::constant(Rgb::ONE),
         }
     }
@@ -300,8 +306,7 @@ mod tests {
     fn gold(d: MicrofacetDistribution) -> RoughConductor {
         let (eta, k) = crate::conductor::preset("Au").unwrap();
         RoughConductor {
-            eta,
-            k,
+            index: ConductorIndex::new(eta, k),
             ..mirror(d)
         }
     }

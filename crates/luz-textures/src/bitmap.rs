@@ -43,6 +43,8 @@ impl Wrap {
     pub fn index(self, i: i64, n: u32) -> u32 {
         let n = n as i64;
         let j = match self {
+            // Most lookups fall inside the image: no division for them.
+            Wrap::Repeat if (0..n).contains(&i) => i,
             Wrap::Repeat => i.rem_euclid(n),
             Wrap::Clamp => i.clamp(0, n - 1),
             Wrap::Mirror => {
@@ -143,8 +145,15 @@ impl Texture for Bitmap {
                 } else {
                     0.0
                 };
-                let top = self.fetch(x0, y0) * (1.0 - fx) + self.fetch(x0 + 1, y0) * fx;
-                let bottom = self.fetch(x0, y0 + 1) * (1.0 - fx) + self.fetch(x0 + 1, y0 + 1) * fx;
+                // Each of the two columns and rows wrapped once (not once per texel); wrapping
+                // add: ⌊x⌋ saturates at i64::MAX for huge coordinates.
+                let (w, h) = (self.image.width, self.image.height);
+                let (x1, y1) = (x0.wrapping_add(1), y0.wrapping_add(1));
+                let (xa, xb) = (self.wrap.index(x0, w), self.wrap.index(x1, w));
+                let (ya, yb) = (self.wrap.index(y0, h), self.wrap.index(y1, h));
+                let t = |x, y| self.image.texel(x, y);
+                let top = t(xa, ya) * (1.0 - fx) + t(xb, ya) * fx;
+                let bottom = t(xa, yb) * (1.0 - fx) + t(xb, yb) * fx;
                 (top * (1.0 - fy) + bottom * fy).max(Rgb::ZERO)
             }
         }
@@ -359,5 +368,25 @@ mod tests {
         let t = tex(Filter::Nearest, Wrap::Repeat);
         assert!((t.mean().x - 6.5).abs() < 1e-5);
         assert_eq!(t.max(), 13.0);
+    }
+    /// Each wrap mode against its definition, inside, at both edges, far outside and at the
+    /// extremes of i64 (which ⌊x⌋ of huge coordinates saturates to).
+    #[test]
+    fn wrap_index_follows_its_definition() {
+        for n in [1u32, 2, 3, 7, 64] {
+            let nn = n as i64;
+            let mut is: Vec<i64> = (-3 * nn - 2..=3 * nn + 2).collect();
+            is.extend([i64::MIN, i64::MIN + 1, i64::MAX - 1, i64::MAX]);
+            for i in is {
+                assert_eq!(Wrap::Repeat.index(i, n) as i64, i.rem_euclid(nn), "repeat {i} {n}");
+                assert_eq!(Wrap::Clamp.index(i, n) as i64, i.clamp(0, nn - 1), "clamp {i} {n}");
+                let m = i.rem_euclid(2 * nn);
+                let mirror = if m >= nn { 2 * nn - 1 - m } else { m };
+                assert_eq!(Wrap::Mirror.index(i, n) as i64, mirror, "mirror {i} {n}");
+            }
+        }
+        assert_eq!(Wrap::Repeat.index(-1, 5), 4);
+        assert_eq!(Wrap::Mirror.index(-1, 5), 0);
+        assert_eq!(Wrap::Mirror.index(5, 5), 4);
     }
 }
