@@ -350,6 +350,7 @@ impl Bvh {
             bvh2: &bvh2,
             prims,
             clusters: &clusters,
+            optimal: None,
         };
         let mut tree = Part::default();
         let root = ctx.collapse(&mut tree, par_tris);
@@ -934,6 +935,9 @@ struct Ctx<'a> {
     clusters: &'a Clusters,
     /// See [`subtree_counts`].
     counts: Vec<u32>,
+    /// The inner nodes chosen by [`OptimalCollapse`]; `None`: opened greedily
+    /// ([`open_largest`]), as in the one-piece build of smaller inputs.
+    optimal: Option<OptimalCollapse>,
 }
 
 /// A wide tree (or subtree) being built: its nodes, analytic ids, and its triangle leaves as
@@ -1096,7 +1100,10 @@ impl Ctx<'_> {
     /// The up to `NODE_W` binary nodes under inner node `i` that become its children in the wide
     /// tree (see [`open_largest`]).
     fn open(&self, i: usize) -> Vec<usize> {
-        open_largest(self.bvh2, i, |j| self.is_leaf(j))
+        match &self.optimal {
+            Some(o) => o.open(self.bvh2, i),
+            None => open_largest(self.bvh2, i, |j| self.is_leaf(j)),
+        }
     }
 
     /// The leaf of `ids`: one analytic primitive, or up to [`LEAF_TRIS`] triangles (whose
@@ -1139,6 +1146,89 @@ fn open_largest(bvh2: &obvhs::bvh2::Bvh2, i: usize, is_leaf: impl Fn(usize) -> b
         open.extend(children(j).into_iter().flatten());
     }
     open
+}
+
+/// Which nodes of a binary tree become the wide tree's inner nodes, chosen for the least SAH
+/// cost by dynamic programming over the binary tree (Ylitie et al. 2017, "Efficient Incoherent
+/// Ray Traversal on GPUs Through Compressed Wide BVHs", §3.1), where [`open_largest`] opens
+/// greedily from the top and leaves the bottom nodes with two or three children. The leaves are
+/// given (`is_leaf`), so their SAH term is fixed and the cost minimised is the sum of the inner
+/// nodes' surface areas: the expected inner-node visits.
+struct OptimalCollapse {
+    /// Per binary node and `i` in 1..=[`NODE_W`] (index `i - 1`), how its subtree is best
+    /// covered by at most `i` wide children: 0 as one (itself), else `k`, the left child's
+    /// subtree by at most `k` and the right's by at most `i - k`.
+    choice: Vec<[u8; NODE_W]>,
+}
+
+impl OptimalCollapse {
+    fn new(bvh2: &obvhs::bvh2::Bvh2, is_leaf: impl Fn(usize) -> bool) -> OptimalCollapse {
+        let nodes = &bvh2.nodes;
+        // Children after their parent (depth first), so the reverse has children first.
+        let mut order = Vec::with_capacity(nodes.len());
+        let mut todo = vec![0usize];
+        while let Some(i) = todo.pop() {
+            order.push(i);
+            if !is_leaf(i) && nodes[i].prim_count == 0 {
+                let f = nodes[i].first_index as usize;
+                todo.extend([f, f + 1]);
+            }
+        }
+        // cost[i][j - 1]: the least cost of covering node i's subtree by at most j children.
+        let mut cost = vec![[0.0f32; NODE_W]; nodes.len()];
+        let mut choice = vec![[0u8; NODE_W]; nodes.len()];
+        for &i in order.iter().rev() {
+            if is_leaf(i) || nodes[i].prim_count > 0 {
+                continue; // a leaf: one child, of fixed cost (0 here)
+            }
+            let f = nodes[i].first_index as usize;
+            let (l, r) = (cost[f], cost[f + 1]);
+            // split[j - 1]: the best cover by at most j ≥ 2 children shared between the two.
+            let mut split = [(f32::INFINITY, 0u8); NODE_W];
+            for j in 2..=NODE_W {
+                for k in 1..j {
+                    let c = l[k - 1] + r[j - k - 1];
+                    if c < split[j - 1].0 {
+                        split[j - 1] = (c, k as u8);
+                    }
+                }
+            }
+            // As one child: a wide node here, over the best cover by eight.
+            let one = nodes[i].aabb().half_area() + split[NODE_W - 1].0;
+            let mut c = [one; NODE_W];
+            let mut ch = [0u8; NODE_W];
+            for j in 2..=NODE_W {
+                if split[j - 1].0 <= one {
+                    c[j - 1] = split[j - 1].0;
+                    ch[j - 1] = split[j - 1].1;
+                }
+            }
+            // The wide node's own split by eight (used when it is one), kept in slot 0.
+            ch[0] = split[NODE_W - 1].1;
+            cost[i] = c;
+            choice[i] = ch;
+        }
+        OptimalCollapse { choice }
+    }
+
+    /// The children of the wide node at binary inner node `i`: its subtree covered by at most
+    /// [`NODE_W`] children at least cost.
+    fn open(&self, bvh2: &obvhs::bvh2::Bvh2, i: usize) -> Vec<usize> {
+        let mut out = Vec::with_capacity(NODE_W);
+        let f = bvh2.nodes[i].first_index as usize;
+        let k = self.choice[i][0] as usize;
+        let mut todo = vec![(f + 1, NODE_W - k), (f, k)];
+        while let Some((j, n)) = todo.pop() {
+            let c = self.choice[j][n - 1] as usize;
+            if n == 1 || c == 0 {
+                out.push(j);
+            } else {
+                let f = bvh2.nodes[j].first_index as usize;
+                todo.extend([(f + 1, n - c), (f, c)]);
+            }
+        }
+        out
+    }
 }
 
 /// The SoA block of a leaf's triangles (indices into `prims`).

@@ -132,7 +132,14 @@ impl Mesh {
         {
             return Err("normals or texture coordinates do not match the vertex count".into());
         }
-        let positions: Vec<Vec3> = positions.par_iter().map(|&p| to_world.point(p)).collect();
+        // Transformed in place, here and below: a new list would free the old one, and glibc
+        // then keeps freed blocks of up to that size (6 MB at 10⁶ triangles) instead of
+        // returning them, for the rest of the run (its mmap threshold follows the largest block
+        // freed).
+        let mut positions = positions;
+        positions
+            .par_iter_mut()
+            .for_each(|p| *p = to_world.point(*p));
         if positions.par_iter().any(|p| !p.is_finite()) {
             return Err("mesh has non-finite vertex positions".into());
         }
@@ -141,10 +148,11 @@ impl Mesh {
         } else {
             let inv_t = to_world.inverse().transpose();
             Some(match normals {
-                Some(ns) => ns
-                    .par_iter()
-                    .map(|&v| inv_t.transform_vector3(v).normalize_or_zero())
-                    .collect(),
+                Some(mut ns) => {
+                    ns.par_iter_mut()
+                        .for_each(|v| *v = inv_t.transform_vector3(*v).normalize_or_zero());
+                    ns
+                }
                 None => angle_weighted_normals(&positions, &triangles),
             })
         };
@@ -152,11 +160,16 @@ impl Mesh {
         // per hit from the vertices, the same bits for 12 bytes per triangle less.)
         // The cumulative areas are not kept: only emitters sample by area, and they make them
         // on first use ([`Mesh::area_cdf`]; 4 bytes per triangle less for every other mesh).
-        let lengths: Vec<f32> = triangles
-            .par_iter()
-            .map(|t| cross_length(&positions, t))
-            .collect();
-        let area = lengths.iter().fold(0.0f64, |acc, &l| acc + 0.5 * l as f64) as f32;
+        // A block at a time (no list of them all).
+        let mut lengths = Vec::with_capacity(NORMAL_BLOCK.min(triangles.len()));
+        let mut area = 0.0f64;
+        for ts in triangles.chunks(NORMAL_BLOCK) {
+            ts.par_iter()
+                .map(|t| cross_length(&positions, t))
+                .collect_into_vec(&mut lengths);
+            area = lengths.iter().fold(area, |acc, &l| acc + 0.5 * l as f64);
+        }
+        let area = area as f32;
         drop(lengths);
         // Edges of f32 positions can still give an infinite (or ∞ − ∞ = NaN) cross product.
         if !area.is_finite() {
@@ -317,7 +330,6 @@ fn angle_weighted_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec
     // The corners' weighted normals (three acos each, the cost) are computed in parallel, a
     // block of triangles at a time; they are summed per vertex in triangle order, as a serial
     // loop would, so the normals do not depend on the thread count.
-    const BLOCK: usize = 1 << 13;
     let corners = |t: &[u32; 3]| {
         let p = t.map(|i| positions[i as usize]);
         let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
@@ -332,8 +344,8 @@ fn angle_weighted_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec
         }))
     };
     let mut acc = vec![Vec3::ZERO; positions.len()];
-    let mut block = Vec::with_capacity(BLOCK.min(triangles.len()));
-    for ts in triangles.chunks(BLOCK) {
+    let mut block = Vec::with_capacity(NORMAL_BLOCK.min(triangles.len()));
+    for ts in triangles.chunks(NORMAL_BLOCK) {
         ts.par_iter().map(corners).collect_into_vec(&mut block);
         for (t, c) in ts.iter().zip(&block) {
             if let Some(c) = c {
@@ -343,8 +355,13 @@ fn angle_weighted_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec
             }
         }
     }
-    acc.into_par_iter().map(|n| n.normalize_or_zero()).collect()
+    acc.par_iter_mut().for_each(|n| *n = n.normalize_or_zero());
+    acc
 }
+
+/// Triangles per block of the per-triangle values that [`Mesh::new`] computes in parallel and
+/// sums in triangle order.
+const NORMAL_BLOCK: usize = 1 << 13;
 
 impl Shape for Mesh {
     fn mesh(&self) -> Option<&Mesh> {

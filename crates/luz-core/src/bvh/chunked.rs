@@ -63,16 +63,29 @@ impl Bvh {
             tris: Vec::with_capacity(n / 3 + 64),
             analytic: Vec::new(),
         });
+        // The id list (4 bytes per primitive) is freed as soon as the last chunk has copied its
+        // part, not when the last chunk is done: the peak is then, with the tree nearly whole.
+        let shared = Mutex::new((Some(ids), ranges.len()));
         let mut items: Vec<Vec<Item>> = ranges
             .par_iter()
             .map(|r| {
+                let mut ids = {
+                    let mut s = shared.lock().unwrap_or_else(PoisonError::into_inner);
+                    let all =
+                        s.0.as_ref()
+                            .expect("the list is kept until every chunk copied");
+                    let part = all[r.clone()].to_vec();
+                    s.1 -= 1;
+                    let last = if s.1 == 0 { s.0.take() } else { None };
+                    drop(s);
+                    drop(last);
+                    part
+                };
                 // Ascending: primitive order is memory order (see `Clusters::in_primitive_order`).
-                let mut ids = ids[r.clone()].to_vec();
                 ids.sort_unstable();
                 build_chunk(prims, ids, any_analytic, &joined)
             })
             .collect();
-        drop(ids);
         // The large primitives: a chunk of their own (their collapse groups, say, a wall's two
         // triangles into one leaf).
         if !large.is_empty() {
@@ -130,18 +143,21 @@ fn split<S: PrimitiveSource + ?Sized>(
         large.select_nth_unstable_by(MAX_LARGE, |a, b| b.0.total_cmp(&a.0));
         large.truncate(MAX_LARGE);
     }
-    let mut is_large = vec![false; prims.len()];
-    for &(_, p) in &large {
-        is_large[p as usize] = true;
-    }
+    // Every centroid, collected straight into a list of the exact size (a filtered parallel
+    // collect gathers per-thread pieces and copies them: 2 × 8 MB at 10⁶ that the worker
+    // threads' malloc arenas then keep); the large ones removed after, in place and in order.
     let mut centroids: Vec<([f32; 3], u32)> = all()
-        .filter(|&p| !is_large[p as usize])
         .map(|p| {
             let b = prims.get(p).bounds();
             (((b.min + b.max) * 0.5).to_array(), p)
         })
         .collect();
-    drop(is_large);
+    if !large.is_empty() {
+        for &(_, p) in &large {
+            centroids[p as usize].1 = u32::MAX;
+        }
+        centroids.retain(|c| c.1 != u32::MAX);
+    }
     let mut ranges = Vec::new();
     kd_split(&mut centroids, 0, chunk, &mut ranges);
     ranges.sort_unstable_by_key(|r: &std::ops::Range<usize>| r.start);
@@ -256,12 +272,14 @@ fn build_chunk<S: PrimitiveSource + ?Sized>(
             .fold(Aabb::EMPTY, |b, &p| b.union(prims[p as usize].bounds()))
     });
     obvhs::bvh2::reinsertion::ReinsertionOptimizer::default().run(&mut bvh2, 0.02, None);
-    let ctx = Ctx {
+    let mut ctx = Ctx {
         counts: subtree_counts(&bvh2, prims, &clusters, any_analytic),
         bvh2: &bvh2,
         prims,
         clusters: &clusters,
+        optimal: None,
     };
+    ctx.optimal = Some(OptimalCollapse::new(&bvh2, |j| ctx.is_leaf(j)));
     // One wide level's worth: exporting two or three (64, 512 subtrees) measured worse.
     let tops = if ctx.is_leaf(0) { vec![0] } else { ctx.open(0) };
     let mut part = Part::default();
@@ -337,6 +355,7 @@ fn packed(bvh2: &obvhs::bvh2::Bvh2, counts: &[u32], clusters: &Clusters) -> Clus
 fn join(items: &[Item], out: &mut Part) -> Child {
     let bvh2 = sah_tree(items);
     let is_leaf = |j: usize| bvh2.nodes[j].prim_count > 0;
+    let optimal = OptimalCollapse::new(&bvh2, is_leaf);
     let mut root = EMPTY;
     let mut todo: Vec<(usize, Dst)> = vec![(0, None)];
     while let Some((i, dst)) = todo.pop() {
@@ -345,7 +364,7 @@ fn join(items: &[Item], out: &mut Part) -> Child {
             // PLOC's leaves hold one box each.
             items[bvh2.primitive_indices[n.first_index as usize] as usize].0
         } else {
-            let open = open_largest(&bvh2, i, is_leaf);
+            let open = optimal.open(&bvh2, i);
             let slot = inner(out, open.iter().map(|&j| to_aabb(bvh2.nodes[j].aabb())));
             todo.extend(open.iter().enumerate().map(|(k, &j)| (j, Some((slot, k)))));
             Child::new(INNER, slot)

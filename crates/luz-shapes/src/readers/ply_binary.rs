@@ -366,11 +366,15 @@ fn fixed_triangles(
     let (at, c, item) = list?;
     let end = count.checked_mul(rs).filter(|&e| e <= data.len())?;
     let int_at = |b: &[u8], t: Ty| scalar_at(b, t, big) as i64;
-    let tris = data[..end]
+    // A record that is no such triangle is marked with `u32::MAX` corners (no valid index:
+    // the vertex count fits a `u32`), so that the list is collected straight into its exact
+    // size (a parallel collect into `Option<Vec>` gathers per-thread pieces and copies them).
+    const BAD: [u32; 3] = [u32::MAX; 3];
+    let tris: Vec<[u32; 3]> = data[..end]
         .par_chunks_exact(rs)
         .map(|r| {
             if int_at(&r[at..], c) != 3 {
-                return None;
+                return BAD;
             }
             let first = at + size(c);
             let corner = |k: usize| {
@@ -379,9 +383,15 @@ fn fixed_triangles(
                     .ok()
                     .filter(|&v| (v as usize) < vertex_count)
             };
-            Some([corner(0)?, corner(1)?, corner(2)?])
+            match (corner(0), corner(1), corner(2)) {
+                (Some(a), Some(b), Some(c)) => [a, b, c],
+                _ => BAD,
+            }
         })
-        .collect::<Option<Vec<[u32; 3]>>>()?;
+        .collect();
+    if tris.par_iter().any(|t| *t == BAD) {
+        return None;
+    }
     Some((tris, end))
 }
 
