@@ -290,6 +290,17 @@ fn unit_face_normal([p0, p1, p2]: [Vec3; 3], sign: f32) -> Vec3 {
 }
 
 /// The length of a triangle's edge cross product (twice its area).
+/// The union of `shape`'s primitive boxes, computed in parallel (the union is exact, so the
+/// order does not matter).
+pub fn shape_bounds(shape: &dyn Shape) -> Aabb {
+    use rayon::prelude::*;
+    (0..shape.prim_count())
+        .into_par_iter()
+        .with_min_len(1 << 12)
+        .map(|k| shape.prim_bounds(k))
+        .reduce(|| Aabb::EMPTY, Aabb::union)
+}
+
 fn cross_length(positions: &[Vec3], t: &[u32; 3]) -> f32 {
     let [a, b, c] = t.map(|i| positions[i as usize]);
     (b - a).cross(c - a).length()
@@ -343,17 +354,36 @@ fn angle_weighted_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec
             n * angle
         }))
     };
-    let mut acc = vec![Vec3::ZERO; positions.len()];
-    let mut block = Vec::with_capacity(NORMAL_BLOCK.min(triangles.len()));
-    for ts in triangles.chunks(NORMAL_BLOCK) {
-        ts.par_iter().map(corners).collect_into_vec(&mut block);
-        for (t, c) in ts.iter().zip(&block) {
+    let add = |acc: &mut [Vec3], ts: &[[u32; 3]], block: &[Option<[Vec3; 3]>]| {
+        for (t, c) in ts.iter().zip(block) {
             if let Some(c) = c {
                 for k in 0..3 {
                     acc[t[k] as usize] += c[k];
                 }
             }
         }
+    };
+    let mut acc = vec![Vec3::ZERO; positions.len()];
+    let cap = NORMAL_BLOCK.min(triangles.len());
+    let (mut cur, mut next) = (Vec::with_capacity(cap), Vec::with_capacity(cap));
+    let mut blocks = triangles.chunks(NORMAL_BLOCK);
+    let mut done = blocks.next();
+    if let Some(ts) = done {
+        ts.par_iter().map(corners).collect_into_vec(&mut cur);
+    }
+    // Each block's serial sum overlaps the next block's corners (the serial part of the load).
+    while let Some(ts) = done {
+        let ahead = blocks.next();
+        rayon::join(
+            || {
+                if let Some(a) = ahead {
+                    a.par_iter().map(corners).collect_into_vec(&mut next);
+                }
+            },
+            || add(&mut acc, ts, &cur),
+        );
+        std::mem::swap(&mut cur, &mut next);
+        done = ahead;
     }
     acc.par_iter_mut().for_each(|n| *n = n.normalize_or_zero());
     acc

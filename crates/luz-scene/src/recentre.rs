@@ -31,7 +31,7 @@ pub(crate) const MAX_COORDINATE: f32 = 1e18;
 
 /// An error if `shape` reaches beyond ±[`MAX_COORDINATE`].
 pub(crate) fn check_extent(shape: &dyn luz_core::shape::Shape) -> Result<(), String> {
-    let b = (0..shape.prim_count()).fold(Aabb::EMPTY, |b, k| b.union(shape.prim_bounds(k)));
+    let b = luz_core::shape::shape_bounds(shape);
     check_bounds(b, "shape")
 }
 

@@ -22,7 +22,7 @@ use std::sync::{Mutex, PoisonError};
 pub(super) const MIN_PRIMS: usize = 1 << 17;
 
 /// Largest primitive count of a chunk; the median splits make chunks of half to all of it.
-pub(super) const CHUNK_PRIMS: usize = 1 << 14;
+pub(super) const CHUNK_PRIMS: usize = 1 << 13;
 
 /// Subtrees of at most this many triangles are packed into full leaves (see [`packed`]).
 const PACK_REGION: usize = 16;
@@ -211,9 +211,30 @@ fn kd_split(
     let axis = (0..3)
         .max_by(|&a, &b| ext[a].total_cmp(&ext[b]))
         .unwrap_or(0);
-    let middle = lo[axis] + 0.5 * ext[axis];
-    let mut mid = partition(c, |p| p.0[axis] < middle);
-    if mid < c.len() / 8 || mid > c.len() - c.len() / 8 {
+    let n = c.len();
+    let balanced = |k: usize| k >= n / 8 && k <= n - n / 8;
+    // The middle of the box if that is balanced (counted first, in parallel when large),
+    // else the median of a sample of 1024 (one partition pass, where an exact selection took
+    // three or four serial passes over the top levels' millions); the exact median only when
+    // that too is not balanced (many equal centroids).
+    let mut value = lo[axis] + 0.5 * ext[axis];
+    let below = if n > 1 << 16 {
+        c.par_iter().filter(|p| p.0[axis] < value).count()
+    } else {
+        c.iter().filter(|p| p.0[axis] < value).count()
+    };
+    if !balanced(below) {
+        let mut sample: Vec<f32> = c
+            .iter()
+            .step_by((n / 1024).max(1))
+            .map(|p| p.0[axis])
+            .collect();
+        let m = sample.len() / 2;
+        sample.select_nth_unstable_by(m, f32::total_cmp);
+        value = sample[m];
+    }
+    let mut mid = partition(c, |p| p.0[axis] < value);
+    if !balanced(mid) {
         mid = c.len() / 2;
         // All centroids equal (coincident primitives): any split is as good, the order is kept.
         if ext[axis] > 0.0 {

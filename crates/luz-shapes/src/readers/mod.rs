@@ -7,6 +7,8 @@ pub mod obj;
 pub mod ply;
 mod ply_binary;
 
+use rayon::prelude::*;
+
 /// A triangle mesh as read from a file, in the file's own (object) space.
 #[derive(Clone, Debug, Default)]
 pub struct MeshData {
@@ -49,24 +51,28 @@ pub(crate) fn validate(mesh: &MeshData, path: &std::path::Path) -> Result<(), St
         return Err(format!("mesh file '{shown}': {problem}"));
     }
     let count = mesh.positions.len();
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        if let Some(&bad) = tri.iter().find(|&&v| v as usize >= count) {
-            return Err(format!(
-                "mesh file '{shown}': triangle {t} refers to vertex {bad}, \
-                 but there are only {count} vertices"
-            ));
-        }
+    // In parallel; the first bad triangle, as a serial loop would report.
+    let bad = mesh
+        .triangles
+        .par_iter()
+        .enumerate()
+        .find_map_first(|(t, tri)| tri.iter().find(|&&v| v as usize >= count).map(|&v| (t, v)));
+    if let Some((t, bad)) = bad {
+        return Err(format!(
+            "mesh file '{shown}': triangle {t} refers to vertex {bad}, \
+             but there are only {count} vertices"
+        ));
     }
     Ok(())
 }
 
 /// Describes the first value that `finite` rejects, if any.
-fn non_finite<T: std::fmt::Display>(
+fn non_finite<T: std::fmt::Display + Sync>(
     values: &[T],
-    finite: impl Fn(&T) -> bool,
+    finite: impl Fn(&T) -> bool + Sync,
     what: &str,
 ) -> Option<String> {
-    let i = values.iter().position(|v| !finite(v))?;
+    let i = values.par_iter().position_first(|v| !finite(v))?;
     Some(format!("vertex {i} has a non-finite {what} {}", values[i]))
 }
 
