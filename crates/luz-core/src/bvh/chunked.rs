@@ -34,6 +34,13 @@ const LARGE_AREA: f32 = 1.0 / 64.0;
 /// At most this many primitives go to the top tree (the largest ones).
 const MAX_LARGE: usize = 1024;
 
+/// The chunks' id list is held in pieces of at least this many ids (512 KiB), each freed when
+/// its chunks have copied their parts: while the chunks are built the tree grows to its full
+/// size, and a list freed only whole would add its 4 bytes per primitive to the peak. Blocks of
+/// this size are above glibc's mmap threshold when they are made (nothing larger was freed
+/// before in a load), so freeing one returns its memory.
+const ID_PIECE: usize = 1 << 17;
+
 /// A subtree of the finished tree and its box: what the top tree is built over.
 type Item = (Child, Aabb);
 
@@ -53,7 +60,7 @@ impl Bvh {
             return None;
         }
         let any_analytic = prims.any_analytic();
-        let (large, ids, ranges) = split(prims, chunk.max(1));
+        let (large, pieces, chunks) = split(prims, chunk.max(1));
         // Reserved above the finished tree's size (5–8 triangles per block, 3–5 blocks per
         // node), so that appending seldom reallocates (a copy: see `Bvh::assemble`); only the
         // pages written take memory.
@@ -63,17 +70,25 @@ impl Bvh {
             tris: Vec::with_capacity(n / 3 + 64),
             analytic: Vec::new(),
         });
-        // The id list (4 bytes per primitive) is freed as soon as the last chunk has copied its
-        // part, not when the last chunk is done: the peak is then, with the tree nearly whole.
-        let shared = Mutex::new((Some(ids), ranges.len()));
-        let mut items: Vec<Vec<Item>> = ranges
+        // Each piece of the id list is freed as soon as the last of its chunks has copied its
+        // part (the peak is at the end, with the tree nearly whole: see [`ID_PIECE`]).
+        let mut users = vec![0usize; pieces.len()];
+        for (p, _) in &chunks {
+            users[*p] += 1;
+        }
+        let shared: Vec<Mutex<(Option<Vec<u32>>, usize)>> = pieces
+            .into_iter()
+            .zip(users)
+            .map(|(ids, u)| Mutex::new((Some(ids), u)))
+            .collect();
+        let mut items: Vec<Vec<Item>> = chunks
             .par_iter()
-            .map(|r| {
+            .map(|(p, r)| {
                 let mut ids = {
-                    let mut s = shared.lock().unwrap_or_else(PoisonError::into_inner);
+                    let mut s = shared[*p].lock().unwrap_or_else(PoisonError::into_inner);
                     let all =
                         s.0.as_ref()
-                            .expect("the list is kept until every chunk copied");
+                            .expect("a piece is kept until its every chunk copied");
                     let part = all[r.clone()].to_vec();
                     s.1 -= 1;
                     let last = if s.1 == 0 { s.0.take() } else { None };
@@ -119,11 +134,15 @@ struct Joined {
 }
 
 /// Splits `prims` into the large ones (see [`LARGE_AREA`]) and chunks of the rest of at most
-/// `chunk` primitives: `ids[range]` for each range.
+/// `chunk` primitives: `pieces[p][range]` for each chunk `(p, range)`.
 fn split<S: PrimitiveSource + ?Sized>(
     prims: &S,
     chunk: usize,
-) -> (Vec<u32>, Vec<u32>, Vec<std::ops::Range<usize>>) {
+) -> (
+    Vec<u32>,
+    Vec<Vec<u32>>,
+    Vec<(usize, std::ops::Range<usize>)>,
+) {
     let half_area = |b: &Aabb| {
         let e = (b.max - b.min).max(Vec3::ZERO);
         e.x * e.y + e.y * e.z + e.z * e.x
@@ -160,12 +179,23 @@ fn split<S: PrimitiveSource + ?Sized>(
     }
     let mut ranges = Vec::new();
     kd_split(&mut centroids, 0, chunk, &mut ranges);
+    // The ranges tile the list; consecutive ones are grouped into pieces of the id list.
     ranges.sort_unstable_by_key(|r: &std::ops::Range<usize>| r.start);
-    let ids: Vec<u32> = centroids.par_iter().map(|c| c.1).collect();
+    let mut pieces = Vec::new();
+    let mut chunks = Vec::with_capacity(ranges.len());
+    let mut from = 0;
+    for (k, r) in ranges.iter().enumerate() {
+        chunks.push((pieces.len(), r.start - from..r.end - from));
+        if r.end - from >= ID_PIECE || k + 1 == ranges.len() {
+            let ids: Vec<u32> = centroids[from..r.end].par_iter().map(|c| c.1).collect();
+            pieces.push(ids);
+            from = r.end;
+        }
+    }
     drop(centroids);
     let mut large: Vec<u32> = large.into_iter().map(|l| l.1).collect();
     large.sort_unstable();
-    (large, ids, ranges)
+    (large, pieces, chunks)
 }
 
 /// Splits `c` (at offset `at` of the whole list) at the middle of the longest axis of its
@@ -407,10 +437,9 @@ fn sah_tree(items: &[Item]) -> obvhs::bvh2::Bvh2 {
         let e = (b.max - b.min).max(Vec3::ZERO);
         e.x * e.y + e.y * e.z + e.z * e.x
     };
-    let centre = |k: u32| {
-        let b = items[k as usize].1;
-        (b.min + b.max) * 0.5
-    };
+    // Computed once: the sorts below compare them some n log² n times.
+    let centres: Vec<Vec3> = items.iter().map(|it| (it.1.min + it.1.max) * 0.5).collect();
+    let centre = |k: u32| centres[k as usize];
     let mut order: Vec<u32> = (0..items.len() as u32).collect();
     let mut nodes = vec![Bvh2Node::default()];
     let mut todo = vec![(0usize, 0..order.len())];
