@@ -133,16 +133,15 @@ struct Joined {
     analytic: Vec<u32>,
 }
 
+/// A chunk's primitives: `pieces[p][range]` of [`split`]'s id pieces for `(p, range)`.
+type ChunkIds = (usize, std::ops::Range<usize>);
+
 /// Splits `prims` into the large ones (see [`LARGE_AREA`]) and chunks of the rest of at most
-/// `chunk` primitives: `pieces[p][range]` for each chunk `(p, range)`.
+/// `chunk` primitives: the pieces of the id list and each chunk's part of them.
 fn split<S: PrimitiveSource + ?Sized>(
     prims: &S,
     chunk: usize,
-) -> (
-    Vec<u32>,
-    Vec<Vec<u32>>,
-    Vec<(usize, std::ops::Range<usize>)>,
-) {
+) -> (Vec<u32>, Vec<Vec<u32>>, Vec<ChunkIds>) {
     let half_area = |b: &Aabb| {
         let e = (b.max - b.min).max(Vec3::ZERO);
         e.x * e.y + e.y * e.z + e.z * e.x
