@@ -1491,6 +1491,17 @@ mod tests {
         }
     }
 
+    /// An input of several pieces of the chunks' id list (see `chunked::ID_PIECE`): every
+    /// primitive once.
+    #[test]
+    fn chunked_build_over_several_id_pieces_holds_every_primitive() {
+        let n = chunked::ID_PIECE * 5 / 2;
+        let tris = random_tris(n, 23);
+        let prims: Vec<Primitive> = tris.iter().map(|t| Primitive::Triangle(*t)).collect();
+        let bvh = Bvh::build_chunked(&prims, 4096).unwrap();
+        assert_eq!(leaf_ids(&bvh), (0..n as u32).collect::<Vec<u32>>());
+    }
+
     /// The chunked build of a mixed input: coincident triangles (a cluster larger than a chunk),
     /// triangles large against the scene (the top tree's), analytic primitives; each primitive
     /// once, a shallow tree, and brute-force closest hits.

@@ -39,7 +39,7 @@ const MAX_LARGE: usize = 1024;
 /// size, and a list freed only whole would add its 4 bytes per primitive to the peak. Blocks of
 /// this size are above glibc's mmap threshold when they are made (nothing larger was freed
 /// before in a load), so freeing one returns its memory.
-const ID_PIECE: usize = 1 << 17;
+pub(super) const ID_PIECE: usize = 1 << 17;
 
 /// A subtree of the finished tree and its box: what the top tree is built over.
 type Item = (Child, Aabb);
