@@ -22,7 +22,7 @@ use std::sync::{Mutex, PoisonError};
 pub(super) const MIN_PRIMS: usize = 1 << 17;
 
 /// Largest primitive count of a chunk; the median splits make chunks of half to all of it.
-pub(super) const CHUNK_PRIMS: usize = 1 << 14;
+pub(super) const CHUNK_PRIMS: usize = 1 << 13;
 
 /// Subtrees of at most this many triangles are packed into full leaves (see [`packed`]).
 const PACK_REGION: usize = 16;
@@ -33,6 +33,13 @@ const LARGE_AREA: f32 = 1.0 / 64.0;
 
 /// At most this many primitives go to the top tree (the largest ones).
 const MAX_LARGE: usize = 1024;
+
+/// The chunks' id list is held in pieces of at least this many ids (512 KiB), each freed when
+/// its chunks have copied their parts: while the chunks are built the tree grows to its full
+/// size, and a list freed only whole would add its 4 bytes per primitive to the peak. Blocks of
+/// this size are above glibc's mmap threshold when they are made (nothing larger was freed
+/// before in a load), so freeing one returns its memory.
+pub(super) const ID_PIECE: usize = 1 << 17;
 
 /// A subtree of the finished tree and its box: what the top tree is built over.
 type Item = (Child, Aabb);
@@ -53,7 +60,7 @@ impl Bvh {
             return None;
         }
         let any_analytic = prims.any_analytic();
-        let (large, ids, ranges) = split(prims, chunk.max(1));
+        let (large, pieces, chunks) = split(prims, chunk.max(1));
         // Reserved above the finished tree's size (5–8 triangles per block, 3–5 blocks per
         // node), so that appending seldom reallocates (a copy: see `Bvh::assemble`); only the
         // pages written take memory.
@@ -63,16 +70,37 @@ impl Bvh {
             tris: Vec::with_capacity(n / 3 + 64),
             analytic: Vec::new(),
         });
-        let mut items: Vec<Vec<Item>> = ranges
+        // Each piece of the id list is freed as soon as the last of its chunks has copied its
+        // part (the peak is at the end, with the tree nearly whole: see [`ID_PIECE`]).
+        let mut users = vec![0usize; pieces.len()];
+        for (p, _) in &chunks {
+            users[*p] += 1;
+        }
+        let shared: Vec<Mutex<(Option<Vec<u32>>, usize)>> = pieces
+            .into_iter()
+            .zip(users)
+            .map(|(ids, u)| Mutex::new((Some(ids), u)))
+            .collect();
+        let mut items: Vec<Vec<Item>> = chunks
             .par_iter()
-            .map(|r| {
+            .map(|(p, r)| {
+                let mut ids = {
+                    let mut s = shared[*p].lock().unwrap_or_else(PoisonError::into_inner);
+                    let all =
+                        s.0.as_ref()
+                            .expect("a piece is kept until its every chunk copied");
+                    let part = all[r.clone()].to_vec();
+                    s.1 -= 1;
+                    let last = if s.1 == 0 { s.0.take() } else { None };
+                    drop(s);
+                    drop(last);
+                    part
+                };
                 // Ascending: primitive order is memory order (see `Clusters::in_primitive_order`).
-                let mut ids = ids[r.clone()].to_vec();
                 ids.sort_unstable();
                 build_chunk(prims, ids, any_analytic, &joined)
             })
             .collect();
-        drop(ids);
         // The large primitives: a chunk of their own (their collapse groups, say, a wall's two
         // triangles into one leaf).
         if !large.is_empty() {
@@ -105,12 +133,15 @@ struct Joined {
     analytic: Vec<u32>,
 }
 
+/// A chunk's primitives: `pieces[p][range]` of [`split`]'s id pieces for `(p, range)`.
+type ChunkIds = (usize, std::ops::Range<usize>);
+
 /// Splits `prims` into the large ones (see [`LARGE_AREA`]) and chunks of the rest of at most
-/// `chunk` primitives: `ids[range]` for each range.
+/// `chunk` primitives: the pieces of the id list and each chunk's part of them.
 fn split<S: PrimitiveSource + ?Sized>(
     prims: &S,
     chunk: usize,
-) -> (Vec<u32>, Vec<u32>, Vec<std::ops::Range<usize>>) {
+) -> (Vec<u32>, Vec<Vec<u32>>, Vec<ChunkIds>) {
     let half_area = |b: &Aabb| {
         let e = (b.max - b.min).max(Vec3::ZERO);
         e.x * e.y + e.y * e.z + e.z * e.x
@@ -130,26 +161,40 @@ fn split<S: PrimitiveSource + ?Sized>(
         large.select_nth_unstable_by(MAX_LARGE, |a, b| b.0.total_cmp(&a.0));
         large.truncate(MAX_LARGE);
     }
-    let mut is_large = vec![false; prims.len()];
-    for &(_, p) in &large {
-        is_large[p as usize] = true;
-    }
+    // Every centroid, collected straight into a list of the exact size (a filtered parallel
+    // collect gathers per-thread pieces and copies them: 2 × 8 MB at 10⁶ that the worker
+    // threads' malloc arenas then keep); the large ones removed after, in place and in order.
     let mut centroids: Vec<([f32; 3], u32)> = all()
-        .filter(|&p| !is_large[p as usize])
         .map(|p| {
             let b = prims.get(p).bounds();
             (((b.min + b.max) * 0.5).to_array(), p)
         })
         .collect();
-    drop(is_large);
+    if !large.is_empty() {
+        for &(_, p) in &large {
+            centroids[p as usize].1 = u32::MAX;
+        }
+        centroids.retain(|c| c.1 != u32::MAX);
+    }
     let mut ranges = Vec::new();
     kd_split(&mut centroids, 0, chunk, &mut ranges);
+    // The ranges tile the list; consecutive ones are grouped into pieces of the id list.
     ranges.sort_unstable_by_key(|r: &std::ops::Range<usize>| r.start);
-    let ids: Vec<u32> = centroids.par_iter().map(|c| c.1).collect();
+    let mut pieces = Vec::new();
+    let mut chunks = Vec::with_capacity(ranges.len());
+    let mut from = 0;
+    for (k, r) in ranges.iter().enumerate() {
+        chunks.push((pieces.len(), r.start - from..r.end - from));
+        if r.end - from >= ID_PIECE || k + 1 == ranges.len() {
+            let ids: Vec<u32> = centroids[from..r.end].par_iter().map(|c| c.1).collect();
+            pieces.push(ids);
+            from = r.end;
+        }
+    }
     drop(centroids);
     let mut large: Vec<u32> = large.into_iter().map(|l| l.1).collect();
     large.sort_unstable();
-    (large, ids, ranges)
+    (large, pieces, chunks)
 }
 
 /// Splits `c` (at offset `at` of the whole list) at the middle of the longest axis of its
@@ -195,9 +240,30 @@ fn kd_split(
     let axis = (0..3)
         .max_by(|&a, &b| ext[a].total_cmp(&ext[b]))
         .unwrap_or(0);
-    let middle = lo[axis] + 0.5 * ext[axis];
-    let mut mid = partition(c, |p| p.0[axis] < middle);
-    if mid < c.len() / 8 || mid > c.len() - c.len() / 8 {
+    let n = c.len();
+    let balanced = |k: usize| k >= n / 8 && k <= n - n / 8;
+    // The middle of the box if that is balanced (counted first, in parallel when large),
+    // else the median of a sample of 1024 (one partition pass, where an exact selection took
+    // three or four serial passes over the top levels' millions); the exact median only when
+    // that too is not balanced (many equal centroids).
+    let mut value = lo[axis] + 0.5 * ext[axis];
+    let below = if n > 1 << 16 {
+        c.par_iter().filter(|p| p.0[axis] < value).count()
+    } else {
+        c.iter().filter(|p| p.0[axis] < value).count()
+    };
+    if !balanced(below) {
+        let mut sample: Vec<f32> = c
+            .iter()
+            .step_by((n / 1024).max(1))
+            .map(|p| p.0[axis])
+            .collect();
+        let m = sample.len() / 2;
+        sample.select_nth_unstable_by(m, f32::total_cmp);
+        value = sample[m];
+    }
+    let mut mid = partition(c, |p| p.0[axis] < value);
+    if !balanced(mid) {
         mid = c.len() / 2;
         // All centroids equal (coincident primitives): any split is as good, the order is kept.
         if ext[axis] > 0.0 {
@@ -256,12 +322,14 @@ fn build_chunk<S: PrimitiveSource + ?Sized>(
             .fold(Aabb::EMPTY, |b, &p| b.union(prims[p as usize].bounds()))
     });
     obvhs::bvh2::reinsertion::ReinsertionOptimizer::default().run(&mut bvh2, 0.02, None);
-    let ctx = Ctx {
+    let mut ctx = Ctx {
         counts: subtree_counts(&bvh2, prims, &clusters, any_analytic),
         bvh2: &bvh2,
         prims,
         clusters: &clusters,
+        optimal: None,
     };
+    ctx.optimal = Some(OptimalCollapse::new(&bvh2, |j| ctx.is_leaf(j)));
     // One wide level's worth: exporting two or three (64, 512 subtrees) measured worse.
     let tops = if ctx.is_leaf(0) { vec![0] } else { ctx.open(0) };
     let mut part = Part::default();
@@ -337,6 +405,7 @@ fn packed(bvh2: &obvhs::bvh2::Bvh2, counts: &[u32], clusters: &Clusters) -> Clus
 fn join(items: &[Item], out: &mut Part) -> Child {
     let bvh2 = sah_tree(items);
     let is_leaf = |j: usize| bvh2.nodes[j].prim_count > 0;
+    let optimal = OptimalCollapse::new(&bvh2, is_leaf);
     let mut root = EMPTY;
     let mut todo: Vec<(usize, Dst)> = vec![(0, None)];
     while let Some((i, dst)) = todo.pop() {
@@ -345,7 +414,7 @@ fn join(items: &[Item], out: &mut Part) -> Child {
             // PLOC's leaves hold one box each.
             items[bvh2.primitive_indices[n.first_index as usize] as usize].0
         } else {
-            let open = open_largest(&bvh2, i, is_leaf);
+            let open = optimal.open(&bvh2, i);
             let slot = inner(out, open.iter().map(|&j| to_aabb(bvh2.nodes[j].aabb())));
             todo.extend(open.iter().enumerate().map(|(k, &j)| (j, Some((slot, k)))));
             Child::new(INNER, slot)
@@ -367,10 +436,9 @@ fn sah_tree(items: &[Item]) -> obvhs::bvh2::Bvh2 {
         let e = (b.max - b.min).max(Vec3::ZERO);
         e.x * e.y + e.y * e.z + e.z * e.x
     };
-    let centre = |k: u32| {
-        let b = items[k as usize].1;
-        (b.min + b.max) * 0.5
-    };
+    // Computed once: the sorts below compare them some n log² n times.
+    let centres: Vec<Vec3> = items.iter().map(|it| (it.1.min + it.1.max) * 0.5).collect();
+    let centre = |k: u32| centres[k as usize];
     let mut order: Vec<u32> = (0..items.len() as u32).collect();
     let mut nodes = vec![Bvh2Node::default()];
     let mut todo = vec![(0usize, 0..order.len())];
