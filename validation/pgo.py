@@ -14,8 +14,8 @@ Three steps, each a plain cargo/rustc feature (the rustc book, "Profile-guided O
    `target/pgo/luz`.
 
 PGO changes only code layout, inlining and branch order, never the arithmetic: the images are
-bit-identical to the `dist` binary's (checked here on the Cornell box before the binary is
-kept). The rustflags of `.cargo/config.toml` are passed on, since RUSTFLAGS replaces them.
+bit-identical to the `release` and `dist` binaries' (checked here against `release` on the
+Cornell box before the binary is kept). The rustflags of `.cargo/config.toml` are passed on, since RUSTFLAGS replaces them.
 """
 
 import argparse
@@ -144,11 +144,12 @@ def main(argv=None):
                        check=True)
         print("pgo.py: optimized build", flush=True)
         use = build(f"{base} -Cprofile-use={merged}", ROOT / "target" / "pgo-use")
-        print(f"pgo.py: checking {use} against the dist binary", flush=True)
-        # The same arithmetic as the plain dist binary: identical pixels, else keep nothing.
-        subprocess.run(["cargo", "build", "--profile", "dist", "-q", "-p", "luz-cli"], cwd=ROOT, check=True)
-        if not same_image(use, ROOT / "target" / "dist" / "luz", ROOT / "scenes" / "cornell-box.xml", tmp):
-            raise SystemExit("pgo.py: the PGO binary's Cornell box differs from the dist binary's")
+        print(f"pgo.py: checking {use} against the release binary", flush=True)
+        # The same arithmetic as the test build (Rust neither reassociates nor contracts float
+        # operations, whatever the inlining): identical pixels, else keep nothing.
+        subprocess.run(["cargo", "build", "--release", "-q", "-p", "luz-cli"], cwd=ROOT, check=True)
+        if not same_image(use, ROOT / "target" / "release" / "luz", ROOT / "scenes" / "cornell-box.xml", tmp):
+            raise SystemExit("pgo.py: the PGO binary's Cornell box differs from the release binary's")
     OUT.parent.mkdir(parents=True, exist_ok=True)
     tmp_out = OUT.with_suffix(".tmp")
     shutil.copy2(use, tmp_out)
