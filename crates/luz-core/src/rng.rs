@@ -1283,29 +1283,23 @@ impl SetState {
     }
 
     fn sobol_1d<F: Family>(&mut self) -> f32 {
-        let h = self.next_dim();
-        let j = self.sobol_index::<F>(h);
-        // Van der Corput's point j is reverse(j); Owen-scrambled it is reverse(lk(j)).
-        bits_to_unit(laine_karras(j, h as u32).reverse_bits())
+        self.sobol::<F>()[0]
     }
 
     /// The point (van der Corput, Sobol 2) at the sample's shuffled index, Owen-scrambled per
-    /// axis by hashing (Burley 2020, §3); seeds differ per dimension.
+    /// axis by hashing (Burley 2020, §3); seeds differ per dimension. A 1D request is its x.
     fn sobol_2d<F: Family>(&mut self) -> glam::Vec2 {
+        let [x, y] = self.sobol::<F>();
+        glam::Vec2::new(x, y)
+    }
+
+    /// The next dimension's point, both axes (x: van der Corput, y: Sobol 2) scrambled at once
+    /// (see [`owen_pair`]).
+    #[inline(always)]
+    fn sobol<F: Family>(&mut self) -> [f32; 2] {
         let h = self.next_dim();
         let j = self.sobol_index::<F>(h);
-        // The x seed is h's low half; the y seed a wyrand output of h (one multiplication), not
-        // a function of it as simple as the index key's (h's top bits). The high half of h·WY
-        // (two instructions) measured the same within noise (relMSE × Mitsuba's at 4 spp, 32
-        // seeds: 0.784 [0.773, 0.797], against 0.778 [0.767, 0.789] this way and 0.774 [0.763,
-        // 0.786] with `hash32`), but its relation to the key is not ruled out.
-        let sx = h as u32;
-        let sy = wymix(h ^ FRESH[1]) as u32;
-        let x = laine_karras(j, sx);
-        let y = laine_karras(sobol2_reversed(j), sy);
-        // One 64-bit reversal reverses both (and swaps them).
-        let both = ((x as u64) << 32 | y as u64).reverse_bits();
-        glam::Vec2::new(bits_to_unit(both as u32), bits_to_unit((both >> 32) as u32))
+        owen_pair(sobol_lanes(j), sobol_scramble(h))
     }
 
     /// The Sobol index sample `index` takes in a dimension whose hash is `h`: a random
@@ -1493,11 +1487,93 @@ const fn sobol2_tables() -> [[u32; 256]; 4] {
     t
 }
 
+/// The bits of Owen-scrambled points, two at a time: lanes 0 and 1 of `lanes` (x: its low half,
+/// y: its high half) hold the points in the bit-reversed domain, `scramble` their
+/// [`laine_karras`] seeds [sx, sy, ·, ·] and multipliers [(sx ≫ 16) | 1, (sy ≫ 16) | 1, ·, ·];
+/// returns both as numbers in [0, 1), exactly what `bits_to_unit(laine_karras(v, s)
+/// .reverse_bits())` gives per lane. In 128-bit vectors (`wide`): the five hash steps once for
+/// both lanes, and the bit reversal by byte shuffles (a byte swap, then two nibble-table
+/// lookups) where x86-64's scalar code needs some twenty instructions. The constants' unused
+/// lanes differ from their used ones so that they load as whole vectors, not broadcasts.
+#[inline(always)]
+fn owen_pair(lanes: u64, scramble: [u32; 8]) -> [f32; 2] {
+    use wide::bytemuck::cast;
+    use wide::{f32x4, i32x4, u8x16, u32x4, u64x2};
+    let [s0, s1, s2, s3, m0, m1, m2, m3] = scramble;
+    let mut x: u32x4 = cast(u64x2::from_array([lanes, 0]));
+    x ^= x * u32x4::from_array([0x3d20_adea, 0x3d20_adea, 1, 2]);
+    x += u32x4::from_array([s0, s1, s2, s3]);
+    x *= u32x4::from_array([m0, m1, m2, m3]);
+    x ^= x * u32x4::from_array([0x0552_6c56, 0x0552_6c56, 1, 2]);
+    x ^= x * u32x4::from_array([0x53a2_2864, 0x53a2_2864, 1, 2]);
+    // Bit reversal of each 32-bit lane: bytes swapped, then each byte's nibbles looked up
+    // reversed and exchanged.
+    let bytes: u8x16 = cast(x);
+    let bytes = bytes.shuffle(u8x16::from_array([
+        3, 2, 1, 0, 7, 6, 5, 4, 11, 10, 9, 8, 15, 14, 13, 12,
+    ]));
+    let nibble = u8x16::from_array([
+        15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 7,
+    ]);
+    let low = bytes & nibble;
+    let high: u8x16 = cast(cast::<u8x16, u32x4>(bytes) >> 4);
+    let high = high & nibble;
+    let reversed_low = u8x16::from_array([
+        0x00, 0x80, 0x40, 0xc0, 0x20, 0xa0, 0x60, 0xe0, 0x10, 0x90, 0x50, 0xd0, 0x30, 0xb0, 0x70,
+        0xf0,
+    ]);
+    let reversed_high = u8x16::from_array([0, 8, 4, 12, 2, 10, 6, 14, 1, 9, 5, 13, 3, 11, 7, 15]);
+    let r: u32x4 = cast(reversed_low.shuffle(low) | reversed_high.shuffle(high));
+    // The top 24 bits, exactly representable: a signed conversion.
+    let top: i32x4 = cast(r >> 8);
+    let f =
+        top.round_float() * f32x4::from_array([1.0 / 16_777_216.0, 1.0 / 16_777_216.0, 1.0, 2.0]);
+    let [x, y, _, _] = f.to_array();
+    [x, y]
+}
+
+/// [`owen_pair`]'s seeds and multipliers for a sobol dimension whose hash is `h`. The x seed is
+/// h's low half; the y seed a wyrand output of h (one multiplication), not a function of it as
+/// simple as the index key's (h's top bits). The high half of h·WY (two instructions) measured
+/// the same within noise (relMSE × Mitsuba's at 4 spp, 32 seeds: 0.784 [0.773, 0.797], against
+/// 0.778 [0.767, 0.789] this way and 0.774 [0.763, 0.786] with `hash32`), but its relation to
+/// the key is not ruled out.
+#[inline(always)]
+fn sobol_scramble(h: u64) -> [u32; 8] {
+    let sx = h as u32;
+    let sy = wymix(h ^ FRESH[1]) as u32;
+    let (mx, my) = ((sx >> 16) | 1, (sy >> 16) | 1);
+    [sx, sy, sx, sy, mx, my, mx, my]
+}
+
+/// Point `j` of (van der Corput, Sobol 2) in the bit-reversed domain, as [`owen_pair`]'s lanes
+/// (x: j itself, low half; y: [`sobol2_reversed`], high half): one load below 256.
+#[inline(always)]
+fn sobol_lanes(j: u32) -> u64 {
+    if j < 256 {
+        return SOBOL_PAIRS[j as usize];
+    }
+    (sobol2_reversed(j) as u64) << 32 | j as u64
+}
+
+/// [`sobol_lanes`] of the first 256 indices (every sample of a pixel up to 256 spp).
+static SOBOL_PAIRS: [u64; 256] = {
+    let t = sobol2_tables();
+    let mut p = [0u64; 256];
+    let mut j = 0;
+    while j < 256 {
+        p[j] = (t[0][j] as u64) << 32 | j as u64;
+        j += 1;
+    }
+    p
+};
+
 /// A Laine–Karras style permutation of 32-bit integers: every step (adding, multiplying by an
 /// odd number, x ⊕= x·even) makes output bit k depend only on input bits 0…k, so applied to
 /// bit-reversed values it is an Owen scrambling (Burley 2020, §3). Constants: Vegdahl 2021,
 /// "Building a better LK hash".
 #[inline(always)]
+#[cfg(test)]
 fn laine_karras(mut x: u32, seed: u32) -> u32 {
     x ^= x.wrapping_mul(0x3d20_adea);
     x = x.wrapping_add(seed);
@@ -1857,6 +1933,52 @@ mod tests {
     fn the_ldsampler_table_holds_the_sequence() {
         for i in 0..1u32 << FIELD_BITS {
             assert_eq!(LD_POINTS[i as usize], [i.reverse_bits(), sobol2(i)], "{i}");
+        }
+    }
+
+    /// Sobol's value in dimension `d` of sample `index` of the set seeded `seed`, from the
+    /// definitions (scalar Laine–Karras hash and bit reversals).
+    fn sobol_reference(state: &SetState, d: u32, two: bool) -> [f32; 2] {
+        let mut s = *state;
+        s.dim = d;
+        let h = s.dim_hash(d);
+        let j = match REQUESTS[s.pattern.requests as usize].0 as usize {
+            f if f == SetState::sobol_1d::<Pow2<4>> as Request1d as usize => {
+                s.sobol_index::<Pow2<4>>(h)
+            }
+            _ => s.sobol_index::<AnyFamily>(h),
+        };
+        let sx = h as u32;
+        let sy = wymix(h ^ FRESH[1]) as u32;
+        let x = bits_to_unit(laine_karras(j, sx).reverse_bits());
+        let y = bits_to_unit(laine_karras(sobol2_reversed(j), sy).reverse_bits());
+        if two { [x, y] } else { [x, 0.0] }
+    }
+
+    #[test]
+    fn sobol_requests_match_the_scalar_definition_memo_or_not() {
+        // 16 samples (Pow2<4>: the memo) and 100 (AnyFamily blocks of 128: computed), samples
+        // past the first block too, and two pixels' samplers interleaved on one thread (each
+        // refills the other's slots).
+        for planned in [16u32, 100] {
+            let pat = Pattern::new(Stratification::Sobol, planned).unwrap();
+            for k in [0u32, 1, 5, 15, 16, 17, 40, 130] {
+                let mut a = Sampler::in_pattern(7, 0, &pat, 3, k);
+                let mut b = Sampler::in_pattern(7, 0, &pat, 4, k);
+                let sa = a.set.unwrap();
+                let sb = b.set.unwrap();
+                for d in 0..70u32 {
+                    let two = d % 3 != 1;
+                    for (s, st) in [(&mut a, &sa), (&mut b, &sb)] {
+                        let got = if two {
+                            s.next_2d().to_array()
+                        } else {
+                            [s.next_1d(), 0.0]
+                        };
+                        assert_eq!(got, sobol_reference(st, d, two), "n {planned} k {k} d {d}");
+                    }
+                }
+            }
         }
     }
 
