@@ -1283,35 +1283,59 @@ impl SetState {
     }
 
     fn sobol_1d<F: Family>(&mut self) -> f32 {
-        self.sobol::<F>()[0]
+        self.sobol::<F, false>()[0]
     }
 
     /// The point (van der Corput, Sobol 2) at the sample's shuffled index, Owen-scrambled per
     /// axis by hashing (Burley 2020, §3); seeds differ per dimension. A 1D request is its x.
     fn sobol_2d<F: Family>(&mut self) -> glam::Vec2 {
-        let [x, y] = self.sobol::<F>();
+        let [x, y] = self.sobol::<F, true>();
         glam::Vec2::new(x, y)
     }
 
     /// The next dimension's point, both axes (x: van der Corput, y: Sobol 2) scrambled at once
-    /// (see [`owen_pair`]).
+    /// (see [`owen_pair`]). One multiplication hashes the dimension: wyrand's 128-bit product
+    /// s·(s ⊕ k) of the stream s; its high half keys the index permutation and the folded
+    /// output h (both halves XORed, wyrand's own output) seeds the scrambles, x its low 32 bits
+    /// and y its high 32. The key's bits are the top of the high half, which h mixes with the
+    /// top of the low half, so that the y seed's multiplier (h's top 16 bits) is not a
+    /// function of the key. `TWO`: whether y is used (a 1D request's y lane is discarded).
     #[inline(always)]
-    fn sobol<F: Family>(&mut self) -> [f32; 2] {
-        let h = self.next_dim();
-        let j = self.sobol_index::<F>(h);
-        owen_pair(sobol_lanes(j), sobol_scramble(h))
+    fn sobol<F: Family, const TWO: bool>(&mut self) -> [f32; 2] {
+        self.stream = self.stream.wrapping_add(WY);
+        let t = self.stream as u128 * (self.stream ^ 0xe703_7ed1_a0b4_28db) as u128;
+        let (key, h) = ((t >> 64) as u64, (t >> 64) as u64 ^ t as u64);
+        let w = if F::RANGE0 > 0 {
+            F::RANGE0 - 1
+        } else {
+            self.pattern.ranges[0] - 1
+        };
+        let block = self.index & !w;
+        let lanes = if block == 0 {
+            let j = F::shuffle(self.pattern, 0, self.index, key, &mut key.clone());
+            if F::RANGE0 > 0 && F::RANGE0 <= 256 {
+                // Pow2: j < 32.
+                SOBOL_PAIRS[j as usize & 0xff]
+            } else {
+                sobol_lanes(j)
+            }
+        } else {
+            let mut bits = mix64(key ^ (block as u64).wrapping_mul(WY));
+            sobol_lanes(block | F::shuffle(self.pattern, 0, self.index & w, key, &mut bits))
+        };
+        owen_pair(lanes, h)
     }
 
-    /// The Sobol index sample `index` takes in a dimension whose hash is `h`: a random
-    /// permutation inside each aligned block of 2^m indices, 2^m the set size rounded up to a
-    /// power of two, new for every block. A block of 2^m indices of a (0,2)-sequence is a
-    /// (0, m, 2)-net, and so is any aligned union of blocks (the first 2^(m+j) samples); the
-    /// permutation decorrelates the dimensions. (An Owen-scrambled index, which would keep every
-    /// 2^k prefix a net, left the dimensions correlated: relMSE 1.02× Mitsuba's multijitter at
-    /// 64 spp on the sampler scene, against 0.88× this way.) The key comes from the top bits of
-    /// `h` (the first block) or a hash of `h` and the block; the Owen scrambles use its low 32.
-    #[inline(always)]
-    fn sobol_index<F: Family>(&self, h: u64) -> u32 {
+    /// The Sobol index sample `index` takes in a dimension whose index key is `key` (see
+    /// [`SetState::sobol`]): a random permutation inside each aligned block of 2^m indices, 2^m
+    /// the set size rounded up to a power of two, new for every block. A block of 2^m indices of
+    /// a (0,2)-sequence is a (0, m, 2)-net, and so is any aligned union of blocks (the first
+    /// 2^(m+j) samples); the permutation decorrelates the dimensions. (An Owen-scrambled index,
+    /// which would keep every 2^k prefix a net, left the dimensions correlated: relMSE 1.02×
+    /// Mitsuba's multijitter at 64 spp on the sampler scene, against 0.88× this way.) The key
+    /// is drawn from `key` itself (the first block) or from a hash of it and the block.
+    #[cfg(test)]
+    fn sobol_index<F: Family>(&self, key: u64) -> u32 {
         let w = if F::RANGE0 > 0 {
             F::RANGE0 - 1
         } else {
@@ -1319,11 +1343,11 @@ impl SetState {
         };
         let block = self.index & !w;
         let mut bits = if block == 0 {
-            h
+            key
         } else {
-            mix64(h ^ (block as u64).wrapping_mul(WY))
+            mix64(key ^ (block as u64).wrapping_mul(WY))
         };
-        block | F::shuffle(self.pattern, 0, self.index & w, h, &mut bits)
+        block | F::shuffle(self.pattern, 0, self.index & w, key, &mut bits)
     }
 
     /// Column `j` of an orthogonal-array-based Latin hypercube for this sample (Jarosz et al.
@@ -1488,22 +1512,21 @@ const fn sobol2_tables() -> [[u32; 256]; 4] {
 }
 
 /// The bits of Owen-scrambled points, two at a time: lanes 0 and 1 of `lanes` (x: its low half,
-/// y: its high half) hold the points in the bit-reversed domain, `scramble` their
-/// [`laine_karras`] seeds [sx, sy, ·, ·] and multipliers [(sx ≫ 16) | 1, (sy ≫ 16) | 1, ·, ·];
-/// returns both as numbers in [0, 1), exactly what `bits_to_unit(laine_karras(v, s)
-/// .reverse_bits())` gives per lane. In 128-bit vectors (`wide`): the five hash steps once for
+/// y: its high half) hold the points in the bit-reversed domain, `seeds` their
+/// [`laine_karras`] seeds (the same halves); returns both as numbers in [0, 1), exactly what
+/// `bits_to_unit(laine_karras(v, s).reverse_bits())` gives per lane. In 128-bit vectors (`wide`): the five hash steps once for
 /// both lanes, and the bit reversal by byte shuffles (a byte swap, then two nibble-table
 /// lookups) where x86-64's scalar code needs some twenty instructions. The constants' unused
 /// lanes differ from their used ones so that they load as whole vectors, not broadcasts.
 #[inline(always)]
-fn owen_pair(lanes: u64, scramble: [u32; 8]) -> [f32; 2] {
+fn owen_pair(lanes: u64, seeds: u64) -> [f32; 2] {
     use wide::bytemuck::cast;
     use wide::{f32x4, i32x4, u8x16, u32x4, u64x2};
-    let [s0, s1, s2, s3, m0, m1, m2, m3] = scramble;
+    let seeds: u32x4 = cast(u64x2::from_array([seeds, 0]));
     let mut x: u32x4 = cast(u64x2::from_array([lanes, 0]));
     x ^= x * u32x4::from_array([0x3d20_adea, 0x3d20_adea, 1, 2]);
-    x += u32x4::from_array([s0, s1, s2, s3]);
-    x *= u32x4::from_array([m0, m1, m2, m3]);
+    x += seeds;
+    x *= (seeds >> 16) | u32x4::from_array([1, 1, 3, 5]);
     x ^= x * u32x4::from_array([0x0552_6c56, 0x0552_6c56, 1, 2]);
     x ^= x * u32x4::from_array([0x53a2_2864, 0x53a2_2864, 1, 2]);
     // Bit reversal of each 32-bit lane: bytes swapped, then each byte's nibbles looked up
@@ -1530,20 +1553,6 @@ fn owen_pair(lanes: u64, scramble: [u32; 8]) -> [f32; 2] {
         top.round_float() * f32x4::from_array([1.0 / 16_777_216.0, 1.0 / 16_777_216.0, 1.0, 2.0]);
     let [x, y, _, _] = f.to_array();
     [x, y]
-}
-
-/// [`owen_pair`]'s seeds and multipliers for a sobol dimension whose hash is `h`. The x seed is
-/// h's low half; the y seed a wyrand output of h (one multiplication), not a function of it as
-/// simple as the index key's (h's top bits). The high half of h·WY (two instructions) measured
-/// the same within noise (relMSE × Mitsuba's at 4 spp, 32 seeds: 0.784 [0.773, 0.797], against
-/// 0.778 [0.767, 0.789] this way and 0.774 [0.763, 0.786] with `hash32`), but its relation to
-/// the key is not ruled out.
-#[inline(always)]
-fn sobol_scramble(h: u64) -> [u32; 8] {
-    let sx = h as u32;
-    let sy = wymix(h ^ FRESH[1]) as u32;
-    let (mx, my) = ((sx >> 16) | 1, (sy >> 16) | 1);
-    [sx, sy, sx, sy, mx, my, mx, my]
 }
 
 /// Point `j` of (van der Corput, Sobol 2) in the bit-reversed domain, as [`owen_pair`]'s lanes
@@ -1936,20 +1945,22 @@ mod tests {
         }
     }
 
-    /// Sobol's value in dimension `d` of sample `index` of the set seeded `seed`, from the
-    /// definitions (scalar Laine–Karras hash and bit reversals).
+    /// Sobol's value in dimension `d` of the sample `state` starts, from the definitions
+    /// (scalar Laine–Karras hash and bit reversals).
     fn sobol_reference(state: &SetState, d: u32, two: bool) -> [f32; 2] {
         let mut s = *state;
         s.dim = d;
-        let h = s.dim_hash(d);
+        let state = s.seed.wrapping_add((d as u64 + 1).wrapping_mul(WY));
+        let t = state as u128 * (state ^ 0xe703_7ed1_a0b4_28db) as u128;
+        let (key, h) = ((t >> 64) as u64, (t >> 64) as u64 ^ t as u64);
+        assert_eq!(h, s.dim_hash(d));
         let j = match REQUESTS[s.pattern.requests as usize].0 as usize {
             f if f == SetState::sobol_1d::<Pow2<4>> as Request1d as usize => {
-                s.sobol_index::<Pow2<4>>(h)
+                s.sobol_index::<Pow2<4>>(key)
             }
-            _ => s.sobol_index::<AnyFamily>(h),
+            _ => s.sobol_index::<AnyFamily>(key),
         };
-        let sx = h as u32;
-        let sy = wymix(h ^ FRESH[1]) as u32;
+        let (sx, sy) = (h as u32, (h >> 32) as u32);
         let x = bits_to_unit(laine_karras(j, sx).reverse_bits());
         let y = bits_to_unit(laine_karras(sobol2_reversed(j), sy).reverse_bits());
         if two { [x, y] } else { [x, 0.0] }
