@@ -225,6 +225,9 @@ struct Layout {
     /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): the [`PRIME`] parameters of p (number of keys
     /// p(p − 1), table offset, p), zeros otherwise.
     bose: [u32; 3],
+    /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): where GF(p²)'s log and exp tables start in
+    /// [`BOSE_FIELD`] (see [`bose_row`]).
+    bose_field: [u32; 2],
     /// Whether every range a dimension shuffles is a field that needs no fresh bits (1), and
     /// also small (2), or neither (0): the requests then skip the family dispatch (see
     /// `SetState::one`).
@@ -352,6 +355,13 @@ impl Pattern {
             }
             _ => [0; 3],
         };
+        let bose_field = match kind {
+            Stratification::Orthogonal { strength: 2, .. } if a <= PRIME_MAX => {
+                let (lo, eo) = bose_field_offsets(a);
+                [lo as u32, eo as u32]
+            }
+            _ => [0; 2],
+        };
         let inv = [count, second].map(|s| (1.0 / (16_777_216.0 * s as f64)).to_bits());
         Some(Pattern(intern(Layout {
             kind,
@@ -368,6 +378,7 @@ impl Pattern {
             field,
             small,
             bose,
+            bose_field,
             family,
             inv,
         })))
@@ -609,6 +620,110 @@ const fn prime_tables() -> [u8; PRIME_LEN] {
                 }
                 c += 1;
             }
+        }
+        p += 1;
+    }
+    t
+}
+
+/// Row `index` of a set's Bose array (p ≤ [`PRIME_MAX`]) under the set's random row
+/// permutation, as [row, a0, a1] (a0, a1 its two base-p digits, row = a0·p + a1): an affine
+/// map x ↦ g^e·x + b of GF(p²), the p² rows being its elements (row r: r0 + r1·t with r0, r1
+/// its digits), keyed by the set seed. The affine maps of a field are sharply 2-transitive
+/// (see [`Shuffle`]): any two samples' rows are a uniformly random pair of distinct rows, the
+/// pair law of a uniformly random permutation (Kensler's hash, which this replaces, costs
+/// some 100 instructions for p² = 25). Multiplication is by [`BOSE_FIELD`]'s log/exp tables,
+/// addition digit-wise mod p.
+#[inline(always)]
+fn bose_row(p: u32, [lo, eo]: [u32; 2], index: u32, seed: u64) -> [u32; 3] {
+    let mut bits = wymix(seed ^ 0x6a09_e667_f3bc_c909);
+    let order = p * p - 1;
+    let e = draw(&mut bits, order as u64);
+    let (b0, b1) = (draw(&mut bits, p as u64), draw(&mut bits, p as u64));
+    let t = &BOSE_FIELD;
+    // The masks change no index in range.
+    let l = t.log[(lo + index) as usize & (BOSE_LOG_LEN - 1)] as u32;
+    let z = t.exp[(eo + l + e) as usize & (BOSE_EXP_LEN - 1)] as u32;
+    let add = |x: u32, y: u32| if x + y >= p { x + y - p } else { x + y };
+    let (a0, a1) = (add(z & 0xff, b0), add(z >> 8, b1));
+    [a0 * p + a1, a0, a1]
+}
+
+/// Where GF(p²)'s log and exp tables start in [`BOSE_FIELD`]: after those of the primes q < p
+/// (q² log entries, 3(q² − 1) exp entries).
+const fn bose_field_offsets(p: u32) -> (usize, usize) {
+    let (mut lo, mut eo) = (0, 0);
+    let mut q = 2;
+    while q < p {
+        if is_prime_const(q) {
+            lo += (q * q) as usize;
+            eo += 3 * (q * q - 1) as usize;
+        }
+        q += 1;
+    }
+    (lo, eo)
+}
+
+// Powers of two, so that a masked index needs no bounds check.
+const BOSE_LOG_LEN: usize = bose_field_offsets(PRIME_MAX + 1).0.next_power_of_two();
+const BOSE_EXP_LEN: usize = bose_field_offsets(PRIME_MAX + 1).1.next_power_of_two();
+
+/// Log and exp tables of GF(p²) = GF(p)[t]/(t² − c1·t − c0) for the primes p ≤ [`PRIME_MAX`],
+/// (c0, c1) the first pair for which t generates the multiplicative group (a primitive
+/// polynomial). Element r0 + r1·t has label r0·p + r1; `log[label]` = the e < p² − 1 with
+/// t^e = the element, and log of 0 = 2(p² − 1), the start of a run of zeros in `exp`, so that
+/// exp[log x + e] = t^e·x for every x; `exp[e]` = t^(e mod p² − 1) as its digits r0 | r1 ≪ 8.
+struct BoseField {
+    log: [u16; BOSE_LOG_LEN],
+    exp: [u16; BOSE_EXP_LEN],
+}
+
+static BOSE_FIELD: BoseField = bose_field_tables();
+
+/// (r0 + r1·t)·t = c0·r1 + (r0 + c1·r1)·t in GF(p)[t]/(t² − c1·t − c0).
+const fn times_t(r: (u32, u32), c: (u32, u32), p: u32) -> (u32, u32) {
+    ((c.0 * r.1) % p, (r.0 + c.1 * r.1) % p)
+}
+
+const fn bose_field_tables() -> BoseField {
+    let mut t = BoseField {
+        log: [0; BOSE_LOG_LEN],
+        exp: [0; BOSE_EXP_LEN],
+    };
+    let mut p = 2;
+    while p <= PRIME_MAX {
+        if is_prime_const(p) {
+            let order = p * p - 1;
+            let (lo, eo) = bose_field_offsets(p);
+            // The first (c0, c1) whose t has order p² − 1 (then t² − c1·t − c0 is irreducible).
+            let mut c = (1, 0);
+            loop {
+                let mut v = times_t((1, 0), c, p);
+                let mut n = 1;
+                while !(v.0 == 1 && v.1 == 0) && n <= order {
+                    v = times_t(v, c, p);
+                    n += 1;
+                }
+                if n == order {
+                    break;
+                }
+                c = if c.0 + 1 < p {
+                    (c.0 + 1, c.1)
+                } else {
+                    (1, c.1 + 1)
+                };
+            }
+            let mut v = (1, 0);
+            let mut e = 0;
+            while e < order {
+                let packed = (v.0 | v.1 << 8) as u16;
+                t.exp[eo + e as usize] = packed;
+                t.exp[eo + (e + order) as usize] = packed;
+                t.log[lo + (v.0 * p + v.1) as usize] = e as u16;
+                v = times_t(v, c, p);
+                e += 1;
+            }
+            t.log[lo] = (2 * order) as u16;
         }
         p += 1;
     }
@@ -1032,13 +1147,9 @@ impl SetState {
         let (one, two) = REQUESTS[pattern.requests as usize];
         // Values every dimension of the sample would otherwise recompute.
         let (fixed, sym) = match pattern.kind {
-            Stratification::Orthogonal { .. } => {
-                let f = SetState::fixed(pattern, index, seed);
-                // a0 − a1 mod p: the progression's term before column 1's a0.
-                let z = f[1] + pattern.a - f[2];
-                (f, if z >= pattern.a { z - pattern.a } else { z })
+            Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy => {
+                SetState::fixed(pattern, index, seed)
             }
-            Stratification::LowDiscrepancy => (SetState::fixed(pattern, index, seed), 0),
             _ => ([0; 3], 0),
         };
         SetState {
@@ -1047,8 +1158,12 @@ impl SetState {
             seed,
             stream: seed,
             dim: 0,
-            // wyrand's output for an index-dependent state (one multiplication).
-            key: wymix(seed ^ (index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
+            // wyrand's output for an index-dependent state (one multiplication); sobol does not
+            // jitter.
+            key: match pattern.kind {
+                Stratification::Sobol => 0,
+                _ => wymix(seed ^ (index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
+            },
             fixed,
             sym,
             one,
@@ -1056,18 +1171,28 @@ impl SetState {
         }
     }
 
-    /// `fixed` for orthogonal and ldsampler, out of line (the other kinds build their samples
-    /// with no call).
+    /// `fixed` and `sym` for orthogonal and ldsampler, out of line (the other kinds build their
+    /// samples with no call).
     #[inline(never)]
-    fn fixed(pattern: &Layout, index: u32, seed: u64) -> [u32; 3] {
+    fn fixed(pattern: &Layout, index: u32, seed: u64) -> ([u32; 3], u32) {
         if let Stratification::Orthogonal { .. } = pattern.kind {
-            let h = mix64(seed ^ 0x6a09_e667_f3bc_c909);
-            let row = pattern.shuffle(0, index, h, &mut h.clone());
             let p = pattern.a;
-            [row, row / p, row % p]
+            let f = if pattern.b == 2 && p <= PRIME_MAX {
+                bose_row(p, pattern.bose_field, index, seed)
+            } else {
+                let h = mix64(seed ^ 0x6a09_e667_f3bc_c909);
+                let row = pattern.shuffle(0, index, h, &mut h.clone());
+                [row, row / p, row % p]
+            };
+            // a0 − a1 mod p: the progression's term before column 1's a0.
+            let z = f[1] + p - f[2];
+            (f, if z >= p { z - p } else { z })
         } else {
             let h = mix64(seed ^ 0xbb67_ae85_84ca_a73b);
-            [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)]
+            (
+                [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)],
+                0,
+            )
         }
     }
 
@@ -1320,10 +1445,18 @@ impl SetState {
                 sobol_lanes(j)
             }
         } else {
-            let mut bits = mix64(key ^ (block as u64).wrapping_mul(WY));
-            sobol_lanes(block | F::shuffle(self.pattern, 0, self.index & w, key, &mut bits))
+            self.sobol_later_block::<F>(key, block, w)
         };
         owen_pair(lanes, h)
+    }
+
+    /// [`SetState::sobol`]'s lanes past the first block (renders beyond the planned count), out
+    /// of line: the first block's path then needs no saved registers.
+    #[cold]
+    #[inline(never)]
+    fn sobol_later_block<F: Family>(&self, key: u64, block: u32, w: u32) -> u64 {
+        let mut bits = mix64(key ^ (block as u64).wrapping_mul(WY));
+        sobol_lanes(block | F::shuffle(self.pattern, 0, self.index & w, key, &mut bits))
     }
 
     /// The Sobol index sample `index` takes in a dimension whose index key is `key` (see
@@ -1863,6 +1996,70 @@ mod tests {
                             s.orthogonal_bose_1d::<true>();
                         }
                     }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn bose_rows_are_a_sharply_two_transitive_family() {
+        // The tables are GF(p²)'s: t^e runs through every non-zero element once, log inverts
+        // exp, and 0 maps to the zeros.
+        for p in (2..=PRIME_MAX).filter(|&p| is_prime(p as u64)) {
+            let (lo, eo) = bose_field_offsets(p);
+            let order = p * p - 1;
+            let mut seen = vec![false; (p * p) as usize];
+            for e in 0..order {
+                let z = BOSE_FIELD.exp[eo + e as usize] as u32;
+                let label = (z & 0xff) * p + (z >> 8);
+                assert!(label != 0 && !seen[label as usize], "p {p} e {e}");
+                seen[label as usize] = true;
+                assert_eq!(BOSE_FIELD.log[lo + label as usize] as u32, e, "p {p}");
+            }
+            assert_eq!(BOSE_FIELD.log[lo] as u32, 2 * order);
+        }
+        // Over all keys (e, b0, b1) of the affine maps, every ordered pair of distinct rows goes
+        // to every ordered pair of distinct rows equally often (p² − 1)p² / ((p² − 1)p²) = once,
+        // and each map is a bijection; the keys reach `bose_row` through its hash, so the
+        // family is enumerated here with the same tables.
+        for p in [2u32, 3, 5, 7] {
+            let (lo, eo) = bose_field_offsets(p);
+            let n = p * p;
+            let map = |x: u32, e: u32, b0: u32, b1: u32| {
+                let l = BOSE_FIELD.log[lo + x as usize] as u32;
+                let z = BOSE_FIELD.exp[eo + (l + e) as usize] as u32;
+                ((z & 0xff) + b0) % p * p + ((z >> 8) + b1) % p
+            };
+            for (i, j) in [(0, 1), (1, 0), (0, n - 1), (n / 2, n - 1)] {
+                let mut count = vec![0u32; (n * n) as usize];
+                for e in 0..n - 1 {
+                    for b0 in 0..p {
+                        for b1 in 0..p {
+                            let row: Vec<u32> = (0..n).map(|x| map(x, e, b0, b1)).collect();
+                            let mut sorted = row.clone();
+                            sorted.sort();
+                            assert_eq!(sorted, (0..n).collect::<Vec<_>>(), "p {p}");
+                            count[(row[i as usize] * n + row[j as usize]) as usize] += 1;
+                        }
+                    }
+                }
+                for x in 0..n {
+                    for y in 0..n {
+                        assert_eq!(count[(x * n + y) as usize], (x != y) as u32, "p {p}");
+                    }
+                }
+            }
+        }
+        // `bose_row` computes one of these maps: a bijection of the rows for every set seed,
+        // digits consistent with the row.
+        for p in (2..=PRIME_MAX).filter(|&p| is_prime(p as u64)) {
+            for seed in [1u64, 0xdead_beef, 1 << 40] {
+                let mut seen = vec![false; (p * p) as usize];
+                for k in 0..p * p {
+                    let (lo, eo) = bose_field_offsets(p);
+                    let [row, a0, a1] = bose_row(p, [lo as u32, eo as u32], k, seed);
+                    assert!(row < p * p && !seen[row as usize] && row == a0 * p + a1);
+                    seen[row as usize] = true;
                 }
             }
         }
