@@ -1419,17 +1419,18 @@ impl SetState {
     }
 
     /// The next dimension's point, both axes (x: van der Corput, y: Sobol 2) scrambled at once
-    /// (see [`owen_pair`]). One multiplication hashes the dimension: wyrand's 128-bit product
-    /// s·(s ⊕ k) of the stream s; its high half keys the index permutation and the folded
-    /// output h (both halves XORed, wyrand's own output) seeds the scrambles, x its low 32 bits
-    /// and y its high 32. The key's bits are the top of the high half, which h mixes with the
-    /// top of the low half, so that the y seed's multiplier (h's top 16 bits) is not a
-    /// function of the key. `TWO`: whether y is used (a 1D request's y lane is discarded).
+    /// (see [`owen_pair`]). The dimension's hash h keys the index permutation (its top bits) and
+    /// seeds x's scramble (its low 32 bits); y's seed is a wyrand output of h (one more
+    /// multiplication), not a function of h as simple as the index key is. (Taking the key from
+    /// the high half of h's wyrand product and y's seed from h's high half instead, saving that
+    /// multiplication, doubled relMSE at 64 spp on the sampler scene: the product's top bits
+    /// follow the stream's, which differ between dimensions by a near-constant step, so the
+    /// dimensions' permutations were related.) `TWO`: whether y is used (a 1D request's y lane
+    /// is discarded, and its seed not computed).
     #[inline(always)]
     fn sobol<F: Family, const TWO: bool>(&mut self) -> [f32; 2] {
-        self.stream = self.stream.wrapping_add(WY);
-        let t = self.stream as u128 * (self.stream ^ 0xe703_7ed1_a0b4_28db) as u128;
-        let (key, h) = ((t >> 64) as u64, (t >> 64) as u64 ^ t as u64);
+        let h = self.next_dim();
+        let key = h;
         let w = if F::RANGE0 > 0 {
             F::RANGE0 - 1
         } else {
@@ -1447,7 +1448,8 @@ impl SetState {
         } else {
             self.sobol_later_block::<F>(key, block, w)
         };
-        owen_pair(lanes, h)
+        let sy = if TWO { wymix(h ^ FRESH[1]) } else { h };
+        owen_pair(lanes, sy << 32 | (h & 0xffff_ffff))
     }
 
     /// [`SetState::sobol`]'s lanes past the first block (renders beyond the planned count), out
@@ -2147,17 +2149,15 @@ mod tests {
     fn sobol_reference(state: &SetState, d: u32, two: bool) -> [f32; 2] {
         let mut s = *state;
         s.dim = d;
-        let state = s.seed.wrapping_add((d as u64 + 1).wrapping_mul(WY));
-        let t = state as u128 * (state ^ 0xe703_7ed1_a0b4_28db) as u128;
-        let (key, h) = ((t >> 64) as u64, (t >> 64) as u64 ^ t as u64);
-        assert_eq!(h, s.dim_hash(d));
+        let h = s.dim_hash(d);
+        let key = h;
         let j = match REQUESTS[s.pattern.requests as usize].0 as usize {
             f if f == SetState::sobol_1d::<Pow2<4>> as Request1d as usize => {
                 s.sobol_index::<Pow2<4>>(key)
             }
             _ => s.sobol_index::<AnyFamily>(key),
         };
-        let (sx, sy) = (h as u32, (h >> 32) as u32);
+        let (sx, sy) = (h as u32, wymix(h ^ FRESH[1]) as u32);
         let x = bits_to_unit(laine_karras(j, sx).reverse_bits());
         let y = bits_to_unit(laine_karras(sobol2_reversed(j), sy).reverse_bits());
         if two { [x, y] } else { [x, 0.0] }
