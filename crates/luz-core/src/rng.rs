@@ -1052,6 +1052,16 @@ fn cell(stratum: u32, bits: u32, inv: u64) -> f32 {
     ((fixed as f64 * f64::from_bits(inv)) as f32).min(ONE_MINUS_EPS)
 }
 
+/// [`cell`] for 2^`B` strata, in single precision: the fixed-point value rounds to f32 once and
+/// the power-of-two scaling is exact, so the result is [`cell`]'s to the bit (which rounds the
+/// exact double once), at one conversion fewer.
+#[inline(always)]
+fn cell_pow2<const B: u32>(stratum: u32, bits: u32) -> f32 {
+    let fixed = ((stratum as u64) << 24 | (bits >> 8) as u64) as i64;
+    let inv = 1.0 / (16_777_216.0 * (1u64 << B) as f32);
+    (fixed as f32 * inv).min(ONE_MINUS_EPS)
+}
+
 /// A 32-bit integer hash (Wellons' "lowbias32", 2018): derives a further scrambling seed from
 /// one that already comes out of [`mix64`].
 #[inline(always)]
@@ -1278,10 +1288,9 @@ impl SetState {
         let sx = pow2_shuffle::<K, TABLE>(x, &mut bits);
         let sy = pow2_shuffle::<K, TABLE>(y, &mut bits);
         let j = jitter(h, self.key, J);
-        let inv = (1.0 / (16_777_216.0 * (1u64 << K2) as f64)).to_bits();
         glam::Vec2::new(
-            cell(x << K | sy, (j >> 32) as u32, inv),
-            cell(y << K | sx, j as u32, inv),
+            cell_pow2::<K2>(x << K | sy, (j >> 32) as u32),
+            cell_pow2::<K2>(y << K | sx, j as u32),
         )
     }
 
@@ -1290,8 +1299,7 @@ impl SetState {
     fn strata_pow2_1d<const B: u32, const TABLE: bool, const J: bool>(&mut self) -> f32 {
         let h = self.next_dim();
         let p = pow2_shuffle::<B, TABLE>(self.index, &mut h.clone());
-        let inv = (1.0 / (16_777_216.0 * (1u64 << B) as f64)).to_bits();
-        cell(p, (jitter(h, self.key, J) >> 32) as u32, inv)
+        cell_pow2::<B>(p, (jitter(h, self.key, J) >> 32) as u32)
     }
 
     fn orthogonal_1d(&mut self) -> f32 {
@@ -2065,6 +2073,27 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_single_precision_cell_is_the_double_one() {
+        fn check<const B: u32>() {
+            let inv = (1.0 / (16_777_216.0 * (1u64 << B) as f64)).to_bits();
+            let mut bits = 0x1234_5678_9abc_def0u64;
+            for stratum in 0..1u32 << B {
+                for extra in [0u32, 0xffff_ffff, 0x8000_0000, 0xffff_ff00, 0x0000_0100] {
+                    bits = wymix(bits);
+                    for b in [extra, bits as u32] {
+                        assert_eq!(cell_pow2::<B>(stratum, b), cell(stratum, b, inv), "B {B}");
+                    }
+                }
+            }
+        }
+        check::<1>();
+        check::<2>();
+        check::<4>();
+        check::<6>();
+        check::<12>();
     }
 
     #[test]
