@@ -1339,11 +1339,14 @@ impl SetState {
         let p = self.pattern.a;
         let up = self.add_mod(s, a1);
         let up2 = self.add_mod(up, a1);
+        // Past the first three columns (most requests) with one comparison.
+        if self.dim >= 3 {
+            return (s, [self.add_mod(s, p - a1), up, up2]);
+        }
         match self.dim {
             0 => (a0, [0, a1, up2]),
             1 => (a1, [a0, up, up2]),
-            2 => (s, [a1, up, up2]),
-            _ => (s, [self.add_mod(s, p - a1), up, up2]),
+            _ => (s, [a1, up, up2]),
         }
     }
 
