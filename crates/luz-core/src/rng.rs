@@ -302,7 +302,7 @@ impl Pattern {
                 let big = a.pow(b);
                 [big, a, big / a]
             }
-            // Sobol's index blocks (see `SetState::sobol_index`).
+            // Sobol's index blocks (see `SetState::sobol`).
             Stratification::Sobol => [count.next_power_of_two(), 1, 1],
             _ => [count, 1, 1],
         };
@@ -1434,10 +1434,18 @@ impl SetState {
     /// seeds x's scramble (its low 32 bits); y's seed is a wyrand output of h (one more
     /// multiplication), not a function of h as simple as the index key is. (Taking the key from
     /// the high half of h's wyrand product and y's seed from h's high half instead, saving that
-    /// multiplication, doubled relMSE at 64 spp on the sampler scene: the product's top bits
-    /// follow the stream's, which differ between dimensions by a near-constant step, so the
-    /// dimensions' permutations were related.) `TWO`: whether y is used (a 1D request's y lane
+    /// multiplication, doubled relMSE at 64 spp on the sampler scene; presumably because the
+    /// product's top bits follow the stream's, which differ between dimensions by a
+    /// near-constant step, relating the dimensions' permutations — not tested further.) `TWO`: whether y is used (a 1D request's y lane
     /// is discarded, and its seed not computed).
+    ///
+    /// The index: a random permutation inside each aligned block of 2^m indices, 2^m the set
+    /// size rounded up to a power of two, new for every block. A block of 2^m indices of a
+    /// (0,2)-sequence is a (0, m, 2)-net, and so is any aligned union of blocks (the first
+    /// 2^(m+j) samples); the permutation decorrelates the dimensions. (An Owen-scrambled index,
+    /// which would keep every 2^k prefix a net, left the dimensions correlated: relMSE 1.02×
+    /// Mitsuba's multijitter at 64 spp on the sampler scene, against 0.88× this way.) Its key
+    /// is drawn from h (the first block) or from a hash of h and the block.
     #[inline(always)]
     fn sobol<F: Family, const TWO: bool>(&mut self) -> [f32; 2] {
         let h = self.next_dim();
@@ -1472,14 +1480,8 @@ impl SetState {
         sobol_lanes(block | F::shuffle(self.pattern, 0, self.index & w, key, &mut bits))
     }
 
-    /// The Sobol index sample `index` takes in a dimension whose index key is `key` (see
-    /// [`SetState::sobol`]): a random permutation inside each aligned block of 2^m indices, 2^m
-    /// the set size rounded up to a power of two, new for every block. A block of 2^m indices of
-    /// a (0,2)-sequence is a (0, m, 2)-net, and so is any aligned union of blocks (the first
-    /// 2^(m+j) samples); the permutation decorrelates the dimensions. (An Owen-scrambled index,
-    /// which would keep every 2^k prefix a net, left the dimensions correlated: relMSE 1.02×
-    /// Mitsuba's multijitter at 64 spp on the sampler scene, against 0.88× this way.) The key
-    /// is drawn from `key` itself (the first block) or from a hash of it and the block.
+    /// The Sobol index sample `index` takes in a dimension whose index key is `key`, as
+    /// [`SetState::sobol`] computes it in two paths: the reference its tests check it against.
     #[cfg(test)]
     fn sobol_index<F: Family>(&self, key: u64) -> u32 {
         let w = if F::RANGE0 > 0 {
@@ -2196,10 +2198,10 @@ mod tests {
     }
 
     #[test]
-    fn sobol_requests_match_the_scalar_definition_memo_or_not() {
-        // 16 samples (Pow2<4>: the memo) and 100 (AnyFamily blocks of 128: computed), samples
-        // past the first block too, and two pixels' samplers interleaved on one thread (each
-        // refills the other's slots).
+    fn sobol_requests_match_the_scalar_definition() {
+        // The vector path against the scalar one: 16 samples (Pow2<4>, the table of pairs) and
+        // 100 (AnyFamily, blocks of 128), samples past the first block too, 1D and 2D requests,
+        // two pixels' samplers interleaved.
         for planned in [16u32, 100] {
             let pat = Pattern::new(Stratification::Sobol, planned).unwrap();
             for k in [0u32, 1, 5, 15, 16, 17, 40, 130] {
