@@ -225,6 +225,9 @@ struct Layout {
     /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): the [`PRIME`] parameters of p (number of keys
     /// p(p − 1), table offset, p), zeros otherwise.
     bose: [u32; 3],
+    /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): where GF(p²)'s log and exp tables start in
+    /// [`BOSE_FIELD`] (see [`bose_row`]).
+    bose_field: [u32; 2],
     /// Whether every range a dimension shuffles is a field that needs no fresh bits (1), and
     /// also small (2), or neither (0): the requests then skip the family dispatch (see
     /// `SetState::one`).
@@ -299,7 +302,7 @@ impl Pattern {
                 let big = a.pow(b);
                 [big, a, big / a]
             }
-            // Sobol's index blocks (see `SetState::sobol_index`).
+            // Sobol's index blocks (see `SetState::sobol`).
             Stratification::Sobol => [count.next_power_of_two(), 1, 1],
             _ => [count, 1, 1],
         };
@@ -352,6 +355,13 @@ impl Pattern {
             }
             _ => [0; 3],
         };
+        let bose_field = match kind {
+            Stratification::Orthogonal { strength: 2, .. } if a <= PRIME_MAX => {
+                let (lo, eo) = bose_field_offsets(a);
+                [lo as u32, eo as u32]
+            }
+            _ => [0; 2],
+        };
         let inv = [count, second].map(|s| (1.0 / (16_777_216.0 * s as f64)).to_bits());
         Some(Pattern(intern(Layout {
             kind,
@@ -368,6 +378,7 @@ impl Pattern {
             field,
             small,
             bose,
+            bose_field,
             family,
             inv,
         })))
@@ -609,6 +620,110 @@ const fn prime_tables() -> [u8; PRIME_LEN] {
                 }
                 c += 1;
             }
+        }
+        p += 1;
+    }
+    t
+}
+
+/// Row `index` of a set's Bose array (p ≤ [`PRIME_MAX`]) under the set's random row
+/// permutation, as [row, a0, a1] (a0, a1 its two base-p digits, row = a0·p + a1): an affine
+/// map x ↦ g^e·x + b of GF(p²), the p² rows being its elements (row r: r0 + r1·t with r0, r1
+/// its digits), keyed by the set seed. The affine maps of a field are sharply 2-transitive
+/// (see [`Shuffle`]): any two samples' rows are a uniformly random pair of distinct rows, the
+/// pair law of a uniformly random permutation (Kensler's hash, which this replaces, costs
+/// some 100 instructions for p² = 25). Multiplication is by [`BOSE_FIELD`]'s log/exp tables,
+/// addition digit-wise mod p.
+#[inline(always)]
+fn bose_row(p: u32, [lo, eo]: [u32; 2], index: u32, seed: u64) -> [u32; 3] {
+    let mut bits = wymix(seed ^ 0x6a09_e667_f3bc_c909);
+    let order = p * p - 1;
+    let e = draw(&mut bits, order as u64);
+    let (b0, b1) = (draw(&mut bits, p as u64), draw(&mut bits, p as u64));
+    let t = &BOSE_FIELD;
+    // The masks change no index in range.
+    let l = t.log[(lo + index) as usize & (BOSE_LOG_LEN - 1)] as u32;
+    let z = t.exp[(eo + l + e) as usize & (BOSE_EXP_LEN - 1)] as u32;
+    let add = |x: u32, y: u32| if x + y >= p { x + y - p } else { x + y };
+    let (a0, a1) = (add(z & 0xff, b0), add(z >> 8, b1));
+    [a0 * p + a1, a0, a1]
+}
+
+/// Where GF(p²)'s log and exp tables start in [`BOSE_FIELD`]: after those of the primes q < p
+/// (q² log entries, 3(q² − 1) exp entries).
+const fn bose_field_offsets(p: u32) -> (usize, usize) {
+    let (mut lo, mut eo) = (0, 0);
+    let mut q = 2;
+    while q < p {
+        if is_prime_const(q) {
+            lo += (q * q) as usize;
+            eo += 3 * (q * q - 1) as usize;
+        }
+        q += 1;
+    }
+    (lo, eo)
+}
+
+// Powers of two, so that a masked index needs no bounds check.
+const BOSE_LOG_LEN: usize = bose_field_offsets(PRIME_MAX + 1).0.next_power_of_two();
+const BOSE_EXP_LEN: usize = bose_field_offsets(PRIME_MAX + 1).1.next_power_of_two();
+
+/// Log and exp tables of GF(p²) = GF(p)[t]/(t² − c1·t − c0) for the primes p ≤ [`PRIME_MAX`],
+/// (c0, c1) the first pair for which t generates the multiplicative group (a primitive
+/// polynomial). Element r0 + r1·t has label r0·p + r1; `log[label]` = the e < p² − 1 with
+/// t^e = the element, and log of 0 = 2(p² − 1), the start of a run of zeros in `exp`, so that
+/// exp[log x + e] = t^e·x for every x; `exp[e]` = t^(e mod p² − 1) as its digits r0 | r1 ≪ 8.
+struct BoseField {
+    log: [u16; BOSE_LOG_LEN],
+    exp: [u16; BOSE_EXP_LEN],
+}
+
+static BOSE_FIELD: BoseField = bose_field_tables();
+
+/// (r0 + r1·t)·t = c0·r1 + (r0 + c1·r1)·t in GF(p)[t]/(t² − c1·t − c0).
+const fn times_t(r: (u32, u32), c: (u32, u32), p: u32) -> (u32, u32) {
+    ((c.0 * r.1) % p, (r.0 + c.1 * r.1) % p)
+}
+
+const fn bose_field_tables() -> BoseField {
+    let mut t = BoseField {
+        log: [0; BOSE_LOG_LEN],
+        exp: [0; BOSE_EXP_LEN],
+    };
+    let mut p = 2;
+    while p <= PRIME_MAX {
+        if is_prime_const(p) {
+            let order = p * p - 1;
+            let (lo, eo) = bose_field_offsets(p);
+            // The first (c0, c1) whose t has order p² − 1 (then t² − c1·t − c0 is irreducible).
+            let mut c = (1, 0);
+            loop {
+                let mut v = times_t((1, 0), c, p);
+                let mut n = 1;
+                while !(v.0 == 1 && v.1 == 0) && n <= order {
+                    v = times_t(v, c, p);
+                    n += 1;
+                }
+                if n == order {
+                    break;
+                }
+                c = if c.0 + 1 < p {
+                    (c.0 + 1, c.1)
+                } else {
+                    (1, c.1 + 1)
+                };
+            }
+            let mut v = (1, 0);
+            let mut e = 0;
+            while e < order {
+                let packed = (v.0 | v.1 << 8) as u16;
+                t.exp[eo + e as usize] = packed;
+                t.exp[eo + (e + order) as usize] = packed;
+                t.log[lo + (v.0 * p + v.1) as usize] = e as u16;
+                v = times_t(v, c, p);
+                e += 1;
+            }
+            t.log[lo] = (2 * order) as u16;
         }
         p += 1;
     }
@@ -937,6 +1052,16 @@ fn cell(stratum: u32, bits: u32, inv: u64) -> f32 {
     ((fixed as f64 * f64::from_bits(inv)) as f32).min(ONE_MINUS_EPS)
 }
 
+/// [`cell`] for 2^`B` strata, in single precision: the fixed-point value rounds to f32 once and
+/// the power-of-two scaling is exact, so the result is [`cell`]'s to the bit (which rounds the
+/// exact double once), at one conversion fewer.
+#[inline(always)]
+fn cell_pow2<const B: u32>(stratum: u32, bits: u32) -> f32 {
+    let fixed = ((stratum as u64) << 24 | (bits >> 8) as u64) as i64;
+    let inv = 1.0 / (16_777_216.0 * (1u64 << B) as f32);
+    (fixed as f32 * inv).min(ONE_MINUS_EPS)
+}
+
 /// A 32-bit integer hash (Wellons' "lowbias32", 2018): derives a further scrambling seed from
 /// one that already comes out of [`mix64`].
 #[inline(always)]
@@ -1032,13 +1157,9 @@ impl SetState {
         let (one, two) = REQUESTS[pattern.requests as usize];
         // Values every dimension of the sample would otherwise recompute.
         let (fixed, sym) = match pattern.kind {
-            Stratification::Orthogonal { .. } => {
-                let f = SetState::fixed(pattern, index, seed);
-                // a0 − a1 mod p: the progression's term before column 1's a0.
-                let z = f[1] + pattern.a - f[2];
-                (f, if z >= pattern.a { z - pattern.a } else { z })
+            Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy => {
+                SetState::fixed(pattern, index, seed)
             }
-            Stratification::LowDiscrepancy => (SetState::fixed(pattern, index, seed), 0),
             _ => ([0; 3], 0),
         };
         SetState {
@@ -1047,8 +1168,12 @@ impl SetState {
             seed,
             stream: seed,
             dim: 0,
-            // wyrand's output for an index-dependent state (one multiplication).
-            key: wymix(seed ^ (index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
+            // wyrand's output for an index-dependent state (one multiplication); sobol does not
+            // jitter.
+            key: match pattern.kind {
+                Stratification::Sobol => 0,
+                _ => wymix(seed ^ (index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
+            },
             fixed,
             sym,
             one,
@@ -1056,18 +1181,28 @@ impl SetState {
         }
     }
 
-    /// `fixed` for orthogonal and ldsampler, out of line (the other kinds build their samples
-    /// with no call).
+    /// `fixed` and `sym` for orthogonal and ldsampler, out of line (the other kinds build their
+    /// samples with no call).
     #[inline(never)]
-    fn fixed(pattern: &Layout, index: u32, seed: u64) -> [u32; 3] {
+    fn fixed(pattern: &Layout, index: u32, seed: u64) -> ([u32; 3], u32) {
         if let Stratification::Orthogonal { .. } = pattern.kind {
-            let h = mix64(seed ^ 0x6a09_e667_f3bc_c909);
-            let row = pattern.shuffle(0, index, h, &mut h.clone());
             let p = pattern.a;
-            [row, row / p, row % p]
+            let f = if pattern.b == 2 && p <= PRIME_MAX {
+                bose_row(p, pattern.bose_field, index, seed)
+            } else {
+                let h = mix64(seed ^ 0x6a09_e667_f3bc_c909);
+                let row = pattern.shuffle(0, index, h, &mut h.clone());
+                [row, row / p, row % p]
+            };
+            // a0 − a1 mod p: the progression's term before column 1's a0.
+            let z = f[1] + p - f[2];
+            (f, if z >= p { z - p } else { z })
         } else {
             let h = mix64(seed ^ 0xbb67_ae85_84ca_a73b);
-            [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)]
+            (
+                [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)],
+                0,
+            )
         }
     }
 
@@ -1153,10 +1288,9 @@ impl SetState {
         let sx = pow2_shuffle::<K, TABLE>(x, &mut bits);
         let sy = pow2_shuffle::<K, TABLE>(y, &mut bits);
         let j = jitter(h, self.key, J);
-        let inv = (1.0 / (16_777_216.0 * (1u64 << K2) as f64)).to_bits();
         glam::Vec2::new(
-            cell(x << K | sy, (j >> 32) as u32, inv),
-            cell(y << K | sx, j as u32, inv),
+            cell_pow2::<K2>(x << K | sy, (j >> 32) as u32),
+            cell_pow2::<K2>(y << K | sx, j as u32),
         )
     }
 
@@ -1165,8 +1299,7 @@ impl SetState {
     fn strata_pow2_1d<const B: u32, const TABLE: bool, const J: bool>(&mut self) -> f32 {
         let h = self.next_dim();
         let p = pow2_shuffle::<B, TABLE>(self.index, &mut h.clone());
-        let inv = (1.0 / (16_777_216.0 * (1u64 << B) as f64)).to_bits();
-        cell(p, (jitter(h, self.key, J) >> 32) as u32, inv)
+        cell_pow2::<B>(p, (jitter(h, self.key, J) >> 32) as u32)
     }
 
     fn orthogonal_1d(&mut self) -> f32 {
@@ -1206,11 +1339,14 @@ impl SetState {
         let p = self.pattern.a;
         let up = self.add_mod(s, a1);
         let up2 = self.add_mod(up, a1);
+        // Past the first three columns (most requests) with one comparison.
+        if self.dim >= 3 {
+            return (s, [self.add_mod(s, p - a1), up, up2]);
+        }
         match self.dim {
             0 => (a0, [0, a1, up2]),
             1 => (a1, [a0, up, up2]),
-            2 => (s, [a1, up, up2]),
-            _ => (s, [self.add_mod(s, p - a1), up, up2]),
+            _ => (s, [a1, up, up2]),
         }
     }
 
@@ -1283,41 +1419,71 @@ impl SetState {
     }
 
     fn sobol_1d<F: Family>(&mut self) -> f32 {
-        let h = self.next_dim();
-        let j = self.sobol_index::<F>(h);
-        // Van der Corput's point j is reverse(j); Owen-scrambled it is reverse(lk(j)).
-        bits_to_unit(laine_karras(j, h as u32).reverse_bits())
+        self.sobol::<F, false>()[0]
     }
 
     /// The point (van der Corput, Sobol 2) at the sample's shuffled index, Owen-scrambled per
-    /// axis by hashing (Burley 2020, §3); seeds differ per dimension.
+    /// axis by hashing (Burley 2020, §3); seeds differ per dimension. A 1D request is its x.
     fn sobol_2d<F: Family>(&mut self) -> glam::Vec2 {
-        let h = self.next_dim();
-        let j = self.sobol_index::<F>(h);
-        // The x seed is h's low half; the y seed a wyrand output of h (one multiplication), not
-        // a function of it as simple as the index key's (h's top bits). The high half of h·WY
-        // (two instructions) measured the same within noise (relMSE × Mitsuba's at 4 spp, 32
-        // seeds: 0.784 [0.773, 0.797], against 0.778 [0.767, 0.789] this way and 0.774 [0.763,
-        // 0.786] with `hash32`), but its relation to the key is not ruled out.
-        let sx = h as u32;
-        let sy = wymix(h ^ FRESH[1]) as u32;
-        let x = laine_karras(j, sx);
-        let y = laine_karras(sobol2_reversed(j), sy);
-        // One 64-bit reversal reverses both (and swaps them).
-        let both = ((x as u64) << 32 | y as u64).reverse_bits();
-        glam::Vec2::new(bits_to_unit(both as u32), bits_to_unit((both >> 32) as u32))
+        let [x, y] = self.sobol::<F, true>();
+        glam::Vec2::new(x, y)
     }
 
-    /// The Sobol index sample `index` takes in a dimension whose hash is `h`: a random
-    /// permutation inside each aligned block of 2^m indices, 2^m the set size rounded up to a
-    /// power of two, new for every block. A block of 2^m indices of a (0,2)-sequence is a
-    /// (0, m, 2)-net, and so is any aligned union of blocks (the first 2^(m+j) samples); the
-    /// permutation decorrelates the dimensions. (An Owen-scrambled index, which would keep every
-    /// 2^k prefix a net, left the dimensions correlated: relMSE 1.02× Mitsuba's multijitter at
-    /// 64 spp on the sampler scene, against 0.88× this way.) The key comes from the top bits of
-    /// `h` (the first block) or a hash of `h` and the block; the Owen scrambles use its low 32.
+    /// The next dimension's point, both axes (x: van der Corput, y: Sobol 2) scrambled at once
+    /// (see [`owen_pair`]). The dimension's hash h keys the index permutation (its top bits) and
+    /// seeds x's scramble (its low 32 bits); y's seed is a wyrand output of h (one more
+    /// multiplication), not a function of h as simple as the index key is. (Taking the key from
+    /// the high half of h's wyrand product and y's seed from h's high half instead, saving that
+    /// multiplication, doubled relMSE at 64 spp on the sampler scene; presumably because the
+    /// product's top bits follow the stream's, which differ between dimensions by a
+    /// near-constant step, relating the dimensions' permutations — not tested further.) `TWO`: whether y is used (a 1D request's y lane
+    /// is discarded, and its seed not computed).
+    ///
+    /// The index: a random permutation inside each aligned block of 2^m indices, 2^m the set
+    /// size rounded up to a power of two, new for every block. A block of 2^m indices of a
+    /// (0,2)-sequence is a (0, m, 2)-net, and so is any aligned union of blocks (the first
+    /// 2^(m+j) samples); the permutation decorrelates the dimensions. (An Owen-scrambled index,
+    /// which would keep every 2^k prefix a net, left the dimensions correlated: relMSE 1.02×
+    /// Mitsuba's multijitter at 64 spp on the sampler scene, against 0.88× this way.) Its key
+    /// is drawn from h (the first block) or from a hash of h and the block.
     #[inline(always)]
-    fn sobol_index<F: Family>(&self, h: u64) -> u32 {
+    fn sobol<F: Family, const TWO: bool>(&mut self) -> [f32; 2] {
+        let h = self.next_dim();
+        let key = h;
+        let w = if F::RANGE0 > 0 {
+            F::RANGE0 - 1
+        } else {
+            self.pattern.ranges[0] - 1
+        };
+        let block = self.index & !w;
+        let lanes = if block == 0 {
+            let j = F::shuffle(self.pattern, 0, self.index, key, &mut key.clone());
+            if F::RANGE0 > 0 && F::RANGE0 <= 256 {
+                // Pow2: j < 32.
+                SOBOL_PAIRS[j as usize & 0xff]
+            } else {
+                sobol_lanes(j)
+            }
+        } else {
+            self.sobol_later_block::<F>(key, block, w)
+        };
+        let sy = if TWO { wymix(h ^ FRESH[1]) } else { h };
+        owen_pair(lanes, sy << 32 | (h & 0xffff_ffff))
+    }
+
+    /// [`SetState::sobol`]'s lanes past the first block (renders beyond the planned count), out
+    /// of line: the first block's path then needs no saved registers.
+    #[cold]
+    #[inline(never)]
+    fn sobol_later_block<F: Family>(&self, key: u64, block: u32, w: u32) -> u64 {
+        let mut bits = mix64(key ^ (block as u64).wrapping_mul(WY));
+        sobol_lanes(block | F::shuffle(self.pattern, 0, self.index & w, key, &mut bits))
+    }
+
+    /// The Sobol index sample `index` takes in a dimension whose index key is `key`, as
+    /// [`SetState::sobol`] computes it in two paths: the reference its tests check it against.
+    #[cfg(test)]
+    fn sobol_index<F: Family>(&self, key: u64) -> u32 {
         let w = if F::RANGE0 > 0 {
             F::RANGE0 - 1
         } else {
@@ -1325,11 +1491,11 @@ impl SetState {
         };
         let block = self.index & !w;
         let mut bits = if block == 0 {
-            h
+            key
         } else {
-            mix64(h ^ (block as u64).wrapping_mul(WY))
+            mix64(key ^ (block as u64).wrapping_mul(WY))
         };
-        block | F::shuffle(self.pattern, 0, self.index & w, h, &mut bits)
+        block | F::shuffle(self.pattern, 0, self.index & w, key, &mut bits)
     }
 
     /// Column `j` of an orthogonal-array-based Latin hypercube for this sample (Jarosz et al.
@@ -1493,11 +1659,78 @@ const fn sobol2_tables() -> [[u32; 256]; 4] {
     t
 }
 
+/// The bits of Owen-scrambled points, two at a time: lanes 0 and 1 of `lanes` (x: its low half,
+/// y: its high half) hold the points in the bit-reversed domain, `seeds` their
+/// [`laine_karras`] seeds (the same halves); returns both as numbers in [0, 1), exactly what
+/// `bits_to_unit(laine_karras(v, s).reverse_bits())` gives per lane. In 128-bit vectors (`wide`): the five hash steps once for
+/// both lanes, and the bit reversal by byte shuffles (a byte swap, then two nibble-table
+/// lookups) where x86-64's scalar code needs some twenty instructions. The constants' unused
+/// lanes differ from their used ones so that they load as whole vectors, not broadcasts.
+#[inline(always)]
+fn owen_pair(lanes: u64, seeds: u64) -> [f32; 2] {
+    use wide::bytemuck::cast;
+    use wide::{f32x4, i32x4, u8x16, u32x4, u64x2};
+    let seeds: u32x4 = cast(u64x2::from_array([seeds, 0]));
+    let mut x: u32x4 = cast(u64x2::from_array([lanes, 0]));
+    x ^= x * u32x4::from_array([0x3d20_adea, 0x3d20_adea, 1, 2]);
+    x += seeds;
+    x *= (seeds >> 16) | u32x4::from_array([1, 1, 3, 5]);
+    x ^= x * u32x4::from_array([0x0552_6c56, 0x0552_6c56, 1, 2]);
+    x ^= x * u32x4::from_array([0x53a2_2864, 0x53a2_2864, 1, 2]);
+    // Bit reversal of each 32-bit lane: bytes swapped, then each byte's nibbles looked up
+    // reversed and exchanged.
+    let bytes: u8x16 = cast(x);
+    let bytes = bytes.shuffle(u8x16::from_array([
+        3, 2, 1, 0, 7, 6, 5, 4, 11, 10, 9, 8, 15, 14, 13, 12,
+    ]));
+    let nibble = u8x16::from_array([
+        15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 7,
+    ]);
+    let low = bytes & nibble;
+    let high: u8x16 = cast(cast::<u8x16, u32x4>(bytes) >> 4);
+    let high = high & nibble;
+    let reversed_low = u8x16::from_array([
+        0x00, 0x80, 0x40, 0xc0, 0x20, 0xa0, 0x60, 0xe0, 0x10, 0x90, 0x50, 0xd0, 0x30, 0xb0, 0x70,
+        0xf0,
+    ]);
+    let reversed_high = u8x16::from_array([0, 8, 4, 12, 2, 10, 6, 14, 1, 9, 5, 13, 3, 11, 7, 15]);
+    let r: u32x4 = cast(reversed_low.shuffle(low) | reversed_high.shuffle(high));
+    // The top 24 bits, exactly representable: a signed conversion.
+    let top: i32x4 = cast(r >> 8);
+    let f =
+        top.round_float() * f32x4::from_array([1.0 / 16_777_216.0, 1.0 / 16_777_216.0, 1.0, 2.0]);
+    let [x, y, _, _] = f.to_array();
+    [x, y]
+}
+
+/// Point `j` of (van der Corput, Sobol 2) in the bit-reversed domain, as [`owen_pair`]'s lanes
+/// (x: j itself, low half; y: [`sobol2_reversed`], high half): one load below 256.
+#[inline(always)]
+fn sobol_lanes(j: u32) -> u64 {
+    if j < 256 {
+        return SOBOL_PAIRS[j as usize];
+    }
+    (sobol2_reversed(j) as u64) << 32 | j as u64
+}
+
+/// [`sobol_lanes`] of the first 256 indices (every sample of a pixel up to 256 spp).
+static SOBOL_PAIRS: [u64; 256] = {
+    let t = sobol2_tables();
+    let mut p = [0u64; 256];
+    let mut j = 0;
+    while j < 256 {
+        p[j] = (t[0][j] as u64) << 32 | j as u64;
+        j += 1;
+    }
+    p
+};
+
 /// A Laine–Karras style permutation of 32-bit integers: every step (adding, multiplying by an
 /// odd number, x ⊕= x·even) makes output bit k depend only on input bits 0…k, so applied to
 /// bit-reversed values it is an Owen scrambling (Burley 2020, §3). Constants: Vegdahl 2021,
 /// "Building a better LK hash".
 #[inline(always)]
+#[cfg(test)]
 fn laine_karras(mut x: u32, seed: u32) -> u32 {
     x ^= x.wrapping_mul(0x3d20_adea);
     x = x.wrapping_add(seed);
@@ -1784,6 +2017,91 @@ mod tests {
     }
 
     #[test]
+    fn bose_rows_are_a_sharply_two_transitive_family() {
+        // The tables are GF(p²)'s: t^e runs through every non-zero element once, log inverts
+        // exp, and 0 maps to the zeros.
+        for p in (2..=PRIME_MAX).filter(|&p| is_prime(p as u64)) {
+            let (lo, eo) = bose_field_offsets(p);
+            let order = p * p - 1;
+            let mut seen = vec![false; (p * p) as usize];
+            for e in 0..order {
+                let z = BOSE_FIELD.exp[eo + e as usize] as u32;
+                let label = (z & 0xff) * p + (z >> 8);
+                assert!(label != 0 && !seen[label as usize], "p {p} e {e}");
+                seen[label as usize] = true;
+                assert_eq!(BOSE_FIELD.log[lo + label as usize] as u32, e, "p {p}");
+            }
+            assert_eq!(BOSE_FIELD.log[lo] as u32, 2 * order);
+        }
+        // Over all keys (e, b0, b1) of the affine maps, every ordered pair of distinct rows goes
+        // to every ordered pair of distinct rows equally often (p² − 1)p² / ((p² − 1)p²) = once,
+        // and each map is a bijection; the keys reach `bose_row` through its hash, so the
+        // family is enumerated here with the same tables.
+        for p in [2u32, 3, 5, 7] {
+            let (lo, eo) = bose_field_offsets(p);
+            let n = p * p;
+            let map = |x: u32, e: u32, b0: u32, b1: u32| {
+                let l = BOSE_FIELD.log[lo + x as usize] as u32;
+                let z = BOSE_FIELD.exp[eo + (l + e) as usize] as u32;
+                ((z & 0xff) + b0) % p * p + ((z >> 8) + b1) % p
+            };
+            for (i, j) in [(0, 1), (1, 0), (0, n - 1), (n / 2, n - 1)] {
+                let mut count = vec![0u32; (n * n) as usize];
+                for e in 0..n - 1 {
+                    for b0 in 0..p {
+                        for b1 in 0..p {
+                            let row: Vec<u32> = (0..n).map(|x| map(x, e, b0, b1)).collect();
+                            let mut sorted = row.clone();
+                            sorted.sort();
+                            assert_eq!(sorted, (0..n).collect::<Vec<_>>(), "p {p}");
+                            count[(row[i as usize] * n + row[j as usize]) as usize] += 1;
+                        }
+                    }
+                }
+                for x in 0..n {
+                    for y in 0..n {
+                        assert_eq!(count[(x * n + y) as usize], (x != y) as u32, "p {p}");
+                    }
+                }
+            }
+        }
+        // `bose_row` computes one of these maps: a bijection of the rows for every set seed,
+        // digits consistent with the row.
+        for p in (2..=PRIME_MAX).filter(|&p| is_prime(p as u64)) {
+            for seed in [1u64, 0xdead_beef, 1 << 40] {
+                let mut seen = vec![false; (p * p) as usize];
+                for k in 0..p * p {
+                    let (lo, eo) = bose_field_offsets(p);
+                    let [row, a0, a1] = bose_row(p, [lo as u32, eo as u32], k, seed);
+                    assert!(row < p * p && !seen[row as usize] && row == a0 * p + a1);
+                    seen[row as usize] = true;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_single_precision_cell_is_the_double_one() {
+        fn check<const B: u32>() {
+            let inv = (1.0 / (16_777_216.0 * (1u64 << B) as f64)).to_bits();
+            let mut bits = 0x1234_5678_9abc_def0u64;
+            for stratum in 0..1u32 << B {
+                for extra in [0u32, 0xffff_ffff, 0x8000_0000, 0xffff_ff00, 0x0000_0100] {
+                    bits = wymix(bits);
+                    for b in [extra, bits as u32] {
+                        assert_eq!(cell_pow2::<B>(stratum, b), cell(stratum, b, inv), "B {B}");
+                    }
+                }
+            }
+        }
+        check::<1>();
+        check::<2>();
+        check::<4>();
+        check::<6>();
+        check::<12>();
+    }
+
+    #[test]
     fn prime_tables_hold_the_affine_maps() {
         for p in (2..=PRIME_MAX).filter(|&p| is_prime(p as u64)) {
             let off = prime_offset(p);
@@ -1857,6 +2175,52 @@ mod tests {
     fn the_ldsampler_table_holds_the_sequence() {
         for i in 0..1u32 << FIELD_BITS {
             assert_eq!(LD_POINTS[i as usize], [i.reverse_bits(), sobol2(i)], "{i}");
+        }
+    }
+
+    /// Sobol's value in dimension `d` of the sample `state` starts, from the definitions
+    /// (scalar Laine–Karras hash and bit reversals).
+    fn sobol_reference(state: &SetState, d: u32, two: bool) -> [f32; 2] {
+        let mut s = *state;
+        s.dim = d;
+        let h = s.dim_hash(d);
+        let key = h;
+        let j = match REQUESTS[s.pattern.requests as usize].0 as usize {
+            f if f == SetState::sobol_1d::<Pow2<4>> as Request1d as usize => {
+                s.sobol_index::<Pow2<4>>(key)
+            }
+            _ => s.sobol_index::<AnyFamily>(key),
+        };
+        let (sx, sy) = (h as u32, wymix(h ^ FRESH[1]) as u32);
+        let x = bits_to_unit(laine_karras(j, sx).reverse_bits());
+        let y = bits_to_unit(laine_karras(sobol2_reversed(j), sy).reverse_bits());
+        if two { [x, y] } else { [x, 0.0] }
+    }
+
+    #[test]
+    fn sobol_requests_match_the_scalar_definition() {
+        // The vector path against the scalar one: 16 samples (Pow2<4>, the table of pairs) and
+        // 100 (AnyFamily, blocks of 128), samples past the first block too, 1D and 2D requests,
+        // two pixels' samplers interleaved.
+        for planned in [16u32, 100] {
+            let pat = Pattern::new(Stratification::Sobol, planned).unwrap();
+            for k in [0u32, 1, 5, 15, 16, 17, 40, 130] {
+                let mut a = Sampler::in_pattern(7, 0, &pat, 3, k);
+                let mut b = Sampler::in_pattern(7, 0, &pat, 4, k);
+                let sa = a.set.unwrap();
+                let sb = b.set.unwrap();
+                for d in 0..70u32 {
+                    let two = d % 3 != 1;
+                    for (s, st) in [(&mut a, &sa), (&mut b, &sb)] {
+                        let got = if two {
+                            s.next_2d().to_array()
+                        } else {
+                            [s.next_1d(), 0.0]
+                        };
+                        assert_eq!(got, sobol_reference(st, d, two), "n {planned} k {k} d {d}");
+                    }
+                }
+            }
         }
     }
 
