@@ -139,7 +139,10 @@ def main(argv=None):
             if r.returncode != 0:
                 raise SystemExit(f"pgo.py: training render of {s} failed:\n{r.stderr}")
         print(f"pgo.py: trained on {len(scenes)} scenes at {args.spp} spp", flush=True)
-        merged = Path(tmp) / "luz.profdata"
+        # A fixed path too: rustc tracks the profile's contents in its dep-info, so a new
+        # profile rebuilds and an unchanged one (with unchanged sources) does not.
+        merged = ROOT / "target" / "pgo-use" / "luz.profdata"
+        merged.parent.mkdir(parents=True, exist_ok=True)
         subprocess.run([str(profdata_tool), "merge", "-o", str(merged), *map(str, raw.glob("*.profraw"))],
                        check=True)
         print("pgo.py: optimized build", flush=True)
