@@ -8,7 +8,10 @@
 //! (so that a face may name data defined after it, as OBJ allows), the second
 //! the faces, each corner checked against the data defined so far (relative
 //! indices) or in all (absolute ones). Vertices are numbered in the order the
-//! faces first name them. Every problem names its line. `o`, `g`, `s`, `l`,
+//! faces first name them. Both passes read pieces of the text (about 1 MiB of whole lines
+//! each) in parallel and join them in file order, so the mesh and the first error reported
+//! are the serial reading's; files with texture coordinates or normals number their vertex
+//! tuples serially. Every problem names its line. `o`, `g`, `s`, `l`,
 //! `p`, `mtllib`, `usemtl` and unknown statements play no part in one merged
 //! mesh and are skipped.
 
@@ -32,12 +35,23 @@ pub fn read_obj(path: &Path, flip_tex_coords: bool) -> Result<MeshData, String> 
         .take(luz_core::props::MAX_MESH_BYTES)
         .read_to_end(&mut bytes)
         .map_err(|e| format!("cannot read OBJ file '{shown}': {e}"))?;
-    let text = String::from_utf8_lossy(&bytes);
-    let data = read_data(&text).map_err(|e| format!("invalid OBJ file '{shown}': {e}"))?;
-    let mesh = read_faces(&text, &data, flip_tex_coords)
+    // UTF-8 checked by the standard library's fast validation; only a file that fails it
+    // takes the (byte-by-byte, several times slower) lossy conversion.
+    let text = match std::str::from_utf8(&bytes) {
+        Ok(text) => std::borrow::Cow::Borrowed(text),
+        Err(_) => String::from_utf8_lossy(&bytes),
+    };
+    let mesh = read_text(&text, PIECE_BYTES, flip_tex_coords)
         .map_err(|e| format!("invalid OBJ file '{shown}': {e}"))?;
     super::validate(&mesh, path)?;
     Ok(mesh)
+}
+
+/// The mesh of an OBJ text, read in pieces of about `piece_bytes` bytes.
+fn read_text(text: &str, piece_bytes: usize, flip_tex_coords: bool) -> Result<MeshData, String> {
+    let pieces = pieces(text, piece_bytes);
+    let data = read_data(&pieces)?;
+    read_faces(&pieces, &data, flip_tex_coords)
 }
 
 /// How many `v`, `vt` and `vn` statements a file has.
@@ -56,6 +70,50 @@ struct Data {
     normals: Vec<Vec3>,
 }
 
+/// Text pieces of about this many bytes are read in parallel.
+const PIECE_BYTES: usize = 1 << 20;
+
+/// A run of whole lines of the file and the number of its first line (1-based).
+#[derive(Clone, Copy)]
+struct Piece<'a> {
+    text: &'a str,
+    first_line: usize,
+}
+
+/// The text cut after a line end every `size` bytes or so. Each pass reads the pieces in
+/// parallel and joins their results in file order, so the result, and the first error in line
+/// order, are the serial reading's.
+fn pieces(text: &str, size: usize) -> Vec<Piece<'_>> {
+    use rayon::prelude::*;
+    let bytes = text.as_bytes();
+    let mut cuts = vec![0];
+    let mut start = 0;
+    while start < bytes.len() {
+        let from = (start + size.max(1)).min(bytes.len());
+        // After a '\n' (one byte, never inside a UTF-8 sequence): a char boundary.
+        start = bytes[from..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(bytes.len(), |k| from + k + 1);
+        cuts.push(start);
+    }
+    let texts: Vec<&str> = cuts.windows(2).map(|w| &text[w[0]..w[1]]).collect();
+    let newlines: Vec<usize> = texts
+        .par_iter()
+        .map(|t| t.bytes().filter(|&b| b == b'\n').count())
+        .collect();
+    let mut first_line = 1;
+    texts
+        .into_iter()
+        .zip(newlines)
+        .map(|(text, n)| {
+            let piece = Piece { text, first_line };
+            first_line += n;
+            piece
+        })
+        .collect()
+}
+
 impl Data {
     fn counts(&self) -> Counts {
         Counts {
@@ -66,11 +124,25 @@ impl Data {
     }
 }
 
-/// The first pass: every `v`, `vt` and `vn` statement, checked.
-fn read_data(text: &str) -> Result<Data, String> {
+/// The first pass: every `v`, `vt` and `vn` statement, checked; the pieces in parallel.
+fn read_data(pieces: &[Piece]) -> Result<Data, String> {
+    use rayon::prelude::*;
+    let parts: Vec<Result<Data, String>> = pieces.par_iter().map(read_piece_data).collect();
     let mut data = Data::default();
-    for (number, line) in text.lines().enumerate() {
-        let number = number + 1;
+    for part in parts {
+        let part = part?;
+        data.positions.extend_from_slice(&part.positions);
+        data.texcoords.extend_from_slice(&part.texcoords);
+        data.normals.extend_from_slice(&part.normals);
+    }
+    Ok(data)
+}
+
+/// The `v`, `vt` and `vn` statements of one piece.
+fn read_piece_data(piece: &Piece) -> Result<Data, String> {
+    let mut data = Data::default();
+    for (k, line) in piece.text.lines().enumerate() {
+        let number = piece.first_line + k;
         let mut words = line.split_whitespace();
         match words.next() {
             Some("v") => data.positions.push(position(words, number, line)?),
@@ -160,8 +232,118 @@ enum VertexMap {
     Tuples(HashMap<[u32; 3], u32>),
 }
 
-/// The second pass: the faces, as fans of triangles over the vertex tuples they name.
-fn read_faces(text: &str, data: &Data, flip_tex_coords: bool) -> Result<MeshData, String> {
+/// The second pass: the faces, as fans of triangles over the vertex tuples they name. Files
+/// with positions only (the common large case) are read in parallel: each piece writes its
+/// triangles, as position indices, into its own part of the triangle list; then one serial
+/// walk numbers the vertices in first-use order, as the serial reader does.
+fn read_faces(pieces: &[Piece], data: &Data, flip_tex_coords: bool) -> Result<MeshData, String> {
+    use rayon::prelude::*;
+    let totals = data.counts();
+    if totals.texcoords != 0 || totals.normals != 0 || totals.positions >= NONE as usize {
+        return read_faces_serial(pieces, data, flip_tex_coords);
+    }
+    // The positions defined before each piece (for relative indices) and its triangle count.
+    let scans: Vec<(usize, usize)> = pieces
+        .par_iter()
+        .map(|p| {
+            let (mut v, mut t) = (0, 0);
+            for line in p.text.lines() {
+                let mut words = line.split_whitespace();
+                match words.next() {
+                    Some("v") => v += 1,
+                    Some("f") => t += words.count().saturating_sub(2),
+                    _ => {}
+                }
+            }
+            (v, t)
+        })
+        .collect();
+    let mut triangles = vec![[0u32; 3]; scans.iter().map(|s| s.1).sum()];
+    let mut parts = Vec::with_capacity(pieces.len());
+    let (mut rest, mut seen) = (&mut triangles[..], 0);
+    for (piece, &(v, t)) in pieces.iter().zip(&scans) {
+        let (part, tail) = rest.split_at_mut(t);
+        parts.push((piece, seen, part));
+        (rest, seen) = (tail, seen + v);
+    }
+    let results: Vec<Result<(), String>> = parts
+        .into_par_iter()
+        .map(|(piece, seen, part)| piece_triangles(piece, seen, totals, part))
+        .collect();
+    results.into_iter().collect::<Result<(), String>>()?;
+    // Vertex numbers in first-use order; fan order meets a face's corners in its own order.
+    let mut number = vec![NONE; totals.positions];
+    let mut mesh = MeshData::default();
+    for c in triangles.iter_mut().flatten() {
+        let slot = &mut number[*c as usize];
+        if *slot == NONE {
+            *slot = mesh.positions.len() as u32;
+            mesh.positions.push(data.positions[*c as usize]);
+        }
+        *c = *slot;
+    }
+    mesh.triangles = triangles;
+    Ok(mesh)
+}
+
+/// One piece's faces of a positions-only file as fans of position indices into `out`, which
+/// holds exactly as many triangles as the piece's faces make; `seen` positions precede it.
+fn piece_triangles(
+    piece: &Piece,
+    mut seen: usize,
+    totals: Counts,
+    out: &mut [[u32; 3]],
+) -> Result<(), String> {
+    let mut corners: Vec<u32> = Vec::new();
+    let mut fans = Vec::new();
+    let mut next = 0;
+    for (k, line) in piece.text.lines().enumerate() {
+        let number = piece.first_line + k;
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => seen += 1,
+            Some("f") => {
+                corners.clear();
+                let so_far = Counts {
+                    positions: seen,
+                    ..Counts::default()
+                };
+                for word in words {
+                    corners.push(corner(word, &so_far, &totals, number)?[0]);
+                }
+                if corners.len() < 3 {
+                    return Err(format!(
+                        "line {number}: face has {} vertices, at least 3 are needed",
+                        corners.len()
+                    ));
+                }
+                fans.clear();
+                super::fan(&corners, &mut fans);
+                out[next..next + fans.len()].copy_from_slice(&fans);
+                next += fans.len();
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// Every line of the pieces with its number, in file order.
+fn numbered_lines<'a>(pieces: &'a [Piece<'a>]) -> impl Iterator<Item = (usize, &'a str)> + 'a {
+    pieces.iter().flat_map(|p| {
+        p.text
+            .lines()
+            .enumerate()
+            .map(move |(k, line)| (p.first_line + k, line))
+    })
+}
+
+/// The second pass, serially: the faces, as fans of triangles over the vertex tuples they name.
+fn read_faces_serial(
+    pieces: &[Piece],
+    data: &Data,
+    flip_tex_coords: bool,
+) -> Result<MeshData, String> {
     let totals = data.counts();
     let mut map = if totals.texcoords == 0 && totals.normals == 0 {
         VertexMap::Positions(vec![NONE; totals.positions])
@@ -174,8 +356,7 @@ fn read_faces(text: &str, data: &Data, flip_tex_coords: bool) -> Result<MeshData
     let (mut all_normals, mut all_uvs) = (true, true);
     let mut seen = Counts::default();
     let mut corners: Vec<u32> = Vec::new();
-    for (number, line) in text.lines().enumerate() {
-        let number = number + 1;
+    for (number, line) in numbered_lines(pieces) {
         let mut words = line.split_whitespace();
         match words.next() {
             Some("v") => seen.positions += 1,
@@ -438,6 +619,124 @@ mod tests {
         // (2, -, 1) and (2, -, -) are different vertices, as are those of 3.
         assert_eq!(mesh.positions.len(), 6);
         assert!(mesh.normals.is_none());
+    }
+
+    /// An OBJ text with polygons, shared and unused positions, relative and absolute indices,
+    /// faces before the data they name, comments and CRLF lines; with `attributes`, texture
+    /// coordinates and normals too.
+    fn generated_obj(seed: u64, attributes: bool) -> String {
+        let mut state = seed;
+        let mut next = |n: u64| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 33) % n
+        };
+        let mut text = String::from("# generated\r\n");
+        let mut defined = 0u64;
+        for k in 0..400u64 {
+            match next(4) {
+                0 | 1 => {
+                    text += &format!("v {} {} {}\n", next(100), next(100), k);
+                    if attributes {
+                        text += &format!("vt 0.{} 0.{}\nvn 0 0 1\n", next(10), next(10));
+                    }
+                    defined += 1;
+                }
+                2 if defined >= 3 => {
+                    text += "f";
+                    for _ in 0..3 + next(3) {
+                        let i = next(defined) + 1;
+                        let word = if next(2) == 0 {
+                            format!("{i}")
+                        } else {
+                            format!("-{}", defined + 1 - i)
+                        };
+                        text += &if attributes {
+                            format!(" {word}/{word}/{word}")
+                        } else {
+                            format!(" {word}")
+                        };
+                    }
+                    text += if next(5) == 0 { "\r\n" } else { "\n" };
+                }
+                _ => text += "g part\n",
+            }
+        }
+        // A face naming the last position before it is defined (absolute indices may).
+        text += &format!("f 1 2 {}\nv 7 7 7", defined + 1);
+        if attributes {
+            text = text.replace(&format!("f 1 2 {}", defined + 1), "f 1/1/1 2/2/2 3/3/3")
+                + "\nvt 0 0\nvn 0 1 0";
+        }
+        text
+    }
+
+    /// A mesh's positions, triangles, uvs and normals, as bits.
+    type MeshBits = (
+        Vec<[u32; 3]>,
+        Vec<[u32; 3]>,
+        Option<Vec<[u32; 2]>>,
+        Option<Vec<[u32; 3]>>,
+    );
+
+    fn mesh_bits(m: &MeshData) -> MeshBits {
+        let v3 = |v: &[Vec3]| {
+            v.iter()
+                .map(|p| p.to_array().map(f32::to_bits))
+                .collect::<Vec<_>>()
+        };
+        (
+            v3(&m.positions),
+            m.triangles.clone(),
+            m.uvs
+                .as_ref()
+                .map(|u| u.iter().map(|t| t.to_array().map(f32::to_bits)).collect()),
+            m.normals.as_ref().map(|n| v3(n)),
+        )
+    }
+
+    #[test]
+    fn pieces_read_what_one_piece_reads() {
+        for seed in 0..6 {
+            for attributes in [false, true] {
+                let text = generated_obj(seed, attributes);
+                let whole = read_text(&text, usize::MAX, true).expect("valid");
+                assert!(whole.triangles.len() > 20);
+                assert_eq!(whole.normals.is_some(), attributes);
+                for size in [1, 2, 7, 64, 500] {
+                    let cut = read_text(&text, size, true).expect("valid");
+                    assert_eq!(
+                        mesh_bits(&cut),
+                        mesh_bits(&whole),
+                        "seed {seed} piece {size}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn pieces_report_the_first_error_in_line_order() {
+        let texts = [
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2\nv 0 0 x\nf 1 2 9\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 -4\nf 1 2\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 3\nf 1 2 three\nf 0 1 2\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\nf 1/2 2/1 3/1\nf 1 2\n",
+        ];
+        for text in texts {
+            let whole = read_text(text, usize::MAX, true).expect_err("invalid");
+            for size in [1, 5, 16, 30] {
+                assert_eq!(
+                    read_text(text, size, true).expect_err("invalid"),
+                    whole,
+                    "piece {size}"
+                );
+            }
+        }
+        // The data pass's error first, wherever the faces' are.
+        let e = read_text("v 0 0 0\nf 1 2\nv 1 x 0\n", 1, true).expect_err("invalid");
+        assert!(e.contains("line 3"), "{e}");
     }
 
     #[test]
