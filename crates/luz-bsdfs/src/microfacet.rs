@@ -314,6 +314,20 @@ impl MicrofacetDistribution {
         m.is_finite().then_some(m)
     }
 
+    /// [`Self::sample_normal`], kept only where the sampler's density is positive: the normal
+    /// faces `wi` (visible normals) or lies above the horizon (all normals). Elsewhere the
+    /// density is not 0 but where D or G1 underflows f32 (tan²θ/α² > 88, |cos θi| < 1e-19).
+    #[inline]
+    pub fn sample_facing_normal(&self, wi: Vec3, u: Vec2) -> Option<Vec3> {
+        let m = self.sample_normal(wi, u)?;
+        let faces = if self.sample_visible {
+            wi.dot(m) > 0.0
+        } else {
+            m.z > 0.0
+        };
+        faces.then_some(m)
+    }
+
     /// D(m)·cos θm: the azimuth from tan φ = (α_v/α_u) tan 2πu₂ (exact for both kinds), then the
     /// elevation for the roughness α(φ) of that azimuth (Walter et al. 2007, eqs. 28, 35).
     fn sample_all(&self, u: Vec2) -> Vec3 {

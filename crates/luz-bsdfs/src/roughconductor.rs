@@ -237,17 +237,8 @@ impl Bsdf for RoughConductor {
         }
         let distribution = self.distribution_at(sp);
         // The normal only: the pdf is that of the half vector of (wi, wo) below, which rounding
-        // moves off m0 in most samples. Kept where the sampler's density is positive, as
-        // `RoughDielectric::sample` does.
-        let m0 = distribution.sample_normal(wi, u2)?;
-        let faces = if distribution.sample_visible {
-            wi.dot(m0) > 0.0
-        } else {
-            m0.z > 0.0
-        };
-        if !faces {
-            return None;
-        }
+        // moves off m0 in most samples.
+        let m0 = distribution.sample_facing_normal(wi, u2)?;
         let wo = 2.0 * wi.dot(m0) * m0 - wi;
         if !(wo.z > 0.0) {
             return None;

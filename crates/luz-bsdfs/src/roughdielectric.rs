@@ -357,18 +357,8 @@ impl Bsdf for RoughDielectric {
         let wi_up = if cos_i < 0.0 { -wi } else { wi };
         // The normal only: the pdf and weight are those of the direction derived from it
         // (`lobe` below), so the sampler's own density of m would be discarded.
-        // Kept where the sampler's density is positive: m faces wi (visible normals) or is
-        // above the horizon (all normals); that density is not 0 otherwise but where D or G1
-        // underflows f32 (tan²θ/α² > 88, |cos θi| < 1e-19), whose pairs `lobe` evaluates in f64.
-        let m = sd.sample_normal(wi_up, u2)?;
-        let faces = if sd.sample_visible {
-            wi_up.dot(m) > 0.0
-        } else {
-            m.z > 0.0
-        };
-        if !faces {
-            return None;
-        }
+        // (Where D or G1 underflows f32, `lobe` evaluates the pair in f64.)
+        let m = sd.sample_facing_normal(wi_up, u2)?;
         // The outgoing direction in f64, rounded once.
         let (wi_d, m_d) = (wi.as_dvec3().normalize(), m.as_dvec3().normalize());
         let wi_m = wi_d.dot(m_d);

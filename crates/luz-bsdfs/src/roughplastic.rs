@@ -400,18 +400,8 @@ impl Bsdf for RoughPlastic {
         }
         let p_spec = self.prob_specular(self.transmittance(wi.z));
         let (wo, lobe) = if u1 < p_spec {
-            // The normal only: the sample's pdf is `eval_pdf`'s, of the direction. Kept where
-            // the sampler's density is positive (as `RoughDielectric::sample` does).
-            let d = &self.distribution;
-            let m = d.sample_normal(wi, u2)?;
-            let faces = if d.sample_visible {
-                wi.dot(m) > 0.0
-            } else {
-                m.z > 0.0
-            };
-            if !faces {
-                return None;
-            }
+            // The normal only: the sample's pdf is `eval_pdf`'s, of the direction.
+            let m = self.distribution.sample_facing_normal(wi, u2)?;
             (
                 (2.0 * wi.dot(m) * m - wi).normalize(),
                 BsdfFlags::GLOSSY_REFLECTION,
