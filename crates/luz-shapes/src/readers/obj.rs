@@ -225,13 +225,6 @@ fn floats<'a>(
 /// No texture coordinate or normal index in a corner.
 const NONE: u32 = u32::MAX;
 
-/// Vertex numbers of (position, texcoord, normal) index tuples, in first-use order.
-enum VertexMap {
-    /// Files without `vt` and `vn` data: a vertex per position, looked up directly.
-    Positions(Vec<u32>),
-    Tuples(HashMap<[u32; 3], u32>),
-}
-
 /// The second pass: the faces, as fans of triangles over the vertex tuples they name. Files
 /// with positions only (the common large case) are read in parallel: each piece writes its
 /// triangles, as position indices, into its own part of the triangle list; then one serial
@@ -338,18 +331,17 @@ fn numbered_lines<'a>(pieces: &'a [Piece<'a>]) -> impl Iterator<Item = (usize, &
     })
 }
 
-/// The second pass, serially: the faces, as fans of triangles over the vertex tuples they name.
+/// The second pass, serially, for files with texture coordinates or normals (and the
+/// positions-only files too large for the parallel pass's vertex table): the faces, as fans of
+/// triangles over the vertex tuples they name.
 fn read_faces_serial(
     pieces: &[Piece],
     data: &Data,
     flip_tex_coords: bool,
 ) -> Result<MeshData, String> {
     let totals = data.counts();
-    let mut map = if totals.texcoords == 0 && totals.normals == 0 {
-        VertexMap::Positions(vec![NONE; totals.positions])
-    } else {
-        VertexMap::Tuples(HashMap::new())
-    };
+    // Vertex numbers of (position, texcoord, normal) index tuples, in first-use order.
+    let mut map: HashMap<[u32; 3], u32> = HashMap::new();
     let mut mesh = MeshData::default();
     let mut normals = Vec::new();
     let mut uvs = Vec::new();
@@ -367,10 +359,7 @@ fn read_faces_serial(
                 for word in words {
                     let tuple = corner(word, &seen, &totals, number)?;
                     let next = mesh.positions.len() as u32;
-                    let slot = match &mut map {
-                        VertexMap::Positions(v) => &mut v[tuple[0] as usize],
-                        VertexMap::Tuples(m) => m.entry(tuple).or_insert(NONE),
-                    };
+                    let slot = map.entry(tuple).or_insert(NONE);
                     if *slot == NONE {
                         if next == NONE {
                             return Err(format!(
