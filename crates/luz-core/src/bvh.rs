@@ -726,87 +726,79 @@ struct Clusters {
     members: Vec<u32>,
 }
 
-/// Lists up to this long are sorted serially in [`Clusters::new`].
-const SERIAL_SORT: usize = 1 << 16;
-
 impl Clusters {
-    /// The clusters of primitives `ids` (indices into `prims`, ascending).
+    /// The clusters of primitives `ids` (indices into `prims`, ascending), numbered by their
+    /// lowest member, members ascending. Hash order is random in space, and every later pass
+    /// (PLOC's leaves, the counts, the collapse) reads the clusters and their primitives in this
+    /// order; in primitive order (a mesh's triangles come in spatially coherent runs)
+    /// neighbouring leaves read neighbouring memory.
+    ///
+    /// One pass through an open-addressing table of the boxes' bits (linear probing, load at
+    /// most ½), where sorting (hash, index) pairs cost ~5× as much: a mesh's quads split along a
+    /// diagonal often give both triangles the same box, so there are clusters nearly always.
     fn new(prims: &[Primitive], ids: Vec<u32>) -> Clusters {
-        use rayon::prelude::*;
         let key = |p: u32| {
             let b = prims[p as usize].bounds();
             let [a, c, d] = b.min.to_array().map(f32::to_bits);
             let [e, f, g] = b.max.to_array().map(f32::to_bits);
             [a, c, d, e, f, g]
         };
-        let hash = |p: u32| {
-            key(p).iter().fold(0u64, |h, &v| {
+        let hash = |k: &[u32; 6]| {
+            k.iter().fold(0u64, |h, &v| {
                 (h.rotate_left(26) ^ v as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
             })
         };
-        // Sorted by (hash of the box's bits, index): equal boxes are runs, members in index
-        // order; a run is split by the exact bits when two boxes share a hash.
-        let mut order: Vec<(u64, u32)> = ids.par_iter().map(|&p| (hash(p), p)).collect();
-        // The keys are distinct, so either sort gives the same order; a chunk of the chunked
-        // build is one task already, where rayon's sort only adds overhead.
-        if order.len() > SERIAL_SORT {
-            order.par_sort_unstable();
-        } else {
-            order.sort_unstable();
-        }
-        let mut members: Vec<u32> = order.par_iter().map(|&(_, p)| p).collect();
-        let mut first = Vec::with_capacity(ids.len() + 1);
-        let mut start = 0;
-        while start < order.len() {
-            let h = order[start].0;
-            let end = start + order[start..].iter().take_while(|w| w.0 == h).count();
-            let run = &mut members[start..end];
-            // (A run of one, nearly every run, needs no look at the boxes.)
-            if run.len() == 1 || run.iter().all(|&p| key(p) == key(run[0])) {
-                first.push(start as u32);
-            } else {
-                run.sort_unstable_by_key(|&p| (key(p), p));
-                for k in 0..run.len() {
-                    if k == 0 || key(run[k]) != key(run[k - 1]) {
-                        first.push((start + k) as u32);
-                    }
+        let n = ids.len();
+        let bits = (2 * n.max(1)).next_power_of_two().trailing_zeros();
+        let mask = (1usize << bits) - 1;
+        // Per slot: a box's hash and 1 + its cluster (0: empty).
+        let mut table = vec![(0u64, 0u32); mask + 1];
+        // Each cluster's first member, and the cluster of each of `ids`.
+        let mut rep: Vec<u32> = Vec::new();
+        let mut of: Vec<u32> = Vec::with_capacity(n);
+        for &p in &ids {
+            let k = key(p);
+            let h = hash(&k);
+            // The top bits (`bits` ≥ 1): the best mixed of a multiplicative hash.
+            let mut slot = (h >> (64 - bits)) as usize;
+            let c = loop {
+                let (sh, sc) = table[slot];
+                if sc == 0 {
+                    rep.push(p);
+                    table[slot] = (h, rep.len() as u32);
+                    break rep.len() as u32 - 1;
                 }
-            }
-            start = end;
+                if sh == h && key(rep[sc as usize - 1]) == k {
+                    break sc - 1;
+                }
+                slot = (slot + 1) & mask;
+            };
+            of.push(c);
         }
-        first.push(members.len() as u32);
-        drop(order);
-        if first.len() == members.len() + 1 {
-            // All singletons (the common case): cluster c is primitive `ids[c]`.
-            let n = ids.len() as u32;
+        drop(table);
+        if rep.len() == n {
+            // All singletons: cluster c is primitive `ids[c]`.
+            let n = n as u32;
             return Clusters {
                 first: (0..=n).collect(),
                 members: ids,
             };
         }
-        Self::in_primitive_order(first, members)
-    }
-
-    /// The same clusters numbered by their lowest member. Hash order is random in space, and
-    /// every later pass (PLOC's leaves, the counts, the collapse) reads the clusters and their
-    /// primitives through it; in primitive order (a mesh's triangles come in spatially coherent
-    /// runs) neighbouring leaves read neighbouring memory.
-    fn in_primitive_order(first: Vec<u32>, members: Vec<u32>) -> Clusters {
-        use rayon::prelude::*;
-        // Members of a run are in index order, so a run's lowest member is its first.
-        let mut runs: Vec<[u32; 2]> = first.windows(2).map(|w| [w[0], w[1]]).collect();
-        runs.par_sort_unstable_by_key(|r| members[r[0] as usize]);
-        let mut first = Vec::with_capacity(runs.len() + 1);
-        let mut sorted = Vec::with_capacity(members.len());
-        for [a, b] in runs {
-            first.push(sorted.len() as u32);
-            sorted.extend_from_slice(&members[a as usize..b as usize]);
+        // A counting sort of `ids` by cluster (stable: members stay ascending).
+        let mut first = vec![0u32; rep.len() + 1];
+        for &c in &of {
+            first[c as usize + 1] += 1;
         }
-        first.push(sorted.len() as u32);
-        Clusters {
-            first,
-            members: sorted,
+        for c in 0..rep.len() {
+            first[c + 1] += first[c];
         }
+        let mut next = first.clone();
+        let mut members = vec![0u32; n];
+        for (&p, &c) in ids.iter().zip(&of) {
+            members[next[c as usize] as usize] = p;
+            next[c as usize] += 1;
+        }
+        Clusters { first, members }
     }
 
     fn len(&self) -> u32 {

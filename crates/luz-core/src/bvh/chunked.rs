@@ -96,7 +96,7 @@ impl Bvh {
                     drop(last);
                     part
                 };
-                // Ascending: primitive order is memory order (see `Clusters::in_primitive_order`).
+                // Ascending: primitive order is memory order (see `Clusters::new`).
                 ids.sort_unstable();
                 build_chunk(prims, ids, any_analytic, &joined)
             })
@@ -146,32 +146,32 @@ fn split<S: PrimitiveSource + ?Sized>(
         let e = (b.max - b.min).max(Vec3::ZERO);
         e.x * e.y + e.y * e.z + e.z * e.x
     };
-    let all = || (0..prims.len() as u32).into_par_iter();
-    let scene = all()
-        .map(|p| prims.get(p).bounds())
-        .reduce(|| Aabb::EMPTY, |a, b| a.union(b));
+    // One read of each primitive: its centroid into a list of the exact size (a filtered
+    // parallel collect gathers per-thread pieces and copies them: 2 × 8 MB at 10⁶ that the
+    // worker threads' malloc arenas then keep; `vec!` of zeros is fresh zeroed pages), the
+    // scene box, and the candidates for the large ones.
+    let mut centroids = vec![([0.0f32; 3], 0u32); prims.len()];
+    let (scene, large) = centroids
+        .par_iter_mut()
+        .enumerate()
+        .fold(
+            || (Aabb::EMPTY, Large::default()),
+            |(scene, mut large), (p, c)| {
+                let b = prims.get(p as u32).bounds();
+                *c = (((b.min + b.max) * 0.5).to_array(), p as u32);
+                large.offer(half_area(&b), p as u32);
+                (scene.union(b), large)
+            },
+        )
+        .reduce(
+            || (Aabb::EMPTY, Large::default()),
+            |(sa, la), (sb, lb)| (sa.union(sb), la.merge(lb)),
+        );
     let threshold = half_area(&scene) * LARGE_AREA;
-    let mut large: Vec<(f32, u32)> = all()
-        .filter_map(|p| {
-            let a = half_area(&prims.get(p).bounds());
-            (a > threshold).then_some((a, p))
-        })
-        .collect();
-    if large.len() > MAX_LARGE {
-        large.select_nth_unstable_by(MAX_LARGE, |a, b| b.0.total_cmp(&a.0));
-        large.truncate(MAX_LARGE);
-    }
-    // Every centroid, collected straight into a list of the exact size (a filtered parallel
-    // collect gathers per-thread pieces and copies them: 2 × 8 MB at 10⁶ that the worker
-    // threads' malloc arenas then keep); the large ones removed after, in place and in order.
-    let mut centroids: Vec<([f32; 3], u32)> = all()
-        .map(|p| {
-            let b = prims.get(p).bounds();
-            (((b.min + b.max) * 0.5).to_array(), p)
-        })
-        .collect();
+    let large = large.above(threshold);
+    // The large ones removed, in place and in order.
     if !large.is_empty() {
-        for &(_, p) in &large {
+        for &p in &large {
             centroids[p as usize].1 = u32::MAX;
         }
         centroids.retain(|c| c.1 != u32::MAX);
@@ -192,9 +192,61 @@ fn split<S: PrimitiveSource + ?Sized>(
         }
     }
     drop(centroids);
-    let mut large: Vec<u32> = large.into_iter().map(|l| l.1).collect();
-    large.sort_unstable();
     (large, pieces, chunks)
+}
+
+/// The candidates for [`split`]'s large primitives, gathered in one pass before the scene box
+/// (and so the threshold) is known: a primitive is large only if its box's area exceeds
+/// [`LARGE_AREA`] × the scene box's, which is at least any box's seen (a box holds the other),
+/// so those at most [`LARGE_AREA`] × the largest area seen are dropped as they come. Of the
+/// rest only the [`MAX_LARGE`] first by (area descending, index) can be chosen: a total order,
+/// so that the choice does not depend on how rayon grouped the primitives.
+#[derive(Default)]
+struct Large {
+    largest: f32,
+    list: Vec<(f32, u32)>,
+}
+
+impl Large {
+    fn offer(&mut self, area: f32, p: u32) {
+        self.largest = self.largest.max(area);
+        if area > self.largest * LARGE_AREA {
+            self.list.push((area, p));
+            if self.list.len() >= 2 * MAX_LARGE {
+                self.prune();
+            }
+        }
+    }
+
+    fn merge(mut self, other: Large) -> Large {
+        self.largest = self.largest.max(other.largest);
+        self.list.extend(other.list);
+        self.prune();
+        self
+    }
+
+    /// Drops the candidates that can no longer be chosen.
+    fn prune(&mut self) {
+        let floor = self.largest * LARGE_AREA;
+        self.list.retain(|c| c.0 > floor);
+        if self.list.len() > MAX_LARGE {
+            self.list
+                .select_nth_unstable_by(MAX_LARGE, |a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+            self.list.truncate(MAX_LARGE);
+        }
+    }
+
+    /// The chosen primitives (area above `threshold`), ascending.
+    fn above(mut self, threshold: f32) -> Vec<u32> {
+        self.prune();
+        let mut out: Vec<u32> = self
+            .list
+            .into_iter()
+            .filter_map(|(a, p)| (a > threshold).then_some(p))
+            .collect();
+        out.sort_unstable();
+        out
+    }
 }
 
 /// Splits `c` (at offset `at` of the whole list) at the middle of the longest axis of its
