@@ -345,7 +345,7 @@ impl Bvh {
             return None;
         }
         let clusters = Clusters::new(prims, (0..prims.len() as u32).collect());
-        let mut bvh2 = binary_tree(prims, &clusters);
+        let mut bvh2 = binary_tree::<SEARCH>(prims, &clusters);
         obvhs::bvh2::reinsertion::ReinsertionOptimizer::default().run(&mut bvh2, 0.02, None);
         let ctx = Ctx {
             counts: subtree_counts(&bvh2, prims, &clusters, any_analytic(prims)),
@@ -811,36 +811,45 @@ impl Clusters {
 }
 
 /// obvhs' PLOC over the clusters' boxes, one leaf per cluster (a leaf's `first_index` indexes
-/// `primitive_indices`, the identity, so it is the cluster). The leaves are written straight
-/// into the builder's node array rather than passed as a list of boxes that PLOC would copy.
-fn binary_tree(prims: &[Primitive], clusters: &Clusters) -> obvhs::bvh2::Bvh2 {
-    ploc_tree(clusters.len(), |c| {
+/// `primitive_indices`, the identity, so it is the cluster), with search distance `D`. The
+/// leaves are written straight into the builder's node array rather than passed as a list of
+/// boxes that PLOC would copy.
+fn binary_tree<const D: usize>(prims: &[Primitive], clusters: &Clusters) -> obvhs::bvh2::Bvh2 {
+    ploc_tree::<D>(clusters.len(), |c| {
         prims[clusters.members(c)[0] as usize].bounds()
     })
 }
 
-/// obvhs' PLOC over `n` leaves, leaf `c` of box `box_of(c)` with `first_index` c.
-fn ploc_tree(n: u32, box_of: impl Fn(u32) -> Aabb + Sync) -> obvhs::bvh2::Bvh2 {
+/// PLOC's search distance in the one-piece build: obvhs' `PlocSearchDistance::Low`.
+const SEARCH: usize = 6;
+
+/// Leaves up to this many are made serially in [`ploc_tree`] (a chunk of the chunked build is
+/// one task already, where rayon's splitting only adds overhead).
+const SERIAL_LEAVES: u32 = 1 << 15;
+
+/// obvhs' PLOC over `n` leaves, leaf `c` of box `box_of(c)` with `first_index` c, search
+/// distance `D` (1 for the first two passes, as `PlocBuilder::build` with a threshold of 2).
+fn ploc_tree<const D: usize>(n: u32, box_of: impl Fn(u32) -> Aabb + Sync) -> obvhs::bvh2::Bvh2 {
     use obvhs::{aabb::Aabb as OAabb, bvh2::node::Bvh2Node};
     use rayon::prelude::*;
+    let leaf = |c: u32| {
+        let b = box_of(c);
+        Bvh2Node::new(OAabb::new(b.min.into(), b.max.into()), 1, c)
+    };
     let mut ploc = obvhs::ploc::PlocBuilder::new();
-    ploc.current_nodes = (0..n)
-        .into_par_iter()
-        .map(|c| {
-            let b = box_of(c);
-            Bvh2Node::new(OAabb::new(b.min.into(), b.max.into()), 1, c)
-        })
-        .collect();
+    ploc.current_nodes = if n > SERIAL_LEAVES {
+        (0..n).into_par_iter().map(leaf).collect()
+    } else {
+        (0..n).map(leaf).collect()
+    };
+    // The union is exact: the same box in either order.
     let total = ploc
         .current_nodes
-        .par_iter()
-        .map(|n| *n.aabb())
-        .reduce(OAabb::empty, |a, b| a.union(&b));
+        .iter()
+        .fold(OAabb::empty(), |a, n| a.union(n.aabb()));
     let mut bvh2 = obvhs::bvh2::Bvh2::zeroed(0);
     bvh2.reset_for_reuse(n as usize, Some((0..n).collect()));
-    // Search distance 6 is obvhs' `PlocSearchDistance::Low`; distance 1 for the first two
-    // passes, as `PlocBuilder::build` with a threshold of 2.
-    ploc.build_ploc_from_leaves::<6, false>(&mut bvh2, total, obvhs::ploc::SortPrecision::U64, 2);
+    ploc.build_ploc_from_leaves::<D, false>(&mut bvh2, total, obvhs::ploc::SortPrecision::U64, 2);
     bvh2
 }
 
@@ -1415,7 +1424,7 @@ mod tests {
         let tris = random_tris(3000, 41);
         let prims: Vec<Primitive> = tris.iter().map(|t| Primitive::Triangle(*t)).collect();
         let clusters = Clusters::new(&prims, (0..prims.len() as u32).collect());
-        let bvh2 = binary_tree(&prims, &clusters);
+        let bvh2 = binary_tree::<SEARCH>(&prims, &clusters);
         let counts = subtree_counts(&bvh2, &prims, &clusters, false);
         let is_leaf = |i: usize| counts[i] as usize <= LEAF_TRIS || bvh2.nodes[i].prim_count > 0;
         let optimal = OptimalCollapse::new(&bvh2, is_leaf);

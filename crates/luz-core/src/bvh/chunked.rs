@@ -24,6 +24,12 @@ pub(super) const MIN_PRIMS: usize = 1 << 17;
 /// Largest primitive count of a chunk; the median splits make chunks of half to all of it.
 pub(super) const CHUNK_PRIMS: usize = 1 << 13;
 
+/// PLOC's search distance in a chunk (where the one-piece build has [`SEARCH`], 6). Measured at
+/// 10⁶ triangles against 6 (both PLOC passes of a chunk): −9% of the load's instructions; SAH
+/// node visits −0.35%, leaf visits +0.5%. Distance 3: node −0.2%, leaf +0.9%, and more
+/// instructions than 4 (more passes).
+const SEARCH_CHUNK: usize = 4;
+
 /// Subtrees of at most this many triangles are packed into full leaves (see [`packed`]).
 const PACK_REGION: usize = 16;
 
@@ -359,15 +365,16 @@ fn build_chunk<S: PrimitiveSource + ?Sized>(
     let prims: &[Primitive] = &ids.iter().map(|&p| src.get(p)).collect::<Vec<_>>();
     drop(ids);
     let clusters = Clusters::new(prims, (0..prims.len() as u32).collect());
-    let mut bvh2 = binary_tree(prims, &clusters);
-    obvhs::bvh2::reinsertion::ReinsertionOptimizer::default().run(&mut bvh2, 0.02, None);
+    // This tree only groups the primitives into leaves (see `packed`): reinsertion changed
+    // those groups' SAH cost by < 0.01% at 10⁶ triangles, for 4% of the load's instructions.
+    let bvh2 = binary_tree::<SEARCH_CHUNK>(prims, &clusters);
     let counts = subtree_counts(&bvh2, prims, &clusters, any_analytic);
     let groups = packed(&bvh2, &counts, &clusters);
     drop(counts);
     drop(bvh2);
     drop(clusters);
     let clusters = groups;
-    let mut bvh2 = ploc_tree(clusters.len(), |g| {
+    let mut bvh2 = ploc_tree::<SEARCH_CHUNK>(clusters.len(), |g| {
         clusters
             .members(g)
             .iter()
