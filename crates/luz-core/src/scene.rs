@@ -265,13 +265,7 @@ impl Scene {
             } else {
                 analytic.extend((0..count).map(|prim| PrimOwner { instance, prim }));
             }
-            bounds = bounds.union({
-                use rayon::prelude::*;
-                (0..count)
-                    .into_par_iter()
-                    .map(|k| sd.shape.prim_bounds(k))
-                    .reduce(|| Aabb::EMPTY, |a, b| a.union(b))
-            });
+            bounds = bounds.union(crate::shape::shape_bounds(&*sd.shape));
             let emitter = sd.emitter.map(|e| {
                 pending.push(e);
                 (pending.len() - 1) as u32

@@ -143,6 +143,8 @@ impl Mesh {
         if positions.par_iter().any(|p| !p.is_finite()) {
             return Err("mesh has non-finite vertex positions".into());
         }
+        // The area: summed with the computed normals' pass when there is one.
+        let mut area = None;
         let normals = if face_normals {
             None
         } else {
@@ -153,7 +155,11 @@ impl Mesh {
                         .for_each(|v| *v = inv_t.transform_vector3(*v).normalize_or_zero());
                     ns
                 }
-                None => angle_weighted_normals(&positions, &triangles),
+                None => {
+                    let (ns, a) = angle_weighted_normals(&positions, &triangles);
+                    area = Some(a);
+                    ns
+                }
             })
         };
         // Cross-product lengths in parallel; the area sum in triangle order. (Face normals are not stored: [`Mesh::face_normal`] recomputes one
@@ -161,16 +167,17 @@ impl Mesh {
         // The cumulative areas are not kept: only emitters sample by area, and they make them
         // on first use ([`Mesh::area_cdf`]; 4 bytes per triangle less for every other mesh).
         // A block at a time (no list of them all).
-        let mut lengths = Vec::with_capacity(NORMAL_BLOCK.min(triangles.len()));
-        let mut area = 0.0f64;
-        for ts in triangles.chunks(NORMAL_BLOCK) {
-            ts.par_iter()
-                .map(|t| cross_length(&positions, t))
-                .collect_into_vec(&mut lengths);
-            area = lengths.iter().fold(area, |acc, &l| acc + 0.5 * l as f64);
-        }
-        let area = area as f32;
-        drop(lengths);
+        let area = area.unwrap_or_else(|| {
+            let mut lengths = Vec::with_capacity(NORMAL_BLOCK.min(triangles.len()));
+            let mut area = 0.0f64;
+            for ts in triangles.chunks(NORMAL_BLOCK) {
+                ts.par_iter()
+                    .map(|t| cross_length(&positions, t))
+                    .collect_into_vec(&mut lengths);
+                area = lengths.iter().fold(area, |acc, &l| add_area(acc, l));
+            }
+            area
+        }) as f32;
         // Edges of f32 positions can still give an infinite (or ∞ − ∞ = NaN) cross product.
         if !area.is_finite() {
             return Err(
@@ -294,6 +301,16 @@ fn unit_face_normal([p0, p1, p2]: [Vec3; 3], sign: f32) -> Vec3 {
 /// order does not matter).
 pub fn shape_bounds(shape: &dyn Shape) -> Aabb {
     use rayon::prelude::*;
+    if let Some(m) = shape.mesh() {
+        // A mesh's triangles read in place, not through a virtual `prim_bounds` call each
+        // (a third of the cost at 10⁶ triangles).
+        return m
+            .triangles
+            .par_iter()
+            .with_min_len(1 << 12)
+            .map(|t| Aabb::from_points(&t.map(|i| m.positions[i as usize])))
+            .reduce(|| Aabb::EMPTY, Aabb::union);
+    }
     (0..shape.prim_count())
         .into_par_iter()
         .with_min_len(1 << 12)
@@ -304,6 +321,11 @@ pub fn shape_bounds(shape: &dyn Shape) -> Aabb {
 fn cross_length(positions: &[Vec3], t: &[u32; 3]) -> f32 {
     let [a, b, c] = t.map(|i| positions[i as usize]);
     (b - a).cross(c - a).length()
+}
+
+/// The running area sum (f64, in triangle order) after a triangle of cross-product length `l`.
+fn add_area(acc: f64, l: f32) -> f64 {
+    acc + 0.5 * l as f64
 }
 
 /// Möller–Trumbore ray/triangle test (Möller & Trumbore 1997); returns (t, b1, b2).
@@ -336,26 +358,33 @@ pub fn intersect_triangle(
     (t > 0.0 && t < tmax).then_some((t, b1, b2))
 }
 
-fn angle_weighted_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
+/// The angle-weighted vertex normals and the surface area (summed in triangle order, as
+/// [`Mesh::new`] sums it otherwise: the cross product's length is taken here, from the same
+/// product as the face normal, instead of in a pass of its own).
+fn angle_weighted_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<Vec3>, f64) {
     use rayon::prelude::*;
     // The corners' weighted normals (three acos each, the cost) are computed in parallel, a
     // block of triangles at a time; they are summed per vertex in triangle order, as a serial
     // loop would, so the normals do not depend on the thread count.
     let corners = |t: &[u32; 3]| {
         let p = t.map(|i| positions[i as usize]);
-        let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+        let cross = (p[1] - p[0]).cross(p[2] - p[0]);
+        let (length, n) = (cross.length(), cross.normalize_or_zero());
         if n == Vec3::ZERO {
-            return None;
+            return (None, length);
         }
-        Some([0, 1, 2].map(|k| {
+        let c = [0, 1, 2].map(|k| {
             let e1 = (p[(k + 1) % 3] - p[k]).normalize_or_zero();
             let e2 = (p[(k + 2) % 3] - p[k]).normalize_or_zero();
             let angle = e1.dot(e2).clamp(-1.0, 1.0).acos();
             n * angle
-        }))
+        });
+        (Some(c), length)
     };
-    let add = |acc: &mut [Vec3], ts: &[[u32; 3]], block: &[Option<[Vec3; 3]>]| {
-        for (t, c) in ts.iter().zip(block) {
+    let mut area = 0.0f64;
+    let add = |acc: &mut [Vec3], area: &mut f64, ts: &[[u32; 3]], block: &[(Option<[Vec3; 3]>, f32)]| {
+        for (t, (c, l)) in ts.iter().zip(block) {
+            *area = add_area(*area, *l);
             if let Some(c) = c {
                 for k in 0..3 {
                     acc[t[k] as usize] += c[k];
@@ -380,13 +409,13 @@ fn angle_weighted_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec
                     a.par_iter().map(corners).collect_into_vec(&mut next);
                 }
             },
-            || add(&mut acc, ts, &cur),
+            || add(&mut acc, &mut area, ts, &cur),
         );
         std::mem::swap(&mut cur, &mut next);
         done = ahead;
     }
     acc.par_iter_mut().for_each(|n| *n = n.normalize_or_zero());
-    acc
+    (acc, area)
 }
 
 /// Triangles per block of the per-triangle values that [`Mesh::new`] computes in parallel and
