@@ -13,7 +13,7 @@ use super::MeshData;
 use super::ply::{INDEX_NAMES, Layout, UV_NAMES};
 
 /// A PLY scalar type (`ScalarType`, which is not `Copy`).
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, PartialEq, Eq)]
 enum Ty {
     I8,
     U8,
@@ -322,7 +322,21 @@ fn read_vertices(
     };
     let vec3 = |v: [f64; 8], at: usize| Vec3::new(v[at] as f32, v[at + 1] as f32, v[at + 2] as f32);
     let records = || payload.par_chunks_exact(rs);
-    mesh.positions = records().map(|r| vec3(slots(r, 0), 0)).collect();
+    // The usual layout, float32 x, y and z once each: read as such (the same values as through
+    // f64), not through the general conversion per property.
+    let f32_at = |slot: usize| {
+        let mut of = keep.iter().filter(|k| k.2 == slot);
+        match (of.next(), of.next()) {
+            (Some(&(off, Ty::F32, _)), None) => Some(off),
+            _ => None,
+        }
+    };
+    mesh.positions = match (f32_at(0), f32_at(1), f32_at(2)) {
+        (Some(x), Some(y), Some(z)) => records()
+            .map(|r| Vec3::new(f32_bytes(r, x, big), f32_bytes(r, y, big), f32_bytes(r, z, big)))
+            .collect(),
+        _ => records().map(|r| vec3(slots(r, 0), 0)).collect(),
+    };
     if mesh.normals.is_some() {
         mesh.normals = Some(records().map(|r| vec3(slots(r, 3), 3)).collect());
     }
@@ -365,7 +379,13 @@ fn fixed_triangles(
     }
     let (at, c, item) = list?;
     let end = count.checked_mul(rs).filter(|&e| e <= data.len())?;
-    let int_at = |b: &[u8], t: Ty| scalar_at(b, t, big) as i64;
+    let int_at = |b: &[u8], t: Ty| match t {
+        // The usual count and index types read as such (the same values as through f64).
+        Ty::U8 => b[0] as i64,
+        Ty::I32 => u32_bytes(b, big) as i32 as i64,
+        Ty::U32 => u32_bytes(b, big) as i64,
+        _ => scalar_at(b, t, big) as i64,
+    };
     // A record that is no such triangle is marked with `u32::MAX` corners (no valid index:
     // the vertex count fits a `u32`), so that the list is collected straight into its exact
     // size (a parallel collect into `Option<Vec>` gathers per-thread pieces and copies them).
@@ -417,6 +437,21 @@ fn scalar_at(b: &[u8], t: Ty, big: bool) -> f64 {
     };
     // The caller sized `b` by the record layout, so the value is there.
     bytes.scalar(t).unwrap_or(f64::NAN)
+}
+
+/// The 4 bytes at the start of `b` (which holds at least those) as a `u32` of the file's order.
+fn u32_bytes(b: &[u8], big: bool) -> u32 {
+    let w = [b[0], b[1], b[2], b[3]];
+    if big {
+        u32::from_be_bytes(w)
+    } else {
+        u32::from_le_bytes(w)
+    }
+}
+
+/// The float32 at byte `off` of record `r` (sized by the record layout).
+fn f32_bytes(r: &[u8], off: usize, big: bool) -> f32 {
+    f32::from_bits(u32_bytes(&r[off..], big))
 }
 
 /// Index `i` of face `face`, checked against the vertex count.
