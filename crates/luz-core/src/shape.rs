@@ -373,25 +373,27 @@ fn angle_weighted_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<Ve
         if n == Vec3::ZERO {
             return (None, length);
         }
-        let c = [0, 1, 2].map(|k| {
-            let e1 = (p[(k + 1) % 3] - p[k]).normalize_or_zero();
-            let e2 = (p[(k + 2) % 3] - p[k]).normalize_or_zero();
-            let angle = e1.dot(e2).clamp(-1.0, 1.0).acos();
-            n * angle
-        });
+        // Corner k's unit edges (p[k + 1] − p[k], p[k + 2] − p[k]; indices mod 3) from the three
+        // edges normalized once: a − b is exactly −(b − a) (but for the sign of a zero, which
+        // the angle does not see: acos(±0) is the same), and normalizing commutes with the sign.
+        let [u01, u02, u12] =
+            [(0, 1), (0, 2), (1, 2)].map(|(a, b)| (p[b] - p[a]).normalize_or_zero());
+        let edges = [(u01, u02), (u12, -u01), (-u02, -u12)];
+        let c = edges.map(|(e1, e2)| n * e1.dot(e2).clamp(-1.0, 1.0).acos());
         (Some(c), length)
     };
     let mut area = 0.0f64;
-    let add = |acc: &mut [Vec3], area: &mut f64, ts: &[[u32; 3]], block: &[(Option<[Vec3; 3]>, f32)]| {
-        for (t, (c, l)) in ts.iter().zip(block) {
-            *area = add_area(*area, *l);
-            if let Some(c) = c {
-                for k in 0..3 {
-                    acc[t[k] as usize] += c[k];
+    let add =
+        |acc: &mut [Vec3], area: &mut f64, ts: &[[u32; 3]], block: &[(Option<[Vec3; 3]>, f32)]| {
+            for (t, (c, l)) in ts.iter().zip(block) {
+                *area = add_area(*area, *l);
+                if let Some(c) = c {
+                    for k in 0..3 {
+                        acc[t[k] as usize] += c[k];
+                    }
                 }
             }
-        }
-    };
+        };
     let mut acc = vec![Vec3::ZERO; positions.len()];
     let cap = NORMAL_BLOCK.min(triangles.len());
     let (mut cur, mut next) = (Vec::with_capacity(cap), Vec::with_capacity(cap));

@@ -333,7 +333,13 @@ fn read_vertices(
     };
     mesh.positions = match (f32_at(0), f32_at(1), f32_at(2)) {
         (Some(x), Some(y), Some(z)) => records()
-            .map(|r| Vec3::new(f32_bytes(r, x, big), f32_bytes(r, y, big), f32_bytes(r, z, big)))
+            .map(|r| {
+                Vec3::new(
+                    f32_bytes(r, x, big),
+                    f32_bytes(r, y, big),
+                    f32_bytes(r, z, big),
+                )
+            })
             .collect(),
         _ => records().map(|r| vec3(slots(r, 0), 0)).collect(),
     };
@@ -390,25 +396,47 @@ fn fixed_triangles(
     // the vertex count fits a `u32`), so that the list is collected straight into its exact
     // size (a parallel collect into `Option<Vec>` gathers per-thread pieces and copies them).
     const BAD: [u32; 3] = [u32::MAX; 3];
-    let tris: Vec<[u32; 3]> = data[..end]
-        .par_chunks_exact(rs)
-        .map(|r| {
-            if int_at(&r[at..], c) != 3 {
-                return BAD;
-            }
-            let first = at + size(c);
-            let corner = |k: usize| {
-                let i = int_at(&r[first + k * size(item)..], item);
-                u32::try_from(i)
-                    .ok()
-                    .filter(|&v| (v as usize) < vertex_count)
-            };
-            match (corner(0), corner(1), corner(2)) {
-                (Some(a), Some(b), Some(c)) => [a, b, c],
-                _ => BAD,
-            }
-        })
-        .collect();
+    let records = data[..end].par_chunks_exact(rs);
+    let tris: Vec<[u32; 3]> = if c == Ty::U8 && matches!(item, Ty::I32 | Ty::U32) {
+        // The usual layout: one loop without the general conversions. An `int` index is
+        // valid if it is not negative, i.e. below 2³¹ as a `u32`.
+        let limit = match item {
+            Ty::I32 => vertex_count.min(1 << 31),
+            _ => vertex_count,
+        };
+        records
+            .map(|r| {
+                let Some(&[n, ref ix @ ..]) = r.get(at..at + 13) else {
+                    return BAD;
+                };
+                let v = [0, 4, 8].map(|k| u32_bytes(&ix[k..], big));
+                if n == 3 && v.iter().all(|&i| (i as usize) < limit) {
+                    v
+                } else {
+                    BAD
+                }
+            })
+            .collect()
+    } else {
+        records
+            .map(|r| {
+                if int_at(&r[at..], c) != 3 {
+                    return BAD;
+                }
+                let first = at + size(c);
+                let corner = |k: usize| {
+                    let i = int_at(&r[first + k * size(item)..], item);
+                    u32::try_from(i)
+                        .ok()
+                        .filter(|&v| (v as usize) < vertex_count)
+                };
+                match (corner(0), corner(1), corner(2)) {
+                    (Some(a), Some(b), Some(c)) => [a, b, c],
+                    _ => BAD,
+                }
+            })
+            .collect()
+    };
     if tris.par_iter().any(|t| *t == BAD) {
         return None;
     }
