@@ -751,8 +751,9 @@ impl Clusters {
         let n = ids.len();
         let bits = (2 * n.max(1)).next_power_of_two().trailing_zeros();
         let mask = (1usize << bits) - 1;
-        // Per slot: a box's hash and 1 + its cluster (0: empty).
-        let mut table = vec![(0u64, 0u32); mask + 1];
+        // Per slot: the low half of a box's hash (the slot is from the high bits) and 1 + its
+        // cluster (0: empty).
+        let mut table = vec![(0u32, 0u32); mask + 1];
         // Each cluster's first member, and the cluster of each of `ids`.
         let mut rep: Vec<u32> = Vec::new();
         let mut of: Vec<u32> = Vec::with_capacity(n);
@@ -761,14 +762,15 @@ impl Clusters {
             let h = hash(&k);
             // The top bits (`bits` ≥ 1): the best mixed of a multiplicative hash.
             let mut slot = (h >> (64 - bits)) as usize;
+            let tag = h as u32;
             let c = loop {
-                let (sh, sc) = table[slot];
+                let (st, sc) = table[slot];
                 if sc == 0 {
                     rep.push(p);
-                    table[slot] = (h, rep.len() as u32);
+                    table[slot] = (tag, rep.len() as u32);
                     break rep.len() as u32 - 1;
                 }
-                if sh == h && key(rep[sc as usize - 1]) == k {
+                if st == tag && key(rep[sc as usize - 1]) == k {
                     break sc - 1;
                 }
                 slot = (slot + 1) & mask;
@@ -1033,9 +1035,17 @@ impl Ctx<'_> {
     fn build(&self, w: Work, out: &mut Part) -> Child {
         let mut root = EMPTY;
         let mut todo: Vec<(Work, Dst)> = vec![(w, None)];
+        // The primitives of a leaf of at most `LEAF_TRIS` triangles (nearly every leaf): one
+        // list for them all, not one per leaf.
+        let (mut ids, mut below) = (Vec::new(), Vec::new());
         while let Some((w, dst)) = todo.pop() {
             let c = match w {
                 Work::Binary(i) if !self.is_leaf(i) => self.expand(i, out, &mut todo),
+                // (A count of at most `LEAF_TRIS` is of triangles only: see `subtree_counts`.)
+                Work::Binary(i) if self.counts[i] as usize <= LEAF_TRIS => {
+                    self.subtree_prims_into(i, &mut ids, &mut below);
+                    self.leaf(&ids, out)
+                }
                 Work::Binary(i) => self.leaf_or_split(self.subtree_prims(i), out, &mut todo),
                 Work::Prims(ids) => self.leaf_or_split(ids, out, &mut todo),
             };
@@ -1046,15 +1056,22 @@ impl Ctx<'_> {
 
     /// The primitives under binary node `i`.
     fn subtree_prims(&self, i: usize) -> Vec<u32> {
-        let mut ids = Vec::new();
-        let mut below = vec![i];
+        let (mut ids, mut below) = (Vec::new(), Vec::new());
+        self.subtree_prims_into(i, &mut ids, &mut below);
+        ids
+    }
+
+    /// [`Ctx::subtree_prims`] into `ids` (cleared first), with `below` as the stack.
+    fn subtree_prims_into(&self, i: usize, ids: &mut Vec<u32>, below: &mut Vec<usize>) {
+        ids.clear();
+        below.clear();
+        below.push(i);
         while let Some(j) = below.pop() {
             match self.children(j) {
                 Some(c) => below.extend(c),
                 None => ids.extend(self.leaf_prims(j)),
             }
         }
-        ids
     }
 
     /// The inner node of binary node `i` (not a wide leaf): its children are queued on `todo`.
