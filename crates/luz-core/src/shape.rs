@@ -119,9 +119,11 @@ impl Mesh {
         }
         use rayon::prelude::*;
         let n = positions.len();
-        if let Some(t) = triangles
-            .par_iter()
-            .find_first(|t| t.iter().any(|&i| i as usize >= n))
+        let bad = |t: &[u32; 3]| t.iter().any(|&i| i as usize >= n);
+        // Checked a block at a time (rayon's per-item search costs more than the test), the
+        // first bad one looked for only if there is one.
+        if triangles.par_chunks(1 << 12).any(|ts| ts.iter().any(bad))
+            && let Some(t) = triangles.par_iter().find_first(|t| bad(t))
         {
             return Err(format!(
                 "triangle {t:?} refers to a vertex beyond the {n} vertices"
@@ -140,7 +142,10 @@ impl Mesh {
         positions
             .par_iter_mut()
             .for_each(|p| *p = to_world.point(*p));
-        if positions.par_iter().any(|p| !p.is_finite()) {
+        if positions
+            .par_chunks(1 << 12)
+            .any(|ps| ps.iter().any(|p| !p.is_finite()))
+        {
             return Err("mesh has non-finite vertex positions".into());
         }
         // The area: summed with the computed normals' pass when there is one.

@@ -409,9 +409,14 @@ fn fixed_triangles(
                 let Some(&[n, ref ix @ ..]) = r.get(at..at + 13) else {
                     return BAD;
                 };
-                let v = [0, 4, 8].map(|k| u32_bytes(&ix[k..], big));
-                if n == 3 && v.iter().all(|&i| (i as usize) < limit) {
-                    v
+                let (a, b, c) = (
+                    u32_bytes(ix, big),
+                    u32_bytes(&ix[4..], big),
+                    u32_bytes(&ix[8..], big),
+                );
+                let ok = |i: u32| (i as usize) < limit;
+                if n == 3 && ok(a) && ok(b) && ok(c) {
+                    [a, b, c]
                 } else {
                     BAD
                 }
@@ -468,6 +473,7 @@ fn scalar_at(b: &[u8], t: Ty, big: bool) -> f64 {
 }
 
 /// The 4 bytes at the start of `b` (which holds at least those) as a `u32` of the file's order.
+#[inline]
 fn u32_bytes(b: &[u8], big: bool) -> u32 {
     let w = [b[0], b[1], b[2], b[3]];
     if big {
@@ -478,6 +484,7 @@ fn u32_bytes(b: &[u8], big: bool) -> u32 {
 }
 
 /// The float32 at byte `off` of record `r` (sized by the record layout).
+#[inline]
 fn f32_bytes(r: &[u8], off: usize, big: bool) -> f32 {
     f32::from_bits(u32_bytes(&r[off..], big))
 }
