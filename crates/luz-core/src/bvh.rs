@@ -1436,6 +1436,53 @@ mod tests {
     /// The optimal collapse covers the same wide leaves as the greedy one, each once, with at
     /// most eight children per wide node, at no more SAH cost (the sum of the inner nodes'
     /// areas) and, on this input, fewer wide nodes.
+    /// The hash-table clusters are the primitives grouped by bit-identical box: every id once,
+    /// numbered by lowest member, members ascending, one box per cluster and different boxes in
+    /// different clusters (checked against the boxes' bits directly).
+    #[test]
+    fn clusters_group_equal_boxes_in_primitive_order() {
+        let tris = random_tris(300, 5);
+        // Copies of some triangles (same box), and the same box by another triangle (the
+        // corners' order swapped): 300 + 150 + 40 primitives.
+        let mut prims: Vec<Primitive> = tris.iter().map(|&t| Primitive::Triangle(t)).collect();
+        for k in 0..150 {
+            prims.push(Primitive::Triangle(tris[(k * 7) % 300]));
+        }
+        for k in 0..40 {
+            let t = tris[k * 3];
+            prims.push(Primitive::Triangle(TriangleRef {
+                p0: t.p0,
+                e1: t.e2,
+                e2: t.e1,
+                id: t.id,
+            }));
+        }
+        let bits = |p: u32| {
+            let b = prims[p as usize].bounds();
+            [b.min.to_array(), b.max.to_array()].map(|a| a.map(f32::to_bits))
+        };
+        let ids: Vec<u32> = (0..prims.len() as u32).collect();
+        let c = Clusters::new(&prims, ids.clone());
+        let mut seen = c.members.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, ids);
+        let mut boxes = std::collections::HashSet::new();
+        let mut lowest = None;
+        for k in 0..c.len() {
+            let m = c.members(k);
+            assert!(m.windows(2).all(|w| w[0] < w[1]), "cluster {k}: {m:?}");
+            assert!(m.iter().all(|&p| bits(p) == bits(m[0])));
+            assert!(
+                boxes.insert(bits(m[0])),
+                "box of cluster {k} in another cluster"
+            );
+            assert!(lowest < Some(m[0]));
+            lowest = Some(m[0]);
+        }
+        // Every copy joined its original: 300 distinct boxes.
+        assert_eq!(c.len(), 300);
+    }
+
     #[test]
     fn optimal_collapse_is_a_cheaper_cover_of_the_same_leaves() {
         let tris = random_tris(3000, 41);

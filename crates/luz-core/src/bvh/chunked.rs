@@ -546,3 +546,47 @@ fn sah_tree(items: &[Item]) -> obvhs::bvh2::Bvh2 {
     bvh2.primitive_indices = (0..items.len() as u32).collect();
     bvh2
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The one-pass candidates give the large primitives of the rule itself (area above
+    /// `LARGE_AREA` × the scene's, at most `MAX_LARGE` by area then index), however the
+    /// primitives are grouped and merged.
+    #[test]
+    fn large_candidates_choose_as_the_rule_does() {
+        let mut s = crate::rng::Sampler::new(3, 0);
+        // Many ties (areas on a coarse grid) and more than `MAX_LARGE` above the threshold.
+        let areas: Vec<f32> = (0..20_000).map(|_| (s.next_1d() * 200.0).floor()).collect();
+        let scene = 64.0 * 150.0;
+        let threshold = scene * LARGE_AREA;
+        let mut want: Vec<(f32, u32)> = areas
+            .iter()
+            .enumerate()
+            .filter(|(_, a)| **a > threshold)
+            .map(|(p, &a)| (a, p as u32))
+            .collect();
+        want.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        want.truncate(MAX_LARGE);
+        let mut want: Vec<u32> = want.into_iter().map(|w| w.1).collect();
+        want.sort_unstable();
+        assert!(want.len() == MAX_LARGE);
+        for group in [1, 7, 1000, 20_000] {
+            let got = areas
+                .chunks(group)
+                .enumerate()
+                .map(|(g, part)| {
+                    let mut l = Large::default();
+                    for (k, &a) in part.iter().enumerate() {
+                        l.offer(a, (g * group + k) as u32);
+                    }
+                    l
+                })
+                .reduce(Large::merge)
+                .unwrap_or_default()
+                .above(threshold);
+            assert_eq!(got, want, "groups of {group}");
+        }
+    }
+}
