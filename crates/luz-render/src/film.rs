@@ -4,6 +4,8 @@
 //! pixel centre, and each pixel is normalized by its total weight (Mitsuba's `ImageBlock` with
 //! `normalize = false`, and `hdrfilm`'s develop, which divides by any non-zero weight).
 
+use wide::f64x4;
+
 /// exp(−r²/2σ²) at the gaussian's radius r = 4σ: exp(−8) whatever σ is (a constant, so that
 /// the splat does not depend on the optimizer hoisting a second `exp` out of its loops).
 const GAUSSIAN_TAIL: f32 = 3.354_626_3e-4;
@@ -99,18 +101,17 @@ impl Rfilter {
 
     /// [`Rfilter::eval_taps`] for both axes of a splat whose footprint has at most four pixels
     /// on each (a radius-2 filter: the default gaussian, Mitchell, Catmull-Rom): both in one
-    /// eight-lane evaluation, x taps in lanes 0–3 and y taps in lanes 4–7, each lane computed as
-    /// `eval_taps` computes it (the same bits). `false`, with nothing written, for other filters
-    /// or larger footprints.
-    pub fn eval_taps_xy(
+    /// eight-lane evaluation, returned as (x taps, y taps), each lane computed as `eval_taps`
+    /// computes it (the same bits; lanes past a footprint's width unused). `None` for other
+    /// filters or larger footprints.
+    #[inline]
+    pub fn taps_xy(
         &self,
         (first_x, nx, px): (i32, usize, f32),
         (first_y, ny, py): (i32, usize, f32),
-        wx: &mut [f64; MAX_TAPS],
-        wy: &mut [f64; MAX_TAPS],
-    ) -> bool {
+    ) -> Option<(f64x4, f64x4)> {
         if nx > 4 || ny > 4 {
-            return false;
+            return None;
         }
         let x = |k: usize| (first_x + k as i32) as f32 + 0.5 - px;
         let y = |k: usize| (first_y + k as i32) as f32 + 0.5 - py;
@@ -127,14 +128,13 @@ impl Rfilter {
                 let xs = wide::f32x8::from([x(0), x(1), x(2), x(3), y(0), y(1), y(2), y(3)]);
                 crate::rfilters::mitchell::eval8(b, c, xs)
             }
-            _ => return false,
+            _ => return None,
         };
-        let w = w.to_array();
-        for k in 0..4 {
-            wx[k] = w[k] as f64;
-            wy[k] = w[4 + k] as f64;
-        }
-        true
+        let w = w.to_array().map(f64::from);
+        Some((
+            f64x4::from([w[0], w[1], w[2], w[3]]),
+            f64x4::from([w[4], w[5], w[6], w[7]]),
+        ))
     }
 }
 
@@ -169,24 +169,38 @@ pub struct FilmSpec {
 /// Weighted sums for a rectangle of pixels: (Σw·r, Σw·g, Σw·b, Σw·alpha, Σw) each, in f64: no
 /// sum of finite float samples can overflow it (f32 values are below 2^128), and long renders add
 /// without loss.
+///
+/// Two planes, row-major: Σw·RGBA as one four-lane vector per pixel and Σw beside it, so that a
+/// splat adds a row's taps with whole-vector loads and stores (a row's four weights in one).
 #[derive(Clone)]
 pub struct Block {
     pub x0: i32,
     pub y0: i32,
     pub width: u32,
     pub height: u32,
-    pub data: Vec<[f64; 5]>,
+    // Arrays, not `f64x4`: a zero array vector is one zeroed allocation (`vec!` of a `wide`
+    // vector writes each element, 45 k instructions per 36² block).
+    rgba: Vec<[f64; 4]>,
+    weight: Vec<f64>,
 }
 
 impl Block {
     pub fn new(x0: i32, y0: i32, width: u32, height: u32) -> Self {
+        let n = (width * height) as usize;
         Block {
             x0,
             y0,
             width,
             height,
-            data: vec![[0.0; 5]; (width * height) as usize],
+            rgba: vec![[0.0; 4]; n],
+            weight: vec![0.0; n],
         }
+    }
+
+    /// Pixel `i`'s sums (Σw·r, Σw·g, Σw·b, Σw·alpha, Σw), row-major within the block.
+    pub fn pixel(&self, i: usize) -> [f64; 5] {
+        let [r, g, b, a] = self.rgba[i];
+        [r, g, b, a, self.weight[i]]
     }
 
     /// Splats a sample at continuous film position `pos` (pixel (i, j) is centred at
@@ -213,22 +227,77 @@ impl Block {
             );
             return;
         }
-        let (mut wx, mut wy) = ([0.0f64; MAX_TAPS], [0.0f64; MAX_TAPS]);
-        if !filter.eval_taps_xy((lo_x, nx, pos.x), (lo_y, ny, pos.y), &mut wx, &mut wy) {
-            filter.eval_taps(lo_x, nx, pos.x, &mut wx);
-            filter.eval_taps(lo_y, ny, pos.y, &mut wy);
-        }
-        let v = wide::f64x4::from(value.map(f64::from));
+        self.put_taps(filter, pos, (lo_x, nx), (lo_y, ny), value);
+    }
+
+    /// [`Block::put`] for filters other than the box, out of line: inlined, its loops cost the
+    /// box filter's splat (most scenes') registers in the render loop (+1% instructions on a
+    /// box-filter scene).
+    #[inline(never)]
+    fn put_taps(
+        &mut self,
+        filter: &Rfilter,
+        pos: glam::Vec2,
+        (lo_x, nx): (i32, usize),
+        (lo_y, ny): (i32, usize),
+        value: [f32; 4],
+    ) {
+        let v = f64x4::from(value.map(f64::from));
         let first = (lo_x - self.x0) as usize;
-        for (y, &wy) in (lo_y..).zip(&wy[..ny]) {
+        if let Some((wx, wy)) = filter.taps_xy((lo_x, nx, pos.x), (lo_y, ny, pos.y)) {
+            let wy = wy.to_array();
+            if nx == 4 {
+                self.splat_rows4(first, lo_y, wx, &wy[..ny], v);
+            } else {
+                self.splat_rows(first, lo_y, &wx.to_array()[..nx], &wy[..ny], v);
+            }
+            return;
+        }
+        let (mut wx, mut wy) = ([0.0f64; MAX_TAPS], [0.0f64; MAX_TAPS]);
+        filter.eval_taps(lo_x, nx, pos.x, &mut wx);
+        filter.eval_taps(lo_y, ny, pos.y, &mut wy);
+        if nx == 4 {
+            let wx = f64x4::from([wx[0], wx[1], wx[2], wx[3]]);
+            self.splat_rows4(first, lo_y, wx, &wy[..ny], v);
+        } else {
+            self.splat_rows(first, lo_y, &wx[..nx], &wy[..ny], v);
+        }
+    }
+
+    // Both splat loops add v·(wx·wy) to a tap's RGBA and wx·wy to its weight, one rounding
+    // each: the same sums whichever runs. No test for zero weights: the value is finite (the
+    // renderer drops non-finite samples), so a zero tap adds exact zeros and the sums are the
+    // same bits.
+
+    /// The taps of rows `y0, y0 + 1, …` (weights `wy`) four pixels wide from column `first` of
+    /// the block (weights `wx`): the radius-2 filters' usual footprint, a row's four weights one
+    /// vector.
+    #[inline(always)]
+    fn splat_rows4(&mut self, first: usize, y0: i32, wx: f64x4, wy: &[f64], v: f64x4) {
+        for (y, &wy) in (y0..).zip(wy) {
             let row = ((y - self.y0) as u32 * self.width) as usize + first;
-            // No test for zero weights: the value is finite (the renderer drops non-finite
-            // samples), so a zero tap adds exact zeros and the sums are the same bits.
-            for (px, &wxk) in self.data[row..row + nx].iter_mut().zip(&wx[..nx]) {
+            let w = wx * f64x4::splat(wy);
+            let sums: &mut [f64; 4] = (&mut self.weight[row..row + 4])
+                .try_into()
+                .expect("four taps");
+            *sums = (f64x4::from(*sums) + w).to_array();
+            for (px, w) in self.rgba[row..row + 4].iter_mut().zip(w.to_array()) {
+                *px = (f64x4::from(*px) + v * f64x4::splat(w)).to_array();
+            }
+        }
+    }
+
+    /// [`Block::splat_rows4`] for any footprint width.
+    #[inline(always)]
+    fn splat_rows(&mut self, first: usize, y0: i32, wx: &[f64], wy: &[f64], v: f64x4) {
+        let n = wx.len();
+        for (y, &wy) in (y0..).zip(wy) {
+            let row = ((y - self.y0) as u32 * self.width) as usize + first;
+            let pixels = self.rgba[row..row + n].iter_mut();
+            for ((px, sum), &wxk) in pixels.zip(&mut self.weight[row..row + n]).zip(wx) {
                 let w = wxk * wy;
-                let rgba = wide::f64x4::from([px[0], px[1], px[2], px[3]]) + v * w;
-                let [r, g, b, a] = rgba.to_array();
-                *px = [r, g, b, a, px[4] + w];
+                *px = (f64x4::from(*px) + v * f64x4::splat(w)).to_array();
+                *sum += w;
             }
         }
     }
@@ -246,7 +315,7 @@ impl Block {
         pos: glam::Vec2,
         value: [f32; 4],
     ) {
-        let v = value.map(f64::from);
+        let v = f64x4::from(value.map(f64::from));
         let inside = |i: i32, p: f32| (i as f32 + 0.5 - p).abs() <= radius;
         for y in ys {
             if !inside(y, pos.y) {
@@ -257,11 +326,9 @@ impl Block {
                 if !inside(x, pos.x) {
                     continue;
                 }
-                let px = &mut self.data[row + (x - self.x0) as usize];
-                for c in 0..4 {
-                    px[c] += v[c];
-                }
-                px[4] += 1.0;
+                let i = row + (x - self.x0) as usize;
+                self.rgba[i] = (f64x4::from(self.rgba[i]) + v).to_array();
+                self.weight[i] += 1.0;
             }
         }
     }
@@ -300,7 +367,7 @@ impl Accumulator {
                 if x < 0 || x >= self.width as i32 {
                     continue;
                 }
-                let src = &b.data[(by as u32 * b.width + bx as u32) as usize];
+                let src = b.pixel((by as u32 * b.width + bx as u32) as usize);
                 let dst = &mut self.data[(y as u32 * self.width + x as u32) as usize];
                 for c in 0..5 {
                     dst[c] += src[c];
@@ -397,25 +464,23 @@ mod tests {
                 let last = |p: f32| (p - 0.5 + f.radius()).floor() as i32;
                 let n = |p: f32| (last(p) - first(p) + 1) as usize;
                 let (fx, fy) = ((first(px), n(px), px), (first(py), n(py), py));
-                let (mut wx, mut wy) = ([0.0; MAX_TAPS], [0.0; MAX_TAPS]);
                 let (mut ex, mut ey) = ([0.0; MAX_TAPS], [0.0; MAX_TAPS]);
                 f.eval_taps(fx.0, fx.1, px, &mut ex);
                 f.eval_taps(fy.0, fy.1, py, &mut ey);
-                if f.eval_taps_xy(fx, fy, &mut wx, &mut wy) {
+                if let Some((wx, wy)) = f.taps_xy(fx, fy) {
                     assert!(fx.1 <= 4 && fy.1 <= 4);
-                    assert_eq!(wx[..fx.1], ex[..fx.1], "{f:?} x taps at {px}");
-                    assert_eq!(wy[..fy.1], ey[..fy.1], "{f:?} y taps at {py}");
+                    assert_eq!(wx.to_array()[..fx.1], ex[..fx.1], "{f:?} x taps at {px}");
+                    assert_eq!(wy.to_array()[..fy.1], ey[..fy.1], "{f:?} y taps at {py}");
                 } else {
                     assert!(fx.1 > 4 || fy.1 > 4, "{f:?} refused {fx:?} {fy:?}");
                 }
             }
         }
         // Other filters and wider footprints are left to `eval_taps`.
-        let mut w = ([0.0; MAX_TAPS], [0.0; MAX_TAPS]);
         let tent = Rfilter::Tent { radius: 1.0 };
-        assert!(!tent.eval_taps_xy((0, 2, 0.5), (0, 2, 0.5), &mut w.0, &mut w.1));
+        assert!(tent.taps_xy((0, 2, 0.5), (0, 2, 0.5)).is_none());
         let wide = Rfilter::Gaussian { stddev: 1.7 };
-        assert!(!wide.eval_taps_xy((0, 7, 3.0), (0, 3, 0.5), &mut w.0, &mut w.1));
+        assert!(wide.taps_xy((0, 7, 3.0), (0, 3, 0.5)).is_none());
     }
 
     #[test]
@@ -442,14 +507,14 @@ mod tests {
             glam::Vec2::new(3.3, 4.7),
             [1.0; 4],
         );
-        assert_eq!(b.data.iter().filter(|p| p[4] > 0.0).count(), 1);
-        assert!(b.data[4 * 8 + 3][4] > 0.0);
+        assert_eq!(b.weight.iter().filter(|&&w| w > 0.0).count(), 1);
+        assert!(b.weight[4 * 8 + 3] > 0.0);
         let mut g = Block::new(0, 0, 8, 8);
         g.put(
             &Rfilter::Gaussian { stddev: 0.5 },
             glam::Vec2::new(4.0, 4.0),
             [1.0; 4],
         );
-        assert_eq!(g.data.iter().filter(|p| p[4] > 0.0).count(), 16);
+        assert_eq!(g.weight.iter().filter(|&&w| w > 0.0).count(), 16);
     }
 }
