@@ -35,9 +35,20 @@ impl Sampler {
     pub fn in_pattern(seed: u64, _stream: u64, pattern: &Pattern, pixel: u64, k: u32) -> Self {
         // Sobol: one progressive sequence per pixel, indexed by k itself.
         let pattern = pattern.0;
-        let (epoch, index) = match pattern.kind {
-            Stratification::Sobol => (0, k),
-            _ => (k / pattern.sets, k % pattern.sets),
+        let (epoch, index, requests) = match pattern.kind {
+            Stratification::Sobol => {
+                let first = k < pattern.ranges[0];
+                (
+                    0,
+                    k,
+                    if first {
+                        pattern.first
+                    } else {
+                        pattern.requests
+                    },
+                )
+            }
+            _ => (k / pattern.sets, k % pattern.sets, pattern.requests),
         };
         // (pixel, epoch) → 64 distinct bits (the renderer's pixel ids are below 2^32), mixed
         // with the render's seed.
@@ -45,7 +56,7 @@ impl Sampler {
         Sampler {
             // Not used by the stratified path; a constant costs nothing to build.
             rng: Pcg32::new(0, 0),
-            set: Some(SetState::new(pattern, index, set_seed)),
+            set: Some(SetState::new(pattern, index, set_seed, requests)),
         }
     }
 
@@ -217,6 +228,9 @@ struct Layout {
     sets: NonZeroU32,
     /// Which request functions the samples use (an index into `REQUESTS`).
     requests: u8,
+    /// sobol: the requests of samples in the first block of indices (below `ranges[0]`), which
+    /// need not test for later blocks ([`first_block_requests`]).
+    first: u8,
     /// Range r's GF(2^k) parameters (order, log offset, exp offset), where it is a field.
     field: [[u32; 3]; 3],
     /// Range r's [`SMALL`] parameters (number of keys, table offset, k), where it is a field
@@ -375,6 +389,7 @@ impl Pattern {
             columns: NonZeroU32::new(a).unwrap_or(NonZeroU32::MIN),
             sets: NonZeroU32::new(count).unwrap_or(NonZeroU32::MIN),
             requests: requests(kind, family, a, b, ranges[0]),
+            first: first_block_requests(requests(kind, family, a, b, ranges[0])),
             field,
             small,
             bose,
@@ -874,7 +889,7 @@ type Request2d = fn(&mut SetState) -> glam::Vec2;
 
 /// The request functions of each kind, by `Pattern::requests`; the `FieldFamily` and
 /// `SmallFamily` ones where every range the requests shuffle is a field (a small one).
-static REQUESTS: [(Request1d, Request2d); 35] = [
+static REQUESTS: [(Request1d, Request2d); 43] = [
     (SetState::uniform_1d, SetState::uniform_2d),
     (
         SetState::strata_1d::<AnyFamily, false>,
@@ -935,16 +950,16 @@ static REQUESTS: [(Request1d, Request2d); 35] = [
         SetState::ld_2d::<SmallFamily>,
     ),
     (
-        SetState::sobol_1d::<AnyFamily>,
-        SetState::sobol_2d::<AnyFamily>,
+        SetState::sobol_1d::<AnyFamily, false>,
+        SetState::sobol_2d::<AnyFamily, false>,
     ),
     (
-        SetState::sobol_1d::<FieldFamily>,
-        SetState::sobol_2d::<FieldFamily>,
+        SetState::sobol_1d::<FieldFamily, false>,
+        SetState::sobol_2d::<FieldFamily, false>,
     ),
     (
-        SetState::sobol_1d::<SmallFamily>,
-        SetState::sobol_2d::<SmallFamily>,
+        SetState::sobol_1d::<SmallFamily, false>,
+        SetState::sobol_2d::<SmallFamily, false>,
     ),
     // multijitter on square 2^K × 2^K grids (see `SetState::multijitter_square_2d`).
     (
@@ -981,14 +996,72 @@ static REQUESTS: [(Request1d, Request2d); 35] = [
         SetState::orthogonal_bose_2d::<true>,
     ),
     // sobol on 2^B-sample blocks, B = 1 … 5, and ldsampler on 4 and 16 samples (`Pow2`).
-    (SetState::sobol_1d::<Pow2<1>>, SetState::sobol_2d::<Pow2<1>>),
-    (SetState::sobol_1d::<Pow2<2>>, SetState::sobol_2d::<Pow2<2>>),
-    (SetState::sobol_1d::<Pow2<3>>, SetState::sobol_2d::<Pow2<3>>),
-    (SetState::sobol_1d::<Pow2<4>>, SetState::sobol_2d::<Pow2<4>>),
-    (SetState::sobol_1d::<Pow2<5>>, SetState::sobol_2d::<Pow2<5>>),
+    (
+        SetState::sobol_1d::<Pow2<1>, false>,
+        SetState::sobol_2d::<Pow2<1>, false>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<2>, false>,
+        SetState::sobol_2d::<Pow2<2>, false>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<3>, false>,
+        SetState::sobol_2d::<Pow2<3>, false>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<4>, false>,
+        SetState::sobol_2d::<Pow2<4>, false>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<5>, false>,
+        SetState::sobol_2d::<Pow2<5>, false>,
+    ),
     (SetState::ld_1d::<Pow2<2>>, SetState::ld_2d::<Pow2<2>>),
     (SetState::ld_1d::<Pow2<4>>, SetState::ld_2d::<Pow2<4>>),
+    // sobol's requests for samples of the first block (17 … 19 and 28 … 32 with `FIRST`).
+    (
+        SetState::sobol_1d::<AnyFamily, true>,
+        SetState::sobol_2d::<AnyFamily, true>,
+    ),
+    (
+        SetState::sobol_1d::<FieldFamily, true>,
+        SetState::sobol_2d::<FieldFamily, true>,
+    ),
+    (
+        SetState::sobol_1d::<SmallFamily, true>,
+        SetState::sobol_2d::<SmallFamily, true>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<1>, true>,
+        SetState::sobol_2d::<Pow2<1>, true>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<2>, true>,
+        SetState::sobol_2d::<Pow2<2>, true>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<3>, true>,
+        SetState::sobol_2d::<Pow2<3>, true>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<4>, true>,
+        SetState::sobol_2d::<Pow2<4>, true>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<5>, true>,
+        SetState::sobol_2d::<Pow2<5>, true>,
+    ),
 ];
+
+/// The requests of sobol's samples in the first block of indices (see `SetState::sobol`), by
+/// the index of the pattern's requests in [`REQUESTS`]; the same index for other kinds.
+const fn first_block_requests(requests: u8) -> u8 {
+    match requests {
+        17..=19 => requests + 18,
+        28..=32 => requests + 10,
+        _ => requests,
+    }
+}
 
 /// The index in [`REQUESTS`] of a kind's request functions (by family and jitter; `a`, `b` the
 /// multijitter grid's columns and rows, `range0` the size of range 0).
@@ -1153,8 +1226,10 @@ fn pow2_shuffle<const B: u32, const TABLE: bool>(i: u32, bits: &mut u64) -> u32 
 }
 
 impl SetState {
-    fn new(pattern: &'static Layout, index: u32, seed: u64) -> SetState {
-        let (one, two) = REQUESTS[pattern.requests as usize];
+    /// Sample `index` of the set `seed` selects, answering with the requests `REQUESTS[requests]`
+    /// (the pattern's, or for sobol's first block `Layout::first`).
+    fn new(pattern: &'static Layout, index: u32, seed: u64, requests: u8) -> SetState {
+        let (one, two) = REQUESTS[requests as usize];
         // Values every dimension of the sample would otherwise recompute.
         let (fixed, sym) = match pattern.kind {
             Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy => {
@@ -1418,26 +1493,32 @@ impl SetState {
         )
     }
 
-    fn sobol_1d<F: Family>(&mut self) -> f32 {
-        self.sobol::<F, false>()[0]
+    /// A 1D request: the x axis (van der Corput) of the dimension's point, scrambled in scalar
+    /// code (see [`owen_unit`]). `FIRST`: the sample is known to lie in the first block of
+    /// indices (see [`SetState::sobol`]).
+    fn sobol_1d<F: Family, const FIRST: bool>(&mut self) -> f32 {
+        let (lanes, h) = self.sobol::<F, FIRST>();
+        owen_unit(lanes as u32, h as u32)
     }
 
     /// The point (van der Corput, Sobol 2) at the sample's shuffled index, Owen-scrambled per
-    /// axis by hashing (Burley 2020, §3); seeds differ per dimension. A 1D request is its x.
-    fn sobol_2d<F: Family>(&mut self) -> glam::Vec2 {
-        let [x, y] = self.sobol::<F, true>();
+    /// axis by hashing (Burley 2020, §3), both axes at once (see [`owen_pair`]); seeds differ
+    /// per dimension. The dimension's hash h seeds x's scramble (its low 32 bits); y's seed is a
+    /// wyrand output of h (one more multiplication), not a function of h as simple as the index
+    /// key is. (Taking the key from the high half of h's wyrand product and y's seed from h's
+    /// high half instead, saving that multiplication, doubled relMSE at 64 spp on the sampler
+    /// scene; presumably because the product's top bits follow the stream's, which differ
+    /// between dimensions by a near-constant step, relating the dimensions' permutations — not
+    /// tested further.)
+    fn sobol_2d<F: Family, const FIRST: bool>(&mut self) -> glam::Vec2 {
+        let (lanes, h) = self.sobol::<F, FIRST>();
+        let [x, y] = owen_pair(lanes, h as u32, wymix(h ^ FRESH[1]) as u32);
         glam::Vec2::new(x, y)
     }
 
-    /// The next dimension's point, both axes (x: van der Corput, y: Sobol 2) scrambled at once
-    /// (see [`owen_pair`]). The dimension's hash h keys the index permutation (its top bits) and
-    /// seeds x's scramble (its low 32 bits); y's seed is a wyrand output of h (one more
-    /// multiplication), not a function of h as simple as the index key is. (Taking the key from
-    /// the high half of h's wyrand product and y's seed from h's high half instead, saving that
-    /// multiplication, doubled relMSE at 64 spp on the sampler scene; presumably because the
-    /// product's top bits follow the stream's, which differ between dimensions by a
-    /// near-constant step, relating the dimensions' permutations — not tested further.) `TWO`: whether y is used (a 1D request's y lane
-    /// is discarded, and its seed not computed).
+    /// The next dimension's point as [`sobol_lanes`] (the bit-reversed axes, the scramble's
+    /// first step applied), and the dimension's hash h, which keys the index permutation (its
+    /// top bits).
     ///
     /// The index: a random permutation inside each aligned block of 2^m indices, 2^m the set
     /// size rounded up to a power of two, new for every block. A block of 2^m indices of a
@@ -1445,9 +1526,11 @@ impl SetState {
     /// 2^(m+j) samples); the permutation decorrelates the dimensions. (An Owen-scrambled index,
     /// which would keep every 2^k prefix a net, left the dimensions correlated: relMSE 1.02×
     /// Mitsuba's multijitter at 64 spp on the sampler scene, against 0.88× this way.) Its key
-    /// is drawn from h (the first block) or from a hash of h and the block.
+    /// is drawn from h (the first block) or from a hash of h and the block. `FIRST`: the
+    /// sample's index is in the first block (the requests chosen for such samples, see
+    /// `Sampler::in_pattern`), which then needs no test per request.
     #[inline(always)]
-    fn sobol<F: Family, const TWO: bool>(&mut self) -> [f32; 2] {
+    fn sobol<F: Family, const FIRST: bool>(&mut self) -> (u64, u64) {
         let h = self.next_dim();
         let key = h;
         let w = if F::RANGE0 > 0 {
@@ -1456,7 +1539,8 @@ impl SetState {
             self.pattern.ranges[0] - 1
         };
         let block = self.index & !w;
-        let lanes = if block == 0 {
+        debug_assert!(!FIRST || block == 0);
+        let lanes = if FIRST || block == 0 {
             let j = F::shuffle(self.pattern, 0, self.index, key, &mut key.clone());
             if F::RANGE0 > 0 && F::RANGE0 <= 256 {
                 // Pow2: j < 32.
@@ -1467,8 +1551,7 @@ impl SetState {
         } else {
             self.sobol_later_block::<F>(key, block, w)
         };
-        let sy = if TWO { wymix(h ^ FRESH[1]) } else { h };
-        owen_pair(lanes, sy << 32 | (h & 0xffff_ffff))
+        (lanes, h)
     }
 
     /// [`SetState::sobol`]'s lanes past the first block (renders beyond the planned count), out
@@ -1659,29 +1742,41 @@ const fn sobol2_tables() -> [[u32; 256]; 4] {
     t
 }
 
+/// The first step of the [`laine_karras`] hash, x ⊕ x·`LK_FIRST`, does not depend on the seed:
+/// [`sobol_lanes`] hold points with it applied.
+const LK_FIRST: u32 = 0x3d20_adea;
+
+/// The steps of the [`laine_karras`] hash after the first, which depend on the seed.
+const LK_REST: [u32; 2] = [0x0552_6c56, 0x53a2_2864];
+
+const fn lk_first(x: u32) -> u32 {
+    x ^ x.wrapping_mul(LK_FIRST)
+}
+
 /// The bits of Owen-scrambled points, two at a time: lanes 0 and 1 of `lanes` (x: its low half,
-/// y: its high half) hold the points in the bit-reversed domain, `seeds` their
-/// [`laine_karras`] seeds (the same halves); returns both as numbers in [0, 1), exactly what
-/// `bits_to_unit(laine_karras(v, s).reverse_bits())` gives per lane. In 128-bit vectors (`wide`): the five hash steps once for
-/// both lanes, and the bit reversal by byte shuffles (a byte swap, then two nibble-table
-/// lookups) where x86-64's scalar code needs some twenty instructions. The constants' unused
-/// lanes differ from their used ones so that they load as whole vectors, not broadcasts.
+/// y: its high half) hold the points in the bit-reversed domain with [`laine_karras`]'s first
+/// step applied (as [`sobol_lanes`]), `sx` and `sy` their seeds; returns both as numbers in
+/// [0, 1), exactly what `bits_to_unit(laine_karras(v, s).reverse_bits())` gives per lane. In
+/// 128-bit vectors (`wide`): the hash's steps once for both lanes, and the bit reversal by byte
+/// shuffles (a byte swap that also drops the low byte, as `bits_to_unit` does, then two nibble-
+/// table lookups) where x86-64's scalar code needs some twenty instructions. The constants'
+/// unused lanes differ from their used ones so that they load as whole vectors, not broadcasts.
 #[inline(always)]
-fn owen_pair(lanes: u64, seeds: u64) -> [f32; 2] {
+fn owen_pair(lanes: u64, sx: u32, sy: u32) -> [f32; 2] {
     use wide::bytemuck::cast;
     use wide::{f32x4, i32x4, u8x16, u32x4, u64x2};
-    let seeds: u32x4 = cast(u64x2::from_array([seeds, 0]));
+    let seeds = u32x4::from_array([sx, sy, 0, 0]);
     let mut x: u32x4 = cast(u64x2::from_array([lanes, 0]));
-    x ^= x * u32x4::from_array([0x3d20_adea, 0x3d20_adea, 1, 2]);
     x += seeds;
     x *= (seeds >> 16) | u32x4::from_array([1, 1, 3, 5]);
-    x ^= x * u32x4::from_array([0x0552_6c56, 0x0552_6c56, 1, 2]);
-    x ^= x * u32x4::from_array([0x53a2_2864, 0x53a2_2864, 1, 2]);
-    // Bit reversal of each 32-bit lane: bytes swapped, then each byte's nibbles looked up
-    // reversed and exchanged.
+    x ^= x * u32x4::from_array([LK_REST[0], LK_REST[0], 1, 2]);
+    x ^= x * u32x4::from_array([LK_REST[1], LK_REST[1], 1, 2]);
+    // Bit reversal of each 32-bit lane, shifted right by 8: bytes 2, 1, 0 to 0, 1, 2 and a
+    // zero byte 3 (an index with its high bit set), then each byte's nibbles looked up reversed
+    // and exchanged.
     let bytes: u8x16 = cast(x);
     let bytes = bytes.shuffle(u8x16::from_array([
-        3, 2, 1, 0, 7, 6, 5, 4, 11, 10, 9, 8, 15, 14, 13, 12,
+        2, 1, 0, 0x80, 6, 5, 4, 0x80, 10, 9, 8, 0x80, 14, 13, 12, 0x80,
     ]));
     let nibble = u8x16::from_array([
         15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 7,
@@ -1694,23 +1789,60 @@ fn owen_pair(lanes: u64, seeds: u64) -> [f32; 2] {
         0xf0,
     ]);
     let reversed_high = u8x16::from_array([0, 8, 4, 12, 2, 10, 6, 14, 1, 9, 5, 13, 3, 11, 7, 15]);
-    let r: u32x4 = cast(reversed_low.shuffle(low) | reversed_high.shuffle(high));
     // The top 24 bits, exactly representable: a signed conversion.
-    let top: i32x4 = cast(r >> 8);
+    let top: i32x4 = cast(reversed_low.shuffle(low) | reversed_high.shuffle(high));
     let f =
         top.round_float() * f32x4::from_array([1.0 / 16_777_216.0, 1.0 / 16_777_216.0, 1.0, 2.0]);
     let [x, y, _, _] = f.to_array();
     [x, y]
 }
 
-/// Point `j` of (van der Corput, Sobol 2) in the bit-reversed domain, as [`owen_pair`]'s lanes
-/// (x: j itself, low half; y: [`sobol2_reversed`], high half): one load below 256.
+/// One lane of [`owen_pair`] (a 1D request's x), in scalar code: the hash's steps, then the bit
+/// reversal and conversion as three lookups in [`REVERSED_UNIT`] (no vector round trip).
+#[inline(always)]
+fn owen_unit(x: u32, seed: u32) -> f32 {
+    let mut x = x.wrapping_add(seed);
+    x = x.wrapping_mul((seed >> 16) | 1);
+    x ^= x.wrapping_mul(LK_REST[0]);
+    x ^= x.wrapping_mul(LK_REST[1]);
+    reversed_unit(x)
+}
+
+/// `bits_to_unit(x.reverse_bits())`: the top 24 bits of the reversal are x's low three bytes,
+/// each reversed, as fractions 2^−8, 2^−16 and 2^−24 apart; their sum is exact in single
+/// precision (24 significant bits at most, as is every partial sum), so three table entries
+/// added give the conversion's value to the bit.
+#[inline(always)]
+fn reversed_unit(x: u32) -> f32 {
+    let t = &REVERSED_UNIT;
+    t[0][(x & 0xff) as usize] + t[1][(x >> 8 & 0xff) as usize] + t[2][(x >> 16 & 0xff) as usize]
+}
+
+/// `REVERSED_UNIT[b][v]` = v's bits reversed, as a fraction of 2^(8(b + 1)).
+static REVERSED_UNIT: [[f32; 256]; 3] = {
+    let mut t = [[0.0f32; 256]; 3];
+    let mut b = 0;
+    while b < 3 {
+        let mut v = 0;
+        while v < 256 {
+            let r = (v as u8).reverse_bits() as f32;
+            t[b][v] = r / (1u32 << (8 * (b + 1))) as f32;
+            v += 1;
+        }
+        b += 1;
+    }
+    t
+};
+
+/// Point `j` of (van der Corput, Sobol 2) in the bit-reversed domain with [`laine_karras`]'s
+/// first step applied, as [`owen_pair`]'s lanes (x: from j itself, low half; y: from
+/// [`sobol2_reversed`], high half): one load below 256.
 #[inline(always)]
 fn sobol_lanes(j: u32) -> u64 {
     if j < 256 {
         return SOBOL_PAIRS[j as usize];
     }
-    (sobol2_reversed(j) as u64) << 32 | j as u64
+    (lk_first(sobol2_reversed(j)) as u64) << 32 | lk_first(j) as u64
 }
 
 /// [`sobol_lanes`] of the first 256 indices (every sample of a pixel up to 256 spp).
@@ -1719,7 +1851,7 @@ static SOBOL_PAIRS: [u64; 256] = {
     let mut p = [0u64; 256];
     let mut j = 0;
     while j < 256 {
-        p[j] = (t[0][j] as u64) << 32 | j as u64;
+        p[j] = (lk_first(t[0][j]) as u64) << 32 | lk_first(j as u32) as u64;
         j += 1;
     }
     p
@@ -1732,11 +1864,11 @@ static SOBOL_PAIRS: [u64; 256] = {
 #[inline(always)]
 #[cfg(test)]
 fn laine_karras(mut x: u32, seed: u32) -> u32 {
-    x ^= x.wrapping_mul(0x3d20_adea);
+    x ^= x.wrapping_mul(LK_FIRST);
     x = x.wrapping_add(seed);
     x = x.wrapping_mul((seed >> 16) | 1);
-    x ^= x.wrapping_mul(0x0552_6c56);
-    x ^= x.wrapping_mul(0x53a2_2864);
+    x ^= x.wrapping_mul(LK_REST[0]);
+    x ^= x.wrapping_mul(LK_REST[1]);
     x
 }
 
@@ -1989,7 +2121,8 @@ mod tests {
             });
             for index in 0..p * p {
                 for order in 0..64u32 {
-                    let mut s = SetState::new(pat.0, index, 0x1234_5678 + index as u64);
+                    let mut s =
+                        SetState::new(pat.0, index, 0x1234_5678 + index as u64, pat.0.requests);
                     let (a0, a1) = (s.fixed[1], s.fixed[2]);
                     assert!(a0 < p && a1 < p);
                     let col = |c: u32| match c {
@@ -2186,7 +2319,7 @@ mod tests {
         let h = s.dim_hash(d);
         let key = h;
         let j = match REQUESTS[s.pattern.requests as usize].0 as usize {
-            f if f == SetState::sobol_1d::<Pow2<4>> as Request1d as usize => {
+            f if f == SetState::sobol_1d::<Pow2<4>, false> as Request1d as usize => {
                 s.sobol_index::<Pow2<4>>(key)
             }
             _ => s.sobol_index::<AnyFamily>(key),
@@ -2221,6 +2354,28 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_reversed_unit_tables_convert_as_bits_to_unit() {
+        // Every low 24 bits (the top byte does not reach the result), with top bytes that vary.
+        for x in 0..1u32 << 24 {
+            let x = x | (x.wrapping_mul(0x9e37_79b9) & 0xff00_0000);
+            assert_eq!(
+                reversed_unit(x).to_bits(),
+                bits_to_unit(x.reverse_bits()).to_bits(),
+                "{x:#x}"
+            );
+        }
+    }
+
+    #[test]
+    fn sobol_pairs_hold_the_points_with_the_first_step_applied() {
+        for j in 0..600u32 {
+            let lanes = sobol_lanes(j);
+            assert_eq!(lanes as u32, lk_first(j), "{j}");
+            assert_eq!((lanes >> 32) as u32, lk_first(sobol2_reversed(j)), "{j}");
         }
     }
 
