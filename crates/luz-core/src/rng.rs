@@ -33,8 +33,41 @@ impl Sampler {
     /// and the index already tell the samples apart). Any prefix of a set is an unbiased sample
     /// (the permutations are random), so a render may stop anywhere.
     pub fn in_pattern(seed: u64, _stream: u64, pattern: &Pattern, pixel: u64, k: u32) -> Self {
-        // Sobol: one progressive sequence per pixel, indexed by k itself.
         let pattern = pattern.0;
+        if let Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy = pattern.kind {
+            return Sampler::in_pattern_fixed(seed, pattern, pixel, k);
+        }
+        let (index, set_seed, requests) = Sampler::set_of(seed, pattern, pixel, k);
+        Sampler {
+            // Not used by the stratified path; a constant costs nothing to build.
+            rng: Pcg32::new(0, 0),
+            set: Some(SetState::new(
+                pattern,
+                index,
+                set_seed,
+                requests,
+                ([0; 3], 0),
+            )),
+        }
+    }
+
+    /// [`Sampler::in_pattern`] for the kinds whose samples share values between dimensions
+    /// (`SetState::fixed`), out of line: the others' samples are built with no call, and so
+    /// with no registers to save.
+    #[inline(never)]
+    fn in_pattern_fixed(seed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
+        let (index, set_seed, requests) = Sampler::set_of(seed, pattern, pixel, k);
+        let fixed = SetState::fixed(pattern, index, set_seed);
+        Sampler {
+            rng: Pcg32::new(0, 0),
+            set: Some(SetState::new(pattern, index, set_seed, requests, fixed)),
+        }
+    }
+
+    /// Sample `k`'s index in its set, the set's seed and the sample's requests.
+    #[inline(always)]
+    fn set_of(seed: u64, pattern: &Layout, pixel: u64, k: u32) -> (u32, u64, &Requests) {
+        // Sobol: one progressive sequence per pixel, indexed by k itself.
         let (epoch, index, requests) = match pattern.kind {
             Stratification::Sobol => {
                 let first = k < pattern.ranges[0];
@@ -42,22 +75,18 @@ impl Sampler {
                     0,
                     k,
                     if first {
-                        pattern.first
+                        &pattern.first
                     } else {
-                        pattern.requests
+                        &pattern.requests
                     },
                 )
             }
-            _ => (k / pattern.sets, k % pattern.sets, pattern.requests),
+            _ => (k / pattern.sets, k % pattern.sets, &pattern.requests),
         };
         // (pixel, epoch) → 64 distinct bits (the renderer's pixel ids are below 2^32), mixed
         // with the render's seed.
         let set_seed = wymix(wymix(seed ^ 0x5851_f42d_4c95_7f2d) ^ (pixel << 32 | epoch as u64));
-        Sampler {
-            // Not used by the stratified path; a constant costs nothing to build.
-            rng: Pcg32::new(0, 0),
-            set: Some(SetState::new(pattern, index, set_seed, requests)),
-        }
+        (index, set_seed, requests)
     }
 
     #[inline]
@@ -226,11 +255,11 @@ struct Layout {
     columns: NonZeroU32,
     /// `count`, known not to be zero.
     sets: NonZeroU32,
-    /// Which request functions the samples use (an index into `REQUESTS`).
-    requests: u8,
+    /// Which request functions the samples use.
+    requests: Requests,
     /// sobol: the requests of samples in the first block of indices (below `ranges[0]`), which
     /// need not test for later blocks ([`first_block_requests`]).
-    first: u8,
+    first: Requests,
     /// Range r's GF(2^k) parameters (order, log offset, exp offset), where it is a field.
     field: [[u32; 3]; 3],
     /// Range r's [`SMALL`] parameters (number of keys, table offset, k), where it is a field
@@ -388,8 +417,10 @@ impl Pattern {
             jitter: jittered(kind),
             columns: NonZeroU32::new(a).unwrap_or(NonZeroU32::MIN),
             sets: NonZeroU32::new(count).unwrap_or(NonZeroU32::MIN),
-            requests: requests(kind, family, a, b, ranges[0]),
-            first: first_block_requests(requests(kind, family, a, b, ranges[0])),
+            requests: Requests::at(requests(kind, family, a, b, ranges[0])),
+            first: Requests::at(first_block_requests(requests(
+                kind, family, a, b, ranges[0],
+            ))),
             field,
             small,
             bose,
@@ -1053,6 +1084,36 @@ static REQUESTS: [(Request1d, Request2d); 43] = [
     ),
 ];
 
+/// An entry of [`REQUESTS`], kept in a [`Layout`] (no bounds check per sample), compared and
+/// shown by its index there.
+#[derive(Clone, Copy)]
+struct Requests {
+    index: u8,
+    one: Request1d,
+    two: Request2d,
+}
+
+impl Requests {
+    fn at(index: u8) -> Requests {
+        let (one, two) = REQUESTS[index as usize];
+        Requests { index, one, two }
+    }
+}
+
+impl PartialEq for Requests {
+    fn eq(&self, other: &Requests) -> bool {
+        self.index == other.index
+    }
+}
+
+impl Eq for Requests {}
+
+impl std::fmt::Debug for Requests {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Requests({})", self.index)
+    }
+}
+
 /// The requests of sobol's samples in the first block of indices (see `SetState::sobol`), by
 /// the index of the pattern's requests in [`REQUESTS`]; the same index for other kinds.
 const fn first_block_requests(requests: u8) -> u8 {
@@ -1226,17 +1287,17 @@ fn pow2_shuffle<const B: u32, const TABLE: bool>(i: u32, bits: &mut u64) -> u32 
 }
 
 impl SetState {
-    /// Sample `index` of the set `seed` selects, answering with the requests `REQUESTS[requests]`
-    /// (the pattern's, or for sobol's first block `Layout::first`).
-    fn new(pattern: &'static Layout, index: u32, seed: u64, requests: u8) -> SetState {
-        let (one, two) = REQUESTS[requests as usize];
-        // Values every dimension of the sample would otherwise recompute.
-        let (fixed, sym) = match pattern.kind {
-            Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy => {
-                SetState::fixed(pattern, index, seed)
-            }
-            _ => ([0; 3], 0),
-        };
+    /// Sample `index` of the set `seed` selects, answering with `requests` (the pattern's, or for
+    /// sobol's first block `Layout::first`).
+    #[inline(always)]
+    fn new(
+        pattern: &'static Layout,
+        index: u32,
+        seed: u64,
+        requests: &Requests,
+        (fixed, sym): ([u32; 3], u32),
+    ) -> SetState {
+        let Requests { one, two, .. } = *requests;
         SetState {
             pattern,
             index,
@@ -1256,9 +1317,8 @@ impl SetState {
         }
     }
 
-    /// `fixed` and `sym` for orthogonal and ldsampler, out of line (the other kinds build their
-    /// samples with no call).
-    #[inline(never)]
+    /// `fixed` and `sym` for orthogonal and ldsampler.
+    #[inline(always)]
     fn fixed(pattern: &Layout, index: u32, seed: u64) -> ([u32; 3], u32) {
         if let Stratification::Orthogonal { .. } = pattern.kind {
             let p = pattern.a;
@@ -1512,7 +1572,7 @@ impl SetState {
     /// tested further.)
     fn sobol_2d<F: Family, const FIRST: bool>(&mut self) -> glam::Vec2 {
         let (lanes, h) = self.sobol::<F, FIRST>();
-        let [x, y] = owen_pair(lanes, h as u32, wymix(h ^ FRESH[1]) as u32);
+        let [x, y] = owen_pair(lanes, h, wymix(h ^ FRESH[1]) as u32);
         glam::Vec2::new(x, y)
     }
 
@@ -1755,17 +1815,19 @@ const fn lk_first(x: u32) -> u32 {
 
 /// The bits of Owen-scrambled points, two at a time: lanes 0 and 1 of `lanes` (x: its low half,
 /// y: its high half) hold the points in the bit-reversed domain with [`laine_karras`]'s first
-/// step applied (as [`sobol_lanes`]), `sx` and `sy` their seeds; returns both as numbers in
+/// step applied (as [`sobol_lanes`]), `sx`'s low half and `sy` their seeds; returns both as numbers in
 /// [0, 1), exactly what `bits_to_unit(laine_karras(v, s).reverse_bits())` gives per lane. In
 /// 128-bit vectors (`wide`): the hash's steps once for both lanes, and the bit reversal by byte
 /// shuffles (a byte swap that also drops the low byte, as `bits_to_unit` does, then two nibble-
 /// table lookups) where x86-64's scalar code needs some twenty instructions. The constants'
 /// unused lanes differ from their used ones so that they load as whole vectors, not broadcasts.
 #[inline(always)]
-fn owen_pair(lanes: u64, sx: u32, sy: u32) -> [f32; 2] {
+fn owen_pair(lanes: u64, sx: u64, sy: u32) -> [f32; 2] {
     use wide::bytemuck::cast;
     use wide::{f32x4, i32x4, u8x16, u32x4, u64x2};
-    let seeds = u32x4::from_array([sx, sy, 0, 0]);
+    // [sx, sy, 0, 0] as a move and an insertion.
+    let seeds: u32x4 = cast(u64x2::from_array([sx, 0]));
+    let seeds = seeds.replace_const::<1>(sy);
     let mut x: u32x4 = cast(u64x2::from_array([lanes, 0]));
     x += seeds;
     x *= (seeds >> 16) | u32x4::from_array([1, 1, 3, 5]);
@@ -2116,13 +2178,14 @@ mod tests {
             };
             let pat = Pattern::new(kind, planned).unwrap();
             let p = pat.0.a;
-            assert_eq!(REQUESTS[pat.0.requests as usize].1 as usize, {
+            assert_eq!(pat.0.requests.two as usize, {
                 SetState::orthogonal_bose_2d::<true> as Request2d as usize
             });
             for index in 0..p * p {
                 for order in 0..64u32 {
-                    let mut s =
-                        SetState::new(pat.0, index, 0x1234_5678 + index as u64, pat.0.requests);
+                    let seed = 0x1234_5678 + index as u64;
+                    let fixed = SetState::fixed(pat.0, index, seed);
+                    let mut s = SetState::new(pat.0, index, seed, &pat.0.requests, fixed);
                     let (a0, a1) = (s.fixed[1], s.fixed[2]);
                     assert!(a0 < p && a1 < p);
                     let col = |c: u32| match c {
@@ -2318,7 +2381,7 @@ mod tests {
         s.dim = d;
         let h = s.dim_hash(d);
         let key = h;
-        let j = match REQUESTS[s.pattern.requests as usize].0 as usize {
+        let j = match s.pattern.requests.one as usize {
             f if f == SetState::sobol_1d::<Pow2<4>, false> as Request1d as usize => {
                 s.sobol_index::<Pow2<4>>(key)
             }
