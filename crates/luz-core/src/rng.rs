@@ -46,7 +46,7 @@ impl Sampler {
                 index,
                 set_seed,
                 requests,
-                ([0; 3], 0),
+                ([0; 3], 0, [0; 2]),
             )),
         }
     }
@@ -266,8 +266,8 @@ struct Layout {
     /// of at most 2^[`SMALL_BITS`] elements.
     small: [[u32; 3]; 3],
     /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): the [`PRIME`] parameters of p (number of keys
-    /// p(p − 1), table offset, p), zeros otherwise.
-    bose: [u32; 3],
+    /// p(p − 1), table offset, p, 2p: the rows' stride), zeros otherwise.
+    bose: [u32; 4],
     /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): where GF(p²)'s log and exp tables start in
     /// [`BOSE_FIELD`] (see [`bose_row`]).
     bose_field: [u32; 2],
@@ -394,9 +394,9 @@ impl Pattern {
         };
         let bose = match kind {
             Stratification::Orthogonal { strength: 2, .. } if a <= PRIME_MAX => {
-                [a * (a - 1), prime_offset(a) as u32, a]
+                [a * (a - 1), prime_offset(a) as u32, a, 2 * a]
             }
-            _ => [0; 3],
+            _ => [0; 4],
         };
         let bose_field = match kind {
             Stratification::Orthogonal { strength: 2, .. } if a <= PRIME_MAX => {
@@ -618,13 +618,13 @@ const fn small_tables() -> [u8; SMALL_LEN] {
 const PRIME_MAX: u32 = 23;
 
 /// Where the permutations of GF(p) start in [`PRIME`]: after those of the primes q < p
-/// (q(q − 1) rows of q each).
+/// (q(q − 1) rows of 2q each).
 const fn prime_offset(p: u32) -> usize {
     let mut off = 0;
     let mut q = 2;
     while q < p {
         if is_prime_const(q) {
-            off += (q * q * (q - 1)) as usize;
+            off += (2 * q * q * (q - 1)) as usize;
         }
         q += 1;
     }
@@ -645,9 +645,11 @@ const fn is_prime_const(x: u32) -> bool {
 // A power of two, so that a masked index needs no bounds check.
 const PRIME_LEN: usize = prime_offset(PRIME_MAX + 1).next_power_of_two();
 
-/// `PRIME[prime_offset(p) + c·p + x]` = a·x + b mod p with a = 1 + ⌊c / p⌋, b = c mod p, for
-/// the primes p ≤ [`PRIME_MAX`]: the affine maps of GF(p) (sharply 2-transitive, see
-/// [`Shuffle`]), one row per key c < p(p − 1), so that applying one is one load.
+/// `PRIME[prime_offset(p) + c·2p + x]` = a·x + b mod p with a = 1 + ⌊c / p⌋, b = c mod p, for
+/// the primes p ≤ [`PRIME_MAX`] and x < 2p: the affine maps of GF(p) (sharply 2-transitive, see
+/// [`Shuffle`]), one row per key c < p(p − 1), so that applying one is one load. A row takes
+/// symbols below 2p, so that the sum of two symbols needs no reduction mod p (see
+/// `SetState::orthogonal_bose_2d`).
 static PRIME: [u8; PRIME_LEN] = prime_tables();
 
 const fn prime_tables() -> [u8; PRIME_LEN] {
@@ -660,8 +662,8 @@ const fn prime_tables() -> [u8; PRIME_LEN] {
             while c < p * (p - 1) {
                 let (a, b) = (1 + c / p, c % p);
                 let mut x = 0;
-                while x < p {
-                    t[off + (c * p + x) as usize] = ((a * x + b) % p) as u8;
+                while x < 2 * p {
+                    t[off + (c * 2 * p + x) as usize] = ((a * x + b) % p) as u8;
                     x += 1;
                 }
                 c += 1;
@@ -897,6 +899,9 @@ struct SetState {
     fixed: [u32; 3],
     /// Bose arrays: the symbol a0 + (dim − 1)·a1 mod p (see [`SetState::bose_symbols`]).
     sym: u32,
+    /// Bose arrays: p − a1 and 2·a1 mod p, the steps to the symbols of columns dim − 1 and
+    /// dim + 2 (see [`SetState::bose_lazy`]).
+    steps: [u32; 2],
     /// The 1D and 2D requests of this pattern's kind, chosen once per sample (and specialized
     /// for patterns whose ranges are all powers of two): one indirect call instead of a match
     /// on the kind and on every range's permutation family.
@@ -914,6 +919,9 @@ fn jittered(kind: Stratification) -> bool {
         _ => true,
     }
 }
+
+/// What a sample's dimensions share (`SetState::fixed`): its `fixed`, `sym` and `steps`.
+type Fixed = ([u32; 3], u32, [u32; 2]);
 
 type Request1d = fn(&mut SetState) -> f32;
 type Request2d = fn(&mut SetState) -> glam::Vec2;
@@ -1295,7 +1303,7 @@ impl SetState {
         index: u32,
         seed: u64,
         requests: &Requests,
-        (fixed, sym): ([u32; 3], u32),
+        (fixed, sym, steps): Fixed,
     ) -> SetState {
         let Requests { one, two, .. } = *requests;
         SetState {
@@ -1312,6 +1320,7 @@ impl SetState {
             },
             fixed,
             sym,
+            steps,
             one,
             two,
         }
@@ -1319,7 +1328,7 @@ impl SetState {
 
     /// `fixed` and `sym` for orthogonal and ldsampler.
     #[inline(always)]
-    fn fixed(pattern: &Layout, index: u32, seed: u64) -> ([u32; 3], u32) {
+    fn fixed(pattern: &Layout, index: u32, seed: u64) -> Fixed {
         if let Stratification::Orthogonal { .. } = pattern.kind {
             let p = pattern.a;
             let f = if pattern.b == 2 && p <= PRIME_MAX {
@@ -1329,14 +1338,16 @@ impl SetState {
                 let row = pattern.shuffle(0, index, h, &mut h.clone());
                 [row, row / p, row % p]
             };
+            let reduce = |z: u32| if z >= p { z - p } else { z };
             // a0 − a1 mod p: the progression's term before column 1's a0.
-            let z = f[1] + p - f[2];
-            (f, if z >= p { z - p } else { z })
+            let sym = reduce(f[1] + p - f[2]);
+            (f, sym, [p - f[2], reduce(2 * f[2])])
         } else {
             let h = mix64(seed ^ 0xbb67_ae85_84ca_a73b);
             (
                 [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)],
                 0,
+                [0; 2],
             )
         }
     }
@@ -1485,30 +1496,46 @@ impl SetState {
         }
     }
 
-    /// A column's value in [0, 1) from its symbol `u` and its partner's `v`: stratum π(u), sub-
+    /// A column's value in [0, 1) from its symbol `u` and its partner's `v` (below 2p, taken mod
+    /// p): stratum π(u), sub-
     /// stratum π′(v), both affine maps of GF(p) from [`PRIME`] keyed by the column's hash `h`.
     #[inline(always)]
     fn bose_column(&self, u: u32, v: u32, h: u64, jitter: u32) -> f32 {
-        let [keys, offset, p] = self.pattern.bose;
+        let [keys, offset, p, stride] = self.pattern.bose;
         let mut bits = h;
         let mut perm = |x: u32| {
             let c = draw(&mut bits, keys as u64);
-            PRIME[(offset + c * p + x) as usize & (PRIME_LEN - 1)] as u32
+            PRIME[(offset + c * stride + x) as usize & (PRIME_LEN - 1)] as u32
         };
         let stratum = perm(u);
         let sub = perm(v);
         cell(stratum * p + sub, jitter, self.pattern.inv[0])
     }
 
+    /// The symbols of columns d = `dim` ≥ 2, d − 1 (for d ≥ 3), d + 1 and d + 2: `sym`
+    /// (reduced) and `sym` + (p − a1), + a1, + (2·a1 mod p), all below 2p and not reduced (the
+    /// rows of [`PRIME`] take symbols below 2p): the same permuted values as
+    /// [`SetState::bose_symbols`] gives, at an addition each.
+    #[inline(always)]
+    fn bose_lazy(&self) -> (u32, [u32; 3]) {
+        let s = self.sym;
+        (s, [s + self.steps[0], s + self.fixed[2], s + self.steps[1]])
+    }
+
     /// [`SetState::orthogonal_1d`] for a Bose array of p ≤ [`PRIME_MAX`] (tabulated
     /// permutations; columns paired 0–1, 2–3, …: Jarosz et al. 2019, §5).
     fn orthogonal_bose_1d<const J: bool>(&mut self) -> f32 {
         let d = self.dim;
-        let (u, [down, up, _]) = self.bose_symbols();
+        let (u, [down, up, _]) = if d >= 2 {
+            self.bose_lazy()
+        } else {
+            self.bose_symbols()
+        };
         let v = if d.is_multiple_of(2) { up } else { down };
         self.sym = self.add_mod(self.sym, self.fixed[2]);
         self.dim += 1;
-        let h = self.dim_hash(d);
+        // `stream` is the seed advanced by one increment per column: dim_hash(d).
+        let h = self.next_dim();
         let j = jitter(h, self.key, J);
         self.bose_column(u, v, h, (j >> 32) as u32)
     }
@@ -1517,17 +1544,20 @@ impl SetState {
     /// when d is even they are each other's partners.
     fn orthogonal_bose_2d<const J: bool>(&mut self) -> glam::Vec2 {
         let d = self.dim;
-        let (u, [down, v, up2]) = self.bose_symbols();
+        let (u, [down, v, up2]) = if d >= 2 {
+            self.bose_lazy()
+        } else {
+            self.bose_symbols()
+        };
         let (pu, pv) = if d.is_multiple_of(2) {
             (v, u)
         } else {
             (down, up2)
         };
-        self.sym = self.add_mod(self.add_mod(self.sym, self.fixed[2]), self.fixed[2]);
+        self.sym = self.add_mod(self.sym, self.steps[1]);
         self.dim += 2;
-        // dim_hash(d) and dim_hash(d + 1), the second one increment further.
-        let state = self.seed.wrapping_add((d as u64 + 1).wrapping_mul(WY));
-        let (h0, h1) = (wymix(state), wymix(state.wrapping_add(WY)));
+        // dim_hash(d) and dim_hash(d + 1).
+        let (h0, h1) = (self.next_dim(), self.next_dim());
         let j = jitter(h0, self.key, J);
         glam::Vec2::new(
             self.bose_column(u, pu, h0, (j >> 32) as u32),
@@ -2201,6 +2231,16 @@ mod tests {
                             assert_eq!(down, col(d - 1), "p {p} column {d} − 1");
                         }
                         assert_eq!((up, up2), (col(d + 1), col(d + 2)), "p {p} column {d}");
+                        if d >= 2 {
+                            // The unreduced symbols: the same mod p, below 2p.
+                            let (lu, [ldown, lup, lup2]) = s.bose_lazy();
+                            for (l, c) in [(lu, d), (lup, d + 1), (lup2, d + 2)]
+                                .into_iter()
+                                .chain((d >= 3).then_some((ldown, d - 1)))
+                            {
+                                assert!(l < 2 * p && l % p == col(c), "p {p} column {c} lazy {l}");
+                            }
+                        }
                         if order >> r & 1 == 1 {
                             s.orthogonal_bose_2d::<true>();
                         } else {
@@ -2302,11 +2342,11 @@ mod tests {
         for p in (2..=PRIME_MAX).filter(|&p| is_prime(p as u64)) {
             let off = prime_offset(p);
             for c in 0..p * (p - 1) {
-                let row: Vec<u32> = (0..p)
-                    .map(|x| PRIME[off + (c * p + x) as usize] as u32)
+                let row: Vec<u32> = (0..2 * p)
+                    .map(|x| PRIME[off + (c * 2 * p + x) as usize] as u32)
                     .collect();
                 let (a, b) = (1 + c / p, c % p);
-                let want: Vec<u32> = (0..p).map(|x| (a * x + b) % p).collect();
+                let want: Vec<u32> = (0..2 * p).map(|x| (a * (x % p) + b) % p).collect();
                 assert_eq!(row, want, "p {p} key {c}");
             }
         }
