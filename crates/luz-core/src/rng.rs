@@ -928,7 +928,7 @@ type Request2d = fn(&mut SetState) -> glam::Vec2;
 
 /// The request functions of each kind, by `Pattern::requests`; the `FieldFamily` and
 /// `SmallFamily` ones where every range the requests shuffle is a field (a small one).
-static REQUESTS: [(Request1d, Request2d); 43] = [
+static REQUESTS: [(Request1d, Request2d); 55] = [
     (SetState::uniform_1d, SetState::uniform_2d),
     (
         SetState::strata_1d::<AnyFamily, false>,
@@ -1027,12 +1027,12 @@ static REQUESTS: [(Request1d, Request2d); 43] = [
     ),
     // orthogonal, Bose arrays of p ≤ PRIME_MAX (see `SetState::orthogonal_bose_2d`).
     (
-        SetState::orthogonal_bose_1d::<false>,
-        SetState::orthogonal_bose_2d::<false>,
+        SetState::orthogonal_bose_1d::<0, false>,
+        SetState::orthogonal_bose_2d::<0, false>,
     ),
     (
-        SetState::orthogonal_bose_1d::<true>,
-        SetState::orthogonal_bose_2d::<true>,
+        SetState::orthogonal_bose_1d::<0, true>,
+        SetState::orthogonal_bose_2d::<0, true>,
     ),
     // sobol on 2^B-sample blocks, B = 1 … 5, and ldsampler on 4 and 16 samples (`Pow2`).
     (
@@ -1090,7 +1090,59 @@ static REQUESTS: [(Request1d, Request2d); 43] = [
         SetState::sobol_1d::<Pow2<5>, true>,
         SetState::sobol_2d::<Pow2<5>, true>,
     ),
+    // orthogonal, Bose arrays of the primes in `BOSE_PRIMES`, p a constant.
+    (
+        SetState::orthogonal_bose_1d::<2, false>,
+        SetState::orthogonal_bose_2d::<2, false>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<2, true>,
+        SetState::orthogonal_bose_2d::<2, true>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<3, false>,
+        SetState::orthogonal_bose_2d::<3, false>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<3, true>,
+        SetState::orthogonal_bose_2d::<3, true>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<5, false>,
+        SetState::orthogonal_bose_2d::<5, false>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<5, true>,
+        SetState::orthogonal_bose_2d::<5, true>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<7, false>,
+        SetState::orthogonal_bose_2d::<7, false>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<7, true>,
+        SetState::orthogonal_bose_2d::<7, true>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<11, false>,
+        SetState::orthogonal_bose_2d::<11, false>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<11, true>,
+        SetState::orthogonal_bose_2d::<11, true>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<13, false>,
+        SetState::orthogonal_bose_2d::<13, false>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<13, true>,
+        SetState::orthogonal_bose_2d::<13, true>,
+    ),
 ];
+
+/// The primes whose Bose arrays have requests of their own (p² = 4 … 169 samples).
+const BOSE_PRIMES: [u32; 6] = [2, 3, 5, 7, 11, 13];
 
 /// An entry of [`REQUESTS`], kept in a [`Layout`] (no bounds check per sample), compared and
 /// shown by its index there.
@@ -1148,7 +1200,10 @@ fn requests(kind: Stratification, family: u8, a: u32, b: u32, range0: u32) -> u8
         }
         Stratification::Multijitter { .. } => 7 + variant,
         Stratification::Orthogonal { strength: 2, .. } if a <= PRIME_MAX => {
-            26 + jittered(kind) as u8
+            match BOSE_PRIMES.iter().position(|&q| q == a) {
+                Some(i) => 43 + 2 * i as u8 + jittered(kind) as u8,
+                None => 26 + jittered(kind) as u8,
+            }
         }
         Stratification::Orthogonal { .. } => 13,
         Stratification::LowDiscrepancy if family == 2 && matches!(range0, 4 | 16) => {
@@ -1500,8 +1555,8 @@ impl SetState {
     /// p): stratum π(u), sub-
     /// stratum π′(v), both affine maps of GF(p) from [`PRIME`] keyed by the column's hash `h`.
     #[inline(always)]
-    fn bose_column(&self, u: u32, v: u32, h: u64, jitter: u32) -> f32 {
-        let [keys, offset, p, stride] = self.pattern.bose;
+    fn bose_column<const P: u32>(&self, u: u32, v: u32, h: u64, jitter: u32) -> f32 {
+        let [keys, offset, p, stride] = self.bose::<P>();
         let mut bits = h;
         let mut perm = |x: u32| {
             let c = draw(&mut bits, keys as u64);
@@ -1509,7 +1564,32 @@ impl SetState {
         };
         let stratum = perm(u);
         let sub = perm(v);
-        cell(stratum * p + sub, jitter, self.pattern.inv[0])
+        let inv = if P > 0 {
+            // The same expression as `Layout::inv[0]`'s, so the same bits.
+            const { (1.0 / (16_777_216.0 * (P * P) as f64)).to_bits() }
+        } else {
+            self.pattern.inv[0]
+        };
+        cell(stratum * p + sub, jitter, inv)
+    }
+
+    /// The pattern's [`PRIME`] parameters (`Layout::bose`): constants for the requests
+    /// specialized for p = `P` (0: any p, read from the layout).
+    #[inline(always)]
+    fn bose<const P: u32>(&self) -> [u32; 4] {
+        if P > 0 {
+            const { [P * P.saturating_sub(1), prime_offset(P) as u32, P, 2 * P] }
+        } else {
+            self.pattern.bose
+        }
+    }
+
+    /// [`SetState::add_mod`] for p = `P` (0: the pattern's).
+    #[inline(always)]
+    fn add_mod_p<const P: u32>(&self, x: u32, y: u32) -> u32 {
+        let p = if P > 0 { P } else { self.pattern.a };
+        let z = x + y;
+        if z >= p { z - p } else { z }
     }
 
     /// The symbols of columns d = `dim` ≥ 2, d − 1 (for d ≥ 3), d + 1 and d + 2: `sym`
@@ -1523,8 +1603,9 @@ impl SetState {
     }
 
     /// [`SetState::orthogonal_1d`] for a Bose array of p ≤ [`PRIME_MAX`] (tabulated
-    /// permutations; columns paired 0–1, 2–3, …: Jarosz et al. 2019, §5).
-    fn orthogonal_bose_1d<const J: bool>(&mut self) -> f32 {
+    /// permutations; columns paired 0–1, 2–3, …: Jarosz et al. 2019, §5). `P`: the prime, where
+    /// the requests are specialized for it (0: any).
+    fn orthogonal_bose_1d<const P: u32, const J: bool>(&mut self) -> f32 {
         let d = self.dim;
         let (u, [down, up, _]) = if d >= 2 {
             self.bose_lazy()
@@ -1532,17 +1613,17 @@ impl SetState {
             self.bose_symbols()
         };
         let v = if d.is_multiple_of(2) { up } else { down };
-        self.sym = self.add_mod(self.sym, self.fixed[2]);
+        self.sym = self.add_mod_p::<P>(self.sym, self.fixed[2]);
         self.dim += 1;
         // `stream` is the seed advanced by one increment per column: dim_hash(d).
         let h = self.next_dim();
         let j = jitter(h, self.key, J);
-        self.bose_column(u, v, h, (j >> 32) as u32)
+        self.bose_column::<P>(u, v, h, (j >> 32) as u32)
     }
 
     /// [`SetState::orthogonal_2d`] for a Bose array of p ≤ [`PRIME_MAX`]: columns d and d + 1;
     /// when d is even they are each other's partners.
-    fn orthogonal_bose_2d<const J: bool>(&mut self) -> glam::Vec2 {
+    fn orthogonal_bose_2d<const P: u32, const J: bool>(&mut self) -> glam::Vec2 {
         let d = self.dim;
         let (u, [down, v, up2]) = if d >= 2 {
             self.bose_lazy()
@@ -1554,14 +1635,14 @@ impl SetState {
         } else {
             (down, up2)
         };
-        self.sym = self.add_mod(self.sym, self.steps[1]);
+        self.sym = self.add_mod_p::<P>(self.sym, self.steps[1]);
         self.dim += 2;
         // dim_hash(d) and dim_hash(d + 1).
         let (h0, h1) = (self.next_dim(), self.next_dim());
         let j = jitter(h0, self.key, J);
         glam::Vec2::new(
-            self.bose_column(u, pu, h0, (j >> 32) as u32),
-            self.bose_column(v, pv, h1, j as u32),
+            self.bose_column::<P>(u, pu, h0, (j >> 32) as u32),
+            self.bose_column::<P>(v, pv, h1, j as u32),
         )
     }
 
@@ -2197,6 +2278,43 @@ mod tests {
     }
 
     #[test]
+    fn bose_requests_specialized_for_a_prime_give_the_general_values() {
+        // p = 2 … 13 (the specialized requests) and 17 (the general ones), jittered or not,
+        // samples of two sets, sequences of 1D and 2D requests starting at either parity.
+        for planned in [4, 9, 25, 49, 121, 169, 289] {
+            for jitter in [false, true] {
+                let kind = Stratification::Orthogonal {
+                    strength: 2,
+                    jitter,
+                };
+                let pat = Pattern::new(kind, planned).unwrap();
+                let p = pat.0.a;
+                let (one, two) = REQUESTS[26 + jitter as usize];
+                assert_eq!(
+                    pat.0.requests.two as usize == two as usize,
+                    !BOSE_PRIMES.contains(&p),
+                    "p {p}"
+                );
+                for k in (0..2 * p * p).step_by(3) {
+                    let mut a = Sampler::in_pattern(11, 0, &pat, 6, k).set.unwrap();
+                    let mut b = SetState { one, two, ..a };
+                    for r in 0..40u32 {
+                        if (r * 7 + k) % 3 == 0 {
+                            assert_eq!((a.one)(&mut a).to_bits(), (b.one)(&mut b).to_bits());
+                        } else {
+                            let (x, y) = ((a.two)(&mut a), (b.two)(&mut b));
+                            assert_eq!(
+                                x.to_array().map(f32::to_bits),
+                                y.to_array().map(f32::to_bits)
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn bose_symbols_follow_the_array_whatever_the_request_order() {
         // Column c's symbol: a0, a1, then a0 + ((c − 1) mod p)·a1 mod p (Bose's OA(p², p + 1,
         // p, 2) as Mitsuba extends it), against the progression the requests keep, after every
@@ -2208,9 +2326,6 @@ mod tests {
             };
             let pat = Pattern::new(kind, planned).unwrap();
             let p = pat.0.a;
-            assert_eq!(pat.0.requests.two as usize, {
-                SetState::orthogonal_bose_2d::<true> as Request2d as usize
-            });
             for index in 0..p * p {
                 for order in 0..64u32 {
                     let seed = 0x1234_5678 + index as u64;
@@ -2242,9 +2357,9 @@ mod tests {
                             }
                         }
                         if order >> r & 1 == 1 {
-                            s.orthogonal_bose_2d::<true>();
+                            s.orthogonal_bose_2d::<0, true>();
                         } else {
-                            s.orthogonal_bose_1d::<true>();
+                            s.orthogonal_bose_1d::<0, true>();
                         }
                     }
                 }
