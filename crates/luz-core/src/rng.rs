@@ -1552,14 +1552,13 @@ impl SetState {
     }
 
     /// A column's value in [0, 1) from its symbol `u` and its partner's `v` (below 2p, taken mod
-    /// p): stratum π(u), sub-
-    /// stratum π′(v), both affine maps of GF(p) from [`PRIME`] keyed by the column's hash `h`.
+    /// p): stratum π(u), sub-stratum π′(v), both affine maps of GF(p) from [`PRIME`], their keys
+    /// drawn from the hash bits `bits`.
     #[inline(always)]
-    fn bose_column<const P: u32>(&self, u: u32, v: u32, h: u64, jitter: u32) -> f32 {
+    fn bose_column<const P: u32>(&self, u: u32, v: u32, bits: &mut u64, jitter: u32) -> f32 {
         let [keys, offset, p, stride] = self.bose::<P>();
-        let mut bits = h;
         let mut perm = |x: u32| {
-            let c = draw(&mut bits, keys as u64);
+            let c = draw(bits, keys as u64);
             PRIME[(offset + c * stride + x) as usize & (PRIME_LEN - 1)] as u32
         };
         let stratum = perm(u);
@@ -1618,7 +1617,7 @@ impl SetState {
         // `stream` is the seed advanced by one increment per column: dim_hash(d).
         let h = self.next_dim();
         let j = jitter(h, self.key, J);
-        self.bose_column::<P>(u, v, h, (j >> 32) as u32)
+        self.bose_column::<P>(u, v, &mut h.clone(), (j >> 32) as u32)
     }
 
     /// [`SetState::orthogonal_2d`] for a Bose array of p ≤ [`PRIME_MAX`]: columns d and d + 1;
@@ -1637,13 +1636,14 @@ impl SetState {
         };
         self.sym = self.add_mod_p::<P>(self.sym, self.steps[1]);
         self.dim += 2;
-        // dim_hash(d) and dim_hash(d + 1).
-        let (h0, h1) = (self.next_dim(), self.next_dim());
-        let j = jitter(h0, self.key, J);
-        glam::Vec2::new(
-            self.bose_column::<P>(u, pu, h0, (j >> 32) as u32),
-            self.bose_column::<P>(v, pv, h1, j as u32),
-        )
+        // One hash for both columns' four keys (at most 9 bits each for p ≤ 23, so that the last
+        // is drawn with 37 bits of precision left, see `draw`), the stream advanced past both.
+        self.stream = self.stream.wrapping_add(WY);
+        let h = self.next_dim();
+        let j = jitter(h, self.key, J);
+        let mut bits = h;
+        let x = self.bose_column::<P>(u, pu, &mut bits, (j >> 32) as u32);
+        glam::Vec2::new(x, self.bose_column::<P>(v, pv, &mut bits, j as u32))
     }
 
     fn ld_1d<F: Family>(&mut self) -> f32 {
