@@ -35,6 +35,9 @@ impl Sampler {
     pub fn in_pattern(seed: u64, _stream: u64, pattern: &Pattern, pixel: u64, k: u32) -> Self {
         let pattern = pattern.0;
         if let Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy = pattern.kind {
+            if pattern.bose[0] != 0 {
+                return Sampler::in_pattern_bose(seed, pattern, pixel, k);
+            }
             return Sampler::in_pattern_fixed(seed, pattern, pixel, k);
         }
         let (index, set_seed, requests) = Sampler::set_of(seed, pattern, pixel, k);
@@ -64,6 +67,26 @@ impl Sampler {
         }
     }
 
+    /// [`Sampler::in_pattern_fixed`] for Bose arrays of p ≤ [`PRIME_MAX`] (most orthogonal
+    /// patterns), with no dispatch on the kind.
+    #[inline(never)]
+    fn in_pattern_bose(seed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
+        let (index, epoch) = (k % pattern.sets, k / pattern.sets);
+        let set_seed = set_seed(seed, pixel, epoch);
+        let row = bose_row(pattern.a, pattern.bose_field, index, set_seed);
+        let fixed = SetState::bose_fixed(pattern.a, row);
+        Sampler {
+            rng: Pcg32::new(0, 0),
+            set: Some(SetState::new(
+                pattern,
+                index,
+                set_seed,
+                &pattern.requests,
+                fixed,
+            )),
+        }
+    }
+
     /// Sample `k`'s index in its set, the set's seed and the sample's requests.
     #[inline(always)]
     fn set_of(seed: u64, pattern: &Layout, pixel: u64, k: u32) -> (u32, u64, &Requests) {
@@ -83,10 +106,7 @@ impl Sampler {
             }
             _ => (k / pattern.sets, k % pattern.sets, &pattern.requests),
         };
-        // (pixel, epoch) → 64 distinct bits (the renderer's pixel ids are below 2^32), mixed
-        // with the render's seed.
-        let set_seed = wymix(wymix(seed ^ 0x5851_f42d_4c95_7f2d) ^ (pixel << 32 | epoch as u64));
-        (index, set_seed, requests)
+        (index, set_seed(seed, pixel, epoch), requests)
     }
 
     #[inline]
@@ -105,6 +125,13 @@ impl Sampler {
         let x = uniform(&mut self.rng);
         glam::Vec2::new(x, uniform(&mut self.rng))
     }
+}
+
+/// The seed of set `epoch` of pixel `pixel`: (pixel, epoch) → 64 distinct bits (the renderer's
+/// pixel ids are below 2^32), mixed with the render's seed.
+#[inline(always)]
+fn set_seed(seed: u64, pixel: u64, epoch: u32) -> u64 {
+    wymix(wymix(seed ^ 0x5851_f42d_4c95_7f2d) ^ (pixel << 32 | epoch as u64))
 }
 
 #[inline(always)]
@@ -1381,6 +1408,15 @@ impl SetState {
         }
     }
 
+    /// [`Fixed`] for the row `f` = [row, a0, a1] of a Bose array of p symbols.
+    #[inline(always)]
+    fn bose_fixed(p: u32, f: [u32; 3]) -> Fixed {
+        let reduce = |z: u32| if z >= p { z - p } else { z };
+        // a0 − a1 mod p: the progression's term before column 1's a0.
+        let sym = reduce(f[1] + p - f[2]);
+        (f, sym, [p - f[2], reduce(2 * f[2])])
+    }
+
     /// `fixed` and `sym` for orthogonal and ldsampler.
     #[inline(always)]
     fn fixed(pattern: &Layout, index: u32, seed: u64) -> Fixed {
@@ -1393,10 +1429,7 @@ impl SetState {
                 let row = pattern.shuffle(0, index, h, &mut h.clone());
                 [row, row / p, row % p]
             };
-            let reduce = |z: u32| if z >= p { z - p } else { z };
-            // a0 − a1 mod p: the progression's term before column 1's a0.
-            let sym = reduce(f[1] + p - f[2]);
-            (f, sym, [p - f[2], reduce(2 * f[2])])
+            SetState::bose_fixed(p, f)
         } else {
             let h = mix64(seed ^ 0xbb67_ae85_84ca_a73b);
             (
