@@ -33,20 +33,80 @@ impl Sampler {
     /// and the index already tell the samples apart). Any prefix of a set is an unbiased sample
     /// (the permutations are random), so a render may stop anywhere.
     pub fn in_pattern(seed: u64, _stream: u64, pattern: &Pattern, pixel: u64, k: u32) -> Self {
-        // Sobol: one progressive sequence per pixel, indexed by k itself.
         let pattern = pattern.0;
-        let (epoch, index) = match pattern.kind {
-            Stratification::Sobol => (0, k),
-            _ => (k / pattern.sets, k % pattern.sets),
-        };
-        // (pixel, epoch) → 64 distinct bits (the renderer's pixel ids are below 2^32), mixed
-        // with the render's seed.
-        let set_seed = wymix(wymix(seed ^ 0x5851_f42d_4c95_7f2d) ^ (pixel << 32 | epoch as u64));
+        if let Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy = pattern.kind {
+            if pattern.bose[0] != 0 {
+                return Sampler::in_pattern_bose(seed, pattern, pixel, k);
+            }
+            return Sampler::in_pattern_fixed(seed, pattern, pixel, k);
+        }
+        let (index, set_seed, requests) = Sampler::set_of(seed, pattern, pixel, k);
         Sampler {
             // Not used by the stratified path; a constant costs nothing to build.
             rng: Pcg32::new(0, 0),
-            set: Some(SetState::new(pattern, index, set_seed)),
+            set: Some(SetState::new(
+                pattern,
+                index,
+                set_seed,
+                requests,
+                ([0; 3], 0, [0; 2]),
+            )),
         }
+    }
+
+    /// [`Sampler::in_pattern`] for the kinds whose samples share values between dimensions
+    /// (`SetState::fixed`), out of line: the others' samples are built with no call, and so
+    /// with no registers to save.
+    #[inline(never)]
+    fn in_pattern_fixed(seed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
+        let (index, set_seed, requests) = Sampler::set_of(seed, pattern, pixel, k);
+        let fixed = SetState::fixed(pattern, index, set_seed);
+        Sampler {
+            rng: Pcg32::new(0, 0),
+            set: Some(SetState::new(pattern, index, set_seed, requests, fixed)),
+        }
+    }
+
+    /// [`Sampler::in_pattern_fixed`] for Bose arrays of p ≤ [`PRIME_MAX`] (most orthogonal
+    /// patterns), with no dispatch on the kind.
+    #[inline(never)]
+    fn in_pattern_bose(seed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
+        let (index, epoch) = (k % pattern.sets, k / pattern.sets);
+        let set_seed = set_seed(seed, pixel, epoch);
+        let row = bose_row(pattern.a, pattern.bose_field, index, set_seed);
+        let fixed = SetState::bose_fixed(pattern.a, row);
+        Sampler {
+            rng: Pcg32::new(0, 0),
+            set: Some(SetState::new(
+                pattern,
+                index,
+                set_seed,
+                &pattern.requests,
+                fixed,
+            )),
+        }
+    }
+
+    /// Sample `k`'s index in its set, the set's seed and the sample's requests.
+    #[inline(always)]
+    fn set_of(seed: u64, pattern: &Layout, pixel: u64, k: u32) -> (u32, u64, &Requests) {
+        // Sobol: one progressive sequence per pixel, indexed by k itself.
+        let (epoch, index, requests) = match pattern.kind {
+            Stratification::Sobol => {
+                let first = k < pattern.ranges[0];
+                (
+                    0,
+                    k,
+                    if first {
+                        &pattern.first
+                    } else {
+                        &pattern.requests
+                    },
+                )
+            }
+            _ => (k / pattern.sets, k % pattern.sets, &pattern.requests),
+        };
+        (index, set_seed(seed, pixel, epoch), requests)
     }
 
     #[inline]
@@ -65,6 +125,13 @@ impl Sampler {
         let x = uniform(&mut self.rng);
         glam::Vec2::new(x, uniform(&mut self.rng))
     }
+}
+
+/// The seed of set `epoch` of pixel `pixel`: (pixel, epoch) → 64 distinct bits (the renderer's
+/// pixel ids are below 2^32), mixed with the render's seed.
+#[inline(always)]
+fn set_seed(seed: u64, pixel: u64, epoch: u32) -> u64 {
+    wymix(wymix(seed ^ 0x5851_f42d_4c95_7f2d) ^ (pixel << 32 | epoch as u64))
 }
 
 #[inline(always)]
@@ -215,16 +282,19 @@ struct Layout {
     columns: NonZeroU32,
     /// `count`, known not to be zero.
     sets: NonZeroU32,
-    /// Which request functions the samples use (an index into `REQUESTS`).
-    requests: u8,
+    /// Which request functions the samples use.
+    requests: Requests,
+    /// sobol: the requests of samples in the first block of indices (below `ranges[0]`), which
+    /// need not test for later blocks ([`first_block_requests`]).
+    first: Requests,
     /// Range r's GF(2^k) parameters (order, log offset, exp offset), where it is a field.
     field: [[u32; 3]; 3],
     /// Range r's [`SMALL`] parameters (number of keys, table offset, k), where it is a field
     /// of at most 2^[`SMALL_BITS`] elements.
     small: [[u32; 3]; 3],
     /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): the [`PRIME`] parameters of p (number of keys
-    /// p(p − 1), table offset, p), zeros otherwise.
-    bose: [u32; 3],
+    /// p(p − 1), table offset, p, 2p: the rows' stride), zeros otherwise.
+    bose: [u32; 4],
     /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): where GF(p²)'s log and exp tables start in
     /// [`BOSE_FIELD`] (see [`bose_row`]).
     bose_field: [u32; 2],
@@ -351,9 +421,9 @@ impl Pattern {
         };
         let bose = match kind {
             Stratification::Orthogonal { strength: 2, .. } if a <= PRIME_MAX => {
-                [a * (a - 1), prime_offset(a) as u32, a]
+                [a * (a - 1), prime_offset(a) as u32, a, 2 * a]
             }
-            _ => [0; 3],
+            _ => [0; 4],
         };
         let bose_field = match kind {
             Stratification::Orthogonal { strength: 2, .. } if a <= PRIME_MAX => {
@@ -374,7 +444,10 @@ impl Pattern {
             jitter: jittered(kind),
             columns: NonZeroU32::new(a).unwrap_or(NonZeroU32::MIN),
             sets: NonZeroU32::new(count).unwrap_or(NonZeroU32::MIN),
-            requests: requests(kind, family, a, b, ranges[0]),
+            requests: Requests::at(requests(kind, family, a, b, ranges[0])),
+            first: Requests::at(first_block_requests(requests(
+                kind, family, a, b, ranges[0],
+            ))),
             field,
             small,
             bose,
@@ -572,13 +645,13 @@ const fn small_tables() -> [u8; SMALL_LEN] {
 const PRIME_MAX: u32 = 23;
 
 /// Where the permutations of GF(p) start in [`PRIME`]: after those of the primes q < p
-/// (q(q − 1) rows of q each).
+/// (q(q − 1) rows of 2q each).
 const fn prime_offset(p: u32) -> usize {
     let mut off = 0;
     let mut q = 2;
     while q < p {
         if is_prime_const(q) {
-            off += (q * q * (q - 1)) as usize;
+            off += (2 * q * q * (q - 1)) as usize;
         }
         q += 1;
     }
@@ -599,9 +672,11 @@ const fn is_prime_const(x: u32) -> bool {
 // A power of two, so that a masked index needs no bounds check.
 const PRIME_LEN: usize = prime_offset(PRIME_MAX + 1).next_power_of_two();
 
-/// `PRIME[prime_offset(p) + c·p + x]` = a·x + b mod p with a = 1 + ⌊c / p⌋, b = c mod p, for
-/// the primes p ≤ [`PRIME_MAX`]: the affine maps of GF(p) (sharply 2-transitive, see
-/// [`Shuffle`]), one row per key c < p(p − 1), so that applying one is one load.
+/// `PRIME[prime_offset(p) + c·2p + x]` = a·x + b mod p with a = 1 + ⌊c / p⌋, b = c mod p, for
+/// the primes p ≤ [`PRIME_MAX`] and x < 2p: the affine maps of GF(p) (sharply 2-transitive, see
+/// [`Shuffle`]), one row per key c < p(p − 1), so that applying one is one load. A row takes
+/// symbols below 2p, so that the sum of two symbols needs no reduction mod p (see
+/// `SetState::orthogonal_bose_2d`).
 static PRIME: [u8; PRIME_LEN] = prime_tables();
 
 const fn prime_tables() -> [u8; PRIME_LEN] {
@@ -614,8 +689,8 @@ const fn prime_tables() -> [u8; PRIME_LEN] {
             while c < p * (p - 1) {
                 let (a, b) = (1 + c / p, c % p);
                 let mut x = 0;
-                while x < p {
-                    t[off + (c * p + x) as usize] = ((a * x + b) % p) as u8;
+                while x < 2 * p {
+                    t[off + (c * 2 * p + x) as usize] = ((a * x + b) % p) as u8;
                     x += 1;
                 }
                 c += 1;
@@ -851,6 +926,9 @@ struct SetState {
     fixed: [u32; 3],
     /// Bose arrays: the symbol a0 + (dim − 1)·a1 mod p (see [`SetState::bose_symbols`]).
     sym: u32,
+    /// Bose arrays: p − a1 and 2·a1 mod p, the steps to the symbols of columns dim − 1 and
+    /// dim + 2 (see [`SetState::bose_lazy`]).
+    steps: [u32; 2],
     /// The 1D and 2D requests of this pattern's kind, chosen once per sample (and specialized
     /// for patterns whose ranges are all powers of two): one indirect call instead of a match
     /// on the kind and on every range's permutation family.
@@ -869,12 +947,15 @@ fn jittered(kind: Stratification) -> bool {
     }
 }
 
+/// What a sample's dimensions share (`SetState::fixed`): its `fixed`, `sym` and `steps`.
+type Fixed = ([u32; 3], u32, [u32; 2]);
+
 type Request1d = fn(&mut SetState) -> f32;
 type Request2d = fn(&mut SetState) -> glam::Vec2;
 
 /// The request functions of each kind, by `Pattern::requests`; the `FieldFamily` and
 /// `SmallFamily` ones where every range the requests shuffle is a field (a small one).
-static REQUESTS: [(Request1d, Request2d); 35] = [
+static REQUESTS: [(Request1d, Request2d); 55] = [
     (SetState::uniform_1d, SetState::uniform_2d),
     (
         SetState::strata_1d::<AnyFamily, false>,
@@ -935,16 +1016,16 @@ static REQUESTS: [(Request1d, Request2d); 35] = [
         SetState::ld_2d::<SmallFamily>,
     ),
     (
-        SetState::sobol_1d::<AnyFamily>,
-        SetState::sobol_2d::<AnyFamily>,
+        SetState::sobol_1d::<AnyFamily, false>,
+        SetState::sobol_2d::<AnyFamily, false>,
     ),
     (
-        SetState::sobol_1d::<FieldFamily>,
-        SetState::sobol_2d::<FieldFamily>,
+        SetState::sobol_1d::<FieldFamily, false>,
+        SetState::sobol_2d::<FieldFamily, false>,
     ),
     (
-        SetState::sobol_1d::<SmallFamily>,
-        SetState::sobol_2d::<SmallFamily>,
+        SetState::sobol_1d::<SmallFamily, false>,
+        SetState::sobol_2d::<SmallFamily, false>,
     ),
     // multijitter on square 2^K × 2^K grids (see `SetState::multijitter_square_2d`).
     (
@@ -973,22 +1054,162 @@ static REQUESTS: [(Request1d, Request2d); 35] = [
     ),
     // orthogonal, Bose arrays of p ≤ PRIME_MAX (see `SetState::orthogonal_bose_2d`).
     (
-        SetState::orthogonal_bose_1d::<false>,
-        SetState::orthogonal_bose_2d::<false>,
+        SetState::orthogonal_bose_1d::<0, false>,
+        SetState::orthogonal_bose_2d::<0, false>,
     ),
     (
-        SetState::orthogonal_bose_1d::<true>,
-        SetState::orthogonal_bose_2d::<true>,
+        SetState::orthogonal_bose_1d::<0, true>,
+        SetState::orthogonal_bose_2d::<0, true>,
     ),
     // sobol on 2^B-sample blocks, B = 1 … 5, and ldsampler on 4 and 16 samples (`Pow2`).
-    (SetState::sobol_1d::<Pow2<1>>, SetState::sobol_2d::<Pow2<1>>),
-    (SetState::sobol_1d::<Pow2<2>>, SetState::sobol_2d::<Pow2<2>>),
-    (SetState::sobol_1d::<Pow2<3>>, SetState::sobol_2d::<Pow2<3>>),
-    (SetState::sobol_1d::<Pow2<4>>, SetState::sobol_2d::<Pow2<4>>),
-    (SetState::sobol_1d::<Pow2<5>>, SetState::sobol_2d::<Pow2<5>>),
+    (
+        SetState::sobol_1d::<Pow2<1>, false>,
+        SetState::sobol_2d::<Pow2<1>, false>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<2>, false>,
+        SetState::sobol_2d::<Pow2<2>, false>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<3>, false>,
+        SetState::sobol_2d::<Pow2<3>, false>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<4>, false>,
+        SetState::sobol_2d::<Pow2<4>, false>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<5>, false>,
+        SetState::sobol_2d::<Pow2<5>, false>,
+    ),
     (SetState::ld_1d::<Pow2<2>>, SetState::ld_2d::<Pow2<2>>),
     (SetState::ld_1d::<Pow2<4>>, SetState::ld_2d::<Pow2<4>>),
+    // sobol's requests for samples of the first block (17 … 19 and 28 … 32 with `FIRST`).
+    (
+        SetState::sobol_1d::<AnyFamily, true>,
+        SetState::sobol_2d::<AnyFamily, true>,
+    ),
+    (
+        SetState::sobol_1d::<FieldFamily, true>,
+        SetState::sobol_2d::<FieldFamily, true>,
+    ),
+    (
+        SetState::sobol_1d::<SmallFamily, true>,
+        SetState::sobol_2d::<SmallFamily, true>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<1>, true>,
+        SetState::sobol_2d::<Pow2<1>, true>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<2>, true>,
+        SetState::sobol_2d::<Pow2<2>, true>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<3>, true>,
+        SetState::sobol_2d::<Pow2<3>, true>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<4>, true>,
+        SetState::sobol_2d::<Pow2<4>, true>,
+    ),
+    (
+        SetState::sobol_1d::<Pow2<5>, true>,
+        SetState::sobol_2d::<Pow2<5>, true>,
+    ),
+    // orthogonal, Bose arrays of the primes in `BOSE_PRIMES`, p a constant.
+    (
+        SetState::orthogonal_bose_1d::<2, false>,
+        SetState::orthogonal_bose_2d::<2, false>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<2, true>,
+        SetState::orthogonal_bose_2d::<2, true>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<3, false>,
+        SetState::orthogonal_bose_2d::<3, false>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<3, true>,
+        SetState::orthogonal_bose_2d::<3, true>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<5, false>,
+        SetState::orthogonal_bose_2d::<5, false>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<5, true>,
+        SetState::orthogonal_bose_2d::<5, true>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<7, false>,
+        SetState::orthogonal_bose_2d::<7, false>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<7, true>,
+        SetState::orthogonal_bose_2d::<7, true>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<11, false>,
+        SetState::orthogonal_bose_2d::<11, false>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<11, true>,
+        SetState::orthogonal_bose_2d::<11, true>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<13, false>,
+        SetState::orthogonal_bose_2d::<13, false>,
+    ),
+    (
+        SetState::orthogonal_bose_1d::<13, true>,
+        SetState::orthogonal_bose_2d::<13, true>,
+    ),
 ];
+
+/// The primes whose Bose arrays have requests of their own (p² = 4 … 169 samples).
+const BOSE_PRIMES: [u32; 6] = [2, 3, 5, 7, 11, 13];
+
+/// An entry of [`REQUESTS`], kept in a [`Layout`] (no bounds check per sample), compared and
+/// shown by its index there.
+#[derive(Clone, Copy)]
+struct Requests {
+    index: u8,
+    one: Request1d,
+    two: Request2d,
+}
+
+impl Requests {
+    fn at(index: u8) -> Requests {
+        let (one, two) = REQUESTS[index as usize];
+        Requests { index, one, two }
+    }
+}
+
+impl PartialEq for Requests {
+    fn eq(&self, other: &Requests) -> bool {
+        self.index == other.index
+    }
+}
+
+impl Eq for Requests {}
+
+impl std::fmt::Debug for Requests {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Requests({})", self.index)
+    }
+}
+
+/// The requests of sobol's samples in the first block of indices (see `SetState::sobol`), by
+/// the index of the pattern's requests in [`REQUESTS`]; the same index for other kinds.
+const fn first_block_requests(requests: u8) -> u8 {
+    match requests {
+        17..=19 => requests + 18,
+        28..=32 => requests + 10,
+        _ => requests,
+    }
+}
 
 /// The index in [`REQUESTS`] of a kind's request functions (by family and jitter; `a`, `b` the
 /// multijitter grid's columns and rows, `range0` the size of range 0).
@@ -1006,7 +1227,10 @@ fn requests(kind: Stratification, family: u8, a: u32, b: u32, range0: u32) -> u8
         }
         Stratification::Multijitter { .. } => 7 + variant,
         Stratification::Orthogonal { strength: 2, .. } if a <= PRIME_MAX => {
-            26 + jittered(kind) as u8
+            match BOSE_PRIMES.iter().position(|&q| q == a) {
+                Some(i) => 43 + 2 * i as u8 + jittered(kind) as u8,
+                None => 26 + jittered(kind) as u8,
+            }
         }
         Stratification::Orthogonal { .. } => 13,
         Stratification::LowDiscrepancy if family == 2 && matches!(range0, 4 | 16) => {
@@ -1153,15 +1377,17 @@ fn pow2_shuffle<const B: u32, const TABLE: bool>(i: u32, bits: &mut u64) -> u32 
 }
 
 impl SetState {
-    fn new(pattern: &'static Layout, index: u32, seed: u64) -> SetState {
-        let (one, two) = REQUESTS[pattern.requests as usize];
-        // Values every dimension of the sample would otherwise recompute.
-        let (fixed, sym) = match pattern.kind {
-            Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy => {
-                SetState::fixed(pattern, index, seed)
-            }
-            _ => ([0; 3], 0),
-        };
+    /// Sample `index` of the set `seed` selects, answering with `requests` (the pattern's, or for
+    /// sobol's first block `Layout::first`).
+    #[inline(always)]
+    fn new(
+        pattern: &'static Layout,
+        index: u32,
+        seed: u64,
+        requests: &Requests,
+        (fixed, sym, steps): Fixed,
+    ) -> SetState {
+        let Requests { one, two, .. } = *requests;
         SetState {
             pattern,
             index,
@@ -1176,15 +1402,24 @@ impl SetState {
             },
             fixed,
             sym,
+            steps,
             one,
             two,
         }
     }
 
-    /// `fixed` and `sym` for orthogonal and ldsampler, out of line (the other kinds build their
-    /// samples with no call).
-    #[inline(never)]
-    fn fixed(pattern: &Layout, index: u32, seed: u64) -> ([u32; 3], u32) {
+    /// [`Fixed`] for the row `f` = [row, a0, a1] of a Bose array of p symbols.
+    #[inline(always)]
+    fn bose_fixed(p: u32, f: [u32; 3]) -> Fixed {
+        let reduce = |z: u32| if z >= p { z - p } else { z };
+        // a0 − a1 mod p: the progression's term before column 1's a0.
+        let sym = reduce(f[1] + p - f[2]);
+        (f, sym, [p - f[2], reduce(2 * f[2])])
+    }
+
+    /// `fixed` and `sym` for orthogonal and ldsampler.
+    #[inline(always)]
+    fn fixed(pattern: &Layout, index: u32, seed: u64) -> Fixed {
         if let Stratification::Orthogonal { .. } = pattern.kind {
             let p = pattern.a;
             let f = if pattern.b == 2 && p <= PRIME_MAX {
@@ -1194,14 +1429,13 @@ impl SetState {
                 let row = pattern.shuffle(0, index, h, &mut h.clone());
                 [row, row / p, row % p]
             };
-            // a0 − a1 mod p: the progression's term before column 1's a0.
-            let z = f[1] + p - f[2];
-            (f, if z >= p { z - p } else { z })
+            SetState::bose_fixed(p, f)
         } else {
             let h = mix64(seed ^ 0xbb67_ae85_84ca_a73b);
             (
                 [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)],
                 0,
+                [0; 2],
             )
         }
     }
@@ -1350,54 +1584,99 @@ impl SetState {
         }
     }
 
-    /// A column's value in [0, 1) from its symbol `u` and its partner's `v`: stratum π(u), sub-
-    /// stratum π′(v), both affine maps of GF(p) from [`PRIME`] keyed by the column's hash `h`.
+    /// A column's value in [0, 1) from its symbol `u` and its partner's `v` (below 2p, taken mod
+    /// p): stratum π(u), sub-stratum π′(v), both affine maps of GF(p) from [`PRIME`], their keys
+    /// drawn from the hash bits `bits`.
     #[inline(always)]
-    fn bose_column(&self, u: u32, v: u32, h: u64, jitter: u32) -> f32 {
-        let [keys, offset, p] = self.pattern.bose;
-        let mut bits = h;
+    fn bose_column<const P: u32>(&self, u: u32, v: u32, bits: &mut u64, jitter: u32) -> f32 {
+        let [keys, offset, p, stride] = self.bose::<P>();
         let mut perm = |x: u32| {
-            let c = draw(&mut bits, keys as u64);
-            PRIME[(offset + c * p + x) as usize & (PRIME_LEN - 1)] as u32
+            let c = draw(bits, keys as u64);
+            PRIME[(offset + c * stride + x) as usize & (PRIME_LEN - 1)] as u32
         };
         let stratum = perm(u);
         let sub = perm(v);
-        cell(stratum * p + sub, jitter, self.pattern.inv[0])
+        let inv = if P > 0 {
+            // The same expression as `Layout::inv[0]`'s, so the same bits.
+            const { (1.0 / (16_777_216.0 * (P * P) as f64)).to_bits() }
+        } else {
+            self.pattern.inv[0]
+        };
+        cell(stratum * p + sub, jitter, inv)
+    }
+
+    /// The pattern's [`PRIME`] parameters (`Layout::bose`): constants for the requests
+    /// specialized for p = `P` (0: any p, read from the layout).
+    #[inline(always)]
+    fn bose<const P: u32>(&self) -> [u32; 4] {
+        if P > 0 {
+            const { [P * P.saturating_sub(1), prime_offset(P) as u32, P, 2 * P] }
+        } else {
+            self.pattern.bose
+        }
+    }
+
+    /// [`SetState::add_mod`] for p = `P` (0: the pattern's).
+    #[inline(always)]
+    fn add_mod_p<const P: u32>(&self, x: u32, y: u32) -> u32 {
+        let p = if P > 0 { P } else { self.pattern.a };
+        let z = x + y;
+        if z >= p { z - p } else { z }
+    }
+
+    /// The symbols of columns d = `dim` ≥ 2, d − 1 (for d ≥ 3), d + 1 and d + 2: `sym`
+    /// (reduced) and `sym` + (p − a1), + a1, + (2·a1 mod p), all below 2p and not reduced (the
+    /// rows of [`PRIME`] take symbols below 2p): the same permuted values as
+    /// [`SetState::bose_symbols`] gives, at an addition each.
+    #[inline(always)]
+    fn bose_lazy(&self) -> (u32, [u32; 3]) {
+        let s = self.sym;
+        (s, [s + self.steps[0], s + self.fixed[2], s + self.steps[1]])
     }
 
     /// [`SetState::orthogonal_1d`] for a Bose array of p ≤ [`PRIME_MAX`] (tabulated
-    /// permutations; columns paired 0–1, 2–3, …: Jarosz et al. 2019, §5).
-    fn orthogonal_bose_1d<const J: bool>(&mut self) -> f32 {
+    /// permutations; columns paired 0–1, 2–3, …: Jarosz et al. 2019, §5). `P`: the prime, where
+    /// the requests are specialized for it (0: any).
+    fn orthogonal_bose_1d<const P: u32, const J: bool>(&mut self) -> f32 {
         let d = self.dim;
-        let (u, [down, up, _]) = self.bose_symbols();
+        let (u, [down, up, _]) = if d >= 2 {
+            self.bose_lazy()
+        } else {
+            self.bose_symbols()
+        };
         let v = if d.is_multiple_of(2) { up } else { down };
-        self.sym = self.add_mod(self.sym, self.fixed[2]);
+        self.sym = self.add_mod_p::<P>(self.sym, self.fixed[2]);
         self.dim += 1;
-        let h = self.dim_hash(d);
+        // `stream` is the seed advanced by one increment per column: dim_hash(d).
+        let h = self.next_dim();
         let j = jitter(h, self.key, J);
-        self.bose_column(u, v, h, (j >> 32) as u32)
+        self.bose_column::<P>(u, v, &mut h.clone(), (j >> 32) as u32)
     }
 
     /// [`SetState::orthogonal_2d`] for a Bose array of p ≤ [`PRIME_MAX`]: columns d and d + 1;
     /// when d is even they are each other's partners.
-    fn orthogonal_bose_2d<const J: bool>(&mut self) -> glam::Vec2 {
+    fn orthogonal_bose_2d<const P: u32, const J: bool>(&mut self) -> glam::Vec2 {
         let d = self.dim;
-        let (u, [down, v, up2]) = self.bose_symbols();
+        let (u, [down, v, up2]) = if d >= 2 {
+            self.bose_lazy()
+        } else {
+            self.bose_symbols()
+        };
         let (pu, pv) = if d.is_multiple_of(2) {
             (v, u)
         } else {
             (down, up2)
         };
-        self.sym = self.add_mod(self.add_mod(self.sym, self.fixed[2]), self.fixed[2]);
+        self.sym = self.add_mod_p::<P>(self.sym, self.steps[1]);
         self.dim += 2;
-        // dim_hash(d) and dim_hash(d + 1), the second one increment further.
-        let state = self.seed.wrapping_add((d as u64 + 1).wrapping_mul(WY));
-        let (h0, h1) = (wymix(state), wymix(state.wrapping_add(WY)));
-        let j = jitter(h0, self.key, J);
-        glam::Vec2::new(
-            self.bose_column(u, pu, h0, (j >> 32) as u32),
-            self.bose_column(v, pv, h1, j as u32),
-        )
+        // One hash for both columns' four keys (at most 9 bits each for p ≤ 23, so that the last
+        // is drawn with 37 bits of precision left, see `draw`), the stream advanced past both.
+        self.stream = self.stream.wrapping_add(WY);
+        let h = self.next_dim();
+        let j = jitter(h, self.key, J);
+        let mut bits = h;
+        let x = self.bose_column::<P>(u, pu, &mut bits, (j >> 32) as u32);
+        glam::Vec2::new(x, self.bose_column::<P>(v, pv, &mut bits, j as u32))
     }
 
     fn ld_1d<F: Family>(&mut self) -> f32 {
@@ -1418,26 +1697,32 @@ impl SetState {
         )
     }
 
-    fn sobol_1d<F: Family>(&mut self) -> f32 {
-        self.sobol::<F, false>()[0]
+    /// A 1D request: the x axis (van der Corput) of the dimension's point, scrambled in scalar
+    /// code (see [`owen_unit`]). `FIRST`: the sample is known to lie in the first block of
+    /// indices (see [`SetState::sobol`]).
+    fn sobol_1d<F: Family, const FIRST: bool>(&mut self) -> f32 {
+        let (lanes, h) = self.sobol::<F, FIRST>();
+        owen_unit(lanes as u32, h as u32)
     }
 
     /// The point (van der Corput, Sobol 2) at the sample's shuffled index, Owen-scrambled per
-    /// axis by hashing (Burley 2020, §3); seeds differ per dimension. A 1D request is its x.
-    fn sobol_2d<F: Family>(&mut self) -> glam::Vec2 {
-        let [x, y] = self.sobol::<F, true>();
+    /// axis by hashing (Burley 2020, §3), both axes at once (see [`owen_pair`]); seeds differ
+    /// per dimension. The dimension's hash h seeds x's scramble (its low 32 bits); y's seed is a
+    /// wyrand output of h (one more multiplication), not a function of h as simple as the index
+    /// key is. (Taking the key from the high half of h's wyrand product and y's seed from h's
+    /// high half instead, saving that multiplication, doubled relMSE at 64 spp on the sampler
+    /// scene; presumably because the product's top bits follow the stream's, which differ
+    /// between dimensions by a near-constant step, relating the dimensions' permutations — not
+    /// tested further.)
+    fn sobol_2d<F: Family, const FIRST: bool>(&mut self) -> glam::Vec2 {
+        let (lanes, h) = self.sobol::<F, FIRST>();
+        let [x, y] = owen_pair(lanes, h, wymix(h ^ FRESH[1]) as u32);
         glam::Vec2::new(x, y)
     }
 
-    /// The next dimension's point, both axes (x: van der Corput, y: Sobol 2) scrambled at once
-    /// (see [`owen_pair`]). The dimension's hash h keys the index permutation (its top bits) and
-    /// seeds x's scramble (its low 32 bits); y's seed is a wyrand output of h (one more
-    /// multiplication), not a function of h as simple as the index key is. (Taking the key from
-    /// the high half of h's wyrand product and y's seed from h's high half instead, saving that
-    /// multiplication, doubled relMSE at 64 spp on the sampler scene; presumably because the
-    /// product's top bits follow the stream's, which differ between dimensions by a
-    /// near-constant step, relating the dimensions' permutations — not tested further.) `TWO`: whether y is used (a 1D request's y lane
-    /// is discarded, and its seed not computed).
+    /// The next dimension's point as [`sobol_lanes`] (the bit-reversed axes, the scramble's
+    /// first step applied), and the dimension's hash h, which keys the index permutation (its
+    /// top bits).
     ///
     /// The index: a random permutation inside each aligned block of 2^m indices, 2^m the set
     /// size rounded up to a power of two, new for every block. A block of 2^m indices of a
@@ -1445,9 +1730,11 @@ impl SetState {
     /// 2^(m+j) samples); the permutation decorrelates the dimensions. (An Owen-scrambled index,
     /// which would keep every 2^k prefix a net, left the dimensions correlated: relMSE 1.02×
     /// Mitsuba's multijitter at 64 spp on the sampler scene, against 0.88× this way.) Its key
-    /// is drawn from h (the first block) or from a hash of h and the block.
+    /// is drawn from h (the first block) or from a hash of h and the block. `FIRST`: the
+    /// sample's index is in the first block (the requests chosen for such samples, see
+    /// `Sampler::in_pattern`), which then needs no test per request.
     #[inline(always)]
-    fn sobol<F: Family, const TWO: bool>(&mut self) -> [f32; 2] {
+    fn sobol<F: Family, const FIRST: bool>(&mut self) -> (u64, u64) {
         let h = self.next_dim();
         let key = h;
         let w = if F::RANGE0 > 0 {
@@ -1456,7 +1743,8 @@ impl SetState {
             self.pattern.ranges[0] - 1
         };
         let block = self.index & !w;
-        let lanes = if block == 0 {
+        debug_assert!(!FIRST || block == 0);
+        let lanes = if FIRST || block == 0 {
             let j = F::shuffle(self.pattern, 0, self.index, key, &mut key.clone());
             if F::RANGE0 > 0 && F::RANGE0 <= 256 {
                 // Pow2: j < 32.
@@ -1467,8 +1755,7 @@ impl SetState {
         } else {
             self.sobol_later_block::<F>(key, block, w)
         };
-        let sy = if TWO { wymix(h ^ FRESH[1]) } else { h };
-        owen_pair(lanes, sy << 32 | (h & 0xffff_ffff))
+        (lanes, h)
     }
 
     /// [`SetState::sobol`]'s lanes past the first block (renders beyond the planned count), out
@@ -1659,29 +1946,43 @@ const fn sobol2_tables() -> [[u32; 256]; 4] {
     t
 }
 
+/// The first step of the [`laine_karras`] hash, x ⊕ x·`LK_FIRST`, does not depend on the seed:
+/// [`sobol_lanes`] hold points with it applied.
+const LK_FIRST: u32 = 0x3d20_adea;
+
+/// The steps of the [`laine_karras`] hash after the first, which depend on the seed.
+const LK_REST: [u32; 2] = [0x0552_6c56, 0x53a2_2864];
+
+const fn lk_first(x: u32) -> u32 {
+    x ^ x.wrapping_mul(LK_FIRST)
+}
+
 /// The bits of Owen-scrambled points, two at a time: lanes 0 and 1 of `lanes` (x: its low half,
-/// y: its high half) hold the points in the bit-reversed domain, `seeds` their
-/// [`laine_karras`] seeds (the same halves); returns both as numbers in [0, 1), exactly what
-/// `bits_to_unit(laine_karras(v, s).reverse_bits())` gives per lane. In 128-bit vectors (`wide`): the five hash steps once for
-/// both lanes, and the bit reversal by byte shuffles (a byte swap, then two nibble-table
-/// lookups) where x86-64's scalar code needs some twenty instructions. The constants' unused
-/// lanes differ from their used ones so that they load as whole vectors, not broadcasts.
+/// y: its high half) hold the points in the bit-reversed domain with [`laine_karras`]'s first
+/// step applied (as [`sobol_lanes`]), `sx`'s low half and `sy` their seeds; returns both as numbers in
+/// [0, 1), exactly what `bits_to_unit(laine_karras(v, s).reverse_bits())` gives per lane. In
+/// 128-bit vectors (`wide`): the hash's steps once for both lanes, and the bit reversal by byte
+/// shuffles (a byte swap that also drops the low byte, as `bits_to_unit` does, then two nibble-
+/// table lookups) where x86-64's scalar code needs some twenty instructions. The constants'
+/// unused lanes differ from their used ones so that they load as whole vectors, not broadcasts.
 #[inline(always)]
-fn owen_pair(lanes: u64, seeds: u64) -> [f32; 2] {
+fn owen_pair(lanes: u64, sx: u64, sy: u32) -> [f32; 2] {
     use wide::bytemuck::cast;
     use wide::{f32x4, i32x4, u8x16, u32x4, u64x2};
-    let seeds: u32x4 = cast(u64x2::from_array([seeds, 0]));
+    // [sx, sy, 0, 0] as a move and an insertion.
+    let seeds: u32x4 = cast(u64x2::from_array([sx, 0]));
+    let seeds = seeds.replace_const::<1>(sy);
     let mut x: u32x4 = cast(u64x2::from_array([lanes, 0]));
-    x ^= x * u32x4::from_array([0x3d20_adea, 0x3d20_adea, 1, 2]);
     x += seeds;
     x *= (seeds >> 16) | u32x4::from_array([1, 1, 3, 5]);
-    x ^= x * u32x4::from_array([0x0552_6c56, 0x0552_6c56, 1, 2]);
-    x ^= x * u32x4::from_array([0x53a2_2864, 0x53a2_2864, 1, 2]);
-    // Bit reversal of each 32-bit lane: bytes swapped, then each byte's nibbles looked up
-    // reversed and exchanged.
+    x ^= x * u32x4::from_array([LK_REST[0], LK_REST[0], 1, 2]);
+    x ^= x * u32x4::from_array([LK_REST[1], LK_REST[1], 1, 2]);
+    // Bit reversal of each 32-bit lane, shifted right by 8: bytes 2, 1, 0 to 0, 1, 2 and a
+    // zero byte 3 (an index with its high bit set), then each byte's nibbles looked up reversed
+    // and exchanged.
     let bytes: u8x16 = cast(x);
     let bytes = bytes.shuffle(u8x16::from_array([
-        3, 2, 1, 0, 7, 6, 5, 4, 11, 10, 9, 8, 15, 14, 13, 12,
+        2, 1, 0, 0x80, 6, 5, 4, 0x80, 10, 9, 8, 0x80, 14, 13, 12, 0x80,
     ]));
     let nibble = u8x16::from_array([
         15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 7,
@@ -1694,23 +1995,60 @@ fn owen_pair(lanes: u64, seeds: u64) -> [f32; 2] {
         0xf0,
     ]);
     let reversed_high = u8x16::from_array([0, 8, 4, 12, 2, 10, 6, 14, 1, 9, 5, 13, 3, 11, 7, 15]);
-    let r: u32x4 = cast(reversed_low.shuffle(low) | reversed_high.shuffle(high));
     // The top 24 bits, exactly representable: a signed conversion.
-    let top: i32x4 = cast(r >> 8);
+    let top: i32x4 = cast(reversed_low.shuffle(low) | reversed_high.shuffle(high));
     let f =
         top.round_float() * f32x4::from_array([1.0 / 16_777_216.0, 1.0 / 16_777_216.0, 1.0, 2.0]);
     let [x, y, _, _] = f.to_array();
     [x, y]
 }
 
-/// Point `j` of (van der Corput, Sobol 2) in the bit-reversed domain, as [`owen_pair`]'s lanes
-/// (x: j itself, low half; y: [`sobol2_reversed`], high half): one load below 256.
+/// One lane of [`owen_pair`] (a 1D request's x), in scalar code: the hash's steps, then the bit
+/// reversal and conversion as three lookups in [`REVERSED_UNIT`] (no vector round trip).
+#[inline(always)]
+fn owen_unit(x: u32, seed: u32) -> f32 {
+    let mut x = x.wrapping_add(seed);
+    x = x.wrapping_mul((seed >> 16) | 1);
+    x ^= x.wrapping_mul(LK_REST[0]);
+    x ^= x.wrapping_mul(LK_REST[1]);
+    reversed_unit(x)
+}
+
+/// `bits_to_unit(x.reverse_bits())`: the top 24 bits of the reversal are x's low three bytes,
+/// each reversed, as fractions 2^−8, 2^−16 and 2^−24 apart; their sum is exact in single
+/// precision (24 significant bits at most, as is every partial sum), so three table entries
+/// added give the conversion's value to the bit.
+#[inline(always)]
+fn reversed_unit(x: u32) -> f32 {
+    let t = &REVERSED_UNIT;
+    t[0][(x & 0xff) as usize] + t[1][(x >> 8 & 0xff) as usize] + t[2][(x >> 16 & 0xff) as usize]
+}
+
+/// `REVERSED_UNIT[b][v]` = v's bits reversed, as a fraction of 2^(8(b + 1)).
+static REVERSED_UNIT: [[f32; 256]; 3] = {
+    let mut t = [[0.0f32; 256]; 3];
+    let mut b = 0;
+    while b < 3 {
+        let mut v = 0;
+        while v < 256 {
+            let r = (v as u8).reverse_bits() as f32;
+            t[b][v] = r / (1u32 << (8 * (b + 1))) as f32;
+            v += 1;
+        }
+        b += 1;
+    }
+    t
+};
+
+/// Point `j` of (van der Corput, Sobol 2) in the bit-reversed domain with [`laine_karras`]'s
+/// first step applied, as [`owen_pair`]'s lanes (x: from j itself, low half; y: from
+/// [`sobol2_reversed`], high half): one load below 256.
 #[inline(always)]
 fn sobol_lanes(j: u32) -> u64 {
     if j < 256 {
         return SOBOL_PAIRS[j as usize];
     }
-    (sobol2_reversed(j) as u64) << 32 | j as u64
+    (lk_first(sobol2_reversed(j)) as u64) << 32 | lk_first(j) as u64
 }
 
 /// [`sobol_lanes`] of the first 256 indices (every sample of a pixel up to 256 spp).
@@ -1719,7 +2057,7 @@ static SOBOL_PAIRS: [u64; 256] = {
     let mut p = [0u64; 256];
     let mut j = 0;
     while j < 256 {
-        p[j] = (t[0][j] as u64) << 32 | j as u64;
+        p[j] = (lk_first(t[0][j]) as u64) << 32 | lk_first(j as u32) as u64;
         j += 1;
     }
     p
@@ -1732,11 +2070,11 @@ static SOBOL_PAIRS: [u64; 256] = {
 #[inline(always)]
 #[cfg(test)]
 fn laine_karras(mut x: u32, seed: u32) -> u32 {
-    x ^= x.wrapping_mul(0x3d20_adea);
+    x ^= x.wrapping_mul(LK_FIRST);
     x = x.wrapping_add(seed);
     x = x.wrapping_mul((seed >> 16) | 1);
-    x ^= x.wrapping_mul(0x0552_6c56);
-    x ^= x.wrapping_mul(0x53a2_2864);
+    x ^= x.wrapping_mul(LK_REST[0]);
+    x ^= x.wrapping_mul(LK_REST[1]);
     x
 }
 
@@ -1973,6 +2311,43 @@ mod tests {
     }
 
     #[test]
+    fn bose_requests_specialized_for_a_prime_give_the_general_values() {
+        // p = 2 … 13 (the specialized requests) and 17 (the general ones), jittered or not,
+        // samples of two sets, sequences of 1D and 2D requests starting at either parity.
+        for planned in [4, 9, 25, 49, 121, 169, 289] {
+            for jitter in [false, true] {
+                let kind = Stratification::Orthogonal {
+                    strength: 2,
+                    jitter,
+                };
+                let pat = Pattern::new(kind, planned).unwrap();
+                let p = pat.0.a;
+                let (one, two) = REQUESTS[26 + jitter as usize];
+                assert_eq!(
+                    pat.0.requests.two as usize == two as usize,
+                    !BOSE_PRIMES.contains(&p),
+                    "p {p}"
+                );
+                for k in (0..2 * p * p).step_by(3) {
+                    let mut a = Sampler::in_pattern(11, 0, &pat, 6, k).set.unwrap();
+                    let mut b = SetState { one, two, ..a };
+                    for r in 0..40u32 {
+                        if (r * 7 + k) % 3 == 0 {
+                            assert_eq!((a.one)(&mut a).to_bits(), (b.one)(&mut b).to_bits());
+                        } else {
+                            let (x, y) = ((a.two)(&mut a), (b.two)(&mut b));
+                            assert_eq!(
+                                x.to_array().map(f32::to_bits),
+                                y.to_array().map(f32::to_bits)
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn bose_symbols_follow_the_array_whatever_the_request_order() {
         // Column c's symbol: a0, a1, then a0 + ((c − 1) mod p)·a1 mod p (Bose's OA(p², p + 1,
         // p, 2) as Mitsuba extends it), against the progression the requests keep, after every
@@ -1984,12 +2359,11 @@ mod tests {
             };
             let pat = Pattern::new(kind, planned).unwrap();
             let p = pat.0.a;
-            assert_eq!(REQUESTS[pat.0.requests as usize].1 as usize, {
-                SetState::orthogonal_bose_2d::<true> as Request2d as usize
-            });
             for index in 0..p * p {
                 for order in 0..64u32 {
-                    let mut s = SetState::new(pat.0, index, 0x1234_5678 + index as u64);
+                    let seed = 0x1234_5678 + index as u64;
+                    let fixed = SetState::fixed(pat.0, index, seed);
+                    let mut s = SetState::new(pat.0, index, seed, &pat.0.requests, fixed);
                     let (a0, a1) = (s.fixed[1], s.fixed[2]);
                     assert!(a0 < p && a1 < p);
                     let col = |c: u32| match c {
@@ -2005,10 +2379,20 @@ mod tests {
                             assert_eq!(down, col(d - 1), "p {p} column {d} − 1");
                         }
                         assert_eq!((up, up2), (col(d + 1), col(d + 2)), "p {p} column {d}");
+                        if d >= 2 {
+                            // The unreduced symbols: the same mod p, below 2p.
+                            let (lu, [ldown, lup, lup2]) = s.bose_lazy();
+                            for (l, c) in [(lu, d), (lup, d + 1), (lup2, d + 2)]
+                                .into_iter()
+                                .chain((d >= 3).then_some((ldown, d - 1)))
+                            {
+                                assert!(l < 2 * p && l % p == col(c), "p {p} column {c} lazy {l}");
+                            }
+                        }
                         if order >> r & 1 == 1 {
-                            s.orthogonal_bose_2d::<true>();
+                            s.orthogonal_bose_2d::<0, true>();
                         } else {
-                            s.orthogonal_bose_1d::<true>();
+                            s.orthogonal_bose_1d::<0, true>();
                         }
                     }
                 }
@@ -2106,11 +2490,11 @@ mod tests {
         for p in (2..=PRIME_MAX).filter(|&p| is_prime(p as u64)) {
             let off = prime_offset(p);
             for c in 0..p * (p - 1) {
-                let row: Vec<u32> = (0..p)
-                    .map(|x| PRIME[off + (c * p + x) as usize] as u32)
+                let row: Vec<u32> = (0..2 * p)
+                    .map(|x| PRIME[off + (c * 2 * p + x) as usize] as u32)
                     .collect();
                 let (a, b) = (1 + c / p, c % p);
-                let want: Vec<u32> = (0..p).map(|x| (a * x + b) % p).collect();
+                let want: Vec<u32> = (0..2 * p).map(|x| (a * (x % p) + b) % p).collect();
                 assert_eq!(row, want, "p {p} key {c}");
             }
         }
@@ -2185,8 +2569,8 @@ mod tests {
         s.dim = d;
         let h = s.dim_hash(d);
         let key = h;
-        let j = match REQUESTS[s.pattern.requests as usize].0 as usize {
-            f if f == SetState::sobol_1d::<Pow2<4>> as Request1d as usize => {
+        let j = match s.pattern.requests.one as usize {
+            f if f == SetState::sobol_1d::<Pow2<4>, false> as Request1d as usize => {
                 s.sobol_index::<Pow2<4>>(key)
             }
             _ => s.sobol_index::<AnyFamily>(key),
@@ -2221,6 +2605,28 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_reversed_unit_tables_convert_as_bits_to_unit() {
+        // Every low 24 bits (the top byte does not reach the result), with top bytes that vary.
+        for x in 0..1u32 << 24 {
+            let x = x | (x.wrapping_mul(0x9e37_79b9) & 0xff00_0000);
+            assert_eq!(
+                reversed_unit(x).to_bits(),
+                bits_to_unit(x.reverse_bits()).to_bits(),
+                "{x:#x}"
+            );
+        }
+    }
+
+    #[test]
+    fn sobol_pairs_hold_the_points_with_the_first_step_applied() {
+        for j in 0..600u32 {
+            let lanes = sobol_lanes(j);
+            assert_eq!(lanes as u32, lk_first(j), "{j}");
+            assert_eq!((lanes >> 32) as u32, lk_first(sobol2_reversed(j)), "{j}");
         }
     }
 
