@@ -2,7 +2,7 @@
 
 Usage:
     validation/.venv/bin/python validation/profile.py [--scenes PATTERN ...] [--samples 40000]
-        [--out validation/report/profile.md]
+        [--out validation/report/profile.md] [--relabel]
 
 For every scene under scenes/ (or those whose path contains one of --scenes' substrings) it
 renders about --samples samples (spp rounded up from the film size, at least --min-spp) with the release binary
@@ -27,7 +27,8 @@ With the efficiency ratio luz / Mitsuba `llvm_ad_rgb` of the committed bench
 (`validation/report/summary.json`), it states what 2x needs: the speed-up over today's time
 per sample (2 / ratio, at equal variance), and the bound on that speed-up if everything but
 the ray queries (closest hits and shadow rays) cost nothing (1 / their share), which says
-whether faster shading alone could get there.
+whether faster shading alone could get there. `--relabel` rewrites the table from the saved JSON
+with the bench's current ratios, without profiling again (after a new `report.py` run).
 
 The release binary's function boundaries are what the stages are read from; the bench times
 the PGO build (`validation/pgo.py`), whose inlining differs, so shares are the release build's.
@@ -160,16 +161,23 @@ def main(argv=None):
     ap.add_argument("--samples", type=int, default=40000, help="samples per scene (spp rounded up)")
     ap.add_argument("--min-spp", type=int, default=4, help="fewest spp (default 4: one pass)")
     ap.add_argument("--out", type=Path, default=HERE / "report" / "profile.md")
+    ap.add_argument("--relabel", action="store_true",
+                    help="no profiling: rewrite the table from --out's JSON with the bench's current ratios")
     args = ap.parse_args(argv)
-    subprocess.run(["cargo", "build", "--release", "-q", "-p", "luz-cli"], cwd=ROOT, check=True)
     effs = efficiencies()
-    rows = []
-    with tempfile.TemporaryDirectory() as tmp:
-        for s in scenes(args.scenes):
-            r = profile(s, args.samples, args.min_spp, tmp)
+    if args.relabel:
+        rows = json.loads(args.out.with_suffix(".json").read_text())
+        for r in rows:
             r["eff"] = eff_value(effs.get(r["scene"]))
-            rows.append(r)
-            print(f"profile.py: {r['scene']}: {r['per_sample']:.0f} instructions per sample", flush=True)
+    else:
+        subprocess.run(["cargo", "build", "--release", "-q", "-p", "luz-cli"], cwd=ROOT, check=True)
+        rows = []
+        with tempfile.TemporaryDirectory() as tmp:
+            for s in scenes(args.scenes):
+                r = profile(s, args.samples, args.min_spp, tmp)
+                r["eff"] = eff_value(effs.get(r["scene"]))
+                rows.append(r)
+                print(f"profile.py: {r['scene']}: {r['per_sample']:.0f} instructions per sample", flush=True)
     lines = [
         "# Where the time goes, per scene",
         "",
