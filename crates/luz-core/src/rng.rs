@@ -41,16 +41,22 @@ impl Sampler {
             return Sampler::in_pattern_fixed(seed, pattern, pixel, k);
         }
         let (index, set_seed, requests) = Sampler::set_of(seed, pattern, pixel, k);
+        Sampler::of_set(SetState::new(
+            pattern,
+            index,
+            set_seed,
+            requests,
+            ([0; 3], 0, [0; 2]),
+        ))
+    }
+
+    /// A sample of a stratified set: its values come from `set`.
+    #[inline(always)]
+    fn of_set(set: SetState) -> Self {
         Sampler {
             // Not used by the stratified path; a constant costs nothing to build.
             rng: Pcg32::new(0, 0),
-            set: Some(SetState::new(
-                pattern,
-                index,
-                set_seed,
-                requests,
-                ([0; 3], 0, [0; 2]),
-            )),
+            set: Some(set),
         }
     }
 
@@ -61,10 +67,7 @@ impl Sampler {
     fn in_pattern_fixed(seed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
         let (index, set_seed, requests) = Sampler::set_of(seed, pattern, pixel, k);
         let fixed = SetState::fixed(pattern, index, set_seed);
-        Sampler {
-            rng: Pcg32::new(0, 0),
-            set: Some(SetState::new(pattern, index, set_seed, requests, fixed)),
-        }
+        Sampler::of_set(SetState::new(pattern, index, set_seed, requests, fixed))
     }
 
     /// [`Sampler::in_pattern_fixed`] for Bose arrays of p ≤ [`PRIME_MAX`] (most orthogonal
@@ -75,16 +78,13 @@ impl Sampler {
         let set_seed = set_seed(seed, pixel, epoch);
         let row = bose_row(pattern.a, pattern.bose_field, index, set_seed);
         let fixed = SetState::bose_fixed(pattern.a, row);
-        Sampler {
-            rng: Pcg32::new(0, 0),
-            set: Some(SetState::new(
-                pattern,
-                index,
-                set_seed,
-                &pattern.requests,
-                fixed,
-            )),
-        }
+        Sampler::of_set(SetState::new(
+            pattern,
+            index,
+            set_seed,
+            &pattern.requests,
+            fixed,
+        ))
     }
 
     /// Sample `k`'s index in its set, the set's seed and the sample's requests.
