@@ -178,8 +178,7 @@ pub struct Block {
     pub y0: i32,
     pub width: u32,
     pub height: u32,
-    // Arrays, not `f64x4`: a zero array vector is one zeroed allocation (`vec!` of a `wide`
-    // vector writes each element, 45 k instructions per 36² block).
+    // Plain arrays, loaded into `f64x4` where a splat adds to them.
     rgba: Vec<[f64; 4]>,
     weight: Vec<f64>,
 }
