@@ -301,7 +301,6 @@ fn unit_face_normal([p0, p1, p2]: [Vec3; 3], sign: f32) -> Vec3 {
     (p1 - p0).cross(p2 - p0).normalize_or_zero() * sign
 }
 
-/// The length of a triangle's edge cross product (twice its area).
 /// The union of `shape`'s primitive boxes, computed in parallel (the union is exact, so the
 /// order does not matter).
 pub fn shape_bounds(shape: &dyn Shape) -> Aabb {
@@ -323,6 +322,7 @@ pub fn shape_bounds(shape: &dyn Shape) -> Aabb {
         .reduce(|| Aabb::EMPTY, Aabb::union)
 }
 
+/// The length of a triangle's edge cross product (twice its area).
 fn cross_length(positions: &[Vec3], t: &[u32; 3]) -> f32 {
     let [a, b, c] = t.map(|i| positions[i as usize]);
     (b - a).cross(c - a).length()
