@@ -109,6 +109,24 @@ impl Bsdf for Blinn {
         mix_pdf(ps, wo, spec)
     }
 
+    /// The bits of `eval` and `pdf`, with the normalization, the textures and cos^n once.
+    fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        if !(wi.z > 0.0 && wo.z > 0.0) {
+            return (Rgb::ZERO, 0.0);
+        }
+        let (wi, wo) = (unit(wi), unit(wo));
+        let (kd, ks) = (self.kd.eval(sp.uv), self.ks.eval(sp.uv));
+        let (c, len) = self.lobe(wi, wo);
+        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + ks.as_dvec3() * (self.norm * c));
+        let ps = spec_probability(lum(kd), lum(ks));
+        let spec = if len > 0.0 {
+            (self.n + 1.0) / (2.0 * PI) * c / (2.0 * len)
+        } else {
+            0.0
+        };
+        (f, mix_pdf(ps, wo, spec))
+    }
+
     fn sample(
         &self,
         ctx: &BsdfContext,

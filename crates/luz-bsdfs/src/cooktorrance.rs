@@ -124,6 +124,20 @@ impl Bsdf for CookTorrance {
         mix_pdf(ps, wo, self.lobe(wi, wo).1)
     }
 
+    /// The bits of `eval` and `pdf`, with the normalization, the textures and the lobe once.
+    fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        if !(wi.z > 0.0 && wo.z > 0.0) {
+            return (Rgb::ZERO, 0.0);
+        }
+        let (wi, wo) = (unit(wi), unit(wo));
+        let (f0, kd) = (self.f0.eval(sp.uv).as_dvec3(), self.kd.eval(sp.uv));
+        let (dg, pdf, dot_h) = self.lobe(wi, wo);
+        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + schlick(f0, dot_h) * dg);
+        // `spec_probability`'s: Schlick's Fresnel term at wi's incidence.
+        let ps = spec_probability(lum(kd), lum(schlick(f0, wi.z).as_vec3()));
+        (f, mix_pdf(ps, wo, pdf))
+    }
+
     fn sample(
         &self,
         ctx: &BsdfContext,

@@ -92,6 +92,19 @@ impl Bsdf for Phong {
         mix_pdf(ps, wo, spec)
     }
 
+    /// The bits of `eval` and `pdf`, with the normalization, the textures and cos^n once.
+    fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        if !(wi.z > 0.0 && wo.z > 0.0) {
+            return (Rgb::ZERO, 0.0);
+        }
+        let (wi, wo) = (unit(wi), unit(wo));
+        let (kd, ks) = (self.kd.eval(sp.uv), self.ks.eval(sp.uv));
+        let lobe = self.lobe(wi, wo);
+        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + ks.as_dvec3() * ((self.n + 2.0) / (2.0 * PI) * lobe));
+        let ps = spec_probability(lum(kd), lum(ks));
+        (f, mix_pdf(ps, wo, (self.n + 1.0) / (2.0 * PI) * lobe))
+    }
+
     fn sample(
         &self,
         ctx: &BsdfContext,
@@ -160,8 +173,8 @@ pub(crate) fn mix_pdf(p_spec: f64, wo: DVec3, spec: f64) -> f32 {
 
 /// Picks the specular lobe with probability `p_spec` (by `u1`), draws `wo` from it with
 /// `spec(u2)` (an f64 direction, `None` if none) or from the cosine-weighted hemisphere, and
-/// returns it with the mixture pdf and weight f·cos θo/pdf, both from `eval`/`pdf` at the f32
-/// direction returned, so a sample agrees with them exactly.
+/// returns it with the mixture pdf and weight f·cos θo/pdf, both from `eval_pdf` (the bits of
+/// `eval` and `pdf`) at the f32 direction returned, so a sample agrees with them exactly.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn sample_two_lobes(
     b: &dyn Bsdf,
@@ -185,11 +198,11 @@ pub(crate) fn sample_two_lobes(
         return None;
     }
     let wo = wo.normalize();
-    let pdf = b.pdf(ctx, sp, wi, wo);
+    let (f, pdf) = b.eval_pdf(ctx, sp, wi, wo);
     if !(pdf > 0.0) {
         return None;
     }
-    let weight = b.eval(ctx, sp, wi, wo) * wo.z / pdf;
+    let weight = f * wo.z / pdf;
     weight.is_finite().then_some(BsdfSample {
         wo,
         weight,

@@ -149,6 +149,18 @@ impl Bsdf for Ward {
         mix_pdf(ps, wo, self.lobe(wi, wo).1)
     }
 
+    /// The bits of `eval` and `pdf`, with the normalization, the textures and the lobe once.
+    fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        if !(wi.z > 0.0 && wo.z > 0.0) {
+            return (Rgb::ZERO, 0.0);
+        }
+        let (wi, wo) = (unit(wi), unit(wo));
+        let (kd, ks) = (self.kd.eval(sp.uv), self.ks.eval(sp.uv));
+        let (spec, pdf) = self.lobe(wi, wo);
+        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + ks.as_dvec3() * spec);
+        (f, mix_pdf(spec_probability(lum(kd), lum(ks)), wo, pdf))
+    }
+
     fn sample(
         &self,
         ctx: &BsdfContext,
