@@ -270,11 +270,12 @@ impl Interface {
     }
 
     /// Density (per solid angle of m) with which `sample` draws the normal `m` for `wi`, given
-    /// wi·m (signed, facing `wi`'s side): the exact visible-normal density D·G1(wi)·|wi·m|/|cos θi|
-    /// with the exact G1 (see the module notes), or D·cos θm of the widened distribution.
-    fn normal_pdf(&self, wi: Vec3, m: Vec3, wi_m: f64) -> f64 {
+    /// wi·m (signed, facing `wi`'s side) and the model's D(m) = `d`: the exact visible-normal
+    /// density D·G1(wi)·|wi·m|/|cos θi| with the exact G1 (see the module notes), or D·cos θm
+    /// of the widened distribution.
+    fn normal_pdf(&self, wi: Vec3, m: Vec3, wi_m: f64, d: f64) -> f64 {
         if self.distr.sample_visible {
-            self.distr.d(m) as f64 * self.distr.g1_exact(wi) * wi_m.abs() / (wi.z as f64).abs()
+            d * self.distr.g1_exact(wi) * wi_m.abs() / (wi.z as f64).abs()
         } else {
             self.sampling_distr(wi.z).d(m) as f64 * m.z as f64
         }
@@ -288,7 +289,7 @@ impl Interface {
         }
         let f_r = fresnel_dielectric(h.wi_m as f32, self.eta).0 as f64;
         let g = self.g1(wi) * self.g1(wo);
-        let pdf_m = self.normal_pdf(wi, h.m, h.wi_m);
+        let pdf_m = self.normal_pdf(wi, h.m, h.wi_m, d);
         let (f, pdf) = if h.reflect {
             (
                 f_r * d * g / (4.0 * h.cos_i * h.cos_o),
@@ -599,7 +600,8 @@ mod tests {
                 let total = integrate_hemisphere(alpha, 1600, 512, |m| {
                     let wi_m = wi.as_dvec3().dot(m.as_dvec3());
                     if wi_m * wi.z as f64 > 0.0 {
-                        b.interface(&ShadingPoint::default()).normal_pdf(wi, m, wi_m)
+                        let it = b.interface(&ShadingPoint::default());
+                        it.normal_pdf(wi, m, wi_m, it.distr.d(m) as f64)
                     } else {
                         0.0
                     }
