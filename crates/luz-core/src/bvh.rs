@@ -22,7 +22,7 @@
 
 use crate::geometry::Aabb;
 use glam::Vec3;
-use wide::f32x8;
+use wide::{f32x4, f32x8};
 
 mod chunked;
 
@@ -182,28 +182,49 @@ pub struct Bvh {
     analytic: Vec<u32>,
     root: Child,
     bounds: Aabb,
-    /// Whether the tree is too deep for the fixed traversal stack.
-    deep: bool,
+    /// Which traversal stack the tree's depth needs.
+    stack: StackSize,
 }
 
-/// The ray as the traversal uses it: splatted origin, reciprocal direction, and per axis which
-/// of a box's bounds the ray meets first (its octant).
+/// The ray as the traversal uses it: splatted origin, direction and reciprocal direction.
 struct TraversalRay {
     o: [NodeLanes; 3],
     inv_d: [NodeLanes; 3],
     o_t: [TriLanes; 3],
     d_t: [TriLanes; 3],
-    near: [usize; 3],
 }
 
 /// 1 + 2γ₃ with γₙ = nε/(1 − nε), ε = 2⁻²⁴ (pbrt-v4 eq. 6.22): widens a slab's far distance so
 /// that rounding in the slab test cannot cull a box the ray touches.
 const SLAB_WIDEN: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
 
-/// Entries of the fixed traversal stack. The tree pushes at most `NODE_W − 1` entries per level,
-/// so trees deeper than `STACK / (NODE_W − 1)` (degenerate input: thousands of coincident
-/// triangles) use a growable stack instead (`Bvh::deep`).
+/// Entries of the fixed traversal stacks. The tree pushes at most `NODE_W − 1` entries per
+/// level (a shadow ray `NODE_W` at its last level, of which it pops one at once), so a tree of
+/// `d` levels needs `(NODE_W − 1)·d + 1` entries. The array is written in full when a query
+/// starts (safe Rust has no uninitialized arrays), so shallow trees (a Cornell box's two
+/// levels) get the small one: 16 entries are four AVX stores per query, 64 are sixteen. Trees
+/// deeper than `STACK / (NODE_W − 1)` (degenerate input: thousands of coincident triangles)
+/// use a growable stack instead.
+const SMALL_STACK: usize = 16;
 const STACK: usize = 64;
+
+/// The traversal stack a tree needs (see [`STACK`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum StackSize {
+    Small,
+    Full,
+    Deep,
+}
+
+impl StackSize {
+    fn of_depth(depth: usize) -> StackSize {
+        match (NODE_W - 1) * depth + 1 {
+            n if n <= SMALL_STACK => StackSize::Small,
+            n if n <= STACK => StackSize::Full,
+            _ => StackSize::Deep,
+        }
+    }
+}
 
 /// The traversal stack: a fixed array for ordinary trees, a `Vec` for degenerate ones.
 trait Stack<T: Copy> {
@@ -211,12 +232,23 @@ trait Stack<T: Copy> {
     fn pop(&mut self) -> Option<T>;
 }
 
-struct ArrayStack<T> {
-    items: [T; STACK],
+struct ArrayStack<T, const N: usize> {
+    items: [T; N],
     len: usize,
 }
 
-impl<T: Copy> Stack<T> for ArrayStack<T> {
+impl<T: Copy, const N: usize> ArrayStack<T, N> {
+    /// An empty stack whose slots hold `fill`.
+    #[inline(always)]
+    fn new(fill: T) -> Self {
+        ArrayStack {
+            items: [fill; N],
+            len: 0,
+        }
+    }
+}
+
+impl<T: Copy, const N: usize> Stack<T> for ArrayStack<T, N> {
     #[inline(always)]
     fn push(&mut self, v: T) {
         self.items[self.len] = v;
@@ -242,37 +274,41 @@ impl TraversalRay {
     #[inline(always)]
     fn new(o: Vec3, d: Vec3) -> TraversalRay {
         // A zero component becomes a tiny one of the same sign: 1/d stays finite, so that
-        // (bound − o)·(1/d) is ±∞ or finite, never 0·∞ = NaN.
-        let tiny = Vec3::splat(1e-30);
-        let d_safe = Vec3::select(d.abs().cmplt(tiny), tiny.copysign(d), d);
-        let inv = d_safe.recip();
+        // (bound − o)·(1/d) is ±∞ or finite, never 0·∞ = NaN. Done on one 4-lane vector (one
+        // division, not three: the same bits, division being correctly rounded either way).
+        let d4 = f32x4::from_array([d.x, d.y, d.z, 1.0]);
+        let tiny = f32x4::splat(1e-30);
+        let d_safe = d4.abs().simd_lt(tiny).select(tiny.copysign(d4), d4);
+        let inv = (f32x4::splat(1.0) / d_safe).to_array();
         TraversalRay {
             o: [o.x, o.y, o.z].map(NodeLanes::splat),
-            inv_d: [inv.x, inv.y, inv.z].map(NodeLanes::splat),
+            inv_d: [inv[0], inv[1], inv[2]].map(NodeLanes::splat),
             o_t: [o.x, o.y, o.z].map(TriLanes::splat),
             d_t: [d.x, d.y, d.z].map(TriLanes::splat),
-            near: [
-                (inv.x < 0.0) as usize,
-                (inv.y < 0.0) as usize,
-                (inv.z < 0.0) as usize,
-            ],
         }
     }
 
     /// Entry distances of the node's boxes, and which of them the ray enters before `tmax`.
+    ///
+    /// Per axis the entry distance is the smaller of the two bounds' distances, the exit the
+    /// larger: the same two products as picking the bounds by the ray's octant (rounding is
+    /// monotonic, so with 1/d > 0 the lower bound's distance is never the larger, with 1/d < 0
+    /// never the smaller), without the octant's per-ray offsets, and with the bounds read
+    /// straight from the node. The distances are never NaN (see `TraversalRay::new`), so
+    /// NaN-blind min/max do. An empty slot (min = +∞, max = −∞) would span every axis; its
+    /// inverted x bounds reject it, as the octant order did.
     #[inline(always)]
     fn slabs(&self, n: &Node, tmax: f32) -> ([f32; NODE_W], u32) {
         let mut tnear = NodeLanes::splat(0.0);
         let mut tfar = NodeLanes::splat(tmax);
         for a in 0..3 {
-            let near = self.near[a] & 1;
-            let t0 = (n.bounds[near][a] - self.o[a]) * self.inv_d[a];
-            let t1 = (n.bounds[near ^ 1][a] - self.o[a]) * self.inv_d[a];
-            // The distances are never NaN (see `TraversalRay::new`), so NaN-blind min/max do.
-            tnear = tnear.fast_max(t0);
-            tfar = tfar.fast_min(t1);
+            let t0 = (n.bounds[0][a] - self.o[a]) * self.inv_d[a];
+            let t1 = (n.bounds[1][a] - self.o[a]) * self.inv_d[a];
+            tnear = tnear.fast_max(t0.fast_min(t1));
+            tfar = tfar.fast_min(t0.fast_max(t1));
         }
-        let hit = tnear.simd_le(tfar * NodeLanes::splat(SLAB_WIDEN));
+        let filled = n.bounds[0][0].simd_le(n.bounds[1][0]);
+        let hit = tnear.simd_le(tfar * NodeLanes::splat(SLAB_WIDEN)) & filled;
         (tnear.to_array(), hit.to_bitmask())
     }
 
@@ -396,9 +432,9 @@ impl Bvh {
             analytic,
             root,
             bounds,
-            deep: false,
+            stack: StackSize::Deep,
         };
-        out.deep = (NODE_W - 1) * out.depth(root) + 1 > STACK;
+        out.stack = StackSize::of_depth(out.depth(root));
         out
     }
 
@@ -472,14 +508,19 @@ impl Bvh {
     where
         F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
     {
-        if self.deep {
-            self.closest(o, d, tmax, analytic, Vec::new())
-        } else {
-            let stack = ArrayStack {
-                items: [(EMPTY, 0.0); STACK],
-                len: 0,
-            };
-            self.closest(o, d, tmax, analytic, stack)
+        let fill = (EMPTY, 0.0);
+        match self.stack {
+            StackSize::Small => self.closest(
+                o,
+                d,
+                tmax,
+                analytic,
+                ArrayStack::<_, SMALL_STACK>::new(fill),
+            ),
+            StackSize::Full => {
+                self.closest(o, d, tmax, analytic, ArrayStack::<_, STACK>::new(fill))
+            }
+            StackSize::Deep => self.closest(o, d, tmax, analytic, Vec::new()),
         }
     }
 
@@ -504,14 +545,27 @@ impl Bvh {
         F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
         P: Fn(u32, bool, [u32; 2]) -> bool,
     {
-        if self.deep {
-            self.closest_or_blocked::<true, _, _, _>(o, d, tmax, analytic, blocks, Vec::new())
-        } else {
-            let stack = ArrayStack {
-                items: [(EMPTY, 0.0); STACK],
-                len: 0,
-            };
-            self.closest_or_blocked::<true, _, _, _>(o, d, tmax, analytic, blocks, stack)
+        let fill = (EMPTY, 0.0);
+        match self.stack {
+            StackSize::Small => self.closest_or_blocked::<true, _, _, _>(
+                o,
+                d,
+                tmax,
+                analytic,
+                blocks,
+                ArrayStack::<_, SMALL_STACK>::new(fill),
+            ),
+            StackSize::Full => self.closest_or_blocked::<true, _, _, _>(
+                o,
+                d,
+                tmax,
+                analytic,
+                blocks,
+                ArrayStack::<_, STACK>::new(fill),
+            ),
+            StackSize::Deep => {
+                self.closest_or_blocked::<true, _, _, _>(o, d, tmax, analytic, blocks, Vec::new())
+            }
         }
     }
 
@@ -665,14 +719,16 @@ impl Bvh {
     where
         F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
     {
-        if self.deep {
-            self.any(o, d, tmax, analytic, Vec::new())
-        } else {
-            let stack = ArrayStack {
-                items: [EMPTY; STACK],
-                len: 0,
-            };
-            self.any(o, d, tmax, analytic, stack)
+        match self.stack {
+            StackSize::Small => self.any(
+                o,
+                d,
+                tmax,
+                analytic,
+                ArrayStack::<_, SMALL_STACK>::new(EMPTY),
+            ),
+            StackSize::Full => self.any(o, d, tmax, analytic, ArrayStack::<_, STACK>::new(EMPTY)),
+            StackSize::Deep => self.any(o, d, tmax, analytic, Vec::new()),
         }
     }
 
@@ -1401,6 +1457,138 @@ mod tests {
         }
     }
 
+    /// The octant-ordered slab test (each axis's entry bound picked by the sign of 1/d), lane
+    /// by lane in scalar arithmetic: what `TraversalRay::slabs` must agree with bit for bit.
+    fn ordered_slabs(o: Vec3, d: Vec3, n: &Node, tmax: f32) -> ([f32; NODE_W], u32) {
+        let inv = TraversalRay::new(o, d).inv_d.map(|l| l.to_array()[0]);
+        let (mut tn, mut mask) = ([0.0f32; NODE_W], 0);
+        for (k, tn) in tn.iter_mut().enumerate() {
+            let mut tfar = tmax;
+            for a in 0..3 {
+                let near = (inv[a] < 0.0) as usize;
+                let b = |side: usize| n.bounds[side][a].to_array()[k];
+                *tn = tn.max((b(near) - o[a]) * inv[a]);
+                tfar = tfar.min((b(near ^ 1) - o[a]) * inv[a]);
+            }
+            mask |= ((*tn <= tfar * SLAB_WIDEN) as u32) << k;
+        }
+        (tn, mask)
+    }
+
+    #[test]
+    fn slab_test_matches_the_octant_ordered_test() {
+        let mut s = Sampler::new(7, 1);
+        let mut hits = 0;
+        for i in 0..20_000 {
+            // Boxes near the origin: some flat on an axis, some slots empty.
+            let (mut lo, mut hi) = ([[0.0f32; NODE_W]; 3], [[0.0f32; NODE_W]; 3]);
+            for k in 0..NODE_W {
+                let empty = s.next_1d() < 0.25;
+                for a in 0..3 {
+                    let c = s.next_1d() * 8.0 - 4.0;
+                    let h = if s.next_1d() < 0.2 {
+                        0.0
+                    } else {
+                        s.next_1d() * 4.0
+                    };
+                    (lo[a][k], hi[a][k]) = if empty {
+                        (f32::INFINITY, f32::NEG_INFINITY)
+                    } else {
+                        (c - h, c + h)
+                    };
+                }
+            }
+            let n = Node {
+                bounds: [lo.map(NodeLanes::from), hi.map(NodeLanes::from)],
+                child: [EMPTY; NODE_W],
+            };
+            let o = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 8.0 - Vec3::splat(4.0);
+            let mut d = crate::sampling::square_to_uniform_sphere(s.next_2d());
+            // Axis-aligned rays (zero components of either sign) and parallel slabs.
+            for a in 0..3 {
+                if s.next_1d() < 0.2 {
+                    d[a] = if i % 2 == 0 { 0.0 } else { -0.0 };
+                }
+            }
+            let tmax = if i % 3 == 0 {
+                f32::INFINITY
+            } else {
+                s.next_1d() * 10.0
+            };
+            let ray = TraversalRay::new(o, d);
+            let (tn, mask) = ray.slabs(&n, tmax);
+            let (want_tn, want_mask) = ordered_slabs(o, d, &n, tmax);
+            assert_eq!(mask, want_mask, "o={o} d={d} tmax={tmax}");
+            for k in (0..NODE_W).filter(|k| mask >> k & 1 == 1) {
+                assert_eq!(
+                    tn[k].to_bits(),
+                    want_tn[k].to_bits(),
+                    "lane {k} o={o} d={d}"
+                );
+            }
+            hits += mask.count_ones();
+        }
+        // Many lanes are hit and many missed, so both answers were compared.
+        assert!(hits > 5_000 && hits < 100_000, "{hits}");
+    }
+
+    #[test]
+    fn stack_size_holds_the_deepest_path() {
+        // (NODE_W − 1) entries per level, one more for a shadow ray's last level.
+        assert_eq!(StackSize::of_depth(1), StackSize::Small);
+        assert_eq!(StackSize::of_depth(2), StackSize::Small);
+        assert_eq!(StackSize::of_depth(3), StackSize::Full);
+        assert_eq!(StackSize::of_depth(9), StackSize::Full);
+        assert_eq!(StackSize::of_depth(10), StackSize::Deep);
+    }
+
+    /// Every stack a tree may use answers the same: a shallow tree traced with each of the
+    /// three, a deeper one with the two that hold it.
+    #[test]
+    fn every_stack_size_gives_the_same_answers() {
+        for (n, seed, sizes) in [
+            (
+                40,
+                21,
+                &[StackSize::Small, StackSize::Full, StackSize::Deep][..],
+            ),
+            (3000, 22, &[StackSize::Full, StackSize::Deep][..]),
+        ] {
+            let tris = random_tris(n, seed);
+            let prims: Vec<Primitive> = tris.iter().map(|t| Primitive::Triangle(*t)).collect();
+            let mut bvh = Bvh::build(&prims).unwrap();
+            assert_eq!(bvh.stack, sizes[0], "n={n}");
+            let mut s = Sampler::new(97, seed);
+            // Rays towards the triangles' first vertices (so that most hit something).
+            let rays: Vec<(Vec3, Vec3)> = (0..1000)
+                .map(|i| {
+                    let o =
+                        Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 16.0 - Vec3::splat(8.0);
+                    (o, (tris[i % n].p0 - o).normalize())
+                })
+                .collect();
+            let answers = |bvh: &Bvh| {
+                rays.iter()
+                    .map(|&(o, d)| {
+                        let blocks = |id: u32, _: bool, _: [u32; 2]| id.is_multiple_of(5);
+                        (
+                            bvh.intersect(o, d, f32::INFINITY, |_, _, _| None),
+                            bvh.intersect_passable(o, d, 9.0, |_, _, _| None, blocks),
+                            bvh.occluded(o, d, 6.0, |_, _, _| None),
+                        )
+                    })
+                    .collect::<Vec<_>>()
+            };
+            let want = answers(&bvh);
+            assert!(want.iter().filter(|a| a.0.is_some()).count() > 300);
+            assert!(want.iter().filter(|a| a.1 == Err(Blocked)).count() > 30);
+            for &size in &sizes[1..] {
+                bvh.stack = size;
+                assert!(answers(&bvh) == want, "n={n} {size:?}");
+            }
+        }
+    }
+
     /// The parallel collapse builds the same tree as a serial one: same size, depth and SAH
     /// cost, and the same hit (t and triangle) for every ray.
     #[test]
@@ -1651,7 +1839,7 @@ mod tests {
         let bvh = Bvh::build_chunked(&prims, 256).unwrap();
         assert_eq!(leaf_ids(&bvh), (0..20_000).collect::<Vec<u32>>());
         let st = bvh.stats();
-        assert!(st.depth <= 8 && !bvh.deep, "{st:?}");
+        assert!(st.depth <= 8 && bvh.stack != StackSize::Deep, "{st:?}");
         let h = bvh.intersect(
             Vec3::new(1.2, 1.2, 3.0),
             -Vec3::Z,
