@@ -157,7 +157,9 @@ impl<'a> SurfaceInteraction<'a> {
 }
 
 /// A segment from `p` (geometric normal `n`, zero for points in space) to `target`, offset at
-/// both ends so that neither surface occludes it.
+/// both ends so that neither surface occludes it. Inlined: a shadow ray's set-up is most of its
+/// cost on small scenes, and the call passed the ray back through memory.
+#[inline]
 pub fn spawn_ray_between(p: Vec3, n: Vec3, target: Vec3, target_n: Vec3) -> Ray {
     let d0 = target - p;
     let o = if n == Vec3::ZERO {

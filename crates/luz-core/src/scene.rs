@@ -372,26 +372,7 @@ impl Scene {
     fn intersect_analytic(&self, id: u32, ray: &Ray, tmax: f32, any: bool) -> Option<AnalyticHit> {
         let o = self.analytic[id as usize];
         if o.instance == PLACED {
-            let pg = &self.placements[o.prim as usize];
-            let (lo, ld) = pg.placement.local_ray(ray.o, ray.d);
-            let group = &pg.placement.group;
-            if any {
-                // Occlusion asks only whether: t is not needed.
-                return group.occluded(lo, ld, tmax).then_some(AnalyticHit {
-                    t: 0.0,
-                    u: 0.0,
-                    v: 0.0,
-                    payload: [0; 2],
-                });
-            }
-            let h = group.intersect(lo, ld, tmax)?;
-            // The member's instance entry and its primitive.
-            return Some(AnalyticHit {
-                t: h.t,
-                u: h.uv.x,
-                v: h.uv.y,
-                payload: [pg.first + h.member, h.prim],
-            });
+            return self.intersect_placed(o.prim, ray, tmax, any);
         }
         let r = Ray { tmax, ..*ray };
         self.instances[o.instance as usize]
@@ -403,6 +384,34 @@ impl Scene {
                 v: h.uv.y,
                 payload: [o.instance, o.prim],
             })
+    }
+
+    /// [`Scene::intersect_analytic`] for placed group `k`. Never inlined: inlined, the ray's
+    /// components splatted for the placement's transform were hoisted out of the traversal
+    /// loop and computed by every query, also in scenes without placed groups (callgrind: 12
+    /// of a Cornell box shadow ray's instructions).
+    #[inline(never)]
+    fn intersect_placed(&self, k: u32, ray: &Ray, tmax: f32, any: bool) -> Option<AnalyticHit> {
+        let pg = &self.placements[k as usize];
+        let (lo, ld) = pg.placement.local_ray(ray.o, ray.d);
+        let group = &pg.placement.group;
+        if any {
+            // Occlusion asks only whether: t is not needed.
+            return group.occluded(lo, ld, tmax).then_some(AnalyticHit {
+                t: 0.0,
+                u: 0.0,
+                v: 0.0,
+                payload: [0; 2],
+            });
+        }
+        let h = group.intersect(lo, ld, tmax)?;
+        // The member's instance entry and its primitive.
+        Some(AnalyticHit {
+            t: h.t,
+            u: h.uv.x,
+            v: h.uv.y,
+            payload: [pg.first + h.member, h.prim],
+        })
     }
 
     /// The instance and triangle of triangle BVH id `id`.
