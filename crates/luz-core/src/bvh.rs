@@ -614,6 +614,18 @@ impl Bvh {
                             cur = n.child[i];
                             continue;
                         }
+                        let j = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        if mask == 0 {
+                            // Two children hit (most of the rest): push the farther, go on
+                            // with the nearer; at equal distances the lower lane is pushed, as
+                            // the insertion below orders them.
+                            let (far, near) = if tn[i] < tn[j] { (j, i) } else { (i, j) };
+                            stack.push((n.child[far], tn[far]));
+                            cur = n.child[near];
+                            continue;
+                        }
+                        mask |= 1 << j;
                         // Push the hit children far to near, then continue with the nearest.
                         let mut hits = [(EMPTY, 0.0f32); NODE_W];
                         hits[0] = (n.child[i], tn[i]);
