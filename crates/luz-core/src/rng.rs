@@ -46,7 +46,7 @@ impl Sampler {
             index,
             set_seed,
             requests,
-            ([0; 3], 0, [0; 2]),
+            ([0; 3], [0; 2], [0; 2]),
         ))
     }
 
@@ -76,14 +76,16 @@ impl Sampler {
     fn in_pattern_bose(seed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
         let (index, epoch) = (k % pattern.sets, k / pattern.sets);
         let set_seed = set_seed(seed, pixel, epoch);
-        let row = bose_row(pattern.a, pattern.bose_field, index, set_seed);
-        let fixed = SetState::bose_fixed(pattern.a, row);
-        Sampler::of_set(SetState::new(
+        // The row's number is not needed by the tabulated requests, nor a0 reduced.
+        let [a0, a1] = bose_row(pattern.a, pattern.bose_field, index, set_seed);
+        let fixed = SetState::bose_fixed(pattern.a, [0, a0, a1]);
+        Sampler::of_set(SetState::keyed(
             pattern,
             index,
             set_seed,
             &pattern.requests,
             fixed,
+            sample_key(set_seed, index),
         ))
     }
 
@@ -702,7 +704,8 @@ const fn prime_tables() -> [u8; PRIME_LEN] {
 }
 
 /// Row `index` of a set's Bose array (p ≤ [`PRIME_MAX`]) under the set's random row
-/// permutation, as [row, a0, a1] (a0, a1 its two base-p digits, row = a0·p + a1): an affine
+/// permutation, as its two base-p digits [a0, a1] (row a0·p + a1; a0 below 2p, a0 mod p
+/// the digit, a1 below p): an affine
 /// map x ↦ g^e·x + b of GF(p²), the p² rows being its elements (row r: r0 + r1·t with r0, r1
 /// its digits), keyed by the set seed. The affine maps of a field are sharply 2-transitive
 /// (see [`Shuffle`]): any two samples' rows are a uniformly random pair of distinct rows, the
@@ -710,7 +713,7 @@ const fn prime_tables() -> [u8; PRIME_LEN] {
 /// some 100 instructions for p² = 25). Multiplication is by [`BOSE_FIELD`]'s log/exp tables,
 /// addition digit-wise mod p.
 #[inline(always)]
-fn bose_row(p: u32, [lo, eo]: [u32; 2], index: u32, seed: u64) -> [u32; 3] {
+fn bose_row(p: u32, [lo, eo]: [u32; 2], index: u32, seed: u64) -> [u32; 2] {
     let mut bits = wymix(seed ^ 0x6a09_e667_f3bc_c909);
     let order = p * p - 1;
     let e = draw(&mut bits, order as u64);
@@ -720,8 +723,7 @@ fn bose_row(p: u32, [lo, eo]: [u32; 2], index: u32, seed: u64) -> [u32; 3] {
     let l = t.log[(lo + index) as usize & (BOSE_LOG_LEN - 1)] as u32;
     let z = t.exp[(eo + l + e) as usize & (BOSE_EXP_LEN - 1)] as u32;
     let add = |x: u32, y: u32| if x + y >= p { x + y - p } else { x + y };
-    let (a0, a1) = (add(z & 0xff, b0), add(z >> 8, b1));
-    [a0 * p + a1, a0, a1]
+    [(z & 0xff) + b0, add(z >> 8, b1)]
 }
 
 /// Where GF(p²)'s log and exp tables start in [`BOSE_FIELD`]: after those of the primes q < p
@@ -924,10 +926,11 @@ struct SetState {
     /// of the array and (Bose) its two base-p digits; ldsampler: the pixel's XOR scrambles of
     /// 1D values, x and y.
     fixed: [u32; 3],
-    /// Bose arrays: the symbol a0 + (dim − 1)·a1 mod p (see [`SetState::bose_symbols`]).
-    sym: u32,
-    /// Bose arrays: p − a1 and 2·a1 mod p, the steps to the symbols of columns dim − 1 and
-    /// dim + 2 (see [`SetState::bose_lazy`]).
+    /// Bose arrays of p ≤ [`PRIME_MAX`]: the symbols of the next two columns, below 2p (see
+    /// [`SetState::orthogonal_bose_2d`]).
+    sym: [u32; 2],
+    /// Bose arrays of p ≤ [`PRIME_MAX`]: a1 and 2·a1 mod p, the steps of the progression of
+    /// symbols past column 1.
     steps: [u32; 2],
     /// The 1D and 2D requests of this pattern's kind, chosen once per sample (and specialized
     /// for patterns whose ranges are all powers of two): one indirect call instead of a match
@@ -948,7 +951,7 @@ fn jittered(kind: Stratification) -> bool {
 }
 
 /// What a sample's dimensions share (`SetState::fixed`): its `fixed`, `sym` and `steps`.
-type Fixed = ([u32; 3], u32, [u32; 2]);
+type Fixed = ([u32; 3], [u32; 2], [u32; 2]);
 
 type Request1d = fn(&mut SetState) -> f32;
 type Request2d = fn(&mut SetState) -> glam::Vec2;
@@ -1253,6 +1256,13 @@ fn wymix(s: u64) -> u64 {
     (t >> 64) as u64 ^ t as u64
 }
 
+/// The jitter key of sample `index` of the set `seed` (see [`jitter`]): wyrand's output for an
+/// index-dependent state (one multiplication).
+#[inline(always)]
+fn sample_key(seed: u64, index: u32) -> u64 {
+    wymix(seed ^ (index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03))
+}
+
 /// The jitter of an unjittered sample: both halves 1/2.
 const CENTRE: u64 = 0x8000_0000_8000_0000;
 
@@ -1385,7 +1395,26 @@ impl SetState {
         index: u32,
         seed: u64,
         requests: &Requests,
+        fixed: Fixed,
+    ) -> SetState {
+        // Sobol does not jitter.
+        let key = match pattern.kind {
+            Stratification::Sobol => 0,
+            _ => sample_key(seed, index),
+        };
+        SetState::keyed(pattern, index, seed, requests, fixed, key)
+    }
+
+    /// [`SetState::new`] with the jitter key `key` (for the kinds known to jitter, with no test
+    /// of the kind).
+    #[inline(always)]
+    fn keyed(
+        pattern: &'static Layout,
+        index: u32,
+        seed: u64,
+        requests: &Requests,
         (fixed, sym, steps): Fixed,
+        key: u64,
     ) -> SetState {
         let Requests { one, two, .. } = *requests;
         SetState {
@@ -1394,12 +1423,7 @@ impl SetState {
             seed,
             stream: seed,
             dim: 0,
-            // wyrand's output for an index-dependent state (one multiplication); sobol does not
-            // jitter.
-            key: match pattern.kind {
-                Stratification::Sobol => 0,
-                _ => wymix(seed ^ (index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
-            },
+            key,
             fixed,
             sym,
             steps,
@@ -1408,13 +1432,14 @@ impl SetState {
         }
     }
 
-    /// [`Fixed`] for the row `f` = [row, a0, a1] of a Bose array of p symbols.
+    /// [`Fixed`] for the row `f` = [row, a0, a1] of a Bose array of p symbols: the symbols of
+    /// columns 0 and 1 (a1, a0; see [`SetState::bose_column_symbol`]) and the steps a1 and
+    /// 2·a1 mod p.
     #[inline(always)]
     fn bose_fixed(p: u32, f: [u32; 3]) -> Fixed {
-        let reduce = |z: u32| if z >= p { z - p } else { z };
-        // a0 − a1 mod p: the progression's term before column 1's a0.
-        let sym = reduce(f[1] + p - f[2]);
-        (f, sym, [p - f[2], reduce(2 * f[2])])
+        let a1 = f[2];
+        let a1x2 = if 2 * a1 >= p { 2 * a1 - p } else { 2 * a1 };
+        (f, [a1, f[1]], [a1, a1x2])
     }
 
     /// `fixed` and `sym` for orthogonal and ldsampler.
@@ -1423,7 +1448,9 @@ impl SetState {
         if let Stratification::Orthogonal { .. } = pattern.kind {
             let p = pattern.a;
             let f = if pattern.b == 2 && p <= PRIME_MAX {
-                bose_row(p, pattern.bose_field, index, seed)
+                let [a0, a1] = bose_row(p, pattern.bose_field, index, seed);
+                let a0 = if a0 >= p { a0 - p } else { a0 };
+                [a0 * p + a1, a0, a1]
             } else {
                 let h = mix64(seed ^ 0x6a09_e667_f3bc_c909);
                 let row = pattern.shuffle(0, index, h, &mut h.clone());
@@ -1434,7 +1461,7 @@ impl SetState {
             let h = mix64(seed ^ 0xbb67_ae85_84ca_a73b);
             (
                 [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)],
-                0,
+                [0; 2],
                 [0; 2],
             )
         }
@@ -1541,7 +1568,7 @@ impl SetState {
         self.dim += 1;
         let h = self.dim_hash(d);
         let j = jitter(h, self.key, self.pattern.jitter);
-        self.orthogonal(d, (j >> 32) as u32, h)
+        self.orthogonal(d, d + 1, (j >> 32) as u32, h)
     }
 
     /// Two consecutive columns of the orthogonal array, as Mitsuba.
@@ -1550,37 +1577,23 @@ impl SetState {
         self.dim += 2;
         let h = self.dim_hash(d);
         let j = jitter(h, self.key, self.pattern.jitter);
-        let u = self.orthogonal(d, (j >> 32) as u32, h);
-        let v = self.orthogonal(d + 1, j as u32, self.dim_hash(d + 1));
+        let u = self.orthogonal(d, d + 1, (j >> 32) as u32, h);
+        let v = self.orthogonal(d + 1, d, j as u32, self.dim_hash(d + 1));
         glam::Vec2::new(u, v)
     }
 
-    /// `x + y mod p` for symbols x, y < p.
+    /// Column `c`'s symbol in the sample's row of Bose's OA(p², p + 1, p, 2), whose digits are
+    /// a0, a1: a1 for column 0 (the "infinite" column), a0 + (c − 1)·a1 mod p after it (as
+    /// Mitsuba, with its columns 0 and 1 swapped: any bijection of the rows keeps their pair
+    /// law; past column p the columns repeat with period p, as Mitsuba's). From column 1 on the
+    /// symbols are an arithmetic progression of step a1, which the requests keep in `sym` (the
+    /// next two columns' symbols), so that a column costs an addition and one conditional
+    /// subtraction, with no test of the column number.
     #[inline(always)]
-    fn add_mod(&self, x: u32, y: u32) -> u32 {
-        let (z, p) = (x + y, self.pattern.a);
-        if z >= p { z - p } else { z }
-    }
-
-    /// Column `c`'s symbol in the sample's row of Bose's OA(p², p + 1, p, 2): the row's digits
-    /// a0, a1 for columns 0 and 1, a0 + ((c − 1) mod p)·a1 mod p after them (as Mitsuba: the
-    /// columns repeat past p + 1). From c ≥ 1 on the latter is an arithmetic progression of
-    /// step a1 (mod p): `sym` holds its term for the next column, so a column costs an addition.
-    /// Returns the symbols of column d = `dim` and of d + δ for δ = −1, 1, 2 (where d + δ ≥ 0).
-    #[inline(always)]
-    fn bose_symbols(&self) -> (u32, [u32; 3]) {
-        let (a0, a1, s) = (self.fixed[1], self.fixed[2], self.sym);
-        let p = self.pattern.a;
-        let up = self.add_mod(s, a1);
-        let up2 = self.add_mod(up, a1);
-        // Past the first three columns (most requests) with one comparison.
-        if self.dim >= 3 {
-            return (s, [self.add_mod(s, p - a1), up, up2]);
-        }
-        match self.dim {
-            0 => (a0, [0, a1, up2]),
-            1 => (a1, [a0, up, up2]),
-            _ => (s, [a1, up, up2]),
+    fn bose_column_symbol(p: NonZeroU32, [a0, a1]: [u32; 2], c: u32) -> u32 {
+        match c {
+            0 => a1,
+            _ => (a0 + ((c - 1) % p) * a1) % p,
         }
     }
 
@@ -1616,69 +1629,46 @@ impl SetState {
         }
     }
 
-    /// [`SetState::add_mod`] for p = `P` (0: the pattern's).
+    /// `z` − p if z ≥ p (p = `P`, or the pattern's for 0): for z below 3p, a number below 2p
+    /// that is z mod p (the rows of [`PRIME`] take symbols below 2p).
     #[inline(always)]
-    fn add_mod_p<const P: u32>(&self, x: u32, y: u32) -> u32 {
+    fn reduce_p<const P: u32>(&self, z: u32) -> u32 {
         let p = if P > 0 { P } else { self.pattern.a };
-        let z = x + y;
         if z >= p { z - p } else { z }
     }
 
-    /// The symbols of columns d = `dim` ≥ 2, d − 1 (for d ≥ 3), d + 1 and d + 2: `sym`
-    /// (reduced) and `sym` + (p − a1), + a1, + (2·a1 mod p), all below 2p and not reduced (the
-    /// rows of [`PRIME`] take symbols below 2p): the same permuted values as
-    /// [`SetState::bose_symbols`] gives, at an addition each.
-    #[inline(always)]
-    fn bose_lazy(&self) -> (u32, [u32; 3]) {
-        let s = self.sym;
-        (s, [s + self.steps[0], s + self.fixed[2], s + self.steps[1]])
-    }
-
     /// [`SetState::orthogonal_1d`] for a Bose array of p ≤ [`PRIME_MAX`] (tabulated
-    /// permutations; columns paired 0–1, 2–3, …: Jarosz et al. 2019, §5). `P`: the prime, where
-    /// the requests are specialized for it (0: any).
+    /// permutations): column d, its sub-stratum from column d + 1's symbol (any other column
+    /// makes each column alone stratified into p² intervals; Jarosz et al. 2019, §5). `P`: the
+    /// prime, where the requests are specialized for it (0: any).
     fn orthogonal_bose_1d<const P: u32, const J: bool>(&mut self) -> f32 {
-        let d = self.dim;
-        let (u, [down, up, _]) = if d >= 2 {
-            self.bose_lazy()
-        } else {
-            self.bose_symbols()
-        };
-        let v = if d.is_multiple_of(2) { up } else { down };
-        self.sym = self.add_mod_p::<P>(self.sym, self.fixed[2]);
-        self.dim += 1;
+        let [u, v] = self.sym;
+        // Symbols below 2p and a step below p: the sums are below 3p.
+        self.sym = [v, self.reduce_p::<P>(v + self.steps[0])];
         // `stream` is the seed advanced by one increment per column: dim_hash(d).
         let h = self.next_dim();
         let j = jitter(h, self.key, J);
         self.bose_column::<P>(u, v, &mut h.clone(), (j >> 32) as u32)
     }
 
-    /// [`SetState::orthogonal_2d`] for a Bose array of p ≤ [`PRIME_MAX`]: columns d and d + 1;
-    /// when d is even they are each other's partners.
+    /// [`SetState::orthogonal_2d`] for a Bose array of p ≤ [`PRIME_MAX`]: columns d and d + 1,
+    /// each other's partners (the 2D projection is then Kensler's correlated multi-jitter: each
+    /// column's sub-strata a random permutation of the other's strata). Mitsuba pairs an odd
+    /// column with the one before it instead (its 2D requests are two 1D ones); either partner
+    /// gives each column p² strata and the pair a p×p grid.
     fn orthogonal_bose_2d<const P: u32, const J: bool>(&mut self) -> glam::Vec2 {
-        let d = self.dim;
-        let (u, [down, v, up2]) = if d >= 2 {
-            self.bose_lazy()
-        } else {
-            self.bose_symbols()
-        };
-        let (pu, pv) = if d.is_multiple_of(2) {
-            (v, u)
-        } else {
-            (down, up2)
-        };
-        self.sym = self.add_mod_p::<P>(self.sym, self.steps[1]);
-        self.dim += 2;
+        let [u, v] = self.sym;
+        let [a1, a1x2] = self.steps;
+        self.sym = [self.reduce_p::<P>(v + a1), self.reduce_p::<P>(v + a1x2)];
         // One hash for both columns' four keys (at most 9 bits each for p ≤ 23, so that the last
         // is drawn with 37 bits of precision left, see `draw`), the stream advanced past both.
         self.stream = self.stream.wrapping_add(WY);
         let h = self.next_dim();
         let j = jitter(h, self.key, J);
         let mut bits = h;
-        let x = self.bose_column::<P>(u, pu, &mut bits, (j >> 32) as u32);
-        glam::Vec2::new(x, self.bose_column::<P>(v, pv, &mut bits, j as u32))
+        let x = self.bose_column::<P>(u, v, &mut bits, (j >> 32) as u32);
+        glam::Vec2::new(x, self.bose_column::<P>(v, u, &mut bits, j as u32))
     }
-
     fn ld_1d<F: Family>(&mut self) -> f32 {
         let h = self.next_dim();
         let i = F::shuffle(self.pattern, 0, self.index, h, &mut h.clone());
@@ -1788,33 +1778,17 @@ impl SetState {
     /// Column `j` of an orthogonal-array-based Latin hypercube for this sample (Jarosz et al.
     /// 2019, §4–5), jittered by the top 24 bits of `jitter`, `h` the column's hash: the sample is row
     /// `permute(index)` of the array (the same row in every column); the column's symbol picks
-    /// the coarse stratum and a partner column the sub-stratum, so each column alone is
-    /// stratified into p² (Bose) or p^t (Bush) intervals.
+    /// the coarse stratum and the symbol of column `partner` (Bose; ≠ j) the sub-stratum, so
+    /// each column alone is stratified into p² (Bose) or p^t (Bush) intervals.
     #[inline(always)]
-    fn orthogonal(&self, j: u32, jitter: u32, h: u64) -> f32 {
+    fn orthogonal(&self, j: u32, partner: u32, jitter: u32, h: u64) -> f32 {
         let pat = &self.pattern;
         let p = pat.a;
         if pat.b == 2 {
-            // Bose's OA(p², p + 1, p, 2): columns a0, a1 and a0 + c·a1 (mod p); below 2^32, as
+            // Bose's OA(p², p + 1, p, 2), the columns of `bose_column_symbol`; below 2^32, as
             // p² ≤ MAX_SET.
-            let (a0, a1) = (self.fixed[1], self.fixed[2]);
-            let q = pat.columns;
-            let col = |c: u32| -> u32 {
-                match c {
-                    0 => a0,
-                    1 => a1,
-                    _ => (a0 + ((c - 1) % q) * a1) % q,
-                }
-            };
-            let partner = if j == 0 {
-                1
-            } else if j == 1 {
-                0
-            } else if j % 2 == 1 {
-                j - 1
-            } else {
-                j + 1
-            };
+            let digits = [self.fixed[1], self.fixed[2]];
+            let col = |c: u32| SetState::bose_column_symbol(pat.columns, digits, c);
             let mut bits = h;
             let stratum = pat.shuffle(1, col(j), h, &mut bits);
             let sub = pat.shuffle(2, col(partner), h, &mut bits);
@@ -2349,52 +2323,60 @@ mod tests {
 
     #[test]
     fn bose_symbols_follow_the_array_whatever_the_request_order() {
-        // Column c's symbol: a0, a1, then a0 + ((c − 1) mod p)·a1 mod p (Bose's OA(p², p + 1,
-        // p, 2) as Mitsuba extends it), against the progression the requests keep, after every
-        // sequence of six 1D/2D requests.
-        for planned in [4, 9, 25, 49, 121] {
+        // Column c's symbol: a1, then a0 + ((c − 1) mod p)·a1 mod p (Bose's OA(p², p + 1, p, 2),
+        // Mitsuba's columns with its first two swapped), against the pair of symbols the
+        // requests keep (below 2p), after every sequence of six 1D/2D requests; the first p + 1
+        // columns are distinct (each two of them stratify the rows p×p).
+        for planned in [4, 9, 25, 49, 121, 289] {
             let kind = Stratification::Orthogonal {
                 strength: 2,
                 jitter: true,
             };
             let pat = Pattern::new(kind, planned).unwrap();
             let p = pat.0.a;
-            for index in 0..p * p {
-                for order in 0..64u32 {
-                    let seed = 0x1234_5678 + index as u64;
-                    let fixed = SetState::fixed(pat.0, index, seed);
-                    let mut s = SetState::new(pat.0, index, seed, &pat.0.requests, fixed);
-                    let (a0, a1) = (s.fixed[1], s.fixed[2]);
-                    assert!(a0 < p && a1 < p);
-                    let col = |c: u32| match c {
-                        0 => a0,
-                        1 => a1,
-                        _ => (a0 + ((c - 1) % p) * a1) % p,
-                    };
-                    for r in 0..6 {
-                        let d = s.dim;
-                        let (u, [down, up, up2]) = s.bose_symbols();
-                        assert_eq!(u, col(d), "p {p} column {d}");
-                        if d > 0 {
-                            assert_eq!(down, col(d - 1), "p {p} column {d} − 1");
-                        }
-                        assert_eq!((up, up2), (col(d + 1), col(d + 2)), "p {p} column {d}");
-                        if d >= 2 {
-                            // The unreduced symbols: the same mod p, below 2p.
-                            let (lu, [ldown, lup, lup2]) = s.bose_lazy();
-                            for (l, c) in [(lu, d), (lup, d + 1), (lup2, d + 2)]
-                                .into_iter()
-                                .chain((d >= 3).then_some((ldown, d - 1)))
-                            {
-                                assert!(l < 2 * p && l % p == col(c), "p {p} column {c} lazy {l}");
+            let q = pat.0.columns;
+            for k in 0..p * p {
+                let s = Sampler::in_pattern(0x1234_5678, 0, &pat, 3, k).set.unwrap();
+                let (a0, a1) = (s.fixed[1] % p, s.fixed[2]);
+                assert!(a1 < p && s.fixed[1] < 2 * p);
+                let col = |c: u32| SetState::bose_column_symbol(q, [a0, a1], c);
+                if p <= PRIME_MAX {
+                    for order in 0..64u32 {
+                        let mut s = s;
+                        let mut d = 0;
+                        for r in 0..6 {
+                            for (i, &x) in s.sym.iter().enumerate() {
+                                let c = d + i as u32;
+                                assert!(x < 2 * p && x % p == col(c), "p {p} column {c}: {x}");
+                            }
+                            if order >> r & 1 == 1 {
+                                s.orthogonal_bose_2d::<0, true>();
+                                d += 2;
+                            } else {
+                                s.orthogonal_bose_1d::<0, true>();
+                                d += 1;
                             }
                         }
-                        if order >> r & 1 == 1 {
-                            s.orthogonal_bose_2d::<0, true>();
-                        } else {
-                            s.orthogonal_bose_1d::<0, true>();
-                        }
                     }
+                }
+            }
+            // The first p + 1 columns: every two of them take each pair of symbols once over
+            // the p² rows (strength 2); past them, column c + p repeats column c.
+            for c in 0..=p {
+                for e in c + 1..=p {
+                    let mut seen = vec![false; (p * p) as usize];
+                    for (a0, a1) in (0..p * p).map(|r| (r / p, r % p)) {
+                        let sym = |c| SetState::bose_column_symbol(q, [a0, a1], c);
+                        let pair = (sym(c) * p + sym(e)) as usize;
+                        assert!(!seen[pair], "p {p} columns {c}, {e}");
+                        seen[pair] = true;
+                    }
+                }
+            }
+            for (a0, a1) in (0..p * p).map(|r| (r / p, r % p)) {
+                let sym = |c| SetState::bose_column_symbol(q, [a0, a1], c);
+                for c in 1..=p {
+                    assert_eq!(sym(c + p), sym(c), "p {p} column {c}");
                 }
             }
         }
@@ -2456,8 +2438,10 @@ mod tests {
                 let mut seen = vec![false; (p * p) as usize];
                 for k in 0..p * p {
                     let (lo, eo) = bose_field_offsets(p);
-                    let [row, a0, a1] = bose_row(p, [lo as u32, eo as u32], k, seed);
-                    assert!(row < p * p && !seen[row as usize] && row == a0 * p + a1);
+                    let [a0, a1] = bose_row(p, [lo as u32, eo as u32], k, seed);
+                    assert!(a0 < 2 * p && a1 < p, "p {p}: {a0}, {a1}");
+                    let row = (a0 % p) * p + a1;
+                    assert!(!seen[row as usize]);
                     seen[row as usize] = true;
                 }
             }
