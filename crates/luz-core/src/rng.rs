@@ -703,6 +703,66 @@ const fn prime_tables() -> [u8; PRIME_LEN] {
     t
 }
 
+/// Primes up to this have their 2D requests' pairs of affine maps tabulated ([`PAIRED`]).
+const PAIRED_MAX: u32 = 5;
+
+/// Where the pairs of GF(p)'s maps start in each table of [`PAIRED`]: after those of the primes
+/// p < q ≤ [`PAIRED_MAX`] ((q(q − 1))² keys of 2q entries each; the largest first, at offset 0,
+/// which then costs no addition).
+const fn paired_offset(p: u32) -> usize {
+    let mut off = 0;
+    let mut q = p + 1;
+    while q <= PAIRED_MAX {
+        if is_prime_const(q) {
+            let keys = q * (q - 1);
+            off += (keys * keys * 2 * q) as usize;
+        }
+        q += 1;
+    }
+    off
+}
+
+// A power of two, so that a masked index needs no bounds check (offset 1: after every prime).
+const PAIRED_LEN: usize = paired_offset(1).next_power_of_two();
+
+/// For the primes p ≤ [`PAIRED_MAX`], two affine maps α, β of GF(p) (rows c, c′ of [`PRIME`])
+/// applied to one symbol x < 2p at once, for the key c·p(p − 1) + c′ (uniform over the pairs
+/// when drawn as one number: it is the two keys drawn one after the other, see [`draw`]):
+/// `PAIRED[0][paired_offset(p) + key·2p + x]` = p·α(x) | β(x) ≪ 8 and `PAIRED[1][…]` =
+/// α(x) | p·β(x) ≪ 8. A 2D request's columns d, d + 1 have symbols u, v, strata α_d(u),
+/// α_{d+1}(v) and sub-strata β_d(v), β_{d+1}(u): one entry of each table holds the maps of u
+/// and of v, and their sum is both cells' numbers, p·α_d(u) + β_d(v) and (p·α_{d+1}(v) +
+/// β_{d+1}(u)) ≪ 8 (below p² ≤ 25 each: no carry), two loads where [`PRIME`] takes four.
+static PAIRED: [[u16; PAIRED_LEN]; 2] = paired_tables();
+
+const fn paired_tables() -> [[u16; PAIRED_LEN]; 2] {
+    let mut t = [[0u16; PAIRED_LEN]; 2];
+    let mut p = 2;
+    while p <= PAIRED_MAX {
+        if is_prime_const(p) {
+            let off = paired_offset(p);
+            let keys = p * (p - 1);
+            let mut c = 0;
+            while c < keys * keys {
+                let (ca, cb) = (c / keys, c % keys);
+                let mut x = 0;
+                while x < 2 * p {
+                    // Row k of PRIME: x ↦ (1 + ⌊k / p⌋)·x + k mod p, mod p.
+                    let a = ((1 + ca / p) * x + ca % p) % p;
+                    let b = ((1 + cb / p) * x + cb % p) % p;
+                    let i = off + (c * 2 * p + x) as usize;
+                    t[0][i] = (p * a | b << 8) as u16;
+                    t[1][i] = (a | p * b << 8) as u16;
+                    x += 1;
+                }
+                c += 1;
+            }
+        }
+        p += 1;
+    }
+    t
+}
+
 /// Row `index` of a set's Bose array (p ≤ [`PRIME_MAX`]) under the set's random row
 /// permutation, as its two base-p digits [a0, a1] (row a0·p + a1; a0 below 2p, a0 mod p
 /// the digit, a1 below p): an affine
@@ -1609,13 +1669,7 @@ impl SetState {
         };
         let stratum = perm(u);
         let sub = perm(v);
-        let inv = if P > 0 {
-            // The same expression as `Layout::inv[0]`'s, so the same bits.
-            const { (1.0 / (16_777_216.0 * (P * P) as f64)).to_bits() }
-        } else {
-            self.pattern.inv[0]
-        };
-        cell(stratum * p + sub, jitter, inv)
+        cell(stratum * p + sub, jitter, self.bose_inv::<P>())
     }
 
     /// The pattern's [`PRIME`] parameters (`Layout::bose`): constants for the requests
@@ -1665,9 +1719,48 @@ impl SetState {
         self.stream = self.stream.wrapping_add(WY);
         let h = self.next_dim();
         let j = jitter(h, self.key, J);
+        let (nx, ny) = self.bose_cells::<P>(u, v, h);
+        let inv = self.bose_inv::<P>();
+        glam::Vec2::new(cell(nx, (j >> 32) as u32, inv), cell(ny, j as u32, inv))
+    }
+
+    /// The numbers of the cells (of p²) of columns d and d + 1 of a 2D request whose symbols
+    /// are `u`, `v` (below 2p) and whose hash is `h`: p·α_d(u) + β_d(v) and p·α_{d+1}(v) +
+    /// β_{d+1}(u), the four affine maps' keys drawn from `h` in the order α_d, β_{d+1}, β_d,
+    /// α_{d+1} (by [`PAIRED`] for p ≤ [`PAIRED_MAX`] known at compile time, which draws them two
+    /// at a time, the same numbers).
+    #[inline(always)]
+    fn bose_cells<const P: u32>(&self, u: u32, v: u32, h: u64) -> (u32, u32) {
         let mut bits = h;
-        let x = self.bose_column::<P>(u, v, &mut bits, (j >> 32) as u32);
-        glam::Vec2::new(x, self.bose_column::<P>(v, u, &mut bits, j as u32))
+        if P > 0 && P <= PAIRED_MAX {
+            let keys = const { (P * P.saturating_sub(1)) as u64 };
+            let off = const { paired_offset(P) as u32 };
+            let mut pair = |t: &[u16; PAIRED_LEN], x: u32| {
+                let c = draw(&mut bits, keys * keys);
+                t[(off + c * 2 * P + x) as usize & (PAIRED_LEN - 1)] as u32
+            };
+            let n = pair(&PAIRED[0], u) + pair(&PAIRED[1], v);
+            return (n & 0xff, n >> 8);
+        }
+        let [keys, offset, p, stride] = self.bose::<P>();
+        let mut perm = |x: u32| {
+            let c = draw(&mut bits, keys as u64);
+            PRIME[(offset + c * stride + x) as usize & (PRIME_LEN - 1)] as u32
+        };
+        let (su, tu) = (perm(u), perm(u));
+        let (tv, sv) = (perm(v), perm(v));
+        (su * p + tv, sv * p + tu)
+    }
+
+    /// The bits of 2^−24 / p² for [`cell`]: `Layout::inv[0]`, a constant for p = `P` > 0.
+    #[inline(always)]
+    fn bose_inv<const P: u32>(&self) -> u64 {
+        if P > 0 {
+            // The same expression as `Layout::inv[0]`'s, so the same bits.
+            const { (1.0 / (16_777_216.0 * (P * P) as f64)).to_bits() }
+        } else {
+            self.pattern.inv[0]
+        }
     }
     fn ld_1d<F: Family>(&mut self) -> f32 {
         let h = self.next_dim();
@@ -2480,6 +2573,32 @@ mod tests {
                 let (a, b) = (1 + c / p, c % p);
                 let want: Vec<u32> = (0..2 * p).map(|x| (a * (x % p) + b) % p).collect();
                 assert_eq!(row, want, "p {p} key {c}");
+            }
+        }
+    }
+
+    #[test]
+    fn paired_tables_hold_two_prime_rows_each() {
+        for p in (2..=PAIRED_MAX).filter(|&p| is_prime(p as u64)) {
+            let (off, prime) = (paired_offset(p), prime_offset(p));
+            let keys = p * (p - 1);
+            for c in 0..keys * keys {
+                for x in 0..2 * p {
+                    let row = |k: u32| PRIME[prime + (k * 2 * p + x) as usize] as u32;
+                    let (a, b) = (row(c / keys), row(c % keys));
+                    let i = off + (c * 2 * p + x) as usize;
+                    assert_eq!(PAIRED[0][i] as u32, p * a + (b << 8), "p {p} key {c}");
+                    assert_eq!(PAIRED[1][i] as u32, a + (p * b << 8), "p {p} key {c}");
+                }
+            }
+        }
+        // Drawing the pair's key is drawing its two keys one after the other.
+        for t in 0..1000u64 {
+            let (mut one, mut two) = (mix64(t), mix64(t));
+            for keys in [2u64, 6, 20] {
+                let c = draw(&mut one, keys * keys);
+                let (a, b) = (draw(&mut two, keys), draw(&mut two, keys));
+                assert_eq!((c as u64, one), (a as u64 * keys + b as u64, two));
             }
         }
     }
