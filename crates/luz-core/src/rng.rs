@@ -83,7 +83,7 @@ impl Sampler {
             pattern,
             index,
             set_seed,
-            &pattern.requests,
+            &pattern.first,
             fixed,
             sample_key(set_seed, index),
         ))
@@ -287,7 +287,8 @@ struct Layout {
     /// Which request functions the samples use.
     requests: Requests,
     /// sobol: the requests of samples in the first block of indices (below `ranges[0]`), which
-    /// need not test for later blocks ([`first_block_requests`]).
+    /// need not test for later blocks; Bose arrays: of a sample's first request
+    /// ([`first_block_requests`]).
     first: Requests,
     /// Range r's GF(2^k) parameters (order, log offset, exp offset), where it is a field.
     field: [[u32; 3]; 3],
@@ -1018,7 +1019,7 @@ type Request2d = fn(&mut SetState) -> glam::Vec2;
 
 /// The request functions of each kind, by `Pattern::requests`; the `FieldFamily` and
 /// `SmallFamily` ones where every range the requests shuffle is a field (a small one).
-static REQUESTS: [(Request1d, Request2d); 55] = [
+static REQUESTS: [(Request1d, Request2d); 69] = [
     (SetState::uniform_1d, SetState::uniform_2d),
     (
         SetState::strata_1d::<AnyFamily, false>,
@@ -1229,6 +1230,64 @@ static REQUESTS: [(Request1d, Request2d); 55] = [
         SetState::orthogonal_bose_1d::<13, true>,
         SetState::orthogonal_bose_2d::<13, true>,
     ),
+    // orthogonal, Bose arrays: a sample's first request (see `SetState::orthogonal_bose_first_2d`),
+    // for the entries 26, 27 and 43 … 54.
+    (
+        SetState::orthogonal_bose_first_1d::<0, false>,
+        SetState::orthogonal_bose_first_2d::<0, false>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<0, true>,
+        SetState::orthogonal_bose_first_2d::<0, true>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<2, false>,
+        SetState::orthogonal_bose_first_2d::<2, false>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<2, true>,
+        SetState::orthogonal_bose_first_2d::<2, true>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<3, false>,
+        SetState::orthogonal_bose_first_2d::<3, false>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<3, true>,
+        SetState::orthogonal_bose_first_2d::<3, true>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<5, false>,
+        SetState::orthogonal_bose_first_2d::<5, false>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<5, true>,
+        SetState::orthogonal_bose_first_2d::<5, true>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<7, false>,
+        SetState::orthogonal_bose_first_2d::<7, false>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<7, true>,
+        SetState::orthogonal_bose_first_2d::<7, true>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<11, false>,
+        SetState::orthogonal_bose_first_2d::<11, false>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<11, true>,
+        SetState::orthogonal_bose_first_2d::<11, true>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<13, false>,
+        SetState::orthogonal_bose_first_2d::<13, false>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<13, true>,
+        SetState::orthogonal_bose_first_2d::<13, true>,
+    ),
 ];
 
 /// The primes whose Bose arrays have requests of their own (p² = 4 … 169 samples).
@@ -1264,12 +1323,16 @@ impl std::fmt::Debug for Requests {
     }
 }
 
-/// The requests of sobol's samples in the first block of indices (see `SetState::sobol`), by
-/// the index of the pattern's requests in [`REQUESTS`]; the same index for other kinds.
+/// The requests of sobol's samples in the first block of indices (see `SetState::sobol`), and
+/// of a Bose sample's first request, by the index of the pattern's requests in [`REQUESTS`];
+/// the same index for other kinds.
 const fn first_block_requests(requests: u8) -> u8 {
     match requests {
         17..=19 => requests + 18,
         28..=32 => requests + 10,
+        // orthogonal (Bose): the requests of a sample's first request.
+        26..=27 => requests + 29,
+        43..=54 => requests + 14,
         _ => requests,
     }
 }
@@ -1694,26 +1757,42 @@ impl SetState {
     /// [`SetState::orthogonal_1d`] for a Bose array of p ≤ [`PRIME_MAX`] (tabulated
     /// permutations): column d, its sub-stratum from column d + 1's symbol (any other column
     /// makes each column alone stratified into p² intervals; Jarosz et al. 2019, §5). `P`: the
-    /// prime, where the requests are specialized for it (0: any).
+    /// prime, where the requests are specialized for it (0: any). Past a sample's first request
+    /// (see [`SetState::orthogonal_bose_first_2d`]), `sym[0]` is s = column d's symbol − a1
+    /// (mod p, below p), so that columns d and d + 1 are s + a1 and s + 2·a1 (below 2p).
     fn orthogonal_bose_1d<const P: u32, const J: bool>(&mut self) -> f32 {
-        let [u, v] = self.sym;
-        // Symbols below 2p and a step below p: the sums are below 3p.
-        self.sym = [v, self.reduce_p::<P>(v + self.steps[0])];
+        let s = self.sym[0];
+        let (u, v) = (s + self.steps[0], s + self.steps[1]);
+        self.sym[0] = self.reduce_p::<P>(u);
+        self.bose_1d::<P, J>(u, v)
+    }
+
+    /// Column d of [`SetState::orthogonal_bose_1d`] from its symbol `u` and its partner's `v`.
+    #[inline(always)]
+    fn bose_1d<const P: u32, const J: bool>(&mut self, u: u32, v: u32) -> f32 {
         // `stream` is the seed advanced by one increment per column: dim_hash(d).
         let h = self.next_dim();
+        // The low half of the jitter bits (a 2D request takes both).
         let j = jitter(h, self.key, J);
-        self.bose_column::<P>(u, v, &mut h.clone(), (j >> 32) as u32)
+        self.bose_column::<P>(u, v, &mut h.clone(), j as u32)
     }
 
     /// [`SetState::orthogonal_2d`] for a Bose array of p ≤ [`PRIME_MAX`]: columns d and d + 1,
     /// each other's partners (the 2D projection is then Kensler's correlated multi-jitter: each
     /// column's sub-strata a random permutation of the other's strata). Mitsuba pairs an odd
     /// column with the one before it instead (its 2D requests are two 1D ones); either partner
-    /// gives each column p² strata and the pair a p×p grid.
+    /// gives each column p² strata and the pair a p×p grid. Symbols as in
+    /// [`SetState::orthogonal_bose_1d`].
     fn orthogonal_bose_2d<const P: u32, const J: bool>(&mut self) -> glam::Vec2 {
-        let [u, v] = self.sym;
-        let [a1, a1x2] = self.steps;
-        self.sym = [self.reduce_p::<P>(v + a1), self.reduce_p::<P>(v + a1x2)];
+        let s = self.sym[0];
+        let (u, v) = (s + self.steps[0], s + self.steps[1]);
+        self.sym[0] = self.reduce_p::<P>(v);
+        self.bose_2d::<P, J>(u, v)
+    }
+
+    /// Columns d, d + 1 of [`SetState::orthogonal_bose_2d`] from their symbols `u`, `v`.
+    #[inline(always)]
+    fn bose_2d<const P: u32, const J: bool>(&mut self, u: u32, v: u32) -> glam::Vec2 {
         // One hash for both columns' four keys (at most 9 bits each for p ≤ 23, so that the last
         // is drawn with 37 bits of precision left, see `draw`), the stream advanced past both.
         self.stream = self.stream.wrapping_add(WY);
@@ -1721,7 +1800,37 @@ impl SetState {
         let j = jitter(h, self.key, J);
         let (nx, ny) = self.bose_cells::<P>(u, v, h);
         let inv = self.bose_inv::<P>();
-        glam::Vec2::new(cell(nx, (j >> 32) as u32, inv), cell(ny, j as u32, inv))
+        glam::Vec2::new(
+            cell(nx, (j >> 32) as u32, inv),
+            cell(ny, j as u32, inv),
+        )
+    }
+
+    /// A Bose sample's first request (columns 0 and 1 are a1 and a0, out of the progression:
+    /// `sym` holds them), which then sets `sym[0]` for the progression (a0 for column 2 =
+    /// a0 + a1; a0 − a1 after a 1D request, for column 1 = a0) and hands the sample over to
+    /// [`SetState::orthogonal_bose_1d`] and `_2d`, so that those test nothing.
+    fn orthogonal_bose_first_1d<const P: u32, const J: bool>(&mut self) -> f32 {
+        let [u, v] = self.sym;
+        let a0 = self.reduce_p::<P>(v);
+        self.sym[0] = self.reduce_p::<P>(a0 + self.bose::<P>()[2] - self.steps[0]);
+        self.steady::<P, J>();
+        self.bose_1d::<P, J>(u, v)
+    }
+
+    /// See [`SetState::orthogonal_bose_first_1d`].
+    fn orthogonal_bose_first_2d<const P: u32, const J: bool>(&mut self) -> glam::Vec2 {
+        let [u, v] = self.sym;
+        self.sym[0] = self.reduce_p::<P>(v);
+        self.steady::<P, J>();
+        self.bose_2d::<P, J>(u, v)
+    }
+
+    /// Past a Bose sample's first request: the requests of the progression.
+    #[inline(always)]
+    fn steady<const P: u32, const J: bool>(&mut self) {
+        self.one = SetState::orthogonal_bose_1d::<P, J>;
+        self.two = SetState::orthogonal_bose_2d::<P, J>;
     }
 
     /// The numbers of the cells (of p²) of columns d and d + 1 of a 2D request whose symbols
@@ -2389,9 +2498,15 @@ mod tests {
                 };
                 let pat = Pattern::new(kind, planned).unwrap();
                 let p = pat.0.a;
-                let (one, two) = REQUESTS[26 + jitter as usize];
+                // The general first requests, which hand over to the general ones.
+                let (one, two) = REQUESTS[55 + jitter as usize];
                 assert_eq!(
-                    pat.0.requests.two as usize == two as usize,
+                    pat.0.requests.two as usize == REQUESTS[26 + jitter as usize].1 as usize,
+                    !BOSE_PRIMES.contains(&p),
+                    "p {p}"
+                );
+                assert_eq!(
+                    pat.0.first.two as usize == two as usize,
                     !BOSE_PRIMES.contains(&p),
                     "p {p}"
                 );
@@ -2438,15 +2553,23 @@ mod tests {
                         let mut s = s;
                         let mut d = 0;
                         for r in 0..6 {
-                            for (i, &x) in s.sym.iter().enumerate() {
+                            // Columns d and d + 1: `sym` before the first request, then
+                            // sym[0] + a1 and sym[0] + 2·a1 mod p.
+                            let next = if d == 0 {
+                                s.sym
+                            } else {
+                                assert!(s.sym[0] < p);
+                                s.steps.map(|t| s.sym[0] + t)
+                            };
+                            for (i, x) in next.into_iter().enumerate() {
                                 let c = d + i as u32;
                                 assert!(x < 2 * p && x % p == col(c), "p {p} column {c}: {x}");
                             }
                             if order >> r & 1 == 1 {
-                                s.orthogonal_bose_2d::<0, true>();
+                                (s.two)(&mut s);
                                 d += 2;
                             } else {
-                                s.orthogonal_bose_1d::<0, true>();
+                                (s.one)(&mut s);
                                 d += 1;
                             }
                         }
