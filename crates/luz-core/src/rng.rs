@@ -32,14 +32,17 @@ impl Sampler {
     /// jitter included, is a function of `(seed, pixel, k)` (`stream` is not used: the set seed
     /// and the index already tell the samples apart). Any prefix of a set is an unbiased sample
     /// (the permutations are random), so a render may stop anywhere.
+    ///
+    /// The pattern's constructor for its kind (`Layout::make`) is called straight from here:
+    /// no dispatch on the kind per sample.
+    #[inline(always)]
     pub fn in_pattern(seed: u64, _stream: u64, pattern: &Pattern, pixel: u64, k: u32) -> Self {
-        let pattern = pattern.0;
-        if let Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy = pattern.kind {
-            if pattern.bose[0] != 0 {
-                return Sampler::in_pattern_bose(seed, pattern, pixel, k);
-            }
-            return Sampler::in_pattern_fixed(seed, pattern, pixel, k);
-        }
+        (pattern.0.make.make)(seed, pattern.0, pixel, k)
+    }
+
+    /// [`Sampler::in_pattern`] for the kinds whose samples share nothing between dimensions.
+    #[inline(never)]
+    fn in_pattern_set(seed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
         let (index, set_seed, requests) = Sampler::set_of(seed, pattern, pixel, k);
         Sampler::of_set(SetState::new(
             pattern,
@@ -286,6 +289,8 @@ struct Layout {
     sets: NonZeroU32,
     /// Which request functions the samples use.
     requests: Requests,
+    /// The constructor of the kind's samples.
+    make: Make,
     /// sobol: the requests of samples in the first block of indices (below `ranges[0]`), which
     /// need not test for later blocks; Bose arrays: of a sample's first request
     /// ([`first_block_requests`]).
@@ -448,6 +453,7 @@ impl Pattern {
             columns: NonZeroU32::new(a).unwrap_or(NonZeroU32::MIN),
             sets: NonZeroU32::new(count).unwrap_or(NonZeroU32::MIN),
             requests: Requests::at(requests(kind, family, a, b, ranges[0])),
+            make: Make::of(kind, bose[0] != 0),
             first: Requests::at(first_block_requests(requests(
                 kind, family, a, b, ranges[0],
             ))),
@@ -1309,6 +1315,42 @@ impl Requests {
     }
 }
 
+/// A [`Sampler`] constructor for one kind of pattern (see [`Sampler::in_pattern`]), compared and
+/// shown by which it is.
+#[derive(Clone, Copy)]
+struct Make {
+    index: u8,
+    make: fn(u64, &'static Layout, u64, u32) -> Sampler,
+}
+
+impl Make {
+    /// The constructor of `kind`'s samples (`bose`: a Bose array of p ≤ [`PRIME_MAX`]).
+    fn of(kind: Stratification, bose: bool) -> Make {
+        let (index, make): (u8, fn(u64, &'static Layout, u64, u32) -> Sampler) = match kind {
+            Stratification::Orthogonal { .. } if bose => (2, Sampler::in_pattern_bose),
+            Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy => {
+                (1, Sampler::in_pattern_fixed)
+            }
+            _ => (0, Sampler::in_pattern_set),
+        };
+        Make { index, make }
+    }
+}
+
+impl PartialEq for Make {
+    fn eq(&self, other: &Make) -> bool {
+        self.index == other.index
+    }
+}
+
+impl Eq for Make {}
+
+impl std::fmt::Debug for Make {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Make({})", self.index)
+    }
+}
+
 impl PartialEq for Requests {
     fn eq(&self, other: &Requests) -> bool {
         self.index == other.index
@@ -1800,10 +1842,7 @@ impl SetState {
         let j = jitter(h, self.key, J);
         let (nx, ny) = self.bose_cells::<P>(u, v, h);
         let inv = self.bose_inv::<P>();
-        glam::Vec2::new(
-            cell(nx, (j >> 32) as u32, inv),
-            cell(ny, j as u32, inv),
-        )
+        glam::Vec2::new(cell(nx, (j >> 32) as u32, inv), cell(ny, j as u32, inv))
     }
 
     /// A Bose sample's first request (columns 0 and 1 are a1 and a0, out of the progression:
