@@ -1451,6 +1451,17 @@ fn cell(stratum: u32, bits: u32, inv: u64) -> f32 {
     ((fixed as f64 * f64::from_bits(inv)) as f32).min(ONE_MINUS_EPS)
 }
 
+/// [`cell`] in single precision, `inv` = 2^−24 / strata rounded to f32: the fixed-point value
+/// rounds to f32, then the product, so the result may differ from [`cell`]'s by an ulp or two
+/// (not at all for a power of two of strata); an ulp of a value below 1 is at most 2^−24 of
+/// the unit interval. One conversion fewer than [`cell`].
+#[inline(always)]
+fn cell_single(stratum: u32, bits: u32, inv: f32) -> f32 {
+    // Below 2^56: a signed conversion, as in `cell`.
+    let fixed = ((stratum as u64) << 24 | (bits >> 8) as u64) as i64;
+    (fixed as f32 * inv).min(ONE_MINUS_EPS)
+}
+
 /// [`cell`] for 2^`B` strata, in single precision: the fixed-point value rounds to f32 once and
 /// the power-of-two scaling is exact, so the result is [`cell`]'s to the bit (which rounds the
 /// exact double once), at one conversion fewer.
@@ -1774,7 +1785,7 @@ impl SetState {
         };
         let stratum = perm(u);
         let sub = perm(v);
-        cell(stratum * p + sub, jitter, self.bose_inv::<P>())
+        cell_single(stratum * p + sub, jitter, self.bose_inv::<P>())
     }
 
     /// The pattern's [`PRIME`] parameters (`Layout::bose`): constants for the requests
@@ -1842,7 +1853,10 @@ impl SetState {
         let j = jitter(h, self.key, J);
         let (nx, ny) = self.bose_cells::<P>(u, v, h);
         let inv = self.bose_inv::<P>();
-        glam::Vec2::new(cell(nx, (j >> 32) as u32, inv), cell(ny, j as u32, inv))
+        glam::Vec2::new(
+            cell_single(nx, (j >> 32) as u32, inv),
+            cell_single(ny, j as u32, inv),
+        )
     }
 
     /// A Bose sample's first request (columns 0 and 1 are a1 and a0, out of the progression:
@@ -1900,14 +1914,15 @@ impl SetState {
         (su * p + tv, sv * p + tu)
     }
 
-    /// The bits of 2^−24 / p² for [`cell`]: `Layout::inv[0]`, a constant for p = `P` > 0.
+    /// 2^−24 / p² for [`cell_single`]: `Layout::inv[0]` rounded to f32, a constant for p =
+    /// `P` > 0.
     #[inline(always)]
-    fn bose_inv<const P: u32>(&self) -> u64 {
+    fn bose_inv<const P: u32>(&self) -> f32 {
         if P > 0 {
             // The same expression as `Layout::inv[0]`'s, so the same bits.
-            const { (1.0 / (16_777_216.0 * (P * P) as f64)).to_bits() }
+            const { (1.0 / (16_777_216.0 * (P * P) as f64)) as f32 }
         } else {
-            self.pattern.inv[0]
+            f64::from_bits(self.pattern.inv[0]) as f32
         }
     }
     fn ld_1d<F: Family>(&mut self) -> f32 {
