@@ -37,13 +37,15 @@ impl Sampler {
     /// no dispatch on the kind per sample.
     #[inline(always)]
     pub fn in_pattern(seed: u64, _stream: u64, pattern: &Pattern, pixel: u64, k: u32) -> Self {
-        (pattern.0.make.make)(seed, pattern.0, pixel, k)
+        // The render's seed mixed here, where the caller's loop over samples can hoist it.
+        (pattern.0.make.make)(render_seed(seed), pattern.0, pixel, k)
     }
 
     /// [`Sampler::in_pattern`] for the kinds whose samples share nothing between dimensions.
     #[inline(never)]
-    fn in_pattern_set(seed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
-        let (index, set_seed, requests) = Sampler::set_of(seed, pattern, pixel, k);
+    /// `mixed`: [`render_seed`] of the render's seed, as for all the constructors.
+    fn in_pattern_set(mixed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
+        let (index, set_seed, requests) = Sampler::set_of(mixed, pattern, pixel, k);
         Sampler::of_set(SetState::new(
             pattern,
             index,
@@ -67,8 +69,8 @@ impl Sampler {
     /// (`SetState::fixed`), out of line: the others' samples are built with no call, and so
     /// with no registers to save.
     #[inline(never)]
-    fn in_pattern_fixed(seed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
-        let (index, set_seed, requests) = Sampler::set_of(seed, pattern, pixel, k);
+    fn in_pattern_fixed(mixed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
+        let (index, set_seed, requests) = Sampler::set_of(mixed, pattern, pixel, k);
         let fixed = SetState::fixed(pattern, index, set_seed);
         Sampler::of_set(SetState::new(pattern, index, set_seed, requests, fixed))
     }
@@ -76,9 +78,9 @@ impl Sampler {
     /// [`Sampler::in_pattern_fixed`] for Bose arrays of p ≤ [`PRIME_MAX`] (most orthogonal
     /// patterns), with no dispatch on the kind.
     #[inline(never)]
-    fn in_pattern_bose(seed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
+    fn in_pattern_bose(mixed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
         let (index, epoch) = (k % pattern.sets, k / pattern.sets);
-        let set_seed = set_seed(seed, pixel, epoch);
+        let set_seed = set_seed(mixed, pixel, epoch);
         // The row's number is not needed by the tabulated requests, nor a0 reduced.
         let [a0, a1] = bose_row(pattern.a, pattern.bose_field, index, set_seed);
         let fixed = SetState::bose_fixed(pattern.a, [0, a0, a1]);
@@ -94,7 +96,7 @@ impl Sampler {
 
     /// Sample `k`'s index in its set, the set's seed and the sample's requests.
     #[inline(always)]
-    fn set_of(seed: u64, pattern: &Layout, pixel: u64, k: u32) -> (u32, u64, &Requests) {
+    fn set_of(mixed: u64, pattern: &Layout, pixel: u64, k: u32) -> (u32, u64, &Requests) {
         // Sobol: one progressive sequence per pixel, indexed by k itself.
         let (epoch, index, requests) = match pattern.kind {
             Stratification::Sobol => {
@@ -111,7 +113,7 @@ impl Sampler {
             }
             _ => (k / pattern.sets, k % pattern.sets, &pattern.requests),
         };
-        (index, set_seed(seed, pixel, epoch), requests)
+        (index, set_seed(mixed, pixel, epoch), requests)
     }
 
     #[inline]
@@ -132,11 +134,17 @@ impl Sampler {
     }
 }
 
-/// The seed of set `epoch` of pixel `pixel`: (pixel, epoch) → 64 distinct bits (the renderer's
-/// pixel ids are below 2^32), mixed with the render's seed.
+/// The render's seed as the stratified sets mix it in (see [`set_seed`]).
 #[inline(always)]
-fn set_seed(seed: u64, pixel: u64, epoch: u32) -> u64 {
-    wymix(wymix(seed ^ 0x5851_f42d_4c95_7f2d) ^ (pixel << 32 | epoch as u64))
+fn render_seed(seed: u64) -> u64 {
+    wymix(seed ^ 0x5851_f42d_4c95_7f2d)
+}
+
+/// The seed of set `epoch` of pixel `pixel`: (pixel, epoch) → 64 distinct bits (the renderer's
+/// pixel ids are below 2^32), mixed with the render's seed `mixed` ([`render_seed`]).
+#[inline(always)]
+fn set_seed(mixed: u64, pixel: u64, epoch: u32) -> u64 {
+    wymix(mixed ^ (pixel << 32 | epoch as u64))
 }
 
 #[inline(always)]
@@ -304,8 +312,8 @@ struct Layout {
     /// p(p − 1), table offset, p, 2p: the rows' stride), zeros otherwise.
     bose: [u32; 4],
     /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): where GF(p²)'s log and exp tables start in
-    /// [`BOSE_FIELD`] (see [`bose_row`]).
-    bose_field: [u32; 2],
+    /// [`BOSE_FIELD`], and p² − 1 (see [`bose_row`]).
+    bose_field: [u32; 3],
     /// Whether every range a dimension shuffles is a field that needs no fresh bits (1), and
     /// also small (2), or neither (0): the requests then skip the family dispatch (see
     /// `SetState::one`).
@@ -436,9 +444,9 @@ impl Pattern {
         let bose_field = match kind {
             Stratification::Orthogonal { strength: 2, .. } if a <= PRIME_MAX => {
                 let (lo, eo) = bose_field_offsets(a);
-                [lo as u32, eo as u32]
+                [lo as u32, eo as u32, a * a - 1]
             }
-            _ => [0; 2],
+            _ => [0; 3],
         };
         let inv = [count, second].map(|s| (1.0 / (16_777_216.0 * s as f64)).to_bits());
         Some(Pattern(intern(Layout {
@@ -780,9 +788,8 @@ const fn paired_tables() -> [[u16; PAIRED_LEN]; 2] {
 /// some 100 instructions for p² = 25). Multiplication is by [`BOSE_FIELD`]'s log/exp tables,
 /// addition digit-wise mod p.
 #[inline(always)]
-fn bose_row(p: u32, [lo, eo]: [u32; 2], index: u32, seed: u64) -> [u32; 2] {
+fn bose_row(p: u32, [lo, eo, order]: [u32; 3], index: u32, seed: u64) -> [u32; 2] {
     let mut bits = wymix(seed ^ 0x6a09_e667_f3bc_c909);
-    let order = p * p - 1;
     let e = draw(&mut bits, order as u64);
     let (b0, b1) = (draw(&mut bits, p as u64), draw(&mut bits, p as u64));
     let t = &BOSE_FIELD;
@@ -2708,7 +2715,7 @@ mod tests {
                 let mut seen = vec![false; (p * p) as usize];
                 for k in 0..p * p {
                     let (lo, eo) = bose_field_offsets(p);
-                    let [a0, a1] = bose_row(p, [lo as u32, eo as u32], k, seed);
+                    let [a0, a1] = bose_row(p, [lo as u32, eo as u32, p * p - 1], k, seed);
                     assert!(a0 < 2 * p && a1 < p, "p {p}: {a0}, {a1}");
                     let row = (a0 % p) * p + a1;
                     assert!(!seen[row as usize]);
