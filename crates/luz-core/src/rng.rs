@@ -78,12 +78,27 @@ impl Sampler {
     /// [`Sampler::in_pattern_fixed`] for Bose arrays of p ≤ [`PRIME_MAX`] (most orthogonal
     /// patterns), with no dispatch on the kind.
     #[inline(never)]
-    fn in_pattern_bose(mixed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
+    /// `P`: the prime, where the constructor is specialized for it (0: any; see
+    /// [`BOSE_PRIMES`]).
+    fn in_pattern_bose<const P: u32>(
+        mixed: u64,
+        pattern: &'static Layout,
+        pixel: u64,
+        k: u32,
+    ) -> Self {
+        // One division (the layout's count, not P² as a constant: its multiplication takes more
+        // instructions).
         let (index, epoch) = (k % pattern.sets, k / pattern.sets);
         let set_seed = set_seed(mixed, pixel, epoch);
+        let (p, field) = if P > 0 {
+            let (lo, eo) = const { bose_field_offsets(P) };
+            (P, [lo as u32, eo as u32, P * P - 1])
+        } else {
+            (pattern.a, pattern.bose_field)
+        };
         // The row's number is not needed by the tabulated requests, nor a0 reduced.
-        let [a0, a1] = bose_row(pattern.a, pattern.bose_field, index, set_seed);
-        let fixed = SetState::bose_fixed(pattern.a, [0, a0, a1]);
+        let [a0, a1] = bose_row(p, field, index, set_seed);
+        let fixed = SetState::bose_fixed(p, [0, a0, a1]);
         Sampler::of_set(SetState::keyed(
             pattern,
             index,
@@ -461,7 +476,7 @@ impl Pattern {
             columns: NonZeroU32::new(a).unwrap_or(NonZeroU32::MIN),
             sets: NonZeroU32::new(count).unwrap_or(NonZeroU32::MIN),
             requests: Requests::at(requests(kind, family, a, b, ranges[0])),
-            make: Make::of(kind, bose[0] != 0),
+            make: Make::of(kind, bose[0] != 0, a),
             first: Requests::at(first_block_requests(requests(
                 kind, family, a, b, ranges[0],
             ))),
@@ -1331,10 +1346,19 @@ struct Make {
 }
 
 impl Make {
-    /// The constructor of `kind`'s samples (`bose`: a Bose array of p ≤ [`PRIME_MAX`]).
-    fn of(kind: Stratification, bose: bool) -> Make {
+    /// The constructor of `kind`'s samples (`bose`: a Bose array of p ≤ [`PRIME_MAX`]
+    /// symbols, specialized for the primes of [`BOSE_PRIMES`]).
+    fn of(kind: Stratification, bose: bool, p: u32) -> Make {
         let (index, make): (u8, fn(u64, &'static Layout, u64, u32) -> Sampler) = match kind {
-            Stratification::Orthogonal { .. } if bose => (2, Sampler::in_pattern_bose),
+            Stratification::Orthogonal { .. } if bose => match p {
+                2 => (3, Sampler::in_pattern_bose::<2>),
+                3 => (4, Sampler::in_pattern_bose::<3>),
+                5 => (5, Sampler::in_pattern_bose::<5>),
+                7 => (6, Sampler::in_pattern_bose::<7>),
+                11 => (7, Sampler::in_pattern_bose::<11>),
+                13 => (8, Sampler::in_pattern_bose::<13>),
+                _ => (2, Sampler::in_pattern_bose::<0>),
+            },
             Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy => {
                 (1, Sampler::in_pattern_fixed)
             }
@@ -2549,7 +2573,8 @@ mod tests {
 
     #[test]
     fn bose_requests_specialized_for_a_prime_give_the_general_values() {
-        // p = 2 … 13 (the specialized requests) and 17 (the general ones), jittered or not,
+        // p = 2 … 13 (the specialized constructors and requests) and 17 (the general ones),
+        // jittered or not,
         // samples of two sets, sequences of 1D and 2D requests starting at either parity.
         for planned in [4, 9, 25, 49, 121, 169, 289] {
             for jitter in [false, true] {
@@ -2573,7 +2598,13 @@ mod tests {
                 );
                 for k in (0..2 * p * p).step_by(3) {
                     let mut a = Sampler::in_pattern(11, 0, &pat, 6, k).set.unwrap();
-                    let mut b = SetState { one, two, ..a };
+                    // The general constructor too (`in_pattern` takes the specialized one).
+                    let general = Sampler::in_pattern_bose::<0>(render_seed(11), pat.0, 6, k);
+                    let mut b = SetState {
+                        one,
+                        two,
+                        ..general.set.unwrap()
+                    };
                     for r in 0..40u32 {
                         if (r * 7 + k) % 3 == 0 {
                             assert_eq!((a.one)(&mut a).to_bits(), (b.one)(&mut b).to_bits());

@@ -2,7 +2,9 @@
 //! sampling for Monte Carlo rendering"). The N = p² samples of a pixel (p prime) are the rows of
 //! an orthogonal array: with the default strength 2 (Bose's construction), every pair among the
 //! first p + 1 dimensions is stratified on a p×p grid, and every dimension alone into N strata
-//! (the Latin-hypercube offsets). A 2D request takes two consecutive dimensions, as in Mitsuba.
+//! (the Latin-hypercube offsets). A 2D request takes two consecutive dimensions, as in Mitsuba,
+//! and each takes its offset from the other's symbol (a 1D request: from the next dimension's);
+//! Mitsuba, whose 2D requests are two 1D ones, pairs an odd dimension with the one before it.
 //!
 //! | parameter      | type    | default | meaning |
 //! |----------------|---------|---------|---------|
