@@ -781,8 +781,8 @@ const fn paired_tables() -> [[u16; PAIRED_LEN]; 2] {
                     let a = ((1 + ca / p) * x + ca % p) % p;
                     let b = ((1 + cb / p) * x + cb % p) % p;
                     let i = off + (c * 2 * p + x) as usize;
-                    t[0][i] = (p * a | b << 8) as u16;
-                    t[1][i] = (a | p * b << 8) as u16;
+                    t[0][i] = ((p * a) | (b << 8)) as u16;
+                    t[1][i] = (a | ((p * b) << 8)) as u16;
                     x += 1;
                 }
                 c += 1;
@@ -1342,14 +1342,17 @@ impl Requests {
 #[derive(Clone, Copy)]
 struct Make {
     index: u8,
-    make: fn(u64, &'static Layout, u64, u32) -> Sampler,
+    make: MakeFn,
 }
+
+/// A [`Make`]'s constructor: (mixed seed, layout, pixel, sample) → sample.
+type MakeFn = fn(u64, &'static Layout, u64, u32) -> Sampler;
 
 impl Make {
     /// The constructor of `kind`'s samples (`bose`: a Bose array of p ≤ [`PRIME_MAX`]
     /// symbols, specialized for the primes of [`BOSE_PRIMES`]).
     fn of(kind: Stratification, bose: bool, p: u32) -> Make {
-        let (index, make): (u8, fn(u64, &'static Layout, u64, u32) -> Sampler) = match kind {
+        let (index, make): (u8, MakeFn) = match kind {
             Stratification::Orthogonal { .. } if bose => match p {
                 2 => (3, Sampler::in_pattern_bose::<2>),
                 3 => (4, Sampler::in_pattern_bose::<3>),
@@ -2803,7 +2806,7 @@ mod tests {
                     let (a, b) = (row(c / keys), row(c % keys));
                     let i = off + (c * 2 * p + x) as usize;
                     assert_eq!(PAIRED[0][i] as u32, p * a + (b << 8), "p {p} key {c}");
-                    assert_eq!(PAIRED[1][i] as u32, a + (p * b << 8), "p {p} key {c}");
+                    assert_eq!(PAIRED[1][i] as u32, a + ((p * b) << 8), "p {p} key {c}");
                 }
             }
         }
