@@ -32,21 +32,26 @@ impl Sampler {
     /// jitter included, is a function of `(seed, pixel, k)` (`stream` is not used: the set seed
     /// and the index already tell the samples apart). Any prefix of a set is an unbiased sample
     /// (the permutations are random), so a render may stop anywhere.
+    ///
+    /// The pattern's constructor for its kind (`Layout::make`) is called straight from here:
+    /// no dispatch on the kind per sample.
+    #[inline(always)]
     pub fn in_pattern(seed: u64, _stream: u64, pattern: &Pattern, pixel: u64, k: u32) -> Self {
-        let pattern = pattern.0;
-        if let Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy = pattern.kind {
-            if pattern.bose[0] != 0 {
-                return Sampler::in_pattern_bose(seed, pattern, pixel, k);
-            }
-            return Sampler::in_pattern_fixed(seed, pattern, pixel, k);
-        }
-        let (index, set_seed, requests) = Sampler::set_of(seed, pattern, pixel, k);
+        // The render's seed mixed here, where the caller's loop over samples can hoist it.
+        (pattern.0.make.make)(render_seed(seed), pattern.0, pixel, k)
+    }
+
+    /// [`Sampler::in_pattern`] for the kinds whose samples share nothing between dimensions.
+    #[inline(never)]
+    /// `mixed`: [`render_seed`] of the render's seed, as for all the constructors.
+    fn in_pattern_set(mixed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
+        let (index, set_seed, requests) = Sampler::set_of(mixed, pattern, pixel, k);
         Sampler::of_set(SetState::new(
             pattern,
             index,
             set_seed,
             requests,
-            ([0; 3], 0, [0; 2]),
+            ([0; 3], [0; 2], [0; 2]),
         ))
     }
 
@@ -64,8 +69,8 @@ impl Sampler {
     /// (`SetState::fixed`), out of line: the others' samples are built with no call, and so
     /// with no registers to save.
     #[inline(never)]
-    fn in_pattern_fixed(seed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
-        let (index, set_seed, requests) = Sampler::set_of(seed, pattern, pixel, k);
+    fn in_pattern_fixed(mixed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
+        let (index, set_seed, requests) = Sampler::set_of(mixed, pattern, pixel, k);
         let fixed = SetState::fixed(pattern, index, set_seed);
         Sampler::of_set(SetState::new(pattern, index, set_seed, requests, fixed))
     }
@@ -73,23 +78,40 @@ impl Sampler {
     /// [`Sampler::in_pattern_fixed`] for Bose arrays of p ≤ [`PRIME_MAX`] (most orthogonal
     /// patterns), with no dispatch on the kind.
     #[inline(never)]
-    fn in_pattern_bose(seed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
+    /// `P`: the prime, where the constructor is specialized for it (0: any; see
+    /// [`BOSE_PRIMES`]).
+    fn in_pattern_bose<const P: u32>(
+        mixed: u64,
+        pattern: &'static Layout,
+        pixel: u64,
+        k: u32,
+    ) -> Self {
+        // One division (the layout's count, not P² as a constant: its multiplication takes more
+        // instructions).
         let (index, epoch) = (k % pattern.sets, k / pattern.sets);
-        let set_seed = set_seed(seed, pixel, epoch);
-        let row = bose_row(pattern.a, pattern.bose_field, index, set_seed);
-        let fixed = SetState::bose_fixed(pattern.a, row);
-        Sampler::of_set(SetState::new(
+        let set_seed = set_seed(mixed, pixel, epoch);
+        let (p, field) = if P > 0 {
+            let (lo, eo) = const { bose_field_offsets(P) };
+            (P, [lo as u32, eo as u32, P * P - 1])
+        } else {
+            (pattern.a, pattern.bose_field)
+        };
+        // The row's number is not needed by the tabulated requests, nor a0 reduced.
+        let [a0, a1] = bose_row(p, field, index, set_seed);
+        let fixed = SetState::bose_fixed(p, [0, a0, a1]);
+        Sampler::of_set(SetState::keyed(
             pattern,
             index,
             set_seed,
-            &pattern.requests,
+            &pattern.first,
             fixed,
+            sample_key(set_seed, index),
         ))
     }
 
     /// Sample `k`'s index in its set, the set's seed and the sample's requests.
     #[inline(always)]
-    fn set_of(seed: u64, pattern: &Layout, pixel: u64, k: u32) -> (u32, u64, &Requests) {
+    fn set_of(mixed: u64, pattern: &Layout, pixel: u64, k: u32) -> (u32, u64, &Requests) {
         // Sobol: one progressive sequence per pixel, indexed by k itself.
         let (epoch, index, requests) = match pattern.kind {
             Stratification::Sobol => {
@@ -106,7 +128,7 @@ impl Sampler {
             }
             _ => (k / pattern.sets, k % pattern.sets, &pattern.requests),
         };
-        (index, set_seed(seed, pixel, epoch), requests)
+        (index, set_seed(mixed, pixel, epoch), requests)
     }
 
     #[inline]
@@ -127,11 +149,17 @@ impl Sampler {
     }
 }
 
-/// The seed of set `epoch` of pixel `pixel`: (pixel, epoch) → 64 distinct bits (the renderer's
-/// pixel ids are below 2^32), mixed with the render's seed.
+/// The render's seed as the stratified sets mix it in (see [`set_seed`]).
 #[inline(always)]
-fn set_seed(seed: u64, pixel: u64, epoch: u32) -> u64 {
-    wymix(wymix(seed ^ 0x5851_f42d_4c95_7f2d) ^ (pixel << 32 | epoch as u64))
+fn render_seed(seed: u64) -> u64 {
+    wymix(seed ^ 0x5851_f42d_4c95_7f2d)
+}
+
+/// The seed of set `epoch` of pixel `pixel`: (pixel, epoch) → 64 distinct bits (the renderer's
+/// pixel ids are below 2^32), mixed with the render's seed `mixed` ([`render_seed`]).
+#[inline(always)]
+fn set_seed(mixed: u64, pixel: u64, epoch: u32) -> u64 {
+    wymix(mixed ^ (pixel << 32 | epoch as u64))
 }
 
 #[inline(always)]
@@ -284,8 +312,11 @@ struct Layout {
     sets: NonZeroU32,
     /// Which request functions the samples use.
     requests: Requests,
+    /// The constructor of the kind's samples.
+    make: Make,
     /// sobol: the requests of samples in the first block of indices (below `ranges[0]`), which
-    /// need not test for later blocks ([`first_block_requests`]).
+    /// need not test for later blocks; Bose arrays: of a sample's first request
+    /// ([`first_block_requests`]).
     first: Requests,
     /// Range r's GF(2^k) parameters (order, log offset, exp offset), where it is a field.
     field: [[u32; 3]; 3],
@@ -296,8 +327,8 @@ struct Layout {
     /// p(p − 1), table offset, p, 2p: the rows' stride), zeros otherwise.
     bose: [u32; 4],
     /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): where GF(p²)'s log and exp tables start in
-    /// [`BOSE_FIELD`] (see [`bose_row`]).
-    bose_field: [u32; 2],
+    /// [`BOSE_FIELD`], and p² − 1 (see [`bose_row`]).
+    bose_field: [u32; 3],
     /// Whether every range a dimension shuffles is a field that needs no fresh bits (1), and
     /// also small (2), or neither (0): the requests then skip the family dispatch (see
     /// `SetState::one`).
@@ -428,9 +459,9 @@ impl Pattern {
         let bose_field = match kind {
             Stratification::Orthogonal { strength: 2, .. } if a <= PRIME_MAX => {
                 let (lo, eo) = bose_field_offsets(a);
-                [lo as u32, eo as u32]
+                [lo as u32, eo as u32, a * a - 1]
             }
-            _ => [0; 2],
+            _ => [0; 3],
         };
         let inv = [count, second].map(|s| (1.0 / (16_777_216.0 * s as f64)).to_bits());
         Some(Pattern(intern(Layout {
@@ -445,6 +476,7 @@ impl Pattern {
             columns: NonZeroU32::new(a).unwrap_or(NonZeroU32::MIN),
             sets: NonZeroU32::new(count).unwrap_or(NonZeroU32::MIN),
             requests: Requests::at(requests(kind, family, a, b, ranges[0])),
+            make: Make::of(kind, bose[0] != 0, a),
             first: Requests::at(first_block_requests(requests(
                 kind, family, a, b, ranges[0],
             ))),
@@ -701,8 +733,69 @@ const fn prime_tables() -> [u8; PRIME_LEN] {
     t
 }
 
+/// Primes up to this have their 2D requests' pairs of affine maps tabulated ([`PAIRED`]).
+const PAIRED_MAX: u32 = 5;
+
+/// Where the pairs of GF(p)'s maps start in each table of [`PAIRED`]: after those of the primes
+/// p < q ≤ [`PAIRED_MAX`] ((q(q − 1))² keys of 2q entries each; the largest first, at offset 0,
+/// which then costs no addition).
+const fn paired_offset(p: u32) -> usize {
+    let mut off = 0;
+    let mut q = p + 1;
+    while q <= PAIRED_MAX {
+        if is_prime_const(q) {
+            let keys = q * (q - 1);
+            off += (keys * keys * 2 * q) as usize;
+        }
+        q += 1;
+    }
+    off
+}
+
+// A power of two, so that a masked index needs no bounds check (offset 1: after every prime).
+const PAIRED_LEN: usize = paired_offset(1).next_power_of_two();
+
+/// For the primes p ≤ [`PAIRED_MAX`], two affine maps α, β of GF(p) (rows c, c′ of [`PRIME`])
+/// applied to one symbol x < 2p at once, for the key c·p(p − 1) + c′ (uniform over the pairs
+/// when drawn as one number: it is the two keys drawn one after the other, see [`draw`]):
+/// `PAIRED[0][paired_offset(p) + key·2p + x]` = p·α(x) | β(x) ≪ 8 and `PAIRED[1][…]` =
+/// α(x) | p·β(x) ≪ 8. A 2D request's columns d, d + 1 have symbols u, v, strata α_d(u),
+/// α_{d+1}(v) and sub-strata β_d(v), β_{d+1}(u): one entry of each table holds the maps of u
+/// and of v, and their sum is both cells' numbers, p·α_d(u) + β_d(v) and (p·α_{d+1}(v) +
+/// β_{d+1}(u)) ≪ 8 (below p² ≤ 25 each: no carry), two loads where [`PRIME`] takes four.
+static PAIRED: [[u16; PAIRED_LEN]; 2] = paired_tables();
+
+const fn paired_tables() -> [[u16; PAIRED_LEN]; 2] {
+    let mut t = [[0u16; PAIRED_LEN]; 2];
+    let mut p = 2;
+    while p <= PAIRED_MAX {
+        if is_prime_const(p) {
+            let off = paired_offset(p);
+            let keys = p * (p - 1);
+            let mut c = 0;
+            while c < keys * keys {
+                let (ca, cb) = (c / keys, c % keys);
+                let mut x = 0;
+                while x < 2 * p {
+                    // Row k of PRIME: x ↦ (1 + ⌊k / p⌋)·x + k mod p, mod p.
+                    let a = ((1 + ca / p) * x + ca % p) % p;
+                    let b = ((1 + cb / p) * x + cb % p) % p;
+                    let i = off + (c * 2 * p + x) as usize;
+                    t[0][i] = ((p * a) | (b << 8)) as u16;
+                    t[1][i] = (a | ((p * b) << 8)) as u16;
+                    x += 1;
+                }
+                c += 1;
+            }
+        }
+        p += 1;
+    }
+    t
+}
+
 /// Row `index` of a set's Bose array (p ≤ [`PRIME_MAX`]) under the set's random row
-/// permutation, as [row, a0, a1] (a0, a1 its two base-p digits, row = a0·p + a1): an affine
+/// permutation, as its two base-p digits [a0, a1] (row a0·p + a1; a0 below 2p, a0 mod p
+/// the digit, a1 below p): an affine
 /// map x ↦ g^e·x + b of GF(p²), the p² rows being its elements (row r: r0 + r1·t with r0, r1
 /// its digits), keyed by the set seed. The affine maps of a field are sharply 2-transitive
 /// (see [`Shuffle`]): any two samples' rows are a uniformly random pair of distinct rows, the
@@ -710,9 +803,8 @@ const fn prime_tables() -> [u8; PRIME_LEN] {
 /// some 100 instructions for p² = 25). Multiplication is by [`BOSE_FIELD`]'s log/exp tables,
 /// addition digit-wise mod p.
 #[inline(always)]
-fn bose_row(p: u32, [lo, eo]: [u32; 2], index: u32, seed: u64) -> [u32; 3] {
+fn bose_row(p: u32, [lo, eo, order]: [u32; 3], index: u32, seed: u64) -> [u32; 2] {
     let mut bits = wymix(seed ^ 0x6a09_e667_f3bc_c909);
-    let order = p * p - 1;
     let e = draw(&mut bits, order as u64);
     let (b0, b1) = (draw(&mut bits, p as u64), draw(&mut bits, p as u64));
     let t = &BOSE_FIELD;
@@ -720,8 +812,7 @@ fn bose_row(p: u32, [lo, eo]: [u32; 2], index: u32, seed: u64) -> [u32; 3] {
     let l = t.log[(lo + index) as usize & (BOSE_LOG_LEN - 1)] as u32;
     let z = t.exp[(eo + l + e) as usize & (BOSE_EXP_LEN - 1)] as u32;
     let add = |x: u32, y: u32| if x + y >= p { x + y - p } else { x + y };
-    let (a0, a1) = (add(z & 0xff, b0), add(z >> 8, b1));
-    [a0 * p + a1, a0, a1]
+    [(z & 0xff) + b0, add(z >> 8, b1)]
 }
 
 /// Where GF(p²)'s log and exp tables start in [`BOSE_FIELD`]: after those of the primes q < p
@@ -924,10 +1015,11 @@ struct SetState {
     /// of the array and (Bose) its two base-p digits; ldsampler: the pixel's XOR scrambles of
     /// 1D values, x and y.
     fixed: [u32; 3],
-    /// Bose arrays: the symbol a0 + (dim − 1)·a1 mod p (see [`SetState::bose_symbols`]).
-    sym: u32,
-    /// Bose arrays: p − a1 and 2·a1 mod p, the steps to the symbols of columns dim − 1 and
-    /// dim + 2 (see [`SetState::bose_lazy`]).
+    /// Bose arrays of p ≤ [`PRIME_MAX`]: the symbols of the next two columns, below 2p (see
+    /// [`SetState::orthogonal_bose_2d`]).
+    sym: [u32; 2],
+    /// Bose arrays of p ≤ [`PRIME_MAX`]: a1 and 2·a1 mod p, the steps of the progression of
+    /// symbols past column 1.
     steps: [u32; 2],
     /// The 1D and 2D requests of this pattern's kind, chosen once per sample (and specialized
     /// for patterns whose ranges are all powers of two): one indirect call instead of a match
@@ -948,14 +1040,14 @@ fn jittered(kind: Stratification) -> bool {
 }
 
 /// What a sample's dimensions share (`SetState::fixed`): its `fixed`, `sym` and `steps`.
-type Fixed = ([u32; 3], u32, [u32; 2]);
+type Fixed = ([u32; 3], [u32; 2], [u32; 2]);
 
 type Request1d = fn(&mut SetState) -> f32;
 type Request2d = fn(&mut SetState) -> glam::Vec2;
 
 /// The request functions of each kind, by `Pattern::requests`; the `FieldFamily` and
 /// `SmallFamily` ones where every range the requests shuffle is a field (a small one).
-static REQUESTS: [(Request1d, Request2d); 55] = [
+static REQUESTS: [(Request1d, Request2d); 69] = [
     (SetState::uniform_1d, SetState::uniform_2d),
     (
         SetState::strata_1d::<AnyFamily, false>,
@@ -1166,6 +1258,64 @@ static REQUESTS: [(Request1d, Request2d); 55] = [
         SetState::orthogonal_bose_1d::<13, true>,
         SetState::orthogonal_bose_2d::<13, true>,
     ),
+    // orthogonal, Bose arrays: a sample's first request (see `SetState::orthogonal_bose_first_2d`),
+    // for the entries 26, 27 and 43 … 54.
+    (
+        SetState::orthogonal_bose_first_1d::<0, false>,
+        SetState::orthogonal_bose_first_2d::<0, false>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<0, true>,
+        SetState::orthogonal_bose_first_2d::<0, true>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<2, false>,
+        SetState::orthogonal_bose_first_2d::<2, false>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<2, true>,
+        SetState::orthogonal_bose_first_2d::<2, true>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<3, false>,
+        SetState::orthogonal_bose_first_2d::<3, false>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<3, true>,
+        SetState::orthogonal_bose_first_2d::<3, true>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<5, false>,
+        SetState::orthogonal_bose_first_2d::<5, false>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<5, true>,
+        SetState::orthogonal_bose_first_2d::<5, true>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<7, false>,
+        SetState::orthogonal_bose_first_2d::<7, false>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<7, true>,
+        SetState::orthogonal_bose_first_2d::<7, true>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<11, false>,
+        SetState::orthogonal_bose_first_2d::<11, false>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<11, true>,
+        SetState::orthogonal_bose_first_2d::<11, true>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<13, false>,
+        SetState::orthogonal_bose_first_2d::<13, false>,
+    ),
+    (
+        SetState::orthogonal_bose_first_1d::<13, true>,
+        SetState::orthogonal_bose_first_2d::<13, true>,
+    ),
 ];
 
 /// The primes whose Bose arrays have requests of their own (p² = 4 … 169 samples).
@@ -1187,6 +1337,54 @@ impl Requests {
     }
 }
 
+/// A [`Sampler`] constructor for one kind of pattern (see [`Sampler::in_pattern`]), compared and
+/// shown by which it is.
+#[derive(Clone, Copy)]
+struct Make {
+    index: u8,
+    make: MakeFn,
+}
+
+/// A [`Make`]'s constructor: (mixed seed, layout, pixel, sample) → sample.
+type MakeFn = fn(u64, &'static Layout, u64, u32) -> Sampler;
+
+impl Make {
+    /// The constructor of `kind`'s samples (`bose`: a Bose array of p ≤ [`PRIME_MAX`]
+    /// symbols, specialized for the primes of [`BOSE_PRIMES`]).
+    fn of(kind: Stratification, bose: bool, p: u32) -> Make {
+        let (index, make): (u8, MakeFn) = match kind {
+            Stratification::Orthogonal { .. } if bose => match p {
+                2 => (3, Sampler::in_pattern_bose::<2>),
+                3 => (4, Sampler::in_pattern_bose::<3>),
+                5 => (5, Sampler::in_pattern_bose::<5>),
+                7 => (6, Sampler::in_pattern_bose::<7>),
+                11 => (7, Sampler::in_pattern_bose::<11>),
+                13 => (8, Sampler::in_pattern_bose::<13>),
+                _ => (2, Sampler::in_pattern_bose::<0>),
+            },
+            Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy => {
+                (1, Sampler::in_pattern_fixed)
+            }
+            _ => (0, Sampler::in_pattern_set),
+        };
+        Make { index, make }
+    }
+}
+
+impl PartialEq for Make {
+    fn eq(&self, other: &Make) -> bool {
+        self.index == other.index
+    }
+}
+
+impl Eq for Make {}
+
+impl std::fmt::Debug for Make {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Make({})", self.index)
+    }
+}
+
 impl PartialEq for Requests {
     fn eq(&self, other: &Requests) -> bool {
         self.index == other.index
@@ -1201,12 +1399,16 @@ impl std::fmt::Debug for Requests {
     }
 }
 
-/// The requests of sobol's samples in the first block of indices (see `SetState::sobol`), by
-/// the index of the pattern's requests in [`REQUESTS`]; the same index for other kinds.
+/// The requests of sobol's samples in the first block of indices (see `SetState::sobol`), and
+/// of a Bose sample's first request, by the index of the pattern's requests in [`REQUESTS`];
+/// the same index for other kinds.
 const fn first_block_requests(requests: u8) -> u8 {
     match requests {
         17..=19 => requests + 18,
         28..=32 => requests + 10,
+        // orthogonal (Bose): the requests of a sample's first request.
+        26..=27 => requests + 29,
+        43..=54 => requests + 14,
         _ => requests,
     }
 }
@@ -1253,6 +1455,13 @@ fn wymix(s: u64) -> u64 {
     (t >> 64) as u64 ^ t as u64
 }
 
+/// The jitter key of sample `index` of the set `seed` (see [`jitter`]): wyrand's output for an
+/// index-dependent state (one multiplication).
+#[inline(always)]
+fn sample_key(seed: u64, index: u32) -> u64 {
+    wymix(seed ^ (index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03))
+}
+
 /// The jitter of an unjittered sample: both halves 1/2.
 const CENTRE: u64 = 0x8000_0000_8000_0000;
 
@@ -1274,6 +1483,17 @@ fn cell(stratum: u32, bits: u32, inv: u64) -> f32 {
     // Below 2^56: a signed conversion (one instruction; the unsigned one takes several).
     let fixed = ((stratum as u64) << 24 | (bits >> 8) as u64) as i64;
     ((fixed as f64 * f64::from_bits(inv)) as f32).min(ONE_MINUS_EPS)
+}
+
+/// [`cell`] in single precision, `inv` = 2^−24 / strata rounded to f32: the fixed-point value
+/// rounds to f32, then the product, so the result may differ from [`cell`]'s by an ulp or two
+/// (not at all for a power of two of strata); an ulp of a value below 1 is at most 2^−24 of
+/// the unit interval. One conversion fewer than [`cell`].
+#[inline(always)]
+fn cell_single(stratum: u32, bits: u32, inv: f32) -> f32 {
+    // Below 2^56: a signed conversion, as in `cell`.
+    let fixed = ((stratum as u64) << 24 | (bits >> 8) as u64) as i64;
+    (fixed as f32 * inv).min(ONE_MINUS_EPS)
 }
 
 /// [`cell`] for 2^`B` strata, in single precision: the fixed-point value rounds to f32 once and
@@ -1385,7 +1605,26 @@ impl SetState {
         index: u32,
         seed: u64,
         requests: &Requests,
+        fixed: Fixed,
+    ) -> SetState {
+        // Sobol does not jitter.
+        let key = match pattern.kind {
+            Stratification::Sobol => 0,
+            _ => sample_key(seed, index),
+        };
+        SetState::keyed(pattern, index, seed, requests, fixed, key)
+    }
+
+    /// [`SetState::new`] with the jitter key `key` (for the kinds known to jitter, with no test
+    /// of the kind).
+    #[inline(always)]
+    fn keyed(
+        pattern: &'static Layout,
+        index: u32,
+        seed: u64,
+        requests: &Requests,
         (fixed, sym, steps): Fixed,
+        key: u64,
     ) -> SetState {
         let Requests { one, two, .. } = *requests;
         SetState {
@@ -1394,12 +1633,7 @@ impl SetState {
             seed,
             stream: seed,
             dim: 0,
-            // wyrand's output for an index-dependent state (one multiplication); sobol does not
-            // jitter.
-            key: match pattern.kind {
-                Stratification::Sobol => 0,
-                _ => wymix(seed ^ (index as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03)),
-            },
+            key,
             fixed,
             sym,
             steps,
@@ -1408,13 +1642,14 @@ impl SetState {
         }
     }
 
-    /// [`Fixed`] for the row `f` = [row, a0, a1] of a Bose array of p symbols.
+    /// [`Fixed`] for the row `f` = [row, a0, a1] of a Bose array of p symbols: the symbols of
+    /// columns 0 and 1 (a1, a0; see [`SetState::bose_column_symbol`]) and the steps a1 and
+    /// 2·a1 mod p.
     #[inline(always)]
     fn bose_fixed(p: u32, f: [u32; 3]) -> Fixed {
-        let reduce = |z: u32| if z >= p { z - p } else { z };
-        // a0 − a1 mod p: the progression's term before column 1's a0.
-        let sym = reduce(f[1] + p - f[2]);
-        (f, sym, [p - f[2], reduce(2 * f[2])])
+        let a1 = f[2];
+        let a1x2 = if 2 * a1 >= p { 2 * a1 - p } else { 2 * a1 };
+        (f, [a1, f[1]], [a1, a1x2])
     }
 
     /// `fixed` and `sym` for orthogonal and ldsampler.
@@ -1423,7 +1658,9 @@ impl SetState {
         if let Stratification::Orthogonal { .. } = pattern.kind {
             let p = pattern.a;
             let f = if pattern.b == 2 && p <= PRIME_MAX {
-                bose_row(p, pattern.bose_field, index, seed)
+                let [a0, a1] = bose_row(p, pattern.bose_field, index, seed);
+                let a0 = if a0 >= p { a0 - p } else { a0 };
+                [a0 * p + a1, a0, a1]
             } else {
                 let h = mix64(seed ^ 0x6a09_e667_f3bc_c909);
                 let row = pattern.shuffle(0, index, h, &mut h.clone());
@@ -1434,7 +1671,7 @@ impl SetState {
             let h = mix64(seed ^ 0xbb67_ae85_84ca_a73b);
             (
                 [h as u32, (h >> 32) as u32, hash32(h as u32 ^ 0x68bc_21eb)],
-                0,
+                [0; 2],
                 [0; 2],
             )
         }
@@ -1541,7 +1778,7 @@ impl SetState {
         self.dim += 1;
         let h = self.dim_hash(d);
         let j = jitter(h, self.key, self.pattern.jitter);
-        self.orthogonal(d, (j >> 32) as u32, h)
+        self.orthogonal(d, d + 1, (j >> 32) as u32, h)
     }
 
     /// Two consecutive columns of the orthogonal array, as Mitsuba.
@@ -1550,37 +1787,23 @@ impl SetState {
         self.dim += 2;
         let h = self.dim_hash(d);
         let j = jitter(h, self.key, self.pattern.jitter);
-        let u = self.orthogonal(d, (j >> 32) as u32, h);
-        let v = self.orthogonal(d + 1, j as u32, self.dim_hash(d + 1));
+        let u = self.orthogonal(d, d + 1, (j >> 32) as u32, h);
+        let v = self.orthogonal(d + 1, d, j as u32, self.dim_hash(d + 1));
         glam::Vec2::new(u, v)
     }
 
-    /// `x + y mod p` for symbols x, y < p.
+    /// Column `c`'s symbol in the sample's row of Bose's OA(p², p + 1, p, 2), whose digits are
+    /// a0, a1: a1 for column 0 (the "infinite" column), a0 + (c − 1)·a1 mod p after it (as
+    /// Mitsuba, with its columns 0 and 1 swapped: any bijection of the rows keeps their pair
+    /// law; past column p the columns repeat with period p, as Mitsuba's). From column 1 on the
+    /// symbols are an arithmetic progression of step a1, which the requests keep in `sym` (the
+    /// next two columns' symbols), so that a column costs an addition and one conditional
+    /// subtraction, with no test of the column number.
     #[inline(always)]
-    fn add_mod(&self, x: u32, y: u32) -> u32 {
-        let (z, p) = (x + y, self.pattern.a);
-        if z >= p { z - p } else { z }
-    }
-
-    /// Column `c`'s symbol in the sample's row of Bose's OA(p², p + 1, p, 2): the row's digits
-    /// a0, a1 for columns 0 and 1, a0 + ((c − 1) mod p)·a1 mod p after them (as Mitsuba: the
-    /// columns repeat past p + 1). From c ≥ 1 on the latter is an arithmetic progression of
-    /// step a1 (mod p): `sym` holds its term for the next column, so a column costs an addition.
-    /// Returns the symbols of column d = `dim` and of d + δ for δ = −1, 1, 2 (where d + δ ≥ 0).
-    #[inline(always)]
-    fn bose_symbols(&self) -> (u32, [u32; 3]) {
-        let (a0, a1, s) = (self.fixed[1], self.fixed[2], self.sym);
-        let p = self.pattern.a;
-        let up = self.add_mod(s, a1);
-        let up2 = self.add_mod(up, a1);
-        // Past the first three columns (most requests) with one comparison.
-        if self.dim >= 3 {
-            return (s, [self.add_mod(s, p - a1), up, up2]);
-        }
-        match self.dim {
-            0 => (a0, [0, a1, up2]),
-            1 => (a1, [a0, up, up2]),
-            _ => (s, [a1, up, up2]),
+    fn bose_column_symbol(p: NonZeroU32, [a0, a1]: [u32; 2], c: u32) -> u32 {
+        match c {
+            0 => a1,
+            _ => (a0 + ((c - 1) % p) * a1) % p,
         }
     }
 
@@ -1596,13 +1819,7 @@ impl SetState {
         };
         let stratum = perm(u);
         let sub = perm(v);
-        let inv = if P > 0 {
-            // The same expression as `Layout::inv[0]`'s, so the same bits.
-            const { (1.0 / (16_777_216.0 * (P * P) as f64)).to_bits() }
-        } else {
-            self.pattern.inv[0]
-        };
-        cell(stratum * p + sub, jitter, inv)
+        cell_single(stratum * p + sub, jitter, self.bose_inv::<P>())
     }
 
     /// The pattern's [`PRIME`] parameters (`Layout::bose`): constants for the requests
@@ -1616,69 +1833,132 @@ impl SetState {
         }
     }
 
-    /// [`SetState::add_mod`] for p = `P` (0: the pattern's).
+    /// `z` − p if z ≥ p (p = `P`, or the pattern's for 0): for z below 3p, a number below 2p
+    /// that is z mod p (the rows of [`PRIME`] take symbols below 2p).
     #[inline(always)]
-    fn add_mod_p<const P: u32>(&self, x: u32, y: u32) -> u32 {
+    fn reduce_p<const P: u32>(&self, z: u32) -> u32 {
         let p = if P > 0 { P } else { self.pattern.a };
-        let z = x + y;
         if z >= p { z - p } else { z }
     }
 
-    /// The symbols of columns d = `dim` ≥ 2, d − 1 (for d ≥ 3), d + 1 and d + 2: `sym`
-    /// (reduced) and `sym` + (p − a1), + a1, + (2·a1 mod p), all below 2p and not reduced (the
-    /// rows of [`PRIME`] take symbols below 2p): the same permuted values as
-    /// [`SetState::bose_symbols`] gives, at an addition each.
-    #[inline(always)]
-    fn bose_lazy(&self) -> (u32, [u32; 3]) {
-        let s = self.sym;
-        (s, [s + self.steps[0], s + self.fixed[2], s + self.steps[1]])
+    /// [`SetState::orthogonal_1d`] for a Bose array of p ≤ [`PRIME_MAX`] (tabulated
+    /// permutations): column d, its sub-stratum from column d + 1's symbol (any other column
+    /// makes each column alone stratified into p² intervals; Jarosz et al. 2019, §5). `P`: the
+    /// prime, where the requests are specialized for it (0: any). Past a sample's first request
+    /// (see [`SetState::orthogonal_bose_first_2d`]), `sym[0]` is s = column d's symbol − a1
+    /// (mod p, below p), so that columns d and d + 1 are s + a1 and s + 2·a1 (below 2p).
+    fn orthogonal_bose_1d<const P: u32, const J: bool>(&mut self) -> f32 {
+        let s = self.sym[0];
+        let (u, v) = (s + self.steps[0], s + self.steps[1]);
+        self.sym[0] = self.reduce_p::<P>(u);
+        self.bose_1d::<P, J>(u, v)
     }
 
-    /// [`SetState::orthogonal_1d`] for a Bose array of p ≤ [`PRIME_MAX`] (tabulated
-    /// permutations; columns paired 0–1, 2–3, …: Jarosz et al. 2019, §5). `P`: the prime, where
-    /// the requests are specialized for it (0: any).
-    fn orthogonal_bose_1d<const P: u32, const J: bool>(&mut self) -> f32 {
-        let d = self.dim;
-        let (u, [down, up, _]) = if d >= 2 {
-            self.bose_lazy()
-        } else {
-            self.bose_symbols()
-        };
-        let v = if d.is_multiple_of(2) { up } else { down };
-        self.sym = self.add_mod_p::<P>(self.sym, self.fixed[2]);
-        self.dim += 1;
+    /// Column d of [`SetState::orthogonal_bose_1d`] from its symbol `u` and its partner's `v`.
+    #[inline(always)]
+    fn bose_1d<const P: u32, const J: bool>(&mut self, u: u32, v: u32) -> f32 {
         // `stream` is the seed advanced by one increment per column: dim_hash(d).
         let h = self.next_dim();
+        // The low half of the jitter bits (a 2D request takes both).
         let j = jitter(h, self.key, J);
-        self.bose_column::<P>(u, v, &mut h.clone(), (j >> 32) as u32)
+        self.bose_column::<P>(u, v, &mut h.clone(), j as u32)
     }
 
-    /// [`SetState::orthogonal_2d`] for a Bose array of p ≤ [`PRIME_MAX`]: columns d and d + 1;
-    /// when d is even they are each other's partners.
+    /// [`SetState::orthogonal_2d`] for a Bose array of p ≤ [`PRIME_MAX`]: columns d and d + 1,
+    /// each other's partners (the 2D projection is then Kensler's correlated multi-jitter: each
+    /// column's sub-strata a random permutation of the other's strata). Mitsuba pairs an odd
+    /// column with the one before it instead (its 2D requests are two 1D ones); either partner
+    /// gives each column p² strata and the pair a p×p grid. Symbols as in
+    /// [`SetState::orthogonal_bose_1d`].
     fn orthogonal_bose_2d<const P: u32, const J: bool>(&mut self) -> glam::Vec2 {
-        let d = self.dim;
-        let (u, [down, v, up2]) = if d >= 2 {
-            self.bose_lazy()
-        } else {
-            self.bose_symbols()
-        };
-        let (pu, pv) = if d.is_multiple_of(2) {
-            (v, u)
-        } else {
-            (down, up2)
-        };
-        self.sym = self.add_mod_p::<P>(self.sym, self.steps[1]);
-        self.dim += 2;
+        let s = self.sym[0];
+        let (u, v) = (s + self.steps[0], s + self.steps[1]);
+        self.sym[0] = self.reduce_p::<P>(v);
+        self.bose_2d::<P, J>(u, v)
+    }
+
+    /// Columns d, d + 1 of [`SetState::orthogonal_bose_2d`] from their symbols `u`, `v`.
+    #[inline(always)]
+    fn bose_2d<const P: u32, const J: bool>(&mut self, u: u32, v: u32) -> glam::Vec2 {
         // One hash for both columns' four keys (at most 9 bits each for p ≤ 23, so that the last
         // is drawn with 37 bits of precision left, see `draw`), the stream advanced past both.
         self.stream = self.stream.wrapping_add(WY);
         let h = self.next_dim();
         let j = jitter(h, self.key, J);
-        let mut bits = h;
-        let x = self.bose_column::<P>(u, pu, &mut bits, (j >> 32) as u32);
-        glam::Vec2::new(x, self.bose_column::<P>(v, pv, &mut bits, j as u32))
+        let (nx, ny) = self.bose_cells::<P>(u, v, h);
+        let inv = self.bose_inv::<P>();
+        glam::Vec2::new(
+            cell_single(nx, (j >> 32) as u32, inv),
+            cell_single(ny, j as u32, inv),
+        )
     }
 
+    /// A Bose sample's first request (columns 0 and 1 are a1 and a0, out of the progression:
+    /// `sym` holds them), which then sets `sym[0]` for the progression (a0 for column 2 =
+    /// a0 + a1; a0 − a1 after a 1D request, for column 1 = a0) and hands the sample over to
+    /// [`SetState::orthogonal_bose_1d`] and `_2d`, so that those test nothing.
+    fn orthogonal_bose_first_1d<const P: u32, const J: bool>(&mut self) -> f32 {
+        let [u, v] = self.sym;
+        let a0 = self.reduce_p::<P>(v);
+        self.sym[0] = self.reduce_p::<P>(a0 + self.bose::<P>()[2] - self.steps[0]);
+        self.steady::<P, J>();
+        self.bose_1d::<P, J>(u, v)
+    }
+
+    /// See [`SetState::orthogonal_bose_first_1d`].
+    fn orthogonal_bose_first_2d<const P: u32, const J: bool>(&mut self) -> glam::Vec2 {
+        let [u, v] = self.sym;
+        self.sym[0] = self.reduce_p::<P>(v);
+        self.steady::<P, J>();
+        self.bose_2d::<P, J>(u, v)
+    }
+
+    /// Past a Bose sample's first request: the requests of the progression.
+    #[inline(always)]
+    fn steady<const P: u32, const J: bool>(&mut self) {
+        self.one = SetState::orthogonal_bose_1d::<P, J>;
+        self.two = SetState::orthogonal_bose_2d::<P, J>;
+    }
+
+    /// The numbers of the cells (of p²) of columns d and d + 1 of a 2D request whose symbols
+    /// are `u`, `v` (below 2p) and whose hash is `h`: p·α_d(u) + β_d(v) and p·α_{d+1}(v) +
+    /// β_{d+1}(u), the four affine maps' keys drawn from `h` in the order α_d, β_{d+1}, β_d,
+    /// α_{d+1} (by [`PAIRED`] for p ≤ [`PAIRED_MAX`] known at compile time, which draws them two
+    /// at a time, the same numbers).
+    #[inline(always)]
+    fn bose_cells<const P: u32>(&self, u: u32, v: u32, h: u64) -> (u32, u32) {
+        let mut bits = h;
+        if P > 0 && P <= PAIRED_MAX {
+            let keys = const { (P * P.saturating_sub(1)) as u64 };
+            let off = const { paired_offset(P) as u32 };
+            let mut pair = |t: &[u16; PAIRED_LEN], x: u32| {
+                let c = draw(&mut bits, keys * keys);
+                t[(off + c * 2 * P + x) as usize & (PAIRED_LEN - 1)] as u32
+            };
+            let n = pair(&PAIRED[0], u) + pair(&PAIRED[1], v);
+            return (n & 0xff, n >> 8);
+        }
+        let [keys, offset, p, stride] = self.bose::<P>();
+        let mut perm = |x: u32| {
+            let c = draw(&mut bits, keys as u64);
+            PRIME[(offset + c * stride + x) as usize & (PRIME_LEN - 1)] as u32
+        };
+        let (su, tu) = (perm(u), perm(u));
+        let (tv, sv) = (perm(v), perm(v));
+        (su * p + tv, sv * p + tu)
+    }
+
+    /// 2^−24 / p² for [`cell_single`]: `Layout::inv[0]` rounded to f32, a constant for p =
+    /// `P` > 0.
+    #[inline(always)]
+    fn bose_inv<const P: u32>(&self) -> f32 {
+        if P > 0 {
+            // The same expression as `Layout::inv[0]`'s, so the same bits.
+            const { (1.0 / (16_777_216.0 * (P * P) as f64)) as f32 }
+        } else {
+            f64::from_bits(self.pattern.inv[0]) as f32
+        }
+    }
     fn ld_1d<F: Family>(&mut self) -> f32 {
         let h = self.next_dim();
         let i = F::shuffle(self.pattern, 0, self.index, h, &mut h.clone());
@@ -1788,33 +2068,17 @@ impl SetState {
     /// Column `j` of an orthogonal-array-based Latin hypercube for this sample (Jarosz et al.
     /// 2019, §4–5), jittered by the top 24 bits of `jitter`, `h` the column's hash: the sample is row
     /// `permute(index)` of the array (the same row in every column); the column's symbol picks
-    /// the coarse stratum and a partner column the sub-stratum, so each column alone is
-    /// stratified into p² (Bose) or p^t (Bush) intervals.
+    /// the coarse stratum and the symbol of column `partner` (Bose; ≠ j) the sub-stratum, so
+    /// each column alone is stratified into p² (Bose) or p^t (Bush) intervals.
     #[inline(always)]
-    fn orthogonal(&self, j: u32, jitter: u32, h: u64) -> f32 {
+    fn orthogonal(&self, j: u32, partner: u32, jitter: u32, h: u64) -> f32 {
         let pat = &self.pattern;
         let p = pat.a;
         if pat.b == 2 {
-            // Bose's OA(p², p + 1, p, 2): columns a0, a1 and a0 + c·a1 (mod p); below 2^32, as
+            // Bose's OA(p², p + 1, p, 2), the columns of `bose_column_symbol`; below 2^32, as
             // p² ≤ MAX_SET.
-            let (a0, a1) = (self.fixed[1], self.fixed[2]);
-            let q = pat.columns;
-            let col = |c: u32| -> u32 {
-                match c {
-                    0 => a0,
-                    1 => a1,
-                    _ => (a0 + ((c - 1) % q) * a1) % q,
-                }
-            };
-            let partner = if j == 0 {
-                1
-            } else if j == 1 {
-                0
-            } else if j % 2 == 1 {
-                j - 1
-            } else {
-                j + 1
-            };
+            let digits = [self.fixed[1], self.fixed[2]];
+            let col = |c: u32| SetState::bose_column_symbol(pat.columns, digits, c);
             let mut bits = h;
             let stratum = pat.shuffle(1, col(j), h, &mut bits);
             let sub = pat.shuffle(2, col(partner), h, &mut bits);
@@ -2312,7 +2576,8 @@ mod tests {
 
     #[test]
     fn bose_requests_specialized_for_a_prime_give_the_general_values() {
-        // p = 2 … 13 (the specialized requests) and 17 (the general ones), jittered or not,
+        // p = 2 … 13 (the specialized constructors and requests) and 17 (the general ones),
+        // jittered or not,
         // samples of two sets, sequences of 1D and 2D requests starting at either parity.
         for planned in [4, 9, 25, 49, 121, 169, 289] {
             for jitter in [false, true] {
@@ -2322,15 +2587,27 @@ mod tests {
                 };
                 let pat = Pattern::new(kind, planned).unwrap();
                 let p = pat.0.a;
-                let (one, two) = REQUESTS[26 + jitter as usize];
+                // The general first requests, which hand over to the general ones.
+                let (one, two) = REQUESTS[55 + jitter as usize];
                 assert_eq!(
-                    pat.0.requests.two as usize == two as usize,
+                    pat.0.requests.two as usize == REQUESTS[26 + jitter as usize].1 as usize,
+                    !BOSE_PRIMES.contains(&p),
+                    "p {p}"
+                );
+                assert_eq!(
+                    pat.0.first.two as usize == two as usize,
                     !BOSE_PRIMES.contains(&p),
                     "p {p}"
                 );
                 for k in (0..2 * p * p).step_by(3) {
                     let mut a = Sampler::in_pattern(11, 0, &pat, 6, k).set.unwrap();
-                    let mut b = SetState { one, two, ..a };
+                    // The general constructor too (`in_pattern` takes the specialized one).
+                    let general = Sampler::in_pattern_bose::<0>(render_seed(11), pat.0, 6, k);
+                    let mut b = SetState {
+                        one,
+                        two,
+                        ..general.set.unwrap()
+                    };
                     for r in 0..40u32 {
                         if (r * 7 + k) % 3 == 0 {
                             assert_eq!((a.one)(&mut a).to_bits(), (b.one)(&mut b).to_bits());
@@ -2349,52 +2626,68 @@ mod tests {
 
     #[test]
     fn bose_symbols_follow_the_array_whatever_the_request_order() {
-        // Column c's symbol: a0, a1, then a0 + ((c − 1) mod p)·a1 mod p (Bose's OA(p², p + 1,
-        // p, 2) as Mitsuba extends it), against the progression the requests keep, after every
-        // sequence of six 1D/2D requests.
-        for planned in [4, 9, 25, 49, 121] {
+        // Column c's symbol: a1, then a0 + ((c − 1) mod p)·a1 mod p (Bose's OA(p², p + 1, p, 2),
+        // Mitsuba's columns with its first two swapped), against the pair of symbols the
+        // requests keep (below 2p), after every sequence of six 1D/2D requests; the first p + 1
+        // columns are distinct (each two of them stratify the rows p×p).
+        for planned in [4, 9, 25, 49, 121, 289] {
             let kind = Stratification::Orthogonal {
                 strength: 2,
                 jitter: true,
             };
             let pat = Pattern::new(kind, planned).unwrap();
             let p = pat.0.a;
-            for index in 0..p * p {
-                for order in 0..64u32 {
-                    let seed = 0x1234_5678 + index as u64;
-                    let fixed = SetState::fixed(pat.0, index, seed);
-                    let mut s = SetState::new(pat.0, index, seed, &pat.0.requests, fixed);
-                    let (a0, a1) = (s.fixed[1], s.fixed[2]);
-                    assert!(a0 < p && a1 < p);
-                    let col = |c: u32| match c {
-                        0 => a0,
-                        1 => a1,
-                        _ => (a0 + ((c - 1) % p) * a1) % p,
-                    };
-                    for r in 0..6 {
-                        let d = s.dim;
-                        let (u, [down, up, up2]) = s.bose_symbols();
-                        assert_eq!(u, col(d), "p {p} column {d}");
-                        if d > 0 {
-                            assert_eq!(down, col(d - 1), "p {p} column {d} − 1");
-                        }
-                        assert_eq!((up, up2), (col(d + 1), col(d + 2)), "p {p} column {d}");
-                        if d >= 2 {
-                            // The unreduced symbols: the same mod p, below 2p.
-                            let (lu, [ldown, lup, lup2]) = s.bose_lazy();
-                            for (l, c) in [(lu, d), (lup, d + 1), (lup2, d + 2)]
-                                .into_iter()
-                                .chain((d >= 3).then_some((ldown, d - 1)))
-                            {
-                                assert!(l < 2 * p && l % p == col(c), "p {p} column {c} lazy {l}");
+            let q = pat.0.columns;
+            for k in 0..p * p {
+                let s = Sampler::in_pattern(0x1234_5678, 0, &pat, 3, k).set.unwrap();
+                let (a0, a1) = (s.fixed[1] % p, s.fixed[2]);
+                assert!(a1 < p && s.fixed[1] < 2 * p);
+                let col = |c: u32| SetState::bose_column_symbol(q, [a0, a1], c);
+                if p <= PRIME_MAX {
+                    for order in 0..64u32 {
+                        let mut s = s;
+                        let mut d = 0;
+                        for r in 0..6 {
+                            // Columns d and d + 1: `sym` before the first request, then
+                            // sym[0] + a1 and sym[0] + 2·a1 mod p.
+                            let next = if d == 0 {
+                                s.sym
+                            } else {
+                                assert!(s.sym[0] < p);
+                                s.steps.map(|t| s.sym[0] + t)
+                            };
+                            for (i, x) in next.into_iter().enumerate() {
+                                let c = d + i as u32;
+                                assert!(x < 2 * p && x % p == col(c), "p {p} column {c}: {x}");
+                            }
+                            if order >> r & 1 == 1 {
+                                (s.two)(&mut s);
+                                d += 2;
+                            } else {
+                                (s.one)(&mut s);
+                                d += 1;
                             }
                         }
-                        if order >> r & 1 == 1 {
-                            s.orthogonal_bose_2d::<0, true>();
-                        } else {
-                            s.orthogonal_bose_1d::<0, true>();
-                        }
                     }
+                }
+            }
+            // The first p + 1 columns: every two of them take each pair of symbols once over
+            // the p² rows (strength 2); past them, column c + p repeats column c.
+            for c in 0..=p {
+                for e in c + 1..=p {
+                    let mut seen = vec![false; (p * p) as usize];
+                    for (a0, a1) in (0..p * p).map(|r| (r / p, r % p)) {
+                        let sym = |c| SetState::bose_column_symbol(q, [a0, a1], c);
+                        let pair = (sym(c) * p + sym(e)) as usize;
+                        assert!(!seen[pair], "p {p} columns {c}, {e}");
+                        seen[pair] = true;
+                    }
+                }
+            }
+            for (a0, a1) in (0..p * p).map(|r| (r / p, r % p)) {
+                let sym = |c| SetState::bose_column_symbol(q, [a0, a1], c);
+                for c in 1..=p {
+                    assert_eq!(sym(c + p), sym(c), "p {p} column {c}");
                 }
             }
         }
@@ -2456,8 +2749,10 @@ mod tests {
                 let mut seen = vec![false; (p * p) as usize];
                 for k in 0..p * p {
                     let (lo, eo) = bose_field_offsets(p);
-                    let [row, a0, a1] = bose_row(p, [lo as u32, eo as u32], k, seed);
-                    assert!(row < p * p && !seen[row as usize] && row == a0 * p + a1);
+                    let [a0, a1] = bose_row(p, [lo as u32, eo as u32, p * p - 1], k, seed);
+                    assert!(a0 < 2 * p && a1 < p, "p {p}: {a0}, {a1}");
+                    let row = (a0 % p) * p + a1;
+                    assert!(!seen[row as usize]);
                     seen[row as usize] = true;
                 }
             }
@@ -2496,6 +2791,32 @@ mod tests {
                 let (a, b) = (1 + c / p, c % p);
                 let want: Vec<u32> = (0..2 * p).map(|x| (a * (x % p) + b) % p).collect();
                 assert_eq!(row, want, "p {p} key {c}");
+            }
+        }
+    }
+
+    #[test]
+    fn paired_tables_hold_two_prime_rows_each() {
+        for p in (2..=PAIRED_MAX).filter(|&p| is_prime(p as u64)) {
+            let (off, prime) = (paired_offset(p), prime_offset(p));
+            let keys = p * (p - 1);
+            for c in 0..keys * keys {
+                for x in 0..2 * p {
+                    let row = |k: u32| PRIME[prime + (k * 2 * p + x) as usize] as u32;
+                    let (a, b) = (row(c / keys), row(c % keys));
+                    let i = off + (c * 2 * p + x) as usize;
+                    assert_eq!(PAIRED[0][i] as u32, p * a + (b << 8), "p {p} key {c}");
+                    assert_eq!(PAIRED[1][i] as u32, a + ((p * b) << 8), "p {p} key {c}");
+                }
+            }
+        }
+        // Drawing the pair's key is drawing its two keys one after the other.
+        for t in 0..1000u64 {
+            let (mut one, mut two) = (mix64(t), mix64(t));
+            for keys in [2u64, 6, 20] {
+                let c = draw(&mut one, keys * keys);
+                let (a, b) = (draw(&mut two, keys), draw(&mut two, keys));
+                assert_eq!((c as u64, one), (a as u64 * keys + b as u64, two));
             }
         }
     }
