@@ -11,7 +11,7 @@ use crate::Rgb;
 use crate::bsdf::{Bsdf, BsdfContext, BsdfSample, ShadingPoint};
 use crate::emitter::{Emitter, RefPoint};
 use crate::geometry::{Frame, Ray, offset_origin};
-use crate::shape::SurfaceGeom;
+use crate::shape::{FlatGeom, SurfaceGeom};
 use glam::{Vec2, Vec3};
 
 pub struct SurfaceInteraction<'a> {
@@ -63,6 +63,31 @@ impl<'a> SurfaceInteraction<'a> {
             t,
             wi,
             wi_local: frame.to_local(wi),
+            instance,
+            bsdf,
+            emitter,
+        }
+    }
+
+    /// The interaction at a flat triangle's hit, whose shading frame is known (what
+    /// [`SurfaceInteraction::new`] gives for its [`SurfaceGeom`], without building the frame).
+    #[inline]
+    pub fn flat(
+        g: &FlatGeom,
+        t: f32,
+        wi: Vec3,
+        instance: u32,
+        bsdf: &'a dyn Bsdf,
+        emitter: Option<&'a dyn Emitter>,
+    ) -> Self {
+        SurfaceInteraction {
+            p: g.p,
+            ng: g.frame.n,
+            frame: g.frame,
+            uv: g.uv,
+            t,
+            wi,
+            wi_local: g.frame.to_local(wi),
             instance,
             bsdf,
             emitter,

@@ -490,22 +490,40 @@ impl Scene {
 
     pub fn interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction<'_> {
         let inst = &self.instances[hit.instance as usize];
+        let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
         let g = match inst.placement {
-            None => inst.shape.surface(
-                hit.prim,
-                ray,
-                &PrimHit {
-                    t: hit.t,
-                    uv: hit.uv,
+            // A mesh's hit read from it directly (what its `surface` returns), a flat
+            // triangle's with its frame.
+            None => match inst.shape.mesh() {
+                Some(m) => match m.flat_geom_at(hit.prim, hit.uv) {
+                    Some(f) => {
+                        let wi = -ray.d;
+                        return SurfaceInteraction::flat(
+                            &f,
+                            hit.t,
+                            wi,
+                            hit.instance,
+                            &*inst.bsdf,
+                            emitter,
+                        );
+                    }
+                    None => m.geom_at(hit.prim, hit.uv),
                 },
-            ),
+                None => inst.shape.surface(
+                    hit.prim,
+                    ray,
+                    &PrimHit {
+                        t: hit.t,
+                        uv: hit.uv,
+                    },
+                ),
+            },
             Some(k) => {
                 let pg = &self.placements[k as usize];
                 let member = hit.instance - pg.first;
                 pg.placement.surface(member, hit.prim, ray, hit.t, hit.uv)
             }
         };
-        let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
         SurfaceInteraction::new(&g, hit.t, -ray.d, hit.instance, &*inst.bsdf, emitter)
     }
 

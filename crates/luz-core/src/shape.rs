@@ -1,7 +1,7 @@
 //! The shape interface, and the triangle mesh every mesh-based shape (rectangle, cube, obj, ply)
 //! becomes. Analytic shapes live in `luz-shapes`, one file each.
 
-use crate::geometry::{Aabb, Ray, TransformExt};
+use crate::geometry::{Aabb, Frame, Ray, TransformExt};
 use crate::sampling::square_to_uniform_triangle;
 use glam::{Mat4, Vec2, Vec3};
 
@@ -23,6 +23,15 @@ pub struct SurfaceGeom {
     pub ns: Vec3,
     /// Tangent along increasing u (not normalized; may be zero).
     pub dpdu: Vec3,
+    pub uv: Vec2,
+}
+
+/// A hit on a flat triangle of a mesh that keeps its triangles' shading frames (see
+/// [`Mesh::flat_geom_at`]): the frame is the triangle's own, its `n` the geometric normal.
+#[derive(Clone, Copy, Debug)]
+pub struct FlatGeom {
+    pub p: Vec3,
+    pub frame: Frame,
     pub uv: Vec2,
 }
 
@@ -96,6 +105,13 @@ pub struct Mesh {
     /// [`STORED_FACE_NORMALS`] triangles; larger ones recompute theirs per hit (the same bits),
     /// 12 bytes per triangle less where the memory matters.
     face_n: Option<Vec<Vec3>>,
+    /// For the same meshes, where it saves work per hit: a flat mesh's (no vertex normals)
+    /// shading tangents, each triangle's `Frame::from_normal_tangent(n, dp/du).s` (the frame is
+    /// the same at every point of a flat triangle: no normal to interpolate or tilt), zero where
+    /// `n × s` would not give that frame's `t`; a smooth mesh's dp/du when it has uvs (the uv
+    /// derivatives then cost nothing per hit). `None` for smooth meshes without uvs (their dp/du
+    /// is an edge) and large meshes. 12 bytes per triangle.
+    face_t: Option<Vec<Vec3>>,
     /// Cumulative triangle areas for area sampling, made on first use.
     area_cdf: std::sync::OnceLock<Vec<f32>>,
     area: f32,
@@ -194,12 +210,15 @@ impl Mesh {
             return Err("mesh has zero surface area".into());
         }
         let sign = if flip_normals { -1.0 } else { 1.0 };
-        let face_n = (triangles.len() <= STORED_FACE_NORMALS).then(|| {
+        let face_n: Option<Vec<Vec3>> = (triangles.len() <= STORED_FACE_NORMALS).then(|| {
             triangles
                 .iter()
                 .map(|t| unit_face_normal(t.map(|i| positions[i as usize]), sign))
                 .collect()
         });
+        let face_t = face_n
+            .as_ref()
+            .and_then(|ns| face_tangents(&positions, &normals, &uvs, &triangles, ns));
         Ok(Mesh {
             positions,
             normals,
@@ -208,6 +227,7 @@ impl Mesh {
             face_normals,
             flip_normals,
             face_n,
+            face_t,
             area_cdf: std::sync::OnceLock::new(),
             area,
         })
@@ -254,14 +274,14 @@ impl Mesh {
     /// Geometry at barycentrics (b1, b2) of a triangle.
     pub fn geom_at(&self, prim: u32, b: Vec2) -> SurfaceGeom {
         let idx = self.triangles[prim as usize];
-        let [p0, p1, p2] = idx.map(|i| self.positions[i as usize]);
+        let [p0, p1, p2] = gather(&self.positions, idx);
         let b0 = 1.0 - b.x - b.y;
         let p = b0 * p0 + b.x * p1 + b.y * p2;
         let sign = if self.flip_normals { -1.0 } else { 1.0 };
         let mut ng = self.face_normal(prim, [p0, p1, p2]);
         let ns = match &self.normals {
             Some(ns) => {
-                let [n0, n1, n2] = idx.map(|i| ns[i as usize]);
+                let [n0, n1, n2] = gather(ns, idx);
                 let n = (b0 * n0 + b.x * n1 + b.y * n2).normalize_or_zero() * sign;
                 if n == Vec3::ZERO { ng } else { n }
             }
@@ -272,14 +292,11 @@ impl Mesh {
         }
         let (uv, dpdu) = match &self.uvs {
             Some(uvs) => {
-                let [t0, t1, t2] = idx.map(|i| uvs[i as usize]);
-                let uv = b0 * t0 + b.x * t1 + b.y * t2;
-                let (d1, d2) = (t1 - t0, t2 - t0);
-                let det = d1.x * d2.y - d1.y * d2.x;
-                let dpdu = if det.abs() > 1e-12 {
-                    ((p1 - p0) * d2.y - (p2 - p0) * d1.y) / det
-                } else {
-                    p1 - p0
+                let t = gather(uvs, idx);
+                let uv = b0 * t[0] + b.x * t[1] + b.y * t[2];
+                let dpdu = match (&self.normals, &self.face_t) {
+                    (Some(_), Some(ts)) => ts[prim as usize],
+                    _ => uv_tangent([p0, p1, p2], t),
                 };
                 (uv, dpdu)
             }
@@ -292,6 +309,97 @@ impl Mesh {
             dpdu,
             uv,
         }
+    }
+}
+
+impl Mesh {
+    /// [`Mesh::geom_at`] for a flat triangle whose shading frame the mesh keeps, the frame
+    /// included (the same bits as [`crate::interaction::SurfaceInteraction::new`] makes from
+    /// `geom_at`'s result: a flat triangle's shading normal is its face normal, which no `wi`
+    /// tilts); `None` for other triangles.
+    #[inline]
+    pub fn flat_geom_at(&self, prim: u32, b: Vec2) -> Option<FlatGeom> {
+        if self.normals.is_some() {
+            return None;
+        }
+        let (Some(ns), Some(ts)) = (&self.face_n, &self.face_t) else {
+            return None;
+        };
+        let s = ts[prim as usize];
+        if s == Vec3::ZERO {
+            return None;
+        }
+        let n = ns[prim as usize];
+        let idx = self.triangles[prim as usize];
+        let [p0, p1, p2] = gather(&self.positions, idx);
+        let b0 = 1.0 - b.x - b.y;
+        let uv = match &self.uvs {
+            Some(uvs) => {
+                let [t0, t1, t2] = gather(uvs, idx);
+                b0 * t0 + b.x * t1 + b.y * t2
+            }
+            None => b,
+        };
+        Some(FlatGeom {
+            p: b0 * p0 + b.x * p1 + b.y * p2,
+            frame: Frame {
+                s,
+                t: n.cross(s),
+                n,
+            },
+            uv,
+        })
+    }
+}
+
+/// A triangle's three vertex attributes. (`idx.map(..)` with a bounds-checked closure was not
+/// always inlined: a call and a spill of every live register per hit.)
+#[inline(always)]
+fn gather<T: Copy>(v: &[T], idx: [u32; 3]) -> [T; 3] {
+    [v[idx[0] as usize], v[idx[1] as usize], v[idx[2] as usize]]
+}
+
+/// dp/du of the triangle `p` with texture coordinates `t` (pbrt-v3 §3.6.2), or its first edge
+/// where the uvs are degenerate.
+#[inline(always)]
+fn uv_tangent([p0, p1, p2]: [Vec3; 3], [t0, t1, t2]: [Vec2; 3]) -> Vec3 {
+    let (d1, d2) = (t1 - t0, t2 - t0);
+    let det = d1.x * d2.y - d1.y * d2.x;
+    if det.abs() > 1e-12 {
+        ((p1 - p0) * d2.y - (p2 - p0) * d1.y) / det
+    } else {
+        p1 - p0
+    }
+}
+
+/// [`Mesh::face_t`] for a mesh with unit face normals `face_n`.
+fn face_tangents(
+    positions: &[Vec3],
+    normals: &Option<Vec<Vec3>>,
+    uvs: &Option<Vec<Vec2>>,
+    triangles: &[[u32; 3]],
+    face_n: &[Vec3],
+) -> Option<Vec<Vec3>> {
+    let dpdu = |t: &[u32; 3]| {
+        let p = t.map(|i| positions[i as usize]);
+        match uvs {
+            Some(uvs) => uv_tangent(p, t.map(|i| uvs[i as usize])),
+            None => p[1] - p[0],
+        }
+    };
+    match normals {
+        Some(_) if uvs.is_none() => None,
+        Some(_) => Some(triangles.iter().map(dpdu).collect()),
+        None => Some(
+            triangles
+                .iter()
+                .zip(face_n)
+                .map(|(t, &n)| {
+                    let f = Frame::from_normal_tangent(n, dpdu(t));
+                    if f.t == n.cross(f.s) { f.s } else { Vec3::ZERO }
+                })
+                .collect(),
+        ),
     }
 }
 
@@ -468,12 +576,12 @@ impl Shape for Mesh {
         let b = square_to_uniform_triangle(Vec2::new(ux, u.y));
         // Only what emitters need: position, the normal on the shading side, and uv.
         let idx = self.triangles[i];
-        let [p0, p1, p2] = idx.map(|k| self.positions[k as usize]);
+        let [p0, p1, p2] = gather(&self.positions, idx);
         let b0 = 1.0 - b.x - b.y;
         let mut n = self.face_normal(i as u32, [p0, p1, p2]);
         if let Some(ns) = &self.normals {
             let sign = if self.flip_normals { -1.0 } else { 1.0 };
-            let [n0, n1, n2] = idx.map(|k| ns[k as usize]);
+            let [n0, n1, n2] = gather(ns, idx);
             if n.dot((b0 * n0 + b.x * n1 + b.y * n2) * sign) < 0.0 {
                 n = -n;
             }
@@ -522,6 +630,63 @@ mod tests {
         assert!((m.area() - 4.0).abs() < 1e-6);
         let g = m.geom_at(0, Vec2::new(0.2, 0.3));
         assert!((g.ng - Vec3::Z).length() < 1e-6 && (g.ns - Vec3::Z).length() < 1e-6);
+    }
+
+    /// The flat path's interaction is the general one's, bit for bit: with and without uvs,
+    /// flipped, under a rotation and scale, from both sides and at grazing angles.
+    #[test]
+    fn flat_triangles_keep_the_frame_the_general_path_builds() {
+        use crate::interaction::SurfaceInteraction;
+        let bsdf = crate::group::tests::Black;
+        let p = vec![
+            Vec3::new(-1., -1., 0.),
+            Vec3::new(1., -1., 0.),
+            Vec3::new(1., 1., 0.),
+            Vec3::new(-1., 1., 0.),
+        ];
+        let uv = vec![
+            Vec2::new(0., 0.),
+            Vec2::new(1., 0.),
+            Vec2::new(1., 1.),
+            Vec2::new(0., 1.),
+        ];
+        let m = Mat4::from_scale_rotation_translation(
+            Vec3::new(0.3, 1.7, 1.0),
+            glam::Quat::from_euler(glam::EulerRot::XYZ, 0.4, -1.1, 2.3),
+            Vec3::new(5.0, -2.0, 1e3),
+        );
+        let mut checked = 0;
+        for (uvs, flip) in [(Some(uv.clone()), false), (Some(uv), true), (None, false)] {
+            let t = vec![[0, 1, 2], [2, 3, 0]];
+            let mesh = Mesh::new(p.clone(), None, uvs, t, &m, true, flip).unwrap();
+            let mut s = crate::rng::Sampler::new(7, 1);
+            for k in 0..400 {
+                let prim = k % 2;
+                let b = square_to_uniform_triangle(s.next_2d());
+                let wi = crate::sampling::square_to_uniform_sphere(s.next_2d());
+                let wi = if k % 5 == 0 {
+                    // Nearly in the plane.
+                    (wi - mesh.geom_at(prim, b).ng * wi.dot(mesh.geom_at(prim, b).ng) * 0.9999)
+                        .normalize()
+                } else {
+                    wi
+                };
+                let f = mesh.flat_geom_at(prim, b).expect("a small flat mesh keeps its frames");
+                let a = SurfaceInteraction::flat(&f, 1.0, wi, 0, &bsdf, None);
+                let g = SurfaceInteraction::new(&mesh.geom_at(prim, b), 1.0, wi, 0, &bsdf, None);
+                let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+                assert_eq!(bits(a.p), bits(g.p));
+                assert_eq!(bits(a.ng), bits(g.ng));
+                for (x, y) in [(a.frame.s, g.frame.s), (a.frame.t, g.frame.t), (a.frame.n, g.frame.n)]
+                {
+                    assert_eq!(bits(x), bits(y));
+                }
+                assert_eq!(bits(a.wi_local), bits(g.wi_local));
+                assert_eq!(a.uv.to_array().map(f32::to_bits), g.uv.to_array().map(f32::to_bits));
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 1200);
     }
 
     #[test]
