@@ -537,6 +537,7 @@ impl Scene {
     }
 
     /// [`Scene::sample_emitter`], also telling which emitter (index into `emitters`) it picked.
+    #[inline]
     pub fn sample_emitter_indexed(&self, r: &RefPoint, u: Vec2) -> Option<(u32, EmitterSample)> {
         if self.emitters.is_empty() {
             return None;
@@ -547,8 +548,11 @@ impl Scene {
             return None;
         }
         let mut s = self.emitters[i].sample_direction(r, Vec2::new(ux, u.y))?;
-        s.pdf *= pmf;
-        s.weight /= pmf;
+        // A pmf of 1 (one emitter) changes neither (x · 1 and x / 1 are x).
+        if pmf != 1.0 {
+            s.pdf *= pmf;
+            s.weight /= pmf;
+        }
         (s.weight.is_finite() && s.pdf > 0.0).then_some((i as u32, s))
     }
 

@@ -59,17 +59,71 @@ pub trait Shape: Send + Sync {
     fn area(&self) -> f32;
     fn sample_position(&self, u: Vec2) -> PositionSample;
 
-    /// Samples a point seen from `r`; returns it with its solid-angle density at `r`.
-    /// Default: area sampling converted to solid angle.
-    fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<(PositionSample, f32)> {
+    /// Samples a point seen from `r`: the point, the direction and distance to it and its
+    /// solid-angle density at `r`. Default: area sampling converted to solid angle.
+    fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<DirectionSample> {
         let ps = self.sample_position(u);
-        let pdf = area_to_solid_angle(ps.pdf_area, r, ps.p, ps.n)?;
-        Some((ps, pdf))
+        DirectionSample::from_area(r, ps.p, ps.n, ps.uv, ps.pdf_area)
     }
 
     /// Solid-angle density at `r` of [`Shape::sample_direction`] choosing the point `p` (normal `n`).
     fn pdf_direction(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
         area_to_solid_angle(1.0 / self.area(), r, p, n).unwrap_or(0.0)
+    }
+}
+
+/// A point sampled on a shape as seen from a reference point ([`Shape::sample_direction`]).
+#[derive(Clone, Copy, Debug)]
+pub struct DirectionSample {
+    pub p: Vec3,
+    pub n: Vec3,
+    pub uv: Vec2,
+    /// The unit direction from the reference point to `p`, and the distance.
+    pub d: Vec3,
+    pub dist: f32,
+    /// Solid-angle density at the reference point.
+    pub pdf: f32,
+}
+
+impl DirectionSample {
+    /// The point `p` (normal `n`, parameter `uv`) seen from `r` with solid-angle density `pdf`.
+    #[inline]
+    pub fn new(r: Vec3, p: Vec3, n: Vec3, uv: Vec2, pdf: f32) -> Self {
+        let to = p - r;
+        let dist = to.length();
+        DirectionSample {
+            p,
+            n,
+            uv,
+            d: to / dist,
+            dist,
+            pdf,
+        }
+    }
+
+    /// The point `p` chosen with area density `pdf_area`, seen from `r`: the density in solid
+    /// angle is [`area_to_solid_angle`]'s, from the same distance (computed once for both).
+    #[inline]
+    pub fn from_area(r: Vec3, p: Vec3, n: Vec3, uv: Vec2, pdf_area: f32) -> Option<Self> {
+        let to = p - r;
+        let dist2 = to.length_squared();
+        if !(dist2 > 0.0) {
+            return None;
+        }
+        let dist = dist2.sqrt();
+        let cos = (n.dot(to) / dist).abs();
+        if !(cos > 0.0) {
+            return None;
+        }
+        let pdf = pdf_area * dist2 / cos;
+        pdf.is_finite().then_some(DirectionSample {
+            p,
+            n,
+            uv,
+            d: to / dist,
+            dist,
+            pdf,
+        })
     }
 }
 
@@ -687,6 +741,27 @@ mod tests {
             }
         }
         assert_eq!(checked, 1200);
+    }
+
+    /// `DirectionSample::from_area` shares one distance between the density and the direction:
+    /// the same bits as `area_to_solid_angle` and a separately normalized direction.
+    #[test]
+    fn area_direction_samples_match_the_separate_computations() {
+        let mut s = crate::rng::Sampler::new(3, 9);
+        for k in 0..1000 {
+            let r = (s.next_2d().extend(s.next_1d()) - 0.5) * if k % 2 == 0 { 4.0 } else { 4e4 };
+            let p = s.next_2d().extend(s.next_1d()) - 0.5;
+            let n = crate::sampling::square_to_uniform_sphere(s.next_2d());
+            let pdf_a = 0.25 + s.next_1d();
+            let want = area_to_solid_angle(pdf_a, r, p, n);
+            let got = DirectionSample::from_area(r, p, n, Vec2::ZERO, pdf_a);
+            assert_eq!(got.map(|d| d.pdf.to_bits()), want.map(f32::to_bits));
+            let d = got.unwrap();
+            let to = p - r;
+            assert_eq!(d.dist.to_bits(), to.length().to_bits());
+            assert_eq!(d.d.to_array(), (to / to.length()).to_array());
+        }
+        assert!(DirectionSample::from_area(Vec3::X, Vec3::X, Vec3::Z, Vec2::ZERO, 1.0).is_none());
     }
 
     #[test]

@@ -57,15 +57,12 @@ impl Emitter for AreaLight {
     }
 
     fn sample_direction(&self, r: &RefPoint, u: Vec2) -> Option<EmitterSample> {
-        let (ps, pdf) = self.shape().sample_direction(r.p, u)?;
-        let to = ps.p - r.p;
-        let dist = to.length();
-        let d = to / dist;
-        if !(dist > 0.0) || ps.n.dot(d) >= 0.0 || !(pdf > 0.0) {
+        let s = self.shape().sample_direction(r.p, u)?;
+        if !(s.dist > 0.0) || s.n.dot(s.d) >= 0.0 || !(s.pdf > 0.0) {
             return None;
         }
-        let weight = self.radiance.eval(ps.uv) / pdf;
-        Some(EmitterSample { d, dist, p: ps.p, n: ps.n, pdf, delta: false, weight })
+        let weight = self.radiance.eval(s.uv) / s.pdf;
+        Some(EmitterSample { d: s.d, dist: s.dist, p: s.p, n: s.n, pdf: s.pdf, delta: false, weight })
     }
 
     fn pdf_direction(&self, r: &RefPoint, hit: &EmitterHit) -> f32 {

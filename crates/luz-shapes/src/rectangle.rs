@@ -22,7 +22,7 @@ use crate::readers::MeshData;
 use glam::{Vec2, Vec3};
 use luz_core::geometry::{Aabb, Ray};
 use luz_core::props::{Props, Result};
-use luz_core::shape::{Mesh, PositionSample, PrimHit, Shape, SurfaceGeom, area_to_solid_angle};
+use luz_core::shape::{DirectionSample, Mesh, PositionSample, PrimHit, Shape, SurfaceGeom, area_to_solid_angle};
 use std::sync::Arc;
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
@@ -71,9 +71,12 @@ pub struct Rectangle {
     /// uniformly, sheared or not.
     e1: Vec3,
     e3: Vec3,
-    /// `ex × ey` and the centre, for the solid-angle estimate.
+    /// `ex × ey`, the centre and `len.x · len.y`, for the solid-angle estimate.
     z: Vec3,
     centre: Vec3,
+    len_xy: f32,
+    /// 1 / area, the density of area sampling.
+    inv_area: f32,
     /// Outward normal (after `flip_normals`).
     n: Vec3,
     /// Whether the edges are orthogonal (no shear), so the spherical parametrization applies.
@@ -112,6 +115,7 @@ impl Rectangle {
         let (ex, ey) = (e1 / len.x, e3 / len.y);
         let rectangular = ex.is_finite() && ey.is_finite() && ex.dot(ey).abs() < 1e-5;
         let n = mesh.sample_position(Vec2::splat(0.5)).n;
+        let (len_xy, inv_area) = (len.x * len.y, 1.0 / mesh.area());
         Rectangle {
             mesh,
             corner,
@@ -122,25 +126,35 @@ impl Rectangle {
             e3,
             z: ex.cross(ey),
             centre: corner + 0.5 * (e1 + e3),
+            len_xy,
+            inv_area,
             n,
             rectangular,
         }
     }
 
     /// `None` where area sampling is used instead.
+    #[inline]
     fn spherical(&self, o: Vec3) -> Option<SphRect> {
         if !self.rectangular {
             return None;
         }
         // Where the rectangle subtends little, area sampling is nearly as good and far cheaper:
         // decide from the small-angle estimate A·|cos θ|/d² before the spherical set-up.
-        let z = self.z;
         let to_c = self.centre - o;
         let d2 = to_c.length_squared();
-        let approx = self.len.x * self.len.y * z.dot(to_c).abs() / (d2 * d2.sqrt());
+        let approx = self.len_xy * self.z.dot(to_c).abs() / (d2 * d2.sqrt());
         if !(approx > CHEAP_SOLID_ANGLE) {
             return None;
         }
+        self.spherical_rect(o)
+    }
+
+    /// The spherical rectangle seen from `o`, or `None` where it is ill-conditioned (out of
+    /// line: most light samples do not get here).
+    #[inline(never)]
+    fn spherical_rect(&self, o: Vec3) -> Option<SphRect> {
+        let z = self.z;
         let d = self.corner - o;
         let (x0, y0, mut z0) = (d.dot(self.ex), d.dot(self.ey), d.dot(z));
         // In (or numerically at) the plane: the spherical rectangle degenerates.
@@ -235,15 +249,14 @@ impl Shape for Rectangle {
             p: self.corner + u.x * self.e1 + u.y * self.e3,
             n: self.n,
             uv: u,
-            pdf_area: 1.0 / self.mesh.area(),
+            pdf_area: self.inv_area,
         }
     }
 
-    fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<(PositionSample, f32)> {
+    fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<DirectionSample> {
         let Some(q) = self.spherical(r) else {
             let ps = self.sample_position(u);
-            let pdf = area_to_solid_angle(ps.pdf_area, r, ps.p, ps.n)?;
-            return Some((ps, pdf));
+            return DirectionSample::from_area(r, ps.p, ps.n, ps.uv, ps.pdf_area);
         };
         let (xu, yv) = q.sample(u);
         let p = q.o + xu * q.x + yv * q.y + q.z0 * q.z;
@@ -252,19 +265,13 @@ impl Shape for Rectangle {
             ((yv - q.y0) / self.len.y).clamp(0.0, 1.0),
         );
         let pdf = 1.0 / q.s;
-        let ps = PositionSample {
-            p,
-            n: self.n,
-            uv,
-            pdf_area: 0.0,
-        };
-        (p.is_finite() && pdf.is_finite()).then_some((ps, pdf))
+        (p.is_finite() && pdf.is_finite()).then(|| DirectionSample::new(r, p, self.n, uv, pdf))
     }
 
     fn pdf_direction(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
         match self.spherical(r) {
             Some(q) => 1.0 / q.s,
-            None => area_to_solid_angle(1.0 / self.mesh.area(), r, p, n).unwrap_or(0.0),
+            None => area_to_solid_angle(self.inv_area, r, p, n).unwrap_or(0.0),
         }
     }
 }
@@ -324,7 +331,8 @@ mod tests {
             let n = 100_000;
             let mut inside = 0;
             for _ in 0..n {
-                let (ps, pdf) = r.sample_direction(o, rng.next_2d()).unwrap();
+                let ps = r.sample_direction(o, rng.next_2d()).unwrap();
+                let pdf = ps.pdf;
                 assert!(
                     ps.p.z.abs() < 1e-5
                         && (0.5..=3.5).contains(&ps.p.x)
@@ -350,7 +358,8 @@ mod tests {
         assert!(r.spherical(Vec3::new(3.0, 0.0, 0.0)).is_none());
         assert!(r.spherical(Vec3::new(0.0, 0.0, 500.0)).is_none());
         let far = Vec3::new(0.0, 0.0, 500.0);
-        let (ps, pdf) = r.sample_direction(far, Vec2::splat(0.3)).unwrap();
+        let ps = r.sample_direction(far, Vec2::splat(0.3)).unwrap();
+        let pdf = ps.pdf;
         assert!((pdf - r.pdf_direction(far, ps.p, ps.n)).abs() < 1e-3 * pdf);
         // Sheared: not a rectangle.
         let shear = glam::Mat4::from_cols_array(&[

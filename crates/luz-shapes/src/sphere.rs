@@ -16,7 +16,7 @@ use glam::{Vec2, Vec3};
 use luz_core::geometry::{Aabb, Frame, Ray, TransformExt};
 use luz_core::props::{Props, Result};
 use luz_core::sampling::square_to_uniform_sphere;
-use luz_core::shape::{PositionSample, PrimHit, Shape, SurfaceGeom, area_to_solid_angle};
+use luz_core::shape::{DirectionSample, PositionSample, PrimHit, Shape, SurfaceGeom, area_to_solid_angle};
 use luz_core::{INV_FOUR_PI, PI};
 use std::sync::Arc;
 
@@ -131,14 +131,13 @@ impl Shape for Sphere {
         }
     }
 
-    fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<(PositionSample, f32)> {
+    fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<DirectionSample> {
         let to_c = self.center - r;
         let dc2 = to_c.length_squared();
         let r2 = self.radius * self.radius;
         if dc2 <= r2 * (1.0 + 1e-4) {
             let ps = self.sample_position(u);
-            let pdf = area_to_solid_angle(ps.pdf_area, r, ps.p, ps.n)?;
-            return Some((ps, pdf));
+            return DirectionSample::from_area(r, ps.p, ps.n, ps.uv, ps.pdf_area);
         }
         let dc = dc2.sqrt();
         let sin2_max = r2 / dc2;
@@ -158,8 +157,7 @@ impl Shape for Sphere {
         let f = Frame::from_normal(-to_c / dc);
         let dir = f.to_world(Vec3::new(sin_a * phi.cos(), sin_a * phi.sin(), cos_a));
         let pdf = 1.0 / (2.0 * PI * one_minus_cos_max);
-        let ps = PositionSample { p: self.center + self.radius * dir, n: self.oriented(dir), uv: Vec2::ZERO, pdf_area: 0.0 };
-        Some((ps, pdf))
+        Some(DirectionSample::new(r, self.center + self.radius * dir, self.oriented(dir), Vec2::ZERO, pdf))
     }
 
     fn pdf_direction(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
@@ -198,7 +196,8 @@ mod tests {
         let r = Vec3::ZERO;
         let mut smp = Sampler::new(0, 0);
         for _ in 0..1000 {
-            let (ps, pdf) = s.sample_direction(r, smp.next_2d()).unwrap();
+            let ps = s.sample_direction(r, smp.next_2d()).unwrap();
+            let pdf = ps.pdf;
             assert!(((ps.p - s.center).length() - 1.0).abs() < 1e-4);
             // The sampled point faces r (first hit along the ray).
             assert!(ps.n.dot(r - ps.p) >= -1e-4);
