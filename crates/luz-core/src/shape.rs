@@ -725,18 +725,26 @@ mod tests {
                 } else {
                     wi
                 };
-                let f = mesh.flat_geom_at(prim, b).expect("a small flat mesh keeps its frames");
+                let f = mesh
+                    .flat_geom_at(prim, b)
+                    .expect("a small flat mesh keeps its frames");
                 let a = SurfaceInteraction::flat(&f, 1.0, wi, 0, &bsdf, None);
                 let g = SurfaceInteraction::new(&mesh.geom_at(prim, b), 1.0, wi, 0, &bsdf, None);
                 let bits = |v: Vec3| v.to_array().map(f32::to_bits);
                 assert_eq!(bits(a.p), bits(g.p));
                 assert_eq!(bits(a.ng), bits(g.ng));
-                for (x, y) in [(a.frame.s, g.frame.s), (a.frame.t, g.frame.t), (a.frame.n, g.frame.n)]
-                {
+                for (x, y) in [
+                    (a.frame.s, g.frame.s),
+                    (a.frame.t, g.frame.t),
+                    (a.frame.n, g.frame.n),
+                ] {
                     assert_eq!(bits(x), bits(y));
                 }
                 assert_eq!(bits(a.wi_local), bits(g.wi_local));
-                assert_eq!(a.uv.to_array().map(f32::to_bits), g.uv.to_array().map(f32::to_bits));
+                assert_eq!(
+                    a.uv.to_array().map(f32::to_bits),
+                    g.uv.to_array().map(f32::to_bits)
+                );
                 checked += 1;
             }
         }
