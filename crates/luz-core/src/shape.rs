@@ -142,9 +142,10 @@ pub fn area_to_solid_angle(pdf_area: f32, r: Vec3, p: Vec3, n: Vec3) -> Option<f
     pdf.is_finite().then_some(pdf)
 }
 
-/// Meshes up to this many triangles keep their face normals (at most 768 KiB): a hit then reads
-/// one instead of computing it (a cross product, a square root and a division; +3% of a
-/// Cornell box's instructions).
+/// Meshes up to this many triangles keep their face normals (at most 768 KiB) and, flat ones or
+/// smooth ones with uvs, a tangent per triangle (another 768 KiB at most, [`Mesh::face_t`]): a
+/// hit then reads them instead of computing them (the normal: a cross product, a square root
+/// and a division, +3% of a Cornell box's instructions; a flat triangle's frame: −5.5%).
 pub const STORED_FACE_NORMALS: usize = 1 << 16;
 
 /// A triangle mesh in world space.

@@ -183,7 +183,8 @@ impl Shape for Cylinder {
         let l = self.frame.to_local(ray.at(hit.t) - self.c0);
         let dir = Vec2::new(l.x, l.y).normalize_or(Vec2::X);
         let z = hit.uv.y.clamp(0.0, self.length);
-        let phi = dir.y.atan2(dir.x);
+        // uv only (the frame comes from `dir`): the polynomial atan2, 2.5e-7 relative.
+        let phi = luz_core::simd_math::atan2(dir.y, dir.x);
         let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
         let n = self.outward(dir);
         let dpdu = (2.0 * PI * self.radius) * (-dir.y * self.frame.s + dir.x * self.frame.t);

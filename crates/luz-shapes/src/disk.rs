@@ -74,7 +74,8 @@ impl Shape for Disk {
     fn surface(&self, _: u32, _ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
         let l = hit.uv;
         let r = l.length();
-        let phi = l.y.atan2(l.x);
+        // uv only (dp/du comes from `l`): the polynomial atan2, 2.5e-7 relative.
+        let phi = luz_core::simd_math::atan2(l.y, l.x);
         let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
         let dpdu = self.to_world.vector(if r > 0.0 { Vec3::new(l.x / r, l.y / r, 0.0) } else { Vec3::X });
         SurfaceGeom { p: self.at_local(l), ng: self.n, ns: self.n, dpdu, uv: Vec2::new(r, phi / (2.0 * PI)) }
