@@ -499,22 +499,40 @@ impl Scene {
 
     pub fn interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction<'_> {
         let inst = &self.instances[hit.instance as usize];
+        let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
         let g = match inst.placement {
-            None => inst.shape.surface(
-                hit.prim,
-                ray,
-                &PrimHit {
-                    t: hit.t,
-                    uv: hit.uv,
+            // A mesh's hit read from it directly (what its `surface` returns), a flat
+            // triangle's with its frame.
+            None => match inst.shape.mesh() {
+                Some(m) => match m.flat_geom_at(hit.prim, hit.uv) {
+                    Some(f) => {
+                        let wi = -ray.d;
+                        return SurfaceInteraction::flat(
+                            &f,
+                            hit.t,
+                            wi,
+                            hit.instance,
+                            &*inst.bsdf,
+                            emitter,
+                        );
+                    }
+                    None => m.geom_at(hit.prim, hit.uv),
                 },
-            ),
+                None => inst.shape.surface(
+                    hit.prim,
+                    ray,
+                    &PrimHit {
+                        t: hit.t,
+                        uv: hit.uv,
+                    },
+                ),
+            },
             Some(k) => {
                 let pg = &self.placements[k as usize];
                 let member = hit.instance - pg.first;
                 pg.placement.surface(member, hit.prim, ray, hit.t, hit.uv)
             }
         };
-        let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
         SurfaceInteraction::new(&g, hit.t, -ray.d, hit.instance, &*inst.bsdf, emitter)
     }
 
@@ -528,6 +546,7 @@ impl Scene {
     }
 
     /// [`Scene::sample_emitter`], also telling which emitter (index into `emitters`) it picked.
+    #[inline]
     pub fn sample_emitter_indexed(&self, r: &RefPoint, u: Vec2) -> Option<(u32, EmitterSample)> {
         if self.emitters.is_empty() {
             return None;
@@ -538,8 +557,11 @@ impl Scene {
             return None;
         }
         let mut s = self.emitters[i].sample_direction(r, Vec2::new(ux, u.y))?;
-        s.pdf *= pmf;
-        s.weight /= pmf;
+        // A pmf of 1 (one emitter) changes neither (x · 1 and x / 1 are x).
+        if pmf != 1.0 {
+            s.pdf *= pmf;
+            s.weight /= pmf;
+        }
         (s.weight.is_finite() && s.pdf > 0.0).then_some((i as u32, s))
     }
 
