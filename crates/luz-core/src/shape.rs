@@ -106,17 +106,8 @@ impl DirectionSample {
     #[inline]
     pub fn from_area(r: Vec3, p: Vec3, n: Vec3, uv: Vec2, pdf_area: f32) -> Option<Self> {
         let to = p - r;
-        let dist2 = to.length_squared();
-        if !(dist2 > 0.0) {
-            return None;
-        }
-        let dist = dist2.sqrt();
-        let cos = (n.dot(to) / dist).abs();
-        if !(cos > 0.0) {
-            return None;
-        }
-        let pdf = pdf_area * dist2 / cos;
-        pdf.is_finite().then_some(DirectionSample {
+        let (pdf, dist) = solid_angle_density(pdf_area, to, n)?;
+        Some(DirectionSample {
             p,
             n,
             uv,
@@ -129,17 +120,24 @@ impl DirectionSample {
 
 /// pdf_ω = pdf_A · r² / |cos θ| (pbrt-v4 §4.2.3).
 pub fn area_to_solid_angle(pdf_area: f32, r: Vec3, p: Vec3, n: Vec3) -> Option<f32> {
-    let d = p - r;
-    let dist2 = d.length_squared();
+    solid_angle_density(pdf_area, p - r, n).map(|(pdf, _)| pdf)
+}
+
+/// [`area_to_solid_angle`] for the vector `to` from the reference point to the surface point
+/// (normal `n`), with the distance |to| it used.
+#[inline]
+fn solid_angle_density(pdf_area: f32, to: Vec3, n: Vec3) -> Option<(f32, f32)> {
+    let dist2 = to.length_squared();
     if !(dist2 > 0.0) {
         return None;
     }
-    let cos = (n.dot(d) / dist2.sqrt()).abs();
+    let dist = dist2.sqrt();
+    let cos = (n.dot(to) / dist).abs();
     if !(cos > 0.0) {
         return None;
     }
     let pdf = pdf_area * dist2 / cos;
-    pdf.is_finite().then_some(pdf)
+    pdf.is_finite().then_some((pdf, dist))
 }
 
 /// Meshes up to this many triangles keep their face normals (at most 768 KiB) and, flat ones or
