@@ -2,7 +2,8 @@
 
 Usage (after `bash validation/setup.sh`):
     validation/.venv/bin/python validation/report.py [--scenes PATTERN ...] [--spp-max 256]
-        [--variants scalar_rgb,llvm_ad_rgb] [--time-cap SECONDS] [--ref-spp 1024]
+        [--variants scalar_rgb,llvm_ad_rgb] [--time-cap SECONDS] [--repeats 5]
+        [--repeat-variants llvm_ad_rgb] [--ref-spp 1024]
         [--ref-passes 16] [--existing-only] [--out validation/report]
 
 For every scene under scenes/ (or those whose path contains one of --scenes' substrings):
@@ -21,7 +22,12 @@ For every scene under scenes/ (or those whose path contains one of --scenes' sub
      compile_s); a Mitsuba step whose render took more than --time-cap/2 s ends its schedule;
   4. efficiency = 1 / (relMSE x seconds) at every schedule point, and the luz / Mitsuba
      efficiency ratio per scene as the median over the schedule points both reached (spp >= 4,
-     where per-render overheads no longer dominate).
+     where per-render overheads no longer dominate);
+  5. paired rounds (--repeats, default 5, against --repeat-variants, default llvm_ad_rgb): at
+     spp-max, one luz render then one Mitsuba render per round, each with its own seed; the
+     paired efficiency ratio is (median of Mitsuba s / luz s over the rounds) / (mean luz relMSE
+     / mean Mitsuba relMSE): the two renders of a round see the same machine, and means over
+     seeds tame a single render's heavy-tailed relMSE.
 
 Defines named ref_* in a reference's JSON condition the scene for Mitsuba only (see
 validation/README.md): luz renders with the scene's own defaults for them.
@@ -245,26 +251,35 @@ def save_error_map(path, img, ref):
 
 # ---------------------------------------------------------------- renders
 
+def luz_render_once(scene, defines, spp, seed, tmp):
+    """One `luz render` (all cores); returns (image, render wall seconds as luz reports them, scene
+    load excluded, NaN/Inf count, Msamples/s, Mrays/s, load seconds)."""
+    from mitsuba_common import read_exr
+    out = Path(tmp) / "luz.exr"
+    p = subprocess.run([str(LUZ), "render", str(scene), "--spp", str(spp), "--seed", str(seed),
+                        "-o", str(out), "-q"] + d_args(defines), capture_output=True, text=True)
+    if p.returncode != 0:
+        raise RuntimeError(f"luz render failed: {p.stderr.strip()[-600:]}")
+    # "... at N spp in S s (load ...) ..., K NaN/Inf samples -> ..."
+    words = p.stdout.split()
+    return (read_exr(out).astype(np.float64), float(words[words.index("in") + 1]),
+            int(words[words.index("NaN/Inf") - 1]), float(words[words.index("Msamples/s,") - 1]),
+            float(words[words.index("Mrays/s,") - 1]), float(words[words.index("(load") + 1]))
+
+
 def luz_passes(scene, defines, spp, tmp):
     """LUZ_PASSES independent luz renders; returns (list of images, wall seconds, NaN/Inf count,
     speed: medians of Msamples/s, Mrays/s and load seconds as luz reports them)."""
     imgs, wall, bad = [], 0.0, 0
     rates, rays, loads = [], [], []
-    from mitsuba_common import read_exr
     for k in range(LUZ_PASSES):
-        out = Path(tmp) / "luz.exr"
-        p = subprocess.run([str(LUZ), "render", str(scene), "--spp", str(spp), "--seed", str(1000 + k),
-                            "-o", str(out), "-q"] + d_args(defines), capture_output=True, text=True)
-        if p.returncode != 0:
-            raise RuntimeError(f"luz render failed: {p.stderr.strip()[-600:]}")
-        # "... at N spp in S s (load ...) ..., K NaN/Inf samples -> ..."
-        words = p.stdout.split()
-        wall += float(words[words.index("in") + 1])
-        bad += int(words[words.index("NaN/Inf") - 1])
-        rates.append(float(words[words.index("Msamples/s,") - 1]))
-        rays.append(float(words[words.index("Mrays/s,") - 1]))
-        loads.append(float(words[words.index("(load") + 1]))
-        imgs.append(read_exr(out).astype(np.float64))
+        img, secs, nonfinite, rate, ray, load = luz_render_once(scene, defines, spp, 1000 + k, tmp)
+        wall += secs
+        bad += nonfinite
+        rates.append(rate)
+        rays.append(ray)
+        loads.append(load)
+        imgs.append(img)
     speed = {"Msamples_per_s": statistics.median(rates), "Mrays_per_s": statistics.median(rays),
              "load_s": statistics.median(loads)}
     return imgs, wall, bad, speed
@@ -286,8 +301,11 @@ def luz_converge(scene, defines, ref_exr, spp_max, out_csv):
             "loadavg_after": loadavg()}
 
 
-def mitsuba_schedule(variant, scene, defines, ref, spp_max, time_cap):
-    """Independent Mitsuba renders at the geometric schedule, timed (compilation excluded)."""
+def mitsuba_schedule(variant, scene, defines, ref, spp_max, time_cap, luz_once=None, repeats=0):
+    """Independent Mitsuba renders at the geometric schedule, timed (compilation excluded); then,
+    when `repeats` > 0, that many rounds at spp-max of one luz render (`luz_once(k)` returns its
+    seconds and relMSE) followed by one Mitsuba render, each with a seed of its own (see
+    `paired_ratios`)."""
     import mitsuba_common as mc
     from time_mitsuba import jit_stats, timed_render
     if not mc.setup_variant(variant):
@@ -322,10 +340,35 @@ def mitsuba_schedule(variant, scene, defines, ref, spp_max, time_cap):
               f"CPU/wall {cpu / max(wall, 1e-9):.2f}) relMSE {rows[-1]['relMSE']:.3e}", flush=True)
         if time_cap and wall > time_cap / 2:
             break
+    paired = []
+    # Rounds only when the schedule reached spp-max (a --time-cap cut means it is too slow here).
+    if repeats and luz_once and rows and rows[-1]["spp"] == spp_max:
+        for k in range(repeats):
+            l_s, l_rel = luz_once(k)
+            wall, cpu, img = timed_render(mi, dr, scene_obj, spp_max, 20000 + k)
+            st = jit_stats(dr, is_jit)
+            img = np.asarray(img, dtype=np.float64)[..., :3]
+            paired.append({"luz_s": round(l_s, 5), "luz_relMSE": l_rel,
+                           "s": round(max(wall - st["compile_s"], 1e-6), 5), "relMSE": rel_mse(img, ref)})
+        p = paired_ratios(paired)
+        print(f"    {variant} {repeats} paired rounds at {spp_max} spp: time ratio {p['time']:.2f}, "
+              f"relMSE ratio {p['relMSE']:.2f}, efficiency ratio {p['efficiency']:.2f}", flush=True)
     if is_jit:
         dr.set_flag(dr.JitFlag.KernelHistory, False)
     return {"rows": rows, "load_s": round(load_s, 4), "warmup_s": round(warmup_s, 4),
-            "warmup_compile_s": round(warm_st["compile_s"], 4)}
+            "warmup_compile_s": round(warm_st["compile_s"], 4), "paired": paired}
+
+
+def paired_ratios(paired):
+    """The --repeats rounds' ratios: time = median over rounds of Mitsuba s ÷ luz s (each round's
+    two renders run back to back, so the machine's drift over minutes divides out); relMSE = mean
+    of luz's relMSEs ÷ mean of Mitsuba's (means over independent seeds: a single render's relMSE is
+    heavy-tailed on some scenes); efficiency = time ÷ relMSE."""
+    if not paired:
+        return None
+    t = statistics.median(r["s"] / r["luz_s"] for r in paired)
+    e = statistics.mean(r["luz_relMSE"] for r in paired) / statistics.mean(r["relMSE"] for r in paired)
+    return {"time": t, "relMSE": e, "efficiency": t / e, "rounds": len(paired)}
 
 
 def efficiency_ratio(luz_rows, other_rows):
@@ -407,17 +450,22 @@ def process(scene_rel, args, tmp):
                               out / "luz-converge.csv")
     curves = {"luz": res["luz"]["rows"]}
     res["mitsuba"] = {}
+    def luz_once(k):
+        img, secs, *_ = luz_render_once(scene, defines, args.spp_max, 3000 + k, tmp)
+        return secs, rel_mse(img, ref)
+
     for v in args.variants:
         # Mitsuba renders the file as the reference did, ref_* defines included (the conditioned
         # scene): its timing is that of the scene it can render correctly.
         r = mitsuba_schedule(v, scene, sorted((meta.get("defines") or {}).items()), ref, args.spp_max,
-                             args.time_cap)
+                             args.time_cap, luz_once, args.repeats if v in args.repeat_variants else 0)
         res["mitsuba"][v] = r
         curves[f"Mitsuba {v}"] = r.get("rows", [])
     res["efficiency"] = {}
     for v in args.variants:
         ratio, n = efficiency_ratio(res["luz"]["rows"], res["mitsuba"][v].get("rows", []))
-        res["efficiency"][v] = {"luz_over_mitsuba_median": ratio, "points": n}
+        res["efficiency"][v] = {"luz_over_mitsuba_median": ratio, "points": n,
+                                "paired": paired_ratios(res["mitsuba"][v].get("paired"))}
     for name_, rows_ in curves.items():
         for r in rows_:
             r["efficiency"] = 1.0 / (r["relMSE"] * r["seconds"]) if r["relMSE"] > 0 else None
@@ -486,6 +534,49 @@ def speed_table(results, args):
         if e:
             lines += ["", f"Median efficiency ratio luz ÷ {v} over the {len(e)} scenes Mitsuba renders natively: "
                       f"{statistics.median(e):.2f} (min {min(e):.2f}, max {max(e):.2f}; "
+                      f"{sum(x >= 2 for x in e)} scenes at 2 or more)."]
+    return lines + paired_table(results, args)
+
+
+def paired_table(results, args):
+    """The --repeats rounds (see `paired_ratios`), per scene and repeated variant."""
+    vs = [v for v in args.variants if v in args.repeat_variants]
+    if not args.repeats or not vs:
+        return []
+    lines = ["", "## Paired rounds at spp-max", "",
+             f"{args.repeats} rounds per scene at {args.spp_max} spp, each one `luz render` (all cores, its "
+             "render time as luz reports it, load excluded) immediately followed by one Mitsuba render "
+             "(kernel compilation excluded), every render with a seed of its own: time = median over the "
+             "rounds of Mitsuba s ÷ luz s (the two renders of a round see the same machine, so drift "
+             "over minutes divides out); relMSE = luz's mean ÷ Mitsuba's mean over the rounds (a mean over "
+             "independent renders, not one heavy-tailed render); efficiency = time ÷ relMSE. This is "
+             "the less noisy of the two efficiency ratios; the schedule's (above) uses one render per "
+             "point.", ""]
+    head, rule = "| scene |", "|---|"
+    for v in vs:
+        head += f" luz s (median) | {v} s (median) | time {v} ÷ luz | relMSE luz ÷ {v} | efficiency luz ÷ {v} |"
+        rule += "---|---|---|---|---|"
+    lines += [head, rule]
+    summary = {v: [] for v in vs}
+    for r in results:
+        star = " (py)" if r.get("mitsuba_python_plugins") else ""
+        row = f"| {r['name']}{star} |"
+        for v in vs:
+            rounds = r["mitsuba"][v].get("paired") or []
+            p = r["efficiency"][v].get("paired")
+            if not p:
+                row += " — | — | — | — | — |"
+                continue
+            if not r.get("mitsuba_python_plugins"):
+                summary[v].append(p["efficiency"])
+            row += (f" {statistics.median(x['luz_s'] for x in rounds):.3f} | "
+                    f"{statistics.median(x['s'] for x in rounds):.3f} | {p['time']:.2f} | {p['relMSE']:.2f} | "
+                    f"{p['efficiency']:.2f} |")
+        lines.append(row)
+    for v, e in summary.items():
+        if e:
+            lines += ["", f"Paired efficiency ratio luz ÷ {v}, median over the {len(e)} scenes Mitsuba renders "
+                      f"natively: **{statistics.median(e):.2f}** (min {min(e):.2f}, max {max(e):.2f}; "
                       f"{sum(x >= 2 for x in e)} scenes at 2 or more)."]
     return lines
 
@@ -560,6 +651,11 @@ def main(argv=None):
                     help="Mitsuba variants to time, comma-separated, or '' for none")
     ap.add_argument("--time-cap", type=float, default=0.0,
                     help="end a Mitsuba schedule after a render longer than half of this (seconds)")
+    ap.add_argument("--repeats", type=int, default=5,
+                    help="paired rounds at spp-max per repeated variant: one luz render, then one Mitsuba "
+                         "render, each with its own seed (default 5; 0: none)")
+    ap.add_argument("--repeat-variants", default="llvm_ad_rgb",
+                    help="variants the paired rounds compare with, comma-separated (default llvm_ad_rgb)")
     ap.add_argument("--ref-spp", type=int, default=1024, help="spp of new references (default 1024)")
     ap.add_argument("--ref-passes", type=int, default=16, help="passes of new references (default 16)")
     ap.add_argument("--existing-only", action="store_true",
@@ -571,6 +667,7 @@ def main(argv=None):
                          "profile (dist, release)")
     args = ap.parse_args(argv)
     args.variants = [v.strip() for v in args.variants.split(",") if v.strip()]
+    args.repeat_variants = [v.strip() for v in args.repeat_variants.split(",") if v.strip()]
     if args.spp_max < LUZ_PASSES:
         ap.error(f"--spp-max must be at least {LUZ_PASSES}")
 
@@ -609,12 +706,14 @@ def main(argv=None):
     with open(args.out / "summary.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["scene", "width", "height", "luz_spp", "relMSE", "RMSE", "bias_passed", "bias_tests",
-                    "bias_min_p", "nonfinite"] + [f"eff_luz_over_{v}" for v in args.variants])
+                    "bias_min_p", "nonfinite"] + [f"eff_luz_over_{v}" for v in args.variants]
+                   + [f"paired_eff_luz_over_{v}" for v in args.variants])
         for r in results:
             li = r["luz_images"]
             w.writerow([r["name"], r["reference"]["width"], r["reference"]["height"], li["spp"], li["relMSE"],
                         li["RMSE"], r["bias"]["passed"], r["bias"]["tests"], r["bias"]["min_p"], li["nonfinite"]]
-                       + [r["efficiency"][v]["luz_over_mitsuba_median"] for v in args.variants])
+                       + [r["efficiency"][v]["luz_over_mitsuba_median"] for v in args.variants]
+                       + [(r["efficiency"][v].get("paired") or {}).get("efficiency") for v in args.variants])
     write_readme(args.out, results, args, wall, failures)
     print(f"wrote {args.out}/README.md ({len(results)} scenes, {len(failures)} failed) in {wall / 60:.1f} min")
     return 0 if not failures else 1

@@ -370,7 +370,7 @@ fn summary(
         format!(", {bad_pixels} non-finite pixels")
     };
     crate::say!(
-        "{}: {}x{} at {} in {:.2} s (load {:.3} s, BVH {:.3} s): {:.2} Msamples/s, {:.2} Mrays/s, {} NaN/Inf samples{pixels} -> {}{}",
+        "{}: {}x{} at {} in {:.3} s (load {:.3} s, BVH {:.3} s): {:.2} Msamples/s, {:.2} Mrays/s, {} NaN/Inf samples{pixels} -> {}{}",
         args.scene.display(),
         film.0,
         film.1,
