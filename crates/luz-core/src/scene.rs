@@ -83,10 +83,13 @@ struct ScenePrims<'a> {
 impl<'a> ScenePrims<'a> {
     /// The primitives of `instances` (shapes placed directly), in order, then one per
     /// placement: BVH ids count triangles and analytic primitives separately, in this order.
+    /// With `keep`, only the instances it marks (and no placements); ids stay those of the
+    /// whole scene.
     fn new(
         instances: &'a [Instance],
         placements: &[PlacedGroup],
         tri_first: &[u32],
+        keep: Option<&dyn Fn(usize) -> bool>,
     ) -> ScenePrims<'a> {
         let mut out = ScenePrims {
             first: Vec::new(),
@@ -101,19 +104,25 @@ impl<'a> ScenePrims<'a> {
                 out.len += count;
             }
         };
-        for inst in instances {
+        for (i, inst) in instances.iter().enumerate() {
             let count = inst.shape.prim_count();
+            let count_in = if keep.is_none_or(|k| k(i)) { count } else { 0 };
             match inst.shape.mesh() {
                 Some(m) => {
-                    push(&mut out, PrimRun::Mesh(m, tri_first[meshes]), count);
+                    push(&mut out, PrimRun::Mesh(m, tri_first[meshes]), count_in);
                     meshes += 1;
                 }
                 None => {
-                    push(&mut out, PrimRun::Analytic(&*inst.shape, analytic), count);
+                    push(
+                        &mut out,
+                        PrimRun::Analytic(&*inst.shape, analytic),
+                        count_in,
+                    );
                     analytic += count;
                 }
             }
         }
+        let placements = if keep.is_some() { &[][..] } else { placements };
         for pg in placements {
             push(
                 &mut out,
@@ -311,6 +320,7 @@ impl Scene {
             &instances[..shape_instances],
             &placements,
             &tri_first,
+            None,
         ));
         // Area emitters first (their indices are already in the instances), then the others.
         pending.append(&mut standalone);
@@ -430,17 +440,64 @@ impl Scene {
         let h = bvh.intersect(ray.o, ray.d, ray.tmax, |id, tmax, any| {
             self.intersect_analytic(id, ray, tmax, any)
         })?;
+        Some(self.hit_of(h))
+    }
+
+    /// The scene's hit record of a BVH hit.
+    #[inline(always)]
+    fn hit_of(&self, h: crate::bvh::BvhHit) -> Hit {
         let (instance, prim) = if h.analytic {
             (h.payload[0], h.payload[1])
         } else {
             self.triangle_owner(h.id)
         };
-        Some(Hit {
+        Hit {
             t: h.t,
             instance,
             prim,
             uv: Vec2::new(h.u, h.v),
-        })
+        }
+    }
+
+    /// The next hit on a shadow ray through the scene's passable surfaces (see
+    /// [`Scene::intersect_passable`], whose answers it gives): `first` for the ray from the
+    /// shading point, not for the rest of it after a passable crossing. With the split trees
+    /// of [`ShadowTrees`] (scenes with media and passable surfaces), the first query is an
+    /// occlusion test over the stopping surfaces alone — most shadow rays there end at one,
+    /// and the test never visits the passable ones (a null box around the whole scene is
+    /// tested by every ray otherwise) — and every query after it a closest hit among the
+    /// passable surfaces alone: the occlusion test covered the whole ray.
+    pub fn shadow_hit(
+        &self,
+        ray: &Ray,
+        sm: &SceneMedia,
+        first: bool,
+    ) -> Result<Option<Hit>, crate::bvh::Blocked> {
+        let Some(split) = &sm.shadow_trees else {
+            return self.intersect_passable(ray, &sm.passable);
+        };
+        if first
+            && let Some(b) = &split.blockers
+            && b.occluded(ray.o, ray.d, ray.tmax, |id, tmax, any| {
+                self.intersect_analytic(id, ray, tmax, any)
+            })
+        {
+            return Err(crate::bvh::Blocked);
+        }
+        // The passable tree's closest hit by the passable query with nothing blocking (a
+        // second caller of `Bvh::intersect` would stop it being inlined into
+        // `Scene::intersect`: +1.6% on the Cornell box).
+        let Some(b) = &split.passables else {
+            return Ok(None);
+        };
+        let h = b.intersect_passable(
+            ray.o,
+            ray.d,
+            ray.tmax,
+            |id, tmax, any| self.intersect_analytic(id, ray, tmax, any),
+            |_, _, _| false,
+        )?;
+        Ok(h.map(|h| self.hit_of(h)))
     }
 
     /// The next hit on a shadow ray that passes the instances `passable` marks (null BSDFs,
@@ -473,19 +530,7 @@ impl Scene {
             |id, tmax, any| self.intersect_analytic(id, ray, tmax, any),
             blocks,
         )?;
-        Ok(h.map(|h| {
-            let (instance, prim) = if h.analytic {
-                (h.payload[0], h.payload[1])
-            } else {
-                self.triangle_owner(h.id)
-            };
-            Hit {
-                t: h.t,
-                instance,
-                prim,
-                uv: Vec2::new(h.u, h.v),
-            }
-        }))
+        Ok(h.map(|h| self.hit_of(h)))
     }
 
     /// Whether anything lies on the ray before `ray.tmax`.
@@ -743,6 +788,17 @@ pub struct SceneMedia {
     /// Per instance, whether its BSDF has the NULL lobe (empty when none has): the surfaces a
     /// shadow ray may pass ([`Scene::intersect_passable`]).
     pub passable: Vec<bool>,
+    /// The scene's primitives in two trees, for [`Scene::shadow_hit`]: made by
+    /// [`Scene::set_media`] when the scene has passable surfaces and no placed groups (a
+    /// group's members are one primitive of the scene's tree, passable or not).
+    pub shadow_trees: Option<ShadowTrees>,
+}
+
+/// The primitives of the instances that stop shadow rays, and of those that they pass, each
+/// in a tree of its own with the scene's ids (`None`: no such primitive).
+pub struct ShadowTrees {
+    pub blockers: Option<Bvh>,
+    pub passables: Option<Bvh>,
 }
 
 impl SceneMedia {
@@ -796,14 +852,37 @@ impl Scene {
         );
         interfaces.truncate(self.instances.len());
         let has_null_surfaces = self.has_null_surfaces();
+        let passable = self.passable();
+        let shadow_trees = self.shadow_trees(&passable);
         self.media = std::sync::OnceLock::new();
         let _ = self.media.set(SceneMedia {
             media,
             interfaces,
             camera,
             has_null_surfaces,
-            passable: self.passable(),
+            passable,
+            shadow_trees,
         });
+    }
+
+    /// [`SceneMedia::shadow_trees`] for the instances `passable` marks (none: no trees).
+    fn shadow_trees(&self, passable: &[bool]) -> Option<ShadowTrees> {
+        if passable.is_empty() || !self.placements.is_empty() {
+            return None;
+        }
+        let shapes = &self.instances[..passable.len()];
+        let tree = |pass: bool| {
+            Bvh::build_from(&ScenePrims::new(
+                shapes,
+                &[],
+                &self.tri_first,
+                Some(&|i| passable[i] == pass),
+            ))
+        };
+        Some(ShadowTrees {
+            blockers: tree(false),
+            passables: tree(true),
+        })
     }
 
     /// The scene's media (none unless [`Scene::set_media`] was called; null surfaces are found
@@ -910,5 +989,149 @@ mod tests {
         }
         // (The grids overlap where their bumps meet: x = ±1.)
         assert!(per_instance.iter().all(|&c| c > 0), "{per_instance:?}");
+    }
+
+    /// A BSDF with the NULL lobe alone (a `null` surface: shadow rays pass it).
+    struct Passable;
+    impl crate::bsdf::Bsdf for Passable {
+        fn flags(&self) -> crate::bsdf::BsdfFlags {
+            crate::bsdf::BsdfFlags::NULL
+        }
+        fn eval(
+            &self,
+            _: &crate::bsdf::BsdfContext,
+            _: &crate::bsdf::ShadingPoint,
+            _: Vec3,
+            _: Vec3,
+        ) -> crate::Rgb {
+            crate::Rgb::ZERO
+        }
+        fn pdf(
+            &self,
+            _: &crate::bsdf::BsdfContext,
+            _: &crate::bsdf::ShadingPoint,
+            _: Vec3,
+            _: Vec3,
+        ) -> f32 {
+            0.0
+        }
+        fn sample(
+            &self,
+            _: &crate::bsdf::BsdfContext,
+            _: &crate::bsdf::ShadingPoint,
+            _: Vec3,
+            _: f32,
+            _: Vec2,
+        ) -> Option<crate::bsdf::BsdfSample> {
+            None
+        }
+    }
+
+    /// Shadow queries through the split trees of a scene with media give brute force's
+    /// answers: the first query `Blocked` exactly when a stopping surface lies on the ray, and
+    /// otherwise (and every later query, whatever stops the ray) the closest passable hit.
+    /// Without the split trees the scene's one tree gives the same answers wherever they are
+    /// determined (a blocker before every passable hit, or none at all).
+    #[test]
+    fn shadow_hits_through_split_trees_are_those_of_brute_force() {
+        // Four bumpy layers from z = 1.5 down to −1.5, the first and third passable.
+        let meshes: Vec<Arc<Mesh>> = [
+            (6, 0.0, 1.5),
+            (5, 0.3, 0.5),
+            (7, -0.2, -0.5),
+            (4, 0.1, -1.5),
+        ]
+        .into_iter()
+        .map(|(n, x, z)| Arc::new(grid(n, x, z)))
+        .collect();
+        let passable = [true, false, true, false];
+        let shapes = meshes
+            .iter()
+            .zip(passable)
+            .map(|(m, pass)| ShapeDesc {
+                shape: m.clone(),
+                bsdf: if pass {
+                    Arc::new(Passable)
+                } else {
+                    Arc::new(Black)
+                },
+                emitter: None,
+            })
+            .collect();
+        let one_tree = Scene::new(shapes, Vec::new());
+        assert!(one_tree.media().shadow_trees.is_none());
+        let mut split = Scene::new(
+            meshes
+                .iter()
+                .zip(passable)
+                .map(|(m, pass)| ShapeDesc {
+                    shape: m.clone(),
+                    bsdf: if pass {
+                        Arc::new(Passable)
+                    } else {
+                        Arc::new(Black)
+                    },
+                    emitter: None,
+                })
+                .collect(),
+            Vec::new(),
+        );
+        split.set_media(Vec::new(), Vec::new(), None);
+        assert!(split.media().shadow_trees.is_some());
+        let mut s = Sampler::new(7, 8);
+        let (mut blocked, mut through, mut free) = (0, 0, 0);
+        for _ in 0..2000 {
+            let o = Vec3::new(s.next_1d() * 2.4 - 1.2, s.next_1d() * 2.4 - 1.2, 2.5);
+            let d = Vec3::new(s.next_1d() - 0.5, s.next_1d() - 0.5, -1.0).normalize();
+            let ray = Ray {
+                o,
+                d,
+                tmax: 0.5 + 4.5 * s.next_1d(),
+            };
+            let (mut blocker, mut closest): (Option<f32>, Option<(f32, u32, u32)>) = (None, None);
+            for (i, m) in meshes.iter().enumerate() {
+                for k in 0..m.prim_count() {
+                    let Some(h) = m.intersect(k, &ray) else {
+                        continue;
+                    };
+                    if h.t >= ray.tmax {
+                        continue;
+                    }
+                    if !passable[i] {
+                        blocker = Some(blocker.map_or(h.t, |b: f32| b.min(h.t)));
+                    } else if closest.is_none_or(|c| h.t < c.0) {
+                        closest = Some((h.t, i as u32, k));
+                    }
+                }
+            }
+            let answer = |r: Result<Option<Hit>, crate::bvh::Blocked>| {
+                r.map(|h| h.map(|h| (h.t, h.instance, h.prim)))
+            };
+            let (sm1, sm2) = (one_tree.media(), split.media());
+            let first = answer(split.shadow_hit(&ray, sm2, true));
+            let later = answer(split.shadow_hit(&ray, sm2, false));
+            assert_eq!(later, Ok(closest), "o={o} d={d}");
+            let one = answer(one_tree.shadow_hit(&ray, sm1, true));
+            if blocker.is_some() {
+                assert_eq!(first, Err(crate::bvh::Blocked), "o={o} d={d}");
+                blocked += 1;
+                if closest.is_none_or(|c| blocker.unwrap() < c.0) {
+                    assert_eq!(one, Err(crate::bvh::Blocked), "o={o} d={d}");
+                }
+            } else {
+                assert_eq!(first, Ok(closest), "o={o} d={d}");
+                assert_eq!(one, Ok(closest), "o={o} d={d}");
+                if closest.is_some() {
+                    through += 1;
+                } else {
+                    free += 1;
+                }
+            }
+        }
+        // Every kind of answer was checked.
+        assert!(
+            blocked > 100 && through > 100 && free > 10,
+            "{blocked} {through} {free}"
+        );
     }
 }

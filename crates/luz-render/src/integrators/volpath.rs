@@ -268,9 +268,9 @@ impl VolpathIntegrator {
             if k > 0 {
                 counters.rays += 1;
             }
-            // Any surface but a passable one stops the ray: the query ends at the first such
-            // hit instead of looking for the closest.
-            let Ok(hit) = scene.intersect_passable(&ray, &sm.passable) else {
+            // Any surface but a passable one stops the ray: the first query ends at the first
+            // such hit instead of looking for the closest (see `Scene::shadow_hit`).
+            let Ok(hit) = scene.shadow_hit(&ray, sm, k == 0) else {
                 return Rgb::ZERO;
             };
             let seg = hit.map_or(ray.tmax, |h| h.t);
