@@ -792,6 +792,10 @@ pub struct SceneMedia {
     /// [`Scene::set_media`] when the scene has passable surfaces and no placed groups (a
     /// group's members are one primitive of the scene's tree, passable or not).
     pub shadow_trees: Option<ShadowTrees>,
+    /// The point-like emitters (delta position: point and spot lights) with a non-zero
+    /// selection probability: their positions and those probabilities renormalized over them
+    /// (for strategies that aim at them, as `volpath`'s light cones).
+    pub point_lights: Vec<(Vec3, f32)>,
 }
 
 /// The primitives of the instances that stop shadow rays, and of those that they pass, each
@@ -862,7 +866,24 @@ impl Scene {
             has_null_surfaces,
             passable,
             shadow_trees,
+            point_lights: self.point_lights(),
         });
+    }
+
+    /// [`SceneMedia::point_lights`].
+    fn point_lights(&self) -> Vec<(Vec3, f32)> {
+        let mut out: Vec<(Vec3, f32)> = (0..self.emitters.len() as u32)
+            .filter_map(|i| {
+                let pmf = self.emitter_selection_pmf(i);
+                let ps = self.emitters[i as usize].point_source()?;
+                (pmf > 0.0).then_some((ps.position, pmf))
+            })
+            .collect();
+        let total: f32 = out.iter().map(|l| l.1).sum();
+        for l in &mut out {
+            l.1 /= total;
+        }
+        out
     }
 
     /// [`SceneMedia::shadow_trees`] for the instances `passable` marks (none: no trees).
@@ -891,6 +912,7 @@ impl Scene {
         self.media.get_or_init(|| SceneMedia {
             has_null_surfaces: self.has_null_surfaces(),
             passable: self.passable(),
+            point_lights: self.point_lights(),
             ..SceneMedia::default()
         })
     }

@@ -7,6 +7,7 @@
 //! | `rr_depth`      | integer | 5       | Russian roulette runs once the depth exceeds this          |
 //! | `hide_emitters` | boolean | false   | emitters seen directly (also through null surfaces) render black |
 //! | `equiangular`   | boolean | true    | luz only: equiangular sampling of point and spot lights in media |
+//! | `light_cones`   | boolean | true    | luz only (with `equiangular`): medium scattering directions also aimed at point and spot lights |
 //!
 //! Semantics follow Mitsuba 3's `volpath`:
 //! - a path starts in the sensor's medium; crossing a shape that names an interior or exterior
@@ -30,6 +31,16 @@
 //! weighted by the power heuristic against distance sampling; the next-event estimate at
 //! distance-sampled scattering points takes the complementary weight for such lights.
 //!
+//! Light cones (with equiangular sampling, for scenes with at most four point-like lights): at
+//! a scattering event in a medium, the next direction is the phase
+//! function's or, with probability ½, one aimed at a point-like light (picked by its emitter
+//! selection probability) with its angle θ from the light uniform on [0, π]; a one-sample
+//! mixture (balance heuristic), its density the one every MIS weight against the direction
+//! uses. The equiangular estimate on the next segment grows as 1/θ for a direction passing
+//! the light at angle θ, which phase sampling finds with probability ∝ θ dθ (a log-divergent
+//! variance: the fireflies of multiple scattering through a light shaft), while the mixture's
+//! density grows as 1/θ itself, so the product stays bounded (see `Cones::sample`).
+//!
 //! A scene without media or null surfaces runs no medium code: shadow rays are plain occlusion
 //! tests and the loop is the one of `path`.
 
@@ -40,7 +51,7 @@ use luz_core::Rgb;
 use luz_core::bsdf::{BsdfContext, BsdfFlags};
 use luz_core::emitter::{EmitterHit, EmitterSample, PointSource, RefPoint};
 use luz_core::geometry::{Ray, offset_origin};
-use luz_core::medium::{Medium, MediumSample};
+use luz_core::medium::{Medium, MediumSample, PhaseFunction};
 use luz_core::props::{Props, Result};
 use luz_core::rng::Sampler;
 use luz_core::sampling::power_heuristic;
@@ -52,6 +63,8 @@ pub struct VolpathIntegrator {
     pub rr_depth: u32,
     pub hide_emitters: bool,
     pub equiangular: bool,
+    /// Medium scattering directions also aimed at point-like lights (with `equiangular`).
+    pub light_cones: bool,
     /// What a scene without media and without pass-through surfaces is rendered with: `path`
     /// with the same depths, its Russian roulette one bounce later (Mitsuba's `volpath` tests
     /// depth > rr_depth before a segment, its `path` depth ≥ rr_depth after a bounce, so
@@ -63,11 +76,13 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
     let (max_depth, rr_depth) = read_depths(props)?;
     let hide_emitters = props.bool("hide_emitters", false)?;
     let equiangular = props.bool("equiangular", true)?;
+    let light_cones = props.bool("light_cones", true)?;
     Ok(Box::new(VolpathIntegrator {
         max_depth,
         rr_depth,
         hide_emitters,
         equiangular,
+        light_cones,
         surfaces: PathIntegrator {
             max_depth,
             rr_depth: rr_depth.saturating_add(1),
@@ -85,6 +100,106 @@ struct Prev {
 
 /// Most surfaces a shadow ray crosses before it gives up (null boundaries only).
 const MAX_SHADOW_CROSSINGS: u32 = 256;
+
+/// Most point-like lights the light-cone strategy aims at: scenes with more sample the phase
+/// function alone.
+const MAX_CONES: usize = 4;
+/// The share of medium scattering directions the light-cone strategy draws when it applies.
+const CONE_FRACTION: f32 = 0.5;
+
+/// The point-like lights a medium scattering event may aim its next direction at (the
+/// light-cone strategy, see [`Cones::sample`]): positions, and the probability the strategy
+/// picks each ([`SceneMedia::point_lights`]: emitter selection, renormalized over them).
+#[derive(Clone, Copy)]
+struct Cones<'a> {
+    lights: &'a [(Vec3, f32)],
+}
+
+impl<'a> Cones<'a> {
+    /// The strategy at `p`: the unit directions to the lights, or `None` when `p` is next to
+    /// one of them (that one could not be aimed at; the phase function alone samples there).
+    #[inline(never)]
+    fn at(self, p: Vec3) -> Option<Aim<'a>> {
+        let mut dirs = [Vec3::ZERO; MAX_CONES];
+        for (d, &(pos, _)) in dirs.iter_mut().zip(self.lights) {
+            let v = pos - p;
+            let len = v.length();
+            if !(len > 1e-6 * (1.0 + p.abs().max_element())) {
+                return None;
+            }
+            *d = v / len;
+        }
+        Some(Aim { cones: self, dirs })
+    }
+
+    /// A direction aimed at a light in direction `axis`: the polar angle θ from it uniform on
+    /// [0, π], the azimuth uniform: density 1/(2π² sin θ) over solid angle. It grows as 1/θ
+    /// towards the light, which is what the single-scattering estimate on the next segment
+    /// (equiangular: ∝ 1/D for a line passing the light at distance D ≈ r·sin θ) needs for a
+    /// bounded weight: phase sampling alone lets a path aimed past the light by θ carry
+    /// ∝ 1/θ with probability ∝ θ dθ, a variance of ∫ dθ/θ (the fireflies of a light shaft's
+    /// multiple scattering; Georgiev et al. 2013, "Joint importance sampling of low-order
+    /// volumetric scattering", §1, make the same point).
+    fn sample(axis: Vec3, u: glam::Vec2) -> Vec3 {
+        let (sin_t, cos_t) = luz_core::simd_math::sin_cos_turns(0.5 * u.x);
+        let (sin_p, cos_p) = luz_core::simd_math::sin_cos_turns(u.y);
+        luz_core::geometry::Frame::from_normal(axis).to_world(Vec3::new(
+            sin_t.max(0.0) * cos_p,
+            sin_t.max(0.0) * sin_p,
+            cos_t,
+        ))
+    }
+}
+
+/// The light-cone strategy at one scattering point (see [`Cones::at`]).
+#[derive(Clone, Copy)]
+struct Aim<'a> {
+    cones: Cones<'a>,
+    dirs: [Vec3; MAX_CONES],
+}
+
+impl Aim<'_> {
+    /// The strategy's own density of direction `w` (solid angle).
+    fn cone_pdf(&self, w: Vec3) -> f32 {
+        let mut pdf = 0.0;
+        for (d, &(_, p)) in self.dirs.iter().zip(self.cones.lights) {
+            // sin θ = |w × d|, kept above 1e-6 (a density bound of 5·10⁴).
+            let sin_t = w.cross(*d).length().max(1e-6);
+            pdf += p / (2.0 * std::f32::consts::PI * std::f32::consts::PI * sin_t);
+        }
+        pdf
+    }
+
+    /// The density of direction `w` the mixture samples with: the phase function's with
+    /// probability 1 − [`CONE_FRACTION`], the strategy's with [`CONE_FRACTION`].
+    #[inline(never)]
+    fn pdf(&self, phase: &dyn PhaseFunction, wi: Vec3, w: Vec3) -> f32 {
+        (1.0 - CONE_FRACTION) * phase.pdf(wi, w) + CONE_FRACTION * self.cone_pdf(w)
+    }
+
+    /// A direction of the mixture from `u`, its density and phase ÷ density; `None` when the
+    /// phase function has no sample or the density vanishes.
+    #[inline(never)]
+    fn sample(&self, phase: &dyn PhaseFunction, wi: Vec3, u: glam::Vec2) -> Option<(Vec3, f32, f32)> {
+        let c = CONE_FRACTION;
+        let wo = if u.x < c {
+            // A light by the strategy's probabilities, then a direction at it.
+            let lights = self.cones.lights;
+            let mut v = u.x / c;
+            let mut k = 0;
+            while k + 1 < lights.len() && v >= lights[k].1 {
+                v -= lights[k].1;
+                k += 1;
+            }
+            let v = (v / lights[k].1).min(1.0);
+            Cones::sample(self.dirs[k], glam::Vec2::new(v, u.y))
+        } else {
+            phase.sample(wi, glam::Vec2::new((u.x - c) / (1.0 - c), u.y))?.wo
+        };
+        let pdf = self.pdf(phase, wi, wo);
+        (pdf > 0.0).then(|| (wo, pdf, phase.eval(wi, wo) / pdf))
+    }
+}
 
 /// The equiangular density over the part [lo, hi] of a ray (Kulla & Fajardo 2012, eq. 5) for a
 /// light at `c`: returns (t₀, D, θa, θb) or `None` when the light is (nearly) on the ray line or
@@ -429,6 +544,15 @@ impl Integrator for VolpathIntegrator {
         let mut skip = 0.0f32;
         // Path-level spectral MIS state (see `apply_medium_event`) and the path's channel.
         let mut rel = Rgb::ONE;
+        // The light-cone strategy's lights (with equiangular sampling only: it is what bounds
+        // the strategy's weights).
+        let cones = Cones {
+            lights: if self.equiangular && self.light_cones && sm.point_lights.len() <= MAX_CONES {
+                &sm.point_lights
+            } else {
+                &[]
+            },
+        };
         let channel = if sm.media.is_empty() {
             0
         } else {
@@ -482,6 +606,14 @@ impl Integrator for VolpathIntegrator {
                     let wi = -ray.d;
                     let r = RefPoint { p, n: Vec3::ZERO };
                     let phase = m.phase();
+                    // The next direction: the phase function's, or with probability
+                    // `CONE_FRACTION` the light-cone strategy's (`Cones::sample`), a one-sample
+                    // mixture (balance heuristic) whose density every MIS weight against it uses.
+                    let aim = if eq && !cones.lights.is_empty() {
+                        cones.at(p)
+                    } else {
+                        None
+                    };
                     // Next-event estimation (knowing which emitter was picked, for MIS with
                     // equiangular sampling of point lights).
                     let u_em = sampler.next_2d();
@@ -492,7 +624,11 @@ impl Integrator for VolpathIntegrator {
                                 self.shadow_transmittance(scene, sm, &r, &es, medium, counters);
                             if tr != Rgb::ZERO {
                                 let w = if !es.delta {
-                                    power_heuristic(es.pdf, phase.pdf(wi, es.d))
+                                    let pd = match &aim {
+                                        Some(a) => a.pdf(phase, wi, es.d),
+                                        None => phase.pdf(wi, es.d),
+                                    };
+                                    power_heuristic(es.pdf, pd)
                                 } else if eq {
                                     // Equiangular sampling picks light i with the same
                                     // probability; it competes where it samples (the part of
@@ -510,17 +646,30 @@ impl Integrator for VolpathIntegrator {
                             }
                         }
                     }
-                    // Phase-function sampling.
-                    let Some(ps) = phase.sample(wi, sampler.next_2d()) else {
-                        break;
+                    let u = sampler.next_2d();
+                    let (wo, pdf) = match &aim {
+                        None => {
+                            // Phase-function sampling alone.
+                            let Some(ps) = phase.sample(wi, u) else {
+                                break;
+                            };
+                            beta *= ps.weight;
+                            (ps.wo, ps.pdf)
+                        }
+                        Some(a) => {
+                            let Some((wo, pdf, f)) = a.sample(phase, wi, u) else {
+                                break;
+                            };
+                            beta *= f;
+                            (wo, pdf)
+                        }
                     };
-                    beta *= ps.weight;
                     prev = Some(Prev {
                         r,
-                        pdf: ps.pdf,
+                        pdf,
                         delta: false,
                     });
-                    ray = Ray::new(p, ps.wo);
+                    ray = Ray::new(p, wo);
                     skip = 0.0;
                     continue;
                 }
@@ -660,5 +809,117 @@ impl Integrator for VolpathIntegrator {
             }
         }
         (l, alpha)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `Cones::sample` draws directions with the density `Aim::cone_pdf` gives: a chi-square test
+    /// over 16 × 16 bins of (θ from the axis, azimuth) at α = 0.01, each bin's expected count
+    /// the pdf integrated over it (8 × 8 midpoints), and the expected counts summing to the
+    /// sample count (the pdf is normalized).
+    #[test]
+    fn cone_samples_follow_the_cone_pdf() {
+        let axis = Vec3::new(0.3, -0.5, 0.8).normalize();
+        let frame = luz_core::geometry::Frame::from_normal(axis);
+        let cones = Cones {
+            lights: &[(axis, 1.0)],
+        };
+        // Directions from the origin to the light at `axis`.
+        let aim = cones.at(Vec3::ZERO).expect("away from the light");
+        assert!((aim.dirs[0] - axis).length() < 1e-6);
+        const B: usize = 16;
+        let n = 200_000;
+        let mut counts = [[0u32; B]; B];
+        let mut s = Sampler::new(1, 12);
+        let pi = std::f32::consts::PI;
+        for _ in 0..n {
+            let w = Cones::sample(axis, s.next_2d());
+            assert!((w.length() - 1.0).abs() < 1e-5, "{w}");
+            let l = Vec3::new(w.dot(frame.s), w.dot(frame.t), w.dot(frame.n));
+            let theta = l.z.clamp(-1.0, 1.0).acos();
+            let phi = l.y.atan2(l.x).rem_euclid(2.0 * pi);
+            let (i, j) = (
+                ((theta / pi * B as f32) as usize).min(B - 1),
+                ((phi / (2.0 * pi) * B as f32) as usize).min(B - 1),
+            );
+            counts[i][j] += 1;
+        }
+        let (mut chi2, mut total) = (0.0f64, 0.0f64);
+        for (i, row) in counts.iter().enumerate() {
+            for (j, &c) in row.iter().enumerate() {
+                // ∫ pdf dω over the bin, dω = sin θ dθ dφ, by 8 × 8 midpoints.
+                let mut mass = 0.0f64;
+                for a in 0..8 {
+                    for b in 0..8 {
+                        let theta = (i as f32 + (a as f32 + 0.5) / 8.0) / B as f32 * pi;
+                        let phi = (j as f32 + (b as f32 + 0.5) / 8.0) / B as f32 * 2.0 * pi;
+                        let w = frame.to_world(Vec3::new(
+                            theta.sin() * phi.cos(),
+                            theta.sin() * phi.sin(),
+                            theta.cos(),
+                        ));
+                        let dw = theta.sin() * (pi / B as f32 / 8.0) * (2.0 * pi / B as f32 / 8.0);
+                        mass += (aim.cone_pdf(w) * dw) as f64;
+                    }
+                }
+                let expected = mass * n as f64;
+                total += expected;
+                chi2 += (c as f64 - expected).powi(2) / expected;
+            }
+        }
+        assert!((total / n as f64 - 1.0).abs() < 1e-3, "pdf mass {}", total / n as f64);
+        // χ² quantile 0.99 for 255 degrees of freedom. (Seeds 1 to 8 gave 224–269, mean 252;
+        // seed 11 gave 316, the 1% a test at this level fails by chance.)
+        assert!(chi2 < 310.5, "chi² {chi2:.1} over {} bins", B * B);
+    }
+
+    /// A point next to a light cannot aim at it; the strategy's density is the lights'
+    /// probability-weighted sum, and the mixture samples with the density it reports.
+    #[test]
+    fn cones_mix_their_lights_and_the_phase_function() {
+        let c = Cones {
+            lights: &[(Vec3::X, 0.25), (Vec3::Y, 0.75)],
+        };
+        assert!(c.at(Vec3::X).is_none());
+        let aim = c.at(Vec3::new(0.0, 0.0, 5.0)).expect("away from the lights");
+        let w = Vec3::new(0.2, 0.3, -0.9).normalize();
+        let one = |k: usize| {
+            Cones {
+                lights: &[(c.lights[k].0, 1.0)],
+            }
+            .at(Vec3::new(0.0, 0.0, 5.0))
+            .unwrap()
+            .cone_pdf(w)
+        };
+        let mix = aim.cone_pdf(w);
+        assert!((mix - (0.25 * one(0) + 0.75 * one(1))).abs() <= 1e-6 * mix, "{mix}");
+        // The isotropic phase function: 1/4π.
+        struct Iso;
+        impl PhaseFunction for Iso {
+            fn eval(&self, _: Vec3, _: Vec3) -> f32 {
+                0.25 / std::f32::consts::PI
+            }
+            fn sample(&self, _: Vec3, u: glam::Vec2) -> Option<luz_core::medium::PhaseSample> {
+                let z = 1.0 - 2.0 * u.x;
+                let r = (1.0 - z * z).max(0.0).sqrt();
+                let (s, c) = luz_core::simd_math::sin_cos_turns(u.y);
+                Some(luz_core::medium::PhaseSample {
+                    wo: Vec3::new(r * c, r * s, z),
+                    weight: 1.0,
+                    pdf: 0.25 / std::f32::consts::PI,
+                })
+            }
+        }
+        let wi = Vec3::Z;
+        let mut s = Sampler::new(3, 4);
+        for _ in 0..1000 {
+            let (wo, pdf, f) = aim.sample(&Iso, wi, s.next_2d()).expect("a direction");
+            let want = 0.5 * 0.25 / std::f32::consts::PI + 0.5 * aim.cone_pdf(wo);
+            assert!((pdf - want).abs() <= 1e-5 * want, "{pdf} {want}");
+            assert!((f * pdf - 0.25 / std::f32::consts::PI).abs() < 1e-6);
+        }
     }
 }
