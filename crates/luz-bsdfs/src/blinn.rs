@@ -26,7 +26,7 @@
 //! ```
 
 use crate::phong::{
-    lum, mix_pdf, read_exponent, read_kd_ks, reflect_about, sample_two_lobes, spec_probability, to_rgb, unit,
+    lum, mix_pdf, one_minus_root, read_exponent, read_kd_ks, reflect_about, sample_two_lobes, spec_probability, to_rgb, unit,
 };
 use glam::{DVec3, Vec2, Vec3};
 use luz_core::Rgb;
@@ -76,7 +76,8 @@ impl Blinn {
             return (0.0, len);
         }
         let one_minus_cos = (h.x * h.x + h.y * h.y) / (len * (len + h.z));
-        ((self.n * (-one_minus_cos).ln_1p()).exp(), len)
+        let c = luz_core::simd_math::pow_one_minus(one_minus_cos as f32, self.n as f32);
+        (c as f64, len)
     }
 }
 
@@ -142,11 +143,11 @@ impl Bsdf for Blinn {
         sample_two_lobes(self, ctx, sp, wi, ps, u1, u2, |u| {
             let wi = unit(wi);
             // cos θh = ξ^(1/(n+1)), ξ = 1 − u ∈ (0, 1].
-            let one_minus_cos = -((1.0 - u.x as f64).ln() / (self.n + 1.0)).exp_m1();
+            let one_minus_cos = one_minus_root(u.x, self.n);
             let cos_t = 1.0 - one_minus_cos;
             let sin_t = (one_minus_cos * (2.0 - one_minus_cos)).max(0.0).sqrt();
-            let phi = 2.0 * PI * u.y as f64;
-            let h = DVec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t);
+            let (sin_p, cos_p) = luz_core::simd_math::sin_cos_turns(u.y);
+            let h = DVec3::new(sin_t * cos_p as f64, sin_t * sin_p as f64, cos_t);
             reflect_about(wi, h)
         })
     }

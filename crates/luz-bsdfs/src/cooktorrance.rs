@@ -89,7 +89,7 @@ impl CookTorrance {
         let tan2 = (hv.x * hv.x + hv.y * hv.y) / (hv.z * hv.z);
         let cos_h = hv.z / len;
         let c2 = cos_h * cos_h;
-        let d = (-tan2 / a2).exp() / (PI * a2 * c2 * c2);
+        let d = luz_core::simd_math::exp_f32((-tan2 / a2) as f32) as f64 / (PI * a2 * c2 * c2);
         // wi·h = wo·h = |H|/2 for unit vectors.
         let dot_h = 0.5 * len;
         let g = (2.0 * cos_h * wo.z / dot_h)
@@ -152,11 +152,11 @@ impl Bsdf for CookTorrance {
         let ps = self.spec_probability(sp, wi);
         sample_two_lobes(self, ctx, sp, wi, ps, u1, u2, |u| {
             let wi = unit(wi);
-            let tan2 = -self.alpha * self.alpha * (1.0 - u.x as f64).ln();
+            let tan2 = -self.alpha * self.alpha * luz_core::simd_math::ln(1.0 - u.x) as f64;
             let cos_t = 1.0 / (1.0 + tan2).sqrt();
             let sin_t = tan2.sqrt() * cos_t;
-            let phi = 2.0 * PI * u.y as f64;
-            let h = DVec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t);
+            let (sin_p, cos_p) = luz_core::simd_math::sin_cos_turns(u.y);
+            let h = DVec3::new(sin_t * cos_p as f64, sin_t * sin_p as f64, cos_t);
             reflect_about(wi, h)
         })
     }

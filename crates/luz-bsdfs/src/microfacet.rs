@@ -136,7 +136,7 @@ impl MicrofacetDistribution {
                 if !(e < 88.0) {
                     return 0.0;
                 }
-                (-e).exp() / (PI * self.alpha_u * self.alpha_v * cos2 * cos2)
+                luz_core::simd_math::exp_f32(-e) / (PI * self.alpha_u * self.alpha_v * cos2 * cos2)
             }
             MicrofacetKind::Ggx => {
                 let s = x * x + y * y + cos2;
@@ -482,7 +482,8 @@ pub(crate) fn beckmann_slope_x(cos_t: f64, sin_t: f64, ux: f32) -> f64 {
     // (C(v), dC/dv) at v, given x̃ = erf⁻¹(v).
     let cdf = |v: f64, x: f64| {
         (
-            0.5 * cos_t * (1.0 + v) + b * (-x * x).exp(),
+            // e^{−x²} in f32 (within 1 ulp): the root is wanted to 1e-8 of the CDF's range.
+            0.5 * cos_t * (1.0 + v) + b * luz_core::simd_math::exp_f32((-x * x) as f32) as f64,
             0.5 * (cos_t - x * sin_t).max(0.0),
         )
     };
@@ -560,7 +561,8 @@ pub(crate) fn beckmann_slope_y(uy: f32) -> f64 {
 /// Inverse error function on (−1, 1), relative error about 1e-7 for |x| ≤ 1 − 6e-8: Giles'
 /// single-precision polynomials ("Approximating the erfinv function", GPU Computing Gems 2010).
 fn erfinv(x: f64) -> f64 {
-    let w = -((1.0 - x) * (1.0 + x)).ln();
+    // ln in f32 (within 2 ulp): the polynomials below are single-precision ones.
+    let w = -luz_core::simd_math::ln(((1.0 - x) * (1.0 + x)) as f32) as f64;
     let p = if w < 5.0 {
         let w = w - 2.5;
         let mut p = 2.810_226_36e-8;

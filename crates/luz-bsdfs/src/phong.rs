@@ -18,7 +18,8 @@
 //! Sampling picks the specular lobe with probability lum(Ks)/(lum(Kd) + lum(Ks)), then draws a
 //! cosine-power lobe (n+1)/(2π)·cos^n around R(wi), or a cosine-weighted hemisphere direction;
 //! the pdf is the mixture of both, so MIS stays exact. cos^n is evaluated as exp(n·ln1p(−d))
-//! with d = 1 − R·wo = |R − wo|²/2, in f64: no overflow or lost precision up to n ~ 1e7.
+//! with d = 1 − R·wo = |R − wo|²/2 (`simd_math::pow_one_minus`, f32 from d itself): no overflow
+//! or lost precision up to n ~ 1e7 (relative error (3 + 4·|n·ln(1 − d)|) ulp).
 //!
 //! This file also holds what the four classic models (`phong`, `blinn`, `ward`, `cooktorrance`)
 //! share: parameter reading, the two-lobe sample skeleton and, for tests, a checking kit.
@@ -65,7 +66,8 @@ impl Phong {
         if !(d < 1.0) {
             return 0.0;
         }
-        (self.n * (-d).ln_1p()).exp()
+        // (1 − d)^n in f32 from d itself (simd_math: 0.4e-6 relative where it exceeds 1e-4).
+        luz_core::simd_math::pow_one_minus(d as f32, self.n as f32) as f64
     }
 }
 
@@ -121,17 +123,25 @@ impl Bsdf for Phong {
             let wi = unit(wi);
             let r = DVec3::new(-wi.x, -wi.y, wi.z);
             // cos α = ξ^(1/(n+1)), ξ = 1 − u ∈ (0, 1]; 1 − cos α kept exactly for large n.
-            let one_minus_cos = -((1.0 - u.x as f64).ln() / (self.n + 1.0)).exp_m1();
+            let one_minus_cos = one_minus_root(u.x, self.n);
             let cos_a = 1.0 - one_minus_cos;
             let sin_a = (one_minus_cos * (2.0 - one_minus_cos)).max(0.0).sqrt();
-            let phi = 2.0 * PI * u.y as f64;
+            let (sin_p, cos_p) = luz_core::simd_math::sin_cos_turns(u.y);
             let (s, t) = r.any_orthonormal_pair();
-            Some(s * (sin_a * phi.cos()) + t * (sin_a * phi.sin()) + r * cos_a)
+            Some(s * (sin_a * cos_p as f64) + t * (sin_a * sin_p as f64) + r * cos_a)
         })
     }
 }
 
 // ---- shared by the classic models ----
+
+/// 1 − ξ^(1/(n+1)) for ξ = 1 − u, the cosine-power lobe's 1 − cos θ: −expm1(ln ξ/(n + 1)),
+/// exact (not 1 minus a rounded cosine) for the sharpest lobes, in f32 by `simd_math` (1 − u is
+/// exact for the samplers' u; ln within 2 ulp, expm1 within 1.5 ulp).
+pub(crate) fn one_minus_root(u: f32, n: f64) -> f64 {
+    use luz_core::simd_math::{exp_m1, ln};
+    -exp_m1(ln(1.0 - u) / (n as f32 + 1.0)) as f64
+}
 
 /// Rec. 709 luminance (Mitsuba 3's `luminance`), never negative.
 pub(crate) fn lum(c: Rgb) -> f64 {

@@ -112,7 +112,7 @@ impl Ward {
             return (0.0, 0.0);
         }
         let (x, y) = (h.x / self.au, h.y / self.av);
-        let e = (-(x * x + y * y) / (h.z * h.z)).exp();
+        let e = luz_core::simd_math::exp_f32((-(x * x + y * y) / (h.z * h.z)) as f32) as f64;
         let aa = self.au * self.av;
         let g = match self.variant {
             Variant::Ward => 1.0 / (4.0 * PI * aa * (wi.z * wo.z).sqrt()),
@@ -175,12 +175,13 @@ impl Bsdf for Ward {
         let ps = spec_probability(lum(self.kd.eval(sp.uv)), lum(self.ks.eval(sp.uv)));
         sample_two_lobes(self, ctx, sp, wi, ps, u1, u2, |u| {
             let wi = unit(wi);
-            let t = 2.0 * PI * u.y as f64;
-            let (x, y) = (self.au * t.cos(), self.av * t.sin());
-            let r = x.hypot(y);
+            let (sin_t, cos_t) = luz_core::simd_math::sin_cos_turns(u.y);
+            let (x, y) = (self.au * cos_t as f64, self.av * sin_t as f64);
+            // α are f32 values in f64: x² + y² neither overflows nor underflows (no hypot).
+            let r = (x * x + y * y).sqrt();
             let (cos_p, sin_p) = (x / r, y / r);
             let a = (cos_p / self.au).powi(2) + (sin_p / self.av).powi(2);
-            let tan2 = -(1.0 - u.x as f64).ln() / a;
+            let tan2 = -luz_core::simd_math::ln(1.0 - u.x) as f64 / a;
             let cos_t = 1.0 / (1.0 + tan2).sqrt();
             let sin_t = tan2.sqrt() * cos_t;
             let h = DVec3::new(sin_t * cos_p, sin_t * sin_p, cos_t);

@@ -186,7 +186,8 @@ impl EnvMap {
         let j = (s.y.floor() as usize).min(h - 2);
         let fx = (s.x - i as f32).clamp(0.0, 1.0);
         let fy = (s.y - j as f32).clamp(0.0, 1.0);
-        let sin_t = (PI * s.y / (h - 1) as f32).sin();
+        // θ = π·y/(H − 1), as half a turn (the same function as `sample_direction`'s).
+        let sin_t = luz_core::simd_math::sin_cos_turns(0.5 * s.y / (h - 1) as f32).0;
         self.patch_pdf(self.corners(i, j), fx, fy, sin_t)
     }
 
@@ -284,8 +285,9 @@ impl Emitter for EnvMap {
         let fx = sample_linear(tx, w00 + fy * (w01 - w00), w10 + fy * (w11 - w10));
         // Cell coordinates (see `cell_coords`): x = i + fx, y = θ/π·(H − 1).
         let (x, y) = (i as f32 + fx, j as f32 + fy);
-        let (sin_t, cos_t) = (PI * y / (h - 1.0)).sin_cos();
-        let (sin_p, cos_p) = (2.0 * PI * (x + 0.5) / w).sin_cos();
+        // θ = π·y/(H − 1) and φ = 2π(x + ½)/W, in turns.
+        let (sin_t, cos_t) = luz_core::simd_math::sin_cos_turns(0.5 * y / (h - 1.0));
+        let (sin_p, cos_p) = luz_core::simd_math::sin_cos_turns((x + 0.5) / w);
         let local = Vec3::new(sin_t * sin_p, cos_t, -sin_t * cos_p);
         let d = self.to_world.vector(local).normalize_or_zero();
         if d == Vec3::ZERO || !d.is_finite() {

@@ -203,7 +203,9 @@ impl SphRect {
     fn sample(&self, u: Vec2) -> (f32, f32) {
         // Invert the solid angle of the sub-rectangle [x0, xu] for xu.
         let au = u.x * self.s + self.k;
-        let fu = (au.cos() * self.b0 - self.b1) / au.sin();
+        // au lies in [0, 4π] (k and s in [0, 2π]).
+        let (sin_au, cos_au) = luz_core::simd_math::sin_cos(au);
+        let fu = (cos_au * self.b0 - self.b1) / sin_au;
         let cu = (1.0 / (fu * fu + self.b0 * self.b0).sqrt())
             .copysign(fu)
             .clamp(-1.0, 1.0);

@@ -149,13 +149,13 @@ impl Shape for Sphere {
         let one_minus_cos_t = u.y * one_minus_cos_max;
         let cos_t = 1.0 - one_minus_cos_t;
         let sin2_t = one_minus_cos_t * (2.0 - one_minus_cos_t);
-        let phi = 2.0 * PI * u.x;
+        let (sin_p, cos_p) = luz_core::simd_math::sin_cos_turns(u.x); // of φ = 2π u.x
         // The point where the sampled ray first meets the sphere, as an angle α at the centre
         // measured from the direction towards r.
         let cos_a = sin2_t / sin2_max.sqrt() + cos_t * (1.0 - sin2_t / sin2_max).max(0.0).sqrt();
         let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
         let f = Frame::from_normal(-to_c / dc);
-        let dir = f.to_world(Vec3::new(sin_a * phi.cos(), sin_a * phi.sin(), cos_a));
+        let dir = f.to_world(Vec3::new(sin_a * cos_p, sin_a * sin_p, cos_a));
         let pdf = 1.0 / (2.0 * PI * one_minus_cos_max);
         Some(DirectionSample::new(r, self.center + self.radius * dir, self.oriented(dir), Vec2::ZERO, pdf))
     }
