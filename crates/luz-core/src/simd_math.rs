@@ -1,7 +1,9 @@
 //! Elementary functions over eight lanes, for hot loops that evaluate many at once (filter
 //! weights of a splat), and scalar ones where libm's call costs more than the hot path needs
 //! (`acos`). Deterministic: plain arithmetic, no platform intrinsics beyond what `wide` maps to,
-//! so a given build gives the same bits on every call.
+//! so a given build gives the same bits on every call. The newer scalar polynomials use
+//! `mul_add`, which Rust defines as fused (one rounding) on every target: an FMA instruction in
+//! the x86-64-v3 build, half the instructions of a multiply and an add.
 
 use wide::{f32x8, i32x8, u32x8};
 
@@ -110,18 +112,21 @@ pub fn atan2(y: f32, x: f32) -> f32 {
 }
 
 /// (sin x, cos x) for |x| ≤ π/4, by the minimax polynomials of Cephes' `sinf` and `cosf` on
-/// that interval (Moshier 1989): within 1.2e-7 of the exact values (measured: 5.8e-8).
+/// that interval (Moshier 1989), by fused multiply-adds: within 1.2e-7 of the exact values
+/// (measured: 7.4e-8).
 #[inline]
 pub fn sin_cos_octant(x: f32) -> (f32, f32) {
     let z = x * x;
-    let s = ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * x + x;
-    let c = ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2) * z * z - 0.5 * z + 1.0;
+    let s = (-1.951_529_6e-4f32).mul_add(z, 8.332_161e-3).mul_add(z, -1.666_665_5e-1);
+    let s = (s * z).mul_add(x, x);
+    let c = 2.443_315_7e-5f32.mul_add(z, -1.388_731_6e-3).mul_add(z, 4.166_664_6e-2);
+    let c = (c * z).mul_add(z, (-0.5f32).mul_add(z, 1.0));
     (s, c)
 }
 
 /// (sin 2πu, cos 2πu) for finite u with |u| < 2²¹: the quadrant from 4u rounded, exactly (no
 /// rounding of 2πu before a range reduction), then [`sin_cos_octant`] of the remainder (within
-/// 1.2e-7; measured 9.1e-8). For
+/// 1.2e-7; measured 1.07e-7). For
 /// azimuths drawn from a uniform sample.
 #[inline]
 pub fn sin_cos_turns(u: f32) -> (f32, f32) {
@@ -188,22 +193,28 @@ pub fn ln(x: f32) -> f32 {
     }
     let f = m;
     let z = f * f;
-    let p = 7.037_683_6e-2;
-    let p = p * f - 1.151_461e-1;
-    let p = p * f + 1.167_699_9e-1;
-    let p = p * f - 1.242_014_1e-1;
-    let p = p * f + 1.424_932_3e-1;
-    let p = p * f - 1.666_805_8e-1;
-    let p = p * f + 2.000_071_4e-1;
-    let p = p * f - 2.499_999_4e-1;
-    let p = p * f + 3.333_333e-1;
     let e = e as f32;
-    let y = f * z * p + e * -2.121_944_4e-4 - 0.5 * z;
-    f + y + e * 0.693_359_4
+    let y = (f * z).mul_add(ln_poly(f), e.mul_add(-2.121_944_4e-4, -0.5 * z));
+    e.mul_add(0.693_359_4, f + y)
+}
+
+/// The Cephes `logf` polynomial P with ln(1 + f) ≈ f − f²/2 + f³·P(f) on [√½ − 1, √2 − 1]
+/// (Moshier 1989), by fused multiply-adds.
+#[inline]
+fn ln_poly(f: f32) -> f32 {
+    let p = 7.037_683_6e-2f32;
+    let p = p.mul_add(f, -1.151_461e-1);
+    let p = p.mul_add(f, 1.167_699_9e-1);
+    let p = p.mul_add(f, -1.242_014_1e-1);
+    let p = p.mul_add(f, 1.424_932_3e-1);
+    let p = p.mul_add(f, -1.666_805_8e-1);
+    let p = p.mul_add(f, 2.000_071_4e-1);
+    let p = p.mul_add(f, -2.499_999_4e-1);
+    p.mul_add(f, 3.333_333e-1)
 }
 
 /// e^x for one f32: the reduction and the Cephes `expf` polynomial of [`exp`]: within 1 ulp of
-/// the exact value for normal results (measured 0.68 ulp by the test), with 2ⁿ applied as two factors so
+/// the exact value for normal results (measured 0.69 ulp by the test), with 2ⁿ applied as two factors so
 /// that results down to the subnormals (x ≥ −103.9) and up to f32::MAX (x ≤ 88.72) need no
 /// clamp; 0 below, +∞ above, NaN for NaN. A scalar call costs about a third of libm's `exp`
 /// on f64 and no call.
@@ -221,29 +232,39 @@ pub fn exp_f32(x: f32) -> f32 {
             0.0
         };
     }
-    let n = (x * LOG2E).round();
-    let r = x - n * LN2_HI - n * LN2_LO;
-    let p = 1.987_569_1e-4;
-    let p = p * r + 1.398_2e-3;
-    let p = p * r + 8.333_452e-3;
-    let p = p * r + 4.166_579_6e-2;
-    let p = p * r + 1.666_666_5e-1;
-    let p = p * r + 0.5;
-    let y = p * (r * r) + r + 1.0;
+    // n = round(x·log₂e) by adding 1.5·2²³, which leaves n in the low mantissa bits (no
+    // rounding instruction or saturating conversion).
+    const SHIFT: f32 = 12_582_912.0;
+    let t = x.mul_add(LOG2E, SHIFT);
+    let n = t - SHIFT;
+    let r = n.mul_add(-LN2_HI, x);
+    let r = n.mul_add(-LN2_LO, r);
+    let p = 1.987_569_1e-4f32;
+    let p = p.mul_add(r, 1.398_2e-3);
+    let p = p.mul_add(r, 8.333_452e-3);
+    let p = p.mul_add(r, 4.166_579_6e-2);
+    let p = p.mul_add(r, 1.666_666_5e-1);
+    let p = p.mul_add(r, 0.5);
+    let y = p.mul_add(r * r, r) + 1.0;
     // 2ⁿ as 2^⌊n/2⌋·2^(n − ⌊n/2⌋): each factor a normal f32 for n in [−150, 128].
-    let n = n as i32;
+    let n = t.to_bits() as i32 - SHIFT.to_bits() as i32;
     let (a, b) = (n >> 1, n - (n >> 1));
     let two_to = |k: i32| f32::from_bits(((k + 127) as u32) << 23);
     y * two_to(a) * two_to(b)
 }
 
 /// ln(1 + x) for finite x ≥ −1 (−∞ at −1, NaN below), within 2 ulp of the exact value (measured
-/// 1.47 ulp by the test) and with full relative accuracy for tiny x: u = 1 + x rounded, then
+/// 1.47 ulp by the test) and with full relative accuracy for tiny x. On [√½ − 1, √2 − 1] the
+/// polynomial of [`ln`] in x itself (no rounding of 1 + x); elsewhere u = 1 + x rounded, then
 /// ln(u)·x/(u − 1), where u − 1 is exact and the quotient corrects the rounding of 1 + x
 /// (Goldberg 1991, "What every computer scientist should know about floating-point arithmetic",
-/// Theorem 4), with [`ln`] for ln u.
+/// Theorem 4).
 #[inline]
 pub fn ln_1p(x: f32) -> f32 {
+    if x > std::f32::consts::FRAC_1_SQRT_2 - 1.0 && x < std::f32::consts::SQRT_2 - 1.0 {
+        let z = x * x;
+        return x + (x * z).mul_add(ln_poly(x), -0.5 * z);
+    }
     let u = 1.0 + x;
     if u == 1.0 {
         // |x| ≤ 2⁻²⁴: ln(1 + x) = x(1 − x/2 + …) is x to within 3e-8 relatively.
@@ -264,7 +285,7 @@ pub fn exp_m1(x: f32) -> f32 {
     if !(x.abs() < std::f32::consts::LN_2) {
         return exp_f32(x) - 1.0;
     }
-    let mut p = 1.0 / 3_628_800.0;
+    let mut p = 1.0f32 / 3_628_800.0;
     for c in [
         1.0 / 362_880.0,
         1.0 / 40_320.0,
@@ -275,15 +296,15 @@ pub fn exp_m1(x: f32) -> f32 {
         1.0 / 6.0,
         0.5,
     ] {
-        p = p * x + c;
+        p = p.mul_add(x, c);
     }
-    p * (x * x) + x
+    p.mul_add(x * x, x)
 }
 
 /// (1 − d)^n for d in [0, 1] and n ≥ 0 (1 for n = 0, also at d = 1): e^(n·ln(1 − d)) by
 /// [`ln_1p`] and [`exp_f32`], so that d itself, not 1 − d, carries the precision: exact up to
 /// huge n (10⁶ and more, the sharpest Phong lobes), where 1 − d rounds to 1 in f32. Relative
-/// error within (3 + 4·|n·ln(1 − d)|) ulp of the exact value (measured: 0.42 of that bound, for
+/// error within (3 + 4·|n·ln(1 − d)|) ulp of the exact value (measured: 0.28 of that bound, for
 /// n from 0 to 10⁷ and d from 1e-14 to 1): the
 /// logarithm's relative error grows by the size of the exponent, as any evaluation by exp and
 /// ln does; where the result is above 1e-4 (|n·ln(1 − d)| < 9.3) that is 4e-6 at most.
@@ -297,7 +318,7 @@ pub fn pow_one_minus(d: f32, n: f32) -> f32 {
 /// (sin x, cos x) for |x| ≤ 4096: the quadrant q = round(2x/π), the remainder x − q·π/2 with
 /// π/2 in three parts (Cody & Waite; the first two have 8 and 12 significant bits, so that
 /// q·P₁ and q·P₂ are exact for q < 2¹²), then [`sin_cos_octant`]. Within 1.2e-7 of sin and cos
-/// of the given f32 (measured 7.8e-8 by the test). For angles computed on the hot path (the spherical
+/// of the given f32 (measured 9.3e-8 by the test). For angles computed on the hot path (the spherical
 /// rectangle's), instead of libm's `sincosf`.
 #[inline]
 pub fn sin_cos(x: f32) -> (f32, f32) {
