@@ -117,9 +117,13 @@ pub fn atan2(y: f32, x: f32) -> f32 {
 #[inline]
 pub fn sin_cos_octant(x: f32) -> (f32, f32) {
     let z = x * x;
-    let s = (-1.951_529_6e-4f32).mul_add(z, 8.332_161e-3).mul_add(z, -1.666_665_5e-1);
+    let s = (-1.951_529_6e-4f32)
+        .mul_add(z, 8.332_161e-3)
+        .mul_add(z, -1.666_665_5e-1);
     let s = (s * z).mul_add(x, x);
-    let c = 2.443_315_7e-5f32.mul_add(z, -1.388_731_6e-3).mul_add(z, 4.166_664_6e-2);
+    let c = 2.443_315_7e-5f32
+        .mul_add(z, -1.388_731_6e-3)
+        .mul_add(z, 4.166_664_6e-2);
     let c = (c * z).mul_add(z, (-0.5f32).mul_add(z, 1.0));
     (s, c)
 }
@@ -397,11 +401,17 @@ mod tests {
             let x = -103.9 + 16.5 * i as f32 / 100_000.0;
             let want = (x as f64).exp();
             let got = exp_f32(x) as f64;
-            assert!((got - want).abs() <= tiny + 2.0 * want * f32::EPSILON as f64, "{x}: {got:e} {want:e}");
+            assert!(
+                (got - want).abs() <= tiny + 2.0 * want * f32::EPSILON as f64,
+                "{x}: {got:e} {want:e}"
+            );
         }
         assert_eq!(exp_f32(0.0), 1.0);
         assert_eq!((exp_f32(-200.0), exp_f32(f32::NEG_INFINITY)), (0.0, 0.0));
-        assert_eq!((exp_f32(89.0), exp_f32(f32::INFINITY)), (f32::INFINITY, f32::INFINITY));
+        assert_eq!(
+            (exp_f32(89.0), exp_f32(f32::INFINITY)),
+            (f32::INFINITY, f32::INFINITY)
+        );
         assert!(exp_f32(88.72).is_finite() && exp_f32(f32::NAN).is_nan());
     }
 
@@ -423,7 +433,10 @@ mod tests {
                 }
             }
         }
-        assert!(worst_ln <= 2.0 && worst_exp <= 1.5, "ln_1p {worst_ln} ulp, exp_m1 {worst_exp} ulp");
+        assert!(
+            worst_ln <= 2.0 && worst_exp <= 1.5,
+            "ln_1p {worst_ln} ulp, exp_m1 {worst_exp} ulp"
+        );
         assert_eq!((ln_1p(0.0), ln_1p(-1.0)), (0.0, f32::NEG_INFINITY));
         assert!(ln_1p(-1.5).is_nan() && ln_1p(f32::NAN).is_nan());
         assert_eq!((exp_m1(0.0), exp_m1(-30.0)), (0.0, -1.0));
@@ -439,7 +452,11 @@ mod tests {
                 let dl = 10f64.powf(-14.0 + 14.0 * i as f64 / 200_000.0) as f32;
                 let du = i as f32 / 200_000.0;
                 for d in [dl.min(1.0), du] {
-                    let y = if n == 0.0 { 0.0 } else { n as f64 * (-(d as f64)).ln_1p() };
+                    let y = if n == 0.0 {
+                        0.0
+                    } else {
+                        n as f64 * (-(d as f64)).ln_1p()
+                    };
                     let want = y.exp();
                     let got = pow_one_minus(d, n);
                     if want > 1e-37 {
@@ -450,9 +467,18 @@ mod tests {
                 }
             }
         }
-        assert!(worst <= 1.0, "worst error {worst} of the bound (3 + 4|n ln(1 − d)|) ulp");
-        assert_eq!((pow_one_minus(1.0, 0.0), pow_one_minus(1.0, 2.0)), (1.0, 0.0));
-        assert_eq!((pow_one_minus(0.0, 1e6), pow_one_minus(0.3, 0.0)), (1.0, 1.0));
+        assert!(
+            worst <= 1.0,
+            "worst error {worst} of the bound (3 + 4|n ln(1 − d)|) ulp"
+        );
+        assert_eq!(
+            (pow_one_minus(1.0, 0.0), pow_one_minus(1.0, 2.0)),
+            (1.0, 0.0)
+        );
+        assert_eq!(
+            (pow_one_minus(0.0, 1e6), pow_one_minus(0.3, 0.0)),
+            (1.0, 1.0)
+        );
         // The sharpest lobes: 1 − d rounds to 1 in f32, the power does not.
         let (d, n) = (1e-9f32, 1e6f32);
         let want = (n as f64 * -(d as f64)).exp();
