@@ -66,7 +66,7 @@ impl Phong {
         if !(d < 1.0) {
             return 0.0;
         }
-        // (1 − d)^n in f32 from d itself (simd_math: 0.4e-6 relative where it exceeds 1e-4).
+        // (1 − d)^n in f32 from d itself (within 4.8e-6 relatively where it exceeds 1e-4).
         luz_core::simd_math::pow_one_minus(d as f32, self.n as f32) as f64
     }
 }

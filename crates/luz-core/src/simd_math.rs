@@ -217,11 +217,10 @@ fn ln_poly(f: f32) -> f32 {
     p.mul_add(f, 3.333_333e-1)
 }
 
-/// e^x for one f32: the reduction and the Cephes `expf` polynomial of [`exp`]: within 1 ulp of
-/// the exact value for normal results (measured 0.69 ulp by the test), with 2ⁿ applied as two factors so
-/// that results down to the subnormals (x ≥ −103.9) and up to f32::MAX (x ≤ 88.72) need no
-/// clamp; 0 below, +∞ above, NaN for NaN. A scalar call costs about a third of libm's `exp`
-/// on f64 and no call.
+/// e^x for one f32: the reduction and the Cephes `expf` polynomial of [`exp`]: within 1 ulp
+/// of the exact value for normal results (measured 0.69 ulp by the test), with 2ⁿ applied as
+/// two factors so that results down to the subnormals (x ≥ −103.9) and up to f32::MAX
+/// (x ≤ 88.72) need no clamp; 0 below, +∞ above, NaN for NaN. Inline, no table, no call.
 #[inline]
 pub fn exp_f32(x: f32) -> f32 {
     const LOG2E: f32 = std::f32::consts::LOG2_E;
@@ -280,10 +279,11 @@ pub fn ln_1p(x: f32) -> f32 {
     ln(u) * (x / (u - 1.0))
 }
 
-/// e^x − 1 for one f32, within 1.5 ulp of the exact value (measured 1.0 ulp by the test) and with full
-/// relative accuracy near 0: the Taylor series to x¹⁰/10! on |x| < ln 2 (remainder below
+/// e^x − 1 for one f32, within 1.5 ulp of the exact value (measured 1.0 ulp by the test) and
+/// with full relative accuracy near 0: the Taylor series to x¹⁰/10! on |x| < ln 2 (remainder below
 /// 5e-10 relatively), e^x − 1 by [`exp_f32`] outside it, where e^x − 1 loses at most a factor
-/// 2 to cancellation. −1 for x below −17 (where e^x < ulp(1)/2), +∞ above 88.72.
+/// 2 to cancellation. −1 for x below −17.4 (where eˣ < 2⁻²⁵, half an ulp of 1 − eˣ), +∞ above
+/// 88.72.
 #[inline]
 pub fn exp_m1(x: f32) -> f32 {
     if !(x.abs() < std::f32::consts::LN_2) {
@@ -311,7 +311,7 @@ pub fn exp_m1(x: f32) -> f32 {
 /// error within (3 + 4·|n·ln(1 − d)|) ulp of the exact value (measured: 0.28 of that bound, for
 /// n from 0 to 10⁷ and d from 1e-14 to 1): the
 /// logarithm's relative error grows by the size of the exponent, as any evaluation by exp and
-/// ln does; where the result is above 1e-4 (|n·ln(1 − d)| < 9.3) that is 4e-6 at most.
+/// ln does; where the result is above 1e-4 (|n·ln(1 − d)| < 9.3) that is 4.8e-6 at most.
 #[inline]
 pub fn pow_one_minus(d: f32, n: f32) -> f32 {
     // −∞ at d = 1 made finite, so that n = 0 gives e^0 = 1 rather than e^NaN.
@@ -322,8 +322,8 @@ pub fn pow_one_minus(d: f32, n: f32) -> f32 {
 /// (sin x, cos x) for |x| ≤ 4096: the quadrant q = round(2x/π), the remainder x − q·π/2 with
 /// π/2 in three parts (Cody & Waite; the first two have 8 and 12 significant bits, so that
 /// q·P₁ and q·P₂ are exact for q < 2¹²), then [`sin_cos_octant`]. Within 1.2e-7 of sin and cos
-/// of the given f32 (measured 9.3e-8 by the test). For angles computed on the hot path (the spherical
-/// rectangle's), instead of libm's `sincosf`.
+/// of the given f32 (measured 9.3e-8 by the test). For angles computed on the hot path (the
+/// spherical rectangle's), instead of libm's `sincosf`.
 #[inline]
 pub fn sin_cos(x: f32) -> (f32, f32) {
     const P1: f32 = 1.570_312_5;
