@@ -45,13 +45,34 @@ impl Sampler {
     #[inline(never)]
     /// `mixed`: [`render_seed`] of the render's seed, as for all the constructors.
     fn in_pattern_set(mixed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
-        let (index, set_seed, requests) = Sampler::set_of(mixed, pattern, pixel, k);
-        Sampler::of_set(SetState::new(
+        let (index, epoch) = (k % pattern.sets, k / pattern.sets);
+        let set_seed = set_seed(mixed, pixel, epoch);
+        Sampler::of_set(SetState::keyed(
             pattern,
             index,
             set_seed,
+            &pattern.requests,
+            ([0; 3], [0; 2], [0; 2]),
+            sample_key(set_seed, index),
+        ))
+    }
+
+    /// [`Sampler::in_pattern_set`] for sobol: one set per pixel, indexed by k itself, and no
+    /// jitter key (sobol does not jitter), with no test of the kind.
+    #[inline(never)]
+    fn in_pattern_sobol(mixed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
+        let requests = if k < pattern.ranges[0] {
+            &pattern.first
+        } else {
+            &pattern.requests
+        };
+        Sampler::of_set(SetState::keyed(
+            pattern,
+            k,
+            set_seed(mixed, pixel, 0),
             requests,
             ([0; 3], [0; 2], [0; 2]),
+            0,
         ))
     }
 
@@ -1365,6 +1386,7 @@ impl Make {
             Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy => {
                 (1, Sampler::in_pattern_fixed)
             }
+            Stratification::Sobol => (9, Sampler::in_pattern_sobol),
             _ => (0, Sampler::in_pattern_set),
         };
         Make { index, make }
@@ -1504,6 +1526,25 @@ fn cell_pow2<const B: u32>(stratum: u32, bits: u32) -> f32 {
     let fixed = ((stratum as u64) << 24 | (bits >> 8) as u64) as i64;
     let inv = 1.0 / (16_777_216.0 * (1u64 << B) as f32);
     (fixed as f32 * inv).min(ONE_MINUS_EPS)
+}
+
+/// [`cell_single`] of a 2D request's two cells (x: `sx`, `bx`; y: `sy`, `by`) as one vector
+/// conversion, multiplication and minimum, where both strata are below 2^7 (the fixed-point
+/// values then fit 31 bits, a signed 32-bit lane): the same roundings, so the same values,
+/// at two instructions fewer than two scalar [`cell_single`]s.
+#[inline(always)]
+fn cell_single_pair(sx: u32, bx: u32, sy: u32, by: u32, inv: f32) -> glam::Vec2 {
+    use wide::bytemuck::cast;
+    use wide::{f32x4, i32x4, u64x2};
+    debug_assert!(sx < 1 << 7 && sy < 1 << 7);
+    let (fx, fy) = (sx << 24 | bx >> 8, sy << 24 | by >> 8);
+    let fixed: i32x4 = cast(u64x2::from_array([fx as u64 | (fy as u64) << 32, 0]));
+    // Not splats (the upper lanes are unused), so that the constants are operands in memory
+    // rather than broadcast to registers first; no NaN to handle (`fast_min`).
+    let f = (fixed.round_float() * f32x4::from_array([inv, inv, 1.0, 2.0]))
+        .fast_min(f32x4::from_array([ONE_MINUS_EPS, ONE_MINUS_EPS, 1.0, 2.0]));
+    let [x, y, _, _] = f.to_array();
+    glam::Vec2::new(x, y)
 }
 
 /// A 32-bit integer hash (Wellons' "lowbias32", 2018): derives a further scrambling seed from
@@ -1812,6 +1853,18 @@ impl SetState {
     /// drawn from the hash bits `bits`.
     #[inline(always)]
     fn bose_column<const P: u32>(&self, u: u32, v: u32, bits: &mut u64, jitter: u32) -> f32 {
+        if P > 0 && P <= PAIRED_MAX {
+            // Both keys as one number (the same two keys, see [`PAIRED`]): the stratum's map α
+            // and the sub-stratum's β of one key pair, p·α(u) from u's entry of PAIRED[0] and
+            // β(v) from v's.
+            let keys = const { (P * P.saturating_sub(1)) as u64 };
+            let off = const { paired_offset(P) as u32 };
+            let row = off + draw(bits, keys * keys) * 2 * P;
+            let t = &PAIRED[0];
+            let stratum = t[(row + u) as usize & (PAIRED_LEN - 1)] as u32 & 0xff;
+            let sub = t[(row + v) as usize & (PAIRED_LEN - 1)] as u32 >> 8;
+            return cell_single(stratum + sub, jitter, self.bose_inv::<P>());
+        }
         let [keys, offset, p, stride] = self.bose::<P>();
         let mut perm = |x: u32| {
             let c = draw(bits, keys as u64);
@@ -1887,6 +1940,9 @@ impl SetState {
         let j = jitter(h, self.key, J);
         let (nx, ny) = self.bose_cells::<P>(u, v, h);
         let inv = self.bose_inv::<P>();
+        if P > 0 && P * P < 1 << 7 {
+            return cell_single_pair(nx, (j >> 32) as u32, ny, j as u32, inv);
+        }
         glam::Vec2::new(
             cell_single(nx, (j >> 32) as u32, inv),
             cell_single(ny, j as u32, inv),
