@@ -11,19 +11,24 @@ use std::num::NonZeroU32;
 
 /// Uniform samples in [0, 1) from one PCG32 stream, or, for the stratified samplers, one sample
 /// of a pixel's stratified sample set (see [`Pattern`]; no stream then).
-pub struct Sampler {
-    rng: Pcg32,
-    set: Option<SetState>,
+pub struct Sampler(Source);
+
+/// Where a [`Sampler`]'s values come from: one enum rather than a stream next to an optional
+/// set, so that a stratified sample builds no stream (and the test of which it is reads the
+/// set's pattern pointer, the enum's niche).
+enum Source {
+    Stream(Pcg32),
+    Set(SetState),
 }
 
 impl Sampler {
     /// A stream determined by `(seed, stream)` alone, so that a pixel's samples do not depend on
     /// which thread renders it.
     pub fn new(seed: u64, stream: u64) -> Self {
-        Sampler {
-            rng: Pcg32::new(mix64(seed), mix64(stream ^ 0x9e37_79b9_7f4a_7c15)),
-            set: None,
-        }
+        Sampler(Source::Stream(Pcg32::new(
+            mix64(seed),
+            mix64(stream ^ 0x9e37_79b9_7f4a_7c15),
+        )))
     }
 
     /// Sample `k` of pixel `pixel` when the pixel's samples form sets of `pattern.count()`
@@ -79,10 +84,15 @@ impl Sampler {
     /// A sample of a stratified set: its values come from `set`.
     #[inline(always)]
     fn of_set(set: SetState) -> Self {
-        Sampler {
-            // Not used by the stratified path; a constant costs nothing to build.
-            rng: Pcg32::new(0, 0),
-            set: Some(set),
+        Sampler(Source::Set(set))
+    }
+
+    /// The sample's state in its set, if it is one.
+    #[cfg(test)]
+    fn set(&self) -> Option<SetState> {
+        match &self.0 {
+            Source::Set(set) => Some(*set),
+            Source::Stream(_) => None,
         }
     }
 
@@ -154,19 +164,21 @@ impl Sampler {
 
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
-        if let Some(set) = &mut self.set {
-            return (set.one)(set);
+        match &mut self.0 {
+            Source::Set(set) => (set.one)(set),
+            Source::Stream(rng) => uniform(rng),
         }
-        uniform(&mut self.rng)
     }
 
     #[inline]
     pub fn next_2d(&mut self) -> glam::Vec2 {
-        if let Some(set) = &mut self.set {
-            return (set.two)(set);
+        match &mut self.0 {
+            Source::Set(set) => (set.two)(set),
+            Source::Stream(rng) => {
+                let x = uniform(rng);
+                glam::Vec2::new(x, uniform(rng))
+            }
         }
-        let x = uniform(&mut self.rng);
-        glam::Vec2::new(x, uniform(&mut self.rng))
     }
 }
 
@@ -2656,13 +2668,13 @@ mod tests {
                     "p {p}"
                 );
                 for k in (0..2 * p * p).step_by(3) {
-                    let mut a = Sampler::in_pattern(11, 0, &pat, 6, k).set.unwrap();
+                    let mut a = Sampler::in_pattern(11, 0, &pat, 6, k).set().unwrap();
                     // The general constructor too (`in_pattern` takes the specialized one).
                     let general = Sampler::in_pattern_bose::<0>(render_seed(11), pat.0, 6, k);
                     let mut b = SetState {
                         one,
                         two,
-                        ..general.set.unwrap()
+                        ..general.set().unwrap()
                     };
                     for r in 0..40u32 {
                         if (r * 7 + k) % 3 == 0 {
@@ -2695,7 +2707,9 @@ mod tests {
             let p = pat.0.a;
             let q = pat.0.columns;
             for k in 0..p * p {
-                let s = Sampler::in_pattern(0x1234_5678, 0, &pat, 3, k).set.unwrap();
+                let s = Sampler::in_pattern(0x1234_5678, 0, &pat, 3, k)
+                    .set()
+                    .unwrap();
                 let (a0, a1) = (s.fixed[1] % p, s.fixed[2]);
                 assert!(a1 < p && s.fixed[1] < 2 * p);
                 let col = |c: u32| SetState::bose_column_symbol(q, [a0, a1], c);
@@ -2968,8 +2982,8 @@ mod tests {
             for k in [0u32, 1, 5, 15, 16, 17, 40, 130] {
                 let mut a = Sampler::in_pattern(7, 0, &pat, 3, k);
                 let mut b = Sampler::in_pattern(7, 0, &pat, 4, k);
-                let sa = a.set.unwrap();
-                let sb = b.set.unwrap();
+                let sa = a.set().unwrap();
+                let sb = b.set().unwrap();
                 for d in 0..70u32 {
                     let two = d % 3 != 1;
                     for (s, st) in [(&mut a, &sa), (&mut b, &sb)] {
