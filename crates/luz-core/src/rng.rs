@@ -3000,6 +3000,35 @@ mod tests {
     }
 
     #[test]
+    fn paired_cells_are_two_single_cells_to_the_bit() {
+        // Every stratum pair below p² for the primes whose 2D Bose requests take the vector
+        // path (p² < 2^7), with jitter bits from 0 to all ones, against two scalar cells.
+        for p in [2u32, 3, 5, 7, 11] {
+            let inv = (1.0 / (16_777_216.0 * (p * p) as f64)) as f32;
+            let mut bits = 0x9e37_79b9_7f4a_7c15u64;
+            for sx in 0..p * p {
+                for sy in 0..p * p {
+                    bits = wymix(bits);
+                    for (bx, by) in [
+                        (0, u32::MAX),
+                        (u32::MAX, 0),
+                        (bits as u32, (bits >> 32) as u32),
+                    ] {
+                        let pair = cell_single_pair(sx, bx, sy, by, inv);
+                        let single = [cell_single(sx, bx, inv), cell_single(sy, by, inv)];
+                        assert_eq!(
+                            pair.to_array().map(f32::to_bits),
+                            single.map(f32::to_bits),
+                            "p {p} strata {sx} {sy} bits {bx:#x} {by:#x}"
+                        );
+                        assert!(pair.x < 1.0 && pair.y < 1.0);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn the_reversed_unit_tables_convert_as_bits_to_unit() {
         // Every low 24 bits (the top byte does not reach the result), with top bytes that vary.
         for x in 0..1u32 << 24 {
