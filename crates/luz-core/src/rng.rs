@@ -11,19 +11,24 @@ use std::num::NonZeroU32;
 
 /// Uniform samples in [0, 1) from one PCG32 stream, or, for the stratified samplers, one sample
 /// of a pixel's stratified sample set (see [`Pattern`]; no stream then).
-pub struct Sampler {
-    rng: Pcg32,
-    set: Option<SetState>,
+pub struct Sampler(Source);
+
+/// Where a [`Sampler`]'s values come from: one enum rather than a stream next to an optional
+/// set, so that a stratified sample builds no stream (and the test of which it is reads the
+/// set's pattern pointer, the enum's niche).
+enum Source {
+    Stream(Pcg32),
+    Set(SetState),
 }
 
 impl Sampler {
     /// A stream determined by `(seed, stream)` alone, so that a pixel's samples do not depend on
     /// which thread renders it.
     pub fn new(seed: u64, stream: u64) -> Self {
-        Sampler {
-            rng: Pcg32::new(mix64(seed), mix64(stream ^ 0x9e37_79b9_7f4a_7c15)),
-            set: None,
-        }
+        Sampler(Source::Stream(Pcg32::new(
+            mix64(seed),
+            mix64(stream ^ 0x9e37_79b9_7f4a_7c15),
+        )))
     }
 
     /// Sample `k` of pixel `pixel` when the pixel's samples form sets of `pattern.count()`
@@ -45,23 +50,49 @@ impl Sampler {
     #[inline(never)]
     /// `mixed`: [`render_seed`] of the render's seed, as for all the constructors.
     fn in_pattern_set(mixed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
-        let (index, set_seed, requests) = Sampler::set_of(mixed, pattern, pixel, k);
-        Sampler::of_set(SetState::new(
+        let (index, epoch) = (k % pattern.sets, k / pattern.sets);
+        let set_seed = set_seed(mixed, pixel, epoch);
+        Sampler::of_set(SetState::keyed(
             pattern,
             index,
             set_seed,
+            &pattern.requests,
+            ([0; 3], [0; 2], [0; 2]),
+            sample_key(set_seed, index),
+        ))
+    }
+
+    /// [`Sampler::in_pattern_set`] for sobol: one set per pixel, indexed by k itself, and no
+    /// jitter key (sobol does not jitter), with no test of the kind.
+    #[inline(never)]
+    fn in_pattern_sobol(mixed: u64, pattern: &'static Layout, pixel: u64, k: u32) -> Self {
+        let requests = if k < pattern.ranges[0] {
+            &pattern.first
+        } else {
+            &pattern.requests
+        };
+        Sampler::of_set(SetState::keyed(
+            pattern,
+            k,
+            set_seed(mixed, pixel, 0),
             requests,
             ([0; 3], [0; 2], [0; 2]),
+            0,
         ))
     }
 
     /// A sample of a stratified set: its values come from `set`.
     #[inline(always)]
     fn of_set(set: SetState) -> Self {
-        Sampler {
-            // Not used by the stratified path; a constant costs nothing to build.
-            rng: Pcg32::new(0, 0),
-            set: Some(set),
+        Sampler(Source::Set(set))
+    }
+
+    /// The sample's state in its set, if it is one.
+    #[cfg(test)]
+    fn set(&self) -> Option<SetState> {
+        match &self.0 {
+            Source::Set(set) => Some(*set),
+            Source::Stream(_) => None,
         }
     }
 
@@ -133,19 +164,21 @@ impl Sampler {
 
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
-        if let Some(set) = &mut self.set {
-            return (set.one)(set);
+        match &mut self.0 {
+            Source::Set(set) => (set.one)(set),
+            Source::Stream(rng) => uniform(rng),
         }
-        uniform(&mut self.rng)
     }
 
     #[inline]
     pub fn next_2d(&mut self) -> glam::Vec2 {
-        if let Some(set) = &mut self.set {
-            return (set.two)(set);
+        match &mut self.0 {
+            Source::Set(set) => (set.two)(set),
+            Source::Stream(rng) => {
+                let x = uniform(rng);
+                glam::Vec2::new(x, uniform(rng))
+            }
         }
-        let x = uniform(&mut self.rng);
-        glam::Vec2::new(x, uniform(&mut self.rng))
     }
 }
 
@@ -1365,6 +1398,7 @@ impl Make {
             Stratification::Orthogonal { .. } | Stratification::LowDiscrepancy => {
                 (1, Sampler::in_pattern_fixed)
             }
+            Stratification::Sobol => (9, Sampler::in_pattern_sobol),
             _ => (0, Sampler::in_pattern_set),
         };
         Make { index, make }
@@ -1504,6 +1538,25 @@ fn cell_pow2<const B: u32>(stratum: u32, bits: u32) -> f32 {
     let fixed = ((stratum as u64) << 24 | (bits >> 8) as u64) as i64;
     let inv = 1.0 / (16_777_216.0 * (1u64 << B) as f32);
     (fixed as f32 * inv).min(ONE_MINUS_EPS)
+}
+
+/// [`cell_single`] of a 2D request's two cells (x: `sx`, `bx`; y: `sy`, `by`) as one vector
+/// conversion, multiplication and minimum, where both strata are below 2^7 (the fixed-point
+/// values then fit 31 bits, a signed 32-bit lane): the same roundings, so the same values,
+/// at two instructions fewer than two scalar [`cell_single`]s.
+#[inline(always)]
+fn cell_single_pair(sx: u32, bx: u32, sy: u32, by: u32, inv: f32) -> glam::Vec2 {
+    use wide::bytemuck::cast;
+    use wide::{f32x4, i32x4, u64x2};
+    debug_assert!(sx < 1 << 7 && sy < 1 << 7);
+    let (fx, fy) = (sx << 24 | bx >> 8, sy << 24 | by >> 8);
+    let fixed: i32x4 = cast(u64x2::from_array([fx as u64 | (fy as u64) << 32, 0]));
+    // Not splats (the upper lanes are unused), so that the constants are operands in memory
+    // rather than broadcast to registers first; no NaN to handle (`fast_min`).
+    let f = (fixed.round_float() * f32x4::from_array([inv, inv, 1.0, 2.0]))
+        .fast_min(f32x4::from_array([ONE_MINUS_EPS, ONE_MINUS_EPS, 1.0, 2.0]));
+    let [x, y, _, _] = f.to_array();
+    glam::Vec2::new(x, y)
 }
 
 /// A 32-bit integer hash (Wellons' "lowbias32", 2018): derives a further scrambling seed from
@@ -1812,6 +1865,18 @@ impl SetState {
     /// drawn from the hash bits `bits`.
     #[inline(always)]
     fn bose_column<const P: u32>(&self, u: u32, v: u32, bits: &mut u64, jitter: u32) -> f32 {
+        if P > 0 && P <= PAIRED_MAX {
+            // Both keys as one number (the same two keys, see [`PAIRED`]): the stratum's map α
+            // and the sub-stratum's β of one key pair, p·α(u) from u's entry of PAIRED[0] and
+            // β(v) from v's.
+            let keys = const { (P * P.saturating_sub(1)) as u64 };
+            let off = const { paired_offset(P) as u32 };
+            let row = off + draw(bits, keys * keys) * 2 * P;
+            let t = &PAIRED[0];
+            let stratum = t[(row + u) as usize & (PAIRED_LEN - 1)] as u32 & 0xff;
+            let sub = t[(row + v) as usize & (PAIRED_LEN - 1)] as u32 >> 8;
+            return cell_single(stratum + sub, jitter, self.bose_inv::<P>());
+        }
         let [keys, offset, p, stride] = self.bose::<P>();
         let mut perm = |x: u32| {
             let c = draw(bits, keys as u64);
@@ -1887,6 +1952,9 @@ impl SetState {
         let j = jitter(h, self.key, J);
         let (nx, ny) = self.bose_cells::<P>(u, v, h);
         let inv = self.bose_inv::<P>();
+        if P > 0 && P * P < 1 << 7 {
+            return cell_single_pair(nx, (j >> 32) as u32, ny, j as u32, inv);
+        }
         glam::Vec2::new(
             cell_single(nx, (j >> 32) as u32, inv),
             cell_single(ny, j as u32, inv),
@@ -2600,13 +2668,13 @@ mod tests {
                     "p {p}"
                 );
                 for k in (0..2 * p * p).step_by(3) {
-                    let mut a = Sampler::in_pattern(11, 0, &pat, 6, k).set.unwrap();
+                    let mut a = Sampler::in_pattern(11, 0, &pat, 6, k).set().unwrap();
                     // The general constructor too (`in_pattern` takes the specialized one).
                     let general = Sampler::in_pattern_bose::<0>(render_seed(11), pat.0, 6, k);
                     let mut b = SetState {
                         one,
                         two,
-                        ..general.set.unwrap()
+                        ..general.set().unwrap()
                     };
                     for r in 0..40u32 {
                         if (r * 7 + k) % 3 == 0 {
@@ -2639,7 +2707,9 @@ mod tests {
             let p = pat.0.a;
             let q = pat.0.columns;
             for k in 0..p * p {
-                let s = Sampler::in_pattern(0x1234_5678, 0, &pat, 3, k).set.unwrap();
+                let s = Sampler::in_pattern(0x1234_5678, 0, &pat, 3, k)
+                    .set()
+                    .unwrap();
                 let (a0, a1) = (s.fixed[1] % p, s.fixed[2]);
                 assert!(a1 < p && s.fixed[1] < 2 * p);
                 let col = |c: u32| SetState::bose_column_symbol(q, [a0, a1], c);
@@ -2912,8 +2982,8 @@ mod tests {
             for k in [0u32, 1, 5, 15, 16, 17, 40, 130] {
                 let mut a = Sampler::in_pattern(7, 0, &pat, 3, k);
                 let mut b = Sampler::in_pattern(7, 0, &pat, 4, k);
-                let sa = a.set.unwrap();
-                let sb = b.set.unwrap();
+                let sa = a.set().unwrap();
+                let sb = b.set().unwrap();
                 for d in 0..70u32 {
                     let two = d % 3 != 1;
                     for (s, st) in [(&mut a, &sa), (&mut b, &sb)] {
@@ -2923,6 +2993,35 @@ mod tests {
                             [s.next_1d(), 0.0]
                         };
                         assert_eq!(got, sobol_reference(st, d, two), "n {planned} k {k} d {d}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn paired_cells_are_two_single_cells_to_the_bit() {
+        // Every stratum pair below p² for the primes whose 2D Bose requests take the vector
+        // path (p² < 2^7), with jitter bits from 0 to all ones, against two scalar cells.
+        for p in [2u32, 3, 5, 7, 11] {
+            let inv = (1.0 / (16_777_216.0 * (p * p) as f64)) as f32;
+            let mut bits = 0x9e37_79b9_7f4a_7c15u64;
+            for sx in 0..p * p {
+                for sy in 0..p * p {
+                    bits = wymix(bits);
+                    for (bx, by) in [
+                        (0, u32::MAX),
+                        (u32::MAX, 0),
+                        (bits as u32, (bits >> 32) as u32),
+                    ] {
+                        let pair = cell_single_pair(sx, bx, sy, by, inv);
+                        let single = [cell_single(sx, bx, inv), cell_single(sy, by, inv)];
+                        assert_eq!(
+                            pair.to_array().map(f32::to_bits),
+                            single.map(f32::to_bits),
+                            "p {p} strata {sx} {sy} bits {bx:#x} {by:#x}"
+                        );
+                        assert!(pair.x < 1.0 && pair.y < 1.0);
                     }
                 }
             }
