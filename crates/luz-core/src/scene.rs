@@ -1067,23 +1067,8 @@ mod tests {
         .map(|(n, x, z)| Arc::new(grid(n, x, z)))
         .collect();
         let passable = [true, false, true, false];
-        let shapes = meshes
-            .iter()
-            .zip(passable)
-            .map(|(m, pass)| ShapeDesc {
-                shape: m.clone(),
-                bsdf: if pass {
-                    Arc::new(Passable)
-                } else {
-                    Arc::new(Black)
-                },
-                emitter: None,
-            })
-            .collect();
-        let one_tree = Scene::new(shapes, Vec::new());
-        assert!(one_tree.media().shadow_trees.is_none());
-        let mut split = Scene::new(
-            meshes
+        let scene = || {
+            let shapes = meshes
                 .iter()
                 .zip(passable)
                 .map(|(m, pass)| ShapeDesc {
@@ -1095,9 +1080,12 @@ mod tests {
                     },
                     emitter: None,
                 })
-                .collect(),
-            Vec::new(),
-        );
+                .collect();
+            Scene::new(shapes, Vec::new())
+        };
+        let one_tree = scene();
+        assert!(one_tree.media().shadow_trees.is_none());
+        let mut split = scene();
         split.set_media(Vec::new(), Vec::new(), None);
         assert!(split.media().shadow_trees.is_some());
         let mut s = Sampler::new(7, 8);
