@@ -27,10 +27,12 @@ fn write_bent_quad(dir: &std::path::Path) -> std::path::PathBuf {
     path
 }
 
-fn temp_dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("luz-shading-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh temporary folder, removed when it drops (also when the test fails).
+fn temp_dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("luz-shading-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 fn quad_scene(quad: &std::path::Path, light_z: f32, camera: &str) -> String {
@@ -49,7 +51,7 @@ fn quad_scene(quad: &std::path::Path, light_z: f32, camera: &str) -> String {
 #[test]
 fn light_below_a_surface_never_reaches_the_side_above() {
     let dir = temp_dir("leak");
-    let quad = write_bent_quad(&dir);
+    let quad = write_bent_quad(dir.path());
     let xml = quad_scene(&quad, -1.0, &sensor("0, 0, 4", "0, 0, 0", 24));
     let img = render_str(&xml, 16, 0).image;
     let max = img
@@ -63,7 +65,7 @@ fn light_below_a_surface_never_reaches_the_side_above() {
 #[test]
 fn grazing_views_below_the_shading_horizon_are_not_black() {
     let dir = temp_dir("black");
-    let quad = write_bent_quad(&dir);
+    let quad = write_bent_quad(dir.path());
     // Nearly edge-on: for much of the quad the view direction is below the bent normals' horizon.
     let xml = quad_scene(&quad, 1.5, &sensor("0, -3, 0.6", "0, 0, 0", 32));
     let out = render_str(&xml, 16, 0);

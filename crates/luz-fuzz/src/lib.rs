@@ -11,8 +11,6 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::Vec2;
 use luz_core::texture::Texture;
@@ -164,45 +162,26 @@ fn check_mesh(mesh: &luz_shapes::readers::MeshData) {
     }
 }
 
-/// A scratch file holding one input; removed when dropped. Files are numbered per process so
-/// that parallel tests in one process never share one.
-struct Scratch(PathBuf);
+/// A scratch file holding one input, in the system temp directory under a name of its own
+/// (so parallel tests never share one); removed when dropped, and no folder is left behind.
+struct Scratch(tempfile::NamedTempFile);
 
 impl Scratch {
     fn write(ext: &str, data: &[u8]) -> Result<Scratch, String> {
-        static NEXT: AtomicU64 = AtomicU64::new(0);
-        let n = NEXT.fetch_add(1, Ordering::Relaxed);
-        let path = scratch_dir()?.join(format!("input-{n}.{ext}"));
-        let mut f = std::fs::File::create(&path)
-            .map_err(|e| format!("cannot create scratch file {}: {e}", path.display()))?;
+        let mut f = tempfile::Builder::new()
+            .prefix("luz-fuzz-")
+            .suffix(&format!(".{ext}"))
+            .tempfile()
+            .map_err(|e| format!("cannot create a scratch file: {e}"))?;
         f.write_all(data)
-            .map_err(|e| format!("cannot write scratch file {}: {e}", path.display()))?;
-        Ok(Scratch(path))
+            .and_then(|()| f.flush())
+            .map_err(|e| format!("cannot write scratch file {}: {e}", f.path().display()))?;
+        Ok(Scratch(f))
     }
 
     fn path(&self) -> &Path {
-        &self.0
+        self.0.path()
     }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.0);
-    }
-}
-
-/// The process's scratch directory, created on first use under the system temp directory.
-fn scratch_dir() -> Result<&'static Path, String> {
-    static DIR: OnceLock<Result<PathBuf, String>> = OnceLock::new();
-    DIR.get_or_init(|| {
-        let dir = std::env::temp_dir().join(format!("luz-fuzz-{}", std::process::id()));
-        std::fs::create_dir_all(&dir)
-            .map(|()| dir.clone())
-            .map_err(|e| format!("cannot create scratch directory {}: {e}", dir.display()))
-    })
-    .as_ref()
-    .map(PathBuf::as_path)
-    .map_err(Clone::clone)
 }
 
 /// The most arguments [`cli_args`] passes (clap's work grows with their count, not a finding).
@@ -221,4 +200,19 @@ pub fn cli_args(data: &[u8]) -> Outcome {
     luz_cli::parse_args(args)
         .map(|_| ())
         .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Scratch;
+
+    #[test]
+    fn a_scratch_file_holds_its_input_and_is_gone_when_dropped() {
+        let s = Scratch::write("obj", b"v 0 0 0\n").unwrap();
+        let path = s.path().to_path_buf();
+        assert_eq!(path.extension().and_then(|e| e.to_str()), Some("obj"));
+        assert_eq!(std::fs::read(&path).unwrap(), b"v 0 0 0\n");
+        drop(s);
+        assert!(!path.exists(), "{} left behind", path.display());
+    }
 }

@@ -5,14 +5,14 @@
 
 use luz_scene::{load_bsdf_str, load_file, load_str};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// A fresh temporary folder for one test.
-fn temp(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("luz-hostile-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh temporary folder for one test, removed when it drops (also when the test fails).
+fn temp(test: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("luz-hostile-{test}-"))
+        .tempdir()
+        .unwrap()
 }
 
 /// A scene from a string, resolving file names in `dir`; the error as text.
@@ -144,7 +144,8 @@ fn thirty_nested_twosided_load_and_answer_flags_at_once() {
 /// 1001st.
 #[test]
 fn an_include_tree_that_doubles_is_refused_after_1000_includes() {
-    let dir = temp("include-doubling");
+    let tmp = temp("include-doubling");
+    let dir = tmp.path();
     for k in 0..30 {
         let body = if k == 29 {
             String::new()
@@ -177,7 +178,8 @@ fn an_include_tree_that_doubles_is_refused_after_1000_includes() {
 /// A chain of 40 distinct files, each including the next: refused at depth 32.
 #[test]
 fn an_include_chain_deeper_than_32_is_refused() {
-    let dir = temp("include-depth");
+    let tmp = temp("include-depth");
+    let dir = tmp.path();
     for k in 0..40 {
         std::fs::write(
             dir.join(format!("l{k}.xml")),
@@ -202,11 +204,12 @@ fn an_include_chain_deeper_than_32_is_refused() {
 /// An `<include>` of a directory: not "file not found".
 #[test]
 fn an_included_directory_is_named_a_directory() {
-    let dir = temp("include-dir");
+    let tmp = temp("include-dir");
+    let dir = tmp.path();
     std::fs::create_dir_all(dir.join("parts.xml")).unwrap();
     let msg = load_err(
         "<scene version=\"3.0.0\">\n  <include filename=\"parts.xml\"/>\n</scene>",
-        &dir,
+        dir,
     );
     assert!(msg.starts_with("test.xml:2:3:"), "got: {msg}");
     contains_all(&msg, &["parts.xml' is a directory, not a file"]);
@@ -244,7 +247,8 @@ fn obj_scene(file: &str) -> String {
 /// A FIFO as a mesh: opening it would block until a writer comes; refused before the open.
 #[test]
 fn a_fifo_mesh_is_refused_without_opening_it() {
-    let dir = temp("fifo");
+    let tmp = temp("fifo");
+    let dir = tmp.path();
     let fifo = dir.join("mesh.obj");
     let ok = std::process::Command::new("mkfifo")
         .arg(&fifo)
@@ -252,7 +256,7 @@ fn a_fifo_mesh_is_refused_without_opening_it() {
         .unwrap()
         .success();
     assert!(ok, "mkfifo failed");
-    let msg = load_err(&obj_scene("mesh.obj"), &dir);
+    let msg = load_err(&obj_scene("mesh.obj"), dir);
     assert!(msg.starts_with("test.xml:3:5:"), "got: {msg}");
     contains_all(&msg, &["mesh.obj' is not a regular file (a FIFO)"]);
 }
@@ -276,18 +280,20 @@ fn dev_zero_or_a_directory_as_the_scene_is_refused() {
         &msg,
         &["scene file '/dev/zero' is not a regular file (a character device)"],
     );
-    let dir = temp("scene-dir");
-    let msg = load_file_err(&dir);
+    let tmp = temp("scene-dir");
+    let dir = tmp.path();
+    let msg = load_file_err(dir);
     contains_all(&msg, &["is a directory, not a file"]);
 }
 
 /// A (sparse) 5 GiB mesh and a 300 MiB scene file: refused by size before reading.
 #[test]
 fn files_above_the_size_caps_are_refused_before_reading() {
-    let dir = temp("sizes");
+    let tmp = temp("sizes");
+    let dir = tmp.path();
     let f = std::fs::File::create(dir.join("huge.obj")).unwrap();
     f.set_len(5 << 30).unwrap();
-    let msg = load_err(&obj_scene("huge.obj"), &dir);
+    let msg = load_err(&obj_scene("huge.obj"), dir);
     assert!(msg.starts_with("test.xml:3:5:"), "got: {msg}");
     contains_all(
         &msg,
@@ -331,14 +337,15 @@ fn patch_exr_size(path: &Path) {
 /// An EXR whose header declares 100000² pixels (120 GB of texels): refused from the header.
 #[test]
 fn an_exr_declaring_huge_dimensions_is_refused_before_allocation() {
-    let dir = temp("exr");
+    let tmp = temp("exr");
+    let dir = tmp.path();
     let path = dir.join("big.exr");
     write_exr(&path, 4, 4);
     patch_exr_size(&path);
     let xml = format!(
         "<scene version=\"3.0.0\">\n{SENSOR}\n  <shape type=\"sphere\"><bsdf type=\"diffuse\">\n    <texture type=\"bitmap\" name=\"reflectance\"><string name=\"filename\" value=\"big.exr\"/></texture>\n  </bsdf></shape>\n</scene>"
     );
-    let msg = load_err(&xml, &dir);
+    let msg = load_err(&xml, dir);
     assert!(msg.starts_with("test.xml:4:5:"), "got: {msg}");
     contains_all(
         &msg,
@@ -352,7 +359,8 @@ fn an_exr_declaring_huge_dimensions_is_refused_before_allocation() {
 /// A PNG whose header declares 100000² pixels (IHDR patched, CRC fixed): refused likewise.
 #[test]
 fn a_png_declaring_huge_dimensions_is_refused_before_allocation() {
-    let dir = temp("png");
+    let tmp = temp("png");
+    let dir = tmp.path();
     let path = dir.join("big.png");
     image::RgbImage::from_raw(1, 1, vec![1, 2, 3])
         .unwrap()
@@ -369,7 +377,7 @@ fn a_png_declaring_huge_dimensions_is_refused_before_allocation() {
     let xml = format!(
         "<scene version=\"3.0.0\">\n{SENSOR}\n  <emitter type=\"envmap\">\n    <string name=\"filename\" value=\"big.png\"/>\n  </emitter>\n</scene>"
     );
-    let msg = load_err(&xml, &dir);
+    let msg = load_err(&xml, dir);
     contains_all(
         &msg,
         &[
@@ -418,13 +426,14 @@ fn a_sphere_area_that_overflows_float32_is_an_error() {
 /// A mesh whose triangle is finite but whose area overflows: not "zero surface area".
 #[test]
 fn a_mesh_area_that_overflows_float32_is_an_error() {
-    let dir = temp("mesh-area");
+    let tmp = temp("mesh-area");
+    let dir = tmp.path();
     std::fs::write(
         dir.join("big.obj"),
         "v -3e38 -3e38 0\nv 3e38 -3e38 0\nv 0 3e38 0\nf 1 2 3\n",
     )
     .unwrap();
-    let msg = load_err(&obj_scene("big.obj"), &dir);
+    let msg = load_err(&obj_scene("big.obj"), dir);
     contains_all(&msg, &["area overflows float32"]);
     assert!(!msg.contains("zero surface area"), "got: {msg}");
 }
@@ -490,7 +499,8 @@ fn a_64_mib_attribute_is_not_echoed_whole() {
 /// Non-UTF-8 bytes: the error is at the line:col of the first invalid byte.
 #[test]
 fn non_utf8_bytes_are_reported_at_their_position() {
-    let dir = temp("utf8");
+    let tmp = temp("utf8");
+    let dir = tmp.path();
     let path = dir.join("latin1.xml");
     let mut bytes = b"<scene version=\"3.0.0\">\n  <!-- caf".to_vec();
     bytes.push(0xE9); // é in Latin-1
@@ -506,7 +516,8 @@ fn non_utf8_bytes_are_reported_at_their_position() {
 /// `input_files` lists the scene, its includes and the files plugins read, canonicalized.
 #[test]
 fn input_files_lists_every_file_read() {
-    let dir = temp("inputs");
+    let tmp = temp("inputs");
+    let dir = tmp.path();
     std::fs::write(dir.join("tri.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
     std::fs::write(
         dir.join("part.xml"),

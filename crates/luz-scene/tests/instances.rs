@@ -32,8 +32,11 @@ fn grid_obj(n: usize) -> String {
 
 #[test]
 fn thousands_of_instances_share_one_group_bvh() {
-    let dir = std::env::temp_dir().join(format!("luz-instances-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::Builder::new()
+        .prefix("luz-instances-")
+        .tempdir()
+        .unwrap();
+    let dir = tmp.path();
     std::fs::write(dir.join("grid.obj"), grid_obj(100)).unwrap();
     let (side, count) = (50, 2500);
     let mut xml = String::from(
@@ -49,8 +52,7 @@ fn thousands_of_instances_share_one_group_bvh() {
         .unwrap();
     }
     xml.push_str("</scene>");
-    let l = load_str(&xml, "instances.xml", &dir, &[]).unwrap();
-    std::fs::remove_dir_all(&dir).unwrap();
+    let l = load_str(&xml, "instances.xml", dir, &[]).unwrap();
     // The scene's own BVH holds one primitive per instance and no triangle.
     let st = l.scene.bvh_stats().unwrap();
     assert_eq!((st.triangles, st.analytic), (0, count), "{st:?}");
