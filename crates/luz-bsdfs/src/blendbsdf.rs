@@ -163,11 +163,12 @@ impl Bsdf for BlendBsdf {
             let pdf = chosen * s.pdf;
             return (pdf > 0.0).then_some(BsdfSample { pdf, ..s });
         }
-        let pdf = self.pdf(ctx, sp, wi, s.wo);
+        // One weight lookup and each model's own `eval_pdf`: the bits of `eval` and `pdf`.
+        let (f, pdf) = self.eval_pdf(ctx, sp, wi, s.wo);
         if !(pdf > 0.0) {
             return None;
         }
-        let weight = self.eval(ctx, sp, wi, s.wo) * (s.wo.z.abs() / pdf);
+        let weight = f * (s.wo.z.abs() / pdf);
         weight
             .is_finite()
             .then_some(BsdfSample { weight, pdf, ..s })
