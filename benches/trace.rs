@@ -64,6 +64,19 @@ fn main() {
                 }
             }
         }
+        // Shadow rays from the bounce rays' hits: next-event rays of the second vertex, whose
+        // origins are anywhere in the scene (the incoherent case for packets).
+        let mut shadow2 = Vec::new();
+        for ray in &bounce {
+            if let Some(hit) = scene.intersect(ray) {
+                let si = scene.interaction(ray, &hit);
+                if let Some(es) = scene.sample_emitter(&si.ref_point(), s.next_2d())
+                    && es.dist.is_finite()
+                {
+                    shadow2.push(si.spawn_ray_to(es.p, es.n));
+                }
+            }
+        }
         let time = |rays: &[Ray], closest: bool| -> (f64, usize) {
             let mut best = f64::INFINITY;
             let mut found = 0;
@@ -82,14 +95,40 @@ fn main() {
             }
             (rays.len() as f64 / best / 1e6, found)
         };
+        // The same occlusion queries as packets of eight consecutive rays (pixel order), with
+        // their answers checked against the single-ray queries'.
+        let packets = |rays: &[Ray]| -> (f64, usize) {
+            let single: Vec<bool> = rays.iter().map(|r| scene.occluded(r)).collect();
+            let mut best = f64::INFINITY;
+            let mut found = 0;
+            for _ in 0..5 {
+                let t0 = Instant::now();
+                let masks: Vec<u8> = rays
+                    .chunks(luz_core::bvh::PACKET)
+                    .map(|c| scene.occluded_packet(c))
+                    .collect();
+                best = best.min(t0.elapsed().as_secs_f64());
+                found = masks.iter().map(|m| m.count_ones() as usize).sum();
+                for (k, want) in single.iter().enumerate() {
+                    let got = masks[k / luz_core::bvh::PACKET] >> (k % luz_core::bvh::PACKET) & 1;
+                    assert_eq!(*want, got == 1, "{f}: shadow ray {k} answered differently");
+                }
+            }
+            (rays.len() as f64 / best / 1e6, found)
+        };
         let (p, ph) = time(&primary, true);
         let (b, bh) = time(&bounce, true);
         let (o, oh) = time(&shadow, false);
+        let (o2, oh2) = time(&shadow2, false);
+        let (po, _) = packets(&shadow);
+        let (po2, _) = packets(&shadow2);
         println!(
-            "{f}: primary {p:.2} Mrays/s ({ph}/{} hit), bounce {b:.2} ({bh}/{} hit), shadow {o:.2} ({oh}/{} occluded); {:?}",
+            "{f}: primary {p:.2} Mrays/s ({ph}/{} hit), bounce {b:.2} ({bh}/{} hit), shadow {o:.2} ({oh}/{} occluded), \
+             packets of 8 {po:.2}; second-vertex shadow {o2:.2} ({oh2}/{} occluded), packets of 8 {po2:.2}; {:?}",
             primary.len(),
             bounce.len(),
             shadow.len(),
+            shadow2.len(),
             scene.bvh_stats()
         );
         let _ = Vec3::ZERO;

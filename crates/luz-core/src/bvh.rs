@@ -25,6 +25,9 @@ use glam::Vec3;
 use wide::{f32x4, f32x8};
 
 mod chunked;
+mod packet;
+
+pub use packet::{PACKET, ShadowPacket};
 
 /// Lanes of a node's box test: the children per node.
 type NodeLanes = f32x8;

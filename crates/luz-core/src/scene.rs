@@ -542,6 +542,22 @@ impl Scene {
         })
     }
 
+    /// [`Scene::occluded`] for up to [`crate::bvh::PACKET`] rays in one traversal: bit k is
+    /// set when ray k is blocked (the same answers, ray by ray).
+    pub fn occluded_packet(&self, rays: &[Ray]) -> u8 {
+        let Some(bvh) = self.bvh.as_ref() else {
+            return 0;
+        };
+        let mut soa = [(Vec3::ZERO, Vec3::ZERO, 0.0f32); crate::bvh::PACKET];
+        for (k, r) in rays.iter().enumerate().take(crate::bvh::PACKET) {
+            soa[k] = (r.o, r.d, r.tmax);
+        }
+        let packet = crate::bvh::ShadowPacket::new(&soa[..rays.len().min(crate::bvh::PACKET)]);
+        bvh.occluded_packet(&packet, |k, id, tmax| {
+            self.intersect_analytic(id, &rays[k], tmax, true).is_some()
+        })
+    }
+
     pub fn interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction<'_> {
         let inst = &self.instances[hit.instance as usize];
         let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
@@ -632,7 +648,14 @@ impl Scene {
 
     /// Shadow test for an emitter sample taken at `r`.
     pub fn unoccluded(&self, r: &RefPoint, s: &EmitterSample) -> bool {
-        let ray = if s.dist.is_finite() {
+        !self.occluded(&Self::shadow_ray(r, s))
+    }
+
+    /// The shadow ray [`Scene::unoccluded`] tests: from `r` to the sampled point (offset from
+    /// both surfaces), or towards a light at infinity.
+    #[inline]
+    pub fn shadow_ray(r: &RefPoint, s: &EmitterSample) -> Ray {
+        if s.dist.is_finite() {
             crate::interaction::spawn_ray_between(r.p, r.n, s.p, s.n)
         } else {
             let o = if r.n == Vec3::ZERO {
@@ -641,8 +664,7 @@ impl Scene {
                 crate::geometry::offset_origin(r.p, r.n, s.d)
             };
             Ray::new(o, s.d)
-        };
-        !self.occluded(&ray)
+        }
     }
 
     pub fn has_environment(&self) -> bool {
