@@ -121,21 +121,20 @@ impl Sampler {
         // instructions).
         let (index, epoch) = (k % pattern.sets, k / pattern.sets);
         let set_seed = set_seed(mixed, pixel, epoch);
-        let (p, field) = if P > 0 {
-            let (lo, eo) = const { bose_field_offsets(P) };
-            (P, [lo as u32, eo as u32, P * P - 1])
+        let (p, rows) = if P > 0 {
+            (P, [const { bose_rows_offset(P) as u32 }, P * P - 1])
         } else {
-            (pattern.a, pattern.bose_field)
+            (pattern.a, pattern.bose_rows)
         };
-        // The row's number is not needed by the tabulated requests, nor a0 reduced.
-        let [a0, a1] = bose_row(p, field, index, set_seed);
-        let fixed = SetState::bose_fixed(p, [0, a0, a1]);
+        // The requests' state for the row, read as it is (the tabulated requests need neither
+        // the row's number nor `fixed`).
+        let [a1, a0, s1, s2] = bose_row(p, rows, index, set_seed);
         Sampler::of_set(SetState::keyed(
             pattern,
             index,
             set_seed,
             &pattern.first,
-            fixed,
+            ([0; 3], [a1, a0], [s1, s2]),
             sample_key(set_seed, index),
         ))
     }
@@ -359,9 +358,9 @@ struct Layout {
     /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): the [`PRIME`] parameters of p (number of keys
     /// p(p − 1), table offset, p, 2p: the rows' stride), zeros otherwise.
     bose: [u32; 4],
-    /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): where GF(p²)'s log and exp tables start in
-    /// [`BOSE_FIELD`], and p² − 1 (see [`bose_row`]).
-    bose_field: [u32; 3],
+    /// orthogonal (Bose, p ≤ [`PRIME_MAX`]): where p's rows start in [`BOSE_ROWS`], and p² − 1
+    /// (see [`bose_row`]).
+    bose_rows: [u32; 2],
     /// Whether every range a dimension shuffles is a field that needs no fresh bits (1), and
     /// also small (2), or neither (0): the requests then skip the family dispatch (see
     /// `SetState::one`).
@@ -489,12 +488,11 @@ impl Pattern {
             }
             _ => [0; 4],
         };
-        let bose_field = match kind {
+        let bose_rows = match kind {
             Stratification::Orthogonal { strength: 2, .. } if a <= PRIME_MAX => {
-                let (lo, eo) = bose_field_offsets(a);
-                [lo as u32, eo as u32, a * a - 1]
+                [bose_rows_offset(a) as u32, a * a - 1]
             }
-            _ => [0; 3],
+            _ => [0; 2],
         };
         let inv = [count, second].map(|s| (1.0 / (16_777_216.0 * s as f64)).to_bits());
         Some(Pattern(intern(Layout {
@@ -516,7 +514,7 @@ impl Pattern {
             field,
             small,
             bose,
-            bose_field,
+            bose_rows,
             family,
             inv,
         })))
@@ -826,26 +824,77 @@ const fn paired_tables() -> [[u16; PAIRED_LEN]; 2] {
     t
 }
 
-/// Row `index` of a set's Bose array (p ≤ [`PRIME_MAX`]) under the set's random row
-/// permutation, as its two base-p digits [a0, a1] (row a0·p + a1; a0 below 2p, a0 mod p
-/// the digit, a1 below p): an affine
-/// map x ↦ g^e·x + b of GF(p²), the p² rows being its elements (row r: r0 + r1·t with r0, r1
-/// its digits), keyed by the set seed. The affine maps of a field are sharply 2-transitive
-/// (see [`Shuffle`]): any two samples' rows are a uniformly random pair of distinct rows, the
-/// pair law of a uniformly random permutation (Kensler's hash, which this replaces, costs
-/// some 100 instructions for p² = 25). Multiplication is by [`BOSE_FIELD`]'s log/exp tables,
-/// addition digit-wise mod p.
+/// Row `index` of a set's Bose array (p ≤ [`PRIME_MAX`]) as the requests' state for it: the
+/// [`BOSE_ROWS`] entry [a1, a0, a1, 2·a1 mod p] of the row a0 + a1·t of GF(p²) (digits below p).
+///
+/// The rows are GF(p²)'s elements in the order of the powers of its generator t from t^e, e
+/// drawn from the set seed below p + 1, with 0 last: index i < p² − 1 is t^(e + i), one load
+/// from a window of the powers. This is not a uniformly random permutation of the rows, but
+/// the set's samples are only ever distributed as one: every column maps its symbols by affine
+/// maps of GF(p) with keys of their own ([`SetState::bose_column`]), which absorb adding a
+/// constant to the rows (column c's symbols shift by a constant) and multiplying them by an
+/// element of GF(p)* (its symbols scale), so the law of two samples depends on their rows x ≠ y
+/// only through y − x up to a factor in GF(p)*: the one column in which the two rows agree.
+/// That class is t^e·(t^j − t^i), or t^(e + i) against the row 0, and t's powers run through
+/// the p + 1 classes of GF(p²)*/GF(p)* with period p + 1: with e uniform below p + 1, the column
+/// a pair of samples agrees in is uniform over the p + 1 columns, as it is for a uniformly
+/// random pair of distinct rows (unit test). A set's variance is a sum over pairs of samples,
+/// so a prefix of the set (spp below p², a time budget, an interrupted render) is as well
+/// stratified as under a random permutation; a whole set is every row once whatever e.
+/// (Replaces an affine map x ↦ t^e·x + b of GF(p²), also exact: a hash, three draws and two
+/// loads.)
 #[inline(always)]
-fn bose_row(p: u32, [lo, eo, order]: [u32; 3], index: u32, seed: u64) -> [u32; 2] {
-    let mut bits = wymix(seed ^ 0x6a09_e667_f3bc_c909);
-    let e = draw(&mut bits, order as u64);
-    let (b0, b1) = (draw(&mut bits, p as u64), draw(&mut bits, p as u64));
-    let t = &BOSE_FIELD;
-    // The masks change no index in range.
-    let l = t.log[(lo + index) as usize & (BOSE_LOG_LEN - 1)] as u32;
-    let z = t.exp[(eo + l + e) as usize & (BOSE_EXP_LEN - 1)] as u32;
-    let add = |x: u32, y: u32| if x + y >= p { x + y - p } else { x + y };
-    [(z & 0xff) + b0, add(z >> 8, b1)]
+fn bose_row(p: u32, [offset, order]: [u32; 2], index: u32, seed: u64) -> [u32; 4] {
+    let e = draw(&mut seed.clone(), p as u64 + 1);
+    let j = if index == order { order + p } else { index + e };
+    // The mask changes no index in range.
+    BOSE_ROWS[(offset + j) as usize & (BOSE_ROWS_LEN - 1)]
+}
+
+/// Where p's rows start in [`BOSE_ROWS`]: after those of the primes q < p (q² + q each).
+const fn bose_rows_offset(p: u32) -> usize {
+    let mut off = 0;
+    let mut q = 2;
+    while q < p {
+        if is_prime_const(q) {
+            off += (q * q + q) as usize;
+        }
+        q += 1;
+    }
+    off
+}
+
+// A power of two, so that a masked index needs no bounds check.
+const BOSE_ROWS_LEN: usize = bose_rows_offset(PRIME_MAX + 1).next_power_of_two();
+
+/// For the primes p ≤ [`PRIME_MAX`], at [`bose_rows_offset`]: entries j < p² + p − 1 the
+/// requests' state [a1, a0, a1, 2·a1 mod p] (`SetState::sym`, `steps`) of the row t^(j mod
+/// (p² − 1)) = a0 + a1·t of GF(p²) ([`BOSE_FIELD`]'s exp table), then that of the row 0.
+static BOSE_ROWS: [[u32; 4]; BOSE_ROWS_LEN] = bose_rows_tables();
+
+const fn bose_rows_tables() -> [[u32; 4]; BOSE_ROWS_LEN] {
+    let f = bose_field_tables();
+    let mut t = [[0u32; 4]; BOSE_ROWS_LEN];
+    let mut p = 2;
+    while p <= PRIME_MAX {
+        if is_prime_const(p) {
+            let (off, order) = (bose_rows_offset(p), p * p - 1);
+            let eo = bose_field_offsets(p).1;
+            let mut j = 0;
+            while j <= order + p {
+                let (a0, a1) = if j < order + p {
+                    let z = f.exp[eo + (j % order) as usize] as u32;
+                    (z & 0xff, z >> 8)
+                } else {
+                    (0, 0)
+                };
+                t[off + j as usize] = [a1, a0, a1, 2 * a1 % p];
+                j += 1;
+            }
+        }
+        p += 1;
+    }
+    t
 }
 
 /// Where GF(p²)'s log and exp tables start in [`BOSE_FIELD`]: after those of the primes q < p
@@ -877,6 +926,8 @@ struct BoseField {
     exp: [u16; BOSE_EXP_LEN],
 }
 
+// The tests' copy (the samples read [`BOSE_ROWS`], built from the same tables).
+#[cfg(test)]
 static BOSE_FIELD: BoseField = bose_field_tables();
 
 /// (r0 + r1·t)·t = c0·r1 + (r0 + c1·r1)·t in GF(p)[t]/(t² − c1·t − c0).
@@ -1711,8 +1762,7 @@ impl SetState {
         if let Stratification::Orthogonal { .. } = pattern.kind {
             let p = pattern.a;
             let f = if pattern.b == 2 && p <= PRIME_MAX {
-                let [a0, a1] = bose_row(p, pattern.bose_field, index, seed);
-                let a0 = if a0 >= p { a0 - p } else { a0 };
+                let [a1, a0, _, _] = bose_row(p, pattern.bose_rows, index, seed);
                 [a0 * p + a1, a0, a1]
             } else {
                 let h = mix64(seed ^ 0x6a09_e667_f3bc_c909);
@@ -1966,17 +2016,17 @@ impl SetState {
     /// a0 + a1; a0 − a1 after a 1D request, for column 1 = a0) and hands the sample over to
     /// [`SetState::orthogonal_bose_1d`] and `_2d`, so that those test nothing.
     fn orthogonal_bose_first_1d<const P: u32, const J: bool>(&mut self) -> f32 {
-        let [u, v] = self.sym;
-        let a0 = self.reduce_p::<P>(v);
+        let [u, a0] = self.sym;
         self.sym[0] = self.reduce_p::<P>(a0 + self.bose::<P>()[2] - self.steps[0]);
         self.steady::<P, J>();
-        self.bose_1d::<P, J>(u, v)
+        self.bose_1d::<P, J>(u, a0)
     }
 
     /// See [`SetState::orthogonal_bose_first_1d`].
     fn orthogonal_bose_first_2d<const P: u32, const J: bool>(&mut self) -> glam::Vec2 {
         let [u, v] = self.sym;
-        self.sym[0] = self.reduce_p::<P>(v);
+        // v = a0, below p.
+        self.sym[0] = v;
         self.steady::<P, J>();
         self.bose_2d::<P, J>(u, v)
     }
@@ -2710,8 +2760,8 @@ mod tests {
                 let s = Sampler::in_pattern(0x1234_5678, 0, &pat, 3, k)
                     .set()
                     .unwrap();
-                let (a0, a1) = (s.fixed[1] % p, s.fixed[2]);
-                assert!(a1 < p && s.fixed[1] < 2 * p);
+                let [a1, a0] = s.sym;
+                assert!(a0 < p && a1 < p && s.steps == [a1, 2 * a1 % p]);
                 let col = |c: u32| SetState::bose_column_symbol(q, [a0, a1], c);
                 if p <= PRIME_MAX {
                     for order in 0..64u32 {
@@ -2764,9 +2814,10 @@ mod tests {
     }
 
     #[test]
-    fn bose_rows_are_a_sharply_two_transitive_family() {
-        // The tables are GF(p²)'s: t^e runs through every non-zero element once, log inverts
-        // exp, and 0 maps to the zeros.
+    fn bose_field_tables_are_gf_p2s() {
+        // The tables are GF(p²)'s: t^e runs through every non-zero element once (t generates
+        // the multiplicative group, which `bose_row` relies on), log inverts exp, and 0 maps to
+        // the zeros.
         for p in (2..=PRIME_MAX).filter(|&p| is_prime(p as u64)) {
             let (lo, eo) = bose_field_offsets(p);
             let order = p * p - 1;
@@ -2780,51 +2831,62 @@ mod tests {
             }
             assert_eq!(BOSE_FIELD.log[lo] as u32, 2 * order);
         }
-        // Over all keys (e, b0, b1) of the affine maps, every ordered pair of distinct rows goes
-        // to every ordered pair of distinct rows equally often (p² − 1)p² / ((p² − 1)p²) = once,
-        // and each map is a bijection; the keys reach `bose_row` through its hash, so the
-        // family is enumerated here with the same tables.
-        for p in [2u32, 3, 5, 7] {
-            let (lo, eo) = bose_field_offsets(p);
-            let n = p * p;
-            let map = |x: u32, e: u32, b0: u32, b1: u32| {
-                let l = BOSE_FIELD.log[lo + x as usize] as u32;
-                let z = BOSE_FIELD.exp[eo + (l + e) as usize] as u32;
-                ((z & 0xff) + b0) % p * p + ((z >> 8) + b1) % p
+    }
+
+    #[test]
+    fn bose_rows_are_a_bijection_and_any_two_agree_in_a_uniform_column() {
+        // For every prime and every start e < p + 1 (`bose_row`'s key), the p² indices take
+        // every row once (a whole set is the array whatever e), and any two indices i ≠ j
+        // have rows that agree in exactly one of the p + 1 columns (Bose's array has index 1),
+        // which over the p + 1 keys is each column once: the pair law, up to what the columns'
+        // affine maps absorb, of a uniformly random pair of distinct rows (a prefix of a set is
+        // as good as under a random permutation). A seed whose top bits are e selects e.
+        for p in (2..=PRIME_MAX).filter(|&p| is_prime(p as u64)) {
+            let (n, q) = (p * p, NonZeroU32::new(p).unwrap());
+            let rows = [bose_rows_offset(p) as u32, n - 1];
+            let row = |e: u32, i: u32| {
+                let seed = ((e as u128) << 64).div_ceil(p as u128 + 1) as u64;
+                let [a1, a0, s1, s2] = bose_row(p, rows, i, seed);
+                assert!(a0 < p && a1 < p && [s1, s2] == [a1, 2 * a1 % p], "p {p}");
+                [a0, a1]
             };
-            for (i, j) in [(0, 1), (1, 0), (0, n - 1), (n / 2, n - 1)] {
-                let mut count = vec![0u32; (n * n) as usize];
-                for e in 0..n - 1 {
-                    for b0 in 0..p {
-                        for b1 in 0..p {
-                            let row: Vec<u32> = (0..n).map(|x| map(x, e, b0, b1)).collect();
-                            let mut sorted = row.clone();
-                            sorted.sort();
-                            assert_eq!(sorted, (0..n).collect::<Vec<_>>(), "p {p}");
-                            count[(row[i as usize] * n + row[j as usize]) as usize] += 1;
-                        }
-                    }
-                }
-                for x in 0..n {
-                    for y in 0..n {
-                        assert_eq!(count[(x * n + y) as usize], (x != y) as u32, "p {p}");
-                    }
+            let rows: Vec<Vec<[u32; 2]>> = (0..=p)
+                .map(|e| (0..n).map(|i| row(e, i)).collect())
+                .collect();
+            for e in 0..=p {
+                let mut seen = vec![false; n as usize];
+                for &[a0, a1] in &rows[e as usize] {
+                    assert!(!seen[(a0 * p + a1) as usize], "p {p} e {e}");
+                    seen[(a0 * p + a1) as usize] = true;
                 }
             }
-        }
-        // `bose_row` computes one of these maps: a bijection of the rows for every set seed,
-        // digits consistent with the row.
-        for p in (2..=PRIME_MAX).filter(|&p| is_prime(p as u64)) {
-            for seed in [1u64, 0xdead_beef, 1 << 40] {
-                let mut seen = vec![false; (p * p) as usize];
-                for k in 0..p * p {
-                    let (lo, eo) = bose_field_offsets(p);
-                    let [a0, a1] = bose_row(p, [lo as u32, eo as u32, p * p - 1], k, seed);
-                    assert!(a0 < 2 * p && a1 < p, "p {p}: {a0}, {a1}");
-                    let row = (a0 % p) * p + a1;
-                    assert!(!seen[row as usize]);
-                    seen[row as usize] = true;
+            // The first key's rows are t^i, then 0 (a draw of 0).
+            assert_eq!(rows[0][0], [1, 0]);
+            assert_eq!(rows[0][n as usize - 1], [0, 0]);
+            let pairs: Vec<(u32, u32)> = if p <= 7 {
+                (0..n)
+                    .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
+                    .collect()
+            } else {
+                vec![(0, 1), (1, 0), (0, n - 1), (n - 1, n / 2), (3, n - 2)]
+            };
+            for (i, j) in pairs {
+                let mut count = vec![0u32; p as usize + 1];
+                for e in 0..=p as usize {
+                    let (x, y) = (rows[e][i as usize], rows[e][j as usize]);
+                    let agree: Vec<u32> = (0..=p)
+                        .filter(|&c| {
+                            SetState::bose_column_symbol(q, x, c)
+                                == SetState::bose_column_symbol(q, y, c)
+                        })
+                        .collect();
+                    assert_eq!(agree.len(), 1, "p {p} rows {x:?} {y:?}");
+                    count[agree[0] as usize] += 1;
                 }
+                assert!(
+                    count.iter().all(|&c| c == 1),
+                    "p {p} i {i} j {j}: {count:?}"
+                );
             }
         }
     }
