@@ -1558,6 +1558,23 @@ fn jitter(h: u64, key: u64, on: bool) -> u64 {
     if on { wymix(h ^ key) } else { CENTRE }
 }
 
+/// [`jitter`] for the Bose requests: wyhash's `mum` of the dimension hash and the sample's key
+/// (the two halves of their 128-bit product, XORed; Wang Yi 2019), without wyrand's own
+/// state mixing: both are already wyrand outputs, independent of each other, so their product
+/// needs no further scrambling, and `mum` is wyhash's step for combining two such words. For a
+/// dimension (h fixed) the samples' jitters are then a fixed function of independent keys,
+/// for a sample (key fixed) of independent hashes. Three instructions fewer than [`jitter`]
+/// (no XOR of the two, no constant, the key a memory operand of the multiplication).
+#[inline(always)]
+fn bose_jitter(h: u64, key: u64, on: bool) -> u64 {
+    if on {
+        let t = h as u128 * key as u128;
+        (t >> 64) as u64 ^ t as u64
+    } else {
+        CENTRE
+    }
+}
+
 const ONE_MINUS_EPS: f32 = 1.0 - 1.0 / 16_777_216.0;
 
 /// (stratum + jitter) / strata, the jitter being the top 24 bits of `bits` and `inv` the bits of
@@ -1975,7 +1992,7 @@ impl SetState {
         // `stream` is the seed advanced by one increment per column: dim_hash(d).
         let h = self.next_dim();
         // The low half of the jitter bits (a 2D request takes both).
-        let j = jitter(h, self.key, J);
+        let j = bose_jitter(h, self.key, J);
         self.bose_column::<P>(u, v, &mut h.clone(), j as u32)
     }
 
@@ -1999,7 +2016,7 @@ impl SetState {
         // is drawn with 37 bits of precision left, see `draw`), the stream advanced past both.
         self.stream = self.stream.wrapping_add(WY);
         let h = self.next_dim();
-        let j = jitter(h, self.key, J);
+        let j = bose_jitter(h, self.key, J);
         let (nx, ny) = self.bose_cells::<P>(u, v, h);
         let inv = self.bose_inv::<P>();
         if P > 0 && P * P < 1 << 7 {
