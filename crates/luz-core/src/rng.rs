@@ -830,7 +830,7 @@ const fn paired_tables() -> [[u16; PAIRED_LEN]; 2] {
 /// The rows are GF(p²)'s elements in the order of the powers of its generator t from t^e, e
 /// drawn from the set seed below p + 1, with 0 last: index i < p² − 1 is t^(e + i), one load
 /// from a window of the powers. This is not a uniformly random permutation of the rows, but
-/// the set's samples are only ever distributed as one: every column maps its symbols by affine
+/// the samples' pair law is the same as under one: every column maps its symbols by affine
 /// maps of GF(p) with keys of their own ([`SetState::bose_column`]), which absorb adding a
 /// constant to the rows (column c's symbols shift by a constant) and multiplying them by an
 /// element of GF(p)* (its symbols scale), so the law of two samples depends on their rows x ≠ y
@@ -869,7 +869,7 @@ const BOSE_ROWS_LEN: usize = bose_rows_offset(PRIME_MAX + 1).next_power_of_two()
 
 /// For the primes p ≤ [`PRIME_MAX`], at [`bose_rows_offset`]: entries j < p² + p − 1 the
 /// requests' state [a1, a0, a1, 2·a1 mod p] (`SetState::sym`, `steps`) of the row t^(j mod
-/// (p² − 1)) = a0 + a1·t of GF(p²) ([`BOSE_FIELD`]'s exp table), then that of the row 0.
+/// (p² − 1)) = a0 + a1·t of GF(p²) (the exp table of [`BoseField`]), then that of the row 0.
 static BOSE_ROWS: [[u32; 4]; BOSE_ROWS_LEN] = bose_rows_tables();
 
 const fn bose_rows_tables() -> [[u32; 4]; BOSE_ROWS_LEN] {
@@ -897,7 +897,7 @@ const fn bose_rows_tables() -> [[u32; 4]; BOSE_ROWS_LEN] {
     t
 }
 
-/// Where GF(p²)'s log and exp tables start in [`BOSE_FIELD`]: after those of the primes q < p
+/// Where GF(p²)'s log and exp tables start in a [`BoseField`]: after those of the primes q < p
 /// (q² log entries, 3(q² − 1) exp entries).
 const fn bose_field_offsets(p: u32) -> (usize, usize) {
     let (mut lo, mut eo) = (0, 0);
@@ -1096,8 +1096,9 @@ struct SetState {
     /// The sample's jitter key (see [`jitter`]).
     key: u64,
     /// What every dimension of this sample shares, computed once: orthogonal: the sample's row
-    /// of the array and (Bose) its two base-p digits; ldsampler: the pixel's XOR scrambles of
-    /// 1D values, x and y.
+    /// of the array and (Bose) its two base-p digits (zeros for Bose arrays of p ≤
+    /// [`PRIME_MAX`], whose requests read `sym` and `steps`); ldsampler: the pixel's XOR
+    /// scrambles of 1D values, x and y.
     fixed: [u32; 3],
     /// Bose arrays of p ≤ [`PRIME_MAX`]: the symbols of the next two columns, below 2p (see
     /// [`SetState::orthogonal_bose_2d`]).
