@@ -239,6 +239,8 @@ pub struct Scene {
     bounds: Aabb,
     /// Participating media, read only by `volpath` (see [`Scene::media`]).
     media: std::sync::OnceLock<SceneMedia>,
+    /// Whether anything reads a hit's uv (see [`Scene::set_reads_uv`]).
+    reads_uv: bool,
 }
 
 /// A placement and the index of its first member's instance entry.
@@ -349,7 +351,17 @@ impl Scene {
             bvh,
             bounds,
             media: std::sync::OnceLock::new(),
+            reads_uv: true,
         }
+    }
+
+    /// Tells the scene whether any BSDF or emitter reads a hit's uv (they do only through a
+    /// texture that is not constant; the loader knows whether it made one). Without a reader,
+    /// [`Scene::interaction`] leaves `uv` zero and skips computing it (a sphere's atan2 and acos,
+    /// a mesh's interpolation): the same image, as nothing else depends on it. A scene starts
+    /// as read (`true`), so a scene built in code pays for uv unless told.
+    pub fn set_reads_uv(&mut self, reads_uv: bool) {
+        self.reads_uv = reads_uv;
     }
 
     /// Switches emitter selection between power-proportional (the default) and uniform (as
@@ -549,7 +561,7 @@ impl Scene {
             // A mesh's hit read from it directly (what its `surface` returns), a flat
             // triangle's with its frame.
             None => match inst.shape.mesh() {
-                Some(m) => match m.flat_geom_at(hit.prim, hit.uv) {
+                Some(m) => match m.flat_geom_at_reading(hit.prim, hit.uv, self.reads_uv) {
                     Some(f) => {
                         let wi = -ray.d;
                         return SurfaceInteraction::flat(
@@ -561,16 +573,19 @@ impl Scene {
                             emitter,
                         );
                     }
-                    None => m.geom_at(hit.prim, hit.uv),
+                    None => m.geom_at_reading(hit.prim, hit.uv, self.reads_uv),
                 },
-                None => inst.shape.surface(
-                    hit.prim,
-                    ray,
-                    &PrimHit {
+                None => {
+                    let h = PrimHit {
                         t: hit.t,
                         uv: hit.uv,
-                    },
-                ),
+                    };
+                    if self.reads_uv {
+                        inst.shape.surface(hit.prim, ray, &h)
+                    } else {
+                        inst.shape.surface_without_uv(hit.prim, ray, &h)
+                    }
+                }
             },
             Some(k) => {
                 let pg = &self.placements[k as usize];

@@ -56,6 +56,12 @@ pub trait Shape: Send + Sync {
     /// Closest hit with 0 < t < `ray.tmax`.
     fn intersect(&self, prim: u32, ray: &Ray) -> Option<PrimHit>;
     fn surface(&self, prim: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom;
+    /// [`Shape::surface`] for a scene in which nothing reads `uv` (no texture: see
+    /// [`crate::scene::Scene::set_reads_uv`]): the same position and frame bits, `uv` zero. A
+    /// shape whose uv is more than a few instructions (the sphere's atan2 and acos) skips it.
+    fn surface_without_uv(&self, prim: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
+        self.surface(prim, ray, hit)
+    }
     fn area(&self) -> f32;
     fn sample_position(&self, u: Vec2) -> PositionSample;
 
@@ -326,6 +332,13 @@ impl Mesh {
 
     /// Geometry at barycentrics (b1, b2) of a triangle.
     pub fn geom_at(&self, prim: u32, b: Vec2) -> SurfaceGeom {
+        self.geom_at_reading(prim, b, true)
+    }
+
+    /// [`Mesh::geom_at`], its `uv` interpolated only if `read_uv` (else zero; dp/du, which
+    /// the frame needs, is the same either way).
+    #[inline(always)]
+    pub fn geom_at_reading(&self, prim: u32, b: Vec2, read_uv: bool) -> SurfaceGeom {
         let idx = self.triangles[prim as usize];
         let [p0, p1, p2] = gather(&self.positions, idx);
         let b0 = 1.0 - b.x - b.y;
@@ -344,16 +357,19 @@ impl Mesh {
             ng = -ng;
         }
         let (uv, dpdu) = match &self.uvs {
-            Some(uvs) => {
-                let t = gather(uvs, idx);
-                let uv = b0 * t[0] + b.x * t[1] + b.y * t[2];
-                let dpdu = match (&self.normals, &self.face_t) {
-                    (Some(_), Some(ts)) => ts[prim as usize],
-                    _ => uv_tangent([p0, p1, p2], t),
-                };
-                (uv, dpdu)
-            }
-            None => (b, p1 - p0),
+            Some(uvs) => match (&self.normals, &self.face_t) {
+                (Some(_), Some(ts)) if !read_uv => (Vec2::ZERO, ts[prim as usize]),
+                (n, ts) => {
+                    let t = gather(uvs, idx);
+                    let uv = b0 * t[0] + b.x * t[1] + b.y * t[2];
+                    let dpdu = match (n, ts) {
+                        (Some(_), Some(ts)) => ts[prim as usize],
+                        _ => uv_tangent([p0, p1, p2], t),
+                    };
+                    (if read_uv { uv } else { Vec2::ZERO }, dpdu)
+                }
+            },
+            None => (if read_uv { b } else { Vec2::ZERO }, p1 - p0),
         };
         SurfaceGeom {
             p,
@@ -372,6 +388,12 @@ impl Mesh {
     /// tilts); `None` for other triangles.
     #[inline]
     pub fn flat_geom_at(&self, prim: u32, b: Vec2) -> Option<FlatGeom> {
+        self.flat_geom_at_reading(prim, b, true)
+    }
+
+    /// [`Mesh::flat_geom_at`], its `uv` interpolated only if `read_uv` (else zero).
+    #[inline(always)]
+    pub fn flat_geom_at_reading(&self, prim: u32, b: Vec2, read_uv: bool) -> Option<FlatGeom> {
         if self.normals.is_some() {
             return None;
         }
@@ -387,6 +409,7 @@ impl Mesh {
         let [p0, p1, p2] = gather(&self.positions, idx);
         let b0 = 1.0 - b.x - b.y;
         let uv = match &self.uvs {
+            _ if !read_uv => Vec2::ZERO,
             Some(uvs) => {
                 let [t0, t1, t2] = gather(uvs, idx);
                 b0 * t0 + b.x * t1 + b.y * t2
@@ -611,6 +634,9 @@ impl Shape for Mesh {
     }
     fn surface(&self, prim: u32, _ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
         self.geom_at(prim, hit.uv)
+    }
+    fn surface_without_uv(&self, prim: u32, _ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
+        self.geom_at_reading(prim, hit.uv, false)
     }
     fn area(&self) -> f32 {
         self.area

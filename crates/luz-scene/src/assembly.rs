@@ -102,6 +102,7 @@ impl Loader<'_, '_> {
         };
         let t_build = std::time::Instant::now();
         let mut scene = Scene::with_groups(parts.shapes, parts.placed, parts.emitters);
+        scene.set_reads_uv(self.st.textured);
         let build_secs = t_build.elapsed().as_secs_f64();
         let any_media = parts.shape_media.iter().flatten().any(Option::is_some);
         if parts.camera_medium.is_some() || any_media {

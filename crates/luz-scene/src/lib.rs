@@ -262,6 +262,9 @@ struct State<'d> {
     building: Vec<Extent>,
     /// The translation removed from the scene (see [`recentre`]).
     shift: Option<glam::DVec3>,
+    /// Whether a texture that is not constant was made: only such a texture reads a hit's uv
+    /// ([`luz_core::scene::Scene::set_reads_uv`]).
+    textured: bool,
 }
 
 /// How deep an object nests and how many objects its tree holds (each `<ref>` use counted).
@@ -304,6 +307,7 @@ impl<'d> State<'d> {
             extent: HashMap::new(),
             building: Vec::new(),
             shift: None,
+            textured: false,
         }
     }
 

@@ -167,7 +167,11 @@ impl Loader<'_, '_> {
             "film" => ObjectValue::Other(Box::new(luz_render::films::create(&mut props)?)),
             "rfilter" => ObjectValue::Other(Box::new(luz_render::rfilters::create(&mut props)?)),
             "sampler" => ObjectValue::Other(Box::new(luz_render::samplers::create(&mut props)?)),
-            "texture" => ObjectValue::Texture(luz_textures::create(&mut props)?),
+            "texture" => {
+                let t = luz_textures::create(&mut props)?;
+                self.st.textured |= t.constant().is_none();
+                ObjectValue::Texture(t)
+            }
             "medium" => ObjectValue::Other(Box::new(luz_media::media::create(&mut props)?)),
             "phase" => ObjectValue::Other(Box::new(luz_media::phases::create(&mut props)?)),
             _ => return Err(self.err(n, format!("<{tag}> cannot be nested here"))),

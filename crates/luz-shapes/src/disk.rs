@@ -43,6 +43,13 @@ impl Disk {
     fn at_local(&self, l: Vec2) -> Vec3 {
         self.to_world.point(Vec3::new(l.x, l.y, 0.0))
     }
+
+    /// The geometry at the local point `l` at distance `r` from the centre, its uv left zero.
+    #[inline(always)]
+    fn geom(&self, l: Vec2, r: f32) -> SurfaceGeom {
+        let dpdu = self.to_world.vector(if r > 0.0 { Vec3::new(l.x / r, l.y / r, 0.0) } else { Vec3::X });
+        SurfaceGeom { p: self.at_local(l), ng: self.n, ns: self.n, dpdu, uv: Vec2::ZERO }
+    }
 }
 
 impl Shape for Disk {
@@ -77,8 +84,11 @@ impl Shape for Disk {
         // uv only (dp/du comes from `l`): the polynomial atan2, 2.5e-7 relative.
         let phi = luz_core::simd_math::atan2(l.y, l.x);
         let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
-        let dpdu = self.to_world.vector(if r > 0.0 { Vec3::new(l.x / r, l.y / r, 0.0) } else { Vec3::X });
-        SurfaceGeom { p: self.at_local(l), ng: self.n, ns: self.n, dpdu, uv: Vec2::new(r, phi / (2.0 * PI)) }
+        SurfaceGeom { uv: Vec2::new(r, phi / (2.0 * PI)), ..self.geom(l, r) }
+    }
+
+    fn surface_without_uv(&self, _: u32, _ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
+        self.geom(hit.uv, hit.uv.length())
     }
 
     fn area(&self) -> f32 {

@@ -242,6 +242,9 @@ impl Shape for Rectangle {
     fn surface(&self, prim: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
         self.mesh.surface(prim, ray, hit)
     }
+    fn surface_without_uv(&self, prim: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
+        self.mesh.surface_without_uv(prim, ray, hit)
+    }
     fn area(&self) -> f32 {
         self.mesh.area()
     }

@@ -65,6 +65,21 @@ impl Sphere {
     fn oriented(&self, n: Vec3) -> Vec3 {
         if self.flip { -n } else { n }
     }
+
+    /// The hit's geometry but for its uv (left zero), and the unit direction from the centre in
+    /// the sphere's own frame (what the uv is computed from).
+    #[inline(always)]
+    fn geom(&self, ray: &Ray, hit: &PrimHit) -> (SurfaceGeom, Vec3) {
+        let c = self.center.as_dvec3();
+        let hit_p = ray.o.as_dvec3() + hit.t as f64 * ray.d.as_dvec3();
+        let dir64 = (hit_p - c).normalize();
+        let p = (c + self.radius as f64 * dir64).as_vec3();
+        let dir = dir64.as_vec3();
+        let local = self.frame.to_local(dir);
+        let dpdu = self.frame.to_world(Vec3::new(-local.y, local.x, 0.0)) * (2.0 * PI * self.radius);
+        let n = self.oriented(dir);
+        (SurfaceGeom { p, ng: n, ns: n, dpdu, uv: Vec2::ZERO }, local)
+    }
 }
 
 impl Shape for Sphere {
@@ -102,19 +117,16 @@ impl Shape for Sphere {
     }
 
     fn surface(&self, _: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
-        let c = self.center.as_dvec3();
-        let hit_p = ray.o.as_dvec3() + hit.t as f64 * ray.d.as_dvec3();
-        let dir64 = (hit_p - c).normalize();
-        let p = (c + self.radius as f64 * dir64).as_vec3();
-        let dir = dir64.as_vec3();
-        let local = self.frame.to_local(dir);
+        let (mut g, local) = self.geom(ray, hit);
         let phi = luz_core::simd_math::atan2(local.y, local.x);
         let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
         let theta = luz_core::simd_math::acos(local.z.clamp(-1.0, 1.0));
-        let uv = Vec2::new(phi / (2.0 * PI), theta / PI);
-        let dpdu = self.frame.to_world(Vec3::new(-local.y, local.x, 0.0)) * (2.0 * PI * self.radius);
-        let n = self.oriented(dir);
-        SurfaceGeom { p, ng: n, ns: n, dpdu, uv }
+        g.uv = Vec2::new(phi / (2.0 * PI), theta / PI);
+        g
+    }
+
+    fn surface_without_uv(&self, _: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
+        self.geom(ray, hit).0
     }
 
     fn area(&self) -> f32 {
