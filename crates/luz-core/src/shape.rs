@@ -146,10 +146,11 @@ fn solid_angle_density(pdf_area: f32, to: Vec3, n: Vec3) -> Option<(f32, f32)> {
     pdf.is_finite().then_some((pdf, dist))
 }
 
-/// Meshes up to this many triangles keep their face normals (at most 768 KiB) and, flat ones or
-/// smooth ones with uvs, a tangent per triangle (another 768 KiB at most, [`Mesh::face_t`]): a
-/// hit then reads them instead of computing them (the normal: a cross product, a square root
-/// and a division, +3% of a Cornell box's instructions; a flat triangle's frame: −5.5%).
+/// Meshes up to this many triangles keep, flat ones, each triangle's shading frame (at most
+/// 2.25 MiB, [`Mesh::face_frame`]), smooth ones their face normals (768 KiB) and, with uvs, a
+/// tangent per triangle (another 768 KiB, [`Mesh::face_t`]): a hit then reads them instead of
+/// computing them (the normal: a cross product, a square root and a division, +3% of a Cornell
+/// box's instructions; a flat triangle's frame: −5.5%, its bitangent too: another −3%).
 pub const STORED_FACE_NORMALS: usize = 1 << 16;
 
 /// A triangle mesh in world space.
@@ -160,17 +161,19 @@ pub struct Mesh {
     pub triangles: Vec<[u32; 3]>,
     pub face_normals: bool,
     pub flip_normals: bool,
-    /// Unit face normals (flipped with `flip_normals`), kept for meshes of at most
-    /// [`STORED_FACE_NORMALS`] triangles; larger ones recompute theirs per hit (the same bits),
-    /// 12 bytes per triangle less where the memory matters.
+    /// Unit face normals (flipped with `flip_normals`), kept for smooth meshes (with vertex
+    /// normals) of at most [`STORED_FACE_NORMALS`] triangles; flat ones read theirs from
+    /// `face_frame`, larger ones recompute theirs per hit (the same bits), 12 bytes per
+    /// triangle less where the memory matters.
     face_n: Option<Vec<Vec3>>,
-    /// For the same meshes, where it saves work per hit: a flat mesh's (no vertex normals)
-    /// shading tangents, each triangle's `Frame::from_normal_tangent(n, dp/du).s` (the frame is
-    /// the same at every point of a flat triangle: no normal to interpolate or tilt), zero where
-    /// `n × s` would not give that frame's `t`; a smooth mesh's dp/du when it has uvs (the uv
-    /// derivatives then cost nothing per hit). `None` for smooth meshes without uvs (their dp/du
-    /// is an edge) and large meshes. 12 bytes per triangle.
+    /// For the same smooth meshes, when they have uvs: each triangle's dp/du (the uv
+    /// derivatives then cost nothing per hit). 12 bytes per triangle.
     face_t: Option<Vec<Vec3>>,
+    /// For flat meshes (no vertex normals) of at most [`STORED_FACE_NORMALS`] triangles: each
+    /// triangle's `Frame::from_normal_tangent(n, dp/du)` for its unit face normal `n`, the
+    /// shading frame at every point of it (no normal to interpolate or tilt). 36 bytes per
+    /// triangle.
+    face_frame: Option<Vec<Frame>>,
     /// Cumulative triangle areas for area sampling, made on first use.
     area_cdf: std::sync::OnceLock<Vec<f32>>,
     area: f32,
@@ -269,15 +272,29 @@ impl Mesh {
             return Err("mesh has zero surface area".into());
         }
         let sign = if flip_normals { -1.0 } else { 1.0 };
-        let face_n: Option<Vec<Vec3>> = (triangles.len() <= STORED_FACE_NORMALS).then(|| {
+        let small = triangles.len() <= STORED_FACE_NORMALS;
+        let face_n: Option<Vec<Vec3>> = (small && normals.is_some()).then(|| {
             triangles
                 .iter()
                 .map(|t| unit_face_normal(t.map(|i| positions[i as usize]), sign))
                 .collect()
         });
-        let face_t = face_n
-            .as_ref()
-            .and_then(|ns| face_tangents(&positions, &normals, &uvs, &triangles, ns));
+        let face_t = match (&normals, &uvs) {
+            (Some(_), Some(uvs)) if small => Some(
+                triangles
+                    .iter()
+                    .map(|t| {
+                        uv_tangent(
+                            t.map(|i| positions[i as usize]),
+                            t.map(|i| uvs[i as usize]),
+                        )
+                    })
+                    .collect(),
+            ),
+            _ => None,
+        };
+        let face_frame = (small && normals.is_none())
+            .then(|| face_frames(&positions, &uvs, &triangles, sign));
         Ok(Mesh {
             positions,
             normals,
@@ -287,6 +304,7 @@ impl Mesh {
             flip_normals,
             face_n,
             face_t,
+            face_frame,
             area_cdf: std::sync::OnceLock::new(),
             area,
         })
@@ -316,9 +334,10 @@ impl Mesh {
     /// stored for small meshes, else computed.
     #[inline(always)]
     fn face_normal(&self, prim: u32, p: [Vec3; 3]) -> Vec3 {
-        match &self.face_n {
-            Some(n) => n[prim as usize],
-            None => self.computed_face_normal(p),
+        match (&self.face_n, &self.face_frame) {
+            (Some(n), _) => n[prim as usize],
+            (None, Some(f)) => f[prim as usize].n,
+            (None, None) => self.computed_face_normal(p),
         }
     }
 
@@ -385,7 +404,7 @@ impl Mesh {
     /// [`Mesh::geom_at`] for a flat triangle whose shading frame the mesh keeps, the frame
     /// included (the same bits as [`crate::interaction::SurfaceInteraction::new`] makes from
     /// `geom_at`'s result: a flat triangle's shading normal is its face normal, which no `wi`
-    /// tilts); `None` for other triangles.
+    /// tilts); `None` for the triangles of smooth and of large meshes.
     #[inline]
     pub fn flat_geom_at(&self, prim: u32, b: Vec2) -> Option<FlatGeom> {
         self.flat_geom_at_reading(prim, b, true)
@@ -394,17 +413,7 @@ impl Mesh {
     /// [`Mesh::flat_geom_at`], its `uv` interpolated only if `read_uv` (else zero).
     #[inline(always)]
     pub fn flat_geom_at_reading(&self, prim: u32, b: Vec2, read_uv: bool) -> Option<FlatGeom> {
-        if self.normals.is_some() {
-            return None;
-        }
-        let (Some(ns), Some(ts)) = (&self.face_n, &self.face_t) else {
-            return None;
-        };
-        let s = ts[prim as usize];
-        if s == Vec3::ZERO {
-            return None;
-        }
-        let n = ns[prim as usize];
+        let frame = self.face_frame.as_ref()?[prim as usize];
         let idx = self.triangles[prim as usize];
         let [p0, p1, p2] = gather(&self.positions, idx);
         let b0 = 1.0 - b.x - b.y;
@@ -418,11 +427,7 @@ impl Mesh {
         };
         Some(FlatGeom {
             p: b0 * p0 + b.x * p1 + b.y * p2,
-            frame: Frame {
-                s,
-                t: n.cross(s),
-                n,
-            },
+            frame,
             uv,
         })
     }
@@ -448,35 +453,25 @@ fn uv_tangent([p0, p1, p2]: [Vec3; 3], [t0, t1, t2]: [Vec2; 3]) -> Vec3 {
     }
 }
 
-/// [`Mesh::face_t`] for a mesh with unit face normals `face_n`.
-fn face_tangents(
+/// [`Mesh::face_frame`]: each triangle's frame around its unit face normal (times `sign`) with
+/// dp/du as its tangent (its first edge without uvs), as `SurfaceInteraction::new` makes it.
+fn face_frames(
     positions: &[Vec3],
-    normals: &Option<Vec<Vec3>>,
     uvs: &Option<Vec<Vec2>>,
     triangles: &[[u32; 3]],
-    face_n: &[Vec3],
-) -> Option<Vec<Vec3>> {
-    let dpdu = |t: &[u32; 3]| {
-        let p = t.map(|i| positions[i as usize]);
-        match uvs {
-            Some(uvs) => uv_tangent(p, t.map(|i| uvs[i as usize])),
-            None => p[1] - p[0],
-        }
-    };
-    match normals {
-        Some(_) if uvs.is_none() => None,
-        Some(_) => Some(triangles.iter().map(dpdu).collect()),
-        None => Some(
-            triangles
-                .iter()
-                .zip(face_n)
-                .map(|(t, &n)| {
-                    let f = Frame::from_normal_tangent(n, dpdu(t));
-                    if f.t == n.cross(f.s) { f.s } else { Vec3::ZERO }
-                })
-                .collect(),
-        ),
-    }
+    sign: f32,
+) -> Vec<Frame> {
+    triangles
+        .iter()
+        .map(|t| {
+            let p = t.map(|i| positions[i as usize]);
+            let dpdu = match uvs {
+                Some(uvs) => uv_tangent(p, t.map(|i| uvs[i as usize])),
+                None => p[1] - p[0],
+            };
+            Frame::from_normal_tangent(unit_face_normal(p, sign), dpdu)
+        })
+        .collect()
 }
 
 /// The unit normal of the triangle `p`, times `sign` (−1 with `flip_normals`).
