@@ -7,7 +7,7 @@ use crate::emitter::{Emitter, EmitterHit, EmitterSample, RefPoint};
 use crate::geometry::{Aabb, Ray};
 use crate::group::{Placement, ShapeGroup};
 use crate::interaction::SurfaceInteraction;
-use crate::shape::{PrimHit, Shape};
+use crate::shape::{Mesh, PrimHit, Shape};
 use glam::{Vec2, Vec3};
 use std::sync::Arc;
 
@@ -32,6 +32,9 @@ pub struct Instance {
     /// For a member of a placed shape group: the placement (index into the scene's
     /// placements); the shape is then in the group's space.
     pub placement: Option<u32>,
+    /// The shape's mesh ([`Shape::shared_mesh`]) when it is one and not placed: read at every
+    /// hit, without a virtual call.
+    mesh: Option<Arc<Mesh>>,
 }
 
 /// Which instance and which of its primitives an analytic BVH primitive id names; for a placed
@@ -282,6 +285,7 @@ impl Scene {
                 (pending.len() - 1) as u32
             });
             instances.push(Instance {
+                mesh: sd.shape.clone().shared_mesh(),
                 shape: sd.shape,
                 bsdf: sd.bsdf,
                 emitter,
@@ -300,6 +304,7 @@ impl Scene {
                     bsdf: m.bsdf.clone(),
                     emitter: None,
                     placement: Some(k),
+                    mesh: None,
                 });
             }
             bounds = bounds.union(p.world_bounds());
@@ -560,7 +565,7 @@ impl Scene {
         let g = match inst.placement {
             // A mesh's hit read from it directly (what its `surface` returns), a flat
             // triangle's with its frame.
-            None => match inst.shape.mesh() {
+            None => match &inst.mesh {
                 Some(m) => match m.flat_geom_at_reading(hit.prim, hit.uv, self.reads_uv) {
                     Some(f) => {
                         let wi = -ray.d;

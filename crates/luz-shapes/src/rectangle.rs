@@ -61,7 +61,8 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
 
 /// The rectangle's two triangles, plus what sampling needs.
 pub struct Rectangle {
-    mesh: Mesh,
+    /// Shared with the scene ([`Shape::shared_mesh`]).
+    mesh: Arc<Mesh>,
     /// Corner of uv (0, 0), the unit edge directions towards uv (1, 0) and (0, 1), their lengths.
     corner: Vec3,
     ex: Vec3,
@@ -117,7 +118,7 @@ impl Rectangle {
         let n = mesh.sample_position(Vec2::splat(0.5)).n;
         let (len_xy, inv_area) = (len.x * len.y, 1.0 / mesh.area());
         Rectangle {
-            mesh,
+            mesh: Arc::new(mesh),
             corner,
             ex,
             ey,
@@ -229,6 +230,9 @@ impl SphRect {
 impl Shape for Rectangle {
     fn mesh(&self) -> Option<&Mesh> {
         Some(&self.mesh)
+    }
+    fn shared_mesh(self: Arc<Self>) -> Option<Arc<Mesh>> {
+        Some(self.mesh.clone())
     }
     fn prim_count(&self) -> u32 {
         self.mesh.prim_count()
