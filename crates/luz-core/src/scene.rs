@@ -35,6 +35,8 @@ pub struct Instance {
     /// The shape's mesh ([`Shape::shared_mesh`]) when it is one and not placed: read at every
     /// hit, without a virtual call.
     mesh: Option<Arc<Mesh>>,
+    /// Whether its BSDF or emitter reads a hit's uv ([`Scene::set_reads_uv`]).
+    reads_uv: bool,
 }
 
 /// Which instance and which of its primitives an analytic BVH primitive id names; for a placed
@@ -242,8 +244,6 @@ pub struct Scene {
     bounds: Aabb,
     /// Participating media, read only by `volpath` (see [`Scene::media`]).
     media: std::sync::OnceLock<SceneMedia>,
-    /// Whether anything reads a hit's uv (see [`Scene::set_reads_uv`]).
-    reads_uv: bool,
 }
 
 /// A placement and the index of its first member's instance entry.
@@ -290,6 +290,7 @@ impl Scene {
                 bsdf: sd.bsdf,
                 emitter,
                 placement: None,
+                reads_uv: true,
             });
         }
         // Placed groups: one BVH primitive each, and an instance entry per member.
@@ -305,6 +306,7 @@ impl Scene {
                     emitter: None,
                     placement: Some(k),
                     mesh: None,
+                    reads_uv: true,
                 });
             }
             bounds = bounds.union(p.world_bounds());
@@ -356,17 +358,26 @@ impl Scene {
             bvh,
             bounds,
             media: std::sync::OnceLock::new(),
-            reads_uv: true,
         }
     }
 
-    /// Tells the scene whether any BSDF or emitter reads a hit's uv (they do only through a
-    /// texture that is not constant; the loader knows whether it made one). Without a reader,
-    /// [`Scene::interaction`] leaves `uv` zero and skips computing it (a sphere's atan2 and acos,
-    /// a mesh's interpolation): the same image, as nothing else depends on it. A scene starts
-    /// as read (`true`), so a scene built in code pays for uv unless told.
-    pub fn set_reads_uv(&mut self, reads_uv: bool) {
-        self.reads_uv = reads_uv;
+    /// Tells the scene whether the BSDF or emitter of shape `instance` (an index into the
+    /// shapes it was built from) reads a hit's uv: they do only through a texture that is not
+    /// constant, which the loader sees. Where nothing reads it, [`Scene::interaction`] leaves
+    /// `uv` zero and skips computing it (a sphere's atan2 and acos, a mesh's interpolation):
+    /// the same image, as nothing else depends on it. Every instance starts as read, so a
+    /// scene built in code pays for uv unless told; an index past the shapes is ignored.
+    pub fn set_reads_uv(&mut self, instance: usize, reads_uv: bool) {
+        if let Some(inst) = self.instances.get_mut(instance)
+            && inst.placement.is_none()
+        {
+            inst.reads_uv = reads_uv;
+        }
+    }
+
+    /// Whether hits on `instance` compute their uv (see [`Scene::set_reads_uv`]).
+    pub fn reads_uv(&self, instance: usize) -> bool {
+        self.instances.get(instance).is_none_or(|i| i.reads_uv)
     }
 
     /// Switches emitter selection between power-proportional (the default) and uniform (as
@@ -566,7 +577,7 @@ impl Scene {
             // A mesh's hit read from it directly (what its `surface` returns), a flat
             // triangle's with its frame.
             None => match &inst.mesh {
-                Some(m) => match m.flat_geom_at_reading(hit.prim, hit.uv, self.reads_uv) {
+                Some(m) => match m.flat_geom_at_reading(hit.prim, hit.uv, inst.reads_uv) {
                     Some(f) => {
                         let wi = -ray.d;
                         return SurfaceInteraction::flat(
@@ -578,14 +589,14 @@ impl Scene {
                             emitter,
                         );
                     }
-                    None => m.geom_at_reading(hit.prim, hit.uv, self.reads_uv),
+                    None => m.geom_at_reading(hit.prim, hit.uv, inst.reads_uv),
                 },
                 None => {
                     let h = PrimHit {
                         t: hit.t,
                         uv: hit.uv,
                     };
-                    if self.reads_uv {
+                    if inst.reads_uv {
                         inst.shape.surface(hit.prim, ray, &h)
                     } else {
                         inst.shape.surface_without_uv(hit.prim, ray, &h)

@@ -24,6 +24,8 @@ pub(crate) enum Target<'p> {
 pub(crate) struct Parts {
     shapes: Vec<ShapeDesc>,
     shape_media: Vec<ShapeMedia>,
+    /// Whether anything on each shape reads a hit's uv (see [`Loader::shape`]).
+    shape_reads_uv: Vec<bool>,
     /// The `instance`s of shapegroups.
     placed: Vec<Placement>,
     emitters: Vec<Box<dyn luz_core::emitter::Emitter>>,
@@ -102,7 +104,9 @@ impl Loader<'_, '_> {
         };
         let t_build = std::time::Instant::now();
         let mut scene = Scene::with_groups(parts.shapes, parts.placed, parts.emitters);
-        scene.set_reads_uv(self.st.textured);
+        for (i, &r) in parts.shape_reads_uv.iter().enumerate() {
+            scene.set_reads_uv(i, r);
+        }
         let build_secs = t_build.elapsed().as_secs_f64();
         let any_media = parts.shape_media.iter().flatten().any(Option::is_some);
         if parts.camera_medium.is_some() || any_media {
@@ -166,9 +170,10 @@ impl Loader<'_, '_> {
                     parts.placed.push(placement);
                 }
                 _ => {
-                    let (sd, media) = self.shape(c)?;
+                    let (sd, media, reads_uv) = self.shape(c)?;
                     parts.shapes.push(sd);
                     parts.shape_media.push(media);
+                    parts.shape_reads_uv.push(reads_uv);
                 }
             },
             "sensor" => {
@@ -256,7 +261,8 @@ impl Loader<'_, '_> {
                     format!("a <shape type=\"{plugin}\"> cannot be nested in a shapegroup"),
                 ));
             }
-            let (sd, media) = self.shape(c)?;
+            // A placed group's members are read through their own `surface`, uv included.
+            let (sd, media, _) = self.shape(c)?;
             if sd.emitter.is_some() {
                 return Err(self.err(
                     c,

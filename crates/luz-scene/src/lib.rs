@@ -262,9 +262,10 @@ struct State<'d> {
     building: Vec<Extent>,
     /// The translation removed from the scene (see [`recentre`]).
     shift: Option<glam::DVec3>,
-    /// Whether a texture that is not constant was made: only such a texture reads a hit's uv
+    /// How many textures that are not constant were made or used through a `<ref>` (to an
+    /// object holding one) so far: a `<shape>` during which this grows reads its hits' uv
     /// ([`luz_core::scene::Scene::set_reads_uv`]).
-    textured: bool,
+    textured_uses: u64,
 }
 
 /// How deep an object nests and how many objects its tree holds (each `<ref>` use counted).
@@ -272,6 +273,9 @@ struct State<'d> {
 struct Extent {
     depth: usize,
     size: u64,
+    /// The tree holds a texture that is not constant: only such a texture reads a hit's uv
+    /// ([`luz_core::scene::Scene::set_reads_uv`]).
+    textured: bool,
 }
 
 impl Extent {
@@ -279,6 +283,7 @@ impl Extent {
     fn add_child(&mut self, c: Extent) {
         self.depth = self.depth.max(c.depth);
         self.size = self.size.saturating_add(c.size);
+        self.textured |= c.textured;
     }
 }
 
@@ -307,7 +312,7 @@ impl<'d> State<'d> {
             extent: HashMap::new(),
             building: Vec::new(),
             shift: None,
-            textured: false,
+            textured_uses: 0,
         }
     }
 

@@ -104,8 +104,12 @@ impl Loader<'_, '_> {
     }
 
     /// A `<shape>`: its BSDF and emitter are taken here, the rest goes to the shape plugin.
-    pub(crate) fn shape(&mut self, n: Node) -> Result<(ShapeDesc, ShapeMedia)> {
+    /// Also whether anything in it reads a hit's uv (a texture that is not constant, in its
+    /// BSDF or emitter, nested or by `<ref>`).
+    pub(crate) fn shape(&mut self, n: Node) -> Result<(ShapeDesc, ShapeMedia, bool)> {
+        let textured_before = self.st.textured_uses;
         let mut props = self.props(n)?;
+        let textured = self.st.textured_uses != textured_before;
         let mut bsdfs = props.bsdfs();
         if bsdfs.len() > 1 {
             return Err(Error::at(&bsdfs[1].1, "a <shape> takes at most one <bsdf>"));
@@ -141,6 +145,7 @@ impl Loader<'_, '_> {
                 emitter,
             },
             media,
+            textured,
         ))
     }
 
@@ -160,7 +165,7 @@ impl Loader<'_, '_> {
         let built = self.props(n);
         let children = self.st.building.pop().unwrap_or_default();
         let mut props = built?;
-        let extent = self.check_extent(n, children)?;
+        let mut extent = self.check_extent(n, children)?;
         let value = match tag.as_str() {
             "bsdf" => ObjectValue::Bsdf(luz_bsdfs::create(&mut props)?),
             "emitter" => ObjectValue::Emitter(luz_emitters::create(&mut props)?),
@@ -169,7 +174,14 @@ impl Loader<'_, '_> {
             "sampler" => ObjectValue::Other(Box::new(luz_render::samplers::create(&mut props)?)),
             "texture" => {
                 let t = luz_textures::create(&mut props)?;
-                self.st.textured |= t.constant().is_none();
+                if t.constant().is_none() {
+                    // (`check_extent` has added this object's extent to its parent's already.)
+                    extent.textured = true;
+                    if let Some(parent) = self.st.building.last_mut() {
+                        parent.textured = true;
+                    }
+                    self.st.textured_uses += 1;
+                }
                 ObjectValue::Texture(t)
             }
             "medium" => ObjectValue::Other(Box::new(luz_media::media::create(&mut props)?)),
@@ -207,6 +219,7 @@ impl Loader<'_, '_> {
         let extent = Extent {
             depth: children.depth + 1,
             size: children.size.saturating_add(1),
+            textured: children.textured,
         };
         let tag = n.tag_name().name();
         if extent.depth > MAX_OBJECT_DEPTH {
@@ -298,6 +311,9 @@ impl Loader<'_, '_> {
                 value: share(v),
             };
             let extent = self.st.extent.get(&id).copied().unwrap_or_default();
+            if extent.textured {
+                self.st.textured_uses += 1;
+            }
             if let Some(parent) = self.st.building.last_mut() {
                 parent.add_child(extent);
             }
