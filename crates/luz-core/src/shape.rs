@@ -290,17 +290,14 @@ impl Mesh {
                 triangles
                     .iter()
                     .map(|t| {
-                        uv_tangent(
-                            t.map(|i| positions[i as usize]),
-                            t.map(|i| uvs[i as usize]),
-                        )
+                        uv_tangent(t.map(|i| positions[i as usize]), t.map(|i| uvs[i as usize]))
                     })
                     .collect(),
             ),
             _ => None,
         };
-        let face_frame = (small && normals.is_none())
-            .then(|| face_frames(&positions, &uvs, &triangles, sign));
+        let face_frame =
+            (small && normals.is_none()).then(|| face_frames(&positions, &uvs, &triangles, sign));
         Ok(Mesh {
             positions,
             normals,
@@ -778,6 +775,67 @@ mod tests {
             }
         }
         assert_eq!(checked, 1200);
+    }
+
+    /// Without a uv reader a hit's geometry is the same bits but for its uv, which is zero:
+    /// flat and smooth meshes, with and without uvs.
+    #[test]
+    fn geometry_without_uv_is_the_same_but_for_uv() {
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(0.3, 0.2, 1.0)];
+        let uv = vec![
+            Vec2::ZERO,
+            Vec2::new(0.7, 0.1),
+            Vec2::new(0.2, 0.9),
+            Vec2::ONE,
+        ];
+        let t = vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+        let m = Mat4::from_rotation_translation(glam::Quat::from_rotation_x(0.7), Vec3::splat(3.0));
+        let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+        let mut s = crate::rng::Sampler::new(5, 3);
+        let mut flat_hits = 0;
+        for (uvs, face_normals) in [
+            (None, true),
+            (Some(uv.clone()), true),
+            (None, false),
+            (Some(uv), false),
+        ] {
+            let mesh = Mesh::new(
+                p.clone(),
+                None,
+                uvs.clone(),
+                t.clone(),
+                &m,
+                face_normals,
+                false,
+            )
+            .unwrap();
+            for prim in 0..4 {
+                let b = square_to_uniform_triangle(s.next_2d());
+                let (g, w) = (mesh.geom_at(prim, b), mesh.geom_at_reading(prim, b, false));
+                for (x, y) in [(g.p, w.p), (g.ng, w.ng), (g.ns, w.ns), (g.dpdu, w.dpdu)] {
+                    assert_eq!(bits(x), bits(y));
+                }
+                assert_eq!(w.uv, Vec2::ZERO);
+                assert!(g.uv != Vec2::ZERO, "{b}");
+                assert_eq!(mesh.flat_geom_at(prim, b).is_some(), face_normals);
+                if let (Some(f), Some(fw)) = (
+                    mesh.flat_geom_at(prim, b),
+                    mesh.flat_geom_at_reading(prim, b, false),
+                ) {
+                    assert_eq!(bits(f.p), bits(fw.p));
+                    for (x, y) in [
+                        (f.frame.s, fw.frame.s),
+                        (f.frame.t, fw.frame.t),
+                        (f.frame.n, fw.frame.n),
+                    ] {
+                        assert_eq!(bits(x), bits(y));
+                    }
+                    assert_eq!((fw.uv, f.uv.to_array()), (Vec2::ZERO, g.uv.to_array()));
+                    flat_hits += 1;
+                }
+            }
+        }
+        assert_eq!(flat_hits, 8);
     }
 
     /// `DirectionSample::from_area` shares one distance between the density and the direction:

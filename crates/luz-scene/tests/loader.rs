@@ -2632,3 +2632,50 @@ fn instances_place_a_shapegroups_shapes() {
         fails(&scene(&body), at, &[needle]);
     }
 }
+
+/// A shape reads its hits' uv only if its BSDF or emitter holds a texture that is not constant
+/// (nested, by `<ref>` to it or to a BSDF holding one); elsewhere the interaction skips the uv
+/// (zero) and everything else is the same bits.
+#[test]
+fn only_shapes_with_a_varying_texture_read_uv() {
+    let board = r#"<texture type="checkerboard" name="reflectance"/>"#;
+    let body = format!(
+        r#"<texture type="checkerboard" id="board"/>
+<bsdf type="diffuse" id="textured">{board}</bsdf>
+<bsdf type="diffuse" id="plain"><rgb name="reflectance" value="0.2, 0.4, 0.6"/></bsdf>
+<shape type="sphere"><point name="center" x="0" y="0" z="0"/></shape>
+<shape type="sphere"><point name="center" x="3" y="0" z="0"/><bsdf type="diffuse">{board}</bsdf></shape>
+<shape type="sphere"><point name="center" x="6" y="0" z="0"/><ref id="textured"/></shape>
+<shape type="sphere"><point name="center" x="9" y="0" z="0"/><bsdf type="diffuse"><ref id="board" name="reflectance"/></bsdf></shape>
+<shape type="sphere"><point name="center" x="12" y="0" z="0"/><emitter type="area"><texture type="checkerboard" name="radiance"/></emitter></shape>
+<shape type="sphere"><point name="center" x="15" y="0" z="0"/><ref id="plain"/></shape>
+<shape type="rectangle"><bsdf type="diffuse"><float name="reflectance" value="0.3"/></bsdf><emitter type="area"><rgb name="radiance" value="2, 1, 1"/></emitter></shape>"#
+    );
+    let mut l = load(&scene(&body));
+    let reads: Vec<bool> = (0..7).map(|i| l.scene.reads_uv(i)).collect();
+    // Colours given as values are constant textures, which read nothing.
+    assert_eq!(reads, [false, true, true, true, true, false, false]);
+    // Above each sphere's top, down: the uv where it is read, zero elsewhere, and the same
+    // position and frame bits as the interaction that computes it.
+    let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+    for k in 0..6 {
+        let ray = Ray::new(Vec3::new(3.0 * k as f32 + 0.3, 0.2, 5.0), DOWN);
+        let hit = l.scene.intersect(&ray).expect("the ray hits the sphere");
+        let a = l.scene.interaction(&ray, &hit);
+        let (p, ng, frame, wi, uv) = (a.p, a.ng, a.frame, a.wi_local, a.uv);
+        l.scene.set_reads_uv(k, true);
+        let b = l.scene.interaction(&ray, &hit);
+        assert!(b.uv != Vec2::ZERO, "sphere {k}: uv {}", b.uv);
+        assert_eq!(uv == Vec2::ZERO, !reads[k], "sphere {k}: uv {uv}");
+        for (x, y) in [
+            (p, b.p),
+            (ng, b.ng),
+            (frame.s, b.frame.s),
+            (frame.t, b.frame.t),
+            (frame.n, b.frame.n),
+            (wi, b.wi_local),
+        ] {
+            assert_eq!(bits(x), bits(y), "sphere {k}");
+        }
+    }
+}

@@ -40,6 +40,14 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
 }
 
 impl Disk {
+    /// The unit disk placed by `to_world` (invertible, normals not flipped).
+    #[cfg(test)]
+    pub(crate) fn placed(to_world: Mat4) -> Self {
+        let (du, dv) = (to_world.vector(Vec3::X), to_world.vector(Vec3::Y));
+        let area = PI * du.cross(dv).length();
+        Disk { to_world, to_object: to_world.inverse(), n: to_world.normal(Vec3::Z), area }
+    }
+
     fn at_local(&self, l: Vec2) -> Vec3 {
         self.to_world.point(Vec3::new(l.x, l.y, 0.0))
     }
