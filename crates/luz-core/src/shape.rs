@@ -156,7 +156,7 @@ fn solid_angle_density(pdf_area: f32, to: Vec3, n: Vec3) -> Option<(f32, f32)> {
 /// 2.25 MiB, [`Mesh::face_frame`]), smooth ones their face normals (768 KiB) and, with uvs, a
 /// tangent per triangle (another 768 KiB, [`Mesh::face_t`]): a hit then reads them instead of
 /// computing them (the normal: a cross product, a square root and a division, +3% of a Cornell
-/// box's instructions; a flat triangle's frame: −5.5%, its bitangent too: another −3%).
+/// box's instructions; a flat triangle's frame: −5.5%, its bitangent too: another −1.1%).
 pub const STORED_FACE_NORMALS: usize = 1 << 16;
 
 /// A triangle mesh in world space.
