@@ -7,7 +7,7 @@ use crate::emitter::{Emitter, EmitterHit, EmitterSample, RefPoint};
 use crate::geometry::{Aabb, Ray};
 use crate::group::{Placement, ShapeGroup};
 use crate::interaction::SurfaceInteraction;
-use crate::shape::{PrimHit, Shape};
+use crate::shape::{Mesh, PrimHit, Shape};
 use glam::{Vec2, Vec3};
 use std::sync::Arc;
 
@@ -32,6 +32,11 @@ pub struct Instance {
     /// For a member of a placed shape group: the placement (index into the scene's
     /// placements); the shape is then in the group's space.
     pub placement: Option<u32>,
+    /// The shape's mesh ([`Shape::shared_mesh`]) when it is one and not placed: read at every
+    /// hit, without a virtual call.
+    mesh: Option<Arc<Mesh>>,
+    /// Whether its BSDF or emitter reads a hit's uv ([`Scene::set_reads_uv`]).
+    reads_uv: bool,
 }
 
 /// Which instance and which of its primitives an analytic BVH primitive id names; for a placed
@@ -280,10 +285,12 @@ impl Scene {
                 (pending.len() - 1) as u32
             });
             instances.push(Instance {
+                mesh: sd.shape.clone().shared_mesh(),
                 shape: sd.shape,
                 bsdf: sd.bsdf,
                 emitter,
                 placement: None,
+                reads_uv: true,
             });
         }
         // Placed groups: one BVH primitive each, and an instance entry per member.
@@ -298,6 +305,8 @@ impl Scene {
                     bsdf: m.bsdf.clone(),
                     emitter: None,
                     placement: Some(k),
+                    mesh: None,
+                    reads_uv: true,
                 });
             }
             bounds = bounds.union(p.world_bounds());
@@ -350,6 +359,25 @@ impl Scene {
             bounds,
             media: std::sync::OnceLock::new(),
         }
+    }
+
+    /// Tells the scene whether the BSDF or emitter of shape `instance` (an index into the
+    /// shapes it was built from) reads a hit's uv: they do only through a texture that is not
+    /// constant, which the loader sees. Where nothing reads it, [`Scene::interaction`] leaves
+    /// `uv` zero and skips computing it (a sphere's atan2 and acos, a mesh's interpolation):
+    /// the same image, as nothing else depends on it. Every instance starts as read, so a
+    /// scene built in code pays for uv unless told; an index past the shapes is ignored.
+    pub fn set_reads_uv(&mut self, instance: usize, reads_uv: bool) {
+        if let Some(inst) = self.instances.get_mut(instance)
+            && inst.placement.is_none()
+        {
+            inst.reads_uv = reads_uv;
+        }
+    }
+
+    /// Whether hits on `instance` compute their uv (see [`Scene::set_reads_uv`]).
+    pub fn reads_uv(&self, instance: usize) -> bool {
+        self.instances.get(instance).is_none_or(|i| i.reads_uv)
     }
 
     /// Switches emitter selection between power-proportional (the default) and uniform (as
@@ -564,8 +592,8 @@ impl Scene {
         let g = match inst.placement {
             // A mesh's hit read from it directly (what its `surface` returns), a flat
             // triangle's with its frame.
-            None => match inst.shape.mesh() {
-                Some(m) => match m.flat_geom_at(hit.prim, hit.uv) {
+            None => match &inst.mesh {
+                Some(m) => match m.flat_geom_at_reading(hit.prim, hit.uv, inst.reads_uv) {
                     Some(f) => {
                         let wi = -ray.d;
                         return SurfaceInteraction::flat(
@@ -577,16 +605,19 @@ impl Scene {
                             emitter,
                         );
                     }
-                    None => m.geom_at(hit.prim, hit.uv),
+                    None => m.geom_at_reading(hit.prim, hit.uv, inst.reads_uv),
                 },
-                None => inst.shape.surface(
-                    hit.prim,
-                    ray,
-                    &PrimHit {
+                None => {
+                    let h = PrimHit {
                         t: hit.t,
                         uv: hit.uv,
-                    },
-                ),
+                    };
+                    if inst.reads_uv {
+                        inst.shape.surface(hit.prim, ray, &h)
+                    } else {
+                        inst.shape.surface_without_uv(hit.prim, ray, &h)
+                    }
+                }
             },
             Some(k) => {
                 let pg = &self.placements[k as usize];

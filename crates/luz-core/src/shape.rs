@@ -4,6 +4,7 @@
 use crate::geometry::{Aabb, Frame, Ray, TransformExt};
 use crate::sampling::square_to_uniform_triangle;
 use glam::{Mat4, Vec2, Vec3};
+use std::sync::Arc;
 
 /// A ray's hit on one primitive of a shape.
 #[derive(Clone, Copy, Debug)]
@@ -51,11 +52,22 @@ pub trait Shape: Send + Sync {
     fn mesh(&self) -> Option<&Mesh> {
         None
     }
+    /// The mesh [`Shape::mesh`] borrows, as a handle the scene keeps next to the shape: a hit
+    /// then reads it without a virtual call (−9% of a Cornell box's `Scene::interaction`).
+    fn shared_mesh(self: Arc<Self>) -> Option<Arc<Mesh>> {
+        None
+    }
     fn prim_count(&self) -> u32;
     fn prim_bounds(&self, prim: u32) -> Aabb;
     /// Closest hit with 0 < t < `ray.tmax`.
     fn intersect(&self, prim: u32, ray: &Ray) -> Option<PrimHit>;
     fn surface(&self, prim: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom;
+    /// [`Shape::surface`] for a scene in which nothing reads `uv` (no texture: see
+    /// [`crate::scene::Scene::set_reads_uv`]): the same position and frame bits, `uv` zero. A
+    /// shape whose uv is more than a few instructions (the sphere's atan2 and acos) skips it.
+    fn surface_without_uv(&self, prim: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
+        self.surface(prim, ray, hit)
+    }
     fn area(&self) -> f32;
     fn sample_position(&self, u: Vec2) -> PositionSample;
 
@@ -140,10 +152,11 @@ fn solid_angle_density(pdf_area: f32, to: Vec3, n: Vec3) -> Option<(f32, f32)> {
     pdf.is_finite().then_some((pdf, dist))
 }
 
-/// Meshes up to this many triangles keep their face normals (at most 768 KiB) and, flat ones or
-/// smooth ones with uvs, a tangent per triangle (another 768 KiB at most, [`Mesh::face_t`]): a
-/// hit then reads them instead of computing them (the normal: a cross product, a square root
-/// and a division, +3% of a Cornell box's instructions; a flat triangle's frame: −5.5%).
+/// Meshes up to this many triangles keep, flat ones, each triangle's shading frame (at most
+/// 2.25 MiB, [`Mesh::face_frame`]), smooth ones their face normals (768 KiB) and, with uvs, a
+/// tangent per triangle (another 768 KiB, [`Mesh::face_t`]): a hit then reads them instead of
+/// computing them (the normal: a cross product, a square root and a division, +3% of a Cornell
+/// box's instructions; a flat triangle's frame: −5.5%, its bitangent too: another −1.1%).
 pub const STORED_FACE_NORMALS: usize = 1 << 16;
 
 /// A triangle mesh in world space.
@@ -154,17 +167,19 @@ pub struct Mesh {
     pub triangles: Vec<[u32; 3]>,
     pub face_normals: bool,
     pub flip_normals: bool,
-    /// Unit face normals (flipped with `flip_normals`), kept for meshes of at most
-    /// [`STORED_FACE_NORMALS`] triangles; larger ones recompute theirs per hit (the same bits),
-    /// 12 bytes per triangle less where the memory matters.
+    /// Unit face normals (flipped with `flip_normals`), kept for smooth meshes (with vertex
+    /// normals) of at most [`STORED_FACE_NORMALS`] triangles; flat ones read theirs from
+    /// `face_frame`, larger ones recompute theirs per hit (the same bits), 12 bytes per
+    /// triangle less where the memory matters.
     face_n: Option<Vec<Vec3>>,
-    /// For the same meshes, where it saves work per hit: a flat mesh's (no vertex normals)
-    /// shading tangents, each triangle's `Frame::from_normal_tangent(n, dp/du).s` (the frame is
-    /// the same at every point of a flat triangle: no normal to interpolate or tilt), zero where
-    /// `n × s` would not give that frame's `t`; a smooth mesh's dp/du when it has uvs (the uv
-    /// derivatives then cost nothing per hit). `None` for smooth meshes without uvs (their dp/du
-    /// is an edge) and large meshes. 12 bytes per triangle.
+    /// For the same smooth meshes, when they have uvs: each triangle's dp/du (the uv
+    /// derivatives then cost nothing per hit). 12 bytes per triangle.
     face_t: Option<Vec<Vec3>>,
+    /// For flat meshes (no vertex normals) of at most [`STORED_FACE_NORMALS`] triangles: each
+    /// triangle's `Frame::from_normal_tangent(n, dp/du)` for its unit face normal `n`, the
+    /// shading frame at every point of it (no normal to interpolate or tilt). 36 bytes per
+    /// triangle.
+    face_frame: Option<Vec<Frame>>,
     /// Cumulative triangle areas for area sampling, made on first use.
     area_cdf: std::sync::OnceLock<Vec<f32>>,
     area: f32,
@@ -263,15 +278,26 @@ impl Mesh {
             return Err("mesh has zero surface area".into());
         }
         let sign = if flip_normals { -1.0 } else { 1.0 };
-        let face_n: Option<Vec<Vec3>> = (triangles.len() <= STORED_FACE_NORMALS).then(|| {
+        let small = triangles.len() <= STORED_FACE_NORMALS;
+        let face_n: Option<Vec<Vec3>> = (small && normals.is_some()).then(|| {
             triangles
                 .iter()
                 .map(|t| unit_face_normal(t.map(|i| positions[i as usize]), sign))
                 .collect()
         });
-        let face_t = face_n
-            .as_ref()
-            .and_then(|ns| face_tangents(&positions, &normals, &uvs, &triangles, ns));
+        let face_t = match (&normals, &uvs) {
+            (Some(_), Some(uvs)) if small => Some(
+                triangles
+                    .iter()
+                    .map(|t| {
+                        uv_tangent(t.map(|i| positions[i as usize]), t.map(|i| uvs[i as usize]))
+                    })
+                    .collect(),
+            ),
+            _ => None,
+        };
+        let face_frame =
+            (small && normals.is_none()).then(|| face_frames(&positions, &uvs, &triangles, sign));
         Ok(Mesh {
             positions,
             normals,
@@ -281,6 +307,7 @@ impl Mesh {
             flip_normals,
             face_n,
             face_t,
+            face_frame,
             area_cdf: std::sync::OnceLock::new(),
             area,
         })
@@ -310,9 +337,10 @@ impl Mesh {
     /// stored for small meshes, else computed.
     #[inline(always)]
     fn face_normal(&self, prim: u32, p: [Vec3; 3]) -> Vec3 {
-        match &self.face_n {
-            Some(n) => n[prim as usize],
-            None => self.computed_face_normal(p),
+        match (&self.face_n, &self.face_frame) {
+            (Some(n), _) => n[prim as usize],
+            (None, Some(f)) => f[prim as usize].n,
+            (None, None) => self.computed_face_normal(p),
         }
     }
 
@@ -326,6 +354,13 @@ impl Mesh {
 
     /// Geometry at barycentrics (b1, b2) of a triangle.
     pub fn geom_at(&self, prim: u32, b: Vec2) -> SurfaceGeom {
+        self.geom_at_reading(prim, b, true)
+    }
+
+    /// [`Mesh::geom_at`], its `uv` interpolated only if `read_uv` (else zero; dp/du, which
+    /// the frame needs, is the same either way).
+    #[inline(always)]
+    pub fn geom_at_reading(&self, prim: u32, b: Vec2, read_uv: bool) -> SurfaceGeom {
         let idx = self.triangles[prim as usize];
         let [p0, p1, p2] = gather(&self.positions, idx);
         let b0 = 1.0 - b.x - b.y;
@@ -344,16 +379,19 @@ impl Mesh {
             ng = -ng;
         }
         let (uv, dpdu) = match &self.uvs {
-            Some(uvs) => {
-                let t = gather(uvs, idx);
-                let uv = b0 * t[0] + b.x * t[1] + b.y * t[2];
-                let dpdu = match (&self.normals, &self.face_t) {
-                    (Some(_), Some(ts)) => ts[prim as usize],
-                    _ => uv_tangent([p0, p1, p2], t),
-                };
-                (uv, dpdu)
-            }
-            None => (b, p1 - p0),
+            Some(uvs) => match (&self.normals, &self.face_t) {
+                (Some(_), Some(ts)) if !read_uv => (Vec2::ZERO, ts[prim as usize]),
+                (n, ts) => {
+                    let t = gather(uvs, idx);
+                    let uv = b0 * t[0] + b.x * t[1] + b.y * t[2];
+                    let dpdu = match (n, ts) {
+                        (Some(_), Some(ts)) => ts[prim as usize],
+                        _ => uv_tangent([p0, p1, p2], t),
+                    };
+                    (if read_uv { uv } else { Vec2::ZERO }, dpdu)
+                }
+            },
+            None => (if read_uv { b } else { Vec2::ZERO }, p1 - p0),
         };
         SurfaceGeom {
             p,
@@ -369,24 +407,21 @@ impl Mesh {
     /// [`Mesh::geom_at`] for a flat triangle whose shading frame the mesh keeps, the frame
     /// included (the same bits as [`crate::interaction::SurfaceInteraction::new`] makes from
     /// `geom_at`'s result: a flat triangle's shading normal is its face normal, which no `wi`
-    /// tilts); `None` for other triangles.
+    /// tilts); `None` for the triangles of smooth and of large meshes.
     #[inline]
     pub fn flat_geom_at(&self, prim: u32, b: Vec2) -> Option<FlatGeom> {
-        if self.normals.is_some() {
-            return None;
-        }
-        let (Some(ns), Some(ts)) = (&self.face_n, &self.face_t) else {
-            return None;
-        };
-        let s = ts[prim as usize];
-        if s == Vec3::ZERO {
-            return None;
-        }
-        let n = ns[prim as usize];
+        self.flat_geom_at_reading(prim, b, true)
+    }
+
+    /// [`Mesh::flat_geom_at`], its `uv` interpolated only if `read_uv` (else zero).
+    #[inline(always)]
+    pub fn flat_geom_at_reading(&self, prim: u32, b: Vec2, read_uv: bool) -> Option<FlatGeom> {
+        let frame = self.face_frame.as_ref()?[prim as usize];
         let idx = self.triangles[prim as usize];
         let [p0, p1, p2] = gather(&self.positions, idx);
         let b0 = 1.0 - b.x - b.y;
         let uv = match &self.uvs {
+            _ if !read_uv => Vec2::ZERO,
             Some(uvs) => {
                 let [t0, t1, t2] = gather(uvs, idx);
                 b0 * t0 + b.x * t1 + b.y * t2
@@ -395,11 +430,7 @@ impl Mesh {
         };
         Some(FlatGeom {
             p: b0 * p0 + b.x * p1 + b.y * p2,
-            frame: Frame {
-                s,
-                t: n.cross(s),
-                n,
-            },
+            frame,
             uv,
         })
     }
@@ -425,35 +456,25 @@ fn uv_tangent([p0, p1, p2]: [Vec3; 3], [t0, t1, t2]: [Vec2; 3]) -> Vec3 {
     }
 }
 
-/// [`Mesh::face_t`] for a mesh with unit face normals `face_n`.
-fn face_tangents(
+/// [`Mesh::face_frame`]: each triangle's frame around its unit face normal (times `sign`) with
+/// dp/du as its tangent (its first edge without uvs), as `SurfaceInteraction::new` makes it.
+fn face_frames(
     positions: &[Vec3],
-    normals: &Option<Vec<Vec3>>,
     uvs: &Option<Vec<Vec2>>,
     triangles: &[[u32; 3]],
-    face_n: &[Vec3],
-) -> Option<Vec<Vec3>> {
-    let dpdu = |t: &[u32; 3]| {
-        let p = t.map(|i| positions[i as usize]);
-        match uvs {
-            Some(uvs) => uv_tangent(p, t.map(|i| uvs[i as usize])),
-            None => p[1] - p[0],
-        }
-    };
-    match normals {
-        Some(_) if uvs.is_none() => None,
-        Some(_) => Some(triangles.iter().map(dpdu).collect()),
-        None => Some(
-            triangles
-                .iter()
-                .zip(face_n)
-                .map(|(t, &n)| {
-                    let f = Frame::from_normal_tangent(n, dpdu(t));
-                    if f.t == n.cross(f.s) { f.s } else { Vec3::ZERO }
-                })
-                .collect(),
-        ),
-    }
+    sign: f32,
+) -> Vec<Frame> {
+    triangles
+        .iter()
+        .map(|t| {
+            let p = t.map(|i| positions[i as usize]);
+            let dpdu = match uvs {
+                Some(uvs) => uv_tangent(p, t.map(|i| uvs[i as usize])),
+                None => p[1] - p[0],
+            };
+            Frame::from_normal_tangent(unit_face_normal(p, sign), dpdu)
+        })
+        .collect()
 }
 
 /// The unit normal of the triangle `p`, times `sign` (−1 with `flip_normals`).
@@ -594,6 +615,9 @@ impl Shape for Mesh {
     fn mesh(&self) -> Option<&Mesh> {
         Some(self)
     }
+    fn shared_mesh(self: Arc<Self>) -> Option<Arc<Mesh>> {
+        Some(self)
+    }
     fn prim_count(&self) -> u32 {
         self.triangles.len() as u32
     }
@@ -611,6 +635,9 @@ impl Shape for Mesh {
     }
     fn surface(&self, prim: u32, _ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
         self.geom_at(prim, hit.uv)
+    }
+    fn surface_without_uv(&self, prim: u32, _ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
+        self.geom_at_reading(prim, hit.uv, false)
     }
     fn area(&self) -> f32 {
         self.area
@@ -748,6 +775,67 @@ mod tests {
             }
         }
         assert_eq!(checked, 1200);
+    }
+
+    /// Without a uv reader a hit's geometry is the same bits but for its uv, which is zero:
+    /// flat and smooth meshes, with and without uvs.
+    #[test]
+    fn geometry_without_uv_is_the_same_but_for_uv() {
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(0.3, 0.2, 1.0)];
+        let uv = vec![
+            Vec2::ZERO,
+            Vec2::new(0.7, 0.1),
+            Vec2::new(0.2, 0.9),
+            Vec2::ONE,
+        ];
+        let t = vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+        let m = Mat4::from_rotation_translation(glam::Quat::from_rotation_x(0.7), Vec3::splat(3.0));
+        let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+        let mut s = crate::rng::Sampler::new(5, 3);
+        let mut flat_hits = 0;
+        for (uvs, face_normals) in [
+            (None, true),
+            (Some(uv.clone()), true),
+            (None, false),
+            (Some(uv), false),
+        ] {
+            let mesh = Mesh::new(
+                p.clone(),
+                None,
+                uvs.clone(),
+                t.clone(),
+                &m,
+                face_normals,
+                false,
+            )
+            .unwrap();
+            for prim in 0..4 {
+                let b = square_to_uniform_triangle(s.next_2d());
+                let (g, w) = (mesh.geom_at(prim, b), mesh.geom_at_reading(prim, b, false));
+                for (x, y) in [(g.p, w.p), (g.ng, w.ng), (g.ns, w.ns), (g.dpdu, w.dpdu)] {
+                    assert_eq!(bits(x), bits(y));
+                }
+                assert_eq!(w.uv, Vec2::ZERO);
+                assert!(g.uv != Vec2::ZERO, "{b}");
+                assert_eq!(mesh.flat_geom_at(prim, b).is_some(), face_normals);
+                if let (Some(f), Some(fw)) = (
+                    mesh.flat_geom_at(prim, b),
+                    mesh.flat_geom_at_reading(prim, b, false),
+                ) {
+                    assert_eq!(bits(f.p), bits(fw.p));
+                    for (x, y) in [
+                        (f.frame.s, fw.frame.s),
+                        (f.frame.t, fw.frame.t),
+                        (f.frame.n, fw.frame.n),
+                    ] {
+                        assert_eq!(bits(x), bits(y));
+                    }
+                    assert_eq!((fw.uv, f.uv.to_array()), (Vec2::ZERO, g.uv.to_array()));
+                    flat_hits += 1;
+                }
+            }
+        }
+        assert_eq!(flat_hits, 8);
     }
 
     /// `DirectionSample::from_area` shares one distance between the density and the direction:
