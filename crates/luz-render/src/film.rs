@@ -302,6 +302,139 @@ impl Block {
     }
 }
 
+/// How the render loop splats its samples, decided once per tile from the film's filter: the
+/// loop is compiled for each kind, so a sample pays no dispatch on the filter, and the
+/// radius-2 filters' splat (most gaussian scenes') is inlined with its constants.
+pub trait Splat: Copy {
+    /// [`Block::put`], with the same sums.
+    fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]);
+}
+
+/// Any filter, through [`Block::put`].
+#[derive(Clone, Copy, Debug)]
+pub struct AnySplat(pub Rfilter);
+
+impl Splat for AnySplat {
+    #[inline(always)]
+    fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
+        block.put(&self.0, pos, value);
+    }
+}
+
+/// The box filter.
+#[derive(Clone, Copy, Debug)]
+pub struct BoxSplat {
+    pub radius: f32,
+}
+
+impl Splat for BoxSplat {
+    #[inline(always)]
+    fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
+        block.put(&Rfilter::Box { radius: self.radius }, pos, value);
+    }
+}
+
+/// A filter of radius 2 whose taps [`Rfilter::taps_xy`] evaluates (the default gaussian,
+/// Mitchell, Catmull-Rom), on a block whose pixel coordinates are below 2^24 in magnitude
+/// (exact in f32; films are at most 2^15 wide): the footprint in one four-lane evaluation and
+/// the splat inlined.
+#[derive(Clone, Copy, Debug)]
+pub struct Radius2Splat(Rfilter);
+
+impl Radius2Splat {
+    /// The largest block coordinate the footprint's float arithmetic takes.
+    const COORD_MAX: i64 = 1 << 24;
+
+    /// The splat for `filter` on `block`, if it is such a filter and the block small enough.
+    pub fn new(filter: Rfilter, block: &Block) -> Option<Self> {
+        let radius2 = match filter {
+            Rfilter::Gaussian { stddev } => 4.0 * stddev == 2.0,
+            Rfilter::Mitchell { .. } => true,
+            _ => false,
+        };
+        let lo = block.x0.min(block.y0) as i64;
+        let hi = (block.x0 as i64 + block.width as i64).max(block.y0 as i64 + block.height as i64);
+        (radius2 && lo > -Self::COORD_MAX && hi < Self::COORD_MAX).then_some(Radius2Splat(filter))
+    }
+}
+
+impl Splat for Radius2Splat {
+    #[inline(always)]
+    fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
+        block.put_radius2(&self.0, pos, value);
+    }
+}
+
+impl Block {
+    /// [`Block::put`] for a [`Radius2Splat`]: the same footprint and sums.
+    #[inline(always)]
+    fn put_radius2(&mut self, filter: &Rfilter, pos: glam::Vec2, value: [f32; 4]) {
+        let [lo_x, lo_y, hi_x, hi_y] = self.footprint(2.0, pos);
+        if lo_x > hi_x || lo_y > hi_y {
+            return;
+        }
+        let (nx, ny) = ((hi_x - lo_x + 1) as usize, (hi_y - lo_y + 1) as usize);
+        if nx != 4 || ny > 4 {
+            // A footprint of five on an axis (a sample at an exact half-pixel) or one cut by the
+            // block's edge (never, with the renderer's borders): the general splat.
+            self.put_taps(
+                filter,
+                pos,
+                (lo_x, nx.min(MAX_TAPS)),
+                (lo_y, ny.min(MAX_TAPS)),
+                value,
+            );
+            return;
+        }
+        let Some((wx, wy)) = filter.taps_xy((lo_x, 4, pos.x), (lo_y, ny, pos.y)) else {
+            return self.put_taps(filter, pos, (lo_x, nx), (lo_y, ny), value);
+        };
+        let v = f64x4::from(value.map(f64::from));
+        // v·(wx·wy) as (v·wx)·wy: v, wx and wy are f32 values, so both inner products are exact
+        // in f64 (24 + 24 bits) and each side is the one rounding of v·wx·wy: the same bits as
+        // `splat_rows4`, with each column's v·wx formed once rather than per row.
+        let vx = wx.to_array().map(|w| v * f64x4::splat(w));
+        // Row indices in u32 (the block has fewer than 2^32 pixels), so `row + 4` cannot
+        // overflow and each row's slice needs one bound test; both planes have the same length.
+        let n = self.weight.len();
+        let (rgba, weight) = (&mut self.rgba[..n], &mut self.weight[..n]);
+        let first = (lo_x - self.x0) as u32;
+        let mut row = (lo_y - self.y0) as u32 * self.width + first;
+        for &wy in &wy.to_array()[..ny] {
+            let r = row as usize;
+            let wy = f64x4::splat(wy);
+            let sums: &mut [f64; 4] = (&mut weight[r..r + 4]).try_into().expect("four taps");
+            *sums = (f64x4::from(*sums) + wx * wy).to_array();
+            let px: &mut [[f64; 4]; 4] = (&mut rgba[r..r + 4]).try_into().expect("four taps");
+            for (px, vx) in px.iter_mut().zip(&vx) {
+                *px = (f64x4::from(*px) + *vx * wy).to_array();
+            }
+            row += self.width;
+        }
+    }
+
+    /// The pixels a splat of radius `r` at `pos` covers within the block, as
+    /// [lo_x, lo_y, hi_x, hi_y] (inclusive; empty if lo > hi): [`Block::put`]'s bounds
+    /// ceil(p − ½ − r) and floor(p − ½ + r), clamped to the block, in one four-lane evaluation.
+    /// ceil(t − r) is computed as −floor(r − t) (round-to-nearest is symmetric: r − t is
+    /// exactly −(t − r)), and the clamp before the floor (floor is monotone and keeps the
+    /// integer bounds): the same integers. Needs coordinates exact in f32 ([`Radius2Splat`]).
+    #[inline(always)]
+    fn footprint(&self, r: f32, pos: glam::Vec2) -> [i32; 4] {
+        use wide::f32x4;
+        let t = f32x4::from([pos.x, pos.y, pos.x, pos.y]) - f32x4::splat(0.5);
+        let u = t * f32x4::from([-1.0, -1.0, 1.0, 1.0]) + f32x4::splat(r);
+        let bounds = f32x4::from([
+            -self.x0 as f32,
+            -self.y0 as f32,
+            (self.x0 + self.width as i32 - 1) as f32,
+            (self.y0 + self.height as i32 - 1) as f32,
+        ]);
+        let [a, b, c, d] = u.fast_min(bounds).floor().fast_trunc_int().to_array();
+        [-a, -b, c, d]
+    }
+}
+
 impl Block {
     /// [`Block::put`] for the box filter, whose taps are 0 or 1: the same sums (a weight of 1
     /// adds the value itself) without evaluating the filter per tap, and usually one pixel.

@@ -42,7 +42,7 @@
 //! spread than the whole set. The `independent` sampler is unchanged: one PCG32 stream per
 //! sample, no set.
 
-use crate::film::{Accumulator, Block, FilmSpec};
+use crate::film::{Accumulator, AnySplat, Block, BoxSplat, FilmSpec, Radius2Splat, Rfilter, Splat};
 use crate::image_io::Image;
 use crate::integrator::{Counters, Integrator};
 use crate::samples::{Ranges, Samples};
@@ -196,28 +196,73 @@ fn stream(x: u32, y: u32, width: u32, k: u32) -> u64 {
     ((y as u64 * width as u64 + x as u64) << 32) | k as u64
 }
 
+/// What a tile's render needs besides its camera and splat.
+struct TileJob<'a> {
+    scene: &'a Scene,
+    integrator: &'a dyn Integrator,
+    film: &'a FilmSpec,
+    tile: &'a Tile,
+    samples: std::ops::Range<u32>,
+    seed: u64,
+    pattern: Option<&'a Pattern>,
+    stop: &'a AtomicBool,
+}
+
 /// Renders samples `samples` of every pixel of `tile`: its block and what it counted, or `None`
 /// if `stop` was raised meanwhile (the integrators return early then, so none of the tile's
 /// samples may be used).
-#[allow(clippy::too_many_arguments)]
-fn render_tile(
-    scene: &Scene,
-    camera: &dyn Camera,
-    integrator: &dyn Integrator,
-    film: &FilmSpec,
-    tile: &Tile,
-    samples: std::ops::Range<u32>,
-    seed: u64,
-    pattern: Option<&Pattern>,
-    stop: &AtomicBool,
-) -> Option<(Block, Stats)> {
-    let border = film.filter.radius().ceil() as i32;
-    let mut block = Block::new(
-        tile.x0 as i32 - border,
-        tile.y0 as i32 - border,
-        tile.w + 2 * border as u32,
-        tile.h + 2 * border as u32,
+///
+/// The sample loop is compiled for the camera (a pinhole's ray inlined, and with it the
+/// arithmetic of the aperture sample it does not use, whose draws still advance the stream)
+/// and for the filter's splat ([`Splat`]): no dispatch on either per sample.
+fn render_tile(camera: &dyn Camera, job: &TileJob) -> Option<(Block, Stats)> {
+    let border = job.film.filter.radius().ceil() as i32;
+    let block = Block::new(
+        job.tile.x0 as i32 - border,
+        job.tile.y0 as i32 - border,
+        job.tile.w + 2 * border as u32,
+        job.tile.h + 2 * border as u32,
     );
+    match camera.as_perspective() {
+        Some(pinhole) => render_tile_for(pinhole, job, block),
+        None => render_tile_for(camera, job, block),
+    }
+}
+
+/// [`render_tile`] for camera type `C`: picks the splat.
+#[inline(always)]
+fn render_tile_for<C: Camera + ?Sized>(
+    camera: &C,
+    job: &TileJob,
+    block: Block,
+) -> Option<(Block, Stats)> {
+    match job.film.filter {
+        Rfilter::Box { radius } => render_samples(camera, BoxSplat { radius }, job, block),
+        f => match Radius2Splat::new(f, &block) {
+            Some(splat) => render_samples(camera, splat, job, block),
+            None => render_samples(camera, AnySplat(f), job, block),
+        },
+    }
+}
+
+/// The sample loop of [`render_tile`], into `block`.
+fn render_samples<C: Camera + ?Sized, S: Splat>(
+    camera: &C,
+    splat: S,
+    job: &TileJob,
+    mut block: Block,
+) -> Option<(Block, Stats)> {
+    let TileJob {
+        scene,
+        integrator,
+        film,
+        tile,
+        seed,
+        pattern,
+        stop,
+        ..
+    } = *job;
+    let samples = job.samples.clone();
     let full = Vec2::new(film.width as f32, film.height as f32);
     let mut counters = Counters {
         rays: 0,
@@ -249,7 +294,7 @@ fn render_tile(
                     }
                     continue;
                 }
-                block.put(&film.filter, pos, [l.x, l.y, l.z, alpha]);
+                splat.put(&mut block, pos, [l.x, l.y, l.z, alpha]);
             }
         }
     }
@@ -397,17 +442,17 @@ fn render_passes(
             if stop.load(Ordering::Relaxed) {
                 return None;
             }
-            let r = render_tile(
+            let job = TileJob {
                 scene,
-                camera,
                 integrator,
                 film,
-                &tiles[i],
-                range.clone(),
-                settings.seed,
-                pattern.as_ref(),
+                tile: &tiles[i],
+                samples: range.clone(),
+                seed: settings.seed,
+                pattern: pattern.as_ref(),
                 stop,
-            )?;
+            };
+            let r = render_tile(camera, &job)?;
             tiles_done.fetch_add(1, Ordering::Relaxed);
             let total = done.fetch_add(px_per_tile[i] * n as u64, Ordering::Relaxed)
                 + px_per_tile[i] * n as u64;

@@ -9,6 +9,12 @@ pub trait Camera: Send + Sync {
     /// The primary ray through the film position `film` (in [0, 1]², over the full film, y down)
     /// and its importance weight.
     fn sample_ray(&self, film: Vec2, u_aperture: Vec2) -> (Ray, f32);
+
+    /// The camera as a pinhole, if it is one: the renderer then compiles its sample loop for
+    /// it (the ray inlined).
+    fn as_perspective(&self) -> Option<&crate::sensors::perspective::Perspective> {
+        None
+    }
 }
 
 /// Mitsuba's `<sampler>`: how many samples per pixel (after the sampler's own rounding, as

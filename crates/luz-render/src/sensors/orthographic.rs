@@ -52,7 +52,8 @@ impl Camera for Orthographic {
         );
         (
             Ray {
-                o: self.to_world.point(local),
+                // glam's transform itself (`TransformExt::point`'s, out of line): inlined.
+                o: self.to_world.transform_point3(local),
                 d: self.d,
                 tmax: self.far - self.near,
             },

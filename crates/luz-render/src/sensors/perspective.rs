@@ -170,12 +170,14 @@ fn x_fov(fov: f32, axis: &str, aspect: f32) -> f32 {
 }
 
 impl Camera for Perspective {
+    #[inline]
     fn sample_ray(&self, film: Vec2, _u: Vec2) -> (Ray, f32) {
         let local = self.proj.film_point(film);
         // Clip distances are measured along the optical axis, as Mitsuba does: t = clip / cos θ.
         let inv_cos = local.length();
         let (near_t, far_t) = (self.proj.near * inv_cos, self.proj.far * inv_cos);
-        let d = self.proj.to_world.vector(local).normalize();
+        // glam's transform itself (what `TransformExt::vector` calls, out of line): inlined.
+        let d = self.proj.to_world.transform_vector3(local).normalize();
         (
             Ray {
                 o: self.origin + d * near_t,
@@ -184,6 +186,10 @@ impl Camera for Perspective {
             },
             1.0,
         )
+    }
+
+    fn as_perspective(&self) -> Option<&Perspective> {
+        Some(self)
     }
 }
 

@@ -85,8 +85,9 @@ impl Camera for ThinLens {
         // Clip distances along the optical axis: t = clip / d.z (d.z > 0 as focus.z > 0).
         let inv_z = 1.0 / d.z;
         let (near_t, far_t) = (self.proj.near * inv_z, self.proj.far * inv_z);
-        let dw = self.proj.to_world.vector(d).normalize();
-        let o = self.proj.to_world.point(lens) + dw * near_t;
+        // glam's transforms themselves (`TransformExt`'s, out of line): inlined.
+        let dw = self.proj.to_world.transform_vector3(d).normalize();
+        let o = self.proj.to_world.transform_point3(lens) + dw * near_t;
         (
             Ray {
                 o,
