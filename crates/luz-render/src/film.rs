@@ -616,6 +616,80 @@ mod tests {
     }
 
     #[test]
+    fn radius2_splat_gives_the_sums_of_the_general_splat_bit_for_bit() {
+        let filters = [
+            Rfilter::Gaussian { stddev: 0.5 },
+            Rfilter::Mitchell {
+                b: 1.0 / 3.0,
+                c: 1.0 / 3.0,
+            },
+            Rfilter::Mitchell { b: 0.0, c: 0.5 },
+        ];
+        let mut s = luz_core::rng::Sampler::new(3, 0);
+        for f in filters {
+            // A tile's block (border 2) away from the origin, and one at negative coordinates.
+            for (x0, y0) in [(30, 62), (-2, -2)] {
+                let mut a = Block::new(x0, y0, 36, 36);
+                let mut b = a.clone();
+                let splat = Radius2Splat::new(f, &b).expect("a radius-2 filter");
+                for i in 0..3000 {
+                    // Inside the block's tile, just outside it (footprints cut by its edge),
+                    // and at exact half pixels (five taps on an axis).
+                    let u = s.next_2d();
+                    let pos = match i % 3 {
+                        0 => glam::Vec2::new(x0 as f32 + 2.0 + 32.0 * u.x, y0 as f32 + 2.0 + 32.0 * u.y),
+                        1 => glam::Vec2::new(x0 as f32 - 2.0 + 40.0 * u.x, y0 as f32 - 2.0 + 40.0 * u.y),
+                        _ => glam::Vec2::new(
+                            x0 as f32 + 0.5 + (36.0 * u.x).floor(),
+                            y0 as f32 + 2.0 + 32.0 * u.y,
+                        ),
+                    };
+                    let v = s.next_2d();
+                    let value = [v.x * 3.0, v.y - 0.5, 1e-30 * v.x, 1.0];
+                    a.put(&f, pos, value);
+                    splat.put(&mut b, pos, value);
+                }
+                assert!(a.weight.iter().any(|&w| w != 0.0));
+                let bits = |b: &Block| -> Vec<u64> {
+                    (0..b.weight.len())
+                        .flat_map(|i| b.pixel(i).map(f64::to_bits))
+                        .collect()
+                };
+                assert_eq!(bits(&a), bits(&b), "{f:?} at ({x0}, {y0})");
+            }
+        }
+        // Not for other filters, nor for coordinates beyond f32's exact integers.
+        let b = Block::new(0, 0, 8, 8);
+        assert!(Radius2Splat::new(Rfilter::Gaussian { stddev: 0.7 }, &b).is_none());
+        assert!(Radius2Splat::new(Rfilter::Tent { radius: 2.0 }, &b).is_none());
+        let far = Block::new(1 << 24, 0, 8, 8);
+        assert!(Radius2Splat::new(Rfilter::Gaussian { stddev: 0.5 }, &far).is_none());
+    }
+
+    #[test]
+    fn footprint_is_the_general_splats_clamped_bounds() {
+        let b = Block::new(-3, 5, 20, 11);
+        let mut s = luz_core::rng::Sampler::new(4, 0);
+        for r in [0.5f32, 1.0, 1.5, 2.0] {
+            for i in 0..5000 {
+                let u = s.next_2d();
+                let mut pos = glam::Vec2::new(-8.0 + 30.0 * u.x, 0.0 + 22.0 * u.y);
+                if i % 4 == 0 {
+                    // Exact half pixels, where ceil and floor meet an integer.
+                    pos = (pos - 0.5).round() + 0.5;
+                }
+                let want = [
+                    ((pos.x - 0.5 - r).ceil() as i32).max(b.x0),
+                    ((pos.y - 0.5 - r).ceil() as i32).max(b.y0),
+                    ((pos.x - 0.5 + r).floor() as i32).min(b.x0 + b.width as i32 - 1),
+                    ((pos.y - 0.5 + r).floor() as i32).min(b.y0 + b.height as i32 - 1),
+                ];
+                assert_eq!(b.footprint(r, pos), want, "r {r} at {pos}");
+            }
+        }
+    }
+
+    #[test]
     fn gaussian_tail_is_exp_of_minus_eight() {
         assert_eq!(GAUSSIAN_TAIL, (-8.0f32).exp());
     }
