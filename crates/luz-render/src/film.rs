@@ -394,22 +394,34 @@ impl Block {
         // in f64 (24 + 24 bits) and each side is the one rounding of v·wx·wy: the same bits as
         // `splat_rows4`, with each column's v·wx formed once rather than per row.
         let vx = wx.to_array().map(|w| v * f64x4::splat(w));
-        // Row indices in u32 (the block has fewer than 2^32 pixels), so `row + 4` cannot
-        // overflow and each row's slice needs one bound test; both planes have the same length.
-        let n = self.weight.len();
-        let (rgba, weight) = (&mut self.rgba[..n], &mut self.weight[..n]);
-        let first = (lo_x - self.x0) as u32;
-        let mut row = (lo_y - self.y0) as u32 * self.width + first;
-        for &wy in &wy.to_array()[..ny] {
-            let r = row as usize;
+        let add_row = |sums: &mut [f64], px: &mut [[f64; 4]], wy: f64| {
             let wy = f64x4::splat(wy);
-            let sums: &mut [f64; 4] = (&mut weight[r..r + 4]).try_into().expect("four taps");
+            let sums: &mut [f64; 4] = sums.try_into().expect("four taps");
             *sums = (f64x4::from(*sums) + wx * wy).to_array();
-            let px: &mut [[f64; 4]; 4] = (&mut rgba[r..r + 4]).try_into().expect("four taps");
             for (px, vx) in px.iter_mut().zip(&vx) {
                 *px = (f64x4::from(*px) + *vx * wy).to_array();
             }
-            row += self.width;
+        };
+        // Row indices in u32 (the block has fewer than 2^32 pixels), so that `r + 4` cannot
+        // overflow; both planes sliced to the same length, so one bound test serves both.
+        let n = self.weight.len();
+        let (rgba, weight) = (&mut self.rgba[..n], &mut self.weight[..n]);
+        let w = self.width as usize;
+        let r0 = ((lo_y - self.y0) as u32 * self.width + (lo_x - self.x0) as u32) as usize;
+        let wy = wy.to_array();
+        if ny == 4 {
+            // The usual footprint: its four rows in one window (one bound test), unrolled.
+            let span = 3 * w + 4;
+            let (rgba, weight) = (&mut rgba[r0..r0 + span], &mut weight[r0..r0 + span]);
+            for (k, &wy) in wy.iter().enumerate() {
+                let r = k * w;
+                add_row(&mut weight[r..r + 4], &mut rgba[r..r + 4], wy);
+            }
+            return;
+        }
+        for (k, &wy) in wy[..ny].iter().enumerate() {
+            let r = r0 + k * w;
+            add_row(&mut weight[r..r + 4], &mut rgba[r..r + 4], wy);
         }
     }
 
