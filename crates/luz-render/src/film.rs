@@ -330,7 +330,13 @@ pub struct BoxSplat {
 impl Splat for BoxSplat {
     #[inline(always)]
     fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
-        block.put(&Rfilter::Box { radius: self.radius }, pos, value);
+        block.put(
+            &Rfilter::Box {
+                radius: self.radius,
+            },
+            pos,
+            value,
+        );
     }
 }
 
@@ -649,8 +655,14 @@ mod tests {
                     // and at exact half pixels (five taps on an axis).
                     let u = s.next_2d();
                     let pos = match i % 3 {
-                        0 => glam::Vec2::new(x0 as f32 + 2.0 + 32.0 * u.x, y0 as f32 + 2.0 + 32.0 * u.y),
-                        1 => glam::Vec2::new(x0 as f32 - 2.0 + 40.0 * u.x, y0 as f32 - 2.0 + 40.0 * u.y),
+                        0 => glam::Vec2::new(
+                            x0 as f32 + 2.0 + 32.0 * u.x,
+                            y0 as f32 + 2.0 + 32.0 * u.y,
+                        ),
+                        1 => glam::Vec2::new(
+                            x0 as f32 - 2.0 + 40.0 * u.x,
+                            y0 as f32 - 2.0 + 40.0 * u.y,
+                        ),
                         _ => glam::Vec2::new(
                             x0 as f32 + 0.5 + (36.0 * u.x).floor(),
                             y0 as f32 + 2.0 + 32.0 * u.y,
