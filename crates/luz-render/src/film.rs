@@ -321,61 +321,123 @@ impl Splat for AnySplat {
     }
 }
 
-/// The box filter.
+/// The box filter on one block ([`Bounds`]): the footprint in one four-lane evaluation and
+/// the splat inlined.
 #[derive(Clone, Copy, Debug)]
 pub struct BoxSplat {
-    pub radius: f32,
+    radius: f32,
+    bounds: Bounds,
+}
+
+impl BoxSplat {
+    /// The splat of a box of `radius` on `block`, if its coordinates are exact in f32.
+    pub fn new(radius: f32, block: &Block) -> Option<Self> {
+        Some(BoxSplat {
+            radius,
+            bounds: Bounds::of(block)?,
+        })
+    }
 }
 
 impl Splat for BoxSplat {
     #[inline(always)]
     fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
-        block.put(
-            &Rfilter::Box {
-                radius: self.radius,
-            },
-            pos,
-            value,
-        );
+        let [lo_x, lo_y, hi_x, hi_y] = self.bounds.footprint(self.radius, pos);
+        if lo_x > hi_x || lo_y > hi_y {
+            return;
+        }
+        let nx = ((hi_x - lo_x + 1) as usize).min(MAX_TAPS) as i32;
+        let ny = ((hi_y - lo_y + 1) as usize).min(MAX_TAPS) as i32;
+        block.put_box(self.radius, lo_x..lo_x + nx, lo_y..lo_y + ny, pos, value);
     }
 }
 
 /// A filter of radius 2 whose taps [`Rfilter::taps_xy`] evaluates (the default gaussian,
-/// Mitchell, Catmull-Rom), on a block whose pixel coordinates are below 2^24 in magnitude
-/// (exact in f32; films are at most 2^15 wide): the footprint in one four-lane evaluation and
-/// the splat inlined.
+/// Mitchell, Catmull-Rom) on one block ([`Bounds`]): the footprint in one four-lane evaluation
+/// and the splat inlined.
 #[derive(Clone, Copy, Debug)]
-pub struct Radius2Splat(Rfilter);
+pub struct Radius2Splat {
+    filter: Rfilter,
+    bounds: Bounds,
+}
 
 impl Radius2Splat {
-    /// The largest block coordinate the footprint's float arithmetic takes.
-    const COORD_MAX: i64 = 1 << 24;
-
-    /// The splat for `filter` on `block`, if it is such a filter and the block small enough.
+    /// The splat for `filter` on `block`, if it is such a filter and the block's coordinates
+    /// are exact in f32.
     pub fn new(filter: Rfilter, block: &Block) -> Option<Self> {
         let radius2 = match filter {
             Rfilter::Gaussian { stddev } => 4.0 * stddev == 2.0,
             Rfilter::Mitchell { .. } => true,
             _ => false,
         };
-        let lo = block.x0.min(block.y0) as i64;
-        let hi = (block.x0 as i64 + block.width as i64).max(block.y0 as i64 + block.height as i64);
-        (radius2 && lo > -Self::COORD_MAX && hi < Self::COORD_MAX).then_some(Radius2Splat(filter))
+        Some(Radius2Splat {
+            filter,
+            bounds: Bounds::of(block).filter(|_| radius2)?,
+        })
     }
 }
 
 impl Splat for Radius2Splat {
     #[inline(always)]
     fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
-        block.put_radius2(&self.0, pos, value);
+        block.put_radius2(&self.filter, self.bounds.footprint(2.0, pos), pos, value);
+    }
+}
+
+/// A block's pixel bounds as [`Bounds::footprint`] clamps with them, set up once per block.
+#[derive(Clone, Copy, Debug)]
+struct Bounds {
+    /// (−x0, −y0, x1, y1): the first and last pixels, the first negated.
+    hi: wide::f32x4,
+    /// (−(x1 + 1), −(y1 + 1), x0 − 1, y0 − 1): one pixel past them, the last negated.
+    lo: wide::f32x4,
+}
+
+impl Bounds {
+    /// The largest block coordinate the footprint's float arithmetic takes: exact in f32
+    /// (films are at most 2^15 wide).
+    const COORD_MAX: i64 = 1 << 23;
+
+    fn of(b: &Block) -> Option<Bounds> {
+        let (x0, y0) = (b.x0 as i64, b.y0 as i64);
+        let (x1, y1) = (x0 + b.width as i64 - 1, y0 + b.height as i64 - 1);
+        let exact = [x0, y0, x1, y1].iter().all(|c| c.abs() < Self::COORD_MAX);
+        let f = |c: i64| c as f32;
+        exact.then(|| Bounds {
+            hi: wide::f32x4::from([f(-x0), f(-y0), f(x1), f(y1)]),
+            lo: wide::f32x4::from([f(-(x1 + 1)), f(-(y1 + 1)), f(x0 - 1), f(y0 - 1)]),
+        })
+    }
+
+    /// The pixels a splat of radius `r` at `pos` covers within the block, as
+    /// [lo_x, lo_y, hi_x, hi_y] (inclusive; empty if lo > hi): [`Block::put`]'s bounds
+    /// ceil(p − ½ − r) and floor(p − ½ + r), clamped to the block, in one four-lane evaluation.
+    /// ceil(t − r) is computed as −floor(r − t) (round-to-nearest is symmetric: r − t is
+    /// exactly −(t − r)), and the clamp before the floor (floor is monotone and keeps the
+    /// integer bounds): the same integers where the footprint is not empty. The second clamp,
+    /// one pixel beyond the block, keeps every lane a small integer (whatever `pos`) without
+    /// making an empty footprint non-empty.
+    #[inline(always)]
+    fn footprint(&self, r: f32, pos: glam::Vec2) -> [i32; 4] {
+        use wide::f32x4;
+        let t = f32x4::from([pos.x, pos.y, pos.x, pos.y]) - f32x4::splat(0.5);
+        let u = t * f32x4::from([-1.0, -1.0, 1.0, 1.0]) + f32x4::splat(r);
+        let u = u.fast_min(self.hi).fast_max(self.lo);
+        let [a, b, c, d] = u.floor().fast_trunc_int().to_array();
+        [-a, -b, c, d]
     }
 }
 
 impl Block {
-    /// [`Block::put`] for a [`Radius2Splat`]: the same footprint and sums.
+    /// [`Block::put`] for a [`Radius2Splat`], given its footprint: the same sums.
     #[inline(always)]
-    fn put_radius2(&mut self, filter: &Rfilter, pos: glam::Vec2, value: [f32; 4]) {
-        let [lo_x, lo_y, hi_x, hi_y] = self.footprint(2.0, pos);
+    fn put_radius2(
+        &mut self,
+        filter: &Rfilter,
+        [lo_x, lo_y, hi_x, hi_y]: [i32; 4],
+        pos: glam::Vec2,
+        value: [f32; 4],
+    ) {
         if lo_x > hi_x || lo_y > hi_y {
             return;
         }
@@ -430,33 +492,13 @@ impl Block {
             add_row(&mut weight[r..r + 4], &mut rgba[r..r + 4], wy);
         }
     }
-
-    /// The pixels a splat of radius `r` at `pos` covers within the block, as
-    /// [lo_x, lo_y, hi_x, hi_y] (inclusive; empty if lo > hi): [`Block::put`]'s bounds
-    /// ceil(p − ½ − r) and floor(p − ½ + r), clamped to the block, in one four-lane evaluation.
-    /// ceil(t − r) is computed as −floor(r − t) (round-to-nearest is symmetric: r − t is
-    /// exactly −(t − r)), and the clamp before the floor (floor is monotone and keeps the
-    /// integer bounds): the same integers. Needs coordinates exact in f32 ([`Radius2Splat`]).
-    #[inline(always)]
-    fn footprint(&self, r: f32, pos: glam::Vec2) -> [i32; 4] {
-        use wide::f32x4;
-        let t = f32x4::from([pos.x, pos.y, pos.x, pos.y]) - f32x4::splat(0.5);
-        let u = t * f32x4::from([-1.0, -1.0, 1.0, 1.0]) + f32x4::splat(r);
-        let bounds = f32x4::from([
-            -self.x0 as f32,
-            -self.y0 as f32,
-            (self.x0 + self.width as i32 - 1) as f32,
-            (self.y0 + self.height as i32 - 1) as f32,
-        ]);
-        let [a, b, c, d] = u.fast_min(bounds).floor().fast_trunc_int().to_array();
-        [-a, -b, c, d]
-    }
 }
 
 impl Block {
     /// [`Block::put`] for the box filter, whose taps are 0 or 1: the same sums (a weight of 1
     /// adds the value itself) without evaluating the filter per tap, and usually one pixel.
     /// `xs` and `ys` are the pixels the splat's footprint covers within the block.
+    #[inline]
     fn put_box(
         &mut self,
         radius: f32,
@@ -633,6 +675,39 @@ mod tests {
         assert!(wide.taps_xy((0, 7, 3.0), (0, 3, 0.5)).is_none());
     }
 
+    /// Splats the same samples with `Block::put` and with the splat `make` builds for the block:
+    /// inside the block's tile, around it (footprints cut by its edge, or outside it) and at
+    /// exact half pixels (five taps on an axis); asserts the same sums bit for bit.
+    fn same_sums_as_the_general_splat<S: Splat>(f: Rfilter, make: impl Fn(&Block) -> S) {
+        let mut s = luz_core::rng::Sampler::new(3, 0);
+        // A tile's block (border 2) away from the origin, and one at negative coordinates.
+        for (x0, y0) in [(30, 62), (-2, -2)] {
+            let mut a = Block::new(x0, y0, 36, 36);
+            let mut b = a.clone();
+            let splat = make(&b);
+            let (x, y) = (x0 as f32, y0 as f32);
+            for i in 0..3000 {
+                let u = s.next_2d();
+                let pos = match i % 3 {
+                    0 => glam::Vec2::new(x + 2.0 + 32.0 * u.x, y + 2.0 + 32.0 * u.y),
+                    1 => glam::Vec2::new(x - 4.0 + 44.0 * u.x, y - 4.0 + 44.0 * u.y),
+                    _ => glam::Vec2::new(x + 0.5 + (36.0 * u.x).floor(), y + 2.0 + 32.0 * u.y),
+                };
+                let v = s.next_2d();
+                let value = [v.x * 3.0, v.y - 0.5, 1e-30 * v.x, 1.0];
+                a.put(&f, pos, value);
+                splat.put(&mut b, pos, value);
+            }
+            assert!(a.weight.iter().any(|&w| w != 0.0));
+            let bits = |b: &Block| -> Vec<u64> {
+                (0..b.weight.len())
+                    .flat_map(|i| b.pixel(i).map(f64::to_bits))
+                    .collect()
+            };
+            assert_eq!(bits(&a), bits(&b), "{f:?} at ({x0}, {y0})");
+        }
+    }
+
     #[test]
     fn radius2_splat_gives_the_sums_of_the_general_splat_bit_for_bit() {
         let filters = [
@@ -643,64 +718,45 @@ mod tests {
             },
             Rfilter::Mitchell { b: 0.0, c: 0.5 },
         ];
-        let mut s = luz_core::rng::Sampler::new(3, 0);
         for f in filters {
-            // A tile's block (border 2) away from the origin, and one at negative coordinates.
-            for (x0, y0) in [(30, 62), (-2, -2)] {
-                let mut a = Block::new(x0, y0, 36, 36);
-                let mut b = a.clone();
-                let splat = Radius2Splat::new(f, &b).expect("a radius-2 filter");
-                for i in 0..3000 {
-                    // Inside the block's tile, just outside it (footprints cut by its edge),
-                    // and at exact half pixels (five taps on an axis).
-                    let u = s.next_2d();
-                    let pos = match i % 3 {
-                        0 => glam::Vec2::new(
-                            x0 as f32 + 2.0 + 32.0 * u.x,
-                            y0 as f32 + 2.0 + 32.0 * u.y,
-                        ),
-                        1 => glam::Vec2::new(
-                            x0 as f32 - 2.0 + 40.0 * u.x,
-                            y0 as f32 - 2.0 + 40.0 * u.y,
-                        ),
-                        _ => glam::Vec2::new(
-                            x0 as f32 + 0.5 + (36.0 * u.x).floor(),
-                            y0 as f32 + 2.0 + 32.0 * u.y,
-                        ),
-                    };
-                    let v = s.next_2d();
-                    let value = [v.x * 3.0, v.y - 0.5, 1e-30 * v.x, 1.0];
-                    a.put(&f, pos, value);
-                    splat.put(&mut b, pos, value);
-                }
-                assert!(a.weight.iter().any(|&w| w != 0.0));
-                let bits = |b: &Block| -> Vec<u64> {
-                    (0..b.weight.len())
-                        .flat_map(|i| b.pixel(i).map(f64::to_bits))
-                        .collect()
-                };
-                assert_eq!(bits(&a), bits(&b), "{f:?} at ({x0}, {y0})");
-            }
+            same_sums_as_the_general_splat(f, |b| Radius2Splat::new(f, b).expect("radius 2"));
         }
         // Not for other filters, nor for coordinates beyond f32's exact integers.
         let b = Block::new(0, 0, 8, 8);
         assert!(Radius2Splat::new(Rfilter::Gaussian { stddev: 0.7 }, &b).is_none());
         assert!(Radius2Splat::new(Rfilter::Tent { radius: 2.0 }, &b).is_none());
-        let far = Block::new(1 << 24, 0, 8, 8);
+        let far = Block::new(1 << 23, 0, 8, 8);
         assert!(Radius2Splat::new(Rfilter::Gaussian { stddev: 0.5 }, &far).is_none());
+    }
+
+    #[test]
+    fn box_splat_gives_the_sums_of_the_general_splat_bit_for_bit() {
+        for radius in [0.5, 0.3, 1.0, 1.7] {
+            let f = Rfilter::Box { radius };
+            same_sums_as_the_general_splat(f, |b| BoxSplat::new(radius, b).expect("small"));
+        }
+        assert!(BoxSplat::new(0.5, &Block::new(0, -(1 << 23), 8, 8)).is_none());
     }
 
     #[test]
     fn footprint_is_the_general_splats_clamped_bounds() {
         let b = Block::new(-3, 5, 20, 11);
+        let bounds = Bounds::of(&b).expect("small coordinates");
+        // Empty footprints compare as empty, whatever their bounds.
+        let norm = |f: [i32; 4]| (f[0] <= f[2] && f[1] <= f[3]).then_some(f);
         let mut s = luz_core::rng::Sampler::new(4, 0);
-        for r in [0.5f32, 1.0, 1.5, 2.0] {
+        let mut empty = 0;
+        for r in [0.5f32, 1.0, 1.5, 2.0, 7.5] {
             for i in 0..5000 {
                 let u = s.next_2d();
-                let mut pos = glam::Vec2::new(-8.0 + 30.0 * u.x, 0.0 + 22.0 * u.y);
+                let mut pos = glam::Vec2::new(-18.0 + 50.0 * u.x, -10.0 + 40.0 * u.y);
                 if i % 4 == 0 {
                     // Exact half pixels, where ceil and floor meet an integer.
                     pos = (pos - 0.5).round() + 0.5;
+                }
+                if i % 97 == 0 {
+                    // Far outside the block: an empty footprint, not an overflow.
+                    pos *= 1e9;
                 }
                 let want = [
                     ((pos.x - 0.5 - r).ceil() as i32).max(b.x0),
@@ -708,9 +764,12 @@ mod tests {
                     ((pos.x - 0.5 + r).floor() as i32).min(b.x0 + b.width as i32 - 1),
                     ((pos.y - 0.5 + r).floor() as i32).min(b.y0 + b.height as i32 - 1),
                 ];
-                assert_eq!(b.footprint(r, pos), want, "r {r} at {pos}");
+                let got = bounds.footprint(r, pos);
+                assert_eq!(norm(got), norm(want), "r {r} at {pos}: {got:?}, {want:?}");
+                empty += norm(want).is_none() as u32;
             }
         }
+        assert!(empty > 1000, "{empty} empty footprints tested");
     }
 
     #[test]

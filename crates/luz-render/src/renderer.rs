@@ -236,12 +236,15 @@ fn render_tile_for<C: Camera + ?Sized>(
     job: &TileJob,
     block: Block,
 ) -> Option<(Block, Stats)> {
-    match job.film.filter {
-        Rfilter::Box { radius } => render_samples(camera, BoxSplat { radius }, job, block),
-        f => match Radius2Splat::new(f, &block) {
-            Some(splat) => render_samples(camera, splat, job, block),
-            None => render_samples(camera, AnySplat(f), job, block),
-        },
+    let f = job.film.filter;
+    if let Rfilter::Box { radius } = f
+        && let Some(splat) = BoxSplat::new(radius, &block)
+    {
+        return render_samples(camera, splat, job, block);
+    }
+    match Radius2Splat::new(f, &block) {
+        Some(splat) => render_samples(camera, splat, job, block),
+        None => render_samples(camera, AnySplat(f), job, block),
     }
 }
 
@@ -287,7 +290,7 @@ fn render_samples<C: Camera + ?Sized, S: Splat>(
                     return None;
                 }
                 let l = l * w;
-                if !l.is_finite() {
+                if !all_finite(l) {
                     stats.nonfinite += 1;
                     if stats.first_nonfinite.len() < MAX_BAD {
                         stats.first_nonfinite.push(BadSample { x, y, sample: k });
@@ -301,6 +304,12 @@ fn render_samples<C: Camera + ?Sized, S: Splat>(
     stats.rays = counters.rays;
     stats.samples = (tile.w * tile.h) as u64 * samples.len() as u64;
     Some((block, stats))
+}
+
+/// `l.is_finite()` in one four-lane test (glam's tests the three components one by one).
+#[inline(always)]
+fn all_finite(l: glam::Vec3) -> bool {
+    wide::f32x4::from([l.x, l.y, l.z, 0.0]).is_finite().all()
 }
 
 /// How many non-finite samples [`Stats::first_nonfinite`] lists.
@@ -522,6 +531,28 @@ mod tests {
         // A tile the renderer gives up on (a stop) stays `None`; the others are still there.
         let (results, _) = pool.install(|| run_tiles(&order, &|i| (i != 3).then_some(i)));
         assert_eq!(results, vec![Some(0), Some(1), Some(2), None, Some(4)]);
+    }
+
+    #[test]
+    fn all_finite_is_glams_is_finite() {
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -3.5e38,
+            1e-45,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ];
+        for x in specials {
+            for y in specials {
+                for z in specials {
+                    let l = glam::Vec3::new(x, y, z);
+                    assert_eq!(all_finite(l), l.is_finite(), "{l}");
+                }
+            }
+        }
     }
 
     #[test]
