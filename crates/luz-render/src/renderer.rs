@@ -539,7 +539,7 @@ mod tests {
             0.0,
             -0.0,
             1.0,
-            -3.5e38,
+            -3.4e38,
             1e-45,
             f32::INFINITY,
             f32::NEG_INFINITY,
