@@ -302,10 +302,203 @@ impl Block {
     }
 }
 
+/// How the render loop splats its samples, decided once per tile from the film's filter: the
+/// loop is compiled for each kind, so a sample pays no dispatch on the filter, and the
+/// radius-2 filters' splat (most gaussian scenes') is inlined with its constants.
+pub trait Splat: Copy {
+    /// [`Block::put`], with the same sums.
+    fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]);
+}
+
+/// Any filter, through [`Block::put`].
+#[derive(Clone, Copy, Debug)]
+pub struct AnySplat(pub Rfilter);
+
+impl Splat for AnySplat {
+    #[inline(always)]
+    fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
+        block.put(&self.0, pos, value);
+    }
+}
+
+/// The box filter on one block ([`Bounds`]): the footprint in one four-lane evaluation and
+/// the splat inlined.
+#[derive(Clone, Copy, Debug)]
+pub struct BoxSplat {
+    radius: f32,
+    bounds: Bounds,
+}
+
+impl BoxSplat {
+    /// The splat of a box of `radius` on `block`, if its coordinates are exact in f32.
+    pub fn new(radius: f32, block: &Block) -> Option<Self> {
+        Some(BoxSplat {
+            radius,
+            bounds: Bounds::of(block)?,
+        })
+    }
+}
+
+impl Splat for BoxSplat {
+    #[inline(always)]
+    fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
+        let [lo_x, lo_y, hi_x, hi_y] = self.bounds.footprint(self.radius, pos);
+        if lo_x > hi_x || lo_y > hi_y {
+            return;
+        }
+        let nx = ((hi_x - lo_x + 1) as usize).min(MAX_TAPS) as i32;
+        let ny = ((hi_y - lo_y + 1) as usize).min(MAX_TAPS) as i32;
+        block.put_box(self.radius, lo_x..lo_x + nx, lo_y..lo_y + ny, pos, value);
+    }
+}
+
+/// A filter of radius 2 whose taps [`Rfilter::taps_xy`] evaluates (the default gaussian,
+/// Mitchell, Catmull-Rom) on one block ([`Bounds`]): the footprint in one four-lane evaluation
+/// and the splat inlined.
+#[derive(Clone, Copy, Debug)]
+pub struct Radius2Splat {
+    filter: Rfilter,
+    bounds: Bounds,
+}
+
+impl Radius2Splat {
+    /// The splat for `filter` on `block`, if it is such a filter and the block's coordinates
+    /// are exact in f32.
+    pub fn new(filter: Rfilter, block: &Block) -> Option<Self> {
+        let radius2 = match filter {
+            Rfilter::Gaussian { stddev } => 4.0 * stddev == 2.0,
+            Rfilter::Mitchell { .. } => true,
+            _ => false,
+        };
+        Some(Radius2Splat {
+            filter,
+            bounds: Bounds::of(block).filter(|_| radius2)?,
+        })
+    }
+}
+
+impl Splat for Radius2Splat {
+    #[inline(always)]
+    fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
+        block.put_radius2(&self.filter, self.bounds.footprint(2.0, pos), pos, value);
+    }
+}
+
+/// A block's pixel bounds as [`Bounds::footprint`] clamps with them, set up once per block.
+#[derive(Clone, Copy, Debug)]
+struct Bounds {
+    /// (−x0, −y0, x1, y1): the first and last pixels, the first negated.
+    hi: wide::f32x4,
+    /// (−(x1 + 1), −(y1 + 1), x0 − 1, y0 − 1): one pixel past them, the last negated.
+    lo: wide::f32x4,
+}
+
+impl Bounds {
+    /// The largest block coordinate the footprint's float arithmetic takes: exact in f32
+    /// (films are at most 2^15 wide).
+    const COORD_MAX: i64 = 1 << 23;
+
+    fn of(b: &Block) -> Option<Bounds> {
+        let (x0, y0) = (b.x0 as i64, b.y0 as i64);
+        let (x1, y1) = (x0 + b.width as i64 - 1, y0 + b.height as i64 - 1);
+        let exact = [x0, y0, x1, y1].iter().all(|c| c.abs() < Self::COORD_MAX);
+        let f = |c: i64| c as f32;
+        exact.then(|| Bounds {
+            hi: wide::f32x4::from([f(-x0), f(-y0), f(x1), f(y1)]),
+            lo: wide::f32x4::from([f(-(x1 + 1)), f(-(y1 + 1)), f(x0 - 1), f(y0 - 1)]),
+        })
+    }
+
+    /// The pixels a splat of radius `r` at `pos` covers within the block, as
+    /// [lo_x, lo_y, hi_x, hi_y] (inclusive; empty if lo > hi): [`Block::put`]'s bounds
+    /// ceil(p − ½ − r) and floor(p − ½ + r), clamped to the block, in one four-lane evaluation.
+    /// ceil(t − r) is computed as −floor(r − t) (round-to-nearest is symmetric: r − t is
+    /// exactly −(t − r)), and the clamp before the floor (floor is monotone and keeps the
+    /// integer bounds): the same integers where the footprint is not empty. The second clamp,
+    /// one pixel beyond the block, keeps every lane a small integer (whatever `pos`) without
+    /// making an empty footprint non-empty.
+    #[inline(always)]
+    fn footprint(&self, r: f32, pos: glam::Vec2) -> [i32; 4] {
+        use wide::f32x4;
+        let t = f32x4::from([pos.x, pos.y, pos.x, pos.y]) - f32x4::splat(0.5);
+        let u = t * f32x4::from([-1.0, -1.0, 1.0, 1.0]) + f32x4::splat(r);
+        let u = u.fast_min(self.hi).fast_max(self.lo);
+        let [a, b, c, d] = u.floor().fast_trunc_int().to_array();
+        [-a, -b, c, d]
+    }
+}
+
+impl Block {
+    /// [`Block::put`] for a [`Radius2Splat`], given its footprint: the same sums.
+    #[inline(always)]
+    fn put_radius2(
+        &mut self,
+        filter: &Rfilter,
+        [lo_x, lo_y, hi_x, hi_y]: [i32; 4],
+        pos: glam::Vec2,
+        value: [f32; 4],
+    ) {
+        if lo_x > hi_x || lo_y > hi_y {
+            return;
+        }
+        let (nx, ny) = ((hi_x - lo_x + 1) as usize, (hi_y - lo_y + 1) as usize);
+        if nx != 4 || ny > 4 {
+            // A footprint of five on an axis (a sample at an exact half-pixel) or one cut by the
+            // block's edge (never, with the renderer's borders): the general splat.
+            self.put_taps(
+                filter,
+                pos,
+                (lo_x, nx.min(MAX_TAPS)),
+                (lo_y, ny.min(MAX_TAPS)),
+                value,
+            );
+            return;
+        }
+        let Some((wx, wy)) = filter.taps_xy((lo_x, 4, pos.x), (lo_y, ny, pos.y)) else {
+            return self.put_taps(filter, pos, (lo_x, nx), (lo_y, ny), value);
+        };
+        let v = f64x4::from(value.map(f64::from));
+        // v·(wx·wy) as (v·wx)·wy: v, wx and wy are f32 values, so both inner products are exact
+        // in f64 (24 + 24 bits) and each side is the one rounding of v·wx·wy: the same bits as
+        // `splat_rows4`, with each column's v·wx formed once rather than per row.
+        let vx = wx.to_array().map(|w| v * f64x4::splat(w));
+        let add_row = |sums: &mut [f64], px: &mut [[f64; 4]], wy: f64| {
+            let wy = f64x4::splat(wy);
+            let sums: &mut [f64; 4] = sums.try_into().expect("four taps");
+            *sums = (f64x4::from(*sums) + wx * wy).to_array();
+            for (px, vx) in px.iter_mut().zip(&vx) {
+                *px = (f64x4::from(*px) + *vx * wy).to_array();
+            }
+        };
+        // Row indices in u32 (the block has fewer than 2^32 pixels), so that `r + 4` cannot
+        // overflow; both planes sliced to the same length, so one bound test serves both.
+        let n = self.weight.len();
+        let (rgba, weight) = (&mut self.rgba[..n], &mut self.weight[..n]);
+        let w = self.width as usize;
+        let r0 = ((lo_y - self.y0) as u32 * self.width + (lo_x - self.x0) as u32) as usize;
+        let wy = wy.to_array();
+        if ny == 4 {
+            // The usual footprint: its four rows in one window (one bound test), unrolled.
+            let span = 3 * w + 4;
+            let (rgba, weight) = (&mut rgba[r0..r0 + span], &mut weight[r0..r0 + span]);
+            for (k, &wy) in wy.iter().enumerate() {
+                let r = k * w;
+                add_row(&mut weight[r..r + 4], &mut rgba[r..r + 4], wy);
+            }
+            return;
+        }
+        for (k, &wy) in wy[..ny].iter().enumerate() {
+            let r = r0 + k * w;
+            add_row(&mut weight[r..r + 4], &mut rgba[r..r + 4], wy);
+        }
+    }
+}
+
 impl Block {
     /// [`Block::put`] for the box filter, whose taps are 0 or 1: the same sums (a weight of 1
     /// adds the value itself) without evaluating the filter per tap, and usually one pixel.
     /// `xs` and `ys` are the pixels the splat's footprint covers within the block.
+    #[inline]
     fn put_box(
         &mut self,
         radius: f32,
@@ -480,6 +673,103 @@ mod tests {
         assert!(tent.taps_xy((0, 2, 0.5), (0, 2, 0.5)).is_none());
         let wide = Rfilter::Gaussian { stddev: 1.7 };
         assert!(wide.taps_xy((0, 7, 3.0), (0, 3, 0.5)).is_none());
+    }
+
+    /// Splats the same samples with `Block::put` and with the splat `make` builds for the block:
+    /// inside the block's tile, around it (footprints cut by its edge, or outside it) and at
+    /// exact half pixels (five taps on an axis); asserts the same sums bit for bit.
+    fn same_sums_as_the_general_splat<S: Splat>(f: Rfilter, make: impl Fn(&Block) -> S) {
+        let mut s = luz_core::rng::Sampler::new(3, 0);
+        // A tile's block (border 2) away from the origin, and one at negative coordinates.
+        for (x0, y0) in [(30, 62), (-2, -2)] {
+            let mut a = Block::new(x0, y0, 36, 36);
+            let mut b = a.clone();
+            let splat = make(&b);
+            let (x, y) = (x0 as f32, y0 as f32);
+            for i in 0..3000 {
+                let u = s.next_2d();
+                let pos = match i % 3 {
+                    0 => glam::Vec2::new(x + 2.0 + 32.0 * u.x, y + 2.0 + 32.0 * u.y),
+                    1 => glam::Vec2::new(x - 4.0 + 44.0 * u.x, y - 4.0 + 44.0 * u.y),
+                    _ => glam::Vec2::new(x + 0.5 + (36.0 * u.x).floor(), y + 2.0 + 32.0 * u.y),
+                };
+                let v = s.next_2d();
+                let value = [v.x * 3.0, v.y - 0.5, 1e-30 * v.x, 1.0];
+                a.put(&f, pos, value);
+                splat.put(&mut b, pos, value);
+            }
+            assert!(a.weight.iter().any(|&w| w != 0.0));
+            let bits = |b: &Block| -> Vec<u64> {
+                (0..b.weight.len())
+                    .flat_map(|i| b.pixel(i).map(f64::to_bits))
+                    .collect()
+            };
+            assert_eq!(bits(&a), bits(&b), "{f:?} at ({x0}, {y0})");
+        }
+    }
+
+    #[test]
+    fn radius2_splat_gives_the_sums_of_the_general_splat_bit_for_bit() {
+        let filters = [
+            Rfilter::Gaussian { stddev: 0.5 },
+            Rfilter::Mitchell {
+                b: 1.0 / 3.0,
+                c: 1.0 / 3.0,
+            },
+            Rfilter::Mitchell { b: 0.0, c: 0.5 },
+        ];
+        for f in filters {
+            same_sums_as_the_general_splat(f, |b| Radius2Splat::new(f, b).expect("radius 2"));
+        }
+        // Not for other filters, nor for coordinates beyond f32's exact integers.
+        let b = Block::new(0, 0, 8, 8);
+        assert!(Radius2Splat::new(Rfilter::Gaussian { stddev: 0.7 }, &b).is_none());
+        assert!(Radius2Splat::new(Rfilter::Tent { radius: 2.0 }, &b).is_none());
+        let far = Block::new(1 << 23, 0, 8, 8);
+        assert!(Radius2Splat::new(Rfilter::Gaussian { stddev: 0.5 }, &far).is_none());
+    }
+
+    #[test]
+    fn box_splat_gives_the_sums_of_the_general_splat_bit_for_bit() {
+        for radius in [0.5, 0.3, 1.0, 1.7] {
+            let f = Rfilter::Box { radius };
+            same_sums_as_the_general_splat(f, |b| BoxSplat::new(radius, b).expect("small"));
+        }
+        assert!(BoxSplat::new(0.5, &Block::new(0, -(1 << 23), 8, 8)).is_none());
+    }
+
+    #[test]
+    fn footprint_is_the_general_splats_clamped_bounds() {
+        let b = Block::new(-3, 5, 20, 11);
+        let bounds = Bounds::of(&b).expect("small coordinates");
+        // Empty footprints compare as empty, whatever their bounds.
+        let norm = |f: [i32; 4]| (f[0] <= f[2] && f[1] <= f[3]).then_some(f);
+        let mut s = luz_core::rng::Sampler::new(4, 0);
+        let mut empty = 0;
+        for r in [0.5f32, 1.0, 1.5, 2.0, 7.5] {
+            for i in 0..5000 {
+                let u = s.next_2d();
+                let mut pos = glam::Vec2::new(-18.0 + 50.0 * u.x, -10.0 + 40.0 * u.y);
+                if i % 4 == 0 {
+                    // Exact half pixels, where ceil and floor meet an integer.
+                    pos = (pos - 0.5).round() + 0.5;
+                }
+                if i % 97 == 0 {
+                    // Far outside the block: an empty footprint, not an overflow.
+                    pos *= 1e9;
+                }
+                let want = [
+                    ((pos.x - 0.5 - r).ceil() as i32).max(b.x0),
+                    ((pos.y - 0.5 - r).ceil() as i32).max(b.y0),
+                    ((pos.x - 0.5 + r).floor() as i32).min(b.x0 + b.width as i32 - 1),
+                    ((pos.y - 0.5 + r).floor() as i32).min(b.y0 + b.height as i32 - 1),
+                ];
+                let got = bounds.footprint(r, pos);
+                assert_eq!(norm(got), norm(want), "r {r} at {pos}: {got:?}, {want:?}");
+                empty += norm(want).is_none() as u32;
+            }
+        }
+        assert!(empty > 1000, "{empty} empty footprints tested");
     }
 
     #[test]

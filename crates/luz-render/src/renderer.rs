@@ -42,7 +42,7 @@
 //! spread than the whole set. The `independent` sampler is unchanged: one PCG32 stream per
 //! sample, no set.
 
-use crate::film::{Accumulator, Block, FilmSpec};
+use crate::film::{Accumulator, AnySplat, Block, BoxSplat, FilmSpec, Radius2Splat, Rfilter, Splat};
 use crate::image_io::Image;
 use crate::integrator::{Counters, Integrator};
 use crate::samples::{Ranges, Samples};
@@ -196,28 +196,76 @@ fn stream(x: u32, y: u32, width: u32, k: u32) -> u64 {
     ((y as u64 * width as u64 + x as u64) << 32) | k as u64
 }
 
+/// What a tile's render needs besides its camera and splat.
+struct TileJob<'a> {
+    scene: &'a Scene,
+    integrator: &'a dyn Integrator,
+    film: &'a FilmSpec,
+    tile: &'a Tile,
+    samples: std::ops::Range<u32>,
+    seed: u64,
+    pattern: Option<&'a Pattern>,
+    stop: &'a AtomicBool,
+}
+
 /// Renders samples `samples` of every pixel of `tile`: its block and what it counted, or `None`
 /// if `stop` was raised meanwhile (the integrators return early then, so none of the tile's
 /// samples may be used).
-#[allow(clippy::too_many_arguments)]
-fn render_tile(
-    scene: &Scene,
-    camera: &dyn Camera,
-    integrator: &dyn Integrator,
-    film: &FilmSpec,
-    tile: &Tile,
-    samples: std::ops::Range<u32>,
-    seed: u64,
-    pattern: Option<&Pattern>,
-    stop: &AtomicBool,
-) -> Option<(Block, Stats)> {
-    let border = film.filter.radius().ceil() as i32;
-    let mut block = Block::new(
-        tile.x0 as i32 - border,
-        tile.y0 as i32 - border,
-        tile.w + 2 * border as u32,
-        tile.h + 2 * border as u32,
+///
+/// The sample loop is compiled for the camera (a pinhole's ray inlined, and with it the
+/// arithmetic of the aperture sample it does not use, whose draws still advance the stream)
+/// and for the filter's splat ([`Splat`]): no dispatch on either per sample.
+fn render_tile(camera: &dyn Camera, job: &TileJob) -> Option<(Block, Stats)> {
+    let border = job.film.filter.radius().ceil() as i32;
+    let block = Block::new(
+        job.tile.x0 as i32 - border,
+        job.tile.y0 as i32 - border,
+        job.tile.w + 2 * border as u32,
+        job.tile.h + 2 * border as u32,
     );
+    match camera.as_perspective() {
+        Some(pinhole) => render_tile_for(pinhole, job, block),
+        None => render_tile_for(camera, job, block),
+    }
+}
+
+/// [`render_tile`] for camera type `C`: picks the splat.
+#[inline(always)]
+fn render_tile_for<C: Camera + ?Sized>(
+    camera: &C,
+    job: &TileJob,
+    block: Block,
+) -> Option<(Block, Stats)> {
+    let f = job.film.filter;
+    if let Rfilter::Box { radius } = f
+        && let Some(splat) = BoxSplat::new(radius, &block)
+    {
+        return render_samples(camera, splat, job, block);
+    }
+    match Radius2Splat::new(f, &block) {
+        Some(splat) => render_samples(camera, splat, job, block),
+        None => render_samples(camera, AnySplat(f), job, block),
+    }
+}
+
+/// The sample loop of [`render_tile`], into `block`.
+fn render_samples<C: Camera + ?Sized, S: Splat>(
+    camera: &C,
+    splat: S,
+    job: &TileJob,
+    mut block: Block,
+) -> Option<(Block, Stats)> {
+    let TileJob {
+        scene,
+        integrator,
+        film,
+        tile,
+        seed,
+        pattern,
+        stop,
+        ..
+    } = *job;
+    let samples = job.samples.clone();
     let full = Vec2::new(film.width as f32, film.height as f32);
     let mut counters = Counters {
         rays: 0,
@@ -242,20 +290,26 @@ fn render_tile(
                     return None;
                 }
                 let l = l * w;
-                if !l.is_finite() {
+                if !all_finite(l) {
                     stats.nonfinite += 1;
                     if stats.first_nonfinite.len() < MAX_BAD {
                         stats.first_nonfinite.push(BadSample { x, y, sample: k });
                     }
                     continue;
                 }
-                block.put(&film.filter, pos, [l.x, l.y, l.z, alpha]);
+                splat.put(&mut block, pos, [l.x, l.y, l.z, alpha]);
             }
         }
     }
     stats.rays = counters.rays;
     stats.samples = (tile.w * tile.h) as u64 * samples.len() as u64;
     Some((block, stats))
+}
+
+/// `l.is_finite()` in one four-lane test (glam's tests the three components one by one).
+#[inline(always)]
+fn all_finite(l: glam::Vec3) -> bool {
+    wide::f32x4::from([l.x, l.y, l.z, 0.0]).is_finite().all()
 }
 
 /// How many non-finite samples [`Stats::first_nonfinite`] lists.
@@ -397,17 +451,17 @@ fn render_passes(
             if stop.load(Ordering::Relaxed) {
                 return None;
             }
-            let r = render_tile(
+            let job = TileJob {
                 scene,
-                camera,
                 integrator,
                 film,
-                &tiles[i],
-                range.clone(),
-                settings.seed,
-                pattern.as_ref(),
+                tile: &tiles[i],
+                samples: range.clone(),
+                seed: settings.seed,
+                pattern: pattern.as_ref(),
                 stop,
-            )?;
+            };
+            let r = render_tile(camera, &job)?;
             tiles_done.fetch_add(1, Ordering::Relaxed);
             let total = done.fetch_add(px_per_tile[i] * n as u64, Ordering::Relaxed)
                 + px_per_tile[i] * n as u64;
@@ -477,6 +531,28 @@ mod tests {
         // A tile the renderer gives up on (a stop) stays `None`; the others are still there.
         let (results, _) = pool.install(|| run_tiles(&order, &|i| (i != 3).then_some(i)));
         assert_eq!(results, vec![Some(0), Some(1), Some(2), None, Some(4)]);
+    }
+
+    #[test]
+    fn all_finite_is_glams_is_finite() {
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -3.4e38,
+            1e-45,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ];
+        for x in specials {
+            for y in specials {
+                for z in specials {
+                    let l = glam::Vec3::new(x, y, z);
+                    assert_eq!(all_finite(l), l.is_finite(), "{l}");
+                }
+            }
+        }
     }
 
     #[test]
