@@ -319,37 +319,58 @@ impl TraversalRay {
     /// `shape::intersect_triangle`: returns (t, b1, b2) per lane and the lanes hit before `tmax`.
     #[inline(always)]
     fn triangles(&self, b: &TriBlock, tmax: f32) -> (TriLanes, TriLanes, TriLanes, TriLanes) {
-        let [dx, dy, dz] = self.d_t;
-        let [e1x, e1y, e1z] = b.e1;
-        let [e2x, e2y, e2z] = b.e2;
-        // pv = d × e2
-        let pvx = dy * e2z - e2y * dz;
-        let pvy = dz * e2x - e2z * dx;
-        let pvz = dx * e2y - e2x * dy;
-        let det = e1x * pvx + e1y * pvy + e1z * pvz;
-        let inv = TriLanes::splat(1.0) / det;
-        let tvx = self.o_t[0] - b.p0[0];
-        let tvy = self.o_t[1] - b.p0[1];
-        let tvz = self.o_t[2] - b.p0[2];
-        let b1 = (tvx * pvx + tvy * pvy + tvz * pvz) * inv;
-        // qv = tv × e1
-        let qvx = tvy * e1z - e1y * tvz;
-        let qvy = tvz * e1x - e1z * tvx;
-        let qvz = tvx * e1y - e1x * tvy;
-        let b2 = (dx * qvx + dy * qvy + dz * qvz) * inv;
-        let t = (e2x * qvx + e2y * qvy + e2z * qvz) * inv;
-        let zero = TriLanes::splat(0.0);
-        let one = TriLanes::splat(1.0);
-        // The scalar test also rejects det = 0 and non-finite det; these checks imply it: such a
-        // det makes 1/det infinite or zero, so b1 is ±∞ or NaN, or b1 = b2 = t = 0.
-        let ok = b1.simd_ge(zero)
-            & b1.simd_le(one)
-            & b2.simd_ge(zero)
-            & (b1 + b2).simd_le(one)
-            & t.simd_gt(zero)
-            & t.simd_lt(TriLanes::splat(tmax));
-        (t, b1, b2, ok)
+        moller_trumbore(
+            &self.o_t,
+            &self.d_t,
+            [&b.p0, &b.e1, &b.e2],
+            TriLanes::splat(tmax),
+        )
     }
+}
+
+/// Möller–Trumbore (1997) in eight lanes: lane k's ray (o, d) against lane k's triangle (p0,
+/// e1, e2), with the arithmetic of `shape::intersect_triangle`. Which operands are broadcasts is
+/// the caller's — one ray against a block's eight triangles, or eight rays against one
+/// triangle ([`packet`]) — and products and sums do not depend on their operands' order, so
+/// both give the scalar test's bits. Returns (t, b1, b2) per lane and the lanes hit before
+/// `tmax`.
+#[inline(always)]
+fn moller_trumbore(
+    o: &[TriLanes; 3],
+    d: &[TriLanes; 3],
+    [p0, e1, e2]: [&[TriLanes; 3]; 3],
+    tmax: TriLanes,
+) -> (TriLanes, TriLanes, TriLanes, TriLanes) {
+    let [dx, dy, dz] = *d;
+    let [e1x, e1y, e1z] = *e1;
+    let [e2x, e2y, e2z] = *e2;
+    // pv = d × e2
+    let pvx = dy * e2z - e2y * dz;
+    let pvy = dz * e2x - e2z * dx;
+    let pvz = dx * e2y - e2x * dy;
+    let det = e1x * pvx + e1y * pvy + e1z * pvz;
+    let inv = TriLanes::splat(1.0) / det;
+    let tvx = o[0] - p0[0];
+    let tvy = o[1] - p0[1];
+    let tvz = o[2] - p0[2];
+    let b1 = (tvx * pvx + tvy * pvy + tvz * pvz) * inv;
+    // qv = tv × e1
+    let qvx = tvy * e1z - e1y * tvz;
+    let qvy = tvz * e1x - e1z * tvx;
+    let qvz = tvx * e1y - e1x * tvy;
+    let b2 = (dx * qvx + dy * qvy + dz * qvz) * inv;
+    let t = (e2x * qvx + e2y * qvy + e2z * qvz) * inv;
+    let zero = TriLanes::splat(0.0);
+    let one = TriLanes::splat(1.0);
+    // The scalar test also rejects det = 0 and non-finite det; these checks imply it: such a
+    // det makes 1/det infinite or zero, so b1 is ±∞ or NaN, or b1 = b2 = t = 0.
+    let ok = b1.simd_ge(zero)
+        & b1.simd_le(one)
+        & b2.simd_ge(zero)
+        & (b1 + b2).simd_le(one)
+        & t.simd_gt(zero)
+        & t.simd_lt(tmax);
+    (t, b1, b2, ok)
 }
 
 impl Bvh {

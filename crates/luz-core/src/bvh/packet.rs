@@ -15,7 +15,7 @@
 
 use super::{
     ANALYTIC, ArrayStack, Bvh, Child, INNER, NODE_W, Node, SLAB_WIDEN, SMALL_STACK, STACK, Stack,
-    StackSize, TRI_W, TRIS, TriBlock,
+    StackSize, TRI_W, TRIS, TriBlock, moller_trumbore,
 };
 use glam::Vec3;
 use wide::f32x8;
@@ -91,36 +91,17 @@ impl ShadowPacket {
     }
 
     /// The rays among `active` that hit triangle `k` of block `b` before their tmax:
-    /// Möller–Trumbore as `TraversalRay::triangles`, lane by lane.
+    /// [`moller_trumbore`] with the rays in the lanes and the triangle broadcast.
     #[inline(always)]
     fn hit_triangle(&self, b: &TriBlock, k: usize, active: u8) -> u8 {
         let s = |v: &[f32x8; 3]| [0, 1, 2].map(|a| f32x8::splat(v[a].as_array()[k]));
-        let [dx, dy, dz] = self.d;
-        let [e1x, e1y, e1z] = s(&b.e1);
-        let [e2x, e2y, e2z] = s(&b.e2);
-        let [p0x, p0y, p0z] = s(&b.p0);
-        let pvx = dy * e2z - e2y * dz;
-        let pvy = dz * e2x - e2z * dx;
-        let pvz = dx * e2y - e2x * dy;
-        let det = e1x * pvx + e1y * pvy + e1z * pvz;
-        let inv = f32x8::splat(1.0) / det;
-        let tvx = self.o[0] - p0x;
-        let tvy = self.o[1] - p0y;
-        let tvz = self.o[2] - p0z;
-        let b1 = (tvx * pvx + tvy * pvy + tvz * pvz) * inv;
-        let qvx = tvy * e1z - e1y * tvz;
-        let qvy = tvz * e1x - e1z * tvx;
-        let qvz = tvx * e1y - e1x * tvy;
-        let b2 = (dx * qvx + dy * qvy + dz * qvz) * inv;
-        let t = (e2x * qvx + e2y * qvy + e2z * qvz) * inv;
-        let zero = f32x8::splat(0.0);
-        let one = f32x8::splat(1.0);
-        let ok = b1.simd_ge(zero)
-            & b1.simd_le(one)
-            & b2.simd_ge(zero)
-            & (b1 + b2).simd_le(one)
-            & t.simd_gt(zero)
-            & t.simd_lt(self.tmax);
+        let ok = moller_trumbore(
+            &self.o,
+            &self.d,
+            [&s(&b.p0), &s(&b.e1), &s(&b.e2)],
+            self.tmax,
+        )
+        .3;
         ok.to_bitmask() as u8 & active
     }
 }
