@@ -685,6 +685,15 @@ impl Shape for Mesh {
 mod tests {
     use super::*;
 
+    /// The two frames' axes are the same bits.
+    #[track_caller]
+    fn assert_same_frame(a: &Frame, b: &Frame) {
+        let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+        for (x, y) in [(a.s, b.s), (a.t, b.t), (a.n, b.n)] {
+            assert_eq!(bits(x), bits(y));
+        }
+    }
+
     fn quad() -> Mesh {
         let p = vec![
             Vec3::new(-1., -1., 0.),
@@ -759,13 +768,7 @@ mod tests {
                 let bits = |v: Vec3| v.to_array().map(f32::to_bits);
                 assert_eq!(bits(a.p), bits(g.p));
                 assert_eq!(bits(a.ng), bits(g.ng));
-                for (x, y) in [
-                    (a.frame.s, g.frame.s),
-                    (a.frame.t, g.frame.t),
-                    (a.frame.n, g.frame.n),
-                ] {
-                    assert_eq!(bits(x), bits(y));
-                }
+                assert_same_frame(&a.frame, &g.frame);
                 assert_eq!(bits(a.wi_local), bits(g.wi_local));
                 assert_eq!(
                     a.uv.to_array().map(f32::to_bits),
@@ -823,13 +826,7 @@ mod tests {
                     mesh.flat_geom_at_reading(prim, b, false),
                 ) {
                     assert_eq!(bits(f.p), bits(fw.p));
-                    for (x, y) in [
-                        (f.frame.s, fw.frame.s),
-                        (f.frame.t, fw.frame.t),
-                        (f.frame.n, fw.frame.n),
-                    ] {
-                        assert_eq!(bits(x), bits(y));
-                    }
+                    assert_same_frame(&f.frame, &fw.frame);
                     assert_eq!((fw.uv, f.uv.to_array()), (Vec2::ZERO, g.uv.to_array()));
                     flat_hits += 1;
                 }

@@ -638,16 +638,19 @@ mod tests {
         }
     }
 
+    /// The radius-2 filters: the default gaussian, Mitchell–Netravali and Catmull-Rom.
+    const RADIUS2: [Rfilter; 3] = [
+        Rfilter::Gaussian { stddev: 0.5 },
+        Rfilter::Mitchell {
+            b: 1.0 / 3.0,
+            c: 1.0 / 3.0,
+        },
+        Rfilter::Mitchell { b: 0.0, c: 0.5 },
+    ];
+
     #[test]
     fn both_axes_in_one_evaluation_give_the_bits_of_one_axis_at_a_time() {
-        let radius2 = [
-            Rfilter::Gaussian { stddev: 0.5 },
-            Rfilter::Mitchell {
-                b: 1.0 / 3.0,
-                c: 1.0 / 3.0,
-            },
-            Rfilter::Mitchell { b: 0.0, c: 0.5 },
-        ];
+        let radius2 = RADIUS2;
         let mut s = luz_core::rng::Sampler::new(9, 0);
         for f in radius2 {
             for _ in 0..2000 {
@@ -710,14 +713,7 @@ mod tests {
 
     #[test]
     fn radius2_splat_gives_the_sums_of_the_general_splat_bit_for_bit() {
-        let filters = [
-            Rfilter::Gaussian { stddev: 0.5 },
-            Rfilter::Mitchell {
-                b: 1.0 / 3.0,
-                c: 1.0 / 3.0,
-            },
-            Rfilter::Mitchell { b: 0.0, c: 0.5 },
-        ];
+        let filters = RADIUS2;
         for f in filters {
             same_sums_as_the_general_splat(f, |b| Radius2Splat::new(f, b).expect("radius 2"));
         }
