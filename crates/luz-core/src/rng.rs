@@ -179,6 +179,27 @@ impl Sampler {
             }
         }
     }
+
+    /// Advances past one 2D request as [`Sampler::next_2d`] would, without computing its value:
+    /// every later request returns the same bits as after `next_2d` (for a request the caller
+    /// does not read, e.g. a pinhole's aperture sample). The plain sets' requests only step
+    /// their stream; orthogonal's keep per-column state (`dim`, or Bose's symbols and its first
+    /// request's hand-over), so theirs is made and dropped.
+    #[inline]
+    pub fn skip_2d(&mut self) {
+        match &mut self.0 {
+            Source::Set(set) if !matches!(set.pattern.kind, Stratification::Orthogonal { .. }) => {
+                set.stream = set.stream.wrapping_add(WY);
+            }
+            Source::Set(set) => {
+                (set.two)(set);
+            }
+            Source::Stream(rng) => {
+                rng.next_u32();
+                rng.next_u32();
+            }
+        }
+    }
 }
 
 /// The render's seed as the stratified sets mix it in (see [`set_seed`]).
@@ -2969,6 +2990,82 @@ mod tests {
                 assert_eq!((c as u64, one), (a as u64 * keys + b as u64, two));
             }
         }
+    }
+
+    #[test]
+    fn a_skipped_2d_request_leaves_the_later_requests_as_a_made_one_does() {
+        use Stratification as S;
+        let kinds = [
+            S::Stratified { jitter: true },
+            S::Stratified { jitter: false },
+            S::Multijitter { jitter: true },
+            S::Multijitter { jitter: false },
+            S::Orthogonal {
+                strength: 2,
+                jitter: true,
+            },
+            S::Orthogonal {
+                strength: 3,
+                jitter: true,
+            },
+            S::LowDiscrepancy,
+            S::Sobol,
+        ];
+        // Set sizes: powers of two and four (the specialized requests), others, and a Bose
+        // prime above PRIME_MAX; samples past the first set and past sobol's first block.
+        let counts = [1u32, 4, 7, 16, 64, 100, 600];
+        // The skipped request's place: first, second (a pinhole's aperture), after a 1D one.
+        let leads: [&[bool]; 3] = [&[], &[true], &[false]];
+        let later = |s: &mut Sampler| -> Vec<u32> {
+            let mut v = Vec::new();
+            for i in 0..12 {
+                if i % 3 == 1 {
+                    v.push(s.next_1d().to_bits());
+                } else {
+                    let u = s.next_2d();
+                    v.extend([u.x.to_bits(), u.y.to_bits()]);
+                }
+            }
+            v
+        };
+        let mut checked = 0;
+        for kind in kinds {
+            for count in counts {
+                let pattern = Pattern::new(kind, count);
+                for lead in leads {
+                    for k in [0, 1, count - 1, count, 2 * count + 3] {
+                        let make = || match &pattern {
+                            Some(p) => Sampler::in_pattern(9, 0, p, 77, k),
+                            None => Sampler::new(9, 77 << 32 | k as u64),
+                        };
+                        let (mut made, mut skipped) = (make(), make());
+                        for &two in lead {
+                            for s in [&mut made, &mut skipped] {
+                                if two {
+                                    s.next_2d();
+                                } else {
+                                    s.next_1d();
+                                }
+                            }
+                        }
+                        made.next_2d();
+                        skipped.skip_2d();
+                        assert_eq!(
+                            later(&mut made),
+                            later(&mut skipped),
+                            "{kind:?} count {count} sample {k} after {lead:?}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        // The stream of `independent` too.
+        let (mut made, mut skipped) = (Sampler::new(3, 5), Sampler::new(3, 5));
+        made.next_2d();
+        skipped.skip_2d();
+        assert_eq!(later(&mut made), later(&mut skipped));
+        assert_eq!(checked, kinds.len() * counts.len() * leads.len() * 5);
     }
 
     #[test]

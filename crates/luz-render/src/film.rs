@@ -104,7 +104,7 @@ impl Rfilter {
     /// eight-lane evaluation, returned as (x taps, y taps), each lane computed as `eval_taps`
     /// computes it (the same bits; lanes past a footprint's width unused). `None` for other
     /// filters or larger footprints.
-    #[inline]
+    #[inline(always)]
     pub fn taps_xy(
         &self,
         (first_x, nx, px): (i32, usize, f32),

@@ -212,9 +212,9 @@ struct TileJob<'a> {
 /// if `stop` was raised meanwhile (the integrators return early then, so none of the tile's
 /// samples may be used).
 ///
-/// The sample loop is compiled for the camera (a pinhole's ray inlined, and with it the
-/// arithmetic of the aperture sample it does not use, whose draws still advance the stream)
-/// and for the filter's splat ([`Splat`]): no dispatch on either per sample.
+/// The sample loop is compiled for the camera (a pinhole's ray inlined) and for the filter's
+/// splat ([`Splat`]): no dispatch on either per sample. A camera that does not read its
+/// aperture sample has the sampler skip the request rather than make it.
 fn render_tile(camera: &dyn Camera, job: &TileJob) -> Option<(Block, Stats)> {
     let border = job.film.filter.radius().ceil() as i32;
     let block = Block::new(
@@ -272,6 +272,7 @@ fn render_samples<C: Camera + ?Sized, S: Splat>(
         stop: Some(stop),
     };
     let mut stats = Stats::default();
+    let aperture = camera.reads_aperture();
     for y in tile.y0..tile.y0 + tile.h {
         for x in tile.x0..tile.x0 + tile.w {
             for k in samples.clone() {
@@ -281,7 +282,12 @@ fn render_samples<C: Camera + ?Sized, S: Splat>(
                     Some(p) => Sampler::in_pattern(seed, id, p, id >> 32, k),
                 };
                 let pos = Vec2::new(x as f32, y as f32) + sampler.next_2d();
-                let u_ap = sampler.next_2d();
+                let u_ap = if aperture {
+                    sampler.next_2d()
+                } else {
+                    sampler.skip_2d();
+                    Vec2::ZERO
+                };
                 let (ray, w) = camera.sample_ray(pos / full, u_ap);
                 let (l, alpha) = integrator.li(scene, ray, &mut sampler, &mut counters);
                 // After the integrator: if it saw the flag, this load sees it too (the flag is

@@ -15,6 +15,13 @@ pub trait Camera: Send + Sync {
     fn as_perspective(&self) -> Option<&crate::sensors::perspective::Perspective> {
         None
     }
+
+    /// Whether `sample_ray` reads its aperture sample: the renderer only advances the sampler
+    /// past the request where it does not ([`luz_core::rng::Sampler::skip_2d`], the same later
+    /// samples either way).
+    fn reads_aperture(&self) -> bool {
+        true
+    }
 }
 
 /// Mitsuba's `<sampler>`: how many samples per pixel (after the sampler's own rounding, as

@@ -60,6 +60,10 @@ impl Camera for Orthographic {
             1.0,
         )
     }
+
+    fn reads_aperture(&self) -> bool {
+        false
+    }
 }
 
 #[cfg(test)]

@@ -191,6 +191,10 @@ impl Camera for Perspective {
     fn as_perspective(&self) -> Option<&Perspective> {
         Some(self)
     }
+
+    fn reads_aperture(&self) -> bool {
+        false
+    }
 }
 
 /// Building sensors from parameter lists in unit tests.
