@@ -307,7 +307,8 @@ impl Interface {
                 pdf_m * (1.0 - f_r) * eta2 * h.wo_m.abs() / h.h2,
             )
         };
-        let ok = |x: f64| x.is_finite() && x >= 0.0 && (x as f32).is_finite();
+        // x ≥ 0 excludes NaN, and a finite f32 rounding excludes ∞ and values beyond f32.
+        let ok = |x: f64| x >= 0.0 && (x as f32).is_finite();
         (ok(f) && ok(pdf)).then_some(Lobe {
             f,
             pdf,
