@@ -26,22 +26,23 @@
 //! ```
 
 use crate::phong::{
-    lum, mix_pdf, one_minus_root, read_exponent, read_kd_ks, reflect_about, sample_two_lobes, spec_probability, to_rgb, unit,
+    Colours, mix_pdf, one_minus_root, read_exponent, read_kd_ks, reflect_about, sample_two_lobes,
+    to_rgb, unit,
 };
 use glam::{DVec3, Vec2, Vec3};
 use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
 use luz_core::props::{Props, Result};
-use luz_core::texture::RgbParam;
 use std::f64::consts::{FRAC_1_PI, LN_2, PI};
 use std::sync::Arc;
 
 pub struct Blinn {
-    kd: RgbParam,
-    ks: RgbParam,
+    colours: Colours,
     n: f64,
     /// The specular lobe's normalization factor.
     norm: f64,
+    /// The half vector's density normalization (n+1)/(2π), computed once.
+    pdf_norm: f64,
 }
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
@@ -55,10 +56,10 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
         _ => (n + 8.0) / (8.0 * PI),
     };
     Ok(Arc::new(Blinn {
-        kd: kd.into(),
-        ks: ks.into(),
+        colours: Colours::new(kd, ks),
         n,
         norm,
+        pdf_norm: (n + 1.0) / (2.0 * PI),
     }))
 }
 
@@ -79,6 +80,25 @@ impl Blinn {
         let c = luz_core::simd_math::pow_one_minus(one_minus_cos as f32, self.n as f32);
         (c as f64, len)
     }
+
+    /// pdf_h/(4 wo·h) for cos^n θh = `c`, and wo·h = |wi + wo|/2 for unit vectors.
+    #[inline]
+    fn spec_pdf(&self, c: f64, len: f64) -> f64 {
+        if len > 0.0 {
+            self.pdf_norm * c / (2.0 * len)
+        } else {
+            0.0
+        }
+    }
+
+    /// `eval_pdf` for unit wi, wo above the surface, given the colours and the specular
+    /// probability at the shading point.
+    #[inline]
+    fn values(&self, (kd, ks, ps): (Rgb, Rgb, f64), wi: DVec3, wo: DVec3) -> (Rgb, f32) {
+        let (c, len) = self.lobe(wi, wo);
+        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + ks.as_dvec3() * (self.norm * c));
+        (f, mix_pdf(ps, wo, self.spec_pdf(c, len)))
+    }
 }
 
 impl Bsdf for Blinn {
@@ -91,7 +111,8 @@ impl Bsdf for Blinn {
             return Rgb::ZERO;
         }
         let spec = self.norm * self.lobe(unit(wi), unit(wo)).0;
-        to_rgb(self.kd.eval(sp.uv).as_dvec3() * FRAC_1_PI + self.ks.eval(sp.uv).as_dvec3() * spec)
+        let (kd, ks) = self.colours.eval(sp);
+        to_rgb(kd.as_dvec3() * FRAC_1_PI + ks.as_dvec3() * spec)
     }
 
     fn pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
@@ -99,15 +120,8 @@ impl Bsdf for Blinn {
             return 0.0;
         }
         let (wi, wo) = (unit(wi), unit(wo));
-        let ps = spec_probability(lum(self.kd.eval(sp.uv)), lum(self.ks.eval(sp.uv)));
         let (c, len) = self.lobe(wi, wo);
-        // pdf_h/(4 wo·h), and wo·h = |wi + wo|/2 for unit vectors.
-        let spec = if len > 0.0 {
-            (self.n + 1.0) / (2.0 * PI) * c / (2.0 * len)
-        } else {
-            0.0
-        };
-        mix_pdf(ps, wo, spec)
+        mix_pdf(self.colours.spec_probability(sp), wo, self.spec_pdf(c, len))
     }
 
     /// The bits of `eval` and `pdf`, with the normalization, the textures and cos^n once.
@@ -115,22 +129,12 @@ impl Bsdf for Blinn {
         if !(wi.z > 0.0 && wo.z > 0.0) {
             return (Rgb::ZERO, 0.0);
         }
-        let (wi, wo) = (unit(wi), unit(wo));
-        let (kd, ks) = (self.kd.eval(sp.uv), self.ks.eval(sp.uv));
-        let (c, len) = self.lobe(wi, wo);
-        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + ks.as_dvec3() * (self.norm * c));
-        let ps = spec_probability(lum(kd), lum(ks));
-        let spec = if len > 0.0 {
-            (self.n + 1.0) / (2.0 * PI) * c / (2.0 * len)
-        } else {
-            0.0
-        };
-        (f, mix_pdf(ps, wo, spec))
+        self.values(self.colours.at(sp), unit(wi), unit(wo))
     }
 
     fn sample(
         &self,
-        ctx: &BsdfContext,
+        _: &BsdfContext,
         sp: &ShadingPoint,
         wi: Vec3,
         u1: f32,
@@ -139,9 +143,10 @@ impl Bsdf for Blinn {
         if !(wi.z > 0.0) {
             return None;
         }
-        let ps = spec_probability(lum(self.kd.eval(sp.uv)), lum(self.ks.eval(sp.uv)));
-        sample_two_lobes(self, ctx, sp, wi, ps, u1, u2, |u| {
-            let wi = unit(wi);
+        // The colours, the probability and wi in f64 once, for the sampling and the evaluation.
+        let at = self.colours.at(sp);
+        let wi = unit(wi);
+        let spec = |u: Vec2| {
             // cos θh = ξ^(1/(n+1)), ξ = 1 − u ∈ (0, 1].
             let one_minus_cos = one_minus_root(u.x, self.n);
             let cos_t = 1.0 - one_minus_cos;
@@ -149,7 +154,8 @@ impl Bsdf for Blinn {
             let (sin_p, cos_p) = luz_core::simd_math::sin_cos_turns(u.y);
             let h = DVec3::new(sin_t * cos_p as f64, sin_t * sin_p as f64, cos_t);
             reflect_about(wi, h)
-        })
+        };
+        sample_two_lobes(at.2, u1, u2, spec, |wo| self.values(at, wi, unit(wo)))
     }
 }
 

@@ -99,6 +99,22 @@ impl CookTorrance {
         let pdf = d * cos_h / (4.0 * dot_h);
         (spec, pdf, dot_h)
     }
+
+    /// Kd and F0 at `sp`, and `spec_probability`'s value for unit `wi` (Schlick's Fresnel term
+    /// at wi's incidence): what `eval_pdf` and `sample` look up once.
+    #[inline]
+    fn at(&self, sp: &ShadingPoint, wi: DVec3) -> (Rgb, DVec3, f64) {
+        let (f0, kd) = (self.f0.eval(sp.uv).as_dvec3(), self.kd.eval(sp.uv));
+        (kd, f0, spec_probability(lum(kd), lum(schlick(f0, wi.z).as_vec3())))
+    }
+
+    /// `eval_pdf` for unit wi, wo above the surface, given [`Self::at`].
+    #[inline]
+    fn values(&self, (kd, f0, ps): (Rgb, DVec3, f64), wi: DVec3, wo: DVec3) -> (Rgb, f32) {
+        let (dg, pdf, dot_h) = self.lobe(wi, wo);
+        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + schlick(f0, dot_h) * dg);
+        (f, mix_pdf(ps, wo, pdf))
+    }
 }
 
 impl Bsdf for CookTorrance {
@@ -129,18 +145,13 @@ impl Bsdf for CookTorrance {
         if !(wi.z > 0.0 && wo.z > 0.0) {
             return (Rgb::ZERO, 0.0);
         }
-        let (wi, wo) = (unit(wi), unit(wo));
-        let (f0, kd) = (self.f0.eval(sp.uv).as_dvec3(), self.kd.eval(sp.uv));
-        let (dg, pdf, dot_h) = self.lobe(wi, wo);
-        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + schlick(f0, dot_h) * dg);
-        // `spec_probability`'s: Schlick's Fresnel term at wi's incidence.
-        let ps = spec_probability(lum(kd), lum(schlick(f0, wi.z).as_vec3()));
-        (f, mix_pdf(ps, wo, pdf))
+        let wi = unit(wi);
+        self.values(self.at(sp, wi), wi, unit(wo))
     }
 
     fn sample(
         &self,
-        ctx: &BsdfContext,
+        _: &BsdfContext,
         sp: &ShadingPoint,
         wi: Vec3,
         u1: f32,
@@ -149,16 +160,18 @@ impl Bsdf for CookTorrance {
         if !(wi.z > 0.0) {
             return None;
         }
-        let ps = self.spec_probability(sp, wi);
-        sample_two_lobes(self, ctx, sp, wi, ps, u1, u2, |u| {
-            let wi = unit(wi);
+        // The colours, the probability and wi in f64 once, for the sampling and the evaluation.
+        let wi = unit(wi);
+        let at = self.at(sp, wi);
+        let spec = |u: Vec2| {
             let tan2 = -self.alpha * self.alpha * luz_core::simd_math::ln(1.0 - u.x) as f64;
             let cos_t = 1.0 / (1.0 + tan2).sqrt();
             let sin_t = tan2.sqrt() * cos_t;
             let (sin_p, cos_p) = luz_core::simd_math::sin_cos_turns(u.y);
             let h = DVec3::new(sin_t * cos_p as f64, sin_t * sin_p as f64, cos_t);
             reflect_about(wi, h)
-        })
+        };
+        sample_two_lobes(at.2, u1, u2, spec, |wo| self.values(at, wi, unit(wo)))
     }
 }
 

@@ -42,22 +42,34 @@ use std::f64::consts::{FRAC_1_PI, PI};
 use std::sync::Arc;
 
 pub struct Phong {
-    kd: RgbParam,
-    ks: RgbParam,
+    colours: Colours,
     n: f64,
+    /// The value's normalization (n+2)/(2π) and the density's (n+1)/(2π), computed once.
+    f_norm: f64,
+    pdf_norm: f64,
 }
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
     let (kd, ks) = read_kd_ks(props, 0.2)?;
     let n = read_exponent(props)?;
     Ok(Arc::new(Phong {
-        kd: kd.into(),
-        ks: ks.into(),
+        colours: Colours::new(kd, ks),
         n,
+        f_norm: (n + 2.0) / (2.0 * PI),
+        pdf_norm: (n + 1.0) / (2.0 * PI),
     }))
 }
 
 impl Phong {
+    /// `eval_pdf` for unit wi, wo above the surface, given the colours and the specular
+    /// probability at the shading point.
+    #[inline]
+    fn values(&self, (kd, ks, ps): (Rgb, Rgb, f64), wi: DVec3, wo: DVec3) -> (Rgb, f32) {
+        let lobe = self.lobe(wi, wo);
+        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + ks.as_dvec3() * (self.f_norm * lobe));
+        (f, mix_pdf(ps, wo, self.pdf_norm * lobe))
+    }
+
     /// max(0, R(wi)·wo)^n for unit wi, wo.
     fn lobe(&self, wi: DVec3, wo: DVec3) -> f64 {
         let r = DVec3::new(-wi.x, -wi.y, wi.z);
@@ -80,8 +92,9 @@ impl Bsdf for Phong {
         if !(wi.z > 0.0 && wo.z > 0.0) {
             return Rgb::ZERO;
         }
-        let spec = (self.n + 2.0) / (2.0 * PI) * self.lobe(unit(wi), unit(wo));
-        to_rgb(self.kd.eval(sp.uv).as_dvec3() * FRAC_1_PI + self.ks.eval(sp.uv).as_dvec3() * spec)
+        let spec = self.f_norm * self.lobe(unit(wi), unit(wo));
+        let (kd, ks) = self.colours.eval(sp);
+        to_rgb(kd.as_dvec3() * FRAC_1_PI + ks.as_dvec3() * spec)
     }
 
     fn pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
@@ -89,9 +102,8 @@ impl Bsdf for Phong {
             return 0.0;
         }
         let (wi, wo) = (unit(wi), unit(wo));
-        let ps = spec_probability(lum(self.kd.eval(sp.uv)), lum(self.ks.eval(sp.uv)));
-        let spec = (self.n + 1.0) / (2.0 * PI) * self.lobe(wi, wo);
-        mix_pdf(ps, wo, spec)
+        let spec = self.pdf_norm * self.lobe(wi, wo);
+        mix_pdf(self.colours.spec_probability(sp), wo, spec)
     }
 
     /// The bits of `eval` and `pdf`, with the normalization, the textures and cos^n once.
@@ -99,17 +111,12 @@ impl Bsdf for Phong {
         if !(wi.z > 0.0 && wo.z > 0.0) {
             return (Rgb::ZERO, 0.0);
         }
-        let (wi, wo) = (unit(wi), unit(wo));
-        let (kd, ks) = (self.kd.eval(sp.uv), self.ks.eval(sp.uv));
-        let lobe = self.lobe(wi, wo);
-        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + ks.as_dvec3() * ((self.n + 2.0) / (2.0 * PI) * lobe));
-        let ps = spec_probability(lum(kd), lum(ks));
-        (f, mix_pdf(ps, wo, (self.n + 1.0) / (2.0 * PI) * lobe))
+        self.values(self.colours.at(sp), unit(wi), unit(wo))
     }
 
     fn sample(
         &self,
-        ctx: &BsdfContext,
+        _: &BsdfContext,
         sp: &ShadingPoint,
         wi: Vec3,
         u1: f32,
@@ -118,9 +125,10 @@ impl Bsdf for Phong {
         if !(wi.z > 0.0) {
             return None;
         }
-        let ps = spec_probability(lum(self.kd.eval(sp.uv)), lum(self.ks.eval(sp.uv)));
-        sample_two_lobes(self, ctx, sp, wi, ps, u1, u2, |u| {
-            let wi = unit(wi);
+        // The colours, the probability and wi in f64 once, for the sampling and the evaluation.
+        let at = self.colours.at(sp);
+        let wi = unit(wi);
+        let spec = |u: Vec2| {
             let r = DVec3::new(-wi.x, -wi.y, wi.z);
             // cos α = ξ^(1/(n+1)), ξ = 1 − u ∈ (0, 1]; 1 − cos α kept exactly for large n.
             let one_minus_cos = one_minus_root(u.x, self.n);
@@ -129,11 +137,62 @@ impl Bsdf for Phong {
             let (sin_p, cos_p) = luz_core::simd_math::sin_cos_turns(u.y);
             let (s, t) = r.any_orthonormal_pair();
             Some(s * (sin_a * cos_p as f64) + t * (sin_a * sin_p as f64) + r * cos_a)
-        })
+        };
+        sample_two_lobes(at.2, u1, u2, spec, |wo| self.values(at, wi, unit(wo)))
     }
 }
 
 // ---- shared by the classic models ----
+
+/// The diffuse and specular colours Kd and Ks, and the probability of sampling the specular
+/// lobe that they give. With both constant (the usual case) the probability is computed once,
+/// at load: the same expression of the same values as per lookup, so the same bits.
+pub(crate) struct Colours {
+    kd: RgbParam,
+    ks: RgbParam,
+    spec_probability: Option<f64>,
+}
+
+impl Colours {
+    pub(crate) fn new(kd: Arc<dyn Texture>, ks: Arc<dyn Texture>) -> Self {
+        let (kd, ks): (RgbParam, RgbParam) = (kd.into(), ks.into());
+        let spec_probability = match (kd.constant(), ks.constant()) {
+            (Some(d), Some(s)) => Some(spec_probability(lum(d), lum(s))),
+            _ => None,
+        };
+        Colours {
+            kd,
+            ks,
+            spec_probability,
+        }
+    }
+
+    /// (Kd, Ks) at `sp`.
+    #[inline]
+    pub(crate) fn eval(&self, sp: &ShadingPoint) -> (Rgb, Rgb) {
+        (self.kd.eval(sp.uv), self.ks.eval(sp.uv))
+    }
+
+    /// (Kd, Ks, probability of the specular lobe) at `sp`.
+    #[inline]
+    pub(crate) fn at(&self, sp: &ShadingPoint) -> (Rgb, Rgb, f64) {
+        let (kd, ks) = self.eval(sp);
+        let ps = match self.spec_probability {
+            Some(p) => p,
+            None => spec_probability(lum(kd), lum(ks)),
+        };
+        (kd, ks, ps)
+    }
+
+    /// The probability of the specular lobe at `sp`.
+    #[inline]
+    pub(crate) fn spec_probability(&self, sp: &ShadingPoint) -> f64 {
+        match self.spec_probability {
+            Some(p) => p,
+            None => self.at(sp).2,
+        }
+    }
+}
 
 /// 1 − ξ^(1/(n+1)) for ξ = 1 − u, the cosine-power lobe's 1 − cos θ: −expm1(ln ξ/(n + 1)),
 /// exact (not 1 minus a rounded cosine) for the sharpest lobes, in f32 by `simd_math` (1 − u is
@@ -183,18 +242,16 @@ pub(crate) fn mix_pdf(p_spec: f64, wo: DVec3, spec: f64) -> f32 {
 
 /// Picks the specular lobe with probability `p_spec` (by `u1`), draws `wo` from it with
 /// `spec(u2)` (an f64 direction, `None` if none) or from the cosine-weighted hemisphere, and
-/// returns it with the mixture pdf and weight f·cos θo/pdf, both from `eval_pdf` (the bits of
-/// `eval` and `pdf`) at the f32 direction returned, so a sample agrees with them exactly.
-#[allow(clippy::too_many_arguments)]
+/// returns it with the mixture pdf and weight f·cos θo/pdf, both from `eval_pdf(wo)` (the bits
+/// of the model's `eval_pdf`, hence of `eval` and `pdf`, for wi above the surface and the
+/// f32 direction returned, which is above it too), so a sample agrees with them exactly.
+/// Called with the model's own closures, so that both inline.
 pub(crate) fn sample_two_lobes(
-    b: &dyn Bsdf,
-    ctx: &BsdfContext,
-    sp: &ShadingPoint,
-    wi: Vec3,
     p_spec: f64,
     u1: f32,
     u2: Vec2,
     spec: impl FnOnce(Vec2) -> Option<DVec3>,
+    eval_pdf: impl FnOnce(Vec3) -> (Rgb, f32),
 ) -> Option<BsdfSample> {
     let (wo, lobe) = if (u1 as f64) < p_spec {
         (spec(u2)?.as_vec3(), BsdfFlags::GLOSSY_REFLECTION)
@@ -208,7 +265,10 @@ pub(crate) fn sample_two_lobes(
         return None;
     }
     let wo = wo.normalize();
-    let (f, pdf) = b.eval_pdf(ctx, sp, wi, wo);
+    if !(wo.z > 0.0) {
+        return None;
+    }
+    let (f, pdf) = eval_pdf(wo);
     if !(pdf > 0.0) {
         return None;
     }

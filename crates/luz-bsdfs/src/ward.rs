@@ -34,13 +34,12 @@
 //! ```
 
 use crate::phong::{
-    lum, mix_pdf, read_kd_ks, reflect_about, sample_two_lobes, spec_probability, to_rgb, unit,
+    Colours, mix_pdf, read_kd_ks, reflect_about, sample_two_lobes, to_rgb, unit,
 };
 use glam::{DVec3, Vec2, Vec3};
 use luz_core::Rgb;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
 use luz_core::props::{Props, Result};
-use luz_core::texture::RgbParam;
 use std::f64::consts::{FRAC_1_PI, PI};
 use std::sync::Arc;
 
@@ -52,8 +51,7 @@ pub enum Variant {
 }
 
 pub struct Ward {
-    kd: RgbParam,
-    ks: RgbParam,
+    colours: Colours,
     variant: Variant,
     au: f64,
     av: f64,
@@ -95,8 +93,7 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
         )
     };
     Ok(Arc::new(Ward {
-        kd: kd.into(),
-        ks: ks.into(),
+        colours: Colours::new(kd, ks),
         variant,
         au,
         av,
@@ -125,6 +122,15 @@ impl Ward {
         let pdf = e / (PI * aa * cos_h * cos_h * cos_h) / (2.0 * len);
         (e * g, pdf)
     }
+
+    /// `eval_pdf` for unit wi, wo above the surface, given the colours and the specular
+    /// probability at the shading point.
+    #[inline]
+    fn values(&self, (kd, ks, ps): (Rgb, Rgb, f64), wi: DVec3, wo: DVec3) -> (Rgb, f32) {
+        let (spec, pdf) = self.lobe(wi, wo);
+        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + ks.as_dvec3() * spec);
+        (f, mix_pdf(ps, wo, pdf))
+    }
 }
 
 impl Bsdf for Ward {
@@ -137,7 +143,8 @@ impl Bsdf for Ward {
             return Rgb::ZERO;
         }
         let spec = self.lobe(unit(wi), unit(wo)).0;
-        to_rgb(self.kd.eval(sp.uv).as_dvec3() * FRAC_1_PI + self.ks.eval(sp.uv).as_dvec3() * spec)
+        let (kd, ks) = self.colours.eval(sp);
+        to_rgb(kd.as_dvec3() * FRAC_1_PI + ks.as_dvec3() * spec)
     }
 
     fn pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
@@ -145,8 +152,7 @@ impl Bsdf for Ward {
             return 0.0;
         }
         let (wi, wo) = (unit(wi), unit(wo));
-        let ps = spec_probability(lum(self.kd.eval(sp.uv)), lum(self.ks.eval(sp.uv)));
-        mix_pdf(ps, wo, self.lobe(wi, wo).1)
+        mix_pdf(self.colours.spec_probability(sp), wo, self.lobe(wi, wo).1)
     }
 
     /// The bits of `eval` and `pdf`, with the normalization, the textures and the lobe once.
@@ -154,16 +160,12 @@ impl Bsdf for Ward {
         if !(wi.z > 0.0 && wo.z > 0.0) {
             return (Rgb::ZERO, 0.0);
         }
-        let (wi, wo) = (unit(wi), unit(wo));
-        let (kd, ks) = (self.kd.eval(sp.uv), self.ks.eval(sp.uv));
-        let (spec, pdf) = self.lobe(wi, wo);
-        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + ks.as_dvec3() * spec);
-        (f, mix_pdf(spec_probability(lum(kd), lum(ks)), wo, pdf))
+        self.values(self.colours.at(sp), unit(wi), unit(wo))
     }
 
     fn sample(
         &self,
-        ctx: &BsdfContext,
+        _: &BsdfContext,
         sp: &ShadingPoint,
         wi: Vec3,
         u1: f32,
@@ -172,9 +174,10 @@ impl Bsdf for Ward {
         if !(wi.z > 0.0) {
             return None;
         }
-        let ps = spec_probability(lum(self.kd.eval(sp.uv)), lum(self.ks.eval(sp.uv)));
-        sample_two_lobes(self, ctx, sp, wi, ps, u1, u2, |u| {
-            let wi = unit(wi);
+        // The colours, the probability and wi in f64 once, for the sampling and the evaluation.
+        let at = self.colours.at(sp);
+        let wi = unit(wi);
+        let spec = |u: Vec2| {
             let (sin_t, cos_t) = luz_core::simd_math::sin_cos_turns(u.y);
             let (x, y) = (self.au * cos_t as f64, self.av * sin_t as f64);
             // α are f32 values in f64: x² + y² neither overflows nor underflows (no hypot).
@@ -186,7 +189,8 @@ impl Bsdf for Ward {
             let sin_t = tan2.sqrt() * cos_t;
             let h = DVec3::new(sin_t * cos_p, sin_t * sin_p, cos_t);
             reflect_about(wi, h)
-        })
+        };
+        sample_two_lobes(at.2, u1, u2, spec, |wo| self.values(at, wi, unit(wo)))
     }
 }
 
