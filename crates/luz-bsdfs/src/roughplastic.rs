@@ -121,8 +121,34 @@ pub(crate) fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
 /// polar coordinates), so that both renderers make the same quadrature error; the mapping
 /// changes only how the unit square covers the visible normals, not their density. (Beckmann
 /// uses its sampler's normals, see [`visible_integral`].)
-#[inline(always)]
+#[cfg(test)]
 fn table_normal(d: &MicrofacetDistribution, wi: Vec3, u: Vec2) -> Vec3 {
+    table_normal_at(d, wi, DiskNode::new(u))
+}
+
+/// What [`table_normal`] computes from the node `u` alone: the concentric disk point p and
+/// √(1 − p.x²), the rim of the squashed half-disk. [`Quadrature`] keeps them per node, so
+/// that the 64 table rows do not map the unit square again (the same operations on the same
+/// values, so the same bits).
+#[derive(Clone, Copy)]
+struct DiskNode {
+    p: Vec2,
+    rim: f32,
+}
+
+impl DiskNode {
+    fn new(u: Vec2) -> Self {
+        let p = square_to_uniform_disk_concentric(u);
+        DiskNode {
+            p,
+            rim: (1.0 - p.x * p.x).max(0.0).sqrt(),
+        }
+    }
+}
+
+/// [`table_normal`] at the node whose disk point is `node`.
+#[inline(always)]
+fn table_normal_at(d: &MicrofacetDistribution, wi: Vec3, node: DiskNode) -> Vec3 {
     // Stretch to unit roughness; wi then lies at (sin θ, 0, cos θ) after a rotation by φ.
     let w = Vec3::new(d.alpha_u * wi.x, d.alpha_v * wi.y, wi.z).normalize();
     let r = (w.x * w.x + w.y * w.y).sqrt();
@@ -132,10 +158,10 @@ fn table_normal(d: &MicrofacetDistribution, wi: Vec3, u: Vec2) -> Vec3 {
         (0.0, 1.0)
     };
     let (cos_t, sin_t) = (w.z, r);
-    let mut p = square_to_uniform_disk_concentric(u);
+    let mut p = node.p;
     // Squash the far half of the disk by the visible fraction (Heitz 2018, §4).
     let s = 0.5 * (1.0 + cos_t);
-    p.y = (1.0 - s) * (1.0 - p.x * p.x).max(0.0).sqrt() + s * p.y;
+    p.y = (1.0 - s) * node.rim + s * p.y;
     let z = (1.0 - p.length_squared()).max(0.0).sqrt();
     // The point on the hemisphere around w, as a slope of the unit-roughness surface.
     let inv = 1.0 / (sin_t * p.y + cos_t * z);
@@ -145,15 +171,42 @@ fn table_normal(d: &MicrofacetDistribution, wi: Vec3, u: Vec2) -> Vec3 {
     Vec3::new(-x, -y, 1.0).normalize()
 }
 
+/// Tensor Gauss–Legendre quadrature on the unit square: `nodes` on [−1, 1] in each dimension,
+/// and for GGX's [`table_normal`] the disk points of the node pairs (row-major in `nodes`).
+struct Quadrature {
+    nodes: Vec<(f64, f64)>,
+    disk: Vec<DiskNode>,
+}
+
+/// The unit-square coordinate of a Gauss–Legendre node on [−1, 1].
+fn u_of(x: f64) -> f32 {
+    (0.5 * x + 0.5) as f32
+}
+
+impl Quadrature {
+    fn new(n: usize) -> Self {
+        let nodes = gauss_legendre(n);
+        let disk = nodes
+            .iter()
+            .flat_map(|&(x, _)| {
+                nodes
+                    .iter()
+                    .map(move |&(y, _)| DiskNode::new(Vec2::new(u_of(x), u_of(y))))
+            })
+            .collect();
+        Quadrature { nodes, disk }
+    }
+}
+
 /// ∫ g(m) D_wi(m) dm over the visible normals of `wi`, by tensor Gauss–Legendre quadrature of
-/// `g(m(u))` over the unit square (`nodes` on [−1, 1] in each dimension).
+/// `g(m(u))` over the unit square.
 fn visible_integral(
     d: &MicrofacetDistribution,
     wi: Vec3,
-    nodes: &[(f64, f64)],
+    q: &Quadrature,
     g: impl Fn(Vec3) -> f64,
 ) -> f64 {
-    let u_of = |x: f64| (0.5 * x + 0.5) as f32;
+    let nodes = &q.nodes[..];
     let mut sum = 0.0;
     if d.kind == MicrofacetKind::Beckmann {
         // The normals of `MicrofacetDistribution::sample` (Vec3::Z where it has none), whose
@@ -171,10 +224,9 @@ fn visible_integral(
         }
         return sum;
     }
-    for &(x, wx) in nodes {
-        for &(y, wy) in nodes {
-            let u = Vec2::new(u_of(x), u_of(y));
-            let m = table_normal(d, wi, u);
+    for (&(_, wx), row) in nodes.iter().zip(q.disk.chunks_exact(nodes.len())) {
+        for (&(_, wy), &node) in nodes.iter().zip(row) {
+            let m = table_normal_at(d, wi, node);
             if m.is_finite() {
                 sum += 0.25 * wx * wy * g(m);
             }
@@ -193,9 +245,9 @@ fn rough_transmittance(
     d: &MicrofacetDistribution,
     wi: Vec3,
     eta: f32,
-    nodes: &[(f64, f64)],
+    q: &Quadrature,
 ) -> f64 {
-    visible_integral(d, wi, nodes, |m| {
+    visible_integral(d, wi, q, |m| {
         let c = wi.dot(m);
         let (f, cos_t, _, eta_ti) = fresnel_dielectric(c, eta);
         // Refraction about m: wt = (η_ti (wi·m) + cos θt) m − η_ti wi.
@@ -209,8 +261,8 @@ fn rough_transmittance(
 }
 
 /// Directional reflectance of the rough interface: ∫ F(wi·m) G1(wr, m) D_wi(m) dm.
-fn rough_reflectance(d: &MicrofacetDistribution, wi: Vec3, eta: f32, nodes: &[(f64, f64)]) -> f64 {
-    visible_integral(d, wi, nodes, |m| {
+fn rough_reflectance(d: &MicrofacetDistribution, wi: Vec3, eta: f32, q: &Quadrature) -> f64 {
+    visible_integral(d, wi, q, |m| {
         let c = wi.dot(m);
         let wr = 2.0 * c * m - wi;
         if wr.z <= 0.0 || wi.z <= 0.0 {
@@ -249,8 +301,8 @@ fn tables(d: &MicrofacetDistribution, eta: f32) -> Tables {
         sample_visible: true,
         ..*d
     };
-    let ext_nodes = gauss_legendre(quadrature_res(eta));
-    let int_nodes = gauss_legendre(quadrature_res(1.0 / eta));
+    let ext_nodes = Quadrature::new(quadrature_res(eta));
+    let int_nodes = Quadrature::new(quadrature_res(1.0 / eta));
     // Rows in parallel (a second per material on one core otherwise); summed in row order, so
     // the result does not depend on the thread count.
     use rayon::prelude::*;
@@ -608,21 +660,49 @@ mod tests {
     /// direct double loop.
     #[test]
     fn beckmann_quadrature_uses_the_sampled_normals() {
-        let nodes = gauss_legendre(24);
+        let q = Quadrature::new(24);
+        let nodes = &q.nodes;
         for alpha in [1e-4f32, 0.05, 0.3, 1.0] {
             let d = MicrofacetDistribution::new(MicrofacetKind::Beckmann, alpha, alpha, true);
             for mu in [1e-6f32, 0.01, 0.3, 0.7, 1.0] {
                 let wi = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
                 let g = |m: Vec3| (3.0 * m.x + 5.0 * m.y + m.z) as f64 + (m.z as f64).powi(3);
                 let mut direct = 0.0;
-                for &(x, wx) in &nodes {
-                    for &(y, wy) in &nodes {
+                for &(x, wx) in nodes {
+                    for &(y, wy) in nodes {
                         let u = Vec2::new((0.5 * x + 0.5) as f32, (0.5 * y + 0.5) as f32);
                         let m = d.sample(wi, u).0;
                         direct += 0.25 * wx * wy * g(m);
                     }
                 }
-                let fast = visible_integral(&d, wi, &nodes, g);
+                let fast = visible_integral(&d, wi, &q, g);
+                assert_eq!(fast.to_bits(), direct.to_bits(), "α={alpha} μ={mu}: {fast} vs {direct}");
+            }
+        }
+    }
+
+    /// The GGX quadrature, which maps each node onto the disk once for all table rows, sums
+    /// `table_normal` at every node pair: the same bits as the direct double loop.
+    #[test]
+    fn ggx_quadrature_maps_each_node_as_table_normal() {
+        let q = Quadrature::new(24);
+        for alpha in [1e-4f32, 0.05, 0.3, 1.0] {
+            let d = MicrofacetDistribution::new(MicrofacetKind::Ggx, alpha, alpha, true);
+            for mu in [1e-6f32, 0.01, 0.3, 0.7, 1.0] {
+                let wi = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
+                let g = |m: Vec3| (3.0 * m.x + 5.0 * m.y + m.z) as f64 + (m.z as f64).powi(3);
+                let mut direct = 0.0;
+                for &(x, wx) in &q.nodes {
+                    for &(y, wy) in &q.nodes {
+                        let u = Vec2::new((0.5 * x + 0.5) as f32, (0.5 * y + 0.5) as f32);
+                        let m = table_normal(&d, wi, u);
+                        if m.is_finite() {
+                            direct += 0.25 * wx * wy * g(m);
+                        }
+                    }
+                }
+                let fast = visible_integral(&d, wi, &q, g);
+                assert_ne!(direct, 0.0);
                 assert_eq!(fast.to_bits(), direct.to_bits(), "α={alpha} μ={mu}: {fast} vs {direct}");
             }
         }
