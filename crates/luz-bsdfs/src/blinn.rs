@@ -162,6 +162,7 @@ impl Bsdf for Blinn {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::phong::lum;
     use crate::phong::testkit::*;
     use luz_core::props::Value;
 

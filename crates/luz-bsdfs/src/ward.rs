@@ -197,6 +197,7 @@ impl Bsdf for Ward {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::phong::lum;
     use crate::phong::testkit::*;
     use luz_core::props::Value;
 
