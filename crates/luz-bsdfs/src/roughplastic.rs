@@ -367,29 +367,15 @@ impl RoughPlastic {
         let w = self.specular_sampling_weight;
         specular_probability((1.0 - t_i) * w, t_i * (1.0 - w))
     }
-}
 
-impl Bsdf for RoughPlastic {
-    fn flags(&self) -> BsdfFlags {
-        BsdfFlags::GLOSSY_REFLECTION | BsdfFlags::DIFFUSE_REFLECTION
-    }
-
-    /// The value part of [`Bsdf::eval_pdf`] (its pdf part is a few instructions more).
-    fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
-        self.eval_pdf(ctx, sp, wi, wo).0
-    }
-
-    /// `(eval, pdf)` sharing the half vector, D(h), G1(wi, h) and the transmittance at wi; the
-    /// pdf has the bits of [`Bsdf::pdf`] (as the proptest checks).
-    fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
-        if !frame::same_upper(wi, wo) {
-            return (Rgb::ZERO, 0.0);
-        }
+    /// [`Bsdf::eval_pdf`] for wi and wo above the surface, given `ti` = T(cos θi) and `p_spec`
+    /// = its specular probability (which `sample` has computed already).
+    #[inline]
+    fn values(&self, sp: &ShadingPoint, wi: Vec3, wo: Vec3, ti: f32, p_spec: f32) -> (Rgb, f32) {
         let d = &self.distribution;
         let h = (wi + wo).normalize();
         let dh = d.d(h);
         let g1i = d.smith_g1(wi, h);
-        let ti = self.transmittance(wi.z);
         let spec = if dh > 0.0 {
             // wi·h = wo·h; their mean keeps f(wi, wo) = f(wo, wi) bit for bit where F is steep
             // (near the critical angle when η < 1).
@@ -412,7 +398,6 @@ impl Bsdf for RoughPlastic {
             Rgb::ZERO
         };
         // The density, as `pdf` computes it.
-        let p_spec = self.prob_specular(ti);
         let spec_pdf = if d.sample_visible {
             dh * g1i / (4.0 * wi.z)
         } else {
@@ -420,6 +405,27 @@ impl Bsdf for RoughPlastic {
         };
         let p = p_spec * spec_pdf + (1.0 - p_spec) * cosine_hemisphere_pdf(wo);
         (v, if p.is_finite() { p.max(0.0) } else { 0.0 })
+    }
+}
+
+impl Bsdf for RoughPlastic {
+    fn flags(&self) -> BsdfFlags {
+        BsdfFlags::GLOSSY_REFLECTION | BsdfFlags::DIFFUSE_REFLECTION
+    }
+
+    /// The value part of [`Bsdf::eval_pdf`] (its pdf part is a few instructions more).
+    fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
+        self.eval_pdf(ctx, sp, wi, wo).0
+    }
+
+    /// `(eval, pdf)` sharing the half vector, D(h), G1(wi, h) and the transmittance at wi; the
+    /// pdf has the bits of [`Bsdf::pdf`] (as the proptest checks).
+    fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        if !frame::same_upper(wi, wo) {
+            return (Rgb::ZERO, 0.0);
+        }
+        let ti = self.transmittance(wi.z);
+        self.values(sp, wi, wo, ti, self.prob_specular(ti))
     }
 
     fn pdf(&self, _: &BsdfContext, _: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
@@ -441,7 +447,7 @@ impl Bsdf for RoughPlastic {
 
     fn sample(
         &self,
-        ctx: &BsdfContext,
+        _: &BsdfContext,
         sp: &ShadingPoint,
         wi: Vec3,
         u1: f32,
@@ -450,7 +456,9 @@ impl Bsdf for RoughPlastic {
         if !(wi.z > 0.0) {
             return None;
         }
-        let p_spec = self.prob_specular(self.transmittance(wi.z));
+        // T(cos θi) and the lobe probability once, for the sampling and the evaluation.
+        let ti = self.transmittance(wi.z);
+        let p_spec = self.prob_specular(ti);
         let (wo, lobe) = if u1 < p_spec {
             // The normal only: the sample's pdf is `eval_pdf`'s, of the direction.
             let m = self.distribution.sample_facing_normal(wi, u2)?;
@@ -464,11 +472,11 @@ impl Bsdf for RoughPlastic {
                 BsdfFlags::DIFFUSE_REFLECTION,
             )
         };
-        if !(wo.z > 0.0) {
+        if !frame::same_upper(wi, wo) {
             return None;
         }
         // One evaluation for both: eval_pdf's pdf has the bits of `pdf`.
-        let (f, pdf) = self.eval_pdf(ctx, sp, wi, wo);
+        let (f, pdf) = self.values(sp, wi, wo, ti, p_spec);
         if !(pdf > 0.0) {
             return None;
         }
