@@ -250,15 +250,19 @@ impl Bsdf for RoughConductor {
         if !(dot_i > 0.0 && dot_o > 0.0) {
             return None;
         }
-        let pdf = distribution.pdf(wi, m) / (4.0 * dot_o);
+        // `pdf`'s arithmetic, with G1(wi, m) kept for the weight without visible normals.
+        let g1i = distribution.smith_g1(wi, m);
+        let pdf = distribution.pdf_from(wi, m, distribution.d(m), g1i) / (4.0 * dot_o);
         // f·cos θo/pdf, simplified: with visible normals G1(wo, m) (Heitz 2014, eq. 46), else
         // G·(wi·m)/(cos θi cos θm) (Walter et al. 2007, eq. 41); dot_o/dot_i = 1 up to rounding.
         let w = if distribution.sample_visible {
             distribution.smith_g1(wo, m) * dot_o / dot_i
         } else {
-            distribution.g(wi, wo, m) * dot_o / (wi.z * m.z)
+            // `g`: G1(wi, m)·G1(wo, m).
+            g1i * distribution.smith_g1(wo, m) * dot_o / (wi.z * m.z)
         };
-        if !(pdf.is_finite() && pdf > 0.0 && w.is_finite() && w > 0.0) {
+        // Finite and positive (NaN fails either comparison).
+        if !(pdf > 0.0 && pdf < f32::INFINITY && w > 0.0 && w < f32::INFINITY) {
             return None;
         }
         Some(BsdfSample {
