@@ -123,6 +123,7 @@ impl MicrofacetDistribution {
 
     /// The normal distribution D(m) (per unit solid angle of m; ∫ D(m) cos θm dm = 1).
     /// Zero at and below the horizon and where D·cos θm < 1e-20 (Mitsuba's cut-off).
+    #[inline]
     pub fn d(&self, m: Vec3) -> f32 {
         if !(m.z > 0.0) {
             return 0.0;
@@ -222,6 +223,7 @@ impl MicrofacetDistribution {
     /// ∫ D(m) max(0, v·m) dm = cos θv (1 + Λ(v)) (Heitz 2014, eq. 17), so the density of the
     /// samples is D(m)·max(0, wi·m)·`g1_exact(wi)`/cos θi. [`Self::pdf`], Mitsuba's, uses the fit
     /// and integrates to 0.997–1.003.
+    #[inline]
     pub fn g1_exact(&self, v: Vec3) -> f64 {
         let (xy, z2) = self.projected_roughness(v);
         if xy == 0.0 {
@@ -256,6 +258,7 @@ impl MicrofacetDistribution {
     /// D_wi(m) = G1(wi, m)·max(0, wi·m)·D(m)/cos θi (Heitz 2014, eq. 38), else D(m)·cos θm.
     /// As in Mitsuba, G1 is [`Self::smith_g1`]: for Beckmann its rational fit makes this differ
     /// from the exact density by up to 0.3 % (see [`Self::g1_exact`]).
+    #[inline]
     pub fn pdf(&self, wi: Vec3, m: Vec3) -> f32 {
         if self.sample_visible {
             if !(wi.z > 0.0) {
@@ -554,12 +557,14 @@ pub(crate) fn beckmann_slope_x(cos_t: f64, sin_t: f64, ux: f32) -> f64 {
 }
 
 /// The ỹ of [`beckmann_visible_slopes`] (normal with variance ½), which depends on u₂ only.
+#[inline]
 pub(crate) fn beckmann_slope_y(uy: f32) -> f64 {
     erfinv((2.0 * uy as f64 - 1.0).clamp(-ERF_SLOPE_MAX, ERF_SLOPE_MAX))
 }
 
 /// Inverse error function on (−1, 1), relative error about 1e-7 for |x| ≤ 1 − 6e-8: Giles'
 /// single-precision polynomials ("Approximating the erfinv function", GPU Computing Gems 2010).
+#[inline]
 fn erfinv(x: f64) -> f64 {
     // ln in f32 (within 2 ulp): the polynomials below are single-precision ones.
     let w = -luz_core::simd_math::ln(((1.0 - x) * (1.0 + x)) as f32) as f64;

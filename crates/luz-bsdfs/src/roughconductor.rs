@@ -158,6 +158,7 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
 }
 
 impl RoughConductor {
+    #[inline]
     fn fresnel(&self, sp: &ShadingPoint, cos_i: f32) -> Rgb {
         self.index.fresnel(cos_i) * self.specular_reflectance.eval(sp.uv)
     }

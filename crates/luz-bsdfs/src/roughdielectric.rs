@@ -186,6 +186,7 @@ impl Interface {
 
     /// The half vector of (wi, wo), or `None` when the pair cannot come from one microfacet
     /// (a direction in the tangent plane, a degenerate half vector, a back-facing facet).
+    #[inline]
     fn half(&self, wi: Vec3, wo: Vec3) -> Option<Half> {
         let (wi, wo) = (wi.as_dvec3(), wo.as_dvec3());
         let (li, lo) = (wi.length(), wo.length());
@@ -282,6 +283,7 @@ impl Interface {
     }
 
     /// f and the pdf of `h`, the pair (wi, wo) and its microfacet.
+    #[inline]
     fn values(&self, mode: TransportMode, wi: Vec3, wo: Vec3, h: &Half) -> Option<Lobe> {
         let d = self.distr.d(h.m) as f64;
         if d == 0.0 {
