@@ -564,7 +564,9 @@ pub(crate) fn beckmann_slope_y(uy: f32) -> f64 {
 
 /// Inverse error function on (−1, 1), relative error about 1e-7 for |x| ≤ 1 − 6e-8: Giles'
 /// single-precision polynomials ("Approximating the erfinv function", GPU Computing Gems 2010).
-#[inline]
+// Always inlined: its three calls in the Newton iteration of `beckmann_slope_x` are the
+// Beckmann sampler's hot path.
+#[inline(always)]
 fn erfinv(x: f64) -> f64 {
     // ln in f32 (within 2 ulp): the polynomials below are single-precision ones.
     let w = -luz_core::simd_math::ln(((1.0 - x) * (1.0 + x)) as f32) as f64;
