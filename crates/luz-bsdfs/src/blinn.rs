@@ -70,6 +70,7 @@ pub fn exact_normalization(n: f64) -> f64 {
 
 impl Blinn {
     /// cos^n θh for unit wi, wo in the upper hemisphere, and |wi + wo|.
+    #[inline]
     fn lobe(&self, wi: DVec3, wo: DVec3) -> (f64, f64) {
         let h = wi + wo;
         let len = h.length();

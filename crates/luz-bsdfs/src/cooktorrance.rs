@@ -79,6 +79,7 @@ impl CookTorrance {
     }
 
     /// D·G/(4 cos θi cos θo), the pdf D cos θh/(4 wo·h), and wi·h, for unit wi, wo above.
+    #[inline]
     fn lobe(&self, wi: DVec3, wo: DVec3) -> (f64, f64, f64) {
         let hv = wi + wo;
         let len = hv.length();

@@ -71,6 +71,7 @@ impl Phong {
     }
 
     /// max(0, R(wi)·wo)^n for unit wi, wo.
+    #[inline]
     fn lobe(&self, wi: DVec3, wo: DVec3) -> f64 {
         let r = DVec3::new(-wi.x, -wi.y, wi.z);
         // 1 − r·wo = |r − wo|²/2 for unit vectors, accurate where cos^n needs it (near 1).
@@ -197,6 +198,7 @@ impl Colours {
 /// 1 − ξ^(1/(n+1)) for ξ = 1 − u, the cosine-power lobe's 1 − cos θ: −expm1(ln ξ/(n + 1)),
 /// exact (not 1 minus a rounded cosine) for the sharpest lobes, in f32 by `simd_math` (1 − u is
 /// exact for the samplers' u; ln within 2 ulp, expm1 within 1.5 ulp).
+#[inline]
 pub(crate) fn one_minus_root(u: f32, n: f64) -> f64 {
     use luz_core::simd_math::{exp_m1, ln};
     -exp_m1(ln(1.0 - u) / (n as f32 + 1.0)) as f64
@@ -246,6 +248,7 @@ pub(crate) fn mix_pdf(p_spec: f64, wo: DVec3, spec: f64) -> f32 {
 /// of the model's `eval_pdf`, hence of `eval` and `pdf`, for wi above the surface and the
 /// f32 direction returned, which is above it too), so a sample agrees with them exactly.
 /// Called with the model's own closures, so that both inline.
+#[inline]
 pub(crate) fn sample_two_lobes(
     p_spec: f64,
     u1: f32,

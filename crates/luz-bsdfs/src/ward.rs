@@ -102,6 +102,7 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
 
 impl Ward {
     /// The specular lobe e·g and the half-vector density p_h/(4 wo·h), for unit wi, wo above.
+    #[inline]
     fn lobe(&self, wi: DVec3, wo: DVec3) -> (f64, f64) {
         let h = wi + wo;
         let len2 = h.length_squared();
