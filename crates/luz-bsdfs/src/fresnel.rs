@@ -74,15 +74,14 @@ impl ConductorIndex {
     /// [`fresnel_conductor`] of this index.
     #[inline]
     pub fn fresnel(&self, cos_i: f32) -> Rgb {
-        let r = self.reflectance_x4(cos_i.clamp(0.0, 1.0) as f64).to_array();
-        let finish = |r: f64| {
-            if r.is_finite() {
-                r.clamp(0.0, 1.0) as f32
-            } else {
-                1.0
-            }
-        };
-        Rgb::new(finish(r[0]), finish(r[1]), finish(r[2]))
+        let r = self.reflectance_x4(cos_i.clamp(0.0, 1.0) as f64);
+        // Per lane `if r.is_finite() { r.clamp(0.0, 1.0) } else { 1.0 }`, by selects in the
+        // four lanes: below 0 gives +0, above 1 gives 1, anything else (−0 included) itself,
+        // exactly as `f64::clamp`.
+        let (zero, one) = (f64x4::ZERO, f64x4::ONE);
+        let clamped = r.simd_lt(zero).select(zero, r.simd_gt(one).select(one, r));
+        let r = r.is_finite().select(clamped, one).to_array();
+        Rgb::new(r[0] as f32, r[1] as f32, r[2] as f32)
     }
 
     /// The unclamped reflectance of each lane at the incident cosine `c`.
