@@ -107,6 +107,14 @@ pub trait Emitter: Send + Sync {
         Rgb::ZERO
     }
 
+    /// For a light at infinity whose radiance and density are the same for every direction and
+    /// reference point (a `constant` environment): `(eval_infinite, pdf_direction)`, so that the
+    /// scene can answer escaped rays with the two numbers instead of calls. `None` (the default)
+    /// for every other emitter.
+    fn uniform_infinite(&self) -> Option<(Rgb, f32)> {
+        None
+    }
+
     /// [`Emitter::eval_infinite`] and [`Emitter::pdf_direction`] of the same escaped direction
     /// `d` seen from `r`, in one call (a map that locates `d` once overrides it).
     fn eval_infinite_pdf(&self, r: &RefPoint, d: Vec3) -> (Rgb, f32) {

@@ -384,7 +384,7 @@ impl Scene {
     /// Mitsuba 3 does without `sampling_weight`s; kept for comparisons).
     pub fn set_uniform_emitter_selection(&mut self, uniform: bool) {
         self.selection = if uniform {
-            EmitterSelection::uniform(self.emitters.len())
+            EmitterSelection::uniform(self.emitters.len()).with_environment(&self.emitters)
         } else {
             EmitterSelection::by_power(&self.emitters)
         };
@@ -640,6 +640,16 @@ impl Scene {
     /// [`Scene::sample_emitter`], also telling which emitter (index into `emitters`) it picked.
     #[inline]
     pub fn sample_emitter_indexed(&self, r: &RefPoint, u: Vec2) -> Option<(u32, EmitterSample)> {
+        if self.selection.single {
+            // One emitter, of probability exactly 1: what the general path below computes
+            // (`sample_reuse`'s clamp; x · 1 and x / 1 are x), without its loads and tests.
+            let ux = u.x.clamp(0.0, 1.0 - f32::EPSILON * 0.5);
+            let s = self
+                .emitters
+                .first()?
+                .sample_direction(r, Vec2::new(ux, u.y))?;
+            return (s.weight.is_finite() && s.pdf > 0.0).then_some((0, s));
+        }
         if self.emitters.is_empty() {
             return None;
         }
@@ -704,7 +714,16 @@ impl Scene {
 
     /// Radiance from lights at infinity along a ray with direction `d`, and the density with
     /// which emitter sampling at `r` would have produced that direction.
+    #[inline]
     pub fn environment(&self, r: &RefPoint, d: Vec3) -> (Rgb, f32) {
+        match self.selection.env {
+            Environment::Uniform { l, pdf } => (l, pdf),
+            Environment::General => self.environment_general(r, d),
+        }
+    }
+
+    /// [`Scene::environment`] as the sum over the lights at infinity.
+    fn environment_general(&self, r: &RefPoint, d: Vec3) -> (Rgb, f32) {
         let mut l = Rgb::ZERO;
         let mut pdf = 0.0;
         for &e in &self.infinite {
@@ -720,7 +739,16 @@ impl Scene {
 
     /// Radiance from lights at infinity along `d` (without the density of
     /// [`Scene::environment`], for rays no MIS weight is needed for).
+    #[inline]
     pub fn environment_radiance(&self, d: Vec3) -> Rgb {
+        match self.selection.env {
+            Environment::Uniform { l, .. } => l,
+            Environment::General => self.environment_radiance_general(d),
+        }
+    }
+
+    /// [`Scene::environment_radiance`] as the sum over the lights at infinity.
+    fn environment_radiance_general(&self, d: Vec3) -> Rgb {
         self.infinite
             .iter()
             .map(|&e| self.emitters[e as usize].eval_infinite(d))
@@ -733,11 +761,53 @@ struct EmitterSelection {
     pmf: Vec<f32>,
     /// Running sums of `pmf`; the last entry is exactly 1.
     cdf: Vec<f32>,
+    /// What escaped rays see, with the densities of this selection.
+    env: Environment,
+    /// Whether there is one emitter and its probability is exactly 1.
+    single: bool,
+}
+
+/// The scene's lights at infinity as [`Scene::environment`] answers them.
+#[derive(Clone, Copy, Debug)]
+enum Environment {
+    /// One light at infinity (and no other) whose radiance and density are the same in every
+    /// direction ([`Emitter::uniform_infinite`]: a `constant` emitter): `l` and the density
+    /// times its selection probability, computed as the sum over the lights would (0 + x), so
+    /// the answer has the same bits without the loop and its calls.
+    Uniform { l: Rgb, pdf: f32 },
+    /// Anything else (no light at infinity, a map, several): the sum over the lights.
+    General,
 }
 
 impl EmitterSelection {
     fn uniform(n: usize) -> Self {
         Self::from_weights(&vec![1.0; n])
+    }
+
+    /// This selection with its [`Environment`] made from `emitters` (those it selects among).
+    fn with_environment(mut self, emitters: &[Arc<dyn Emitter>]) -> Self {
+        let mut infinite = emitters
+            .iter()
+            .zip(&self.pmf)
+            .filter(|(e, _)| e.flags().contains(crate::emitter::EmitterFlags::INFINITE));
+        self.env = match (infinite.next(), infinite.next()) {
+            (Some((e, &pmf)), None) => match e.uniform_infinite() {
+                Some((le, p)) => {
+                    // The same operations as `Scene::environment_general`'s loop.
+                    let mut pdf = 0.0;
+                    if pmf > 0.0 {
+                        pdf += p * pmf;
+                    }
+                    Environment::Uniform {
+                        l: Rgb::ZERO + le,
+                        pdf,
+                    }
+                }
+                None => Environment::General,
+            },
+            _ => Environment::General,
+        };
+        self
     }
 
     /// Half uniform, half in proportion to [`Emitter::power`] (defensive mixing: every emitter
@@ -747,6 +817,11 @@ impl EmitterSelection {
     /// they enter the power half with the mean power of the finite lights. Uniform if an
     /// emitter gives no estimate or the estimates are unusable.
     fn by_power(emitters: &[Arc<dyn Emitter>]) -> Self {
+        Self::by_power_weights(emitters).with_environment(emitters)
+    }
+
+    /// [`EmitterSelection::by_power`]'s distribution.
+    fn by_power_weights(emitters: &[Arc<dyn Emitter>]) -> Self {
         let n = emitters.len();
         let w: Option<Vec<f64>> = emitters
             .iter()
@@ -800,8 +875,13 @@ impl EmitterSelection {
         if let Some(last) = cdf.last_mut() {
             *last = 1.0;
         }
-        let pmf = w.iter().map(|x| (x / total) as f32).collect();
-        EmitterSelection { pmf, cdf }
+        let pmf: Vec<f32> = w.iter().map(|x| (x / total) as f32).collect();
+        EmitterSelection {
+            single: pmf == [1.0],
+            pmf,
+            cdf,
+            env: Environment::General,
+        }
     }
 
     /// The index whose cdf interval holds `u` (never one of probability zero).

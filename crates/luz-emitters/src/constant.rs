@@ -52,6 +52,10 @@ impl Emitter for Constant {
         self.radiance
     }
 
+    fn uniform_infinite(&self) -> Option<(Rgb, f32)> {
+        Some((self.radiance, UNIFORM_SPHERE_PDF))
+    }
+
     fn set_scene_bounds(&mut self, bounds: luz_core::geometry::Aabb) {
         self.radius = if bounds.is_empty() { 0.0 } else { bounds.bounding_sphere().1 };
     }
@@ -60,5 +64,94 @@ impl Emitter for Constant {
     fn power(&self) -> Option<f32> {
         let r = self.radius.max(1e-3);
         Some(luz_core::PI * 4.0 * luz_core::PI * r * r * luz_core::luminance(self.radiance))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use luz_core::emitter::PointSource;
+    use luz_core::scene::Scene;
+
+    /// A finite light of a given power, for a selection probability below 1.
+    struct Lamp(f32);
+
+    impl Emitter for Lamp {
+        fn flags(&self) -> EmitterFlags {
+            EmitterFlags::DELTA_POSITION
+        }
+        fn sample_direction(&self, _r: &RefPoint, _u: Vec2) -> Option<EmitterSample> {
+            None
+        }
+        fn pdf_direction(&self, _r: &RefPoint, _hit: &EmitterHit) -> f32 {
+            0.0
+        }
+        fn point_source(&self) -> Option<PointSource> {
+            Some(PointSource {
+                position: Vec3::ZERO,
+                cone: None,
+            })
+        }
+        fn power(&self) -> Option<f32> {
+            Some(self.0)
+        }
+    }
+
+    fn sky(radiance: Vec3) -> Box<dyn Emitter> {
+        Box::new(Constant { radiance, radius: 0.0 })
+    }
+
+    /// What the scene's sum over its lights at infinity gives for `d` at `r`: Σ L and
+    /// Σ pdf · pmf over the emitters with `INFINITE` and a non-zero pmf, in their order.
+    fn summed(scene: &Scene, r: &RefPoint, d: Vec3) -> (Rgb, f32) {
+        let mut l = Rgb::ZERO;
+        let mut pdf = 0.0;
+        for (e, em) in scene.emitters.iter().enumerate() {
+            if em.flags().contains(EmitterFlags::INFINITE) {
+                let (le, p) = em.eval_infinite_pdf(r, d);
+                l += le;
+                let pmf = scene.emitter_selection_pmf(e as u32);
+                if pmf > 0.0 {
+                    pdf += p * pmf;
+                }
+            }
+        }
+        (l, pdf)
+    }
+
+    /// A scene whose one light at infinity is `constant` answers escaped rays from two stored
+    /// numbers: the same bits as the sum over its lights, for power and uniform selection, with
+    /// and without other lights, and with two constants (summed as before).
+    #[test]
+    fn a_constant_environment_answers_with_the_bits_of_the_sum() {
+        let c = Vec3::new(0.15, 0.17, 0.2);
+        let scenes: Vec<Vec<Box<dyn Emitter>>> = vec![
+            vec![sky(c)],
+            vec![Box::new(Lamp(3.0)), sky(c)],
+            vec![sky(c), Box::new(Lamp(0.01)), Box::new(Lamp(7.0))],
+            vec![sky(c), sky(Vec3::new(1.0, 0.5, 0.25))],
+        ];
+        let r = RefPoint {
+            p: Vec3::new(0.3, -2.0, 1.0),
+            n: Vec3::Z,
+        };
+        let mut checked = 0;
+        for emitters in scenes {
+            let mut scene = Scene::new(Vec::new(), emitters);
+            for uniform in [false, true] {
+                scene.set_uniform_emitter_selection(uniform);
+                for d in [Vec3::Y, -Vec3::X, Vec3::new(0.6, 0.0, -0.8)] {
+                    let (l, pdf) = scene.environment(&r, d);
+                    let (want_l, want_pdf) = summed(&scene, &r, d);
+                    assert_eq!(l.to_array().map(f32::to_bits), want_l.to_array().map(f32::to_bits));
+                    assert_eq!(pdf.to_bits(), want_pdf.to_bits(), "{d}");
+                    assert!(pdf > 0.0 && pdf <= UNIFORM_SPHERE_PDF * 1.000_001);
+                    let lr = scene.environment_radiance(d);
+                    assert_eq!(lr.to_array().map(f32::to_bits), want_l.to_array().map(f32::to_bits));
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 24);
     }
 }

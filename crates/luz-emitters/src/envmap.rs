@@ -32,6 +32,11 @@ use luz_textures::image::{RgbImage, load};
 /// A discrete distribution as its running sums (last entry exactly 1).
 struct Discrete {
     cdf: Vec<f32>,
+    /// Guide table (Chen & Asau 1974, "On generating random variates from an empirical
+    /// distribution"): entry k is the first index whose cdf exceeds k/K (K = the table's
+    /// length), where the search for a u in [k/K, (k+1)/K) starts; a short scan from there
+    /// finds the index a binary search finds.
+    guide: Vec<u32>,
 }
 
 impl Discrete {
@@ -50,15 +55,35 @@ impl Discrete {
             })
             .collect();
         *cdf.last_mut().expect("non-empty") = 1.0;
-        Some(Discrete { cdf })
+        let k = cdf.len() as f32;
+        let guide = (0..cdf.len())
+            .map(|j| cdf.partition_point(|&c| c <= j as f32 / k) as u32)
+            .collect();
+        Some(Discrete { cdf, guide })
+    }
+
+    /// The first index whose cdf exceeds `u` (the last one if none does; 0 for NaN):
+    /// `partition_point(|c| c <= u)` capped at the last index, from the guide table. The
+    /// scan back makes it exact where `u · K` rounds across a table boundary.
+    #[inline]
+    fn search(&self, u: f32) -> usize {
+        let last = self.cdf.len() - 1;
+        // Saturating: negative and NaN u to entry 0, u ≥ 1 to the last.
+        let k = ((u * self.guide.len() as f32) as usize).min(last);
+        let mut i = (self.guide[k] as usize).min(last);
+        // Every index before the answer has cdf ≤ u (the cdf does not decrease).
+        while i > 0 && !(self.cdf[i - 1] <= u) {
+            i -= 1;
+        }
+        while i < last && self.cdf[i] <= u {
+            i += 1;
+        }
+        i
     }
 
     /// The index whose interval holds `u`, and `u` rescaled to [0, 1) within it.
     fn sample(&self, u: f32) -> (usize, f32) {
-        let i = self
-            .cdf
-            .partition_point(|&c| c <= u)
-            .min(self.cdf.len() - 1);
+        let i = self.search(u);
         let lo = if i == 0 { 0.0 } else { self.cdf[i - 1] };
         let p = self.cdf[i] - lo;
         let t = if p > 0.0 { (u - lo) / p } else { 0.5 };
@@ -138,11 +163,6 @@ impl EnvMap {
         }
     }
 
-    fn texel(&self, x: usize, y: usize) -> Rgb {
-        let w = self.image.width as usize;
-        self.image.data[y * w + x % w]
-    }
-
     /// Continuous cell coordinates of a local direction: x ∈ [0, W), y ∈ [0, H − 1].
     fn cell_coords(&self, local: Vec3) -> Vec2 {
         let (w, h) = (self.image.width as f32, self.image.height as f32);
@@ -164,13 +184,35 @@ impl EnvMap {
 
     /// [`EnvMap::lookup`] at cell coordinates.
     fn lookup_at(&self, s: Vec2) -> Rgb {
+        self.lookup_cell(self.cell(s))
+    }
+
+    /// The cell holding cell coordinates `s` (clamped into the map; NaN to cell 0).
+    #[inline]
+    fn cell(&self, s: Vec2) -> Cell {
         let (w, h) = (self.image.width as usize, self.image.height as usize);
-        let i = (s.x.floor() as usize).min(w - 1);
-        let j = (s.y.floor() as usize).min(h - 2);
-        let fx = (s.x - i as f32).clamp(0.0, 1.0);
-        let fy = (s.y - j as f32).clamp(0.0, 1.0);
-        let top = self.texel(i, j) * (1.0 - fx) + self.texel(i + 1, j) * fx;
-        let bottom = self.texel(i, j + 1) * (1.0 - fx) + self.texel(i + 1, j + 1) * fx;
+        // `floor as usize`, clamped, through u32: the same index (negative and NaN to 0, the
+        // rest to at most the last column or row) with a cheaper conversion than to 64 bits.
+        let i = (s.x.floor().max(0.0) as u32 as usize).min(w - 1);
+        let j = (s.y.floor().max(0.0) as u32 as usize).min(h - 2);
+        Cell {
+            row: j * w,
+            i,
+            // Column i + 1 wraps around to column 0 (the map is periodic in φ).
+            i1: if i + 1 == w { 0 } else { i + 1 },
+            fx: (s.x - i as f32).clamp(0.0, 1.0),
+            fy: (s.y - j as f32).clamp(0.0, 1.0),
+        }
+    }
+
+    /// The bilinear lookup in cell `c`.
+    #[inline]
+    fn lookup_cell(&self, c: Cell) -> Rgb {
+        let w = self.image.width as usize;
+        let (r0, r1) = (&self.image.data[c.row..c.row + w], &self.image.data[c.row + w..c.row + 2 * w]);
+        let (fx, fy) = (c.fx, c.fy);
+        let top = r0[c.i] * (1.0 - fx) + r0[c.i1] * fx;
+        let bottom = r1[c.i] * (1.0 - fx) + r1[c.i1] * fx;
         (top * (1.0 - fy) + bottom * fy).max(Rgb::ZERO)
     }
 
@@ -181,22 +223,32 @@ impl EnvMap {
 
     /// [`EnvMap::pdf_local`] at cell coordinates.
     fn pdf_at(&self, s: Vec2) -> f32 {
-        let (w, h) = (self.image.width as usize, self.image.height as usize);
-        let i = (s.x.floor() as usize).min(w - 1);
-        let j = (s.y.floor() as usize).min(h - 2);
-        let fx = (s.x - i as f32).clamp(0.0, 1.0);
-        let fy = (s.y - j as f32).clamp(0.0, 1.0);
+        self.pdf_cell(self.cell(s), s.y)
+    }
+
+    /// [`EnvMap::pdf_at`] in cell `c`, which holds cell coordinates (…, `y`).
+    #[inline]
+    fn pdf_cell(&self, c: Cell, y: f32) -> f32 {
+        let h = self.image.height as usize;
         // θ = π·y/(H − 1), as half a turn (the same function as `sample_direction`'s).
-        let sin_t = luz_core::simd_math::sin_cos_turns(0.5 * s.y / (h - 1) as f32).0;
-        self.patch_pdf(self.corners(i, j), fx, fy, sin_t)
+        let sin_t = luz_core::simd_math::sin_cos_turns(0.5 * y / (h - 1) as f32).0;
+        self.patch_pdf(self.corners_of(c.row, c.i, c.i1), c.fx, c.fy, sin_t)
     }
 
     /// The four corner weights of cell (i, j): (w00, w10, w01, w11), x then y.
     #[inline]
     fn corners(&self, i: usize, j: usize) -> [f32; 4] {
         let w = self.image.width as usize;
-        let at = |x: usize, y: usize| self.weights[y * w + x % w];
-        [at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1)]
+        self.corners_of(j * w, i, if i + 1 == w { 0 } else { i + 1 })
+    }
+
+    /// [`EnvMap::corners`] of the cell whose top row starts at `row` (j·W), between columns
+    /// `i` and `i1` (i + 1, or 0 after the last).
+    #[inline]
+    fn corners_of(&self, row: usize, i: usize, i1: usize) -> [f32; 4] {
+        let w = self.image.width as usize;
+        let (r0, r1) = (&self.weights[row..row + w], &self.weights[row + w..row + 2 * w]);
+        [r0[i], r0[i1], r1[i], r1[i1]]
     }
 
     /// Solid-angle density at (fx, fy) in the cell of corner weights `corners`
@@ -212,6 +264,18 @@ impl EnvMap {
         let bilinear = (top + fy * (bottom - top)).max(0.0);
         bilinear * self.pdf_norm / sin_t
     }
+}
+
+/// A position in the map's grid of cells ([`EnvMap::cell`]).
+#[derive(Clone, Copy)]
+struct Cell {
+    /// Index of the cell's top row's first texel (j·W), its columns (i and i + 1, wrapped), and
+    /// the position inside it, each in [0, 1].
+    row: usize,
+    i: usize,
+    i1: usize,
+    fx: f32,
+    fy: f32,
 }
 
 /// A sample of the density on [0, 1] that is linear from `a` at 0 to `b` at 1 (a, b ≥ 0):
@@ -323,8 +387,10 @@ impl Emitter for EnvMap {
     fn eval_infinite_pdf(&self, _r: &RefPoint, d: Vec3) -> (Rgb, f32) {
         match self.local(d) {
             Some(l) => {
-                let cell = self.cell_coords(l);
-                (self.lookup_at(cell) * self.scale, self.pdf_at(cell))
+                // One cell for both: the lookup and the density share its indices.
+                let s = self.cell_coords(l);
+                let c = self.cell(s);
+                (self.lookup_cell(c) * self.scale, self.pdf_cell(c, s.y))
             }
             None => (Rgb::ZERO, 0.0),
         }
@@ -356,6 +422,83 @@ mod tests {
             data,
         };
         EnvMap::new(image, 1.0, Mat4::IDENTITY)
+    }
+
+    /// The lookup and density at cell coordinates `s` written out with 64-bit indices and a
+    /// modulo for the wrap-around (the first version's): what the shared [`Cell`] must give,
+    /// bit for bit.
+    fn reference(m: &EnvMap, s: Vec2) -> (Rgb, f32) {
+        let (w, h) = (m.image.width as usize, m.image.height as usize);
+        let i = (s.x.floor() as usize).min(w - 1);
+        let j = (s.y.floor() as usize).min(h - 2);
+        let fx = (s.x - i as f32).clamp(0.0, 1.0);
+        let fy = (s.y - j as f32).clamp(0.0, 1.0);
+        let texel = |x: usize, y: usize| m.image.data[y * w + x % w];
+        let top = texel(i, j) * (1.0 - fx) + texel(i + 1, j) * fx;
+        let bottom = texel(i, j + 1) * (1.0 - fx) + texel(i + 1, j + 1) * fx;
+        let l = (top * (1.0 - fy) + bottom * fy).max(Rgb::ZERO);
+        let at = |x: usize, y: usize| m.weights[y * w + x % w];
+        let sin_t = luz_core::simd_math::sin_cos_turns(0.5 * s.y / (h - 1) as f32).0;
+        let corners = [at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1)];
+        (l, m.patch_pdf(corners, fx, fy, sin_t))
+    }
+
+    /// The guide table's search finds what a binary search finds, for distributions with
+    /// zero-weight runs (equal cdf entries), at and beside every cdf value, and for u outside
+    /// [0, 1) and NaN.
+    #[test]
+    fn guided_search_is_the_binary_search() {
+        let weights: [&[f64]; 5] = [
+            &[1.0],
+            &[0.0, 0.0, 1.0, 0.0],
+            &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 3.0, 1e-9, 2.0],
+            &[5.0, 1e-30, 1e-30, 0.0, 7.0, 0.5, 0.25, 0.0],
+            &[1e-6; 64],
+        ];
+        let mut rng = luz_core::rng::Sampler::new(5, 1);
+        let mut checked = 0;
+        for w in weights {
+            let d = Discrete::new(w).expect("some weight");
+            let mut us: Vec<f32> = (0..500).map(|_| rng.next_1d()).collect();
+            for &c in &d.cdf {
+                us.extend([c, c.next_down(), c.next_up()]);
+            }
+            us.extend([0.0, -0.0, -1.0, 1.0, 2.0, f32::INFINITY, f32::NAN, 1.0 - f32::EPSILON]);
+            for u in us {
+                let want = d.cdf.partition_point(|&c| c <= u).min(d.cdf.len() - 1);
+                assert_eq!(d.search(u), want, "u = {u} in {:?}", d.cdf);
+                checked += 1;
+            }
+        }
+        assert!(checked > 2500, "{checked}");
+    }
+
+    #[test]
+    fn cell_lookups_are_the_reference_bits() {
+        let m = map();
+        let mut rng = luz_core::rng::Sampler::new(11, 0);
+        let mut points: Vec<Vec2> = (0..2000)
+            .map(|_| rng.next_2d() * Vec2::new(8.0, 3.0))
+            .collect();
+        // Edges: the last column (wraps to the first), the poles, outside the grid, NaN.
+        points.extend([
+            Vec2::new(7.999, 0.0),
+            Vec2::new(7.5, 3.0),
+            Vec2::new(0.0, 2.9999),
+            Vec2::new(-0.5, -1.0),
+            Vec2::new(9.0, 4.0),
+            Vec2::new(1e20, 1e20),
+            Vec2::new(f32::NAN, 1.5),
+            Vec2::new(2.5, f32::NAN),
+        ]);
+        for s in points {
+            let (l, pdf) = reference(&m, s);
+            let c = m.cell(s);
+            assert!(c.i < 8 && c.i1 < 8 && c.row <= 2 * 8, "{s}");
+            assert_eq!(m.lookup_cell(c).to_array().map(f32::to_bits), l.to_array().map(f32::to_bits), "{s}");
+            assert_eq!(m.pdf_cell(c, s.y).to_bits(), pdf.to_bits(), "{s}");
+            assert_eq!(m.pdf_at(s).to_bits(), pdf.to_bits(), "{s}");
+        }
     }
 
     #[test]
