@@ -718,8 +718,20 @@ impl Scene {
     pub fn environment(&self, r: &RefPoint, d: Vec3) -> (Rgb, f32) {
         match self.selection.env {
             Environment::Uniform { l, pdf } => (l, pdf),
+            Environment::One { e, pmf } => self.environment_one(e, pmf, r, d),
             Environment::General => self.environment_general(r, d),
         }
+    }
+
+    /// [`Scene::environment`] with one light at infinity, `e` (selection probability `pmf`):
+    /// the sum's operations for one term.
+    fn environment_one(&self, e: u32, pmf: f32, r: &RefPoint, d: Vec3) -> (Rgb, f32) {
+        let (le, p) = self.emitters[e as usize].eval_infinite_pdf(r, d);
+        let mut pdf = 0.0;
+        if pmf > 0.0 {
+            pdf += p * pmf;
+        }
+        (Rgb::ZERO + le, pdf)
     }
 
     /// [`Scene::environment`] as the sum over the lights at infinity.
@@ -743,6 +755,7 @@ impl Scene {
     pub fn environment_radiance(&self, d: Vec3) -> Rgb {
         match self.selection.env {
             Environment::Uniform { l, .. } => l,
+            Environment::One { e, .. } => Rgb::ZERO + self.emitters[e as usize].eval_infinite(d),
             Environment::General => self.environment_radiance_general(d),
         }
     }
@@ -775,7 +788,10 @@ enum Environment {
     /// times its selection probability, computed as the sum over the lights would (0 + x), so
     /// the answer has the same bits without the loop and its calls.
     Uniform { l: Rgb, pdf: f32 },
-    /// Anything else (no light at infinity, a map, several): the sum over the lights.
+    /// One light at infinity (and no other), emitter `e` of selection probability `pmf` (a
+    /// map): its one term of the sum, without the loop.
+    One { e: u32, pmf: f32 },
+    /// Anything else (no light at infinity, several): the sum over the lights.
     General,
 }
 
@@ -789,9 +805,10 @@ impl EmitterSelection {
         let mut infinite = emitters
             .iter()
             .zip(&self.pmf)
-            .filter(|(e, _)| e.flags().contains(crate::emitter::EmitterFlags::INFINITE));
+            .enumerate()
+            .filter(|(_, (e, _))| e.flags().contains(crate::emitter::EmitterFlags::INFINITE));
         self.env = match (infinite.next(), infinite.next()) {
-            (Some((e, &pmf)), None) => match e.uniform_infinite() {
+            (Some((i, (e, &pmf))), None) => match e.uniform_infinite() {
                 Some((le, p)) => {
                     // The same operations as `Scene::environment_general`'s loop.
                     let mut pdf = 0.0;
@@ -803,7 +820,7 @@ impl EmitterSelection {
                         pdf,
                     }
                 }
-                None => Environment::General,
+                None => Environment::One { e: i as u32, pmf },
             },
             _ => Environment::General,
         };
@@ -886,9 +903,17 @@ impl EmitterSelection {
 
     /// The index whose cdf interval holds `u` (never one of probability zero).
     fn sample(&self, u: f32) -> usize {
-        self.cdf
-            .partition_point(|&c| c <= u)
-            .min(self.cdf.len() - 1)
+        // A scene has a few emitters: scanned in order below 9, the first cdf above u is the
+        // binary search's answer (the cdf does not decrease; NaN stops at 0 in both).
+        let i = if self.cdf.len() <= 8 {
+            self.cdf
+                .iter()
+                .position(|&c| !(c <= u))
+                .unwrap_or(self.cdf.len())
+        } else {
+            self.cdf.partition_point(|&c| c <= u)
+        };
+        i.min(self.cdf.len() - 1)
     }
 
     /// [`EmitterSelection::sample`], and `u`'s position within the picked interval, in [0, 1).
@@ -902,6 +927,40 @@ impl EmitterSelection {
         let width = self.cdf[i] - lo;
         let x = if width > 0.0 { (u - lo) / width } else { 0.0 };
         (i, x.clamp(0.0, 1.0 - f32::EPSILON * 0.5))
+    }
+}
+
+#[cfg(test)]
+mod selection_tests {
+    use super::EmitterSelection;
+
+    /// The scan of a short cdf and the search of a long one pick what a binary search picks,
+    /// with zero-probability runs, at and beside every cdf value, outside [0, 1) and for NaN.
+    #[test]
+    fn selection_picks_the_binary_search_index() {
+        let weights: [&[f64]; 5] = [
+            &[1.0, 3.0],
+            &[0.0, 2.0, 0.0, 1.0],
+            &[1.0, 0.0, 0.0, 5.0, 1e-9, 2.0, 0.0, 4.0],
+            &[1.0, 2.0, 0.0, 0.0, 3.0, 1.0, 1.0, 0.5, 0.25],
+            &[0.125; 40],
+        ];
+        let mut checked = 0;
+        for w in weights {
+            let sel = EmitterSelection::from_weights(w);
+            let mut us: Vec<f32> = (0..200).map(|k| k as f32 / 199.0).collect();
+            for &c in &sel.cdf {
+                us.extend([c, c.next_down(), c.next_up()]);
+            }
+            us.extend([-0.0, -1.0, 2.0, f32::NAN]);
+            for u in us {
+                let want = sel.cdf.partition_point(|&c| c <= u).min(sel.cdf.len() - 1);
+                assert_eq!(sel.sample(u), want, "u = {u} in {:?}", sel.cdf);
+                assert!(u.is_nan() || sel.pmf[want] > 0.0 || !(0.0..1.0).contains(&u));
+                checked += 1;
+            }
+        }
+        assert!(checked > 1000, "{checked}");
     }
 }
 

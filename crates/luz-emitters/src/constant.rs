@@ -14,6 +14,8 @@ use luz_core::Rgb;
 
 pub struct Constant {
     radiance: Rgb,
+    /// `radiance / UNIFORM_SPHERE_PDF`, every sample's weight (the same division, done once).
+    weight: Rgb,
     /// Radius of the scene's bounding sphere.
     radius: f32,
 }
@@ -23,7 +25,17 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Emitter>> {
     if !(radiance.min_element() >= 0.0) || !radiance.is_finite() {
         return Err(props.error("radiance", "must be finite and non-negative"));
     }
-    Ok(Box::new(Constant { radiance, radius: 0.0 }))
+    Ok(Box::new(Constant::new(radiance)))
+}
+
+impl Constant {
+    pub(crate) fn new(radiance: Rgb) -> Constant {
+        Constant {
+            radiance,
+            weight: radiance / UNIFORM_SPHERE_PDF,
+            radius: 0.0,
+        }
+    }
 }
 
 impl Emitter for Constant {
@@ -40,7 +52,7 @@ impl Emitter for Constant {
             n: Vec3::ZERO,
             pdf: UNIFORM_SPHERE_PDF,
             delta: false,
-            weight: self.radiance / UNIFORM_SPHERE_PDF,
+            weight: self.weight,
         })
     }
 
@@ -70,53 +82,11 @@ impl Emitter for Constant {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use luz_core::emitter::PointSource;
+    use crate::test_lights::{Lamp, summed};
     use luz_core::scene::Scene;
 
-    /// A finite light of a given power, for a selection probability below 1.
-    struct Lamp(f32);
-
-    impl Emitter for Lamp {
-        fn flags(&self) -> EmitterFlags {
-            EmitterFlags::DELTA_POSITION
-        }
-        fn sample_direction(&self, _r: &RefPoint, _u: Vec2) -> Option<EmitterSample> {
-            None
-        }
-        fn pdf_direction(&self, _r: &RefPoint, _hit: &EmitterHit) -> f32 {
-            0.0
-        }
-        fn point_source(&self) -> Option<PointSource> {
-            Some(PointSource {
-                position: Vec3::ZERO,
-                cone: None,
-            })
-        }
-        fn power(&self) -> Option<f32> {
-            Some(self.0)
-        }
-    }
-
     fn sky(radiance: Vec3) -> Box<dyn Emitter> {
-        Box::new(Constant { radiance, radius: 0.0 })
-    }
-
-    /// What the scene's sum over its lights at infinity gives for `d` at `r`: Σ L and
-    /// Σ pdf · pmf over the emitters with `INFINITE` and a non-zero pmf, in their order.
-    fn summed(scene: &Scene, r: &RefPoint, d: Vec3) -> (Rgb, f32) {
-        let mut l = Rgb::ZERO;
-        let mut pdf = 0.0;
-        for (e, em) in scene.emitters.iter().enumerate() {
-            if em.flags().contains(EmitterFlags::INFINITE) {
-                let (le, p) = em.eval_infinite_pdf(r, d);
-                l += le;
-                let pmf = scene.emitter_selection_pmf(e as u32);
-                if pmf > 0.0 {
-                    pdf += p * pmf;
-                }
-            }
-        }
-        (l, pdf)
+        Box::new(Constant::new(radiance))
     }
 
     /// A scene whose one light at infinity is `constant` answers escaped rays from two stored

@@ -501,6 +501,42 @@ mod tests {
         }
     }
 
+    /// A scene whose one light at infinity is a map answers escaped rays from that one
+    /// emitter with the bits of the sum over its lights (alone, beside a finite light, and
+    /// beside a constant: the sum itself).
+    #[test]
+    fn a_lone_map_answers_with_the_bits_of_the_sum() {
+        use crate::test_lights::{Lamp, summed};
+        let r = RefPoint {
+            p: Vec3::new(0.5, 1.0, -0.25),
+            n: Vec3::Y,
+        };
+        let mut rng = luz_core::rng::Sampler::new(13, 2);
+        let mut checked = 0;
+        for k in 0..3 {
+            let mut emitters: Vec<Box<dyn Emitter>> = vec![Box::new(map())];
+            if k == 1 {
+                emitters.insert(0, Box::new(Lamp(2.0)));
+            }
+            if k == 2 {
+                emitters.push(Box::new(crate::constant::Constant::new(Vec3::splat(0.5))));
+            }
+            let scene = luz_core::scene::Scene::new(Vec::new(), emitters);
+            for _ in 0..200 {
+                let d = luz_core::sampling::square_to_uniform_sphere(rng.next_2d());
+                let (l, pdf) = scene.environment(&r, d);
+                let (want_l, want_pdf) = summed(&scene, &r, d);
+                assert_eq!(l.to_array().map(f32::to_bits), want_l.to_array().map(f32::to_bits));
+                assert_eq!(pdf.to_bits(), want_pdf.to_bits(), "{d}");
+                let lr = scene.environment_radiance(d);
+                assert_eq!(lr.to_array().map(f32::to_bits), want_l.to_array().map(f32::to_bits));
+                assert!(l.max_element() > 0.0 && pdf > 0.0);
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 600);
+    }
+
     #[test]
     fn lookup_matches_mitsuba() {
         let m = map();
