@@ -755,9 +755,14 @@ impl Scene {
     pub fn environment_radiance(&self, d: Vec3) -> Rgb {
         match self.selection.env {
             Environment::Uniform { l, .. } => l,
-            Environment::One { e, .. } => Rgb::ZERO + self.emitters[e as usize].eval_infinite(d),
+            Environment::One { e, .. } => self.environment_radiance_one(e, d),
             Environment::General => self.environment_radiance_general(d),
         }
+    }
+
+    /// [`Scene::environment_radiance`] of the one light at infinity `e` (the sum's bits).
+    fn environment_radiance_one(&self, e: u32, d: Vec3) -> Rgb {
+        Rgb::ZERO + self.emitters[e as usize].eval_infinite(d)
     }
 
     /// [`Scene::environment_radiance`] as the sum over the lights at infinity.
@@ -903,17 +908,9 @@ impl EmitterSelection {
 
     /// The index whose cdf interval holds `u` (never one of probability zero).
     fn sample(&self, u: f32) -> usize {
-        // A scene has a few emitters: scanned in order below 9, the first cdf above u is the
-        // binary search's answer (the cdf does not decrease; NaN stops at 0 in both).
-        let i = if self.cdf.len() <= 8 {
-            self.cdf
-                .iter()
-                .position(|&c| !(c <= u))
-                .unwrap_or(self.cdf.len())
-        } else {
-            self.cdf.partition_point(|&c| c <= u)
-        };
-        i.min(self.cdf.len() - 1)
+        self.cdf
+            .partition_point(|&c| c <= u)
+            .min(self.cdf.len() - 1)
     }
 
     /// [`EmitterSelection::sample`], and `u`'s position within the picked interval, in [0, 1).
@@ -934,10 +931,11 @@ impl EmitterSelection {
 mod selection_tests {
     use super::EmitterSelection;
 
-    /// The scan of a short cdf and the search of a long one pick what a binary search picks,
-    /// with zero-probability runs, at and beside every cdf value, outside [0, 1) and for NaN.
+    /// The selection never picks an emitter of probability zero for u in [0, 1), and picks
+    /// the first whose cdf exceeds u, also with zero-probability runs, at and beside every cdf
+    /// value, outside [0, 1) and for NaN (0).
     #[test]
-    fn selection_picks_the_binary_search_index() {
+    fn selection_picks_the_first_cdf_above_u() {
         let weights: [&[f64]; 5] = [
             &[1.0, 3.0],
             &[0.0, 2.0, 0.0, 1.0],
@@ -954,7 +952,11 @@ mod selection_tests {
             }
             us.extend([-0.0, -1.0, 2.0, f32::NAN]);
             for u in us {
-                let want = sel.cdf.partition_point(|&c| c <= u).min(sel.cdf.len() - 1);
+                let want = sel
+                    .cdf
+                    .iter()
+                    .position(|&c| !(c <= u))
+                    .unwrap_or(sel.cdf.len() - 1);
                 assert_eq!(sel.sample(u), want, "u = {u} in {:?}", sel.cdf);
                 assert!(u.is_nan() || sel.pmf[want] > 0.0 || !(0.0..1.0).contains(&u));
                 checked += 1;
