@@ -14,6 +14,8 @@ use luz_core::Rgb;
 
 pub struct Constant {
     radiance: Rgb,
+    /// `radiance / UNIFORM_SPHERE_PDF`, every sample's weight (the same division, done once).
+    weight: Rgb,
     /// Radius of the scene's bounding sphere.
     radius: f32,
 }
@@ -23,7 +25,17 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Emitter>> {
     if !(radiance.min_element() >= 0.0) || !radiance.is_finite() {
         return Err(props.error("radiance", "must be finite and non-negative"));
     }
-    Ok(Box::new(Constant { radiance, radius: 0.0 }))
+    Ok(Box::new(Constant::new(radiance)))
+}
+
+impl Constant {
+    pub(crate) fn new(radiance: Rgb) -> Constant {
+        Constant {
+            radiance,
+            weight: radiance / UNIFORM_SPHERE_PDF,
+            radius: 0.0,
+        }
+    }
 }
 
 impl Emitter for Constant {
@@ -40,7 +52,7 @@ impl Emitter for Constant {
             n: Vec3::ZERO,
             pdf: UNIFORM_SPHERE_PDF,
             delta: false,
-            weight: self.radiance / UNIFORM_SPHERE_PDF,
+            weight: self.weight,
         })
     }
 
@@ -52,6 +64,10 @@ impl Emitter for Constant {
         self.radiance
     }
 
+    fn uniform_infinite(&self) -> Option<(Rgb, f32)> {
+        Some((self.radiance, UNIFORM_SPHERE_PDF))
+    }
+
     fn set_scene_bounds(&mut self, bounds: luz_core::geometry::Aabb) {
         self.radius = if bounds.is_empty() { 0.0 } else { bounds.bounding_sphere().1 };
     }
@@ -60,5 +76,52 @@ impl Emitter for Constant {
     fn power(&self) -> Option<f32> {
         let r = self.radius.max(1e-3);
         Some(luz_core::PI * 4.0 * luz_core::PI * r * r * luz_core::luminance(self.radiance))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_lights::{Lamp, summed};
+    use luz_core::scene::Scene;
+
+    fn sky(radiance: Vec3) -> Box<dyn Emitter> {
+        Box::new(Constant::new(radiance))
+    }
+
+    /// A scene whose one light at infinity is `constant` answers escaped rays from two stored
+    /// numbers: the same bits as the sum over its lights, for power and uniform selection, with
+    /// and without other lights, and with two constants (summed as before).
+    #[test]
+    fn a_constant_environment_answers_with_the_bits_of_the_sum() {
+        let c = Vec3::new(0.15, 0.17, 0.2);
+        let scenes: Vec<Vec<Box<dyn Emitter>>> = vec![
+            vec![sky(c)],
+            vec![Box::new(Lamp(3.0)), sky(c)],
+            vec![sky(c), Box::new(Lamp(0.01)), Box::new(Lamp(7.0))],
+            vec![sky(c), sky(Vec3::new(1.0, 0.5, 0.25))],
+        ];
+        let r = RefPoint {
+            p: Vec3::new(0.3, -2.0, 1.0),
+            n: Vec3::Z,
+        };
+        let mut checked = 0;
+        for emitters in scenes {
+            let mut scene = Scene::new(Vec::new(), emitters);
+            for uniform in [false, true] {
+                scene.set_uniform_emitter_selection(uniform);
+                for d in [Vec3::Y, -Vec3::X, Vec3::new(0.6, 0.0, -0.8)] {
+                    let (l, pdf) = scene.environment(&r, d);
+                    let (want_l, want_pdf) = summed(&scene, &r, d);
+                    assert_eq!(l.to_array().map(f32::to_bits), want_l.to_array().map(f32::to_bits));
+                    assert_eq!(pdf.to_bits(), want_pdf.to_bits(), "{d}");
+                    assert!(pdf > 0.0 && pdf <= UNIFORM_SPHERE_PDF * 1.000_001);
+                    let lr = scene.environment_radiance(d);
+                    assert_eq!(lr.to_array().map(f32::to_bits), want_l.to_array().map(f32::to_bits));
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 24);
     }
 }
