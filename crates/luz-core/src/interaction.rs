@@ -94,10 +94,12 @@ impl<'a> SurfaceInteraction<'a> {
         }
     }
 
+    #[inline]
     pub fn shading_point(&self) -> ShadingPoint {
         ShadingPoint { uv: self.uv }
     }
 
+    #[inline]
     pub fn ref_point(&self) -> RefPoint {
         RefPoint {
             p: self.p,
@@ -105,17 +107,20 @@ impl<'a> SurfaceInteraction<'a> {
         }
     }
 
+    #[inline]
     pub fn spawn_ray(&self, d: Vec3) -> Ray {
         Ray::new(offset_origin(self.p, self.ng, d), d)
     }
 
     /// Shadow ray towards `target` (with normal `target_n`, zero for points in space), stopping
     /// short of it.
+    #[inline]
     pub fn spawn_ray_to(&self, target: Vec3, target_n: Vec3) -> Ray {
         spawn_ray_between(self.p, self.ng, target, target_n)
     }
 
     /// Emitted radiance towards `wi` if this surface is an emitter.
+    #[inline]
     pub fn emitted(&self) -> Rgb {
         match self.emitter {
             Some(e) => e.eval_surface(self.ng, self.uv, self.wi),
@@ -124,6 +129,7 @@ impl<'a> SurfaceInteraction<'a> {
     }
 
     /// The shading and geometric normals agree on whether `wo` is a reflection or a transmission.
+    #[inline]
     fn consistent(&self, wo_local: Vec3, wo: Vec3) -> bool {
         let geo = self.wi.dot(self.ng) * wo.dot(self.ng);
         let sh = self.wi_local.z * wo_local.z;
@@ -131,6 +137,7 @@ impl<'a> SurfaceInteraction<'a> {
     }
 
     /// f(wi, wo) for a world direction `wo`, without the cosine.
+    #[inline]
     pub fn bsdf_eval(&self, ctx: &BsdfContext, wo: Vec3) -> Rgb {
         let wo_l = self.frame.to_local(wo);
         if !self.consistent(wo_l, wo) {
@@ -141,6 +148,7 @@ impl<'a> SurfaceInteraction<'a> {
     }
 
     /// `(bsdf_eval, bsdf_pdf)` for the same `wo`, with one frame change and one model call.
+    #[inline]
     pub fn bsdf_eval_pdf(&self, ctx: &BsdfContext, wo: Vec3) -> (Rgb, f32) {
         let wo_l = self.frame.to_local(wo);
         if !self.consistent(wo_l, wo) {
@@ -150,6 +158,7 @@ impl<'a> SurfaceInteraction<'a> {
             .eval_pdf(ctx, &self.shading_point(), self.wi_local, wo_l)
     }
 
+    #[inline]
     pub fn bsdf_pdf(&self, ctx: &BsdfContext, wo: Vec3) -> f32 {
         let wo_l = self.frame.to_local(wo);
         if !self.consistent(wo_l, wo) {
@@ -160,6 +169,7 @@ impl<'a> SurfaceInteraction<'a> {
     }
 
     /// Samples the BSDF; the returned `wo` is in world space.
+    #[inline]
     pub fn bsdf_sample(&self, ctx: &BsdfContext, u1: f32, u2: Vec2) -> Option<BsdfSample> {
         let s = self
             .bsdf
@@ -176,6 +186,7 @@ impl<'a> SurfaceInteraction<'a> {
     }
 
     /// |cos| between `wo` and the shading normal.
+    #[inline]
     pub fn abs_cos(&self, wo: Vec3) -> f32 {
         wo.dot(self.frame.n).abs()
     }
