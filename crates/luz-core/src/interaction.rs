@@ -26,6 +26,8 @@ pub struct SurfaceInteraction<'a> {
     pub wi: Vec3,
     /// `wi` in the shading frame.
     pub wi_local: Vec3,
+    /// `wi · ng`, computed once for the side tests of every BSDF query.
+    wi_ng: f32,
     pub instance: u32,
     pub bsdf: &'a dyn Bsdf,
     pub emitter: Option<&'a dyn Emitter>,
@@ -43,12 +45,13 @@ impl<'a> SurfaceInteraction<'a> {
         bsdf: &'a dyn Bsdf,
         emitter: Option<&'a dyn Emitter>,
     ) -> Self {
-        let side = if wi.dot(g.ng) >= 0.0 { 1.0 } else { -1.0 };
+        let wi_ng = wi.dot(g.ng);
+        let side = if wi_ng >= 0.0 { 1.0 } else { -1.0 };
         let mut ns = g.ns;
         let c = side * wi.dot(ns);
         // Only where the shading normal makes wi more grazing than the surface itself does: a
         // flat surface seen at a grazing angle keeps its normal.
-        let target = MIN_SHADING_COS.min(side * wi.dot(g.ng));
+        let target = MIN_SHADING_COS.min(side * wi_ng);
         if c < target {
             // Rotate ns towards wi until wi sits just above its horizon on the geometric side.
             let tilted = (ns + side * (target - c) * wi).normalize_or_zero();
@@ -63,6 +66,7 @@ impl<'a> SurfaceInteraction<'a> {
             t,
             wi,
             wi_local: frame.to_local(wi),
+            wi_ng,
             instance,
             bsdf,
             emitter,
@@ -88,6 +92,7 @@ impl<'a> SurfaceInteraction<'a> {
             t,
             wi,
             wi_local: g.frame.to_local(wi),
+            wi_ng: wi.dot(g.frame.n),
             instance,
             bsdf,
             emitter,
@@ -131,7 +136,7 @@ impl<'a> SurfaceInteraction<'a> {
     /// The shading and geometric normals agree on whether `wo` is a reflection or a transmission.
     #[inline]
     fn consistent(&self, wo_local: Vec3, wo: Vec3) -> bool {
-        let geo = self.wi.dot(self.ng) * wo.dot(self.ng);
+        let geo = self.wi_ng * wo.dot(self.ng);
         let sh = self.wi_local.z * wo_local.z;
         geo * sh > 0.0
     }

@@ -678,6 +678,7 @@ impl Scene {
     }
 
     /// Shadow test for an emitter sample taken at `r`.
+    #[inline]
     pub fn unoccluded(&self, r: &RefPoint, s: &EmitterSample) -> bool {
         !self.occluded(&Self::shadow_ray(r, s))
     }

@@ -31,7 +31,8 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
     Ok(Box::new(PathIntegrator { max_depth, rr_depth, hide_emitters }))
 }
 
-/// The previous scattering event, for weighting emission found by BSDF sampling.
+/// The previous scattering event, for weighting emission found by BSDF sampling. The camera
+/// counts as a delta event: what its ray finds is weighted 1, as after a specular bounce.
 struct Prev {
     r: RefPoint,
     pdf: f32,
@@ -44,29 +45,35 @@ impl Integrator for PathIntegrator {
             return (Rgb::ZERO, 0.0);
         }
         let ctx = BsdfContext::default();
+        // Read once: the loop's tests then use registers, not `self` and `scene` in memory.
+        let hide_first = self.hide_emitters;
+        let has_environment = scene.has_environment();
+        let last = self.max_depth.map_or(u32::MAX, |m| m - 1);
+        let rr_depth = self.rr_depth;
         let mut l = Rgb::ZERO;
         let mut beta = Rgb::ONE;
         let mut eta = 1.0f32;
         let mut alpha = 0.0;
-        let mut prev: Option<Prev> = None;
+        let mut prev = Prev { r: RefPoint { p: ray.o, n: glam::Vec3::ZERO }, pdf: 0.0, delta: true };
         let mut depth = 0u32;
+        // Counted here and added once (and on every return).
+        let mut rays = 0u64;
         loop {
             // A path without a depth limit (max_depth -1 and a large rr_depth in a closed
             // scene) may bounce for ever: a stop ends it (the renderer discards the pass).
             if counters.stopped() {
+                counters.rays += rays;
                 return (Rgb::ZERO, 0.0);
             }
-            counters.rays += 1;
-            let visible = !(self.hide_emitters && depth == 0);
+            rays += 1;
+            let visible = depth > 0 || !hide_first;
             let Some(hit) = scene.intersect(&ray) else {
-                if scene.has_environment() && visible {
-                    let (le, w) = match &prev {
-                        Some(p) if !p.delta => {
-                            let (le, pdf_em) = scene.environment(&p.r, ray.d);
-                            (le, power_heuristic(p.pdf, pdf_em))
-                        }
-                        Some(_) => (scene.environment_radiance(ray.d), 1.0),
-                        None => (scene.environment_radiance(ray.d), 1.0),
+                if has_environment && visible {
+                    let (le, w) = if prev.delta {
+                        (scene.environment_radiance(ray.d), 1.0)
+                    } else {
+                        let (le, pdf_em) = scene.environment(&prev.r, ray.d);
+                        (le, power_heuristic(prev.pdf, pdf_em))
                     };
                     l += beta * le * w;
                     if depth == 0 {
@@ -84,19 +91,19 @@ impl Integrator for PathIntegrator {
             if visible && si.emitter.is_some() {
                 let le = si.emitted();
                 if le != Rgb::ZERO {
-                    let w = match &prev {
-                        Some(p) if !p.delta => {
-                            let e = scene.instances[si.instance as usize].emitter.expect("emitter present");
-                            let h = EmitterHit { d: ray.d, dist: hit.t, p: si.p, n: si.ng };
-                            power_heuristic(p.pdf, scene.emitter_pdf(e, &p.r, &h))
-                        }
-                        _ => 1.0,
+                    let w = if prev.delta {
+                        1.0
+                    } else {
+                        let e = scene.instances[si.instance as usize].emitter.expect("emitter present");
+                        let h = EmitterHit { d: ray.d, dist: hit.t, p: si.p, n: si.ng };
+                        power_heuristic(prev.pdf, scene.emitter_pdf(e, &prev.r, &h))
                     };
                     l += beta * le * w;
                 }
             }
 
-            if self.max_depth.is_some_and(|m| depth + 1 >= m) {
+            // `depth + 1 >= max_depth`, without the overflow at u32::MAX.
+            if depth >= last {
                 break;
             }
 
@@ -107,7 +114,7 @@ impl Integrator for PathIntegrator {
                 && let Some(es) = scene.sample_emitter(&r, u_em) {
                     let (f, bsdf_pdf) = if es.delta { (si.bsdf_eval(&ctx, es.d), 0.0) } else { si.bsdf_eval_pdf(&ctx, es.d) };
                     if f != Rgb::ZERO {
-                        counters.rays += 1;
+                        rays += 1;
                         if scene.unoccluded(&r, &es) {
                             let w = if es.delta { 1.0 } else { power_heuristic(es.pdf, bsdf_pdf) };
                             l += beta * f * si.abs_cos(es.d) * es.weight * w;
@@ -121,7 +128,7 @@ impl Integrator for PathIntegrator {
             let Some(bs) = si.bsdf_sample(&ctx, u1, u2) else { break };
             beta *= bs.weight;
             eta *= bs.eta;
-            prev = Some(Prev { r, pdf: bs.pdf, delta: bs.lobe.is_delta() });
+            prev = Prev { r, pdf: bs.pdf, delta: bs.lobe.is_delta() };
             ray = si.spawn_ray(bs.wo);
             depth += 1;
 
@@ -129,7 +136,7 @@ impl Integrator for PathIntegrator {
             if !(beta_max > 0.0) {
                 break;
             }
-            if depth >= self.rr_depth {
+            if depth >= rr_depth {
                 let q = (beta_max * eta * eta).min(0.95);
                 if sampler.next_1d() >= q {
                     break;
@@ -137,6 +144,7 @@ impl Integrator for PathIntegrator {
                 beta /= q;
             }
         }
+        counters.rays += rays;
         (l, alpha)
     }
 }
