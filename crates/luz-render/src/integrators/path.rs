@@ -31,8 +31,7 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
     Ok(Box::new(PathIntegrator { max_depth, rr_depth, hide_emitters }))
 }
 
-/// The previous scattering event, for weighting emission found by BSDF sampling. The camera
-/// counts as a delta event: what its ray finds is weighted 1, as after a specular bounce.
+/// The previous scattering event, for weighting emission found by BSDF sampling.
 struct Prev {
     r: RefPoint,
     pdf: f32,
@@ -54,7 +53,7 @@ impl Integrator for PathIntegrator {
         let mut beta = Rgb::ONE;
         let mut eta = 1.0f32;
         let mut alpha = 0.0;
-        let mut prev = Prev { r: RefPoint { p: ray.o, n: glam::Vec3::ZERO }, pdf: 0.0, delta: true };
+        let mut prev: Option<Prev> = None;
         let mut depth = 0u32;
         // Counted here and added once (and on every return).
         let mut rays = 0u64;
@@ -69,11 +68,13 @@ impl Integrator for PathIntegrator {
             let visible = depth > 0 || !hide_first;
             let Some(hit) = scene.intersect(&ray) else {
                 if has_environment && visible {
-                    let (le, w) = if prev.delta {
-                        (scene.environment_radiance(ray.d), 1.0)
-                    } else {
-                        let (le, pdf_em) = scene.environment(&prev.r, ray.d);
-                        (le, power_heuristic(prev.pdf, pdf_em))
+                    let (le, w) = match &prev {
+                        Some(p) if !p.delta => {
+                            let (le, pdf_em) = scene.environment(&p.r, ray.d);
+                            (le, power_heuristic(p.pdf, pdf_em))
+                        }
+                        // The camera ray, or one after a delta lobe: no MIS.
+                        _ => (scene.environment_radiance(ray.d), 1.0),
                     };
                     l += beta * le * w;
                     if depth == 0 {
@@ -91,12 +92,13 @@ impl Integrator for PathIntegrator {
             if visible && si.emitter.is_some() {
                 let le = si.emitted();
                 if le != Rgb::ZERO {
-                    let w = if prev.delta {
-                        1.0
-                    } else {
-                        let e = scene.instances[si.instance as usize].emitter.expect("emitter present");
-                        let h = EmitterHit { d: ray.d, dist: hit.t, p: si.p, n: si.ng };
-                        power_heuristic(prev.pdf, scene.emitter_pdf(e, &prev.r, &h))
+                    let w = match &prev {
+                        Some(p) if !p.delta => {
+                            let e = scene.instances[si.instance as usize].emitter.expect("emitter present");
+                            let h = EmitterHit { d: ray.d, dist: hit.t, p: si.p, n: si.ng };
+                            power_heuristic(p.pdf, scene.emitter_pdf(e, &p.r, &h))
+                        }
+                        _ => 1.0,
                     };
                     l += beta * le * w;
                 }
@@ -128,7 +130,7 @@ impl Integrator for PathIntegrator {
             let Some(bs) = si.bsdf_sample(&ctx, u1, u2) else { break };
             beta *= bs.weight;
             eta *= bs.eta;
-            prev = Prev { r, pdf: bs.pdf, delta: bs.lobe.is_delta() };
+            prev = Some(Prev { r, pdf: bs.pdf, delta: bs.lobe.is_delta() });
             ray = si.spawn_ray(bs.wo);
             depth += 1;
 
