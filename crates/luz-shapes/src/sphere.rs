@@ -76,7 +76,8 @@ impl Sphere {
         let p = (c + self.radius as f64 * dir64).as_vec3();
         let dir = dir64.as_vec3();
         let local = self.frame.to_local(dir);
-        let dpdu = self.frame.to_world(Vec3::new(-local.y, local.x, 0.0)) * (2.0 * PI * self.radius);
+        // `frame.to_world((-y, x, 0))` without its zero z term.
+        let dpdu = (self.frame.s * -local.y + self.frame.t * local.x) * (2.0 * PI * self.radius);
         let n = self.oriented(dir);
         (SurfaceGeom { p, ng: n, ns: n, dpdu, uv: Vec2::ZERO }, local)
     }

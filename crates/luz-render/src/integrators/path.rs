@@ -109,15 +109,17 @@ impl Integrator for PathIntegrator {
                 break;
             }
 
-            // Next-event estimation.
-            let r = si.ref_point();
+            // Next-event estimation. The previous event has been read: this vertex's point goes
+            // straight into it (the emitter sample and the shadow ray read it there, no copy).
+            let cur = prev.insert(Prev { r: si.ref_point(), pdf: 0.0, delta: true });
+            let r = &cur.r;
             let u_em = sampler.next_2d();
             if si.bsdf.flags().has_smooth()
-                && let Some(es) = scene.sample_emitter(&r, u_em) {
+                && let Some(es) = scene.sample_emitter(r, u_em) {
                     let (f, bsdf_pdf) = if es.delta { (si.bsdf_eval(&ctx, es.d), 0.0) } else { si.bsdf_eval_pdf(&ctx, es.d) };
                     if f != Rgb::ZERO {
                         rays += 1;
-                        if scene.unoccluded(&r, &es) {
+                        if scene.unoccluded(r, &es) {
                             let w = if es.delta { 1.0 } else { power_heuristic(es.pdf, bsdf_pdf) };
                             l += beta * f * si.abs_cos(es.d) * es.weight * w;
                         }
@@ -130,7 +132,8 @@ impl Integrator for PathIntegrator {
             let Some(bs) = si.bsdf_sample(&ctx, u1, u2) else { break };
             beta *= bs.weight;
             eta *= bs.eta;
-            prev = Some(Prev { r, pdf: bs.pdf, delta: bs.lobe.is_delta() });
+            cur.pdf = bs.pdf;
+            cur.delta = bs.lobe.is_delta();
             ray = si.spawn_ray(bs.wo);
             depth += 1;
 
