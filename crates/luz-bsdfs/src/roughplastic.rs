@@ -663,39 +663,16 @@ mod tests {
         }
     }
 
-    /// The Beckmann quadrature, which inverts each slope once per node, sums the very
-    /// normals of `MicrofacetDistribution::sample` at every node pair: the same bits as the
-    /// direct double loop.
-    #[test]
-    fn beckmann_quadrature_uses_the_sampled_normals() {
-        let q = Quadrature::new(24);
-        let nodes = &q.nodes;
-        for alpha in [1e-4f32, 0.05, 0.3, 1.0] {
-            let d = MicrofacetDistribution::new(MicrofacetKind::Beckmann, alpha, alpha, true);
-            for mu in [1e-6f32, 0.01, 0.3, 0.7, 1.0] {
-                let wi = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
-                let g = |m: Vec3| (3.0 * m.x + 5.0 * m.y + m.z) as f64 + (m.z as f64).powi(3);
-                let mut direct = 0.0;
-                for &(x, wx) in nodes {
-                    for &(y, wy) in nodes {
-                        let u = Vec2::new((0.5 * x + 0.5) as f32, (0.5 * y + 0.5) as f32);
-                        let m = d.sample(wi, u).0;
-                        direct += 0.25 * wx * wy * g(m);
-                    }
-                }
-                let fast = visible_integral(&d, wi, &q, g);
-                assert_eq!(fast.to_bits(), direct.to_bits(), "α={alpha} μ={mu}: {fast} vs {direct}");
-            }
-        }
-    }
-
-    /// The GGX quadrature, which maps each node onto the disk once for all table rows, sums
-    /// `table_normal` at every node pair: the same bits as the direct double loop.
-    #[test]
-    fn ggx_quadrature_maps_each_node_as_table_normal() {
+    /// `visible_integral` of a test integrand for `kind` against the direct double loop over
+    /// the quadrature's node pairs, whose normal at each pair is `normal(d, wi, u)` (`None`:
+    /// the pair adds nothing): the same bits, for several roughnesses and incidences.
+    fn assert_quadrature_is_the_double_loop(
+        kind: MicrofacetKind,
+        normal: impl Fn(&MicrofacetDistribution, Vec3, Vec2) -> Option<Vec3>,
+    ) {
         let q = Quadrature::new(24);
         for alpha in [1e-4f32, 0.05, 0.3, 1.0] {
-            let d = MicrofacetDistribution::new(MicrofacetKind::Ggx, alpha, alpha, true);
+            let d = MicrofacetDistribution::new(kind, alpha, alpha, true);
             for mu in [1e-6f32, 0.01, 0.3, 0.7, 1.0] {
                 let wi = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
                 let g = |m: Vec3| (3.0 * m.x + 5.0 * m.y + m.z) as f64 + (m.z as f64).powi(3);
@@ -703,17 +680,38 @@ mod tests {
                 for &(x, wx) in &q.nodes {
                     for &(y, wy) in &q.nodes {
                         let u = Vec2::new((0.5 * x + 0.5) as f32, (0.5 * y + 0.5) as f32);
-                        let m = table_normal(&d, wi, u);
-                        if m.is_finite() {
+                        if let Some(m) = normal(&d, wi, u) {
                             direct += 0.25 * wx * wy * g(m);
                         }
                     }
                 }
                 let fast = visible_integral(&d, wi, &q, g);
-                assert_ne!(direct, 0.0);
-                assert_eq!(fast.to_bits(), direct.to_bits(), "α={alpha} μ={mu}: {fast} vs {direct}");
+                assert_ne!(direct, 0.0, "{kind:?} α={alpha} μ={mu}");
+                assert_eq!(
+                    fast.to_bits(),
+                    direct.to_bits(),
+                    "{kind:?} α={alpha} μ={mu}: {fast} vs {direct}"
+                );
             }
         }
+    }
+
+    /// The Beckmann quadrature, which inverts each slope once per node, sums the very
+    /// normals of `MicrofacetDistribution::sample` at every node pair.
+    #[test]
+    fn beckmann_quadrature_uses_the_sampled_normals() {
+        assert_quadrature_is_the_double_loop(MicrofacetKind::Beckmann, |d, wi, u| {
+            Some(d.sample(wi, u).0)
+        });
+    }
+
+    /// The GGX quadrature, which maps each node onto the disk once for all table rows, sums
+    /// `table_normal` at every node pair (its finite normals).
+    #[test]
+    fn ggx_quadrature_maps_each_node_as_table_normal() {
+        assert_quadrature_is_the_double_loop(MicrofacetKind::Ggx, |d, wi, u| {
+            Some(table_normal(d, wi, u)).filter(|m| m.is_finite())
+        });
     }
 
     #[test]
