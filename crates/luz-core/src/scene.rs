@@ -643,7 +643,7 @@ impl Scene {
         if self.selection.single {
             // One emitter, of probability exactly 1: what the general path below computes
             // (`sample_reuse`'s clamp; x · 1 and x / 1 are x), without its loads and tests.
-            let ux = u.x.clamp(0.0, 1.0 - f32::EPSILON * 0.5);
+            let ux = u.x.clamp(0.0, BELOW_ONE);
             let s = self
                 .emitters
                 .first()?
@@ -728,26 +728,15 @@ impl Scene {
     /// the sum's operations for one term.
     fn environment_one(&self, e: u32, pmf: f32, r: &RefPoint, d: Vec3) -> (Rgb, f32) {
         let (le, p) = self.emitters[e as usize].eval_infinite_pdf(r, d);
-        let mut pdf = 0.0;
-        if pmf > 0.0 {
-            pdf += p * pmf;
-        }
-        (Rgb::ZERO + le, pdf)
+        add_environment_term((Rgb::ZERO, 0.0), le, p, pmf)
     }
 
     /// [`Scene::environment`] as the sum over the lights at infinity.
     fn environment_general(&self, r: &RefPoint, d: Vec3) -> (Rgb, f32) {
-        let mut l = Rgb::ZERO;
-        let mut pdf = 0.0;
-        for &e in &self.infinite {
+        self.infinite.iter().fold((Rgb::ZERO, 0.0), |acc, &e| {
             let (le, p) = self.emitters[e as usize].eval_infinite_pdf(r, d);
-            l += le;
-            let pmf = self.selection.pmf[e as usize];
-            if pmf > 0.0 {
-                pdf += p * pmf;
-            }
-        }
-        (l, pdf)
+            add_environment_term(acc, le, p, self.selection.pmf[e as usize])
+        })
     }
 
     /// Radiance from lights at infinity along `d` (without the density of
@@ -773,6 +762,17 @@ impl Scene {
             .map(|&e| self.emitters[e as usize].eval_infinite(d))
             .sum()
     }
+}
+
+/// The largest f32 below 1: where a sample rescaled into an emitter's interval is clamped.
+const BELOW_ONE: f32 = 1.0 - f32::EPSILON * 0.5;
+
+/// One light at infinity's term of [`Scene::environment`]'s sum: its radiance `le` added, and
+/// its density `p` times its selection probability `pmf` where that is not zero (every form of
+/// the sum adds its terms so, for the same bits).
+#[inline(always)]
+fn add_environment_term((l, pdf): (Rgb, f32), le: Rgb, p: f32, pmf: f32) -> (Rgb, f32) {
+    (l + le, if pmf > 0.0 { pdf + p * pmf } else { pdf })
 }
 
 /// A discrete distribution over the scene's emitters.
@@ -816,15 +816,9 @@ impl EmitterSelection {
         self.env = match (infinite.next(), infinite.next()) {
             (Some((i, (e, &pmf))), None) => match e.uniform_infinite() {
                 Some((le, p)) => {
-                    // The same operations as `Scene::environment_general`'s loop.
-                    let mut pdf = 0.0;
-                    if pmf > 0.0 {
-                        pdf += p * pmf;
-                    }
-                    Environment::Uniform {
-                        l: Rgb::ZERO + le,
-                        pdf,
-                    }
+                    // The same operations as `Scene::environment_general`'s sum.
+                    let (l, pdf) = add_environment_term((Rgb::ZERO, 0.0), le, p, pmf);
+                    Environment::Uniform { l, pdf }
                 }
                 None => Environment::One { e: i as u32, pmf },
             },
@@ -918,13 +912,13 @@ impl EmitterSelection {
     fn sample_reuse(&self, u: f32) -> (usize, f32) {
         if self.cdf.len() == 1 {
             // One emitter (cdf [1]): what the search and rescaling below give, without them.
-            return (0, u.clamp(0.0, 1.0 - f32::EPSILON * 0.5));
+            return (0, u.clamp(0.0, BELOW_ONE));
         }
         let i = self.sample(u);
         let lo = if i == 0 { 0.0 } else { self.cdf[i - 1] };
         let width = self.cdf[i] - lo;
         let x = if width > 0.0 { (u - lo) / width } else { 0.0 };
-        (i, x.clamp(0.0, 1.0 - f32::EPSILON * 0.5))
+        (i, x.clamp(0.0, BELOW_ONE))
     }
 }
 

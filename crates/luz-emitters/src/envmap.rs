@@ -198,8 +198,7 @@ impl EnvMap {
         Cell {
             row: j * w,
             i,
-            // Column i + 1 wraps around to column 0 (the map is periodic in φ).
-            i1: if i + 1 == w { 0 } else { i + 1 },
+            i1: self.next_column(i),
             fx: (s.x - i as f32).clamp(0.0, 1.0),
             fy: (s.y - j as f32).clamp(0.0, 1.0),
         }
@@ -235,11 +234,17 @@ impl EnvMap {
         self.patch_pdf(self.corners_of(c.row, c.i, c.i1), c.fx, c.fy, sin_t)
     }
 
+    /// Column i + 1, wrapped around to column 0 after the last (the map is periodic in φ).
+    #[inline]
+    fn next_column(&self, i: usize) -> usize {
+        if i + 1 == self.image.width as usize { 0 } else { i + 1 }
+    }
+
     /// The four corner weights of cell (i, j): (w00, w10, w01, w11), x then y.
     #[inline]
     fn corners(&self, i: usize, j: usize) -> [f32; 4] {
         let w = self.image.width as usize;
-        self.corners_of(j * w, i, if i + 1 == w { 0 } else { i + 1 })
+        self.corners_of(j * w, i, self.next_column(i))
     }
 
     /// [`EnvMap::corners`] of the cell whose top row starts at `row` (j·W), between columns
