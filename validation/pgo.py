@@ -96,13 +96,13 @@ def exr_pixels(path):
     return attrs, chunks
 
 
-def same_image(a, b, scene, tmp):
-    """Whether binaries a and b render `scene` to the same EXR (pixels and metadata but the
-    render time)."""
+def same_image(a, b, scene, tmp, spp=2):
+    """Whether binaries a and b render `scene` at `spp` to the same EXR (pixels and metadata but
+    the render time)."""
     outs = []
     for i, binary in enumerate((a, b)):
         o = Path(tmp) / f"check{i}.exr"
-        subprocess.run([str(binary), "render", str(scene), "--spp", "2", "-o", str(o), "-q"],
+        subprocess.run([str(binary), "render", str(scene), "--spp", str(spp), "-o", str(o), "-q"],
                        check=True, capture_output=True)
         outs.append(exr_pixels(o))
     return outs[0] == outs[1]
