@@ -57,9 +57,13 @@ use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
 use luz_core::geometry::Frame;
 use luz_core::props::{Error, Props, Result};
 use luz_core::texture::Texture;
+use std::cell::Cell;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 pub struct NormalMap {
+    /// This model's own number among all normal maps made (never 0), the key of [`LAST_FRAME`].
+    id: u64,
     normals: Arc<dyn Texture>,
     nested: Arc<dyn Bsdf>,
     /// The nested model's flags, computed once (O(1) `flags()` through chains of wrappers).
@@ -100,6 +104,28 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
     )))
 }
 
+/// The numbers of [`NormalMap::id`].
+static NEXT_ID: AtomicU64 = AtomicU64::new(1);
+
+/// A perturbed frame with what it was built from: the model's id and the bits of uv and wi.
+#[derive(Clone, Copy)]
+struct FrameMemo {
+    id: u64,
+    key: [u32; 5],
+    frame: Option<Frame>,
+}
+
+thread_local! {
+    /// The last perturbed frame built on this thread. The integrator asks for next-event
+    /// estimation's `eval_pdf` (volpath: `eval` and `pdf`) and then `sample` at one point with
+    /// one wi, so all but the first call find the frame here instead of a second bitmap lookup
+    /// and Gram–Schmidt (~320 instructions). The key is everything the frame depends on, so a
+    /// hit is the value that building it again would give, bit for bit.
+    static LAST_FRAME: Cell<FrameMemo> = const {
+        Cell::new(FrameMemo { id: 0, key: [0; 5], frame: None })
+    };
+}
+
 /// tan²θ of a unit vector (∞ on the horizon).
 fn tan2(v: Vec3) -> f32 {
     let c2 = v.z * v.z;
@@ -119,6 +145,7 @@ impl NormalMap {
     ) -> Self {
         let flags = nested.flags();
         NormalMap {
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
             normals,
             nested,
             flags,
@@ -128,8 +155,27 @@ impl NormalMap {
     }
 
     /// The perturbed frame in shading-frame coordinates (steps 1–2 of the module
-    /// documentation); `None` for a degenerate normal.
+    /// documentation); `None` for a degenerate normal. Built once per point and wi on each
+    /// thread ([`LAST_FRAME`]): this check inlined, the building out of line.
+    #[inline(always)]
     fn frame(&self, sp: &ShadingPoint, wi: Vec3) -> Option<Frame> {
+        let key = [sp.uv.x, sp.uv.y, wi.x, wi.y, wi.z].map(f32::to_bits);
+        let last = LAST_FRAME.get();
+        if last.id == self.id && last.key == key {
+            return last.frame;
+        }
+        let frame = self.build_frame(sp, wi);
+        LAST_FRAME.set(FrameMemo {
+            id: self.id,
+            key,
+            frame,
+        });
+        frame
+    }
+
+    /// [`Self::frame`] computed.
+    #[inline(never)]
+    fn build_frame(&self, sp: &ShadingPoint, wi: Vec3) -> Option<Frame> {
         let mut n = 2.0 * self.normals.eval(sp.uv) - Vec3::ONE;
         if self.flip_invalid_normals && wi.z * wi.dot(n) <= 0.0 {
             n = Vec3::new(-n.x, -n.y, n.z);
