@@ -464,6 +464,55 @@ mod tests {
     }
 
     #[test]
+    fn the_remembered_frame_is_the_one_built_for_each_model_point_and_wi() {
+        // Two models queried in turn at the same point and wi, and one model at two points:
+        // every answer has the bits of a model asked for the first time (its own thread).
+        let (a, b) = (TILT, n(-0.6, 0.1, 0.7));
+        let fresh = |normal: Vec3, wi: Vec3, wo: Vec3| {
+            let m = mapped(normal, diffuse(0.7), vec![]);
+            (m.eval(&CTX, &ShadingPoint::default(), wi, wo), m.pdf(&CTX, &ShadingPoint::default(), wi, wo))
+        };
+        let (ma, mb) = (mapped(a, diffuse(0.7), vec![]), mapped(b, diffuse(0.7), vec![]));
+        let sp = ShadingPoint::default();
+        let (wi, wo) = (n(0.3, -0.2, 0.9), n(-0.4, 0.1, 0.6));
+        for _ in 0..3 {
+            for (m, normal) in [(&ma, a), (&mb, b)] {
+                assert_eq!(m.eval_pdf(&CTX, &sp, wi, wo), fresh(normal, wi, wo));
+            }
+        }
+        // The same model, the same uv, another wi: its frame may flip, so it is built again.
+        let wi2 = n(-0.6, 0.5, 0.3);
+        for w in [wi, wi2, wi] {
+            let got = (ma.eval(&CTX, &sp, w, wo), ma.pdf(&CTX, &sp, w, wo));
+            assert_eq!(got, fresh(a, w, wo));
+        }
+        // A map that varies with uv (a for u < ½, b beyond): two points, one wi.
+        struct Halves(Vec3, Vec3);
+        impl Texture for Halves {
+            fn eval(&self, uv: Vec2) -> Rgb {
+                (if uv.x < 0.5 { self.0 } else { self.1 } + Vec3::ONE) * 0.5
+            }
+            fn eval_1(&self, uv: Vec2) -> f32 {
+                self.eval(uv).x
+            }
+            fn mean(&self) -> Rgb {
+                Rgb::splat(0.5)
+            }
+            fn max(&self) -> f32 {
+                1.0
+            }
+        }
+        let m = NormalMap::new(Arc::new(Halves(a, b)), diffuse(0.7), true, true);
+        let at = |u: f32| ShadingPoint {
+            uv: Vec2::new(u, 0.25),
+        };
+        let (e0, e1) = (m.eval(&CTX, &at(0.25), wi, wo), m.eval(&CTX, &at(0.75), wi, wo));
+        assert_ne!(e0, e1);
+        assert_eq!(m.eval(&CTX, &at(0.25), wi, wo), e0);
+        assert_eq!(m.eval(&CTX, &at(0.75), wi, wo), e1);
+    }
+
+    #[test]
     fn cosine_conversion_and_sample_weights_agree() {
         // eval·|cos θo| is the nested value·cos θo′·G; sample weights are eval·|cos θo|/pdf.
         let b = NormalMap::new(
