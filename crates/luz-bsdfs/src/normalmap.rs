@@ -62,7 +62,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 pub struct NormalMap {
-    /// This model's own number among all normal maps made (never 0), the key of [`LAST_FRAME`].
+    /// This model's own number among all normal maps made (never 0), in the key of [`LAST_FRAME`].
     id: u64,
     normals: Arc<dyn Texture>,
     nested: Arc<dyn Bsdf>,
@@ -107,22 +107,34 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
 /// The numbers of [`NormalMap::id`].
 static NEXT_ID: AtomicU64 = AtomicU64::new(1);
 
-/// A perturbed frame with what it was built from: the model's id and the bits of uv and wi.
+/// The perturbed frame at a point for one wi, with what every query takes from it.
 #[derive(Clone, Copy)]
-struct FrameMemo {
-    id: u64,
-    key: [u32; 5],
-    frame: Option<Frame>,
+struct Perturbed {
+    frame: Frame,
+    /// wi in the perturbed frame.
+    wi: Vec3,
+    /// α² of the shadowing term, min(tan²θₙ / 8, 1); 0 without `use_shadowing_function`.
+    a2: f32,
+}
+
+/// The last [`Perturbed`] built on a thread, and what it was built from: the model's id and
+/// the bits of uv and wi.
+struct LastFrame {
+    key: Cell<(u64, [u32; 5])>,
+    value: Cell<Option<Perturbed>>,
 }
 
 thread_local! {
-    /// The last perturbed frame built on this thread. The integrator asks for next-event
-    /// estimation's `eval_pdf` (volpath: `eval` and `pdf`) and then `sample` at one point with
-    /// one wi, so all but the first call find the frame here instead of a second bitmap lookup
-    /// and Gram–Schmidt (~320 instructions). The key is everything the frame depends on, so a
-    /// hit is the value that building it again would give, bit for bit.
-    static LAST_FRAME: Cell<FrameMemo> = const {
-        Cell::new(FrameMemo { id: 0, key: [0; 5], frame: None })
+    /// The integrator asks for next-event estimation's `eval_pdf` (volpath: `eval` and `pdf`)
+    /// and then `sample` at one point with one wi, so all but the first call find the frame
+    /// here instead of a second bitmap lookup and Gram–Schmidt (~320 instructions). The key is
+    /// everything the frame depends on, so a hit is the value that building it again would
+    /// give, bit for bit.
+    static LAST_FRAME: LastFrame = const {
+        LastFrame {
+            key: Cell::new((0, [0; 5])),
+            value: Cell::new(None),
+        }
     };
 }
 
@@ -158,24 +170,22 @@ impl NormalMap {
     /// documentation); `None` for a degenerate normal. Built once per point and wi on each
     /// thread ([`LAST_FRAME`]): this check inlined, the building out of line.
     #[inline(always)]
-    fn frame(&self, sp: &ShadingPoint, wi: Vec3) -> Option<Frame> {
-        let key = [sp.uv.x, sp.uv.y, wi.x, wi.y, wi.z].map(f32::to_bits);
-        let last = LAST_FRAME.get();
-        if last.id == self.id && last.key == key {
-            return last.frame;
-        }
-        let frame = self.build_frame(sp, wi);
-        LAST_FRAME.set(FrameMemo {
-            id: self.id,
-            key,
-            frame,
-        });
-        frame
+    fn perturbed(&self, sp: &ShadingPoint, wi: Vec3) -> Option<Perturbed> {
+        let key = (self.id, [sp.uv.x, sp.uv.y, wi.x, wi.y, wi.z].map(f32::to_bits));
+        LAST_FRAME.with(|last| {
+            if last.key.get() == key {
+                return last.value.get();
+            }
+            let p = self.build(sp, wi);
+            last.key.set(key);
+            last.value.set(p);
+            p
+        })
     }
 
-    /// [`Self::frame`] computed.
+    /// [`Self::perturbed`] computed.
     #[inline(never)]
-    fn build_frame(&self, sp: &ShadingPoint, wi: Vec3) -> Option<Frame> {
+    fn build(&self, sp: &ShadingPoint, wi: Vec3) -> Option<Perturbed> {
         let mut n = 2.0 * self.normals.eval(sp.uv) - Vec3::ONE;
         if self.flip_invalid_normals && wi.z * wi.dot(n) <= 0.0 {
             n = Vec3::new(-n.x, -n.y, n.z);
@@ -191,24 +201,30 @@ impl NormalMap {
             return None;
         }
         let s = s / ls2.sqrt();
-        Some(Frame {
+        let frame = Frame {
             s,
             t: n.cross(s),
             n,
+        };
+        Some(Perturbed {
+            frame,
+            wi: frame.to_local(wi),
+            a2: if self.use_shadowing_function {
+                (0.125 * tan2(n)).min(1.0)
+            } else {
+                0.0
+            },
         })
     }
+}
 
-    /// The shadowing term G for the perturbed normal `n` and `wo` (both in the shading frame).
-    fn shadowing(&self, n: Vec3, wo: Vec3) -> f32 {
-        if !self.use_shadowing_function {
-            return 1.0;
-        }
-        let a2 = (0.125 * tan2(n)).min(1.0);
-        if !(a2 > 0.0) {
-            return 1.0;
-        }
-        2.0 / (1.0 + (1.0 + a2 * tan2(wo)).sqrt())
+/// The shadowing term G for the perturbed normal's α² (see [`Perturbed::a2`]) and `wo` in the
+/// shading frame.
+fn shadowing(a2: f32, wo: Vec3) -> f32 {
+    if !(a2 > 0.0) {
+        return 1.0;
     }
+    2.0 / (1.0 + (1.0 + a2 * tan2(wo)).sqrt())
 }
 
 impl Bsdf for NormalMap {
@@ -217,47 +233,47 @@ impl Bsdf for NormalMap {
     }
 
     fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
-        let Some(fr) = self.frame(sp, wi) else {
+        let Some(p) = self.perturbed(sp, wi) else {
             return Rgb::ZERO;
         };
-        let wo_p = fr.to_local(wo);
+        let wo_p = p.frame.to_local(wo);
         if !(wo.z * wo_p.z > 0.0) {
             return Rgb::ZERO;
         }
-        let f = self.nested.eval(ctx, sp, fr.to_local(wi), wo_p);
+        let f = self.nested.eval(ctx, sp, p.wi, wo_p);
         if f == Rgb::ZERO {
             return f;
         }
-        let v = f * (wo_p.z.abs() / wo.z.abs() * self.shadowing(fr.n, wo));
+        let v = f * (wo_p.z.abs() / wo.z.abs() * shadowing(p.a2, wo));
         if v.is_finite() { v } else { Rgb::ZERO }
     }
 
     fn pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
-        let Some(fr) = self.frame(sp, wi) else {
+        let Some(p) = self.perturbed(sp, wi) else {
             return 0.0;
         };
-        let wo_p = fr.to_local(wo);
+        let wo_p = p.frame.to_local(wo);
         if !(wo.z * wo_p.z > 0.0) {
             return 0.0;
         }
-        self.nested.pdf(ctx, sp, fr.to_local(wi), wo_p)
+        self.nested.pdf(ctx, sp, p.wi, wo_p)
     }
 
     /// `(eval, pdf)` with one normal-map lookup and frame, and the nested model's own
     /// `eval_pdf`: the bits of [`Bsdf::eval`] and [`Bsdf::pdf`].
     fn eval_pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
-        let Some(fr) = self.frame(sp, wi) else {
+        let Some(p) = self.perturbed(sp, wi) else {
             return (Rgb::ZERO, 0.0);
         };
-        let wo_p = fr.to_local(wo);
+        let wo_p = p.frame.to_local(wo);
         if !(wo.z * wo_p.z > 0.0) {
             return (Rgb::ZERO, 0.0);
         }
-        let (f, pdf) = self.nested.eval_pdf(ctx, sp, fr.to_local(wi), wo_p);
+        let (f, pdf) = self.nested.eval_pdf(ctx, sp, p.wi, wo_p);
         if f == Rgb::ZERO {
             return (f, pdf);
         }
-        let v = f * (wo_p.z.abs() / wo.z.abs() * self.shadowing(fr.n, wo));
+        let v = f * (wo_p.z.abs() / wo.z.abs() * shadowing(p.a2, wo));
         (if v.is_finite() { v } else { Rgb::ZERO }, pdf)
     }
 
@@ -269,13 +285,13 @@ impl Bsdf for NormalMap {
         u1: f32,
         u2: Vec2,
     ) -> Option<BsdfSample> {
-        let fr = self.frame(sp, wi)?;
-        let s = self.nested.sample(ctx, sp, fr.to_local(wi), u1, u2)?;
-        let wo = fr.to_world(s.wo).normalize_or_zero();
+        let p = self.perturbed(sp, wi)?;
+        let s = self.nested.sample(ctx, sp, p.wi, u1, u2)?;
+        let wo = p.frame.to_world(s.wo).normalize_or_zero();
         if !(s.wo.z * wo.z > 0.0) {
             return None;
         }
-        let weight = s.weight * self.shadowing(fr.n, wo);
+        let weight = s.weight * shadowing(p.a2, wo);
         Some(BsdfSample { wo, weight, ..s })
     }
 }
