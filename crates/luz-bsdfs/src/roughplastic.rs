@@ -64,6 +64,8 @@ pub struct RoughPlastic {
     pub external_transmittance: [f32; TABLE_RES],
     /// R̄_int: cosine-weighted hemispherical reflectance of the coating from inside.
     pub internal_reflectance: f32,
+    /// ρ̃ (`diffuse_scale`) of a constant `diffuse_reflectance`, computed once.
+    pub diffuse_scaled: Option<Rgb>,
 }
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
@@ -339,6 +341,9 @@ impl RoughPlastic {
         specular_sampling_weight: f32,
     ) -> Self {
         let (external_transmittance, internal_reflectance) = tables(&distribution, eta);
+        let diffuse_scaled = diffuse_reflectance
+            .constant()
+            .map(|rho| diffuse_scale(rho, internal_reflectance, nonlinear));
         RoughPlastic {
             distribution,
             eta,
@@ -348,6 +353,7 @@ impl RoughPlastic {
             specular_sampling_weight,
             external_transmittance,
             internal_reflectance,
+            diffuse_scaled,
         }
     }
 
@@ -385,11 +391,13 @@ impl RoughPlastic {
         } else {
             Rgb::ZERO
         };
-        let rho = diffuse_scale(
-            self.diffuse_reflectance.eval(sp.uv),
-            self.internal_reflectance,
-            self.nonlinear,
-        );
+        let rho = self.diffuse_scaled.unwrap_or_else(|| {
+            diffuse_scale(
+                self.diffuse_reflectance.eval(sp.uv),
+                self.internal_reflectance,
+                self.nonlinear,
+            )
+        });
         let t = ti * self.transmittance(wo.z);
         let v = spec + rho * (INV_PI * t / (self.eta * self.eta));
         let v = if v.is_finite() {
