@@ -46,7 +46,29 @@ use std::sync::Arc;
 pub struct CookTorrance {
     kd: RgbParam,
     f0: RgbParam,
-    alpha: f64,
+    /// α² and π·α² of the roughness α, computed once.
+    a2: f64,
+    pi_a2: f64,
+    /// [`Colours`] of constant Kd and F0, computed once.
+    constant: Option<Colours>,
+}
+
+/// Kd/π, lum(Kd) and F0 in f64: what the evaluations read of the colours at a point.
+#[derive(Clone, Copy)]
+struct Colours {
+    kd_over_pi: DVec3,
+    lum_kd: f64,
+    f0: DVec3,
+}
+
+impl Colours {
+    fn new(kd: Rgb, f0: Rgb) -> Self {
+        Colours {
+            kd_over_pi: kd.as_dvec3() * FRAC_1_PI,
+            lum_kd: lum(kd),
+            f0: f0.as_dvec3(),
+        }
+    }
 }
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
@@ -58,10 +80,17 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
         ));
     }
     let alpha = read_alpha(props, "alpha", 0.1)?;
+    let constant = match (kd.constant(), f0.constant()) {
+        (Some(kd), Some(f0)) => Some(Colours::new(kd, f0)),
+        _ => None,
+    };
+    let a2 = alpha * alpha;
     Ok(Arc::new(CookTorrance {
         kd: kd.into(),
         f0: f0.into(),
-        alpha,
+        a2,
+        pi_a2: PI * a2,
+        constant,
     }))
 }
 
@@ -86,11 +115,11 @@ impl CookTorrance {
         if !(len > 0.0 && hv.z > 0.0) {
             return (0.0, 0.0, 0.0);
         }
-        let a2 = self.alpha * self.alpha;
+        let a2 = self.a2;
         let tan2 = (hv.x * hv.x + hv.y * hv.y) / (hv.z * hv.z);
         let cos_h = hv.z / len;
         let c2 = cos_h * cos_h;
-        let d = luz_core::simd_math::exp_f32((-tan2 / a2) as f32) as f64 / (PI * a2 * c2 * c2);
+        let d = luz_core::simd_math::exp_f32((-tan2 / a2) as f32) as f64 / (self.pi_a2 * c2 * c2);
         // wi·h = wo·h = |H|/2 for unit vectors.
         let dot_h = 0.5 * len;
         let g = (2.0 * cos_h * wo.z / dot_h)
@@ -101,19 +130,22 @@ impl CookTorrance {
         (spec, pdf, dot_h)
     }
 
-    /// Kd and F0 at `sp`, and `spec_probability`'s value for unit `wi` (Schlick's Fresnel term
-    /// at wi's incidence): what `eval_pdf` and `sample` look up once.
+    /// The colours at `sp`, and `spec_probability`'s value for unit `wi` (Schlick's Fresnel
+    /// term at wi's incidence): what `eval_pdf` and `sample` look up once.
     #[inline]
-    fn at(&self, sp: &ShadingPoint, wi: DVec3) -> (Rgb, DVec3, f64) {
-        let (f0, kd) = (self.f0.eval(sp.uv).as_dvec3(), self.kd.eval(sp.uv));
-        (kd, f0, spec_probability(lum(kd), lum(schlick(f0, wi.z).as_vec3())))
+    fn at(&self, sp: &ShadingPoint, wi: DVec3) -> (Colours, f64) {
+        let c = self.constant.unwrap_or_else(|| {
+            Colours::new(self.kd.eval(sp.uv), self.f0.eval(sp.uv))
+        });
+        let ps = spec_probability(c.lum_kd, lum(schlick(c.f0, wi.z).as_vec3()));
+        (c, ps)
     }
 
     /// `eval_pdf` for unit wi, wo above the surface, given [`Self::at`].
     #[inline]
-    fn values(&self, (kd, f0, ps): (Rgb, DVec3, f64), wi: DVec3, wo: DVec3) -> (Rgb, f32) {
+    fn values(&self, (c, ps): (Colours, f64), wi: DVec3, wo: DVec3) -> (Rgb, f32) {
         let (dg, pdf, dot_h) = self.lobe(wi, wo);
-        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + schlick(f0, dot_h) * dg);
+        let f = to_rgb(c.kd_over_pi + schlick(c.f0, dot_h) * dg);
         (f, mix_pdf(ps, wo, pdf))
     }
 }
@@ -165,14 +197,14 @@ impl Bsdf for CookTorrance {
         let wi = unit(wi);
         let at = self.at(sp, wi);
         let spec = |u: Vec2| {
-            let tan2 = -self.alpha * self.alpha * luz_core::simd_math::ln(1.0 - u.x) as f64;
+            let tan2 = -self.a2 * luz_core::simd_math::ln(1.0 - u.x) as f64;
             let cos_t = 1.0 / (1.0 + tan2).sqrt();
             let sin_t = tan2.sqrt() * cos_t;
             let (sin_p, cos_p) = luz_core::simd_math::sin_cos_turns(u.y);
             let h = DVec3::new(sin_t * cos_p as f64, sin_t * sin_p as f64, cos_t);
             reflect_about(wi, h)
         };
-        sample_two_lobes(at.2, u1, u2, spec, |wo| self.values(at, wi, unit(wo)))
+        sample_two_lobes(at.1, u1, u2, spec, |wo| self.values(at, wi, unit(wo)))
     }
 }
 
