@@ -26,7 +26,7 @@
 //! ```
 
 use crate::phong::{
-    Colours, mix_pdf, one_minus_root, read_exponent, read_kd_ks, reflect_about, sample_two_lobes,
+    Colours, Lit, mix_pdf, one_minus_root, read_exponent, read_kd_ks, reflect_about, sample_two_lobes,
     to_rgb, unit,
 };
 use glam::{DVec3, Vec2, Vec3};
@@ -95,10 +95,9 @@ impl Blinn {
     /// `eval_pdf` for unit wi, wo above the surface, given the colours and the specular
     /// probability at the shading point.
     #[inline]
-    fn values(&self, (kd, ks, ps): (Rgb, Rgb, f64), wi: DVec3, wo: DVec3) -> (Rgb, f32) {
+    fn values(&self, at: Lit, wi: DVec3, wo: DVec3) -> (Rgb, f32) {
         let (c, len) = self.lobe(wi, wo);
-        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + ks.as_dvec3() * (self.norm * c));
-        (f, mix_pdf(ps, wo, self.spec_pdf(c, len)))
+        (at.value(self.norm * c), mix_pdf(at.ps, wo, self.spec_pdf(c, len)))
     }
 }
 
@@ -156,7 +155,7 @@ impl Bsdf for Blinn {
             let h = DVec3::new(sin_t * cos_p as f64, sin_t * sin_p as f64, cos_t);
             reflect_about(wi, h)
         };
-        sample_two_lobes(at.2, u1, u2, spec, |wo| self.values(at, wi, unit(wo)))
+        sample_two_lobes(at.ps, u1, u2, spec, |wo| self.values(at, wi, unit(wo)))
     }
 }
 

@@ -64,10 +64,9 @@ impl Phong {
     /// `eval_pdf` for unit wi, wo above the surface, given the colours and the specular
     /// probability at the shading point.
     #[inline]
-    fn values(&self, (kd, ks, ps): (Rgb, Rgb, f64), wi: DVec3, wo: DVec3) -> (Rgb, f32) {
+    fn values(&self, at: Lit, wi: DVec3, wo: DVec3) -> (Rgb, f32) {
         let lobe = self.lobe(wi, wo);
-        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + ks.as_dvec3() * (self.f_norm * lobe));
-        (f, mix_pdf(ps, wo, self.pdf_norm * lobe))
+        (at.value(self.f_norm * lobe), mix_pdf(at.ps, wo, self.pdf_norm * lobe))
     }
 
     /// max(0, R(wi)·wo)^n for unit wi, wo.
@@ -139,7 +138,7 @@ impl Bsdf for Phong {
             let (s, t) = r.any_orthonormal_pair();
             Some(s * (sin_a * cos_p as f64) + t * (sin_a * sin_p as f64) + r * cos_a)
         };
-        sample_two_lobes(at.2, u1, u2, spec, |wo| self.values(at, wi, unit(wo)))
+        sample_two_lobes(at.ps, u1, u2, spec, |wo| self.values(at, wi, unit(wo)))
     }
 }
 
@@ -151,21 +150,43 @@ impl Bsdf for Phong {
 pub(crate) struct Colours {
     kd: RgbParam,
     ks: RgbParam,
-    spec_probability: Option<f64>,
+    /// [`Lit`] of constant colours, computed once.
+    constant: Option<Lit>,
+}
+
+/// The colours at a shading point as the evaluations use them: Kd/π and Ks in f64, and the
+/// specular lobe's probability.
+#[derive(Clone, Copy)]
+pub(crate) struct Lit {
+    kd_over_pi: DVec3,
+    ks: DVec3,
+    pub(crate) ps: f64,
+}
+
+impl Lit {
+    fn new(kd: Rgb, ks: Rgb) -> Self {
+        Lit {
+            kd_over_pi: kd.as_dvec3() * FRAC_1_PI,
+            ks: ks.as_dvec3(),
+            ps: spec_probability(lum(kd), lum(ks)),
+        }
+    }
+
+    /// f = Kd/π + Ks·`spec` for the specular lobe's value `spec`, in f32.
+    #[inline]
+    pub(crate) fn value(&self, spec: f64) -> Rgb {
+        to_rgb(self.kd_over_pi + self.ks * spec)
+    }
 }
 
 impl Colours {
     pub(crate) fn new(kd: Arc<dyn Texture>, ks: Arc<dyn Texture>) -> Self {
         let (kd, ks): (RgbParam, RgbParam) = (kd.into(), ks.into());
-        let spec_probability = match (kd.constant(), ks.constant()) {
-            (Some(d), Some(s)) => Some(spec_probability(lum(d), lum(s))),
+        let constant = match (kd.constant(), ks.constant()) {
+            (Some(d), Some(s)) => Some(Lit::new(d, s)),
             _ => None,
         };
-        Colours {
-            kd,
-            ks,
-            spec_probability,
-        }
+        Colours { kd, ks, constant }
     }
 
     /// (Kd, Ks) at `sp`.
@@ -174,24 +195,19 @@ impl Colours {
         (self.kd.eval(sp.uv), self.ks.eval(sp.uv))
     }
 
-    /// (Kd, Ks, probability of the specular lobe) at `sp`.
+    /// The colours and the probability of the specular lobe at `sp`.
     #[inline]
-    pub(crate) fn at(&self, sp: &ShadingPoint) -> (Rgb, Rgb, f64) {
-        let (kd, ks) = self.eval(sp);
-        let ps = match self.spec_probability {
-            Some(p) => p,
-            None => spec_probability(lum(kd), lum(ks)),
-        };
-        (kd, ks, ps)
+    pub(crate) fn at(&self, sp: &ShadingPoint) -> Lit {
+        self.constant.unwrap_or_else(|| {
+            let (kd, ks) = self.eval(sp);
+            Lit::new(kd, ks)
+        })
     }
 
     /// The probability of the specular lobe at `sp`.
     #[inline]
     pub(crate) fn spec_probability(&self, sp: &ShadingPoint) -> f64 {
-        match self.spec_probability {
-            Some(p) => p,
-            None => self.at(sp).2,
-        }
+        self.at(sp).ps
     }
 }
 

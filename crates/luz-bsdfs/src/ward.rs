@@ -34,7 +34,7 @@
 //! ```
 
 use crate::phong::{
-    Colours, mix_pdf, read_kd_ks, reflect_about, sample_two_lobes, to_rgb, unit,
+    Colours, Lit, mix_pdf, read_kd_ks, reflect_about, sample_two_lobes, to_rgb, unit,
 };
 use glam::{DVec3, Vec2, Vec3};
 use luz_core::Rgb;
@@ -127,10 +127,9 @@ impl Ward {
     /// `eval_pdf` for unit wi, wo above the surface, given the colours and the specular
     /// probability at the shading point.
     #[inline]
-    fn values(&self, (kd, ks, ps): (Rgb, Rgb, f64), wi: DVec3, wo: DVec3) -> (Rgb, f32) {
+    fn values(&self, at: Lit, wi: DVec3, wo: DVec3) -> (Rgb, f32) {
         let (spec, pdf) = self.lobe(wi, wo);
-        let f = to_rgb(kd.as_dvec3() * FRAC_1_PI + ks.as_dvec3() * spec);
-        (f, mix_pdf(ps, wo, pdf))
+        (at.value(spec), mix_pdf(at.ps, wo, pdf))
     }
 }
 
@@ -191,7 +190,7 @@ impl Bsdf for Ward {
             let h = DVec3::new(sin_t * cos_p, sin_t * sin_p, cos_t);
             reflect_about(wi, h)
         };
-        sample_two_lobes(at.2, u1, u2, spec, |wo| self.values(at, wi, unit(wo)))
+        sample_two_lobes(at.ps, u1, u2, spec, |wo| self.values(at, wi, unit(wo)))
     }
 }
 
