@@ -355,6 +355,7 @@ impl MicrofacetDistribution {
 
     /// Heitz 2018: stretch wi to unit roughness, sample the projected hemisphere (a disk whose
     /// far half is squashed by the visible fraction), unstretch the normal.
+    #[inline]
     fn sample_visible_ggx(&self, wi: Vec3, u: Vec2) -> Vec3 {
         let vh = Vec3::new(self.alpha_u * wi.x, self.alpha_v * wi.y, wi.z).normalize();
         let len2 = vh.x * vh.x + vh.y * vh.y;
