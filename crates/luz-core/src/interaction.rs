@@ -57,7 +57,38 @@ impl<'a> SurfaceInteraction<'a> {
             let tilted = (ns + side * (target - c) * wi).normalize_or_zero();
             ns = if tilted == Vec3::ZERO { g.ng } else { tilted };
         }
-        let frame = Frame::from_normal_tangent(ns, g.dpdu);
+        let g = SurfaceGeom { ns, ..*g };
+        Self::framed(&g, wi_ng, t, wi, instance, bsdf, emitter)
+    }
+
+    /// [`SurfaceInteraction::new`] for a surface whose shading normal is its geometric normal
+    /// (`g.ns == g.ng`: a sphere), without the tilt test: with ns = ng, `wi · ns` is `wi · ng`,
+    /// which never falls below the target `min(MIN_SHADING_COS, |wi · ng|)`, so `new` keeps the
+    /// normal too — the same interaction, bit for bit. Inlined into the caller's analytic path.
+    #[inline(always)]
+    pub fn untilted(
+        g: &SurfaceGeom,
+        t: f32,
+        wi: Vec3,
+        instance: u32,
+        bsdf: &'a dyn Bsdf,
+        emitter: Option<&'a dyn Emitter>,
+    ) -> Self {
+        Self::framed(g, wi.dot(g.ng), t, wi, instance, bsdf, emitter)
+    }
+
+    /// The interaction with the shading frame of `g.ns` and `g.dpdu` (Gram–Schmidt).
+    #[inline(always)]
+    fn framed(
+        g: &SurfaceGeom,
+        wi_ng: f32,
+        t: f32,
+        wi: Vec3,
+        instance: u32,
+        bsdf: &'a dyn Bsdf,
+        emitter: Option<&'a dyn Emitter>,
+    ) -> Self {
+        let frame = Frame::from_normal_tangent(g.ns, g.dpdu);
         SurfaceInteraction {
             p: g.p,
             ng: g.ng,

@@ -7,7 +7,7 @@ use crate::emitter::{Emitter, EmitterHit, EmitterSample, RefPoint};
 use crate::geometry::{Aabb, Ray};
 use crate::group::{Placement, ShapeGroup};
 use crate::interaction::SurfaceInteraction;
-use crate::shape::{Mesh, PrimHit, Shape};
+use crate::shape::{Mesh, PrimHit, Shape, SphereGeometry};
 use glam::{Vec2, Vec3};
 use std::sync::Arc;
 
@@ -37,6 +37,9 @@ pub struct Instance {
     mesh: Option<Arc<Mesh>>,
     /// Whether its BSDF or emitter reads a hit's uv ([`Scene::set_reads_uv`]).
     reads_uv: bool,
+    /// The shape's sphere ([`Shape::sphere`]) when it is one and not placed: intersected and
+    /// its hits' geometry built without a virtual call.
+    sphere: Option<SphereGeometry>,
 }
 
 /// Which instance and which of its primitives an analytic BVH primitive id names; for a placed
@@ -238,12 +241,44 @@ pub struct Scene {
     tri_shift: Option<u32>,
     /// Indexed by analytic BVH primitive id (analytic shapes' primitives and placed groups).
     analytic: Vec<PrimOwner>,
+    /// The analytic primitives' spheres when they are all spheres ([`only_spheres`]).
+    spheres: Vec<(SphereGeometry, u32)>,
     /// Placed shape groups (Mitsuba's `instance`s).
     placements: Vec<PlacedGroup>,
     bvh: Option<Bvh>,
     bounds: Aabb,
     /// Participating media, read only by `volpath` (see [`Scene::media`]).
     media: std::sync::OnceLock<SceneMedia>,
+}
+
+/// When every analytic primitive of the scene's BVH is an unplaced sphere, their geometry and
+/// instance, indexed by analytic BVH primitive id (else none): [`Scene::intersect`] and
+/// [`Scene::occluded`] then run a traversal that tests spheres inline (no virtual call, no ray
+/// copy) instead of calling [`Scene::intersect_analytic`].
+fn only_spheres(analytic: &[PrimOwner], instances: &[Instance]) -> Vec<(SphereGeometry, u32)> {
+    let spheres: Option<Vec<_>> = analytic
+        .iter()
+        .map(|o| {
+            let inst = instances.get(o.instance as usize)?;
+            Some((inst.sphere?, o.instance))
+        })
+        .collect();
+    spheres.unwrap_or_default()
+}
+
+/// A sphere leaf's hit for the traversal (the hit record [`Scene::intersect_analytic`] gives).
+#[inline(always)]
+fn sphere_hit(
+    &(ref s, instance): &(SphereGeometry, u32),
+    ray: &Ray,
+    tmax: f32,
+) -> Option<AnalyticHit> {
+    s.intersect(ray.o, ray.d, tmax).map(|t| AnalyticHit {
+        t,
+        u: 0.0,
+        v: 0.0,
+        payload: [instance, 0],
+    })
 }
 
 /// A placement and the index of its first member's instance entry.
@@ -286,6 +321,7 @@ impl Scene {
             });
             instances.push(Instance {
                 mesh: sd.shape.clone().shared_mesh(),
+                sphere: sd.shape.sphere(),
                 shape: sd.shape,
                 bsdf: sd.bsdf,
                 emitter,
@@ -307,6 +343,7 @@ impl Scene {
                     placement: Some(k),
                     mesh: None,
                     reads_uv: true,
+                    sphere: None,
                 });
             }
             bounds = bounds.union(p.world_bounds());
@@ -345,7 +382,9 @@ impl Scene {
             })
             .collect();
         let selection = EmitterSelection::by_power(&emitters);
+        let spheres = only_spheres(&analytic, &instances);
         Scene {
+            spheres,
             instances,
             emitters,
             infinite,
@@ -463,10 +502,35 @@ impl Scene {
         (self.tri_instance[k], id - self.tri_first[k])
     }
 
+    /// The closest hit on `ray` before `ray.tmax`.
+    #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        if self.spheres.is_empty() {
+            self.intersect_general(ray)
+        } else {
+            self.intersect_spheres(ray)
+        }
+    }
+
+    /// [`Scene::intersect`] through [`Scene::intersect_analytic`]. Its own function, as
+    /// [`Scene::intersect_spheres`]: with the test for spheres in the same function, the
+    /// traversal's registers were allocated differently, 9 more instructions per query on the
+    /// Cornell box.
+    #[inline(never)]
+    fn intersect_general(&self, ray: &Ray) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
         let h = bvh.intersect(ray.o, ray.d, ray.tmax, |id, tmax, any| {
             self.intersect_analytic(id, ray, tmax, any)
+        })?;
+        Some(self.hit_of(h))
+    }
+
+    /// [`Scene::intersect`] in a scene whose analytic primitives are all spheres.
+    #[inline(never)]
+    fn intersect_spheres(&self, ray: &Ray) -> Option<Hit> {
+        let bvh = self.bvh.as_ref()?;
+        let h = bvh.intersect(ray.o, ray.d, ray.tmax, |id, tmax, _| {
+            sphere_hit(&self.spheres[id as usize], ray, tmax)
         })?;
         Some(self.hit_of(h))
     }
@@ -562,10 +626,33 @@ impl Scene {
     }
 
     /// Whether anything lies on the ray before `ray.tmax`.
+    #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
+        if self.spheres.is_empty() {
+            self.occluded_general(ray)
+        } else {
+            self.occluded_spheres(ray)
+        }
+    }
+
+    /// [`Scene::occluded`] through [`Scene::intersect_analytic`] (apart, as
+    /// [`Scene::intersect_general`]).
+    #[inline(never)]
+    fn occluded_general(&self, ray: &Ray) -> bool {
         self.bvh.as_ref().is_some_and(|bvh| {
             bvh.occluded(ray.o, ray.d, ray.tmax, |id, tmax, any| {
                 self.intersect_analytic(id, ray, tmax, any)
+            })
+        })
+    }
+
+    /// [`Scene::occluded`] in a scene whose analytic primitives are all spheres (as
+    /// [`Scene::intersect_spheres`]).
+    #[inline(never)]
+    fn occluded_spheres(&self, ray: &Ray) -> bool {
+        self.bvh.as_ref().is_some_and(|bvh| {
+            bvh.occluded(ray.o, ray.d, ray.tmax, |id, tmax, _| {
+                sphere_hit(&self.spheres[id as usize], ray, tmax)
             })
         })
     }
@@ -608,6 +695,9 @@ impl Scene {
                     None => m.geom_at_reading(hit.prim, hit.uv, inst.reads_uv),
                 },
                 None => {
+                    if let Some(s) = &inst.sphere {
+                        return Self::sphere_interaction(s, ray, hit, inst, emitter);
+                    }
                     let h = PrimHit {
                         t: hit.t,
                         uv: hit.uv,
@@ -626,6 +716,23 @@ impl Scene {
             }
         };
         SurfaceInteraction::new(&g, hit.t, -ray.d, hit.instance, &*inst.bsdf, emitter)
+    }
+
+    /// [`Scene::interaction`] at a hit on a sphere: its geometry and the interaction (which
+    /// needs no shading-normal tilt) inlined here, apart from the mesh path it would slow.
+    #[inline(never)]
+    fn sphere_interaction<'s>(
+        s: &SphereGeometry,
+        ray: &Ray,
+        hit: &Hit,
+        inst: &'s Instance,
+        emitter: Option<&'s dyn Emitter>,
+    ) -> SurfaceInteraction<'s> {
+        let (mut g, local) = s.geom(ray, hit.t);
+        if inst.reads_uv {
+            g.uv = SphereGeometry::uv(local);
+        }
+        SurfaceInteraction::untilted(&g, hit.t, -ray.d, hit.instance, &*inst.bsdf, emitter)
     }
 
     /// Picks an emitter with `u.x` and samples a direction towards it with `u`, its x rescaled

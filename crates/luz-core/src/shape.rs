@@ -1,6 +1,7 @@
 //! The shape interface, and the triangle mesh every mesh-based shape (rectangle, cube, obj, ply)
 //! becomes. Analytic shapes live in `luz-shapes`, one file each.
 
+use crate::PI;
 use crate::geometry::{Aabb, Frame, Ray, TransformExt};
 use crate::sampling::square_to_uniform_triangle;
 use glam::{Mat4, Vec2, Vec3};
@@ -81,6 +82,12 @@ pub trait Shape: Send + Sync {
     /// Solid-angle density at `r` of [`Shape::sample_direction`] choosing the point `p` (normal `n`).
     fn pdf_direction(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
         area_to_solid_angle(1.0 / self.area(), r, p, n).unwrap_or(0.0)
+    }
+
+    /// The shape's geometry when it is one sphere: the scene then intersects it and builds its
+    /// hits' geometry itself, without a virtual call.
+    fn sphere(&self) -> Option<SphereGeometry> {
+        None
     }
 }
 
@@ -513,6 +520,86 @@ fn cross_length(positions: &[Vec3], t: &[u32; 3]) -> f32 {
 /// The running area sum (f64, in triangle order) after a triangle of cross-product length `l`.
 fn add_area(acc: f64, l: f32) -> f64 {
     acc + 0.5 * l as f64
+}
+
+/// A sphere's hit test and surface geometry (luz-shapes' `sphere` is one). Kept here so that the
+/// scene intersects spheres without a virtual call ([`Shape::sphere`]); the shape calls the same
+/// code, so both give the same bits.
+#[derive(Clone, Copy, Debug)]
+pub struct SphereGeometry {
+    pub center: Vec3,
+    pub radius: f32,
+    /// Object-to-world rotation (for uv and tangents).
+    pub frame: Frame,
+    /// Normals point inwards.
+    pub flip: bool,
+}
+
+impl SphereGeometry {
+    /// The closest hit's t with 0 < t < `tmax` on the ray `o + t·d`. In double precision, as
+    /// Mitsuba's scalar variants (Haines et al., Ray Tracing Gems ch. 7): a sphere of radius 1e5
+    /// seen from next to its surface (a planet under millimetre-sized objects) has a float32
+    /// surface error of ~1e-2, larger than what stands on it.
+    #[inline(always)]
+    pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32) -> Option<f32> {
+        let (o, d, c) = (o.as_dvec3(), d.as_dvec3(), self.center.as_dvec3());
+        let f = o - c;
+        let b = f.dot(d);
+        let r = self.radius as f64;
+        let cc = f.length_squared() - r * r;
+        // From outside (cc > 0) heading away (b > 0) both roots are negative (q < 0, so cc/q
+        // < 0 and q < 0): no hit, as the test below would find. A ray leaving the sphere's
+        // surface outwards, which meets its own sphere's box first, ends here.
+        if cc > 0.0 && b > 0.0 {
+            return None;
+        }
+        let perp = f - b * d;
+        let disc = r * r - perp.length_squared();
+        if disc < 0.0 {
+            return None;
+        }
+        let q = -b - disc.sqrt().copysign(b);
+        let (mut t0, mut t1) = (cc / q, q);
+        if t0 > t1 {
+            std::mem::swap(&mut t0, &mut t1);
+        }
+        let t = if t0 > 0.0 { t0 } else { t1 };
+        let t = t as f32;
+        (t > 0.0 && t < tmax && t.is_finite()).then_some(t)
+    }
+
+    /// The geometry of the hit at `t` on `ray`, its uv left zero, and the unit direction from
+    /// the centre in the sphere's own frame (what [`SphereGeometry::uv`] takes). The hit point
+    /// is reprojected onto the surface in double precision.
+    #[inline(always)]
+    pub fn geom(&self, ray: &Ray, t: f32) -> (SurfaceGeom, Vec3) {
+        let c = self.center.as_dvec3();
+        let hit_p = ray.o.as_dvec3() + t as f64 * ray.d.as_dvec3();
+        let dir64 = (hit_p - c).normalize();
+        let p = (c + self.radius as f64 * dir64).as_vec3();
+        let dir = dir64.as_vec3();
+        let local = self.frame.to_local(dir);
+        // `frame.to_world((-y, x, 0))` without its zero z term.
+        let dpdu = (self.frame.s * -local.y + self.frame.t * local.x) * (2.0 * PI * self.radius);
+        let n = if self.flip { -dir } else { dir };
+        let g = SurfaceGeom {
+            p,
+            ng: n,
+            ns: n,
+            dpdu,
+            uv: Vec2::ZERO,
+        };
+        (g, local)
+    }
+
+    /// The uv (φ/2π, θ/π) of the local direction `local` from the centre.
+    #[inline(always)]
+    pub fn uv(local: Vec3) -> Vec2 {
+        let phi = crate::simd_math::atan2(local.y, local.x);
+        let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
+        let theta = crate::simd_math::acos(local.z.clamp(-1.0, 1.0));
+        Vec2::new(phi / (2.0 * PI), theta / PI)
+    }
 }
 
 /// Möller–Trumbore ray/triangle test (Möller & Trumbore 1997); returns (t, b1, b2).

@@ -16,7 +16,9 @@ use glam::{Vec2, Vec3};
 use luz_core::geometry::{Aabb, Frame, Ray, TransformExt};
 use luz_core::props::{Props, Result};
 use luz_core::sampling::square_to_uniform_sphere;
-use luz_core::shape::{DirectionSample, PositionSample, PrimHit, Shape, SurfaceGeom, area_to_solid_angle};
+use luz_core::shape::{
+    DirectionSample, PositionSample, PrimHit, Shape, SphereGeometry, SurfaceGeom, area_to_solid_angle,
+};
 use luz_core::{INV_FOUR_PI, PI};
 use std::sync::Arc;
 
@@ -66,20 +68,10 @@ impl Sphere {
         if self.flip { -n } else { n }
     }
 
-    /// The hit's geometry but for its uv (left zero), and the unit direction from the centre in
-    /// the sphere's own frame (what the uv is computed from).
+    /// The hit test and surface geometry, which live in luz-core (the scene calls them too).
     #[inline(always)]
-    fn geom(&self, ray: &Ray, hit: &PrimHit) -> (SurfaceGeom, Vec3) {
-        let c = self.center.as_dvec3();
-        let hit_p = ray.o.as_dvec3() + hit.t as f64 * ray.d.as_dvec3();
-        let dir64 = (hit_p - c).normalize();
-        let p = (c + self.radius as f64 * dir64).as_vec3();
-        let dir = dir64.as_vec3();
-        let local = self.frame.to_local(dir);
-        // `frame.to_world((-y, x, 0))` without its zero z term.
-        let dpdu = (self.frame.s * -local.y + self.frame.t * local.x) * (2.0 * PI * self.radius);
-        let n = self.oriented(dir);
-        (SurfaceGeom { p, ng: n, ns: n, dpdu, uv: Vec2::ZERO }, local)
+    fn geometry(&self) -> SphereGeometry {
+        SphereGeometry { center: self.center, radius: self.radius, frame: self.frame, flip: self.flip }
     }
 }
 
@@ -94,40 +86,21 @@ impl Shape for Sphere {
     }
 
     fn intersect(&self, _: u32, ray: &Ray) -> Option<PrimHit> {
-        // In double precision, as Mitsuba's scalar variants: a sphere of radius 1e5 seen from
-        // next to its surface (a planet under millimetre-sized objects) has a float32 surface
-        // error of ~1e-2, larger than what stands on it.
-        let (o, d, c) = (ray.o.as_dvec3(), ray.d.as_dvec3(), self.center.as_dvec3());
-        let f = o - c;
-        let b = f.dot(d);
-        let perp = f - b * d;
-        let r = self.radius as f64;
-        let disc = r * r - perp.length_squared();
-        if disc < 0.0 {
-            return None;
-        }
-        let cc = f.length_squared() - r * r;
-        let q = -b - disc.sqrt().copysign(b);
-        let (mut t0, mut t1) = (cc / q, q);
-        if t0 > t1 {
-            std::mem::swap(&mut t0, &mut t1);
-        }
-        let t = if t0 > 0.0 { t0 } else { t1 };
-        let t = t as f32;
-        (t > 0.0 && t < ray.tmax && t.is_finite()).then_some(PrimHit { t, uv: Vec2::ZERO })
+        let t = self.geometry().intersect(ray.o, ray.d, ray.tmax)?;
+        Some(PrimHit { t, uv: Vec2::ZERO })
     }
 
     fn surface(&self, _: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
-        let (mut g, local) = self.geom(ray, hit);
-        let phi = luz_core::simd_math::atan2(local.y, local.x);
-        let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
-        let theta = luz_core::simd_math::acos(local.z.clamp(-1.0, 1.0));
-        g.uv = Vec2::new(phi / (2.0 * PI), theta / PI);
-        g
+        let (g, local) = self.geometry().geom(ray, hit.t);
+        SurfaceGeom { uv: SphereGeometry::uv(local), ..g }
     }
 
     fn surface_without_uv(&self, _: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
-        self.geom(ray, hit).0
+        self.geometry().geom(ray, hit.t).0
+    }
+
+    fn sphere(&self) -> Option<SphereGeometry> {
+        Some(self.geometry())
     }
 
     fn area(&self) -> f32 {
