@@ -62,9 +62,10 @@ impl<'a> SurfaceInteraction<'a> {
     }
 
     /// [`SurfaceInteraction::new`] for a surface whose shading normal is its geometric normal
-    /// (`g.ns == g.ng`: a sphere), without the tilt test: with ns = ng, `wi · ns` is `wi · ng`,
-    /// which never falls below the target `min(MIN_SHADING_COS, |wi · ng|)`, so `new` keeps the
-    /// normal too — the same interaction, bit for bit. Inlined into the caller's analytic path.
+    /// (`g.ns == g.ng`: a sphere), without the tilt test: with ns = ng,
+    /// `wi · ns` is `wi · ng` (but for the sign of a zero), which never falls below the target
+    /// `min(MIN_SHADING_COS, |wi · ng|)`, so `new` keeps the normal too — the same interaction,
+    /// bit for bit. Inlined into the caller's analytic path.
     #[inline(always)]
     pub fn untilted(
         g: &SurfaceGeom,

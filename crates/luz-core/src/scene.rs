@@ -529,9 +529,13 @@ impl Scene {
     #[inline(never)]
     fn intersect_spheres(&self, ray: &Ray) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
-        let h = bvh.intersect(ray.o, ray.d, ray.tmax, |id, tmax, _| {
-            sphere_hit(&self.spheres[id as usize], ray, tmax)
-        })?;
+        let h = bvh.intersect(
+            ray.o,
+            ray.d,
+            ray.tmax,
+            #[inline(always)]
+            |id, tmax, _| sphere_hit(&self.spheres[id as usize], ray, tmax),
+        )?;
         Some(self.hit_of(h))
     }
 
@@ -651,9 +655,13 @@ impl Scene {
     #[inline(never)]
     fn occluded_spheres(&self, ray: &Ray) -> bool {
         self.bvh.as_ref().is_some_and(|bvh| {
-            bvh.occluded(ray.o, ray.d, ray.tmax, |id, tmax, _| {
-                sphere_hit(&self.spheres[id as usize], ray, tmax)
-            })
+            bvh.occluded(
+                ray.o,
+                ray.d,
+                ray.tmax,
+                #[inline(always)]
+                |id, tmax, _| sphere_hit(&self.spheres[id as usize], ray, tmax),
+            )
         })
     }
 

@@ -162,14 +162,20 @@ impl Shape for Cylinder {
         // Distances along the projected unit direction: s² + 2bs + c = 0 with
         // b = o2·dn, c = |o2|² − r², discriminant r² − |o2 − b dn|² (Haines et al.).
         let b = o2.dot(dn);
-        let perp = o2 - b * dn;
         let r = self.radius;
+        let o_len = o2.length();
+        let c = (o_len - r) * (o_len + r);
+        // Outside the tube (c > 0) heading away from its axis (b > 0), both distances are
+        // negative (q < 0, so c/q ≤ 0 and q < 0): no hit, as the test below would find. A ray
+        // leaving the tube's outer surface, which meets its own box first, ends here.
+        if c > 0.0 && b > 0.0 {
+            return None;
+        }
+        let perp = o2 - b * dn;
         let disc = r * r - perp.length_squared();
         if disc < 0.0 {
             return None;
         }
-        let o_len = o2.length();
-        let c = (o_len - r) * (o_len + r);
         let q = -b - disc.sqrt().copysign(b);
         let (mut s0, mut s1) = (if q != 0.0 { c / q } else { 0.0 }, q);
         if s0 > s1 {
