@@ -221,6 +221,9 @@ pub struct Hit {
     pub instance: u32,
     pub prim: u32,
     pub uv: Vec2,
+    /// The hit is on a sphere that [`Scene::interaction`] builds itself (found by
+    /// [`Scene::intersect_spheres`]): it goes there without reading the instance first.
+    pub sphere: bool,
 }
 
 pub struct Scene {
@@ -522,7 +525,7 @@ impl Scene {
         let h = bvh.intersect(ray.o, ray.d, ray.tmax, |id, tmax, any| {
             self.intersect_analytic(id, ray, tmax, any)
         })?;
-        Some(self.hit_of(h))
+        Some(self.hit_of::<false>(h))
     }
 
     /// [`Scene::intersect`] in a scene whose analytic primitives are all spheres.
@@ -536,12 +539,13 @@ impl Scene {
             #[inline(always)]
             |id, tmax, _| sphere_hit(&self.spheres[id as usize], ray, tmax),
         )?;
-        Some(self.hit_of(h))
+        Some(self.hit_of::<true>(h))
     }
 
-    /// The scene's hit record of a BVH hit.
+    /// The scene's hit record of a BVH hit; with `SPHERES`, of the traversal whose analytic
+    /// primitives are all spheres ([`Hit::sphere`]).
     #[inline(always)]
-    fn hit_of(&self, h: crate::bvh::BvhHit) -> Hit {
+    fn hit_of<const SPHERES: bool>(&self, h: crate::bvh::BvhHit) -> Hit {
         let (instance, prim) = if h.analytic {
             (h.payload[0], h.payload[1])
         } else {
@@ -552,6 +556,7 @@ impl Scene {
             instance,
             prim,
             uv: Vec2::new(h.u, h.v),
+            sphere: SPHERES && h.analytic,
         }
     }
 
@@ -593,7 +598,7 @@ impl Scene {
             |id, tmax, any| self.intersect_analytic(id, ray, tmax, any),
             |_, _, _| false,
         )?;
-        Ok(h.map(|h| self.hit_of(h)))
+        Ok(h.map(|h| self.hit_of::<false>(h)))
     }
 
     /// The next hit on a shadow ray that passes the instances `passable` marks (null BSDFs,
@@ -626,7 +631,7 @@ impl Scene {
             |id, tmax, any| self.intersect_analytic(id, ray, tmax, any),
             blocks,
         )?;
-        Ok(h.map(|h| self.hit_of(h)))
+        Ok(h.map(|h| self.hit_of::<false>(h)))
     }
 
     /// Whether anything lies on the ray before `ray.tmax`.
@@ -681,7 +686,21 @@ impl Scene {
         })
     }
 
+    /// The interaction at `hit` on `ray`. Inlined: a hit found on a sphere by
+    /// [`Scene::intersect_spheres`] goes straight to [`Scene::sphere_interaction`], every other
+    /// to [`Scene::interaction_general`].
+    #[inline]
     pub fn interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction<'_> {
+        if hit.sphere {
+            self.sphere_interaction(ray, hit)
+        } else {
+            self.interaction_general(ray, hit)
+        }
+    }
+
+    /// [`Scene::interaction`] at a hit on anything but a sphere.
+    #[inline(never)]
+    fn interaction_general(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction<'_> {
         let inst = &self.instances[hit.instance as usize];
         let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
         let g = match inst.placement {
@@ -703,9 +722,6 @@ impl Scene {
                     None => m.geom_at_reading(hit.prim, hit.uv, inst.reads_uv),
                 },
                 None => {
-                    if let Some(s) = &inst.sphere {
-                        return Self::sphere_interaction(s, ray, hit, inst, emitter);
-                    }
                     let h = PrimHit {
                         t: hit.t,
                         uv: hit.uv,
@@ -729,13 +745,12 @@ impl Scene {
     /// [`Scene::interaction`] at a hit on a sphere: its geometry and the interaction (which
     /// needs no shading-normal tilt) inlined here, apart from the mesh path it would slow.
     #[inline(never)]
-    fn sphere_interaction<'s>(
-        s: &SphereGeometry,
-        ray: &Ray,
-        hit: &Hit,
-        inst: &'s Instance,
-        emitter: Option<&'s dyn Emitter>,
-    ) -> SurfaceInteraction<'s> {
+    fn sphere_interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction<'_> {
+        let inst = &self.instances[hit.instance as usize];
+        let Some(s) = &inst.sphere else {
+            return self.interaction_general(ray, hit);
+        };
+        let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
         let (mut g, local) = s.geom(ray, hit.t);
         if inst.reads_uv {
             g.uv = SphereGeometry::uv(local);
