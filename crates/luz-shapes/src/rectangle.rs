@@ -19,7 +19,7 @@
 //! used; `pdf_direction` makes the same choice from the same inputs.
 
 use crate::readers::MeshData;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4, Vec4Swizzles};
 use luz_core::geometry::{Aabb, Ray};
 use luz_core::props::{Props, Result};
 use luz_core::shape::{DirectionSample, Mesh, PositionSample, PrimHit, Shape, SurfaceGeom, area_to_solid_angle};
@@ -80,6 +80,8 @@ pub struct Rectangle {
     inv_area: f32,
     /// Outward normal (after `flip_normals`).
     n: Vec3,
+    /// 10⁻⁴ of the longer edge: nearer its plane than this, a point sees no spherical rectangle.
+    min_height: f32,
     /// Whether the edges are orthogonal (no shear), so the spherical parametrization applies.
     rectangular: bool,
 }
@@ -90,17 +92,17 @@ const MIN_SOLID_ANGLE: f32 = 1e-3;
 /// Cornell box (light ≈ 0.04 sr from the floor) it took 20% more time for 4% less relMSE.
 const CHEAP_SOLID_ANGLE: f32 = 0.1;
 
-/// The spherical rectangle seen from a point (Ureña et al. 2013, §3).
+/// The spherical rectangle seen from a point o (Ureña et al. 2013, §3), in the rectangle's frame
+/// (`ex`, `ey`, `z`) with origin o.
 struct SphRect {
-    o: Vec3,
-    x: Vec3,
-    y: Vec3,
-    z: Vec3,
     x0: f32,
     x1: f32,
     y0: f32,
     y1: f32,
+    /// The plane's height on o's side, −|dz| (the paper's frame has z0 < 0).
     z0: f32,
+    /// (corner − o)·z: `dz · z` is the paper's `z0 · z` (its z is ±`z`, the sign of dz's).
+    dz: f32,
     b0: f32,
     b1: f32,
     k: f32,
@@ -130,6 +132,7 @@ impl Rectangle {
             len_xy,
             inv_area,
             n,
+            min_height: 1e-4 * len.max_element(),
             rectangular,
         }
     }
@@ -155,48 +158,69 @@ impl Rectangle {
     /// line: most light samples do not get here).
     #[inline(never)]
     fn spherical_rect(&self, o: Vec3) -> Option<SphRect> {
-        let z = self.z;
         let d = self.corner - o;
-        let (x0, y0, mut z0) = (d.dot(self.ex), d.dot(self.ey), d.dot(z));
+        let (x0, y0, dz) = (d.dot(self.ex), d.dot(self.ey), d.dot(self.z));
         // In (or numerically at) the plane: the spherical rectangle degenerates.
-        if !(z0.abs() > 1e-4 * self.len.max_element()) {
+        if !(dz.abs() > self.min_height) {
             return None;
         }
-        let z = if z0 > 0.0 {
-            z0 = -z0;
-            -z
-        } else {
-            z
-        };
+        // The frame's z is flipped to face o when dz > 0: z0 = −|dz| either way.
+        let z0 = -dz.abs();
         let (x1, y1) = (x0 + self.len.x, y0 + self.len.y);
-        // Inner normals of the four great-circle edges, in closed form (§3, eq. 3–4).
-        let n0 = Vec3::new(0.0, z0, -y0).normalize();
-        let n1 = Vec3::new(-z0, 0.0, x1).normalize();
-        let n2 = Vec3::new(0.0, -z0, y1).normalize();
-        let n3 = Vec3::new(z0, 0.0, -x0).normalize();
-        let angle = |a: Vec3, b: Vec3| luz_core::simd_math::acos((-a.dot(b)).clamp(-1.0, 1.0));
-        let (g0, g1, g2, g3) = (angle(n0, n1), angle(n1, n2), angle(n2, n3), angle(n3, n0));
-        let k = 2.0 * luz_core::PI - g2 - g3;
-        let s = g0 + g1 - k;
+        // The inner normals of the four great-circle edges (§3, eq. 3–4) are (0, z0, −y0),
+        // (−z0, 0, x1), (0, −z0, y1) and (z0, 0, −x0), normalized: in four lanes, their
+        // lengths from z0² + c² (c the other non-zero component) and their z components w. The
+        // dot product of two neighbours is then the product of their w: each other term is a
+        // product with a component 0·(1/length) — zero wherever everything is finite, which
+        // is the only case where the full dot products give a finite solid angle at all —
+        // so the same bits as normalizing the vectors and taking the three-term dot products.
+        let c = Vec4::new(y0, x1, y1, x0);
+        let len2 = Vec4::splat(z0 * z0) + c * c;
+        let inv_len = 1.0 / len2.sqrt();
+        let w = Vec4::new(-y0, x1, y1, -x0) * inv_len;
+        if !(z0.is_finite() && inv_len.is_finite() && w.is_finite()) {
+            return None;
+        }
+        // `Vec4::clamp` is `f32::clamp` lane by lane for these finite values.
+        let cos = (-(w * w.yzwx())).clamp(-Vec4::ONE, Vec4::ONE);
+        let g = acos4(cos);
+        let k = 2.0 * luz_core::PI - g.z - g.w;
+        let s = g.x + g.y - k;
         if !(s > MIN_SOLID_ANGLE) || !s.is_finite() {
             return None;
         }
         Some(SphRect {
-            o,
-            x: self.ex,
-            y: self.ey,
-            z,
             x0,
             x1,
             y0,
             y1,
             z0,
-            b0: n0.z,
-            b1: n2.z,
+            dz,
+            b0: w.x,
+            b1: w.z,
             k,
             s,
         })
     }
+}
+
+/// [`luz_core::simd_math::acos`] in four lanes, for x in [−1, 1]: the same operations on each
+/// lane, so the same bits (test `acos4_is_simd_math_acos_bit_for_bit`).
+#[inline(always)]
+fn acos4(x: Vec4) -> Vec4 {
+    let a = x.abs();
+    let big = a.cmpgt(Vec4::splat(0.5));
+    let z_big = 0.5 * (1.0 - a);
+    let z = Vec4::select(big, z_big, a * a);
+    let s = Vec4::select(big, z_big.sqrt(), a);
+    let asin_s = ((((4.216_32e-2 * z + 2.418_131e-2) * z + 4.547_002_6e-2) * z + 7.495_300_3e-2)
+        * z
+        + 1.666_675_2e-1)
+        * z
+        * s
+        + s;
+    let r = Vec4::select(big, 2.0 * asin_s, std::f32::consts::FRAC_PI_2 - asin_s);
+    Vec4::select(x.cmplt(Vec4::ZERO), std::f32::consts::PI - r, r)
 }
 
 impl SphRect {
@@ -268,7 +292,7 @@ impl Shape for Rectangle {
             return DirectionSample::from_area(r, ps.p, ps.n, ps.uv, ps.pdf_area);
         };
         let (xu, yv) = q.sample(u);
-        let p = q.o + xu * q.x + yv * q.y + q.z0 * q.z;
+        let p = r + xu * self.ex + yv * self.ey + q.dz * self.z;
         let uv = Vec2::new(
             ((xu - q.x0) / self.len.x).clamp(0.0, 1.0),
             ((yv - q.y0) / self.len.y).clamp(0.0, 1.0),
@@ -357,6 +381,65 @@ mod tests {
             let frac = inside as f64 / n as f64;
             let sd = (share * (1.0 - share) / n as f64).sqrt();
             assert!((frac - share).abs() < 5.0 * sd, "{frac} vs {share}");
+        }
+    }
+
+    /// `spherical_rect`'s closed form against the normalized edge normals and their full dot
+    /// products (the paper's construction), bit for bit, from points near and far.
+    #[test]
+    fn spherical_set_up_matches_the_full_normals() {
+        let reference = |r: &Rectangle, o: Vec3| -> Option<[f32; 4]> {
+            let d = r.corner - o;
+            let (x0, y0, mut z0) = (d.dot(r.ex), d.dot(r.ey), d.dot(r.z));
+            if !(z0.abs() > 1e-4 * r.len.max_element()) {
+                return None;
+            }
+            if z0 > 0.0 {
+                z0 = -z0;
+            }
+            let (x1, y1) = (x0 + r.len.x, y0 + r.len.y);
+            let n0 = Vec3::new(0.0, z0, -y0).normalize();
+            let n1 = Vec3::new(-z0, 0.0, x1).normalize();
+            let n2 = Vec3::new(0.0, -z0, y1).normalize();
+            let n3 = Vec3::new(z0, 0.0, -x0).normalize();
+            let angle = |a: Vec3, b: Vec3| luz_core::simd_math::acos((-a.dot(b)).clamp(-1.0, 1.0));
+            let (g0, g1, g2, g3) = (angle(n0, n1), angle(n1, n2), angle(n2, n3), angle(n3, n0));
+            let k = 2.0 * luz_core::PI - g2 - g3;
+            let s = g0 + g1 - k;
+            (s > MIN_SOLID_ANGLE && s.is_finite()).then_some([n0.z, n2.z, k, s])
+        };
+        let m = glam::Mat4::from_rotation_translation(
+            glam::Quat::from_euler(glam::EulerRot::XYZ, 0.3, -1.1, 0.7),
+            Vec3::new(0.5, -2.0, 1.0),
+        ) * glam::Mat4::from_scale(Vec3::new(1.5, 0.25, 1.0));
+        let mut rng = Sampler::new(5, 2);
+        for r in [rect(glam::Mat4::IDENTITY), rect(m)] {
+            let mut some = 0;
+            for i in 0..20_000 {
+                let scale = [0.01, 1.0, 10.0, 1e4][i % 4];
+                let o = (Vec3::new(rng.next_1d(), rng.next_1d(), rng.next_1d()) - 0.5) * scale;
+                let got = r.spherical_rect(o).map(|q| [q.b0, q.b1, q.k, q.s].map(f32::to_bits));
+                assert_eq!(got, reference(&r, o).map(|v| v.map(f32::to_bits)), "{o}");
+                some += got.is_some() as usize;
+            }
+            assert!(some > 5000, "{some}");
+        }
+    }
+
+    #[test]
+    fn acos4_is_simd_math_acos_bit_for_bit() {
+        let mut xs = vec![0.0f32, -0.0, 0.5, -0.5, 1.0, -1.0, 1e-40, -1e-40];
+        xs.extend([0.5f32.next_up(), 0.5f32.next_down(), 1.0f32.next_down(), -1.0f32.next_up()]);
+        let mut rng = Sampler::new(7, 1);
+        xs.extend((0..40_000).map(|_| 2.0 * rng.next_1d() - 1.0));
+        for c in xs.chunks(4) {
+            let mut v = [0.25f32; 4];
+            v[..c.len()].copy_from_slice(c);
+            let got = acos4(Vec4::from_array(v)).to_array();
+            for (g, x) in got.iter().zip(v) {
+                let want = luz_core::simd_math::acos(x);
+                assert_eq!(g.to_bits(), want.to_bits(), "{x}");
+            }
         }
     }
 
