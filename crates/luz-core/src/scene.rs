@@ -8,7 +8,7 @@ use crate::geometry::{Aabb, Ray};
 use crate::group::{Placement, ShapeGroup};
 use crate::interaction::SurfaceInteraction;
 use crate::shape::{Mesh, PrimHit, Shape};
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use std::sync::Arc;
 
 /// A shape with its material and, for area lights, its emitter.
@@ -633,6 +633,7 @@ impl Scene {
     /// one 2D sample does both, so the samples that pick an emitter are still a stratified set
     /// when `u` comes from one. The sample's pdf and weight include the selection probability.
     /// Visibility is not tested.
+    #[inline]
     pub fn sample_emitter(&self, r: &RefPoint, u: Vec2) -> Option<EmitterSample> {
         self.sample_emitter_indexed(r, u).map(|(_, s)| s)
     }
@@ -653,8 +654,7 @@ impl Scene {
         if self.emitters.is_empty() {
             return None;
         }
-        let (i, ux) = self.selection.sample_reuse(u.x);
-        let pmf = self.selection.pmf[i];
+        let (i, ux, pmf) = self.selection.sample_reuse(u.x);
         if !(pmf > 0.0) {
             return None;
         }
@@ -780,10 +780,24 @@ struct EmitterSelection {
     pmf: Vec<f32>,
     /// Running sums of `pmf`; the last entry is exactly 1.
     cdf: Vec<f32>,
+    /// The first eight entries of `cdf`, padded with +∞, in two vectors: with up to eight
+    /// emitters, the number of entries ≤ u is two compares and two bit counts.
+    cdf8: [Vec4; 2],
+    /// Per emitter what [`EmitterSelection::sample_reuse`] reads: its cdf interval and pmf.
+    intervals: Vec<Interval>,
     /// What escaped rays see, with the densities of this selection.
     env: Environment,
     /// Whether there is one emitter and its probability is exactly 1.
     single: bool,
+}
+
+/// Emitter i's interval [cdf[i − 1], cdf[i]) of the selection (from 0 for the first) as its
+/// lower end and its width `cdf[i] − lo` (the subtraction done once), and its pmf.
+#[derive(Clone, Copy, Debug)]
+struct Interval {
+    lo: f32,
+    width: f32,
+    pmf: f32,
 }
 
 /// The scene's lights at infinity as [`Scene::environment`] answers them.
@@ -893,32 +907,54 @@ impl EmitterSelection {
             *last = 1.0;
         }
         let pmf: Vec<f32> = w.iter().map(|x| (x / total) as f32).collect();
+        let mut cdf8 = [f32::INFINITY; 8];
+        for (c8, &c) in cdf8.iter_mut().zip(&cdf) {
+            *c8 = c;
+        }
+        let intervals = (0..cdf.len())
+            .map(|i| {
+                let lo = if i == 0 { 0.0 } else { cdf[i - 1] };
+                Interval {
+                    lo,
+                    width: cdf[i] - lo,
+                    pmf: pmf[i],
+                }
+            })
+            .collect();
         EmitterSelection {
             single: pmf == [1.0],
             pmf,
             cdf,
+            cdf8: [Vec4::from_slice(&cdf8[..4]), Vec4::from_slice(&cdf8[4..])],
+            intervals,
             env: Environment::General,
         }
     }
 
-    /// The index whose cdf interval holds `u` (never one of probability zero).
+    /// The index whose cdf interval holds `u` (never one of probability zero): the number of
+    /// cdf entries ≤ u (the cdf never decreases), at most the last index.
+    #[inline(always)]
     fn sample(&self, u: f32) -> usize {
-        self.cdf
-            .partition_point(|&c| c <= u)
-            .min(self.cdf.len() - 1)
+        let n = self.cdf.len();
+        let below = if n <= 8 {
+            // The padding's +∞ counts only for u = +∞, which the last index takes anyway.
+            let u = Vec4::splat(u);
+            let [a, b] = self.cdf8;
+            (u.cmpge(a).bitmask().count_ones() + u.cmpge(b).bitmask().count_ones()) as usize
+        } else {
+            self.cdf.partition_point(|&c| c <= u)
+        };
+        below.min(n - 1)
     }
 
-    /// [`EmitterSelection::sample`], and `u`'s position within the picked interval, in [0, 1).
-    fn sample_reuse(&self, u: f32) -> (usize, f32) {
-        if self.cdf.len() == 1 {
-            // One emitter (cdf [1]): what the search and rescaling below give, without them.
-            return (0, u.clamp(0.0, BELOW_ONE));
-        }
+    /// [`EmitterSelection::sample`], `u`'s position within the picked interval, in [0, 1), and
+    /// the pick's probability.
+    #[inline(always)]
+    fn sample_reuse(&self, u: f32) -> (usize, f32, f32) {
         let i = self.sample(u);
-        let lo = if i == 0 { 0.0 } else { self.cdf[i - 1] };
-        let width = self.cdf[i] - lo;
+        let Interval { lo, width, pmf } = self.intervals[i];
         let x = if width > 0.0 { (u - lo) / width } else { 0.0 };
-        (i, x.clamp(0.0, BELOW_ONE))
+        (i, x.clamp(0.0, BELOW_ONE), pmf)
     }
 }
 
@@ -931,12 +967,14 @@ mod selection_tests {
     /// value, outside [0, 1) and for NaN (0).
     #[test]
     fn selection_picks_the_first_cdf_above_u() {
-        let weights: [&[f64]; 5] = [
+        let weights: [&[f64]; 7] = [
             &[1.0, 3.0],
             &[0.0, 2.0, 0.0, 1.0],
             &[1.0, 0.0, 0.0, 5.0, 1e-9, 2.0, 0.0, 4.0],
             &[1.0, 2.0, 0.0, 0.0, 3.0, 1.0, 1.0, 0.5, 0.25],
             &[0.125; 40],
+            &[3.0, 1.0, 0.0, 2.0, 1.0, 1.0, 0.5, 2.0],
+            &[1.0],
         ];
         let mut checked = 0;
         for w in weights {
@@ -954,6 +992,13 @@ mod selection_tests {
                     .unwrap_or(sel.cdf.len() - 1);
                 assert_eq!(sel.sample(u), want, "u = {u} in {:?}", sel.cdf);
                 assert!(u.is_nan() || sel.pmf[want] > 0.0 || !(0.0..1.0).contains(&u));
+                // The rescaled sample: u's place in the interval, from the cdf's own entries.
+                let (i, x, pmf) = sel.sample_reuse(u);
+                let lo = if i == 0 { 0.0 } else { sel.cdf[i - 1] };
+                let width = sel.cdf[i] - lo;
+                let x_want = if width > 0.0 { (u - lo) / width } else { 0.0 };
+                assert_eq!((i, pmf), (want, sel.pmf[want]));
+                assert_eq!(x.to_bits(), x_want.clamp(0.0, super::BELOW_ONE).to_bits());
                 checked += 1;
             }
         }
