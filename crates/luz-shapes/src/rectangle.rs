@@ -171,14 +171,16 @@ impl Rectangle {
         // (−z0, 0, x1), (0, −z0, y1) and (z0, 0, −x0), normalized: in four lanes, their
         // lengths from z0² + c² (c the other non-zero component) and their z components w. The
         // dot product of two neighbours is then the product of their w: each other term is a
-        // product with a component 0·(1/length) — zero wherever everything is finite, which
-        // is the only case where the full dot products give a finite solid angle at all —
-        // so the same bits as normalizing the vectors and taking the three-term dot products.
+        // product with a component 0·(1/length), zero wherever the lengths' reciprocals and
+        // z0 are finite — so the same bits as normalizing the vectors and taking the three-term
+        // dot products. Elsewhere those give NaN (no solid angle), except for an infinite z0,
+        // where both forms give w = 0 and a solid angle of 0; `w · (1/length)` is finite
+        // exactly where the reciprocals are finite and the other components too.
         let c = Vec4::new(y0, x1, y1, x0);
         let len2 = Vec4::splat(z0 * z0) + c * c;
         let inv_len = 1.0 / len2.sqrt();
         let w = Vec4::new(-y0, x1, y1, -x0) * inv_len;
-        if !(z0.is_finite() && inv_len.is_finite() && w.is_finite()) {
+        if !(w * inv_len).is_finite() {
             return None;
         }
         // `Vec4::clamp` is `f32::clamp` lane by lane for these finite values.
@@ -429,7 +431,7 @@ mod tests {
     #[test]
     fn acos4_is_simd_math_acos_bit_for_bit() {
         let mut xs = vec![0.0f32, -0.0, 0.5, -0.5, 1.0, -1.0, 1e-40, -1e-40];
-        xs.extend([0.5f32.next_up(), 0.5f32.next_down(), 1.0f32.next_down(), -1.0f32.next_up()]);
+        xs.extend([0.5f32.next_up(), 0.5f32.next_down(), 1.0f32.next_down(), (-1.0f32).next_up()]);
         let mut rng = Sampler::new(7, 1);
         xs.extend((0..40_000).map(|_| 2.0 * rng.next_1d() - 1.0));
         for c in xs.chunks(4) {
