@@ -5,6 +5,8 @@
 //! `mul_add`, which Rust defines as fused (one rounding) on every target: an FMA instruction in
 //! the x86-64-v3 build, half the instructions of a multiply and an add.
 
+use glam::Vec4;
+use std::ops::{Add, Mul};
 use wide::{f32x8, i32x8, u32x8};
 
 /// e^x per lane, within 2 ulp of the correctly rounded value for x in [−87, 88] (clamped
@@ -44,12 +46,7 @@ pub fn acos(x: f32) -> f32 {
     } else {
         (a * a, a)
     };
-    let asin_s = ((((4.216_32e-2 * z + 2.418_131e-2) * z + 4.547_002_6e-2) * z + 7.495_300_3e-2)
-        * z
-        + 1.666_675_2e-1)
-        * z
-        * s
-        + s;
+    let asin_s = asin_poly(z, s);
     let r = if a > 0.5 {
         2.0 * asin_s
     } else {
@@ -61,6 +58,34 @@ pub fn acos(x: f32) -> f32 {
         f32::NAN
     };
     if x < 0.0 { std::f32::consts::PI - r } else { r }
+}
+
+/// [`acos`] in four lanes, for x in [−1, 1] (no NaN for arguments outside): the same operations
+/// on each lane, so the same bits (test `acos4_is_acos_bit_for_bit`).
+#[inline(always)]
+pub fn acos4(x: Vec4) -> Vec4 {
+    let a = x.abs();
+    let big = a.cmpgt(Vec4::splat(0.5));
+    let z_big = 0.5 * (1.0 - a);
+    let z = Vec4::select(big, z_big, a * a);
+    let s = Vec4::select(big, z_big.sqrt(), a);
+    let asin_s = asin_poly(z, s);
+    let r = Vec4::select(big, 2.0 * asin_s, std::f32::consts::FRAC_PI_2 - asin_s);
+    Vec4::select(x.cmplt(Vec4::ZERO), std::f32::consts::PI - r, r)
+}
+
+/// asin s for s in [0, ½] given z = s², by the minimax polynomial of Cephes' `asinf`, for
+/// [`acos`] and [`acos4`] (one or four lanes: the same operations).
+#[inline(always)]
+fn asin_poly<T>(z: T, s: T) -> T
+where
+    T: Copy + Mul<Output = T> + Add<Output = T> + Mul<f32, Output = T> + Add<f32, Output = T>,
+{
+    ((((z * 4.216_32e-2 + 2.418_131e-2) * z + 4.547_002_6e-2) * z + 7.495_300_3e-2) * z
+        + 1.666_675_2e-1)
+        * z
+        * s
+        + s
 }
 
 /// arctan x, within 2e-7 relatively of the exact value (measured by the test): reduced to
@@ -574,6 +599,26 @@ mod tests {
             exp_neg_product([0.0, 1.0, 1e4], f32::INFINITY),
             [1.0, 0.0, 0.0]
         );
+    }
+
+    #[test]
+    fn acos4_is_acos_bit_for_bit() {
+        let mut xs = vec![0.0f32, -0.0, 0.5, -0.5, 1.0, -1.0, 1e-40, -1e-40];
+        xs.extend([
+            0.5f32.next_up(),
+            0.5f32.next_down(),
+            1.0f32.next_down(),
+            (-1.0f32).next_up(),
+        ]);
+        xs.extend((0..40_000).map(|i| -1.0 + 2.0 * (i as f32 + 0.37) / 40_000.0));
+        for c in xs.chunks(4) {
+            let mut v = [0.25f32; 4];
+            v[..c.len()].copy_from_slice(c);
+            let got = acos4(Vec4::from_array(v)).to_array();
+            for (g, x) in got.iter().zip(v) {
+                assert_eq!(g.to_bits(), acos(x).to_bits(), "{x}");
+            }
+        }
     }
 
     #[test]

@@ -185,7 +185,7 @@ impl Rectangle {
         }
         // `Vec4::clamp` is `f32::clamp` lane by lane for these finite values.
         let cos = (-(w * w.yzwx())).clamp(-Vec4::ONE, Vec4::ONE);
-        let g = acos4(cos);
+        let g = luz_core::simd_math::acos4(cos);
         let k = 2.0 * luz_core::PI - g.z - g.w;
         let s = g.x + g.y - k;
         if !(s > MIN_SOLID_ANGLE) || !s.is_finite() {
@@ -204,25 +204,6 @@ impl Rectangle {
             s,
         })
     }
-}
-
-/// [`luz_core::simd_math::acos`] in four lanes, for x in [−1, 1]: the same operations on each
-/// lane, so the same bits (test `acos4_is_simd_math_acos_bit_for_bit`).
-#[inline(always)]
-fn acos4(x: Vec4) -> Vec4 {
-    let a = x.abs();
-    let big = a.cmpgt(Vec4::splat(0.5));
-    let z_big = 0.5 * (1.0 - a);
-    let z = Vec4::select(big, z_big, a * a);
-    let s = Vec4::select(big, z_big.sqrt(), a);
-    let asin_s = ((((4.216_32e-2 * z + 2.418_131e-2) * z + 4.547_002_6e-2) * z + 7.495_300_3e-2)
-        * z
-        + 1.666_675_2e-1)
-        * z
-        * s
-        + s;
-    let r = Vec4::select(big, 2.0 * asin_s, std::f32::consts::FRAC_PI_2 - asin_s);
-    Vec4::select(x.cmplt(Vec4::ZERO), std::f32::consts::PI - r, r)
 }
 
 impl SphRect {
@@ -425,23 +406,6 @@ mod tests {
                 some += got.is_some() as usize;
             }
             assert!(some > 5000, "{some}");
-        }
-    }
-
-    #[test]
-    fn acos4_is_simd_math_acos_bit_for_bit() {
-        let mut xs = vec![0.0f32, -0.0, 0.5, -0.5, 1.0, -1.0, 1e-40, -1e-40];
-        xs.extend([0.5f32.next_up(), 0.5f32.next_down(), 1.0f32.next_down(), (-1.0f32).next_up()]);
-        let mut rng = Sampler::new(7, 1);
-        xs.extend((0..40_000).map(|_| 2.0 * rng.next_1d() - 1.0));
-        for c in xs.chunks(4) {
-            let mut v = [0.25f32; 4];
-            v[..c.len()].copy_from_slice(c);
-            let got = acos4(Vec4::from_array(v)).to_array();
-            for (g, x) in got.iter().zip(v) {
-                let want = luz_core::simd_math::acos(x);
-                assert_eq!(g.to_bits(), want.to_bits(), "{x}");
-            }
         }
     }
 
