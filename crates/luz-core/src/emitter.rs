@@ -6,6 +6,7 @@
 use crate::Rgb;
 use crate::geometry::Aabb;
 use crate::shape::Shape;
+use crate::texture::RgbParam;
 use glam::{Vec2, Vec3};
 use std::sync::Arc;
 
@@ -75,6 +76,47 @@ pub struct EmitterHit {
     pub n: Vec3,
 }
 
+/// A one-sided diffuse emitter on a shape (Mitsuba's `area`): radiance `radiance(uv)` on the
+/// side the shape's normal points to, sampled as the shape samples points seen from the
+/// reference point. The emitter's own methods call [`DiffuseSurface::sample_direction`] and
+/// [`DiffuseSurface::pdf_direction`]; the scene keeps a copy ([`Emitter::diffuse_surface`]) and
+/// calls them itself, so a light sample costs one virtual call (the shape's), not two.
+#[derive(Clone)]
+pub struct DiffuseSurface {
+    pub shape: Arc<dyn Shape>,
+    pub radiance: RgbParam,
+}
+
+impl DiffuseSurface {
+    /// [`Emitter::sample_direction`] of this emitter.
+    #[inline(always)]
+    pub fn sample_direction(&self, r: &RefPoint, u: Vec2) -> Option<EmitterSample> {
+        let s = self.shape.sample_direction(r.p, u)?;
+        if !(s.dist > 0.0) || s.n.dot(s.d) >= 0.0 || !(s.pdf > 0.0) {
+            return None;
+        }
+        let weight = self.radiance.eval(s.uv) / s.pdf;
+        Some(EmitterSample {
+            d: s.d,
+            dist: s.dist,
+            p: s.p,
+            n: s.n,
+            pdf: s.pdf,
+            delta: false,
+            weight,
+        })
+    }
+
+    /// [`Emitter::pdf_direction`] of this emitter.
+    #[inline(always)]
+    pub fn pdf_direction(&self, r: &RefPoint, hit: &EmitterHit) -> f32 {
+        if hit.n.dot(hit.d) >= 0.0 {
+            return 0.0;
+        }
+        self.shape.pdf_direction(r.p, hit.p, hit.n)
+    }
+}
+
 pub trait Emitter: Send + Sync {
     fn flags(&self) -> EmitterFlags;
 
@@ -91,6 +133,12 @@ pub trait Emitter: Send + Sync {
 
     /// Solid-angle density at `r` of [`Emitter::sample_direction`] producing `hit`.
     fn pdf_direction(&self, r: &RefPoint, hit: &EmitterHit) -> f32;
+
+    /// The emitter as a [`DiffuseSurface`], when it is one (its `sample_direction` and
+    /// `pdf_direction` must then be the surface's); `None` (the default) for all others.
+    fn diffuse_surface(&self) -> Option<DiffuseSurface> {
+        None
+    }
 
     /// Position (and cone) of a `DELTA_POSITION` emitter; `None` for all others.
     fn point_source(&self) -> Option<PointSource> {

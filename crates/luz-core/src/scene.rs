@@ -3,7 +3,7 @@
 use crate::Rgb;
 use crate::bsdf::Bsdf;
 use crate::bvh::{AnalyticHit, Bvh, Primitive, TriangleRef};
-use crate::emitter::{Emitter, EmitterHit, EmitterSample, RefPoint};
+use crate::emitter::{DiffuseSurface, Emitter, EmitterHit, EmitterSample, RefPoint};
 use crate::geometry::{Aabb, Ray};
 use crate::group::{Placement, ShapeGroup};
 use crate::interaction::SurfaceInteraction;
@@ -769,16 +769,13 @@ impl Scene {
     }
 
     /// [`Scene::sample_emitter`], also telling which emitter (index into `emitters`) it picked.
-    #[inline]
+    #[inline(always)]
     pub fn sample_emitter_indexed(&self, r: &RefPoint, u: Vec2) -> Option<(u32, EmitterSample)> {
         if self.selection.single {
             // One emitter, of probability exactly 1: what the general path below computes
             // (`sample_reuse`'s clamp; x · 1 and x / 1 are x), without its loads and tests.
             let ux = u.x.clamp(0.0, BELOW_ONE);
-            let s = self
-                .emitters
-                .first()?
-                .sample_direction(r, Vec2::new(ux, u.y))?;
+            let s = self.emitter_sample_direction(0, r, Vec2::new(ux, u.y))?;
             return (s.weight.is_finite() && s.pdf > 0.0).then_some((0, s));
         }
         if self.emitters.is_empty() {
@@ -788,13 +785,23 @@ impl Scene {
         if !(pmf > 0.0) {
             return None;
         }
-        let mut s = self.emitters[i].sample_direction(r, Vec2::new(ux, u.y))?;
+        let mut s = self.emitter_sample_direction(i, r, Vec2::new(ux, u.y))?;
         // A pmf of 1 (one emitter) changes neither (x · 1 and x / 1 are x).
         if pmf != 1.0 {
             s.pdf *= pmf;
             s.weight /= pmf;
         }
         (s.weight.is_finite() && s.pdf > 0.0).then_some((i as u32, s))
+    }
+
+    /// Emitter `i`'s [`Emitter::sample_direction`]; a diffuse surface is sampled here, with
+    /// one virtual call (its shape's) instead of two.
+    #[inline(always)]
+    fn emitter_sample_direction(&self, i: usize, r: &RefPoint, u: Vec2) -> Option<EmitterSample> {
+        match &self.selection.surfaces[i] {
+            Some(surface) => surface.sample_direction(r, u),
+            None => self.emitters[i].sample_direction(r, u),
+        }
     }
 
     /// The emitter [`Scene::sample_emitter`] picks when its sample's x is `u_sel`, or `None`
@@ -808,17 +815,22 @@ impl Scene {
     }
 
     /// Density of [`Scene::sample_emitter`] producing `hit` on emitter `e`.
+    #[inline]
     pub fn emitter_pdf(&self, e: u32, r: &RefPoint, hit: &EmitterHit) -> f32 {
         let pmf = self.selection.pmf[e as usize];
         if pmf > 0.0 {
-            self.emitters[e as usize].pdf_direction(r, hit) * pmf
+            let pdf = match &self.selection.surfaces[e as usize] {
+                Some(surface) => surface.pdf_direction(r, hit),
+                None => self.emitters[e as usize].pdf_direction(r, hit),
+            };
+            pdf * pmf
         } else {
             0.0
         }
     }
 
     /// Shadow test for an emitter sample taken at `r`.
-    #[inline]
+    #[inline(always)]
     pub fn unoccluded(&self, r: &RefPoint, s: &EmitterSample) -> bool {
         !self.occluded(&Self::shadow_ray(r, s))
     }
@@ -917,6 +929,8 @@ struct EmitterSelection {
     intervals: Vec<Interval>,
     /// What escaped rays see, with the densities of this selection.
     env: Environment,
+    /// Per emitter, its [`Emitter::diffuse_surface`], which the scene samples itself.
+    surfaces: Vec<Option<DiffuseSurface>>,
     /// Whether there is one emitter and its probability is exactly 1.
     single: bool,
 }
@@ -950,8 +964,10 @@ impl EmitterSelection {
         Self::from_weights(&vec![1.0; n])
     }
 
-    /// This selection with its [`Environment`] made from `emitters` (those it selects among).
+    /// This selection with its [`Environment`] and diffuse surfaces made from `emitters` (those
+    /// it selects among).
     fn with_environment(mut self, emitters: &[Arc<dyn Emitter>]) -> Self {
+        self.surfaces = emitters.iter().map(|e| e.diffuse_surface()).collect();
         let mut infinite = emitters
             .iter()
             .zip(&self.pmf)
@@ -1058,6 +1074,7 @@ impl EmitterSelection {
             cdf8: [Vec4::from_slice(&cdf8[..4]), Vec4::from_slice(&cdf8[4..])],
             intervals,
             env: Environment::General,
+            surfaces: Vec::new(),
         }
     }
 

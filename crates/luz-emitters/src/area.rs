@@ -13,7 +13,7 @@
 
 use glam::{Vec2, Vec3};
 use luz_core::Rgb;
-use luz_core::emitter::{Emitter, EmitterFlags, EmitterHit, EmitterSample, RefPoint};
+use luz_core::emitter::{DiffuseSurface, Emitter, EmitterFlags, EmitterHit, EmitterSample, RefPoint};
 use luz_core::props::{Error, Props, Result};
 use luz_core::shape::Shape;
 use luz_core::texture::RgbParam;
@@ -21,7 +21,8 @@ use std::sync::Arc;
 
 pub struct AreaLight {
     radiance: RgbParam,
-    shape: Option<Arc<dyn Shape>>,
+    /// The shape and the radiance, once attached.
+    surface: Option<DiffuseSurface>,
 }
 
 pub fn create(props: &mut Props) -> Result<Box<dyn Emitter>> {
@@ -33,13 +34,15 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Emitter>> {
     }
     Ok(Box::new(AreaLight {
         radiance: RgbParam::new(radiance),
-        shape: None,
+        surface: None,
     }))
 }
 
 impl AreaLight {
-    fn shape(&self) -> &dyn Shape {
-        self.shape.as_deref().expect("the loader attaches every area light to its shape")
+    /// The light as a diffuse surface, whose sampling is also the scene's (see
+    /// [`Emitter::diffuse_surface`]).
+    fn surface(&self) -> &DiffuseSurface {
+        self.surface.as_ref().expect("the loader attaches every area light to its shape")
     }
 }
 
@@ -49,27 +52,26 @@ impl Emitter for AreaLight {
     }
 
     fn attach_shape(&mut self, shape: Arc<dyn Shape>) -> std::result::Result<(), String> {
-        if self.shape.is_some() {
+        if self.surface.is_some() {
             return Err("an area emitter can belong to one shape only".into());
         }
-        self.shape = Some(shape);
+        self.surface = Some(DiffuseSurface {
+            shape,
+            radiance: self.radiance.clone(),
+        });
         Ok(())
     }
 
     fn sample_direction(&self, r: &RefPoint, u: Vec2) -> Option<EmitterSample> {
-        let s = self.shape().sample_direction(r.p, u)?;
-        if !(s.dist > 0.0) || s.n.dot(s.d) >= 0.0 || !(s.pdf > 0.0) {
-            return None;
-        }
-        let weight = self.radiance.eval(s.uv) / s.pdf;
-        Some(EmitterSample { d: s.d, dist: s.dist, p: s.p, n: s.n, pdf: s.pdf, delta: false, weight })
+        self.surface().sample_direction(r, u)
     }
 
     fn pdf_direction(&self, r: &RefPoint, hit: &EmitterHit) -> f32 {
-        if hit.n.dot(hit.d) >= 0.0 {
-            return 0.0;
-        }
-        self.shape().pdf_direction(r.p, hit.p, hit.n)
+        self.surface().pdf_direction(r, hit)
+    }
+
+    fn diffuse_surface(&self) -> Option<DiffuseSurface> {
+        Some(self.surface().clone())
     }
 
     fn eval_surface(&self, n: Vec3, uv: Vec2, w: Vec3) -> Rgb {
@@ -78,6 +80,6 @@ impl Emitter for AreaLight {
 
     /// Φ = π·A·L̄ (one-sided Lambertian emitter; L̄ the texture mean).
     fn power(&self) -> Option<f32> {
-        Some(luz_core::PI * self.shape().area() * luz_core::luminance(self.radiance.mean()))
+        Some(luz_core::PI * self.surface().shape.area() * luz_core::luminance(self.radiance.mean()))
     }
 }

@@ -17,12 +17,16 @@ use crate::UvTransform;
 use glam::{Vec2, Vec3};
 use luz_core::Rgb;
 use luz_core::props::{Props, Result};
-use luz_core::texture::Texture;
+use luz_core::texture::{RgbParam, Texture};
 use std::sync::Arc;
 
 pub struct Checkerboard {
-    pub color0: Arc<dyn Texture>,
-    pub color1: Arc<dyn Texture>,
+    /// The nested colours; a constant one is read without a call ([`RgbParam`]).
+    pub color0: RgbParam,
+    pub color1: RgbParam,
+    /// Their [`Texture::eval_1`] where they are constant (the same everywhere, as the colour).
+    scalar0: Option<f32>,
+    scalar1: Option<f32>,
     pub to_uv: UvTransform,
 }
 
@@ -32,14 +36,35 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Texture>> {
     let to_uv = props
         .transform_opt("to_uv")?
         .map_or(UvTransform::IDENTITY, |m| UvTransform::from_mat4(&m));
-    Ok(Arc::new(Checkerboard {
-        color0,
-        color1,
-        to_uv,
-    }))
+    Ok(Arc::new(Checkerboard::new(color0, color1, to_uv)))
+}
+
+/// [`Texture::eval_1`] of `t`, read once, when `t` is constant.
+fn constant_scalar(t: &RgbParam) -> Option<f32> {
+    t.constant().map(|_| t.eval_1(Vec2::ZERO))
+}
+
+/// `t`'s [`Texture::eval_1`] at `uv`, from `scalar` when `t` is constant.
+#[inline(always)]
+fn scalar(t: &RgbParam, scalar: Option<f32>, uv: Vec2) -> f32 {
+    match scalar {
+        Some(x) => x,
+        None => t.eval_1(uv),
+    }
 }
 
 impl Checkerboard {
+    pub fn new(color0: Arc<dyn Texture>, color1: Arc<dyn Texture>, to_uv: UvTransform) -> Self {
+        let (color0, color1) = (RgbParam::new(color0), RgbParam::new(color1));
+        Checkerboard {
+            scalar0: constant_scalar(&color0),
+            scalar1: constant_scalar(&color1),
+            color0,
+            color1,
+            to_uv,
+        }
+    }
+
     /// Whether the colour lookup at `uv` gives `color0`: frac(u) and frac(v) on the same side of
     /// ½ (after `to_uv`).
     fn is_color0(&self, uv: Vec2) -> bool {
@@ -63,9 +88,9 @@ impl Texture for Checkerboard {
     fn eval_1(&self, uv: Vec2) -> f32 {
         // Mitsuba 3.9.1's swapped patches (see the module documentation).
         if self.is_color0(uv) {
-            self.color1.eval_1(uv)
+            scalar(&self.color1, self.scalar1, uv)
         } else {
-            self.color0.eval_1(uv)
+            scalar(&self.color0, self.scalar0, uv)
         }
     }
 
@@ -84,11 +109,11 @@ mod tests {
     use luz_core::texture::ConstantTexture;
 
     fn board(to_uv: UvTransform) -> Checkerboard {
-        Checkerboard {
-            color0: Arc::new(ConstantTexture(Vec3::splat(0.4))),
-            color1: Arc::new(ConstantTexture(Vec3::splat(0.2))),
+        Checkerboard::new(
+            Arc::new(ConstantTexture(Vec3::splat(0.4))),
+            Arc::new(ConstantTexture(Vec3::splat(0.2))),
             to_uv,
-        }
+        )
     }
 
     #[test]
@@ -113,11 +138,11 @@ mod tests {
     /// `eval_1` at the same points: the scalar lookup has the patches swapped.
     #[test]
     fn eval_1_matches_mitsuba_with_its_swapped_patches() {
-        let b = Checkerboard {
-            color0: Arc::new(ConstantTexture(Vec3::splat(0.7))),
-            color1: Arc::new(ConstantTexture(Vec3::splat(0.02))),
-            to_uv: UvTransform::IDENTITY,
-        };
+        let b = Checkerboard::new(
+            Arc::new(ConstantTexture(Vec3::splat(0.7))),
+            Arc::new(ConstantTexture(Vec3::splat(0.02))),
+            UvTransform::IDENTITY,
+        );
         for (u, v, eval, eval_1) in [
             (0.1, 0.1, 0.7, 0.02),
             (0.6, 0.1, 0.02, 0.7),
@@ -144,11 +169,11 @@ mod tests {
         assert_eq!(s.eval_1(Vec2::new(0.1, 0.2)), 0.7);
         // Nested colours read as scalars by their own rule: an rgb gives its channel mean
         // (Mitsuba: color0 = rgb(0.5, 0.1, 0.2) reads 0.26666668 where eval_1 takes color0).
-        let c = Checkerboard {
-            color0: Arc::new(ConstantTexture(Vec3::new(0.5, 0.1, 0.2))),
-            color1: Arc::new(ConstantTexture(Vec3::splat(0.02))),
-            to_uv: UvTransform::IDENTITY,
-        };
+        let c = Checkerboard::new(
+            Arc::new(ConstantTexture(Vec3::new(0.5, 0.1, 0.2))),
+            Arc::new(ConstantTexture(Vec3::splat(0.02))),
+            UvTransform::IDENTITY,
+        );
         assert!((c.eval_1(Vec2::new(0.6, 0.1)) - 0.266_666_7).abs() < 1e-7);
         assert_eq!(c.eval_1(Vec2::new(0.1, 0.1)), 0.02);
     }
