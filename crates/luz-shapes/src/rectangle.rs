@@ -140,23 +140,43 @@ impl Rectangle {
     /// `None` where area sampling is used instead.
     #[inline]
     fn spherical(&self, o: Vec3) -> Option<SphRect> {
-        if !self.rectangular {
-            return None;
-        }
-        // Where the rectangle subtends little, area sampling is nearly as good and far cheaper:
-        // decide from the small-angle estimate A·|cos θ|/d² before the spherical set-up.
-        let to_c = self.centre - o;
-        let d2 = to_c.length_squared();
-        let approx = self.len_xy * self.z.dot(to_c).abs() / (d2 * d2.sqrt());
-        if !(approx > CHEAP_SOLID_ANGLE) {
+        if !self.worth_spherical(o) {
             return None;
         }
         self.spherical_rect(o)
     }
 
-    /// The spherical rectangle seen from `o`, or `None` where it is ill-conditioned (out of
-    /// line: most light samples do not get here).
+    /// Whether `o` may see a spherical rectangle worth sampling (the cheap part of
+    /// [`Rectangle::spherical`], before its set-up).
+    #[inline]
+    fn worth_spherical(&self, o: Vec3) -> bool {
+        // Where the rectangle subtends little, area sampling is nearly as good and far cheaper:
+        // decide from the small-angle estimate A·|cos θ|/d² before the spherical set-up.
+        let to_c = self.centre - o;
+        let d2 = to_c.length_squared();
+        let approx = self.len_xy * self.z.dot(to_c).abs() / (d2 * d2.sqrt());
+        self.rectangular && approx > CHEAP_SOLID_ANGLE
+    }
+
+    /// [`Shape::sample_direction`] by solid angle: `None` where [`Rectangle::spherical_rect`] is
+    /// ill-conditioned (area sampling then), else the sample, `None` if not finite. Out of line,
+    /// with the set-up inlined (most light samples do not get here; those that do keep the
+    /// spherical rectangle in registers).
     #[inline(never)]
+    fn sample_spherical(&self, r: Vec3, u: Vec2) -> Option<Option<DirectionSample>> {
+        let q = self.spherical_rect(r)?;
+        let (xu, yv) = q.sample(u);
+        let p = r + xu * self.ex + yv * self.ey + q.dz * self.z;
+        let uv = Vec2::new(
+            ((xu - q.x0) / self.len.x).clamp(0.0, 1.0),
+            ((yv - q.y0) / self.len.y).clamp(0.0, 1.0),
+        );
+        let pdf = 1.0 / q.s;
+        Some((p.is_finite() && pdf.is_finite()).then(|| DirectionSample::new(r, p, self.n, uv, pdf)))
+    }
+
+    /// The spherical rectangle seen from `o`, or `None` where it is ill-conditioned.
+    #[inline]
     fn spherical_rect(&self, o: Vec3) -> Option<SphRect> {
         let d = self.corner - o;
         let (x0, y0, dz) = (d.dot(self.ex), d.dot(self.ey), d.dot(self.z));
@@ -270,18 +290,13 @@ impl Shape for Rectangle {
     }
 
     fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<DirectionSample> {
-        let Some(q) = self.spherical(r) else {
-            let ps = self.sample_position(u);
-            return DirectionSample::from_area(r, ps.p, ps.n, ps.uv, ps.pdf_area);
-        };
-        let (xu, yv) = q.sample(u);
-        let p = r + xu * self.ex + yv * self.ey + q.dz * self.z;
-        let uv = Vec2::new(
-            ((xu - q.x0) / self.len.x).clamp(0.0, 1.0),
-            ((yv - q.y0) / self.len.y).clamp(0.0, 1.0),
-        );
-        let pdf = 1.0 / q.s;
-        (p.is_finite() && pdf.is_finite()).then(|| DirectionSample::new(r, p, self.n, uv, pdf))
+        if self.worth_spherical(r)
+            && let Some(s) = self.sample_spherical(r, u)
+        {
+            return s;
+        }
+        let ps = self.sample_position(u);
+        DirectionSample::from_area(r, ps.p, ps.n, ps.uv, ps.pdf_area)
     }
 
     fn pdf_direction(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
