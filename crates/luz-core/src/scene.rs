@@ -7,7 +7,7 @@ use crate::emitter::{Emitter, EmitterHit, EmitterSample, RefPoint};
 use crate::geometry::{Aabb, Ray};
 use crate::group::{Placement, ShapeGroup};
 use crate::interaction::SurfaceInteraction;
-use crate::shape::{Mesh, PrimHit, Shape, SphereGeometry};
+use crate::shape::{Mesh, PrimHit, Quadric, Shape, SphereGeometry};
 use glam::{Vec2, Vec3, Vec4};
 use std::sync::Arc;
 
@@ -246,6 +246,9 @@ pub struct Scene {
     analytic: Vec<PrimOwner>,
     /// The analytic primitives' spheres when they are all spheres ([`only_spheres`]).
     spheres: Vec<(SphereGeometry, u32)>,
+    /// The analytic primitives' hit tests when they are all cylinders and disks
+    /// ([`only_quadrics`]).
+    quadrics: Vec<(Quadric, u32)>,
     /// Placed shape groups (Mitsuba's `instance`s).
     placements: Vec<PlacedGroup>,
     bvh: Option<Bvh>,
@@ -267,6 +270,32 @@ fn only_spheres(analytic: &[PrimOwner], instances: &[Instance]) -> Vec<(SphereGe
         })
         .collect();
     spheres.unwrap_or_default()
+}
+
+/// When every analytic primitive of the scene's BVH is an unplaced cylinder or disk, their hit
+/// tests and instance, indexed by analytic BVH primitive id (else none): the traversal then
+/// runs them inline, as [`only_spheres`] does spheres.
+fn only_quadrics(analytic: &[PrimOwner], instances: &[Instance]) -> Vec<(Quadric, u32)> {
+    let quadrics: Option<Vec<_>> = analytic
+        .iter()
+        .map(|o| {
+            let inst = instances.get(o.instance as usize)?;
+            Some((inst.shape.quadric()?, o.instance))
+        })
+        .collect();
+    quadrics.unwrap_or_default()
+}
+
+/// A cylinder or disk leaf's hit for the traversal (the hit record
+/// [`Scene::intersect_analytic`] gives: the shape's one primitive, 0).
+#[inline(always)]
+fn quadric_hit(&(ref q, instance): &(Quadric, u32), ray: &Ray, tmax: f32) -> Option<AnalyticHit> {
+    q.intersect(ray.o, ray.d, tmax).map(|h| AnalyticHit {
+        t: h.t,
+        u: h.uv.x,
+        v: h.uv.y,
+        payload: [instance, 0],
+    })
 }
 
 /// A sphere leaf's hit for the traversal (the hit record [`Scene::intersect_analytic`] gives).
@@ -386,8 +415,10 @@ impl Scene {
             .collect();
         let selection = EmitterSelection::by_power(&emitters);
         let spheres = only_spheres(&analytic, &instances);
+        let quadrics = only_quadrics(&analytic, &instances);
         Scene {
             spheres,
+            quadrics,
             instances,
             emitters,
             infinite,
@@ -508,10 +539,12 @@ impl Scene {
     /// The closest hit on `ray` before `ray.tmax`.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        if self.spheres.is_empty() {
-            self.intersect_general(ray)
-        } else {
+        if !self.spheres.is_empty() {
             self.intersect_spheres(ray)
+        } else if !self.quadrics.is_empty() {
+            self.intersect_quadrics(ray)
+        } else {
+            self.intersect_general(ray)
         }
     }
 
@@ -540,6 +573,20 @@ impl Scene {
             |id, tmax, _| sphere_hit(&self.spheres[id as usize], ray, tmax),
         )?;
         Some(self.hit_of::<true>(h))
+    }
+
+    /// [`Scene::intersect`] in a scene whose analytic primitives are all cylinders and disks.
+    #[inline(never)]
+    fn intersect_quadrics(&self, ray: &Ray) -> Option<Hit> {
+        let bvh = self.bvh.as_ref()?;
+        let h = bvh.intersect(
+            ray.o,
+            ray.d,
+            ray.tmax,
+            #[inline(always)]
+            |id, tmax, _| quadric_hit(&self.quadrics[id as usize], ray, tmax),
+        )?;
+        Some(self.hit_of::<false>(h))
     }
 
     /// The scene's hit record of a BVH hit; with `SPHERES`, of the traversal whose analytic
@@ -637,10 +684,12 @@ impl Scene {
     /// Whether anything lies on the ray before `ray.tmax`.
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
-        if self.spheres.is_empty() {
-            self.occluded_general(ray)
-        } else {
+        if !self.spheres.is_empty() {
             self.occluded_spheres(ray)
+        } else if !self.quadrics.is_empty() {
+            self.occluded_quadrics(ray)
+        } else {
+            self.occluded_general(ray)
         }
     }
 
@@ -666,6 +715,20 @@ impl Scene {
                 ray.tmax,
                 #[inline(always)]
                 |id, tmax, _| sphere_hit(&self.spheres[id as usize], ray, tmax),
+            )
+        })
+    }
+
+    /// [`Scene::occluded`] in a scene whose analytic primitives are all cylinders and disks.
+    #[inline(never)]
+    fn occluded_quadrics(&self, ray: &Ray) -> bool {
+        self.bvh.as_ref().is_some_and(|bvh| {
+            bvh.occluded(
+                ray.o,
+                ray.d,
+                ray.tmax,
+                #[inline(always)]
+                |id, tmax, _| quadric_hit(&self.quadrics[id as usize], ray, tmax),
             )
         })
     }

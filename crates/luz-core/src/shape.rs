@@ -89,6 +89,12 @@ pub trait Shape: Send + Sync {
     fn sphere(&self) -> Option<SphereGeometry> {
         None
     }
+
+    /// The shape's hit test when it is one cylinder or disk: the scene then runs it in its
+    /// traversal, without a virtual call.
+    fn quadric(&self) -> Option<Quadric> {
+        None
+    }
 }
 
 /// A point sampled on a shape as seen from a reference point ([`Shape::sample_direction`]).
@@ -599,6 +605,115 @@ impl SphereGeometry {
         let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
         let theta = crate::simd_math::acos(local.z.clamp(-1.0, 1.0));
         Vec2::new(phi / (2.0 * PI), theta / PI)
+    }
+}
+
+/// An open cylinder's hit test (luz-shapes' `cylinder` is one, its fields described there):
+/// kept here, as [`SphereGeometry`], so that the scene tests tubes in its traversal without a
+/// virtual call ([`Shape::quadric`]); the shape calls the same code, so both give the same bits.
+#[derive(Clone, Copy, Debug)]
+pub struct CylinderGeometry {
+    /// World position of the centre of the z = 0 end.
+    pub c0: Vec3,
+    /// Orthonormal frame: `s`, `t` span the cross-section, `n` is the axis.
+    pub frame: Frame,
+    pub radius: f32,
+    pub length: f32,
+}
+
+impl CylinderGeometry {
+    /// The closest hit with 0 < t < `tmax` on the ray `o + t·d`, its uv (0, height along the
+    /// axis). The quadratic is solved as in Haines et al. (Ray Tracing Gems, ch. 7), in the
+    /// cross-section plane.
+    #[inline(always)]
+    pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32) -> Option<PrimHit> {
+        let f = o - self.c0;
+        let o = self.frame.to_local(f);
+        let d = self.frame.to_local(d);
+        let (o2, d2) = (Vec2::new(o.x, o.y), Vec2::new(d.x, d.y));
+        let d2_len = d2.length();
+        if !(d2_len > 0.0) {
+            return None; // parallel to the axis
+        }
+        let dn = d2 / d2_len;
+        // Distances along the projected unit direction: s² + 2bs + c = 0 with
+        // b = o2·dn, c = |o2|² − r², discriminant r² − |o2 − b dn|² (Haines et al.).
+        let b = o2.dot(dn);
+        let r = self.radius;
+        let o_len = o2.length();
+        let c = (o_len - r) * (o_len + r);
+        // Outside the tube (c > 0) heading away from its axis (b > 0), both distances are
+        // negative (q < 0, so c/q ≤ 0 and q < 0): no hit, as the test below would find. A ray
+        // leaving the tube's outer surface, which meets its own box first, ends here.
+        if c > 0.0 && b > 0.0 {
+            return None;
+        }
+        let perp = o2 - b * dn;
+        let disc = r * r - perp.length_squared();
+        if disc < 0.0 {
+            return None;
+        }
+        let q = -b - disc.sqrt().copysign(b);
+        let (mut s0, mut s1) = (if q != 0.0 { c / q } else { 0.0 }, q);
+        if s0 > s1 {
+            std::mem::swap(&mut s0, &mut s1);
+        }
+        for s in [s0, s1] {
+            let t = s / d2_len;
+            if !(t > 0.0 && t < tmax && t.is_finite()) {
+                continue;
+            }
+            let z = o.z + t * d.z;
+            if (0.0..=self.length).contains(&z) {
+                return Some(PrimHit {
+                    t,
+                    uv: Vec2::new(0.0, z),
+                });
+            }
+        }
+        None
+    }
+}
+
+/// A disk's hit test (luz-shapes' `disk`: the unit disk in the z = 0 plane placed by a
+/// transform whose inverse is `to_object`), here for the reason [`CylinderGeometry`] is.
+#[derive(Clone, Copy, Debug)]
+pub struct DiskGeometry {
+    pub to_object: Mat4,
+}
+
+impl DiskGeometry {
+    /// The hit with 0 < t < `tmax` on the ray `o + t·d`, its uv the local point in the plane.
+    #[inline(always)]
+    pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32) -> Option<PrimHit> {
+        let o = self.to_object.point(o);
+        let d = self.to_object.vector(d);
+        if d.z == 0.0 {
+            return None;
+        }
+        let t = -o.z / d.z;
+        if !(t > 0.0 && t < tmax) {
+            return None;
+        }
+        let l = Vec2::new(o.x + t * d.x, o.y + t * d.y);
+        (l.length_squared() <= 1.0).then_some(PrimHit { t, uv: l })
+    }
+}
+
+/// The analytic shapes whose hit test the scene runs in its traversal ([`Shape::quadric`]).
+#[derive(Clone, Copy, Debug)]
+pub enum Quadric {
+    Cylinder(CylinderGeometry),
+    Disk(DiskGeometry),
+}
+
+impl Quadric {
+    #[inline(always)]
+    pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32) -> Option<PrimHit> {
+        match self {
+            Quadric::Cylinder(c) => c.intersect(o, d, tmax),
+            Quadric::Disk(k) => k.intersect(o, d, tmax),
+        }
     }
 }
 

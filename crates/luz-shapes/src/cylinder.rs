@@ -21,7 +21,7 @@ use glam::{Mat3, Vec2, Vec3};
 use luz_core::PI;
 use luz_core::geometry::{Aabb, Frame, Ray, TransformExt, offset_distance};
 use luz_core::props::{Props, Result};
-use luz_core::shape::{PositionSample, PrimHit, Shape, SurfaceGeom};
+use luz_core::shape::{CylinderGeometry, PositionSample, PrimHit, Quadric, Shape, SurfaceGeom};
 use std::sync::Arc;
 
 pub struct Cylinder {
@@ -102,6 +102,17 @@ impl Cylinder {
         }
     }
 
+    /// The hit test's view of the tube.
+    #[inline(always)]
+    fn geometry(&self) -> CylinderGeometry {
+        CylinderGeometry {
+            c0: self.c0,
+            frame: self.frame,
+            radius: self.radius,
+            length: self.length,
+        }
+    }
+
     /// Point on the tube at unit cross-section direction `(cx, cy)` and height `z` (0..length).
     fn at(&self, dir: Vec2, z: f32) -> Vec3 {
         self.c0 + self.radius * (dir.x * self.frame.s + dir.y * self.frame.t) + z * self.frame.n
@@ -150,51 +161,11 @@ impl Shape for Cylinder {
     }
 
     fn intersect(&self, _: u32, ray: &Ray) -> Option<PrimHit> {
-        let f = ray.o - self.c0;
-        let o = self.frame.to_local(f);
-        let d = self.frame.to_local(ray.d);
-        let (o2, d2) = (Vec2::new(o.x, o.y), Vec2::new(d.x, d.y));
-        let d2_len = d2.length();
-        if !(d2_len > 0.0) {
-            return None; // parallel to the axis
-        }
-        let dn = d2 / d2_len;
-        // Distances along the projected unit direction: s² + 2bs + c = 0 with
-        // b = o2·dn, c = |o2|² − r², discriminant r² − |o2 − b dn|² (Haines et al.).
-        let b = o2.dot(dn);
-        let r = self.radius;
-        let o_len = o2.length();
-        let c = (o_len - r) * (o_len + r);
-        // Outside the tube (c > 0) heading away from its axis (b > 0), both distances are
-        // negative (q < 0, so c/q ≤ 0 and q < 0): no hit, as the test below would find. A ray
-        // leaving the tube's outer surface, which meets its own box first, ends here.
-        if c > 0.0 && b > 0.0 {
-            return None;
-        }
-        let perp = o2 - b * dn;
-        let disc = r * r - perp.length_squared();
-        if disc < 0.0 {
-            return None;
-        }
-        let q = -b - disc.sqrt().copysign(b);
-        let (mut s0, mut s1) = (if q != 0.0 { c / q } else { 0.0 }, q);
-        if s0 > s1 {
-            std::mem::swap(&mut s0, &mut s1);
-        }
-        for s in [s0, s1] {
-            let t = s / d2_len;
-            if !(t > 0.0 && t < ray.tmax && t.is_finite()) {
-                continue;
-            }
-            let z = o.z + t * d.z;
-            if (0.0..=self.length).contains(&z) {
-                return Some(PrimHit {
-                    t,
-                    uv: Vec2::new(0.0, z),
-                });
-            }
-        }
-        None
+        self.geometry().intersect(ray.o, ray.d, ray.tmax)
+    }
+
+    fn quadric(&self) -> Option<Quadric> {
+        Some(Quadric::Cylinder(self.geometry()))
     }
 
     fn surface(&self, _: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom {

@@ -14,7 +14,7 @@ use luz_core::PI;
 use luz_core::geometry::{Aabb, Ray, TransformExt};
 use luz_core::props::{Props, Result};
 use luz_core::sampling::square_to_uniform_disk_concentric;
-use luz_core::shape::{PositionSample, PrimHit, Shape, SurfaceGeom};
+use luz_core::shape::{DiskGeometry, PositionSample, PrimHit, Quadric, Shape, SurfaceGeom};
 use std::sync::Arc;
 
 pub struct Disk {
@@ -73,17 +73,11 @@ impl Shape for Disk {
     }
 
     fn intersect(&self, _: u32, ray: &Ray) -> Option<PrimHit> {
-        let o = self.to_object.point(ray.o);
-        let d = self.to_object.vector(ray.d);
-        if d.z == 0.0 {
-            return None;
-        }
-        let t = -o.z / d.z;
-        if !(t > 0.0 && t < ray.tmax) {
-            return None;
-        }
-        let l = Vec2::new(o.x + t * d.x, o.y + t * d.y);
-        (l.length_squared() <= 1.0).then_some(PrimHit { t, uv: l })
+        DiskGeometry { to_object: self.to_object }.intersect(ray.o, ray.d, ray.tmax)
+    }
+
+    fn quadric(&self) -> Option<Quadric> {
+        Some(Quadric::Disk(DiskGeometry { to_object: self.to_object }))
     }
 
     fn surface(&self, _: u32, _ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
