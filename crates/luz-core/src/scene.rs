@@ -40,6 +40,9 @@ pub struct Instance {
     /// The shape's sphere ([`Shape::sphere`]) when it is one and not placed: intersected and
     /// its hits' geometry built without a virtual call.
     sphere: Option<SphereGeometry>,
+    /// The shape's cylinder or disk ([`Shape::quadric`]) when it is one and not placed: as
+    /// `sphere`.
+    quadric: Option<Quadric>,
 }
 
 /// Which instance and which of its primitives an analytic BVH primitive id names; for a placed
@@ -221,9 +224,10 @@ pub struct Hit {
     pub instance: u32,
     pub prim: u32,
     pub uv: Vec2,
-    /// The hit is on a sphere that [`Scene::interaction`] builds itself (found by
-    /// [`Scene::intersect_spheres`]): it goes there without reading the instance first.
-    pub sphere: bool,
+    /// The hit is on a sphere, cylinder or disk whose geometry [`Scene::interaction`] builds
+    /// itself (found by [`Scene::intersect_spheres`] or [`Scene::intersect_quadrics`]): it
+    /// goes there without reading the instance first.
+    pub own_geom: bool,
 }
 
 pub struct Scene {
@@ -249,6 +253,8 @@ pub struct Scene {
     /// The analytic primitives' hit tests when they are all cylinders and disks
     /// ([`only_quadrics`]).
     quadrics: Vec<(Quadric, u32)>,
+    /// Whether neither `spheres` nor `quadrics` is used: one test for the general traversal.
+    general: bool,
     /// Placed shape groups (Mitsuba's `instance`s).
     placements: Vec<PlacedGroup>,
     bvh: Option<Bvh>,
@@ -280,7 +286,7 @@ fn only_quadrics(analytic: &[PrimOwner], instances: &[Instance]) -> Vec<(Quadric
         .iter()
         .map(|o| {
             let inst = instances.get(o.instance as usize)?;
-            Some((inst.shape.quadric()?, o.instance))
+            Some((inst.quadric?, o.instance))
         })
         .collect();
     quadrics.unwrap_or_default()
@@ -354,6 +360,7 @@ impl Scene {
             instances.push(Instance {
                 mesh: sd.shape.clone().shared_mesh(),
                 sphere: sd.shape.sphere(),
+                quadric: sd.shape.quadric(),
                 shape: sd.shape,
                 bsdf: sd.bsdf,
                 emitter,
@@ -376,6 +383,7 @@ impl Scene {
                     mesh: None,
                     reads_uv: true,
                     sphere: None,
+                    quadric: None,
                 });
             }
             bounds = bounds.union(p.world_bounds());
@@ -417,6 +425,7 @@ impl Scene {
         let spheres = only_spheres(&analytic, &instances);
         let quadrics = only_quadrics(&analytic, &instances);
         Scene {
+            general: spheres.is_empty() && quadrics.is_empty(),
             spheres,
             quadrics,
             instances,
@@ -539,12 +548,12 @@ impl Scene {
     /// The closest hit on `ray` before `ray.tmax`.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        if !self.spheres.is_empty() {
-            self.intersect_spheres(ray)
-        } else if !self.quadrics.is_empty() {
-            self.intersect_quadrics(ray)
-        } else {
+        if self.general {
             self.intersect_general(ray)
+        } else if !self.spheres.is_empty() {
+            self.intersect_spheres(ray)
+        } else {
+            self.intersect_quadrics(ray)
         }
     }
 
@@ -586,13 +595,13 @@ impl Scene {
             #[inline(always)]
             |id, tmax, _| quadric_hit(&self.quadrics[id as usize], ray, tmax),
         )?;
-        Some(self.hit_of::<false>(h))
+        Some(self.hit_of::<true>(h))
     }
 
-    /// The scene's hit record of a BVH hit; with `SPHERES`, of the traversal whose analytic
-    /// primitives are all spheres ([`Hit::sphere`]).
+    /// The scene's hit record of a BVH hit; with `OWN`, of a traversal whose analytic primitives
+    /// are all spheres, or all cylinders and disks ([`Hit::own_geom`]).
     #[inline(always)]
-    fn hit_of<const SPHERES: bool>(&self, h: crate::bvh::BvhHit) -> Hit {
+    fn hit_of<const OWN: bool>(&self, h: crate::bvh::BvhHit) -> Hit {
         let (instance, prim) = if h.analytic {
             (h.payload[0], h.payload[1])
         } else {
@@ -603,7 +612,7 @@ impl Scene {
             instance,
             prim,
             uv: Vec2::new(h.u, h.v),
-            sphere: SPHERES && h.analytic,
+            own_geom: OWN && h.analytic,
         }
     }
 
@@ -684,12 +693,12 @@ impl Scene {
     /// Whether anything lies on the ray before `ray.tmax`.
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
-        if !self.spheres.is_empty() {
-            self.occluded_spheres(ray)
-        } else if !self.quadrics.is_empty() {
-            self.occluded_quadrics(ray)
-        } else {
+        if self.general {
             self.occluded_general(ray)
+        } else if !self.spheres.is_empty() {
+            self.occluded_spheres(ray)
+        } else {
+            self.occluded_quadrics(ray)
         }
     }
 
@@ -749,12 +758,14 @@ impl Scene {
         })
     }
 
-    /// The interaction at `hit` on `ray`. Inlined: a hit found on a sphere by
-    /// [`Scene::intersect_spheres`] goes straight to [`Scene::sphere_interaction`], every other
-    /// to [`Scene::interaction_general`].
+    /// The interaction at `hit` on `ray`. Inlined: a hit on a sphere, cylinder or disk found by
+    /// [`Scene::intersect_spheres`] or [`Scene::intersect_quadrics`] goes straight to
+    /// [`Scene::sphere_interaction`], every other to [`Scene::interaction_general`].
     #[inline]
     pub fn interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction<'_> {
-        if hit.sphere {
+        // One test here: a three-way choice (general, sphere, quadric) in the integrator cost
+        // sphere and mesh scenes ~0.2%.
+        if hit.own_geom {
             self.sphere_interaction(ray, hit)
         } else {
             self.interaction_general(ray, hit)
@@ -806,18 +817,36 @@ impl Scene {
     }
 
     /// [`Scene::interaction`] at a hit on a sphere: its geometry and the interaction (which
-    /// needs no shading-normal tilt) inlined here, apart from the mesh path it would slow.
+    /// needs no shading-normal tilt) inlined here, apart from the mesh path it would slow; a hit
+    /// on a cylinder or disk goes on to [`Scene::quadric_interaction`].
     #[inline(never)]
     fn sphere_interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction<'_> {
         let inst = &self.instances[hit.instance as usize];
         let Some(s) = &inst.sphere else {
-            return self.interaction_general(ray, hit);
+            return self.quadric_interaction(ray, hit);
         };
         let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
         let (mut g, local) = s.geom(ray, hit.t);
         if inst.reads_uv {
             g.uv = SphereGeometry::uv(local);
         }
+        SurfaceInteraction::untilted(&g, hit.t, -ray.d, hit.instance, &*inst.bsdf, emitter)
+    }
+
+    /// [`Scene::interaction`] at a hit on a cylinder or disk, as [`Scene::sphere_interaction`]:
+    /// its geometry (ns = ng) and the untilted interaction inlined, no virtual call.
+    #[inline(never)]
+    fn quadric_interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction<'_> {
+        let inst = &self.instances[hit.instance as usize];
+        let Some(q) = &inst.quadric else {
+            return self.interaction_general(ray, hit);
+        };
+        let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
+        let h = PrimHit {
+            t: hit.t,
+            uv: hit.uv,
+        };
+        let g = q.surface(ray, &h, inst.reads_uv);
         SurfaceInteraction::untilted(&g, hit.t, -ray.d, hit.instance, &*inst.bsdf, emitter)
     }
 

@@ -619,6 +619,8 @@ pub struct CylinderGeometry {
     pub frame: Frame,
     pub radius: f32,
     pub length: f32,
+    /// Normals point inwards.
+    pub flip: bool,
 }
 
 impl CylinderGeometry {
@@ -673,13 +675,55 @@ impl CylinderGeometry {
         }
         None
     }
+
+    /// Point on the tube at unit cross-section direction `dir` and height `z` (0..length).
+    #[inline(always)]
+    pub fn at(&self, dir: Vec2, z: f32) -> Vec3 {
+        self.c0 + self.radius * (dir.x * self.frame.s + dir.y * self.frame.t) + z * self.frame.n
+    }
+
+    /// The unit normal at cross-section direction `dir`.
+    #[inline(always)]
+    pub fn outward(&self, dir: Vec2) -> Vec3 {
+        let n = (dir.x * self.frame.s + dir.y * self.frame.t).normalize();
+        if self.flip { -n } else { n }
+    }
+
+    /// The geometry of `hit` on `ray` (its uv (φ/2π, z/length) only `with_uv`; else zero). The
+    /// point is reprojected onto the tube.
+    #[inline(always)]
+    pub fn surface(&self, ray: &Ray, hit: &PrimHit, with_uv: bool) -> SurfaceGeom {
+        let l = self.frame.to_local(ray.at(hit.t) - self.c0);
+        let dir = Vec2::new(l.x, l.y).normalize_or(Vec2::X);
+        let z = hit.uv.y.clamp(0.0, self.length);
+        let n = self.outward(dir);
+        let dpdu = (2.0 * PI * self.radius) * (-dir.y * self.frame.s + dir.x * self.frame.t);
+        let uv = if with_uv {
+            // The frame comes from `dir`: the polynomial atan2, 2.5e-7 relative.
+            let phi = crate::simd_math::atan2(dir.y, dir.x);
+            let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
+            Vec2::new(phi / (2.0 * PI), z / self.length)
+        } else {
+            Vec2::ZERO
+        };
+        SurfaceGeom {
+            p: self.at(dir, z),
+            ng: n,
+            ns: n,
+            dpdu,
+            uv,
+        }
+    }
 }
 
 /// A disk's hit test (luz-shapes' `disk`: the unit disk in the z = 0 plane placed by a
 /// transform whose inverse is `to_object`), here for the reason [`CylinderGeometry`] is.
 #[derive(Clone, Copy, Debug)]
 pub struct DiskGeometry {
+    pub to_world: Mat4,
     pub to_object: Mat4,
+    /// The unit normal (flipped with `flip_normals`).
+    pub n: Vec3,
 }
 
 impl DiskGeometry {
@@ -698,6 +742,39 @@ impl DiskGeometry {
         let l = Vec2::new(o.x + t * d.x, o.y + t * d.y);
         (l.length_squared() <= 1.0).then_some(PrimHit { t, uv: l })
     }
+
+    /// The world point at the local point `l` of the disk's plane.
+    #[inline(always)]
+    pub fn at_local(&self, l: Vec2) -> Vec3 {
+        self.to_world.point(Vec3::new(l.x, l.y, 0.0))
+    }
+
+    /// The geometry of `hit` (its uv (r, φ/2π) only `with_uv`; else zero).
+    #[inline(always)]
+    pub fn surface(&self, hit: &PrimHit, with_uv: bool) -> SurfaceGeom {
+        let l = hit.uv;
+        let r = l.length();
+        let dpdu = self.to_world.vector(if r > 0.0 {
+            Vec3::new(l.x / r, l.y / r, 0.0)
+        } else {
+            Vec3::X
+        });
+        let uv = if with_uv {
+            // dp/du comes from `l`: the polynomial atan2, 2.5e-7 relative.
+            let phi = crate::simd_math::atan2(l.y, l.x);
+            let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
+            Vec2::new(r, phi / (2.0 * PI))
+        } else {
+            Vec2::ZERO
+        };
+        SurfaceGeom {
+            p: self.at_local(l),
+            ng: self.n,
+            ns: self.n,
+            dpdu,
+            uv,
+        }
+    }
 }
 
 /// The analytic shapes whose hit test the scene runs in its traversal ([`Shape::quadric`]).
@@ -713,6 +790,16 @@ impl Quadric {
         match self {
             Quadric::Cylinder(c) => c.intersect(o, d, tmax),
             Quadric::Disk(k) => k.intersect(o, d, tmax),
+        }
+    }
+
+    /// The geometry of `hit` on `ray` (its uv only `with_uv`). Its shading normal is its
+    /// geometric one.
+    #[inline(always)]
+    pub fn surface(&self, ray: &Ray, hit: &PrimHit, with_uv: bool) -> SurfaceGeom {
+        match self {
+            Quadric::Cylinder(c) => c.surface(ray, hit, with_uv),
+            Quadric::Disk(k) => k.surface(hit, with_uv),
         }
     }
 }

@@ -110,29 +110,17 @@ impl Cylinder {
             frame: self.frame,
             radius: self.radius,
             length: self.length,
+            flip: self.flip,
         }
     }
 
     /// Point on the tube at unit cross-section direction `(cx, cy)` and height `z` (0..length).
     fn at(&self, dir: Vec2, z: f32) -> Vec3 {
-        self.c0 + self.radius * (dir.x * self.frame.s + dir.y * self.frame.t) + z * self.frame.n
+        self.geometry().at(dir, z)
     }
 
     fn outward(&self, dir: Vec2) -> Vec3 {
-        let n = (dir.x * self.frame.s + dir.y * self.frame.t).normalize();
-        if self.flip { -n } else { n }
-    }
-
-    /// The hit's geometry but for its uv (left zero), the unit direction from the axis in the
-    /// cylinder's frame and the height along it (what the uv is computed from).
-    #[inline(always)]
-    fn geom(&self, ray: &Ray, hit: &PrimHit) -> (SurfaceGeom, Vec2, f32) {
-        let l = self.frame.to_local(ray.at(hit.t) - self.c0);
-        let dir = Vec2::new(l.x, l.y).normalize_or(Vec2::X);
-        let z = hit.uv.y.clamp(0.0, self.length);
-        let n = self.outward(dir);
-        let dpdu = (2.0 * PI * self.radius) * (-dir.y * self.frame.s + dir.x * self.frame.t);
-        (SurfaceGeom { p: self.at(dir, z), ng: n, ns: n, dpdu, uv: Vec2::ZERO }, dir, z)
+        self.geometry().outward(dir)
     }
 }
 
@@ -169,16 +157,11 @@ impl Shape for Cylinder {
     }
 
     fn surface(&self, _: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
-        let (mut g, dir, z) = self.geom(ray, hit);
-        // uv only (the frame comes from `dir`): the polynomial atan2, 2.5e-7 relative.
-        let phi = luz_core::simd_math::atan2(dir.y, dir.x);
-        let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
-        g.uv = Vec2::new(phi / (2.0 * PI), z / self.length);
-        g
+        self.geometry().surface(ray, hit, true)
     }
 
     fn surface_without_uv(&self, _: u32, ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
-        self.geom(ray, hit).0
+        self.geometry().surface(ray, hit, false)
     }
 
     fn area(&self) -> f32 {

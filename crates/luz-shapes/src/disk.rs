@@ -48,15 +48,14 @@ impl Disk {
         Disk { to_world, to_object: to_world.inverse(), n: to_world.normal(Vec3::Z), area }
     }
 
-    fn at_local(&self, l: Vec2) -> Vec3 {
-        self.to_world.point(Vec3::new(l.x, l.y, 0.0))
+    /// The hit test's and hit geometry's view of the disk.
+    #[inline(always)]
+    fn geometry(&self) -> DiskGeometry {
+        DiskGeometry { to_world: self.to_world, to_object: self.to_object, n: self.n }
     }
 
-    /// The geometry at the local point `l` at distance `r` from the centre, its uv left zero.
-    #[inline(always)]
-    fn geom(&self, l: Vec2, r: f32) -> SurfaceGeom {
-        let dpdu = self.to_world.vector(if r > 0.0 { Vec3::new(l.x / r, l.y / r, 0.0) } else { Vec3::X });
-        SurfaceGeom { p: self.at_local(l), ng: self.n, ns: self.n, dpdu, uv: Vec2::ZERO }
+    fn at_local(&self, l: Vec2) -> Vec3 {
+        self.geometry().at_local(l)
     }
 }
 
@@ -73,24 +72,19 @@ impl Shape for Disk {
     }
 
     fn intersect(&self, _: u32, ray: &Ray) -> Option<PrimHit> {
-        DiskGeometry { to_object: self.to_object }.intersect(ray.o, ray.d, ray.tmax)
+        self.geometry().intersect(ray.o, ray.d, ray.tmax)
     }
 
     fn quadric(&self) -> Option<Quadric> {
-        Some(Quadric::Disk(DiskGeometry { to_object: self.to_object }))
+        Some(Quadric::Disk(self.geometry()))
     }
 
     fn surface(&self, _: u32, _ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
-        let l = hit.uv;
-        let r = l.length();
-        // uv only (dp/du comes from `l`): the polynomial atan2, 2.5e-7 relative.
-        let phi = luz_core::simd_math::atan2(l.y, l.x);
-        let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
-        SurfaceGeom { uv: Vec2::new(r, phi / (2.0 * PI)), ..self.geom(l, r) }
+        self.geometry().surface(hit, true)
     }
 
     fn surface_without_uv(&self, _: u32, _ray: &Ray, hit: &PrimHit) -> SurfaceGeom {
-        self.geom(hit.uv, hit.uv.length())
+        self.geometry().surface(hit, false)
     }
 
     fn area(&self) -> f32 {
