@@ -573,27 +573,38 @@ impl Scene {
     /// [`Scene::intersect`] in a scene whose analytic primitives are all spheres.
     #[inline(never)]
     fn intersect_spheres(&self, ray: &Ray) -> Option<Hit> {
-        let bvh = self.bvh.as_ref()?;
-        let h = bvh.intersect(
-            ray.o,
-            ray.d,
-            ray.tmax,
+        self.intersect_own(
+            ray,
             #[inline(always)]
-            |id, tmax, _| sphere_hit(&self.spheres[id as usize], ray, tmax),
-        )?;
-        Some(self.hit_of::<true>(h))
+            |id, tmax| sphere_hit(&self.spheres[id as usize], ray, tmax),
+        )
     }
 
     /// [`Scene::intersect`] in a scene whose analytic primitives are all cylinders and disks.
     #[inline(never)]
     fn intersect_quadrics(&self, ray: &Ray) -> Option<Hit> {
+        self.intersect_own(
+            ray,
+            #[inline(always)]
+            |id, tmax| quadric_hit(&self.quadrics[id as usize], ray, tmax),
+        )
+    }
+
+    /// The closest hit with the analytic primitives tested by `test` (id, tmax) in the
+    /// traversal's loop, the scene building their hits' geometry itself ([`Hit::own_geom`]).
+    #[inline(always)]
+    fn intersect_own(
+        &self,
+        ray: &Ray,
+        test: impl Fn(u32, f32) -> Option<AnalyticHit>,
+    ) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
         let h = bvh.intersect(
             ray.o,
             ray.d,
             ray.tmax,
             #[inline(always)]
-            |id, tmax, _| quadric_hit(&self.quadrics[id as usize], ray, tmax),
+            |id, tmax, _| test(id, tmax),
         )?;
         Some(self.hit_of::<true>(h))
     }
@@ -717,27 +728,34 @@ impl Scene {
     /// [`Scene::intersect_spheres`]).
     #[inline(never)]
     fn occluded_spheres(&self, ray: &Ray) -> bool {
-        self.bvh.as_ref().is_some_and(|bvh| {
-            bvh.occluded(
-                ray.o,
-                ray.d,
-                ray.tmax,
-                #[inline(always)]
-                |id, tmax, _| sphere_hit(&self.spheres[id as usize], ray, tmax),
-            )
-        })
+        self.occluded_own(
+            ray,
+            #[inline(always)]
+            |id, tmax| sphere_hit(&self.spheres[id as usize], ray, tmax),
+        )
     }
 
     /// [`Scene::occluded`] in a scene whose analytic primitives are all cylinders and disks.
     #[inline(never)]
     fn occluded_quadrics(&self, ray: &Ray) -> bool {
+        self.occluded_own(
+            ray,
+            #[inline(always)]
+            |id, tmax| quadric_hit(&self.quadrics[id as usize], ray, tmax),
+        )
+    }
+
+    /// [`Scene::occluded`] with the analytic primitives tested by `test` in the loop (as
+    /// [`Scene::intersect_own`]).
+    #[inline(always)]
+    fn occluded_own(&self, ray: &Ray, test: impl Fn(u32, f32) -> Option<AnalyticHit>) -> bool {
         self.bvh.as_ref().is_some_and(|bvh| {
             bvh.occluded(
                 ray.o,
                 ray.d,
                 ray.tmax,
                 #[inline(always)]
-                |id, tmax, _| quadric_hit(&self.quadrics[id as usize], ray, tmax),
+                |id, tmax, _| test(id, tmax),
             )
         })
     }
