@@ -10,12 +10,14 @@ under callgrind (`valgrind --tool=callgrind`, one thread; instruction counts rep
 unlike times on a shared machine) and splits the sampling loop's instructions by the functions
 it calls (callgrind's inclusive cost of each direct callee):
 
-  closest hit   `Scene::intersect` (and `intersect_passable`: volpath's shadow rays through
-                null surfaces)
-  shadow ray    `Scene::unoccluded` / `occluded` (with the shadow ray's spawn)
-  interaction   `Scene::interaction` (shape geometry, shading frame)
+  closest hit   `Scene::intersect` (its general and in-loop forms, and `intersect_passable`:
+                volpath's shadow rays through null surfaces)
+  shadow ray    `Scene::unoccluded` / `occluded` (its forms, with the shadow ray's spawn)
+  interaction   `Scene::interaction` (its general, sphere and quadric forms: shape geometry,
+                shading frame)
   emitter       emitter sampling and MIS densities (`Scene::sample_emitter*`, `emitter_pdf`,
-                environment lookups, emitted radiance)
+                the emitters' and shapes' sampling under them, environment lookups, emitted
+                radiance)
   BSDF          `SurfaceInteraction::bsdf_*`
   media         the medium calls of `volpath` (distance sampling, transmittance, phase)
   integrator    the integrator's own code (its loop, Russian roulette, MIS weights, the
@@ -49,11 +51,20 @@ LUZ = ROOT / "target" / "release" / "luz"
 
 # Stage of a direct callee of the sampling loop or of the integrator, by function name.
 STAGES = [
-    ("closest hit", re.compile(r"luz_core::scene::Scene::intersect(_passable)?$")),
-    ("shadow ray", re.compile(r"luz_core::scene::Scene::(un)?occluded$")),
-    ("interaction", re.compile(r"luz_core::scene::Scene::interaction$")),
-    ("emitter", re.compile(r"luz_core::scene::Scene::(sample_emitter\w*|emitter_pdf|environment\w*|pick_emitter)$"
-                           r"|SurfaceInteraction::emitted$")),
+    # The scene's queries by their entry points: the general ones and the in-loop traversals
+    # of sphere-only and cylinder/disk-only scenes, which `intersect`/`occluded` (inlined into
+    # the integrator) pick between.
+    ("closest hit", re.compile(r"luz_core::scene::Scene::intersect(_passable|_general|_spheres|_quadrics)?$")),
+    ("shadow ray", re.compile(r"luz_core::scene::Scene::(un)?occluded(_general|_spheres|_quadrics)?$"
+                              r"|luz_core::interaction::spawn_ray_between$")),
+    ("interaction", re.compile(r"luz_core::scene::Scene::(interaction(_general)?|sphere_interaction"
+                               r"|quadric_interaction)$")),
+    # `sample_emitter*` is inlined into the integrator: its callees (the emitters', and through
+    # `DiffuseSurface` the shapes' sampling) are then the integrator's.
+    ("emitter", re.compile(r"luz_core::scene::Scene::(sample_emitter\w*|emitter_pdf|environment\w*|pick_emitter"
+                           r"|emitter_sample_direction)$"
+                           r"|SurfaceInteraction::emitted$|as luz_core::emitter::Emitter>::\w+$"
+                           r"|as luz_core::shape::Shape>::(sample|pdf)_\w+$|DiffuseSurface::\w+$")),
     ("BSDF", re.compile(r"SurfaceInteraction::bsdf_\w+$|as luz_core::bsdf::Bsdf>::\w+$")),
     ("media", re.compile(r"luz_media|luz_core::medium|volpath::\w+$")),
 ]
