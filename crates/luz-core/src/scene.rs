@@ -248,10 +248,10 @@ pub struct Scene {
     tri_shift: Option<u32>,
     /// Indexed by analytic BVH primitive id (analytic shapes' primitives and placed groups).
     analytic: Vec<PrimOwner>,
-    /// The analytic primitives' spheres when they are all spheres ([`only_spheres`]).
+    /// The analytic primitives' spheres when they are all spheres ([`only`]).
     spheres: Vec<(SphereGeometry, u32)>,
     /// The analytic primitives' hit tests when they are all cylinders and disks
-    /// ([`only_quadrics`]).
+    /// ([`only`]).
     quadrics: Vec<(Quadric, u32)>,
     /// Whether neither `spheres` nor `quadrics` is used: one test for the general traversal.
     general: bool,
@@ -263,33 +263,24 @@ pub struct Scene {
     media: std::sync::OnceLock<SceneMedia>,
 }
 
-/// When every analytic primitive of the scene's BVH is an unplaced sphere, their geometry and
+/// When every analytic primitive of the scene's BVH has what `own` takes from its instance (an
+/// unplaced sphere's geometry, an unplaced cylinder's or disk's hit test), those and the
 /// instance, indexed by analytic BVH primitive id (else none): [`Scene::intersect`] and
-/// [`Scene::occluded`] then run a traversal that tests spheres inline (no virtual call, no ray
+/// [`Scene::occluded`] then run a traversal that tests them inline (no virtual call, no ray
 /// copy) instead of calling [`Scene::intersect_analytic`].
-fn only_spheres(analytic: &[PrimOwner], instances: &[Instance]) -> Vec<(SphereGeometry, u32)> {
-    let spheres: Option<Vec<_>> = analytic
+fn only<G: Copy>(
+    analytic: &[PrimOwner],
+    instances: &[Instance],
+    own: impl Fn(&Instance) -> Option<G>,
+) -> Vec<(G, u32)> {
+    let all: Option<Vec<_>> = analytic
         .iter()
         .map(|o| {
             let inst = instances.get(o.instance as usize)?;
-            Some((inst.sphere?, o.instance))
+            Some((own(inst)?, o.instance))
         })
         .collect();
-    spheres.unwrap_or_default()
-}
-
-/// When every analytic primitive of the scene's BVH is an unplaced cylinder or disk, their hit
-/// tests and instance, indexed by analytic BVH primitive id (else none): the traversal then
-/// runs them inline, as [`only_spheres`] does spheres.
-fn only_quadrics(analytic: &[PrimOwner], instances: &[Instance]) -> Vec<(Quadric, u32)> {
-    let quadrics: Option<Vec<_>> = analytic
-        .iter()
-        .map(|o| {
-            let inst = instances.get(o.instance as usize)?;
-            Some((inst.quadric?, o.instance))
-        })
-        .collect();
-    quadrics.unwrap_or_default()
+    all.unwrap_or_default()
 }
 
 /// A cylinder or disk leaf's hit for the traversal (the hit record
@@ -422,8 +413,8 @@ impl Scene {
             })
             .collect();
         let selection = EmitterSelection::by_power(&emitters);
-        let spheres = only_spheres(&analytic, &instances);
-        let quadrics = only_quadrics(&analytic, &instances);
+        let spheres = only(&analytic, &instances, |i| i.sphere);
+        let quadrics = only(&analytic, &instances, |i| i.quadric);
         Scene {
             general: spheres.is_empty() && quadrics.is_empty(),
             spheres,
