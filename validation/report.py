@@ -27,7 +27,9 @@ For every scene under scenes/ (or those whose path contains one of --scenes' sub
      spp-max, one luz render then one Mitsuba render per round, each with its own seed; the
      paired efficiency ratio is (median of Mitsuba s / luz s over the rounds) / (mean luz relMSE
      / mean Mitsuba relMSE): the two renders of a round see the same machine, and means over
-     seeds tame a single render's heavy-tailed relMSE.
+     seeds tame a single render's heavy-tailed relMSE; beside it the same ratio against the
+     converged image (the reference's own noise, from its variance of its mean, taken out of
+     both means: `reference_floor`).
 
 Defines named ref_* in a reference's JSON condition the scene for Mitsuba only (see
 validation/README.md): luz renders with the scene's own defaults for them.
@@ -133,6 +135,22 @@ def rel_mse(img, ref):
     """As luz_validate::rel_mse: mean over pixels and RGB of (x - r)^2 / (r^2 + 1e-2)."""
     x, r = img[..., :3].astype(np.float64), ref[..., :3].astype(np.float64)
     return float(np.mean((x - r) ** 2 / (r * r + 1e-2)))
+
+
+def reference_floor(ref, var_of_mean):
+    """The reference's own share of every relMSE against it: for an image x independent of the
+    reference r (both unbiased), E[(x - r)^2] = E[(x - mu)^2] + Var(r), so the mean over pixels of
+    Var(r) / (r^2 + 1e-2), from the reference's variance of its mean (`NAME.var.exr`, over its
+    passes), is what relMSE adds on top of the error against the converged image. A heavy-tailed
+    reference's pass variance tends to be an underestimate, so subtracting it under-corrects."""
+    r = ref[..., :3].astype(np.float64)
+    return float(np.mean(var_of_mean[..., :3].astype(np.float64) / (r * r + 1e-2)))
+
+
+def corrected(rel, floor):
+    """relMSE against the converged image (the reference's floor removed), or None where the
+    render's error is too close to the floor to be resolved (below twice it)."""
+    return rel - floor if floor is not None and rel >= 2.0 * floor else None
 
 
 def rmse(img, ref):
@@ -359,26 +377,40 @@ def mitsuba_schedule(variant, scene, defines, ref, spp_max, time_cap, luz_once=N
             "warmup_compile_s": round(warm_st["compile_s"], 4), "paired": paired}
 
 
-def paired_ratios(paired):
+def paired_ratios(paired, floor=None):
     """The --repeats rounds' ratios: time = median over rounds of Mitsuba s ÷ luz s (each round's
     two renders run back to back, so the machine's drift over minutes divides out); relMSE = mean
     of luz's relMSEs ÷ mean of Mitsuba's (means over independent seeds: a single render's relMSE is
-    heavy-tailed on some scenes); efficiency = time ÷ relMSE."""
+    heavy-tailed on some scenes); efficiency = time ÷ relMSE. With the reference's `floor`, also
+    the same ratios against the converged image (`relMSE_conv`, `efficiency_conv`: each mean less
+    the floor; None where luz's mean is below twice the floor)."""
     if not paired:
         return None
     t = statistics.median(r["s"] / r["luz_s"] for r in paired)
-    e = statistics.mean(r["luz_relMSE"] for r in paired) / statistics.mean(r["relMSE"] for r in paired)
-    return {"time": t, "relMSE": e, "efficiency": t / e, "rounds": len(paired)}
+    l_mean = statistics.mean(r["luz_relMSE"] for r in paired)
+    m_mean = statistics.mean(r["relMSE"] for r in paired)
+    e = l_mean / m_mean
+    out = {"time": t, "relMSE": e, "efficiency": t / e, "rounds": len(paired)}
+    lc, mc = corrected(l_mean, floor), corrected(m_mean, floor)
+    out["relMSE_conv"] = lc / mc if lc and mc else None
+    out["efficiency_conv"] = t / out["relMSE_conv"] if out["relMSE_conv"] else None
+    return out
 
 
-def efficiency_ratio(luz_rows, other_rows):
-    """Median over common spp >= 4 of (1/(relMSE s))_luz / (1/(relMSE s))_other."""
+def efficiency_ratio(luz_rows, other_rows, floor=None):
+    """Median over common spp >= 4 of (1/(relMSE s))_luz / (1/(relMSE s))_other; with the
+    reference's `floor`, of the relMSEs against the converged image instead, a point where either
+    is not resolved (see `corrected`) keeping its raw ratio."""
     other = {r["spp"]: r for r in other_rows}
     ratios = []
     for r in luz_rows:
         o = other.get(r["spp"])
         if o and r["spp"] >= 4 and r["relMSE"] > 0 and o["relMSE"] > 0:
-            ratios.append((o["relMSE"] * o["seconds"]) / (r["relMSE"] * r["seconds"]))
+            lr, orl = r["relMSE"], o["relMSE"]
+            lc, oc = corrected(lr, floor), corrected(orl, floor)
+            if lc and oc:
+                lr, orl = lc, oc
+            ratios.append((orl * o["seconds"]) / (lr * r["seconds"]))
     return (statistics.median(ratios) if ratios else None), len(ratios)
 
 
@@ -416,6 +448,9 @@ def process(scene_rel, args, tmp):
     res.update(name=name, reference={k: meta.get(k) for k in
                                      ("variant", "spp", "passes", "width", "height", "defines", "mitsuba_version")})
     ref = read_exr(json_path.with_name(meta["mean_exr"])).astype(np.float64)
+    var_exr = json_path.with_name(meta.get("variance_exr") or f"{name}.var.exr")
+    floor = reference_floor(ref, read_exr(var_exr).astype(np.float64)) if var_exr.is_file() else None
+    res["reference"]["relMSE_floor"] = floor
     stacked = read_exr(json_path.with_name(meta["passes_exr"])).astype(np.float64)
     factor = TEST_BLOCK // meta["block"]
     rows = stacked.shape[0] // meta["passes"]
@@ -464,8 +499,9 @@ def process(scene_rel, args, tmp):
     res["efficiency"] = {}
     for v in args.variants:
         ratio, n = efficiency_ratio(res["luz"]["rows"], res["mitsuba"][v].get("rows", []))
-        res["efficiency"][v] = {"luz_over_mitsuba_median": ratio, "points": n,
-                                "paired": paired_ratios(res["mitsuba"][v].get("paired"))}
+        conv, _ = efficiency_ratio(res["luz"]["rows"], res["mitsuba"][v].get("rows", []), floor)
+        res["efficiency"][v] = {"luz_over_mitsuba_median": ratio, "luz_over_mitsuba_median_conv": conv,
+                                "points": n, "paired": paired_ratios(res["mitsuba"][v].get("paired"), floor)}
     for name_, rows_ in curves.items():
         for r in rows_:
             r["efficiency"] = 1.0 / (r["relMSE"] * r["seconds"]) if r["relMSE"] > 0 else None
@@ -551,33 +587,45 @@ def paired_table(results, args):
              "over minutes divides out); relMSE = luz's mean ÷ Mitsuba's mean over the rounds (a mean over "
              "independent renders, not one heavy-tailed render); efficiency = time ÷ relMSE. This is "
              "the less noisy of the two efficiency ratios; the schedule's (above) uses one render per "
-             "point.", ""]
-    head, rule = "| scene |", "|---|"
+             "point. *Against the converged image*: the same ratios with the reference's own noise "
+             "taken out of both means (`ref floor`: the mean over pixels of the reference's variance "
+             "of its mean ÷ (r² + 0.01), which every relMSE against it contains — E[(x − r)²] = "
+             "E[(x − μ)²] + Var(r) for independent unbiased x and r); — where luz's mean is below "
+             "twice the floor (not resolved by this reference).", ""]
+    head, rule = "| scene | ref floor |", "|---|---|"
     for v in vs:
-        head += f" luz s (median) | {v} s (median) | time {v} ÷ luz | relMSE luz ÷ {v} | efficiency luz ÷ {v} |"
-        rule += "---|---|---|---|---|"
+        head += (f" luz s (median) | {v} s (median) | time {v} ÷ luz | relMSE luz ÷ {v} | efficiency luz ÷ {v} |"
+                 f" relMSE luz ÷ {v}, converged | efficiency luz ÷ {v}, converged |")
+        rule += "---|---|---|---|---|---|---|"
     lines += [head, rule]
     summary = {v: [] for v in vs}
+    summary_conv = {v: [] for v in vs}
     for r in results:
         star = " (py)" if r.get("mitsuba_python_plugins") else ""
-        row = f"| {r['name']}{star} |"
+        row = f"| {r['name']}{star} | {fmt(r['reference'].get('relMSE_floor'), '.2e')} |"
         for v in vs:
             rounds = r["mitsuba"][v].get("paired") or []
             p = r["efficiency"][v].get("paired")
             if not p:
-                row += " — | — | — | — | — |"
+                row += " — | — | — | — | — | — | — |"
                 continue
             if not r.get("mitsuba_python_plugins"):
                 summary[v].append(p["efficiency"])
+                # A scene the floor does not resolve counts with its raw ratio.
+                summary_conv[v].append(p.get("efficiency_conv") or p["efficiency"])
             row += (f" {statistics.median(x['luz_s'] for x in rounds):.3f} | "
                     f"{statistics.median(x['s'] for x in rounds):.3f} | {p['time']:.2f} | {p['relMSE']:.2f} | "
-                    f"{p['efficiency']:.2f} |")
+                    f"{p['efficiency']:.2f} | {fmt(p.get('relMSE_conv'), '.2f')} | "
+                    f"{fmt(p.get('efficiency_conv'), '.2f')} |")
         lines.append(row)
     for v, e in summary.items():
         if e:
+            c = summary_conv[v]
             lines += ["", f"Paired efficiency ratio luz ÷ {v}, median over the {len(e)} scenes Mitsuba renders "
                       f"natively: **{statistics.median(e):.2f}** (min {min(e):.2f}, max {max(e):.2f}; "
-                      f"{sum(x >= 2 for x in e)} scenes at 2 or more)."]
+                      f"{sum(x >= 2 for x in e)} scenes at 2 or more); against the converged image "
+                      f"(a scene the floor does not resolve with its raw ratio): **{statistics.median(c):.2f}** "
+                      f"(min {min(c):.2f}, max {max(c):.2f}; {sum(x >= 2 for x in c)} scenes at 2 or more)."]
     return lines
 
 
@@ -707,13 +755,16 @@ def main(argv=None):
         w = csv.writer(f)
         w.writerow(["scene", "width", "height", "luz_spp", "relMSE", "RMSE", "bias_passed", "bias_tests",
                     "bias_min_p", "nonfinite"] + [f"eff_luz_over_{v}" for v in args.variants]
-                   + [f"paired_eff_luz_over_{v}" for v in args.variants])
+                   + [f"paired_eff_luz_over_{v}" for v in args.variants]
+                   + [f"paired_eff_conv_luz_over_{v}" for v in args.variants] + ["ref_relMSE_floor"])
         for r in results:
             li = r["luz_images"]
             w.writerow([r["name"], r["reference"]["width"], r["reference"]["height"], li["spp"], li["relMSE"],
                         li["RMSE"], r["bias"]["passed"], r["bias"]["tests"], r["bias"]["min_p"], li["nonfinite"]]
                        + [r["efficiency"][v]["luz_over_mitsuba_median"] for v in args.variants]
-                       + [(r["efficiency"][v].get("paired") or {}).get("efficiency") for v in args.variants])
+                       + [(r["efficiency"][v].get("paired") or {}).get("efficiency") for v in args.variants]
+                       + [(r["efficiency"][v].get("paired") or {}).get("efficiency_conv") for v in args.variants]
+                       + [r["reference"].get("relMSE_floor")])
     write_readme(args.out, results, args, wall, failures)
     print(f"wrote {args.out}/README.md ({len(results)} scenes, {len(failures)} failed) in {wall / 60:.1f} min")
     return 0 if not failures else 1

@@ -17,3 +17,5 @@ cargo build --release -q -p luz-cli -p luz-validate --example bsdf_values
 
 cd "$ROOT/crates/luz-py"
 "$VENV/bin/python" -m pytest -q -p no:cacheprovider tests
+# The bench's statistics (validation/report.py's reference-floor correction), numpy only.
+"$VENV/bin/python" -m pytest -q -p no:cacheprovider "$ROOT/validation/test_report.py"
