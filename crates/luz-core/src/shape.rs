@@ -4,7 +4,7 @@
 use crate::PI;
 use crate::geometry::{Aabb, Frame, Ray, TransformExt};
 use crate::sampling::square_to_uniform_triangle;
-use glam::{Mat4, Vec2, Vec3};
+use glam::{DVec3, Mat4, Vec2, Vec3};
 use std::sync::Arc;
 
 /// A ray's hit on one primitive of a shape.
@@ -533,6 +533,15 @@ fn add_area(acc: f64, l: f32) -> f64 {
 /// code, so both give the same bits.
 #[derive(Clone, Copy, Debug)]
 pub struct SphereGeometry {
+    /// The centre, radius and r² in double precision, as the hit test and the hit geometry
+    /// use them: converted once here, not at every test (the same values).
+    center64: DVec3,
+    radius64: f64,
+    r2: f64,
+    /// dp/du's length factor 2πr, and the normal's sign (−1 when flipped: a product by it is
+    /// the negation for every number).
+    tangent_scale: f32,
+    orientation: f32,
     pub center: Vec3,
     pub radius: f32,
     /// Object-to-world rotation (for uv and tangents).
@@ -542,17 +551,32 @@ pub struct SphereGeometry {
 }
 
 impl SphereGeometry {
+    pub fn new(center: Vec3, radius: f32, frame: Frame, flip: bool) -> SphereGeometry {
+        let radius64 = radius as f64;
+        SphereGeometry {
+            center64: center.as_dvec3(),
+            radius64,
+            r2: radius64 * radius64,
+            tangent_scale: 2.0 * PI * radius,
+            orientation: if flip { -1.0 } else { 1.0 },
+            center,
+            radius,
+            frame,
+            flip,
+        }
+    }
+
     /// The closest hit's t with 0 < t < `tmax` on the ray `o + t·d`. In double precision, as
     /// Mitsuba's scalar variants (Haines et al., Ray Tracing Gems ch. 7): a sphere of radius 1e5
     /// seen from next to its surface (a planet under millimetre-sized objects) has a float32
     /// surface error of ~1e-2, larger than what stands on it.
     #[inline(always)]
     pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32) -> Option<f32> {
-        let (o, d, c) = (o.as_dvec3(), d.as_dvec3(), self.center.as_dvec3());
+        let (o, d, c) = (o.as_dvec3(), d.as_dvec3(), self.center64);
         let f = o - c;
         let b = f.dot(d);
-        let r = self.radius as f64;
-        let cc = f.length_squared() - r * r;
+        let r2 = self.r2;
+        let cc = f.length_squared() - r2;
         // From outside (cc > 0) heading away (b > 0) both roots are negative (q < 0, so cc/q
         // < 0 and q < 0): no hit, as the test below would find. A ray leaving the sphere's
         // surface outwards, which meets its own sphere's box first, ends here.
@@ -560,7 +584,7 @@ impl SphereGeometry {
             return None;
         }
         let perp = f - b * d;
-        let disc = r * r - perp.length_squared();
+        let disc = r2 - perp.length_squared();
         if disc < 0.0 {
             return None;
         }
@@ -579,15 +603,15 @@ impl SphereGeometry {
     /// is reprojected onto the surface in double precision.
     #[inline(always)]
     pub fn geom(&self, ray: &Ray, t: f32) -> (SurfaceGeom, Vec3) {
-        let c = self.center.as_dvec3();
+        let c = self.center64;
         let hit_p = ray.o.as_dvec3() + t as f64 * ray.d.as_dvec3();
         let dir64 = (hit_p - c).normalize();
-        let p = (c + self.radius as f64 * dir64).as_vec3();
+        let p = (c + self.radius64 * dir64).as_vec3();
         let dir = dir64.as_vec3();
         let local = self.frame.to_local(dir);
         // `frame.to_world((-y, x, 0))` without its zero z term.
-        let dpdu = (self.frame.s * -local.y + self.frame.t * local.x) * (2.0 * PI * self.radius);
-        let n = if self.flip { -dir } else { dir };
+        let dpdu = (self.frame.s * -local.y + self.frame.t * local.x) * self.tangent_scale;
+        let n = self.oriented(dir);
         let g = SurfaceGeom {
             p,
             ng: n,
@@ -596,6 +620,12 @@ impl SphereGeometry {
             uv: Vec2::ZERO,
         };
         (g, local)
+    }
+
+    /// The outward unit normal `n`, flipped when the sphere's normals point inwards.
+    #[inline(always)]
+    pub fn oriented(&self, n: Vec3) -> Vec3 {
+        n * self.orientation
     }
 
     /// The uv (φ/2π, θ/π) of the local direction `local` from the centre.

@@ -22,12 +22,14 @@ use luz_core::shape::{
 use luz_core::{INV_FOUR_PI, PI};
 use std::sync::Arc;
 
+/// The centre, radius, object-to-world rotation (for uv and tangents) and orientation, kept as
+/// the hit test's geometry (with its double-precision copies).
 pub struct Sphere {
-    center: Vec3,
-    radius: f32,
-    /// Object-to-world rotation (for uv and tangents).
-    frame: Frame,
-    flip: bool,
+    g: SphereGeometry,
+    /// r² and the squared distance from the centre within which a point counts as inside (the
+    /// light is then sampled by area, not by its cone).
+    r2: f32,
+    inside2: f32,
 }
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
@@ -56,22 +58,27 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
             format!("the sphere's area 4πr² (r = {radius:e} in world space) overflows float32"),
         ));
     }
-    Ok(Arc::new(Sphere { center, radius, frame, flip }))
+    Ok(Arc::new(Sphere::with_geometry(SphereGeometry::new(center, radius, frame, flip))))
 }
 
 impl Sphere {
     pub fn new(center: Vec3, radius: f32) -> Self {
-        Sphere { center, radius, frame: Frame::from_normal(Vec3::Z), flip: false }
+        Self::with_geometry(SphereGeometry::new(center, radius, Frame::from_normal(Vec3::Z), false))
+    }
+
+    fn with_geometry(g: SphereGeometry) -> Self {
+        let r2 = g.radius * g.radius;
+        Sphere { g, r2, inside2: r2 * (1.0 + 1e-4) }
     }
 
     fn oriented(&self, n: Vec3) -> Vec3 {
-        if self.flip { -n } else { n }
+        self.g.oriented(n)
     }
 
     /// The hit test and surface geometry, which live in luz-core (the scene calls them too).
     #[inline(always)]
     fn geometry(&self) -> SphereGeometry {
-        SphereGeometry { center: self.center, radius: self.radius, frame: self.frame, flip: self.flip }
+        self.g
     }
 }
 
@@ -81,8 +88,8 @@ impl Shape for Sphere {
     }
 
     fn prim_bounds(&self, _: u32) -> Aabb {
-        let r = Vec3::splat(self.radius * (1.0 + 1e-5));
-        Aabb { min: self.center - r, max: self.center + r }
+        let r = Vec3::splat(self.g.radius * (1.0 + 1e-5));
+        Aabb { min: self.g.center - r, max: self.g.center + r }
     }
 
     fn intersect(&self, _: u32, ray: &Ray) -> Option<PrimHit> {
@@ -104,24 +111,24 @@ impl Shape for Sphere {
     }
 
     fn area(&self) -> f32 {
-        4.0 * PI * self.radius * self.radius
+        4.0 * PI * self.g.radius * self.g.radius
     }
 
     fn sample_position(&self, u: Vec2) -> PositionSample {
         let dir = square_to_uniform_sphere(u);
         PositionSample {
-            p: self.center + self.radius * dir,
+            p: self.g.center + self.g.radius * dir,
             n: self.oriented(dir),
             uv: u,
-            pdf_area: INV_FOUR_PI / (self.radius * self.radius),
+            pdf_area: INV_FOUR_PI / self.r2,
         }
     }
 
     fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<DirectionSample> {
-        let to_c = self.center - r;
+        let to_c = self.g.center - r;
         let dc2 = to_c.length_squared();
-        let r2 = self.radius * self.radius;
-        if dc2 <= r2 * (1.0 + 1e-4) {
+        let r2 = self.r2;
+        if dc2 <= self.inside2 {
             let ps = self.sample_position(u);
             return DirectionSample::from_area(r, ps.p, ps.n, ps.uv, ps.pdf_area);
         }
@@ -143,13 +150,13 @@ impl Shape for Sphere {
         let f = Frame::from_normal(-to_c / dc);
         let dir = f.to_world(Vec3::new(sin_a * cos_p, sin_a * sin_p, cos_a));
         let pdf = 1.0 / (2.0 * PI * one_minus_cos_max);
-        Some(DirectionSample::new(r, self.center + self.radius * dir, self.oriented(dir), Vec2::ZERO, pdf))
+        Some(DirectionSample::new(r, self.g.center + self.g.radius * dir, self.oriented(dir), Vec2::ZERO, pdf))
     }
 
     fn pdf_direction(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
-        let dc2 = (self.center - r).length_squared();
-        let r2 = self.radius * self.radius;
-        if dc2 <= r2 * (1.0 + 1e-4) {
+        let dc2 = (self.g.center - r).length_squared();
+        let r2 = self.r2;
+        if dc2 <= self.inside2 {
             return area_to_solid_angle(INV_FOUR_PI / r2, r, p, n).unwrap_or(0.0);
         }
         let sin2_max = r2 / dc2;
@@ -184,7 +191,7 @@ mod tests {
         for _ in 0..1000 {
             let ps = s.sample_direction(r, smp.next_2d()).unwrap();
             let pdf = ps.pdf;
-            assert!(((ps.p - s.center).length() - 1.0).abs() < 1e-4);
+            assert!(((ps.p - s.g.center).length() - 1.0).abs() < 1e-4);
             // The sampled point faces r (first hit along the ray).
             assert!(ps.n.dot(r - ps.p) >= -1e-4);
             assert!((pdf - s.pdf_direction(r, ps.p, ps.n)).abs() < 1e-3 * pdf);
