@@ -187,6 +187,9 @@ pub struct Bvh {
     bounds: Aabb,
     /// Which traversal stack the tree's depth needs.
     stack: StackSize,
+    /// The root is the one inner node, all its children leaves (a scene of a few spheres and a
+    /// wall): queries then visit them without a stack ([`Bvh::closest_flat`], [`Bvh::any_flat`]).
+    flat: bool,
 }
 
 /// The ray as the traversal uses it: splatted origin, direction and reciprocal direction.
@@ -457,8 +460,11 @@ impl Bvh {
             root,
             bounds,
             stack: StackSize::Deep,
+            flat: false,
         };
-        out.stack = StackSize::of_depth(out.depth(root));
+        let depth = out.depth(root);
+        out.stack = StackSize::of_depth(depth);
+        out.flat = depth == 1 && root.kind() == INNER;
         out
     }
 
@@ -532,6 +538,9 @@ impl Bvh {
     where
         F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
     {
+        if self.flat {
+            return self.closest_flat(o, d, tmax, analytic);
+        }
         let fill = (EMPTY, 0.0);
         match self.stack {
             StackSize::Small => self.closest(
@@ -649,23 +658,8 @@ impl Bvh {
                             cur = n.child[near];
                             continue;
                         }
-                        mask |= 1 << j;
                         // Push the hit children far to near, then continue with the nearest.
-                        let mut hits = [(EMPTY, 0.0f32); NODE_W];
-                        hits[0] = (n.child[i], tn[i]);
-                        let mut k = 1;
-                        while mask != 0 {
-                            let i = mask.trailing_zeros() as usize;
-                            mask &= mask - 1;
-                            // Insertion by distance, nearest last.
-                            let mut j = k;
-                            while j > 0 && hits[j - 1].1 < tn[i] {
-                                hits[j] = hits[j - 1];
-                                j -= 1;
-                            }
-                            hits[j] = (n.child[i], tn[i]);
-                            k += 1;
-                        }
+                        let (hits, k) = by_distance(n, &tn, mask | 1 << i | 1 << j);
                         for h in &hits[..k - 1] {
                             stack.push(*h);
                         }
@@ -673,67 +667,14 @@ impl Bvh {
                         continue;
                     }
                 }
-                TRIS => {
-                    let b = &self.tris[cur.index()];
-                    let (t, b1, b2, ok) = ray.triangles(b, tmax);
-                    let mask = ok.to_bitmask();
-                    if STOP {
-                        let mut m = mask;
-                        while m != 0 {
-                            let i = m.trailing_zeros() as usize;
-                            m &= m - 1;
-                            if blocks(b.id[i], false, [0; 2]) {
-                                return Err(Blocked);
-                            }
-                        }
-                    }
-                    if mask != 0 {
-                        // The nearest of the lanes hit (all closer than tmax, none NaN); ties
-                        // go to the lowest lane. A scan of the (usually one or two) hit lanes,
-                        // not `wide`'s `reduce_min`: its shuffles are inline `pshufd`, legacy
-                        // SSE amid AVX code, which stalled the core (perf: a tenth of the path
-                        // integrator's time on the Cornell box went to the 5% of block tests
-                        // with two or more hits).
-                        let t = t.to_array();
-                        let mut i = mask.trailing_zeros() as usize;
-                        let mut rest = mask & (mask - 1);
-                        while rest != 0 {
-                            let j = rest.trailing_zeros() as usize;
-                            rest &= rest - 1;
-                            if t[j] < t[i] {
-                                i = j;
-                            }
-                        }
-                        tmax = t[i];
-                        best = Some(BvhHit {
-                            t: t[i],
-                            id: b.id[i],
-                            analytic: false,
-                            u: b1.to_array()[i],
-                            v: b2.to_array()[i],
-                            payload: [0; 2],
-                        });
-                    }
-                }
-                _ => {
-                    let id = self.analytic[cur.index()];
-                    if let Some(h) = analytic(id, tmax, false)
-                        && h.t < tmax
-                    {
-                        if STOP && blocks(id, true, h.payload) {
-                            return Err(Blocked);
-                        }
-                        tmax = h.t;
-                        best = Some(BvhHit {
-                            t: h.t,
-                            id,
-                            analytic: true,
-                            u: h.u,
-                            v: h.v,
-                            payload: h.payload,
-                        });
-                    }
-                }
+                _ => self.leaf_hit::<STOP, _, _>(
+                    &ray,
+                    cur,
+                    &mut tmax,
+                    &mut best,
+                    &mut analytic,
+                    &blocks,
+                )?,
             }
             // Next entry on the stack that is still closer than the best hit.
             loop {
@@ -748,6 +689,135 @@ impl Bvh {
         }
     }
 
+    /// A leaf's part of [`Bvh::closest_or_blocked`]: its hits closer than `tmax` make the best
+    /// hit (and `tmax`) nearer; with `STOP`, `Err(Blocked)` at the first hit `blocks` accepts.
+    #[inline(always)]
+    fn leaf_hit<const STOP: bool, F, P>(
+        &self,
+        ray: &TraversalRay,
+        cur: Child,
+        tmax: &mut f32,
+        best: &mut Option<BvhHit>,
+        analytic: &mut F,
+        blocks: &P,
+    ) -> Result<(), Blocked>
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+        P: Fn(u32, bool, [u32; 2]) -> bool,
+    {
+        match cur.kind() {
+            TRIS => {
+                let b = &self.tris[cur.index()];
+                let (t, b1, b2, ok) = ray.triangles(b, *tmax);
+                let mask = ok.to_bitmask();
+                if STOP {
+                    let mut m = mask;
+                    while m != 0 {
+                        let i = m.trailing_zeros() as usize;
+                        m &= m - 1;
+                        if blocks(b.id[i], false, [0; 2]) {
+                            return Err(Blocked);
+                        }
+                    }
+                }
+                if mask != 0 {
+                    // The nearest of the lanes hit (all closer than tmax, none NaN); ties
+                    // go to the lowest lane. A scan of the (usually one or two) hit lanes,
+                    // not `wide`'s `reduce_min`: its shuffles are inline `pshufd`, legacy
+                    // SSE amid AVX code, which stalled the core (perf: a tenth of the path
+                    // integrator's time on the Cornell box went to the 5% of block tests
+                    // with two or more hits).
+                    let t = t.to_array();
+                    let mut i = mask.trailing_zeros() as usize;
+                    let mut rest = mask & (mask - 1);
+                    while rest != 0 {
+                        let j = rest.trailing_zeros() as usize;
+                        rest &= rest - 1;
+                        if t[j] < t[i] {
+                            i = j;
+                        }
+                    }
+                    *tmax = t[i];
+                    *best = Some(BvhHit {
+                        t: t[i],
+                        id: b.id[i],
+                        analytic: false,
+                        u: b1.to_array()[i],
+                        v: b2.to_array()[i],
+                        payload: [0; 2],
+                    });
+                }
+            }
+            _ => {
+                let id = self.analytic[cur.index()];
+                if let Some(h) = analytic(id, *tmax, false)
+                    && h.t < *tmax
+                {
+                    if STOP && blocks(id, true, h.payload) {
+                        return Err(Blocked);
+                    }
+                    *tmax = h.t;
+                    *best = Some(BvhHit {
+                        t: h.t,
+                        id,
+                        analytic: true,
+                        u: h.u,
+                        v: h.v,
+                        payload: h.payload,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// [`Bvh::closest`] in a flat tree ([`Bvh::flat`]): the root's hit children visited in the
+    /// order the stack traversal visits them — nearest entry first, at equal entries the higher
+    /// lane first, each after the first only while its entry is within the best hit so far —
+    /// so the same hit is found (the same one of equally near hits too), without a stack.
+    #[inline(always)]
+    fn closest_flat<F>(&self, o: Vec3, d: Vec3, mut tmax: f32, mut analytic: F) -> Option<BvhHit>
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+    {
+        let never = |_: u32, _: bool, _: [u32; 2]| false;
+        let ray = TraversalRay::new(o, d);
+        let n = &self.nodes[self.root.index()];
+        let (tn, mask) = ray.slabs(n, tmax);
+        let mut best = None;
+        let mut visit = |c: Child, tmax: &mut f32, best: &mut Option<BvhHit>| {
+            // Nothing blocks a closest-hit query.
+            let _ = self.leaf_hit::<false, _, _>(&ray, c, tmax, best, &mut analytic, &never);
+        };
+        if mask == 0 {
+            return None;
+        }
+        let i = mask.trailing_zeros() as usize;
+        let rest = mask & (mask - 1);
+        if rest == 0 {
+            visit(n.child[i], &mut tmax, &mut best);
+        } else if rest & (rest - 1) == 0 {
+            // Two: as the stack traversal, the nearer first, the higher lane at equal entries.
+            let j = rest.trailing_zeros() as usize;
+            let (far, near) = if tn[i] < tn[j] { (j, i) } else { (i, j) };
+            visit(n.child[near], &mut tmax, &mut best);
+            if tn[far] <= tmax * SLAB_WIDEN {
+                visit(n.child[far], &mut tmax, &mut best);
+            }
+        } else {
+            let (hits, k) = by_distance(n, &tn, mask);
+            visit(hits[k - 1].0, &mut tmax, &mut best);
+            // Entries ascend and tmax only falls: past the first too far, all are.
+            for &(c, t) in hits[..k - 1].iter().rev() {
+                if !(t <= tmax * SLAB_WIDEN) {
+                    break;
+                }
+                visit(c, &mut tmax, &mut best);
+            }
+        }
+        best
+    }
+
     /// Whether anything lies on the ray `o + t·d` with 0 < t < `tmax`; `analytic` as for
     /// [`Bvh::intersect`], called with `any` set.
     #[inline]
@@ -755,6 +825,9 @@ impl Bvh {
     where
         F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
     {
+        if self.flat {
+            return self.any_flat(o, d, tmax, analytic);
+        }
         match self.stack {
             StackSize::Small => self.any(
                 o,
@@ -787,15 +860,8 @@ impl Bvh {
                         stack.push(n.child[i]);
                     }
                 }
-                TRIS => {
-                    if ray.triangles(&self.tris[cur.index()], tmax).3.any() {
-                        return true;
-                    }
-                }
                 _ => {
-                    // The closure reports only hits closer than tmax (in `any` mode their t
-                    // need not be computed).
-                    if analytic(self.analytic[cur.index()], tmax, true).is_some() {
+                    if self.leaf_blocks(&ray, cur, tmax, &mut analytic) {
                         return true;
                     }
                 }
@@ -806,6 +872,62 @@ impl Bvh {
             }
         }
     }
+
+    /// Whether leaf `cur` holds a hit closer than `tmax` (a leaf's part of [`Bvh::any`]).
+    #[inline(always)]
+    fn leaf_blocks<F>(&self, ray: &TraversalRay, cur: Child, tmax: f32, analytic: &mut F) -> bool
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+    {
+        match cur.kind() {
+            TRIS => ray.triangles(&self.tris[cur.index()], tmax).3.any(),
+            // The closure reports only hits closer than tmax (in `any` mode their t need not be
+            // computed).
+            _ => analytic(self.analytic[cur.index()], tmax, true).is_some(),
+        }
+    }
+
+    /// [`Bvh::any`] in a flat tree ([`Bvh::flat`]): the root's hit children in lane order (any
+    /// order gives the same answer), without a stack.
+    #[inline(always)]
+    fn any_flat<F>(&self, o: Vec3, d: Vec3, tmax: f32, mut analytic: F) -> bool
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+    {
+        let ray = TraversalRay::new(o, d);
+        let n = &self.nodes[self.root.index()];
+        let (_, mut mask) = ray.slabs(n, tmax);
+        while mask != 0 {
+            let i = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            if self.leaf_blocks(&ray, n.child[i], tmax, &mut analytic) {
+                return true;
+            }
+        }
+        false
+    }
+}
+
+/// The hit children (`mask`) of node `n` with their entry distances `tn`, sorted by an
+/// insertion in lane order, nearest last (at equal distances the higher lane later): the order
+/// in which the closest-hit traversal pushes them, and their count.
+#[inline(always)]
+fn by_distance(n: &Node, tn: &[f32; NODE_W], mut mask: u32) -> ([(Child, f32); NODE_W], usize) {
+    let mut hits = [(EMPTY, 0.0f32); NODE_W];
+    let mut k = 0;
+    while mask != 0 {
+        let i = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        // Insertion by distance, nearest last.
+        let mut j = k;
+        while j > 0 && hits[j - 1].1 < tn[i] {
+            hits[j] = hits[j - 1];
+            j -= 1;
+        }
+        hits[j] = (n.child[i], tn[i]);
+        k += 1;
+    }
+    (hits, k)
 }
 
 /// Primitives grouped by bit-identical bounds. Duplicated or coincident triangles tie in every
