@@ -538,9 +538,6 @@ impl Bvh {
     where
         F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
     {
-        if self.flat {
-            return self.closest_flat(o, d, tmax, analytic);
-        }
         let fill = (EMPTY, 0.0);
         match self.stack {
             StackSize::Small => self.closest(
@@ -554,6 +551,41 @@ impl Bvh {
                 self.closest(o, d, tmax, analytic, ArrayStack::<_, STACK>::new(fill))
             }
             StackSize::Deep => self.closest(o, d, tmax, analytic, Vec::new()),
+        }
+    }
+
+    /// [`Bvh::intersect`], in a flat tree by [`Bvh::closest_flat`]. For the scene's own sphere
+    /// and quadric traversals (few primitives: often flat); the mesh scenes' queries call
+    /// [`Bvh::intersect`], which does not test for it (+1.3% instructions of the Cornell box's
+    /// closest hits when it did).
+    #[inline]
+    pub fn intersect_flat_first<F>(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        tmax: f32,
+        analytic: F,
+    ) -> Option<BvhHit>
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+    {
+        if self.flat {
+            self.closest_flat(o, d, tmax, analytic)
+        } else {
+            self.intersect(o, d, tmax, analytic)
+        }
+    }
+
+    /// [`Bvh::occluded`], in a flat tree by [`Bvh::any_flat`] (as [`Bvh::intersect_flat_first`]).
+    #[inline]
+    pub fn occluded_flat_first<F>(&self, o: Vec3, d: Vec3, tmax: f32, analytic: F) -> bool
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+    {
+        if self.flat {
+            self.any_flat(o, d, tmax, analytic)
+        } else {
+            self.occluded(o, d, tmax, analytic)
         }
     }
 
@@ -825,9 +857,6 @@ impl Bvh {
     where
         F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
     {
-        if self.flat {
-            return self.any_flat(o, d, tmax, analytic);
-        }
         match self.stack {
             StackSize::Small => self.any(
                 o,
@@ -857,7 +886,14 @@ impl Bvh {
                     while mask != 0 {
                         let i = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
-                        stack.push(n.child[i]);
+                        // Leaves are tested at once, not pushed: any order of the tests gives
+                        // the same answer.
+                        let c = n.child[i];
+                        if c.kind() == INNER {
+                            stack.push(c);
+                        } else if self.leaf_blocks(&ray, c, tmax, &mut analytic) {
+                            return true;
+                        }
                     }
                 }
                 _ => {

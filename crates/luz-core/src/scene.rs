@@ -590,7 +590,7 @@ impl Scene {
         test: impl Fn(u32, f32) -> Option<AnalyticHit>,
     ) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
-        let h = bvh.intersect(
+        let h = bvh.intersect_flat_first(
             ray.o,
             ray.d,
             ray.tmax,
@@ -741,7 +741,7 @@ impl Scene {
     #[inline(always)]
     fn occluded_own(&self, ray: &Ray, test: impl Fn(u32, f32) -> Option<AnalyticHit>) -> bool {
         self.bvh.as_ref().is_some_and(|bvh| {
-            bvh.occluded(
+            bvh.occluded_flat_first(
                 ray.o,
                 ray.d,
                 ray.tmax,
