@@ -2172,6 +2172,88 @@ mod tests {
         assert!(bvh.occluded(Vec3::new(-10.0, 0.0, 0.0), Vec3::X, 10.0, hit));
         assert!(!bvh.occluded(Vec3::new(-10.0, 0.0, 0.0), Vec3::X, 9.0, hit));
     }
+
+    /// The stackless queries of a flat tree (one inner node over leaves) give the stack
+    /// traversal's answers bit for bit, including which of equally near hits (coincident
+    /// spheres in leaves of their own) is reported.
+    #[test]
+    fn flat_trees_give_the_stack_traversals_answers() {
+        use crate::geometry::Frame;
+        use crate::shape::SphereGeometry;
+        for (n, seed) in [(1, 31), (2, 32), (3, 33), (5, 34), (7, 35)] {
+            let mut s = Sampler::new(seed, 0);
+            let mut spheres: Vec<SphereGeometry> = (0..n)
+                .map(|_| {
+                    let c = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 4.0 - 2.0;
+                    SphereGeometry::new(c, 0.3 + s.next_1d(), Frame::from_normal(Vec3::Z), false)
+                })
+                .collect();
+            let bounds = |g: &SphereGeometry| Aabb {
+                min: g.center - Vec3::splat(g.radius * (1.0 + 1e-5)),
+                max: g.center + Vec3::splat(g.radius * (1.0 + 1e-5)),
+            };
+            let mut prims: Vec<Primitive> = (0..n)
+                .map(|i| Primitive::Analytic {
+                    bounds: bounds(&spheres[i]),
+                    id: i as u32,
+                })
+                .collect();
+            if n > 2 {
+                // Primitive 1 reports sphere 0's hits (in a box a little larger: coincident boxes
+                // would be built into a subtree of their own), so every ray that meets one ties
+                // with the other.
+                let b = bounds(&spheres[0]);
+                let e = Vec3::splat(0.01);
+                prims[1] = Primitive::Analytic {
+                    bounds: Aabb {
+                        min: b.min - e,
+                        max: b.max + e,
+                    },
+                    id: 1,
+                };
+                spheres[1] = spheres[0];
+            }
+            // A wall of two triangles (one block) unless the root would overflow.
+            if n < 7 {
+                prims.extend(random_tris(2, seed).into_iter().map(|mut t| {
+                    t.id = 1000 + t.id;
+                    Primitive::Triangle(t)
+                }));
+            }
+            let bvh = Bvh::build(&prims).unwrap();
+            assert!(bvh.flat, "n={n}");
+            let mut ties = 0;
+            for _ in 0..3000 {
+                let o = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 12.0 - 6.0;
+                let target = spheres[(s.next_1d() * n as f32) as usize % n].center;
+                let d = (target - o + (Vec3::new(s.next_1d(), s.next_1d(), 0.0) - 0.5)).normalize();
+                let test = |id: u32, tmax: f32, _| {
+                    spheres[id as usize]
+                        .intersect(o, d, tmax)
+                        .map(|t| AnalyticHit {
+                            t,
+                            u: 0.0,
+                            v: 0.0,
+                            payload: [id, 0],
+                        })
+                };
+                let want = bvh.intersect(o, d, f32::INFINITY, test);
+                assert_eq!(bvh.intersect_flat_first(o, d, f32::INFINITY, test), want);
+                ties += want.is_some_and(|h| h.analytic && h.id < 2) as u32;
+                let t = want.map_or(10.0, |h| h.t);
+                for tmax in [t * 0.999, t * 1.001] {
+                    assert_eq!(
+                        bvh.occluded_flat_first(o, d, tmax, test),
+                        bvh.occluded(o, d, tmax, test)
+                    );
+                }
+            }
+            assert!(
+                n < 3 || ties > 100,
+                "n={n}: {ties} rays met the coincident spheres"
+            );
+        }
+    }
 }
 
 #[cfg(test)]
