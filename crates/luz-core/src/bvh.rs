@@ -2216,7 +2216,7 @@ mod tests {
             // A wall of two triangles (one block) unless the root would overflow.
             if n < 7 {
                 prims.extend(random_tris(2, seed).into_iter().map(|mut t| {
-                    t.id = 1000 + t.id;
+                    t.id += 1000;
                     Primitive::Triangle(t)
                 }));
             }
