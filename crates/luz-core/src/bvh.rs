@@ -187,6 +187,9 @@ pub struct Bvh {
     bounds: Aabb,
     /// Which traversal stack the tree's depth needs.
     stack: StackSize,
+    /// The root is the one inner node, all its children leaves (a scene of a few spheres and a
+    /// wall): queries then visit them without a stack ([`Bvh::closest_flat`], [`Bvh::any_flat`]).
+    flat: bool,
 }
 
 /// The ray as the traversal uses it: splatted origin, direction and reciprocal direction.
@@ -457,8 +460,11 @@ impl Bvh {
             root,
             bounds,
             stack: StackSize::Deep,
+            flat: false,
         };
-        out.stack = StackSize::of_depth(out.depth(root));
+        let depth = out.depth(root);
+        out.stack = StackSize::of_depth(depth);
+        out.flat = depth == 1 && root.kind() == INNER;
         out
     }
 
@@ -545,6 +551,41 @@ impl Bvh {
                 self.closest(o, d, tmax, analytic, ArrayStack::<_, STACK>::new(fill))
             }
             StackSize::Deep => self.closest(o, d, tmax, analytic, Vec::new()),
+        }
+    }
+
+    /// [`Bvh::intersect`], in a flat tree by [`Bvh::closest_flat`]. For the scene's own sphere
+    /// and quadric traversals (few primitives: often flat); the mesh scenes' queries call
+    /// [`Bvh::intersect`], which does not test for it (+1.3% instructions of the Cornell box's
+    /// closest hits when it did).
+    #[inline]
+    pub fn intersect_flat_first<F>(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        tmax: f32,
+        analytic: F,
+    ) -> Option<BvhHit>
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+    {
+        if self.flat {
+            self.closest_flat(o, d, tmax, analytic)
+        } else {
+            self.intersect(o, d, tmax, analytic)
+        }
+    }
+
+    /// [`Bvh::occluded`], in a flat tree by [`Bvh::any_flat`] (as [`Bvh::intersect_flat_first`]).
+    #[inline]
+    pub fn occluded_flat_first<F>(&self, o: Vec3, d: Vec3, tmax: f32, analytic: F) -> bool
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+    {
+        if self.flat {
+            self.any_flat(o, d, tmax, analytic)
+        } else {
+            self.occluded(o, d, tmax, analytic)
         }
     }
 
@@ -649,23 +690,8 @@ impl Bvh {
                             cur = n.child[near];
                             continue;
                         }
-                        mask |= 1 << j;
                         // Push the hit children far to near, then continue with the nearest.
-                        let mut hits = [(EMPTY, 0.0f32); NODE_W];
-                        hits[0] = (n.child[i], tn[i]);
-                        let mut k = 1;
-                        while mask != 0 {
-                            let i = mask.trailing_zeros() as usize;
-                            mask &= mask - 1;
-                            // Insertion by distance, nearest last.
-                            let mut j = k;
-                            while j > 0 && hits[j - 1].1 < tn[i] {
-                                hits[j] = hits[j - 1];
-                                j -= 1;
-                            }
-                            hits[j] = (n.child[i], tn[i]);
-                            k += 1;
-                        }
+                        let (hits, k) = by_distance(n, &tn, mask | 1 << i | 1 << j);
                         for h in &hits[..k - 1] {
                             stack.push(*h);
                         }
@@ -673,67 +699,14 @@ impl Bvh {
                         continue;
                     }
                 }
-                TRIS => {
-                    let b = &self.tris[cur.index()];
-                    let (t, b1, b2, ok) = ray.triangles(b, tmax);
-                    let mask = ok.to_bitmask();
-                    if STOP {
-                        let mut m = mask;
-                        while m != 0 {
-                            let i = m.trailing_zeros() as usize;
-                            m &= m - 1;
-                            if blocks(b.id[i], false, [0; 2]) {
-                                return Err(Blocked);
-                            }
-                        }
-                    }
-                    if mask != 0 {
-                        // The nearest of the lanes hit (all closer than tmax, none NaN); ties
-                        // go to the lowest lane. A scan of the (usually one or two) hit lanes,
-                        // not `wide`'s `reduce_min`: its shuffles are inline `pshufd`, legacy
-                        // SSE amid AVX code, which stalled the core (perf: a tenth of the path
-                        // integrator's time on the Cornell box went to the 5% of block tests
-                        // with two or more hits).
-                        let t = t.to_array();
-                        let mut i = mask.trailing_zeros() as usize;
-                        let mut rest = mask & (mask - 1);
-                        while rest != 0 {
-                            let j = rest.trailing_zeros() as usize;
-                            rest &= rest - 1;
-                            if t[j] < t[i] {
-                                i = j;
-                            }
-                        }
-                        tmax = t[i];
-                        best = Some(BvhHit {
-                            t: t[i],
-                            id: b.id[i],
-                            analytic: false,
-                            u: b1.to_array()[i],
-                            v: b2.to_array()[i],
-                            payload: [0; 2],
-                        });
-                    }
-                }
-                _ => {
-                    let id = self.analytic[cur.index()];
-                    if let Some(h) = analytic(id, tmax, false)
-                        && h.t < tmax
-                    {
-                        if STOP && blocks(id, true, h.payload) {
-                            return Err(Blocked);
-                        }
-                        tmax = h.t;
-                        best = Some(BvhHit {
-                            t: h.t,
-                            id,
-                            analytic: true,
-                            u: h.u,
-                            v: h.v,
-                            payload: h.payload,
-                        });
-                    }
-                }
+                _ => self.leaf_hit::<STOP, _, _>(
+                    &ray,
+                    cur,
+                    &mut tmax,
+                    &mut best,
+                    &mut analytic,
+                    &blocks,
+                )?,
             }
             // Next entry on the stack that is still closer than the best hit.
             loop {
@@ -746,6 +719,135 @@ impl Bvh {
                 }
             }
         }
+    }
+
+    /// A leaf's part of [`Bvh::closest_or_blocked`]: its hits closer than `tmax` make the best
+    /// hit (and `tmax`) nearer; with `STOP`, `Err(Blocked)` at the first hit `blocks` accepts.
+    #[inline(always)]
+    fn leaf_hit<const STOP: bool, F, P>(
+        &self,
+        ray: &TraversalRay,
+        cur: Child,
+        tmax: &mut f32,
+        best: &mut Option<BvhHit>,
+        analytic: &mut F,
+        blocks: &P,
+    ) -> Result<(), Blocked>
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+        P: Fn(u32, bool, [u32; 2]) -> bool,
+    {
+        match cur.kind() {
+            TRIS => {
+                let b = &self.tris[cur.index()];
+                let (t, b1, b2, ok) = ray.triangles(b, *tmax);
+                let mask = ok.to_bitmask();
+                if STOP {
+                    let mut m = mask;
+                    while m != 0 {
+                        let i = m.trailing_zeros() as usize;
+                        m &= m - 1;
+                        if blocks(b.id[i], false, [0; 2]) {
+                            return Err(Blocked);
+                        }
+                    }
+                }
+                if mask != 0 {
+                    // The nearest of the lanes hit (all closer than tmax, none NaN); ties
+                    // go to the lowest lane. A scan of the (usually one or two) hit lanes,
+                    // not `wide`'s `reduce_min`: its shuffles are inline `pshufd`, legacy
+                    // SSE amid AVX code, which stalled the core (perf: a tenth of the path
+                    // integrator's time on the Cornell box went to the 5% of block tests
+                    // with two or more hits).
+                    let t = t.to_array();
+                    let mut i = mask.trailing_zeros() as usize;
+                    let mut rest = mask & (mask - 1);
+                    while rest != 0 {
+                        let j = rest.trailing_zeros() as usize;
+                        rest &= rest - 1;
+                        if t[j] < t[i] {
+                            i = j;
+                        }
+                    }
+                    *tmax = t[i];
+                    *best = Some(BvhHit {
+                        t: t[i],
+                        id: b.id[i],
+                        analytic: false,
+                        u: b1.to_array()[i],
+                        v: b2.to_array()[i],
+                        payload: [0; 2],
+                    });
+                }
+            }
+            _ => {
+                let id = self.analytic[cur.index()];
+                if let Some(h) = analytic(id, *tmax, false)
+                    && h.t < *tmax
+                {
+                    if STOP && blocks(id, true, h.payload) {
+                        return Err(Blocked);
+                    }
+                    *tmax = h.t;
+                    *best = Some(BvhHit {
+                        t: h.t,
+                        id,
+                        analytic: true,
+                        u: h.u,
+                        v: h.v,
+                        payload: h.payload,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// [`Bvh::closest`] in a flat tree ([`Bvh::flat`]): the root's hit children visited in the
+    /// order the stack traversal visits them — nearest entry first, at equal entries the higher
+    /// lane first, each after the first only while its entry is within the best hit so far —
+    /// so the same hit is found (the same one of equally near hits too), without a stack.
+    #[inline(always)]
+    fn closest_flat<F>(&self, o: Vec3, d: Vec3, mut tmax: f32, mut analytic: F) -> Option<BvhHit>
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+    {
+        let never = |_: u32, _: bool, _: [u32; 2]| false;
+        let ray = TraversalRay::new(o, d);
+        let n = &self.nodes[self.root.index()];
+        let (tn, mask) = ray.slabs(n, tmax);
+        let mut best = None;
+        let mut visit = |c: Child, tmax: &mut f32, best: &mut Option<BvhHit>| {
+            // Nothing blocks a closest-hit query.
+            let _ = self.leaf_hit::<false, _, _>(&ray, c, tmax, best, &mut analytic, &never);
+        };
+        if mask == 0 {
+            return None;
+        }
+        let i = mask.trailing_zeros() as usize;
+        let rest = mask & (mask - 1);
+        if rest == 0 {
+            visit(n.child[i], &mut tmax, &mut best);
+        } else if rest & (rest - 1) == 0 {
+            // Two: as the stack traversal, the nearer first, the higher lane at equal entries.
+            let j = rest.trailing_zeros() as usize;
+            let (far, near) = if tn[i] < tn[j] { (j, i) } else { (i, j) };
+            visit(n.child[near], &mut tmax, &mut best);
+            if tn[far] <= tmax * SLAB_WIDEN {
+                visit(n.child[far], &mut tmax, &mut best);
+            }
+        } else {
+            let (hits, k) = by_distance(n, &tn, mask);
+            visit(hits[k - 1].0, &mut tmax, &mut best);
+            // Entries ascend and tmax only falls: past the first too far, all are.
+            for &(c, t) in hits[..k - 1].iter().rev() {
+                if !(t <= tmax * SLAB_WIDEN) {
+                    break;
+                }
+                visit(c, &mut tmax, &mut best);
+            }
+        }
+        best
     }
 
     /// Whether anything lies on the ray `o + t·d` with 0 < t < `tmax`; `analytic` as for
@@ -784,18 +886,18 @@ impl Bvh {
                     while mask != 0 {
                         let i = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
-                        stack.push(n.child[i]);
-                    }
-                }
-                TRIS => {
-                    if ray.triangles(&self.tris[cur.index()], tmax).3.any() {
-                        return true;
+                        // Leaves are tested at once, not pushed: any order of the tests gives
+                        // the same answer.
+                        let c = n.child[i];
+                        if c.kind() == INNER {
+                            stack.push(c);
+                        } else if self.leaf_blocks(&ray, c, tmax, &mut analytic) {
+                            return true;
+                        }
                     }
                 }
                 _ => {
-                    // The closure reports only hits closer than tmax (in `any` mode their t
-                    // need not be computed).
-                    if analytic(self.analytic[cur.index()], tmax, true).is_some() {
+                    if self.leaf_blocks(&ray, cur, tmax, &mut analytic) {
                         return true;
                     }
                 }
@@ -806,6 +908,62 @@ impl Bvh {
             }
         }
     }
+
+    /// Whether leaf `cur` holds a hit closer than `tmax` (a leaf's part of [`Bvh::any`]).
+    #[inline(always)]
+    fn leaf_blocks<F>(&self, ray: &TraversalRay, cur: Child, tmax: f32, analytic: &mut F) -> bool
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+    {
+        match cur.kind() {
+            TRIS => ray.triangles(&self.tris[cur.index()], tmax).3.any(),
+            // The closure reports only hits closer than tmax (in `any` mode their t need not be
+            // computed).
+            _ => analytic(self.analytic[cur.index()], tmax, true).is_some(),
+        }
+    }
+
+    /// [`Bvh::any`] in a flat tree ([`Bvh::flat`]): the root's hit children in lane order (any
+    /// order gives the same answer), without a stack.
+    #[inline(always)]
+    fn any_flat<F>(&self, o: Vec3, d: Vec3, tmax: f32, mut analytic: F) -> bool
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+    {
+        let ray = TraversalRay::new(o, d);
+        let n = &self.nodes[self.root.index()];
+        let (_, mut mask) = ray.slabs(n, tmax);
+        while mask != 0 {
+            let i = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            if self.leaf_blocks(&ray, n.child[i], tmax, &mut analytic) {
+                return true;
+            }
+        }
+        false
+    }
+}
+
+/// The hit children (`mask`) of node `n` with their entry distances `tn`, sorted by an
+/// insertion in lane order, nearest last (at equal distances the higher lane later): the order
+/// in which the closest-hit traversal pushes them, and their count.
+#[inline(always)]
+fn by_distance(n: &Node, tn: &[f32; NODE_W], mut mask: u32) -> ([(Child, f32); NODE_W], usize) {
+    let mut hits = [(EMPTY, 0.0f32); NODE_W];
+    let mut k = 0;
+    while mask != 0 {
+        let i = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        // Insertion by distance, nearest last.
+        let mut j = k;
+        while j > 0 && hits[j - 1].1 < tn[i] {
+            hits[j] = hits[j - 1];
+            j -= 1;
+        }
+        hits[j] = (n.child[i], tn[i]);
+        k += 1;
+    }
+    (hits, k)
 }
 
 /// Primitives grouped by bit-identical bounds. Duplicated or coincident triangles tie in every
@@ -2013,6 +2171,88 @@ mod tests {
         assert_eq!(h.map(|h| h.id), Some(109));
         assert!(bvh.occluded(Vec3::new(-10.0, 0.0, 0.0), Vec3::X, 10.0, hit));
         assert!(!bvh.occluded(Vec3::new(-10.0, 0.0, 0.0), Vec3::X, 9.0, hit));
+    }
+
+    /// The stackless queries of a flat tree (one inner node over leaves) give the stack
+    /// traversal's answers bit for bit, including which of equally near hits (coincident
+    /// spheres in leaves of their own) is reported.
+    #[test]
+    fn flat_trees_give_the_stack_traversals_answers() {
+        use crate::geometry::Frame;
+        use crate::shape::SphereGeometry;
+        for (n, seed) in [(1, 31), (2, 32), (3, 33), (5, 34), (7, 35)] {
+            let mut s = Sampler::new(seed, 0);
+            let mut spheres: Vec<SphereGeometry> = (0..n)
+                .map(|_| {
+                    let c = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 4.0 - 2.0;
+                    SphereGeometry::new(c, 0.3 + s.next_1d(), Frame::from_normal(Vec3::Z), false)
+                })
+                .collect();
+            let bounds = |g: &SphereGeometry| Aabb {
+                min: g.center - Vec3::splat(g.radius * (1.0 + 1e-5)),
+                max: g.center + Vec3::splat(g.radius * (1.0 + 1e-5)),
+            };
+            let mut prims: Vec<Primitive> = (0..n)
+                .map(|i| Primitive::Analytic {
+                    bounds: bounds(&spheres[i]),
+                    id: i as u32,
+                })
+                .collect();
+            if n > 2 {
+                // Primitive 1 reports sphere 0's hits (in a box a little larger: coincident boxes
+                // would be built into a subtree of their own), so every ray that meets one ties
+                // with the other.
+                let b = bounds(&spheres[0]);
+                let e = Vec3::splat(0.01);
+                prims[1] = Primitive::Analytic {
+                    bounds: Aabb {
+                        min: b.min - e,
+                        max: b.max + e,
+                    },
+                    id: 1,
+                };
+                spheres[1] = spheres[0];
+            }
+            // A wall of two triangles (one block) unless the root would overflow.
+            if n < 7 {
+                prims.extend(random_tris(2, seed).into_iter().map(|mut t| {
+                    t.id += 1000;
+                    Primitive::Triangle(t)
+                }));
+            }
+            let bvh = Bvh::build(&prims).unwrap();
+            assert!(bvh.flat, "n={n}");
+            let mut ties = 0;
+            for _ in 0..3000 {
+                let o = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 12.0 - 6.0;
+                let target = spheres[(s.next_1d() * n as f32) as usize % n].center;
+                let d = (target - o + (Vec3::new(s.next_1d(), s.next_1d(), 0.0) - 0.5)).normalize();
+                let test = |id: u32, tmax: f32, _| {
+                    spheres[id as usize]
+                        .intersect(o, d, tmax)
+                        .map(|t| AnalyticHit {
+                            t,
+                            u: 0.0,
+                            v: 0.0,
+                            payload: [id, 0],
+                        })
+                };
+                let want = bvh.intersect(o, d, f32::INFINITY, test);
+                assert_eq!(bvh.intersect_flat_first(o, d, f32::INFINITY, test), want);
+                ties += want.is_some_and(|h| h.analytic && h.id < 2) as u32;
+                let t = want.map_or(10.0, |h| h.t);
+                for tmax in [t * 0.999, t * 1.001] {
+                    assert_eq!(
+                        bvh.occluded_flat_first(o, d, tmax, test),
+                        bvh.occluded(o, d, tmax, test)
+                    );
+                }
+            }
+            assert!(
+                n < 3 || ties > 100,
+                "n={n}: {ties} rays met the coincident spheres"
+            );
+        }
     }
 }
 
