@@ -23,8 +23,11 @@ pub struct PhaseSample {
     pub wo: Vec3,
     /// p(wi, wo)/pdf(wo): 1 when the phase function is sampled exactly.
     pub weight: f32,
-    /// Solid-angle density of `wo`.
+    /// Solid-angle density of `wo`: [`PhaseFunction::pdf`] at `wo`, bit for bit.
     pub pdf: f32,
+    /// p(wi, wo): [`PhaseFunction::eval`] at `wo`, bit for bit (so that a caller needing the
+    /// value, as a mixture of sampling strategies does, need not evaluate it again).
+    pub value: f32,
 }
 
 pub trait PhaseFunction: Send + Sync {
@@ -33,6 +36,11 @@ pub trait PhaseFunction: Send + Sync {
     /// Solid-angle density of [`PhaseFunction::sample`] producing `wo`.
     fn pdf(&self, wi: Vec3, wo: Vec3) -> f32 {
         self.eval(wi, wo)
+    }
+    /// ([`PhaseFunction::eval`], [`PhaseFunction::pdf`]) at `wo`, the same bits as the two
+    /// calls: a phase function that is its own density computes it once.
+    fn eval_pdf(&self, wi: Vec3, wo: Vec3) -> (f32, f32) {
+        (self.eval(wi, wo), self.pdf(wi, wo))
     }
     fn sample(&self, wi: Vec3, u: Vec2) -> Option<PhaseSample>;
 }

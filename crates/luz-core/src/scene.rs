@@ -635,11 +635,49 @@ impl Scene {
         let Some(split) = &sm.shadow_trees else {
             return self.intersect_passable(ray, &sm.passable);
         };
+        // The analytic primitives tested as `Scene::intersect` tests them: in the traversal's
+        // loop when they are all spheres, or all cylinders and disks (their hits then build
+        // their geometry in the scene, [`Hit::own_geom`]).
+        if self.general {
+            self.shadow_hit_split::<false>(
+                split,
+                ray,
+                first,
+                #[inline(always)]
+                |id, tmax, any| self.intersect_analytic(id, ray, tmax, any),
+            )
+        } else if !self.spheres.is_empty() {
+            self.shadow_hit_split::<true>(
+                split,
+                ray,
+                first,
+                #[inline(always)]
+                |id, tmax, _| sphere_hit(&self.spheres[id as usize], ray, tmax),
+            )
+        } else {
+            self.shadow_hit_split::<true>(
+                split,
+                ray,
+                first,
+                #[inline(always)]
+                |id, tmax, _| quadric_hit(&self.quadrics[id as usize], ray, tmax),
+            )
+        }
+    }
+
+    /// [`Scene::shadow_hit`] through the split trees, `test` (id, tmax, any) intersecting the
+    /// analytic primitives; `OWN` as for [`Scene::hit_of`].
+    #[inline(always)]
+    fn shadow_hit_split<const OWN: bool>(
+        &self,
+        split: &ShadowTrees,
+        ray: &Ray,
+        first: bool,
+        test: impl Fn(u32, f32, bool) -> Option<AnalyticHit> + Copy,
+    ) -> Result<Option<Hit>, crate::bvh::Blocked> {
         if first
             && let Some(b) = &split.blockers
-            && b.occluded(ray.o, ray.d, ray.tmax, |id, tmax, any| {
-                self.intersect_analytic(id, ray, tmax, any)
-            })
+            && b.occluded(ray.o, ray.d, ray.tmax, test)
         {
             return Err(crate::bvh::Blocked);
         }
@@ -649,14 +687,8 @@ impl Scene {
         let Some(b) = &split.passables else {
             return Ok(None);
         };
-        let h = b.intersect_passable(
-            ray.o,
-            ray.d,
-            ray.tmax,
-            |id, tmax, any| self.intersect_analytic(id, ray, tmax, any),
-            |_, _, _| false,
-        )?;
-        Ok(h.map(|h| self.hit_of::<false>(h)))
+        let h = b.intersect_passable(ray.o, ray.d, ray.tmax, test, |_, _, _| false)?;
+        Ok(h.map(|h| self.hit_of::<OWN>(h)))
     }
 
     /// The next hit on a shadow ray that passes the instances `passable` marks (null BSDFs,
@@ -1278,6 +1310,9 @@ pub struct SceneMedia {
     /// selection probability: their positions and those probabilities renormalized over them
     /// (for strategies that aim at them, as `volpath`'s light cones).
     pub point_lights: Vec<(Vec3, f32)>,
+    /// Per emitter, its [`Emitter::point_source`](crate::emitter::Emitter::point_source) (read
+    /// once here: equiangular sampling asks for it at every medium segment).
+    pub point_sources: Vec<Option<crate::emitter::PointSource>>,
 }
 
 /// The primitives of the instances that stop shadow rays, and of those that they pass, each
@@ -1349,7 +1384,13 @@ impl Scene {
             passable,
             shadow_trees,
             point_lights: self.point_lights(),
+            point_sources: self.point_sources(),
         });
+    }
+
+    /// [`SceneMedia::point_sources`].
+    fn point_sources(&self) -> Vec<Option<crate::emitter::PointSource>> {
+        self.emitters.iter().map(|e| e.point_source()).collect()
     }
 
     /// [`SceneMedia::point_lights`].
@@ -1395,6 +1436,7 @@ impl Scene {
             has_null_surfaces: self.has_null_surfaces(),
             passable: self.passable(),
             point_lights: self.point_lights(),
+            point_sources: self.point_sources(),
             ..SceneMedia::default()
         })
     }

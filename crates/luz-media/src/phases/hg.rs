@@ -57,6 +57,11 @@ impl PhaseFunction for HenyeyGreenstein {
         self.p(-wi.dot(wo))
     }
 
+    fn eval_pdf(&self, wi: Vec3, wo: Vec3) -> (f32, f32) {
+        let p = self.eval(wi, wo);
+        (p, p)
+    }
+
     fn sample(&self, wi: Vec3, u: Vec2) -> Option<PhaseSample> {
         let c = self.sample_cos(u.x);
         let s = (1.0 - c * c).max(0.0).sqrt();
@@ -68,6 +73,7 @@ impl PhaseFunction for HenyeyGreenstein {
             wo,
             weight: 1.0,
             pdf,
+            value: pdf,
         })
     }
 }

@@ -19,11 +19,16 @@ impl PhaseFunction for Isotropic {
         INV_FOUR_PI
     }
 
+    fn eval_pdf(&self, _wi: Vec3, _wo: Vec3) -> (f32, f32) {
+        (INV_FOUR_PI, INV_FOUR_PI)
+    }
+
     fn sample(&self, _wi: Vec3, u: Vec2) -> Option<PhaseSample> {
         Some(PhaseSample {
             wo: square_to_uniform_sphere(u),
             weight: 1.0,
             pdf: INV_FOUR_PI,
+            value: INV_FOUR_PI,
         })
     }
 }

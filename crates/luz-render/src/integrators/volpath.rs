@@ -170,11 +170,11 @@ impl Aim<'_> {
         pdf
     }
 
-    /// The density of direction `w` the mixture samples with: the phase function's with
-    /// probability 1 − [`CONE_FRACTION`], the strategy's with [`CONE_FRACTION`].
-    #[inline(never)]
-    fn pdf(&self, phase: &dyn PhaseFunction, wi: Vec3, w: Vec3) -> f32 {
-        (1.0 - CONE_FRACTION) * phase.pdf(wi, w) + CONE_FRACTION * self.cone_pdf(w)
+    /// The density of direction `w` the mixture samples with, given the phase function's
+    /// density `phase_pdf` of it: the phase function's with probability 1 − [`CONE_FRACTION`],
+    /// the strategy's with [`CONE_FRACTION`].
+    fn pdf(&self, phase_pdf: f32, w: Vec3) -> f32 {
+        (1.0 - CONE_FRACTION) * phase_pdf + CONE_FRACTION * self.cone_pdf(w)
     }
 
     /// A direction of the mixture from `u`, its density and phase ÷ density; `None` when the
@@ -182,7 +182,9 @@ impl Aim<'_> {
     #[inline(never)]
     fn sample(&self, phase: &dyn PhaseFunction, wi: Vec3, u: glam::Vec2) -> Option<(Vec3, f32, f32)> {
         let c = CONE_FRACTION;
-        let wo = if u.x < c {
+        // The direction with the phase function's value and density there (a phase sample
+        // reports both).
+        let (wo, value, phase_pdf) = if u.x < c {
             // A light by the strategy's probabilities, then a direction at it.
             let lights = self.cones.lights;
             let mut v = u.x / c;
@@ -192,12 +194,15 @@ impl Aim<'_> {
                 k += 1;
             }
             let v = (v / lights[k].1).min(1.0);
-            Cones::sample(self.dirs[k], glam::Vec2::new(v, u.y))
+            let wo = Cones::sample(self.dirs[k], glam::Vec2::new(v, u.y));
+            let (value, pdf) = phase.eval_pdf(wi, wo);
+            (wo, value, pdf)
         } else {
-            phase.sample(wi, glam::Vec2::new((u.x - c) / (1.0 - c), u.y))?.wo
+            let ps = phase.sample(wi, glam::Vec2::new((u.x - c) / (1.0 - c), u.y))?;
+            (ps.wo, ps.value, ps.pdf)
         };
-        let pdf = self.pdf(phase, wi, wo);
-        (pdf > 0.0).then(|| (wo, pdf, phase.eval(wi, wo) / pdf))
+        let pdf = self.pdf(phase_pdf, wo);
+        (pdf > 0.0).then(|| (wo, pdf, value / pdf))
     }
 }
 
@@ -222,6 +227,7 @@ fn equiangular_frame(ray: &Ray, lo: f32, hi: f32, c: Vec3) -> Option<(f32, f32, 
 
 /// The part of [0, tmax] of `ray` where point source `ps` can shine (the whole segment when it
 /// has no cone), or `None` when there is none.
+#[inline]
 fn lit_segment(ps: &PointSource, ray: &Ray, tmax: f32) -> Option<(f32, f32)> {
     let Some((axis, cos_max)) = ps.cone else {
         return (tmax > 0.0).then_some((0.0, tmax));
@@ -233,6 +239,7 @@ fn lit_segment(ps: &PointSource, ray: &Ray, tmax: f32) -> Option<(f32, f32)> {
 /// (cos_max > 0: one convex nappe), computed in double precision: the roots of
 /// ((v + t·d)·a)² − cos²·|v + t·d|² = 0 (v = o − apex) intersected with the forward half-space
 /// (v + t·d)·a ≥ 0.
+#[inline(never)]
 fn clip_to_cone(ray: &Ray, tmax: f32, apex: Vec3, axis: Vec3, cos_max: f32) -> Option<(f32, f32)> {
     let v = (ray.o - apex).as_dvec3();
     let d = ray.d.as_dvec3();
@@ -345,7 +352,7 @@ impl VolpathIntegrator {
         sm: &SceneMedia,
         r: &RefPoint,
         es: &EmitterSample,
-        mut medium: Option<u32>,
+        medium: Option<u32>,
         counters: &mut Counters,
     ) -> Rgb {
         counters.rays += 1;
@@ -361,7 +368,7 @@ impl VolpathIntegrator {
                 None => Rgb::ONE,
             };
         }
-        let mut ray = if es.dist.is_finite() {
+        let ray = if es.dist.is_finite() {
             luz_core::interaction::spawn_ray_between(r.p, r.n, es.p, es.n)
         } else {
             let o = if r.n == Vec3::ZERO {
@@ -371,23 +378,46 @@ impl VolpathIntegrator {
             };
             Ray::new(o, es.d)
         };
-        let end = ray.at(ray.tmax);
-        let mut tr = Rgb::ONE;
+        // Any surface but a passable one stops the ray: the first query ends at the first such
+        // hit instead of looking for the closest (see `Scene::shadow_hit`). Most shadow rays
+        // end here, before the set-up of the walk through media and passable surfaces.
+        let Ok(hit) = scene.shadow_hit(&ray, sm, true) else {
+            return Rgb::ZERO;
+        };
         // Medium skipped by the offset origin (see `skipped_length`).
-        let mut skip = if r.n == Vec3::ZERO {
+        let skip = if r.n == Vec3::ZERO {
             0.0
         } else {
             skipped_length(r.p, r.n, ray.o, ray.d)
         };
+        Self::shadow_walk(scene, sm, ray, hit, skip, es, medium, counters)
+    }
+
+    /// The rest of [`Self::shadow_transmittance`] after the first query found `hit` on `ray`
+    /// (whose origin skipped `skip` of medium): the transmittance up to the hit, and on through
+    /// passable surfaces.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn shadow_walk(
+        scene: &Scene,
+        sm: &SceneMedia,
+        mut ray: Ray,
+        mut hit: Option<luz_core::scene::Hit>,
+        mut skip: f32,
+        es: &EmitterSample,
+        mut medium: Option<u32>,
+        counters: &mut Counters,
+    ) -> Rgb {
+        let end = ray.at(ray.tmax);
+        let mut tr = Rgb::ONE;
         for k in 0..MAX_SHADOW_CROSSINGS {
             if k > 0 {
                 counters.rays += 1;
+                let Ok(h) = scene.shadow_hit(&ray, sm, false) else {
+                    return Rgb::ZERO;
+                };
+                hit = h;
             }
-            // Any surface but a passable one stops the ray: the first query ends at the first
-            // such hit instead of looking for the closest (see `Scene::shadow_hit`).
-            let Ok(hit) = scene.shadow_hit(&ray, sm, k == 0) else {
-                return Rgb::ZERO;
-            };
             let seg = hit.map_or(ray.tmax, |h| h.t);
             if let Some(m) = medium {
                 tr *= sm.media[m as usize].transmittance(&ray, seg + skip);
@@ -453,13 +483,18 @@ impl VolpathIntegrator {
         let u_sel = sampler.next_1d();
         let u_em = sampler.next_2d();
         let u_t = sampler.next_1d();
+        // Without point-like lights every pick below ends with no estimate (the samples are
+        // still drawn: the sampler's sequence stays the same).
+        if sm.point_lights.is_empty() {
+            return Rgb::ZERO;
+        }
         let Some(i) = scene.pick_emitter(u_sel) else {
             return Rgb::ZERO;
         };
-        let Some(ps) = scene.emitters[i as usize].point_source() else {
+        let Some(ps) = &sm.point_sources[i as usize] else {
             return Rgb::ZERO;
         };
-        let Some((lo, hi)) = lit_segment(&ps, ray, tmax) else {
+        let Some((lo, hi)) = lit_segment(ps, ray, tmax) else {
             return Rgb::ZERO;
         };
         let Some(f) = equiangular_frame(ray, lo, hi, ps.position) else {
@@ -482,12 +517,17 @@ impl VolpathIntegrator {
             return Rgb::ZERO;
         };
         es.weight /= scene.emitter_selection_pmf(i);
-        let ph = m.phase().eval(-ray.d, es.d);
-        if !(ph > 0.0) || !(pe > 0.0) || !pe.is_finite() || !es.weight.is_finite() {
+        if !(pe > 0.0) || !pe.is_finite() || !es.weight.is_finite() {
             return Rgb::ZERO;
         }
         let tr = self.shadow_transmittance(scene, sm, &r, &es, Some(medium), counters);
         if tr == Rgb::ZERO {
+            return Rgb::ZERO;
+        }
+        // The phase function after the shadow ray, which most often is blocked (a phase
+        // function is rarely zero: for isotropic and Henyey–Greenstein, never).
+        let ph = m.phase().eval(-ray.d, es.d);
+        if !(ph > 0.0) {
             return Rgb::ZERO;
         }
         // The path's density with distance sampling at t, relative to the prefix's (see
@@ -501,11 +541,11 @@ impl VolpathIntegrator {
     /// The equiangular density with which [`Self::equiangular_nee`] on segment [0, tmax] of
     /// `ray` would have produced distance t for point light `i` (given that it picked `i`; 0
     /// outside the light's cone or for other lights).
-    fn equiangular_density(scene: &Scene, i: u32, ray: &Ray, tmax: f32, t: f32) -> f32 {
-        let Some(ps) = scene.emitters[i as usize].point_source() else {
+    fn equiangular_density(sm: &SceneMedia, i: u32, ray: &Ray, tmax: f32, t: f32) -> f32 {
+        let Some(ps) = &sm.point_sources[i as usize] else {
             return 0.0;
         };
-        let Some((lo, hi)) = lit_segment(&ps, ray, tmax) else {
+        let Some((lo, hi)) = lit_segment(ps, ray, tmax) else {
             return 0.0;
         };
         if !(t > lo && t < hi) {
@@ -618,32 +658,34 @@ impl Integrator for VolpathIntegrator {
                     // equiangular sampling of point lights).
                     let u_em = sampler.next_2d();
                     if let Some((i, es)) = scene.sample_emitter_indexed(&r, u_em) {
-                        let ph = phase.eval(wi, es.d);
+                        // The shadow ray before the phase function, as in `equiangular_nee`.
+                        let tr = self.shadow_transmittance(scene, sm, &r, &es, medium, counters);
+                        let (ph, ph_pdf) = if tr != Rgb::ZERO {
+                            phase.eval_pdf(wi, es.d)
+                        } else {
+                            (0.0, 0.0)
+                        };
                         if ph > 0.0 {
-                            let tr =
-                                self.shadow_transmittance(scene, sm, &r, &es, medium, counters);
-                            if tr != Rgb::ZERO {
-                                let w = if !es.delta {
-                                    let pd = match &aim {
-                                        Some(a) => a.pdf(phase, wi, es.d),
-                                        None => phase.pdf(wi, es.d),
-                                    };
-                                    power_heuristic(es.pdf, pd)
-                                } else if eq {
-                                    // Equiangular sampling picks light i with the same
-                                    // probability; it competes where it samples (the part of
-                                    // the segment inside the light's cone).
-                                    let pe = Self::equiangular_density(scene, i, &mray, tmax, t);
-                                    if pe > 0.0 {
-                                        power_heuristic(pd_rel, pe)
-                                    } else {
-                                        1.0
-                                    }
+                            let w = if !es.delta {
+                                let pd = match &aim {
+                                    Some(a) => a.pdf(ph_pdf, es.d),
+                                    None => ph_pdf,
+                                };
+                                power_heuristic(es.pdf, pd)
+                            } else if eq {
+                                // Equiangular sampling picks light i with the same
+                                // probability; it competes where it samples (the part of
+                                // the segment inside the light's cone).
+                                let pe = Self::equiangular_density(sm, i, &mray, tmax, t);
+                                if pe > 0.0 {
+                                    power_heuristic(pd_rel, pe)
                                 } else {
                                     1.0
-                                };
-                                l += beta * ph * es.weight * tr * w;
-                            }
+                                }
+                            } else {
+                                1.0
+                            };
+                            l += beta * ph * es.weight * tr * w;
                         }
                     }
                     let u = sampler.next_2d();
@@ -910,6 +952,7 @@ mod tests {
                     wo: Vec3::new(r * c, r * s, z),
                     weight: 1.0,
                     pdf: 0.25 / std::f32::consts::PI,
+                    value: 0.25 / std::f32::consts::PI,
                 })
             }
         }
