@@ -346,6 +346,7 @@ impl VolpathIntegrator {
 
     /// Transmittance from `r` to the emitter sample `es`, starting in `medium`: through null
     /// surfaces (switching media), zero at any other surface.
+    #[inline(always)]
     fn shadow_transmittance(
         &self,
         scene: &Scene,
@@ -397,7 +398,7 @@ impl VolpathIntegrator {
     /// (whose origin skipped `skip` of medium): the transmittance up to the hit, and on through
     /// passable surfaces.
     #[allow(clippy::too_many_arguments)]
-    #[inline(never)]
+    #[inline(always)]
     fn shadow_walk(
         scene: &Scene,
         sm: &SceneMedia,
@@ -488,7 +489,14 @@ impl VolpathIntegrator {
         if sm.point_lights.is_empty() {
             return Rgb::ZERO;
         }
-        let Some(i) = scene.pick_emitter(u_sel) else {
+        // One emitter is the only pick (its probability permitting), without the selection's
+        // search.
+        let pick = if scene.emitters.len() == 1 {
+            (scene.emitter_selection_pmf(0) > 0.0).then_some(0)
+        } else {
+            scene.pick_emitter(u_sel)
+        };
+        let Some(i) = pick else {
             return Rgb::ZERO;
         };
         let Some(ps) = &sm.point_sources[i as usize] else {
