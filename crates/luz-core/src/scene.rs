@@ -1313,6 +1313,9 @@ pub struct SceneMedia {
     /// Per emitter, its [`Emitter::point_source`](crate::emitter::Emitter::point_source) (read
     /// once here: equiangular sampling asks for it at every medium segment).
     pub point_sources: Vec<Option<crate::emitter::PointSource>>,
+    /// When every emitter is a point source shining only into a cone (spot lights), the cones:
+    /// (apex, unit axis, cos θmax); empty when some emitter may shine elsewhere.
+    pub cones: Vec<(Vec3, Vec3, f32)>,
 }
 
 /// The primitives of the instances that stop shadow rays, and of those that they pass, each
@@ -1385,12 +1388,23 @@ impl Scene {
             shadow_trees,
             point_lights: self.point_lights(),
             point_sources: self.point_sources(),
+            cones: self.cones(),
         });
     }
 
     /// [`SceneMedia::point_sources`].
     fn point_sources(&self) -> Vec<Option<crate::emitter::PointSource>> {
         self.emitters.iter().map(|e| e.point_source()).collect()
+    }
+
+    /// [`SceneMedia::cones`].
+    fn cones(&self) -> Vec<(Vec3, Vec3, f32)> {
+        let cones: Option<Vec<_>> = self
+            .point_sources()
+            .into_iter()
+            .map(|ps| ps.and_then(|ps| ps.cone.map(|(axis, cos)| (ps.position, axis, cos))))
+            .collect();
+        cones.unwrap_or_default()
     }
 
     /// [`SceneMedia::point_lights`].
@@ -1437,6 +1451,7 @@ impl Scene {
             passable: self.passable(),
             point_lights: self.point_lights(),
             point_sources: self.point_sources(),
+            cones: self.cones(),
             ..SceneMedia::default()
         })
     }

@@ -206,6 +206,22 @@ impl Aim<'_> {
     }
 }
 
+/// How far outside a spot light's cone (in cos θ) a point must lie for [`unlit`] to count it
+/// as unlit: far above the rounding of the light's own test (its transform and normalization).
+const CONE_MARGIN: f32 = 1e-3;
+
+/// Whether no emitter can light `p`: every one is a spot light ([`SceneMedia::cones`]) and `p`
+/// lies outside each cone (by [`CONE_MARGIN`]), where a spot light has no sample. Emitter
+/// sampling, a virtual call that transforms the direction into the light's frame, is skipped
+/// there (most of a narrow beam's fog).
+fn unlit(cones: &[(Vec3, Vec3, f32)], p: Vec3) -> bool {
+    !cones.is_empty()
+        && cones.iter().all(|&(apex, axis, cos_max)| {
+            let v = p - apex;
+            v.dot(axis) < (cos_max - CONE_MARGIN) * v.length()
+        })
+}
+
 /// The equiangular density over the part [lo, hi] of a ray (Kulla & Fajardo 2012, eq. 5) for a
 /// light at `c`: returns (t₀, D, θa, θb) or `None` when the light is (nearly) on the ray line or
 /// the part is empty.
@@ -250,7 +266,8 @@ fn clip_to_cone(ray: &Ray, tmax: f32, apex: Vec3, axis: Vec3, cos_max: f32) -> O
     let qb = 2.0 * (da * va - k2 * v.dot(d));
     let qc = va * va - k2 * v.length_squared();
     let inf = f64::INFINITY;
-    // Where the quadratic is non-negative: up to two intervals.
+    // Where the quadratic is non-negative: up to two intervals (none: no part of the line is
+    // in the cone, the common case for a narrow one).
     let mut parts: [(f64, f64); 2] = [(1.0, 0.0); 2];
     if qa.abs() < 1e-12 {
         if qb > 0.0 {
@@ -259,12 +276,16 @@ fn clip_to_cone(ray: &Ray, tmax: f32, apex: Vec3, axis: Vec3, cos_max: f32) -> O
             parts[0] = (-inf, -qc / qb);
         } else if qc >= 0.0 {
             parts[0] = (-inf, inf);
+        } else {
+            return None;
         }
     } else {
         let disc = qb * qb - 4.0 * qa * qc;
         if disc < 0.0 {
             if qa > 0.0 {
                 parts[0] = (-inf, inf);
+            } else {
+                return None;
             }
         } else {
             // Numerically stable roots.
@@ -665,7 +686,9 @@ impl Integrator for VolpathIntegrator {
                     // Next-event estimation (knowing which emitter was picked, for MIS with
                     // equiangular sampling of point lights).
                     let u_em = sampler.next_2d();
-                    if let Some((i, es)) = scene.sample_emitter_indexed(&r, u_em) {
+                    if !unlit(&sm.cones, p)
+                        && let Some((i, es)) = scene.sample_emitter_indexed(&r, u_em)
+                    {
                         // The shadow ray before the phase function, as in `equiangular_nee`.
                         let tr = self.shadow_transmittance(scene, sm, &r, &es, medium, counters);
                         let (ph, ph_pdf) = if tr != Rgb::ZERO {
@@ -803,6 +826,7 @@ impl Integrator for VolpathIntegrator {
             let r = si.ref_point();
             let u_em = sampler.next_2d();
             if flags.has_smooth()
+                && !unlit(&sm.cones, r.p)
                 && let Some(es) = scene.sample_emitter(&r, u_em)
             {
                 let f = si.bsdf_eval(&ctx, es.d);
