@@ -69,7 +69,7 @@ impl PhaseFunction for HenyeyGreenstein {
         let local = Vec3::new(s * phi.cos(), s * phi.sin(), c);
         let wo = Frame::from_normal(-wi).to_world(local).normalize();
         let pdf = self.p(-wi.dot(wo));
-        (pdf > 0.0 && pdf.is_finite() && wo.is_finite()).then_some(PhaseSample {
+        (pdf > 0.0 && pdf < f32::INFINITY && wo.is_finite()).then_some(PhaseSample {
             wo,
             weight: 1.0,
             pdf,

@@ -332,7 +332,7 @@ fn clip_to_cone(ray: &Ray, tmax: f32, apex: Vec3, axis: Vec3, cos_max: f32) -> O
 fn apply_medium_event(beta: &mut Rgb, rel: &mut Rgb, ev: &MediumSample) -> Option<f32> {
     let q = *rel * ev.pdf;
     let m = q.element_sum() / 3.0;
-    if !(m > 0.0) || !m.is_finite() {
+    if !(m > 0.0 && m < f32::INFINITY) {
         return None;
     }
     *beta = *beta * ev.value / m;
@@ -352,6 +352,15 @@ fn skipped_length(p: Vec3, n: Vec3, o: Vec3, d: Vec3) -> f32 {
         return 0.0;
     }
     (off / cos.max(0.125)).min(8.0 * (o - p).length())
+}
+
+/// [`skipped_length`] for a ray that enters `medium` (none: 0, which no medium code reads).
+fn skipped_into(medium: Option<u32>, p: Vec3, n: Vec3, o: Vec3, d: Vec3) -> f32 {
+    if medium.is_some() {
+        skipped_length(p, n, o, d)
+    } else {
+        0.0
+    }
 }
 
 fn equiangular_pdf(f: (f32, f32, f32, f32), t: f32) -> f32 {
@@ -410,7 +419,7 @@ impl VolpathIntegrator {
         let skip = if r.n == Vec3::ZERO {
             0.0
         } else {
-            skipped_length(r.p, r.n, ray.o, ray.d)
+            skipped_into(medium, r.p, r.n, ray.o, ray.d)
         };
         Self::shadow_walk(scene, sm, ray, hit, skip, es, medium, counters)
     }
@@ -464,7 +473,7 @@ impl VolpathIntegrator {
                 medium = mi.target(si.ng, ray.d);
             }
             let o = offset_origin(si.p, si.ng, ray.d);
-            skip = skipped_length(si.p, si.ng, o, ray.d);
+            skip = skipped_into(medium, si.p, si.ng, o, ray.d);
             ray = if es.dist.is_finite() {
                 let rest = (end - o).dot(ray.d);
                 if !(rest > 0.0) {
@@ -546,7 +555,8 @@ impl VolpathIntegrator {
             return Rgb::ZERO;
         };
         es.weight /= scene.emitter_selection_pmf(i);
-        if !(pe > 0.0) || !pe.is_finite() || !es.weight.is_finite() {
+        // 0 < pe < ∞: positive and finite (NaN fails both), in two comparisons.
+        if !(pe > 0.0 && pe < f32::INFINITY) || !es.weight.is_finite() {
             return Rgb::ZERO;
         }
         let tr = self.shadow_transmittance(scene, sm, &r, &es, Some(medium), counters);
@@ -815,7 +825,7 @@ impl Integrator for VolpathIntegrator {
                     medium = mi.target(si.ng, ray.d);
                 }
                 ray = si.spawn_ray(ray.d);
-                skip = skipped_length(si.p, si.ng, ray.o, ray.d);
+                skip = skipped_into(medium, si.p, si.ng, ray.o, ray.d);
                 continue;
             }
             if !self.depth_allows_nee(depth) {
@@ -829,7 +839,13 @@ impl Integrator for VolpathIntegrator {
                 && !unlit(&sm.cones, r.p)
                 && let Some(es) = scene.sample_emitter(&r, u_em)
             {
-                let f = si.bsdf_eval(&ctx, es.d);
+                // The BSDF's density with its value, in one model call (as `path`), for MIS
+                // against a light that is not a delta.
+                let (f, bsdf_pdf) = if es.delta {
+                    (si.bsdf_eval(&ctx, es.d), 0.0)
+                } else {
+                    si.bsdf_eval_pdf(&ctx, es.d)
+                };
                 if f != Rgb::ZERO {
                     let start = if mi.is_transition() {
                         mi.target(si.ng, es.d)
@@ -841,7 +857,7 @@ impl Integrator for VolpathIntegrator {
                         let w = if es.delta {
                             1.0
                         } else {
-                            power_heuristic(es.pdf, si.bsdf_pdf(&ctx, es.d))
+                            power_heuristic(es.pdf, bsdf_pdf)
                         };
                         l += beta * f * si.abs_cos(es.d) * es.weight * tr * w;
                     }
@@ -860,7 +876,7 @@ impl Integrator for VolpathIntegrator {
                 medium = mi.target(si.ng, bs.wo);
             }
             ray = si.spawn_ray(bs.wo);
-            skip = skipped_length(si.p, si.ng, ray.o, ray.d);
+            skip = skipped_into(medium, si.p, si.ng, ray.o, ray.d);
             // A pass-through (a mask's NULL lobe) is not a scattering event, as in Mitsuba's
             // `volpath`: it does not count towards max_depth, and MIS at the next emitter hit
             // still refers to the last real vertex (its weights depend on the direction only,
