@@ -556,7 +556,7 @@ impl VolpathIntegrator {
         };
         es.weight /= scene.emitter_selection_pmf(i);
         // 0 < pe < ∞: positive and finite (NaN fails both), in two comparisons.
-        if !(pe > 0.0 && pe < f32::INFINITY) || !es.weight.is_finite() {
+        if !(pe > 0.0 && pe < f32::INFINITY && es.weight.is_finite()) {
             return Rgb::ZERO;
         }
         let tr = self.shadow_transmittance(scene, sm, &r, &es, Some(medium), counters);
