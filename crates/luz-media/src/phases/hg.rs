@@ -108,6 +108,26 @@ mod tests {
         }
     }
 
+    /// A sample reports the value and density `eval` and `pdf` give at its direction, and
+    /// `eval_pdf` is the pair, bit for bit (callers use them in place of the calls).
+    #[test]
+    fn sample_value_and_eval_pdf_are_the_calls_bits() {
+        for g in [-0.9, -0.2, 0.0, 0.3, 0.95] {
+            let hg = HenyeyGreenstein { g };
+            let wi = Vec3::new(0.2, 0.7, -0.4).normalize();
+            for i in 0..64 {
+                for j in 0..16 {
+                    let u = Vec2::new((i as f32 + 0.5) / 64.0, (j as f32 + 0.5) / 16.0);
+                    let s = hg.sample(wi, u).expect("sample");
+                    assert_eq!(s.value.to_bits(), hg.eval(wi, s.wo).to_bits());
+                    assert_eq!(s.pdf.to_bits(), hg.pdf(wi, s.wo).to_bits());
+                    let (e, p) = hg.eval_pdf(wi, s.wo);
+                    assert_eq!((e.to_bits(), p.to_bits()), (s.value.to_bits(), s.pdf.to_bits()));
+                }
+            }
+        }
+    }
+
     #[test]
     fn forward_scattering_for_positive_g() {
         // Mitsuba 3 (hg, g = 0.8): wi = +z, wo = −z gives 3.58099 (the forward peak).

@@ -32,3 +32,17 @@ impl PhaseFunction for Isotropic {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sample reports the value and density `eval` and `pdf` give, and `eval_pdf` is the pair.
+    #[test]
+    fn sample_value_and_eval_pdf_are_the_calls() {
+        let (wi, u) = (Vec3::Z, Vec2::new(0.3, 0.8));
+        let s = Isotropic.sample(wi, u).expect("sample");
+        assert_eq!((s.value, s.pdf), (Isotropic.eval(wi, s.wo), Isotropic.pdf(wi, s.wo)));
+        assert_eq!(Isotropic.eval_pdf(wi, s.wo), (s.value, s.pdf));
+    }
+}

@@ -966,6 +966,27 @@ mod tests {
         assert!(chi2 < 310.5, "chi² {chi2:.1} over {} bins", B * B);
     }
 
+    /// `unlit` holds only outside every cone, by more than the margin, and never without cones.
+    #[test]
+    fn unlit_is_outside_every_cone_by_the_margin() {
+        let deg = |a: f32| a.to_radians();
+        let down = Vec3::NEG_Y;
+        let cone = (Vec3::new(0.0, 4.0, 0.0), down, deg(20.0).cos());
+        let at = |a: f32| cone.0 + 3.0 * Vec3::new(deg(a).sin(), -deg(a).cos(), 0.0);
+        assert!(!unlit(&[], at(90.0)));
+        assert!(!unlit(&[cone], at(0.0)));
+        assert!(!unlit(&[cone], at(19.9)));
+        // Just outside the cutoff but within the margin: left to the light.
+        assert!(!unlit(&[cone], at(20.01)));
+        assert!(unlit(&[cone], at(25.0)));
+        assert!(unlit(&[cone], at(120.0)));
+        assert!(!unlit(&[cone], cone.0));
+        // A second cone that lights the point.
+        let other = (Vec3::new(5.0, 4.0, 0.0), down, deg(20.0).cos());
+        assert!(!unlit(&[cone, other], Vec3::new(5.0, 1.0, 0.0)));
+        assert!(unlit(&[cone, other], Vec3::new(2.5, 3.9, 0.0)));
+    }
+
     /// A point next to a light cannot aim at it; the strategy's density is the lights'
     /// probability-weighted sum, and the mixture samples with the density it reports.
     #[test]
