@@ -544,6 +544,10 @@ impl VolpathIntegrator {
             return Rgb::ZERO;
         }
         let pe = equiangular_pdf(f, t);
+        // 0 < pe < ∞: positive and finite (NaN fails both), in two comparisons.
+        if !(pe > 0.0 && pe < f32::INFINITY) {
+            return Rgb::ZERO;
+        }
         // The first `skip` of the segment lies before the ray's robust origin: points sampled
         // there are placed at the origin.
         let x = ray.at(t.max(skip));
@@ -551,15 +555,35 @@ impl VolpathIntegrator {
             p: x,
             n: Vec3::ZERO,
         };
+        // With passable surfaces, the shadow ray's first query (that of `shadow_transmittance`)
+        // goes before the emitter sample: it needs only the light's position (a point source's
+        // samples lie there, with no normal), and most such rays are blocked (the fog behind a
+        // wall), which then sample no emitter.
+        let first = if sm.has_null_surfaces {
+            let sray = luz_core::interaction::spawn_ray_between(x, Vec3::ZERO, ps.position, Vec3::ZERO);
+            counters.rays += 1;
+            let Ok(hit) = scene.shadow_hit(&sray, sm, true) else {
+                return Rgb::ZERO;
+            };
+            Some((sray, hit))
+        } else {
+            None
+        };
         let Some(mut es) = scene.emitters[i as usize].sample_direction(&r, u_em) else {
             return Rgb::ZERO;
         };
         es.weight /= scene.emitter_selection_pmf(i);
-        // 0 < pe < ∞: positive and finite (NaN fails both), in two comparisons.
-        if !(pe > 0.0 && pe < f32::INFINITY && es.weight.is_finite()) {
+        if !es.weight.is_finite() {
             return Rgb::ZERO;
         }
-        let tr = self.shadow_transmittance(scene, sm, &r, &es, Some(medium), counters);
+        debug_assert!(es.p == ps.position && es.n == Vec3::ZERO && es.dist.is_finite());
+        let tr = match first {
+            // The rest of the shadow ray (its origin skips no medium: the point has no normal).
+            Some((sray, hit)) => {
+                Self::shadow_walk(scene, sm, sray, hit, 0.0, &es, Some(medium), counters)
+            }
+            None => self.shadow_transmittance(scene, sm, &r, &es, Some(medium), counters),
+        };
         if tr == Rgb::ZERO {
             return Rgb::ZERO;
         }
