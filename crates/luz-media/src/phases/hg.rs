@@ -57,6 +57,11 @@ impl PhaseFunction for HenyeyGreenstein {
         self.p(-wi.dot(wo))
     }
 
+    fn eval_pdf(&self, wi: Vec3, wo: Vec3) -> (f32, f32) {
+        let p = self.eval(wi, wo);
+        (p, p)
+    }
+
     fn sample(&self, wi: Vec3, u: Vec2) -> Option<PhaseSample> {
         let c = self.sample_cos(u.x);
         let s = (1.0 - c * c).max(0.0).sqrt();
@@ -64,10 +69,11 @@ impl PhaseFunction for HenyeyGreenstein {
         let local = Vec3::new(s * phi.cos(), s * phi.sin(), c);
         let wo = Frame::from_normal(-wi).to_world(local).normalize();
         let pdf = self.p(-wi.dot(wo));
-        (pdf > 0.0 && pdf.is_finite() && wo.is_finite()).then_some(PhaseSample {
+        (pdf > 0.0 && pdf < f32::INFINITY && wo.is_finite()).then_some(PhaseSample {
             wo,
             weight: 1.0,
             pdf,
+            value: pdf,
         })
     }
 }
@@ -98,6 +104,26 @@ mod tests {
                 let c = -1.0 + 2.0 * k as f32 / 1000.0;
                 let p = hg.p(c);
                 assert!(p.is_finite() && p > 0.0, "g = {g}, cos = {c}: p = {p}");
+            }
+        }
+    }
+
+    /// A sample reports the value and density `eval` and `pdf` give at its direction, and
+    /// `eval_pdf` is the pair, bit for bit (callers use them in place of the calls).
+    #[test]
+    fn sample_value_and_eval_pdf_are_the_calls_bits() {
+        for g in [-0.9, -0.2, 0.0, 0.3, 0.95] {
+            let hg = HenyeyGreenstein { g };
+            let wi = Vec3::new(0.2, 0.7, -0.4).normalize();
+            for i in 0..64 {
+                for j in 0..16 {
+                    let u = Vec2::new((i as f32 + 0.5) / 64.0, (j as f32 + 0.5) / 16.0);
+                    let s = hg.sample(wi, u).expect("sample");
+                    assert_eq!(s.value.to_bits(), hg.eval(wi, s.wo).to_bits());
+                    assert_eq!(s.pdf.to_bits(), hg.pdf(wi, s.wo).to_bits());
+                    let (e, p) = hg.eval_pdf(wi, s.wo);
+                    assert_eq!((e.to_bits(), p.to_bits()), (s.value.to_bits(), s.pdf.to_bits()));
+                }
             }
         }
     }

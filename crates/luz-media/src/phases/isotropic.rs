@@ -19,11 +19,30 @@ impl PhaseFunction for Isotropic {
         INV_FOUR_PI
     }
 
+    fn eval_pdf(&self, _wi: Vec3, _wo: Vec3) -> (f32, f32) {
+        (INV_FOUR_PI, INV_FOUR_PI)
+    }
+
     fn sample(&self, _wi: Vec3, u: Vec2) -> Option<PhaseSample> {
         Some(PhaseSample {
             wo: square_to_uniform_sphere(u),
             weight: 1.0,
             pdf: INV_FOUR_PI,
+            value: INV_FOUR_PI,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sample reports the value and density `eval` and `pdf` give, and `eval_pdf` is the pair.
+    #[test]
+    fn sample_value_and_eval_pdf_are_the_calls() {
+        let (wi, u) = (Vec3::Z, Vec2::new(0.3, 0.8));
+        let s = Isotropic.sample(wi, u).expect("sample");
+        assert_eq!((s.value, s.pdf), (Isotropic.eval(wi, s.wo), Isotropic.pdf(wi, s.wo)));
+        assert_eq!(Isotropic.eval_pdf(wi, s.wo), (s.value, s.pdf));
     }
 }

@@ -170,11 +170,11 @@ impl Aim<'_> {
         pdf
     }
 
-    /// The density of direction `w` the mixture samples with: the phase function's with
-    /// probability 1 − [`CONE_FRACTION`], the strategy's with [`CONE_FRACTION`].
-    #[inline(never)]
-    fn pdf(&self, phase: &dyn PhaseFunction, wi: Vec3, w: Vec3) -> f32 {
-        (1.0 - CONE_FRACTION) * phase.pdf(wi, w) + CONE_FRACTION * self.cone_pdf(w)
+    /// The density of direction `w` the mixture samples with, given the phase function's
+    /// density `phase_pdf` of it: the phase function's with probability 1 − [`CONE_FRACTION`],
+    /// the strategy's with [`CONE_FRACTION`].
+    fn pdf(&self, phase_pdf: f32, w: Vec3) -> f32 {
+        (1.0 - CONE_FRACTION) * phase_pdf + CONE_FRACTION * self.cone_pdf(w)
     }
 
     /// A direction of the mixture from `u`, its density and phase ÷ density; `None` when the
@@ -182,7 +182,9 @@ impl Aim<'_> {
     #[inline(never)]
     fn sample(&self, phase: &dyn PhaseFunction, wi: Vec3, u: glam::Vec2) -> Option<(Vec3, f32, f32)> {
         let c = CONE_FRACTION;
-        let wo = if u.x < c {
+        // The direction with the phase function's value and density there (a phase sample
+        // reports both).
+        let (wo, value, phase_pdf) = if u.x < c {
             // A light by the strategy's probabilities, then a direction at it.
             let lights = self.cones.lights;
             let mut v = u.x / c;
@@ -192,13 +194,32 @@ impl Aim<'_> {
                 k += 1;
             }
             let v = (v / lights[k].1).min(1.0);
-            Cones::sample(self.dirs[k], glam::Vec2::new(v, u.y))
+            let wo = Cones::sample(self.dirs[k], glam::Vec2::new(v, u.y));
+            let (value, pdf) = phase.eval_pdf(wi, wo);
+            (wo, value, pdf)
         } else {
-            phase.sample(wi, glam::Vec2::new((u.x - c) / (1.0 - c), u.y))?.wo
+            let ps = phase.sample(wi, glam::Vec2::new((u.x - c) / (1.0 - c), u.y))?;
+            (ps.wo, ps.value, ps.pdf)
         };
-        let pdf = self.pdf(phase, wi, wo);
-        (pdf > 0.0).then(|| (wo, pdf, phase.eval(wi, wo) / pdf))
+        let pdf = self.pdf(phase_pdf, wo);
+        (pdf > 0.0).then(|| (wo, pdf, value / pdf))
     }
+}
+
+/// How far outside a spot light's cone (in cos θ) a point must lie for [`unlit`] to count it
+/// as unlit: far above the rounding of the light's own test (its transform and normalization).
+const CONE_MARGIN: f32 = 1e-3;
+
+/// Whether no emitter can light `p`: every one is a spot light ([`SceneMedia::cones`]) and `p`
+/// lies outside each cone (by [`CONE_MARGIN`]), where a spot light has no sample. Emitter
+/// sampling, a virtual call that transforms the direction into the light's frame, is skipped
+/// there (most of a narrow beam's fog).
+fn unlit(cones: &[(Vec3, Vec3, f32)], p: Vec3) -> bool {
+    !cones.is_empty()
+        && cones.iter().all(|&(apex, axis, cos_max)| {
+            let v = p - apex;
+            v.dot(axis) < (cos_max - CONE_MARGIN) * v.length()
+        })
 }
 
 /// The equiangular density over the part [lo, hi] of a ray (Kulla & Fajardo 2012, eq. 5) for a
@@ -222,6 +243,7 @@ fn equiangular_frame(ray: &Ray, lo: f32, hi: f32, c: Vec3) -> Option<(f32, f32, 
 
 /// The part of [0, tmax] of `ray` where point source `ps` can shine (the whole segment when it
 /// has no cone), or `None` when there is none.
+#[inline]
 fn lit_segment(ps: &PointSource, ray: &Ray, tmax: f32) -> Option<(f32, f32)> {
     let Some((axis, cos_max)) = ps.cone else {
         return (tmax > 0.0).then_some((0.0, tmax));
@@ -233,6 +255,7 @@ fn lit_segment(ps: &PointSource, ray: &Ray, tmax: f32) -> Option<(f32, f32)> {
 /// (cos_max > 0: one convex nappe), computed in double precision: the roots of
 /// ((v + t·d)·a)² − cos²·|v + t·d|² = 0 (v = o − apex) intersected with the forward half-space
 /// (v + t·d)·a ≥ 0.
+#[inline(never)]
 fn clip_to_cone(ray: &Ray, tmax: f32, apex: Vec3, axis: Vec3, cos_max: f32) -> Option<(f32, f32)> {
     let v = (ray.o - apex).as_dvec3();
     let d = ray.d.as_dvec3();
@@ -243,7 +266,8 @@ fn clip_to_cone(ray: &Ray, tmax: f32, apex: Vec3, axis: Vec3, cos_max: f32) -> O
     let qb = 2.0 * (da * va - k2 * v.dot(d));
     let qc = va * va - k2 * v.length_squared();
     let inf = f64::INFINITY;
-    // Where the quadratic is non-negative: up to two intervals.
+    // Where the quadratic is non-negative: up to two intervals (none: no part of the line is
+    // in the cone, the common case for a narrow one).
     let mut parts: [(f64, f64); 2] = [(1.0, 0.0); 2];
     if qa.abs() < 1e-12 {
         if qb > 0.0 {
@@ -252,12 +276,16 @@ fn clip_to_cone(ray: &Ray, tmax: f32, apex: Vec3, axis: Vec3, cos_max: f32) -> O
             parts[0] = (-inf, -qc / qb);
         } else if qc >= 0.0 {
             parts[0] = (-inf, inf);
+        } else {
+            return None;
         }
     } else {
         let disc = qb * qb - 4.0 * qa * qc;
         if disc < 0.0 {
             if qa > 0.0 {
                 parts[0] = (-inf, inf);
+            } else {
+                return None;
             }
         } else {
             // Numerically stable roots.
@@ -304,7 +332,7 @@ fn clip_to_cone(ray: &Ray, tmax: f32, apex: Vec3, axis: Vec3, cos_max: f32) -> O
 fn apply_medium_event(beta: &mut Rgb, rel: &mut Rgb, ev: &MediumSample) -> Option<f32> {
     let q = *rel * ev.pdf;
     let m = q.element_sum() / 3.0;
-    if !(m > 0.0) || !m.is_finite() {
+    if !(m > 0.0 && m < f32::INFINITY) {
         return None;
     }
     *beta = *beta * ev.value / m;
@@ -326,6 +354,15 @@ fn skipped_length(p: Vec3, n: Vec3, o: Vec3, d: Vec3) -> f32 {
     (off / cos.max(0.125)).min(8.0 * (o - p).length())
 }
 
+/// [`skipped_length`] for a ray that enters `medium` (none: 0, which no medium code reads).
+fn skipped_into(medium: Option<u32>, p: Vec3, n: Vec3, o: Vec3, d: Vec3) -> f32 {
+    if medium.is_some() {
+        skipped_length(p, n, o, d)
+    } else {
+        0.0
+    }
+}
+
 fn equiangular_pdf(f: (f32, f32, f32, f32), t: f32) -> f32 {
     let (t0, dist, ta, tb) = f;
     let x = t - t0;
@@ -339,13 +376,14 @@ impl VolpathIntegrator {
 
     /// Transmittance from `r` to the emitter sample `es`, starting in `medium`: through null
     /// surfaces (switching media), zero at any other surface.
+    #[inline(always)]
     fn shadow_transmittance(
         &self,
         scene: &Scene,
         sm: &SceneMedia,
         r: &RefPoint,
         es: &EmitterSample,
-        mut medium: Option<u32>,
+        medium: Option<u32>,
         counters: &mut Counters,
     ) -> Rgb {
         counters.rays += 1;
@@ -361,7 +399,7 @@ impl VolpathIntegrator {
                 None => Rgb::ONE,
             };
         }
-        let mut ray = if es.dist.is_finite() {
+        let ray = if es.dist.is_finite() {
             luz_core::interaction::spawn_ray_between(r.p, r.n, es.p, es.n)
         } else {
             let o = if r.n == Vec3::ZERO {
@@ -371,23 +409,46 @@ impl VolpathIntegrator {
             };
             Ray::new(o, es.d)
         };
-        let end = ray.at(ray.tmax);
-        let mut tr = Rgb::ONE;
+        // Any surface but a passable one stops the ray: the first query ends at the first such
+        // hit instead of looking for the closest (see `Scene::shadow_hit`). Most shadow rays
+        // end here, before the set-up of the walk through media and passable surfaces.
+        let Ok(hit) = scene.shadow_hit(&ray, sm, true) else {
+            return Rgb::ZERO;
+        };
         // Medium skipped by the offset origin (see `skipped_length`).
-        let mut skip = if r.n == Vec3::ZERO {
+        let skip = if r.n == Vec3::ZERO {
             0.0
         } else {
-            skipped_length(r.p, r.n, ray.o, ray.d)
+            skipped_into(medium, r.p, r.n, ray.o, ray.d)
         };
+        Self::shadow_walk(scene, sm, ray, hit, skip, es, medium, counters)
+    }
+
+    /// The rest of [`Self::shadow_transmittance`] after the first query found `hit` on `ray`
+    /// (whose origin skipped `skip` of medium): the transmittance up to the hit, and on through
+    /// passable surfaces.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn shadow_walk(
+        scene: &Scene,
+        sm: &SceneMedia,
+        mut ray: Ray,
+        mut hit: Option<luz_core::scene::Hit>,
+        mut skip: f32,
+        es: &EmitterSample,
+        mut medium: Option<u32>,
+        counters: &mut Counters,
+    ) -> Rgb {
+        let end = ray.at(ray.tmax);
+        let mut tr = Rgb::ONE;
         for k in 0..MAX_SHADOW_CROSSINGS {
             if k > 0 {
                 counters.rays += 1;
+                let Ok(h) = scene.shadow_hit(&ray, sm, false) else {
+                    return Rgb::ZERO;
+                };
+                hit = h;
             }
-            // Any surface but a passable one stops the ray: the first query ends at the first
-            // such hit instead of looking for the closest (see `Scene::shadow_hit`).
-            let Ok(hit) = scene.shadow_hit(&ray, sm, k == 0) else {
-                return Rgb::ZERO;
-            };
             let seg = hit.map_or(ray.tmax, |h| h.t);
             if let Some(m) = medium {
                 tr *= sm.media[m as usize].transmittance(&ray, seg + skip);
@@ -412,7 +473,7 @@ impl VolpathIntegrator {
                 medium = mi.target(si.ng, ray.d);
             }
             let o = offset_origin(si.p, si.ng, ray.d);
-            skip = skipped_length(si.p, si.ng, o, ray.d);
+            skip = skipped_into(medium, si.p, si.ng, o, ray.d);
             ray = if es.dist.is_finite() {
                 let rest = (end - o).dot(ray.d);
                 if !(rest > 0.0) {
@@ -453,13 +514,25 @@ impl VolpathIntegrator {
         let u_sel = sampler.next_1d();
         let u_em = sampler.next_2d();
         let u_t = sampler.next_1d();
-        let Some(i) = scene.pick_emitter(u_sel) else {
+        // Without point-like lights every pick below ends with no estimate (the samples are
+        // still drawn: the sampler's sequence stays the same).
+        if sm.point_lights.is_empty() {
+            return Rgb::ZERO;
+        }
+        // One emitter is the only pick (its probability permitting), without the selection's
+        // search.
+        let pick = if scene.emitters.len() == 1 {
+            (scene.emitter_selection_pmf(0) > 0.0).then_some(0)
+        } else {
+            scene.pick_emitter(u_sel)
+        };
+        let Some(i) = pick else {
             return Rgb::ZERO;
         };
-        let Some(ps) = scene.emitters[i as usize].point_source() else {
+        let Some(ps) = &sm.point_sources[i as usize] else {
             return Rgb::ZERO;
         };
-        let Some((lo, hi)) = lit_segment(&ps, ray, tmax) else {
+        let Some((lo, hi)) = lit_segment(ps, ray, tmax) else {
             return Rgb::ZERO;
         };
         let Some(f) = equiangular_frame(ray, lo, hi, ps.position) else {
@@ -471,6 +544,10 @@ impl VolpathIntegrator {
             return Rgb::ZERO;
         }
         let pe = equiangular_pdf(f, t);
+        // 0 < pe < ∞: positive and finite (NaN fails both), in two comparisons.
+        if !(pe > 0.0 && pe < f32::INFINITY) {
+            return Rgb::ZERO;
+        }
         // The first `skip` of the segment lies before the ray's robust origin: points sampled
         // there are placed at the origin.
         let x = ray.at(t.max(skip));
@@ -478,16 +555,42 @@ impl VolpathIntegrator {
             p: x,
             n: Vec3::ZERO,
         };
+        // With passable surfaces, the shadow ray's first query (that of `shadow_transmittance`)
+        // goes before the emitter sample: it needs only the light's position (a point source's
+        // samples lie there, with no normal), and most such rays are blocked (the fog behind a
+        // wall), which then sample no emitter.
+        let first = if sm.has_null_surfaces {
+            let sray = luz_core::interaction::spawn_ray_between(x, Vec3::ZERO, ps.position, Vec3::ZERO);
+            counters.rays += 1;
+            let Ok(hit) = scene.shadow_hit(&sray, sm, true) else {
+                return Rgb::ZERO;
+            };
+            Some((sray, hit))
+        } else {
+            None
+        };
         let Some(mut es) = scene.emitters[i as usize].sample_direction(&r, u_em) else {
             return Rgb::ZERO;
         };
         es.weight /= scene.emitter_selection_pmf(i);
-        let ph = m.phase().eval(-ray.d, es.d);
-        if !(ph > 0.0) || !(pe > 0.0) || !pe.is_finite() || !es.weight.is_finite() {
+        if !es.weight.is_finite() {
             return Rgb::ZERO;
         }
-        let tr = self.shadow_transmittance(scene, sm, &r, &es, Some(medium), counters);
+        debug_assert!(es.p == ps.position && es.n == Vec3::ZERO && es.dist.is_finite());
+        let tr = match first {
+            // The rest of the shadow ray (its origin skips no medium: the point has no normal).
+            Some((sray, hit)) => {
+                Self::shadow_walk(scene, sm, sray, hit, 0.0, &es, Some(medium), counters)
+            }
+            None => self.shadow_transmittance(scene, sm, &r, &es, Some(medium), counters),
+        };
         if tr == Rgb::ZERO {
+            return Rgb::ZERO;
+        }
+        // The phase function after the shadow ray, which most often is blocked (a phase
+        // function is rarely zero: for isotropic and Henyey–Greenstein, never).
+        let ph = m.phase().eval(-ray.d, es.d);
+        if !(ph > 0.0) {
             return Rgb::ZERO;
         }
         // The path's density with distance sampling at t, relative to the prefix's (see
@@ -501,11 +604,11 @@ impl VolpathIntegrator {
     /// The equiangular density with which [`Self::equiangular_nee`] on segment [0, tmax] of
     /// `ray` would have produced distance t for point light `i` (given that it picked `i`; 0
     /// outside the light's cone or for other lights).
-    fn equiangular_density(scene: &Scene, i: u32, ray: &Ray, tmax: f32, t: f32) -> f32 {
-        let Some(ps) = scene.emitters[i as usize].point_source() else {
+    fn equiangular_density(sm: &SceneMedia, i: u32, ray: &Ray, tmax: f32, t: f32) -> f32 {
+        let Some(ps) = &sm.point_sources[i as usize] else {
             return 0.0;
         };
-        let Some((lo, hi)) = lit_segment(&ps, ray, tmax) else {
+        let Some((lo, hi)) = lit_segment(ps, ray, tmax) else {
             return 0.0;
         };
         if !(t > lo && t < hi) {
@@ -617,33 +720,37 @@ impl Integrator for VolpathIntegrator {
                     // Next-event estimation (knowing which emitter was picked, for MIS with
                     // equiangular sampling of point lights).
                     let u_em = sampler.next_2d();
-                    if let Some((i, es)) = scene.sample_emitter_indexed(&r, u_em) {
-                        let ph = phase.eval(wi, es.d);
+                    if !unlit(&sm.cones, p)
+                        && let Some((i, es)) = scene.sample_emitter_indexed(&r, u_em)
+                    {
+                        // The shadow ray before the phase function, as in `equiangular_nee`.
+                        let tr = self.shadow_transmittance(scene, sm, &r, &es, medium, counters);
+                        let (ph, ph_pdf) = if tr != Rgb::ZERO {
+                            phase.eval_pdf(wi, es.d)
+                        } else {
+                            (0.0, 0.0)
+                        };
                         if ph > 0.0 {
-                            let tr =
-                                self.shadow_transmittance(scene, sm, &r, &es, medium, counters);
-                            if tr != Rgb::ZERO {
-                                let w = if !es.delta {
-                                    let pd = match &aim {
-                                        Some(a) => a.pdf(phase, wi, es.d),
-                                        None => phase.pdf(wi, es.d),
-                                    };
-                                    power_heuristic(es.pdf, pd)
-                                } else if eq {
-                                    // Equiangular sampling picks light i with the same
-                                    // probability; it competes where it samples (the part of
-                                    // the segment inside the light's cone).
-                                    let pe = Self::equiangular_density(scene, i, &mray, tmax, t);
-                                    if pe > 0.0 {
-                                        power_heuristic(pd_rel, pe)
-                                    } else {
-                                        1.0
-                                    }
+                            let w = if !es.delta {
+                                let pd = match &aim {
+                                    Some(a) => a.pdf(ph_pdf, es.d),
+                                    None => ph_pdf,
+                                };
+                                power_heuristic(es.pdf, pd)
+                            } else if eq {
+                                // Equiangular sampling picks light i with the same
+                                // probability; it competes where it samples (the part of
+                                // the segment inside the light's cone).
+                                let pe = Self::equiangular_density(sm, i, &mray, tmax, t);
+                                if pe > 0.0 {
+                                    power_heuristic(pd_rel, pe)
                                 } else {
                                     1.0
-                                };
-                                l += beta * ph * es.weight * tr * w;
-                            }
+                                }
+                            } else {
+                                1.0
+                            };
+                            l += beta * ph * es.weight * tr * w;
                         }
                     }
                     let u = sampler.next_2d();
@@ -742,7 +849,7 @@ impl Integrator for VolpathIntegrator {
                     medium = mi.target(si.ng, ray.d);
                 }
                 ray = si.spawn_ray(ray.d);
-                skip = skipped_length(si.p, si.ng, ray.o, ray.d);
+                skip = skipped_into(medium, si.p, si.ng, ray.o, ray.d);
                 continue;
             }
             if !self.depth_allows_nee(depth) {
@@ -753,9 +860,16 @@ impl Integrator for VolpathIntegrator {
             let r = si.ref_point();
             let u_em = sampler.next_2d();
             if flags.has_smooth()
+                && !unlit(&sm.cones, r.p)
                 && let Some(es) = scene.sample_emitter(&r, u_em)
             {
-                let f = si.bsdf_eval(&ctx, es.d);
+                // The BSDF's density with its value, in one model call (as `path`), for MIS
+                // against a light that is not a delta.
+                let (f, bsdf_pdf) = if es.delta {
+                    (si.bsdf_eval(&ctx, es.d), 0.0)
+                } else {
+                    si.bsdf_eval_pdf(&ctx, es.d)
+                };
                 if f != Rgb::ZERO {
                     let start = if mi.is_transition() {
                         mi.target(si.ng, es.d)
@@ -767,7 +881,7 @@ impl Integrator for VolpathIntegrator {
                         let w = if es.delta {
                             1.0
                         } else {
-                            power_heuristic(es.pdf, si.bsdf_pdf(&ctx, es.d))
+                            power_heuristic(es.pdf, bsdf_pdf)
                         };
                         l += beta * f * si.abs_cos(es.d) * es.weight * tr * w;
                     }
@@ -786,7 +900,7 @@ impl Integrator for VolpathIntegrator {
                 medium = mi.target(si.ng, bs.wo);
             }
             ray = si.spawn_ray(bs.wo);
-            skip = skipped_length(si.p, si.ng, ray.o, ray.d);
+            skip = skipped_into(medium, si.p, si.ng, ray.o, ray.d);
             // A pass-through (a mask's NULL lobe) is not a scattering event, as in Mitsuba's
             // `volpath`: it does not count towards max_depth, and MIS at the next emitter hit
             // still refers to the last real vertex (its weights depend on the direction only,
@@ -876,6 +990,27 @@ mod tests {
         assert!(chi2 < 310.5, "chi² {chi2:.1} over {} bins", B * B);
     }
 
+    /// `unlit` holds only outside every cone, by more than the margin, and never without cones.
+    #[test]
+    fn unlit_is_outside_every_cone_by_the_margin() {
+        let deg = |a: f32| a.to_radians();
+        let down = Vec3::NEG_Y;
+        let cone = (Vec3::new(0.0, 4.0, 0.0), down, deg(20.0).cos());
+        let at = |a: f32| cone.0 + 3.0 * Vec3::new(deg(a).sin(), -deg(a).cos(), 0.0);
+        assert!(!unlit(&[], at(90.0)));
+        assert!(!unlit(&[cone], at(0.0)));
+        assert!(!unlit(&[cone], at(19.9)));
+        // Just outside the cutoff but within the margin: left to the light.
+        assert!(!unlit(&[cone], at(20.01)));
+        assert!(unlit(&[cone], at(25.0)));
+        assert!(unlit(&[cone], at(120.0)));
+        assert!(!unlit(&[cone], cone.0));
+        // A second cone that lights the point.
+        let other = (Vec3::new(5.0, 4.0, 0.0), down, deg(20.0).cos());
+        assert!(!unlit(&[cone, other], Vec3::new(5.0, 1.0, 0.0)));
+        assert!(unlit(&[cone, other], Vec3::new(2.5, 3.9, 0.0)));
+    }
+
     /// A point next to a light cannot aim at it; the strategy's density is the lights'
     /// probability-weighted sum, and the mixture samples with the density it reports.
     #[test]
@@ -910,6 +1045,7 @@ mod tests {
                     wo: Vec3::new(r * c, r * s, z),
                     weight: 1.0,
                     pdf: 0.25 / std::f32::consts::PI,
+                    value: 0.25 / std::f32::consts::PI,
                 })
             }
         }
