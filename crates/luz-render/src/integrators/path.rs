@@ -18,6 +18,7 @@ use luz_core::rng::Sampler;
 use luz_core::sampling::power_heuristic;
 use luz_core::scene::Scene;
 use luz_core::Rgb;
+use glam::Vec3;
 
 pub struct PathIntegrator {
     pub max_depth: Option<u32>,
@@ -31,7 +32,8 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
     Ok(Box::new(PathIntegrator { max_depth, rr_depth, hide_emitters }))
 }
 
-/// The previous scattering event, for weighting emission found by BSDF sampling.
+/// The previous scattering event, for weighting emission found by BSDF sampling. Before the
+/// first bounce it stands for the camera, a delta event (no MIS weight).
 struct Prev {
     r: RefPoint,
     pdf: f32,
@@ -53,7 +55,7 @@ impl Integrator for PathIntegrator {
         let mut beta = Rgb::ONE;
         let mut eta = 1.0f32;
         let mut alpha = 0.0;
-        let mut prev: Option<Prev> = None;
+        let mut prev = Prev { r: RefPoint { p: Vec3::ZERO, n: Vec3::ZERO }, pdf: 0.0, delta: true };
         let mut depth = 0u32;
         // Counted here and added once (and on every return).
         let mut rays = 0u64;
@@ -68,13 +70,12 @@ impl Integrator for PathIntegrator {
             let visible = depth > 0 || !hide_first;
             let Some(hit) = scene.intersect(&ray) else {
                 if has_environment && visible {
-                    let (le, w) = match &prev {
-                        Some(p) if !p.delta => {
-                            let (le, pdf_em) = scene.environment(&p.r, ray.d);
-                            (le, power_heuristic(p.pdf, pdf_em))
-                        }
+                    let (le, w) = if !prev.delta {
+                        let (le, pdf_em) = scene.environment(&prev.r, ray.d);
+                        (le, power_heuristic(prev.pdf, pdf_em))
+                    } else {
                         // The camera ray, or one after a delta lobe: no MIS.
-                        _ => (scene.environment_radiance(ray.d), 1.0),
+                        (scene.environment_radiance(ray.d), 1.0)
                     };
                     l += beta * le * w;
                     if depth == 0 {
@@ -92,13 +93,12 @@ impl Integrator for PathIntegrator {
             if visible && si.emitter.is_some() {
                 let le = si.emitted();
                 if le != Rgb::ZERO {
-                    let w = match &prev {
-                        Some(p) if !p.delta => {
-                            let e = scene.instances[si.instance as usize].emitter.expect("emitter present");
-                            let h = EmitterHit { d: ray.d, dist: hit.t, p: si.p, n: si.ng };
-                            power_heuristic(p.pdf, scene.emitter_pdf(e, &p.r, &h))
-                        }
-                        _ => 1.0,
+                    let w = if !prev.delta {
+                        let e = scene.instances[si.instance as usize].emitter.expect("emitter present");
+                        let h = EmitterHit { d: ray.d, dist: hit.t, p: si.p, n: si.ng };
+                        power_heuristic(prev.pdf, scene.emitter_pdf(e, &prev.r, &h))
+                    } else {
+                        1.0
                     };
                     l += beta * le * w;
                 }
@@ -111,8 +111,10 @@ impl Integrator for PathIntegrator {
 
             // Next-event estimation. The previous event has been read: this vertex's point goes
             // straight into it (the emitter sample and the shadow ray read it there, no copy).
-            let cur = prev.insert(Prev { r: si.ref_point(), pdf: 0.0, delta: true });
-            let r = &cur.r;
+            // Its pdf and lobe are set below once sampled (a path that samples none ends).
+            prev.r.p = si.p;
+            prev.r.n = si.ng;
+            let r = &prev.r;
             let u_em = sampler.next_2d();
             if si.bsdf.flags().has_smooth()
                 && let Some(es) = scene.sample_emitter(r, u_em) {
@@ -132,8 +134,8 @@ impl Integrator for PathIntegrator {
             let Some(bs) = si.bsdf_sample(&ctx, u1, u2) else { break };
             beta *= bs.weight;
             eta *= bs.eta;
-            cur.pdf = bs.pdf;
-            cur.delta = bs.lobe.is_delta();
+            prev.pdf = bs.pdf;
+            prev.delta = bs.lobe.is_delta();
             ray = si.spawn_ray(bs.wo);
             depth += 1;
 
