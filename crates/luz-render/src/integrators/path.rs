@@ -18,7 +18,7 @@ use luz_core::rng::Sampler;
 use luz_core::sampling::power_heuristic;
 use luz_core::scene::Scene;
 use luz_core::Rgb;
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 
 pub struct PathIntegrator {
     pub max_depth: Option<u32>,
@@ -51,8 +51,10 @@ impl Integrator for PathIntegrator {
         let has_environment = scene.has_environment();
         let last = self.max_depth.map_or(u32::MAX, |m| m - 1);
         let rr_depth = self.rr_depth;
-        let mut l = Rgb::ZERO;
-        let mut beta = Rgb::ONE;
+        // Radiance and throughput in 16-byte vectors: one instruction per operation, not two
+        // (the same arithmetic lane by lane, so the same bits as with `Rgb`).
+        let mut l = Vec3A::ZERO;
+        let mut beta = Vec3A::ONE;
         let mut eta = 1.0f32;
         let mut alpha = 0.0;
         let mut prev = Prev { r: RefPoint { p: Vec3::ZERO, n: Vec3::ZERO }, pdf: 0.0, delta: true };
@@ -77,7 +79,7 @@ impl Integrator for PathIntegrator {
                         // The camera ray, or one after a delta lobe: no MIS.
                         (scene.environment_radiance(ray.d), 1.0)
                     };
-                    l += beta * le * w;
+                    l += beta * Vec3A::from(le) * w;
                     if depth == 0 {
                         alpha = 1.0;
                     }
@@ -100,7 +102,7 @@ impl Integrator for PathIntegrator {
                     } else {
                         1.0
                     };
-                    l += beta * le * w;
+                    l += beta * Vec3A::from(le) * w;
                 }
             }
 
@@ -123,7 +125,7 @@ impl Integrator for PathIntegrator {
                         rays += 1;
                         if scene.unoccluded(r, &es) {
                             let w = if es.delta { 1.0 } else { power_heuristic(es.pdf, bsdf_pdf) };
-                            l += beta * f * si.abs_cos(es.d) * es.weight * w;
+                            l += beta * Vec3A::from(f) * si.abs_cos(es.d) * Vec3A::from(es.weight) * w;
                         }
                     }
                 }
@@ -132,7 +134,7 @@ impl Integrator for PathIntegrator {
             let u1 = sampler.next_1d();
             let u2 = sampler.next_2d();
             let Some(bs) = si.bsdf_sample(&ctx, u1, u2) else { break };
-            beta *= bs.weight;
+            beta *= Vec3A::from(bs.weight);
             eta *= bs.eta;
             prev.pdf = bs.pdf;
             prev.delta = bs.lobe.is_delta();
@@ -152,6 +154,6 @@ impl Integrator for PathIntegrator {
             }
         }
         counters.rays += rays;
-        (l, alpha)
+        (l.into(), alpha)
     }
 }
