@@ -1,6 +1,6 @@
 //! Rays, orthonormal frames, bounding boxes and robust ray origins.
 
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Vec3, Vec3A};
 
 #[derive(Clone, Copy, Debug)]
 pub struct Ray {
@@ -110,13 +110,29 @@ impl Aabb {
 const OFFSET_SCALE: f32 = 1.0 / 524_288.0;
 
 /// Offset distance for a point: proportional to its float magnitude, never below 2^-19.
+#[inline]
 pub fn offset_distance(p: Vec3) -> f32 {
-    (1.0 + p.abs().max_element()) * OFFSET_SCALE
+    offset_of_magnitude(p.abs().max_element())
+}
+
+/// The offset distance of a point whose largest coordinate magnitude is `m`.
+#[inline(always)]
+fn offset_of_magnitude(m: f32) -> f32 {
+    (1.0 + m) * OFFSET_SCALE
 }
 
 /// Moves `p` off the surface with geometric normal `ng` to the side `d` points into.
+#[inline]
 pub fn offset_origin(p: Vec3, ng: Vec3, d: Vec3) -> Vec3 {
     let off = offset_distance(p) * ng;
+    if d.dot(ng) >= 0.0 { p + off } else { p - off }
+}
+
+/// [`offset_origin`] in 16-byte vectors: the same arithmetic lane by lane (so the same bits),
+/// in fewer instructions where the caller computes in `Vec3A` too.
+#[inline]
+pub fn offset_origin_a(p: Vec3A, ng: Vec3A, d: Vec3A) -> Vec3A {
+    let off = offset_of_magnitude(p.abs().max_element()) * ng;
     if d.dot(ng) >= 0.0 { p + off } else { p - off }
 }
 

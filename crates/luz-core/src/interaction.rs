@@ -10,9 +10,9 @@
 use crate::Rgb;
 use crate::bsdf::{Bsdf, BsdfContext, BsdfSample, ShadingPoint};
 use crate::emitter::{Emitter, RefPoint};
-use crate::geometry::{Frame, Ray, offset_origin};
+use crate::geometry::{Frame, Ray, offset_origin, offset_origin_a};
 use crate::shape::{FlatGeom, SurfaceGeom};
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec3A};
 
 pub struct SurfaceInteraction<'a> {
     pub p: Vec3,
@@ -232,24 +232,32 @@ impl<'a> SurfaceInteraction<'a> {
 /// A segment from `p` (geometric normal `n`, zero for points in space) to `target`, offset at
 /// both ends so that neither surface occludes it. Inlined: a shadow ray's set-up is most of its
 /// cost on small scenes, and the call passed the ray back through memory.
+/// Computed in `Vec3A` (the same arithmetic lane by lane, so the same bits as in `Vec3`, in
+/// about two thirds of the instructions).
 #[inline]
 pub fn spawn_ray_between(p: Vec3, n: Vec3, target: Vec3, target_n: Vec3) -> Ray {
+    let (p, n, target, target_n) = (
+        Vec3A::from(p),
+        Vec3A::from(n),
+        Vec3A::from(target),
+        Vec3A::from(target_n),
+    );
     let d0 = target - p;
-    let o = if n == Vec3::ZERO {
+    let o = if n == Vec3A::ZERO {
         p
     } else {
-        offset_origin(p, n, d0)
+        offset_origin_a(p, n, d0)
     };
-    let end = if target_n == Vec3::ZERO {
+    let end = if target_n == Vec3A::ZERO {
         target
     } else {
-        offset_origin(target, target_n, -d0)
+        offset_origin_a(target, target_n, -d0)
     };
     let d = end - o;
     let dist = d.length();
     Ray {
-        o,
-        d: d / dist,
+        o: o.into(),
+        d: (d / dist).into(),
         tmax: dist * (1.0 - 1e-5),
     }
 }
