@@ -872,20 +872,22 @@ impl Scene {
     /// [`Scene::sample_emitter`], also telling which emitter (index into `emitters`) it picked.
     #[inline(always)]
     pub fn sample_emitter_indexed(&self, r: &RefPoint, u: Vec2) -> Option<(u32, EmitterSample)> {
-        if self.selection.single {
-            // One emitter, of probability exactly 1: what the general path below computes
+        // The pick first, then one sample: the two ways to pick join before the sample is
+        // built (joined after it, the sample was copied on the stack twice more).
+        let (i, ux, pmf) = if self.selection.single {
+            // One emitter, of probability exactly 1: what the general pick computes
             // (`sample_reuse`'s clamp; x · 1 and x / 1 are x), without its loads and tests.
-            let ux = u.x.clamp(0.0, BELOW_ONE);
-            let s = self.emitter_sample_direction(0, r, Vec2::new(ux, u.y))?;
-            return (s.weight.is_finite() && s.pdf > 0.0).then_some((0, s));
-        }
-        if self.emitters.is_empty() {
-            return None;
-        }
-        let (i, ux, pmf) = self.selection.sample_reuse(u.x);
-        if !(pmf > 0.0) {
-            return None;
-        }
+            (0, u.x.clamp(0.0, BELOW_ONE), 1.0)
+        } else {
+            if self.emitters.is_empty() {
+                return None;
+            }
+            let (i, ux, pmf) = self.selection.sample_reuse(u.x);
+            if !(pmf > 0.0) {
+                return None;
+            }
+            (i, ux, pmf)
+        };
         let mut s = self.emitter_sample_direction(i, r, Vec2::new(ux, u.y))?;
         // A pmf of 1 (one emitter) changes neither (x · 1 and x / 1 are x).
         if pmf != 1.0 {
