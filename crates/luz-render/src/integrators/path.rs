@@ -70,7 +70,10 @@ impl Integrator for PathIntegrator {
             }
             rays += 1;
             let visible = depth > 0 || !hide_first;
-            let Some(hit) = scene.intersect(&ray) else {
+            // The hit is read where the query left it (bound by reference: moved out of the
+            // `Option`, it was copied before every interaction).
+            let found = scene.intersect(&ray);
+            let Some(hit) = &found else {
                 if has_environment && visible {
                     let (le, w) = if !prev.delta {
                         let (le, pdf_em) = scene.environment(&prev.r, ray.d);
@@ -89,7 +92,7 @@ impl Integrator for PathIntegrator {
             if depth == 0 {
                 alpha = 1.0;
             }
-            let si = scene.interaction(&ray, &hit);
+            let si = scene.interaction(&ray, hit);
 
             // Emission found by the BSDF sample (or the camera ray).
             if visible && si.emitter.is_some() {
