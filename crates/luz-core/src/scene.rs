@@ -889,11 +889,10 @@ impl Scene {
             (i, ux, pmf)
         };
         let mut s = self.emitter_sample_direction(i, r, Vec2::new(ux, u.y))?;
-        // A pmf of 1 (one emitter) changes neither (x · 1 and x / 1 are x).
-        if pmf != 1.0 {
-            s.pdf *= pmf;
-            s.weight /= pmf;
-        }
+        // Unconditionally: a pmf of 1 (one emitter) changes neither (x · 1 and x / 1 are x),
+        // and a test of it after the join was compiled to both operations and a blend.
+        s.pdf *= pmf;
+        s.weight /= pmf;
         (s.weight.is_finite() && s.pdf > 0.0).then_some((i as u32, s))
     }
 
