@@ -64,7 +64,8 @@ impl Integrator for PathIntegrator {
         loop {
             // A path without a depth limit (max_depth -1 and a large rr_depth in a closed
             // scene) may bounce for ever: a stop ends it (the renderer discards the pass).
-            if counters.stopped() {
+            // Looked at every 16th bounce: soon enough, and most paths end before the second.
+            if depth.is_multiple_of(16) && counters.stopped() {
                 counters.rays += rays;
                 return (Rgb::ZERO, 0.0);
             }
