@@ -232,8 +232,8 @@ impl<'a> SurfaceInteraction<'a> {
 /// A segment from `p` (geometric normal `n`, zero for points in space) to `target`, offset at
 /// both ends so that neither surface occludes it. Inlined: a shadow ray's set-up is most of its
 /// cost on small scenes, and the call passed the ray back through memory.
-/// Computed in `Vec3A` (the same arithmetic lane by lane, so the same bits as in `Vec3`, in
-/// about two thirds of the instructions).
+/// Computed in `Vec3A`: the same arithmetic lane by lane (so the same bits as in `Vec3`), one
+/// instruction per vector operation instead of an xy pair and a z scalar.
 #[inline]
 pub fn spawn_ray_between(p: Vec3, n: Vec3, target: Vec3, target_n: Vec3) -> Ray {
     let (p, n, target, target_n) = (
