@@ -18,6 +18,7 @@ use luz_core::rng::Sampler;
 use luz_core::sampling::power_heuristic;
 use luz_core::scene::Scene;
 use luz_core::Rgb;
+use glam::{Vec3, Vec3A};
 
 pub struct PathIntegrator {
     pub max_depth: Option<u32>,
@@ -31,7 +32,8 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
     Ok(Box::new(PathIntegrator { max_depth, rr_depth, hide_emitters }))
 }
 
-/// The previous scattering event, for weighting emission found by BSDF sampling.
+/// The previous scattering event, for weighting emission found by BSDF sampling. Before the
+/// first bounce it stands for the camera, a delta event (no MIS weight).
 struct Prev {
     r: RefPoint,
     pdf: f32,
@@ -49,34 +51,39 @@ impl Integrator for PathIntegrator {
         let has_environment = scene.has_environment();
         let last = self.max_depth.map_or(u32::MAX, |m| m - 1);
         let rr_depth = self.rr_depth;
-        let mut l = Rgb::ZERO;
-        let mut beta = Rgb::ONE;
+        // Radiance and throughput in 16-byte vectors: one instruction per operation, not two
+        // (the same arithmetic lane by lane, so the same bits as with `Rgb`).
+        let mut l = Vec3A::ZERO;
+        let mut beta = Vec3A::ONE;
         let mut eta = 1.0f32;
         let mut alpha = 0.0;
-        let mut prev: Option<Prev> = None;
+        let mut prev = Prev { r: RefPoint { p: Vec3::ZERO, n: Vec3::ZERO }, pdf: 0.0, delta: true };
         let mut depth = 0u32;
         // Counted here and added once (and on every return).
         let mut rays = 0u64;
         loop {
             // A path without a depth limit (max_depth -1 and a large rr_depth in a closed
             // scene) may bounce for ever: a stop ends it (the renderer discards the pass).
-            if counters.stopped() {
+            // Looked at every 16th bounce: soon enough, and most paths end before the second.
+            if depth.is_multiple_of(16) && counters.stopped() {
                 counters.rays += rays;
                 return (Rgb::ZERO, 0.0);
             }
             rays += 1;
             let visible = depth > 0 || !hide_first;
-            let Some(hit) = scene.intersect(&ray) else {
+            // The hit is read where the query left it (bound by reference: moved out of the
+            // `Option`, it was copied before every interaction).
+            let found = scene.intersect(&ray);
+            let Some(hit) = &found else {
                 if has_environment && visible {
-                    let (le, w) = match &prev {
-                        Some(p) if !p.delta => {
-                            let (le, pdf_em) = scene.environment(&p.r, ray.d);
-                            (le, power_heuristic(p.pdf, pdf_em))
-                        }
+                    let (le, w) = if !prev.delta {
+                        let (le, pdf_em) = scene.environment(&prev.r, ray.d);
+                        (le, power_heuristic(prev.pdf, pdf_em))
+                    } else {
                         // The camera ray, or one after a delta lobe: no MIS.
-                        _ => (scene.environment_radiance(ray.d), 1.0),
+                        (scene.environment_radiance(ray.d), 1.0)
                     };
-                    l += beta * le * w;
+                    l += beta * Vec3A::from(le) * w;
                     if depth == 0 {
                         alpha = 1.0;
                     }
@@ -86,21 +93,20 @@ impl Integrator for PathIntegrator {
             if depth == 0 {
                 alpha = 1.0;
             }
-            let si = scene.interaction(&ray, &hit);
+            let si = scene.interaction(&ray, hit);
 
             // Emission found by the BSDF sample (or the camera ray).
             if visible && si.emitter.is_some() {
                 let le = si.emitted();
                 if le != Rgb::ZERO {
-                    let w = match &prev {
-                        Some(p) if !p.delta => {
-                            let e = scene.instances[si.instance as usize].emitter.expect("emitter present");
-                            let h = EmitterHit { d: ray.d, dist: hit.t, p: si.p, n: si.ng };
-                            power_heuristic(p.pdf, scene.emitter_pdf(e, &p.r, &h))
-                        }
-                        _ => 1.0,
+                    let w = if !prev.delta {
+                        let e = scene.instances[si.instance as usize].emitter.expect("emitter present");
+                        let h = EmitterHit { d: ray.d, dist: hit.t, p: si.p, n: si.ng };
+                        power_heuristic(prev.pdf, scene.emitter_pdf(e, &prev.r, &h))
+                    } else {
+                        1.0
                     };
-                    l += beta * le * w;
+                    l += beta * Vec3A::from(le) * w;
                 }
             }
 
@@ -111,8 +117,10 @@ impl Integrator for PathIntegrator {
 
             // Next-event estimation. The previous event has been read: this vertex's point goes
             // straight into it (the emitter sample and the shadow ray read it there, no copy).
-            let cur = prev.insert(Prev { r: si.ref_point(), pdf: 0.0, delta: true });
-            let r = &cur.r;
+            // Its pdf and lobe are set below once sampled (a path that samples none ends).
+            prev.r.p = si.p;
+            prev.r.n = si.ng;
+            let r = &prev.r;
             let u_em = sampler.next_2d();
             if si.bsdf.flags().has_smooth()
                 && let Some(es) = scene.sample_emitter(r, u_em) {
@@ -121,7 +129,7 @@ impl Integrator for PathIntegrator {
                         rays += 1;
                         if scene.unoccluded(r, &es) {
                             let w = if es.delta { 1.0 } else { power_heuristic(es.pdf, bsdf_pdf) };
-                            l += beta * f * si.abs_cos(es.d) * es.weight * w;
+                            l += beta * Vec3A::from(f) * si.abs_cos(es.d) * Vec3A::from(es.weight) * w;
                         }
                     }
                 }
@@ -130,10 +138,10 @@ impl Integrator for PathIntegrator {
             let u1 = sampler.next_1d();
             let u2 = sampler.next_2d();
             let Some(bs) = si.bsdf_sample(&ctx, u1, u2) else { break };
-            beta *= bs.weight;
+            beta *= Vec3A::from(bs.weight);
             eta *= bs.eta;
-            cur.pdf = bs.pdf;
-            cur.delta = bs.lobe.is_delta();
+            prev.pdf = bs.pdf;
+            prev.delta = bs.lobe.is_delta();
             ray = si.spawn_ray(bs.wo);
             depth += 1;
 
@@ -150,6 +158,6 @@ impl Integrator for PathIntegrator {
             }
         }
         counters.rays += rays;
-        (l, alpha)
+        (l.into(), alpha)
     }
 }
