@@ -941,6 +941,10 @@ impl Scene {
     /// The emitter [`Scene::sample_emitter`] picks when its sample's x is `u_sel`, or `None`
     /// when there is none to pick.
     pub fn pick_emitter(&self, u_sel: f32) -> Option<u32> {
+        if self.selection.single {
+            // One emitter of probability 1: the search below would pick it for every u.
+            return Some(0);
+        }
         if self.emitters.is_empty() {
             return None;
         }

@@ -33,24 +33,7 @@ pub enum Falloff {
 impl Falloff {
     /// The falloff for a direction at angle acos(cos_theta) from the axis.
     pub fn eval(&self, cos_theta: f32) -> f32 {
-        let cos_theta = cos_theta.clamp(-1.0, 1.0);
-        match *self {
-            Falloff::Linear { beam, cutoff } => {
-                if !(cos_theta > cutoff.cos()) {
-                    return 0.0;
-                }
-                if cos_theta >= beam.cos() {
-                    return 1.0;
-                }
-                ((cutoff - cos_theta.acos()) / (cutoff - beam)).clamp(0.0, 1.0)
-            }
-            Falloff::Exponent { exponent, cutoff } => {
-                if !(cos_theta > cutoff.cos()) || !(cos_theta > 0.0) {
-                    return 0.0;
-                }
-                cos_theta.powf(exponent)
-            }
-        }
+        Cosines::of(self).eval(self, cos_theta)
     }
 
     /// The half-angle (radians) beyond which the falloff is 0.
@@ -63,17 +46,69 @@ impl Falloff {
     /// ∫ f dω over the sphere (for the power estimate), by the midpoint rule in θ.
     fn solid_angle(&self) -> f32 {
         let cutoff = self.cutoff();
+        let cosines = Cosines::of(self);
         const N: usize = 256;
         let dt = cutoff / N as f32;
         let sum: f32 = (0..N)
             .map(|k| {
                 let t = (k as f32 + 0.5) * dt;
-                self.eval(t.cos()) * t.sin()
+                cosines.eval(self, t.cos()) * t.sin()
             })
             .sum();
         2.0 * luz_core::PI * sum * dt
     }
 }
+
+/// The cosines of a falloff's angles, computed once at load rather than at every evaluation
+/// (the same values: `cos` is deterministic).
+#[derive(Clone, Copy, Debug)]
+struct Cosines {
+    cutoff: f32,
+    /// The beam width's (the linear falloff only; unused otherwise).
+    beam: f32,
+}
+
+impl Cosines {
+    fn of(falloff: &Falloff) -> Cosines {
+        match *falloff {
+            Falloff::Linear { beam, cutoff } => Cosines {
+                cutoff: cutoff.cos(),
+                beam: beam.cos(),
+            },
+            Falloff::Exponent { cutoff, .. } => Cosines {
+                cutoff: cutoff.cos(),
+                beam: 1.0,
+            },
+        }
+    }
+
+    /// [`Falloff::eval`] with these cosines.
+    fn eval(&self, falloff: &Falloff, cos_theta: f32) -> f32 {
+        let cos_theta = cos_theta.clamp(-1.0, 1.0);
+        if !(cos_theta > self.cutoff) {
+            return 0.0;
+        }
+        match *falloff {
+            Falloff::Linear { beam, cutoff } => {
+                if cos_theta >= self.beam {
+                    return 1.0;
+                }
+                ((cutoff - cos_theta.acos()) / (cutoff - beam)).clamp(0.0, 1.0)
+            }
+            Falloff::Exponent { exponent, .. } => {
+                if !(cos_theta > 0.0) {
+                    return 0.0;
+                }
+                cos_theta.powf(exponent)
+            }
+        }
+    }
+}
+
+/// How far (in cos θ) outside the world-space cone a direction must be for
+/// [`Emitter::sample_direction`] to skip the exact test in light space: the two cosines differ by
+/// rounding only (a few ulps), and the margin is far above that.
+const CONE_MARGIN: f32 = 1e-3;
 
 pub struct SpotLight {
     position: Vec3,
@@ -81,6 +116,7 @@ pub struct SpotLight {
     to_local: Mat4,
     intensity: Rgb,
     falloff: Falloff,
+    cosines: Cosines,
     /// The cone outside which the light is zero (see [`SpotLight::new`]).
     cone: Option<(Vec3, f32)>,
 }
@@ -106,6 +142,7 @@ impl SpotLight {
             to_local: to_world.inverse(),
             intensity,
             falloff,
+            cosines: Cosines::of(&falloff),
             cone,
         }
     }
@@ -113,7 +150,7 @@ impl SpotLight {
     /// Intensity towards world direction `w` (from the light).
     pub fn intensity_towards(&self, w: Vec3) -> Rgb {
         let local = self.to_local.vector(w).normalize_or_zero();
-        self.intensity * self.falloff.eval(local.z)
+        self.intensity * self.cosines.eval(&self.falloff, local.z)
     }
 }
 
@@ -187,6 +224,12 @@ impl Emitter for SpotLight {
         }
         let dist = d2.sqrt();
         let d = to / dist;
+        // Clearly outside the world-space cone: zero, without the transform to light space.
+        if let Some((axis, cos_max)) = self.cone
+            && -d.dot(axis) < cos_max - CONE_MARGIN
+        {
+            return None;
+        }
         let i = self.intensity_towards(-d);
         if i == Rgb::ZERO {
             return None;
@@ -245,6 +288,55 @@ mod tests {
                 .cone
                 .is_none()
         );
+    }
+
+    /// The early exit outside the world-space cone never drops a sample the light-space test
+    /// keeps: over points all around the light (near the cone's edge most of all), a sample
+    /// exists exactly where the light-space intensity towards the point is not zero.
+    #[test]
+    fn the_cone_shortcut_keeps_every_lit_sample() {
+        let mut rng = luz_core::rng::Sampler::new(7, 0);
+        let falloffs = [
+            Falloff::Linear {
+                beam: 10f32.to_radians(),
+                cutoff: 25f32.to_radians(),
+            },
+            Falloff::Exponent {
+                exponent: 30.0,
+                cutoff: 60f32.to_radians(),
+            },
+        ];
+        let similar = Mat4::from_translation(Vec3::new(-2.0, 0.5, 4.0))
+            * Mat4::from_rotation_y(2.1)
+            * Mat4::from_rotation_x(0.4)
+            * Mat4::from_scale(Vec3::splat(0.3));
+        let (mut lit, mut dark) = (0, 0);
+        for falloff in falloffs {
+            let spot = SpotLight::new(similar, Rgb::ONE, falloff);
+            let (axis, cos_max) = spot.cone.expect("a similarity has a cone");
+            let side = axis.any_orthonormal_vector();
+            for _ in 0..20_000 {
+                // Angles concentrated within ±2° of the cutoff, and some anywhere.
+                let theta = if rng.next_1d() < 0.5 {
+                    cos_max.acos() + (rng.next_1d() - 0.5) * 4f32.to_radians()
+                } else {
+                    rng.next_1d() * luz_core::PI
+                };
+                let phi = rng.next_1d() * 2.0 * luz_core::PI;
+                let around = Mat4::from_axis_angle(axis, phi).transform_vector3(side);
+                let w = axis * theta.cos() + around * theta.sin();
+                let dist = 0.1 + 10.0 * rng.next_1d();
+                let r = RefPoint {
+                    p: spot.position + w * dist,
+                    n: Vec3::ZERO,
+                };
+                let d = (spot.position - r.p).normalize();
+                let want = spot.intensity_towards(-d) != Rgb::ZERO;
+                assert_eq!(spot.sample_direction(&r, Vec2::ZERO).is_some(), want, "θ {theta}");
+                if want { lit += 1 } else { dark += 1 }
+            }
+        }
+        assert!(lit > 5_000 && dark > 5_000, "lit {lit}, dark {dark}");
     }
 
     #[test]
