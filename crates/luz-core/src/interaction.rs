@@ -8,11 +8,50 @@
 //!   is never reflected, nor reflected light sent through it (no light leaks; pbrt-v3 §9.1).
 
 use crate::Rgb;
-use crate::bsdf::{Bsdf, BsdfContext, BsdfSample, ShadingPoint};
+use crate::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
 use crate::emitter::{Emitter, RefPoint};
 use crate::geometry::{Frame, Ray, offset_origin, offset_origin_a};
 use crate::shape::{FlatGeom, SurfaceGeom};
 use glam::{Vec2, Vec3, Vec3A};
+
+/// A surface's BSDF with its flags, read once when the scene is built: `flags()` is a field,
+/// not a virtual call at every vertex (and the spills of live registers around it). Every
+/// other method goes to the model (`Deref`).
+#[derive(Clone, Copy)]
+pub struct BsdfRef<'a> {
+    model: &'a dyn Bsdf,
+    flags: BsdfFlags,
+}
+
+impl<'a> BsdfRef<'a> {
+    /// `model` with its [`Bsdf::flags`] (which a model computes once: they never change).
+    #[inline(always)]
+    pub fn new(model: &'a dyn Bsdf, flags: BsdfFlags) -> Self {
+        BsdfRef { model, flags }
+    }
+    /// `model`, asking it for its flags.
+    pub fn of(model: &'a dyn Bsdf) -> Self {
+        Self::new(model, model.flags())
+    }
+    /// [`Bsdf::flags`], without the call.
+    #[inline(always)]
+    pub fn flags(&self) -> BsdfFlags {
+        self.flags
+    }
+    /// The model itself.
+    #[inline(always)]
+    pub fn model(&self) -> &'a dyn Bsdf {
+        self.model
+    }
+}
+
+impl<'a> std::ops::Deref for BsdfRef<'a> {
+    type Target = dyn Bsdf + 'a;
+    #[inline(always)]
+    fn deref(&self) -> &Self::Target {
+        self.model
+    }
+}
 
 pub struct SurfaceInteraction<'a> {
     pub p: Vec3,
@@ -29,7 +68,7 @@ pub struct SurfaceInteraction<'a> {
     /// `wi · ng`, computed once for the side tests of every BSDF query.
     wi_ng: f32,
     pub instance: u32,
-    pub bsdf: &'a dyn Bsdf,
+    pub bsdf: BsdfRef<'a>,
     pub emitter: Option<&'a dyn Emitter>,
 }
 
@@ -42,7 +81,7 @@ impl<'a> SurfaceInteraction<'a> {
         t: f32,
         wi: Vec3,
         instance: u32,
-        bsdf: &'a dyn Bsdf,
+        bsdf: BsdfRef<'a>,
         emitter: Option<&'a dyn Emitter>,
     ) -> Self {
         let wi_ng = wi.dot(g.ng);
@@ -72,7 +111,7 @@ impl<'a> SurfaceInteraction<'a> {
         t: f32,
         wi: Vec3,
         instance: u32,
-        bsdf: &'a dyn Bsdf,
+        bsdf: BsdfRef<'a>,
         emitter: Option<&'a dyn Emitter>,
     ) -> Self {
         Self::framed(g, wi.dot(g.ng), t, wi, instance, bsdf, emitter)
@@ -86,7 +125,7 @@ impl<'a> SurfaceInteraction<'a> {
         t: f32,
         wi: Vec3,
         instance: u32,
-        bsdf: &'a dyn Bsdf,
+        bsdf: BsdfRef<'a>,
         emitter: Option<&'a dyn Emitter>,
     ) -> Self {
         let frame = Frame::from_normal_tangent(g.ns, g.dpdu);
@@ -113,7 +152,7 @@ impl<'a> SurfaceInteraction<'a> {
         t: f32,
         wi: Vec3,
         instance: u32,
-        bsdf: &'a dyn Bsdf,
+        bsdf: BsdfRef<'a>,
         emitter: Option<&'a dyn Emitter>,
     ) -> Self {
         SurfaceInteraction {

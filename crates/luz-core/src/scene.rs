@@ -1,12 +1,12 @@
 //! The scene: shape instances and emitters behind one BVH (luz's 8-wide BVH, `bvh.rs`).
 
 use crate::Rgb;
-use crate::bsdf::Bsdf;
+use crate::bsdf::{Bsdf, BsdfFlags};
 use crate::bvh::{AnalyticHit, Bvh, Primitive, TriangleRef};
 use crate::emitter::{DiffuseSurface, Emitter, EmitterHit, EmitterSample, RefPoint};
 use crate::geometry::{Aabb, Ray};
 use crate::group::{Placement, ShapeGroup};
-use crate::interaction::SurfaceInteraction;
+use crate::interaction::{BsdfRef, SurfaceInteraction};
 use crate::shape::{Mesh, PrimHit, Quadric, Shape, SphereGeometry};
 use glam::{Vec2, Vec3, Vec4};
 use std::sync::Arc;
@@ -43,6 +43,16 @@ pub struct Instance {
     /// The shape's cylinder or disk ([`Shape::quadric`]) when it is one and not placed: as
     /// `sphere`.
     quadric: Option<Quadric>,
+    /// `bsdf.flags()`, for [`BsdfRef`]: read at every hit, without a virtual call.
+    bsdf_flags: BsdfFlags,
+}
+
+impl Instance {
+    /// The BSDF with its flags, for an interaction.
+    #[inline(always)]
+    fn bsdf_ref(&self) -> BsdfRef<'_> {
+        BsdfRef::new(&*self.bsdf, self.bsdf_flags)
+    }
 }
 
 /// Which instance and which of its primitives an analytic BVH primitive id names; for a placed
@@ -353,6 +363,7 @@ impl Scene {
                 sphere: sd.shape.sphere(),
                 quadric: sd.shape.quadric(),
                 shape: sd.shape,
+                bsdf_flags: sd.bsdf.flags(),
                 bsdf: sd.bsdf,
                 emitter,
                 placement: None,
@@ -369,6 +380,7 @@ impl Scene {
                 instances.push(Instance {
                     shape: m.shape.clone(),
                     bsdf: m.bsdf.clone(),
+                    bsdf_flags: m.bsdf.flags(),
                     emitter: None,
                     placement: Some(k),
                     mesh: None,
@@ -830,7 +842,7 @@ impl Scene {
                             hit.t,
                             wi,
                             hit.instance,
-                            &*inst.bsdf,
+                            inst.bsdf_ref(),
                             emitter,
                         );
                     }
@@ -854,7 +866,7 @@ impl Scene {
                 pg.placement.surface(member, hit.prim, ray, hit.t, hit.uv)
             }
         };
-        SurfaceInteraction::new(&g, hit.t, -ray.d, hit.instance, &*inst.bsdf, emitter)
+        SurfaceInteraction::new(&g, hit.t, -ray.d, hit.instance, inst.bsdf_ref(), emitter)
     }
 
     /// [`Scene::interaction`] at a hit on a sphere: its geometry and the interaction (which
@@ -871,7 +883,7 @@ impl Scene {
         if inst.reads_uv {
             g.uv = SphereGeometry::uv(local);
         }
-        SurfaceInteraction::untilted(&g, hit.t, -ray.d, hit.instance, &*inst.bsdf, emitter)
+        SurfaceInteraction::untilted(&g, hit.t, -ray.d, hit.instance, inst.bsdf_ref(), emitter)
     }
 
     /// [`Scene::interaction`] at a hit on a cylinder or disk, as [`Scene::sphere_interaction`]:
@@ -888,7 +900,7 @@ impl Scene {
             uv: hit.uv,
         };
         let g = q.surface(ray, &h, inst.reads_uv);
-        SurfaceInteraction::untilted(&g, hit.t, -ray.d, hit.instance, &*inst.bsdf, emitter)
+        SurfaceInteraction::untilted(&g, hit.t, -ray.d, hit.instance, inst.bsdf_ref(), emitter)
     }
 
     /// Picks an emitter with `u.x` and samples a direction towards it with `u`, its x rescaled

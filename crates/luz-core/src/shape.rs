@@ -1044,7 +1044,7 @@ mod tests {
     /// flipped, under a rotation and scale, from both sides and at grazing angles.
     #[test]
     fn flat_triangles_keep_the_frame_the_general_path_builds() {
-        use crate::interaction::SurfaceInteraction;
+        use crate::interaction::{BsdfRef, SurfaceInteraction};
         let bsdf = crate::group::tests::Black;
         let p = vec![
             Vec3::new(-1., -1., 0.),
@@ -1082,8 +1082,15 @@ mod tests {
                 let f = mesh
                     .flat_geom_at(prim, b)
                     .expect("a small flat mesh keeps its frames");
-                let a = SurfaceInteraction::flat(&f, 1.0, wi, 0, &bsdf, None);
-                let g = SurfaceInteraction::new(&mesh.geom_at(prim, b), 1.0, wi, 0, &bsdf, None);
+                let a = SurfaceInteraction::flat(&f, 1.0, wi, 0, BsdfRef::of(&bsdf), None);
+                let g = SurfaceInteraction::new(
+                    &mesh.geom_at(prim, b),
+                    1.0,
+                    wi,
+                    0,
+                    BsdfRef::of(&bsdf),
+                    None,
+                );
                 let bits = |v: Vec3| v.to_array().map(f32::to_bits);
                 assert_eq!(bits(a.p), bits(g.p));
                 assert_eq!(bits(a.ng), bits(g.ng));
