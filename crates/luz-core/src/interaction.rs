@@ -60,7 +60,6 @@ pub struct SurfaceInteraction<'a> {
     /// Shading frame (z = the possibly tilted shading normal).
     pub frame: Frame,
     pub uv: Vec2,
-    pub t: f32,
     /// Unit world direction towards the previous vertex.
     pub wi: Vec3,
     /// `wi` in the shading frame.
@@ -78,7 +77,6 @@ const MIN_SHADING_COS: f32 = 1e-3;
 impl<'a> SurfaceInteraction<'a> {
     pub fn new(
         g: &SurfaceGeom,
-        t: f32,
         wi: Vec3,
         instance: u32,
         bsdf: BsdfRef<'a>,
@@ -97,7 +95,7 @@ impl<'a> SurfaceInteraction<'a> {
             ns = if tilted == Vec3::ZERO { g.ng } else { tilted };
         }
         let g = SurfaceGeom { ns, ..*g };
-        Self::framed(&g, wi_ng, t, wi, instance, bsdf, emitter)
+        Self::framed(&g, wi_ng, wi, instance, bsdf, emitter)
     }
 
     /// [`SurfaceInteraction::new`] for a surface whose shading normal is its geometric normal
@@ -108,13 +106,12 @@ impl<'a> SurfaceInteraction<'a> {
     #[inline(always)]
     pub fn untilted(
         g: &SurfaceGeom,
-        t: f32,
         wi: Vec3,
         instance: u32,
         bsdf: BsdfRef<'a>,
         emitter: Option<&'a dyn Emitter>,
     ) -> Self {
-        Self::framed(g, wi.dot(g.ng), t, wi, instance, bsdf, emitter)
+        Self::framed(g, wi.dot(g.ng), wi, instance, bsdf, emitter)
     }
 
     /// The interaction with the shading frame of `g.ns` and `g.dpdu` (Gram–Schmidt).
@@ -122,7 +119,6 @@ impl<'a> SurfaceInteraction<'a> {
     fn framed(
         g: &SurfaceGeom,
         wi_ng: f32,
-        t: f32,
         wi: Vec3,
         instance: u32,
         bsdf: BsdfRef<'a>,
@@ -134,7 +130,6 @@ impl<'a> SurfaceInteraction<'a> {
             ng: g.ng,
             frame,
             uv: g.uv,
-            t,
             wi,
             wi_local: frame.to_local(wi),
             wi_ng,
@@ -149,7 +144,6 @@ impl<'a> SurfaceInteraction<'a> {
     #[inline]
     pub fn flat(
         g: &FlatGeom,
-        t: f32,
         wi: Vec3,
         instance: u32,
         bsdf: BsdfRef<'a>,
@@ -160,7 +154,6 @@ impl<'a> SurfaceInteraction<'a> {
             ng: g.frame.n,
             frame: g.frame,
             uv: g.uv,
-            t,
             wi,
             wi_local: g.frame.to_local(wi),
             wi_ng: wi.dot(g.frame.n),

@@ -839,7 +839,6 @@ impl Scene {
                         let wi = -ray.d;
                         return SurfaceInteraction::flat(
                             &f,
-                            hit.t,
                             wi,
                             hit.instance,
                             inst.bsdf_ref(),
@@ -866,7 +865,7 @@ impl Scene {
                 pg.placement.surface(member, hit.prim, ray, hit.t, hit.uv)
             }
         };
-        SurfaceInteraction::new(&g, hit.t, -ray.d, hit.instance, inst.bsdf_ref(), emitter)
+        SurfaceInteraction::new(&g, -ray.d, hit.instance, inst.bsdf_ref(), emitter)
     }
 
     /// [`Scene::interaction`] at a hit on a sphere: its geometry and the interaction (which
@@ -883,7 +882,7 @@ impl Scene {
         if inst.reads_uv {
             g.uv = SphereGeometry::uv(local);
         }
-        SurfaceInteraction::untilted(&g, hit.t, -ray.d, hit.instance, inst.bsdf_ref(), emitter)
+        SurfaceInteraction::untilted(&g, -ray.d, hit.instance, inst.bsdf_ref(), emitter)
     }
 
     /// [`Scene::interaction`] at a hit on a cylinder or disk, as [`Scene::sphere_interaction`]:
@@ -900,7 +899,7 @@ impl Scene {
             uv: hit.uv,
         };
         let g = q.surface(ray, &h, inst.reads_uv);
-        SurfaceInteraction::untilted(&g, hit.t, -ray.d, hit.instance, inst.bsdf_ref(), emitter)
+        SurfaceInteraction::untilted(&g, -ray.d, hit.instance, inst.bsdf_ref(), emitter)
     }
 
     /// Picks an emitter with `u.x` and samples a direction towards it with `u`, its x rescaled

@@ -1082,10 +1082,9 @@ mod tests {
                 let f = mesh
                     .flat_geom_at(prim, b)
                     .expect("a small flat mesh keeps its frames");
-                let a = SurfaceInteraction::flat(&f, 1.0, wi, 0, BsdfRef::of(&bsdf), None);
+                let a = SurfaceInteraction::flat(&f, wi, 0, BsdfRef::of(&bsdf), None);
                 let g = SurfaceInteraction::new(
                     &mesh.geom_at(prim, b),
-                    1.0,
                     wi,
                     0,
                     BsdfRef::of(&bsdf),
