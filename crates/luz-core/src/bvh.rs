@@ -192,12 +192,12 @@ pub struct Bvh {
     flat: bool,
 }
 
-/// The ray as the traversal uses it: splatted origin, direction and reciprocal direction.
+/// The ray as the traversal uses it: origin, direction and reciprocal direction, broadcast to
+/// the lanes by each test that uses them (see [`TraversalRay::held`]).
 struct TraversalRay {
-    o: [NodeLanes; 3],
-    inv_d: [NodeLanes; 3],
-    o_t: [TriLanes; 3],
-    d_t: [TriLanes; 3],
+    o: [f32; 3],
+    d: [f32; 3],
+    inv_d: [f32; 3],
 }
 
 /// 1 + 2γ₃ with γₙ = nε/(1 − nε), ε = 2⁻²⁴ (pbrt-v4 eq. 6.22): widens a slab's far distance so
@@ -238,23 +238,23 @@ trait Stack<T: Copy> {
     fn pop(&mut self) -> Option<T>;
 }
 
-struct ArrayStack<T, const N: usize> {
-    items: [T; N],
+/// A stack in the caller's array. The array is borrowed, not held: with the array and the
+/// length in one struct, the length lived in memory (an aggregate indexed at a variable offset
+/// is not split into registers), stored and reloaded at every push and pop.
+struct ArrayStack<'a, T, const N: usize> {
+    items: &'a mut [T; N],
     len: usize,
 }
 
-impl<T: Copy, const N: usize> ArrayStack<T, N> {
-    /// An empty stack whose slots hold `fill`.
+impl<'a, T: Copy, const N: usize> ArrayStack<'a, T, N> {
+    /// An empty stack in `items`.
     #[inline(always)]
-    fn new(fill: T) -> Self {
-        ArrayStack {
-            items: [fill; N],
-            len: 0,
-        }
+    fn new(items: &'a mut [T; N]) -> Self {
+        ArrayStack { items, len: 0 }
     }
 }
 
-impl<T: Copy, const N: usize> Stack<T> for ArrayStack<T, N> {
+impl<T: Copy, const N: usize> Stack<T> for ArrayStack<'_, T, N> {
     #[inline(always)]
     fn push(&mut self, v: T) {
         self.items[self.len] = v;
@@ -276,6 +276,52 @@ impl<T: Copy> Stack<T> for Vec<T> {
     }
 }
 
+/// The closest-hit traversal's stack: entries with their entry distances.
+trait ClosestStack: Stack<(Child, f32)> {
+    /// Pushes the hit children `mask` of node `n` (entry distances `tn`) far to near in
+    /// [`by_distance`]'s order, all but the nearest, which it returns.
+    #[inline(always)]
+    fn push_by_distance(&mut self, n: &Node, tn: &[f32; NODE_W], mask: u32) -> Child {
+        let (hits, k) = by_distance(n, tn, mask);
+        for h in &hits[..k - 1] {
+            self.push(*h);
+        }
+        hits[k - 1].0
+    }
+}
+
+impl ClosestStack for Vec<(Child, f32)> {}
+
+impl<const N: usize> ClosestStack for ArrayStack<'_, (Child, f32), N> {
+    /// [`by_distance`]'s insertion done in the stack's top `NODE_W` slots (no list to copy
+    /// from, no bounds check per entry), the nearest left in the slot above the new top. A tree
+    /// of depth d holds at most (NODE_W − 1)·(l − 1) entries at a node of level l ≤ d, so the
+    /// slots fit the stack [`StackSize::of_depth`] chose.
+    #[inline(always)]
+    fn push_by_distance(&mut self, n: &Node, tn: &[f32; NODE_W], mut mask: u32) -> Child {
+        let top: &mut [(Child, f32); NODE_W] = (&mut self.items[self.len..self.len + NODE_W])
+            .try_into()
+            .expect("NODE_W slots");
+        // `mask` has at most NODE_W bits: every index below is < NODE_W, and the masks
+        // `& (NODE_W − 1)` (a power of two) only tell the compiler so.
+        let w = NODE_W - 1;
+        let mut k = 0;
+        while mask != 0 {
+            let i = mask.trailing_zeros() as usize & w;
+            mask &= mask - 1;
+            let mut j = k & w;
+            while j > 0 && top[(j - 1) & w].1 < tn[i] {
+                top[j] = top[(j - 1) & w];
+                j -= 1;
+            }
+            top[j] = (n.child[i], tn[i]);
+            k += 1;
+        }
+        self.len += k - 1;
+        top[(k - 1) & w].0
+    }
+}
+
 impl TraversalRay {
     #[inline(always)]
     fn new(o: Vec3, d: Vec3) -> TraversalRay {
@@ -287,11 +333,19 @@ impl TraversalRay {
         let d_safe = d4.abs().simd_lt(tiny).select(tiny.copysign(d4), d4);
         let inv = (f32x4::splat(1.0) / d_safe).to_array();
         TraversalRay {
-            o: [o.x, o.y, o.z].map(NodeLanes::splat),
-            inv_d: [inv[0], inv[1], inv[2]].map(NodeLanes::splat),
-            o_t: [o.x, o.y, o.z].map(TriLanes::splat),
-            d_t: [d.x, d.y, d.z].map(TriLanes::splat),
+            o: o.to_array(),
+            d: d.to_array(),
+            inv_d: [inv[0], inv[1], inv[2]],
         }
+    }
+
+    /// `self` as a query holds it: behind a reference the optimizer cannot see through, so
+    /// that each test loads and broadcasts the components it uses (one instruction each)
+    /// instead of the query broadcasting all nine once, keeping them in registers the tests
+    /// need and spilling and reloading them around every test.
+    #[inline(always)]
+    fn held(&self) -> &TraversalRay {
+        std::hint::black_box(self)
     }
 
     /// Entry distances of the node's boxes, and which of them the ray enters before `tmax`.
@@ -308,8 +362,9 @@ impl TraversalRay {
         let mut tnear = NodeLanes::splat(0.0);
         let mut tfar = NodeLanes::splat(tmax);
         for a in 0..3 {
-            let t0 = (n.bounds[0][a] - self.o[a]) * self.inv_d[a];
-            let t1 = (n.bounds[1][a] - self.o[a]) * self.inv_d[a];
+            let (o, inv_d) = (NodeLanes::splat(self.o[a]), NodeLanes::splat(self.inv_d[a]));
+            let t0 = (n.bounds[0][a] - o) * inv_d;
+            let t1 = (n.bounds[1][a] - o) * inv_d;
             tnear = tnear.fast_max(t0.fast_min(t1));
             tfar = tfar.fast_min(t0.fast_max(t1));
         }
@@ -323,8 +378,8 @@ impl TraversalRay {
     #[inline(always)]
     fn triangles(&self, b: &TriBlock, tmax: f32) -> (TriLanes, TriLanes, TriLanes, TriLanes) {
         moller_trumbore(
-            &self.o_t,
-            &self.d_t,
+            &self.o.map(TriLanes::splat),
+            &self.d.map(TriLanes::splat),
             [&b.p0, &b.e1, &b.e2],
             TriLanes::splat(tmax),
         )
@@ -517,6 +572,13 @@ impl Bvh {
         st
     }
 
+    /// `self` as a query holds it (as [`TraversalRay::held`]): the arrays' addresses and
+    /// lengths loaded where a visit uses them, not all at the query's start and spilled.
+    #[inline(always)]
+    fn held(&self) -> &Bvh {
+        std::hint::black_box(self)
+    }
+
     /// Levels of inner nodes on the longest path from `c` (without recursion: depth is input).
     fn depth(&self, c: Child) -> usize {
         let mut deepest = 0;
@@ -545,10 +607,10 @@ impl Bvh {
                 d,
                 tmax,
                 analytic,
-                ArrayStack::<_, SMALL_STACK>::new(fill),
+                ArrayStack::new(&mut [fill; SMALL_STACK]),
             ),
             StackSize::Full => {
-                self.closest(o, d, tmax, analytic, ArrayStack::<_, STACK>::new(fill))
+                self.closest(o, d, tmax, analytic, ArrayStack::new(&mut [fill; STACK]))
             }
             StackSize::Deep => self.closest(o, d, tmax, analytic, Vec::new()),
         }
@@ -618,7 +680,7 @@ impl Bvh {
                 tmax,
                 analytic,
                 blocks,
-                ArrayStack::<_, SMALL_STACK>::new(fill),
+                ArrayStack::new(&mut [fill; SMALL_STACK]),
             ),
             StackSize::Full => self.closest_or_blocked::<true, _, _, _>(
                 o,
@@ -626,7 +688,7 @@ impl Bvh {
                 tmax,
                 analytic,
                 blocks,
-                ArrayStack::<_, STACK>::new(fill),
+                ArrayStack::new(&mut [fill; STACK]),
             ),
             StackSize::Deep => {
                 self.closest_or_blocked::<true, _, _, _>(o, d, tmax, analytic, blocks, Vec::new())
@@ -638,7 +700,7 @@ impl Bvh {
     fn closest<F, S>(&self, o: Vec3, d: Vec3, tmax: f32, analytic: F, stack: S) -> Option<BvhHit>
     where
         F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
-        S: Stack<(Child, f32)>,
+        S: ClosestStack,
     {
         let never = |_: u32, _: bool, _: [u32; 2]| false;
         match self.closest_or_blocked::<false, _, _, _>(o, d, tmax, analytic, never, stack) {
@@ -661,9 +723,10 @@ impl Bvh {
     where
         F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
         P: Fn(u32, bool, [u32; 2]) -> bool,
-        S: Stack<(Child, f32)>,
+        S: ClosestStack,
     {
         let ray = TraversalRay::new(o, d);
+        let ray = ray.held();
         let mut best: Option<BvhHit> = None;
         let mut cur = self.root;
         loop {
@@ -691,16 +754,12 @@ impl Bvh {
                             continue;
                         }
                         // Push the hit children far to near, then continue with the nearest.
-                        let (hits, k) = by_distance(n, &tn, mask | 1 << i | 1 << j);
-                        for h in &hits[..k - 1] {
-                            stack.push(*h);
-                        }
-                        cur = hits[k - 1].0;
+                        cur = stack.push_by_distance(n, &tn, mask | 1 << i | 1 << j);
                         continue;
                     }
                 }
                 _ => self.leaf_hit::<STOP, _, _>(
-                    &ray,
+                    ray,
                     cur,
                     &mut tmax,
                     &mut best,
@@ -863,9 +922,9 @@ impl Bvh {
                 d,
                 tmax,
                 analytic,
-                ArrayStack::<_, SMALL_STACK>::new(EMPTY),
+                ArrayStack::new(&mut [EMPTY; SMALL_STACK]),
             ),
-            StackSize::Full => self.any(o, d, tmax, analytic, ArrayStack::<_, STACK>::new(EMPTY)),
+            StackSize::Full => self.any(o, d, tmax, analytic, ArrayStack::new(&mut [EMPTY; STACK])),
             StackSize::Deep => self.any(o, d, tmax, analytic, Vec::new()),
         }
     }
@@ -877,11 +936,13 @@ impl Bvh {
         S: Stack<Child>,
     {
         let ray = TraversalRay::new(o, d);
-        let mut cur = self.root;
+        let ray = ray.held();
+        let this = self.held();
+        let mut cur = this.root;
         loop {
             match cur.kind() {
                 INNER => {
-                    let n = &self.nodes[cur.index()];
+                    let n = &this.nodes[cur.index()];
                     let (_, mut mask) = ray.slabs(n, tmax);
                     while mask != 0 {
                         let i = mask.trailing_zeros() as usize;
@@ -891,13 +952,13 @@ impl Bvh {
                         let c = n.child[i];
                         if c.kind() == INNER {
                             stack.push(c);
-                        } else if self.leaf_blocks(&ray, c, tmax, &mut analytic) {
+                        } else if this.leaf_blocks(ray, c, tmax, &mut analytic) {
                             return true;
                         }
                     }
                 }
                 _ => {
-                    if self.leaf_blocks(&ray, cur, tmax, &mut analytic) {
+                    if this.leaf_blocks(ray, cur, tmax, &mut analytic) {
                         return true;
                     }
                 }
@@ -1654,7 +1715,7 @@ mod tests {
     /// The octant-ordered slab test (each axis's entry bound picked by the sign of 1/d), lane
     /// by lane in scalar arithmetic: what `TraversalRay::slabs` must agree with bit for bit.
     fn ordered_slabs(o: Vec3, d: Vec3, n: &Node, tmax: f32) -> ([f32; NODE_W], u32) {
-        let inv = TraversalRay::new(o, d).inv_d.map(|l| l.to_array()[0]);
+        let inv = TraversalRay::new(o, d).inv_d;
         let (mut tn, mut mask) = ([0.0f32; NODE_W], 0);
         for (k, tn) in tn.iter_mut().enumerate() {
             let mut tfar = tmax;
@@ -1724,6 +1785,49 @@ mod tests {
         }
         // Many lanes are hit and many missed, so both answers were compared.
         assert!(hits > 5_000 && hits < 100_000, "{hits}");
+    }
+
+    /// The array stack's in-place insertion pushes what `by_distance` lists, in its order
+    /// (ties in lane order, the higher lane nearer the top) and continues with its nearest, on
+    /// top of entries already on the stack; so does the growable stack's.
+    #[test]
+    fn sorted_pushes_are_by_distance_order() {
+        let mut s = Sampler::new(5, 0);
+        let mut n = Node {
+            bounds: [[NodeLanes::splat(0.0); 3]; 2],
+            child: [EMPTY; NODE_W],
+        };
+        for (k, c) in n.child.iter_mut().enumerate() {
+            *c = Child::new(if k % 2 == 0 { INNER } else { TRIS }, 10 + k);
+        }
+        for case in 0..2000 {
+            // Few distinct distances, so that many are equal.
+            let tn: [f32; NODE_W] = std::array::from_fn(|_| (s.next_1d() * 4.0).floor());
+            let mask = loop {
+                let m = (s.next_1d() * 256.0) as u32 & 0xff;
+                if m.count_ones() >= 3 {
+                    break m;
+                }
+            };
+            let (hits, k) = by_distance(&n, &tn, mask);
+            let below = case % 8;
+            let old = (Child::new(TRIS, 99), 9.0);
+            let mut items = [(EMPTY, 0.0); SMALL_STACK];
+            let mut stack = ArrayStack::new(&mut items);
+            let mut grown = Vec::new();
+            for _ in 0..below {
+                stack.push(old);
+                grown.push(old);
+            }
+            assert_eq!(stack.push_by_distance(&n, &tn, mask), hits[k - 1].0);
+            assert_eq!(grown.push_by_distance(&n, &tn, mask), hits[k - 1].0);
+            let mut want: Vec<(Child, f32)> = vec![old; below];
+            want.extend_from_slice(&hits[..k - 1]);
+            let bits = |v: &[(Child, f32)]| v.iter().map(|&(c, t)| (c, t.to_bits())).collect();
+            let got: Vec<(Child, u32)> = bits(&stack.items[..stack.len]);
+            assert_eq!(got, bits(&want), "tn={tn:?} mask={mask:#b}");
+            assert_eq!(bits(&grown), got);
+        }
     }
 
     #[test]

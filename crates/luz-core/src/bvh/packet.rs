@@ -110,12 +110,11 @@ impl ShadowPacket {
     /// Ray `k` alone, as the single-ray queries hold it.
     #[inline(always)]
     fn ray(&self, k: usize) -> super::TraversalRay {
-        let c = |v: &[f32x8; 3]| [0, 1, 2].map(|a| f32x8::splat(v[a].as_array()[k]));
+        let c = |v: &[f32x8; 3]| [0, 1, 2].map(|a| v[a].as_array()[k]);
         super::TraversalRay {
             o: c(&self.o),
+            d: c(&self.d),
             inv_d: c(&self.inv_d),
-            o_t: c(&self.o),
-            d_t: c(&self.d),
         }
     }
 }
@@ -139,9 +138,9 @@ impl Bvh {
         let fill = (super::EMPTY, 0u8);
         match self.stack {
             StackSize::Small => {
-                self.any_packet(packet, analytic, ArrayStack::<_, SMALL_STACK>::new(fill))
+                self.any_packet(packet, analytic, ArrayStack::new(&mut [fill; SMALL_STACK]))
             }
-            StackSize::Full => self.any_packet(packet, analytic, ArrayStack::<_, STACK>::new(fill)),
+            StackSize::Full => self.any_packet(packet, analytic, ArrayStack::new(&mut [fill; STACK])),
             StackSize::Deep => self.any_packet(packet, analytic, Vec::new()),
         }
     }
