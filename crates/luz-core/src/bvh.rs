@@ -247,6 +247,13 @@ struct ArrayStack<'a, T, const N: usize> {
 }
 
 impl<'a, T: Copy, const N: usize> ArrayStack<'a, T, N> {
+    /// Slots are indexed modulo N, a power of two: the tree's depth keeps the length below N
+    /// ([`StackSize::of_depth`]), and the mask is one instruction where a bounds check was two.
+    const MASK: usize = {
+        assert!(N.is_power_of_two());
+        N - 1
+    };
+
     /// An empty stack in `items`.
     #[inline(always)]
     fn new(items: &'a mut [T; N]) -> Self {
@@ -257,13 +264,14 @@ impl<'a, T: Copy, const N: usize> ArrayStack<'a, T, N> {
 impl<T: Copy, const N: usize> Stack<T> for ArrayStack<'_, T, N> {
     #[inline(always)]
     fn push(&mut self, v: T) {
-        self.items[self.len] = v;
+        debug_assert!(self.len < N, "traversal stack overflow");
+        self.items[self.len & Self::MASK] = v;
         self.len += 1;
     }
     #[inline(always)]
     fn pop(&mut self) -> Option<T> {
         self.len = self.len.checked_sub(1)?;
-        Some(self.items[self.len])
+        Some(self.items[self.len & Self::MASK])
     }
 }
 
