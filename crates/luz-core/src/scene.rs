@@ -310,6 +310,16 @@ fn sphere_hit(
     })
 }
 
+/// `ray` as the traversal's cylinder and disk tests read it: behind a reference the optimizer
+/// cannot see through, so that a test reads (and converts to f64) the ray where it runs, not
+/// the query at its start, holding the converted ray across the loop and spilling and reloading
+/// it around every triangle block (straw −1.4%; sphere scenes, whose flat trees test a sphere
+/// per query or more, gain nothing from it: near-mirror +0.5%).
+#[inline(always)]
+fn held_ray(ray: &Ray) -> &Ray {
+    std::hint::black_box(ray)
+}
+
 /// A placement and the index of its first member's instance entry.
 struct PlacedGroup {
     placement: Placement,
@@ -574,10 +584,11 @@ impl Scene {
     /// [`Scene::intersect`] in a scene whose analytic primitives are all cylinders and disks.
     #[inline(never)]
     fn intersect_quadrics(&self, ray: &Ray) -> Option<Hit> {
+        let held = held_ray(ray);
         self.intersect_own(
             ray,
             #[inline(always)]
-            |id, tmax| quadric_hit(&self.quadrics[id as usize], ray, tmax),
+            |id, tmax| quadric_hit(&self.quadrics[id as usize], held, tmax),
         )
     }
 
@@ -761,10 +772,11 @@ impl Scene {
     /// [`Scene::occluded`] in a scene whose analytic primitives are all cylinders and disks.
     #[inline(never)]
     fn occluded_quadrics(&self, ray: &Ray) -> bool {
+        let held = held_ray(ray);
         self.occluded_own(
             ray,
             #[inline(always)]
-            |id, tmax| quadric_hit(&self.quadrics[id as usize], ray, tmax),
+            |id, tmax| quadric_hit(&self.quadrics[id as usize], held, tmax),
         )
     }
 
