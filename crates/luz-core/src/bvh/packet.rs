@@ -140,7 +140,9 @@ impl Bvh {
             StackSize::Small => {
                 self.any_packet(packet, analytic, ArrayStack::new(&mut [fill; SMALL_STACK]))
             }
-            StackSize::Full => self.any_packet(packet, analytic, ArrayStack::new(&mut [fill; STACK])),
+            StackSize::Full => {
+                self.any_packet(packet, analytic, ArrayStack::new(&mut [fill; STACK]))
+            }
             StackSize::Deep => self.any_packet(packet, analytic, Vec::new()),
         }
     }
