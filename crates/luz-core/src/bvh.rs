@@ -286,8 +286,8 @@ impl<T: Copy> Stack<T> for Vec<T> {
 
 /// The closest-hit traversal's stack: entries with their entry distances.
 trait ClosestStack: Stack<(Child, f32)> {
-    /// Pushes the hit children `mask` of node `n` (entry distances `tn`) far to near in
-    /// [`by_distance`]'s order, all but the nearest, which it returns.
+    /// Pushes the hit children `mask` (three or more) of node `n` (entry distances `tn`) far to
+    /// near in [`by_distance`]'s order, all but the nearest, which it returns.
     #[inline(always)]
     fn push_by_distance(&mut self, n: &Node, tn: &[f32; NODE_W], mask: u32) -> Child {
         let (hits, k) = by_distance(n, tn, mask);
@@ -313,7 +313,16 @@ impl<const N: usize> ClosestStack for ArrayStack<'_, (Child, f32), N> {
         // `mask` has at most NODE_W bits: every index below is < NODE_W, and the masks
         // `& (NODE_W − 1)` (a power of two) only tell the compiler so.
         let w = NODE_W - 1;
-        let mut k = 0;
+        // The first two in lane order as the insertion places them: the second below the first
+        // when strictly farther (`mask` holds three or more).
+        let a = mask.trailing_zeros() as usize & w;
+        mask &= mask - 1;
+        let b = mask.trailing_zeros() as usize & w;
+        mask &= mask - 1;
+        let (below, above) = if tn[a] < tn[b] { (b, a) } else { (a, b) };
+        top[0] = (n.child[below], tn[below]);
+        top[1] = (n.child[above], tn[above]);
+        let mut k = 2;
         while mask != 0 {
             let i = mask.trailing_zeros() as usize & w;
             mask &= mask - 1;
@@ -578,13 +587,6 @@ impl Bvh {
             }
         }
         st
-    }
-
-    /// `self` as a query holds it (as [`TraversalRay::held`]): the arrays' addresses and
-    /// lengths loaded where a visit uses them, not all at the query's start and spilled.
-    #[inline(always)]
-    fn held(&self) -> &Bvh {
-        std::hint::black_box(self)
     }
 
     /// Levels of inner nodes on the longest path from `c` (without recursion: depth is input).
@@ -944,8 +946,9 @@ impl Bvh {
         S: Stack<Child>,
     {
         let ray = TraversalRay::new(o, d);
-        let ray = ray.held();
-        let this = self.held();
+        // The tree and the ray held as `TraversalRay::held` holds the ray (the tree's arrays
+        // loaded where a visit uses them, not all at the start and spilled), in one.
+        let (this, ray) = std::hint::black_box((self, &ray));
         let mut cur = this.root;
         loop {
             match cur.kind() {
