@@ -18,8 +18,9 @@ pub fn exp(x: f32x8) -> f32x8 {
     const LOG2E: f32 = std::f32::consts::LOG2_E;
     const LN2_HI: f32 = 0.693_359_4;
     const LN2_LO: f32 = -2.121_944_4e-4;
+    // `fast_max` returns its second operand for a NaN lane, so x is finite from here on.
     let x = x.fast_max(f32x8::splat(-87.0)).fast_min(f32x8::splat(88.0));
-    let n = (x * f32x8::splat(LOG2E)).round();
+    let n = round_half_away(x * f32x8::splat(LOG2E));
     let r = x - n * f32x8::splat(LN2_HI) - n * f32x8::splat(LN2_LO);
     let p = f32x8::splat(1.987_569_1e-4);
     let p = p * r + f32x8::splat(1.398_2e-3);
@@ -28,8 +29,20 @@ pub fn exp(x: f32x8) -> f32x8 {
     let p = p * r + f32x8::splat(1.666_666_5e-1);
     let p = p * r + f32x8::splat(0.5);
     let y = p * (r * r) + r + f32x8::splat(1.0);
-    let bits: i32x8 = (n.round_int() + i32x8::splat(127)) << 23;
+    // n is a small integer: the conversion needs no NaN or range handling.
+    let bits: i32x8 = (n.fast_trunc_int() + i32x8::splat(127)) << 23;
     y * f32x8::from_bits(wide::bytemuck::cast::<i32x8, u32x8>(bits))
+}
+
+/// `v.round()` (halves away from zero) for finite |v| < 2²³, in four instructions rather than
+/// `wide`'s general twelve: trunc(v + copysign(½⁻, v)), ½⁻ the float below ½. v + ½⁻ reaches the
+/// next integer exactly when v's fraction is at least ½ (for v = ½⁻ itself the sum 1 − 2⁻²⁴ is
+/// exact; above, a fraction of ½ rounds the sum up to the integer and any smaller one stays
+/// below it). Test `round_half_away_is_round`.
+#[inline(always)]
+fn round_half_away(v: f32x8) -> f32x8 {
+    let sign = v & f32x8::splat(-0.0);
+    (v + (sign | f32x8::splat(0.5f32.next_down()))).trunc()
 }
 
 /// arccos x on [−1, 1], within 2e-7 of the exact value relatively and 3.2e-7 absolutely (one
@@ -378,6 +391,45 @@ pub fn exp_neg_product(sigma: [f32; 3], t: f32) -> [f32; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Compares [`round_half_away`] with `f32::round` on the eight values from `bits` up
+    /// (both signs).
+    fn check_round(bits: u32) {
+        let v: [f32; 8] = std::array::from_fn(|k| f32::from_bits(bits + k as u32));
+        for s in [1.0f32, -1.0] {
+            let v = v.map(|v| s * v);
+            let got = round_half_away(f32x8::from(v)).to_array();
+            for (g, v) in got.iter().zip(v) {
+                assert_eq!(g.to_bits(), v.round().to_bits(), "{v}");
+            }
+        }
+    }
+
+    #[test]
+    fn round_half_away_is_round() {
+        // Every 61st float below 2²³, and every float within 64 of each half-integer below
+        // 2¹² and at the binades' edges.
+        for bits in (0..8_388_608f32.to_bits()).step_by(61) {
+            check_round(bits);
+        }
+        let near = |x: f32| (x.to_bits().saturating_sub(64)..x.to_bits() + 64).step_by(8);
+        for k in 0..4096 {
+            near(k as f32 + 0.5).for_each(check_round);
+        }
+        for e in -30..23 {
+            near(2f32.powi(e)).for_each(check_round);
+        }
+    }
+
+    /// [`round_half_away_is_round`] for every float below 2²³ (seconds in release, slow in debug):
+    /// `cargo test --release -p luz-core round_half_away -- --ignored`.
+    #[test]
+    #[ignore]
+    fn round_half_away_is_round_everywhere() {
+        for bits in (0..8_388_608f32.to_bits()).step_by(8) {
+            check_round(bits);
+        }
+    }
 
     #[test]
     fn exp_is_within_two_ulp_of_libm() {
