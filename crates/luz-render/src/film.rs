@@ -343,6 +343,12 @@ impl Splat for BoxSplat {
     #[inline(always)]
     fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
         let [lo_x, lo_y, hi_x, hi_y] = self.bounds.footprint(self.radius, pos);
+        if lo_x == hi_x && lo_y == hi_y {
+            // The usual footprint, one pixel (a box of radius ½ covers two only from a pixel's
+            // edge): the same sums with no loop.
+            block.put_box(self.radius, lo_x..lo_x + 1, lo_y..lo_y + 1, pos, value);
+            return;
+        }
         if lo_x > hi_x || lo_y > hi_y {
             return;
         }
@@ -498,7 +504,7 @@ impl Block {
     /// [`Block::put`] for the box filter, whose taps are 0 or 1: the same sums (a weight of 1
     /// adds the value itself) without evaluating the filter per tap, and usually one pixel.
     /// `xs` and `ys` are the pixels the splat's footprint covers within the block.
-    #[inline]
+    #[inline(always)]
     fn put_box(
         &mut self,
         radius: f32,
