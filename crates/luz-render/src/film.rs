@@ -444,24 +444,19 @@ impl Block {
         pos: glam::Vec2,
         value: [f32; 4],
     ) {
-        if lo_x > hi_x || lo_y > hi_y {
+        if hi_x - lo_x != 3 || hi_y - lo_y != 3 {
+            // Not the usual four by four: an empty footprint, one of five on an axis (a sample
+            // at an exact half-pixel) or one cut by the block's edge (never, with the
+            // renderer's borders). The general splat, with the same sums.
+            if lo_x <= hi_x && lo_y <= hi_y {
+                let (nx, ny) = ((hi_x - lo_x + 1) as usize, (hi_y - lo_y + 1) as usize);
+                let (nx, ny) = (nx.min(MAX_TAPS), ny.min(MAX_TAPS));
+                self.put_taps(filter, pos, (lo_x, nx), (lo_y, ny), value);
+            }
             return;
         }
-        let (nx, ny) = ((hi_x - lo_x + 1) as usize, (hi_y - lo_y + 1) as usize);
-        if nx != 4 || ny > 4 {
-            // A footprint of five on an axis (a sample at an exact half-pixel) or one cut by the
-            // block's edge (never, with the renderer's borders): the general splat.
-            self.put_taps(
-                filter,
-                pos,
-                (lo_x, nx.min(MAX_TAPS)),
-                (lo_y, ny.min(MAX_TAPS)),
-                value,
-            );
-            return;
-        }
-        let Some((wx, wy)) = filter.taps_xy((lo_x, 4, pos.x), (lo_y, ny, pos.y)) else {
-            return self.put_taps(filter, pos, (lo_x, nx), (lo_y, ny), value);
+        let Some((wx, wy)) = filter.taps_xy((lo_x, 4, pos.x), (lo_y, 4, pos.y)) else {
+            return self.put_taps(filter, pos, (lo_x, 4), (lo_y, 4), value);
         };
         let v = f64x4::from(value.map(f64::from));
         // v·(wx·wy) as (v·wx)·wy: v, wx and wy are f32 values, so both inner products are exact
@@ -482,19 +477,11 @@ impl Block {
         let (rgba, weight) = (&mut self.rgba[..n], &mut self.weight[..n]);
         let w = self.width as usize;
         let r0 = ((lo_y - self.y0) as u32 * self.width + (lo_x - self.x0) as u32) as usize;
-        let wy = wy.to_array();
-        if ny == 4 {
-            // The usual footprint: its four rows in one window (one bound test), unrolled.
-            let span = 3 * w + 4;
-            let (rgba, weight) = (&mut rgba[r0..r0 + span], &mut weight[r0..r0 + span]);
-            for (k, &wy) in wy.iter().enumerate() {
-                let r = k * w;
-                add_row(&mut weight[r..r + 4], &mut rgba[r..r + 4], wy);
-            }
-            return;
-        }
-        for (k, &wy) in wy[..ny].iter().enumerate() {
-            let r = r0 + k * w;
+        // The four rows in one window (one bound test), unrolled.
+        let span = 3 * w + 4;
+        let (rgba, weight) = (&mut rgba[r0..r0 + span], &mut weight[r0..r0 + span]);
+        for (k, &wy) in wy.to_array().iter().enumerate() {
+            let r = k * w;
             add_row(&mut weight[r..r + 4], &mut rgba[r..r + 4], wy);
         }
     }
