@@ -346,7 +346,7 @@ impl Splat for BoxSplat {
         if lo_x == hi_x && lo_y == hi_y {
             // The usual footprint, one pixel (a box of radius ½ covers two only from a pixel's
             // edge): the same sums with no loop.
-            block.put_box(self.radius, lo_x..lo_x + 1, lo_y..lo_y + 1, pos, value);
+            block.put_box_pixel(self.radius, lo_x, lo_y, pos, value);
             return;
         }
         if lo_x > hi_x || lo_y > hi_y {
@@ -501,22 +501,43 @@ impl Block {
         value: [f32; 4],
     ) {
         let v = f64x4::from(value.map(f64::from));
-        let inside = |i: i32, p: f32| (i as f32 + 0.5 - p).abs() <= radius;
         for y in ys {
-            if !inside(y, pos.y) {
+            if !box_covers(radius, y, pos.y) {
                 continue;
             }
             let row = ((y - self.y0) as u32 * self.width) as usize;
             for x in xs.clone() {
-                if !inside(x, pos.x) {
-                    continue;
+                if box_covers(radius, x, pos.x) {
+                    self.add_box_tap(row + (x - self.x0) as usize, v);
                 }
-                let i = row + (x - self.x0) as usize;
-                self.rgba[i] = (f64x4::from(self.rgba[i]) + v).to_array();
-                self.weight[i] += 1.0;
             }
         }
     }
+
+    /// [`Block::put_box`] for a footprint of the one pixel (x, y): the same sums.
+    #[inline(always)]
+    fn put_box_pixel(&mut self, radius: f32, x: i32, y: i32, pos: glam::Vec2, value: [f32; 4]) {
+        if box_covers(radius, y, pos.y) && box_covers(radius, x, pos.x) {
+            let i = ((y - self.y0) as u32 * self.width) as usize + (x - self.x0) as usize;
+            self.add_box_tap(i, f64x4::from(value.map(f64::from)));
+        }
+    }
+
+    /// A box tap of weight 1 at pixel `i`: the value itself and 1 added.
+    #[inline(always)]
+    fn add_box_tap(&mut self, i: usize, v: f64x4) {
+        // Both planes sliced to one length: one bound test for the two.
+        let n = self.weight.len();
+        let (rgba, weight) = (&mut self.rgba[..n], &mut self.weight[..n]);
+        rgba[i] = (f64x4::from(rgba[i]) + v).to_array();
+        weight[i] += 1.0;
+    }
+}
+
+/// Whether a box of `radius` at `p` covers the centre of pixel `i` (on one axis).
+#[inline(always)]
+fn box_covers(radius: f32, i: i32, p: f32) -> bool {
+    (i as f32 + 0.5 - p).abs() <= radius
 }
 
 /// The film's accumulation buffer over the crop window: the blocks' f64 sums, added in tile
