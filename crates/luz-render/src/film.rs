@@ -343,6 +343,12 @@ impl Splat for BoxSplat {
     #[inline(always)]
     fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
         let [lo_x, lo_y, hi_x, hi_y] = self.bounds.footprint(self.radius, pos);
+        if lo_x == hi_x && lo_y == hi_y {
+            // The usual footprint, one pixel (a box of radius ½ covers two only from a pixel's
+            // edge): the same sums with no loop.
+            block.put_box_pixel(self.radius, lo_x, lo_y, pos, value);
+            return;
+        }
         if lo_x > hi_x || lo_y > hi_y {
             return;
         }
@@ -438,24 +444,19 @@ impl Block {
         pos: glam::Vec2,
         value: [f32; 4],
     ) {
-        if lo_x > hi_x || lo_y > hi_y {
+        if hi_x - lo_x != 3 || hi_y - lo_y != 3 {
+            // Not the usual four by four: an empty footprint, one of five on an axis (a sample
+            // at an exact half-pixel) or one cut by the block's edge (never, with the
+            // renderer's borders). The general splat, with the same sums.
+            if lo_x <= hi_x && lo_y <= hi_y {
+                let (nx, ny) = ((hi_x - lo_x + 1) as usize, (hi_y - lo_y + 1) as usize);
+                let (nx, ny) = (nx.min(MAX_TAPS), ny.min(MAX_TAPS));
+                self.put_taps(filter, pos, (lo_x, nx), (lo_y, ny), value);
+            }
             return;
         }
-        let (nx, ny) = ((hi_x - lo_x + 1) as usize, (hi_y - lo_y + 1) as usize);
-        if nx != 4 || ny > 4 {
-            // A footprint of five on an axis (a sample at an exact half-pixel) or one cut by the
-            // block's edge (never, with the renderer's borders): the general splat.
-            self.put_taps(
-                filter,
-                pos,
-                (lo_x, nx.min(MAX_TAPS)),
-                (lo_y, ny.min(MAX_TAPS)),
-                value,
-            );
-            return;
-        }
-        let Some((wx, wy)) = filter.taps_xy((lo_x, 4, pos.x), (lo_y, ny, pos.y)) else {
-            return self.put_taps(filter, pos, (lo_x, nx), (lo_y, ny), value);
+        let Some((wx, wy)) = filter.taps_xy((lo_x, 4, pos.x), (lo_y, 4, pos.y)) else {
+            return self.put_taps(filter, pos, (lo_x, 4), (lo_y, 4), value);
         };
         let v = f64x4::from(value.map(f64::from));
         // v·(wx·wy) as (v·wx)·wy: v, wx and wy are f32 values, so both inner products are exact
@@ -476,19 +477,11 @@ impl Block {
         let (rgba, weight) = (&mut self.rgba[..n], &mut self.weight[..n]);
         let w = self.width as usize;
         let r0 = ((lo_y - self.y0) as u32 * self.width + (lo_x - self.x0) as u32) as usize;
-        let wy = wy.to_array();
-        if ny == 4 {
-            // The usual footprint: its four rows in one window (one bound test), unrolled.
-            let span = 3 * w + 4;
-            let (rgba, weight) = (&mut rgba[r0..r0 + span], &mut weight[r0..r0 + span]);
-            for (k, &wy) in wy.iter().enumerate() {
-                let r = k * w;
-                add_row(&mut weight[r..r + 4], &mut rgba[r..r + 4], wy);
-            }
-            return;
-        }
-        for (k, &wy) in wy[..ny].iter().enumerate() {
-            let r = r0 + k * w;
+        // The four rows in one window (one bound test), unrolled.
+        let span = 3 * w + 4;
+        let (rgba, weight) = (&mut rgba[r0..r0 + span], &mut weight[r0..r0 + span]);
+        for (k, &wy) in wy.to_array().iter().enumerate() {
+            let r = k * w;
             add_row(&mut weight[r..r + 4], &mut rgba[r..r + 4], wy);
         }
     }
@@ -498,7 +491,7 @@ impl Block {
     /// [`Block::put`] for the box filter, whose taps are 0 or 1: the same sums (a weight of 1
     /// adds the value itself) without evaluating the filter per tap, and usually one pixel.
     /// `xs` and `ys` are the pixels the splat's footprint covers within the block.
-    #[inline]
+    #[inline(always)]
     fn put_box(
         &mut self,
         radius: f32,
@@ -508,22 +501,43 @@ impl Block {
         value: [f32; 4],
     ) {
         let v = f64x4::from(value.map(f64::from));
-        let inside = |i: i32, p: f32| (i as f32 + 0.5 - p).abs() <= radius;
         for y in ys {
-            if !inside(y, pos.y) {
+            if !box_covers(radius, y, pos.y) {
                 continue;
             }
             let row = ((y - self.y0) as u32 * self.width) as usize;
             for x in xs.clone() {
-                if !inside(x, pos.x) {
-                    continue;
+                if box_covers(radius, x, pos.x) {
+                    self.add_box_tap(row + (x - self.x0) as usize, v);
                 }
-                let i = row + (x - self.x0) as usize;
-                self.rgba[i] = (f64x4::from(self.rgba[i]) + v).to_array();
-                self.weight[i] += 1.0;
             }
         }
     }
+
+    /// [`Block::put_box`] for a footprint of the one pixel (x, y): the same sums.
+    #[inline(always)]
+    fn put_box_pixel(&mut self, radius: f32, x: i32, y: i32, pos: glam::Vec2, value: [f32; 4]) {
+        if box_covers(radius, y, pos.y) && box_covers(radius, x, pos.x) {
+            let i = ((y - self.y0) as u32 * self.width) as usize + (x - self.x0) as usize;
+            self.add_box_tap(i, f64x4::from(value.map(f64::from)));
+        }
+    }
+
+    /// A box tap of weight 1 at pixel `i`: the value itself and 1 added.
+    #[inline(always)]
+    fn add_box_tap(&mut self, i: usize, v: f64x4) {
+        // Both planes sliced to one length: one bound test for the two.
+        let n = self.weight.len();
+        let (rgba, weight) = (&mut self.rgba[..n], &mut self.weight[..n]);
+        rgba[i] = (f64x4::from(rgba[i]) + v).to_array();
+        weight[i] += 1.0;
+    }
+}
+
+/// Whether a box of `radius` at `p` covers the centre of pixel `i` (on one axis).
+#[inline(always)]
+fn box_covers(radius: f32, i: i32, p: f32) -> bool {
+    (i as f32 + 0.5 - p).abs() <= radius
 }
 
 /// The film's accumulation buffer over the crop window: the blocks' f64 sums, added in tile
