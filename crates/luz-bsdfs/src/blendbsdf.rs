@@ -95,6 +95,72 @@ impl BlendBsdf {
         let w = self.weight.eval_1(sp.uv);
         if w > 0.0 { w.min(1.0) } else { 0.0 }
     }
+
+    /// [`Bsdf::eval_pdf`] at the weight `w`: each nested model's own `eval_pdf`, where its
+    /// weight is not zero.
+    fn eval_pdf_at(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3, w: f32) -> (Rgb, f32) {
+        let [a, b] = used(w);
+        mix(
+            w,
+            a.then(|| self.bsdfs[0].eval_pdf(ctx, sp, wi, wo)),
+            b.then(|| self.bsdfs[1].eval_pdf(ctx, sp, wi, wo)),
+        )
+    }
+
+    /// The chosen model's sample `s` (drawn with probability `chosen`) as a sample of the blend.
+    fn blend_sample(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        w: f32,
+        chosen: f32,
+        s: BsdfSample,
+    ) -> Option<BsdfSample> {
+        if s.lobe.is_delta() {
+            let pdf = chosen * s.pdf;
+            return (pdf > 0.0).then_some(BsdfSample { pdf, ..s });
+        }
+        // Each model's own `eval_pdf`: the bits of `eval` and `pdf`.
+        let (f, pdf) = self.eval_pdf_at(ctx, sp, wi, s.wo, w);
+        if !(pdf > 0.0) {
+            return None;
+        }
+        let weight = f * (s.wo.z.abs() / pdf);
+        weight
+            .is_finite()
+            .then_some(BsdfSample { weight, pdf, ..s })
+    }
+}
+
+/// Which of the two models the blend evaluates at the weight `w` (those whose weight is not
+/// zero).
+fn used(w: f32) -> [bool; 2] {
+    [w < 1.0, w > 0.0]
+}
+
+/// The model `u1` picks at the weight `w`, its probability, and `u1` rescaled for it.
+fn pick(w: f32, u1: f32) -> (usize, f32, f32) {
+    let (k, chosen, u) = if u1 < w {
+        (1, w, u1 / w)
+    } else {
+        (0, 1.0 - w, (u1 - w) / (1.0 - w))
+    };
+    (k, chosen, u.clamp(0.0, ONE_MINUS_EPS))
+}
+
+/// (1 − w)·a + w·b of the models' `(eval, pdf)` (`None`: a model not evaluated).
+fn mix(w: f32, a: Option<(Rgb, f32)>, b: Option<(Rgb, f32)>) -> (Rgb, f32) {
+    let (mut f, mut p) = (Rgb::ZERO, 0.0);
+    if let Some((fa, pa)) = a {
+        f += (1.0 - w) * fa;
+        p += (1.0 - w) * pa;
+    }
+    if let Some((fb, pb)) = b {
+        f += w * fb;
+        p += w * pb;
+    }
+    (f, p)
 }
 
 impl Bsdf for BlendBsdf {
@@ -129,19 +195,7 @@ impl Bsdf for BlendBsdf {
     /// `(eval, pdf)` with one weight lookup and each nested model's own `eval_pdf`: the bits
     /// of [`Bsdf::eval`] and [`Bsdf::pdf`].
     fn eval_pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
-        let w = self.weight_at(sp);
-        let (mut f, mut p) = (Rgb::ZERO, 0.0);
-        if w < 1.0 {
-            let (fa, pa) = self.bsdfs[0].eval_pdf(ctx, sp, wi, wo);
-            f += (1.0 - w) * fa;
-            p += (1.0 - w) * pa;
-        }
-        if w > 0.0 {
-            let (fb, pb) = self.bsdfs[1].eval_pdf(ctx, sp, wi, wo);
-            f += w * fb;
-            p += w * pb;
-        }
-        (f, p)
+        self.eval_pdf_at(ctx, sp, wi, wo, self.weight_at(sp))
     }
 
     fn sample(
@@ -153,25 +207,40 @@ impl Bsdf for BlendBsdf {
         u2: Vec2,
     ) -> Option<BsdfSample> {
         let w = self.weight_at(sp);
-        let (k, chosen, u) = if u1 < w {
-            (1, w, u1 / w)
+        let (k, chosen, u) = pick(w, u1);
+        let s = self.bsdfs[k].sample(ctx, sp, wi, u, u2)?;
+        self.blend_sample(ctx, sp, wi, w, chosen, s)
+    }
+
+    /// Both with one weight lookup; the chosen model answers both of its queries in one call
+    /// (the blend evaluates it at `wo`: its weight is not zero), the other only `wo`.
+    fn eval_pdf_sample(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<BsdfSample>) {
+        let w = self.weight_at(sp);
+        let (k, chosen, u) = pick(w, u1);
+        let used = used(w);
+        let mut values = [None, None];
+        let s = if used[k] {
+            let (value, s) = self.bsdfs[k].eval_pdf_sample(ctx, sp, wi, wo, u, u2);
+            values[k] = Some(value);
+            s
         } else {
-            (0, 1.0 - w, (u1 - w) / (1.0 - w))
+            self.bsdfs[k].sample(ctx, sp, wi, u, u2)
         };
-        let s = self.bsdfs[k].sample(ctx, sp, wi, u.clamp(0.0, ONE_MINUS_EPS), u2)?;
-        if s.lobe.is_delta() {
-            let pdf = chosen * s.pdf;
-            return (pdf > 0.0).then_some(BsdfSample { pdf, ..s });
+        if used[1 - k] {
+            values[1 - k] = Some(self.bsdfs[1 - k].eval_pdf(ctx, sp, wi, wo));
         }
-        // One weight lookup and each model's own `eval_pdf`: the bits of `eval` and `pdf`.
-        let (f, pdf) = self.eval_pdf(ctx, sp, wi, s.wo);
-        if !(pdf > 0.0) {
-            return None;
-        }
-        let weight = f * (s.wo.z.abs() / pdf);
-        weight
-            .is_finite()
-            .then_some(BsdfSample { weight, pdf, ..s })
+        (
+            mix(w, values[0], values[1]),
+            s.and_then(|s| self.blend_sample(ctx, sp, wi, w, chosen, s)),
+        )
     }
 
     fn null_transmission(&self, sp: &ShadingPoint) -> Rgb {

@@ -61,14 +61,43 @@ impl Bsdf for Diffuse {
         if !(wi.z > 0.0) {
             return None;
         }
-        let wo = square_to_cosine_hemisphere(u2);
-        let pdf = cosine_hemisphere_pdf(wo);
-        (pdf > 0.0).then(|| BsdfSample {
+        sample_with(self.reflectance.eval(sp.uv), u2)
+    }
+
+    /// Both with one reflectance lookup.
+    fn eval_pdf_sample(
+        &self,
+        _: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        _u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<BsdfSample>) {
+        if !(wi.z > 0.0) {
+            return ((Rgb::ZERO, 0.0), None);
+        }
+        let rho = self.reflectance.eval(sp.uv);
+        let f = if wo.z > 0.0 { rho * INV_PI } else { Rgb::ZERO };
+        ((f, cosine_hemisphere_pdf(wo)), sample_with(rho, u2))
+    }
+}
+
+/// A cosine-weighted sample of the reflector of albedo `rho`, for wi above the surface.
+#[inline(always)]
+fn sample_with(rho: Rgb, u2: Vec2) -> Option<BsdfSample> {
+    let wo = square_to_cosine_hemisphere(u2);
+    let pdf = cosine_hemisphere_pdf(wo);
+    // Built only when kept (`then_some` built it first and copied it: ~7 instructions more).
+    if pdf > 0.0 {
+        Some(BsdfSample {
             wo,
-            weight: self.reflectance.eval(sp.uv),
+            weight: rho,
             pdf,
             eta: 1.0,
             lobe: BsdfFlags::DIFFUSE_REFLECTION,
         })
+    } else {
+        None
     }
 }

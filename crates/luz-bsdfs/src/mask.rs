@@ -88,6 +88,23 @@ impl Mask {
     }
 }
 
+/// The nested model's sample `s` as a sample of the mask of opacity `a`.
+fn opaque_sample(a: f32, s: BsdfSample) -> Option<BsdfSample> {
+    let pdf = a * s.pdf;
+    (pdf > 0.0).then_some(BsdfSample { pdf, ..s })
+}
+
+/// The transparent part's sample: straight through.
+fn pass_through(a: f32, wi: Vec3) -> BsdfSample {
+    BsdfSample {
+        wo: -wi,
+        weight: Rgb::ONE,
+        pdf: 1.0 - a,
+        eta: 1.0,
+        lobe: BsdfFlags::NULL,
+    }
+}
+
 impl Bsdf for Mask {
     fn flags(&self) -> BsdfFlags {
         self.flags
@@ -133,19 +150,36 @@ impl Bsdf for Mask {
     ) -> Option<BsdfSample> {
         let a = self.opacity_at(sp);
         if u1 < a {
-            let s = self
-                .nested
-                .sample(ctx, sp, wi, (u1 / a).min(ONE_MINUS_EPS), u2)?;
-            let pdf = a * s.pdf;
-            return (pdf > 0.0).then_some(BsdfSample { pdf, ..s });
+            let s = self.nested.sample(ctx, sp, wi, (u1 / a).min(ONE_MINUS_EPS), u2)?;
+            return opaque_sample(a, s);
         }
-        Some(BsdfSample {
-            wo: -wi,
-            weight: Rgb::ONE,
-            pdf: 1.0 - a,
-            eta: 1.0,
-            lobe: BsdfFlags::NULL,
-        })
+        Some(pass_through(a, wi))
+    }
+
+    /// Both with one opacity lookup (and one nested call where the opaque part is sampled).
+    fn eval_pdf_sample(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<BsdfSample>) {
+        let a = self.opacity_at(sp);
+        let scaled = |(f, p): (Rgb, f32)| (a * f, a * p);
+        if u1 < a {
+            let (value, s) =
+                self.nested
+                    .eval_pdf_sample(ctx, sp, wi, wo, (u1 / a).min(ONE_MINUS_EPS), u2);
+            return (scaled(value), s.and_then(|s| opaque_sample(a, s)));
+        }
+        let value = if a > 0.0 {
+            scaled(self.nested.eval_pdf(ctx, sp, wi, wo))
+        } else {
+            (Rgb::ZERO, 0.0)
+        };
+        (value, Some(pass_through(a, wi)))
     }
 
     fn null_transmission(&self, sp: &ShadingPoint) -> Rgb {

@@ -320,7 +320,7 @@ impl MicrofacetDistribution {
     /// [`Self::sample_normal`], kept only where the sampler's density is positive: the normal
     /// faces `wi` (visible normals) or lies above the horizon (all normals). Elsewhere the
     /// density is not 0 but where D or G1 underflows f32 (tan²θ/α² > 88, |cos θi| < 1e-19).
-    #[inline]
+    #[inline(always)]
     pub fn sample_facing_normal(&self, wi: Vec3, u: Vec2) -> Option<Vec3> {
         let m = self.sample_normal(wi, u)?;
         let faces = if self.sample_visible {

@@ -125,9 +125,10 @@ struct LastFrame {
 }
 
 thread_local! {
-    /// The integrator asks for next-event estimation's `eval_pdf` (volpath: `eval` and `pdf`)
-    /// and then `sample` at one point with one wi, so all but the first call find the frame
-    /// here instead of a second bitmap lookup and Gram–Schmidt (~320 instructions). The key is
+    /// `volpath` asks for next-event estimation's `eval` and `pdf` and then `sample` at one
+    /// point with one wi, so all but the first call find the frame here instead of a second
+    /// bitmap lookup and Gram–Schmidt (~320 instructions); `path` asks once
+    /// (`eval_pdf_sample`, which builds the frame without this memo). The key is
     /// everything the frame depends on, so a hit is the value that building it again would
     /// give, bit for bit.
     static LAST_FRAME: LastFrame = const {
@@ -240,12 +241,7 @@ impl Bsdf for NormalMap {
         if !(wo.z * wo_p.z > 0.0) {
             return Rgb::ZERO;
         }
-        let f = self.nested.eval(ctx, sp, p.wi, wo_p);
-        if f == Rgb::ZERO {
-            return f;
-        }
-        let v = f * (wo_p.z.abs() / wo.z.abs() * shadowing(p.a2, wo));
-        if v.is_finite() { v } else { Rgb::ZERO }
+        p.value(wo, wo_p, self.nested.eval(ctx, sp, p.wi, wo_p))
     }
 
     fn pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
@@ -270,11 +266,7 @@ impl Bsdf for NormalMap {
             return (Rgb::ZERO, 0.0);
         }
         let (f, pdf) = self.nested.eval_pdf(ctx, sp, p.wi, wo_p);
-        if f == Rgb::ZERO {
-            return (f, pdf);
-        }
-        let v = f * (wo_p.z.abs() / wo.z.abs() * shadowing(p.a2, wo));
-        (if v.is_finite() { v } else { Rgb::ZERO }, pdf)
+        (p.value(wo, wo_p, f), pdf)
     }
 
     fn sample(
@@ -286,12 +278,55 @@ impl Bsdf for NormalMap {
         u2: Vec2,
     ) -> Option<BsdfSample> {
         let p = self.perturbed(sp, wi)?;
-        let s = self.nested.sample(ctx, sp, p.wi, u1, u2)?;
-        let wo = p.frame.to_world(s.wo).normalize_or_zero();
+        p.sample(self.nested.sample(ctx, sp, p.wi, u1, u2)?)
+    }
+
+    /// Both through one perturbed frame, built here (not remembered: nothing asks again) and
+    /// the nested model's own `eval_pdf_sample`.
+    fn eval_pdf_sample(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<BsdfSample>) {
+        let Some(p) = self.build(sp, wi) else {
+            return ((Rgb::ZERO, 0.0), None);
+        };
+        let wo_p = p.frame.to_local(wo);
+        let (value, s) = if wo.z * wo_p.z > 0.0 {
+            let ((f, pdf), s) = self.nested.eval_pdf_sample(ctx, sp, p.wi, wo_p, u1, u2);
+            ((p.value(wo, wo_p, f), pdf), s)
+        } else {
+            // A direction whose side flips has value and pdf 0: the nested model only samples.
+            ((Rgb::ZERO, 0.0), self.nested.sample(ctx, sp, p.wi, u1, u2))
+        };
+        (value, s.and_then(|s| p.sample(s)))
+    }
+}
+
+impl Perturbed {
+    /// The value for `wo` (`wo_p` in this frame) from the nested model's `f` (module
+    /// documentation): f·|cos θo′|/|cos θo|·G.
+    #[inline(always)]
+    fn value(&self, wo: Vec3, wo_p: Vec3, f: Rgb) -> Rgb {
+        if f == Rgb::ZERO {
+            return f;
+        }
+        let v = f * (wo_p.z.abs() / wo.z.abs() * shadowing(self.a2, wo));
+        if v.is_finite() { v } else { Rgb::ZERO }
+    }
+
+    /// A nested model's sample in this frame turned into the shading frame's.
+    #[inline(always)]
+    fn sample(&self, s: BsdfSample) -> Option<BsdfSample> {
+        let wo = self.frame.to_world(s.wo).normalize_or_zero();
         if !(s.wo.z * wo.z > 0.0) {
             return None;
         }
-        let weight = s.weight * shadowing(p.a2, wo);
+        let weight = s.weight * shadowing(self.a2, wo);
         Some(BsdfSample { wo, weight, ..s })
     }
 }

@@ -198,7 +198,47 @@ impl Bsdf for Plastic {
             return None;
         }
         let f_i = fresnel_dielectric(wi.z, self.eta).0;
+        self.sample_with(sp, wi, u1, u2, f_i, self.prob_specular(f_i))
+    }
+
+    /// Both with one F(θi) and lobe probability.
+    fn eval_pdf_sample(
+        &self,
+        _: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<BsdfSample>) {
+        if !(wi.z > 0.0) {
+            return ((Rgb::ZERO, 0.0), None);
+        }
+        let f_i = fresnel_dielectric(wi.z, self.eta).0;
         let p_spec = self.prob_specular(f_i);
+        let value = if wo.z > 0.0 {
+            let pdf = (1.0 - p_spec) * cosine_hemisphere_pdf(wo);
+            (self.diffuse(sp, f_i, wo.z), pdf)
+        } else {
+            (Rgb::ZERO, 0.0)
+        };
+        (value, self.sample_with(sp, wi, u1, u2, f_i, p_spec))
+    }
+}
+
+impl Plastic {
+    /// [`Bsdf::sample`] for wi above the surface, given `f_i` = F(θi) and `p_spec` = the
+    /// specular probability.
+    #[inline(always)]
+    fn sample_with(
+        &self,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        u1: f32,
+        u2: Vec2,
+        f_i: f32,
+        p_spec: f32,
+    ) -> Option<BsdfSample> {
         if u1 < p_spec {
             return Some(BsdfSample {
                 wo: frame::reflect(wi),

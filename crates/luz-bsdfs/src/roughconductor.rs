@@ -167,25 +167,20 @@ impl RoughConductor {
     fn distribution_at(&self, sp: &ShadingPoint) -> MicrofacetDistribution {
         self.roughness.at(&self.distribution, sp)
     }
-}
 
-impl Bsdf for RoughConductor {
-    fn flags(&self) -> BsdfFlags {
-        BsdfFlags::GLOSSY_REFLECTION
-    }
-
-    /// The value part of [`Bsdf::eval_pdf`] (its pdf part is a few instructions more).
-    fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
-        self.eval_pdf(ctx, sp, wi, wo).0
-    }
-
-    /// `(eval, pdf)` with one roughness lookup, half vector, D and G1(wi) for both; the pdf has
-    /// the bits of [`Bsdf::pdf`] (as the proptest checks).
-    fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+    /// [`Bsdf::eval_pdf`] with the distribution at `sp` looked up: the half vector, D and
+    /// G1(wi) for both; the pdf has the bits of [`Bsdf::pdf`] (as the proptest checks).
+    #[inline(always)]
+    fn eval_pdf_with(
+        &self,
+        distribution: &MicrofacetDistribution,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+    ) -> (Rgb, f32) {
         if !(wi.z > 0.0 && wo.z > 0.0) {
             return (Rgb::ZERO, 0.0);
         }
-        let distribution = self.distribution_at(sp);
         let m = (wi + wo).normalize_or_zero();
         let d = distribution.d(m);
         let g1i = distribution.smith_g1(wi, m);
@@ -211,32 +206,18 @@ impl Bsdf for RoughConductor {
         (self.fresnel(sp, dot_i) * v, pdf)
     }
 
-    fn pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
-        if !(wi.z > 0.0 && wo.z > 0.0) {
-            return 0.0;
-        }
-        let m = (wi + wo).normalize_or_zero();
-        let (dot_i, dot_o) = (wi.dot(m), wo.dot(m));
-        if !(dot_i > 0.0 && dot_o > 0.0) {
-            return 0.0;
-        }
-        // Jacobian of the reflection m → wo: dωm/dωo = 1/(4 wo·m) (Walter et al. 2007, eq. 14).
-        let p = self.distribution_at(sp).pdf(wi, m) / (4.0 * dot_o);
-        if p.is_finite() { p } else { 0.0 }
-    }
-
-    fn sample(
+    /// [`Bsdf::sample`] with the distribution at `sp`.
+    #[inline(always)]
+    fn sample_with(
         &self,
-        _: &BsdfContext,
+        distribution: &MicrofacetDistribution,
         sp: &ShadingPoint,
         wi: Vec3,
-        _u1: f32,
         u2: Vec2,
     ) -> Option<BsdfSample> {
         if !(wi.z > 0.0) {
             return None;
         }
-        let distribution = self.distribution_at(sp);
         // The normal only: the pdf is that of the half vector of (wi, wo) below, which rounding
         // moves off m0 in most samples.
         let m0 = distribution.sample_facing_normal(wi, u2)?;
@@ -273,6 +254,62 @@ impl Bsdf for RoughConductor {
             eta: 1.0,
             lobe: BsdfFlags::GLOSSY_REFLECTION,
         })
+    }
+}
+
+impl Bsdf for RoughConductor {
+    fn flags(&self) -> BsdfFlags {
+        BsdfFlags::GLOSSY_REFLECTION
+    }
+
+    /// The value part of [`Bsdf::eval_pdf`] (its pdf part is a few instructions more).
+    fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
+        self.eval_pdf(ctx, sp, wi, wo).0
+    }
+
+    /// `(eval, pdf)` with one roughness lookup, half vector, D and G1(wi) for both.
+    fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        self.eval_pdf_with(&self.distribution_at(sp), sp, wi, wo)
+    }
+
+    fn pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
+        if !(wi.z > 0.0 && wo.z > 0.0) {
+            return 0.0;
+        }
+        let m = (wi + wo).normalize_or_zero();
+        let (dot_i, dot_o) = (wi.dot(m), wo.dot(m));
+        if !(dot_i > 0.0 && dot_o > 0.0) {
+            return 0.0;
+        }
+        // Jacobian of the reflection m → wo: dωm/dωo = 1/(4 wo·m) (Walter et al. 2007, eq. 14).
+        let p = self.distribution_at(sp).pdf(wi, m) / (4.0 * dot_o);
+        if p.is_finite() { p } else { 0.0 }
+    }
+
+    fn sample(
+        &self,
+        _: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        _u1: f32,
+        u2: Vec2,
+    ) -> Option<BsdfSample> {
+        self.sample_with(&self.distribution_at(sp), sp, wi, u2)
+    }
+
+    /// Both with one roughness lookup.
+    fn eval_pdf_sample(
+        &self,
+        _: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        _u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<BsdfSample>) {
+        let distribution = self.distribution_at(sp);
+        let s = self.sample_with(&distribution, sp, wi, u2);
+        (self.eval_pdf_with(&distribution, sp, wi, wo), s)
     }
 }
 

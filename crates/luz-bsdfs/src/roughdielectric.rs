@@ -142,6 +142,20 @@ impl RoughDielectric {
         }
     }
 
+    /// [`Bsdf::eval_pdf`] through the interface at `sp`.
+    #[inline(always)]
+    fn eval_pdf_with(
+        &self,
+        it: &Interface,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+    ) -> (Rgb, f32) {
+        it.lobe(ctx.mode, wi, wo)
+            .map_or((Rgb::ZERO, 0.0), |l| (self.value(sp, &l), l.pdf as f32))
+    }
+
     /// f of a lobe times its reflectance or transmittance texture; 0 where not finite.
     fn value(&self, sp: &ShadingPoint, l: &Lobe) -> Rgb {
         let tex = if l.reflect {
@@ -157,6 +171,94 @@ impl RoughDielectric {
         }
     }
 
+
+    /// [`Bsdf::sample`] through the interface at `sp`.
+    #[inline(always)]
+    fn sample_with(
+        &self,
+        it: &Interface,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> Option<BsdfSample> {
+        let cos_i = wi.z;
+        if !(cos_i != 0.0) {
+            return None;
+        }
+        let sd = it.sampling_distr(cos_i);
+        let wi_up = if cos_i < 0.0 { -wi } else { wi };
+        // The normal only: the pdf and weight are those of the direction derived from it
+        // (`lobe` below), so the sampler's own density of m would be discarded.
+        // (Where D or G1 underflows f32, `lobe` evaluates the pair in f64.)
+        let m = sd.sample_facing_normal(wi_up, u2)?;
+        // The outgoing direction in f64, rounded once.
+        let (wi_d, m_d) = (wi.as_dvec3().normalize(), m.as_dvec3().normalize());
+        let wi_m = wi_d.dot(m_d);
+        if !(wi_m * cos_i as f64 > 0.0) {
+            return None; // a back-facing normal (possible without visible-normal sampling)
+        }
+        let (f, _, eta_it, _) = fresnel_dielectric(wi_m as f32, self.eta);
+        let reflect = u1 < f;
+        let wo = if reflect {
+            2.0 * wi_m * m_d - wi_d
+        } else {
+            // Snell at the microfacet: wo = (η_ti (wi·m) − sign(wi·m) cos θt) m − η_ti wi.
+            let eta_ti = if cos_i > 0.0 {
+                1.0 / self.eta as f64
+            } else {
+                self.eta as f64
+            };
+            let sin2_t = eta_ti * eta_ti * (1.0 - wi_m * wi_m);
+            if !(sin2_t < 1.0) {
+                return None; // total internal reflection (F = 1: not reached for u1 < 1)
+            }
+            let cos_t = (1.0 - sin2_t).sqrt().copysign(wi_m);
+            (eta_ti * wi_m - cos_t) * m_d - eta_ti * wi_d
+        };
+        let wo_d = wo.normalize();
+        let wo = wo_d.as_vec3();
+        if !(wo.is_finite() && (wo.z * cos_i > 0.0) == reflect && wo.z != 0.0) {
+            return None;
+        }
+        // The pdf and the weight of the direction returned, as `pdf` and `eval` see it. Only
+        // where its f32 rounding hides the normal (|h| = |wi + η wo| comparable to 1e-7/α:
+        // in practice η within 1e-4 of 1, whose transmission lobe is that narrow) are they
+        // those of the sampled normal.
+        let l = match it.lobe(ctx.mode, wi, wo) {
+            Some(l) if l.pdf > 0.0 && l.reflect == reflect => l,
+            _ => {
+                let h = it.half_through(wi_d, wo_d, m_d, reflect)?;
+                it.values(ctx.mode, wi, wo, &h)?
+            }
+        };
+        if !(l.pdf > 0.0) {
+            return None;
+        }
+        let (tex, eta, lobe) = if reflect {
+            (
+                self.reflectance.eval(sp.uv),
+                1.0,
+                BsdfFlags::GLOSSY_REFLECTION,
+            )
+        } else {
+            (
+                self.transmittance.eval(sp.uv),
+                eta_it,
+                BsdfFlags::GLOSSY_TRANSMISSION,
+            )
+        };
+        let weight = tex * (l.f * wo.z.abs() as f64 / l.pdf) as f32;
+        let pdf = l.pdf as f32;
+        (pdf > 0.0 && weight.is_finite()).then_some(BsdfSample {
+            wo,
+            weight,
+            pdf,
+            eta,
+            lobe,
+        })
+    }
 }
 
 /// The rough interface at one shading point (η and the distribution, the roughness looked
@@ -333,9 +435,7 @@ impl Bsdf for RoughDielectric {
     /// `(eval, pdf)` from one roughness lookup, half vector, D, G and Fresnel: the bits of
     /// [`Bsdf::eval`] and [`Bsdf::pdf`], which compute the same [`Lobe`].
     fn eval_pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
-        self.interface(sp)
-            .lobe(ctx.mode, wi, wo)
-            .map_or((Rgb::ZERO, 0.0), |l| (self.value(sp, &l), l.pdf as f32))
+        self.eval_pdf_with(&self.interface(sp), ctx, sp, wi, wo)
     }
 
     fn pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
@@ -352,82 +452,22 @@ impl Bsdf for RoughDielectric {
         u1: f32,
         u2: Vec2,
     ) -> Option<BsdfSample> {
+        self.sample_with(&self.interface(sp), ctx, sp, wi, u1, u2)
+    }
+
+    /// Both through one interface (one roughness lookup).
+    fn eval_pdf_sample(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<BsdfSample>) {
         let it = self.interface(sp);
-        let cos_i = wi.z;
-        if !(cos_i != 0.0) {
-            return None;
-        }
-        let sd = it.sampling_distr(cos_i);
-        let wi_up = if cos_i < 0.0 { -wi } else { wi };
-        // The normal only: the pdf and weight are those of the direction derived from it
-        // (`lobe` below), so the sampler's own density of m would be discarded.
-        // (Where D or G1 underflows f32, `lobe` evaluates the pair in f64.)
-        let m = sd.sample_facing_normal(wi_up, u2)?;
-        // The outgoing direction in f64, rounded once.
-        let (wi_d, m_d) = (wi.as_dvec3().normalize(), m.as_dvec3().normalize());
-        let wi_m = wi_d.dot(m_d);
-        if !(wi_m * cos_i as f64 > 0.0) {
-            return None; // a back-facing normal (possible without visible-normal sampling)
-        }
-        let (f, _, eta_it, _) = fresnel_dielectric(wi_m as f32, self.eta);
-        let reflect = u1 < f;
-        let wo = if reflect {
-            2.0 * wi_m * m_d - wi_d
-        } else {
-            // Snell at the microfacet: wo = (η_ti (wi·m) − sign(wi·m) cos θt) m − η_ti wi.
-            let eta_ti = if cos_i > 0.0 {
-                1.0 / self.eta as f64
-            } else {
-                self.eta as f64
-            };
-            let sin2_t = eta_ti * eta_ti * (1.0 - wi_m * wi_m);
-            if !(sin2_t < 1.0) {
-                return None; // total internal reflection (F = 1: not reached for u1 < 1)
-            }
-            let cos_t = (1.0 - sin2_t).sqrt().copysign(wi_m);
-            (eta_ti * wi_m - cos_t) * m_d - eta_ti * wi_d
-        };
-        let wo_d = wo.normalize();
-        let wo = wo_d.as_vec3();
-        if !(wo.is_finite() && (wo.z * cos_i > 0.0) == reflect && wo.z != 0.0) {
-            return None;
-        }
-        // The pdf and the weight of the direction returned, as `pdf` and `eval` see it. Only
-        // where its f32 rounding hides the normal (|h| = |wi + η wo| comparable to 1e-7/α:
-        // in practice η within 1e-4 of 1, whose transmission lobe is that narrow) are they
-        // those of the sampled normal.
-        let l = match it.lobe(ctx.mode, wi, wo) {
-            Some(l) if l.pdf > 0.0 && l.reflect == reflect => l,
-            _ => {
-                let h = it.half_through(wi_d, wo_d, m_d, reflect)?;
-                it.values(ctx.mode, wi, wo, &h)?
-            }
-        };
-        if !(l.pdf > 0.0) {
-            return None;
-        }
-        let (tex, eta, lobe) = if reflect {
-            (
-                self.reflectance.eval(sp.uv),
-                1.0,
-                BsdfFlags::GLOSSY_REFLECTION,
-            )
-        } else {
-            (
-                self.transmittance.eval(sp.uv),
-                eta_it,
-                BsdfFlags::GLOSSY_TRANSMISSION,
-            )
-        };
-        let weight = tex * (l.f * wo.z.abs() as f64 / l.pdf) as f32;
-        let pdf = l.pdf as f32;
-        (pdf > 0.0 && weight.is_finite()).then_some(BsdfSample {
-            wo,
-            weight,
-            pdf,
-            eta,
-            lobe,
-        })
+        let s = self.sample_with(&it, ctx, sp, wi, u1, u2);
+        (self.eval_pdf_with(&it, ctx, sp, wi, wo), s)
     }
 }
 

@@ -414,6 +414,49 @@ impl RoughPlastic {
         let p = p_spec * spec_pdf + (1.0 - p_spec) * cosine_hemisphere_pdf(wo);
         (v, if p.is_finite() { p.max(0.0) } else { 0.0 })
     }
+
+    /// [`Bsdf::sample`] for wi above the surface, given `ti` = T(cos θi) and `p_spec` = its
+    /// specular probability.
+    #[inline(always)]
+    fn sample_with(
+        &self,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        u1: f32,
+        u2: Vec2,
+        ti: f32,
+        p_spec: f32,
+    ) -> Option<BsdfSample> {
+        let (wo, lobe) = if u1 < p_spec {
+            // The normal only: the sample's pdf is `eval_pdf`'s, of the direction.
+            let m = self.distribution.sample_facing_normal(wi, u2)?;
+            (
+                (2.0 * wi.dot(m) * m - wi).normalize(),
+                BsdfFlags::GLOSSY_REFLECTION,
+            )
+        } else {
+            (
+                square_to_cosine_hemisphere(u2),
+                BsdfFlags::DIFFUSE_REFLECTION,
+            )
+        };
+        if !frame::same_upper(wi, wo) {
+            return None;
+        }
+        // One evaluation for both: eval_pdf's pdf has the bits of `pdf`.
+        let (f, pdf) = self.values(sp, wi, wo, ti, p_spec);
+        if !(pdf > 0.0) {
+            return None;
+        }
+        let weight = f * (wo.z / pdf);
+        weight.is_finite().then_some(BsdfSample {
+            wo,
+            weight,
+            pdf,
+            eta: 1.0,
+            lobe,
+        })
+    }
 }
 
 impl Bsdf for RoughPlastic {
@@ -466,36 +509,30 @@ impl Bsdf for RoughPlastic {
         }
         // T(cos θi) and the lobe probability once, for the sampling and the evaluation.
         let ti = self.transmittance(wi.z);
+        self.sample_with(sp, wi, u1, u2, ti, self.prob_specular(ti))
+    }
+
+    /// Both with one T(cos θi) and lobe probability.
+    fn eval_pdf_sample(
+        &self,
+        _: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<BsdfSample>) {
+        if !(wi.z > 0.0) {
+            return ((Rgb::ZERO, 0.0), None);
+        }
+        let ti = self.transmittance(wi.z);
         let p_spec = self.prob_specular(ti);
-        let (wo, lobe) = if u1 < p_spec {
-            // The normal only: the sample's pdf is `eval_pdf`'s, of the direction.
-            let m = self.distribution.sample_facing_normal(wi, u2)?;
-            (
-                (2.0 * wi.dot(m) * m - wi).normalize(),
-                BsdfFlags::GLOSSY_REFLECTION,
-            )
+        let value = if wo.z > 0.0 {
+            self.values(sp, wi, wo, ti, p_spec)
         } else {
-            (
-                square_to_cosine_hemisphere(u2),
-                BsdfFlags::DIFFUSE_REFLECTION,
-            )
+            (Rgb::ZERO, 0.0)
         };
-        if !frame::same_upper(wi, wo) {
-            return None;
-        }
-        // One evaluation for both: eval_pdf's pdf has the bits of `pdf`.
-        let (f, pdf) = self.values(sp, wi, wo, ti, p_spec);
-        if !(pdf > 0.0) {
-            return None;
-        }
-        let weight = f * (wo.z / pdf);
-        weight.is_finite().then_some(BsdfSample {
-            wo,
-            weight,
-            pdf,
-            eta: 1.0,
-            lobe,
-        })
+        (value, self.sample_with(sp, wi, u1, u2, ti, p_spec))
     }
 }
 

@@ -73,4 +73,21 @@ impl Bsdf for TwoSided {
             Some(BsdfSample { wo: flip(s.wo), ..s })
         }
     }
+
+    fn eval_pdf_sample(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<BsdfSample>) {
+        if wi.z >= 0.0 {
+            self.front.eval_pdf_sample(ctx, sp, wi, wo, u1, u2)
+        } else {
+            let (value, s) = self.back.eval_pdf_sample(ctx, sp, flip(wi), flip(wo), u1, u2);
+            (value, s.map(|s| BsdfSample { wo: flip(s.wo), ..s }))
+        }
+    }
 }

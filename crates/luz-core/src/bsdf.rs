@@ -122,6 +122,26 @@ pub trait Bsdf: Send + Sync {
         u2: Vec2,
     ) -> Option<BsdfSample>;
 
+    /// A path vertex's two queries in one call: [`Bsdf::eval_pdf`] at `wo` (next-event
+    /// estimation's direction) and [`Bsdf::sample`] with `u1`, `u2`, so that a model sets up
+    /// what depends on the point and `wi` alone (texture lookups, lobe probabilities, a
+    /// perturbed frame) once. The results are the bits of the two calls (the registry tests
+    /// check it); models whose two share work override it.
+    fn eval_pdf_sample(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<BsdfSample>) {
+        (
+            self.eval_pdf(ctx, sp, wi, wo),
+            self.sample(ctx, sp, wi, u1, u2),
+        )
+    }
+
     /// The fraction of light that passes straight through without scattering (Mitsuba's
     /// `eval_null_transmission`): 1 for `null`, 1 − α for a `mask`, 0 for ordinary surfaces.
     /// `volpath` lets shadow rays through with this weight, as Mitsuba's `volpath` does.

@@ -227,6 +227,54 @@ impl<'a> SurfaceInteraction<'a> {
     pub fn abs_cos(&self, wo: Vec3) -> f32 {
         wo.dot(self.frame.n).abs()
     }
+
+    /// `bsdf_eval_pdf(wo)` for next-event estimation's direction `wo` and the model's sample
+    /// for `u1`, `u2` in one model call ([`Bsdf::eval_pdf_sample`]), with the same frame change
+    /// and side test, so the same value bit for bit. The sample is still the model's, in the
+    /// shading frame: [`SurfaceInteraction::sample_to_world`] makes it `bsdf_sample`'s result.
+    /// (The integrator traces the shadow ray in between: the model's result waits in memory,
+    /// where a world sample would be spilled across the ray query.)
+    #[inline]
+    pub fn bsdf_eval_pdf_sample_local(
+        &self,
+        ctx: &BsdfContext,
+        wo: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<BsdfSample>) {
+        let wo_l = self.frame.to_local(wo);
+        let sp = self.shading_point();
+        if !self.consistent(wo_l, wo) {
+            return (
+                (Rgb::ZERO, 0.0),
+                self.bsdf.sample(ctx, &sp, self.wi_local, u1, u2),
+            );
+        }
+        self.bsdf
+            .eval_pdf_sample(ctx, &sp, self.wi_local, wo_l, u1, u2)
+    }
+
+    /// The model's sample for `u1`, `u2`, in the shading frame (see
+    /// [`SurfaceInteraction::bsdf_eval_pdf_sample_local`]).
+    #[inline]
+    pub fn bsdf_sample_local(&self, ctx: &BsdfContext, u1: f32, u2: Vec2) -> Option<BsdfSample> {
+        self.bsdf
+            .sample(ctx, &self.shading_point(), self.wi_local, u1, u2)
+    }
+
+    /// A model's sample in the shading frame checked and turned to the world as `bsdf_sample`
+    /// does: `bsdf_sample`'s result.
+    #[inline]
+    pub fn sample_to_world(&self, s: BsdfSample) -> Option<BsdfSample> {
+        if !(s.pdf > 0.0) || s.wo.z == 0.0 || !s.weight.is_finite() {
+            return None;
+        }
+        let wo = self.frame.to_world(s.wo);
+        if !self.consistent(s.wo, wo) {
+            return None;
+        }
+        Some(BsdfSample { wo, ..s })
+    }
 }
 
 /// A segment from `p` (geometric normal `n`, zero for points in space) to `target`, offset at

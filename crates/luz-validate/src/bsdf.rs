@@ -3,7 +3,8 @@
 //! sphere, so transmission lobes and the back side are checked too.
 //!
 //! - [`scan`]: NaN/Inf/negative values of `eval`, `pdf` and `sample` over a grid of directions
-//!   (cos θ down to 1e-7, both hemispheres) and random samples;
+//!   (cos θ down to 1e-7, both hemispheres) and random samples, and `eval_pdf` and
+//!   `eval_pdf_sample` against the separate calls, bit for bit;
 //! - [`weight_consistency`]: `weight == eval·|cos θo|/pdf` and `sample.pdf == pdf(wi, wo)`;
 //! - [`chi2_test`]: the sampled directions follow `pdf()` (Pearson's χ² as Mitsuba 3's
 //!   `chi2.py`), with the integral of the pdf;
@@ -51,7 +52,8 @@ pub struct ScanReport {
     pub bad_eval: u64,
     pub bad_pdf: u64,
     /// Samples with a non-finite or negative weight or pdf, a non-unit or non-finite `wo`, or a
-    /// non-positive or non-finite `eta`.
+    /// non-positive or non-finite `eta`, and `eval_pdf_sample` results that are not bit for bit
+    /// `(eval_pdf, sample)`.
     pub bad_sample: u64,
     /// The first few failures, described.
     pub first: Vec<String>,
@@ -137,17 +139,52 @@ pub fn scan(bsdf: &dyn Bsdf, grid: usize, seed: u64) -> ScanReport {
         for _ in 0..grid {
             us.push((rng.next_1d(), rng.next_2d()));
         }
-        for (u1, u2) in us {
+        for (k, (u1, u2)) in us.into_iter().enumerate() {
             r.samples += 1;
-            if let Some(s) = bsdf.sample(&ctx, &sp, wi, u1, u2)
-                && !sample_ok(&s)
+            let s = bsdf.sample(&ctx, &sp, wi, u1, u2);
+            if let Some(s) = &s
+                && !sample_ok(s)
             {
                 r.bad_sample += 1;
                 r.note(format!("sample(wi={wi}, u1={u1}, u2={u2}) = {s:?}"));
             }
+            // The one-call form gives the bits of `eval_pdf` and `sample`, with the directions
+            // of the grid in turn as next-event estimation's.
+            let wo = dirs[k % dirs.len()];
+            let ((f, p), s2) = bsdf.eval_pdf_sample(&ctx, &sp, wi, wo, u1, u2);
+            let (f1, p1) = bsdf.eval_pdf(&ctx, &sp, wi, wo);
+            if bits(f) != bits(f1)
+                || p.to_bits() != p1.to_bits()
+                || sample_bits(&s2) != sample_bits(&s)
+            {
+                r.bad_sample += 1;
+                r.note(format!(
+                    "eval_pdf_sample(wi={wi}, wo={wo}, u1={u1}, u2={u2}) = (({f}, {p}), {s2:?}), \
+                     eval_pdf and sample give (({f1}, {p1}), {s:?})"
+                ));
+            }
         }
     }
     r
+}
+
+fn bits(c: Rgb) -> [u32; 3] {
+    c.to_array().map(f32::to_bits)
+}
+
+/// Every field of a sample as bits: wo, weight, pdf, eta and the lobe.
+type SampleBits = ([u32; 3], [u32; 3], u32, u32, u32);
+
+fn sample_bits(s: &Option<BsdfSample>) -> Option<SampleBits> {
+    s.as_ref().map(|s| {
+        (
+            s.wo.to_array().map(f32::to_bits),
+            bits(s.weight),
+            s.pdf.to_bits(),
+            s.eta.to_bits(),
+            s.lobe.0,
+        )
+    })
 }
 
 fn sample_ok(s: &BsdfSample) -> bool {

@@ -122,9 +122,15 @@ impl Integrator for PathIntegrator {
             prev.r.n = si.ng;
             let r = &prev.r;
             let u_em = sampler.next_2d();
-            if si.bsdf.flags().has_smooth()
+            // BSDF sampling's numbers are drawn before the shadow ray (the sampler's order is
+            // still u_em, u1, u2), so that one BSDF call answers next-event estimation and the
+            // continuation.
+            let u1 = sampler.next_1d();
+            let u2 = sampler.next_2d();
+            let bs = if si.bsdf.flags().has_smooth()
                 && let Some(es) = scene.sample_emitter(r, u_em) {
-                    let (f, bsdf_pdf) = if es.delta { (si.bsdf_eval(&ctx, es.d), 0.0) } else { si.bsdf_eval_pdf(&ctx, es.d) };
+                    // A delta light takes f alone (`eval_pdf`'s f has the bits of `eval`).
+                    let ((f, bsdf_pdf), bs) = si.bsdf_eval_pdf_sample_local(&ctx, es.d, u1, u2);
                     if f != Rgb::ZERO {
                         rays += 1;
                         if scene.unoccluded(r, &es) {
@@ -132,12 +138,13 @@ impl Integrator for PathIntegrator {
                             l += beta * Vec3A::from(f) * si.abs_cos(es.d) * Vec3A::from(es.weight) * w;
                         }
                     }
-                }
+                    bs
+                } else {
+                    si.bsdf_sample_local(&ctx, u1, u2)
+                };
 
             // BSDF sampling.
-            let u1 = sampler.next_1d();
-            let u2 = sampler.next_2d();
-            let Some(bs) = si.bsdf_sample(&ctx, u1, u2) else { break };
+            let Some(bs) = bs.and_then(|bs| si.sample_to_world(bs)) else { break };
             beta *= Vec3A::from(bs.weight);
             eta *= bs.eta;
             prev.pdf = bs.pdf;
