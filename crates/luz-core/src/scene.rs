@@ -66,19 +66,15 @@ struct PrimOwner {
 const PLACED: u32 = u32::MAX;
 
 /// The `s` for [`Scene::tri_shift`]: the bits of the largest mesh's last triangle index, if the
-/// meshes' numbers fit in the bits left (every id then stays below `u32::MAX`, the BVH's empty
-/// lane). Else `None`: ids are consecutive and the owner a binary search.
+/// instances' numbers fit in the bits left (every id then stays below `u32::MAX`, the BVH's
+/// empty lane). Else `None`: ids are consecutive and the owner a binary search.
 fn triangle_id_shift(instances: &[Instance]) -> Option<u32> {
-    let counts = instances
+    let largest = instances
         .iter()
-        .filter_map(|i| i.shape.mesh().map(|m| m.triangles.len()));
-    let (mut meshes, mut largest) = (0u64, 1u64);
-    for c in counts {
-        meshes += 1;
-        largest = largest.max(c as u64);
-    }
+        .filter_map(|i| i.shape.mesh().map(|m| m.triangles.len() as u64))
+        .fold(1, u64::max);
     let shift = 64 - (largest - 1).leading_zeros();
-    (meshes << shift < u32::MAX as u64).then_some(shift)
+    ((instances.len() as u64) << shift < u32::MAX as u64).then_some(shift)
 }
 
 /// A run of consecutive BVH primitives of the scene: one shape's, or one placement's.
@@ -252,9 +248,9 @@ pub struct Scene {
     /// meshes, not an entry per triangle).
     tri_first: Vec<u32>,
     tri_instance: Vec<u32>,
-    /// When every mesh's triangle count fits in `s` bits and the meshes in the rest, mesh `k`'s
-    /// ids are `k << s | triangle` (`tri_first[k] = k << s`): the owner is a shift and a mask,
-    /// not a search (see [`triangle_id_shift`]).
+    /// When every mesh's triangle count fits in `s` bits and the instances in the rest, the ids
+    /// of instance `i`'s mesh are `i << s | triangle` (`tri_first[k] = tri_instance[k] << s`):
+    /// the owner is a shift and the triangle a mask, no table read (see [`triangle_id_shift`]).
     tri_shift: Option<u32>,
     /// Indexed by analytic BVH primitive id (analytic shapes' primitives and placed groups).
     analytic: Vec<PrimOwner>,
@@ -411,8 +407,8 @@ impl Scene {
         }
         let tri_shift = triangle_id_shift(&instances[..shape_instances]);
         if let Some(shift) = tri_shift {
-            for (k, f) in tri_first.iter_mut().enumerate() {
-                *f = (k as u32) << shift;
+            for (f, &i) in tri_first.iter_mut().zip(&tri_instance) {
+                *f = i << shift;
             }
         }
         let bvh = Bvh::build_from(&ScenePrims::new(
@@ -551,7 +547,7 @@ impl Scene {
     #[inline]
     fn triangle_owner(&self, id: u32) -> (u32, u32) {
         if let Some(s) = self.tri_shift {
-            return (self.tri_instance[(id >> s) as usize], id & ((1 << s) - 1));
+            return (id >> s, id & ((1 << s) - 1));
         }
         // The first mesh's first id is 0, so the point is at least 1.
         let k = self.tri_first.partition_point(|&f| f <= id) - 1;
