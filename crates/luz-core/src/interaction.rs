@@ -240,18 +240,7 @@ impl<'a> SurfaceInteraction<'a> {
     /// Samples the BSDF; the returned `wo` is in world space.
     #[inline]
     pub fn bsdf_sample(&self, ctx: &BsdfContext, u1: f32, u2: Vec2) -> Option<BsdfSample> {
-        let s = self
-            .bsdf
-            .sample(ctx, &self.shading_point(), self.wi_local, u1, u2)?;
-        if !(s.pdf > 0.0) || s.wo.z == 0.0 || !s.weight.is_finite() {
-            return None;
-        }
-        // The frame is orthonormal, so a unit local direction stays unit (to a few ulps).
-        let wo = self.frame.to_world(s.wo);
-        if !self.consistent(s.wo, wo) {
-            return None;
-        }
-        Some(BsdfSample { wo, ..s })
+        self.sample_to_world(self.bsdf_sample_local(ctx, u1, u2)?)
     }
 
     /// |cos| between `wo` and the shading normal.
@@ -301,6 +290,7 @@ impl<'a> SurfaceInteraction<'a> {
         if !(s.pdf > 0.0) || s.wo.z == 0.0 || !s.weight.is_finite() {
             return None;
         }
+        // The frame is orthonormal, so a unit local direction stays unit (to a few ulps).
         let wo = self.frame.to_world(s.wo);
         if !self.consistent(s.wo, wo) {
             return None;
