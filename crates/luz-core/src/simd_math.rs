@@ -421,10 +421,10 @@ mod tests {
         }
     }
 
-    /// [`round_half_away_is_round`] for every float below 2²³ (seconds in release, slow in debug):
-    /// `cargo test --release -p luz-core round_half_away -- --ignored`.
+    /// [`round_half_away_is_round`] for every float below 2²³ (seconds in release, the
+    /// README's test command; minutes in a debug build, where it is left out).
     #[test]
-    #[ignore]
+    #[cfg_attr(debug_assertions, ignore = "exhaustive: run with --release")]
     fn round_half_away_is_round_everywhere() {
         for bits in (0..8_388_608f32.to_bits()).step_by(8) {
             check_round(bits);
