@@ -38,11 +38,6 @@ impl<'a> BsdfRef<'a> {
     pub fn flags(&self) -> BsdfFlags {
         self.flags
     }
-    /// The model itself.
-    #[inline(always)]
-    pub fn model(&self) -> &'a dyn Bsdf {
-        self.model
-    }
 }
 
 impl<'a> std::ops::Deref for BsdfRef<'a> {
