@@ -1,6 +1,7 @@
 //! The glass scenes of `scenes/glass/` against their committed Mitsuba 3.9.1 references
 //! (`validation/references/glass-*.*`, made by `validation/reference.py SCENE --spp 1024
-//! --passes 16 --out validation/references/glass-NAME.exr`, llvm_ad_rgb):
+//! --passes 16 --out validation/references/glass-NAME.exr`, llvm_ad_rgb; `sphere-caustic` at
+//! `--spp 16384`, as its caustic's blocks are heavy-tailed):
 //! - `sphere-caustic`: a glass sphere and its caustic on the floor;
 //! - `straw`: the straw in a glass of water, broken at the surface;
 //! - `diamond`: a faceted brilliant, int_ior "diamond";
