@@ -462,9 +462,8 @@ impl Block {
         // v·(wx·wy) as (v·wx)·wy: v, wx and wy are f32 values, so both inner products are exact
         // in f64 (24 + 24 bits) and each side is the one rounding of v·wx·wy: the same bits as
         // `splat_rows4`, with each column's v·wx formed once rather than per row.
-        let vx = wx.to_array().map(|w| v * f64x4::splat(w));
-        let add_row = |sums: &mut [f64], px: &mut [[f64; 4]], wy: f64| {
-            let wy = f64x4::splat(wy);
+        let vx = lanes(wx).map(|w| v * w);
+        let add_row = |sums: &mut [f64], px: &mut [[f64; 4]], wy: f64x4| {
             let sums: &mut [f64; 4] = sums.try_into().expect("four taps");
             *sums = (f64x4::from(*sums) + wx * wy).to_array();
             for (px, vx) in px.iter_mut().zip(&vx) {
@@ -480,11 +479,19 @@ impl Block {
         // The four rows in one window (one bound test), unrolled.
         let span = 3 * w + 4;
         let (rgba, weight) = (&mut rgba[r0..r0 + span], &mut weight[r0..r0 + span]);
-        for (k, &wy) in wy.to_array().iter().enumerate() {
+        for (k, wy) in lanes(wy).into_iter().enumerate() {
             let r = k * w;
             add_row(&mut weight[r..r + 4], &mut rgba[r..r + 4], wy);
         }
     }
+}
+
+/// Each lane of `w` broadcast to a vector, as lane shuffles of `w`: written as
+/// `f64x4::splat(w[k])`, the optimizer converts each of the filter's f32 weights to f64 again
+/// as a scalar (three instructions a lane instead of one).
+#[inline(always)]
+fn lanes(w: f64x4) -> [f64x4; 4] {
+    [0, 1, 2, 3].map(|k| w.shuffle(wide::u64x4::splat(k)))
 }
 
 impl Block {
