@@ -46,7 +46,7 @@ use crate::film::{Accumulator, AnySplat, Block, BoxSplat, FilmSpec, Radius2Splat
 use crate::image_io::Image;
 use crate::integrator::{Counters, Integrator};
 use crate::samples::{Ranges, Samples};
-use crate::sensor::Camera;
+use crate::sensor::{Camera, CameraKind};
 use crate::sensor::SamplerSpec;
 use glam::Vec2;
 use luz_core::rng::{Pattern, Sampler};
@@ -212,9 +212,9 @@ struct TileJob<'a> {
 /// if `stop` was raised meanwhile (the integrators return early then, so none of the tile's
 /// samples may be used).
 ///
-/// The sample loop is compiled for the camera (a pinhole's ray inlined) and for the filter's
-/// splat ([`Splat`]): no dispatch on either per sample. A camera that does not read its
-/// aperture sample has the sampler skip the request rather than make it.
+/// The sample loop is compiled for the camera (a built-in camera's ray inlined: no call per
+/// sample) and for the filter's splat ([`Splat`]): no dispatch on either per sample. A camera
+/// that does not read its aperture sample has the sampler skip the request rather than make it.
 fn render_tile(camera: &dyn Camera, job: &TileJob) -> Option<(Block, Stats)> {
     let border = job.film.filter.radius().ceil() as i32;
     let block = Block::new(
@@ -223,9 +223,11 @@ fn render_tile(camera: &dyn Camera, job: &TileJob) -> Option<(Block, Stats)> {
         job.tile.w + 2 * border as u32,
         job.tile.h + 2 * border as u32,
     );
-    match camera.as_perspective() {
-        Some(pinhole) => render_tile_for(pinhole, job, block),
-        None => render_tile_for(camera, job, block),
+    match camera.kind() {
+        CameraKind::Perspective(c) => render_tile_for(c, job, block),
+        CameraKind::ThinLens(c) => render_tile_for(c, job, block),
+        CameraKind::Orthographic(c) => render_tile_for(c, job, block),
+        CameraKind::Other => render_tile_for(camera, job, block),
     }
 }
 

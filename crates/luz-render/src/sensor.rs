@@ -10,10 +10,10 @@ pub trait Camera: Send + Sync {
     /// and its importance weight.
     fn sample_ray(&self, film: Vec2, u_aperture: Vec2) -> (Ray, f32);
 
-    /// The camera as a pinhole, if it is one: the renderer then compiles its sample loop for
-    /// it (the ray inlined).
-    fn as_perspective(&self) -> Option<&crate::sensors::perspective::Perspective> {
-        None
+    /// The camera as one of the built-in types, if it is one: the renderer then compiles its
+    /// sample loop for that type (the ray inlined, no call per sample).
+    fn kind(&self) -> CameraKind<'_> {
+        CameraKind::Other
     }
 
     /// Whether `sample_ray` reads its aperture sample: the renderer only advances the sampler
@@ -22,6 +22,15 @@ pub trait Camera: Send + Sync {
     fn reads_aperture(&self) -> bool {
         true
     }
+}
+
+/// What [`Camera::kind`] tells the renderer.
+pub enum CameraKind<'a> {
+    Perspective(&'a crate::sensors::perspective::Perspective),
+    ThinLens(&'a crate::sensors::thinlens::ThinLens),
+    Orthographic(&'a crate::sensors::orthographic::Orthographic),
+    /// Any other camera, called through `dyn Camera`.
+    Other,
 }
 
 /// Mitsuba's `<sampler>`: how many samples per pixel (after the sampler's own rounding, as

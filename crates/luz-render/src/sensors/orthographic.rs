@@ -10,7 +10,7 @@
 //! Every ray has weight 1.
 
 use super::perspective::{clip_range, focus_distance_opt};
-use crate::sensor::{Camera, SensorDesc, film_and_sampler};
+use crate::sensor::{Camera, CameraKind, SensorDesc, film_and_sampler};
 use glam::{Mat4, Vec2, Vec3};
 use luz_core::geometry::{Ray, TransformExt};
 use luz_core::props::{Props, Result};
@@ -44,6 +44,7 @@ pub fn create(props: &mut Props) -> Result<SensorDesc> {
 }
 
 impl Camera for Orthographic {
+    #[inline]
     fn sample_ray(&self, film: Vec2, _u: Vec2) -> (Ray, f32) {
         let local = Vec3::new(
             1.0 - 2.0 * film.x,
@@ -59,6 +60,10 @@ impl Camera for Orthographic {
             },
             1.0,
         )
+    }
+
+    fn kind(&self) -> CameraKind<'_> {
+        CameraKind::Orthographic(self)
     }
 
     fn reads_aperture(&self) -> bool {

@@ -15,7 +15,7 @@
 //! `thinlens` shares.
 
 use crate::film::FilmSpec;
-use crate::sensor::{Camera, SensorDesc, film_and_sampler};
+use crate::sensor::{Camera, CameraKind, SensorDesc, film_and_sampler};
 use glam::{Mat4, Vec2, Vec3};
 use luz_core::geometry::{Ray, TransformExt};
 use luz_core::props::{Error, Props, Result};
@@ -188,8 +188,8 @@ impl Camera for Perspective {
         )
     }
 
-    fn as_perspective(&self) -> Option<&Perspective> {
-        Some(self)
+    fn kind(&self) -> CameraKind<'_> {
+        CameraKind::Perspective(self)
     }
 
     fn reads_aperture(&self) -> bool {

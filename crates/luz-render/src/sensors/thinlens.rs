@@ -18,7 +18,7 @@
 //! its weight is 1.
 
 use super::perspective::{Projection, focus_distance_opt};
-use crate::sensor::{Camera, SensorDesc, film_and_sampler};
+use crate::sensor::{Camera, CameraKind, SensorDesc, film_and_sampler};
 use glam::{Vec2, Vec3};
 use luz_core::geometry::{Ray, TransformExt};
 use luz_core::props::{Props, Result};
@@ -76,6 +76,7 @@ fn scale_of(m: &glam::Mat4) -> Option<f32> {
 }
 
 impl Camera for ThinLens {
+    #[inline]
     fn sample_ray(&self, film: Vec2, u_aperture: Vec2) -> (Ray, f32) {
         // The point in focus on the plane z = focus_distance, and the lens point.
         let focus = self.proj.film_point(film) * self.focus_distance;
@@ -96,6 +97,10 @@ impl Camera for ThinLens {
             },
             1.0,
         )
+    }
+
+    fn kind(&self) -> CameraKind<'_> {
+        CameraKind::ThinLens(self)
     }
 }
 
