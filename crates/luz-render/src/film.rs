@@ -342,13 +342,22 @@ impl BoxSplat {
 impl Splat for BoxSplat {
     #[inline(always)]
     fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
-        let [lo_x, lo_y, hi_x, hi_y] = self.bounds.footprint(self.radius, pos);
-        if lo_x == hi_x && lo_y == hi_y {
-            // The usual footprint, one pixel (a box of radius ½ covers two only from a pixel's
-            // edge): the same sums with no loop.
-            block.put_box_pixel(self.radius, lo_x, lo_y, pos, value);
+        use wide::f32x4;
+        let f = self.bounds.footprint_lanes(self.radius, pos);
+        // hi − lo on each axis, in lanes 2 and 3 (small integers: exact).
+        let extent = f + f.shuffle_consts::<2, 3, 0, 1>();
+        if extent.simd_eq(f32x4::splat(0.0)).to_bitmask() & 0b1100 == 0b1100 {
+            // The usual footprint, one pixel (hi_x, hi_y) (a box of radius ½ covers two only
+            // from a pixel's edge): the same sums with no loop, `box_covers` on both axes in
+            // one evaluation (lanes 2 and 3: the same f32 operations on the same values).
+            let d = (f + f32x4::splat(0.5) - f32x4::from([pos.x, pos.y, pos.x, pos.y])).abs();
+            if d.simd_le(f32x4::splat(self.radius)).to_bitmask() & 0b1100 == 0b1100 {
+                let [.., x, y] = f.fast_trunc_int().to_array();
+                block.add_box_tap(block.index(x, y), f64x4::from(value.map(f64::from)));
+            }
             return;
         }
+        let [lo_x, lo_y, hi_x, hi_y] = Bounds::integers(f);
         if lo_x > hi_x || lo_y > hi_y {
             return;
         }
@@ -425,11 +434,23 @@ impl Bounds {
     /// making an empty footprint non-empty.
     #[inline(always)]
     fn footprint(&self, r: f32, pos: glam::Vec2) -> [i32; 4] {
+        Bounds::integers(self.footprint_lanes(r, pos))
+    }
+
+    /// [`Bounds::footprint`] before its conversion: (−lo_x, −lo_y, hi_x, hi_y) as floats
+    /// (small integers, exact).
+    #[inline(always)]
+    fn footprint_lanes(&self, r: f32, pos: glam::Vec2) -> wide::f32x4 {
         use wide::f32x4;
         let t = f32x4::from([pos.x, pos.y, pos.x, pos.y]) - f32x4::splat(0.5);
         let u = t * f32x4::from([-1.0, -1.0, 1.0, 1.0]) + f32x4::splat(r);
-        let u = u.fast_min(self.hi).fast_max(self.lo);
-        let [a, b, c, d] = u.floor().fast_trunc_int().to_array();
+        u.fast_min(self.hi).fast_max(self.lo).floor()
+    }
+
+    /// [lo_x, lo_y, hi_x, hi_y] from [`Bounds::footprint_lanes`].
+    #[inline(always)]
+    fn integers(f: wide::f32x4) -> [i32; 4] {
+        let [a, b, c, d] = f.fast_trunc_int().to_array();
         [-a, -b, c, d]
     }
 }
@@ -521,13 +542,10 @@ impl Block {
         }
     }
 
-    /// [`Block::put_box`] for a footprint of the one pixel (x, y): the same sums.
+    /// Pixel (x, y)'s index in the block's planes.
     #[inline(always)]
-    fn put_box_pixel(&mut self, radius: f32, x: i32, y: i32, pos: glam::Vec2, value: [f32; 4]) {
-        if box_covers(radius, y, pos.y) && box_covers(radius, x, pos.x) {
-            let i = ((y - self.y0) as u32 * self.width) as usize + (x - self.x0) as usize;
-            self.add_box_tap(i, f64x4::from(value.map(f64::from)));
-        }
+    fn index(&self, x: i32, y: i32) -> usize {
+        ((y - self.y0) as u32 * self.width) as usize + (x - self.x0) as usize
     }
 
     /// A box tap of weight 1 at pixel `i`: the value itself and 1 added.
