@@ -395,11 +395,11 @@ impl Radius2Splat {
 impl Splat for Radius2Splat {
     #[inline(always)]
     fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
-        block.put_radius2(&self.filter, self.bounds.footprint(2.0, pos), pos, value);
+        block.put_radius2(&self.filter, self.bounds.footprint_lanes(2.0, pos), pos, value);
     }
 }
 
-/// A block's pixel bounds as [`Bounds::footprint`] clamps with them, set up once per block.
+/// A block's pixel bounds as [`Bounds::footprint_lanes`] clamps with them, set up once per block.
 #[derive(Clone, Copy, Debug)]
 struct Bounds {
     /// (−x0, −y0, x1, y1): the first and last pixels, the first negated.
@@ -425,20 +425,14 @@ impl Bounds {
     }
 
     /// The pixels a splat of radius `r` at `pos` covers within the block, as
-    /// [lo_x, lo_y, hi_x, hi_y] (inclusive; empty if lo > hi): [`Block::put`]'s bounds
+    /// (−lo_x, −lo_y, hi_x, hi_y) in floats (small integers, exact; [`Bounds::integers`] gives
+    /// [lo_x, lo_y, hi_x, hi_y], inclusive, empty if lo > hi): [`Block::put`]'s bounds
     /// ceil(p − ½ − r) and floor(p − ½ + r), clamped to the block, in one four-lane evaluation.
     /// ceil(t − r) is computed as −floor(r − t) (round-to-nearest is symmetric: r − t is
     /// exactly −(t − r)), and the clamp before the floor (floor is monotone and keeps the
     /// integer bounds): the same integers where the footprint is not empty. The second clamp,
     /// one pixel beyond the block, keeps every lane a small integer (whatever `pos`) without
     /// making an empty footprint non-empty.
-    #[inline(always)]
-    fn footprint(&self, r: f32, pos: glam::Vec2) -> [i32; 4] {
-        Bounds::integers(self.footprint_lanes(r, pos))
-    }
-
-    /// [`Bounds::footprint`] before its conversion: (−lo_x, −lo_y, hi_x, hi_y) as floats
-    /// (small integers, exact).
     #[inline(always)]
     fn footprint_lanes(&self, r: f32, pos: glam::Vec2) -> wide::f32x4 {
         use wide::f32x4;
@@ -447,7 +441,7 @@ impl Bounds {
         u.fast_min(self.hi).fast_max(self.lo).floor()
     }
 
-    /// [lo_x, lo_y, hi_x, hi_y] from [`Bounds::footprint_lanes`].
+    /// [lo_x, lo_y, hi_x, hi_y] from [`Bounds::footprint_lanes`]'s lanes.
     #[inline(always)]
     fn integers(f: wide::f32x4) -> [i32; 4] {
         let [a, b, c, d] = f.fast_trunc_int().to_array();
@@ -456,16 +450,14 @@ impl Bounds {
 }
 
 impl Block {
-    /// [`Block::put`] for a [`Radius2Splat`], given its footprint: the same sums.
+    /// [`Block::put`] for a [`Radius2Splat`], given its footprint ([`Bounds::footprint_lanes`]):
+    /// the same sums.
     #[inline(always)]
-    fn put_radius2(
-        &mut self,
-        filter: &Rfilter,
-        [lo_x, lo_y, hi_x, hi_y]: [i32; 4],
-        pos: glam::Vec2,
-        value: [f32; 4],
-    ) {
-        if hi_x - lo_x != 3 || hi_y - lo_y != 3 {
+    fn put_radius2(&mut self, filter: &Rfilter, f: wide::f32x4, pos: glam::Vec2, value: [f32; 4]) {
+        let [lo_x, lo_y, hi_x, hi_y] = Bounds::integers(f);
+        // hi − lo on each axis in lanes 2 and 3, tested as one vector (small integers: exact).
+        let extent = f + f.shuffle_consts::<2, 3, 0, 1>();
+        if extent.simd_eq(wide::f32x4::splat(3.0)).to_bitmask() & 0b1100 != 0b1100 {
             // Not the usual four by four: an empty footprint, one of five on an axis (a sample
             // at an exact half-pixel) or one cut by the block's edge (never, with the
             // renderer's borders). The general splat, with the same sums.
@@ -799,7 +791,7 @@ mod tests {
                     ((pos.x - 0.5 + r).floor() as i32).min(b.x0 + b.width as i32 - 1),
                     ((pos.y - 0.5 + r).floor() as i32).min(b.y0 + b.height as i32 - 1),
                 ];
-                let got = bounds.footprint(r, pos);
+                let got = Bounds::integers(bounds.footprint_lanes(r, pos));
                 assert_eq!(norm(got), norm(want), "r {r} at {pos}: {got:?}, {want:?}");
                 empty += norm(want).is_none() as u32;
             }
