@@ -395,7 +395,12 @@ impl Radius2Splat {
 impl Splat for Radius2Splat {
     #[inline(always)]
     fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
-        block.put_radius2(&self.filter, self.bounds.footprint_lanes(2.0, pos), pos, value);
+        block.put_radius2(
+            &self.filter,
+            self.bounds.footprint_lanes(2.0, pos),
+            pos,
+            value,
+        );
     }
 }
 

@@ -46,8 +46,7 @@ use crate::film::{Accumulator, AnySplat, Block, BoxSplat, FilmSpec, Radius2Splat
 use crate::image_io::Image;
 use crate::integrator::{Counters, Integrator};
 use crate::samples::{Ranges, Samples};
-use crate::sensor::{Camera, CameraKind};
-use crate::sensor::SamplerSpec;
+use crate::sensor::{Camera, CameraKind, SamplerSpec};
 use glam::Vec2;
 use luz_core::rng::{Pattern, Sampler};
 use luz_core::scene::Scene;
