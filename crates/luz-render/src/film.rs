@@ -342,13 +342,22 @@ impl BoxSplat {
 impl Splat for BoxSplat {
     #[inline(always)]
     fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
-        let [lo_x, lo_y, hi_x, hi_y] = self.bounds.footprint(self.radius, pos);
-        if lo_x == hi_x && lo_y == hi_y {
-            // The usual footprint, one pixel (a box of radius ½ covers two only from a pixel's
-            // edge): the same sums with no loop.
-            block.put_box_pixel(self.radius, lo_x, lo_y, pos, value);
+        use wide::f32x4;
+        let f = self.bounds.footprint_lanes(self.radius, pos);
+        // hi − lo on each axis, in lanes 2 and 3 (small integers: exact).
+        let extent = f + f.shuffle_consts::<2, 3, 0, 1>();
+        if extent.simd_eq(f32x4::splat(0.0)).to_bitmask() & 0b1100 == 0b1100 {
+            // The usual footprint, one pixel (hi_x, hi_y) (a box of radius ½ covers two only
+            // from a pixel's edge): the same sums with no loop, `box_covers` on both axes in
+            // one evaluation (lanes 2 and 3: the same f32 operations on the same values).
+            let d = (f + f32x4::splat(0.5) - f32x4::from([pos.x, pos.y, pos.x, pos.y])).abs();
+            if d.simd_le(f32x4::splat(self.radius)).to_bitmask() & 0b1100 == 0b1100 {
+                let [.., x, y] = f.fast_trunc_int().to_array();
+                block.add_box_tap(block.index(x, y), f64x4::from(value.map(f64::from)));
+            }
             return;
         }
+        let [lo_x, lo_y, hi_x, hi_y] = Bounds::integers(f);
         if lo_x > hi_x || lo_y > hi_y {
             return;
         }
@@ -386,11 +395,16 @@ impl Radius2Splat {
 impl Splat for Radius2Splat {
     #[inline(always)]
     fn put(&self, block: &mut Block, pos: glam::Vec2, value: [f32; 4]) {
-        block.put_radius2(&self.filter, self.bounds.footprint(2.0, pos), pos, value);
+        block.put_radius2(
+            &self.filter,
+            self.bounds.footprint_lanes(2.0, pos),
+            pos,
+            value,
+        );
     }
 }
 
-/// A block's pixel bounds as [`Bounds::footprint`] clamps with them, set up once per block.
+/// A block's pixel bounds as [`Bounds::footprint_lanes`] clamps with them, set up once per block.
 #[derive(Clone, Copy, Debug)]
 struct Bounds {
     /// (−x0, −y0, x1, y1): the first and last pixels, the first negated.
@@ -416,7 +430,8 @@ impl Bounds {
     }
 
     /// The pixels a splat of radius `r` at `pos` covers within the block, as
-    /// [lo_x, lo_y, hi_x, hi_y] (inclusive; empty if lo > hi): [`Block::put`]'s bounds
+    /// (−lo_x, −lo_y, hi_x, hi_y) in floats (small integers, exact; [`Bounds::integers`] gives
+    /// [lo_x, lo_y, hi_x, hi_y], inclusive, empty if lo > hi): [`Block::put`]'s bounds
     /// ceil(p − ½ − r) and floor(p − ½ + r), clamped to the block, in one four-lane evaluation.
     /// ceil(t − r) is computed as −floor(r − t) (round-to-nearest is symmetric: r − t is
     /// exactly −(t − r)), and the clamp before the floor (floor is monotone and keeps the
@@ -424,27 +439,30 @@ impl Bounds {
     /// one pixel beyond the block, keeps every lane a small integer (whatever `pos`) without
     /// making an empty footprint non-empty.
     #[inline(always)]
-    fn footprint(&self, r: f32, pos: glam::Vec2) -> [i32; 4] {
+    fn footprint_lanes(&self, r: f32, pos: glam::Vec2) -> wide::f32x4 {
         use wide::f32x4;
         let t = f32x4::from([pos.x, pos.y, pos.x, pos.y]) - f32x4::splat(0.5);
         let u = t * f32x4::from([-1.0, -1.0, 1.0, 1.0]) + f32x4::splat(r);
-        let u = u.fast_min(self.hi).fast_max(self.lo);
-        let [a, b, c, d] = u.floor().fast_trunc_int().to_array();
+        u.fast_min(self.hi).fast_max(self.lo).floor()
+    }
+
+    /// [lo_x, lo_y, hi_x, hi_y] from [`Bounds::footprint_lanes`]'s lanes.
+    #[inline(always)]
+    fn integers(f: wide::f32x4) -> [i32; 4] {
+        let [a, b, c, d] = f.fast_trunc_int().to_array();
         [-a, -b, c, d]
     }
 }
 
 impl Block {
-    /// [`Block::put`] for a [`Radius2Splat`], given its footprint: the same sums.
+    /// [`Block::put`] for a [`Radius2Splat`], given its footprint ([`Bounds::footprint_lanes`]):
+    /// the same sums.
     #[inline(always)]
-    fn put_radius2(
-        &mut self,
-        filter: &Rfilter,
-        [lo_x, lo_y, hi_x, hi_y]: [i32; 4],
-        pos: glam::Vec2,
-        value: [f32; 4],
-    ) {
-        if hi_x - lo_x != 3 || hi_y - lo_y != 3 {
+    fn put_radius2(&mut self, filter: &Rfilter, f: wide::f32x4, pos: glam::Vec2, value: [f32; 4]) {
+        let [lo_x, lo_y, hi_x, hi_y] = Bounds::integers(f);
+        // hi − lo on each axis in lanes 2 and 3, tested as one vector (small integers: exact).
+        let extent = f + f.shuffle_consts::<2, 3, 0, 1>();
+        if extent.simd_eq(wide::f32x4::splat(3.0)).to_bitmask() & 0b1100 != 0b1100 {
             // Not the usual four by four: an empty footprint, one of five on an axis (a sample
             // at an exact half-pixel) or one cut by the block's edge (never, with the
             // renderer's borders). The general splat, with the same sums.
@@ -462,9 +480,8 @@ impl Block {
         // v·(wx·wy) as (v·wx)·wy: v, wx and wy are f32 values, so both inner products are exact
         // in f64 (24 + 24 bits) and each side is the one rounding of v·wx·wy: the same bits as
         // `splat_rows4`, with each column's v·wx formed once rather than per row.
-        let vx = wx.to_array().map(|w| v * f64x4::splat(w));
-        let add_row = |sums: &mut [f64], px: &mut [[f64; 4]], wy: f64| {
-            let wy = f64x4::splat(wy);
+        let vx = lanes(wx).map(|w| v * w);
+        let add_row = |sums: &mut [f64], px: &mut [[f64; 4]], wy: f64x4| {
             let sums: &mut [f64; 4] = sums.try_into().expect("four taps");
             *sums = (f64x4::from(*sums) + wx * wy).to_array();
             for (px, vx) in px.iter_mut().zip(&vx) {
@@ -480,11 +497,19 @@ impl Block {
         // The four rows in one window (one bound test), unrolled.
         let span = 3 * w + 4;
         let (rgba, weight) = (&mut rgba[r0..r0 + span], &mut weight[r0..r0 + span]);
-        for (k, &wy) in wy.to_array().iter().enumerate() {
+        for (k, wy) in lanes(wy).into_iter().enumerate() {
             let r = k * w;
             add_row(&mut weight[r..r + 4], &mut rgba[r..r + 4], wy);
         }
     }
+}
+
+/// Each lane of `w` broadcast to a vector, as lane shuffles of `w`: written as
+/// `f64x4::splat(w[k])`, the optimizer converts each of the filter's f32 weights to f64 again
+/// as a scalar (three instructions a lane instead of one).
+#[inline(always)]
+fn lanes(w: f64x4) -> [f64x4; 4] {
+    [0, 1, 2, 3].map(|k| w.shuffle(wide::u64x4::splat(k)))
 }
 
 impl Block {
@@ -514,13 +539,10 @@ impl Block {
         }
     }
 
-    /// [`Block::put_box`] for a footprint of the one pixel (x, y): the same sums.
+    /// Pixel (x, y)'s index in the block's planes.
     #[inline(always)]
-    fn put_box_pixel(&mut self, radius: f32, x: i32, y: i32, pos: glam::Vec2, value: [f32; 4]) {
-        if box_covers(radius, y, pos.y) && box_covers(radius, x, pos.x) {
-            let i = ((y - self.y0) as u32 * self.width) as usize + (x - self.x0) as usize;
-            self.add_box_tap(i, f64x4::from(value.map(f64::from)));
-        }
+    fn index(&self, x: i32, y: i32) -> usize {
+        ((y - self.y0) as u32 * self.width) as usize + (x - self.x0) as usize
     }
 
     /// A box tap of weight 1 at pixel `i`: the value itself and 1 added.
@@ -774,7 +796,7 @@ mod tests {
                     ((pos.x - 0.5 + r).floor() as i32).min(b.x0 + b.width as i32 - 1),
                     ((pos.y - 0.5 + r).floor() as i32).min(b.y0 + b.height as i32 - 1),
                 ];
-                let got = bounds.footprint(r, pos);
+                let got = Bounds::integers(bounds.footprint_lanes(r, pos));
                 assert_eq!(norm(got), norm(want), "r {r} at {pos}: {got:?}, {want:?}");
                 empty += norm(want).is_none() as u32;
             }
