@@ -856,20 +856,20 @@ impl Integrator for VolpathIntegrator {
                 break;
             }
 
-            // Next-event estimation.
+            // Next-event estimation. BSDF sampling's numbers are drawn before the shadow ray
+            // (the shadow ray draws none: the sampler's order is still u_em, u1, u2), so that
+            // one BSDF call answers both, as in `path`.
             let r = si.ref_point();
             let u_em = sampler.next_2d();
-            if flags.has_smooth()
+            let u1 = sampler.next_1d();
+            let u2 = sampler.next_2d();
+            let bs = if flags.has_smooth()
                 && !unlit(&sm.cones, r.p)
                 && let Some(es) = scene.sample_emitter(&r, u_em)
             {
-                // The BSDF's density with its value, in one model call (as `path`), for MIS
-                // against a light that is not a delta.
-                let (f, bsdf_pdf) = if es.delta {
-                    (si.bsdf_eval(&ctx, es.d), 0.0)
-                } else {
-                    si.bsdf_eval_pdf(&ctx, es.d)
-                };
+                // The BSDF's value with its density (a delta light takes f alone:
+                // `eval_pdf`'s f has the bits of `eval`).
+                let ((f, bsdf_pdf), bs) = si.bsdf_eval_pdf_sample_local(&ctx, es.d, u1, u2);
                 if f != Rgb::ZERO {
                     let start = if mi.is_transition() {
                         mi.target(si.ng, es.d)
@@ -886,12 +886,13 @@ impl Integrator for VolpathIntegrator {
                         l += beta * f * si.abs_cos(es.d) * es.weight * tr * w;
                     }
                 }
-            }
+                bs
+            } else {
+                si.bsdf_sample_local(&ctx, u1, u2)
+            };
 
-            // BSDF sampling.
-            let u1 = sampler.next_1d();
-            let u2 = sampler.next_2d();
-            let Some(bs) = si.bsdf_sample(&ctx, u1, u2) else {
+            // BSDF sampling (the model's sample turned to the world after the shadow ray).
+            let Some(bs) = bs.and_then(|bs| si.sample_to_world(bs)) else {
                 break;
             };
             beta *= bs.weight;
