@@ -46,7 +46,7 @@
 
 use crate::integrator::{Counters, Integrator, read_depths};
 use crate::integrators::path::PathIntegrator;
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 use luz_core::Rgb;
 use luz_core::bsdf::{BsdfContext, BsdfFlags};
 use luz_core::emitter::{EmitterHit, EmitterSample, PointSource, RefPoint};
@@ -91,7 +91,8 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
     }))
 }
 
-/// The previous scattering event, for weighting emission found by BSDF/phase sampling.
+/// The previous scattering event, for weighting emission found by BSDF/phase sampling. Before
+/// the first event it stands for the camera, a delta event (no MIS weight).
 struct Prev {
     r: RefPoint,
     pdf: f32,
@@ -329,15 +330,22 @@ fn clip_to_cone(ray: &Ray, tmax: f32, apex: Vec3, axis: Vec3, cos_max: f32) -> O
 /// path's per-channel densities divided by their mean, `beta` the throughput divided by that
 /// mean. Returns the event's channel-averaged density relative to the path's (for MIS), or
 /// `None` when no channel could have produced it.
-fn apply_medium_event(beta: &mut Rgb, rel: &mut Rgb, ev: &MediumSample) -> Option<f32> {
-    let q = *rel * ev.pdf;
-    let m = q.element_sum() / 3.0;
+fn apply_medium_event(beta: &mut Vec3A, rel: &mut Vec3A, ev: &MediumSample) -> Option<f32> {
+    let q = *rel * Vec3A::from(ev.pdf);
+    let m = sum3(q) / 3.0;
     if !(m > 0.0 && m < f32::INFINITY) {
         return None;
     }
-    *beta = *beta * ev.value / m;
+    *beta = *beta * Vec3A::from(ev.value) / m;
     *rel = q / m;
     Some(m)
+}
+
+/// x + y + z in that order (`Rgb::element_sum`'s bits; `Vec3A`'s adds a zero lane, which can
+/// change the sign of a zero sum).
+#[inline(always)]
+fn sum3(v: Vec3A) -> f32 {
+    v.x + v.y + v.z
 }
 
 /// The length of medium a ray spawned at `o` skips: `o` is the surface point `p` moved off the
@@ -506,18 +514,18 @@ impl VolpathIntegrator {
         ray: &Ray,
         tmax: f32,
         skip: f32,
-        beta: Rgb,
-        rel: Rgb,
+        beta: Vec3A,
+        rel: Vec3A,
         sampler: &mut Sampler,
         counters: &mut Counters,
-    ) -> Rgb {
+    ) -> Vec3A {
         let u_sel = sampler.next_1d();
         let u_em = sampler.next_2d();
         let u_t = sampler.next_1d();
         // Without point-like lights every pick below ends with no estimate (the samples are
         // still drawn: the sampler's sequence stays the same).
         if sm.point_lights.is_empty() {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         }
         // One emitter is the only pick (its probability permitting), without the selection's
         // search.
@@ -527,26 +535,26 @@ impl VolpathIntegrator {
             scene.pick_emitter(u_sel)
         };
         let Some(i) = pick else {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         };
         let Some(ps) = &sm.point_sources[i as usize] else {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         };
         let Some((lo, hi)) = lit_segment(ps, ray, tmax) else {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         };
         let Some(f) = equiangular_frame(ray, lo, hi, ps.position) else {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         };
         let (t0, dist, ta, tb) = f;
         let t = t0 + dist * tan(ta + u_t * (tb - ta));
         if !(t > lo && t < hi && t > 0.0 && t < tmax) {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         }
         let pe = equiangular_pdf(f, t);
         // 0 < pe < ∞: positive and finite (NaN fails both), in two comparisons.
         if !(pe > 0.0 && pe < f32::INFINITY) {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         }
         // The first `skip` of the segment lies before the ray's robust origin: points sampled
         // there are placed at the origin.
@@ -563,18 +571,18 @@ impl VolpathIntegrator {
             let sray = luz_core::interaction::spawn_ray_between(x, Vec3::ZERO, ps.position, Vec3::ZERO);
             counters.rays += 1;
             let Ok(hit) = scene.shadow_hit(&sray, sm, true) else {
-                return Rgb::ZERO;
+                return Vec3A::ZERO;
             };
             Some((sray, hit))
         } else {
             None
         };
         let Some(mut es) = scene.emitters[i as usize].sample_direction(&r, u_em) else {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         };
         es.weight /= scene.emitter_selection_pmf(i);
         if !es.weight.is_finite() {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         }
         debug_assert!(es.p == ps.position && es.n == Vec3::ZERO && es.dist.is_finite());
         let tr = match first {
@@ -585,20 +593,20 @@ impl VolpathIntegrator {
             None => self.shadow_transmittance(scene, sm, &r, &es, Some(medium), counters),
         };
         if tr == Rgb::ZERO {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         }
         // The phase function after the shadow ray, which most often is blocked (a phase
         // function is rarely zero: for isotropic and Henyey–Greenstein, never).
         let ph = m.phase().eval(-ray.d, es.d);
         if !(ph > 0.0) {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         }
         // The path's density with distance sampling at t, relative to the prefix's (see
         // `apply_medium_event`); the equiangular estimate is beta·σs·Tr(t)/pe.
         let ev = m.eval_distance(ray, t);
-        let pd = (rel * ev.pdf).element_sum() / 3.0;
+        let pd = sum3(rel * Vec3A::from(ev.pdf)) / 3.0;
         let w = power_heuristic(pe, pd);
-        beta * ev.value * ph * es.weight * tr * (w / pe)
+        beta * Vec3A::from(ev.value) * ph * Vec3A::from(es.weight) * Vec3A::from(tr) * (w / pe)
     }
 
     /// The equiangular density with which [`Self::equiangular_nee`] on segment [0, tmax] of
@@ -637,16 +645,25 @@ impl Integrator for VolpathIntegrator {
         }
         let ctx = BsdfContext::default();
         let mut medium: Option<u32> = sm.camera;
-        let mut l = Rgb::ZERO;
-        let mut beta = Rgb::ONE;
+        // Radiance, throughput and the spectral MIS state in 16-byte vectors (as in `path`: the
+        // same arithmetic lane by lane, so the same bits as with `Rgb`).
+        let mut l = Vec3A::ZERO;
+        let mut beta = Vec3A::ONE;
         let mut eta = 1.0f32;
         let mut alpha = 0.0;
-        let mut prev: Option<Prev> = None;
+        let mut prev = Prev {
+            r: RefPoint {
+                p: Vec3::ZERO,
+                n: Vec3::ZERO,
+            },
+            pdf: 0.0,
+            delta: true,
+        };
         let mut depth = 0u32;
         // Medium the current ray's robust origin skipped (see `skipped_length`).
         let mut skip = 0.0f32;
         // Path-level spectral MIS state (see `apply_medium_event`) and the path's channel.
-        let mut rel = Rgb::ONE;
+        let mut rel = Vec3A::ONE;
         // The light-cone strategy's lights (with equiangular sampling only: it is what bounds
         // the strategy's weights).
         let cones = Cones {
@@ -750,7 +767,7 @@ impl Integrator for VolpathIntegrator {
                             } else {
                                 1.0
                             };
-                            l += beta * ph * es.weight * tr * w;
+                            l += beta * ph * Vec3A::from(es.weight) * Vec3A::from(tr) * w;
                         }
                     }
                     let u = sampler.next_2d();
@@ -771,11 +788,11 @@ impl Integrator for VolpathIntegrator {
                             (wo, pdf)
                         }
                     };
-                    prev = Some(Prev {
+                    prev = Prev {
                         r,
                         pdf,
                         delta: false,
-                    });
+                    };
                     ray = Ray::new(p, wo);
                     skip = 0.0;
                     continue;
@@ -789,15 +806,14 @@ impl Integrator for VolpathIntegrator {
             let visible = !(self.hide_emitters && depth == 0);
             let Some(hit) = hit else {
                 if scene.has_environment() && visible {
-                    let (le, w) = match &prev {
-                        Some(p) if !p.delta => {
-                            let (le, pdf_em) = scene.environment(&p.r, ray.d);
-                            (le, power_heuristic(p.pdf, pdf_em))
-                        }
-                        Some(_) => (scene.environment_radiance(ray.d), 1.0),
-                        None => (scene.environment_radiance(ray.d), 1.0),
+                    let (le, w) = if !prev.delta {
+                        let (le, pdf_em) = scene.environment(&prev.r, ray.d);
+                        (le, power_heuristic(prev.pdf, pdf_em))
+                    } else {
+                        // The camera ray, or one after a delta lobe: no MIS.
+                        (scene.environment_radiance(ray.d), 1.0)
                     };
-                    l += beta * le * w;
+                    l += beta * Vec3A::from(le) * w;
                     if depth == 0 {
                         alpha = 1.0;
                     }
@@ -812,28 +828,23 @@ impl Integrator for VolpathIntegrator {
             if visible && si.emitter.is_some() {
                 let le = si.emitted();
                 if le != Rgb::ZERO {
-                    let w = match &prev {
-                        Some(p) if !p.delta => {
-                            let e = scene.instances[si.instance as usize]
-                                .emitter
-                                .expect("emitter present");
-                            let h = EmitterHit {
-                                d: ray.d,
-                                dist: hit.t,
-                                p: si.p,
-                                n: si.ng,
-                            };
-                            // The density is measured from the last scattering event, through
-                            // any null surfaces in between.
-                            let h = EmitterHit {
-                                dist: (si.p - p.r.p).length(),
-                                ..h
-                            };
-                            power_heuristic(p.pdf, scene.emitter_pdf(e, &p.r, &h))
-                        }
-                        _ => 1.0,
+                    let w = if !prev.delta {
+                        let e = scene.instances[si.instance as usize]
+                            .emitter
+                            .expect("emitter present");
+                        // The density is measured from the last scattering event, through any
+                        // null surfaces in between.
+                        let h = EmitterHit {
+                            d: ray.d,
+                            dist: (si.p - prev.r.p).length(),
+                            p: si.p,
+                            n: si.ng,
+                        };
+                        power_heuristic(prev.pdf, scene.emitter_pdf(e, &prev.r, &h))
+                    } else {
+                        1.0
                     };
-                    l += beta * le * w;
+                    l += beta * Vec3A::from(le) * w;
                 }
             }
 
@@ -883,7 +894,7 @@ impl Integrator for VolpathIntegrator {
                         } else {
                             power_heuristic(es.pdf, bsdf_pdf)
                         };
-                        l += beta * f * si.abs_cos(es.d) * es.weight * tr * w;
+                        l += beta * Vec3A::from(f) * si.abs_cos(es.d) * Vec3A::from(es.weight) * Vec3A::from(tr) * w;
                     }
                 }
                 bs
@@ -895,7 +906,7 @@ impl Integrator for VolpathIntegrator {
             let Some(bs) = bs.and_then(|bs| si.sample_to_world(bs)) else {
                 break;
             };
-            beta *= bs.weight;
+            beta *= Vec3A::from(bs.weight);
             eta *= bs.eta;
             if mi.is_transition() {
                 medium = mi.target(si.ng, bs.wo);
@@ -913,17 +924,17 @@ impl Integrator for VolpathIntegrator {
                 }
                 continue;
             }
-            prev = Some(Prev {
+            prev = Prev {
                 r,
                 pdf: bs.pdf,
                 delta: bs.lobe.is_delta(),
-            });
+            };
             depth += 1;
             if !(beta.max_element() > 0.0) {
                 break;
             }
         }
-        (l, alpha)
+        (l.into(), alpha)
     }
 }
 
