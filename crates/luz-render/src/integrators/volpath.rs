@@ -378,10 +378,6 @@ fn equiangular_pdf(f: (f32, f32, f32, f32), t: f32) -> f32 {
 }
 
 impl VolpathIntegrator {
-    fn depth_allows_nee(&self, depth: u32) -> bool {
-        self.max_depth.is_none_or(|m| depth + 1 < m)
-    }
-
     /// Transmittance from `r` to the emitter sample `es`, starting in `medium`: through null
     /// surfaces (switching media), zero at any other surface.
     #[inline(always)]
@@ -392,9 +388,9 @@ impl VolpathIntegrator {
         r: &RefPoint,
         es: &EmitterSample,
         medium: Option<u32>,
-        counters: &mut Counters,
+        rays: &mut u64,
     ) -> Rgb {
-        counters.rays += 1;
+        *rays += 1;
         if !sm.has_null_surfaces {
             if !scene.unoccluded(r, es) {
                 return Rgb::ZERO;
@@ -429,7 +425,7 @@ impl VolpathIntegrator {
         } else {
             skipped_into(medium, r.p, r.n, ray.o, ray.d)
         };
-        Self::shadow_walk(scene, sm, ray, hit, skip, es, medium, counters)
+        Self::shadow_walk(scene, sm, ray, hit, skip, es, medium, rays)
     }
 
     /// The rest of [`Self::shadow_transmittance`] after the first query found `hit` on `ray`
@@ -445,13 +441,13 @@ impl VolpathIntegrator {
         mut skip: f32,
         es: &EmitterSample,
         mut medium: Option<u32>,
-        counters: &mut Counters,
+        rays: &mut u64,
     ) -> Rgb {
         let end = ray.at(ray.tmax);
         let mut tr = Rgb::ONE;
         for k in 0..MAX_SHADOW_CROSSINGS {
             if k > 0 {
-                counters.rays += 1;
+                *rays += 1;
                 let Ok(h) = scene.shadow_hit(&ray, sm, false) else {
                     return Rgb::ZERO;
                 };
@@ -517,7 +513,7 @@ impl VolpathIntegrator {
         beta: Vec3A,
         rel: Vec3A,
         sampler: &mut Sampler,
-        counters: &mut Counters,
+        rays: &mut u64,
     ) -> Vec3A {
         let u_sel = sampler.next_1d();
         let u_em = sampler.next_2d();
@@ -569,7 +565,7 @@ impl VolpathIntegrator {
         // wall), which then sample no emitter.
         let first = if sm.has_null_surfaces {
             let sray = luz_core::interaction::spawn_ray_between(x, Vec3::ZERO, ps.position, Vec3::ZERO);
-            counters.rays += 1;
+            *rays += 1;
             let Ok(hit) = scene.shadow_hit(&sray, sm, true) else {
                 return Vec3A::ZERO;
             };
@@ -588,9 +584,9 @@ impl VolpathIntegrator {
         let tr = match first {
             // The rest of the shadow ray (its origin skips no medium: the point has no normal).
             Some((sray, hit)) => {
-                Self::shadow_walk(scene, sm, sray, hit, 0.0, &es, Some(medium), counters)
+                Self::shadow_walk(scene, sm, sray, hit, 0.0, &es, Some(medium), rays)
             }
-            None => self.shadow_transmittance(scene, sm, &r, &es, Some(medium), counters),
+            None => self.shadow_transmittance(scene, sm, &r, &es, Some(medium), rays),
         };
         if tr == Rgb::ZERO {
             return Vec3A::ZERO;
@@ -644,6 +640,16 @@ impl Integrator for VolpathIntegrator {
             return self.surfaces.li(scene, ray, sampler, counters);
         }
         let ctx = BsdfContext::default();
+        // Read once: the loop's tests then use registers or the stack, not `self` in memory.
+        // Without a limit (`None`), u32::MAX segments stand for it (never reached).
+        let max_depth = self.max_depth.unwrap_or(u32::MAX);
+        // Next-event estimation at depth d needs d + 1 < max_depth (max_depth ≥ 1 here).
+        let last = max_depth - 1;
+        let rr_depth = self.rr_depth;
+        let hide_first = self.hide_emitters;
+        let equiangular = self.equiangular;
+        // Rays traced, counted here and added once (and on every return).
+        let mut rays = 0u64;
         let mut medium: Option<u32> = sm.camera;
         // Radiance, throughput and the spectral MIS state in 16-byte vectors (as in `path`: the
         // same arithmetic lane by lane, so the same bits as with `Rgb`).
@@ -681,19 +687,20 @@ impl Integrator for VolpathIntegrator {
         loop {
             // As `path`: a stop ends a path that could otherwise go on for ever.
             if counters.stopped() {
+                counters.rays += rays;
                 return (Rgb::ZERO, 0.0);
             }
-            if depth > self.rr_depth {
+            if depth > rr_depth {
                 let q = (beta.max_element() * eta * eta).min(0.95);
                 if sampler.next_1d() >= q {
                     break;
                 }
                 beta /= q;
             }
-            if self.max_depth.is_some_and(|m| depth >= m) {
+            if depth >= max_depth {
                 break;
             }
-            counters.rays += 1;
+            rays += 1;
             let hit = scene.intersect(&ray);
 
             // ---------------- Medium: free flight, scattering ----------------
@@ -706,10 +713,10 @@ impl Integrator for VolpathIntegrator {
                     o: ray.o - skip * ray.d,
                     ..ray
                 };
-                let eq = self.equiangular && self.depth_allows_nee(depth);
+                let eq = equiangular && depth < last;
                 if eq {
                     l += self.equiangular_nee(
-                        scene, sm, m, mid, &mray, tmax, skip, beta, rel, sampler, counters,
+                        scene, sm, m, mid, &mray, tmax, skip, beta, rel, sampler, &mut rays,
                     );
                 }
                 let ms = m.sample_distance(&mray, tmax, channel, sampler.next_1d());
@@ -719,7 +726,7 @@ impl Integrator for VolpathIntegrator {
                 if let Some(t) = ms.t {
                     alpha = 1.0;
                     depth += 1;
-                    if self.max_depth.is_some_and(|md| depth >= md) || !(beta.max_element() > 0.0) {
+                    if depth >= max_depth || !(beta.max_element() > 0.0) {
                         break;
                     }
                     let p = mray.at(t.max(skip));
@@ -741,7 +748,7 @@ impl Integrator for VolpathIntegrator {
                         && let Some((i, es)) = scene.sample_emitter_indexed(&r, u_em)
                     {
                         // The shadow ray before the phase function, as in `equiangular_nee`.
-                        let tr = self.shadow_transmittance(scene, sm, &r, &es, medium, counters);
+                        let tr = self.shadow_transmittance(scene, sm, &r, &es, medium, &mut rays);
                         let (ph, ph_pdf) = if tr != Rgb::ZERO {
                             phase.eval_pdf(wi, es.d)
                         } else {
@@ -803,7 +810,7 @@ impl Integrator for VolpathIntegrator {
             }
 
             // ---------------- Surfaces and escaped rays ----------------
-            let visible = !(self.hide_emitters && depth == 0);
+            let visible = !(hide_first && depth == 0);
             let Some(hit) = hit else {
                 if scene.has_environment() && visible {
                     let (le, w) = if !prev.delta {
@@ -863,7 +870,7 @@ impl Integrator for VolpathIntegrator {
                 skip = skipped_into(medium, si.p, si.ng, ray.o, ray.d);
                 continue;
             }
-            if !self.depth_allows_nee(depth) {
+            if depth >= last {
                 break;
             }
 
@@ -887,7 +894,7 @@ impl Integrator for VolpathIntegrator {
                     } else {
                         medium
                     };
-                    let tr = self.shadow_transmittance(scene, sm, &r, &es, start, counters);
+                    let tr = self.shadow_transmittance(scene, sm, &r, &es, start, &mut rays);
                     if tr != Rgb::ZERO {
                         let w = if es.delta {
                             1.0
@@ -934,6 +941,7 @@ impl Integrator for VolpathIntegrator {
                 break;
             }
         }
+        counters.rays += rays;
         (l.into(), alpha)
     }
 }
