@@ -333,12 +333,20 @@ fn clip_to_cone(ray: &Ray, tmax: f32, apex: Vec3, axis: Vec3, cos_max: f32) -> O
 fn apply_medium_event(beta: &mut Vec3A, rel: &mut Vec3A, ev: &MediumSample) -> Option<f32> {
     let q = *rel * Vec3A::from(ev.pdf);
     let m = sum3(q) / 3.0;
-    if !(m > 0.0 && m < f32::INFINITY) {
+    if !positive_finite(m) {
         return None;
     }
     *beta = *beta * Vec3A::from(ev.value) / m;
     *rel = q / m;
     Some(m)
+}
+
+/// 0 < x < ∞ (NaN fails): the positive finite floats are exactly the bit patterns 1 to
+/// 0x7f7f_ffff, so one integer comparison. (Written as `x > 0.0 && x < f32::INFINITY`, LLVM
+/// turns it into a classification of the bits of a dozen instructions.)
+#[inline(always)]
+fn positive_finite(x: f32) -> bool {
+    x.to_bits().wrapping_sub(1) < 0x7f7f_ffff
 }
 
 /// x + y + z in that order (`Rgb::element_sum`'s bits; `Vec3A`'s adds a zero lane, which can
@@ -548,8 +556,7 @@ impl VolpathIntegrator {
             return Vec3A::ZERO;
         }
         let pe = equiangular_pdf(f, t);
-        // 0 < pe < ∞: positive and finite (NaN fails both), in two comparisons.
-        if !(pe > 0.0 && pe < f32::INFINITY) {
+        if !positive_finite(pe) {
             return Vec3A::ZERO;
         }
         // The first `skip` of the segment lies before the ray's robust origin: points sampled
@@ -1008,6 +1015,30 @@ mod tests {
         // χ² quantile 0.99 for 255 degrees of freedom. (Seeds 1 to 8 gave 224–269, mean 252;
         // seed 11 gave 316, the 1% a test at this level fails by chance.)
         assert!(chi2 < 310.5, "chi² {chi2:.1} over {} bins", B * B);
+    }
+
+    /// `positive_finite` is `0 < x < ∞` on the edges of every class of floats.
+    #[test]
+    fn positive_finite_is_zero_below_x_below_infinity() {
+        let xs = [
+            0.0,
+            -0.0,
+            f32::from_bits(1),
+            f32::MIN_POSITIVE,
+            1.0,
+            f32::MAX,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+            f32::from_bits(0x7fc0_0001),
+            -f32::from_bits(1),
+            -1.0,
+            f32::MIN,
+        ];
+        for x in xs {
+            assert_eq!(positive_finite(x), x > 0.0 && x < f32::INFINITY, "{x:e} ({:#x})", x.to_bits());
+        }
     }
 
     /// `unlit` holds only outside every cone, by more than the margin, and never without cones.
