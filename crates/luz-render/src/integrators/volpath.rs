@@ -692,8 +692,10 @@ impl Integrator for VolpathIntegrator {
             ((sampler.next_1d() * 3.0) as usize).min(2)
         };
         loop {
-            // As `path`: a stop ends a path that could otherwise go on for ever.
-            if counters.stopped() {
+            // As `path`: a stop ends a path that could otherwise go on for ever. Looked at while
+            // the depth is a multiple of 16 (a path that never ends scatters for ever, and a
+            // pass-through keeps the depth: its ray goes on straight and leaves the scene).
+            if depth.is_multiple_of(16) && counters.stopped() {
                 counters.rays += rays;
                 return (Rgb::ZERO, 0.0);
             }
@@ -708,6 +710,7 @@ impl Integrator for VolpathIntegrator {
                 break;
             }
             rays += 1;
+            // The hit is read where the query left it (bound by reference, as in `path`).
             let hit = scene.intersect(&ray);
 
             // ---------------- Medium: free flight, scattering ----------------
@@ -715,7 +718,7 @@ impl Integrator for VolpathIntegrator {
                 let m = &*sm.media[mid as usize];
                 // The segment as the medium sees it: from the surface the ray left, not from its
                 // offset origin.
-                let tmax = hit.map_or(f32::INFINITY, |h| h.t) + skip;
+                let tmax = hit.as_ref().map_or(f32::INFINITY, |h| h.t) + skip;
                 let mray = Ray {
                     o: ray.o - skip * ray.d,
                     ..ray
@@ -818,7 +821,7 @@ impl Integrator for VolpathIntegrator {
 
             // ---------------- Surfaces and escaped rays ----------------
             let visible = !(hide_first && depth == 0);
-            let Some(hit) = hit else {
+            let Some(hit) = &hit else {
                 if scene.has_environment() && visible {
                     let (le, w) = if !prev.delta {
                         let (le, pdf_em) = scene.environment(&prev.r, ray.d);
@@ -837,7 +840,7 @@ impl Integrator for VolpathIntegrator {
             if depth == 0 {
                 alpha = 1.0;
             }
-            let si = scene.interaction(&ray, &hit);
+            let si = scene.interaction(&ray, hit);
 
             if visible && si.emitter.is_some() {
                 let le = si.emitted();
