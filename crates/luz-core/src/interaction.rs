@@ -301,6 +301,20 @@ impl<'a> SurfaceInteraction<'a> {
 /// instruction per vector operation instead of an xy pair and a z scalar.
 #[inline]
 pub fn spawn_ray_between(p: Vec3, n: Vec3, target: Vec3, target_n: Vec3) -> Ray {
+    segment(p, n, target, target_n)
+}
+
+/// [`spawn_ray_between`] for two points in space (no normals: no offsets), always inlined: its
+/// tests then vanish (volpath's equiangular shadow rays, from a point in a medium to a point
+/// light, called it out of line).
+#[inline(always)]
+pub fn spawn_ray_between_points(p: Vec3, target: Vec3) -> Ray {
+    segment(p, Vec3::ZERO, target, Vec3::ZERO)
+}
+
+/// [`spawn_ray_between`]'s body.
+#[inline(always)]
+fn segment(p: Vec3, n: Vec3, target: Vec3, target_n: Vec3) -> Ray {
     let (p, n, target, target_n) = (
         Vec3A::from(p),
         Vec3A::from(n),

@@ -226,6 +226,7 @@ fn unlit(cones: &[(Vec3, Vec3, f32)], p: Vec3) -> bool {
 /// The equiangular density over the part [lo, hi] of a ray (Kulla & Fajardo 2012, eq. 5) for a
 /// light at `c`: returns (t₀, D, θa, θb) or `None` when the light is (nearly) on the ray line or
 /// the part is empty.
+#[inline(always)]
 fn equiangular_frame(ray: &Ray, lo: f32, hi: f32, c: Vec3) -> Option<(f32, f32, f32, f32)> {
     let oc = c - ray.o;
     let t0 = oc.dot(ray.d);
@@ -571,7 +572,7 @@ impl VolpathIntegrator {
         // samples lie there, with no normal), and most such rays are blocked (the fog behind a
         // wall), which then sample no emitter.
         let first = if sm.has_null_surfaces {
-            let sray = luz_core::interaction::spawn_ray_between(x, Vec3::ZERO, ps.position, Vec3::ZERO);
+            let sray = luz_core::interaction::spawn_ray_between_points(x, ps.position);
             *rays += 1;
             let Ok(hit) = scene.shadow_hit(&sray, sm, true) else {
                 return Vec3A::ZERO;
