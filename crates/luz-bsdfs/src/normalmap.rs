@@ -125,12 +125,13 @@ struct LastFrame {
 }
 
 thread_local! {
-    /// `volpath` asks for next-event estimation's `eval` and `pdf` and then `sample` at one
-    /// point with one wi, so all but the first call find the frame here instead of a second
-    /// bitmap lookup and Gram–Schmidt (~320 instructions); `path` asks once
-    /// (`eval_pdf_sample`, which builds the frame without this memo). The key is
-    /// everything the frame depends on, so a hit is the value that building it again would
-    /// give, bit for bit.
+    /// `direct` with several light or BSDF samples per hit asks for `eval_pdf` once per light
+    /// sample and then for `sample` once per BSDF sample at one point with one wi, so all but
+    /// the first call find the frame here instead of another bitmap lookup and Gram–Schmidt
+    /// (~320 instructions); `path`, `volpath` and `direct` with one sample of each ask once
+    /// (`eval_pdf_sample`, which builds the frame without this memo). The key is everything
+    /// the frame depends on, so a hit is the value that building it again would give, bit
+    /// for bit.
     static LAST_FRAME: LastFrame = const {
         LastFrame {
             key: Cell::new((0, [0; 5])),
