@@ -46,7 +46,7 @@
 
 use crate::integrator::{Counters, Integrator, read_depths};
 use crate::integrators::path::PathIntegrator;
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 use luz_core::Rgb;
 use luz_core::bsdf::{BsdfContext, BsdfFlags};
 use luz_core::emitter::{EmitterHit, EmitterSample, PointSource, RefPoint};
@@ -91,7 +91,8 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
     }))
 }
 
-/// The previous scattering event, for weighting emission found by BSDF/phase sampling.
+/// The previous scattering event, for weighting emission found by BSDF/phase sampling. Before
+/// the first event it stands for the camera, a delta event (no MIS weight).
 struct Prev {
     r: RefPoint,
     pdf: f32,
@@ -225,6 +226,7 @@ fn unlit(cones: &[(Vec3, Vec3, f32)], p: Vec3) -> bool {
 /// The equiangular density over the part [lo, hi] of a ray (Kulla & Fajardo 2012, eq. 5) for a
 /// light at `c`: returns (t₀, D, θa, θb) or `None` when the light is (nearly) on the ray line or
 /// the part is empty.
+#[inline(always)]
 fn equiangular_frame(ray: &Ray, lo: f32, hi: f32, c: Vec3) -> Option<(f32, f32, f32, f32)> {
     let oc = c - ray.o;
     let t0 = oc.dot(ray.d);
@@ -329,15 +331,30 @@ fn clip_to_cone(ray: &Ray, tmax: f32, apex: Vec3, axis: Vec3, cos_max: f32) -> O
 /// path's per-channel densities divided by their mean, `beta` the throughput divided by that
 /// mean. Returns the event's channel-averaged density relative to the path's (for MIS), or
 /// `None` when no channel could have produced it.
-fn apply_medium_event(beta: &mut Rgb, rel: &mut Rgb, ev: &MediumSample) -> Option<f32> {
-    let q = *rel * ev.pdf;
-    let m = q.element_sum() / 3.0;
-    if !(m > 0.0 && m < f32::INFINITY) {
+fn apply_medium_event(beta: &mut Vec3A, rel: &mut Vec3A, ev: &MediumSample) -> Option<f32> {
+    let q = *rel * Vec3A::from(ev.pdf);
+    let m = sum3(q) / 3.0;
+    if !positive_finite(m) {
         return None;
     }
-    *beta = *beta * ev.value / m;
+    *beta = *beta * Vec3A::from(ev.value) / m;
     *rel = q / m;
     Some(m)
+}
+
+/// 0 < x < ∞ (NaN fails): the positive finite floats are exactly the bit patterns 1 to
+/// 0x7f7f_ffff, so one integer comparison. (Written as `x > 0.0 && x < f32::INFINITY`, LLVM
+/// turns it into a classification of the bits of a dozen instructions.)
+#[inline(always)]
+fn positive_finite(x: f32) -> bool {
+    x.to_bits().wrapping_sub(1) < 0x7f7f_ffff
+}
+
+/// x + y + z in that order (`Rgb::element_sum`'s bits; `Vec3A`'s adds a zero lane, which can
+/// change the sign of a zero sum).
+#[inline(always)]
+fn sum3(v: Vec3A) -> f32 {
+    v.x + v.y + v.z
 }
 
 /// The length of medium a ray spawned at `o` skips: `o` is the surface point `p` moved off the
@@ -370,10 +387,6 @@ fn equiangular_pdf(f: (f32, f32, f32, f32), t: f32) -> f32 {
 }
 
 impl VolpathIntegrator {
-    fn depth_allows_nee(&self, depth: u32) -> bool {
-        self.max_depth.is_none_or(|m| depth + 1 < m)
-    }
-
     /// Transmittance from `r` to the emitter sample `es`, starting in `medium`: through null
     /// surfaces (switching media), zero at any other surface.
     #[inline(always)]
@@ -384,9 +397,9 @@ impl VolpathIntegrator {
         r: &RefPoint,
         es: &EmitterSample,
         medium: Option<u32>,
-        counters: &mut Counters,
+        rays: &mut u64,
     ) -> Rgb {
-        counters.rays += 1;
+        *rays += 1;
         if !sm.has_null_surfaces {
             if !scene.unoccluded(r, es) {
                 return Rgb::ZERO;
@@ -421,7 +434,7 @@ impl VolpathIntegrator {
         } else {
             skipped_into(medium, r.p, r.n, ray.o, ray.d)
         };
-        Self::shadow_walk(scene, sm, ray, hit, skip, es, medium, counters)
+        Self::shadow_walk(scene, sm, ray, hit, skip, es, medium, rays)
     }
 
     /// The rest of [`Self::shadow_transmittance`] after the first query found `hit` on `ray`
@@ -437,13 +450,13 @@ impl VolpathIntegrator {
         mut skip: f32,
         es: &EmitterSample,
         mut medium: Option<u32>,
-        counters: &mut Counters,
+        rays: &mut u64,
     ) -> Rgb {
         let end = ray.at(ray.tmax);
         let mut tr = Rgb::ONE;
         for k in 0..MAX_SHADOW_CROSSINGS {
             if k > 0 {
-                counters.rays += 1;
+                *rays += 1;
                 let Ok(h) = scene.shadow_hit(&ray, sm, false) else {
                     return Rgb::ZERO;
                 };
@@ -506,18 +519,18 @@ impl VolpathIntegrator {
         ray: &Ray,
         tmax: f32,
         skip: f32,
-        beta: Rgb,
-        rel: Rgb,
+        beta: Vec3A,
+        rel: Vec3A,
         sampler: &mut Sampler,
-        counters: &mut Counters,
-    ) -> Rgb {
+        rays: &mut u64,
+    ) -> Vec3A {
         let u_sel = sampler.next_1d();
         let u_em = sampler.next_2d();
         let u_t = sampler.next_1d();
         // Without point-like lights every pick below ends with no estimate (the samples are
         // still drawn: the sampler's sequence stays the same).
         if sm.point_lights.is_empty() {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         }
         // One emitter is the only pick (its probability permitting), without the selection's
         // search.
@@ -527,26 +540,25 @@ impl VolpathIntegrator {
             scene.pick_emitter(u_sel)
         };
         let Some(i) = pick else {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         };
         let Some(ps) = &sm.point_sources[i as usize] else {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         };
         let Some((lo, hi)) = lit_segment(ps, ray, tmax) else {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         };
         let Some(f) = equiangular_frame(ray, lo, hi, ps.position) else {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         };
         let (t0, dist, ta, tb) = f;
         let t = t0 + dist * tan(ta + u_t * (tb - ta));
         if !(t > lo && t < hi && t > 0.0 && t < tmax) {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         }
         let pe = equiangular_pdf(f, t);
-        // 0 < pe < ∞: positive and finite (NaN fails both), in two comparisons.
-        if !(pe > 0.0 && pe < f32::INFINITY) {
-            return Rgb::ZERO;
+        if !positive_finite(pe) {
+            return Vec3A::ZERO;
         }
         // The first `skip` of the segment lies before the ray's robust origin: points sampled
         // there are placed at the origin.
@@ -560,45 +572,45 @@ impl VolpathIntegrator {
         // samples lie there, with no normal), and most such rays are blocked (the fog behind a
         // wall), which then sample no emitter.
         let first = if sm.has_null_surfaces {
-            let sray = luz_core::interaction::spawn_ray_between(x, Vec3::ZERO, ps.position, Vec3::ZERO);
-            counters.rays += 1;
+            let sray = luz_core::interaction::spawn_ray_between_points(x, ps.position);
+            *rays += 1;
             let Ok(hit) = scene.shadow_hit(&sray, sm, true) else {
-                return Rgb::ZERO;
+                return Vec3A::ZERO;
             };
             Some((sray, hit))
         } else {
             None
         };
         let Some(mut es) = scene.emitters[i as usize].sample_direction(&r, u_em) else {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         };
         es.weight /= scene.emitter_selection_pmf(i);
         if !es.weight.is_finite() {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         }
         debug_assert!(es.p == ps.position && es.n == Vec3::ZERO && es.dist.is_finite());
         let tr = match first {
             // The rest of the shadow ray (its origin skips no medium: the point has no normal).
             Some((sray, hit)) => {
-                Self::shadow_walk(scene, sm, sray, hit, 0.0, &es, Some(medium), counters)
+                Self::shadow_walk(scene, sm, sray, hit, 0.0, &es, Some(medium), rays)
             }
-            None => self.shadow_transmittance(scene, sm, &r, &es, Some(medium), counters),
+            None => self.shadow_transmittance(scene, sm, &r, &es, Some(medium), rays),
         };
         if tr == Rgb::ZERO {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         }
         // The phase function after the shadow ray, which most often is blocked (a phase
         // function is rarely zero: for isotropic and Henyey–Greenstein, never).
         let ph = m.phase().eval(-ray.d, es.d);
         if !(ph > 0.0) {
-            return Rgb::ZERO;
+            return Vec3A::ZERO;
         }
         // The path's density with distance sampling at t, relative to the prefix's (see
         // `apply_medium_event`); the equiangular estimate is beta·σs·Tr(t)/pe.
         let ev = m.eval_distance(ray, t);
-        let pd = (rel * ev.pdf).element_sum() / 3.0;
+        let pd = sum3(rel * Vec3A::from(ev.pdf)) / 3.0;
         let w = power_heuristic(pe, pd);
-        beta * ev.value * ph * es.weight * tr * (w / pe)
+        beta * Vec3A::from(ev.value) * ph * Vec3A::from(es.weight) * Vec3A::from(tr) * (w / pe)
     }
 
     /// The equiangular density with which [`Self::equiangular_nee`] on segment [0, tmax] of
@@ -636,17 +648,36 @@ impl Integrator for VolpathIntegrator {
             return self.surfaces.li(scene, ray, sampler, counters);
         }
         let ctx = BsdfContext::default();
+        // Read once: the loop's tests then use registers or the stack, not `self` in memory.
+        // Without a limit (`None`), u32::MAX segments stand for it (never reached).
+        let max_depth = self.max_depth.unwrap_or(u32::MAX);
+        // Next-event estimation at depth d needs d + 1 < max_depth (max_depth ≥ 1 here).
+        let last = max_depth - 1;
+        let rr_depth = self.rr_depth;
+        let hide_first = self.hide_emitters;
+        let equiangular = self.equiangular;
+        // Rays traced, counted here and added once (and on every return).
+        let mut rays = 0u64;
         let mut medium: Option<u32> = sm.camera;
-        let mut l = Rgb::ZERO;
-        let mut beta = Rgb::ONE;
+        // Radiance, throughput and the spectral MIS state in 16-byte vectors (as in `path`: the
+        // same arithmetic lane by lane, so the same bits as with `Rgb`).
+        let mut l = Vec3A::ZERO;
+        let mut beta = Vec3A::ONE;
         let mut eta = 1.0f32;
         let mut alpha = 0.0;
-        let mut prev: Option<Prev> = None;
+        let mut prev = Prev {
+            r: RefPoint {
+                p: Vec3::ZERO,
+                n: Vec3::ZERO,
+            },
+            pdf: 0.0,
+            delta: true,
+        };
         let mut depth = 0u32;
         // Medium the current ray's robust origin skipped (see `skipped_length`).
         let mut skip = 0.0f32;
         // Path-level spectral MIS state (see `apply_medium_event`) and the path's channel.
-        let mut rel = Rgb::ONE;
+        let mut rel = Vec3A::ONE;
         // The light-cone strategy's lights (with equiangular sampling only: it is what bounds
         // the strategy's weights).
         let cones = Cones {
@@ -662,21 +693,25 @@ impl Integrator for VolpathIntegrator {
             ((sampler.next_1d() * 3.0) as usize).min(2)
         };
         loop {
-            // As `path`: a stop ends a path that could otherwise go on for ever.
-            if counters.stopped() {
+            // As `path`: a stop ends a path that could otherwise go on for ever. Looked at while
+            // the depth is a multiple of 16 (a path that never ends scatters for ever, and a
+            // pass-through keeps the depth: its ray goes on straight and leaves the scene).
+            if depth.is_multiple_of(16) && counters.stopped() {
+                counters.rays += rays;
                 return (Rgb::ZERO, 0.0);
             }
-            if depth > self.rr_depth {
+            if depth > rr_depth {
                 let q = (beta.max_element() * eta * eta).min(0.95);
                 if sampler.next_1d() >= q {
                     break;
                 }
                 beta /= q;
             }
-            if self.max_depth.is_some_and(|m| depth >= m) {
+            if depth >= max_depth {
                 break;
             }
-            counters.rays += 1;
+            rays += 1;
+            // The hit is read where the query left it (bound by reference, as in `path`).
             let hit = scene.intersect(&ray);
 
             // ---------------- Medium: free flight, scattering ----------------
@@ -684,15 +719,15 @@ impl Integrator for VolpathIntegrator {
                 let m = &*sm.media[mid as usize];
                 // The segment as the medium sees it: from the surface the ray left, not from its
                 // offset origin.
-                let tmax = hit.map_or(f32::INFINITY, |h| h.t) + skip;
+                let tmax = hit.as_ref().map_or(f32::INFINITY, |h| h.t) + skip;
                 let mray = Ray {
                     o: ray.o - skip * ray.d,
                     ..ray
                 };
-                let eq = self.equiangular && self.depth_allows_nee(depth);
+                let eq = equiangular && depth < last;
                 if eq {
                     l += self.equiangular_nee(
-                        scene, sm, m, mid, &mray, tmax, skip, beta, rel, sampler, counters,
+                        scene, sm, m, mid, &mray, tmax, skip, beta, rel, sampler, &mut rays,
                     );
                 }
                 let ms = m.sample_distance(&mray, tmax, channel, sampler.next_1d());
@@ -702,7 +737,7 @@ impl Integrator for VolpathIntegrator {
                 if let Some(t) = ms.t {
                     alpha = 1.0;
                     depth += 1;
-                    if self.max_depth.is_some_and(|md| depth >= md) || !(beta.max_element() > 0.0) {
+                    if depth >= max_depth || !(beta.max_element() > 0.0) {
                         break;
                     }
                     let p = mray.at(t.max(skip));
@@ -724,7 +759,7 @@ impl Integrator for VolpathIntegrator {
                         && let Some((i, es)) = scene.sample_emitter_indexed(&r, u_em)
                     {
                         // The shadow ray before the phase function, as in `equiangular_nee`.
-                        let tr = self.shadow_transmittance(scene, sm, &r, &es, medium, counters);
+                        let tr = self.shadow_transmittance(scene, sm, &r, &es, medium, &mut rays);
                         let (ph, ph_pdf) = if tr != Rgb::ZERO {
                             phase.eval_pdf(wi, es.d)
                         } else {
@@ -750,7 +785,7 @@ impl Integrator for VolpathIntegrator {
                             } else {
                                 1.0
                             };
-                            l += beta * ph * es.weight * tr * w;
+                            l += beta * ph * Vec3A::from(es.weight) * Vec3A::from(tr) * w;
                         }
                     }
                     let u = sampler.next_2d();
@@ -771,11 +806,11 @@ impl Integrator for VolpathIntegrator {
                             (wo, pdf)
                         }
                     };
-                    prev = Some(Prev {
+                    prev = Prev {
                         r,
                         pdf,
                         delta: false,
-                    });
+                    };
                     ray = Ray::new(p, wo);
                     skip = 0.0;
                     continue;
@@ -786,18 +821,17 @@ impl Integrator for VolpathIntegrator {
             }
 
             // ---------------- Surfaces and escaped rays ----------------
-            let visible = !(self.hide_emitters && depth == 0);
-            let Some(hit) = hit else {
+            let visible = !(hide_first && depth == 0);
+            let Some(hit) = &hit else {
                 if scene.has_environment() && visible {
-                    let (le, w) = match &prev {
-                        Some(p) if !p.delta => {
-                            let (le, pdf_em) = scene.environment(&p.r, ray.d);
-                            (le, power_heuristic(p.pdf, pdf_em))
-                        }
-                        Some(_) => (scene.environment_radiance(ray.d), 1.0),
-                        None => (scene.environment_radiance(ray.d), 1.0),
+                    let (le, w) = if !prev.delta {
+                        let (le, pdf_em) = scene.environment(&prev.r, ray.d);
+                        (le, power_heuristic(prev.pdf, pdf_em))
+                    } else {
+                        // The camera ray, or one after a delta lobe: no MIS.
+                        (scene.environment_radiance(ray.d), 1.0)
                     };
-                    l += beta * le * w;
+                    l += beta * Vec3A::from(le) * w;
                     if depth == 0 {
                         alpha = 1.0;
                     }
@@ -807,33 +841,28 @@ impl Integrator for VolpathIntegrator {
             if depth == 0 {
                 alpha = 1.0;
             }
-            let si = scene.interaction(&ray, &hit);
+            let si = scene.interaction(&ray, hit);
 
             if visible && si.emitter.is_some() {
                 let le = si.emitted();
                 if le != Rgb::ZERO {
-                    let w = match &prev {
-                        Some(p) if !p.delta => {
-                            let e = scene.instances[si.instance as usize]
-                                .emitter
-                                .expect("emitter present");
-                            let h = EmitterHit {
-                                d: ray.d,
-                                dist: hit.t,
-                                p: si.p,
-                                n: si.ng,
-                            };
-                            // The density is measured from the last scattering event, through
-                            // any null surfaces in between.
-                            let h = EmitterHit {
-                                dist: (si.p - p.r.p).length(),
-                                ..h
-                            };
-                            power_heuristic(p.pdf, scene.emitter_pdf(e, &p.r, &h))
-                        }
-                        _ => 1.0,
+                    let w = if !prev.delta {
+                        let e = scene.instances[si.instance as usize]
+                            .emitter
+                            .expect("emitter present");
+                        // The density is measured from the last scattering event, through any
+                        // null surfaces in between.
+                        let h = EmitterHit {
+                            d: ray.d,
+                            dist: (si.p - prev.r.p).length(),
+                            p: si.p,
+                            n: si.ng,
+                        };
+                        power_heuristic(prev.pdf, scene.emitter_pdf(e, &prev.r, &h))
+                    } else {
+                        1.0
                     };
-                    l += beta * le * w;
+                    l += beta * Vec3A::from(le) * w;
                 }
             }
 
@@ -852,49 +881,50 @@ impl Integrator for VolpathIntegrator {
                 skip = skipped_into(medium, si.p, si.ng, ray.o, ray.d);
                 continue;
             }
-            if !self.depth_allows_nee(depth) {
+            if depth >= last {
                 break;
             }
 
-            // Next-event estimation.
+            // Next-event estimation. BSDF sampling's numbers are drawn before the shadow ray
+            // (the shadow ray draws none: the sampler's order is still u_em, u1, u2), so that
+            // one BSDF call answers both, as in `path`.
             let r = si.ref_point();
             let u_em = sampler.next_2d();
-            if flags.has_smooth()
+            let u1 = sampler.next_1d();
+            let u2 = sampler.next_2d();
+            let bs = if flags.has_smooth()
                 && !unlit(&sm.cones, r.p)
                 && let Some(es) = scene.sample_emitter(&r, u_em)
             {
-                // The BSDF's density with its value, in one model call (as `path`), for MIS
-                // against a light that is not a delta.
-                let (f, bsdf_pdf) = if es.delta {
-                    (si.bsdf_eval(&ctx, es.d), 0.0)
-                } else {
-                    si.bsdf_eval_pdf(&ctx, es.d)
-                };
+                // The BSDF's value with its density (a delta light takes f alone:
+                // `eval_pdf`'s f has the bits of `eval`).
+                let ((f, bsdf_pdf), bs) = si.bsdf_eval_pdf_sample_local(&ctx, es.d, u1, u2);
                 if f != Rgb::ZERO {
                     let start = if mi.is_transition() {
                         mi.target(si.ng, es.d)
                     } else {
                         medium
                     };
-                    let tr = self.shadow_transmittance(scene, sm, &r, &es, start, counters);
+                    let tr = self.shadow_transmittance(scene, sm, &r, &es, start, &mut rays);
                     if tr != Rgb::ZERO {
                         let w = if es.delta {
                             1.0
                         } else {
                             power_heuristic(es.pdf, bsdf_pdf)
                         };
-                        l += beta * f * si.abs_cos(es.d) * es.weight * tr * w;
+                        l += beta * Vec3A::from(f) * si.abs_cos(es.d) * Vec3A::from(es.weight) * Vec3A::from(tr) * w;
                     }
                 }
-            }
+                bs
+            } else {
+                si.bsdf_sample_local(&ctx, u1, u2)
+            };
 
-            // BSDF sampling.
-            let u1 = sampler.next_1d();
-            let u2 = sampler.next_2d();
-            let Some(bs) = si.bsdf_sample(&ctx, u1, u2) else {
+            // BSDF sampling (the model's sample turned to the world after the shadow ray).
+            let Some(bs) = bs.and_then(|bs| si.sample_to_world(bs)) else {
                 break;
             };
-            beta *= bs.weight;
+            beta *= Vec3A::from(bs.weight);
             eta *= bs.eta;
             if mi.is_transition() {
                 medium = mi.target(si.ng, bs.wo);
@@ -912,17 +942,18 @@ impl Integrator for VolpathIntegrator {
                 }
                 continue;
             }
-            prev = Some(Prev {
+            prev = Prev {
                 r,
                 pdf: bs.pdf,
                 delta: bs.lobe.is_delta(),
-            });
+            };
             depth += 1;
             if !(beta.max_element() > 0.0) {
                 break;
             }
         }
-        (l, alpha)
+        counters.rays += rays;
+        (l.into(), alpha)
     }
 }
 
@@ -988,6 +1019,30 @@ mod tests {
         // χ² quantile 0.99 for 255 degrees of freedom. (Seeds 1 to 8 gave 224–269, mean 252;
         // seed 11 gave 316, the 1% a test at this level fails by chance.)
         assert!(chi2 < 310.5, "chi² {chi2:.1} over {} bins", B * B);
+    }
+
+    /// `positive_finite` is `0 < x < ∞` on the edges of every class of floats.
+    #[test]
+    fn positive_finite_is_zero_below_x_below_infinity() {
+        let xs = [
+            0.0,
+            -0.0,
+            f32::from_bits(1),
+            f32::MIN_POSITIVE,
+            1.0,
+            f32::MAX,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+            f32::from_bits(0x7fc0_0001),
+            -f32::from_bits(1),
+            -1.0,
+            f32::MIN,
+        ];
+        for x in xs {
+            assert_eq!(positive_finite(x), x > 0.0 && x < f32::INFINITY, "{x:e} ({:#x})", x.to_bits());
+        }
     }
 
     /// `unlit` holds only outside every cone, by more than the margin, and never without cones.
