@@ -48,7 +48,8 @@ pub struct TriangleRef {
     pub id: u32,
 }
 
-/// A primitive the BVH holds: a triangle, or an opaque primitive the caller intersects.
+/// A primitive the BVH holds: a triangle, or an opaque primitive the caller intersects (its
+/// id below 2³⁰: the tree's analytic leaf holds the id itself).
 #[derive(Clone, Copy, Debug)]
 pub enum Primitive {
     Triangle(TriangleRef),
@@ -181,8 +182,9 @@ struct Node {
 pub struct Bvh {
     nodes: Vec<Node>,
     tris: Vec<TriBlock>,
-    /// The caller's ids of analytic primitives, indexed by an `ANALYTIC` child.
-    analytic: Vec<u32>,
+    /// How many analytic leaves the tree has. An `ANALYTIC` child's index is the caller's id of
+    /// its primitive (below 2³⁰), not an index into a table: a leaf visit reads no table.
+    analytic: usize,
     root: Child,
     bounds: Aabb,
     /// Which traversal stack the tree's depth needs.
@@ -521,7 +523,7 @@ impl Bvh {
     fn assemble(
         nodes: Vec<Node>,
         tris: Vec<TriBlock>,
-        analytic: Vec<u32>,
+        analytic: usize,
         root: Child,
         bounds: Aabb,
     ) -> Bvh {
@@ -559,7 +561,7 @@ impl Bvh {
                 .iter()
                 .map(|b| b.id.iter().filter(|&&i| i != u32::MAX).count())
                 .sum(),
-            analytic: self.analytic.len(),
+            analytic: self.analytic,
             depth: self.depth(self.root),
             node_visits: 0.0,
             leaf_visits: 0.0,
@@ -850,7 +852,7 @@ impl Bvh {
                 }
             }
             _ => {
-                let id = self.analytic[cur.index()];
+                let id = cur.index() as u32;
                 if let Some(h) = analytic(id, *tmax, false)
                     && h.t < *tmax
                 {
@@ -991,7 +993,7 @@ impl Bvh {
             TRIS => ray.triangles(&self.tris[cur.index()], tmax).3.any(),
             // The closure reports only hits closer than tmax (in `any` mode their t need not be
             // computed).
-            _ => analytic(self.analytic[cur.index()], tmax, true).is_some(),
+            _ => analytic(cur.index() as u32, tmax, true).is_some(),
         }
     }
 
@@ -1280,7 +1282,8 @@ struct Ctx<'a> {
 struct Part {
     nodes: Vec<Node>,
     leaves: Vec<[u32; TRI_W]>,
-    analytic: Vec<u32>,
+    /// How many analytic leaves (see [`Bvh::analytic`]).
+    analytic: usize,
 }
 
 fn place(out: &mut Part, root: &mut Child, dst: Dst, c: Child) {
@@ -1344,8 +1347,6 @@ impl Ctx<'_> {
             .reserve_exact(parts.iter().map(|p| p.0.nodes.len()).sum());
         out.leaves
             .reserve_exact(parts.iter().map(|p| p.0.leaves.len()).sum());
-        out.analytic
-            .reserve_exact(parts.iter().map(|p| p.0.analytic.len()).sum());
         for ((part, c), dst) in parts.into_iter().zip(dsts) {
             let c = append(out, part, c);
             place(out, &mut root, dst, c);
@@ -1460,8 +1461,8 @@ impl Ctx<'_> {
         if let [p] = ids[..]
             && let Primitive::Analytic { id, .. } = self.prims[p as usize]
         {
-            out.analytic.push(id);
-            return Child::new(ANALYTIC, out.analytic.len() - 1);
+            out.analytic += 1;
+            return Child::new(ANALYTIC, id as usize);
         }
         let mut l = [u32::MAX; TRI_W];
         l[..ids.len()].copy_from_slice(ids);
@@ -1630,21 +1631,21 @@ fn append(out: &mut Part, part: Part, c: Child) -> Child {
 
 /// Appends a separately built part to `out`; returns the map of its references to `out`'s.
 fn append_part(out: &mut Part, part: Part) -> impl Fn(Child) -> Child + use<> {
-    let shift = shifter([out.nodes.len(), out.leaves.len(), out.analytic.len()]);
+    let shift = shifter([out.nodes.len(), out.leaves.len()]);
     out.nodes.extend(part.nodes.into_iter().map(|mut n| {
         n.child = n.child.map(shift);
         n
     }));
     out.leaves.extend_from_slice(&part.leaves);
-    out.analytic.extend_from_slice(&part.analytic);
+    out.analytic += part.analytic;
     shift
 }
 
 /// The map of a part's references to those of arrays it is appended to at offsets `off`
-/// (inner nodes, triangle leaves, analytic leaves).
-fn shifter(off: [usize; 3]) -> impl Fn(Child) -> Child + Copy {
+/// (inner nodes, triangle leaves; an analytic leaf's index is its primitive's id, unchanged).
+fn shifter(off: [usize; 2]) -> impl Fn(Child) -> Child + Copy {
     move |c: Child| {
-        if c == EMPTY {
+        if c == EMPTY || c.kind() == ANALYTIC {
             c
         } else {
             Child::new(c.kind(), c.index() + off[c.kind() as usize])

@@ -74,7 +74,7 @@ impl Bvh {
         let joined = Mutex::new(Joined {
             nodes: Vec::with_capacity(n / 8 + 64),
             tris: Vec::with_capacity(n / 3 + 64),
-            analytic: Vec::new(),
+            analytic: 0,
         });
         // Each piece of the id list is freed as soon as the last of its chunks has copied its
         // part (the peak is at the end, with the tree nearly whole: see [`ID_PIECE`]).
@@ -136,7 +136,7 @@ impl Bvh {
 struct Joined {
     nodes: Vec<Node>,
     tris: Vec<TriBlock>,
-    analytic: Vec<u32>,
+    analytic: usize,
 }
 
 /// A chunk's primitives: `pieces[p][range]` of [`split`]'s id pieces for `(p, range)`.
@@ -403,13 +403,13 @@ fn build_chunk<S: PrimitiveSource + ?Sized>(
     drop(bvh2);
     drop(clusters);
     let mut j = joined.lock().unwrap_or_else(PoisonError::into_inner);
-    let shift = shifter([j.nodes.len(), j.tris.len(), j.analytic.len()]);
+    let shift = shifter([j.nodes.len(), j.tris.len()]);
     j.nodes.extend(part.nodes.into_iter().map(|mut n| {
         n.child = n.child.map(&shift);
         n
     }));
     j.tris.extend(part.leaves.iter().map(|l| block(prims, l)));
-    j.analytic.extend_from_slice(&part.analytic);
+    j.analytic += part.analytic;
     drop(j);
     items.into_iter().map(|(c, b)| (shift(c), b)).collect()
 }

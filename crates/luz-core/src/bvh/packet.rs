@@ -218,7 +218,7 @@ impl Bvh {
                     }
                 }
                 ANALYTIC => {
-                    let id = self.analytic[cur.index()];
+                    let id = cur.index() as u32;
                     let mut m = rays;
                     while m != 0 {
                         let k = m.trailing_zeros() as usize;
