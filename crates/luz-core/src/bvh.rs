@@ -439,11 +439,12 @@ fn moller_trumbore(
     let t = (e2x * qvx + e2y * qvy + e2z * qvz) * inv;
     let zero = TriLanes::splat(0.0);
     let one = TriLanes::splat(1.0);
-    // The scalar test also rejects det = 0 and non-finite det; these checks imply it: such a
-    // det makes 1/det infinite or zero, so b1 is ±∞ or NaN, or b1 = b2 = t = 0.
-    let ok = b1.simd_ge(zero)
-        & b1.simd_le(one)
-        & b2.simd_ge(zero)
+    // The scalar test's b1 ≥ 0, b1 ≤ 1, b2 ≥ 0 and b1 + b2 ≤ 1 in fewer instructions, the same
+    // answers: b1 ≥ 0 and b2 ≥ 0 as min(b1, b2) ≥ 0 (a NaN in either fails b1 + b2 ≤ 1), and
+    // b1 ≤ 1 implied, since with b2 ≥ 0, b1 ≤ b1 + b2 after rounding too (rounding is
+    // monotonic). The scalar test also rejects det = 0 and non-finite det; these checks imply
+    // it: such a det makes 1/det infinite or zero, so b1 is ±∞ or NaN, or b1 = b2 = t = 0.
+    let ok = b1.fast_min(b2).simd_ge(zero)
         & (b1 + b2).simd_le(one)
         & t.simd_gt(zero)
         & t.simd_lt(tmax);
