@@ -202,6 +202,9 @@ struct TraversalRay {
     inv_d: [f32; 3],
 }
 
+/// The smallest direction component the traversal divides by (see [`TraversalRay::new`]).
+const TINY_DIR: f32 = 1e-30;
+
 /// 1 + 2γ₃ with γₙ = nε/(1 − nε), ε = 2⁻²⁴ (pbrt-v4 eq. 6.22): widens a slab's far distance so
 /// that rounding in the slab test cannot cull a box the ray touches.
 const SLAB_WIDEN: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
@@ -344,13 +347,18 @@ impl<const N: usize> ClosestStack for ArrayStack<'_, (Child, f32), N> {
 impl TraversalRay {
     #[inline(always)]
     fn new(o: Vec3, d: Vec3) -> TraversalRay {
-        // A zero component becomes a tiny one of the same sign: 1/d stays finite, so that
-        // (bound − o)·(1/d) is ±∞ or finite, never 0·∞ = NaN. Done on one 4-lane vector (one
-        // division, not three: the same bits, division being correctly rounded either way).
+        // 1/d as if a component smaller than TINY_DIR in magnitude (a zero one too) were
+        // ±TINY_DIR of its sign: 1/d stays finite, so that (bound − o)·(1/d) is ±∞ or finite,
+        // never 0·∞ = NaN. Done as 1/d clamped to ±1/TINY_DIR, the same bits: rounding is
+        // monotonic, so 1/|d| rounds to at least 1/TINY_DIR where |d| < TINY_DIR (the clamp
+        // gives what ±TINY_DIR gave) and to at most it elsewhere (the clamp changes nothing);
+        // a NaN stays NaN (min and max return their second operand then; test
+        // `clamped_reciprocal_is_the_safe_division`). One 4-lane division (not three: the
+        // same bits, division being correctly rounded either way) and two clamps, where
+        // making the components safe first took six instructions.
         let d4 = f32x4::from_array([d.x, d.y, d.z, 1.0]);
-        let tiny = f32x4::splat(1e-30);
-        let d_safe = d4.abs().simd_lt(tiny).select(tiny.copysign(d4), d4);
-        let inv = (f32x4::splat(1.0) / d_safe).to_array();
+        let lim = f32x4::splat(1.0 / TINY_DIR);
+        let inv = lim.fast_min((-lim).fast_max(f32x4::splat(1.0) / d4)).to_array();
         TraversalRay {
             o: o.to_array(),
             d: d.to_array(),
@@ -1743,6 +1751,47 @@ mod tests {
         (tn, mask)
     }
 
+    /// `TraversalRay::new`'s clamped 1/d gives, bit for bit, 1/d of d with its components below
+    /// `TINY_DIR` in magnitude made ±`TINY_DIR`: zeros of both signs, subnormals, values around
+    /// `TINY_DIR`, ordinary ones, infinities and NaN.
+    #[test]
+    fn clamped_reciprocal_is_the_safe_division() {
+        let t = TINY_DIR;
+        let mut values = vec![
+            0.0,
+            f32::MIN_POSITIVE,
+            1e-40,
+            1e-45,
+            t,
+            t * 0.5,
+            t * 2.0,
+            f32::from_bits(t.to_bits() - 1),
+            f32::from_bits(t.to_bits() + 1),
+            1e-20,
+            0.3,
+            1.0,
+            3e5,
+            f32::MAX,
+            f32::INFINITY,
+        ];
+        // Bit patterns of every exponent (xorshift32).
+        let mut x = 0x9e37_79b9u32;
+        values.extend((0..4000).map(|_| {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            f32::from_bits(x & 0x7fff_ffff)
+        }));
+        for v in values.iter().flat_map(|&v| [v, -v]).chain([f32::NAN]) {
+            let safe = if v.abs() < t { t.copysign(v) } else { v };
+            let want = 1.0 / safe;
+            let got = TraversalRay::new(Vec3::ZERO, Vec3::new(v, 1.0, v)).inv_d;
+            for g in [got[0], got[2]] {
+                assert!(g.to_bits() == want.to_bits(), "d = {v:e}: {g:e} != {want:e}");
+            }
+        }
+    }
+
     #[test]
     fn slab_test_matches_the_octant_ordered_test() {
         let mut s = Sampler::new(7, 1);
@@ -2018,11 +2067,16 @@ mod tests {
 
     /// Every primitive id the tree's leaves hold, sorted.
     fn leaf_ids(bvh: &Bvh) -> Vec<u32> {
+        // An analytic leaf is a child (or the root) whose index is the id.
+        let analytic = (bvh.nodes.iter().flat_map(|n| n.child))
+            .chain([bvh.root])
+            .filter(|c| c.kind() == ANALYTIC)
+            .map(|c| c.index() as u32);
         let mut ids: Vec<u32> = bvh
             .tris
             .iter()
             .flat_map(|b| b.id.into_iter().filter(|&i| i != u32::MAX))
-            .chain(bvh.analytic.iter().copied())
+            .chain(analytic)
             .collect();
         ids.sort_unstable();
         ids

@@ -15,7 +15,7 @@
 
 use super::{
     ANALYTIC, ArrayStack, Bvh, Child, INNER, NODE_W, Node, SLAB_WIDEN, SMALL_STACK, STACK, Stack,
-    StackSize, TRI_W, TRIS, TriBlock, moller_trumbore,
+    StackSize, TINY_DIR, TRI_W, TRIS, TriBlock, moller_trumbore,
 };
 use glam::Vec3;
 use wide::f32x8;
@@ -52,9 +52,10 @@ impl ShadowPacket {
         }
         let o = o.map(f32x8::from);
         let d = d.map(f32x8::from);
-        // As `TraversalRay::new`: a zero component becomes a tiny one of its sign, so that
-        // (bound − o)·(1/d) is ±∞ or finite, never NaN; the same bits per lane.
-        let tiny = f32x8::splat(1e-30);
+        // A component below `TINY_DIR` becomes ±`TINY_DIR` of its sign, so that
+        // (bound − o)·(1/d) is ±∞ or finite, never NaN; per lane the bits of
+        // `TraversalRay::new`'s clamped reciprocal.
+        let tiny = f32x8::splat(TINY_DIR);
         let inv_d = d.map(|c| {
             let safe = c.abs().simd_lt(tiny).select(tiny.copysign(c), c);
             f32x8::splat(1.0) / safe
