@@ -358,7 +358,9 @@ impl TraversalRay {
         // making the components safe first took six instructions.
         let d4 = f32x4::from_array([d.x, d.y, d.z, 1.0]);
         let lim = f32x4::splat(1.0 / TINY_DIR);
-        let inv = lim.fast_min((-lim).fast_max(f32x4::splat(1.0) / d4)).to_array();
+        let inv = lim
+            .fast_min((-lim).fast_max(f32x4::splat(1.0) / d4))
+            .to_array();
         TraversalRay {
             o: o.to_array(),
             d: d.to_array(),
@@ -452,10 +454,8 @@ fn moller_trumbore(
     // b1 ≤ 1 implied, since with b2 ≥ 0, b1 ≤ b1 + b2 after rounding too (rounding is
     // monotonic). The scalar test also rejects det = 0 and non-finite det; these checks imply
     // it: such a det makes 1/det infinite or zero, so b1 is ±∞ or NaN, or b1 = b2 = t = 0.
-    let ok = b1.fast_min(b2).simd_ge(zero)
-        & (b1 + b2).simd_le(one)
-        & t.simd_gt(zero)
-        & t.simd_lt(tmax);
+    let ok =
+        b1.fast_min(b2).simd_ge(zero) & (b1 + b2).simd_le(one) & t.simd_gt(zero) & t.simd_lt(tmax);
     (t, b1, b2, ok)
 }
 
@@ -1787,7 +1787,10 @@ mod tests {
             let want = 1.0 / safe;
             let got = TraversalRay::new(Vec3::ZERO, Vec3::new(v, 1.0, v)).inv_d;
             for g in [got[0], got[2]] {
-                assert!(g.to_bits() == want.to_bits(), "d = {v:e}: {g:e} != {want:e}");
+                assert!(
+                    g.to_bits() == want.to_bits(),
+                    "d = {v:e}: {g:e} != {want:e}"
+                );
             }
         }
     }
