@@ -377,7 +377,8 @@ impl TraversalRay {
         std::hint::black_box(self)
     }
 
-    /// Entry distances of the node's boxes, and which of them the ray enters before `tmax`.
+    /// Entry distances of the node's boxes (as lanes: a caller that orders none stores none),
+    /// and which of them the ray enters before `tmax`.
     ///
     /// Per axis the entry distance is the smaller of the two bounds' distances, the exit the
     /// larger: the same two products as picking the bounds by the ray's octant (rounding is
@@ -387,7 +388,7 @@ impl TraversalRay {
     /// NaN-blind min/max do. An empty slot (min = +∞, max = −∞) would span every axis; its
     /// inverted x bounds reject it, as the octant order did.
     #[inline(always)]
-    fn slabs(&self, n: &Node, tmax: f32) -> ([f32; NODE_W], u32) {
+    fn slabs(&self, n: &Node, tmax: f32) -> (NodeLanes, u32) {
         let mut tnear = NodeLanes::splat(0.0);
         let mut tfar = NodeLanes::splat(tmax);
         for a in 0..3 {
@@ -399,7 +400,7 @@ impl TraversalRay {
         }
         let filled = n.bounds[0][0].simd_le(n.bounds[1][0]);
         let hit = tnear.simd_le(tfar * NodeLanes::splat(SLAB_WIDEN)) & filled;
-        (tnear.to_array(), hit.to_bitmask())
+        (tnear, hit.to_bitmask())
     }
 
     /// Möller–Trumbore on a block's triangles, lane by lane the arithmetic of
@@ -759,10 +760,12 @@ impl Bvh {
                         let i = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
                         if mask == 0 {
-                            // One child hit (the common case): no ordering to do.
+                            // One child hit (the common case): no ordering to do (and the
+                            // distances not stored).
                             cur = n.child[i];
                             continue;
                         }
+                        let tn = tn.to_array();
                         let j = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
                         if mask == 0 {
@@ -896,6 +899,7 @@ impl Bvh {
         let ray = TraversalRay::new(o, d);
         let n = &self.nodes[self.root.index()];
         let (tn, mask) = ray.slabs(n, tmax);
+        let tn = tn.to_array();
         let mut best = None;
         let mut visit = |c: Child, tmax: &mut f32, best: &mut Option<BvhHit>| {
             // Nothing blocks a closest-hit query.
@@ -1837,6 +1841,7 @@ mod tests {
             };
             let ray = TraversalRay::new(o, d);
             let (tn, mask) = ray.slabs(&n, tmax);
+            let tn = tn.to_array();
             let (want_tn, want_mask) = ordered_slabs(o, d, &n, tmax);
             assert_eq!(mask, want_mask, "o={o} d={d} tmax={tmax}");
             for k in (0..NODE_W).filter(|k| mask >> k & 1 == 1) {
