@@ -899,7 +899,6 @@ impl Bvh {
         let ray = TraversalRay::new(o, d);
         let n = &self.nodes[self.root.index()];
         let (tn, mask) = ray.slabs(n, tmax);
-        let tn = tn.to_array();
         let mut best = None;
         let mut visit = |c: Child, tmax: &mut f32, best: &mut Option<BvhHit>| {
             // Nothing blocks a closest-hit query.
@@ -911,8 +910,12 @@ impl Bvh {
         let i = mask.trailing_zeros() as usize;
         let rest = mask & (mask - 1);
         if rest == 0 {
+            // One (the common case): the distances not needed.
             visit(n.child[i], &mut tmax, &mut best);
-        } else if rest & (rest - 1) == 0 {
+            return best;
+        }
+        let tn = tn.to_array();
+        if rest & (rest - 1) == 0 {
             // Two: as the stack traversal, the nearer first, the higher lane at equal entries.
             let j = rest.trailing_zeros() as usize;
             let (far, near) = if tn[i] < tn[j] { (j, i) } else { (i, j) };
