@@ -48,7 +48,8 @@ pub struct TriangleRef {
     pub id: u32,
 }
 
-/// A primitive the BVH holds: a triangle, or an opaque primitive the caller intersects.
+/// A primitive the BVH holds: a triangle, or an opaque primitive the caller intersects (its
+/// id below 2³⁰: the tree's analytic leaf holds the id itself).
 #[derive(Clone, Copy, Debug)]
 pub enum Primitive {
     Triangle(TriangleRef),
@@ -181,8 +182,9 @@ struct Node {
 pub struct Bvh {
     nodes: Vec<Node>,
     tris: Vec<TriBlock>,
-    /// The caller's ids of analytic primitives, indexed by an `ANALYTIC` child.
-    analytic: Vec<u32>,
+    /// How many analytic leaves the tree has. An `ANALYTIC` child's index is the caller's id of
+    /// its primitive (below 2³⁰), not an index into a table: a leaf visit reads no table.
+    analytic: usize,
     root: Child,
     bounds: Aabb,
     /// Which traversal stack the tree's depth needs.
@@ -199,6 +201,9 @@ struct TraversalRay {
     d: [f32; 3],
     inv_d: [f32; 3],
 }
+
+/// The smallest direction component the traversal divides by (see [`TraversalRay::new`]).
+const TINY_DIR: f32 = 1e-30;
 
 /// 1 + 2γ₃ with γₙ = nε/(1 − nε), ε = 2⁻²⁴ (pbrt-v4 eq. 6.22): widens a slab's far distance so
 /// that rounding in the slab test cannot cull a box the ray touches.
@@ -342,13 +347,20 @@ impl<const N: usize> ClosestStack for ArrayStack<'_, (Child, f32), N> {
 impl TraversalRay {
     #[inline(always)]
     fn new(o: Vec3, d: Vec3) -> TraversalRay {
-        // A zero component becomes a tiny one of the same sign: 1/d stays finite, so that
-        // (bound − o)·(1/d) is ±∞ or finite, never 0·∞ = NaN. Done on one 4-lane vector (one
-        // division, not three: the same bits, division being correctly rounded either way).
+        // 1/d as if a component smaller than TINY_DIR in magnitude (a zero one too) were
+        // ±TINY_DIR of its sign: 1/d stays finite, so that (bound − o)·(1/d) is ±∞ or finite,
+        // never 0·∞ = NaN. Done as 1/d clamped to ±1/TINY_DIR, the same bits: rounding is
+        // monotonic, so 1/|d| rounds to at least 1/TINY_DIR where |d| < TINY_DIR (the clamp
+        // gives what ±TINY_DIR gave) and to at most it elsewhere (the clamp changes nothing);
+        // a NaN stays NaN (min and max return their second operand then; test
+        // `clamped_reciprocal_is_the_safe_division`). One 4-lane division (not three: the
+        // same bits, division being correctly rounded either way) and two clamps, where
+        // making the components safe first took six instructions.
         let d4 = f32x4::from_array([d.x, d.y, d.z, 1.0]);
-        let tiny = f32x4::splat(1e-30);
-        let d_safe = d4.abs().simd_lt(tiny).select(tiny.copysign(d4), d4);
-        let inv = (f32x4::splat(1.0) / d_safe).to_array();
+        let lim = f32x4::splat(1.0 / TINY_DIR);
+        let inv = lim
+            .fast_min((-lim).fast_max(f32x4::splat(1.0) / d4))
+            .to_array();
         TraversalRay {
             o: o.to_array(),
             d: d.to_array(),
@@ -365,7 +377,8 @@ impl TraversalRay {
         std::hint::black_box(self)
     }
 
-    /// Entry distances of the node's boxes, and which of them the ray enters before `tmax`.
+    /// Entry distances of the node's boxes (as lanes: a caller that orders none stores none),
+    /// and which of them the ray enters before `tmax`.
     ///
     /// Per axis the entry distance is the smaller of the two bounds' distances, the exit the
     /// larger: the same two products as picking the bounds by the ray's octant (rounding is
@@ -375,7 +388,7 @@ impl TraversalRay {
     /// NaN-blind min/max do. An empty slot (min = +∞, max = −∞) would span every axis; its
     /// inverted x bounds reject it, as the octant order did.
     #[inline(always)]
-    fn slabs(&self, n: &Node, tmax: f32) -> ([f32; NODE_W], u32) {
+    fn slabs(&self, n: &Node, tmax: f32) -> (NodeLanes, u32) {
         let mut tnear = NodeLanes::splat(0.0);
         let mut tfar = NodeLanes::splat(tmax);
         for a in 0..3 {
@@ -387,7 +400,7 @@ impl TraversalRay {
         }
         let filled = n.bounds[0][0].simd_le(n.bounds[1][0]);
         let hit = tnear.simd_le(tfar * NodeLanes::splat(SLAB_WIDEN)) & filled;
-        (tnear.to_array(), hit.to_bitmask())
+        (tnear, hit.to_bitmask())
     }
 
     /// Möller–Trumbore on a block's triangles, lane by lane the arithmetic of
@@ -437,14 +450,13 @@ fn moller_trumbore(
     let t = (e2x * qvx + e2y * qvy + e2z * qvz) * inv;
     let zero = TriLanes::splat(0.0);
     let one = TriLanes::splat(1.0);
-    // The scalar test also rejects det = 0 and non-finite det; these checks imply it: such a
-    // det makes 1/det infinite or zero, so b1 is ±∞ or NaN, or b1 = b2 = t = 0.
-    let ok = b1.simd_ge(zero)
-        & b1.simd_le(one)
-        & b2.simd_ge(zero)
-        & (b1 + b2).simd_le(one)
-        & t.simd_gt(zero)
-        & t.simd_lt(tmax);
+    // The scalar test's b1 ≥ 0, b1 ≤ 1, b2 ≥ 0 and b1 + b2 ≤ 1 in fewer instructions, the same
+    // answers: b1 ≥ 0 and b2 ≥ 0 as min(b1, b2) ≥ 0 (a NaN in either fails b1 + b2 ≤ 1), and
+    // b1 ≤ 1 implied, since with b2 ≥ 0, b1 ≤ b1 + b2 after rounding too (rounding is
+    // monotonic). The scalar test also rejects det = 0 and non-finite det; these checks imply
+    // it: such a det makes 1/det infinite or zero, so b1 is ±∞ or NaN, or b1 = b2 = t = 0.
+    let ok =
+        b1.fast_min(b2).simd_ge(zero) & (b1 + b2).simd_le(one) & t.simd_gt(zero) & t.simd_lt(tmax);
     (t, b1, b2, ok)
 }
 
@@ -521,7 +533,7 @@ impl Bvh {
     fn assemble(
         nodes: Vec<Node>,
         tris: Vec<TriBlock>,
-        analytic: Vec<u32>,
+        analytic: usize,
         root: Child,
         bounds: Aabb,
     ) -> Bvh {
@@ -559,7 +571,7 @@ impl Bvh {
                 .iter()
                 .map(|b| b.id.iter().filter(|&&i| i != u32::MAX).count())
                 .sum(),
-            analytic: self.analytic.len(),
+            analytic: self.analytic,
             depth: self.depth(self.root),
             node_visits: 0.0,
             leaf_visits: 0.0,
@@ -748,10 +760,12 @@ impl Bvh {
                         let i = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
                         if mask == 0 {
-                            // One child hit (the common case): no ordering to do.
+                            // One child hit (the common case): no ordering to do (and the
+                            // distances not stored).
                             cur = n.child[i];
                             continue;
                         }
+                        let tn = tn.to_array();
                         let j = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
                         if mask == 0 {
@@ -850,7 +864,7 @@ impl Bvh {
                 }
             }
             _ => {
-                let id = self.analytic[cur.index()];
+                let id = cur.index() as u32;
                 if let Some(h) = analytic(id, *tmax, false)
                     && h.t < *tmax
                 {
@@ -896,8 +910,12 @@ impl Bvh {
         let i = mask.trailing_zeros() as usize;
         let rest = mask & (mask - 1);
         if rest == 0 {
+            // One (the common case): the distances not needed.
             visit(n.child[i], &mut tmax, &mut best);
-        } else if rest & (rest - 1) == 0 {
+            return best;
+        }
+        let tn = tn.to_array();
+        if rest & (rest - 1) == 0 {
             // Two: as the stack traversal, the nearer first, the higher lane at equal entries.
             let j = rest.trailing_zeros() as usize;
             let (far, near) = if tn[i] < tn[j] { (j, i) } else { (i, j) };
@@ -991,7 +1009,7 @@ impl Bvh {
             TRIS => ray.triangles(&self.tris[cur.index()], tmax).3.any(),
             // The closure reports only hits closer than tmax (in `any` mode their t need not be
             // computed).
-            _ => analytic(self.analytic[cur.index()], tmax, true).is_some(),
+            _ => analytic(cur.index() as u32, tmax, true).is_some(),
         }
     }
 
@@ -1280,7 +1298,8 @@ struct Ctx<'a> {
 struct Part {
     nodes: Vec<Node>,
     leaves: Vec<[u32; TRI_W]>,
-    analytic: Vec<u32>,
+    /// How many analytic leaves (see [`Bvh::analytic`]).
+    analytic: usize,
 }
 
 fn place(out: &mut Part, root: &mut Child, dst: Dst, c: Child) {
@@ -1344,8 +1363,6 @@ impl Ctx<'_> {
             .reserve_exact(parts.iter().map(|p| p.0.nodes.len()).sum());
         out.leaves
             .reserve_exact(parts.iter().map(|p| p.0.leaves.len()).sum());
-        out.analytic
-            .reserve_exact(parts.iter().map(|p| p.0.analytic.len()).sum());
         for ((part, c), dst) in parts.into_iter().zip(dsts) {
             let c = append(out, part, c);
             place(out, &mut root, dst, c);
@@ -1460,8 +1477,8 @@ impl Ctx<'_> {
         if let [p] = ids[..]
             && let Primitive::Analytic { id, .. } = self.prims[p as usize]
         {
-            out.analytic.push(id);
-            return Child::new(ANALYTIC, out.analytic.len() - 1);
+            out.analytic += 1;
+            return Child::new(ANALYTIC, id as usize);
         }
         let mut l = [u32::MAX; TRI_W];
         l[..ids.len()].copy_from_slice(ids);
@@ -1630,21 +1647,21 @@ fn append(out: &mut Part, part: Part, c: Child) -> Child {
 
 /// Appends a separately built part to `out`; returns the map of its references to `out`'s.
 fn append_part(out: &mut Part, part: Part) -> impl Fn(Child) -> Child + use<> {
-    let shift = shifter([out.nodes.len(), out.leaves.len(), out.analytic.len()]);
+    let shift = shifter([out.nodes.len(), out.leaves.len()]);
     out.nodes.extend(part.nodes.into_iter().map(|mut n| {
         n.child = n.child.map(shift);
         n
     }));
     out.leaves.extend_from_slice(&part.leaves);
-    out.analytic.extend_from_slice(&part.analytic);
+    out.analytic += part.analytic;
     shift
 }
 
 /// The map of a part's references to those of arrays it is appended to at offsets `off`
-/// (inner nodes, triangle leaves, analytic leaves).
-fn shifter(off: [usize; 3]) -> impl Fn(Child) -> Child + Copy {
+/// (inner nodes, triangle leaves; an analytic leaf's index is its primitive's id, unchanged).
+fn shifter(off: [usize; 2]) -> impl Fn(Child) -> Child + Copy {
     move |c: Child| {
-        if c == EMPTY {
+        if c == EMPTY || c.kind() == ANALYTIC {
             c
         } else {
             Child::new(c.kind(), c.index() + off[c.kind() as usize])
@@ -1741,6 +1758,50 @@ mod tests {
         (tn, mask)
     }
 
+    /// `TraversalRay::new`'s clamped 1/d gives, bit for bit, 1/d of d with its components below
+    /// `TINY_DIR` in magnitude made ±`TINY_DIR`: zeros of both signs, subnormals, values around
+    /// `TINY_DIR`, ordinary ones, infinities and NaN.
+    #[test]
+    fn clamped_reciprocal_is_the_safe_division() {
+        let t = TINY_DIR;
+        let mut values = vec![
+            0.0,
+            f32::MIN_POSITIVE,
+            1e-40,
+            1e-45,
+            t,
+            t * 0.5,
+            t * 2.0,
+            f32::from_bits(t.to_bits() - 1),
+            f32::from_bits(t.to_bits() + 1),
+            1e-20,
+            0.3,
+            1.0,
+            3e5,
+            f32::MAX,
+            f32::INFINITY,
+        ];
+        // Bit patterns of every exponent (xorshift32).
+        let mut x = 0x9e37_79b9u32;
+        values.extend((0..4000).map(|_| {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            f32::from_bits(x & 0x7fff_ffff)
+        }));
+        for v in values.iter().flat_map(|&v| [v, -v]).chain([f32::NAN]) {
+            let safe = if v.abs() < t { t.copysign(v) } else { v };
+            let want = 1.0 / safe;
+            let got = TraversalRay::new(Vec3::ZERO, Vec3::new(v, 1.0, v)).inv_d;
+            for g in [got[0], got[2]] {
+                assert!(
+                    g.to_bits() == want.to_bits(),
+                    "d = {v:e}: {g:e} != {want:e}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn slab_test_matches_the_octant_ordered_test() {
         let mut s = Sampler::new(7, 1);
@@ -1783,6 +1844,7 @@ mod tests {
             };
             let ray = TraversalRay::new(o, d);
             let (tn, mask) = ray.slabs(&n, tmax);
+            let tn = tn.to_array();
             let (want_tn, want_mask) = ordered_slabs(o, d, &n, tmax);
             assert_eq!(mask, want_mask, "o={o} d={d} tmax={tmax}");
             for k in (0..NODE_W).filter(|k| mask >> k & 1 == 1) {
@@ -2016,11 +2078,16 @@ mod tests {
 
     /// Every primitive id the tree's leaves hold, sorted.
     fn leaf_ids(bvh: &Bvh) -> Vec<u32> {
+        // An analytic leaf is a child (or the root) whose index is the id.
+        let analytic = (bvh.nodes.iter().flat_map(|n| n.child))
+            .chain([bvh.root])
+            .filter(|c| c.kind() == ANALYTIC)
+            .map(|c| c.index() as u32);
         let mut ids: Vec<u32> = bvh
             .tris
             .iter()
             .flat_map(|b| b.id.into_iter().filter(|&i| i != u32::MAX))
-            .chain(bvh.analytic.iter().copied())
+            .chain(analytic)
             .collect();
         ids.sort_unstable();
         ids
