@@ -188,10 +188,25 @@ impl MicrofacetDistribution {
 
     /// Smith's masking of microfacet `m` seen from `v`: 1/(1 + Λ(v)), and 0 when `v` sees the
     /// back of `m` (v·m and cos θv of opposite signs).
+    #[inline]
     pub fn smith_g1(&self, v: Vec3, m: Vec3) -> f32 {
         if !(v.dot(m) * v.z > 0.0) {
             return 0.0;
         }
+        self.g1_front(v)
+    }
+
+    /// [`Self::smith_g1`] for a caller that already has `g1` = [`Self::g1_front`] of `v` (one
+    /// G1 of wi shared by a vertex's evaluation and sample): the same bits.
+    #[inline]
+    pub fn smith_g1_from(&self, v: Vec3, m: Vec3, g1: f32) -> f32 {
+        if v.dot(m) * v.z > 0.0 { g1 } else { 0.0 }
+    }
+
+    /// [`Self::smith_g1`] of `v` for a microfacet whose front `v` sees: it depends on `v` alone.
+    // Always inlined: `smith_g1` was, before it was split off.
+    #[inline(always)]
+    pub fn g1_front(&self, v: Vec3) -> f32 {
         let (xy, z2) = self.projected_roughness(v);
         if xy == 0.0 {
             return 1.0;

@@ -168,8 +168,9 @@ impl RoughConductor {
         self.roughness.at(&self.distribution, sp)
     }
 
-    /// [`Bsdf::eval_pdf`] with the distribution at `sp` looked up: the half vector, D and
-    /// G1(wi) for both; the pdf has the bits of [`Bsdf::pdf`] (as the proptest checks).
+    /// [`Bsdf::eval_pdf`] with the distribution at `sp` looked up and `g1_wi` =
+    /// [`MicrofacetDistribution::g1_front`] of wi: the half vector, D and G1(wi) for both; the
+    /// pdf has the bits of [`Bsdf::pdf`] (as the proptest checks).
     #[inline(always)]
     fn eval_pdf_with(
         &self,
@@ -177,13 +178,14 @@ impl RoughConductor {
         sp: &ShadingPoint,
         wi: Vec3,
         wo: Vec3,
+        g1_wi: f32,
     ) -> (Rgb, f32) {
         if !(wi.z > 0.0 && wo.z > 0.0) {
             return (Rgb::ZERO, 0.0);
         }
         let m = (wi + wo).normalize_or_zero();
         let d = distribution.d(m);
-        let g1i = distribution.smith_g1(wi, m);
+        let g1i = distribution.smith_g1_from(wi, m, g1_wi);
         let (dot_i, dot_o) = (wi.dot(m), wo.dot(m));
         let pdf = if dot_i > 0.0 && dot_o > 0.0 {
             let p = distribution.pdf_from(wi, m, d, g1i) / (4.0 * dot_o);
@@ -206,7 +208,7 @@ impl RoughConductor {
         (self.fresnel(sp, dot_i) * v, pdf)
     }
 
-    /// [`Bsdf::sample`] with the distribution at `sp`.
+    /// [`Bsdf::sample`] with the distribution at `sp` and `g1_wi` as for [`Self::eval_pdf_with`].
     #[inline(always)]
     fn sample_with(
         &self,
@@ -214,6 +216,7 @@ impl RoughConductor {
         sp: &ShadingPoint,
         wi: Vec3,
         u2: Vec2,
+        g1_wi: f32,
     ) -> Option<BsdfSample> {
         if !(wi.z > 0.0) {
             return None;
@@ -233,7 +236,7 @@ impl RoughConductor {
             return None;
         }
         // `pdf`'s arithmetic, with G1(wi, m) kept for the weight without visible normals.
-        let g1i = distribution.smith_g1(wi, m);
+        let g1i = distribution.smith_g1_from(wi, m, g1_wi);
         let pdf = distribution.pdf_from(wi, m, distribution.d(m), g1i) / (4.0 * dot_o);
         // f·cos θo/pdf, simplified: with visible normals G1(wo, m) (Heitz 2014, eq. 46), else
         // G·(wi·m)/(cos θi cos θm) (Walter et al. 2007, eq. 41); dot_o/dot_i = 1 up to rounding.
@@ -269,7 +272,8 @@ impl Bsdf for RoughConductor {
 
     /// `(eval, pdf)` with one roughness lookup, half vector, D and G1(wi) for both.
     fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
-        self.eval_pdf_with(&self.distribution_at(sp), sp, wi, wo)
+        let distribution = self.distribution_at(sp);
+        self.eval_pdf_with(&distribution, sp, wi, wo, distribution.g1_front(wi))
     }
 
     fn pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
@@ -294,10 +298,11 @@ impl Bsdf for RoughConductor {
         _u1: f32,
         u2: Vec2,
     ) -> Option<BsdfSample> {
-        self.sample_with(&self.distribution_at(sp), sp, wi, u2)
+        let distribution = self.distribution_at(sp);
+        self.sample_with(&distribution, sp, wi, u2, distribution.g1_front(wi))
     }
 
-    /// Both with one roughness lookup.
+    /// Both with one roughness lookup and one G1(wi).
     fn eval_pdf_sample(
         &self,
         _: &BsdfContext,
@@ -308,8 +313,9 @@ impl Bsdf for RoughConductor {
         u2: Vec2,
     ) -> ((Rgb, f32), Option<BsdfSample>) {
         let distribution = self.distribution_at(sp);
-        let s = self.sample_with(&distribution, sp, wi, u2);
-        (self.eval_pdf_with(&distribution, sp, wi, wo), s)
+        let g1_wi = distribution.g1_front(wi);
+        let s = self.sample_with(&distribution, sp, wi, u2, g1_wi);
+        (self.eval_pdf_with(&distribution, sp, wi, wo, g1_wi), s)
     }
 }
 

@@ -113,6 +113,19 @@ struct Half {
     reflect: bool,
 }
 
+/// What the pairs (wi, ·) of one vertex share (its evaluation and its sample).
+struct Incident {
+    wi: Vec3,
+    /// wi/|wi| in f64 ([`Interface::half`]'s); `None` where |wi| is 0 or not finite.
+    unit: Option<DVec3>,
+    /// wi·(1/|wi|) in f64 (`sample`'s).
+    unit_normalized: DVec3,
+    /// Smith's G1(wi) of the model ([`Interface::g1`]).
+    g1: f64,
+    /// [`MicrofacetDistribution::g1_exact`] of wi with visible normals (else unused).
+    g1_exact: f64,
+}
+
 /// What `eval`, `pdf` and `sample` share for one pair: f without the texture (the transport
 /// mode's (1/η)² included), and the pdf.
 struct Lobe {
@@ -142,17 +155,17 @@ impl RoughDielectric {
         }
     }
 
-    /// [`Bsdf::eval_pdf`] through the interface at `sp`.
+    /// [`Bsdf::eval_pdf`] through the interface at `sp`, for the incident direction `inc`.
     #[inline(always)]
     fn eval_pdf_with(
         &self,
         it: &Interface,
+        inc: &Incident,
         ctx: &BsdfContext,
         sp: &ShadingPoint,
-        wi: Vec3,
         wo: Vec3,
     ) -> (Rgb, f32) {
-        it.lobe(ctx.mode, wi, wo)
+        it.lobe(ctx.mode, inc, wo)
             .map_or((Rgb::ZERO, 0.0), |l| (self.value(sp, &l), l.pdf as f32))
     }
 
@@ -172,17 +185,18 @@ impl RoughDielectric {
     }
 
 
-    /// [`Bsdf::sample`] through the interface at `sp`.
+    /// [`Bsdf::sample`] through the interface at `sp`, for the incident direction `inc`.
     #[inline(always)]
     fn sample_with(
         &self,
         it: &Interface,
+        inc: &Incident,
         ctx: &BsdfContext,
         sp: &ShadingPoint,
-        wi: Vec3,
         u1: f32,
         u2: Vec2,
     ) -> Option<BsdfSample> {
+        let wi = inc.wi;
         let cos_i = wi.z;
         if !(cos_i != 0.0) {
             return None;
@@ -194,7 +208,7 @@ impl RoughDielectric {
         // (Where D or G1 underflows f32, `lobe` evaluates the pair in f64.)
         let m = sd.sample_facing_normal(wi_up, u2)?;
         // The outgoing direction in f64, rounded once.
-        let (wi_d, m_d) = (wi.as_dvec3().normalize(), m.as_dvec3().normalize());
+        let (wi_d, m_d) = (inc.unit_normalized, m.as_dvec3().normalize());
         let wi_m = wi_d.dot(m_d);
         if !(wi_m * cos_i as f64 > 0.0) {
             return None; // a back-facing normal (possible without visible-normal sampling)
@@ -226,11 +240,11 @@ impl RoughDielectric {
         // where its f32 rounding hides the normal (|h| = |wi + η wo| comparable to 1e-7/α:
         // in practice η within 1e-4 of 1, whose transmission lobe is that narrow) are they
         // those of the sampled normal.
-        let l = match it.lobe(ctx.mode, wi, wo) {
+        let l = match it.lobe(ctx.mode, inc, wo) {
             Some(l) if l.pdf > 0.0 && l.reflect == reflect => l,
             _ => {
                 let h = it.half_through(wi_d, wo_d, m_d, reflect)?;
-                it.values(ctx.mode, wi, wo, &h)?
+                it.values(ctx.mode, inc, wo, &h)?
             }
         };
         if !(l.pdf > 0.0) {
@@ -286,16 +300,36 @@ impl Interface {
         }
     }
 
+    /// What every pair with the incident direction `wi` shares (see [`Incident`]).
+    #[inline]
+    fn incident(&self, wi: Vec3) -> Incident {
+        let w = wi.as_dvec3();
+        let len = w.length();
+        Incident {
+            wi,
+            unit: (len > 0.0 && len.is_finite()).then(|| w / len),
+            // glam's `normalize`: w times 1/|w|.
+            unit_normalized: w * (1.0 / len),
+            g1: self.g1(wi),
+            g1_exact: if self.distr.sample_visible {
+                self.distr.g1_exact(wi)
+            } else {
+                0.0
+            },
+        }
+    }
+
     /// The half vector of (wi, wo), or `None` when the pair cannot come from one microfacet
     /// (a direction in the tangent plane, a degenerate half vector, a back-facing facet).
     #[inline]
-    fn half(&self, wi: Vec3, wo: Vec3) -> Option<Half> {
-        let (wi, wo) = (wi.as_dvec3(), wo.as_dvec3());
-        let (li, lo) = (wi.length(), wo.length());
-        if !(li > 0.0 && lo > 0.0 && li.is_finite() && lo.is_finite()) {
+    fn half(&self, inc: &Incident, wo: Vec3) -> Option<Half> {
+        let wi = inc.unit?;
+        let wo = wo.as_dvec3();
+        let lo = wo.length();
+        if !(lo > 0.0 && lo.is_finite()) {
             return None;
         }
-        let (wi, wo) = (wi / li, wo / lo);
+        let wo = wo / lo;
         let (cos_i, cos_o) = (wi.z, wo.z);
         if !(cos_i != 0.0 && cos_o != 0.0) {
             return None;
@@ -343,8 +377,8 @@ impl Interface {
     }
 
     /// f (without the texture) and the pdf of the pair, or `None` where both are 0.
-    fn lobe(&self, mode: TransportMode, wi: Vec3, wo: Vec3) -> Option<Lobe> {
-        self.values(mode, wi, wo, &self.half(wi, wo)?)
+    fn lobe(&self, mode: TransportMode, inc: &Incident, wo: Vec3) -> Option<Lobe> {
+        self.values(mode, inc, wo, &self.half(inc, wo)?)
     }
 
     /// The pair (wi, wo) through a given microfacet normal `m` (unit, oriented up), in f64:
@@ -372,28 +406,28 @@ impl Interface {
         })
     }
 
-    /// Density (per solid angle of m) with which `sample` draws the normal `m` for `wi`, given
-    /// wi·m (signed, facing `wi`'s side) and the model's D(m) = `d`: the exact visible-normal
+    /// Density (per solid angle of m) with which `sample` draws the normal `m` for `inc`, given
+    /// wi·m (signed, facing wi's side) and the model's D(m) = `d`: the exact visible-normal
     /// density D·G1(wi)·|wi·m|/|cos θi| with the exact G1 (see the module notes), or D·cos θm
     /// of the widened distribution.
-    fn normal_pdf(&self, wi: Vec3, m: Vec3, wi_m: f64, d: f64) -> f64 {
+    fn normal_pdf(&self, inc: &Incident, m: Vec3, wi_m: f64, d: f64) -> f64 {
         if self.distr.sample_visible {
-            d * self.distr.g1_exact(wi) * wi_m.abs() / (wi.z as f64).abs()
+            d * inc.g1_exact * wi_m.abs() / (inc.wi.z as f64).abs()
         } else {
-            self.sampling_distr(wi.z).d(m) as f64 * m.z as f64
+            self.sampling_distr(inc.wi.z).d(m) as f64 * m.z as f64
         }
     }
 
     /// f and the pdf of `h`, the pair (wi, wo) and its microfacet.
     #[inline]
-    fn values(&self, mode: TransportMode, wi: Vec3, wo: Vec3, h: &Half) -> Option<Lobe> {
+    fn values(&self, mode: TransportMode, inc: &Incident, wo: Vec3, h: &Half) -> Option<Lobe> {
         let d = self.distr.d(h.m) as f64;
         if d == 0.0 {
             return None;
         }
         let f_r = fresnel_dielectric(h.wi_m as f32, self.eta).0 as f64;
-        let g = self.g1(wi) * self.g1(wo);
-        let pdf_m = self.normal_pdf(wi, h.m, h.wi_m, d);
+        let g = inc.g1 * self.g1(wo);
+        let pdf_m = self.normal_pdf(inc, h.m, h.wi_m, d);
         let (f, pdf) = if h.reflect {
             (
                 f_r * d * g / (4.0 * h.cos_i * h.cos_o),
@@ -427,20 +461,21 @@ impl Bsdf for RoughDielectric {
     }
 
     fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
-        self.interface(sp)
-            .lobe(ctx.mode, wi, wo)
+        let it = self.interface(sp);
+        it.lobe(ctx.mode, &it.incident(wi), wo)
             .map_or(Rgb::ZERO, |l| self.value(sp, &l))
     }
 
     /// `(eval, pdf)` from one roughness lookup, half vector, D, G and Fresnel: the bits of
     /// [`Bsdf::eval`] and [`Bsdf::pdf`], which compute the same [`Lobe`].
     fn eval_pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
-        self.eval_pdf_with(&self.interface(sp), ctx, sp, wi, wo)
+        let it = self.interface(sp);
+        self.eval_pdf_with(&it, &it.incident(wi), ctx, sp, wo)
     }
 
     fn pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
-        self.interface(sp)
-            .lobe(ctx.mode, wi, wo)
+        let it = self.interface(sp);
+        it.lobe(ctx.mode, &it.incident(wi), wo)
             .map_or(0.0, |l| l.pdf as f32)
     }
 
@@ -452,10 +487,11 @@ impl Bsdf for RoughDielectric {
         u1: f32,
         u2: Vec2,
     ) -> Option<BsdfSample> {
-        self.sample_with(&self.interface(sp), ctx, sp, wi, u1, u2)
+        let it = self.interface(sp);
+        self.sample_with(&it, &it.incident(wi), ctx, sp, u1, u2)
     }
 
-    /// Both through one interface (one roughness lookup).
+    /// Both through one interface (one roughness lookup) and one [`Incident`].
     fn eval_pdf_sample(
         &self,
         ctx: &BsdfContext,
@@ -466,8 +502,9 @@ impl Bsdf for RoughDielectric {
         u2: Vec2,
     ) -> ((Rgb, f32), Option<BsdfSample>) {
         let it = self.interface(sp);
-        let s = self.sample_with(&it, ctx, sp, wi, u1, u2);
-        (self.eval_pdf_with(&it, ctx, sp, wi, wo), s)
+        let inc = it.incident(wi);
+        let s = self.sample_with(&it, &inc, ctx, sp, u1, u2);
+        (self.eval_pdf_with(&it, &inc, ctx, sp, wo), s)
     }
 }
 
@@ -644,7 +681,7 @@ mod tests {
                     let wi_m = wi.as_dvec3().dot(m.as_dvec3());
                     if wi_m * wi.z as f64 > 0.0 {
                         let it = b.interface(&ShadingPoint::default());
-                        it.normal_pdf(wi, m, wi_m, it.distr.d(m) as f64)
+                        it.normal_pdf(&it.incident(wi), m, wi_m, it.distr.d(m) as f64)
                     } else {
                         0.0
                     }

@@ -331,6 +331,14 @@ fn tables(d: &MicrofacetDistribution, eta: f32) -> Tables {
     t
 }
 
+/// A vertex's terms that depend on wi alone: T(cos θi), the specular lobe's probability and
+/// G1(wi) ([`MicrofacetDistribution::g1_front`]).
+struct Incident {
+    ti: f32,
+    p_spec: f32,
+    g1: f32,
+}
+
 impl RoughPlastic {
     pub fn new(
         distribution: MicrofacetDistribution,
@@ -374,14 +382,25 @@ impl RoughPlastic {
         specular_probability((1.0 - t_i) * w, t_i * (1.0 - w))
     }
 
-    /// [`Bsdf::eval_pdf`] for wi and wo above the surface, given `ti` = T(cos θi) and `p_spec`
-    /// = its specular probability (which `sample` has computed already).
+    /// What depends on wi (above the surface) alone, for a vertex's evaluation and sample.
     #[inline]
-    fn values(&self, sp: &ShadingPoint, wi: Vec3, wo: Vec3, ti: f32, p_spec: f32) -> (Rgb, f32) {
+    fn incident(&self, wi: Vec3) -> Incident {
+        let ti = self.transmittance(wi.z);
+        Incident {
+            ti,
+            p_spec: self.prob_specular(ti),
+            g1: self.distribution.g1_front(wi),
+        }
+    }
+
+    /// [`Bsdf::eval_pdf`] for wi and wo above the surface, given wi's [`Incident`] terms.
+    #[inline]
+    fn values(&self, sp: &ShadingPoint, wi: Vec3, wo: Vec3, at: &Incident) -> (Rgb, f32) {
+        let (ti, p_spec) = (at.ti, at.p_spec);
         let d = &self.distribution;
         let h = (wi + wo).normalize();
         let dh = d.d(h);
-        let g1i = d.smith_g1(wi, h);
+        let g1i = d.smith_g1_from(wi, h, at.g1);
         let spec = if dh > 0.0 {
             // wi·h = wo·h; their mean keeps f(wi, wo) = f(wo, wi) bit for bit where F is steep
             // (near the critical angle when η < 1).
@@ -415,8 +434,7 @@ impl RoughPlastic {
         (v, if p.is_finite() { p.max(0.0) } else { 0.0 })
     }
 
-    /// [`Bsdf::sample`] for wi above the surface, given `ti` = T(cos θi) and `p_spec` = its
-    /// specular probability.
+    /// [`Bsdf::sample`] for wi above the surface, given wi's [`Incident`] terms.
     #[inline(always)]
     fn sample_with(
         &self,
@@ -424,10 +442,9 @@ impl RoughPlastic {
         wi: Vec3,
         u1: f32,
         u2: Vec2,
-        ti: f32,
-        p_spec: f32,
+        at: &Incident,
     ) -> Option<BsdfSample> {
-        let (wo, lobe) = if u1 < p_spec {
+        let (wo, lobe) = if u1 < at.p_spec {
             // The normal only: the sample's pdf is `eval_pdf`'s, of the direction.
             let m = self.distribution.sample_facing_normal(wi, u2)?;
             (
@@ -444,7 +461,7 @@ impl RoughPlastic {
             return None;
         }
         // One evaluation for both: eval_pdf's pdf has the bits of `pdf`.
-        let (f, pdf) = self.values(sp, wi, wo, ti, p_spec);
+        let (f, pdf) = self.values(sp, wi, wo, at);
         if !(pdf > 0.0) {
             return None;
         }
@@ -475,8 +492,7 @@ impl Bsdf for RoughPlastic {
         if !frame::same_upper(wi, wo) {
             return (Rgb::ZERO, 0.0);
         }
-        let ti = self.transmittance(wi.z);
-        self.values(sp, wi, wo, ti, self.prob_specular(ti))
+        self.values(sp, wi, wo, &self.incident(wi))
     }
 
     fn pdf(&self, _: &BsdfContext, _: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
@@ -508,11 +524,10 @@ impl Bsdf for RoughPlastic {
             return None;
         }
         // T(cos θi) and the lobe probability once, for the sampling and the evaluation.
-        let ti = self.transmittance(wi.z);
-        self.sample_with(sp, wi, u1, u2, ti, self.prob_specular(ti))
+        self.sample_with(sp, wi, u1, u2, &self.incident(wi))
     }
 
-    /// Both with one T(cos θi) and lobe probability.
+    /// Both with one T(cos θi), lobe probability and G1(wi).
     fn eval_pdf_sample(
         &self,
         _: &BsdfContext,
@@ -525,14 +540,13 @@ impl Bsdf for RoughPlastic {
         if !(wi.z > 0.0) {
             return ((Rgb::ZERO, 0.0), None);
         }
-        let ti = self.transmittance(wi.z);
-        let p_spec = self.prob_specular(ti);
+        let at = self.incident(wi);
         let value = if wo.z > 0.0 {
-            self.values(sp, wi, wo, ti, p_spec)
+            self.values(sp, wi, wo, &at)
         } else {
             (Rgb::ZERO, 0.0)
         };
-        (value, self.sample_with(sp, wi, u1, u2, ti, p_spec))
+        (value, self.sample_with(sp, wi, u1, u2, &at))
     }
 }
 
