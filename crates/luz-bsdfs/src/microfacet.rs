@@ -316,7 +316,9 @@ impl MicrofacetDistribution {
     /// density of the direction they derive from it instead); `None` where `sample` gives
     /// pdf 0 for want of a normal (`wi` not in the upper hemisphere with visible normals, a
     /// non-finite result).
-    #[inline]
+    // Always inlined: out of line, its Option<Vec3> went through memory and the caller's
+    // vectors were spilled around the call (−0.3…−0.5% on rough-metal scenes).
+    #[inline(always)]
     pub fn sample_normal(&self, wi: Vec3, u: Vec2) -> Option<Vec3> {
         let m = if self.sample_visible {
             if !(wi.z > 0.0) {

@@ -301,7 +301,8 @@ impl Interface {
     }
 
     /// What every pair with the incident direction `wi` shares (see [`Incident`]).
-    #[inline]
+    // Always inlined: it stayed out of line (five callers).
+    #[inline(always)]
     fn incident(&self, wi: Vec3) -> Incident {
         let w = wi.as_dvec3();
         let len = w.length();

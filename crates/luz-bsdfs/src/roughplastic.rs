@@ -394,7 +394,9 @@ impl RoughPlastic {
     }
 
     /// [`Bsdf::eval_pdf`] for wi and wo above the surface, given wi's [`Incident`] terms.
-    #[inline]
+    // Always inlined (into both halves of `eval_pdf_sample`): out of line it cost a call, its
+    // arguments and result through memory, twice per vertex.
+    #[inline(always)]
     fn values(&self, sp: &ShadingPoint, wi: Vec3, wo: Vec3, at: &Incident) -> (Rgb, f32) {
         let (ti, p_spec) = (at.ti, at.p_spec);
         let d = &self.distribution;
