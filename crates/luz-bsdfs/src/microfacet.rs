@@ -395,6 +395,8 @@ impl MicrofacetDistribution {
     /// the visible slopes (x̃, ỹ) of the unit Beckmann surface are independent, with densities
     /// ∝ max(0, cos θ − x̃ sin θ)·e^{−x̃²} and ∝ e^{−ỹ²}; invert both CDFs, rotate back and
     /// unstretch. m = (−x, −y, 1)/‖·‖.
+    // Always inlined (into `sample_normal`): the slope inversion stays a call of its own.
+    #[inline(always)]
     fn sample_visible_beckmann(&self, wi: Vec3, u: Vec2) -> Vec3 {
         let view = self.beckmann_view(wi);
         let (sx, sy) = beckmann_visible_slopes(view.cos_t, view.sin_t, u);
