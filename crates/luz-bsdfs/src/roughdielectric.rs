@@ -126,6 +126,15 @@ struct Incident {
     g1_exact: f64,
 }
 
+/// The Fresnel reflectance F(θ) of the interface at one cosine (its f32 bits), for
+/// [`Interface::values`] to reuse where its half vector's cosine rounds to the same f32: the
+/// sampled normal's and that of the sample's f32 direction mostly do.
+#[derive(Clone, Copy)]
+struct KnownFresnel {
+    cos: u32,
+    f: f32,
+}
+
 /// What `eval`, `pdf` and `sample` share for one pair: f without the texture (the transport
 /// mode's (1/η)² included), and the pdf.
 struct Lobe {
@@ -165,7 +174,7 @@ impl RoughDielectric {
         sp: &ShadingPoint,
         wo: Vec3,
     ) -> (Rgb, f32) {
-        it.lobe(ctx.mode, inc, wo)
+        it.lobe(ctx.mode, inc, wo, None)
             .map_or((Rgb::ZERO, 0.0), |l| (self.value(sp, &l), l.pdf as f32))
     }
 
@@ -240,11 +249,15 @@ impl RoughDielectric {
         // where its f32 rounding hides the normal (|h| = |wi + η wo| comparable to 1e-7/α:
         // in practice η within 1e-4 of 1, whose transmission lobe is that narrow) are they
         // those of the sampled normal.
-        let l = match it.lobe(ctx.mode, inc, wo) {
+        let known = Some(KnownFresnel {
+            cos: (wi_m as f32).to_bits(),
+            f,
+        });
+        let l = match it.lobe(ctx.mode, inc, wo, known) {
             Some(l) if l.pdf > 0.0 && l.reflect == reflect => l,
             _ => {
                 let h = it.half_through(wi_d, wo_d, m_d, reflect)?;
-                it.values(ctx.mode, inc, wo, &h)?
+                it.values(ctx.mode, inc, wo, &h, known)?
             }
         };
         if !(l.pdf > 0.0) {
@@ -378,8 +391,14 @@ impl Interface {
     }
 
     /// f (without the texture) and the pdf of the pair, or `None` where both are 0.
-    fn lobe(&self, mode: TransportMode, inc: &Incident, wo: Vec3) -> Option<Lobe> {
-        self.values(mode, inc, wo, &self.half(inc, wo)?)
+    fn lobe(
+        &self,
+        mode: TransportMode,
+        inc: &Incident,
+        wo: Vec3,
+        known: Option<KnownFresnel>,
+    ) -> Option<Lobe> {
+        self.values(mode, inc, wo, &self.half(inc, wo)?, known)
     }
 
     /// The pair (wi, wo) through a given microfacet normal `m` (unit, oriented up), in f64:
@@ -421,12 +440,23 @@ impl Interface {
 
     /// f and the pdf of `h`, the pair (wi, wo) and its microfacet.
     #[inline]
-    fn values(&self, mode: TransportMode, inc: &Incident, wo: Vec3, h: &Half) -> Option<Lobe> {
+    fn values(
+        &self,
+        mode: TransportMode,
+        inc: &Incident,
+        wo: Vec3,
+        h: &Half,
+        known: Option<KnownFresnel>,
+    ) -> Option<Lobe> {
         let d = self.distr.d(h.m) as f64;
         if d == 0.0 {
             return None;
         }
-        let f_r = fresnel_dielectric(h.wi_m as f32, self.eta).0 as f64;
+        let cos = h.wi_m as f32;
+        let f_r = match known {
+            Some(k) if k.cos == cos.to_bits() => k.f,
+            _ => fresnel_dielectric(cos, self.eta).0,
+        } as f64;
         let g = inc.g1 * self.g1(wo);
         let pdf_m = self.normal_pdf(inc, h.m, h.wi_m, d);
         let (f, pdf) = if h.reflect {
@@ -463,7 +493,7 @@ impl Bsdf for RoughDielectric {
 
     fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
         let it = self.interface(sp);
-        it.lobe(ctx.mode, &it.incident(wi), wo)
+        it.lobe(ctx.mode, &it.incident(wi), wo, None)
             .map_or(Rgb::ZERO, |l| self.value(sp, &l))
     }
 
@@ -476,7 +506,7 @@ impl Bsdf for RoughDielectric {
 
     fn pdf(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
         let it = self.interface(sp);
-        it.lobe(ctx.mode, &it.incident(wi), wo)
+        it.lobe(ctx.mode, &it.incident(wi), wo, None)
             .map_or(0.0, |l| l.pdf as f32)
     }
 
