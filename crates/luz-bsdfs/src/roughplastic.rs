@@ -368,10 +368,12 @@ impl RoughPlastic {
     /// T(cos θ) interpolated linearly in the table (Mitsuba's `lerp_gather`).
     fn transmittance(&self, cos: f32) -> f32 {
         let x = cos.clamp(0.0, 1.0) * (TABLE_RES - 1) as f32;
-        let i = (x as usize).min(TABLE_RES - 2);
+        // The index through u32, not usize (x is in [0, 63], or NaN: 0 either way): the
+        // conversions from and to f32 are then single instructions, not 64-bit unsigned ones.
+        let i = (x as u32).min(TABLE_RES as u32 - 2);
         let (v0, v1) = (
-            self.external_transmittance[i],
-            self.external_transmittance[i + 1],
+            self.external_transmittance[i as usize],
+            self.external_transmittance[i as usize + 1],
         );
         let t = x - i as f32;
         (v0 + (v1 - v0) * t).clamp(0.0, 1.0)
