@@ -70,7 +70,8 @@ pub fn exact_normalization(n: f64) -> f64 {
 
 impl Blinn {
     /// cos^n θh for unit wi, wo in the upper hemisphere, and |wi + wo|.
-    #[inline]
+    // Always inlined: `sample` called it out of line (ward's was tried too: +0.3%).
+    #[inline(always)]
     fn lobe(&self, wi: DVec3, wo: DVec3) -> (f64, f64) {
         let h = wi + wo;
         let len = h.length();
