@@ -331,7 +331,7 @@ impl MicrofacetDistribution {
         } else {
             self.sample_all(u)
         };
-        m.is_finite().then_some(m)
+        crate::all_finite(m).then_some(m)
     }
 
     /// [`Self::sample_normal`], kept only where the sampler's density is positive: the normal

@@ -292,7 +292,7 @@ pub(crate) fn sample_two_lobes(
         return None;
     }
     let weight = f * wo.z / pdf;
-    weight.is_finite().then_some(BsdfSample {
+    crate::all_finite(weight).then_some(BsdfSample {
         wo,
         weight,
         pdf,

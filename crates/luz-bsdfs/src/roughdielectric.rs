@@ -186,7 +186,7 @@ impl RoughDielectric {
             self.transmittance.eval(sp.uv)
         };
         let value = tex * l.f as f32;
-        if value.is_finite() {
+        if crate::all_finite(value) {
             value.max(Rgb::ZERO)
         } else {
             Rgb::ZERO
@@ -242,7 +242,7 @@ impl RoughDielectric {
         };
         let wo_d = wo.normalize();
         let wo = wo_d.as_vec3();
-        if !(wo.is_finite() && (wo.z * cos_i > 0.0) == reflect && wo.z != 0.0) {
+        if !(crate::all_finite(wo) && (wo.z * cos_i > 0.0) == reflect && wo.z != 0.0) {
             return None;
         }
         // The pdf and the weight of the direction returned, as `pdf` and `eval` see it. Only
@@ -278,7 +278,7 @@ impl RoughDielectric {
         };
         let weight = tex * (l.f * wo.z.abs() as f64 / l.pdf) as f32;
         let pdf = l.pdf as f32;
-        (pdf > 0.0 && weight.is_finite()).then_some(BsdfSample {
+        (pdf > 0.0 && crate::all_finite(weight)).then_some(BsdfSample {
             wo,
             weight,
             pdf,

@@ -423,7 +423,7 @@ impl RoughPlastic {
         });
         let t = ti * self.transmittance(wo.z);
         let v = spec + rho * (INV_PI * t / (self.eta * self.eta));
-        let v = if v.is_finite() {
+        let v = if crate::all_finite(v) {
             v.max(Rgb::ZERO)
         } else {
             Rgb::ZERO
@@ -470,7 +470,7 @@ impl RoughPlastic {
             return None;
         }
         let weight = f * (wo.z / pdf);
-        weight.is_finite().then_some(BsdfSample {
+        crate::all_finite(weight).then_some(BsdfSample {
             wo,
             weight,
             pdf,
