@@ -257,7 +257,7 @@ impl RoughDielectric {
             Some(l) if l.pdf > 0.0 && l.reflect == reflect => l,
             _ => {
                 let h = it.half_through(wi_d, wo_d, m_d, reflect)?;
-                it.values(ctx.mode, inc, wo, &h, known)?
+                it.values(ctx.mode, inc, wo, &h, it.d_of(&h)?, known)?
             }
         };
         if !(l.pdf > 0.0) {
@@ -398,7 +398,17 @@ impl Interface {
         wo: Vec3,
         known: Option<KnownFresnel>,
     ) -> Option<Lobe> {
-        self.values(mode, inc, wo, &self.half(inc, wo)?, known)
+        let h = self.half(inc, wo)?;
+        // D before the call: where it is 0 (most light directions seen through a near-specular
+        // interface) the pair has no values.
+        self.values(mode, inc, wo, &h, self.d_of(&h)?, known)
+    }
+
+    /// D(m) of the pair's microfacet in f64; `None` where it is 0 (no f, no pdf).
+    #[inline(always)]
+    fn d_of(&self, h: &Half) -> Option<f64> {
+        let d = self.distr.d(h.m) as f64;
+        (d != 0.0).then_some(d)
     }
 
     /// The pair (wi, wo) through a given microfacet normal `m` (unit, oriented up), in f64:
@@ -438,7 +448,8 @@ impl Interface {
         }
     }
 
-    /// f and the pdf of `h`, the pair (wi, wo) and its microfacet.
+    /// f and the pdf of `h`, the pair (wi, wo) and its microfacet, given `d` = D(m) ≠ 0
+    /// ([`Self::d_of`]).
     #[inline]
     fn values(
         &self,
@@ -446,12 +457,9 @@ impl Interface {
         inc: &Incident,
         wo: Vec3,
         h: &Half,
+        d: f64,
         known: Option<KnownFresnel>,
     ) -> Option<Lobe> {
-        let d = self.distr.d(h.m) as f64;
-        if d == 0.0 {
-            return None;
-        }
         let cos = h.wi_m as f32;
         let f_r = match known {
             Some(k) if k.cos == cos.to_bits() => k.f,
