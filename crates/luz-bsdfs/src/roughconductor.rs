@@ -158,9 +158,10 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
 }
 
 impl RoughConductor {
+    /// F(cos θi) times `ks`, the specular reflectance at the shading point.
     #[inline]
-    fn fresnel(&self, sp: &ShadingPoint, cos_i: f32) -> Rgb {
-        self.index.fresnel(cos_i) * self.specular_reflectance.eval(sp.uv)
+    fn fresnel(&self, ks: Rgb, cos_i: f32) -> Rgb {
+        self.index.fresnel(cos_i) * ks
     }
 
     #[inline]
@@ -168,14 +169,15 @@ impl RoughConductor {
         self.roughness.at(&self.distribution, sp)
     }
 
-    /// [`Bsdf::eval_pdf`] with the distribution at `sp` looked up and `g1_wi` =
-    /// [`MicrofacetDistribution::g1_front`] of wi: the half vector, D and G1(wi) for both; the
+    /// [`Bsdf::eval_pdf`] with what depends on the shading point and wi alone looked up: the
+    /// distribution, `ks` = the specular reflectance and `g1_wi` =
+    /// [`MicrofacetDistribution::g1_front`] of wi. The half vector, D and G1(wi) serve both; the
     /// pdf has the bits of [`Bsdf::pdf`] (as the proptest checks).
     #[inline(always)]
     fn eval_pdf_with(
         &self,
         distribution: &MicrofacetDistribution,
-        sp: &ShadingPoint,
+        ks: Rgb,
         wi: Vec3,
         wo: Vec3,
         g1_wi: f32,
@@ -205,15 +207,15 @@ impl RoughConductor {
         if !v.is_finite() {
             return (Rgb::ZERO, pdf);
         }
-        (self.fresnel(sp, dot_i) * v, pdf)
+        (self.fresnel(ks, dot_i) * v, pdf)
     }
 
-    /// [`Bsdf::sample`] with the distribution at `sp` and `g1_wi` as for [`Self::eval_pdf_with`].
+    /// [`Bsdf::sample`] given the terms of [`Self::eval_pdf_with`].
     #[inline(always)]
     fn sample_with(
         &self,
         distribution: &MicrofacetDistribution,
-        sp: &ShadingPoint,
+        ks: Rgb,
         wi: Vec3,
         u2: Vec2,
         g1_wi: f32,
@@ -252,7 +254,7 @@ impl RoughConductor {
         }
         Some(BsdfSample {
             wo,
-            weight: self.fresnel(sp, dot_i) * w,
+            weight: self.fresnel(ks, dot_i) * w,
             pdf,
             eta: 1.0,
             lobe: BsdfFlags::GLOSSY_REFLECTION,
@@ -273,7 +275,8 @@ impl Bsdf for RoughConductor {
     /// `(eval, pdf)` with one roughness lookup, half vector, D and G1(wi) for both.
     fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
         let distribution = self.distribution_at(sp);
-        self.eval_pdf_with(&distribution, sp, wi, wo, distribution.g1_front(wi))
+        let ks = self.specular_reflectance.eval(sp.uv);
+        self.eval_pdf_with(&distribution, ks, wi, wo, distribution.g1_front(wi))
     }
 
     fn pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
@@ -299,10 +302,11 @@ impl Bsdf for RoughConductor {
         u2: Vec2,
     ) -> Option<BsdfSample> {
         let distribution = self.distribution_at(sp);
-        self.sample_with(&distribution, sp, wi, u2, distribution.g1_front(wi))
+        let ks = self.specular_reflectance.eval(sp.uv);
+        self.sample_with(&distribution, ks, wi, u2, distribution.g1_front(wi))
     }
 
-    /// Both with one roughness lookup and one G1(wi).
+    /// Both with one roughness and reflectance lookup and one G1(wi).
     fn eval_pdf_sample(
         &self,
         _: &BsdfContext,
@@ -313,9 +317,10 @@ impl Bsdf for RoughConductor {
         u2: Vec2,
     ) -> ((Rgb, f32), Option<BsdfSample>) {
         let distribution = self.distribution_at(sp);
+        let ks = self.specular_reflectance.eval(sp.uv);
         let g1_wi = distribution.g1_front(wi);
-        let s = self.sample_with(&distribution, sp, wi, u2, g1_wi);
-        (self.eval_pdf_with(&distribution, sp, wi, wo, g1_wi), s)
+        let s = self.sample_with(&distribution, ks, wi, u2, g1_wi);
+        (self.eval_pdf_with(&distribution, ks, wi, wo, g1_wi), s)
     }
 }
 
