@@ -188,10 +188,25 @@ impl MicrofacetDistribution {
 
     /// Smith's masking of microfacet `m` seen from `v`: 1/(1 + Λ(v)), and 0 when `v` sees the
     /// back of `m` (v·m and cos θv of opposite signs).
+    #[inline]
     pub fn smith_g1(&self, v: Vec3, m: Vec3) -> f32 {
         if !(v.dot(m) * v.z > 0.0) {
             return 0.0;
         }
+        self.g1_front(v)
+    }
+
+    /// [`Self::smith_g1`] for a caller that already has `g1` = [`Self::g1_front`] of `v` (one
+    /// G1 of wi shared by a vertex's evaluation and sample): the same bits.
+    #[inline]
+    pub fn smith_g1_from(&self, v: Vec3, m: Vec3, g1: f32) -> f32 {
+        if v.dot(m) * v.z > 0.0 { g1 } else { 0.0 }
+    }
+
+    /// [`Self::smith_g1`] of `v` for a microfacet whose front `v` sees: it depends on `v` alone.
+    // Always inlined: `smith_g1` was, before it was split off.
+    #[inline(always)]
+    pub fn g1_front(&self, v: Vec3) -> f32 {
         let (xy, z2) = self.projected_roughness(v);
         if xy == 0.0 {
             return 1.0;
@@ -301,7 +316,9 @@ impl MicrofacetDistribution {
     /// density of the direction they derive from it instead); `None` where `sample` gives
     /// pdf 0 for want of a normal (`wi` not in the upper hemisphere with visible normals, a
     /// non-finite result).
-    #[inline]
+    // Always inlined: out of line, its Option<Vec3> went through memory and the caller's
+    // vectors were spilled around the call (−0.3…−0.5% on rough-metal scenes).
+    #[inline(always)]
     pub fn sample_normal(&self, wi: Vec3, u: Vec2) -> Option<Vec3> {
         let m = if self.sample_visible {
             if !(wi.z > 0.0) {
@@ -314,7 +331,7 @@ impl MicrofacetDistribution {
         } else {
             self.sample_all(u)
         };
-        m.is_finite().then_some(m)
+        crate::all_finite(m).then_some(m)
     }
 
     /// [`Self::sample_normal`], kept only where the sampler's density is positive: the normal
@@ -378,6 +395,8 @@ impl MicrofacetDistribution {
     /// the visible slopes (x̃, ỹ) of the unit Beckmann surface are independent, with densities
     /// ∝ max(0, cos θ − x̃ sin θ)·e^{−x̃²} and ∝ e^{−ỹ²}; invert both CDFs, rotate back and
     /// unstretch. m = (−x, −y, 1)/‖·‖.
+    // Always inlined (into `sample_normal`): the slope inversion stays a call of its own.
+    #[inline(always)]
     fn sample_visible_beckmann(&self, wi: Vec3, u: Vec2) -> Vec3 {
         let view = self.beckmann_view(wi);
         let (sx, sy) = beckmann_visible_slopes(view.cos_t, view.sin_t, u);

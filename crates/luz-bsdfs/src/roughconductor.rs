@@ -158,9 +158,10 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Bsdf>> {
 }
 
 impl RoughConductor {
+    /// F(cos θi) times `ks`, the specular reflectance at the shading point.
     #[inline]
-    fn fresnel(&self, sp: &ShadingPoint, cos_i: f32) -> Rgb {
-        self.index.fresnel(cos_i) * self.specular_reflectance.eval(sp.uv)
+    fn fresnel(&self, ks: Rgb, cos_i: f32) -> Rgb {
+        self.index.fresnel(cos_i) * ks
     }
 
     #[inline]
@@ -168,22 +169,25 @@ impl RoughConductor {
         self.roughness.at(&self.distribution, sp)
     }
 
-    /// [`Bsdf::eval_pdf`] with the distribution at `sp` looked up: the half vector, D and
-    /// G1(wi) for both; the pdf has the bits of [`Bsdf::pdf`] (as the proptest checks).
+    /// [`Bsdf::eval_pdf`] with what depends on the shading point and wi alone looked up: the
+    /// distribution, `ks` = the specular reflectance and `g1_wi` =
+    /// [`MicrofacetDistribution::g1_front`] of wi. The half vector, D and G1(wi) serve both; the
+    /// pdf has the bits of [`Bsdf::pdf`] (as the proptest checks).
     #[inline(always)]
     fn eval_pdf_with(
         &self,
         distribution: &MicrofacetDistribution,
-        sp: &ShadingPoint,
+        ks: Rgb,
         wi: Vec3,
         wo: Vec3,
+        g1_wi: f32,
     ) -> (Rgb, f32) {
         if !(wi.z > 0.0 && wo.z > 0.0) {
             return (Rgb::ZERO, 0.0);
         }
         let m = (wi + wo).normalize_or_zero();
         let d = distribution.d(m);
-        let g1i = distribution.smith_g1(wi, m);
+        let g1i = distribution.smith_g1_from(wi, m, g1_wi);
         let (dot_i, dot_o) = (wi.dot(m), wo.dot(m));
         let pdf = if dot_i > 0.0 && dot_o > 0.0 {
             let p = distribution.pdf_from(wi, m, d, g1i) / (4.0 * dot_o);
@@ -203,17 +207,18 @@ impl RoughConductor {
         if !v.is_finite() {
             return (Rgb::ZERO, pdf);
         }
-        (self.fresnel(sp, dot_i) * v, pdf)
+        (self.fresnel(ks, dot_i) * v, pdf)
     }
 
-    /// [`Bsdf::sample`] with the distribution at `sp`.
+    /// [`Bsdf::sample`] given the terms of [`Self::eval_pdf_with`].
     #[inline(always)]
     fn sample_with(
         &self,
         distribution: &MicrofacetDistribution,
-        sp: &ShadingPoint,
+        ks: Rgb,
         wi: Vec3,
         u2: Vec2,
+        g1_wi: f32,
     ) -> Option<BsdfSample> {
         if !(wi.z > 0.0) {
             return None;
@@ -233,7 +238,7 @@ impl RoughConductor {
             return None;
         }
         // `pdf`'s arithmetic, with G1(wi, m) kept for the weight without visible normals.
-        let g1i = distribution.smith_g1(wi, m);
+        let g1i = distribution.smith_g1_from(wi, m, g1_wi);
         let pdf = distribution.pdf_from(wi, m, distribution.d(m), g1i) / (4.0 * dot_o);
         // f·cos θo/pdf, simplified: with visible normals G1(wo, m) (Heitz 2014, eq. 46), else
         // G·(wi·m)/(cos θi cos θm) (Walter et al. 2007, eq. 41); dot_o/dot_i = 1 up to rounding.
@@ -249,7 +254,7 @@ impl RoughConductor {
         }
         Some(BsdfSample {
             wo,
-            weight: self.fresnel(sp, dot_i) * w,
+            weight: self.fresnel(ks, dot_i) * w,
             pdf,
             eta: 1.0,
             lobe: BsdfFlags::GLOSSY_REFLECTION,
@@ -269,7 +274,9 @@ impl Bsdf for RoughConductor {
 
     /// `(eval, pdf)` with one roughness lookup, half vector, D and G1(wi) for both.
     fn eval_pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
-        self.eval_pdf_with(&self.distribution_at(sp), sp, wi, wo)
+        let distribution = self.distribution_at(sp);
+        let ks = self.specular_reflectance.eval(sp.uv);
+        self.eval_pdf_with(&distribution, ks, wi, wo, distribution.g1_front(wi))
     }
 
     fn pdf(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
@@ -294,10 +301,12 @@ impl Bsdf for RoughConductor {
         _u1: f32,
         u2: Vec2,
     ) -> Option<BsdfSample> {
-        self.sample_with(&self.distribution_at(sp), sp, wi, u2)
+        let distribution = self.distribution_at(sp);
+        let ks = self.specular_reflectance.eval(sp.uv);
+        self.sample_with(&distribution, ks, wi, u2, distribution.g1_front(wi))
     }
 
-    /// Both with one roughness lookup.
+    /// Both with one roughness and reflectance lookup and one G1(wi).
     fn eval_pdf_sample(
         &self,
         _: &BsdfContext,
@@ -308,8 +317,10 @@ impl Bsdf for RoughConductor {
         u2: Vec2,
     ) -> ((Rgb, f32), Option<BsdfSample>) {
         let distribution = self.distribution_at(sp);
-        let s = self.sample_with(&distribution, sp, wi, u2);
-        (self.eval_pdf_with(&distribution, sp, wi, wo), s)
+        let ks = self.specular_reflectance.eval(sp.uv);
+        let g1_wi = distribution.g1_front(wi);
+        let s = self.sample_with(&distribution, ks, wi, u2, g1_wi);
+        (self.eval_pdf_with(&distribution, ks, wi, wo, g1_wi), s)
     }
 }
 

@@ -331,6 +331,14 @@ fn tables(d: &MicrofacetDistribution, eta: f32) -> Tables {
     t
 }
 
+/// A vertex's terms that depend on wi alone: T(cos θi), the specular lobe's probability and
+/// G1(wi) ([`MicrofacetDistribution::g1_front`]).
+struct Incident {
+    ti: f32,
+    p_spec: f32,
+    g1: f32,
+}
+
 impl RoughPlastic {
     pub fn new(
         distribution: MicrofacetDistribution,
@@ -360,10 +368,12 @@ impl RoughPlastic {
     /// T(cos θ) interpolated linearly in the table (Mitsuba's `lerp_gather`).
     fn transmittance(&self, cos: f32) -> f32 {
         let x = cos.clamp(0.0, 1.0) * (TABLE_RES - 1) as f32;
-        let i = (x as usize).min(TABLE_RES - 2);
+        // The index through u32, not usize (x is in [0, 63], or NaN: 0 either way): the
+        // conversions from and to f32 are then single instructions, not 64-bit unsigned ones.
+        let i = (x as u32).min(TABLE_RES as u32 - 2);
         let (v0, v1) = (
-            self.external_transmittance[i],
-            self.external_transmittance[i + 1],
+            self.external_transmittance[i as usize],
+            self.external_transmittance[i as usize + 1],
         );
         let t = x - i as f32;
         (v0 + (v1 - v0) * t).clamp(0.0, 1.0)
@@ -374,14 +384,27 @@ impl RoughPlastic {
         specular_probability((1.0 - t_i) * w, t_i * (1.0 - w))
     }
 
-    /// [`Bsdf::eval_pdf`] for wi and wo above the surface, given `ti` = T(cos θi) and `p_spec`
-    /// = its specular probability (which `sample` has computed already).
+    /// What depends on wi (above the surface) alone, for a vertex's evaluation and sample.
     #[inline]
-    fn values(&self, sp: &ShadingPoint, wi: Vec3, wo: Vec3, ti: f32, p_spec: f32) -> (Rgb, f32) {
+    fn incident(&self, wi: Vec3) -> Incident {
+        let ti = self.transmittance(wi.z);
+        Incident {
+            ti,
+            p_spec: self.prob_specular(ti),
+            g1: self.distribution.g1_front(wi),
+        }
+    }
+
+    /// [`Bsdf::eval_pdf`] for wi and wo above the surface, given wi's [`Incident`] terms.
+    // Always inlined (into both halves of `eval_pdf_sample`): out of line it cost a call, its
+    // arguments and result through memory, twice per vertex.
+    #[inline(always)]
+    fn values(&self, sp: &ShadingPoint, wi: Vec3, wo: Vec3, at: &Incident) -> (Rgb, f32) {
+        let (ti, p_spec) = (at.ti, at.p_spec);
         let d = &self.distribution;
         let h = (wi + wo).normalize();
         let dh = d.d(h);
-        let g1i = d.smith_g1(wi, h);
+        let g1i = d.smith_g1_from(wi, h, at.g1);
         let spec = if dh > 0.0 {
             // wi·h = wo·h; their mean keeps f(wi, wo) = f(wo, wi) bit for bit where F is steep
             // (near the critical angle when η < 1).
@@ -400,7 +423,7 @@ impl RoughPlastic {
         });
         let t = ti * self.transmittance(wo.z);
         let v = spec + rho * (INV_PI * t / (self.eta * self.eta));
-        let v = if v.is_finite() {
+        let v = if crate::all_finite(v) {
             v.max(Rgb::ZERO)
         } else {
             Rgb::ZERO
@@ -415,8 +438,7 @@ impl RoughPlastic {
         (v, if p.is_finite() { p.max(0.0) } else { 0.0 })
     }
 
-    /// [`Bsdf::sample`] for wi above the surface, given `ti` = T(cos θi) and `p_spec` = its
-    /// specular probability.
+    /// [`Bsdf::sample`] for wi above the surface, given wi's [`Incident`] terms.
     #[inline(always)]
     fn sample_with(
         &self,
@@ -424,10 +446,9 @@ impl RoughPlastic {
         wi: Vec3,
         u1: f32,
         u2: Vec2,
-        ti: f32,
-        p_spec: f32,
+        at: &Incident,
     ) -> Option<BsdfSample> {
-        let (wo, lobe) = if u1 < p_spec {
+        let (wo, lobe) = if u1 < at.p_spec {
             // The normal only: the sample's pdf is `eval_pdf`'s, of the direction.
             let m = self.distribution.sample_facing_normal(wi, u2)?;
             (
@@ -444,12 +465,12 @@ impl RoughPlastic {
             return None;
         }
         // One evaluation for both: eval_pdf's pdf has the bits of `pdf`.
-        let (f, pdf) = self.values(sp, wi, wo, ti, p_spec);
+        let (f, pdf) = self.values(sp, wi, wo, at);
         if !(pdf > 0.0) {
             return None;
         }
         let weight = f * (wo.z / pdf);
-        weight.is_finite().then_some(BsdfSample {
+        crate::all_finite(weight).then_some(BsdfSample {
             wo,
             weight,
             pdf,
@@ -475,8 +496,7 @@ impl Bsdf for RoughPlastic {
         if !frame::same_upper(wi, wo) {
             return (Rgb::ZERO, 0.0);
         }
-        let ti = self.transmittance(wi.z);
-        self.values(sp, wi, wo, ti, self.prob_specular(ti))
+        self.values(sp, wi, wo, &self.incident(wi))
     }
 
     fn pdf(&self, _: &BsdfContext, _: &ShadingPoint, wi: Vec3, wo: Vec3) -> f32 {
@@ -508,11 +528,10 @@ impl Bsdf for RoughPlastic {
             return None;
         }
         // T(cos θi) and the lobe probability once, for the sampling and the evaluation.
-        let ti = self.transmittance(wi.z);
-        self.sample_with(sp, wi, u1, u2, ti, self.prob_specular(ti))
+        self.sample_with(sp, wi, u1, u2, &self.incident(wi))
     }
 
-    /// Both with one T(cos θi) and lobe probability.
+    /// Both with one T(cos θi), lobe probability and G1(wi).
     fn eval_pdf_sample(
         &self,
         _: &BsdfContext,
@@ -525,14 +544,13 @@ impl Bsdf for RoughPlastic {
         if !(wi.z > 0.0) {
             return ((Rgb::ZERO, 0.0), None);
         }
-        let ti = self.transmittance(wi.z);
-        let p_spec = self.prob_specular(ti);
+        let at = self.incident(wi);
         let value = if wo.z > 0.0 {
-            self.values(sp, wi, wo, ti, p_spec)
+            self.values(sp, wi, wo, &at)
         } else {
             (Rgb::ZERO, 0.0)
         };
-        (value, self.sample_with(sp, wi, u1, u2, ti, p_spec))
+        (value, self.sample_with(sp, wi, u1, u2, &at))
     }
 }
 
