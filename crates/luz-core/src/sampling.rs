@@ -23,6 +23,7 @@ pub fn square_to_uniform_disk_concentric(u: Vec2) -> Vec2 {
 }
 
 /// Cosine-weighted hemisphere around +z (Malley's method); pdf = cosθ/π.
+#[inline]
 pub fn square_to_cosine_hemisphere(u: Vec2) -> Vec3 {
     let d = square_to_uniform_disk_concentric(u);
     let z = (1.0 - d.length_squared()).max(0.0).sqrt();
