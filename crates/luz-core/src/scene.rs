@@ -939,21 +939,21 @@ impl Scene {
             }
             (i, ux, pmf)
         };
-        let mut s = self.emitter_sample_direction(i, r, Vec2::new(ux, u.y))?;
         // Unconditionally: a pmf of 1 (one emitter) changes neither (x · 1 and x / 1 are x),
         // and a test of it after the join was compiled to both operations and a blend.
-        s.pdf *= pmf;
-        s.weight /= pmf;
-        (s.weight.is_finite() && s.pdf > 0.0).then_some((i as u32, s))
-    }
-
-    /// Emitter `i`'s [`Emitter::sample_direction`]; a diffuse surface is sampled here, with
-    /// one virtual call (its shape's) instead of two.
-    #[inline(always)]
-    fn emitter_sample_direction(&self, i: usize, r: &RefPoint, u: Vec2) -> Option<EmitterSample> {
+        let scale = |mut s: EmitterSample| {
+            s.pdf *= pmf;
+            s.weight /= pmf;
+            (s.weight.is_finite() && s.pdf > 0.0).then_some((i as u32, s))
+        };
+        // Emitter `i`'s sample; a diffuse surface is sampled here, with one virtual call (its
+        // shape's) instead of two. Scaled in each arm: a diffuse surface's sample then stays
+        // in registers (joined with the other emitters' before the scaling, it went through
+        // their call's return slot).
+        let u = Vec2::new(ux, u.y);
         match &self.selection.surfaces[i] {
-            Some(surface) => surface.sample_direction(r, u),
-            None => self.emitters[i].sample_direction(r, u),
+            Some(surface) => scale(surface.sample_direction(r, u)?),
+            None => scale(self.emitters[i].sample_direction(r, u)?),
         }
     }
 
