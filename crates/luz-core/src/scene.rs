@@ -917,12 +917,26 @@ impl Scene {
     /// Visibility is not tested.
     #[inline]
     pub fn sample_emitter(&self, r: &RefPoint, u: Vec2) -> Option<EmitterSample> {
-        self.sample_emitter_indexed(r, u).map(|(_, s)| s)
+        self.sample_emitter_picked::<true>(r, u).map(|(_, s)| s)
     }
 
     /// [`Scene::sample_emitter`], also telling which emitter (index into `emitters`) it picked.
     #[inline(always)]
     pub fn sample_emitter_indexed(&self, r: &RefPoint, u: Vec2) -> Option<(u32, EmitterSample)> {
+        self.sample_emitter_picked::<false>(r, u)
+    }
+
+    /// The two above; `PER_ARM` only chooses how the code is laid out, never a value: the
+    /// sample scaled in each arm (diffuse surface, other emitter), so that a diffuse surface's
+    /// sample stays in registers (Cornell −1.1%), or once after the arms join, which is
+    /// cheaper inside `volpath`'s medium loop (the per-arm form there: fog-shaft +1.5%,
+    /// translucent +1.1%, its larger code spilled).
+    #[inline(always)]
+    fn sample_emitter_picked<const PER_ARM: bool>(
+        &self,
+        r: &RefPoint,
+        u: Vec2,
+    ) -> Option<(u32, EmitterSample)> {
         // The pick first, then one sample: the two ways to pick join before the sample is
         // built (joined after it, the sample was copied on the stack twice more).
         let (i, ux, pmf) = if self.selection.single {
@@ -947,13 +961,19 @@ impl Scene {
             (s.weight.is_finite() && s.pdf > 0.0).then_some((i as u32, s))
         };
         // Emitter `i`'s sample; a diffuse surface is sampled here, with one virtual call (its
-        // shape's) instead of two. Scaled in each arm: a diffuse surface's sample then stays
-        // in registers (joined with the other emitters' before the scaling, it went through
-        // their call's return slot).
+        // shape's) instead of two.
         let u = Vec2::new(ux, u.y);
-        match &self.selection.surfaces[i] {
-            Some(surface) => scale(surface.sample_direction(r, u)?),
-            None => scale(self.emitters[i].sample_direction(r, u)?),
+        let surface = &self.selection.surfaces[i];
+        if PER_ARM {
+            match surface {
+                Some(surface) => scale(surface.sample_direction(r, u)?),
+                None => scale(self.emitters[i].sample_direction(r, u)?),
+            }
+        } else {
+            scale(match surface {
+                Some(surface) => surface.sample_direction(r, u)?,
+                None => self.emitters[i].sample_direction(r, u)?,
+            })
         }
     }
 
