@@ -1,8 +1,11 @@
 //! The integrator interface.
 
+use glam::Vec3;
 use luz_core::Rgb;
+use luz_core::emitter::RefPoint;
 use luz_core::geometry::Ray;
 use luz_core::rng::Sampler;
+use luz_core::sampling::power_heuristic;
 use luz_core::scene::Scene;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -35,6 +38,41 @@ pub trait Integrator: Send + Sync {
         sampler: &mut Sampler,
         counters: &mut Counters<'_>,
     ) -> (Rgb, f32);
+}
+
+/// The previous scattering event of a path, for weighting emission found by BSDF (or phase)
+/// sampling. Before the first event it stands for the camera, a delta event (no MIS weight).
+pub(crate) struct Prev {
+    pub r: RefPoint,
+    pub pdf: f32,
+    pub delta: bool,
+}
+
+impl Prev {
+    /// The camera, before the first event.
+    pub fn camera() -> Prev {
+        Prev {
+            r: RefPoint {
+                p: Vec3::ZERO,
+                n: Vec3::ZERO,
+            },
+            pdf: 0.0,
+            delta: true,
+        }
+    }
+
+    /// What a ray leaving this event in direction `d` and escaping the scene sees: the
+    /// environment's radiance and its MIS weight against the event's sample (power heuristic;
+    /// 1 after the camera or a delta lobe). Returned apart, for the caller's product order.
+    #[inline(always)]
+    pub fn environment(&self, scene: &Scene, d: Vec3) -> (Rgb, f32) {
+        if !self.delta {
+            let (le, pdf_em) = scene.environment(&self.r, d);
+            (le, power_heuristic(self.pdf, pdf_em))
+        } else {
+            (scene.environment_radiance(d), 1.0)
+        }
+    }
 }
 
 /// The longest path any `max_depth` allows (−1 included): 2²⁰ segments. Russian roulette ends

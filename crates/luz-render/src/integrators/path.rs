@@ -9,16 +9,16 @@
 //!
 //! Russian roulette follows Mitsuba: survival probability min(max(β)·η², 0.95).
 
-use crate::integrator::{Counters, Integrator, read_depths};
+use crate::integrator::{Counters, Integrator, Prev, read_depths};
 use luz_core::bsdf::BsdfContext;
-use luz_core::emitter::{EmitterHit, RefPoint};
+use luz_core::emitter::EmitterHit;
 use luz_core::geometry::Ray;
 use luz_core::props::{Props, Result};
 use luz_core::rng::Sampler;
 use luz_core::sampling::power_heuristic;
 use luz_core::scene::Scene;
 use luz_core::Rgb;
-use glam::{Vec3, Vec3A};
+use glam::Vec3A;
 
 pub struct PathIntegrator {
     pub max_depth: Option<u32>,
@@ -30,14 +30,6 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
     let (max_depth, rr_depth) = read_depths(props)?;
     let hide_emitters = props.bool("hide_emitters", false)?;
     Ok(Box::new(PathIntegrator { max_depth, rr_depth, hide_emitters }))
-}
-
-/// The previous scattering event, for weighting emission found by BSDF sampling. Before the
-/// first bounce it stands for the camera, a delta event (no MIS weight).
-struct Prev {
-    r: RefPoint,
-    pdf: f32,
-    delta: bool,
 }
 
 impl Integrator for PathIntegrator {
@@ -57,7 +49,7 @@ impl Integrator for PathIntegrator {
         let mut beta = Vec3A::ONE;
         let mut eta = 1.0f32;
         let mut alpha = 0.0;
-        let mut prev = Prev { r: RefPoint { p: Vec3::ZERO, n: Vec3::ZERO }, pdf: 0.0, delta: true };
+        let mut prev = Prev::camera();
         let mut depth = 0u32;
         // Counted here and added once (and on every return).
         let mut rays = 0u64;
@@ -76,13 +68,7 @@ impl Integrator for PathIntegrator {
             let found = scene.intersect(&ray);
             let Some(hit) = &found else {
                 if has_environment && visible {
-                    let (le, w) = if !prev.delta {
-                        let (le, pdf_em) = scene.environment(&prev.r, ray.d);
-                        (le, power_heuristic(prev.pdf, pdf_em))
-                    } else {
-                        // The camera ray, or one after a delta lobe: no MIS.
-                        (scene.environment_radiance(ray.d), 1.0)
-                    };
+                    let (le, w) = prev.environment(scene, ray.d);
                     l += beta * Vec3A::from(le) * w;
                     if depth == 0 {
                         alpha = 1.0;

@@ -44,7 +44,7 @@
 //! A scene without media or null surfaces runs no medium code: shadow rays are plain occlusion
 //! tests and the loop is the one of `path`.
 
-use crate::integrator::{Counters, Integrator, read_depths};
+use crate::integrator::{Counters, Integrator, Prev, read_depths};
 use crate::integrators::path::PathIntegrator;
 use glam::{Vec3, Vec3A};
 use luz_core::Rgb;
@@ -89,14 +89,6 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
             hide_emitters,
         },
     }))
-}
-
-/// The previous scattering event, for weighting emission found by BSDF/phase sampling. Before
-/// the first event it stands for the camera, a delta event (no MIS weight).
-struct Prev {
-    r: RefPoint,
-    pdf: f32,
-    delta: bool,
 }
 
 /// Most surfaces a shadow ray crosses before it gives up (null boundaries only).
@@ -665,14 +657,7 @@ impl Integrator for VolpathIntegrator {
         let mut beta = Vec3A::ONE;
         let mut eta = 1.0f32;
         let mut alpha = 0.0;
-        let mut prev = Prev {
-            r: RefPoint {
-                p: Vec3::ZERO,
-                n: Vec3::ZERO,
-            },
-            pdf: 0.0,
-            delta: true,
-        };
+        let mut prev = Prev::camera();
         let mut depth = 0u32;
         // Medium the current ray's robust origin skipped (see `skipped_length`).
         let mut skip = 0.0f32;
@@ -824,13 +809,7 @@ impl Integrator for VolpathIntegrator {
             let visible = !(hide_first && depth == 0);
             let Some(hit) = &hit else {
                 if scene.has_environment() && visible {
-                    let (le, w) = if !prev.delta {
-                        let (le, pdf_em) = scene.environment(&prev.r, ray.d);
-                        (le, power_heuristic(prev.pdf, pdf_em))
-                    } else {
-                        // The camera ray, or one after a delta lobe: no MIS.
-                        (scene.environment_radiance(ray.d), 1.0)
-                    };
+                    let (le, w) = prev.environment(scene, ray.d);
                     l += beta * Vec3A::from(le) * w;
                     if depth == 0 {
                         alpha = 1.0;
