@@ -6,13 +6,7 @@
 use luz_core::bsdf::Bsdf;
 use std::sync::Arc;
 
-/// Whether every component of `v` is finite: `Vec3::is_finite` without its three tests and
-/// branches. x·0 is ±0 for finite x and NaN for ±∞ or NaN, so the sum of the three products
-/// is ±0 exactly when all three are finite.
-#[inline(always)]
-pub(crate) fn all_finite(v: glam::Vec3) -> bool {
-    v.x * 0.0 + v.y * 0.0 + v.z * 0.0 == 0.0
-}
+pub(crate) use luz_core::simd_math::all_finite;
 
 mod conductor_presets;
 pub mod fresnel;

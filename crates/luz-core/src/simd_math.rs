@@ -388,9 +388,38 @@ pub fn exp_neg_product(sigma: [f32; 3], t: f32) -> [f32; 3] {
     std::array::from_fn(|i| if x[i] < -87.33 { 0.0 } else { e[i] })
 }
 
+/// Whether every component of `v` is finite: `Vec3::is_finite` in one four-lane test (glam's
+/// tests the three components one by one, with branches; test `all_finite_is_glams_is_finite`).
+#[inline(always)]
+pub fn all_finite(v: glam::Vec3) -> bool {
+    wide::f32x4::from([v.x, v.y, v.z, 0.0]).is_finite().all()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn all_finite_is_glams_is_finite() {
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -3.4e38,
+            1e-45,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ];
+        for x in specials {
+            for y in specials {
+                for z in specials {
+                    let v = glam::Vec3::new(x, y, z);
+                    assert_eq!(all_finite(v), v.is_finite(), "{v}");
+                }
+            }
+        }
+    }
 
     /// Compares [`round_half_away`] with `f32::round` on the eight values from `bits` up
     /// (both signs).

@@ -297,7 +297,7 @@ fn render_samples<C: Camera + ?Sized, S: Splat>(
                     return None;
                 }
                 let l = l * w;
-                if !all_finite(l) {
+                if !luz_core::simd_math::all_finite(l) {
                     stats.nonfinite += 1;
                     if stats.first_nonfinite.len() < MAX_BAD {
                         stats.first_nonfinite.push(BadSample { x, y, sample: k });
@@ -311,12 +311,6 @@ fn render_samples<C: Camera + ?Sized, S: Splat>(
     stats.rays = counters.rays;
     stats.samples = (tile.w * tile.h) as u64 * samples.len() as u64;
     Some((block, stats))
-}
-
-/// `l.is_finite()` in one four-lane test (glam's tests the three components one by one).
-#[inline(always)]
-fn all_finite(l: glam::Vec3) -> bool {
-    wide::f32x4::from([l.x, l.y, l.z, 0.0]).is_finite().all()
 }
 
 /// How many non-finite samples [`Stats::first_nonfinite`] lists.
@@ -538,28 +532,6 @@ mod tests {
         // A tile the renderer gives up on (a stop) stays `None`; the others are still there.
         let (results, _) = pool.install(|| run_tiles(&order, &|i| (i != 3).then_some(i)));
         assert_eq!(results, vec![Some(0), Some(1), Some(2), None, Some(4)]);
-    }
-
-    #[test]
-    fn all_finite_is_glams_is_finite() {
-        let specials = [
-            0.0,
-            -0.0,
-            1.0,
-            -3.4e38,
-            1e-45,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            f32::NAN,
-        ];
-        for x in specials {
-            for y in specials {
-                for z in specials {
-                    let l = glam::Vec3::new(x, y, z);
-                    assert_eq!(all_finite(l), l.is_finite(), "{l}");
-                }
-            }
-        }
     }
 
     #[test]
