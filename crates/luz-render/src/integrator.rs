@@ -38,6 +38,19 @@ pub trait Integrator: Send + Sync {
         sampler: &mut Sampler,
         counters: &mut Counters<'_>,
     ) -> (Rgb, f32);
+
+    /// The integrator as one of the built-in types, if it is one: the renderer then compiles its
+    /// sample loop for that type (the estimator inlined, no call per sample).
+    fn kind(&self) -> IntegratorKind<'_> {
+        IntegratorKind::Other
+    }
+}
+
+/// What [`Integrator::kind`] tells the renderer.
+pub enum IntegratorKind<'a> {
+    Path(&'a crate::integrators::path::PathIntegrator),
+    /// Any other integrator, called through `dyn Integrator`.
+    Other,
 }
 
 /// The previous scattering event of a path, for weighting emission found by BSDF (or phase)

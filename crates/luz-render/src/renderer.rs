@@ -44,7 +44,7 @@
 
 use crate::film::{Accumulator, AnySplat, Block, BoxSplat, FilmSpec, Radius2Splat, Rfilter, Splat};
 use crate::image_io::Image;
-use crate::integrator::{Counters, Integrator};
+use crate::integrator::{Counters, Integrator, IntegratorKind};
 use crate::samples::{Ranges, Samples};
 use crate::sensor::{Camera, CameraKind, SamplerSpec};
 use glam::Vec2;
@@ -211,9 +211,10 @@ struct TileJob<'a> {
 /// if `stop` was raised meanwhile (the integrators return early then, so none of the tile's
 /// samples may be used).
 ///
-/// The sample loop is compiled for the camera (a built-in camera's ray inlined: no call per
-/// sample) and for the filter's splat ([`Splat`]): no dispatch on either per sample. A camera
-/// that does not read its aperture sample has the sampler skip the request rather than make it.
+/// The sample loop is compiled for the integrator (`path`'s estimator inlined: no call per
+/// sample), the camera (a built-in camera's ray inlined) and the filter's splat ([`Splat`]): no
+/// dispatch on any of them per sample. A camera that does not read its aperture sample has the
+/// sampler skip the request rather than make it.
 fn render_tile(camera: &dyn Camera, job: &TileJob) -> Option<(Block, Stats)> {
     let border = job.film.filter.radius().ceil() as i32;
     let block = Block::new(
@@ -222,18 +223,33 @@ fn render_tile(camera: &dyn Camera, job: &TileJob) -> Option<(Block, Stats)> {
         job.tile.w + 2 * border as u32,
         job.tile.h + 2 * border as u32,
     );
-    match camera.kind() {
-        CameraKind::Perspective(c) => render_tile_for(c, job, block),
-        CameraKind::ThinLens(c) => render_tile_for(c, job, block),
-        CameraKind::Orthographic(c) => render_tile_for(c, job, block),
-        CameraKind::Other => render_tile_for(camera, job, block),
+    match job.integrator.kind() {
+        IntegratorKind::Path(i) => render_tile_camera(camera, i, job, block),
+        IntegratorKind::Other => render_tile_camera(camera, job.integrator, job, block),
     }
 }
 
-/// [`render_tile`] for camera type `C`: picks the splat.
+/// [`render_tile`] for integrator type `I`: picks the camera.
 #[inline(always)]
-fn render_tile_for<C: Camera + ?Sized>(
+fn render_tile_camera<I: Integrator + ?Sized>(
+    camera: &dyn Camera,
+    integrator: &I,
+    job: &TileJob,
+    block: Block,
+) -> Option<(Block, Stats)> {
+    match camera.kind() {
+        CameraKind::Perspective(c) => render_tile_for(c, integrator, job, block),
+        CameraKind::ThinLens(c) => render_tile_for(c, integrator, job, block),
+        CameraKind::Orthographic(c) => render_tile_for(c, integrator, job, block),
+        CameraKind::Other => render_tile_for(camera, integrator, job, block),
+    }
+}
+
+/// [`render_tile`] for camera type `C` and integrator type `I`: picks the splat.
+#[inline(always)]
+fn render_tile_for<C: Camera + ?Sized, I: Integrator + ?Sized>(
     camera: &C,
+    integrator: &I,
     job: &TileJob,
     block: Block,
 ) -> Option<(Block, Stats)> {
@@ -241,24 +257,24 @@ fn render_tile_for<C: Camera + ?Sized>(
     if let Rfilter::Box { radius } = f
         && let Some(splat) = BoxSplat::new(radius, &block)
     {
-        return render_samples(camera, splat, job, block);
+        return render_samples(camera, integrator, splat, job, block);
     }
     match Radius2Splat::new(f, &block) {
-        Some(splat) => render_samples(camera, splat, job, block),
-        None => render_samples(camera, AnySplat(f), job, block),
+        Some(splat) => render_samples(camera, integrator, splat, job, block),
+        None => render_samples(camera, integrator, AnySplat(f), job, block),
     }
 }
 
 /// The sample loop of [`render_tile`], into `block`.
-fn render_samples<C: Camera + ?Sized, S: Splat>(
+fn render_samples<C: Camera + ?Sized, I: Integrator + ?Sized, S: Splat>(
     camera: &C,
+    integrator: &I,
     splat: S,
     job: &TileJob,
     mut block: Block,
 ) -> Option<(Block, Stats)> {
     let TileJob {
         scene,
-        integrator,
         film,
         tile,
         seed,

@@ -9,7 +9,7 @@
 //!
 //! Russian roulette follows Mitsuba: survival probability min(max(β)·η², 0.95).
 
-use crate::integrator::{Counters, Integrator, Prev, read_depths};
+use crate::integrator::{Counters, Integrator, IntegratorKind, Prev, read_depths};
 use luz_core::bsdf::BsdfContext;
 use luz_core::emitter::EmitterHit;
 use luz_core::geometry::Ray;
@@ -33,6 +33,8 @@ pub fn create(props: &mut Props) -> Result<Box<dyn Integrator>> {
 }
 
 impl Integrator for PathIntegrator {
+    // Inlined into the renderer's sample loop ([`Integrator::kind`]).
+    #[inline(always)]
     fn li(&self, scene: &Scene, mut ray: Ray, sampler: &mut Sampler, counters: &mut Counters) -> (Rgb, f32) {
         if self.max_depth == Some(0) {
             return (Rgb::ZERO, 0.0);
@@ -152,5 +154,9 @@ impl Integrator for PathIntegrator {
         }
         counters.rays += rays;
         (l.into(), alpha)
+    }
+
+    fn kind(&self) -> IntegratorKind<'_> {
+        IntegratorKind::Path(self)
     }
 }
