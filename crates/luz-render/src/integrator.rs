@@ -49,6 +49,7 @@ pub trait Integrator: Send + Sync {
 /// What [`Integrator::kind`] tells the renderer.
 pub enum IntegratorKind<'a> {
     Path(&'a crate::integrators::path::PathIntegrator),
+    Volpath(&'a crate::integrators::volpath::VolpathIntegrator),
     /// Any other integrator, called through `dyn Integrator`.
     Other,
 }

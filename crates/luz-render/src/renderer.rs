@@ -225,6 +225,7 @@ fn render_tile(camera: &dyn Camera, job: &TileJob) -> Option<(Block, Stats)> {
     );
     match job.integrator.kind() {
         IntegratorKind::Path(i) => render_tile_camera(camera, i, job, block),
+        IntegratorKind::Volpath(i) => render_tile_camera(camera, i, job, block),
         IntegratorKind::Other => render_tile_camera(camera, job.integrator, job, block),
     }
 }
@@ -241,7 +242,8 @@ fn render_tile_camera<I: Integrator + ?Sized>(
         CameraKind::Perspective(c) => render_tile_for(c, integrator, job, block),
         CameraKind::ThinLens(c) => render_tile_for(c, integrator, job, block),
         CameraKind::Orthographic(c) => render_tile_for(c, integrator, job, block),
-        CameraKind::Other => render_tile_for(camera, integrator, job, block),
+        // Any other camera with any integrator: one loop, both called per sample.
+        CameraKind::Other => render_tile_for(camera, job.integrator, job, block),
     }
 }
 

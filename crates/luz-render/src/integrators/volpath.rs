@@ -44,7 +44,7 @@
 //! A scene without media or null surfaces runs no medium code: shadow rays are plain occlusion
 //! tests and the loop is the one of `path`.
 
-use crate::integrator::{Counters, Integrator, Prev, read_depths};
+use crate::integrator::{Counters, Integrator, IntegratorKind, Prev, read_depths};
 use crate::integrators::path::PathIntegrator;
 use glam::{Vec3, Vec3A};
 use luz_core::Rgb;
@@ -502,6 +502,7 @@ impl VolpathIntegrator {
     /// estimation picks it; for a point light the distance is sampled over the part of the
     /// segment inside its cone only.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn equiangular_nee(
         &self,
         scene: &Scene,
@@ -623,6 +624,8 @@ impl VolpathIntegrator {
 }
 
 impl Integrator for VolpathIntegrator {
+    // Inlined into the renderer's sample loop ([`Integrator::kind`]).
+    #[inline(always)]
     fn li(
         &self,
         scene: &Scene,
@@ -933,6 +936,10 @@ impl Integrator for VolpathIntegrator {
         }
         counters.rays += rays;
         (l.into(), alpha)
+    }
+
+    fn kind(&self) -> IntegratorKind<'_> {
+        IntegratorKind::Volpath(self)
     }
 }
 
