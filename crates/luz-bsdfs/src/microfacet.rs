@@ -473,107 +473,238 @@ const ERF_SLOPE_MAX: f64 = 0.999_999_922_996_072_5;
 const GAUSS_SLOPE_MAX: f64 = 3.021_431_446_611_236e-7;
 const INV_SQRT_PI: f64 = 0.564_189_583_547_756_3;
 
-/// The top of [`beckmann_visible_slopes`]' range in v = erf(x̃) when it is x̃ = SLOPE_MAX, and
-/// e^{−x̃²} at its erf⁻¹: computed once by the functions the sampler uses.
-static SLOPE_MAX_TOP: std::sync::LazyLock<(f64, f64)> = std::sync::LazyLock::new(|| {
-    let v = (1.0 - erfc(SLOPE_MAX)).min(ERF_SLOPE_MAX);
-    let x = erfinv(v);
-    (v, (-x * x).exp())
-});
-
 /// Samples the visible slopes of the unit-roughness Beckmann surface seen from the direction
 /// (sin θ, 0, cos θ), cos θ ≥ 0, by inverting the marginal CDF of x̃, then that of ỹ.
 ///
 /// With P(x̃) ∝ (cos θ − x̃ sin θ)·e^{−x̃²}/√π on x̃ < cot θ, the CDF is
 /// C(x) = ½ cos θ (1 + erf x) + ½ sin θ e^{−x²}/√π (Heitz & d'Eon 2014, §4); ỹ is normal with
-/// variance ½. The root is found in v = erf(x̃), where dC/dv = (cos θ − x̃ sin θ)/2 has no
-/// vanishing tails: Newton's method (bisection as a safeguard) from the root of a quadratic
-/// model of C, which takes e^{−x²} ≈ 1 − v²; two or three steps reach 1e-8.
+/// variance ½. x̃ is looked up in a table of the inverse ([`SLOPE_GUESS`]) and refined by one
+/// step that solves the quadratic Taylor model of C (cubic convergence).
 fn beckmann_visible_slopes(cos_t: f64, sin_t: f64, u: Vec2) -> (f64, f64) {
     (beckmann_slope_x(cos_t, sin_t, u.x), beckmann_slope_y(u.y))
 }
 
 /// The x̃ of [`beckmann_visible_slopes`], which depends on u₁ only.
 pub(crate) fn beckmann_slope_x(cos_t: f64, sin_t: f64, ux: f32) -> f64 {
-    let x_hi = if sin_t * SLOPE_MAX > cos_t {
-        cos_t / sin_t
-    } else {
-        SLOPE_MAX
-    };
-    let v_max = ERF_SLOPE_MAX;
-    let b = 0.5 * sin_t * INV_SQRT_PI;
-    // (C(v), dC/dv) at v, given x̃ = erf⁻¹(v).
-    let cdf = |v: f64, x: f64| {
-        (
-            // e^{−x²} in f32 (within 1 ulp): the root is wanted to 1e-8 of the CDF's range.
-            0.5 * cos_t * (1.0 + v) + b * luz_core::simd_math::exp_f32((-x * x) as f32) as f64,
-            0.5 * (cos_t - x * sin_t).max(0.0),
-        )
-    };
-    // Unless wi is within atan(1/SLOPE_MAX) of the horizon, x_hi is SLOPE_MAX and the top of
-    // the range, erf⁻¹ of it and its Gaussian are constants (the same function values).
-    let (v_top, gauss_top) = if x_hi == SLOPE_MAX {
-        *SLOPE_MAX_TOP
-    } else {
-        let v = (1.0 - erfc(x_hi)).min(v_max);
-        let x = erfinv(v);
-        (v, (-x * x).exp())
-    };
-    let (mut lo, mut hi) = (-v_max, v_top);
-    let base = 0.5 * cos_t * (1.0 - v_max) + 0.5 * sin_t * GAUSS_SLOPE_MAX;
-    let top = 0.5 * cos_t * (1.0 + hi) + b * gauss_top;
-    let target = base + ux as f64 * (top - base);
-    // Model: ½cos θ(1 + v) + b(1 − v²) = target, i.e. b v² − ½cos θ v + (target − ½cos θ − b) = 0;
-    // the smaller root lies on the increasing branch.
-    let k = target - 0.5 * cos_t - b;
-    let guess = if b > 1e-12 {
-        let half_c = 0.5 * cos_t;
-        let disc = (half_c * half_c - 4.0 * b * k).max(0.0).sqrt();
-        let q = 0.5 * (half_c + disc);
-        if q > 0.0 { (q / b).min(k / q) } else { 0.0 }
-    } else if cos_t > 0.0 {
-        2.0 * target / cos_t - 1.0
-    } else {
-        0.0
-    };
-    let mut v = if guess.is_finite() {
-        guess.clamp(lo, hi)
-    } else {
-        0.5 * (lo + hi)
-    };
-    let mut x = erfinv(v);
-    let (mut f, mut df) = cdf(v, x);
-    for _ in 0..40 {
-        let r = f - target;
-        if r > 0.0 {
-            hi = v;
-        } else if r < 0.0 {
-            lo = v;
-        } else {
-            break;
-        }
-        let newton = v - r / df;
-        if newton == v {
-            // The step rounds to nothing: v is the root to f64 precision. (Otherwise v, now
-            // an end of the bracket, would fail the test below and bisection would run out
-            // the iterations: 15 % of the samples at normal incidence took 40.)
-            break;
-        }
-        v = if newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
+    let cdf = SlopeCdf::new(cos_t, sin_t);
+    let x = slope_guess(cos_t, sin_t, ux).max(-SLOPE_MAX).min(cdf.x_hi);
+    let target = cdf.target(ux);
+    let x = cdf.step(x, target);
+    // Within 1e-3 of the top, where C⁻¹ bends into its square root (or its Gaussian tail), one
+    // step leaves up to 2e-7; a second one 5e-8, as elsewhere.
+    if ux > 0.999 { cdf.step(x, target) } else { x }
+}
+
+/// The x̃ CDF of [`beckmann_visible_slopes`] for one view, on [−SLOPE_MAX, x_hi].
+struct SlopeCdf {
+    cos_t: f64,
+    sin_t: f64,
+    /// The top of the range: min(SLOPE_MAX, cot θ).
+    x_hi: f64,
+    /// C(−SLOPE_MAX) and C(x_hi).
+    c_lo: f64,
+    c_hi: f64,
+}
+
+impl SlopeCdf {
+    #[inline(always)]
+    fn new(cos_t: f64, sin_t: f64) -> Self {
+        let gauss = |c: f64| 0.5 * sin_t * GAUSS_SLOPE_MAX + 0.5 * cos_t * c;
+        let mut cdf = SlopeCdf {
+            cos_t,
+            sin_t,
+            x_hi: SLOPE_MAX,
+            c_lo: gauss(1.0 - ERF_SLOPE_MAX),
+            c_hi: gauss(1.0 + ERF_SLOPE_MAX),
         };
-        let x_prev = x;
-        x = erfinv(v);
-        // Newton converges quadratically: a step of 1e-4 leaves an error near 1e-8 (and the
-        // CDF at the last point is not needed).
-        if (x - x_prev).abs() <= 1e-4 * (1.0 + x.abs()) && newton == v {
-            break;
+        // Unless wi is within atan(1/SLOPE_MAX) of the horizon, the range ends at SLOPE_MAX.
+        if sin_t * SLOPE_MAX > cos_t {
+            cdf.x_hi = cos_t / sin_t;
+            cdf.c_hi = cdf.eval(cdf.x_hi).0;
         }
-        (f, df) = cdf(v, x);
+        cdf
     }
-    x
+
+    /// The CDF value that u ∈ [0, 1] maps to.
+    #[inline(always)]
+    fn target(&self, u: f32) -> f64 {
+        self.target_f64(u as f64)
+    }
+
+    #[inline(always)]
+    fn target_f64(&self, u: f64) -> f64 {
+        self.c_lo + u * (self.c_hi - self.c_lo)
+    }
+
+    /// (C, C′, C″) at x ∈ [−SLOPE_MAX, x_hi]: 1 + erf x from erfc(|x|) = e^{−x²}·R(|x|), and
+    /// C′ = (cos θ − x sin θ)·e^{−x²}/√π, C″ = −(sin θ + 2x(cos θ − x sin θ))·e^{−x²}/√π.
+    #[inline(always)]
+    fn eval(&self, x: f64) -> (f64, f64, f64) {
+        // e^{−x²} in f32 (within 1 ulp): the root is wanted to 1e-7 of the CDF's range.
+        let gauss = luz_core::simd_math::exp_f32((-x * x) as f32) as f64;
+        let erfc = gauss * erfc_scaled(x.abs());
+        let one_plus_erf = if x >= 0.0 { 2.0 - erfc } else { erfc };
+        let g = (self.cos_t - x * self.sin_t).max(0.0);
+        let gauss = gauss * INV_SQRT_PI;
+        (
+            0.5 * self.cos_t * one_plus_erf + 0.5 * self.sin_t * gauss,
+            g * gauss,
+            -(self.sin_t + 2.0 * x * g) * gauss,
+        )
+    }
+
+    /// x moved toward C(x) = target by the smaller root of C's quadratic Taylor model at x
+    /// (Newton's step where the model misses the target), kept in the range. The model's root
+    /// also follows the square-root shape of C⁻¹ at x_hi, where C′ vanishes.
+    #[inline(always)]
+    fn step(&self, x: f64, target: f64) -> f64 {
+        let (c, d1, d2) = self.eval(x);
+        self.step_by(x, c - target, d1, d2)
+    }
+
+    /// [`Self::step`] given f = C(x) − target, C′(x) and C″(x).
+    #[inline(always)]
+    fn step_by(&self, x: f64, f: f64, d1: f64, d2: f64) -> f64 {
+        let disc = d1 * d1 - 2.0 * f * d2;
+        let dx = if disc >= 0.0 {
+            let den = d1 + disc.sqrt();
+            if den > 0.0 { -2.0 * f / den } else { 0.0 }
+        } else {
+            -f / d1
+        };
+        (x + dx).max(-SLOPE_MAX).min(self.x_hi)
+    }
+
+    /// C⁻¹(target) from `x`, far below f32's precision: the steps of [`Self::step`], with
+    /// bisection of the bracket as a safeguard (for building [`SLOPE_GUESS`]).
+    fn invert(&self, target: f64, mut x: f64) -> f64 {
+        let (mut lo, mut hi) = (-SLOPE_MAX, self.x_hi);
+        for _ in 0..100 {
+            let (c, d1, d2) = self.eval(x);
+            let f = c - target;
+            if f > 0.0 {
+                hi = x;
+            } else if f < 0.0 {
+                lo = x;
+            } else {
+                break;
+            }
+            let next = self.step_by(x, f, d1, d2);
+            // The step converges cubically (and C, with e^{−x²} in f32, is noisy at 1e-7): a
+            // step of 1e-5 leaves x exact to far below the table's f32.
+            if (next - x).abs() <= 1e-5 {
+                return next;
+            }
+            x = if next > lo && next < hi {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
+        }
+        x
+    }
+}
+
+/// erfc(z)·e^{z²} for z ∈ [0, SLOPE_MAX], relative error < 4e-9: a degree-8 polynomial in
+/// t = 1/(1 + 0.4 z), fitted to it (least squares reweighted toward minimax).
+#[inline(always)]
+fn erfc_scaled(z: f64) -> f64 {
+    let t = 1.0 / (1.0 + 0.4 * z);
+    let mut p = 0.085_735_091_507_310_75;
+    for c in [
+        -0.453_779_668_344_625_8,
+        0.815_775_294_530_784_6,
+        -0.536_768_894_610_035_5,
+        0.531_742_287_020_615_8,
+        0.081_861_219_847_478_02,
+        0.252_903_135_409_120_13,
+        0.222_359_427_638_517_74,
+        0.000_172_110_926_594_637_45,
+    ] {
+        p = c + p * t;
+    }
+    p
+}
+
+/// Cells of [`SLOPE_GUESS`] in w = tan(θ/2) ∈ [0, 1] (smooth in θ at both ends, unlike cos θ
+/// or sin θ).
+const GUESS_ROWS: usize = 16;
+/// Its cells in u: per half of [0, 1], r = min(u, 1 − u) on octaves 2^−25 … 2^−1 of
+/// GUESS_PER_OCTAVE cells each, uniform in r within an octave; so the Gaussian tail and the
+/// square-root end of C⁻¹ at cot θ are resolved down to f32's u.
+const GUESS_OCTAVES: usize = 24;
+const GUESS_PER_OCTAVE: usize = 2;
+const GUESS_HALF: usize = GUESS_OCTAVES * GUESS_PER_OCTAVE;
+const GUESS_COLS: usize = 2 * GUESS_HALF + 1;
+
+/// The column coordinate of u in [0, 2·GUESS_HALF]. The bits of a positive f32 r over 2²³ are
+/// 127 + log₂ r where r is a power of 2, linear between: the octaves above, in one conversion.
+#[inline(always)]
+fn guess_column(u: f32) -> f64 {
+    let upper = u >= 0.5;
+    // 1 − u is exact for u ≥ ½ (Sterbenz).
+    let r = if upper { 1.0 - u } else { u };
+    const K: f64 = GUESS_PER_OCTAVE as f64;
+    let first = (127 - GUESS_OCTAVES - 1) as f64;
+    let pos = ((r.to_bits() as f64) * (K / (1u32 << 23) as f64) - K * first).max(0.0);
+    if upper {
+        2.0 * GUESS_HALF as f64 - pos
+    } else {
+        pos
+    }
+}
+
+/// The u at integer column `j` of [`guess_column`] (its inverse there).
+fn guess_u(j: usize) -> f64 {
+    let k = j.min(2 * GUESS_HALF - j);
+    let octave = (k / GUESS_PER_OCTAVE) as i32 - GUESS_OCTAVES as i32 - 1;
+    let r = 2f64.powi(octave) * (1.0 + (k % GUESS_PER_OCTAVE) as f64 / GUESS_PER_OCTAVE as f64);
+    if j > GUESS_HALF { 1.0 - r } else { r }
+}
+
+/// x̃ = C⁻¹(u) of [`beckmann_visible_slopes`] at the nodes w = i/GUESS_ROWS (θ = 2 atan w) and
+/// u = [`guess_u`]\(j), row after row; each node inverted from its neighbour.
+static SLOPE_GUESS: std::sync::LazyLock<Box<GuessTable>> =
+    std::sync::LazyLock::new(build_slope_guess);
+
+type GuessTable = [[f32; GUESS_COLS]; GUESS_ROWS + 1];
+
+fn build_slope_guess() -> Box<GuessTable> {
+    let rows: Vec<[f32; GUESS_COLS]> = (0..=GUESS_ROWS)
+        .map(|i| {
+            let (sin_t, cos_t) = (2.0 * (i as f64 / GUESS_ROWS as f64).atan()).sin_cos();
+            let cdf = SlopeCdf::new(cos_t, sin_t);
+            let mut row = [0.0; GUESS_COLS];
+            let (mut prev, mut x) = (-SLOPE_MAX, -SLOPE_MAX);
+            for (j, node) in row.iter_mut().enumerate() {
+                // From the line through the last two nodes: one or two steps.
+                let start = (2.0 * x - prev).max(-SLOPE_MAX).min(cdf.x_hi);
+                prev = x;
+                x = cdf.invert(cdf.target_f64(guess_u(j)), start);
+                *node = x as f32;
+            }
+            row
+        })
+        .collect();
+    rows.into_boxed_slice()
+        .try_into()
+        .expect("GUESS_ROWS + 1 rows")
+}
+
+/// C⁻¹(u) of [`beckmann_visible_slopes`] bilinearly interpolated in [`SLOPE_GUESS`].
+#[inline(always)]
+fn slope_guess(cos_t: f64, sin_t: f64, ux: f32) -> f64 {
+    let cell = |p: f64, cells: usize| {
+        // Through u32: a saturating f64 → usize conversion takes a dozen instructions.
+        let i = (p as u32).min(cells as u32 - 1);
+        (i as usize, p - i as f64)
+    };
+    let (i, fi) = cell(sin_t / (1.0 + cos_t) * GUESS_ROWS as f64, GUESS_ROWS);
+    let (j, fj) = cell(guess_column(ux), GUESS_COLS - 1);
+    let table = &*SLOPE_GUESS;
+    let lerp = |row: &[f32; GUESS_COLS]| row[j] as f64 + fj * (row[j + 1] as f64 - row[j] as f64);
+    let (a, b) = (lerp(&table[i]), lerp(&table[i + 1]));
+    a + fi * (b - a)
 }
 
 /// The ỹ of [`beckmann_visible_slopes`] (normal with variance ½), which depends on u₂ only.
@@ -584,8 +715,7 @@ pub(crate) fn beckmann_slope_y(uy: f32) -> f64 {
 
 /// Inverse error function on (−1, 1), relative error about 1e-7 for |x| ≤ 1 − 6e-8: Giles'
 /// single-precision polynomials ("Approximating the erfinv function", GPU Computing Gems 2010).
-// Always inlined: its three calls in the Newton iteration of `beckmann_slope_x` are the
-// Beckmann sampler's hot path.
+// Always inlined (into `beckmann_slope_y`, on the Beckmann sampler's hot path).
 #[inline(always)]
 fn erfinv(x: f64) -> f64 {
     // ln in f32 (within 2 ulp): the polynomials below are single-precision ones.
@@ -786,6 +916,31 @@ pub(crate) mod tests {
                 );
                 let got_y = 1.0 - 0.5 * erfc(y);
                 assert!((got_y - u.y as f64).abs() < 2e-6, "u={u}: {got_y}");
+            }
+        }
+    }
+
+    /// The x̃ inversion through every cell of [`SLOPE_GUESS`]: θ every 0.5° (and 89.999°), u
+    /// random and at f32's ends, where the Gaussian tail and the square root at cot θ are.
+    /// Measured: 8.1e-8 (the test's own erfc is within 1.2e-7).
+    #[test]
+    fn beckmann_slope_x_is_accurate_in_every_cell() {
+        let mut rng = Sampler::new(5, 3);
+        let mut us: Vec<f32> = (0..1000).map(|_| rng.next_2d().x).collect();
+        for k in 0..64 {
+            us.push(k as f32 * 2f32.powi(-24));
+            us.push(1.0 - k as f32 * 2f32.powi(-24));
+        }
+        for theta in (0..180).map(|i| i as f64 * 0.5).chain([89.999]) {
+            let (s, c) = theta.to_radians().sin_cos();
+            let cdf = |x: f64| 0.5 * c * (2.0 - erfc(x)) + 0.5 * s * (-x * x).exp() * INV_SQRT_PI;
+            let hi = if s * SLOPE_MAX > c { c / s } else { SLOPE_MAX };
+            let (lo_c, hi_c) = (cdf(-SLOPE_MAX), cdf(hi));
+            for &u in &us {
+                let x = beckmann_slope_x(c, s, u);
+                assert!(x <= hi && x >= -SLOPE_MAX, "θ={theta} u={u}: x={x}");
+                let got = (cdf(x) - lo_c) / (hi_c - lo_c);
+                assert!((got - u as f64).abs() < 3e-7, "θ={theta} u={u}: C(x)={got}");
             }
         }
     }
