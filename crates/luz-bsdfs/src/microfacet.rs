@@ -114,6 +114,10 @@ impl MicrofacetDistribution {
         } else {
             AlphaParams::Isotropic
         };
+        if kind == MicrofacetKind::Beckmann && sample_visible {
+            // The visible-slope table is built with the scene, not by the first sample.
+            std::sync::LazyLock::force(&SLOPE_GUESS);
+        }
         Ok((kind, sample_visible, alphas))
     }
 
