@@ -12,6 +12,7 @@ use wide::f64x4;
 /// reflection, where F = 1), η_it is the relative index along the transmitted direction
 /// (η_t/η_i) and η_ti its inverse. Exact for all angles, including η = 1 (F = 0) and grazing
 /// incidence (F → 1).
+#[inline]
 pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> (f32, f32, f32, f32) {
     let outside = cos_i >= 0.0;
     let (eta_it, eta_ti) = if outside {

@@ -255,10 +255,7 @@ impl RoughDielectric {
         });
         let l = match it.lobe(ctx.mode, inc, wo, known) {
             Some(l) if l.pdf > 0.0 && l.reflect == reflect => l,
-            _ => {
-                let h = it.half_through(wi_d, wo_d, m_d, reflect)?;
-                it.values(ctx.mode, inc, wo, &h, it.d_of(&h)?, known)?
-            }
+            _ => it.lobe_through(ctx.mode, inc, [wi_d, wo_d, m_d], wo, reflect, known)?,
         };
         if !(l.pdf > 0.0) {
             return None;
@@ -411,6 +408,25 @@ impl Interface {
         (d != 0.0).then_some(d)
     }
 
+    /// [`Self::lobe`] of the pair (wi, wo) (unit, in f64, with `wo` rounded to f32) through
+    /// the sampled normal m ([`Self::half_through`]): the rare sample whose f32 direction no
+    /// longer determines its normal. Out of line, so that [`Self::values`] is inlined into
+    /// `lobe` only.
+    #[cold]
+    #[inline(never)]
+    fn lobe_through(
+        &self,
+        mode: TransportMode,
+        inc: &Incident,
+        [wi_d, wo_d, m_d]: [DVec3; 3],
+        wo: Vec3,
+        reflect: bool,
+        known: Option<KnownFresnel>,
+    ) -> Option<Lobe> {
+        let h = self.half_through(wi_d, wo_d, m_d, reflect)?;
+        self.values(mode, inc, wo, &h, self.d_of(&h)?, known)
+    }
+
     /// The pair (wi, wo) through a given microfacet normal `m` (unit, oriented up), in f64:
     /// for a sample whose f32 direction no longer determines its normal (see `sample`).
     fn half_through(&self, wi: DVec3, wo: DVec3, m: DVec3, reflect: bool) -> Option<Half> {
@@ -440,6 +456,7 @@ impl Interface {
     /// wi·m (signed, facing wi's side) and the model's D(m) = `d`: the exact visible-normal
     /// density D·G1(wi)·|wi·m|/|cos θi| with the exact G1 (see the module notes), or D·cos θm
     /// of the widened distribution.
+    #[inline(always)]
     fn normal_pdf(&self, inc: &Incident, m: Vec3, wi_m: f64, d: f64) -> f64 {
         if self.distr.sample_visible {
             d * inc.g1_exact * wi_m.abs() / (inc.wi.z as f64).abs()
@@ -449,8 +466,9 @@ impl Interface {
     }
 
     /// f and the pdf of `h`, the pair (wi, wo) and its microfacet, given `d` = D(m) ≠ 0
-    /// ([`Self::d_of`]).
-    #[inline]
+    /// ([`Self::d_of`]). Inlined into its two callers, `lobe` and the cold `lobe_through`: the
+    /// half vector then stays in registers.
+    #[inline(always)]
     fn values(
         &self,
         mode: TransportMode,

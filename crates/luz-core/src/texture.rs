@@ -24,6 +24,15 @@ pub trait Texture: Send + Sync {
     fn constant(&self) -> Option<Rgb> {
         None
     }
+    /// [`Texture::eval`] as a pair of scalars, x's and y's bits in a u64 and then z, for
+    /// [`RgbParam::eval`]: a pair comes back from a call in registers, an `Rgb` through memory,
+    /// and that memory would also be where the constant's branch leaves its colour for the
+    /// caller to reload. Provided (and not to be overridden): each texture's own `eval`,
+    /// statically dispatched, then packed.
+    fn eval_packed(&self, uv: Vec2) -> (u64, f32) {
+        let c = self.eval(uv);
+        (c.x.to_bits() as u64 | (c.y.to_bits() as u64) << 32, c.z)
+    }
 }
 
 /// A colour parameter read at every lookup (a BSDF's albedo, an emitter's radiance): a constant
@@ -52,7 +61,14 @@ impl RgbParam {
     pub fn eval(&self, uv: Vec2) -> Rgb {
         match self.constant {
             Some(c) => c,
-            None => self.texture.eval(uv),
+            None => {
+                let (xy, z) = self.texture.eval_packed(uv);
+                Rgb::new(
+                    f32::from_bits(xy as u32),
+                    f32::from_bits((xy >> 32) as u32),
+                    z,
+                )
+            }
         }
     }
 }

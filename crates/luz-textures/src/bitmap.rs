@@ -40,11 +40,22 @@ pub enum Wrap {
 
 impl Wrap {
     /// Texel index `i` wrapped into 0..n.
+    // Inlined for the usual index inside the image, which every mode keeps as it is; the
+    // wrapping itself is out of line.
+    #[inline(always)]
     pub fn index(self, i: i64, n: u32) -> u32 {
+        if (0..n as i64).contains(&i) {
+            i as u32
+        } else {
+            self.index_outside(i, n)
+        }
+    }
+
+    /// [`Self::index`] of an index outside 0..n.
+    #[inline(never)]
+    fn index_outside(self, i: i64, n: u32) -> u32 {
         let n = n as i64;
         let j = match self {
-            // Most lookups fall inside the image: no division for them.
-            Wrap::Repeat if (0..n).contains(&i) => i,
             Wrap::Repeat => i.rem_euclid(n),
             Wrap::Clamp => i.clamp(0, n - 1),
             Wrap::Mirror => {
