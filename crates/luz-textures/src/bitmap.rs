@@ -135,6 +135,9 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Texture>> {
 }
 
 impl Texture for Bitmap {
+    // Always inlined, into `eval_1` and the provided `eval_packed` (what `RgbParam` calls): a
+    // call of its own cost them ~10 instructions per lookup.
+    #[inline(always)]
     fn eval(&self, uv: Vec2) -> Rgb {
         let uv = self.to_uv.apply(uv);
         let res = Vec2::new(self.image.width as f32, self.image.height as f32);
