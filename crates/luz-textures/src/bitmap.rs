@@ -72,6 +72,8 @@ pub struct Bitmap {
     filter: Filter,
     wrap: Wrap,
     to_uv: UvTransform,
+    /// (W, H) as f32, for the lookups.
+    res: Vec2,
     mean: Rgb,
     max: f32,
 }
@@ -88,6 +90,7 @@ impl Bitmap {
             .iter()
             .fold(0.0f32, |m, c| m.max(c.max_element()));
         Bitmap {
+            res: Vec2::new(image.width as f32, image.height as f32),
             image,
             filter,
             wrap,
@@ -140,7 +143,7 @@ impl Texture for Bitmap {
     #[inline(always)]
     fn eval(&self, uv: Vec2) -> Rgb {
         let uv = self.to_uv.apply(uv);
-        let res = Vec2::new(self.image.width as f32, self.image.height as f32);
+        let res = self.res;
         match self.filter {
             Filter::Nearest => {
                 let p = uv * res;
