@@ -40,11 +40,22 @@ pub enum Wrap {
 
 impl Wrap {
     /// Texel index `i` wrapped into 0..n.
+    // Inlined for the usual index inside the image, which every mode keeps as it is; the
+    // wrapping itself is out of line.
+    #[inline(always)]
     pub fn index(self, i: i64, n: u32) -> u32 {
+        if (0..n as i64).contains(&i) {
+            i as u32
+        } else {
+            self.index_outside(i, n)
+        }
+    }
+
+    /// [`Self::index`] of an index outside 0..n.
+    #[inline(never)]
+    fn index_outside(self, i: i64, n: u32) -> u32 {
         let n = n as i64;
         let j = match self {
-            // Most lookups fall inside the image: no division for them.
-            Wrap::Repeat if (0..n).contains(&i) => i,
             Wrap::Repeat => i.rem_euclid(n),
             Wrap::Clamp => i.clamp(0, n - 1),
             Wrap::Mirror => {
@@ -61,6 +72,8 @@ pub struct Bitmap {
     filter: Filter,
     wrap: Wrap,
     to_uv: UvTransform,
+    /// (W, H) as f32, for the lookups.
+    res: Vec2,
     mean: Rgb,
     max: f32,
 }
@@ -77,6 +90,7 @@ impl Bitmap {
             .iter()
             .fold(0.0f32, |m, c| m.max(c.max_element()));
         Bitmap {
+            res: Vec2::new(image.width as f32, image.height as f32),
             image,
             filter,
             wrap,
@@ -124,9 +138,12 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Texture>> {
 }
 
 impl Texture for Bitmap {
+    // Always inlined, into `eval_1` and the provided `eval_packed` (what `RgbParam` calls): a
+    // call of its own cost them ~10 instructions per lookup.
+    #[inline(always)]
     fn eval(&self, uv: Vec2) -> Rgb {
         let uv = self.to_uv.apply(uv);
-        let res = Vec2::new(self.image.width as f32, self.image.height as f32);
+        let res = self.res;
         match self.filter {
             Filter::Nearest => {
                 let p = uv * res;
