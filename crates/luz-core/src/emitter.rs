@@ -91,7 +91,7 @@ impl DiffuseSurface {
     /// [`Emitter::sample_direction`] of this emitter.
     #[inline(always)]
     pub fn sample_direction(&self, r: &RefPoint, u: Vec2) -> Option<EmitterSample> {
-        let s = self.shape.sample_direction(r.p, u)?;
+        let s = self.shape.sample_direction(&r.p, u)?;
         if !(s.dist > 0.0) || s.n.dot(s.d) >= 0.0 || !(s.pdf > 0.0) {
             return None;
         }

@@ -939,10 +939,11 @@ impl Scene {
     ) -> Option<(u32, EmitterSample)> {
         // The pick first, then one sample: the two ways to pick join before the sample is
         // built (joined after it, the sample was copied on the stack twice more).
-        let (i, ux, pmf) = if self.selection.single {
+        let (i, surface, ux, pmf) = if let Some(surface) = &self.selection.single {
             // One emitter, of probability exactly 1: what the general pick computes
-            // (`sample_reuse`'s clamp; x · 1 and x / 1 are x), without its loads and tests.
-            (0, u.x.clamp(0.0, BELOW_ONE), 1.0)
+            // (`sample_reuse`'s clamp; x · 1 and x / 1 are x), without its loads and tests,
+            // and its surface without the index's bounds check.
+            (0, surface, u.x.clamp(0.0, BELOW_ONE), 1.0)
         } else {
             if self.emitters.is_empty() {
                 return None;
@@ -951,7 +952,7 @@ impl Scene {
             if !(pmf > 0.0) {
                 return None;
             }
-            (i, ux, pmf)
+            (i, &self.selection.surfaces[i], ux, pmf)
         };
         // Unconditionally: a pmf of 1 (one emitter) changes neither (x · 1 and x / 1 are x),
         // and a test of it after the join was compiled to both operations and a blend.
@@ -963,7 +964,6 @@ impl Scene {
         // Emitter `i`'s sample; a diffuse surface is sampled here, with one virtual call (its
         // shape's) instead of two.
         let u = Vec2::new(ux, u.y);
-        let surface = &self.selection.surfaces[i];
         if PER_ARM {
             match surface {
                 Some(surface) => scale(surface.sample_direction(r, u)?),
@@ -980,7 +980,7 @@ impl Scene {
     /// The emitter [`Scene::sample_emitter`] picks when its sample's x is `u_sel`, or `None`
     /// when there is none to pick.
     pub fn pick_emitter(&self, u_sel: f32) -> Option<u32> {
-        if self.selection.single {
+        if self.selection.single.is_some() {
             // One emitter of probability 1: the search below would pick it for every u.
             return Some(0);
         }
@@ -1108,8 +1108,9 @@ struct EmitterSelection {
     env: Environment,
     /// Per emitter, its [`Emitter::diffuse_surface`], which the scene samples itself.
     surfaces: Vec<Option<DiffuseSurface>>,
-    /// Whether there is one emitter and its probability is exactly 1.
-    single: bool,
+    /// With one emitter, of probability exactly 1: `Some` of its entry in `surfaces` (read
+    /// without an index); `None` otherwise.
+    single: Option<Option<DiffuseSurface>>,
 }
 
 /// Emitter i's interval [cdf[i − 1], cdf[i]) of the selection (from 0 for the first) as its
@@ -1145,6 +1146,7 @@ impl EmitterSelection {
     /// it selects among).
     fn with_environment(mut self, emitters: &[Arc<dyn Emitter>]) -> Self {
         self.surfaces = emitters.iter().map(|e| e.diffuse_surface()).collect();
+        self.single = (self.pmf == [1.0]).then(|| self.surfaces[0].clone());
         let mut infinite = emitters
             .iter()
             .zip(&self.pmf)
@@ -1245,7 +1247,7 @@ impl EmitterSelection {
             })
             .collect();
         EmitterSelection {
-            single: pmf == [1.0],
+            single: None,
             pmf,
             cdf,
             cdf8: [Vec4::from_slice(&cdf8[..4]), Vec4::from_slice(&cdf8[4..])],

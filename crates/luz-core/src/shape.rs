@@ -73,10 +73,12 @@ pub trait Shape: Send + Sync {
     fn sample_position(&self, u: Vec2) -> PositionSample;
 
     /// Samples a point seen from `r`: the point, the direction and distance to it and its
-    /// solid-angle density at `r`. Default: area sampling converted to solid angle.
-    fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<DirectionSample> {
+    /// solid-angle density at `r`. Default: area sampling converted to solid angle. `r` by
+    /// reference: the caller's reference point is passed where it lies, not copied for the
+    /// virtual call.
+    fn sample_direction(&self, r: &Vec3, u: Vec2) -> Option<DirectionSample> {
         let ps = self.sample_position(u);
-        DirectionSample::from_area(r, ps.p, ps.n, ps.uv, ps.pdf_area)
+        DirectionSample::from_area(*r, ps.p, ps.n, ps.uv, ps.pdf_area)
     }
 
     /// Solid-angle density at `r` of [`Shape::sample_direction`] choosing the point `p` (normal `n`).

@@ -289,7 +289,8 @@ impl Shape for Rectangle {
         }
     }
 
-    fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<DirectionSample> {
+    fn sample_direction(&self, r: &Vec3, u: Vec2) -> Option<DirectionSample> {
+        let r = *r;
         if self.worth_spherical(r)
             && let Some(s) = self.sample_spherical(r, u)
         {
@@ -362,7 +363,7 @@ mod tests {
             let n = 100_000;
             let mut inside = 0;
             for _ in 0..n {
-                let ps = r.sample_direction(o, rng.next_2d()).unwrap();
+                let ps = r.sample_direction(&o, rng.next_2d()).unwrap();
                 let pdf = ps.pdf;
                 assert!(
                     ps.p.z.abs() < 1e-5
@@ -431,7 +432,7 @@ mod tests {
         assert!(r.spherical(Vec3::new(3.0, 0.0, 0.0)).is_none());
         assert!(r.spherical(Vec3::new(0.0, 0.0, 500.0)).is_none());
         let far = Vec3::new(0.0, 0.0, 500.0);
-        let ps = r.sample_direction(far, Vec2::splat(0.3)).unwrap();
+        let ps = r.sample_direction(&far, Vec2::splat(0.3)).unwrap();
         let pdf = ps.pdf;
         assert!((pdf - r.pdf_direction(far, ps.p, ps.n)).abs() < 1e-3 * pdf);
         // Sheared: not a rectangle.

@@ -124,7 +124,8 @@ impl Shape for Sphere {
         }
     }
 
-    fn sample_direction(&self, r: Vec3, u: Vec2) -> Option<DirectionSample> {
+    fn sample_direction(&self, r: &Vec3, u: Vec2) -> Option<DirectionSample> {
+        let r = *r;
         let to_c = self.g.center - r;
         let dc2 = to_c.length_squared();
         let r2 = self.r2;
@@ -189,7 +190,7 @@ mod tests {
         let r = Vec3::ZERO;
         let mut smp = Sampler::new(0, 0);
         for _ in 0..1000 {
-            let ps = s.sample_direction(r, smp.next_2d()).unwrap();
+            let ps = s.sample_direction(&r, smp.next_2d()).unwrap();
             let pdf = ps.pdf;
             assert!(((ps.p - s.g.center).length() - 1.0).abs() < 1e-4);
             // The sampled point faces r (first hit along the ray).
