@@ -24,7 +24,7 @@
 
 use glam::{Mat4, Vec2, Vec3};
 use luz_core::emitter::{Emitter, EmitterFlags, EmitterHit, EmitterSample, RefPoint};
-use luz_core::geometry::{Aabb, TransformExt};
+use luz_core::geometry::Aabb;
 use luz_core::props::{Error, Props, Result};
 use luz_core::{PI, Rgb, luminance};
 use luz_textures::image::{RgbImage, load};
@@ -173,7 +173,8 @@ impl EnvMap {
     }
 
     fn local(&self, d: Vec3) -> Option<Vec3> {
-        let l = self.to_local.vector(d).normalize_or_zero();
+        // `transform_vector3` (`TransformExt::vector`'s body) inlined, not an out-of-line call.
+        let l = self.to_local.transform_vector3(d).normalize_or_zero();
         (l != Vec3::ZERO && l.is_finite()).then_some(l)
     }
 
@@ -358,7 +359,7 @@ impl Emitter for EnvMap {
         let (sin_t, cos_t) = luz_core::simd_math::sin_cos_turns(0.5 * y / (h - 1.0));
         let (sin_p, cos_p) = luz_core::simd_math::sin_cos_turns((x + 0.5) / w);
         let local = Vec3::new(sin_t * sin_p, cos_t, -sin_t * cos_p);
-        let d = self.to_world.vector(local).normalize_or_zero();
+        let d = self.to_world.transform_vector3(local).normalize_or_zero();
         if d == Vec3::ZERO || !d.is_finite() {
             return None;
         }

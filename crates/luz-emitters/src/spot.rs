@@ -149,7 +149,9 @@ impl SpotLight {
 
     /// Intensity towards world direction `w` (from the light).
     pub fn intensity_towards(&self, w: Vec3) -> Rgb {
-        let local = self.to_local.vector(w).normalize_or_zero();
+        // glam's `transform_vector3` (what `TransformExt::vector` calls) inlined here: the
+        // trait's method is an out-of-line call per light sample.
+        let local = self.to_local.transform_vector3(w).normalize_or_zero();
         self.intensity * self.cosines.eval(&self.falloff, local.z)
     }
 }
