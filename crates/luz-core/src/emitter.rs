@@ -5,7 +5,7 @@
 
 use crate::Rgb;
 use crate::geometry::Aabb;
-use crate::shape::Shape;
+use crate::shape::{Parallelogram, Shape};
 use crate::texture::RgbParam;
 use glam::{Vec2, Vec3};
 use std::sync::Arc;
@@ -80,18 +80,34 @@ pub struct EmitterHit {
 /// side the shape's normal points to, sampled as the shape samples points seen from the
 /// reference point. The emitter's own methods call [`DiffuseSurface::sample_direction`] and
 /// [`DiffuseSurface::pdf_direction`]; the scene keeps a copy ([`Emitter::diffuse_surface`]) and
-/// calls them itself, so a light sample costs one virtual call (the shape's), not two.
+/// calls them itself, so a light sample costs one virtual call (the shape's), not two — and
+/// none where the shape is a [`Parallelogram`] sampled by area.
 #[derive(Clone)]
 pub struct DiffuseSurface {
     pub shape: Arc<dyn Shape>,
+    /// The shape's [`Shape::parallelogram`].
+    flat: Option<Parallelogram>,
     pub radiance: RgbParam,
 }
 
 impl DiffuseSurface {
+    pub fn new(shape: Arc<dyn Shape>, radiance: RgbParam) -> Self {
+        DiffuseSurface {
+            flat: shape.parallelogram(),
+            shape,
+            radiance,
+        }
+    }
+
     /// [`Emitter::sample_direction`] of this emitter.
     #[inline(always)]
     pub fn sample_direction(&self, r: &RefPoint, u: Vec2) -> Option<EmitterSample> {
-        let s = self.shape.sample_direction(&r.p, u)?;
+        // A parallelogram's area samples made here, the same operations as the shape's.
+        let s = match &self.flat {
+            Some(f) if !f.worth_spherical(r.p) => f.sample_area(r.p, u)?,
+            Some(_) => self.shape.sample_direction_near(&r.p, u)?,
+            None => self.shape.sample_direction(&r.p, u)?,
+        };
         if !(s.dist > 0.0) || s.n.dot(s.d) >= 0.0 || !(s.pdf > 0.0) {
             return None;
         }
@@ -113,7 +129,10 @@ impl DiffuseSurface {
         if hit.n.dot(hit.d) >= 0.0 {
             return 0.0;
         }
-        self.shape.pdf_direction(r.p, hit.p, hit.n)
+        match &self.flat {
+            Some(f) if !f.worth_spherical(r.p) => f.pdf_area(r.p, hit.p, hit.n),
+            _ => self.shape.pdf_direction(r.p, hit.p, hit.n),
+        }
     }
 }
 

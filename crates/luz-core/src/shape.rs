@@ -86,6 +86,21 @@ pub trait Shape: Send + Sync {
         area_to_solid_angle(1.0 / self.area(), r, p, n).unwrap_or(0.0)
     }
 
+    /// The shape as a [`Parallelogram`] whose area sampling [`Shape::sample_direction`] and
+    /// [`Shape::pdf_direction`] use wherever [`Parallelogram::worth_spherical`] is false (a
+    /// rectangle): a light on it is then sampled there without a virtual call. `None` (the
+    /// default) for every other shape.
+    fn parallelogram(&self) -> Option<Parallelogram> {
+        None
+    }
+
+    /// [`Shape::sample_direction`] where the caller found [`Parallelogram::worth_spherical`]
+    /// true for the shape's [`Shape::parallelogram`] (not tested again). Default:
+    /// [`Shape::sample_direction`].
+    fn sample_direction_near(&self, r: &Vec3, u: Vec2) -> Option<DirectionSample> {
+        self.sample_direction(r, u)
+    }
+
     /// The shape's geometry when it is one sphere: the scene then intersects it and builds its
     /// hits' geometry itself, without a virtual call.
     fn sphere(&self) -> Option<SphereGeometry> {
@@ -145,7 +160,74 @@ impl DirectionSample {
     }
 }
 
+/// Below this estimated solid angle (sr) a rectangle's spherical sampling costs more than it
+/// saves: on the Cornell box (light ≈ 0.04 sr from the floor) it took 20% more time for 4% less
+/// relMSE.
+const CHEAP_SOLID_ANGLE: f32 = 0.1;
+
+/// A flat parallelogram (a rectangle's shape, sheared or not) as its light samples see it:
+/// uniform area sampling through its edges, and the small-angle test of whether a point sees
+/// enough of it for solid-angle sampling (which the shape does itself).
+#[derive(Clone, Copy, Debug)]
+pub struct Parallelogram {
+    /// Corner of uv (0, 0) and the edges towards uv (1, 0) and (0, 1): uv ↦ corner + u·e1 +
+    /// v·e3 covers the shape uniformly.
+    pub corner: Vec3,
+    pub e1: Vec3,
+    pub e3: Vec3,
+    /// Outward normal (after `flip_normals`).
+    pub n: Vec3,
+    /// 1 / area, the density of area sampling.
+    pub inv_area: f32,
+    /// The unit edges' cross product, the centre and the edges' lengths' product, for the
+    /// solid-angle estimate.
+    pub z: Vec3,
+    pub centre: Vec3,
+    pub len_xy: f32,
+    /// Whether the edges are orthogonal (no shear), so that solid-angle sampling applies.
+    pub rectangular: bool,
+}
+
+impl Parallelogram {
+    /// Whether `o` may see a spherical rectangle worth sampling by solid angle (where this is
+    /// false, area sampling is used).
+    #[inline(always)]
+    pub fn worth_spherical(&self, o: Vec3) -> bool {
+        // Where the rectangle subtends little, area sampling is nearly as good and far cheaper:
+        // decide from the small-angle estimate A·|cos θ|/d² before the spherical set-up.
+        let to_c = self.centre - o;
+        let d2 = to_c.length_squared();
+        let approx = self.len_xy * self.z.dot(to_c).abs() / (d2 * d2.sqrt());
+        self.rectangular && approx > CHEAP_SOLID_ANGLE
+    }
+
+    /// Uniform in area through the uv parametrization (as Mitsuba's `rectangle`).
+    #[inline(always)]
+    pub fn sample_position(&self, u: Vec2) -> PositionSample {
+        PositionSample {
+            p: self.corner + u.x * self.e1 + u.y * self.e3,
+            n: self.n,
+            uv: u,
+            pdf_area: self.inv_area,
+        }
+    }
+
+    /// Area sampling seen from `r`: [`Parallelogram::sample_position`] converted to solid angle.
+    #[inline(always)]
+    pub fn sample_area(&self, r: Vec3, u: Vec2) -> Option<DirectionSample> {
+        let ps = self.sample_position(u);
+        DirectionSample::from_area(r, ps.p, ps.n, ps.uv, ps.pdf_area)
+    }
+
+    /// The density of [`Parallelogram::sample_area`] at `r` choosing `p` (normal `n`).
+    #[inline(always)]
+    pub fn pdf_area(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
+        area_to_solid_angle(self.inv_area, r, p, n).unwrap_or(0.0)
+    }
+}
+
 /// pdf_ω = pdf_A · r² / |cos θ| (pbrt-v4 §4.2.3).
+#[inline]
 pub fn area_to_solid_angle(pdf_area: f32, r: Vec3, p: Vec3, n: Vec3) -> Option<f32> {
     solid_angle_density(pdf_area, p - r, n).map(|(pdf, _)| pdf)
 }

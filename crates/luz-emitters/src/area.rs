@@ -55,10 +55,7 @@ impl Emitter for AreaLight {
         if self.surface.is_some() {
             return Err("an area emitter can belong to one shape only".into());
         }
-        self.surface = Some(DiffuseSurface {
-            shape,
-            radiance: self.radiance.clone(),
-        });
+        self.surface = Some(DiffuseSurface::new(shape, self.radiance.clone()));
         Ok(())
     }
 

@@ -22,7 +22,7 @@ use crate::readers::MeshData;
 use glam::{Vec2, Vec3, Vec4, Vec4Swizzles};
 use luz_core::geometry::{Aabb, Ray};
 use luz_core::props::{Props, Result};
-use luz_core::shape::{DirectionSample, Mesh, PositionSample, PrimHit, Shape, SurfaceGeom, area_to_solid_angle};
+use luz_core::shape::{DirectionSample, Mesh, Parallelogram, PositionSample, PrimHit, Shape, SurfaceGeom};
 use std::sync::Arc;
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
@@ -63,34 +63,20 @@ pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
 pub struct Rectangle {
     /// Shared with the scene ([`Shape::shared_mesh`]).
     mesh: Arc<Mesh>,
-    /// Corner of uv (0, 0), the unit edge directions towards uv (1, 0) and (0, 1), their lengths.
-    corner: Vec3,
+    /// The corner, edges, normal, area and solid-angle estimate (also the scene's, through
+    /// [`Shape::parallelogram`]: its area samples are made there).
+    pg: Parallelogram,
+    /// The unit edge directions towards uv (1, 0) and (0, 1) (`pg.z` is their cross product),
+    /// their lengths.
     ex: Vec3,
     ey: Vec3,
     len: Vec2,
-    /// The edges themselves (`ex·len.x`, `ey·len.y`): uv ↦ corner + u·e1 + v·e3 covers the shape
-    /// uniformly, sheared or not.
-    e1: Vec3,
-    e3: Vec3,
-    /// `ex × ey`, the centre and `len.x · len.y`, for the solid-angle estimate.
-    z: Vec3,
-    centre: Vec3,
-    len_xy: f32,
-    /// 1 / area, the density of area sampling.
-    inv_area: f32,
-    /// Outward normal (after `flip_normals`).
-    n: Vec3,
     /// 10⁻⁴ of the longer edge: nearer its plane than this, a point sees no spherical rectangle.
     min_height: f32,
-    /// Whether the edges are orthogonal (no shear), so the spherical parametrization applies.
-    rectangular: bool,
 }
 
 /// Smallest solid angle sampled as a spherical rectangle (below it, area sampling).
 const MIN_SOLID_ANGLE: f32 = 1e-3;
-/// Below this estimated solid angle (sr) spherical sampling costs more than it saves: on the
-/// Cornell box (light ≈ 0.04 sr from the floor) it took 20% more time for 4% less relMSE.
-const CHEAP_SOLID_ANGLE: f32 = 0.1;
 
 /// The spherical rectangle seen from a point o (Ureña et al. 2013, §3), in the rectangle's frame
 /// (`ex`, `ey`, `z`) with origin o.
@@ -121,41 +107,31 @@ impl Rectangle {
         let (len_xy, inv_area) = (len.x * len.y, 1.0 / mesh.area());
         Rectangle {
             mesh: Arc::new(mesh),
-            corner,
+            pg: Parallelogram {
+                corner,
+                e1,
+                e3,
+                n,
+                inv_area,
+                z: ex.cross(ey),
+                centre: corner + 0.5 * (e1 + e3),
+                len_xy,
+                rectangular,
+            },
             ex,
             ey,
             len,
-            e1,
-            e3,
-            z: ex.cross(ey),
-            centre: corner + 0.5 * (e1 + e3),
-            len_xy,
-            inv_area,
-            n,
             min_height: 1e-4 * len.max_element(),
-            rectangular,
         }
     }
 
     /// `None` where area sampling is used instead.
     #[inline]
     fn spherical(&self, o: Vec3) -> Option<SphRect> {
-        if !self.worth_spherical(o) {
+        if !self.pg.worth_spherical(o) {
             return None;
         }
         self.spherical_rect(o)
-    }
-
-    /// Whether `o` may see a spherical rectangle worth sampling (the cheap part of
-    /// [`Rectangle::spherical`], before its set-up).
-    #[inline]
-    fn worth_spherical(&self, o: Vec3) -> bool {
-        // Where the rectangle subtends little, area sampling is nearly as good and far cheaper:
-        // decide from the small-angle estimate A·|cos θ|/d² before the spherical set-up.
-        let to_c = self.centre - o;
-        let d2 = to_c.length_squared();
-        let approx = self.len_xy * self.z.dot(to_c).abs() / (d2 * d2.sqrt());
-        self.rectangular && approx > CHEAP_SOLID_ANGLE
     }
 
     /// [`Shape::sample_direction`] by solid angle: `None` where [`Rectangle::spherical_rect`] is
@@ -166,20 +142,20 @@ impl Rectangle {
     fn sample_spherical(&self, r: Vec3, u: Vec2) -> Option<Option<DirectionSample>> {
         let q = self.spherical_rect(r)?;
         let (xu, yv) = q.sample(u);
-        let p = r + xu * self.ex + yv * self.ey + q.dz * self.z;
+        let p = r + xu * self.ex + yv * self.ey + q.dz * self.pg.z;
         let uv = Vec2::new(
             ((xu - q.x0) / self.len.x).clamp(0.0, 1.0),
             ((yv - q.y0) / self.len.y).clamp(0.0, 1.0),
         );
         let pdf = 1.0 / q.s;
-        Some((p.is_finite() && pdf.is_finite()).then(|| DirectionSample::new(r, p, self.n, uv, pdf)))
+        Some((p.is_finite() && pdf.is_finite()).then(|| DirectionSample::new(r, p, self.pg.n, uv, pdf)))
     }
 
     /// The spherical rectangle seen from `o`, or `None` where it is ill-conditioned.
     #[inline]
     fn spherical_rect(&self, o: Vec3) -> Option<SphRect> {
-        let d = self.corner - o;
-        let (x0, y0, dz) = (d.dot(self.ex), d.dot(self.ey), d.dot(self.z));
+        let d = self.pg.corner - o;
+        let (x0, y0, dz) = (d.dot(self.ex), d.dot(self.ey), d.dot(self.pg.z));
         // In (or numerically at) the plane: the spherical rectangle degenerates.
         if !(dz.abs() > self.min_height) {
             return None;
@@ -279,32 +255,33 @@ impl Shape for Rectangle {
     fn area(&self) -> f32 {
         self.mesh.area()
     }
-    /// Uniform in area through the uv parametrization (as Mitsuba's `rectangle`).
     fn sample_position(&self, u: Vec2) -> PositionSample {
-        PositionSample {
-            p: self.corner + u.x * self.e1 + u.y * self.e3,
-            n: self.n,
-            uv: u,
-            pdf_area: self.inv_area,
-        }
+        self.pg.sample_position(u)
     }
 
     fn sample_direction(&self, r: &Vec3, u: Vec2) -> Option<DirectionSample> {
-        let r = *r;
-        if self.worth_spherical(r)
-            && let Some(s) = self.sample_spherical(r, u)
-        {
-            return s;
+        if self.pg.worth_spherical(*r) {
+            return self.sample_direction_near(r, u);
         }
-        let ps = self.sample_position(u);
-        DirectionSample::from_area(r, ps.p, ps.n, ps.uv, ps.pdf_area)
+        self.pg.sample_area(*r, u)
+    }
+
+    fn sample_direction_near(&self, r: &Vec3, u: Vec2) -> Option<DirectionSample> {
+        match self.sample_spherical(*r, u) {
+            Some(s) => s,
+            None => self.pg.sample_area(*r, u),
+        }
     }
 
     fn pdf_direction(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
         match self.spherical(r) {
             Some(q) => 1.0 / q.s,
-            None => area_to_solid_angle(self.inv_area, r, p, n).unwrap_or(0.0),
+            None => self.pg.pdf_area(r, p, n),
         }
+    }
+
+    fn parallelogram(&self) -> Option<Parallelogram> {
+        Some(self.pg)
     }
 }
 
@@ -388,8 +365,8 @@ mod tests {
     #[test]
     fn spherical_set_up_matches_the_full_normals() {
         let reference = |r: &Rectangle, o: Vec3| -> Option<[f32; 4]> {
-            let d = r.corner - o;
-            let (x0, y0, mut z0) = (d.dot(r.ex), d.dot(r.ey), d.dot(r.z));
+            let d = r.pg.corner - o;
+            let (x0, y0, mut z0) = (d.dot(r.ex), d.dot(r.ey), d.dot(r.pg.z));
             if !(z0.abs() > 1e-4 * r.len.max_element()) {
                 return None;
             }
