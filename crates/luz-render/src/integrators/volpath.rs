@@ -254,8 +254,13 @@ fn clip_to_cone(ray: &Ray, tmax: f32, apex: Vec3, axis: Vec3, cos_max: f32) -> O
     let v = (ray.o - apex).as_dvec3();
     let d = ray.d.as_dvec3();
     let a = axis.as_dvec3();
-    let k2 = (cos_max as f64).powi(2);
     let (da, va) = (d.dot(a), v.dot(a));
+    // Behind the apex and not moving towards its plane: the forward half-space below (where
+    // t ≤ −va/da ≤ 0, or none for da = 0) leaves nothing, whatever the quadratic gives.
+    if va < 0.0 && da <= 0.0 {
+        return None;
+    }
+    let k2 = (cos_max as f64).powi(2);
     let qa = da * da - k2 * d.length_squared();
     let qb = 2.0 * (da * va - k2 * v.dot(d));
     let qc = va * va - k2 * v.length_squared();
