@@ -135,10 +135,10 @@ impl Rectangle {
     }
 
     /// [`Shape::sample_direction`] by solid angle: `None` where [`Rectangle::spherical_rect`] is
-    /// ill-conditioned (area sampling then), else the sample, `None` if not finite. Out of line,
-    /// with the set-up inlined (most light samples do not get here; those that do keep the
-    /// spherical rectangle in registers).
-    #[inline(never)]
+    /// ill-conditioned (area sampling then), else the sample, `None` if not finite. Inlined, with
+    /// the set-up, into [`Shape::sample_direction_near`] (the scene's area samples do not get
+    /// there: it makes them itself), so that the spherical rectangle stays in registers.
+    #[inline(always)]
     fn sample_spherical(&self, r: Vec3, u: Vec2) -> Option<Option<DirectionSample>> {
         let q = self.spherical_rect(r)?;
         let (xu, yv) = q.sample(u);
