@@ -131,7 +131,8 @@ impl DiffuseSurface {
         }
         match &self.flat {
             Some(f) if !f.worth_spherical(r.p) => f.pdf_area(r.p, hit.p, hit.n),
-            _ => self.shape.pdf_direction(r.p, hit.p, hit.n),
+            Some(_) => self.shape.pdf_direction_near(r.p, hit.p, hit.n),
+            None => self.shape.pdf_direction(r.p, hit.p, hit.n),
         }
     }
 }

@@ -101,6 +101,12 @@ pub trait Shape: Send + Sync {
         self.sample_direction(r, u)
     }
 
+    /// [`Shape::pdf_direction`] where the caller found [`Parallelogram::worth_spherical`] true,
+    /// as [`Shape::sample_direction_near`]. Default: [`Shape::pdf_direction`].
+    fn pdf_direction_near(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
+        self.pdf_direction(r, p, n)
+    }
+
     /// The shape's geometry when it is one sphere: the scene then intersects it and builds its
     /// hits' geometry itself, without a virtual call.
     fn sphere(&self) -> Option<SphereGeometry> {

@@ -125,15 +125,6 @@ impl Rectangle {
         }
     }
 
-    /// `None` where area sampling is used instead.
-    #[inline]
-    fn spherical(&self, o: Vec3) -> Option<SphRect> {
-        if !self.pg.worth_spherical(o) {
-            return None;
-        }
-        self.spherical_rect(o)
-    }
-
     /// [`Shape::sample_direction`] by solid angle: `None` where [`Rectangle::spherical_rect`] is
     /// ill-conditioned (area sampling then), else the sample, `None` if not finite. Inlined, with
     /// the set-up, into [`Shape::sample_direction_near`] (the scene's area samples do not get
@@ -149,6 +140,16 @@ impl Rectangle {
         );
         let pdf = 1.0 / q.s;
         Some((p.is_finite() && pdf.is_finite()).then(|| DirectionSample::new(r, p, self.pg.n, uv, pdf)))
+    }
+
+    /// The spherical rectangle `o` samples (`None` where area sampling is used instead): the
+    /// choice `sample_direction` and `pdf_direction` make, for the tests.
+    #[cfg(test)]
+    fn spherical(&self, o: Vec3) -> Option<SphRect> {
+        if !self.pg.worth_spherical(o) {
+            return None;
+        }
+        self.spherical_rect(o)
     }
 
     /// The spherical rectangle seen from `o`, or `None` where it is ill-conditioned.
@@ -274,7 +275,14 @@ impl Shape for Rectangle {
     }
 
     fn pdf_direction(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
-        match self.spherical(r) {
+        if self.pg.worth_spherical(r) {
+            return self.pdf_direction_near(r, p, n);
+        }
+        self.pg.pdf_area(r, p, n)
+    }
+
+    fn pdf_direction_near(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
+        match self.spherical_rect(r) {
             Some(q) => 1.0 / q.s,
             None => self.pg.pdf_area(r, p, n),
         }
