@@ -66,7 +66,32 @@ pub enum Roughness {
     /// `alpha` as a texture: α_u = α_v = eval_1(uv), one lookup.
     Isotropic(Arc<dyn Texture>),
     /// `alpha_u` and `alpha_v`, at least one a texture.
-    Anisotropic(Arc<dyn Texture>, Arc<dyn Texture>),
+    Anisotropic(Alpha, Alpha),
+}
+
+/// One roughness of [`Roughness::Anisotropic`]: a texture, or a plain number's value (its
+/// `eval_1`, the same everywhere) kept so that it is read without a call.
+#[derive(Clone)]
+pub enum Alpha {
+    Fixed(f32),
+    Varying(Arc<dyn Texture>),
+}
+
+impl Alpha {
+    fn new(t: Arc<dyn Texture>) -> Self {
+        match t.constant() {
+            Some(_) => Alpha::Fixed(t.eval_1(Vec2::ZERO)),
+            None => Alpha::Varying(t),
+        }
+    }
+
+    #[inline]
+    fn at(&self, uv: Vec2) -> f32 {
+        match self {
+            Alpha::Fixed(a) => *a,
+            Alpha::Varying(t) => t.eval_1(uv),
+        }
+    }
 }
 
 impl Roughness {
@@ -83,8 +108,8 @@ impl Roughness {
             }
             Roughness::Anisotropic(u, v) => MicrofacetDistribution::new(
                 base.kind,
-                u.eval_1(sp.uv),
-                v.eval_1(sp.uv),
+                u.at(sp.uv),
+                v.at(sp.uv),
                 base.sample_visible,
             ),
         }
@@ -110,18 +135,18 @@ pub(crate) fn read_roughness(props: &mut Props) -> Result<(MicrofacetDistributio
         ));
     }
     let (kind, sample_visible, alphas) = MicrofacetDistribution::read_kind(props)?;
-    let roughness = match alphas {
-        AlphaParams::Anisotropic => Roughness::Anisotropic(
-            read_alpha_texture(props, "alpha_u")?,
-            read_alpha_texture(props, "alpha_v")?,
-        ),
-        AlphaParams::Isotropic => Roughness::Isotropic(read_alpha_texture(props, "alpha")?),
-    };
     let mean = |t: &Arc<dyn Texture>| luz_core::luminance(t.mean());
-    let (au, av) = match &roughness {
-        Roughness::Isotropic(a) => (mean(a), mean(a)),
-        Roughness::Anisotropic(u, v) => (mean(u), mean(v)),
-        Roughness::Constant => unreachable!("a texture was given"),
+    let (au, av, roughness) = match alphas {
+        AlphaParams::Anisotropic => {
+            let u = read_alpha_texture(props, "alpha_u")?;
+            let v = read_alpha_texture(props, "alpha_v")?;
+            let (au, av) = (mean(&u), mean(&v));
+            (au, av, Roughness::Anisotropic(Alpha::new(u), Alpha::new(v)))
+        }
+        AlphaParams::Isotropic => {
+            let a = read_alpha_texture(props, "alpha")?;
+            (mean(&a), mean(&a), Roughness::Isotropic(a))
+        }
     };
     let base = MicrofacetDistribution::new(kind, au, av, sample_visible);
     Ok((base, roughness))
