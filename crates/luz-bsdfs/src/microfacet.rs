@@ -261,14 +261,15 @@ impl MicrofacetDistribution {
                 if a == 0.0 {
                     return 0.0;
                 }
-                // Beyond a = 6 Λ < e^{−36}: G1 = 1 to f64 precision.
-                if a > 6.0 {
+                // Beyond a = SLOPE_MAX, Λ < e^{−a²}/(4a³√π) < 1.4e-9: G1 = 1.
+                if a > SLOPE_MAX {
                     return 1.0;
                 }
-                // 1 + Λ = (1 + erf a)/2 + e^{−a²}/(2a√π), each term positive.
-                let one_plus_lambda =
-                    1.0 - 0.5 * erfc(a) + (-a * a).exp() * INV_SQRT_PI / (2.0 * a);
-                1.0 / one_plus_lambda
+                // 1 + Λ = (1 + erf a)/2 + e^{−a²}/(2a√π)
+                //       = 1 + e^{−a²}·(1/(2a√π) − erfc(a)e^{a²}/2), one e^{−a²} for both
+                // terms, erfc(a)e^{a²} in 4e-9: G1 within 1e-8 (see the test).
+                let gauss = (-a * a).exp();
+                1.0 / (1.0 + gauss * (INV_SQRT_PI / (2.0 * a) - 0.5 * erfc_scaled(a)))
             }
         }
     }
@@ -762,6 +763,8 @@ fn erfinv(x: f64) -> f64 {
 
 /// Complementary error function, relative error < 1.2e-7 everywhere: the Chebyshev-fitted
 /// form erfc(z) ≈ t·exp(−z² + P(t)), t = 1/(1 + z/2) (Press et al., Numerical Recipes, §6.2).
+// The tests' (the samplers use erfc_scaled).
+#[cfg(test)]
 pub(crate) fn erfc(x: f64) -> f64 {
     let z = x.abs();
     let t = 1.0 / (1.0 + 0.5 * z);
@@ -1007,6 +1010,33 @@ pub(crate) mod tests {
                 assert!((total - 1.0).abs() < tol, "{d:?} θ={th}: ∫pdf = {total}");
             }
         }
+    }
+
+    /// Beckmann's `g1_exact` against 1/(1 + Λ) with Λ in f64's precision.
+    #[test]
+    fn beckmann_g1_exact_is_accurate() {
+        // Λ from erf(a) = 2/√π·e^{−a²}·Σ (2a²)ⁿ a/(1·3·…·(2n+1)), all terms positive (f64's
+        // precision), over a = 1e-6 … 16 on a log scale.
+        let erf = |a: f64| {
+            let (mut term, mut sum, mut n) = (a, a, 0.0);
+            while term > 1e-18 * sum {
+                n += 1.0;
+                term *= 2.0 * a * a / (2.0 * n + 1.0);
+                sum += term;
+            }
+            2.0 * INV_SQRT_PI * (-a * a).exp() * sum
+        };
+        let d = MicrofacetDistribution::new(MicrofacetKind::Beckmann, 1.0, 1.0, true);
+        let mut worst = 0.0f64;
+        for i in 0..=20_000 {
+            let v = Vec3::new(1.0, 0.0, 10f32.powf(-6.0 + 7.2 * i as f32 / 20_000.0)).normalize();
+            let (xy, z2) = d.projected_roughness(v);
+            let a = (z2 as f64 / xy as f64).sqrt();
+            let lambda = 0.5 * (erf(a) - 1.0) + (-a * a).exp() * INV_SQRT_PI / (2.0 * a);
+            worst = worst.max((d.g1_exact(v) * (1.0 + lambda) - 1.0).abs());
+        }
+        // Measured 1.2e-9 (the previous form, with the erfc below: 1.8e-8).
+        assert!(worst < 1e-8, "max relative error of G1 {worst:e}");
     }
 
     /// `g1_exact` is 1/(1 + Λ) for the exact Λ (both kinds), and it normalizes the visible
