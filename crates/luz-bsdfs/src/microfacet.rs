@@ -117,6 +117,7 @@ impl MicrofacetDistribution {
         if kind == MicrofacetKind::Beckmann && sample_visible {
             // The visible-slope table is built with the scene, not by the first sample.
             std::sync::LazyLock::force(&SLOPE_GUESS);
+            std::sync::LazyLock::force(&SLOPE_TOP);
         }
         Ok((kind, sample_visible, alphas))
     }
@@ -525,7 +526,7 @@ impl SlopeCdf {
         // Unless wi is within atan(1/SLOPE_MAX) of the horizon, the range ends at SLOPE_MAX.
         if sin_t * SLOPE_MAX > cos_t {
             cdf.x_hi = cos_t / sin_t;
-            cdf.c_hi = cdf.eval(cdf.x_hi).0;
+            cdf.c_hi = slope_top(cos_t, sin_t);
         }
         cdf
     }
@@ -629,6 +630,59 @@ fn erfc_scaled(z: f64) -> f64 {
         p = c + p * t;
     }
     p
+}
+
+/// Cells of [`SLOPE_TOP`] in w = tan(θ/2) ∈ [0, 1].
+const TOP_CELLS: usize = 256;
+
+/// C(cot θ) of [`SlopeCdf`] (the top of its range where cot θ < SLOPE_MAX) as one cubic in the
+/// cell's t ∈ [0, 1) per cell of w = tan(θ/2): the Lagrange cubic through the nodes around it
+/// (within 1.0e-9, see the test), in place of an e^{−x²} and erfc for every such view.
+static SLOPE_TOP: std::sync::LazyLock<Box<[[f64; 4]; TOP_CELLS]>> =
+    std::sync::LazyLock::new(build_slope_top);
+
+/// C(cot θ) at w = tan(θ/2) in f64: cos θ + ½e^{−c²}(sin θ/√π − cos θ·erfc(c)e^{c²}),
+/// c = cot θ (C of [`SlopeCdf`], with erfc(c)e^{c²} within 4e-9 and e^{−c²} in f64).
+fn slope_top_f64(w: f64) -> f64 {
+    let (sin_t, cos_t) = (2.0 * w.atan()).sin_cos();
+    let c = cos_t / sin_t;
+    cos_t + 0.5 * (-c * c).exp() * (sin_t * INV_SQRT_PI - cos_t * erfc_scaled(c))
+}
+
+fn build_slope_top() -> Box<[[f64; 4]; TOP_CELLS]> {
+    let node = |k: usize| slope_top_f64(k as f64 / TOP_CELLS as f64);
+    let mut table = Box::new([[0.0; 4]; TOP_CELLS]);
+    for (i, cell) in table.iter_mut().enumerate() {
+        // Nodes i − 1 … i + 2 (shifted inside [0, 1] at the ends) at t = first − i, ….
+        let first = i.clamp(1, TOP_CELLS - 2) - 1;
+        let ts: [f64; 4] = std::array::from_fn(|k| (first + k) as f64 - i as f64);
+        for k in 0..4 {
+            // The Lagrange basis polynomial of node k, y_k/∏(t_k − r) · ∏(t − r) over the
+            // other nodes r, expanded.
+            let r: Vec<f64> = (0..4).filter(|&m| m != k).map(|m| ts[m]).collect();
+            let scale = node(first + k) / r.iter().map(|&x| ts[k] - x).product::<f64>();
+            let basis = [
+                -r[0] * r[1] * r[2],
+                r[0] * r[1] + r[0] * r[2] + r[1] * r[2],
+                -(r[0] + r[1] + r[2]),
+                1.0,
+            ];
+            for (c, b) in cell.iter_mut().zip(basis) {
+                *c += scale * b;
+            }
+        }
+    }
+    table
+}
+
+/// [`SLOPE_TOP`] at the view (sin θ, 0, cos θ).
+#[inline(always)]
+fn slope_top(cos_t: f64, sin_t: f64) -> f64 {
+    let p = sin_t / (1.0 + cos_t) * TOP_CELLS as f64;
+    let i = (p as u32).min(TOP_CELLS as u32 - 1);
+    let t = p - i as f64;
+    let [a, b, c, d] = SLOPE_TOP[i as usize];
+    a + t * (b + t * (c + t * d))
 }
 
 /// Cells of [`SLOPE_GUESS`] in w = tan(θ/2) ∈ [0, 1] (smooth in θ at both ends, unlike cos θ
@@ -1010,6 +1064,21 @@ pub(crate) mod tests {
                 assert!((total - 1.0).abs() < tol, "{d:?} θ={th}: ∫pdf = {total}");
             }
         }
+    }
+
+    /// [`SLOPE_TOP`] against its f64 form between the nodes, where cot θ < SLOPE_MAX.
+    #[test]
+    fn slope_top_matches_its_f64_form() {
+        let mut worst = 0.0f64;
+        for i in 0..=100_000 {
+            let low = (1.0 / SLOPE_MAX).atan();
+            let theta = low + i as f64 / 100_000.0 * (std::f64::consts::FRAC_PI_2 - low);
+            let (sin_t, cos_t) = theta.sin_cos();
+            let w = sin_t / (1.0 + cos_t);
+            worst = worst.max((slope_top(cos_t, sin_t) - slope_top_f64(w)).abs());
+        }
+        // Measured 1.0e-9 (C(cot θ) through SlopeCdf::eval, with e^{−x²} in f32: 8.4e-9).
+        assert!(worst < 2e-9, "max error {worst:e}");
     }
 
     /// Beckmann's `g1_exact` against 1/(1 + Λ) with Λ in f64's precision.
