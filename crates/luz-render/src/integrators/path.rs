@@ -40,9 +40,8 @@ impl Integrator for PathIntegrator {
             return (Rgb::ZERO, 0.0);
         }
         let ctx = BsdfContext::default();
-        // Read once: the loop's tests then use registers, not `self` and `scene` in memory.
+        // Read once: the loop's tests then use registers, not `self` in memory.
         let hide_first = self.hide_emitters;
-        let has_environment = scene.has_environment();
         let last = self.max_depth.map_or(u32::MAX, |m| m - 1);
         let rr_depth = self.rr_depth;
         // Radiance and throughput in 16-byte vectors: one instruction per operation, not two
@@ -53,38 +52,32 @@ impl Integrator for PathIntegrator {
         let mut alpha = 0.0;
         let mut prev = Prev::camera();
         let mut depth = 0u32;
-        // Counted here and added once (and on every return).
-        let mut rays = 0u64;
-        loop {
-            // A path without a depth limit (max_depth -1 and a large rr_depth in a closed
-            // scene) may bounce for ever: a stop ends it (the renderer discards the pass).
-            // Looked at every 16th bounce: soon enough, and most paths end before the second.
-            if depth.is_multiple_of(16) && counters.stopped() {
-                counters.rays += rays;
-                return (Rgb::ZERO, 0.0);
-            }
-            rays += 1;
-            let visible = depth > 0 || !hide_first;
+        // Whether emission found at `depth` counts (tested after the rarer condition: at a hit
+        // on an emitter or an escape, not at every vertex).
+        let visible = |depth: u32| depth > 0 || !hide_first;
+        // Shadow rays counted here; the paths' rays, one per iteration, are what the loop
+        // gives back (the depth, plus one where it ends before the depth's increment). Added
+        // once, on every return.
+        let mut shadow_rays = 0u64;
+        let iterations = loop {
             // The hit is read where the query left it (bound by reference: moved out of the
             // `Option`, it was copied before every interaction).
             let found = scene.intersect(&ray);
             let Some(hit) = &found else {
-                if has_environment && visible {
+                if scene.has_environment() && visible(depth) {
                     let (le, w) = prev.environment(scene, ray.d);
                     l += beta * Vec3A::from(le) * w;
-                    if depth == 0 {
-                        alpha = 1.0;
-                    }
+                    // (Past the camera ray it is 1 already: the camera ray hit.)
+                    alpha = 1.0;
                 }
-                break;
+                break depth + 1;
             };
-            if depth == 0 {
-                alpha = 1.0;
-            }
+            // Opaque once the camera ray hits; set at every vertex, without a depth test.
+            alpha = 1.0;
             let si = scene.interaction(&ray, hit);
 
             // Emission found by the BSDF sample (or the camera ray).
-            if visible && si.emitter.is_some() {
+            if si.emitter.is_some() && visible(depth) {
                 let le = si.emitted();
                 if le != Rgb::ZERO {
                     let w = if !prev.delta {
@@ -100,7 +93,7 @@ impl Integrator for PathIntegrator {
 
             // `depth + 1 >= max_depth`, without the overflow at u32::MAX.
             if depth >= last {
-                break;
+                break depth + 1;
             }
 
             // Next-event estimation. The previous event has been read: this vertex's point goes
@@ -120,7 +113,7 @@ impl Integrator for PathIntegrator {
                     // A delta light takes f alone (`eval_pdf`'s f has the bits of `eval`).
                     let ((f, bsdf_pdf), bs) = si.bsdf_eval_pdf_sample_local(&ctx, es.d, u1, u2);
                     if f != Rgb::ZERO {
-                        rays += 1;
+                        shadow_rays += 1;
                         if scene.unoccluded(r, &es) {
                             let w = if es.delta { 1.0 } else { power_heuristic(es.pdf, bsdf_pdf) };
                             l += beta * Vec3A::from(f) * si.abs_cos(es.d) * Vec3A::from(es.weight) * w;
@@ -132,27 +125,35 @@ impl Integrator for PathIntegrator {
                 };
 
             // BSDF sampling.
-            let Some(bs) = bs.and_then(|bs| si.sample_to_world(bs)) else { break };
+            let Some(bs) = bs.and_then(|bs| si.sample_to_world(bs)) else { break depth + 1 };
             beta *= Vec3A::from(bs.weight);
             eta *= bs.eta;
             prev.pdf = bs.pdf;
             prev.delta = bs.lobe.is_delta();
             ray = si.spawn_ray(bs.wo);
             depth += 1;
+            // A path without a depth limit (max_depth -1 and a large rr_depth in a closed
+            // scene) may bounce for ever: a stop ends it (the renderer discards the pass).
+            // Looked at every 16th bounce: soon enough, and most paths end before the second
+            // (not at the camera ray: the renderer looked after the previous sample).
+            if depth.is_multiple_of(16) && counters.stopped() {
+                counters.rays += shadow_rays + depth as u64;
+                return (Rgb::ZERO, 0.0);
+            }
 
             let beta_max = beta.max_element();
             if !(beta_max > 0.0) {
-                break;
+                break depth;
             }
             if depth >= rr_depth {
                 let q = (beta_max * eta * eta).min(0.95);
                 if sampler.next_1d() >= q {
-                    break;
+                    break depth;
                 }
                 beta /= q;
             }
-        }
-        counters.rays += rays;
+        };
+        counters.rays += shadow_rays + iterations as u64;
         (l.into(), alpha)
     }
 
