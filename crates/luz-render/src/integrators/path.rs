@@ -10,7 +10,7 @@
 //! Russian roulette follows Mitsuba: survival probability min(max(β)·η², 0.95).
 
 use crate::integrator::{Counters, Integrator, IntegratorKind, Prev, read_depths};
-use luz_core::bsdf::BsdfContext;
+use luz_core::bsdf::{BsdfContext, BsdfFlags};
 use luz_core::emitter::EmitterHit;
 use luz_core::geometry::Ray;
 use luz_core::props::{Props, Result};
@@ -51,6 +51,10 @@ impl Integrator for PathIntegrator {
         let mut eta = 1.0f32;
         let mut alpha = 0.0;
         let mut prev = Prev::camera();
+        // The previous event's lobe, kept as the sample gave it; `prev.delta` is derived from it
+        // only where emission is weighted (at an emitter or an escape), not at every vertex.
+        // The camera's stands for a delta event.
+        let mut prev_lobe = BsdfFlags::DELTA_REFLECTION;
         let mut depth = 0u32;
         // Whether emission found at `depth` counts (tested after the rarer condition: at a hit
         // on an emitter or an escape, not at every vertex).
@@ -65,6 +69,7 @@ impl Integrator for PathIntegrator {
             let found = scene.intersect(&ray);
             let Some(hit) = &found else {
                 if scene.has_environment() && visible(depth) {
+                    prev.delta = prev_lobe.is_delta();
                     let (le, w) = prev.environment(scene, ray.d);
                     l += beta * Vec3A::from(le) * w;
                     // (Past the camera ray it is 1 already: the camera ray hit.)
@@ -80,7 +85,7 @@ impl Integrator for PathIntegrator {
             if si.emitter.is_some() && visible(depth) {
                 let le = si.emitted();
                 if le != Rgb::ZERO {
-                    let w = if !prev.delta {
+                    let w = if !prev_lobe.is_delta() {
                         let e = scene.instances[si.instance as usize].emitter.expect("emitter present");
                         let h = EmitterHit { d: ray.d, dist: hit.t, p: si.p, n: si.ng };
                         power_heuristic(prev.pdf, scene.emitter_pdf(e, &prev.r, &h))
@@ -129,7 +134,7 @@ impl Integrator for PathIntegrator {
             beta *= Vec3A::from(bs.weight);
             eta *= bs.eta;
             prev.pdf = bs.pdf;
-            prev.delta = bs.lobe.is_delta();
+            prev_lobe = bs.lobe;
             ray = si.spawn_ray(bs.wo);
             depth += 1;
             // A path without a depth limit (max_depth -1 and a large rr_depth in a closed
