@@ -49,7 +49,9 @@ impl Integrator for PathIntegrator {
         let mut l = Vec3A::ZERO;
         let mut beta = Vec3A::ONE;
         let mut eta = 1.0f32;
-        let mut alpha = 0.0;
+        // Opaque unless the camera ray escapes where no environment is seen (set there, not
+        // at every vertex).
+        let mut alpha = 1.0;
         let mut prev = Prev::camera();
         // The previous event's lobe, kept as the sample gave it; `prev.delta` is derived from it
         // only where emission is weighted (at an emitter or an escape), not at every vertex.
@@ -72,13 +74,11 @@ impl Integrator for PathIntegrator {
                     prev.delta = prev_lobe.is_delta();
                     let (le, w) = prev.environment(scene, ray.d);
                     l += beta * Vec3A::from(le) * w;
-                    // (Past the camera ray it is 1 already: the camera ray hit.)
-                    alpha = 1.0;
+                } else if depth == 0 {
+                    alpha = 0.0;
                 }
                 break depth + 1;
             };
-            // Opaque once the camera ray hits; set at every vertex, without a depth test.
-            alpha = 1.0;
             let si = scene.interaction(&ray, hit);
 
             // Emission found by the BSDF sample (or the camera ray).
