@@ -282,7 +282,9 @@ impl<'a> SurfaceInteraction<'a> {
     /// does: `bsdf_sample`'s result.
     #[inline]
     pub fn sample_to_world(&self, s: BsdfSample) -> Option<BsdfSample> {
-        if !(s.pdf > 0.0) || s.wo.z == 0.0 || !s.weight.is_finite() {
+        // (A sample with `wo.z == 0` is refused too: the side test below finds wi_local.z · 0,
+        // never > 0.)
+        if !(s.pdf > 0.0) || !crate::simd_math::all_finite(s.weight) {
             return None;
         }
         // The frame is orthonormal, so a unit local direction stays unit (to a few ulps).
