@@ -959,7 +959,7 @@ impl Scene {
         let scale = |mut s: EmitterSample| {
             s.pdf *= pmf;
             s.weight /= pmf;
-            (s.weight.is_finite() && s.pdf > 0.0).then_some((i as u32, s))
+            (crate::simd_math::all_finite(s.weight) && s.pdf > 0.0).then_some((i as u32, s))
         };
         // Emitter `i`'s sample; a diffuse surface is sampled here, with one virtual call (its
         // shape's) instead of two.

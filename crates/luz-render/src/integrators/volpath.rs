@@ -583,7 +583,7 @@ impl VolpathIntegrator {
             return Vec3A::ZERO;
         };
         es.weight /= scene.emitter_selection_pmf(i);
-        if !es.weight.is_finite() {
+        if !luz_core::simd_math::all_finite(es.weight) {
             return Vec3A::ZERO;
         }
         debug_assert!(es.p == ps.position && es.n == Vec3::ZERO && es.dist.is_finite());
