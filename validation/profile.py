@@ -23,7 +23,8 @@ it calls (callgrind's inclusive cost of each direct callee):
   integrator    the integrator's own code (its loop, Russian roulette, MIS weights, the
                 sampler's requests inlined into it) and callees not named above
   camera + film camera rays, the sampler's per-sample set-up and the film splat (the render
-                loop outside the integrator)
+                loop outside the integrator); where the integrator is inlined into the
+                loop (`path`, `volpath`: `Integrator::kind`), they count as "integrator"
 
 With the efficiency ratio luz / Mitsuba `llvm_ad_rgb` of the committed bench
 (`validation/report/summary.json`), it states what 2x needs: the speed-up over today's time
@@ -135,10 +136,16 @@ def profile(scene, samples_target, min_spp, tmp):
     b = blocks(ann)
     loop = [k for k in b if k.startswith("luz_render::renderer::render_passes::{{closure}}")]
     lis = [k for k in b if re.search(r"as luz_render::integrator::Integrator>::li$", k)]
-    if not loop or not lis:
+    # `path` and `volpath` are inlined into the renderer's sample loop (`Integrator::kind`):
+    # the loop is then the function that makes the closest-hit queries, and its own
+    # instructions (the integrator's with the camera's and the film's) all count as
+    # "integrator", "camera + film" keeping only what is outside it.
+    hits = [k for k in b if any(stage_of(c) == "closest hit" for c, _, _ in b[k][1])]
+    if not loop or not (lis or hits):
         raise SystemExit(f"profile.py: no sampling loop or integrator in the profile of {scene}")
     total = max(b[k][0] for k in loop)
-    li = max(lis, key=lambda k: b[k][0])
+    inlined = not lis
+    li = max(lis or hits, key=lambda k: b[k][0])
     shares = dict.fromkeys(COLUMNS, 0)
     for callee, cost, _ in b[li][1]:
         shares[stage_of(callee) or "integrator"] += cost
@@ -146,7 +153,8 @@ def profile(scene, samples_target, min_spp, tmp):
     shares["camera + film"] = total - b[li][0]
     n = w * h * spp
     return {"scene": str(scene.relative_to(ROOT)), "size": f"{w}x{h}", "spp": spp,
-            "per_sample": total / n, "shares": {k: v / total for k, v in shares.items()}}
+            "per_sample": total / n, "shares": {k: v / total for k, v in shares.items()},
+            "inlined": inlined}
 
 
 def efficiencies():
@@ -201,7 +209,9 @@ def main(argv=None):
         "docstring). Instructions per sample of the render loop, and each stage's share of them. "
         "`eff` is the committed bench's efficiency ratio luz ÷ `llvm_ad_rgb` (its paired rounds' where it has them); `2× needs` the speed-up "
         "over today's time per sample that a ratio of 2 needs at equal variance (2 ÷ eff); `rays bound` "
-        "the speed-up if everything but the ray queries cost nothing (1 ÷ their share).",
+        "the speed-up if everything but the ray queries cost nothing (1 ÷ their share). A `*` after "
+        "the integrator's share: its `li` is inlined into the sample loop (`Integrator::kind`), so the "
+        "camera's and the film's instructions are counted there.",
         "",
         "| scene | size × spp | instr/sample | " + " | ".join(COLUMNS) + " | eff | 2× needs | rays bound |",
         "|---" * (len(COLUMNS) + 6) + "|",
@@ -213,7 +223,8 @@ def main(argv=None):
         tail = f"{eff:.2f} | {2 / eff:.2f}×" if eff else "— | —"
         bound = f"{1 / rays:.1f}×" if rays > 0 else "—"
         lines.append(f"| {r['scene']} | {r['size']} × {r['spp']} | {r['per_sample']:.0f} | "
-                     + " | ".join(f"{100 * sh[c]:.0f}%" for c in COLUMNS) + f" | {tail} | {bound} |")
+                     + " | ".join(f"{100 * sh[c]:.0f}%" + ("*" if c == "integrator" and r.get("inlined") else "")
+                                  for c in COLUMNS) + f" | {tail} | {bound} |")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines) + "\n")
     (args.out.with_suffix(".json")).write_text(json.dumps(rows, indent=1) + "\n")
