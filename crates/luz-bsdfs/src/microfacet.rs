@@ -675,13 +675,20 @@ fn build_slope_top() -> Box<[[f64; 4]; TOP_CELLS]> {
     table
 }
 
+/// The cell of a table of `cells` cells that the coordinate `p` ≥ 0 falls in (the last one
+/// for p ≥ cells), and p's fraction of the way through it.
+#[inline(always)]
+fn table_cell(p: f64, cells: usize) -> (usize, f64) {
+    // Through u32: a saturating f64 → usize conversion takes a dozen instructions.
+    let i = (p as u32).min(cells as u32 - 1);
+    (i as usize, p - i as f64)
+}
+
 /// [`SLOPE_TOP`] at the view (sin θ, 0, cos θ).
 #[inline(always)]
 fn slope_top(cos_t: f64, sin_t: f64) -> f64 {
-    let p = sin_t / (1.0 + cos_t) * TOP_CELLS as f64;
-    let i = (p as u32).min(TOP_CELLS as u32 - 1);
-    let t = p - i as f64;
-    let [a, b, c, d] = SLOPE_TOP[i as usize];
+    let (i, t) = table_cell(sin_t / (1.0 + cos_t) * TOP_CELLS as f64, TOP_CELLS);
+    let [a, b, c, d] = SLOPE_TOP[i];
     a + t * (b + t * (c + t * d))
 }
 
@@ -753,13 +760,8 @@ fn build_slope_guess() -> Box<GuessTable> {
 /// C⁻¹(u) of [`beckmann_visible_slopes`] bilinearly interpolated in [`SLOPE_GUESS`].
 #[inline(always)]
 fn slope_guess(cos_t: f64, sin_t: f64, ux: f32) -> f64 {
-    let cell = |p: f64, cells: usize| {
-        // Through u32: a saturating f64 → usize conversion takes a dozen instructions.
-        let i = (p as u32).min(cells as u32 - 1);
-        (i as usize, p - i as f64)
-    };
-    let (i, fi) = cell(sin_t / (1.0 + cos_t) * GUESS_ROWS as f64, GUESS_ROWS);
-    let (j, fj) = cell(guess_column(ux), GUESS_COLS - 1);
+    let (i, fi) = table_cell(sin_t / (1.0 + cos_t) * GUESS_ROWS as f64, GUESS_ROWS);
+    let (j, fj) = table_cell(guess_column(ux), GUESS_COLS - 1);
     let table = &*SLOPE_GUESS;
     let lerp = |row: &[f32; GUESS_COLS]| row[j] as f64 + fj * (row[j + 1] as f64 - row[j] as f64);
     let (a, b) = (lerp(&table[i]), lerp(&table[i + 1]));

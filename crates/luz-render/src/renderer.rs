@@ -211,8 +211,8 @@ struct TileJob<'a> {
 /// if `stop` was raised meanwhile (the integrators return early then, so none of the tile's
 /// samples may be used).
 ///
-/// The sample loop is compiled for the integrator (`path`'s estimator inlined: no call per
-/// sample), the camera (a built-in camera's ray inlined) and the filter's splat ([`Splat`]): no
+/// The sample loop is compiled for the integrator (`path`'s and `volpath`'s estimators
+/// inlined: no call per sample), the camera (a built-in camera's ray inlined) and the filter's splat ([`Splat`]): no
 /// dispatch on any of them per sample. A camera that does not read its aperture sample has the
 /// sampler skip the request rather than make it.
 fn render_tile(camera: &dyn Camera, job: &TileJob) -> Option<(Block, Stats)> {
