@@ -5,8 +5,6 @@
 //! sample, dimension); their permutations come from exactly pairwise-uniform families (see
 //! [`Shuffle`]), which costs a few instructions per dimension.
 
-use rand::Rng;
-use rand_pcg::Pcg32;
 use std::num::NonZeroU32;
 
 /// Uniform samples in [0, 1) from one PCG32 stream, or, for the stratified samplers, one sample
@@ -180,6 +178,26 @@ impl Sampler {
         }
     }
 
+    /// A path vertex's three requests: [`Sampler::next_2d`], [`Sampler::next_1d`] and
+    /// [`Sampler::next_2d`], in that order, with their values (the same bits as the three
+    /// calls). A stream takes its five numbers' output permutations and conversions four at a
+    /// time, in the lanes of one vector ([`uniform4`]), rather than one by one.
+    #[inline]
+    pub fn next_2d_1d_2d(&mut self) -> (glam::Vec2, f32, glam::Vec2) {
+        match &mut self.0 {
+            Source::Set(set) => {
+                let a = (set.two)(set);
+                let b = (set.one)(set);
+                (a, b, (set.two)(set))
+            }
+            Source::Stream(rng) => {
+                let [x0, y0, u, x1] = uniform4(rng.states());
+                let y1 = uniform(rng);
+                (glam::Vec2::new(x0, y0), u, glam::Vec2::new(x1, y1))
+            }
+        }
+    }
+
     /// Advances past one 2D request as [`Sampler::next_2d`] would, without computing its value:
     /// every later request returns the same bits as after `next_2d` (for a request the caller
     /// does not read, e.g. a pinhole's aperture sample). The plain sets' requests only step
@@ -195,8 +213,8 @@ impl Sampler {
                 (set.two)(set);
             }
             Source::Stream(rng) => {
-                rng.next_u32();
-                rng.next_u32();
+                rng.step();
+                rng.step();
             }
         }
     }
@@ -219,6 +237,84 @@ fn set_seed(mixed: u64, pixel: u64, epoch: u32) -> u64 {
 fn uniform(rng: &mut Pcg32) -> f32 {
     // 24 random mantissa bits: every value is exactly representable and < 1.
     (rng.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)
+}
+
+/// [`uniform`] of the outputs of four states (in order), computed in the four 64-bit lanes of
+/// one vector: the same integer operations on each lane, so the same bits.
+#[inline(always)]
+fn uniform4(s: [u64; 4]) -> [f32; 4] {
+    use wide::{f32x8, i32x8, u32x8, u64x4};
+    let s = u64x4::from(s);
+    // The xorshift of [`Pcg32::output`] in each lane's low half (its high bits are dropped
+    // next, as the conversion to u32 drops them).
+    let xsh = ((s >> 18) ^ s) >> 27;
+    // xsh in both halves of the lane: shifted right by the rotation, the low half is
+    // `xsh.rotate_right(rot)`.
+    let high = xsh << 32;
+    let rotated = (high | (high >> 32)) >> (s >> 59);
+    // Each low half's top 24 bits, converted as `uniform` converts them (the high halves are
+    // converted too, and dropped).
+    let top: u32x8 = wide::bytemuck::cast::<u64x4, u32x8>(rotated) >> 8;
+    let f = f32x8::from_i32x8(wide::bytemuck::cast::<u32x8, i32x8>(top))
+        * f32x8::splat(1.0 / 16_777_216.0);
+    let f = f.to_array();
+    [f[0], f[2], f[4], f[6]]
+}
+
+/// PCG32 (O'Neill 2014: XSH RR output of a 64-bit LCG), the numbers of `rand_pcg::Pcg32`
+/// (test `pcg32_is_rand_pcgs`), with its state at hand for [`uniform4`].
+#[derive(Clone, Copy, Debug)]
+struct Pcg32 {
+    state: u64,
+    increment: u64,
+}
+
+impl Pcg32 {
+    const MULTIPLIER: u64 = 6_364_136_223_846_793_005;
+
+    #[inline(always)]
+    fn new(state: u64, stream: u64) -> Self {
+        let increment = (stream << 1) | 1;
+        let mut pcg = Pcg32 {
+            state: state.wrapping_add(increment),
+            increment,
+        };
+        pcg.step();
+        pcg
+    }
+
+    #[inline(always)]
+    fn step(&mut self) {
+        self.state = self
+            .state
+            .wrapping_mul(Self::MULTIPLIER)
+            .wrapping_add(self.increment);
+    }
+
+    /// The output permutation of a state.
+    #[inline(always)]
+    fn output(state: u64) -> u32 {
+        let rot = (state >> 59) as u32;
+        let xsh = (((state >> 18) ^ state) >> 27) as u32;
+        xsh.rotate_right(rot)
+    }
+
+    #[inline(always)]
+    fn next_u32(&mut self) -> u32 {
+        let state = self.state;
+        self.step();
+        Self::output(state)
+    }
+
+    /// The next four states, whose outputs four [`Pcg32::next_u32`] would return, stepped past.
+    #[inline(always)]
+    fn states(&mut self) -> [u64; 4] {
+        std::array::from_fn(|_| {
+            let state = self.state;
+            self.step();
+            state
+        })
+    }
 }
 
 /// SplitMix64's finalizer: decorrelates nearby seeds and stream ids.
@@ -2546,6 +2642,54 @@ fn permute_masked(mut i: u32, l: u32, w: u32, p: u32) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pcg32_is_rand_pcgs() {
+        use rand::Rng;
+        for (seed, stream) in [(0, 0), (1, 7), (u64::MAX, 3), (0x9e37_79b9, u64::MAX)] {
+            let mut ours = Pcg32::new(seed, stream);
+            let mut theirs = rand_pcg::Pcg32::new(seed, stream);
+            for _ in 0..1000 {
+                assert_eq!(ours.next_u32(), theirs.next_u32());
+            }
+        }
+    }
+
+    #[test]
+    fn a_vertex_draw_is_its_three_requests() {
+        let same = |mut a: Sampler, mut b: Sampler| {
+            for _ in 0..200 {
+                let (u, v, w) = a.next_2d_1d_2d();
+                let (x, y, z) = (b.next_2d(), b.next_1d(), b.next_2d());
+                assert_eq!(
+                    [u.x, u.y, v, w.x, w.y].map(f32::to_bits),
+                    [x.x, x.y, y, z.x, z.y].map(f32::to_bits)
+                );
+                assert_eq!(a.next_1d().to_bits(), b.next_1d().to_bits());
+            }
+        };
+        for stream in [0, 5, u64::MAX] {
+            same(Sampler::new(3, stream), Sampler::new(3, stream));
+        }
+        let kinds = [
+            Stratification::Stratified { jitter: true },
+            Stratification::Multijitter { jitter: true },
+            Stratification::Orthogonal {
+                strength: 2,
+                jitter: true,
+            },
+            Stratification::Sobol,
+        ];
+        for kind in kinds {
+            let pat = Pattern::new(kind, 16).unwrap();
+            for k in 0..16 {
+                same(
+                    Sampler::in_pattern(9, 0, &pat, 4, k),
+                    Sampler::in_pattern(9, 0, &pat, 4, k),
+                );
+            }
+        }
+    }
 
     #[test]
     fn streams_are_reproducible_and_distinct() {

@@ -107,12 +107,10 @@ impl Integrator for PathIntegrator {
             prev.r.p = si.p;
             prev.r.n = si.ng;
             let r = &prev.r;
-            let u_em = sampler.next_2d();
             // BSDF sampling's numbers are drawn before the shadow ray (the sampler's order is
             // still u_em, u1, u2), so that one BSDF call answers next-event estimation and the
-            // continuation.
-            let u1 = sampler.next_1d();
-            let u2 = sampler.next_2d();
+            // continuation; the three requests in one call (a stream's numbers four at a time).
+            let (u_em, u1, u2) = sampler.next_2d_1d_2d();
             let bs = if si.bsdf.flags().has_smooth()
                 && let Some(es) = scene.sample_emitter(r, u_em) {
                     // A delta light takes f alone (`eval_pdf`'s f has the bits of `eval`).
