@@ -172,8 +172,10 @@ impl Sampler {
         match &mut self.0 {
             Source::Set(set) => (set.two)(set),
             Source::Stream(rng) => {
-                let x = uniform(rng);
-                glam::Vec2::new(x, uniform(rng))
+                // Two lanes of `uniform4` (the optimizer narrows the vector to the lanes used).
+                let [s0, s1] = rng.states();
+                let [x, y, ..] = uniform4([s0, s1, s0, s1]);
+                glam::Vec2::new(x, y)
             }
         }
     }
@@ -306,9 +308,10 @@ impl Pcg32 {
         Self::output(state)
     }
 
-    /// The next four states, whose outputs four [`Pcg32::next_u32`] would return, stepped past.
+    /// The next `N` states, whose outputs `N` calls of [`Pcg32::next_u32`] would return,
+    /// stepped past.
     #[inline(always)]
-    fn states(&mut self) -> [u64; 4] {
+    fn states<const N: usize>(&mut self) -> [u64; N] {
         std::array::from_fn(|_| {
             let state = self.state;
             self.step();
