@@ -2659,6 +2659,29 @@ mod tests {
     }
 
     #[test]
+    fn a_streams_requests_convert_its_numbers_in_order() {
+        // Vector lanes included (`uniform4`): each value is the scalar conversion of the next
+        // of rand_pcg's numbers for the stream.
+        use rand::Rng;
+        for stream in [0, 9, u64::MAX] {
+            let mut s = Sampler::new(4, stream);
+            let mut pcg = rand_pcg::Pcg32::new(mix64(4), mix64(stream ^ 0x9e37_79b9_7f4a_7c15));
+            let mut next = || ((pcg.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)).to_bits();
+            for _ in 0..300 {
+                let (u, v, w) = s.next_2d_1d_2d();
+                let x = s.next_2d();
+                let y = s.next_1d();
+                s.skip_2d();
+                let got = [u.x, u.y, v, w.x, w.y, x.x, x.y, y].map(f32::to_bits);
+                let want: [u32; 8] = std::array::from_fn(|_| next());
+                assert_eq!(got, want);
+                next();
+                next();
+            }
+        }
+    }
+
+    #[test]
     fn a_vertex_draw_is_its_three_requests() {
         let same = |mut a: Sampler, mut b: Sampler| {
             for _ in 0..200 {
