@@ -187,11 +187,7 @@ impl Sampler {
     #[inline]
     pub fn next_2d_1d_2d(&mut self) -> (glam::Vec2, f32, glam::Vec2) {
         match &mut self.0 {
-            Source::Set(set) => {
-                let a = (set.two)(set);
-                let b = (set.one)(set);
-                (a, b, (set.two)(set))
-            }
+            Source::Set(set) => (set.vertex)(set),
             Source::Stream(rng) => {
                 let [x0, y0, u, x1] = uniform4(rng.states());
                 let y1 = uniform(rng);
@@ -1231,6 +1227,7 @@ struct SetState {
     /// on the kind and on every range's permutation family.
     one: Request1d,
     two: Request2d,
+    vertex: RequestVertex,
 }
 
 /// Whether a kind jitters its samples inside their strata.
@@ -1249,278 +1246,272 @@ type Fixed = ([u32; 3], [u32; 2], [u32; 2]);
 
 type Request1d = fn(&mut SetState) -> f32;
 type Request2d = fn(&mut SetState) -> glam::Vec2;
+/// A path vertex's three requests ([`Sampler::next_2d_1d_2d`]): one indirect call for the three.
+type RequestVertex = fn(&mut SetState) -> (glam::Vec2, f32, glam::Vec2);
+
+/// A [`REQUESTS`] entry: the 1D and 2D request functions and their [`RequestVertex`], which
+/// calls them directly. `first:` for a Bose sample's first requests, which hand the sample
+/// over to others ([`SetState::steady`]): its vertex calls whichever the sample holds.
+macro_rules! requests {
+    ($one:expr, $two:expr $(,)?) => {
+        ($one, $two, |s: &mut SetState| {
+            let a = $two(s);
+            let b = $one(s);
+            (a, b, $two(s))
+        })
+    };
+    (first: $one:expr, $two:expr $(,)?) => {
+        ($one, $two, |s: &mut SetState| {
+            let a = (s.two)(s);
+            let b = (s.one)(s);
+            (a, b, (s.two)(s))
+        })
+    };
+}
 
 /// The request functions of each kind, by `Pattern::requests`; the `FieldFamily` and
 /// `SmallFamily` ones where every range the requests shuffle is a field (a small one).
-static REQUESTS: [(Request1d, Request2d); 69] = [
-    (SetState::uniform_1d, SetState::uniform_2d),
-    (
+static REQUESTS: [(Request1d, Request2d, RequestVertex); 69] = [
+    requests!(SetState::uniform_1d, SetState::uniform_2d),
+    requests!(
         SetState::strata_1d::<AnyFamily, false>,
         SetState::stratified_2d::<AnyFamily, false>,
     ),
-    (
+    requests!(
         SetState::strata_1d::<AnyFamily, true>,
         SetState::stratified_2d::<AnyFamily, true>,
     ),
-    (
+    requests!(
         SetState::strata_1d::<FieldFamily, false>,
         SetState::stratified_2d::<FieldFamily, false>,
     ),
-    (
+    requests!(
         SetState::strata_1d::<FieldFamily, true>,
         SetState::stratified_2d::<FieldFamily, true>,
     ),
-    (
+    requests!(
         SetState::strata_1d::<SmallFamily, false>,
         SetState::stratified_2d::<SmallFamily, false>,
     ),
-    (
+    requests!(
         SetState::strata_1d::<SmallFamily, true>,
         SetState::stratified_2d::<SmallFamily, true>,
     ),
-    (
+    requests!(
         SetState::strata_1d::<AnyFamily, false>,
         SetState::multijitter_2d::<AnyFamily, false>,
     ),
-    (
+    requests!(
         SetState::strata_1d::<AnyFamily, true>,
         SetState::multijitter_2d::<AnyFamily, true>,
     ),
-    (
+    requests!(
         SetState::strata_1d::<FieldFamily, false>,
         SetState::multijitter_2d::<FieldFamily, false>,
     ),
-    (
+    requests!(
         SetState::strata_1d::<FieldFamily, true>,
         SetState::multijitter_2d::<FieldFamily, true>,
     ),
-    (
+    requests!(
         SetState::strata_1d::<SmallFamily, false>,
         SetState::multijitter_2d::<SmallFamily, false>,
     ),
-    (
+    requests!(
         SetState::strata_1d::<SmallFamily, true>,
         SetState::multijitter_2d::<SmallFamily, true>,
     ),
-    (SetState::orthogonal_1d, SetState::orthogonal_2d),
-    (SetState::ld_1d::<AnyFamily>, SetState::ld_2d::<AnyFamily>),
-    (
+    requests!(SetState::orthogonal_1d, SetState::orthogonal_2d),
+    requests!(SetState::ld_1d::<AnyFamily>, SetState::ld_2d::<AnyFamily>),
+    requests!(
         SetState::ld_1d::<FieldFamily>,
         SetState::ld_2d::<FieldFamily>,
     ),
-    (
+    requests!(
         SetState::ld_1d::<SmallFamily>,
         SetState::ld_2d::<SmallFamily>,
     ),
-    (
+    requests!(
         SetState::sobol_1d::<AnyFamily, false>,
         SetState::sobol_2d::<AnyFamily, false>,
     ),
-    (
+    requests!(
         SetState::sobol_1d::<FieldFamily, false>,
         SetState::sobol_2d::<FieldFamily, false>,
     ),
-    (
+    requests!(
         SetState::sobol_1d::<SmallFamily, false>,
         SetState::sobol_2d::<SmallFamily, false>,
     ),
     // multijitter on square 2^K × 2^K grids (see `SetState::multijitter_square_2d`).
-    (
+    requests!(
         SetState::strata_pow2_1d::<2, true, false>,
         SetState::multijitter_square_2d::<1, 2, true, false>,
     ),
-    (
+    requests!(
         SetState::strata_pow2_1d::<2, true, true>,
         SetState::multijitter_square_2d::<1, 2, true, true>,
     ),
-    (
+    requests!(
         SetState::strata_pow2_1d::<4, true, false>,
         SetState::multijitter_square_2d::<2, 4, true, false>,
     ),
-    (
+    requests!(
         SetState::strata_pow2_1d::<4, true, true>,
         SetState::multijitter_square_2d::<2, 4, true, true>,
     ),
-    (
+    requests!(
         SetState::strata_pow2_1d::<6, false, false>,
         SetState::multijitter_square_2d::<3, 6, false, false>,
     ),
-    (
+    requests!(
         SetState::strata_pow2_1d::<6, false, true>,
         SetState::multijitter_square_2d::<3, 6, false, true>,
     ),
     // orthogonal, Bose arrays of p ≤ PRIME_MAX (see `SetState::orthogonal_bose_2d`).
-    (
+    requests!(
         SetState::orthogonal_bose_1d::<0, false>,
         SetState::orthogonal_bose_2d::<0, false>,
     ),
-    (
+    requests!(
         SetState::orthogonal_bose_1d::<0, true>,
         SetState::orthogonal_bose_2d::<0, true>,
     ),
     // sobol on 2^B-sample blocks, B = 1 … 5, and ldsampler on 4 and 16 samples (`Pow2`).
-    (
+    requests!(
         SetState::sobol_1d::<Pow2<1>, false>,
         SetState::sobol_2d::<Pow2<1>, false>,
     ),
-    (
+    requests!(
         SetState::sobol_1d::<Pow2<2>, false>,
         SetState::sobol_2d::<Pow2<2>, false>,
     ),
-    (
+    requests!(
         SetState::sobol_1d::<Pow2<3>, false>,
         SetState::sobol_2d::<Pow2<3>, false>,
     ),
-    (
+    requests!(
         SetState::sobol_1d::<Pow2<4>, false>,
         SetState::sobol_2d::<Pow2<4>, false>,
     ),
-    (
+    requests!(
         SetState::sobol_1d::<Pow2<5>, false>,
         SetState::sobol_2d::<Pow2<5>, false>,
     ),
-    (SetState::ld_1d::<Pow2<2>>, SetState::ld_2d::<Pow2<2>>),
-    (SetState::ld_1d::<Pow2<4>>, SetState::ld_2d::<Pow2<4>>),
+    requests!(SetState::ld_1d::<Pow2<2>>, SetState::ld_2d::<Pow2<2>>),
+    requests!(SetState::ld_1d::<Pow2<4>>, SetState::ld_2d::<Pow2<4>>),
     // sobol's requests for samples of the first block (17 … 19 and 28 … 32 with `FIRST`).
-    (
+    requests!(
         SetState::sobol_1d::<AnyFamily, true>,
         SetState::sobol_2d::<AnyFamily, true>,
     ),
-    (
+    requests!(
         SetState::sobol_1d::<FieldFamily, true>,
         SetState::sobol_2d::<FieldFamily, true>,
     ),
-    (
+    requests!(
         SetState::sobol_1d::<SmallFamily, true>,
         SetState::sobol_2d::<SmallFamily, true>,
     ),
-    (
+    requests!(
         SetState::sobol_1d::<Pow2<1>, true>,
         SetState::sobol_2d::<Pow2<1>, true>,
     ),
-    (
+    requests!(
         SetState::sobol_1d::<Pow2<2>, true>,
         SetState::sobol_2d::<Pow2<2>, true>,
     ),
-    (
+    requests!(
         SetState::sobol_1d::<Pow2<3>, true>,
         SetState::sobol_2d::<Pow2<3>, true>,
     ),
-    (
+    requests!(
         SetState::sobol_1d::<Pow2<4>, true>,
         SetState::sobol_2d::<Pow2<4>, true>,
     ),
-    (
+    requests!(
         SetState::sobol_1d::<Pow2<5>, true>,
         SetState::sobol_2d::<Pow2<5>, true>,
     ),
     // orthogonal, Bose arrays of the primes in `BOSE_PRIMES`, p a constant.
-    (
+    requests!(
         SetState::orthogonal_bose_1d::<2, false>,
         SetState::orthogonal_bose_2d::<2, false>,
     ),
-    (
+    requests!(
         SetState::orthogonal_bose_1d::<2, true>,
         SetState::orthogonal_bose_2d::<2, true>,
     ),
-    (
+    requests!(
         SetState::orthogonal_bose_1d::<3, false>,
         SetState::orthogonal_bose_2d::<3, false>,
     ),
-    (
+    requests!(
         SetState::orthogonal_bose_1d::<3, true>,
         SetState::orthogonal_bose_2d::<3, true>,
     ),
-    (
+    requests!(
         SetState::orthogonal_bose_1d::<5, false>,
         SetState::orthogonal_bose_2d::<5, false>,
     ),
-    (
+    requests!(
         SetState::orthogonal_bose_1d::<5, true>,
         SetState::orthogonal_bose_2d::<5, true>,
     ),
-    (
+    requests!(
         SetState::orthogonal_bose_1d::<7, false>,
         SetState::orthogonal_bose_2d::<7, false>,
     ),
-    (
+    requests!(
         SetState::orthogonal_bose_1d::<7, true>,
         SetState::orthogonal_bose_2d::<7, true>,
     ),
-    (
+    requests!(
         SetState::orthogonal_bose_1d::<11, false>,
         SetState::orthogonal_bose_2d::<11, false>,
     ),
-    (
+    requests!(
         SetState::orthogonal_bose_1d::<11, true>,
         SetState::orthogonal_bose_2d::<11, true>,
     ),
-    (
+    requests!(
         SetState::orthogonal_bose_1d::<13, false>,
         SetState::orthogonal_bose_2d::<13, false>,
     ),
-    (
+    requests!(
         SetState::orthogonal_bose_1d::<13, true>,
         SetState::orthogonal_bose_2d::<13, true>,
     ),
     // orthogonal, Bose arrays: a sample's first request (see `SetState::orthogonal_bose_first_2d`),
     // for the entries 26, 27 and 43 … 54.
-    (
-        SetState::orthogonal_bose_first_1d::<0, false>,
-        SetState::orthogonal_bose_first_2d::<0, false>,
-    ),
-    (
-        SetState::orthogonal_bose_first_1d::<0, true>,
-        SetState::orthogonal_bose_first_2d::<0, true>,
-    ),
-    (
-        SetState::orthogonal_bose_first_1d::<2, false>,
-        SetState::orthogonal_bose_first_2d::<2, false>,
-    ),
-    (
-        SetState::orthogonal_bose_first_1d::<2, true>,
-        SetState::orthogonal_bose_first_2d::<2, true>,
-    ),
-    (
-        SetState::orthogonal_bose_first_1d::<3, false>,
-        SetState::orthogonal_bose_first_2d::<3, false>,
-    ),
-    (
-        SetState::orthogonal_bose_first_1d::<3, true>,
-        SetState::orthogonal_bose_first_2d::<3, true>,
-    ),
-    (
-        SetState::orthogonal_bose_first_1d::<5, false>,
-        SetState::orthogonal_bose_first_2d::<5, false>,
-    ),
-    (
-        SetState::orthogonal_bose_first_1d::<5, true>,
-        SetState::orthogonal_bose_first_2d::<5, true>,
-    ),
-    (
-        SetState::orthogonal_bose_first_1d::<7, false>,
-        SetState::orthogonal_bose_first_2d::<7, false>,
-    ),
-    (
-        SetState::orthogonal_bose_first_1d::<7, true>,
-        SetState::orthogonal_bose_first_2d::<7, true>,
-    ),
-    (
-        SetState::orthogonal_bose_first_1d::<11, false>,
-        SetState::orthogonal_bose_first_2d::<11, false>,
-    ),
-    (
-        SetState::orthogonal_bose_first_1d::<11, true>,
-        SetState::orthogonal_bose_first_2d::<11, true>,
-    ),
-    (
-        SetState::orthogonal_bose_first_1d::<13, false>,
-        SetState::orthogonal_bose_first_2d::<13, false>,
-    ),
-    (
-        SetState::orthogonal_bose_first_1d::<13, true>,
-        SetState::orthogonal_bose_first_2d::<13, true>,
-    ),
+    requests!(first: SetState::orthogonal_bose_first_1d::<0, false>,
+        SetState::orthogonal_bose_first_2d::<0, false>,),
+    requests!(first: SetState::orthogonal_bose_first_1d::<0, true>,
+        SetState::orthogonal_bose_first_2d::<0, true>,),
+    requests!(first: SetState::orthogonal_bose_first_1d::<2, false>,
+        SetState::orthogonal_bose_first_2d::<2, false>,),
+    requests!(first: SetState::orthogonal_bose_first_1d::<2, true>,
+        SetState::orthogonal_bose_first_2d::<2, true>,),
+    requests!(first: SetState::orthogonal_bose_first_1d::<3, false>,
+        SetState::orthogonal_bose_first_2d::<3, false>,),
+    requests!(first: SetState::orthogonal_bose_first_1d::<3, true>,
+        SetState::orthogonal_bose_first_2d::<3, true>,),
+    requests!(first: SetState::orthogonal_bose_first_1d::<5, false>,
+        SetState::orthogonal_bose_first_2d::<5, false>,),
+    requests!(first: SetState::orthogonal_bose_first_1d::<5, true>,
+        SetState::orthogonal_bose_first_2d::<5, true>,),
+    requests!(first: SetState::orthogonal_bose_first_1d::<7, false>,
+        SetState::orthogonal_bose_first_2d::<7, false>,),
+    requests!(first: SetState::orthogonal_bose_first_1d::<7, true>,
+        SetState::orthogonal_bose_first_2d::<7, true>,),
+    requests!(first: SetState::orthogonal_bose_first_1d::<11, false>,
+        SetState::orthogonal_bose_first_2d::<11, false>,),
+    requests!(first: SetState::orthogonal_bose_first_1d::<11, true>,
+        SetState::orthogonal_bose_first_2d::<11, true>,),
+    requests!(first: SetState::orthogonal_bose_first_1d::<13, false>,
+        SetState::orthogonal_bose_first_2d::<13, false>,),
+    requests!(first: SetState::orthogonal_bose_first_1d::<13, true>,
+        SetState::orthogonal_bose_first_2d::<13, true>,),
 ];
 
 /// The primes whose Bose arrays have requests of their own (p² = 4 … 169 samples).
@@ -1533,12 +1524,18 @@ struct Requests {
     index: u8,
     one: Request1d,
     two: Request2d,
+    vertex: RequestVertex,
 }
 
 impl Requests {
     fn at(index: u8) -> Requests {
-        let (one, two) = REQUESTS[index as usize];
-        Requests { index, one, two }
+        let (one, two, vertex) = REQUESTS[index as usize];
+        Requests {
+            index,
+            one,
+            two,
+            vertex,
+        }
     }
 }
 
@@ -1868,7 +1865,9 @@ impl SetState {
         (fixed, sym, steps): Fixed,
         key: u64,
     ) -> SetState {
-        let Requests { one, two, .. } = *requests;
+        let Requests {
+            one, two, vertex, ..
+        } = *requests;
         SetState {
             pattern,
             index,
@@ -1881,6 +1880,7 @@ impl SetState {
             steps,
             one,
             two,
+            vertex,
         }
     }
 
@@ -2172,8 +2172,10 @@ impl SetState {
     /// Past a Bose sample's first request: the requests of the progression.
     #[inline(always)]
     fn steady<const P: u32, const J: bool>(&mut self) {
-        self.one = SetState::orthogonal_bose_1d::<P, J>;
-        self.two = SetState::orthogonal_bose_2d::<P, J>;
+        (self.one, self.two, self.vertex) = requests!(
+            SetState::orthogonal_bose_1d::<P, J>,
+            SetState::orthogonal_bose_2d::<P, J>
+        );
     }
 
     /// The numbers of the cells (of p²) of columns d and d + 1 of a 2D request whose symbols
@@ -2915,7 +2917,7 @@ mod tests {
                 let pat = Pattern::new(kind, planned).unwrap();
                 let p = pat.0.a;
                 // The general first requests, which hand over to the general ones.
-                let (one, two) = REQUESTS[55 + jitter as usize];
+                let (one, two, vertex) = REQUESTS[55 + jitter as usize];
                 assert_eq!(
                     pat.0.requests.two as usize == REQUESTS[26 + jitter as usize].1 as usize,
                     !BOSE_PRIMES.contains(&p),
@@ -2933,6 +2935,7 @@ mod tests {
                     let mut b = SetState {
                         one,
                         two,
+                        vertex,
                         ..general.set().unwrap()
                     };
                     for r in 0..40u32 {
