@@ -196,6 +196,22 @@ impl Sampler {
         }
     }
 
+    /// Two 2D requests ([`Sampler::next_2d`] twice, the same bits; a stream's four numbers in
+    /// one vector).
+    #[inline]
+    pub fn next_2d_2d(&mut self) -> (glam::Vec2, glam::Vec2) {
+        match &mut self.0 {
+            Source::Set(set) => {
+                let a = (set.two)(set);
+                (a, (set.two)(set))
+            }
+            Source::Stream(rng) => {
+                let [x0, y0, x1, y1] = uniform4(rng.states());
+                (glam::Vec2::new(x0, y0), glam::Vec2::new(x1, y1))
+            }
+        }
+    }
+
     /// Advances past one 2D request as [`Sampler::next_2d`] would, without computing its value:
     /// every later request returns the same bits as after `next_2d` (for a request the caller
     /// does not read, e.g. a pinhole's aperture sample). The plain sets' requests only step
@@ -2684,7 +2700,7 @@ mod tests {
     }
 
     #[test]
-    fn a_vertex_draw_is_its_three_requests() {
+    fn combined_requests_are_their_single_requests() {
         let same = |mut a: Sampler, mut b: Sampler| {
             for _ in 0..200 {
                 let (u, v, w) = a.next_2d_1d_2d();
@@ -2694,6 +2710,12 @@ mod tests {
                     [x.x, x.y, y, z.x, z.y].map(f32::to_bits)
                 );
                 assert_eq!(a.next_1d().to_bits(), b.next_1d().to_bits());
+                let (u, v) = a.next_2d_2d();
+                let (x, y) = (b.next_2d(), b.next_2d());
+                assert_eq!(
+                    [u.x, u.y, v.x, v.y].map(f32::to_bits),
+                    [x.x, x.y, y.x, y.y].map(f32::to_bits)
+                );
             }
         };
         for stream in [0, 5, u64::MAX] {

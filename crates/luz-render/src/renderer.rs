@@ -300,12 +300,15 @@ fn render_samples<C: Camera + ?Sized, I: Integrator + ?Sized, S: Splat>(
                     None => Sampler::new(seed, id),
                     Some(p) => Sampler::in_pattern(seed, id, p, id >> 32, k),
                 };
-                let pos = Vec2::new(x as f32, y as f32) + sampler.next_2d();
-                let u_ap = if aperture {
-                    sampler.next_2d()
+                let pixel = Vec2::new(x as f32, y as f32);
+                let (pos, u_ap) = if aperture {
+                    // Both 2D requests in one call (a stream's four numbers in one vector).
+                    let (u_film, u_ap) = sampler.next_2d_2d();
+                    (pixel + u_film, u_ap)
                 } else {
+                    let pos = pixel + sampler.next_2d();
                     sampler.skip_2d();
-                    Vec2::ZERO
+                    (pos, Vec2::ZERO)
                 };
                 let (ray, w) = camera.sample_ray(pos / full, u_ap);
                 let (l, alpha) = integrator.li(scene, ray, &mut sampler, &mut counters);
