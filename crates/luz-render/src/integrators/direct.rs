@@ -121,9 +121,7 @@ impl Integrator for DirectIntegrator {
             // One sample of each (the default): the sampler's order is u_em, u1, u2 as in the
             // loops below (the shadow ray draws none), so one BSDF call answers the light
             // sample's value and density and the BSDF sample.
-            let u_em = sampler.next_2d();
-            let u1 = sampler.next_1d();
-            let u2 = sampler.next_2d();
+            let (u_em, u1, u2) = sampler.next_2d_1d_2d();
             let bs = match scene.sample_emitter(&r, u_em) {
                 Some(es) => {
                     let (value, bs) = si.bsdf_eval_pdf_sample_local(&ctx, es.d, u1, u2);

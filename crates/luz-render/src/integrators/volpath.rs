@@ -876,9 +876,7 @@ impl Integrator for VolpathIntegrator {
             // (the shadow ray draws none: the sampler's order is still u_em, u1, u2), so that
             // one BSDF call answers both, as in `path`.
             let r = si.ref_point();
-            let u_em = sampler.next_2d();
-            let u1 = sampler.next_1d();
-            let u2 = sampler.next_2d();
+            let (u_em, u1, u2) = sampler.next_2d_1d_2d();
             let bs = if flags.has_smooth()
                 && !unlit(&sm.cones, r.p)
                 && let Some(es) = scene.sample_emitter(&r, u_em)
