@@ -7,7 +7,7 @@ use crate::emitter::{DiffuseSurface, Emitter, EmitterHit, EmitterSample, RefPoin
 use crate::geometry::{Aabb, Ray};
 use crate::group::{Placement, ShapeGroup};
 use crate::interaction::{BsdfRef, SurfaceInteraction};
-use crate::shape::{Mesh, PrimHit, Quadric, Shape, SphereGeometry};
+use crate::shape::{FlatTriangle, Mesh, PrimHit, Quadric, Shape, SphereGeometry};
 use glam::{Vec2, Vec3, Vec4};
 use std::sync::Arc;
 
@@ -37,6 +37,10 @@ pub struct Instance {
     mesh: Option<Arc<Mesh>>,
     /// Whether its BSDF or emitter reads a hit's uv ([`Scene::set_reads_uv`]).
     reads_uv: bool,
+    /// `mesh`'s flat triangles ([`Mesh::flat_triangles`]) when it keeps them and a hit's uv
+    /// is theirs alone (it has no uvs, or nothing reads them: see [`Instance::flat_of`]): a
+    /// hit reads one record.
+    flat: Option<Arc<[FlatTriangle]>>,
     /// The shape's sphere ([`Shape::sphere`]) when it is one and not placed: intersected and
     /// its hits' geometry built without a virtual call.
     sphere: Option<SphereGeometry>,
@@ -48,6 +52,16 @@ pub struct Instance {
 }
 
 impl Instance {
+    /// [`Instance::flat`] for `mesh` with `reads_uv`: a hit's uv is then its barycentrics or
+    /// zero.
+    fn flat_of(mesh: &Option<Arc<Mesh>>, reads_uv: bool) -> Option<Arc<[FlatTriangle]>> {
+        let m = mesh.as_ref()?;
+        if reads_uv && m.uvs.is_some() {
+            return None;
+        }
+        m.flat_triangles().cloned()
+    }
+
     /// The BSDF with its flags, for an interaction.
     #[inline(always)]
     fn bsdf_ref(&self) -> BsdfRef<'_> {
@@ -364,8 +378,10 @@ impl Scene {
                 pending.push(e);
                 (pending.len() - 1) as u32
             });
+            let mesh = sd.shape.clone().shared_mesh();
             instances.push(Instance {
-                mesh: sd.shape.clone().shared_mesh(),
+                flat: Instance::flat_of(&mesh, true),
+                mesh,
                 sphere: sd.shape.sphere(),
                 quadric: sd.shape.quadric(),
                 shape: sd.shape,
@@ -390,6 +406,7 @@ impl Scene {
                     emitter: None,
                     placement: Some(k),
                     mesh: None,
+                    flat: None,
                     reads_uv: true,
                     sphere: None,
                     quadric: None,
@@ -463,6 +480,7 @@ impl Scene {
             && inst.placement.is_none()
         {
             inst.reads_uv = reads_uv;
+            inst.flat = Instance::flat_of(&inst.mesh, reads_uv);
         }
     }
 
@@ -833,9 +851,26 @@ impl Scene {
         }
     }
 
-    /// [`Scene::interaction`] at a hit on anything but a sphere.
+    /// [`Scene::interaction`] at a hit on anything but a sphere. A flat triangle's hit reads
+    /// its record ([`Instance::flat`]) here; every other goes on to
+    /// [`Scene::interaction_read`], a call of its own so that this path saves no registers.
     #[inline(never)]
     fn interaction_general(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction<'_> {
+        let inst = &self.instances[hit.instance as usize];
+        let Some(flat) = &inst.flat else {
+            return self.interaction_read(ray, hit);
+        };
+        // The uv `Mesh::flat_geom_at_reading` gives a mesh without uvs.
+        let uv = if inst.reads_uv { hit.uv } else { Vec2::ZERO };
+        let g = flat[hit.prim as usize].geom(hit.uv, uv);
+        let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
+        SurfaceInteraction::flat(&g, -ray.d, hit.instance, inst.bsdf_ref(), emitter)
+    }
+
+    /// [`Scene::interaction_general`] at a hit on anything but a flat triangle read from its
+    /// record: the shape's geometry, read from its mesh or asked of the shape.
+    #[inline(never)]
+    fn interaction_read(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction<'_> {
         let inst = &self.instances[hit.instance as usize];
         let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
         let g = match inst.placement {

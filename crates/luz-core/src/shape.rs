@@ -37,6 +37,30 @@ pub struct FlatGeom {
     pub uv: Vec2,
 }
 
+/// A small flat mesh's triangle as a hit reads it ([`Mesh::flat_triangles`]): its shading frame
+/// (as [`Mesh::flat_geom_at`] gives it) and its three vertex positions in one record, so that a
+/// hit does one bounds check and no index reads (the positions are copies of the mesh's).
+#[derive(Clone, Copy, Debug)]
+pub struct FlatTriangle {
+    pub frame: Frame,
+    pub p: [Vec3; 3],
+}
+
+impl FlatTriangle {
+    /// The hit at barycentrics (b1, b2), its point interpolated as [`Mesh::geom_at`] does, with
+    /// texture coordinates `uv`.
+    #[inline(always)]
+    pub fn geom(&self, b: Vec2, uv: Vec2) -> FlatGeom {
+        let [p0, p1, p2] = self.p;
+        let b0 = 1.0 - b.x - b.y;
+        FlatGeom {
+            p: b0 * p0 + b.x * p1 + b.y * p2,
+            frame: self.frame,
+            uv,
+        }
+    }
+}
+
 /// A point sampled on a shape's surface.
 #[derive(Clone, Copy, Debug)]
 pub struct PositionSample {
@@ -255,8 +279,8 @@ fn solid_angle_density(pdf_area: f32, to: Vec3, n: Vec3) -> Option<(f32, f32)> {
     pdf.is_finite().then_some((pdf, dist))
 }
 
-/// Meshes up to this many triangles keep, flat ones, each triangle's shading frame (at most
-/// 2.25 MiB, [`Mesh::face_frame`]), smooth ones their face normals (768 KiB) and, with uvs, a
+/// Meshes up to this many triangles keep, flat ones, each triangle's shading frame and vertex
+/// positions (at most 4.5 MiB, [`Mesh::flat`]), smooth ones their face normals (768 KiB) and, with uvs, a
 /// tangent per triangle (another 768 KiB, [`Mesh::face_t`]): a hit then reads them instead of
 /// computing them (the normal: a cross product, a square root and a division, +3% of a Cornell
 /// box's instructions; a flat triangle's frame: −5.5%, its bitangent too: another −1.1%).
@@ -272,17 +296,17 @@ pub struct Mesh {
     pub flip_normals: bool,
     /// Unit face normals (flipped with `flip_normals`), kept for smooth meshes (with vertex
     /// normals) of at most [`STORED_FACE_NORMALS`] triangles; flat ones read theirs from
-    /// `face_frame`, larger ones recompute theirs per hit (the same bits), 12 bytes per
-    /// triangle less where the memory matters.
+    /// `flat`, larger ones recompute theirs per hit (the same bits), 12 bytes per triangle
+    /// less where the memory matters.
     face_n: Option<Vec<Vec3>>,
     /// For the same smooth meshes, when they have uvs: each triangle's dp/du (the uv
     /// derivatives then cost nothing per hit). 12 bytes per triangle.
     face_t: Option<Vec<Vec3>>,
     /// For flat meshes (no vertex normals) of at most [`STORED_FACE_NORMALS`] triangles: each
     /// triangle's `Frame::from_normal_tangent(n, dp/du)` for its unit face normal `n`, the
-    /// shading frame at every point of it (no normal to interpolate or tilt). 36 bytes per
-    /// triangle.
-    face_frame: Option<Vec<Frame>>,
+    /// shading frame at every point of it (no normal to interpolate or tilt), with its vertex
+    /// positions. 72 bytes per triangle; shared with the scene's instances of the mesh.
+    flat: Option<Arc<[FlatTriangle]>>,
     /// Cumulative triangle areas for area sampling, made on first use.
     area_cdf: std::sync::OnceLock<Vec<f32>>,
     area: f32,
@@ -399,8 +423,8 @@ impl Mesh {
             ),
             _ => None,
         };
-        let face_frame =
-            (small && normals.is_none()).then(|| face_frames(&positions, &uvs, &triangles, sign));
+        let flat = (small && normals.is_none())
+            .then(|| flat_triangles(&positions, &uvs, &triangles, sign));
         Ok(Mesh {
             positions,
             normals,
@@ -410,7 +434,7 @@ impl Mesh {
             flip_normals,
             face_n,
             face_t,
-            face_frame,
+            flat,
             area_cdf: std::sync::OnceLock::new(),
             area,
         })
@@ -440,9 +464,9 @@ impl Mesh {
     /// stored for small meshes, else computed.
     #[inline(always)]
     fn face_normal(&self, prim: u32, p: [Vec3; 3]) -> Vec3 {
-        match (&self.face_n, &self.face_frame) {
+        match (&self.face_n, &self.flat) {
             (Some(n), _) => n[prim as usize],
-            (None, Some(f)) => f[prim as usize].n,
+            (None, Some(f)) => f[prim as usize].frame.n,
             (None, None) => self.computed_face_normal(p),
         }
     }
@@ -519,23 +543,21 @@ impl Mesh {
     /// [`Mesh::flat_geom_at`], its `uv` interpolated only if `read_uv` (else zero).
     #[inline(always)]
     pub fn flat_geom_at_reading(&self, prim: u32, b: Vec2, read_uv: bool) -> Option<FlatGeom> {
-        let frame = self.face_frame.as_ref()?[prim as usize];
-        let idx = self.triangles[prim as usize];
-        let [p0, p1, p2] = gather(&self.positions, idx);
-        let b0 = 1.0 - b.x - b.y;
+        let t = &self.flat.as_ref()?[prim as usize];
         let uv = match &self.uvs {
             _ if !read_uv => Vec2::ZERO,
             Some(uvs) => {
-                let [t0, t1, t2] = gather(uvs, idx);
-                b0 * t0 + b.x * t1 + b.y * t2
+                let [t0, t1, t2] = gather(uvs, self.triangles[prim as usize]);
+                (1.0 - b.x - b.y) * t0 + b.x * t1 + b.y * t2
             }
             None => b,
         };
-        Some(FlatGeom {
-            p: b0 * p0 + b.x * p1 + b.y * p2,
-            frame,
-            uv,
-        })
+        Some(t.geom(b, uv))
+    }
+
+    /// The triangles [`Mesh::flat_geom_at`] reads, for a mesh that keeps them (small and flat).
+    pub fn flat_triangles(&self) -> Option<&Arc<[FlatTriangle]>> {
+        self.flat.as_ref()
     }
 }
 
@@ -559,14 +581,15 @@ fn uv_tangent([p0, p1, p2]: [Vec3; 3], [t0, t1, t2]: [Vec2; 3]) -> Vec3 {
     }
 }
 
-/// [`Mesh::face_frame`]: each triangle's frame around its unit face normal (times `sign`) with
-/// dp/du as its tangent (its first edge without uvs), as `SurfaceInteraction::new` makes it.
-fn face_frames(
+/// [`Mesh::flat`]: each triangle's frame around its unit face normal (times `sign`) with dp/du
+/// as its tangent (its first edge without uvs), as `SurfaceInteraction::new` makes it, and its
+/// vertices.
+fn flat_triangles(
     positions: &[Vec3],
     uvs: &Option<Vec<Vec2>>,
     triangles: &[[u32; 3]],
     sign: f32,
-) -> Vec<Frame> {
+) -> Arc<[FlatTriangle]> {
     triangles
         .iter()
         .map(|t| {
@@ -575,7 +598,10 @@ fn face_frames(
                 Some(uvs) => uv_tangent(p, t.map(|i| uvs[i as usize])),
                 None => p[1] - p[0],
             };
-            Frame::from_normal_tangent(unit_face_normal(p, sign), dpdu)
+            FlatTriangle {
+                frame: Frame::from_normal_tangent(unit_face_normal(p, sign), dpdu),
+                p,
+            }
         })
         .collect()
 }
