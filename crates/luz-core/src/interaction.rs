@@ -70,6 +70,11 @@ pub struct SurfaceInteraction<'a> {
 const MIN_SHADING_COS: f32 = 1e-3;
 
 impl<'a> SurfaceInteraction<'a> {
+    /// The interaction at `g` seen from `wi`, its shading normal tilted where `wi` is below its
+    /// horizon. Inlined into `Scene::interaction_read`, its one caller in the render loop (a
+    /// call there passed the geometry through memory; the flat triangles' path, which a bigger
+    /// function slowed when this was tried before, is no longer in the same function).
+    #[inline(always)]
     pub fn new(
         g: &SurfaceGeom,
         wi: Vec3,
