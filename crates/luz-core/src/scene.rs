@@ -37,9 +37,8 @@ pub struct Instance {
     mesh: Option<Arc<Mesh>>,
     /// Whether its BSDF or emitter reads a hit's uv ([`Scene::set_reads_uv`]).
     reads_uv: bool,
-    /// `mesh`'s flat triangles ([`Mesh::flat_triangles`]) when it keeps them and a hit's uv
-    /// is theirs alone (it has no uvs, or nothing reads them: see [`Instance::flat_of`]): a
-    /// hit reads one record.
+    /// `mesh`'s flat triangles ([`Mesh::flat_triangles`]) when it keeps them and nothing reads
+    /// a hit's uv: a hit reads one record (and its uv is zero).
     flat: Option<Arc<[FlatTriangle]>>,
     /// The shape's sphere ([`Shape::sphere`]) when it is one and not placed: intersected and
     /// its hits' geometry built without a virtual call.
@@ -52,14 +51,13 @@ pub struct Instance {
 }
 
 impl Instance {
-    /// [`Instance::flat`] for `mesh` with `reads_uv`: a hit's uv is then its barycentrics or
-    /// zero.
+    /// [`Instance::flat`] for `mesh` with `reads_uv`. (Hits that read uv, on flat meshes with
+    /// or without uvs, take the mesh's general read: a per-instance choice of uv in the flat
+    /// path cost every flat hit 6 instructions.)
     fn flat_of(mesh: &Option<Arc<Mesh>>, reads_uv: bool) -> Option<Arc<[FlatTriangle]>> {
-        let m = mesh.as_ref()?;
-        if reads_uv && m.uvs.is_some() {
-            return None;
-        }
-        m.flat_triangles().cloned()
+        mesh.as_ref()
+            .filter(|_| !reads_uv)
+            .and_then(|m| m.flat_triangles().cloned())
     }
 
     /// The BSDF with its flags, for an interaction.
@@ -860,9 +858,7 @@ impl Scene {
         let Some(flat) = &inst.flat else {
             return self.interaction_read(ray, hit);
         };
-        // The uv `Mesh::flat_geom_at_reading` gives a mesh without uvs.
-        let uv = if inst.reads_uv { hit.uv } else { Vec2::ZERO };
-        let g = flat[hit.prim as usize].geom(hit.uv, uv);
+        let g = flat[hit.prim as usize].geom(hit.uv, Vec2::ZERO);
         let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
         SurfaceInteraction::flat(&g, -ray.d, hit.instance, inst.bsdf_ref(), emitter)
     }
