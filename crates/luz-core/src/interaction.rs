@@ -12,7 +12,7 @@ use crate::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
 use crate::emitter::{Emitter, RefPoint};
 use crate::geometry::{Frame, Ray, offset_origin, offset_origin_a};
 use crate::shape::{FlatGeom, SurfaceGeom};
-use glam::{Vec2, Vec3, Vec3A};
+use glam::{Vec2, Vec3, Vec3A, Vec4};
 
 /// A surface's BSDF with its flags, read once when the scene is built: `flags()` is a field,
 /// not a virtual call at every vertex (and the spills of live registers around it). Every
@@ -157,6 +157,31 @@ impl<'a> SurfaceInteraction<'a> {
             wi,
             wi_local: g.frame.to_local(wi),
             wi_ng: wi.dot(g.frame.n),
+            instance,
+            bsdf,
+            emitter,
+        }
+    }
+
+    /// [`SurfaceInteraction::flat`] with `wi` in the frame (`local`: its coordinates, then
+    /// `wi · n`) computed by the caller.
+    #[inline(always)]
+    pub fn flat_local(
+        g: &FlatGeom,
+        wi: Vec3,
+        local: Vec4,
+        instance: u32,
+        bsdf: BsdfRef<'a>,
+        emitter: Option<&'a dyn Emitter>,
+    ) -> Self {
+        SurfaceInteraction {
+            p: g.p,
+            ng: g.frame.n,
+            frame: g.frame,
+            uv: g.uv,
+            wi,
+            wi_local: local.truncate(),
+            wi_ng: local.w,
             instance,
             bsdf,
             emitter,

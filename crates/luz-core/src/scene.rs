@@ -858,9 +858,17 @@ impl Scene {
         let Some(flat) = &inst.flat else {
             return self.interaction_read(ray, hit);
         };
-        let g = flat[hit.prim as usize].geom(hit.uv, Vec2::ZERO);
+        let t = &flat[hit.prim as usize];
+        let wi = -ray.d;
         let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
-        SurfaceInteraction::flat(&g, -ray.d, hit.instance, inst.bsdf_ref(), emitter)
+        SurfaceInteraction::flat_local(
+            &t.geom(hit.uv, Vec2::ZERO),
+            wi,
+            t.local(wi),
+            hit.instance,
+            inst.bsdf_ref(),
+            emitter,
+        )
     }
 
     /// [`Scene::interaction_general`] at a hit on anything but a flat triangle read from its

@@ -4,7 +4,7 @@
 use crate::PI;
 use crate::geometry::{Aabb, Frame, Ray, TransformExt};
 use crate::sampling::square_to_uniform_triangle;
-use glam::{DVec3, Mat4, Vec2, Vec3};
+use glam::{DVec3, Mat4, Vec2, Vec3, Vec4};
 use std::sync::Arc;
 
 /// A ray's hit on one primitive of a shape.
@@ -44,6 +44,10 @@ pub struct FlatGeom {
 pub struct FlatTriangle {
     pub frame: Frame,
     pub p: [Vec3; 3],
+    /// The frame's columns, (s[k], t[k], n[k], n[k]) for axis k: [`FlatTriangle::local`].
+    /// (`[f32; 4]` arrays would spare the `Vec4`s' padding, 120 bytes a record instead of 128,
+    /// for one instruction more per hit: Cornell box +0.07%.)
+    pub cols: [Vec4; 3],
 }
 
 impl FlatTriangle {
@@ -58,6 +62,13 @@ impl FlatTriangle {
             frame: self.frame,
             uv,
         }
+    }
+
+    /// `frame.to_local(w)` and `w · frame.n` (its z again) as one vector, from the frame's
+    /// columns: the same products and sums lane by lane as the dot products', so the same bits.
+    #[inline(always)]
+    pub fn local(&self, w: Vec3) -> Vec4 {
+        self.cols[0] * w.x + self.cols[1] * w.y + self.cols[2] * w.z
     }
 }
 
@@ -279,9 +290,9 @@ fn solid_angle_density(pdf_area: f32, to: Vec3, n: Vec3) -> Option<(f32, f32)> {
     pdf.is_finite().then_some((pdf, dist))
 }
 
-/// Meshes up to this many triangles keep, flat ones, each triangle's shading frame and vertex
-/// positions (at most 4.5 MiB, [`Mesh::flat`]), smooth ones their face normals (768 KiB) and, with uvs, a
-/// tangent per triangle (another 768 KiB, [`Mesh::face_t`]): a hit then reads them instead of
+/// Meshes up to this many triangles keep, flat ones, each triangle's shading frame (also by
+/// columns) and vertex positions (at most 8 MiB, [`Mesh::flat`]), smooth ones their face
+/// normals (768 KiB) and, with uvs, a tangent per triangle (another 768 KiB, [`Mesh::face_t`]): a hit then reads them instead of
 /// computing them (the normal: a cross product, a square root and a division, +3% of a Cornell
 /// box's instructions; a flat triangle's frame: −5.5%, its bitangent too: another −1.1%).
 pub const STORED_FACE_NORMALS: usize = 1 << 16;
@@ -305,7 +316,8 @@ pub struct Mesh {
     /// For flat meshes (no vertex normals) of at most [`STORED_FACE_NORMALS`] triangles: each
     /// triangle's `Frame::from_normal_tangent(n, dp/du)` for its unit face normal `n`, the
     /// shading frame at every point of it (no normal to interpolate or tilt), with its vertex
-    /// positions. 72 bytes per triangle; shared with the scene's instances of the mesh.
+    /// positions, and the frame's columns again. 128 bytes per triangle; shared with the
+    /// scene's instances of the mesh.
     flat: Option<Arc<[FlatTriangle]>>,
     /// Cumulative triangle areas for area sampling, made on first use.
     area_cdf: std::sync::OnceLock<Vec<f32>>,
@@ -598,10 +610,10 @@ fn flat_triangles(
                 Some(uvs) => uv_tangent(p, t.map(|i| uvs[i as usize])),
                 None => p[1] - p[0],
             };
-            FlatTriangle {
-                frame: Frame::from_normal_tangent(unit_face_normal(p, sign), dpdu),
-                p,
-            }
+            let frame = Frame::from_normal_tangent(unit_face_normal(p, sign), dpdu);
+            let (s, t, n) = (frame.s.to_array(), frame.t.to_array(), frame.n.to_array());
+            let cols = [0, 1, 2].map(|k| Vec4::new(s[k], t[k], n[k], n[k]));
+            FlatTriangle { frame, p, cols }
         })
         .collect()
 }
@@ -1215,6 +1227,21 @@ mod tests {
                     a.uv.to_array().map(f32::to_bits),
                     g.uv.to_array().map(f32::to_bits)
                 );
+                // The scene's read of the triangle's record: the same point, frame, local wi
+                // and wi · ng.
+                let r = &mesh.flat_triangles().expect("kept")[prim as usize];
+                let c = SurfaceInteraction::flat_local(
+                    &r.geom(b, f.uv),
+                    wi,
+                    r.local(wi),
+                    0,
+                    BsdfRef::of(&bsdf),
+                    None,
+                );
+                assert_eq!(bits(c.p), bits(g.p));
+                assert_same_frame(&c.frame, &g.frame);
+                assert_eq!(bits(c.wi_local), bits(g.wi_local));
+                assert_eq!(r.local(wi).w.to_bits(), wi.dot(g.ng).to_bits());
                 checked += 1;
             }
         }
