@@ -7,7 +7,7 @@ use crate::emitter::{DiffuseSurface, Emitter, EmitterHit, EmitterSample, RefPoin
 use crate::geometry::{Aabb, Ray};
 use crate::group::{Placement, ShapeGroup};
 use crate::interaction::{BsdfRef, SurfaceInteraction};
-use crate::shape::{Mesh, PrimHit, Quadric, Shape, SphereGeometry};
+use crate::shape::{FlatTriangle, Mesh, PrimHit, Quadric, Shape, SphereGeometry};
 use glam::{Vec2, Vec3, Vec4};
 use std::sync::Arc;
 
@@ -37,6 +37,9 @@ pub struct Instance {
     mesh: Option<Arc<Mesh>>,
     /// Whether its BSDF or emitter reads a hit's uv ([`Scene::set_reads_uv`]).
     reads_uv: bool,
+    /// `mesh`'s flat triangles ([`Mesh::flat_triangles`]) when it keeps them and nothing reads
+    /// a hit's uv: a hit reads one record (and its uv is zero).
+    flat: Option<Arc<[FlatTriangle]>>,
     /// The shape's sphere ([`Shape::sphere`]) when it is one and not placed: intersected and
     /// its hits' geometry built without a virtual call.
     sphere: Option<SphereGeometry>,
@@ -48,6 +51,15 @@ pub struct Instance {
 }
 
 impl Instance {
+    /// [`Instance::flat`] for `mesh` with `reads_uv`. (Hits that read uv, on flat meshes with
+    /// or without uvs, take the mesh's general read: a per-instance choice of uv in the flat
+    /// path cost every flat hit 6 instructions.)
+    fn flat_of(mesh: &Option<Arc<Mesh>>, reads_uv: bool) -> Option<Arc<[FlatTriangle]>> {
+        mesh.as_ref()
+            .filter(|_| !reads_uv)
+            .and_then(|m| m.flat_triangles().cloned())
+    }
+
     /// The BSDF with its flags, for an interaction.
     #[inline(always)]
     fn bsdf_ref(&self) -> BsdfRef<'_> {
@@ -364,8 +376,10 @@ impl Scene {
                 pending.push(e);
                 (pending.len() - 1) as u32
             });
+            let mesh = sd.shape.clone().shared_mesh();
             instances.push(Instance {
-                mesh: sd.shape.clone().shared_mesh(),
+                flat: Instance::flat_of(&mesh, true),
+                mesh,
                 sphere: sd.shape.sphere(),
                 quadric: sd.shape.quadric(),
                 shape: sd.shape,
@@ -390,6 +404,7 @@ impl Scene {
                     emitter: None,
                     placement: Some(k),
                     mesh: None,
+                    flat: None,
                     reads_uv: true,
                     sphere: None,
                     quadric: None,
@@ -463,6 +478,7 @@ impl Scene {
             && inst.placement.is_none()
         {
             inst.reads_uv = reads_uv;
+            inst.flat = Instance::flat_of(&inst.mesh, reads_uv);
         }
     }
 
@@ -833,9 +849,32 @@ impl Scene {
         }
     }
 
-    /// [`Scene::interaction`] at a hit on anything but a sphere.
+    /// [`Scene::interaction`] at a hit on anything but a sphere. A flat triangle's hit reads
+    /// its record ([`Instance::flat`]) here; every other goes on to
+    /// [`Scene::interaction_read`], a call of its own so that this path saves no registers.
     #[inline(never)]
     fn interaction_general(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction<'_> {
+        let inst = &self.instances[hit.instance as usize];
+        let Some(flat) = &inst.flat else {
+            return self.interaction_read(ray, hit);
+        };
+        let t = &flat[hit.prim as usize];
+        let wi = -ray.d;
+        let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
+        SurfaceInteraction::flat_local(
+            &t.geom(hit.uv, Vec2::ZERO),
+            wi,
+            t.local(wi),
+            hit.instance,
+            inst.bsdf_ref(),
+            emitter,
+        )
+    }
+
+    /// [`Scene::interaction_general`] at a hit on anything but a flat triangle read from its
+    /// record: the shape's geometry, read from its mesh or asked of the shape.
+    #[inline(never)]
+    fn interaction_read(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction<'_> {
         let inst = &self.instances[hit.instance as usize];
         let emitter = inst.emitter.map(|e| &*self.emitters[e as usize]);
         let g = match inst.placement {
