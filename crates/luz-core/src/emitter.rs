@@ -5,7 +5,7 @@
 
 use crate::Rgb;
 use crate::geometry::Aabb;
-use crate::shape::{Parallelogram, Shape};
+use crate::shape::{Parallelogram, Shape, SphereLight};
 use crate::texture::RgbParam;
 use glam::{Vec2, Vec3};
 use std::sync::Arc;
@@ -81,19 +81,35 @@ pub struct EmitterHit {
 /// reference point. The emitter's own methods call [`DiffuseSurface::sample_direction`] and
 /// [`DiffuseSurface::pdf_direction`]; the scene keeps a copy ([`Emitter::diffuse_surface`]) and
 /// calls them itself, so a light sample costs one virtual call (the shape's), not two — and
-/// none where the shape is a [`Parallelogram`] sampled by area.
+/// none where the shape is a [`Parallelogram`] sampled by area or a [`SphereLight`].
 #[derive(Clone)]
 pub struct DiffuseSurface {
     pub shape: Arc<dyn Shape>,
-    /// The shape's [`Shape::parallelogram`].
-    flat: Option<Parallelogram>,
+    /// How the shape's samples are made.
+    sampler: SurfaceSampler,
     pub radiance: RgbParam,
+}
+
+/// The shape's sampling as [`DiffuseSurface`] reaches it.
+#[derive(Clone, Copy)]
+enum SurfaceSampler {
+    /// The shape's [`Shape::parallelogram`].
+    Flat(Parallelogram),
+    /// The shape's [`Shape::sphere_light`].
+    Sphere(SphereLight),
+    /// Any other shape, through its virtual methods.
+    Shape,
 }
 
 impl DiffuseSurface {
     pub fn new(shape: Arc<dyn Shape>, radiance: RgbParam) -> Self {
+        let sampler = match (shape.parallelogram(), shape.sphere_light()) {
+            (Some(f), _) => SurfaceSampler::Flat(f),
+            (None, Some(s)) => SurfaceSampler::Sphere(s),
+            (None, None) => SurfaceSampler::Shape,
+        };
         DiffuseSurface {
-            flat: shape.parallelogram(),
+            sampler,
             shape,
             radiance,
         }
@@ -102,11 +118,13 @@ impl DiffuseSurface {
     /// [`Emitter::sample_direction`] of this emitter.
     #[inline(always)]
     pub fn sample_direction(&self, r: &RefPoint, u: Vec2) -> Option<EmitterSample> {
-        // A parallelogram's area samples made here, the same operations as the shape's.
-        let s = match &self.flat {
-            Some(f) if !f.worth_spherical(r.p) => f.sample_area(r.p, u)?,
-            Some(_) => self.shape.sample_direction_near(&r.p, u)?,
-            None => self.shape.sample_direction(&r.p, u)?,
+        // A parallelogram's area samples and a sphere's samples made here, the same operations
+        // as the shape's.
+        let s = match &self.sampler {
+            SurfaceSampler::Flat(f) if !f.worth_spherical(r.p) => f.sample_area(r.p, u)?,
+            SurfaceSampler::Flat(_) => self.shape.sample_direction_near(&r.p, u)?,
+            SurfaceSampler::Sphere(s) => s.sample_direction(&r.p, u)?,
+            SurfaceSampler::Shape => self.shape.sample_direction(&r.p, u)?,
         };
         if !(s.dist > 0.0) || s.n.dot(s.d) >= 0.0 || !(s.pdf > 0.0) {
             return None;
@@ -129,10 +147,11 @@ impl DiffuseSurface {
         if hit.n.dot(hit.d) >= 0.0 {
             return 0.0;
         }
-        match &self.flat {
-            Some(f) if !f.worth_spherical(r.p) => f.pdf_area(r.p, hit.p, hit.n),
-            Some(_) => self.shape.pdf_direction_near(r.p, hit.p, hit.n),
-            None => self.shape.pdf_direction(r.p, hit.p, hit.n),
+        match &self.sampler {
+            SurfaceSampler::Flat(f) if !f.worth_spherical(r.p) => f.pdf_area(r.p, hit.p, hit.n),
+            SurfaceSampler::Flat(_) => self.shape.pdf_direction_near(r.p, hit.p, hit.n),
+            SurfaceSampler::Sphere(s) => s.pdf_direction(r.p, hit.p, hit.n),
+            SurfaceSampler::Shape => self.shape.pdf_direction(r.p, hit.p, hit.n),
         }
     }
 }

@@ -113,6 +113,13 @@ pub trait Shape: Send + Sync {
         None
     }
 
+    /// The shape as a [`SphereLight`] whose sampling [`Shape::sample_direction`] and
+    /// [`Shape::pdf_direction`] are (a sphere): a light on it is then sampled without a virtual
+    /// call. `None` (the default) for every other shape.
+    fn sphere_light(&self) -> Option<SphereLight> {
+        None
+    }
+
     /// The shape's hit test when it is one cylinder or disk: the scene then runs it in its
     /// traversal, without a virtual call.
     fn quadric(&self) -> Option<Quadric> {
@@ -725,6 +732,93 @@ impl SphereGeometry {
         let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
         let theta = crate::simd_math::acos(local.z.clamp(-1.0, 1.0));
         Vec2::new(phi / (2.0 * PI), theta / PI)
+    }
+}
+
+/// A sphere as its light samples see it (luz-shapes' `sphere` samples through it): by the cone
+/// it subtends (pbrt-v4 §6.2.4) from outside, by area from inside. Kept here, as
+/// [`Parallelogram`], so that an area light on a sphere is sampled without a virtual call
+/// ([`Shape::sphere_light`]); the shape calls the same code, so both give the same bits.
+#[derive(Clone, Copy, Debug)]
+pub struct SphereLight {
+    pub g: SphereGeometry,
+    /// r² and the squared distance from the centre within which a point counts as inside (the
+    /// light is then sampled by area, not by its cone).
+    r2: f32,
+    inside2: f32,
+}
+
+impl SphereLight {
+    pub fn new(g: SphereGeometry) -> SphereLight {
+        let r2 = g.radius * g.radius;
+        SphereLight {
+            g,
+            r2,
+            inside2: r2 * (1.0 + 1e-4),
+        }
+    }
+
+    /// A point uniform on the sphere ([`Shape::sample_position`]).
+    #[inline(always)]
+    pub fn sample_position(&self, u: Vec2) -> PositionSample {
+        let dir = crate::sampling::square_to_uniform_sphere(u);
+        PositionSample {
+            p: self.g.center + self.g.radius * dir,
+            n: self.g.oriented(dir),
+            uv: u,
+            pdf_area: crate::INV_FOUR_PI / self.r2,
+        }
+    }
+
+    /// [`Shape::sample_direction`]: a point seen from `r`, by the cone from outside.
+    #[inline(always)]
+    pub fn sample_direction(&self, r: &Vec3, u: Vec2) -> Option<DirectionSample> {
+        let r = *r;
+        let to_c = self.g.center - r;
+        let dc2 = to_c.length_squared();
+        let r2 = self.r2;
+        if dc2 <= self.inside2 {
+            let ps = self.sample_position(u);
+            return DirectionSample::from_area(r, ps.p, ps.n, ps.uv, ps.pdf_area);
+        }
+        let dc = dc2.sqrt();
+        let sin2_max = r2 / dc2;
+        let cos_max = (1.0 - sin2_max).max(0.0).sqrt();
+        let one_minus_cos_max = sin2_max / (1.0 + cos_max); // exact even for tiny cones
+        // cos θ = 1 − u·(1 − cos θmax), with sin²θ from (1 − cos θ)(1 + cos θ): both stay
+        // accurate for cones of 1e-6 sr and less (a sun-sized light), where 1 − cos θmax
+        // computed from cos θmax would carry percent-level error.
+        let one_minus_cos_t = u.y * one_minus_cos_max;
+        let cos_t = 1.0 - one_minus_cos_t;
+        let sin2_t = one_minus_cos_t * (2.0 - one_minus_cos_t);
+        let (sin_p, cos_p) = crate::simd_math::sin_cos_turns(u.x); // of φ = 2π u.x
+        // The point where the sampled ray first meets the sphere, as an angle α at the centre
+        // measured from the direction towards r.
+        let cos_a = sin2_t / sin2_max.sqrt() + cos_t * (1.0 - sin2_t / sin2_max).max(0.0).sqrt();
+        let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
+        let f = Frame::from_normal(-to_c / dc);
+        let dir = f.to_world(Vec3::new(sin_a * cos_p, sin_a * sin_p, cos_a));
+        let pdf = 1.0 / (2.0 * PI * one_minus_cos_max);
+        Some(DirectionSample::new(
+            r,
+            self.g.center + self.g.radius * dir,
+            self.g.oriented(dir),
+            Vec2::ZERO,
+            pdf,
+        ))
+    }
+
+    /// [`Shape::pdf_direction`] of [`SphereLight::sample_direction`] choosing `p` (normal `n`).
+    #[inline(always)]
+    pub fn pdf_direction(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
+        let dc2 = (self.g.center - r).length_squared();
+        let r2 = self.r2;
+        if dc2 <= self.inside2 {
+            return area_to_solid_angle(crate::INV_FOUR_PI / r2, r, p, n).unwrap_or(0.0);
+        }
+        let sin2_max = r2 / dc2;
+        let cos_max = (1.0 - sin2_max).max(0.0).sqrt();
+        1.0 / (2.0 * PI * sin2_max / (1.0 + cos_max))
     }
 }
 

@@ -15,21 +15,15 @@
 use glam::{Vec2, Vec3};
 use luz_core::geometry::{Aabb, Frame, Ray, TransformExt};
 use luz_core::props::{Props, Result};
-use luz_core::sampling::square_to_uniform_sphere;
-use luz_core::shape::{
-    DirectionSample, PositionSample, PrimHit, Shape, SphereGeometry, SurfaceGeom, area_to_solid_angle,
-};
-use luz_core::{INV_FOUR_PI, PI};
+use luz_core::PI;
+use luz_core::shape::{DirectionSample, PositionSample, PrimHit, Shape, SphereGeometry, SphereLight, SurfaceGeom};
 use std::sync::Arc;
 
 /// The centre, radius, object-to-world rotation (for uv and tangents) and orientation, kept as
-/// the hit test's geometry (with its double-precision copies).
+/// the hit test's geometry (with its double-precision copies), inside the light sampling's
+/// [`SphereLight`] (luz-core's, which the scene's area lights call directly).
 pub struct Sphere {
-    g: SphereGeometry,
-    /// r² and the squared distance from the centre within which a point counts as inside (the
-    /// light is then sampled by area, not by its cone).
-    r2: f32,
-    inside2: f32,
+    light: SphereLight,
 }
 
 pub fn create(props: &mut Props) -> Result<Arc<dyn Shape>> {
@@ -67,18 +61,13 @@ impl Sphere {
     }
 
     fn with_geometry(g: SphereGeometry) -> Self {
-        let r2 = g.radius * g.radius;
-        Sphere { g, r2, inside2: r2 * (1.0 + 1e-4) }
-    }
-
-    fn oriented(&self, n: Vec3) -> Vec3 {
-        self.g.oriented(n)
+        Sphere { light: SphereLight::new(g) }
     }
 
     /// The hit test and surface geometry, which live in luz-core (the scene calls them too).
     #[inline(always)]
     fn geometry(&self) -> SphereGeometry {
-        self.g
+        self.light.g
     }
 }
 
@@ -88,8 +77,8 @@ impl Shape for Sphere {
     }
 
     fn prim_bounds(&self, _: u32) -> Aabb {
-        let r = Vec3::splat(self.g.radius * (1.0 + 1e-5));
-        Aabb { min: self.g.center - r, max: self.g.center + r }
+        let r = Vec3::splat(self.light.g.radius * (1.0 + 1e-5));
+        Aabb { min: self.light.g.center - r, max: self.light.g.center + r }
     }
 
     fn intersect(&self, _: u32, ray: &Ray) -> Option<PrimHit> {
@@ -111,58 +100,23 @@ impl Shape for Sphere {
     }
 
     fn area(&self) -> f32 {
-        4.0 * PI * self.g.radius * self.g.radius
+        4.0 * PI * self.light.g.radius * self.light.g.radius
     }
 
     fn sample_position(&self, u: Vec2) -> PositionSample {
-        let dir = square_to_uniform_sphere(u);
-        PositionSample {
-            p: self.g.center + self.g.radius * dir,
-            n: self.oriented(dir),
-            uv: u,
-            pdf_area: INV_FOUR_PI / self.r2,
-        }
+        self.light.sample_position(u)
     }
 
     fn sample_direction(&self, r: &Vec3, u: Vec2) -> Option<DirectionSample> {
-        let r = *r;
-        let to_c = self.g.center - r;
-        let dc2 = to_c.length_squared();
-        let r2 = self.r2;
-        if dc2 <= self.inside2 {
-            let ps = self.sample_position(u);
-            return DirectionSample::from_area(r, ps.p, ps.n, ps.uv, ps.pdf_area);
-        }
-        let dc = dc2.sqrt();
-        let sin2_max = r2 / dc2;
-        let cos_max = (1.0 - sin2_max).max(0.0).sqrt();
-        let one_minus_cos_max = sin2_max / (1.0 + cos_max); // exact even for tiny cones
-        // cos θ = 1 − u·(1 − cos θmax), with sin²θ from (1 − cos θ)(1 + cos θ): both stay
-        // accurate for cones of 1e-6 sr and less (a sun-sized light), where 1 − cos θmax
-        // computed from cos θmax would carry percent-level error.
-        let one_minus_cos_t = u.y * one_minus_cos_max;
-        let cos_t = 1.0 - one_minus_cos_t;
-        let sin2_t = one_minus_cos_t * (2.0 - one_minus_cos_t);
-        let (sin_p, cos_p) = luz_core::simd_math::sin_cos_turns(u.x); // of φ = 2π u.x
-        // The point where the sampled ray first meets the sphere, as an angle α at the centre
-        // measured from the direction towards r.
-        let cos_a = sin2_t / sin2_max.sqrt() + cos_t * (1.0 - sin2_t / sin2_max).max(0.0).sqrt();
-        let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
-        let f = Frame::from_normal(-to_c / dc);
-        let dir = f.to_world(Vec3::new(sin_a * cos_p, sin_a * sin_p, cos_a));
-        let pdf = 1.0 / (2.0 * PI * one_minus_cos_max);
-        Some(DirectionSample::new(r, self.g.center + self.g.radius * dir, self.oriented(dir), Vec2::ZERO, pdf))
+        self.light.sample_direction(r, u)
     }
 
     fn pdf_direction(&self, r: Vec3, p: Vec3, n: Vec3) -> f32 {
-        let dc2 = (self.g.center - r).length_squared();
-        let r2 = self.r2;
-        if dc2 <= self.inside2 {
-            return area_to_solid_angle(INV_FOUR_PI / r2, r, p, n).unwrap_or(0.0);
-        }
-        let sin2_max = r2 / dc2;
-        let cos_max = (1.0 - sin2_max).max(0.0).sqrt();
-        1.0 / (2.0 * PI * sin2_max / (1.0 + cos_max))
+        self.light.pdf_direction(r, p, n)
+    }
+
+    fn sphere_light(&self) -> Option<SphereLight> {
+        Some(self.light)
     }
 }
 
@@ -192,7 +146,7 @@ mod tests {
         for _ in 0..1000 {
             let ps = s.sample_direction(&r, smp.next_2d()).unwrap();
             let pdf = ps.pdf;
-            assert!(((ps.p - s.g.center).length() - 1.0).abs() < 1e-4);
+            assert!(((ps.p - s.light.g.center).length() - 1.0).abs() < 1e-4);
             // The sampled point faces r (first hit along the ray).
             assert!(ps.n.dot(r - ps.p) >= -1e-4);
             assert!((pdf - s.pdf_direction(r, ps.p, ps.n)).abs() < 1e-3 * pdf);
