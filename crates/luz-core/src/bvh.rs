@@ -192,6 +192,10 @@ pub struct Bvh {
     /// The root is the one inner node, all its children leaves (a scene of a few spheres and a
     /// wall): queries then visit them without a stack ([`Bvh::closest_flat`], [`Bvh::any_flat`]).
     flat: bool,
+    /// The root's children are leaves or inner nodes over leaves only (two levels: a scene of
+    /// a dozen spheres and a wall): queries visit them without a stack too (the spheres'
+    /// closest hits, [`Bvh::closest_flat`], and the quadrics' occlusion, [`Bvh::any_two_level`]).
+    two_level: bool,
 }
 
 /// The ray as the traversal uses it: origin, direction and reciprocal direction, broadcast to
@@ -545,10 +549,12 @@ impl Bvh {
             bounds,
             stack: StackSize::Deep,
             flat: false,
+            two_level: false,
         };
         let depth = out.depth(root);
         out.stack = StackSize::of_depth(depth);
         out.flat = depth == 1 && root.kind() == INNER;
+        out.two_level = depth == 2;
         out
     }
 
@@ -638,12 +644,14 @@ impl Bvh {
         }
     }
 
-    /// [`Bvh::intersect`], in a flat tree by [`Bvh::closest_flat`]. For the scene's own sphere
-    /// and quadric traversals (few primitives: often flat); the mesh scenes' queries call
-    /// [`Bvh::intersect`], which does not test for it (+1.3% instructions of the Cornell box's
-    /// closest hits when it did).
+    /// [`Bvh::intersect`], in a flat tree by [`Bvh::closest_flat`], and with `TWO_LEVEL` in a
+    /// tree of two levels too. For the scene's own sphere and quadric traversals (few
+    /// primitives: often flat); the mesh scenes' queries call [`Bvh::intersect`], which does
+    /// not test for it (+1.3% instructions of the Cornell box's closest hits when it did). The
+    /// quadrics' two-level trees keep the stack (their larger tests inlined at every visit of
+    /// the stackless order: straw +0.6%).
     #[inline]
-    pub fn intersect_flat_first<F>(
+    pub fn intersect_flat_first<const TWO_LEVEL: bool, F>(
         &self,
         o: Vec3,
         d: Vec3,
@@ -654,20 +662,33 @@ impl Bvh {
         F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
     {
         if self.flat {
-            self.closest_flat(o, d, tmax, analytic)
+            self.closest_flat::<false, F>(o, d, tmax, analytic)
+        } else if TWO_LEVEL && self.two_level {
+            self.closest_flat::<true, F>(o, d, tmax, analytic)
         } else {
             self.intersect(o, d, tmax, analytic)
         }
     }
 
-    /// [`Bvh::occluded`], in a flat tree by [`Bvh::any_flat`] (as [`Bvh::intersect_flat_first`]).
+    /// [`Bvh::occluded`], in a flat tree by [`Bvh::any_flat`] (as [`Bvh::intersect_flat_first`]),
+    /// and with `TWO_LEVEL` in a tree of two levels by [`Bvh::any_two_level`]. The spheres'
+    /// occlusion keeps the stack there: with the two-level test in the same function, their
+    /// flat trees' queries compiled worse (blinn-spheres −0.7%, fully-rough +0.2%).
     #[inline]
-    pub fn occluded_flat_first<F>(&self, o: Vec3, d: Vec3, tmax: f32, analytic: F) -> bool
+    pub fn occluded_flat_first<const TWO_LEVEL: bool, F>(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        tmax: f32,
+        analytic: F,
+    ) -> bool
     where
         F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
     {
         if self.flat {
             self.any_flat(o, d, tmax, analytic)
+        } else if TWO_LEVEL && self.two_level {
+            self.any_two_level(o, d, tmax, analytic)
         } else {
             self.occluded(o, d, tmax, analytic)
         }
@@ -886,55 +907,98 @@ impl Bvh {
         Ok(())
     }
 
-    /// [`Bvh::closest`] in a flat tree ([`Bvh::flat`]): the root's hit children visited in the
-    /// order the stack traversal visits them — nearest entry first, at equal entries the higher
-    /// lane first, each after the first only while its entry is within the best hit so far —
-    /// so the same hit is found (the same one of equally near hits too), without a stack.
+    /// [`Bvh::closest`] in a flat tree ([`Bvh::flat`]; `NESTED` false) or a tree of two levels
+    /// ([`Bvh::two_level`]; `NESTED` true): the root's hit children visited in the order the
+    /// stack traversal visits them (see [`Bvh::visit_by_distance`]), an inner one's hit leaves
+    /// in that order too before the root's next child — the stack's depth-first order, each
+    /// entry tested against the best hit where the stack pops it — so the same hit is found
+    /// (the same one of equally near hits too), without a stack.
     #[inline(always)]
-    fn closest_flat<F>(&self, o: Vec3, d: Vec3, mut tmax: f32, mut analytic: F) -> Option<BvhHit>
+    fn closest_flat<const NESTED: bool, F>(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        mut tmax: f32,
+        mut analytic: F,
+    ) -> Option<BvhHit>
     where
         F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
     {
-        let never = |_: u32, _: bool, _: [u32; 2]| false;
         let ray = TraversalRay::new(o, d);
-        let n = &self.nodes[self.root.index()];
-        let (tn, mask) = ray.slabs(n, tmax);
         let mut best = None;
-        let mut visit = |c: Child, tmax: &mut f32, best: &mut Option<BvhHit>| {
-            // Nothing blocks a closest-hit query.
-            let _ = self.leaf_hit::<false, _, _>(&ray, c, tmax, best, &mut analytic, &never);
-        };
+        let root = &self.nodes[self.root.index()];
+        self.visit_by_distance::<NESTED, F>(&ray, root, &mut tmax, &mut best, &mut analytic);
+        best
+    }
+
+    /// Visits the children of node `n` that the ray enters before `tmax` in the order the stack
+    /// traversal visits them — nearest entry first, at equal entries the higher lane first,
+    /// each after the first only while its entry is within `tmax` (which the visits lower) —
+    /// by [`Bvh::visit_child`].
+    #[inline(always)]
+    fn visit_by_distance<const NESTED: bool, F>(
+        &self,
+        ray: &TraversalRay,
+        n: &Node,
+        tmax: &mut f32,
+        best: &mut Option<BvhHit>,
+        analytic: &mut F,
+    ) where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+    {
+        let (tn, mask) = ray.slabs(n, *tmax);
         if mask == 0 {
-            return None;
+            return;
         }
         let i = mask.trailing_zeros() as usize;
         let rest = mask & (mask - 1);
         if rest == 0 {
             // One (the common case): the distances not needed.
-            visit(n.child[i], &mut tmax, &mut best);
-            return best;
+            self.visit_child::<NESTED, F>(ray, n.child[i], tmax, best, analytic);
+            return;
         }
         let tn = tn.to_array();
         if rest & (rest - 1) == 0 {
             // Two: as the stack traversal, the nearer first, the higher lane at equal entries.
             let j = rest.trailing_zeros() as usize;
             let (far, near) = if tn[i] < tn[j] { (j, i) } else { (i, j) };
-            visit(n.child[near], &mut tmax, &mut best);
-            if tn[far] <= tmax * SLAB_WIDEN {
-                visit(n.child[far], &mut tmax, &mut best);
+            self.visit_child::<NESTED, F>(ray, n.child[near], tmax, best, analytic);
+            if tn[far] <= *tmax * SLAB_WIDEN {
+                self.visit_child::<NESTED, F>(ray, n.child[far], tmax, best, analytic);
             }
         } else {
             let (hits, k) = by_distance(n, &tn, mask);
-            visit(hits[k - 1].0, &mut tmax, &mut best);
+            self.visit_child::<NESTED, F>(ray, hits[k - 1].0, tmax, best, analytic);
             // Entries ascend and tmax only falls: past the first too far, all are.
             for &(c, t) in hits[..k - 1].iter().rev() {
-                if !(t <= tmax * SLAB_WIDEN) {
+                if !(t <= *tmax * SLAB_WIDEN) {
                     break;
                 }
-                visit(c, &mut tmax, &mut best);
+                self.visit_child::<NESTED, F>(ray, c, tmax, best, analytic);
             }
         }
-        best
+    }
+
+    /// A child's visit in [`Bvh::visit_by_distance`]: with `NESTED`, an inner child's children
+    /// in their order (all leaves: [`Bvh::two_level`]); else the child is a leaf.
+    #[inline(always)]
+    fn visit_child<const NESTED: bool, F>(
+        &self,
+        ray: &TraversalRay,
+        c: Child,
+        tmax: &mut f32,
+        best: &mut Option<BvhHit>,
+        analytic: &mut F,
+    ) where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+    {
+        if NESTED && c.kind() == INNER {
+            self.visit_by_distance::<false, F>(ray, &self.nodes[c.index()], tmax, best, analytic);
+        } else {
+            // Nothing blocks a closest-hit query.
+            let never = |_: u32, _: bool, _: [u32; 2]| false;
+            let _ = self.leaf_hit::<false, _, _>(ray, c, tmax, best, analytic, &never);
+        }
     }
 
     /// Whether anything lies on the ray `o + t·d` with 0 < t < `tmax`; `analytic` as for
@@ -1021,12 +1085,48 @@ impl Bvh {
         F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
     {
         let ray = TraversalRay::new(o, d);
+        let root = &self.nodes[self.root.index()];
+        self.node_blocks(&ray, root, tmax, &mut analytic)
+    }
+
+    /// [`Bvh::any`] in a tree of two levels ([`Bvh::two_level`]): the root's hit children in
+    /// lane order, an inner one's hit leaves at once, without a stack.
+    #[inline(always)]
+    fn any_two_level<F>(&self, o: Vec3, d: Vec3, tmax: f32, mut analytic: F) -> bool
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+    {
+        let ray = TraversalRay::new(o, d);
         let n = &self.nodes[self.root.index()];
         let (_, mut mask) = ray.slabs(n, tmax);
         while mask != 0 {
             let i = mask.trailing_zeros() as usize;
             mask &= mask - 1;
-            if self.leaf_blocks(&ray, n.child[i], tmax, &mut analytic) {
+            let c = n.child[i];
+            let blocks = if c.kind() == INNER {
+                self.node_blocks(&ray, &self.nodes[c.index()], tmax, &mut analytic)
+            } else {
+                self.leaf_blocks(&ray, c, tmax, &mut analytic)
+            };
+            if blocks {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Whether a child of node `n` (all its children leaves) holds a hit closer than `tmax`,
+    /// its hit children tested in lane order.
+    #[inline(always)]
+    fn node_blocks<F>(&self, ray: &TraversalRay, n: &Node, tmax: f32, analytic: &mut F) -> bool
+    where
+        F: FnMut(u32, f32, bool) -> Option<AnalyticHit>,
+    {
+        let (_, mut mask) = ray.slabs(n, tmax);
+        while mask != 0 {
+            let i = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            if self.leaf_blocks(ray, n.child[i], tmax, analytic) {
                 return true;
             }
         }
@@ -2355,14 +2455,22 @@ mod tests {
         assert!(!bvh.occluded(Vec3::new(-10.0, 0.0, 0.0), Vec3::X, 9.0, hit));
     }
 
-    /// The stackless queries of a flat tree (one inner node over leaves) give the stack
-    /// traversal's answers bit for bit, including which of equally near hits (coincident
-    /// spheres in leaves of their own) is reported.
+    /// The stackless queries of a flat tree (one inner node over leaves) and of a tree of two
+    /// levels give the stack traversal's answers bit for bit, including which of equally near
+    /// hits (coincident spheres in leaves of their own) is reported.
     #[test]
-    fn flat_trees_give_the_stack_traversals_answers() {
+    fn flat_and_two_level_trees_give_the_stack_traversals_answers() {
         use crate::geometry::Frame;
         use crate::shape::SphereGeometry;
-        for (n, seed) in [(1, 31), (2, 32), (3, 33), (5, 34), (7, 35)] {
+        for (n, seed) in [
+            (1, 31),
+            (2, 32),
+            (3, 33),
+            (5, 34),
+            (7, 35),
+            (12, 36),
+            (24, 37),
+        ] {
             let mut s = Sampler::new(seed, 0);
             let mut spheres: Vec<SphereGeometry> = (0..n)
                 .map(|_| {
@@ -2395,15 +2503,19 @@ mod tests {
                 };
                 spheres[1] = spheres[0];
             }
-            // A wall of two triangles (one block) unless the root would overflow.
-            if n < 7 {
+            // A wall of two triangles (one block) unless the flat root would overflow.
+            if n != 7 {
                 prims.extend(random_tris(2, seed).into_iter().map(|mut t| {
                     t.id += 1000;
                     Primitive::Triangle(t)
                 }));
             }
             let bvh = Bvh::build(&prims).unwrap();
-            assert!(bvh.flat, "n={n}");
+            if n <= 7 {
+                assert!(bvh.flat, "n={n}");
+            } else {
+                assert!(bvh.two_level, "n={n}");
+            }
             let mut ties = 0;
             for _ in 0..3000 {
                 let o = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 12.0 - 6.0;
@@ -2420,12 +2532,15 @@ mod tests {
                         })
                 };
                 let want = bvh.intersect(o, d, f32::INFINITY, test);
-                assert_eq!(bvh.intersect_flat_first(o, d, f32::INFINITY, test), want);
+                assert_eq!(
+                    bvh.intersect_flat_first::<true, _>(o, d, f32::INFINITY, test),
+                    want
+                );
                 ties += want.is_some_and(|h| h.analytic && h.id < 2) as u32;
                 let t = want.map_or(10.0, |h| h.t);
                 for tmax in [t * 0.999, t * 1.001] {
                     assert_eq!(
-                        bvh.occluded_flat_first(o, d, tmax, test),
+                        bvh.occluded_flat_first::<true, _>(o, d, tmax, test),
                         bvh.occluded(o, d, tmax, test)
                     );
                 }

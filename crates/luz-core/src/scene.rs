@@ -582,7 +582,7 @@ impl Scene {
     /// [`Scene::intersect`] in a scene whose analytic primitives are all spheres.
     #[inline(never)]
     fn intersect_spheres(&self, ray: &Ray) -> Option<Hit> {
-        self.intersect_own(
+        self.intersect_own::<true>(
             ray,
             #[inline(always)]
             |id, tmax| sphere_hit(&self.spheres[id as usize], ray, tmax),
@@ -593,7 +593,7 @@ impl Scene {
     #[inline(never)]
     fn intersect_quadrics(&self, ray: &Ray) -> Option<Hit> {
         let held = held_ray(ray);
-        self.intersect_own(
+        self.intersect_own::<false>(
             ray,
             #[inline(always)]
             |id, tmax| quadric_hit(&self.quadrics[id as usize], held, tmax),
@@ -601,15 +601,16 @@ impl Scene {
     }
 
     /// The closest hit with the analytic primitives tested by `test` (id, tmax) in the
-    /// traversal's loop, the scene building their hits' geometry itself ([`Hit::own_geom`]).
+    /// traversal's loop, the scene building their hits' geometry itself ([`Hit::own_geom`]);
+    /// `TWO_LEVEL` as for [`crate::bvh::Bvh::intersect_flat_first`].
     #[inline(always)]
-    fn intersect_own(
+    fn intersect_own<const TWO_LEVEL: bool>(
         &self,
         ray: &Ray,
         test: impl Fn(u32, f32) -> Option<AnalyticHit>,
     ) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
-        let h = bvh.intersect_flat_first(
+        let h = bvh.intersect_flat_first::<TWO_LEVEL, _>(
             ray.o,
             ray.d,
             ray.tmax,
@@ -770,7 +771,7 @@ impl Scene {
     /// [`Scene::intersect_spheres`]).
     #[inline(never)]
     fn occluded_spheres(&self, ray: &Ray) -> bool {
-        self.occluded_own(
+        self.occluded_own::<false>(
             ray,
             #[inline(always)]
             |id, tmax| sphere_hit(&self.spheres[id as usize], ray, tmax),
@@ -781,7 +782,7 @@ impl Scene {
     #[inline(never)]
     fn occluded_quadrics(&self, ray: &Ray) -> bool {
         let held = held_ray(ray);
-        self.occluded_own(
+        self.occluded_own::<true>(
             ray,
             #[inline(always)]
             |id, tmax| quadric_hit(&self.quadrics[id as usize], held, tmax),
@@ -789,11 +790,15 @@ impl Scene {
     }
 
     /// [`Scene::occluded`] with the analytic primitives tested by `test` in the loop (as
-    /// [`Scene::intersect_own`]).
+    /// [`Scene::intersect_own`]); `TWO_LEVEL` as for [`crate::bvh::Bvh::occluded_flat_first`].
     #[inline(always)]
-    fn occluded_own(&self, ray: &Ray, test: impl Fn(u32, f32) -> Option<AnalyticHit>) -> bool {
+    fn occluded_own<const TWO_LEVEL: bool>(
+        &self,
+        ray: &Ray,
+        test: impl Fn(u32, f32) -> Option<AnalyticHit>,
+    ) -> bool {
         self.bvh.as_ref().is_some_and(|bvh| {
-            bvh.occluded_flat_first(
+            bvh.occluded_flat_first::<TWO_LEVEL, _>(
                 ray.o,
                 ray.d,
                 ray.tmax,
