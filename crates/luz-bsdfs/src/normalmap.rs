@@ -185,9 +185,16 @@ impl NormalMap {
         })
     }
 
-    /// [`Self::perturbed`] computed.
+    /// [`Self::perturbed`] computed, out of line (for the memo's callers).
     #[inline(never)]
     fn build(&self, sp: &ShadingPoint, wi: Vec3) -> Option<Perturbed> {
+        self.frame_at(sp, wi)
+    }
+
+    /// [`Self::build`]'s body, inlined into `eval_pdf_sample` (the one call per vertex of
+    /// `path`): out of line, the frame came back through memory and was reloaded.
+    #[inline(always)]
+    fn frame_at(&self, sp: &ShadingPoint, wi: Vec3) -> Option<Perturbed> {
         let mut n = 2.0 * self.normals.eval(sp.uv) - Vec3::ONE;
         if self.flip_invalid_normals && wi.z * wi.dot(n) <= 0.0 {
             n = Vec3::new(-n.x, -n.y, n.z);
@@ -293,7 +300,7 @@ impl Bsdf for NormalMap {
         u1: f32,
         u2: Vec2,
     ) -> ((Rgb, f32), Option<BsdfSample>) {
-        let Some(p) = self.build(sp, wi) else {
+        let Some(p) = self.frame_at(sp, wi) else {
             return ((Rgb::ZERO, 0.0), None);
         };
         let wo_p = p.frame.to_local(wo);

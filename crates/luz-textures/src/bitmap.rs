@@ -40,12 +40,18 @@ pub enum Wrap {
 
 impl Wrap {
     /// Texel index `i` wrapped into 0..n.
-    // Inlined for the usual index inside the image, which every mode keeps as it is; the
-    // wrapping itself is out of line.
+    // Inlined for the usual index inside the image, which every mode keeps as it is, and for
+    // a repeat one period off (a bilinear lookup's neighbour across the edge, a uv tiled
+    // twice: most indices outside); the other wrapping out of line.
     #[inline(always)]
     pub fn index(self, i: i64, n: u32) -> u32 {
-        if (0..n as i64).contains(&i) {
-            i as u32
+        let n64 = n as i64;
+        if (0..n64).contains(&i) {
+            return i as u32;
+        }
+        let j = if i < 0 { i + n64 } else { i - n64 };
+        if self == Wrap::Repeat && (0..n64).contains(&j) {
+            j as u32
         } else {
             self.index_outside(i, n)
         }
