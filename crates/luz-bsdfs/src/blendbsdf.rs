@@ -107,29 +107,88 @@ impl BlendBsdf {
         )
     }
 
-    /// The chosen model's sample `s` (drawn with probability `chosen`) as a sample of the blend.
+    /// The chosen model `k`'s sample `s` (drawn with probability `chosen`) as a sample of the
+    /// blend, paired with the blend's `eval_pdf` at its direction ([`Bsdf::sample_valued`]);
+    /// `value_k` is model k's own there (`None` where its weight is zero), so that only the
+    /// other model is evaluated again.
     fn blend_sample(
         &self,
         ctx: &BsdfContext,
         sp: &ShadingPoint,
         wi: Vec3,
         w: f32,
-        chosen: f32,
-        s: BsdfSample,
-    ) -> Option<BsdfSample> {
+        (k, chosen): (usize, f32),
+        (s, value_k): (BsdfSample, Option<(Rgb, f32)>),
+    ) -> Option<(BsdfSample, (Rgb, f32))> {
         if s.lobe.is_delta() {
             let pdf = chosen * s.pdf;
-            return (pdf > 0.0).then_some(BsdfSample { pdf, ..s });
+            return (pdf > 0.0).then_some((BsdfSample { pdf, ..s }, (Rgb::ZERO, 0.0)));
         }
-        // Each model's own `eval_pdf`: the bits of `eval` and `pdf`.
-        let (f, pdf) = self.eval_pdf_at(ctx, sp, wi, s.wo, w);
+        // The bits of `eval_pdf_at`: each model's own `eval_pdf` where its weight is not zero.
+        let mut values = [None, None];
+        values[k] = value_k;
+        if used(w)[1 - k] {
+            values[1 - k] = Some(self.bsdfs[1 - k].eval_pdf(ctx, sp, wi, s.wo));
+        }
+        let (f, pdf) = mix(w, values[0], values[1]);
         if !(pdf > 0.0) {
             return None;
         }
         let weight = f * (s.wo.z.abs() / pdf);
         weight
             .is_finite()
-            .then_some(BsdfSample { weight, pdf, ..s })
+            .then_some((BsdfSample { weight, pdf, ..s }, (f, pdf)))
+    }
+
+    /// The chosen model's sample with its own value there ([`Bsdf::sample_valued`]); the
+    /// blend's value at the sample is the mix it weights the sample with.
+    #[inline(always)]
+    fn sample_at(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> Option<(BsdfSample, (Rgb, f32))> {
+        let w = self.weight_at(sp);
+        let (k, chosen, u) = pick(w, u1);
+        let (s, value) = self.bsdfs[k].sample_valued(ctx, sp, wi, u, u2)?;
+        let value_k = used(w)[k].then_some(value);
+        self.blend_sample(ctx, sp, wi, w, (k, chosen), (s, value_k))
+    }
+
+    /// [`Bsdf::eval_pdf_sample_valued`] with one weight lookup; the chosen model answers both
+    /// of its queries and its value at its sample in one call (the blend evaluates it at `wo`:
+    /// its weight is not zero), the other only `wo` and the sample's direction.
+    #[inline(always)]
+    fn eval_pdf_sample_at(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<(BsdfSample, (Rgb, f32))>) {
+        let w = self.weight_at(sp);
+        let (k, chosen, u) = pick(w, u1);
+        let used = used(w);
+        let mut values = [None, None];
+        let s = if used[k] {
+            let (value, s) = self.bsdfs[k].eval_pdf_sample_valued(ctx, sp, wi, wo, u, u2);
+            values[k] = Some(value);
+            s.map(|(s, at_s)| (s, Some(at_s)))
+        } else {
+            self.bsdfs[k].sample(ctx, sp, wi, u, u2).map(|s| (s, None))
+        };
+        if used[1 - k] {
+            values[1 - k] = Some(self.bsdfs[1 - k].eval_pdf(ctx, sp, wi, wo));
+        }
+        (
+            mix(w, values[0], values[1]),
+            s.and_then(|s| self.blend_sample(ctx, sp, wi, w, (k, chosen), s)),
+        )
     }
 }
 
@@ -206,14 +265,9 @@ impl Bsdf for BlendBsdf {
         u1: f32,
         u2: Vec2,
     ) -> Option<BsdfSample> {
-        let w = self.weight_at(sp);
-        let (k, chosen, u) = pick(w, u1);
-        let s = self.bsdfs[k].sample(ctx, sp, wi, u, u2)?;
-        self.blend_sample(ctx, sp, wi, w, chosen, s)
+        self.sample_at(ctx, sp, wi, u1, u2).map(|(s, _)| s)
     }
 
-    /// Both with one weight lookup; the chosen model answers both of its queries in one call
-    /// (the blend evaluates it at `wo`: its weight is not zero), the other only `wo`.
     fn eval_pdf_sample(
         &self,
         ctx: &BsdfContext,
@@ -223,24 +277,31 @@ impl Bsdf for BlendBsdf {
         u1: f32,
         u2: Vec2,
     ) -> ((Rgb, f32), Option<BsdfSample>) {
-        let w = self.weight_at(sp);
-        let (k, chosen, u) = pick(w, u1);
-        let used = used(w);
-        let mut values = [None, None];
-        let s = if used[k] {
-            let (value, s) = self.bsdfs[k].eval_pdf_sample(ctx, sp, wi, wo, u, u2);
-            values[k] = Some(value);
-            s
-        } else {
-            self.bsdfs[k].sample(ctx, sp, wi, u, u2)
-        };
-        if used[1 - k] {
-            values[1 - k] = Some(self.bsdfs[1 - k].eval_pdf(ctx, sp, wi, wo));
-        }
-        (
-            mix(w, values[0], values[1]),
-            s.and_then(|s| self.blend_sample(ctx, sp, wi, w, chosen, s)),
-        )
+        let (value, s) = self.eval_pdf_sample_at(ctx, sp, wi, wo, u1, u2);
+        (value, s.map(|(s, _)| s))
+    }
+
+    fn sample_valued(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> Option<(BsdfSample, (Rgb, f32))> {
+        self.sample_at(ctx, sp, wi, u1, u2)
+    }
+
+    fn eval_pdf_sample_valued(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<(BsdfSample, (Rgb, f32))>) {
+        self.eval_pdf_sample_at(ctx, sp, wi, wo, u1, u2)
     }
 
     fn null_transmission(&self, sp: &ShadingPoint) -> Rgb {
@@ -474,5 +535,89 @@ mod tests {
                 0.75 * luz_core::INV_PI
             ) < 1e-6
         );
+    }
+
+    /// `sample_valued` and `eval_pdf_sample_valued` give the bits of `sample`, `eval_pdf_sample`
+    /// and `eval_pdf` at the sample's direction (zero for a delta lobe), for the models that
+    /// override them (the rough conductor's four variants, rough plastic, diffuse, blends of
+    /// them and a blend in a blend) and two that do not.
+    #[test]
+    fn valued_samples_carry_eval_pdf_at_their_direction() {
+        use luz_core::rng::Sampler;
+        let rough = |extra: Vec<(&str, Value)>| {
+            let mut params = vec![("material", Value::Str("Cu".into()))];
+            params.extend(extra);
+            build("roughconductor", params, vec![]).unwrap()
+        };
+        let models: Vec<Arc<dyn Bsdf>> = vec![
+            rough(vec![("alpha", Value::Float(0.3))]),
+            rough(vec![
+                ("alpha", Value::Float(0.2)),
+                ("distribution", Value::Str("ggx".into())),
+            ]),
+            rough(vec![
+                ("alpha_u", Value::Float(0.05)),
+                ("alpha_v", Value::Float(0.4)),
+                ("distribution", Value::Str("ggx".into())),
+            ]),
+            rough(vec![
+                ("alpha", Value::Float(0.3)),
+                ("sample_visible", Value::Bool(false)),
+            ]),
+            build("roughplastic", vec![("alpha", Value::Float(0.2))], vec![]).unwrap(),
+            diffuse(0.6),
+            build("roughdielectric", vec![("alpha", Value::Float(0.2))], vec![]).unwrap(),
+            blend(0.4, diffuse(0.5), conductor()),
+            blend(0.3, rough_conductor(), diffuse(0.7)),
+            blend(
+                0.65,
+                diffuse(0.3),
+                blend(
+                    0.3,
+                    build("roughplastic", vec![], vec![]).unwrap(),
+                    rough_conductor(),
+                ),
+            ),
+        ];
+        let bits = |(f, p): (Rgb, f32)| (f.to_array().map(f32::to_bits), p.to_bits());
+        let sample_bits = |s: &BsdfSample| {
+            (
+                s.wo.to_array().map(f32::to_bits),
+                bits((s.weight, s.pdf)),
+                s.eta.to_bits(),
+                s.lobe,
+            )
+        };
+        let sp = ShadingPoint::default();
+        let mut rng = Sampler::new(7, 0x5a1);
+        let mut checked = 0;
+        for b in &models {
+            for _ in 0..2000 {
+                let (wi, wo) = (
+                    luz_core::sampling::square_to_uniform_sphere(rng.next_2d()),
+                    luz_core::sampling::square_to_uniform_sphere(rng.next_2d()),
+                );
+                let (u1, u2) = (rng.next_1d(), rng.next_2d());
+                let s = b.sample(&CTX, &sp, wi, u1, u2);
+                let (v, s2) = b.eval_pdf_sample(&CTX, &sp, wi, wo, u1, u2);
+                let (v3, s3) = b.eval_pdf_sample_valued(&CTX, &sp, wi, wo, u1, u2);
+                let s4 = b.sample_valued(&CTX, &sp, wi, u1, u2);
+                assert_eq!(bits(v3), bits(v));
+                assert_eq!(s2.as_ref().map(sample_bits), s.as_ref().map(sample_bits));
+                for sv in [s3, s4] {
+                    assert_eq!(sv.as_ref().map(|(s, _)| sample_bits(s)), s.as_ref().map(sample_bits));
+                    if let Some((s, at)) = sv {
+                        let expected = if s.lobe.is_delta() {
+                            (Rgb::ZERO, 0.0)
+                        } else {
+                            b.eval_pdf(&CTX, &sp, wi, s.wo)
+                        };
+                        assert_eq!(bits(at), bits(expected), "wi {wi}, u1 {u1}, u2 {u2}");
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 10_000, "{checked}");
     }
 }

@@ -78,9 +78,48 @@ impl Bsdf for Diffuse {
             return ((Rgb::ZERO, 0.0), None);
         }
         let rho = self.reflectance.eval(sp.uv);
-        let f = if wo.z > 0.0 { rho * INV_PI } else { Rgb::ZERO };
-        ((f, cosine_hemisphere_pdf(wo)), sample_with(rho, u2))
+        (value_with(rho, wo), sample_with(rho, u2))
     }
+
+    /// The sample and its value with one reflectance lookup.
+    fn sample_valued(
+        &self,
+        _: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        _u1: f32,
+        u2: Vec2,
+    ) -> Option<(BsdfSample, (Rgb, f32))> {
+        if !(wi.z > 0.0) {
+            return None;
+        }
+        let rho = self.reflectance.eval(sp.uv);
+        sample_with(rho, u2).map(|s| (s, value_with(rho, s.wo)))
+    }
+
+    fn eval_pdf_sample_valued(
+        &self,
+        _: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        _u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<(BsdfSample, (Rgb, f32))>) {
+        if !(wi.z > 0.0) {
+            return ((Rgb::ZERO, 0.0), None);
+        }
+        let rho = self.reflectance.eval(sp.uv);
+        let s = sample_with(rho, u2).map(|s| (s, value_with(rho, s.wo)));
+        (value_with(rho, wo), s)
+    }
+}
+
+/// [`Bsdf::eval_pdf`] of the reflector of albedo `rho`, for wi above the surface.
+#[inline(always)]
+fn value_with(rho: Rgb, wo: Vec3) -> (Rgb, f32) {
+    let f = if wo.z > 0.0 { rho * INV_PI } else { Rgb::ZERO };
+    (f, cosine_hemisphere_pdf(wo))
 }
 
 /// A cosine-weighted sample of the reflector of albedo `rho`, for wi above the surface.

@@ -224,18 +224,11 @@ impl RoughConductor {
             return (Rgb::ZERO, pdf);
         }
         let g1o = distribution.smith_g1(wo, m);
-        if g1i == 0.0 || g1o == 0.0 {
-            return (Rgb::ZERO, pdf);
-        }
-        // G1(v)/cos θv stays below 2/α at grazing angles, so the quotient never overflows.
-        let v = 0.25 * d * (g1i / wi.z) * (g1o / wo.z);
-        if !v.is_finite() {
-            return (Rgb::ZERO, pdf);
-        }
-        (self.fresnel(ks, dot_i) * v, pdf)
+        let f = pair_value(d, g1i, g1o, wi.z, wo.z).map_or(Rgb::ZERO, |v| self.fresnel(ks, dot_i) * v);
+        (f, pdf)
     }
 
-    /// [`Bsdf::sample`] given the terms of [`Self::eval_pdf_with`].
+    /// [`Bsdf::sample_valued`] given the terms of [`Self::eval_pdf_with`].
     #[inline(always)]
     fn sample_with(
         &self,
@@ -244,7 +237,7 @@ impl RoughConductor {
         wi: Vec3,
         u2: Vec2,
         g1_wi: f32,
-    ) -> Option<BsdfSample> {
+    ) -> Option<(BsdfSample, (Rgb, f32))> {
         if !(wi.z > 0.0) {
             return None;
         }
@@ -264,27 +257,47 @@ impl RoughConductor {
         }
         // `pdf`'s arithmetic, with G1(wi, m) kept for the weight without visible normals.
         let g1i = distribution.smith_g1_from(wi, m, g1_wi);
-        let pdf = distribution.pdf_from(wi, m, distribution.d(m), g1i) / (4.0 * dot_o);
+        let d = distribution.d(m);
+        let pdf = distribution.pdf_from(wi, m, d, g1i) / (4.0 * dot_o);
+        let g1o = distribution.smith_g1(wo, m);
         // f·cos θo/pdf, simplified: with visible normals G1(wo, m) (Heitz 2014, eq. 46), else
         // G·(wi·m)/(cos θi cos θm) (Walter et al. 2007, eq. 41); dot_o/dot_i = 1 up to rounding.
         let w = if distribution.sample_visible {
-            distribution.smith_g1(wo, m) * dot_o / dot_i
+            g1o * dot_o / dot_i
         } else {
             // `g`: G1(wi, m)·G1(wo, m).
-            g1i * distribution.smith_g1(wo, m) * dot_o / (wi.z * m.z)
+            g1i * g1o * dot_o / (wi.z * m.z)
         };
         // Finite and positive (NaN fails either comparison).
         if !(pdf > 0.0 && pdf < f32::INFINITY && w > 0.0 && w < f32::INFINITY) {
             return None;
         }
-        Some(BsdfSample {
-            wo,
-            weight: self.fresnel(ks, dot_i) * w,
-            pdf,
-            eta: 1.0,
-            lobe: BsdfFlags::GLOSSY_REFLECTION,
-        })
+        let fresnel = self.fresnel(ks, dot_i);
+        // `eval_pdf_with`'s value from the same terms (its pdf is this one: positive and
+        // finite); dropped by the callers that only sample.
+        let f = pair_value(d, g1i, g1o, wi.z, wo.z).map_or(Rgb::ZERO, |v| fresnel * v);
+        Some((
+            BsdfSample {
+                wo,
+                weight: fresnel * w,
+                pdf,
+                eta: 1.0,
+                lobe: BsdfFlags::GLOSSY_REFLECTION,
+            },
+            (f, pdf),
+        ))
     }
+}
+
+/// f/F of a pair, D·G1(wi)·G1(wo)/(4 cos θi cos θo), from its D and G1s (`None` where f is 0).
+#[inline(always)]
+fn pair_value(d: f32, g1i: f32, g1o: f32, cos_i: f32, cos_o: f32) -> Option<f32> {
+    if d == 0.0 || g1i == 0.0 || g1o == 0.0 {
+        return None;
+    }
+    // G1(v)/cos θv stays below 2/α at grazing angles, so the quotient never overflows.
+    let v = 0.25 * d * (g1i / cos_i) * (g1o / cos_o);
+    v.is_finite().then_some(v)
 }
 
 impl Bsdf for RoughConductor {
@@ -329,6 +342,7 @@ impl Bsdf for RoughConductor {
         let distribution = self.distribution_at(sp);
         let ks = self.specular_reflectance.eval(sp.uv);
         self.sample_with(&distribution, ks, wi, u2, distribution.g1_front(wi))
+            .map(|(s, _)| s)
     }
 
     /// Both with one roughness and reflectance lookup and one G1(wi).
@@ -341,6 +355,40 @@ impl Bsdf for RoughConductor {
         _u1: f32,
         u2: Vec2,
     ) -> ((Rgb, f32), Option<BsdfSample>) {
+        let distribution = self.distribution_at(sp);
+        let ks = self.specular_reflectance.eval(sp.uv);
+        let g1_wi = distribution.g1_front(wi);
+        let s = self.sample_with(&distribution, ks, wi, u2, g1_wi);
+        (self.eval_pdf_with(&distribution, ks, wi, wo, g1_wi), s.map(|(s, _)| s))
+    }
+
+    /// The sample's value through the same roughness, reflectance and G1(wi): `eval_pdf`'s
+    /// bits.
+    fn sample_valued(
+        &self,
+        _: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        _u1: f32,
+        u2: Vec2,
+    ) -> Option<(BsdfSample, (Rgb, f32))> {
+        let distribution = self.distribution_at(sp);
+        let ks = self.specular_reflectance.eval(sp.uv);
+        let g1_wi = distribution.g1_front(wi);
+        self.sample_with(&distribution, ks, wi, u2, g1_wi)
+    }
+
+    /// [`Bsdf::eval_pdf_sample`] and the sample's value, all with one roughness and
+    /// reflectance lookup and one G1(wi).
+    fn eval_pdf_sample_valued(
+        &self,
+        _: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        _u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<(BsdfSample, (Rgb, f32))>) {
         let distribution = self.distribution_at(sp);
         let ks = self.specular_reflectance.eval(sp.uv);
         let g1_wi = distribution.g1_front(wi);

@@ -438,7 +438,7 @@ impl RoughPlastic {
         (v, if p.is_finite() { p.max(0.0) } else { 0.0 })
     }
 
-    /// [`Bsdf::sample`] for wi above the surface, given wi's [`Incident`] terms.
+    /// [`Bsdf::sample_valued`] for wi above the surface, given wi's [`Incident`] terms.
     #[inline(always)]
     fn sample_with(
         &self,
@@ -447,7 +447,7 @@ impl RoughPlastic {
         u1: f32,
         u2: Vec2,
         at: &Incident,
-    ) -> Option<BsdfSample> {
+    ) -> Option<(BsdfSample, (Rgb, f32))> {
         let (wo, lobe) = if u1 < at.p_spec {
             // The normal only: the sample's pdf is `eval_pdf`'s, of the direction.
             let m = self.distribution.sample_facing_normal(wi, u2)?;
@@ -470,13 +470,54 @@ impl RoughPlastic {
             return None;
         }
         let weight = f * (wo.z / pdf);
-        crate::all_finite(weight).then_some(BsdfSample {
-            wo,
-            weight,
-            pdf,
-            eta: 1.0,
-            lobe,
-        })
+        crate::all_finite(weight).then_some((
+            BsdfSample {
+                wo,
+                weight,
+                pdf,
+                eta: 1.0,
+                lobe,
+            },
+            (f, pdf),
+        ))
+    }
+
+    /// [`Bsdf::sample_valued`]: T(cos θi) and the lobe probability once, for the sampling and
+    /// the evaluation.
+    #[inline(always)]
+    fn sample_at(
+        &self,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> Option<(BsdfSample, (Rgb, f32))> {
+        if !(wi.z > 0.0) {
+            return None;
+        }
+        self.sample_with(sp, wi, u1, u2, &self.incident(wi))
+    }
+
+    /// [`Bsdf::eval_pdf_sample_valued`]: both with one T(cos θi), lobe probability and G1(wi).
+    #[inline(always)]
+    fn eval_pdf_sample_at(
+        &self,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<(BsdfSample, (Rgb, f32))>) {
+        if !(wi.z > 0.0) {
+            return ((Rgb::ZERO, 0.0), None);
+        }
+        let at = self.incident(wi);
+        let value = if wo.z > 0.0 {
+            self.values(sp, wi, wo, &at)
+        } else {
+            (Rgb::ZERO, 0.0)
+        };
+        (value, self.sample_with(sp, wi, u1, u2, &at))
     }
 }
 
@@ -524,14 +565,9 @@ impl Bsdf for RoughPlastic {
         u1: f32,
         u2: Vec2,
     ) -> Option<BsdfSample> {
-        if !(wi.z > 0.0) {
-            return None;
-        }
-        // T(cos θi) and the lobe probability once, for the sampling and the evaluation.
-        self.sample_with(sp, wi, u1, u2, &self.incident(wi))
+        self.sample_at(sp, wi, u1, u2).map(|(s, _)| s)
     }
 
-    /// Both with one T(cos θi), lobe probability and G1(wi).
     fn eval_pdf_sample(
         &self,
         _: &BsdfContext,
@@ -541,16 +577,32 @@ impl Bsdf for RoughPlastic {
         u1: f32,
         u2: Vec2,
     ) -> ((Rgb, f32), Option<BsdfSample>) {
-        if !(wi.z > 0.0) {
-            return ((Rgb::ZERO, 0.0), None);
-        }
-        let at = self.incident(wi);
-        let value = if wo.z > 0.0 {
-            self.values(sp, wi, wo, &at)
-        } else {
-            (Rgb::ZERO, 0.0)
-        };
-        (value, self.sample_with(sp, wi, u1, u2, &at))
+        let (value, s) = self.eval_pdf_sample_at(sp, wi, wo, u1, u2);
+        (value, s.map(|(s, _)| s))
+    }
+
+    /// The sample with the evaluation that weighted it (`eval_pdf`'s bits: the same terms).
+    fn sample_valued(
+        &self,
+        _: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> Option<(BsdfSample, (Rgb, f32))> {
+        self.sample_at(sp, wi, u1, u2)
+    }
+
+    fn eval_pdf_sample_valued(
+        &self,
+        _: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<(BsdfSample, (Rgb, f32))>) {
+        self.eval_pdf_sample_at(sp, wi, wo, u1, u2)
     }
 }
 

@@ -142,6 +142,39 @@ pub trait Bsdf: Send + Sync {
         )
     }
 
+    /// [`Bsdf::sample`] paired with [`Bsdf::eval_pdf`] at the sample's own direction, bit for
+    /// bit (not evaluated for a delta lobe: zero). A blend evaluates its chosen model there to
+    /// mix the two; a model that evaluated the pair to weight its sample overrides this and
+    /// returns that evaluation instead of a second call (the registry tests check the bits).
+    fn sample_valued(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> Option<(BsdfSample, (Rgb, f32))> {
+        let s = self.sample(ctx, sp, wi, u1, u2)?;
+        Some((s, value_at_sample(self, ctx, sp, wi, &s)))
+    }
+
+    /// [`Bsdf::eval_pdf_sample`] with its sample paired as in [`Bsdf::sample_valued`].
+    fn eval_pdf_sample_valued(
+        &self,
+        ctx: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<(BsdfSample, (Rgb, f32))>) {
+        let (value, s) = self.eval_pdf_sample(ctx, sp, wi, wo, u1, u2);
+        (
+            value,
+            s.map(|s| (s, value_at_sample(self, ctx, sp, wi, &s))),
+        )
+    }
+
     /// The fraction of light that passes straight through without scattering (Mitsuba's
     /// `eval_null_transmission`): 1 for `null`, 1 − α for a `mask`, 0 for ordinary surfaces.
     /// `volpath` lets shadow rays through with this weight, as Mitsuba's `volpath` does.
@@ -151,6 +184,22 @@ pub trait Bsdf: Send + Sync {
         } else {
             Rgb::ZERO
         }
+    }
+}
+
+/// [`Bsdf::eval_pdf`] at a sample's direction, zero for a delta lobe (the provided
+/// [`Bsdf::sample_valued`]'s).
+fn value_at_sample<B: Bsdf + ?Sized>(
+    bsdf: &B,
+    ctx: &BsdfContext,
+    sp: &ShadingPoint,
+    wi: Vec3,
+    s: &BsdfSample,
+) -> (Rgb, f32) {
+    if s.lobe.is_delta() {
+        (Rgb::ZERO, 0.0)
+    } else {
+        bsdf.eval_pdf(ctx, sp, wi, s.wo)
     }
 }
 
