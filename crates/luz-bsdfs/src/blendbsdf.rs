@@ -38,7 +38,7 @@
 
 use glam::{Vec2, Vec3};
 use luz_core::Rgb;
-use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
+use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint, ValuedSample};
 use luz_core::props::{Error, Props, Result};
 use luz_core::texture::Texture;
 use std::sync::Arc;
@@ -119,7 +119,7 @@ impl BlendBsdf {
         w: f32,
         (k, chosen): (usize, f32),
         (s, value_k): (BsdfSample, Option<(Rgb, f32)>),
-    ) -> Option<(BsdfSample, (Rgb, f32))> {
+    ) -> Option<ValuedSample> {
         if s.lobe.is_delta() {
             let pdf = chosen * s.pdf;
             return (pdf > 0.0).then_some((BsdfSample { pdf, ..s }, (Rgb::ZERO, 0.0)));
@@ -150,7 +150,7 @@ impl BlendBsdf {
         wi: Vec3,
         u1: f32,
         u2: Vec2,
-    ) -> Option<(BsdfSample, (Rgb, f32))> {
+    ) -> Option<ValuedSample> {
         let w = self.weight_at(sp);
         let (k, chosen, u) = pick(w, u1);
         let (s, value) = self.bsdfs[k].sample_valued(ctx, sp, wi, u, u2)?;
@@ -170,7 +170,7 @@ impl BlendBsdf {
         wo: Vec3,
         u1: f32,
         u2: Vec2,
-    ) -> ((Rgb, f32), Option<(BsdfSample, (Rgb, f32))>) {
+    ) -> ((Rgb, f32), Option<ValuedSample>) {
         let w = self.weight_at(sp);
         let (k, chosen, u) = pick(w, u1);
         let used = used(w);
@@ -288,7 +288,7 @@ impl Bsdf for BlendBsdf {
         wi: Vec3,
         u1: f32,
         u2: Vec2,
-    ) -> Option<(BsdfSample, (Rgb, f32))> {
+    ) -> Option<ValuedSample> {
         self.sample_at(ctx, sp, wi, u1, u2)
     }
 
@@ -300,7 +300,7 @@ impl Bsdf for BlendBsdf {
         wo: Vec3,
         u1: f32,
         u2: Vec2,
-    ) -> ((Rgb, f32), Option<(BsdfSample, (Rgb, f32))>) {
+    ) -> ((Rgb, f32), Option<ValuedSample>) {
         self.eval_pdf_sample_at(ctx, sp, wi, wo, u1, u2)
     }
 

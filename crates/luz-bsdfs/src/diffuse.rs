@@ -12,7 +12,7 @@
 //! ```
 
 use glam::{Vec2, Vec3};
-use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
+use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint, ValuedSample};
 use luz_core::props::{Props, Result};
 use luz_core::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use luz_core::texture::RgbParam;
@@ -89,7 +89,7 @@ impl Bsdf for Diffuse {
         wi: Vec3,
         _u1: f32,
         u2: Vec2,
-    ) -> Option<(BsdfSample, (Rgb, f32))> {
+    ) -> Option<ValuedSample> {
         if !(wi.z > 0.0) {
             return None;
         }
@@ -105,7 +105,7 @@ impl Bsdf for Diffuse {
         wo: Vec3,
         _u1: f32,
         u2: Vec2,
-    ) -> ((Rgb, f32), Option<(BsdfSample, (Rgb, f32))>) {
+    ) -> ((Rgb, f32), Option<ValuedSample>) {
         if !(wi.z > 0.0) {
             return ((Rgb::ZERO, 0.0), None);
         }

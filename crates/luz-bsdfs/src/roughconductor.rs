@@ -43,7 +43,7 @@ use crate::fresnel::ConductorIndex;
 use crate::microfacet::{AlphaParams, MIN_ALPHA, MicrofacetDistribution};
 use glam::{Vec2, Vec3};
 use luz_core::Rgb;
-use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
+use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint, ValuedSample};
 use luz_core::props::{Props, Result};
 use luz_core::texture::{RgbParam, Texture};
 use std::sync::Arc;
@@ -237,7 +237,7 @@ impl RoughConductor {
         wi: Vec3,
         u2: Vec2,
         g1_wi: f32,
-    ) -> Option<(BsdfSample, (Rgb, f32))> {
+    ) -> Option<ValuedSample> {
         if !(wi.z > 0.0) {
             return None;
         }
@@ -371,7 +371,7 @@ impl Bsdf for RoughConductor {
         wi: Vec3,
         _u1: f32,
         u2: Vec2,
-    ) -> Option<(BsdfSample, (Rgb, f32))> {
+    ) -> Option<ValuedSample> {
         let distribution = self.distribution_at(sp);
         let ks = self.specular_reflectance.eval(sp.uv);
         let g1_wi = distribution.g1_front(wi);
@@ -388,7 +388,7 @@ impl Bsdf for RoughConductor {
         wo: Vec3,
         _u1: f32,
         u2: Vec2,
-    ) -> ((Rgb, f32), Option<(BsdfSample, (Rgb, f32))>) {
+    ) -> ((Rgb, f32), Option<ValuedSample>) {
         let distribution = self.distribution_at(sp);
         let ks = self.specular_reflectance.eval(sp.uv);
         let g1_wi = distribution.g1_front(wi);

@@ -40,7 +40,7 @@ use crate::plastic::{
     channel_mean, diffuse_scale, read_params, sampling_weight, specular_probability,
 };
 use glam::{Vec2, Vec3};
-use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint, frame};
+use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint, frame, ValuedSample};
 use luz_core::props::{Props, Result};
 use luz_core::sampling::{
     cosine_hemisphere_pdf, square_to_cosine_hemisphere, square_to_uniform_disk_concentric,
@@ -447,7 +447,7 @@ impl RoughPlastic {
         u1: f32,
         u2: Vec2,
         at: &Incident,
-    ) -> Option<(BsdfSample, (Rgb, f32))> {
+    ) -> Option<ValuedSample> {
         let (wo, lobe) = if u1 < at.p_spec {
             // The normal only: the sample's pdf is `eval_pdf`'s, of the direction.
             let m = self.distribution.sample_facing_normal(wi, u2)?;
@@ -491,7 +491,7 @@ impl RoughPlastic {
         wi: Vec3,
         u1: f32,
         u2: Vec2,
-    ) -> Option<(BsdfSample, (Rgb, f32))> {
+    ) -> Option<ValuedSample> {
         if !(wi.z > 0.0) {
             return None;
         }
@@ -507,7 +507,7 @@ impl RoughPlastic {
         wo: Vec3,
         u1: f32,
         u2: Vec2,
-    ) -> ((Rgb, f32), Option<(BsdfSample, (Rgb, f32))>) {
+    ) -> ((Rgb, f32), Option<ValuedSample>) {
         if !(wi.z > 0.0) {
             return ((Rgb::ZERO, 0.0), None);
         }
@@ -589,7 +589,7 @@ impl Bsdf for RoughPlastic {
         wi: Vec3,
         u1: f32,
         u2: Vec2,
-    ) -> Option<(BsdfSample, (Rgb, f32))> {
+    ) -> Option<ValuedSample> {
         self.sample_at(sp, wi, u1, u2)
     }
 
@@ -601,7 +601,7 @@ impl Bsdf for RoughPlastic {
         wo: Vec3,
         u1: f32,
         u2: Vec2,
-    ) -> ((Rgb, f32), Option<(BsdfSample, (Rgb, f32))>) {
+    ) -> ((Rgb, f32), Option<ValuedSample>) {
         self.eval_pdf_sample_at(sp, wi, wo, u1, u2)
     }
 }

@@ -101,6 +101,9 @@ pub struct BsdfSample {
     pub lobe: BsdfFlags,
 }
 
+/// A sample paired with [`Bsdf::eval_pdf`] at its own direction ([`Bsdf::sample_valued`]).
+pub type ValuedSample = (BsdfSample, (Rgb, f32));
+
 pub trait Bsdf: Send + Sync {
     fn flags(&self) -> BsdfFlags;
     /// f(wi, wo), no cosine. Zero for delta lobes.
@@ -153,7 +156,7 @@ pub trait Bsdf: Send + Sync {
         wi: Vec3,
         u1: f32,
         u2: Vec2,
-    ) -> Option<(BsdfSample, (Rgb, f32))> {
+    ) -> Option<ValuedSample> {
         let s = self.sample(ctx, sp, wi, u1, u2)?;
         Some((s, value_at_sample(self, ctx, sp, wi, &s)))
     }
@@ -167,7 +170,7 @@ pub trait Bsdf: Send + Sync {
         wo: Vec3,
         u1: f32,
         u2: Vec2,
-    ) -> ((Rgb, f32), Option<(BsdfSample, (Rgb, f32))>) {
+    ) -> ((Rgb, f32), Option<ValuedSample>) {
         let (value, s) = self.eval_pdf_sample(ctx, sp, wi, wo, u1, u2);
         (
             value,
