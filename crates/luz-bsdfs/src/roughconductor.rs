@@ -228,16 +228,19 @@ impl RoughConductor {
         (f, pdf)
     }
 
-    /// [`Bsdf::sample_valued`] given the terms of [`Self::eval_pdf_with`].
+    /// [`Bsdf::sample_valued`] given the terms of [`Self::eval_pdf_with`], as `out` of the
+    /// sample and its value (`|s, _| s` for the sample alone: its code is then the sample's,
+    /// with no pair to unpack).
     #[inline(always)]
-    fn sample_with(
+    fn sample_with<T>(
         &self,
         distribution: &MicrofacetDistribution,
         ks: Rgb,
         wi: Vec3,
         u2: Vec2,
         g1_wi: f32,
-    ) -> Option<ValuedSample> {
+        out: impl FnOnce(BsdfSample, (Rgb, f32)) -> T,
+    ) -> Option<T> {
         if !(wi.z > 0.0) {
             return None;
         }
@@ -276,7 +279,7 @@ impl RoughConductor {
         // `eval_pdf_with`'s value from the same terms (its pdf is this one: positive and
         // finite); dropped by the callers that only sample.
         let f = pair_value(d, g1i, g1o, wi.z, wo.z).map_or(Rgb::ZERO, |v| fresnel * v);
-        Some((
+        Some(out(
             BsdfSample {
                 wo,
                 weight: fresnel * w,
@@ -341,8 +344,7 @@ impl Bsdf for RoughConductor {
     ) -> Option<BsdfSample> {
         let distribution = self.distribution_at(sp);
         let ks = self.specular_reflectance.eval(sp.uv);
-        self.sample_with(&distribution, ks, wi, u2, distribution.g1_front(wi))
-            .map(|(s, _)| s)
+        self.sample_with(&distribution, ks, wi, u2, distribution.g1_front(wi), |s, _| s)
     }
 
     /// Both with one roughness and reflectance lookup and one G1(wi).
@@ -358,8 +360,8 @@ impl Bsdf for RoughConductor {
         let distribution = self.distribution_at(sp);
         let ks = self.specular_reflectance.eval(sp.uv);
         let g1_wi = distribution.g1_front(wi);
-        let s = self.sample_with(&distribution, ks, wi, u2, g1_wi);
-        (self.eval_pdf_with(&distribution, ks, wi, wo, g1_wi), s.map(|(s, _)| s))
+        let s = self.sample_with(&distribution, ks, wi, u2, g1_wi, |s, _| s);
+        (self.eval_pdf_with(&distribution, ks, wi, wo, g1_wi), s)
     }
 
     /// The sample's value through the same roughness, reflectance and G1(wi): `eval_pdf`'s
@@ -375,7 +377,7 @@ impl Bsdf for RoughConductor {
         let distribution = self.distribution_at(sp);
         let ks = self.specular_reflectance.eval(sp.uv);
         let g1_wi = distribution.g1_front(wi);
-        self.sample_with(&distribution, ks, wi, u2, g1_wi)
+        self.sample_with(&distribution, ks, wi, u2, g1_wi, |s, v| (s, v))
     }
 
     /// [`Bsdf::eval_pdf_sample`] and the sample's value, all with one roughness and
@@ -392,7 +394,7 @@ impl Bsdf for RoughConductor {
         let distribution = self.distribution_at(sp);
         let ks = self.specular_reflectance.eval(sp.uv);
         let g1_wi = distribution.g1_front(wi);
-        let s = self.sample_with(&distribution, ks, wi, u2, g1_wi);
+        let s = self.sample_with(&distribution, ks, wi, u2, g1_wi, |s, v| (s, v));
         (self.eval_pdf_with(&distribution, ks, wi, wo, g1_wi), s)
     }
 }
