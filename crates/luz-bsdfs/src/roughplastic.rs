@@ -438,16 +438,18 @@ impl RoughPlastic {
         (v, if p.is_finite() { p.max(0.0) } else { 0.0 })
     }
 
-    /// [`Bsdf::sample_valued`] for wi above the surface, given wi's [`Incident`] terms.
+    /// [`Bsdf::sample_valued`] for wi above the surface, given wi's [`Incident`] terms, as
+    /// `out` of the sample and its value (`|s, _| s` for the sample alone: no pair returned and
+    /// unpacked).
     #[inline(always)]
-    fn sample_with(
+    fn sample_with<T>(
         &self,
         sp: &ShadingPoint,
         wi: Vec3,
-        u1: f32,
-        u2: Vec2,
+        (u1, u2): (f32, Vec2),
         at: &Incident,
-    ) -> Option<ValuedSample> {
+        out: impl FnOnce(BsdfSample, (Rgb, f32)) -> T,
+    ) -> Option<T> {
         let (wo, lobe) = if u1 < at.p_spec {
             // The normal only: the sample's pdf is `eval_pdf`'s, of the direction.
             let m = self.distribution.sample_facing_normal(wi, u2)?;
@@ -470,7 +472,10 @@ impl RoughPlastic {
             return None;
         }
         let weight = f * (wo.z / pdf);
-        crate::all_finite(weight).then_some((
+        if !crate::all_finite(weight) {
+            return None;
+        }
+        Some(out(
             BsdfSample {
                 wo,
                 weight,
@@ -485,29 +490,28 @@ impl RoughPlastic {
     /// [`Bsdf::sample_valued`]: T(cos θi) and the lobe probability once, for the sampling and
     /// the evaluation.
     #[inline(always)]
-    fn sample_at(
+    fn sample_at<T>(
         &self,
         sp: &ShadingPoint,
         wi: Vec3,
-        u1: f32,
-        u2: Vec2,
-    ) -> Option<ValuedSample> {
+        u: (f32, Vec2),
+        out: impl FnOnce(BsdfSample, (Rgb, f32)) -> T,
+    ) -> Option<T> {
         if !(wi.z > 0.0) {
             return None;
         }
-        self.sample_with(sp, wi, u1, u2, &self.incident(wi))
+        self.sample_with(sp, wi, u, &self.incident(wi), out)
     }
 
     /// [`Bsdf::eval_pdf_sample_valued`]: both with one T(cos θi), lobe probability and G1(wi).
     #[inline(always)]
-    fn eval_pdf_sample_at(
+    fn eval_pdf_sample_at<T>(
         &self,
         sp: &ShadingPoint,
-        wi: Vec3,
-        wo: Vec3,
-        u1: f32,
-        u2: Vec2,
-    ) -> ((Rgb, f32), Option<ValuedSample>) {
+        (wi, wo): (Vec3, Vec3),
+        u: (f32, Vec2),
+        out: impl FnOnce(BsdfSample, (Rgb, f32)) -> T,
+    ) -> ((Rgb, f32), Option<T>) {
         if !(wi.z > 0.0) {
             return ((Rgb::ZERO, 0.0), None);
         }
@@ -517,7 +521,7 @@ impl RoughPlastic {
         } else {
             (Rgb::ZERO, 0.0)
         };
-        (value, self.sample_with(sp, wi, u1, u2, &at))
+        (value, self.sample_with(sp, wi, u, &at, out))
     }
 }
 
@@ -565,7 +569,7 @@ impl Bsdf for RoughPlastic {
         u1: f32,
         u2: Vec2,
     ) -> Option<BsdfSample> {
-        self.sample_at(sp, wi, u1, u2).map(|(s, _)| s)
+        self.sample_at(sp, wi, (u1, u2), |s, _| s)
     }
 
     fn eval_pdf_sample(
@@ -577,8 +581,7 @@ impl Bsdf for RoughPlastic {
         u1: f32,
         u2: Vec2,
     ) -> ((Rgb, f32), Option<BsdfSample>) {
-        let (value, s) = self.eval_pdf_sample_at(sp, wi, wo, u1, u2);
-        (value, s.map(|(s, _)| s))
+        self.eval_pdf_sample_at(sp, (wi, wo), (u1, u2), |s, _| s)
     }
 
     /// The sample with the evaluation that weighted it (`eval_pdf`'s bits: the same terms).
@@ -590,7 +593,7 @@ impl Bsdf for RoughPlastic {
         u1: f32,
         u2: Vec2,
     ) -> Option<ValuedSample> {
-        self.sample_at(sp, wi, u1, u2)
+        self.sample_at(sp, wi, (u1, u2), |s, v| (s, v))
     }
 
     fn eval_pdf_sample_valued(
@@ -602,7 +605,7 @@ impl Bsdf for RoughPlastic {
         u1: f32,
         u2: Vec2,
     ) -> ((Rgb, f32), Option<ValuedSample>) {
-        self.eval_pdf_sample_at(sp, wi, wo, u1, u2)
+        self.eval_pdf_sample_at(sp, (wi, wo), (u1, u2), |s, v| (s, v))
     }
 }
 
