@@ -40,7 +40,7 @@ use crate::plastic::{
     channel_mean, diffuse_scale, read_params, sampling_weight, specular_probability,
 };
 use glam::{Vec2, Vec3};
-use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint, frame};
+use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint, frame, ValuedSample};
 use luz_core::props::{Props, Result};
 use luz_core::sampling::{
     cosine_hemisphere_pdf, square_to_cosine_hemisphere, square_to_uniform_disk_concentric,
@@ -438,16 +438,18 @@ impl RoughPlastic {
         (v, if p.is_finite() { p.max(0.0) } else { 0.0 })
     }
 
-    /// [`Bsdf::sample`] for wi above the surface, given wi's [`Incident`] terms.
+    /// [`Bsdf::sample_valued`] for wi above the surface, given wi's [`Incident`] terms, as
+    /// `out` of the sample and its value (`|s, _| s` for the sample alone: no pair returned and
+    /// unpacked).
     #[inline(always)]
-    fn sample_with(
+    fn sample_with<T>(
         &self,
         sp: &ShadingPoint,
         wi: Vec3,
-        u1: f32,
-        u2: Vec2,
+        (u1, u2): (f32, Vec2),
         at: &Incident,
-    ) -> Option<BsdfSample> {
+        out: impl FnOnce(BsdfSample, (Rgb, f32)) -> T,
+    ) -> Option<T> {
         let (wo, lobe) = if u1 < at.p_spec {
             // The normal only: the sample's pdf is `eval_pdf`'s, of the direction.
             let m = self.distribution.sample_facing_normal(wi, u2)?;
@@ -470,13 +472,56 @@ impl RoughPlastic {
             return None;
         }
         let weight = f * (wo.z / pdf);
-        crate::all_finite(weight).then_some(BsdfSample {
-            wo,
-            weight,
-            pdf,
-            eta: 1.0,
-            lobe,
-        })
+        if !crate::all_finite(weight) {
+            return None;
+        }
+        Some(out(
+            BsdfSample {
+                wo,
+                weight,
+                pdf,
+                eta: 1.0,
+                lobe,
+            },
+            (f, pdf),
+        ))
+    }
+
+    /// [`Bsdf::sample_valued`]: T(cos θi) and the lobe probability once, for the sampling and
+    /// the evaluation.
+    #[inline(always)]
+    fn sample_at<T>(
+        &self,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        u: (f32, Vec2),
+        out: impl FnOnce(BsdfSample, (Rgb, f32)) -> T,
+    ) -> Option<T> {
+        if !(wi.z > 0.0) {
+            return None;
+        }
+        self.sample_with(sp, wi, u, &self.incident(wi), out)
+    }
+
+    /// [`Bsdf::eval_pdf_sample_valued`]: both with one T(cos θi), lobe probability and G1(wi).
+    #[inline(always)]
+    fn eval_pdf_sample_at<T>(
+        &self,
+        sp: &ShadingPoint,
+        (wi, wo): (Vec3, Vec3),
+        u: (f32, Vec2),
+        out: impl FnOnce(BsdfSample, (Rgb, f32)) -> T,
+    ) -> ((Rgb, f32), Option<T>) {
+        if !(wi.z > 0.0) {
+            return ((Rgb::ZERO, 0.0), None);
+        }
+        let at = self.incident(wi);
+        let value = if wo.z > 0.0 {
+            self.values(sp, wi, wo, &at)
+        } else {
+            (Rgb::ZERO, 0.0)
+        };
+        (value, self.sample_with(sp, wi, u, &at, out))
     }
 }
 
@@ -524,14 +569,9 @@ impl Bsdf for RoughPlastic {
         u1: f32,
         u2: Vec2,
     ) -> Option<BsdfSample> {
-        if !(wi.z > 0.0) {
-            return None;
-        }
-        // T(cos θi) and the lobe probability once, for the sampling and the evaluation.
-        self.sample_with(sp, wi, u1, u2, &self.incident(wi))
+        self.sample_at(sp, wi, (u1, u2), |s, _| s)
     }
 
-    /// Both with one T(cos θi), lobe probability and G1(wi).
     fn eval_pdf_sample(
         &self,
         _: &BsdfContext,
@@ -541,16 +581,31 @@ impl Bsdf for RoughPlastic {
         u1: f32,
         u2: Vec2,
     ) -> ((Rgb, f32), Option<BsdfSample>) {
-        if !(wi.z > 0.0) {
-            return ((Rgb::ZERO, 0.0), None);
-        }
-        let at = self.incident(wi);
-        let value = if wo.z > 0.0 {
-            self.values(sp, wi, wo, &at)
-        } else {
-            (Rgb::ZERO, 0.0)
-        };
-        (value, self.sample_with(sp, wi, u1, u2, &at))
+        self.eval_pdf_sample_at(sp, (wi, wo), (u1, u2), |s, _| s)
+    }
+
+    /// The sample with the evaluation that weighted it (`eval_pdf`'s bits: the same terms).
+    fn sample_valued(
+        &self,
+        _: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> Option<ValuedSample> {
+        self.sample_at(sp, wi, (u1, u2), |s, v| (s, v))
+    }
+
+    fn eval_pdf_sample_valued(
+        &self,
+        _: &BsdfContext,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        wo: Vec3,
+        u1: f32,
+        u2: Vec2,
+    ) -> ((Rgb, f32), Option<ValuedSample>) {
+        self.eval_pdf_sample_at(sp, (wi, wo), (u1, u2), |s, v| (s, v))
     }
 }
 
