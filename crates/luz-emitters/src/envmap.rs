@@ -68,8 +68,9 @@ impl Discrete {
     #[inline]
     fn search(&self, u: f32) -> usize {
         let last = self.cdf.len() - 1;
-        // Saturating: negative and NaN u to entry 0, u ≥ 1 to the last.
-        let k = ((u * self.guide.len() as f32) as usize).min(last);
+        // Saturating: negative and NaN u to entry 0, u ≥ 1 to the last (through u32: the same
+        // index, with a cheaper conversion than to 64 bits).
+        let k = ((u * self.guide.len() as f32) as u32 as usize).min(last);
         let mut i = (self.guide[k] as usize).min(last);
         // Every index before the answer has cdf ≤ u (the cdf does not decrease).
         while i > 0 && !(self.cdf[i - 1] <= u) {
