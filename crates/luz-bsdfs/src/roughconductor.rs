@@ -228,6 +228,39 @@ impl RoughConductor {
         (f, pdf)
     }
 
+    /// [`Bsdf::sample`] and [`Bsdf::sample_valued`] (as `out` keeps the sample, or the sample
+    /// and its value): one roughness and reflectance lookup and one G1(wi).
+    #[inline(always)]
+    fn sample_at<T>(
+        &self,
+        sp: &ShadingPoint,
+        wi: Vec3,
+        u2: Vec2,
+        out: impl FnOnce(BsdfSample, (Rgb, f32)) -> T,
+    ) -> Option<T> {
+        let distribution = self.distribution_at(sp);
+        let ks = self.specular_reflectance.eval(sp.uv);
+        let g1_wi = distribution.g1_front(wi);
+        self.sample_with(&distribution, ks, wi, u2, g1_wi, out)
+    }
+
+    /// [`Bsdf::eval_pdf_sample`] and [`Bsdf::eval_pdf_sample_valued`] (`out` as for
+    /// [`RoughConductor::sample_at`]), with the same one lookup and G1(wi) for both.
+    #[inline(always)]
+    fn eval_pdf_sample_at<T>(
+        &self,
+        sp: &ShadingPoint,
+        (wi, wo): (Vec3, Vec3),
+        u2: Vec2,
+        out: impl FnOnce(BsdfSample, (Rgb, f32)) -> T,
+    ) -> ((Rgb, f32), Option<T>) {
+        let distribution = self.distribution_at(sp);
+        let ks = self.specular_reflectance.eval(sp.uv);
+        let g1_wi = distribution.g1_front(wi);
+        let s = self.sample_with(&distribution, ks, wi, u2, g1_wi, out);
+        (self.eval_pdf_with(&distribution, ks, wi, wo, g1_wi), s)
+    }
+
     /// [`Bsdf::sample_valued`] given the terms of [`Self::eval_pdf_with`], as `out` of the
     /// sample and its value (`|s, _| s` for the sample alone: its code is then the sample's,
     /// with no pair to unpack).
@@ -342,9 +375,7 @@ impl Bsdf for RoughConductor {
         _u1: f32,
         u2: Vec2,
     ) -> Option<BsdfSample> {
-        let distribution = self.distribution_at(sp);
-        let ks = self.specular_reflectance.eval(sp.uv);
-        self.sample_with(&distribution, ks, wi, u2, distribution.g1_front(wi), |s, _| s)
+        self.sample_at(sp, wi, u2, |s, _| s)
     }
 
     /// Both with one roughness and reflectance lookup and one G1(wi).
@@ -357,11 +388,7 @@ impl Bsdf for RoughConductor {
         _u1: f32,
         u2: Vec2,
     ) -> ((Rgb, f32), Option<BsdfSample>) {
-        let distribution = self.distribution_at(sp);
-        let ks = self.specular_reflectance.eval(sp.uv);
-        let g1_wi = distribution.g1_front(wi);
-        let s = self.sample_with(&distribution, ks, wi, u2, g1_wi, |s, _| s);
-        (self.eval_pdf_with(&distribution, ks, wi, wo, g1_wi), s)
+        self.eval_pdf_sample_at(sp, (wi, wo), u2, |s, _| s)
     }
 
     /// The sample's value through the same roughness, reflectance and G1(wi): `eval_pdf`'s
@@ -374,10 +401,7 @@ impl Bsdf for RoughConductor {
         _u1: f32,
         u2: Vec2,
     ) -> Option<ValuedSample> {
-        let distribution = self.distribution_at(sp);
-        let ks = self.specular_reflectance.eval(sp.uv);
-        let g1_wi = distribution.g1_front(wi);
-        self.sample_with(&distribution, ks, wi, u2, g1_wi, |s, v| (s, v))
+        self.sample_at(sp, wi, u2, |s, v| (s, v))
     }
 
     /// [`Bsdf::eval_pdf_sample`] and the sample's value, all with one roughness and
@@ -391,11 +415,7 @@ impl Bsdf for RoughConductor {
         _u1: f32,
         u2: Vec2,
     ) -> ((Rgb, f32), Option<ValuedSample>) {
-        let distribution = self.distribution_at(sp);
-        let ks = self.specular_reflectance.eval(sp.uv);
-        let g1_wi = distribution.g1_front(wi);
-        let s = self.sample_with(&distribution, ks, wi, u2, g1_wi, |s, v| (s, v));
-        (self.eval_pdf_with(&distribution, ks, wi, wo, g1_wi), s)
+        self.eval_pdf_sample_at(sp, (wi, wo), u2, |s, v| (s, v))
     }
 }
 

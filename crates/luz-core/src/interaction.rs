@@ -149,18 +149,8 @@ impl<'a> SurfaceInteraction<'a> {
         bsdf: BsdfRef<'a>,
         emitter: Option<&'a dyn Emitter>,
     ) -> Self {
-        SurfaceInteraction {
-            p: g.p,
-            ng: g.frame.n,
-            frame: g.frame,
-            uv: g.uv,
-            wi,
-            wi_local: g.frame.to_local(wi),
-            wi_ng: wi.dot(g.frame.n),
-            instance,
-            bsdf,
-            emitter,
-        }
+        let local = g.frame.to_local(wi).extend(wi.dot(g.frame.n));
+        Self::flat_local(g, wi, local, instance, bsdf, emitter)
     }
 
     /// [`SurfaceInteraction::flat`] with `wi` in the frame (`local`: its coordinates, then
