@@ -106,6 +106,12 @@ pub type ValuedSample = (BsdfSample, (Rgb, f32));
 
 pub trait Bsdf: Send + Sync {
     fn flags(&self) -> BsdfFlags;
+    /// This BSDF's eight-lane form, if it has one for this instance (e.g. a constant
+    /// reflectance, not a texture): a scene whose every BSDF has one renders eight paths at a
+    /// time ([`crate::lanes`]). The kernels must give the scalar methods' bits lane by lane.
+    fn lanes(&self) -> Option<crate::lanes::LaneBsdf> {
+        None
+    }
     /// f(wi, wo), no cosine. Zero for delta lobes.
     fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb;
     /// Solid-angle pdf of sampling `wo` given `wi`. Zero for delta lobes.

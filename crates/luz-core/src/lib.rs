@@ -15,6 +15,7 @@ pub mod emitter;
 pub mod geometry;
 pub mod group;
 pub mod interaction;
+pub mod lanes;
 pub mod medium;
 pub mod props;
 pub mod rng;

@@ -1,0 +1,4 @@
+//! Emitter sampling in lanes.
+
+#[allow(unused_imports)]
+use super::*;

@@ -1,0 +1,4 @@
+//! Sample warps in lanes (the lane forms of `crate::sampling`).
+
+#[allow(unused_imports)]
+use super::*;
