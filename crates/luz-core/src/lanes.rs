@@ -289,6 +289,19 @@ pub struct BsdfSample8 {
     pub valid: Mask,
 }
 
+/// A kernel's `(f, pdf)` at a given direction, lane by lane.
+pub type Value8 = (Rgb8, f32x8);
+
+/// [`LaneKernels::eval_pdf_sample`]'s type.
+pub type EvalPdfSample8 = fn(
+    params: &Params8,
+    wi: V3x8,
+    wo: V3x8,
+    u1: f32x8,
+    u2: (f32x8, f32x8),
+    mask: Mask,
+) -> (Value8, BsdfSample8);
+
 /// The kernels of a BSDF model over eight lanes of local directions. For each lane k in `mask`
 /// a kernel returns the bits of the model's scalar method for lane k's parameters and inputs
 /// (`wi`, `wo` local, with `wi.z` the side the interaction puts the viewer on); it may compute
@@ -296,14 +309,7 @@ pub struct BsdfSample8 {
 pub struct LaneKernels {
     /// [`crate::bsdf::Bsdf::eval_pdf_sample`]: `(f, pdf)` at `wo` (zero where the scalar method
     /// gives zero) and the sample for `u1`, `u2`.
-    pub eval_pdf_sample: fn(
-        params: &Params8,
-        wi: V3x8,
-        wo: V3x8,
-        u1: f32x8,
-        u2: (f32x8, f32x8),
-        mask: Mask,
-    ) -> ((Rgb8, f32x8), BsdfSample8),
+    pub eval_pdf_sample: EvalPdfSample8,
     /// [`crate::bsdf::Bsdf::sample`].
     pub sample:
         fn(params: &Params8, wi: V3x8, u1: f32x8, u2: (f32x8, f32x8), mask: Mask) -> BsdfSample8,
