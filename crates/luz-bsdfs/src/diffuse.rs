@@ -41,6 +41,11 @@ impl Bsdf for Diffuse {
         BsdfFlags::DIFFUSE_REFLECTION
     }
 
+    fn lanes(&self) -> Option<luz_core::lanes::LaneBsdf> {
+        let c = self.reflectance.constant_value()?;
+        Some(luz_core::lanes::LaneBsdf { kernels: &stub::KERNELS, params: luz_core::lanes::rgb_params(c) })
+    }
+
     fn eval(&self, _: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
         if wi.z > 0.0 && wo.z > 0.0 { self.reflectance.eval(sp.uv) * INV_PI } else { Rgb::ZERO }
     }
@@ -138,5 +143,61 @@ fn sample_with(rho: Rgb, u2: Vec2) -> Option<BsdfSample> {
         })
     } else {
         None
+    }
+}
+
+/// STUB kernels: scalar per lane.
+mod stub {
+    use super::*;
+    use luz_core::lanes::*;
+    pub static KERNELS: LaneKernels = LaneKernels { eval_pdf_sample, sample };
+
+    fn put(out: &mut [BsdfSample; 8], valid: &mut u8, k: usize, s: Option<BsdfSample>) {
+        if let Some(s) = s {
+            out[k] = s;
+            *valid |= 1 << k;
+        }
+    }
+    fn pack(out: &[BsdfSample; 8], valid: u8) -> BsdfSample8 {
+        BsdfSample8 {
+            wo: V3x8::from_lanes(&out.map(|s| s.wo)),
+            weight: V3x8::from_lanes(&out.map(|s| s.weight)),
+            pdf: out.map(|s| s.pdf).into(),
+            eta: out.map(|s| s.eta).into(),
+            lobe: out.map(|s| s.lobe.0).into(),
+            valid,
+        }
+    }
+    fn rho(p: &Params8, k: usize) -> Rgb {
+        Rgb::new(lane(p.0[0], k), lane(p.0[1], k), lane(p.0[2], k))
+    }
+    const NONE: BsdfSample = BsdfSample { wo: Vec3::ZERO, weight: Vec3::ZERO, pdf: 0.0, eta: 1.0, lobe: BsdfFlags::NONE };
+    fn eval_pdf_sample(p: &Params8, wi: V3x8, wo: V3x8, _u1: f32x8, u2: (f32x8, f32x8), mask: u8) -> (Value8, BsdfSample8) {
+        let mut out = [NONE; 8];
+        let mut valid = 0;
+        let mut f = [Vec3::ZERO; 8];
+        let mut pdf = [0.0f32; 8];
+        for k in lanes_of(mask) {
+            if !(wi.lane(k).z > 0.0) {
+                continue;
+            }
+            let r = rho(p, k);
+            let (fk, pk) = value_with(r, wo.lane(k));
+            f[k] = fk;
+            pdf[k] = pk;
+            put(&mut out, &mut valid, k, sample_with(r, Vec2::new(lane(u2.0, k), lane(u2.1, k))));
+        }
+        ((V3x8::from_lanes(&f), pdf.into()), pack(&out, valid))
+    }
+    fn sample(p: &Params8, wi: V3x8, _u1: f32x8, u2: (f32x8, f32x8), mask: u8) -> BsdfSample8 {
+        let mut out = [NONE; 8];
+        let mut valid = 0;
+        for k in lanes_of(mask) {
+            if !(wi.lane(k).z > 0.0) {
+                continue;
+            }
+            put(&mut out, &mut valid, k, sample_with(rho(p, k), Vec2::new(lane(u2.0, k), lane(u2.1, k))));
+        }
+        pack(&out, valid)
     }
 }

@@ -56,6 +56,11 @@ impl RgbParam {
         RgbParam::new(Arc::new(ConstantTexture(c)))
     }
 
+    /// STUB accessor.
+    pub fn constant_value(&self) -> Option<Rgb> {
+        self.constant
+    }
+
     /// [`Texture::eval`], bit for bit.
     #[inline(always)]
     pub fn eval(&self, uv: Vec2) -> Rgb {

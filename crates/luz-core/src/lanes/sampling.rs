@@ -1,4 +1,1 @@
-//! Sample warps in lanes (the lane forms of `crate::sampling`).
-
-#[allow(unused_imports)]
-use super::*;
+//! STUB (lead's scratch branch).
