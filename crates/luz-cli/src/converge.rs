@@ -191,6 +191,7 @@ pub fn run(args: &ConvergeArgs) -> Result<ExitCode, String> {
             time_limit: None,
             cancel: None,
             progress: None,
+            lanes: luz_render::renderer::lanes_default(),
         };
         let out = render(
             &loaded.scene,

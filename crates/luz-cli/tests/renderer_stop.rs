@@ -64,6 +64,7 @@ fn a_budget_ends_a_sample_that_would_never_end() {
         time_limit: Some(Duration::from_millis(300)),
         cancel: None,
         progress: None,
+        lanes: true,
     };
     let t = Instant::now();
     let out = render(
@@ -105,6 +106,7 @@ fn a_cancel_mid_pass_discards_that_pass_whole() {
         time_limit: None,
         cancel: Some(&cancel),
         progress: Some(&progress),
+        lanes: true,
     };
     let out = render(
         &l.scene,

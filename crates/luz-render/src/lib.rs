@@ -4,6 +4,7 @@
 pub mod film;
 pub mod image_io;
 pub mod integrator;
+pub mod lanes;
 pub mod part;
 pub mod renderer;
 pub mod samples;

@@ -45,6 +45,8 @@
 use crate::film::{Accumulator, AnySplat, Block, BoxSplat, FilmSpec, Radius2Splat, Rfilter, Splat};
 use crate::image_io::Image;
 use crate::integrator::{Counters, Integrator, IntegratorKind};
+use crate::integrators::path::PathIntegrator;
+use crate::lanes::LaneScene;
 use crate::samples::{Ranges, Samples};
 use crate::sensor::{Camera, CameraKind, SamplerSpec};
 use glam::Vec2;
@@ -73,6 +75,16 @@ pub struct Settings<'a> {
     pub cancel: Option<&'a AtomicBool>,
     /// Called from worker threads with the number of samples finished so far.
     pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
+    /// Trace eight paths at a time where the scene has lane forms throughout
+    /// ([`crate::lanes`]): the same image, bit for bit, either way. [`lanes_default`] is what
+    /// the CLI passes.
+    pub lanes: bool,
+}
+
+/// Lanes on unless the environment sets `LUZ_LANES=off` (for comparisons: the image is the
+/// same).
+pub fn lanes_default() -> bool {
+    std::env::var_os("LUZ_LANES").is_none_or(|v| v != "off")
 }
 
 /// A non-finite sample, with where it happened so it can be replayed.
@@ -132,11 +144,11 @@ pub struct Output {
     pub discarded: Option<Discarded>,
 }
 
-struct Tile {
-    x0: u32,
-    y0: u32,
-    w: u32,
-    h: u32,
+pub(crate) struct Tile {
+    pub x0: u32,
+    pub y0: u32,
+    pub w: u32,
+    pub h: u32,
 }
 
 /// Renders the tiles `order` lists, each worker of the thread pool taking the next one when it
@@ -196,15 +208,17 @@ fn stream(x: u32, y: u32, width: u32, k: u32) -> u64 {
 }
 
 /// What a tile's render needs besides its camera and splat.
-struct TileJob<'a> {
-    scene: &'a Scene,
-    integrator: &'a dyn Integrator,
-    film: &'a FilmSpec,
-    tile: &'a Tile,
-    samples: std::ops::Range<u32>,
-    seed: u64,
-    pattern: Option<&'a Pattern>,
-    stop: &'a AtomicBool,
+pub(crate) struct TileJob<'a> {
+    pub scene: &'a Scene,
+    pub integrator: &'a dyn Integrator,
+    /// The scene's lane form for a `path` integrator, where it has one and lanes are on.
+    pub lanes: Option<&'a LaneScene>,
+    pub film: &'a FilmSpec,
+    pub tile: &'a Tile,
+    pub samples: std::ops::Range<u32>,
+    pub seed: u64,
+    pub pattern: Option<&'a Pattern>,
+    pub stop: &'a AtomicBool,
 }
 
 /// Renders samples `samples` of every pixel of `tile`: its block and what it counted, or `None`
@@ -223,35 +237,109 @@ fn render_tile(camera: &dyn Camera, job: &TileJob) -> Option<(Block, Stats)> {
         job.tile.w + 2 * border as u32,
         job.tile.h + 2 * border as u32,
     );
-    match job.integrator.kind() {
-        IntegratorKind::Path(i) => render_tile_camera(camera, i, job, block),
-        IntegratorKind::Volpath(i) => render_tile_camera(camera, i, job, block),
-        IntegratorKind::Other => render_tile_camera(camera, job.integrator, job, block),
+    match (job.integrator.kind(), job.lanes) {
+        (IntegratorKind::Path(i), Some(ls)) => {
+            render_tile_camera(camera, &Lanes(i, ls), job, block)
+        }
+        (IntegratorKind::Path(i), None) => render_tile_camera(camera, &OnePath(i), job, block),
+        (IntegratorKind::Volpath(i), _) => render_tile_camera(camera, &OnePath(i), job, block),
+        (IntegratorKind::Other, _) => {
+            render_tile_camera(camera, &OnePath(job.integrator), job, block)
+        }
     }
 }
 
-/// [`render_tile`] for integrator type `I`: picks the camera.
+/// A tile's sample loop for a camera type and a splat: the one-path loop of an integrator
+/// ([`OnePath`]) or the eight-lane loop of `path` ([`Lanes`]).
+trait SampleLoop {
+    fn run<C: Camera + ?Sized, S: Splat>(
+        &self,
+        camera: &C,
+        splat: S,
+        job: &TileJob,
+        block: Block,
+    ) -> Option<(Block, Stats)>;
+    /// The loop for any camera (one called per sample).
+    fn run_any_camera(
+        &self,
+        camera: &dyn Camera,
+        job: &TileJob,
+        block: Block,
+    ) -> Option<(Block, Stats)>;
+}
+
+/// [`render_samples`] for integrator type `I`.
+struct OnePath<'a, I: ?Sized>(&'a I);
+
+impl<I: Integrator + ?Sized> SampleLoop for OnePath<'_, I> {
+    #[inline(always)]
+    fn run<C: Camera + ?Sized, S: Splat>(
+        &self,
+        camera: &C,
+        splat: S,
+        job: &TileJob,
+        block: Block,
+    ) -> Option<(Block, Stats)> {
+        render_samples(camera, self.0, splat, job, block)
+    }
+    #[inline(always)]
+    fn run_any_camera(
+        &self,
+        camera: &dyn Camera,
+        job: &TileJob,
+        block: Block,
+    ) -> Option<(Block, Stats)> {
+        // Any other camera with any integrator: one loop, both called per sample.
+        render_tile_for(camera, &OnePath(job.integrator), job, block)
+    }
+}
+
+/// [`crate::lanes::render_samples_lanes`].
+struct Lanes<'a>(&'a PathIntegrator, &'a LaneScene);
+
+impl SampleLoop for Lanes<'_> {
+    #[inline(always)]
+    fn run<C: Camera + ?Sized, S: Splat>(
+        &self,
+        camera: &C,
+        splat: S,
+        job: &TileJob,
+        block: Block,
+    ) -> Option<(Block, Stats)> {
+        crate::lanes::render_samples_lanes(camera, self.0, self.1, splat, job, block)
+    }
+    #[inline(always)]
+    fn run_any_camera(
+        &self,
+        camera: &dyn Camera,
+        job: &TileJob,
+        block: Block,
+    ) -> Option<(Block, Stats)> {
+        render_tile_for(camera, self, job, block)
+    }
+}
+
+/// [`render_tile`] for sample loop `L`: picks the camera.
 #[inline(always)]
-fn render_tile_camera<I: Integrator + ?Sized>(
+fn render_tile_camera<L: SampleLoop>(
     camera: &dyn Camera,
-    integrator: &I,
+    sample_loop: &L,
     job: &TileJob,
     block: Block,
 ) -> Option<(Block, Stats)> {
     match camera.kind() {
-        CameraKind::Perspective(c) => render_tile_for(c, integrator, job, block),
-        CameraKind::ThinLens(c) => render_tile_for(c, integrator, job, block),
-        CameraKind::Orthographic(c) => render_tile_for(c, integrator, job, block),
-        // Any other camera with any integrator: one loop, both called per sample.
-        CameraKind::Other => render_tile_for(camera, job.integrator, job, block),
+        CameraKind::Perspective(c) => render_tile_for(c, sample_loop, job, block),
+        CameraKind::ThinLens(c) => render_tile_for(c, sample_loop, job, block),
+        CameraKind::Orthographic(c) => render_tile_for(c, sample_loop, job, block),
+        CameraKind::Other => sample_loop.run_any_camera(camera, job, block),
     }
 }
 
-/// [`render_tile`] for camera type `C` and integrator type `I`: picks the splat.
+/// [`render_tile`] for camera type `C` and sample loop `L`: picks the splat.
 #[inline(always)]
-fn render_tile_for<C: Camera + ?Sized, I: Integrator + ?Sized>(
+fn render_tile_for<C: Camera + ?Sized, L: SampleLoop>(
     camera: &C,
-    integrator: &I,
+    sample_loop: &L,
     job: &TileJob,
     block: Block,
 ) -> Option<(Block, Stats)> {
@@ -259,12 +347,83 @@ fn render_tile_for<C: Camera + ?Sized, I: Integrator + ?Sized>(
     if let Rfilter::Box { radius } = f
         && let Some(splat) = BoxSplat::new(radius, &block)
     {
-        return render_samples(camera, integrator, splat, job, block);
+        return sample_loop.run(camera, splat, job, block);
     }
     match Radius2Splat::new(f, &block) {
-        Some(splat) => render_samples(camera, integrator, splat, job, block),
-        None => render_samples(camera, integrator, AnySplat(f), job, block),
+        Some(splat) => sample_loop.run(camera, splat, job, block),
+        None => sample_loop.run(camera, AnySplat(f), job, block),
     }
+}
+
+/// A sample's sampler, film position and camera ray: what the sample loops start a sample with.
+pub(crate) struct SampleStart {
+    pub sampler: Sampler,
+    pub pos: Vec2,
+    pub ray: luz_core::geometry::Ray,
+    pub w: f32,
+}
+
+/// Sample `k` of pixel (x, y): its sampler, its film position and its camera ray, the
+/// camera's requests made (both 2D requests in one call where the camera reads its aperture
+/// sample; the aperture's skipped otherwise).
+#[inline(always)]
+pub(crate) fn start_sample<C: Camera + ?Sized>(
+    camera: &C,
+    job: &TileJob,
+    x: u32,
+    y: u32,
+    k: u32,
+) -> SampleStart {
+    let film = job.film;
+    let id = stream(x, y, film.width, k);
+    let mut sampler = match job.pattern {
+        None => Sampler::new(job.seed, id),
+        Some(p) => Sampler::in_pattern(job.seed, id, p, id >> 32, k),
+    };
+    let pixel = Vec2::new(x as f32, y as f32);
+    let (pos, u_ap) = if camera.reads_aperture() {
+        let (u_film, u_ap) = sampler.next_2d_2d();
+        (pixel + u_film, u_ap)
+    } else {
+        let pos = pixel + sampler.next_2d();
+        sampler.skip_2d();
+        (pos, Vec2::ZERO)
+    };
+    let full = Vec2::new(film.width as f32, film.height as f32);
+    let (ray, w) = camera.sample_ray(pos / full, u_ap);
+    SampleStart {
+        sampler,
+        pos,
+        ray,
+        w,
+    }
+}
+
+/// Splats a finished sample's radiance `l` (camera weight `w`) and alpha at `pos`, or counts it
+/// as non-finite.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn finish_sample<S: Splat>(
+    splat: &S,
+    block: &mut Block,
+    stats: &mut Stats,
+    x: u32,
+    y: u32,
+    k: u32,
+    pos: Vec2,
+    l: luz_core::Rgb,
+    w: f32,
+    alpha: f32,
+) {
+    let l = l * w;
+    if !luz_core::simd_math::all_finite(l) {
+        stats.nonfinite += 1;
+        if stats.first_nonfinite.len() < MAX_BAD {
+            stats.first_nonfinite.push(BadSample { x, y, sample: k });
+        }
+        return;
+    }
+    splat.put(block, pos, [l.x, l.y, l.z, alpha]);
 }
 
 /// The sample loop of [`render_tile`], into `block`.
@@ -276,56 +435,30 @@ fn render_samples<C: Camera + ?Sized, I: Integrator + ?Sized, S: Splat>(
     mut block: Block,
 ) -> Option<(Block, Stats)> {
     let TileJob {
-        scene,
-        film,
-        tile,
-        seed,
-        pattern,
-        stop,
-        ..
+        scene, tile, stop, ..
     } = *job;
     let samples = job.samples.clone();
-    let full = Vec2::new(film.width as f32, film.height as f32);
     let mut counters = Counters {
         rays: 0,
         stop: Some(stop),
     };
     let mut stats = Stats::default();
-    let aperture = camera.reads_aperture();
     for y in tile.y0..tile.y0 + tile.h {
         for x in tile.x0..tile.x0 + tile.w {
             for k in samples.clone() {
-                let id = stream(x, y, film.width, k);
-                let mut sampler = match pattern {
-                    None => Sampler::new(seed, id),
-                    Some(p) => Sampler::in_pattern(seed, id, p, id >> 32, k),
-                };
-                let pixel = Vec2::new(x as f32, y as f32);
-                let (pos, u_ap) = if aperture {
-                    // Both 2D requests in one call (a stream's four numbers in one vector).
-                    let (u_film, u_ap) = sampler.next_2d_2d();
-                    (pixel + u_film, u_ap)
-                } else {
-                    let pos = pixel + sampler.next_2d();
-                    sampler.skip_2d();
-                    (pos, Vec2::ZERO)
-                };
-                let (ray, w) = camera.sample_ray(pos / full, u_ap);
+                let SampleStart {
+                    mut sampler,
+                    pos,
+                    ray,
+                    w,
+                } = start_sample(camera, job, x, y, k);
                 let (l, alpha) = integrator.li(scene, ray, &mut sampler, &mut counters);
                 // After the integrator: if it saw the flag, this load sees it too (the flag is
                 // only ever raised), so a sample it cut short is never splatted.
                 if stop.load(Ordering::Relaxed) {
                     return None;
                 }
-                let l = l * w;
-                if !luz_core::simd_math::all_finite(l) {
-                    stats.nonfinite += 1;
-                    if stats.first_nonfinite.len() < MAX_BAD {
-                        stats.first_nonfinite.push(BadSample { x, y, sample: k });
-                    }
-                    continue;
-                }
-                splat.put(&mut block, pos, [l.x, l.y, l.z, alpha]);
+                finish_sample(&splat, &mut block, &mut stats, x, y, k, pos, l, w, alpha);
             }
         }
     }
@@ -459,6 +592,11 @@ fn render_passes(
     let over_budget = || settings.time_limit.is_some_and(|t| start.elapsed() >= t);
     let cancelled = || settings.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     let mut complete = true;
+    // The scene's lane form, where `path` renders it and it has one.
+    let lane_scene = settings
+        .lanes
+        .then(|| LaneScene::of(scene, integrator))
+        .flatten();
     // The order the workers take tiles in (results are added in tile order whatever it is).
     let mut order: Vec<usize> = (0..tiles.len()).collect();
     for range in passes {
@@ -476,6 +614,7 @@ fn render_passes(
             let job = TileJob {
                 scene,
                 integrator,
+                lanes: lane_scene.as_ref(),
                 film,
                 tile: &tiles[i],
                 samples: range.clone(),

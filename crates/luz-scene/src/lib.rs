@@ -98,6 +98,7 @@ impl LoadedScene {
             time_limit: time,
             cancel: None,
             progress: None,
+            lanes: luz_render::renderer::lanes_default(),
         })
     }
 
