@@ -44,7 +44,8 @@ pub fn lanes_of(mut m: Mask) -> impl Iterator<Item = usize> {
         if m == 0 {
             return None;
         }
-        let k = m.trailing_zeros() as usize;
+        // (`& 7`: the compiler then knows k < 8, and drops the bounds checks of lane arrays.)
+        let k = (m.trailing_zeros() & 7) as usize;
         m &= m - 1;
         Some(k)
     })

@@ -21,7 +21,7 @@ use crate::film::{Block, Splat};
 use crate::integrator::{Counters, Integrator, IntegratorKind};
 use crate::integrators::path::PathIntegrator;
 use crate::renderer::Stats;
-use crate::renderer::{SampleStart, TileJob, finish_sample, start_sample};
+use crate::renderer::{FilmFrame, SampleStart, TileJob, finish_sample, start_sample};
 use crate::sensor::Camera;
 use glam::Vec2;
 use luz_core::Rgb;
@@ -138,6 +138,7 @@ pub(crate) fn render_samples_lanes<C: Camera + ?Sized, S: Splat>(
         scene, tile, stop, ..
     } = *job;
     let samples = job.samples.clone();
+    let frame = FilmFrame::new(camera, job.film);
     let per_pixel = samples.len();
     let total = (tile.w * tile.h) as usize * per_pixel;
     // The k-th sample of the tile in the scalar loop's order: pixel by pixel, row by row.
@@ -197,7 +198,7 @@ pub(crate) fn render_samples_lanes<C: Camera + ?Sized, S: Splat>(
                     pos,
                     ray,
                     w,
-                } = start_sample(camera, job, x, y, s);
+                } = start_sample(camera, job, &frame, x, y, s);
                 st.slot[k] = next;
                 next += 1;
                 st.sampler[k] = Some(sampler);

@@ -355,6 +355,25 @@ fn render_tile_for<C: Camera + ?Sized, L: SampleLoop>(
     }
 }
 
+/// What every sample of a tile's loop shares: the film's width and size, and whether the camera
+/// reads its aperture sample (read once per tile).
+pub(crate) struct FilmFrame {
+    pub width: u32,
+    pub full: Vec2,
+    pub aperture: bool,
+}
+
+impl FilmFrame {
+    #[inline(always)]
+    pub fn new<C: Camera + ?Sized>(camera: &C, film: &FilmSpec) -> Self {
+        FilmFrame {
+            width: film.width,
+            full: Vec2::new(film.width as f32, film.height as f32),
+            aperture: camera.reads_aperture(),
+        }
+    }
+}
+
 /// A sample's sampler, film position and camera ray: what the sample loops start a sample with.
 pub(crate) struct SampleStart {
     pub sampler: Sampler,
@@ -370,18 +389,18 @@ pub(crate) struct SampleStart {
 pub(crate) fn start_sample<C: Camera + ?Sized>(
     camera: &C,
     job: &TileJob,
+    film: &FilmFrame,
     x: u32,
     y: u32,
     k: u32,
 ) -> SampleStart {
-    let film = job.film;
     let id = stream(x, y, film.width, k);
     let mut sampler = match job.pattern {
         None => Sampler::new(job.seed, id),
         Some(p) => Sampler::in_pattern(job.seed, id, p, id >> 32, k),
     };
     let pixel = Vec2::new(x as f32, y as f32);
-    let (pos, u_ap) = if camera.reads_aperture() {
+    let (pos, u_ap) = if film.aperture {
         let (u_film, u_ap) = sampler.next_2d_2d();
         (pixel + u_film, u_ap)
     } else {
@@ -389,8 +408,7 @@ pub(crate) fn start_sample<C: Camera + ?Sized>(
         sampler.skip_2d();
         (pos, Vec2::ZERO)
     };
-    let full = Vec2::new(film.width as f32, film.height as f32);
-    let (ray, w) = camera.sample_ray(pos / full, u_ap);
+    let (ray, w) = camera.sample_ray(pos / film.full, u_ap);
     SampleStart {
         sampler,
         pos,
@@ -438,6 +456,7 @@ fn render_samples<C: Camera + ?Sized, I: Integrator + ?Sized, S: Splat>(
         scene, tile, stop, ..
     } = *job;
     let samples = job.samples.clone();
+    let frame = FilmFrame::new(camera, job.film);
     let mut counters = Counters {
         rays: 0,
         stop: Some(stop),
@@ -451,7 +470,7 @@ fn render_samples<C: Camera + ?Sized, I: Integrator + ?Sized, S: Splat>(
                     pos,
                     ray,
                     w,
-                } = start_sample(camera, job, x, y, k);
+                } = start_sample(camera, job, &frame, x, y, k);
                 let (l, alpha) = integrator.li(scene, ray, &mut sampler, &mut counters);
                 // After the integrator: if it saw the flag, this load sees it too (the flag is
                 // only ever raised), so a sample it cut short is never splatted.
