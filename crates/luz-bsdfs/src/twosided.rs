@@ -8,7 +8,9 @@
 //! ```
 
 use glam::{Vec2, Vec3};
+use crate::diffuse;
 use luz_core::bsdf::{Bsdf, BsdfContext, BsdfFlags, BsdfSample, ShadingPoint};
+use luz_core::lanes::{BsdfSample8, LaneBsdf, LaneKernels, Mask, Params8, V3x8, Value8, f32x8, mask_of};
 use luz_core::props::{Error, Props, Result};
 use luz_core::Rgb;
 use std::sync::Arc;
@@ -53,6 +55,19 @@ impl Bsdf for TwoSided {
         self.flags
     }
 
+    /// Both sides one constant diffuse reflectance (the parameters hold one colour): the
+    /// diffuse kernels seen from the side wi is on.
+    fn lanes(&self) -> Option<LaneBsdf> {
+        let (front, back) = (self.front.lanes()?, self.back.lanes()?);
+        let same = std::ptr::eq(front.kernels, &diffuse::LANE_KERNELS)
+            && std::ptr::eq(back.kernels, front.kernels)
+            && front.params.map(f32::to_bits) == back.params.map(f32::to_bits);
+        same.then_some(LaneBsdf {
+            kernels: &DIFFUSE_LANE_KERNELS,
+            params: front.params,
+        })
+    }
+
     fn eval(&self, ctx: &BsdfContext, sp: &ShadingPoint, wi: Vec3, wo: Vec3) -> Rgb {
         if wi.z >= 0.0 { self.front.eval(ctx, sp, wi, wo) } else { self.back.eval(ctx, sp, flip(wi), flip(wo)) }
     }
@@ -89,5 +104,77 @@ impl Bsdf for TwoSided {
             let (value, s) = self.back.eval_pdf_sample(ctx, sp, flip(wi), flip(wo), u1, u2);
             (value, s.map(|s| BsdfSample { wo: flip(s.wo), ..s }))
         }
+    }
+}
+
+/// [`TwoSided`] of one constant diffuse reflectance lane by lane: where wi.z < 0 the diffuse
+/// kernels see wi and wo mirrored (only their z matter), and the sample's wo is mirrored back.
+static DIFFUSE_LANE_KERNELS: LaneKernels = LaneKernels {
+    eval_pdf_sample: diffuse_eval_pdf_sample_kernel,
+    sample: diffuse_sample_kernel,
+};
+
+fn diffuse_eval_pdf_sample_kernel(p: &Params8, wi: V3x8, wo: V3x8, _u1: f32x8, u2: (f32x8, f32x8), mask: Mask) -> (Value8, BsdfSample8) {
+    let (front, lit) = sides8(wi.z);
+    let value = diffuse::value8(diffuse::rho8(p), lit, flip8(front, wo.z));
+    (value, diffuse_sample8(p, front, lit, u2, mask))
+}
+
+fn diffuse_sample_kernel(p: &Params8, wi: V3x8, _u1: f32x8, u2: (f32x8, f32x8), mask: Mask) -> BsdfSample8 {
+    let (front, lit) = sides8(wi.z);
+    diffuse_sample8(p, front, lit, u2, mask)
+}
+
+/// The lanes where the front is used (wi.z ≥ 0), and those where the side's model sees wi
+/// above its surface.
+#[inline(always)]
+fn sides8(wi_z: f32x8) -> (f32x8, f32x8) {
+    let front = wi_z.simd_ge(f32x8::ZERO);
+    (front, flip8(front, wi_z).simd_gt(f32x8::ZERO))
+}
+
+/// The diffuse sample on the side of wi, its wo mirrored back outside `front`.
+#[inline(always)]
+fn diffuse_sample8(p: &Params8, front: f32x8, lit: f32x8, u2: (f32x8, f32x8), mask: Mask) -> BsdfSample8 {
+    let mut s = diffuse::sample8(diffuse::rho8(p), u2, mask & mask_of(lit));
+    s.wo.z = flip8(front, s.wo.z);
+    s
+}
+
+/// [`flip`]'s z lane by lane outside `front`.
+#[inline(always)]
+fn flip8(front: f32x8, z: f32x8) -> f32x8 {
+    front.select(z, -z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diffuse::tests::{REFLECTANCES, check_lanes, diffuse};
+    use luz_core::Rgb;
+
+    fn twosided(front: Arc<dyn Bsdf>, back: Arc<dyn Bsdf>) -> TwoSided {
+        let flags = front.flags() | back.flags() | BsdfFlags::TWO_SIDED;
+        TwoSided { front, back, flags }
+    }
+
+    #[test]
+    fn diffuse_lane_kernels_match_the_scalar_model_bit_for_bit() {
+        for (i, rho) in REFLECTANCES.into_iter().enumerate() {
+            let d = diffuse(rho);
+            // One nested model for both sides, and two equal ones.
+            check_lanes(&twosided(d.clone(), d), 100 + i as u64);
+            check_lanes(&twosided(diffuse(rho), diffuse(rho)), 200 + i as u64);
+        }
+    }
+
+    #[test]
+    fn only_one_diffuse_reflectance_on_both_sides_has_a_lane_form() {
+        let (a, b) = (diffuse(Rgb::splat(0.5)), diffuse(Rgb::new(0.5, 0.5, 0.25)));
+        assert!(twosided(a.clone(), b.clone()).lanes().is_none());
+        // A twosided model nested in another has lane kernels, but not diffuse ones.
+        let inner: Arc<dyn Bsdf> = Arc::new(twosided(a.clone(), a.clone()));
+        assert!(inner.lanes().is_some());
+        assert!(twosided(inner.clone(), inner).lanes().is_none());
     }
 }

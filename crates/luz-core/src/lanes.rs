@@ -26,7 +26,6 @@ mod sampling;
 pub use flat::*;
 #[allow(unused_imports)]
 pub use light::*;
-#[allow(unused_imports)]
 pub use sampling::*;
 
 pub const LANES: usize = 8;

@@ -56,6 +56,12 @@ impl RgbParam {
         RgbParam::new(Arc::new(ConstantTexture(c)))
     }
 
+    /// The colour everywhere, if the texture is a constant.
+    #[inline(always)]
+    pub fn constant_value(&self) -> Option<Rgb> {
+        self.constant
+    }
+
     /// [`Texture::eval`], bit for bit.
     #[inline(always)]
     pub fn eval(&self, uv: Vec2) -> Rgb {
