@@ -182,9 +182,12 @@ pub(crate) fn rho8(p: &Params8) -> Rgb8 {
 #[inline(always)]
 pub(crate) fn value8(rho: Rgb8, lit: f32x8, wo_z: f32x8) -> Value8 {
     // `cosine_hemisphere_pdf` is nonzero where wo.z > 0, as f: one mask for both.
+    // A comparison mask m's lanes are all ones or all zeros: `m & x` is x where m holds, +0
+    // elsewhere.
     let above = lit & wo_z.simd_gt(f32x8::ZERO);
-    let f = V3x8::select(above, rho * f32x8::splat(INV_PI), V3x8::ZERO);
-    (f, above.select(wo_z * f32x8::splat(INV_PI), f32x8::ZERO))
+    let f = rho * f32x8::splat(INV_PI);
+    let f = V3x8::new(above & f.x, above & f.y, above & f.z);
+    (f, above & (wo_z * f32x8::splat(INV_PI)))
 }
 
 /// [`sample_with`] lane by lane: `valid` is `lit`, the lanes of wi above the surface, less

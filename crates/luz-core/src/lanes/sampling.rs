@@ -31,8 +31,9 @@ pub fn square_to_uniform_disk_concentric8(u: (f32x8, f32x8)) -> (f32x8, f32x8) {
     let (x, y) = (r * xs.select(c, s), r * xs.select(s, c));
     // The centre maps to the origin (where the division above gave 0/0). It is where r = 0:
     // r is x where |x| > |y| ≥ 0, else y, with |x| ≤ |y| = 0.
-    let centre = r.simd_eq(f32x8::ZERO);
-    (centre.select(f32x8::ZERO, x), centre.select(f32x8::ZERO, y))
+    // A comparison mask's lanes are all ones or all zeros: `!m & x` is +0 where m is set.
+    let off_centre = !r.simd_eq(f32x8::ZERO);
+    (off_centre & x, off_centre & y)
 }
 
 /// [`crate::sampling::square_to_cosine_hemisphere`] lane by lane.
@@ -47,8 +48,8 @@ pub fn square_to_cosine_hemisphere8(u: (f32x8, f32x8)) -> V3x8 {
 /// [`crate::sampling::cosine_hemisphere_pdf`] of directions with these z, lane by lane.
 #[inline(always)]
 pub fn cosine_hemisphere_pdf8(z: f32x8) -> f32x8 {
-    z.simd_gt(f32x8::ZERO)
-        .select(z * f32x8::splat(INV_PI), f32x8::ZERO)
+    // `m & x`: x where the comparison m holds, +0 elsewhere.
+    z.simd_gt(f32x8::ZERO) & (z * f32x8::splat(INV_PI))
 }
 
 #[cfg(test)]
