@@ -56,7 +56,8 @@ impl RgbParam {
         RgbParam::new(Arc::new(ConstantTexture(c)))
     }
 
-    /// STUB accessor.
+    /// The colour everywhere, if the texture is a constant.
+    #[inline(always)]
     pub fn constant_value(&self) -> Option<Rgb> {
         self.constant
     }
