@@ -120,7 +120,8 @@ struct Paths {
     depth: [u32; LANES],
     /// Each lane's sample: its index in the tile's order, its sampler, where it lands.
     slot: [usize; LANES],
-    sampler: [Option<Sampler>; LANES],
+    /// (An idle lane keeps its last sampler, never asked again.)
+    sampler: [Sampler; LANES],
     start: [(Vec2, f32); LANES],
 }
 
@@ -178,11 +179,13 @@ pub(crate) fn render_samples_lanes<C: Camera + ?Sized, S: Splat>(
         prev_delta: 0,
         depth: [0; LANES],
         slot: [0; LANES],
-        sampler: Default::default(),
+        sampler: std::array::from_fn(|_| Sampler::new(0, 0)),
         start: [(Vec2::ZERO, 0.0); LANES],
     };
     let mut next = 0usize;
     let mut active: Mask = 0;
+    // Each lane's last hit (read only where `found` says the lane has one).
+    let mut hits = [NO_HIT; LANES];
     loop {
         // Idle lanes take the next samples: their camera rays, in the scalar loop's requests.
         let mut fresh: Mask = 0;
@@ -201,7 +204,7 @@ pub(crate) fn render_samples_lanes<C: Camera + ?Sized, S: Splat>(
                 } = start_sample(camera, job, &frame, x, y, s);
                 st.slot[k] = next;
                 next += 1;
-                st.sampler[k] = Some(sampler);
+                st.sampler[k] = sampler;
                 st.start[k] = (pos, w);
                 o[k] = ray.o;
                 d[k] = ray.d;
@@ -228,7 +231,6 @@ pub(crate) fn render_samples_lanes<C: Camera + ?Sized, S: Splat>(
         }
 
         // Closest hits, one ray per lane.
-        let mut hits = [NO_HIT; LANES];
         let mut found: Mask = 0;
         let (o, d) = (st.o.to_lanes(), st.d.to_lanes());
         for k in lanes_of(active) {
@@ -278,10 +280,7 @@ pub(crate) fn render_samples_lanes<C: Camera + ?Sized, S: Splat>(
             if flags & SMOOTH != 0 {
                 nee |= bit;
             }
-            let (a, b, c) = st.sampler[k]
-                .as_mut()
-                .expect("lane in flight")
-                .next_2d_1d_2d();
+            let (a, b, c) = st.sampler[k].next_2d_1d_2d();
             (u_em.0[k], u_em.1[k]) = (a.x, a.y);
             u1[k] = b;
             (u2.0[k], u2.1[k]) = (c.x, c.y);
@@ -410,7 +409,7 @@ pub(crate) fn render_samples_lanes<C: Camera + ?Sized, S: Splat>(
             let qs = q.to_array();
             let mut survived: Mask = 0;
             for k in lanes_of(roulette) {
-                let u = st.sampler[k].as_mut().expect("lane in flight").next_1d();
+                let u = st.sampler[k].next_1d();
                 if u >= qs[k] {
                     let it = st.depth[k];
                     finish(&mut st, &mut done, &mut counters, &mut active, k, it);
@@ -463,7 +462,6 @@ fn finish(
         l: st.l.lane(k),
         alpha: st.alpha[k],
     };
-    st.sampler[k] = None;
     *active &= !(1 << k);
 }
 
