@@ -107,7 +107,7 @@ impl Aabb {
 /// coordinate magnitude, about 16 ulps of f32 at any scale. Hit points are reconstructed from
 /// barycentrics or reprojected onto analytic surfaces, so their own error is a few ulps of the
 /// coordinates (pbrt-v4 §6.8), and this keeps rays clean far from the origin.
-const OFFSET_SCALE: f32 = 1.0 / 524_288.0;
+pub(crate) const OFFSET_SCALE: f32 = 1.0 / 524_288.0;
 
 /// Offset distance for a point: proportional to its float magnitude, never below 2^-19.
 #[inline]

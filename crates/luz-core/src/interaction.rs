@@ -60,7 +60,7 @@ pub struct SurfaceInteraction<'a> {
     /// `wi` in the shading frame.
     pub wi_local: Vec3,
     /// `wi · ng`, computed once for the side tests of every BSDF query.
-    wi_ng: f32,
+    pub(crate) wi_ng: f32,
     pub instance: u32,
     pub bsdf: BsdfRef<'a>,
     pub emitter: Option<&'a dyn Emitter>,

@@ -22,7 +22,6 @@ pub use wide::{f32x8, u32x8};
 mod flat;
 mod light;
 mod sampling;
-#[allow(unused_imports)] // (until the modules have items)
 pub use flat::*;
 #[allow(unused_imports)]
 pub use light::*;

@@ -39,7 +39,7 @@ pub struct Instance {
     reads_uv: bool,
     /// `mesh`'s flat triangles ([`Mesh::flat_triangles`]) when it keeps them and nothing reads
     /// a hit's uv: a hit reads one record (and its uv is zero).
-    flat: Option<Arc<[FlatTriangle]>>,
+    pub(crate) flat: Option<Arc<[FlatTriangle]>>,
     /// The shape's sphere ([`Shape::sphere`]) when it is one and not placed: intersected and
     /// its hits' geometry built without a virtual call.
     sphere: Option<SphereGeometry>,
