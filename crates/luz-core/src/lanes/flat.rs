@@ -174,8 +174,7 @@ impl Interaction8 {
     /// scalar call returns Some (lanes not in `s.valid` are not kept).
     #[inline]
     pub fn sample_to_world8(&self, s: &BsdfSample8) -> (V3x8, Mask) {
-        let w = s.weight;
-        let ok = s.pdf.simd_gt(f32x8::ZERO) & w.x.is_finite() & w.y.is_finite() & w.z.is_finite();
+        let ok = s.pdf.simd_gt(f32x8::ZERO) & all_finite8(s.weight);
         let wo = self.frame.to_world(s.wo);
         let ok = ok & self.consistent8(s.wo, wo);
         (wo, mask_of(ok) & s.valid)
@@ -190,6 +189,15 @@ fn offset_origin8(p: V3x8, ng: V3x8, d: V3x8) -> V3x8 {
     let m = p.x.abs().fast_max(p.y.abs()).fast_max(p.z.abs());
     let off = ((f32x8::ONE + m) * f32x8::splat(OFFSET_SCALE)) * ng;
     V3x8::select(d.dot(ng).simd_ge(f32x8::ZERO), p + off, p - off)
+}
+
+/// The lanes where every component of `v` is finite (`simd_math::all_finite`): x·0 is ±0 for a
+/// finite x and NaN for an infinite or NaN one, so the sum of the three is zero exactly when
+/// all are finite (six instructions; `is_finite` takes five per component).
+#[inline(always)]
+fn all_finite8(v: V3x8) -> f32x8 {
+    let z = v * f32x8::ZERO;
+    (z.x + z.y + z.z).simd_eq(f32x8::ZERO)
 }
 
 /// The lanes where `v` is the zero vector (each component `== 0`: glam's `==`).
@@ -729,6 +737,31 @@ mod tests {
             same(wo.lane(k), w.wo, "world sample");
         }
         want.is_some()
+    }
+
+    /// `all_finite8` is `simd_math::all_finite` on every triple of special values.
+    #[test]
+    fn finite_lanes_are_all_finite_ones() {
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -3.4e38,
+            1e-45,
+            f32::INFINITY,
+            -f32::INFINITY,
+            f32::NAN,
+        ];
+        let triples: Vec<Vec3> = (0..specials.len().pow(3))
+            .map(|i| Vec3::new(specials[i % 8], specials[i / 8 % 8], specials[i / 64]))
+            .collect();
+        for t in triples.chunks(LANES) {
+            let t: &[Vec3; LANES] = t.try_into().unwrap();
+            let m = mask_of(all_finite8(V3x8::from_lanes(t)));
+            for (k, v) in t.iter().enumerate() {
+                assert_eq!(m >> k & 1 != 0, crate::simd_math::all_finite(*v), "{v}");
+            }
+        }
     }
 
     /// `sample_to_world8` keeps the lanes `sample_to_world` keeps, with its directions, on the
