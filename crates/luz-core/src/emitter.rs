@@ -115,6 +115,16 @@ impl DiffuseSurface {
         }
     }
 
+    /// The shape's [`Parallelogram`], where its area samples are made here (the lanes'
+    /// emitter sampling reads it).
+    #[inline(always)]
+    pub(crate) fn flat(&self) -> Option<&Parallelogram> {
+        match &self.sampler {
+            SurfaceSampler::Flat(f) => Some(f),
+            _ => None,
+        }
+    }
+
     /// [`Emitter::sample_direction`] of this emitter.
     #[inline(always)]
     pub fn sample_direction(&self, r: &RefPoint, u: Vec2) -> Option<EmitterSample> {

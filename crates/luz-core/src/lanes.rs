@@ -24,7 +24,6 @@ mod light;
 mod sampling;
 #[allow(unused_imports)] // (until the modules have items)
 pub use flat::*;
-#[allow(unused_imports)]
 pub use light::*;
 #[allow(unused_imports)]
 pub use sampling::*;

@@ -254,7 +254,7 @@ pub struct Scene {
     /// Emitters at infinity (seen by escaping rays).
     infinite: Vec<u32>,
     /// How [`Scene::sample_emitter`] picks an emitter (see [`EmitterSelection`]).
-    selection: EmitterSelection,
+    pub(crate) selection: EmitterSelection,
     /// Triangle BVH ids are numbered over the meshes in instance order: mesh `k`'s first id is
     /// `tri_first[k]` (ascending), its instance `tri_instance[k]` (a binary search over the
     /// meshes, not an entry per triangle).
@@ -1128,7 +1128,7 @@ impl Scene {
 }
 
 /// The largest f32 below 1: where a sample rescaled into an emitter's interval is clamped.
-const BELOW_ONE: f32 = 1.0 - f32::EPSILON * 0.5;
+pub(crate) const BELOW_ONE: f32 = 1.0 - f32::EPSILON * 0.5;
 
 /// One light at infinity's term of [`Scene::environment`]'s sum: its radiance `le` added, and
 /// its density `p` times its selection probability `pmf` where that is not zero (every form of
@@ -1139,7 +1139,7 @@ fn add_environment_term((l, pdf): (Rgb, f32), le: Rgb, p: f32, pmf: f32) -> (Rgb
 }
 
 /// A discrete distribution over the scene's emitters.
-struct EmitterSelection {
+pub(crate) struct EmitterSelection {
     pmf: Vec<f32>,
     /// Running sums of `pmf`; the last entry is exactly 1.
     cdf: Vec<f32>,
@@ -1151,10 +1151,10 @@ struct EmitterSelection {
     /// What escaped rays see, with the densities of this selection.
     env: Environment,
     /// Per emitter, its [`Emitter::diffuse_surface`], which the scene samples itself.
-    surfaces: Vec<Option<DiffuseSurface>>,
+    pub(crate) surfaces: Vec<Option<DiffuseSurface>>,
     /// With one emitter, of probability exactly 1: `Some` of its entry in `surfaces` (read
     /// without an index); `None` otherwise.
-    single: Option<Option<DiffuseSurface>>,
+    pub(crate) single: Option<Option<DiffuseSurface>>,
 }
 
 /// Emitter i's interval [cdf[i − 1], cdf[i]) of the selection (from 0 for the first) as its
@@ -1320,7 +1320,7 @@ impl EmitterSelection {
     /// [`EmitterSelection::sample`], `u`'s position within the picked interval, in [0, 1), and
     /// the pick's probability.
     #[inline(always)]
-    fn sample_reuse(&self, u: f32) -> (usize, f32, f32) {
+    pub(crate) fn sample_reuse(&self, u: f32) -> (usize, f32, f32) {
         let i = self.sample(u);
         let Interval { lo, width, pmf } = self.intervals[i];
         let x = if width > 0.0 { (u - lo) / width } else { 0.0 };

@@ -211,7 +211,7 @@ impl DirectionSample {
 /// Below this estimated solid angle (sr) a rectangle's spherical sampling costs more than it
 /// saves: on the Cornell box (light ≈ 0.04 sr from the floor) it took 20% more time for 4% less
 /// relMSE.
-const CHEAP_SOLID_ANGLE: f32 = 0.1;
+pub(crate) const CHEAP_SOLID_ANGLE: f32 = 0.1;
 
 /// A flat parallelogram (a rectangle's shape, sheared or not) as its light samples see it:
 /// uniform area sampling through its edges, and the small-angle test of whether a point sees

@@ -56,6 +56,12 @@ impl RgbParam {
         RgbParam::new(Arc::new(ConstantTexture(c)))
     }
 
+    /// `Some(c)` when the parameter is the colour `c` everywhere (its [`Texture::constant`]).
+    #[inline(always)]
+    pub fn as_constant(&self) -> Option<Rgb> {
+        self.constant
+    }
+
     /// [`Texture::eval`], bit for bit.
     #[inline(always)]
     pub fn eval(&self, uv: Vec2) -> Rgb {
