@@ -23,7 +23,6 @@ mod flat;
 mod light;
 mod sampling;
 pub use flat::*;
-#[allow(unused_imports)]
 pub use light::*;
 pub use sampling::*;
 
