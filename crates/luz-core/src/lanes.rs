@@ -306,7 +306,8 @@ pub type EvalPdfSample8 = fn(
 /// the other lanes too, whose results no caller reads.
 pub struct LaneKernels {
     /// [`crate::bsdf::Bsdf::eval_pdf_sample`]: `(f, pdf)` at `wo` (zero where the scalar method
-    /// gives zero) and the sample for `u1`, `u2`.
+    /// gives zero) and the sample for `u1`, `u2`, which must have [`LaneKernels::sample`]'s bits
+    /// (the loop calls this one for lanes that need only the sample, too).
     pub eval_pdf_sample: EvalPdfSample8,
     /// [`crate::bsdf::Bsdf::sample`].
     pub sample:

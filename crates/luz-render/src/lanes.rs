@@ -30,12 +30,13 @@ use luz_core::emitter::{EmitterHit, RefPoint};
 use luz_core::geometry::Ray;
 use luz_core::lanes::{
     self, ALL, BsdfSample8, LANES, LaneBsdf, LaneKernels, Mask, Params8, V3x8, Value8, f32x8,
-    lane_mask, lanes_of, mask_of,
+    lane_mask, lanes_of, mask_of, u32x8,
 };
 use luz_core::rng::Sampler;
 use luz_core::sampling::power_heuristic;
 use luz_core::scene::{Hit, Scene};
 use std::sync::atomic::Ordering;
+use wide::i32x8;
 
 /// What the lane loop needs of a scene that has lane forms throughout, read once per render.
 pub struct LaneScene {
@@ -257,29 +258,24 @@ pub(crate) fn render_samples_lanes<C: Camera + ?Sized, S: Splat>(
         }
         let si = scene.interactions8(&st.d, &hits, found);
 
-        // Per lane: its instance's flags, the depth limit, and the vertex's three requests
-        // from the lane's own sampler.
-        let mut emits: Mask = 0;
-        let mut nee: Mask = 0;
-        let mut m: Mask = 0;
+        // The lanes' instances' flags; the depth limit (`depth + 1 >= max_depth`: such a path
+        // ends after its emission); then the vertex's three requests, each lane from its own
+        // sampler.
+        let (mut emitting, mut smooth): (Mask, Mask) = (0, 0);
+        for k in lanes_of(found) {
+            let f = ls.instances[si.instance[k] as usize].flags;
+            emitting |= (f & EMITS) << k;
+            smooth |= ((f & SMOOTH) >> 1) << k;
+        }
+        let depth = depths(&st.depth);
+        let camera_rays = mask_of_i(depth.simd_eq(i32x8::ZERO));
+        let emits = found & emitting & if hide_first { !camera_rays } else { ALL };
+        let m = found & !mask_of_i(depth.simd_gt(i32x8::splat(below(last))));
+        let nee = m & smooth;
         let mut u_em = ([0.0f32; LANES], [0.0f32; LANES]);
         let mut u1 = [0.0f32; LANES];
         let mut u2 = ([0.0f32; LANES], [0.0f32; LANES]);
-        for k in lanes_of(found) {
-            let flags = ls.instances[si.instance[k] as usize].flags;
-            let bit = 1 << k;
-            let depth = st.depth[k];
-            if flags & EMITS != 0 && (depth > 0 || !hide_first) {
-                emits |= bit;
-            }
-            // `depth + 1 >= max_depth`: the path ends after its emission.
-            if depth >= last {
-                continue;
-            }
-            m |= bit;
-            if flags & SMOOTH != 0 {
-                nee |= bit;
-            }
+        for k in lanes_of(m) {
             let (a, b, c) = st.sampler[k].next_2d_1d_2d();
             (u_em.0[k], u_em.1[k]) = (a.x, a.y);
             u1[k] = b;
@@ -379,19 +375,17 @@ pub(crate) fn render_samples_lanes<C: Camera + ?Sized, S: Splat>(
         st.beta = V3x8::select(mf, st.beta * bs.weight, st.beta);
         st.eta = mf.select(st.eta * bs.eta, st.eta);
         st.prev_pdf = mf.select(bs.pdf, st.prev_pdf);
-        let lobes = bs.lobe.to_array();
-        let mut roulette: Mask = 0;
+        // The lobe's delta test (`BsdfFlags::is_delta`), the depth's increment and the lanes
+        // past `rr_depth`, all eight at once.
+        let delta = (bs.lobe & u32x8::splat(BsdfFlags::DELTA.0)).simd_ne(u32x8::ZERO)
+            & (bs.lobe & u32x8::splat(BsdfFlags::SMOOTH.0)).simd_eq(u32x8::ZERO);
+        let delta = wide::bytemuck::cast::<u32x8, f32x8>(delta).to_bitmask() as Mask;
+        st.prev_delta = (st.prev_delta & !m) | (delta & m);
+        let depth = depths(&st.depth) + (lane_mask_i(m) & i32x8::ONE);
+        st.depth = depth.to_array().map(|d| d as u32);
+        let roulette = m & mask_of_i(depth.simd_gt(i32x8::splat(below(rr_depth))));
         for k in lanes_of(m) {
-            if BsdfFlags(lobes[k]).is_delta() {
-                st.prev_delta |= 1 << k;
-            } else {
-                st.prev_delta &= !(1 << k);
-            }
-            st.depth[k] += 1;
             st.tmax[k] = f32::INFINITY;
-            if st.depth[k] >= rr_depth {
-                roulette |= 1 << k;
-            }
         }
         st.o = V3x8::select(mf, si.spawn_origin8(wo), st.o);
         st.d = V3x8::select(mf, wo, st.d);
@@ -465,6 +459,29 @@ fn finish(
     *active &= !(1 << k);
 }
 
+/// The lanes' depths as signed integers (a path has at most 2²⁰ segments).
+#[inline(always)]
+fn depths(d: &[u32; LANES]) -> i32x8 {
+    i32x8::from(d.map(|d| d as i32))
+}
+
+/// `v − 1` as a signed bound for `depth > below(v)` ⇔ `depth >= v` (depths are below 2²⁰;
+/// a bound past `i32::MAX` is never reached).
+#[inline(always)]
+fn below(v: u32) -> i32 {
+    (v.min(i32::MAX as u32) as i32) - 1
+}
+
+#[inline(always)]
+fn mask_of_i(m: i32x8) -> Mask {
+    m.to_bitmask() as Mask
+}
+
+#[inline(always)]
+fn lane_mask_i(m: Mask) -> i32x8 {
+    wide::bytemuck::cast(lane_mask(m))
+}
+
 /// Lane by lane, [`power_heuristic`]: the same operations, so the same bits.
 #[inline(always)]
 fn power_heuristic8(a: f32x8, b: f32x8) -> f32x8 {
@@ -508,27 +525,17 @@ fn bsdf_calls(
         }
         left &= !group;
         let params = Params8(params.map(f32x8::from));
-        let e = group & with_es;
-        let s = group & !with_es;
-        let r = if s == 0 {
-            let mut r = si.eval_pdf_sample8(kernels, &params, wo, u1, u2, e);
-            r.1.valid &= e;
+        // One kernel call for the group: `eval_pdf_sample` where any lane took an emitter
+        // sample (its sample has `sample`'s bits in every lane, and its value is read only in
+        // those lanes), `sample` otherwise.
+        let r = if group & with_es != 0 {
+            let mut r = si.eval_pdf_sample8(kernels, &params, wo, u1, u2, group);
+            r.1.valid &= group;
             r
-        } else if e == 0 {
-            let mut b = si.sample8(kernels, &params, u1, u2, s);
-            b.valid &= s;
-            ((V3x8::ZERO, f32x8::ZERO), b)
         } else {
-            let (v, a) = si.eval_pdf_sample8(kernels, &params, wo, u1, u2, e);
-            let b = si.sample8(kernels, &params, u1, u2, s);
-            let valid = (a.valid & e) | (b.valid & s);
-            (
-                v,
-                BsdfSample8 {
-                    valid,
-                    ..merge(s, b, a)
-                },
-            )
+            let mut b = si.sample8(kernels, &params, u1, u2, group);
+            b.valid &= group;
+            ((V3x8::ZERO, f32x8::ZERO), b)
         };
         out = Some(match out {
             None => r,
