@@ -54,11 +54,11 @@ pub fn mask_of(m: f32x8) -> Mask {
     m.to_bitmask() as Mask
 }
 
-/// An `f32x8` comparison mask of the lanes in `m`.
+/// An `f32x8` comparison mask of the lanes in `m`: each lane's bit tested in vector.
 #[inline(always)]
 pub fn lane_mask(m: Mask) -> f32x8 {
-    let bits: [u32; LANES] = std::array::from_fn(|k| if m >> k & 1 != 0 { u32::MAX } else { 0 });
-    f32x8::from_bits(u32x8::from(bits))
+    let bits = u32x8::from([1, 2, 4, 8, 16, 32, 64, 128]);
+    f32x8::from_bits((u32x8::splat(m as u32) & bits).simd_eq(bits))
 }
 
 /// Lane k of an `f32x8`.

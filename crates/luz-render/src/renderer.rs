@@ -45,7 +45,6 @@
 use crate::film::{Accumulator, AnySplat, Block, BoxSplat, FilmSpec, Radius2Splat, Rfilter, Splat};
 use crate::image_io::Image;
 use crate::integrator::{Counters, Integrator, IntegratorKind};
-use crate::integrators::path::PathIntegrator;
 use crate::lanes::LaneScene;
 use crate::samples::{Ranges, Samples};
 use crate::sensor::{Camera, CameraKind, SamplerSpec};
@@ -237,109 +236,38 @@ fn render_tile(camera: &dyn Camera, job: &TileJob) -> Option<(Block, Stats)> {
         job.tile.w + 2 * border as u32,
         job.tile.h + 2 * border as u32,
     );
-    match (job.integrator.kind(), job.lanes) {
-        (IntegratorKind::Path(i), Some(ls)) => {
-            render_tile_camera(camera, &Lanes(i, ls), job, block)
-        }
-        (IntegratorKind::Path(i), None) => render_tile_camera(camera, &OnePath(i), job, block),
-        (IntegratorKind::Volpath(i), _) => render_tile_camera(camera, &OnePath(i), job, block),
-        (IntegratorKind::Other, _) => {
-            render_tile_camera(camera, &OnePath(job.integrator), job, block)
-        }
+    match job.integrator.kind() {
+        IntegratorKind::Path(i) => match job.lanes {
+            Some(ls) => crate::lanes::render_tile_lanes(camera, i, ls, job, block),
+            None => render_tile_camera(camera, i, job, block),
+        },
+        IntegratorKind::Volpath(i) => render_tile_camera(camera, i, job, block),
+        IntegratorKind::Other => render_tile_camera(camera, job.integrator, job, block),
     }
 }
 
-/// A tile's sample loop for a camera type and a splat: the one-path loop of an integrator
-/// ([`OnePath`]) or the eight-lane loop of `path` ([`Lanes`]).
-trait SampleLoop {
-    fn run<C: Camera + ?Sized, S: Splat>(
-        &self,
-        camera: &C,
-        splat: S,
-        job: &TileJob,
-        block: Block,
-    ) -> Option<(Block, Stats)>;
-    /// The loop for any camera (one called per sample).
-    fn run_any_camera(
-        &self,
-        camera: &dyn Camera,
-        job: &TileJob,
-        block: Block,
-    ) -> Option<(Block, Stats)>;
-}
-
-/// [`render_samples`] for integrator type `I`.
-struct OnePath<'a, I: ?Sized>(&'a I);
-
-impl<I: Integrator + ?Sized> SampleLoop for OnePath<'_, I> {
-    #[inline(always)]
-    fn run<C: Camera + ?Sized, S: Splat>(
-        &self,
-        camera: &C,
-        splat: S,
-        job: &TileJob,
-        block: Block,
-    ) -> Option<(Block, Stats)> {
-        render_samples(camera, self.0, splat, job, block)
-    }
-    #[inline(always)]
-    fn run_any_camera(
-        &self,
-        camera: &dyn Camera,
-        job: &TileJob,
-        block: Block,
-    ) -> Option<(Block, Stats)> {
-        // Any other camera with any integrator: one loop, both called per sample.
-        render_tile_for(camera, &OnePath(job.integrator), job, block)
-    }
-}
-
-/// [`crate::lanes::render_samples_lanes`].
-struct Lanes<'a>(&'a PathIntegrator, &'a LaneScene);
-
-impl SampleLoop for Lanes<'_> {
-    #[inline(always)]
-    fn run<C: Camera + ?Sized, S: Splat>(
-        &self,
-        camera: &C,
-        splat: S,
-        job: &TileJob,
-        block: Block,
-    ) -> Option<(Block, Stats)> {
-        crate::lanes::render_samples_lanes(camera, self.0, self.1, splat, job, block)
-    }
-    #[inline(always)]
-    fn run_any_camera(
-        &self,
-        camera: &dyn Camera,
-        job: &TileJob,
-        block: Block,
-    ) -> Option<(Block, Stats)> {
-        render_tile_for(camera, self, job, block)
-    }
-}
-
-/// [`render_tile`] for sample loop `L`: picks the camera.
+/// [`render_tile`] for integrator type `I`: picks the camera.
 #[inline(always)]
-fn render_tile_camera<L: SampleLoop>(
+fn render_tile_camera<I: Integrator + ?Sized>(
     camera: &dyn Camera,
-    sample_loop: &L,
+    integrator: &I,
     job: &TileJob,
     block: Block,
 ) -> Option<(Block, Stats)> {
     match camera.kind() {
-        CameraKind::Perspective(c) => render_tile_for(c, sample_loop, job, block),
-        CameraKind::ThinLens(c) => render_tile_for(c, sample_loop, job, block),
-        CameraKind::Orthographic(c) => render_tile_for(c, sample_loop, job, block),
-        CameraKind::Other => sample_loop.run_any_camera(camera, job, block),
+        CameraKind::Perspective(c) => render_tile_for(c, integrator, job, block),
+        CameraKind::ThinLens(c) => render_tile_for(c, integrator, job, block),
+        CameraKind::Orthographic(c) => render_tile_for(c, integrator, job, block),
+        // Any other camera with any integrator: one loop, both called per sample.
+        CameraKind::Other => render_tile_for(camera, job.integrator, job, block),
     }
 }
 
-/// [`render_tile`] for camera type `C` and sample loop `L`: picks the splat.
+/// [`render_tile`] for camera type `C` and integrator type `I`: picks the splat.
 #[inline(always)]
-fn render_tile_for<C: Camera + ?Sized, L: SampleLoop>(
+fn render_tile_for<C: Camera + ?Sized, I: Integrator + ?Sized>(
     camera: &C,
-    sample_loop: &L,
+    integrator: &I,
     job: &TileJob,
     block: Block,
 ) -> Option<(Block, Stats)> {
@@ -347,11 +275,11 @@ fn render_tile_for<C: Camera + ?Sized, L: SampleLoop>(
     if let Rfilter::Box { radius } = f
         && let Some(splat) = BoxSplat::new(radius, &block)
     {
-        return sample_loop.run(camera, splat, job, block);
+        return render_samples(camera, integrator, splat, job, block);
     }
     match Radius2Splat::new(f, &block) {
-        Some(splat) => sample_loop.run(camera, splat, job, block),
-        None => sample_loop.run(camera, AnySplat(f), job, block),
+        Some(splat) => render_samples(camera, integrator, splat, job, block),
+        None => render_samples(camera, integrator, AnySplat(f), job, block),
     }
 }
 
@@ -453,31 +381,56 @@ fn render_samples<C: Camera + ?Sized, I: Integrator + ?Sized, S: Splat>(
     mut block: Block,
 ) -> Option<(Block, Stats)> {
     let TileJob {
-        scene, tile, stop, ..
+        scene,
+        film,
+        tile,
+        seed,
+        pattern,
+        stop,
+        ..
     } = *job;
     let samples = job.samples.clone();
-    let frame = FilmFrame::new(camera, job.film);
+    let full = Vec2::new(film.width as f32, film.height as f32);
     let mut counters = Counters {
         rays: 0,
         stop: Some(stop),
     };
     let mut stats = Stats::default();
+    let aperture = camera.reads_aperture();
     for y in tile.y0..tile.y0 + tile.h {
         for x in tile.x0..tile.x0 + tile.w {
             for k in samples.clone() {
-                let SampleStart {
-                    mut sampler,
-                    pos,
-                    ray,
-                    w,
-                } = start_sample(camera, job, &frame, x, y, k);
+                let id = stream(x, y, film.width, k);
+                let mut sampler = match pattern {
+                    None => Sampler::new(seed, id),
+                    Some(p) => Sampler::in_pattern(seed, id, p, id >> 32, k),
+                };
+                let pixel = Vec2::new(x as f32, y as f32);
+                let (pos, u_ap) = if aperture {
+                    // Both 2D requests in one call (a stream's four numbers in one vector).
+                    let (u_film, u_ap) = sampler.next_2d_2d();
+                    (pixel + u_film, u_ap)
+                } else {
+                    let pos = pixel + sampler.next_2d();
+                    sampler.skip_2d();
+                    (pos, Vec2::ZERO)
+                };
+                let (ray, w) = camera.sample_ray(pos / full, u_ap);
                 let (l, alpha) = integrator.li(scene, ray, &mut sampler, &mut counters);
                 // After the integrator: if it saw the flag, this load sees it too (the flag is
                 // only ever raised), so a sample it cut short is never splatted.
                 if stop.load(Ordering::Relaxed) {
                     return None;
                 }
-                finish_sample(&splat, &mut block, &mut stats, x, y, k, pos, l, w, alpha);
+                let l = l * w;
+                if !luz_core::simd_math::all_finite(l) {
+                    stats.nonfinite += 1;
+                    if stats.first_nonfinite.len() < MAX_BAD {
+                        stats.first_nonfinite.push(BadSample { x, y, sample: k });
+                    }
+                    continue;
+                }
+                splat.put(&mut block, pos, [l.x, l.y, l.z, alpha]);
             }
         }
     }
