@@ -26,31 +26,53 @@ pub struct EmitterSample8 {
 }
 
 impl EmitterSample8 {
-    /// Lane k set to the scalar sample `s` (`None`: lane k not valid).
-    fn set_lane(&mut self, k: usize, s: Option<EmitterSample>) {
-        let bit = 1 << k;
-        let Some(s) = s else {
-            self.valid &= !bit;
-            return;
-        };
-        let set = |v: &mut f32x8, x: f32| {
-            let mut a = v.to_array();
-            a[k] = x;
-            *v = a.into();
-        };
-        self.d.set_lane(k, s.d);
-        set(&mut self.dist, s.dist);
-        self.p.set_lane(k, s.p);
-        self.n.set_lane(k, s.n);
-        set(&mut self.pdf, s.pdf);
-        self.weight.set_lane(k, s.weight);
-        self.valid |= bit;
+    /// The lanes of `m` set to `sample(k)`, lane k's scalar sample (`None`: lane k not valid).
+    /// Through the fields' arrays, each written once (and inlined, so that the fields stay in
+    /// registers: as a call, `self` was copied to the caller's result, +76 instructions).
+    #[inline(always)]
+    fn set_lanes(&mut self, m: Mask, sample: impl Fn(usize) -> Option<EmitterSample>) {
+        let v3 = |v: V3x8| [v.x, v.y, v.z].map(f32x8::to_array);
+        let ([dx, dy, dz], [px, py, pz]) = (v3(self.d), v3(self.p));
+        let ([nx, ny, nz], [wx, wy, wz]) = (v3(self.n), v3(self.weight));
+        let mut c = [
+            dx,
+            dy,
+            dz,
+            self.dist.to_array(),
+            px,
+            py,
+            pz,
+            nx,
+            ny,
+            nz,
+            self.pdf.to_array(),
+            wx,
+            wy,
+            wz,
+        ];
+        for k in lanes_of(m) {
+            let Some(s) = sample(k) else {
+                self.valid &= !(1 << k);
+                continue;
+            };
+            let values = [
+                s.d.x, s.d.y, s.d.z, s.dist, s.p.x, s.p.y, s.p.z, s.n.x, s.n.y, s.n.z, s.pdf,
+                s.weight.x, s.weight.y, s.weight.z,
+            ];
+            for (c, v) in c.iter_mut().zip(values) {
+                c[k] = v;
+            }
+            self.valid |= 1 << k;
+        }
+        let [dx, dy, dz, dist, px, py, pz, nx, ny, nz, pdf, wx, wy, wz] = c.map(f32x8::from);
+        (self.d, self.dist, self.p) = (V3x8::new(dx, dy, dz), dist, V3x8::new(px, py, pz));
+        (self.n, self.pdf, self.weight) = (V3x8::new(nx, ny, nz), pdf, V3x8::new(wx, wy, wz));
     }
 
-    /// The lanes of `m` taken from `o` (their valid bits too), the others kept.
+    /// The lanes of `m` taken from `o` (their valid bits too), the others kept; `f` is a
+    /// comparison mask set in (at least) the lanes of `m` and in no other lane that matters.
     #[inline(always)]
-    fn merge(&mut self, o: &EmitterSample8, m: Mask) {
-        let f = lane_mask(m);
+    fn merge(&mut self, o: &EmitterSample8, f: f32x8, m: Mask) {
         self.d = V3x8::select(f, o.d, self.d);
         self.dist = f.select(o.dist, self.dist);
         self.p = V3x8::select(f, o.p, self.p);
@@ -182,17 +204,19 @@ impl Scene {
         } else {
             self.sample_picked8(p, u, mask)
         };
-        for k in lanes_of(scalar) {
-            let r = RefPoint {
-                p: p.lane(k),
-                n: n.lane(k),
-            };
-            out.set_lane(
-                k,
-                self.sample_emitter(&r, Vec2::new(lane(u.0, k), lane(u.1, k))),
-            );
+        if scalar != 0 {
+            let (p, n, ux, uy) = (p.to_lanes(), n.to_lanes(), u.0.to_array(), u.1.to_array());
+            out.set_lanes(scalar, |k| {
+                self.sample_emitter_lane(p[k], n[k], ux[k], uy[k])
+            });
         }
         out
+    }
+
+    /// The scalar call for one lane (a call: rare, and its inlined copy spilled the lanes).
+    #[inline(never)]
+    fn sample_emitter_lane(&self, p: Vec3, n: Vec3, ux: f32, uy: f32) -> Option<EmitterSample> {
+        self.sample_emitter(&RefPoint { p, n }, Vec2::new(ux, uy))
     }
 
     /// [`Scene::sample_emitter8`] with several emitters: each lane's pick
@@ -200,27 +224,27 @@ impl Scene {
     /// lanes. Also the lanes left to the scalar call.
     fn sample_picked8(&self, p: V3x8, u: (f32x8, f32x8), mask: Mask) -> (EmitterSample8, Mask) {
         let ux = u.0.to_array();
-        let (mut pick, mut x, mut pmf) = ([0usize; LANES], [0f32; LANES], [1f32; LANES]);
+        let (mut pick, mut x, mut pmf) = ([0u32; LANES], [0f32; LANES], [1f32; LANES]);
         // Lanes whose pick has probability zero are not valid (the scalar call's `None`).
         let mut todo: Mask = 0;
         for k in lanes_of(mask) {
             let (i, xk, pk) = self.selection.sample_reuse(ux[k]);
             if pk > 0.0 {
-                (pick[k], x[k], pmf[k]) = (i, xk, pk);
+                (pick[k], x[k], pmf[k]) = (i as u32, xk, pk);
                 todo |= 1 << k;
             }
         }
-        let x = f32x8::from(x);
+        let (x, picks) = (f32x8::from(x), u32x8::from(pick));
         let mut out = EmitterSample8::default();
         let (mut done, mut scalar): (Mask, Mask) = (0, 0);
         while todo != 0 {
+            // The lanes left that picked the same emitter as the first of them.
             let i = pick[todo.trailing_zeros() as usize];
-            let same = lanes_of(todo)
-                .filter(|&k| pick[k] == i)
-                .fold(0, |m, k| m | 1 << k);
+            let same_f = f32x8::from_bits(picks.simd_eq(u32x8::splat(i)));
+            let same = mask_of(same_f) & todo;
             todo &= !same;
-            let Some((f, radiance)) = self.selection.surfaces[i].as_ref().and_then(flat_light)
-            else {
+            let surface = &self.selection.surfaces[i as usize];
+            let Some((f, radiance)) = surface.as_ref().and_then(flat_light) else {
                 scalar |= same;
                 continue;
             };
@@ -231,7 +255,7 @@ impl Scene {
             if done == 0 {
                 out = s;
             } else {
-                out.merge(&s, same);
+                out.merge(&s, same_f, same);
             }
             done |= same;
         }
