@@ -1147,7 +1147,7 @@ pub(crate) struct EmitterSelection {
     /// emitters, the number of entries ≤ u is two compares and two bit counts.
     cdf8: [Vec4; 2],
     /// Per emitter what [`EmitterSelection::sample_reuse`] reads: its cdf interval and pmf.
-    intervals: Vec<Interval>,
+    pub(crate) intervals: Vec<Interval>,
     /// What escaped rays see, with the densities of this selection.
     env: Environment,
     /// Per emitter, its [`Emitter::diffuse_surface`], which the scene samples itself.
@@ -1160,10 +1160,10 @@ pub(crate) struct EmitterSelection {
 /// Emitter i's interval [cdf[i − 1], cdf[i]) of the selection (from 0 for the first) as its
 /// lower end and its width `cdf[i] − lo` (the subtraction done once), and its pmf.
 #[derive(Clone, Copy, Debug)]
-struct Interval {
-    lo: f32,
-    width: f32,
-    pmf: f32,
+pub(crate) struct Interval {
+    pub(crate) lo: f32,
+    pub(crate) width: f32,
+    pub(crate) pmf: f32,
 }
 
 /// The scene's lights at infinity as [`Scene::environment`] answers them.
@@ -1304,7 +1304,7 @@ impl EmitterSelection {
     /// The index whose cdf interval holds `u` (never one of probability zero): the number of
     /// cdf entries ≤ u (the cdf never decreases), at most the last index.
     #[inline(always)]
-    fn sample(&self, u: f32) -> usize {
+    pub(crate) fn sample(&self, u: f32) -> usize {
         let n = self.cdf.len();
         let below = if n <= 8 {
             // The padding's +∞ counts only for u = +∞, which the last index takes anyway.
@@ -1320,7 +1320,7 @@ impl EmitterSelection {
     /// [`EmitterSelection::sample`], `u`'s position within the picked interval, in [0, 1), and
     /// the pick's probability.
     #[inline(always)]
-    pub(crate) fn sample_reuse(&self, u: f32) -> (usize, f32, f32) {
+    fn sample_reuse(&self, u: f32) -> (usize, f32, f32) {
         let i = self.sample(u);
         let Interval { lo, width, pmf } = self.intervals[i];
         let x = if width > 0.0 { (u - lo) / width } else { 0.0 };

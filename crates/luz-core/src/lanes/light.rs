@@ -69,19 +69,6 @@ impl EmitterSample8 {
         (self.n, self.pdf, self.weight) = (V3x8::new(nx, ny, nz), pdf, V3x8::new(wx, wy, wz));
     }
 
-    /// The lanes of `m` taken from `o` (their valid bits too), the others kept; `f` is a
-    /// comparison mask set in (at least) the lanes of `m` and in no other lane that matters.
-    #[inline(always)]
-    fn merge(&mut self, o: &EmitterSample8, f: f32x8, m: Mask) {
-        self.d = V3x8::select(f, o.d, self.d);
-        self.dist = f.select(o.dist, self.dist);
-        self.p = V3x8::select(f, o.p, self.p);
-        self.n = V3x8::select(f, o.n, self.n);
-        self.pdf = f.select(o.pdf, self.pdf);
-        self.weight = V3x8::select(f, o.weight, self.weight);
-        self.valid = self.valid & !m | o.valid & m;
-    }
-
     /// `sample_emitter`'s last step: the pdf times the pick's probability and the weight
     /// divided by it (none with one emitter: x · 1 and x / 1 are x), then valid only where the
     /// weight is finite and the pdf positive.
@@ -120,48 +107,106 @@ fn flat_light(s: &DiffuseSurface) -> Option<(&Parallelogram, Rgb)> {
     Some((s.flat()?, s.radiance.as_constant()?))
 }
 
-/// The lanes whose reference point `o` is [`Parallelogram::worth_spherical`] for `f`.
-#[inline(always)]
-fn spherical8(f: &Parallelogram, o: V3x8) -> Mask {
-    if !f.rectangular {
-        return 0;
-    }
-    let to_c = V3x8::splat(f.centre) - o;
-    let d2 = to_c.length_squared();
-    let approx = f32x8::splat(f.len_xy) * V3x8::splat(f.z).dot(to_c).abs() / (d2 * d2.sqrt());
-    mask_of(approx.simd_gt(crate::shape::CHEAP_SOLID_ANGLE))
+/// Area lights on parallelograms of constant radiance, one per lane (the same in every lane
+/// with one emitter): what [`Parallelogram::worth_spherical`] and area sampling read.
+#[derive(Clone, Copy)]
+struct Light8 {
+    corner: V3x8,
+    e1: V3x8,
+    e3: V3x8,
+    n: V3x8,
+    inv_area: f32x8,
+    z: V3x8,
+    centre: V3x8,
+    len_xy: f32x8,
+    /// Set where the parallelogram is rectangular (a comparison mask).
+    rectangular: f32x8,
+    radiance: Rgb8,
 }
 
-/// `DiffuseSurface::sample_direction` by area sampling (`Parallelogram::sample_area`, then the
-/// surface's tests and weight) seen from `r` with `(ux, uy)`, in every lane; `valid` the lanes
-/// where it returns Some. The selection's scaling is [`EmitterSample8::scale`]'s.
-#[inline(always)]
-fn sample_area8(f: &Parallelogram, radiance: Rgb, r: V3x8, ux: f32x8, uy: f32x8) -> EmitterSample8 {
-    // `Parallelogram::sample_position`.
-    let p = V3x8::splat(f.corner) + ux * V3x8::splat(f.e1) + uy * V3x8::splat(f.e3);
-    let n = V3x8::splat(f.n);
-    // `DirectionSample::from_area` (`solid_angle_density`).
-    let to = p - r;
-    let dist2 = to.length_squared();
-    let dist = dist2.sqrt();
-    let cos = (n.dot(to) / dist).abs();
-    let pdf = f32x8::splat(f.inv_area) * dist2 / cos;
-    let d = V3x8::new(to.x / dist, to.y / dist, to.z / dist);
-    // Its tests (dist2 > 0, cos > 0, a finite pdf), then `sample_direction`'s (dist > 0, which
-    // dist2 > 0 implies; n·d < 0 or NaN; pdf > 0): a finite positive pdf is 0 < pdf < ∞.
-    let ok = dist2.simd_gt(0.0) & cos.simd_gt(0.0) & pdf.simd_gt(0.0) & pdf.simd_lt(f32::INFINITY);
-    let valid = mask_of(ok) & !mask_of(n.dot(d).simd_ge(0.0));
-    let radiance = V3x8::splat(radiance);
-    EmitterSample8 {
-        d,
-        dist,
-        p,
-        n,
-        pdf,
-        weight: V3x8::new(radiance.x / pdf, radiance.y / pdf, radiance.z / pdf),
-        valid,
+impl Light8 {
+    /// `f` with `radiance` in every lane.
+    #[inline(always)]
+    fn splat((f, radiance): (&Parallelogram, Rgb)) -> Light8 {
+        let rectangular = if f.rectangular { u32::MAX } else { 0 };
+        Light8 {
+            corner: V3x8::splat(f.corner),
+            e1: V3x8::splat(f.e1),
+            e3: V3x8::splat(f.e3),
+            n: V3x8::splat(f.n),
+            inv_area: f32x8::splat(f.inv_area),
+            z: V3x8::splat(f.z),
+            centre: V3x8::splat(f.centre),
+            len_xy: f32x8::splat(f.len_xy),
+            rectangular: f32x8::from_bits(u32x8::splat(rectangular)),
+            radiance: V3x8::splat(radiance),
+        }
+    }
+
+    /// `o`'s lights where `m` is set, these elsewhere.
+    #[inline(always)]
+    fn select(self, m: f32x8, o: Light8) -> Light8 {
+        let v = |a: V3x8, b: V3x8| V3x8::select(m, b, a);
+        Light8 {
+            corner: v(self.corner, o.corner),
+            e1: v(self.e1, o.e1),
+            e3: v(self.e3, o.e3),
+            n: v(self.n, o.n),
+            inv_area: m.select(o.inv_area, self.inv_area),
+            z: v(self.z, o.z),
+            centre: v(self.centre, o.centre),
+            len_xy: m.select(o.len_xy, self.len_xy),
+            rectangular: m.select(o.rectangular, self.rectangular),
+            radiance: v(self.radiance, o.radiance),
+        }
+    }
+
+    /// The lanes whose reference point `o` is [`Parallelogram::worth_spherical`].
+    #[inline(always)]
+    fn spherical(&self, o: V3x8) -> Mask {
+        let to_c = self.centre - o;
+        let d2 = to_c.length_squared();
+        let approx = self.len_xy * self.z.dot(to_c).abs() / (d2 * d2.sqrt());
+        mask_of(self.rectangular & approx.simd_gt(crate::shape::CHEAP_SOLID_ANGLE))
+    }
+
+    /// `DiffuseSurface::sample_direction` by area sampling (`Parallelogram::sample_area`, then
+    /// the surface's tests and weight) seen from `r` with `(ux, uy)`, in every lane; `valid`
+    /// the lanes where it returns Some. The selection's scaling is [`EmitterSample8::scale`]'s.
+    #[inline(always)]
+    fn sample_area(&self, r: V3x8, ux: f32x8, uy: f32x8) -> EmitterSample8 {
+        // `Parallelogram::sample_position`.
+        let p = self.corner + ux * self.e1 + uy * self.e3;
+        let n = self.n;
+        // `DirectionSample::from_area` (`solid_angle_density`).
+        let to = p - r;
+        let dist2 = to.length_squared();
+        let dist = dist2.sqrt();
+        let cos = (n.dot(to) / dist).abs();
+        let pdf = self.inv_area * dist2 / cos;
+        let d = V3x8::new(to.x / dist, to.y / dist, to.z / dist);
+        // Its tests (dist2 > 0, cos > 0, a finite pdf), then `sample_direction`'s (dist > 0,
+        // which dist2 > 0 implies; n·d < 0 or NaN; pdf > 0): a finite positive pdf is
+        // 0 < pdf < ∞.
+        let ok =
+            dist2.simd_gt(0.0) & cos.simd_gt(0.0) & pdf.simd_gt(0.0) & pdf.simd_lt(f32::INFINITY);
+        let valid = mask_of(ok) & !mask_of(n.dot(d).simd_ge(0.0));
+        let l = self.radiance;
+        EmitterSample8 {
+            d,
+            dist,
+            p,
+            n,
+            pdf,
+            weight: V3x8::new(l.x / pdf, l.y / pdf, l.z / pdf),
+            valid,
+        }
     }
 }
+
+/// Up to this many emitters, [`Scene::sample_emitter8`] picks in lanes (a compare per emitter);
+/// with more, lane by lane (the selection's search).
+const LANE_PICKS: usize = 16;
 
 impl Scene {
     /// True when every emitter of the scene is a `DiffuseSurface` (area light) on a shape with
@@ -190,9 +235,10 @@ impl Scene {
         let (mut out, scalar) = if let Some(single) = &self.selection.single {
             // One emitter of probability 1: `sample_emitter_picked`'s clamp, no scaling.
             match single.as_ref().and_then(flat_light) {
-                Some((f, radiance)) => {
-                    let near = spherical8(f, p) & mask;
-                    let mut s = sample_area8(f, radiance, p, clamp_below_one(u.0), u.1);
+                Some(light) => {
+                    let light = Light8::splat(light);
+                    let near = light.spherical(p) & mask;
+                    let mut s = light.sample_area(p, clamp_below_one(u.0), u.1);
                     s.valid &= mask & !near;
                     s.scale(None);
                     (s, near)
@@ -220,47 +266,58 @@ impl Scene {
     }
 
     /// [`Scene::sample_emitter8`] with several emitters: each lane's pick
-    /// (`EmitterSelection::sample_reuse`), then the kernel once per emitter picked, over its
-    /// lanes. Also the lanes left to the scalar call.
+    /// (`EmitterSelection::sample_reuse`), its light and interval selected over the emitters
+    /// picked, then the kernel once. Also the lanes left to the scalar call.
     fn sample_picked8(&self, p: V3x8, u: (f32x8, f32x8), mask: Mask) -> (EmitterSample8, Mask) {
-        let ux = u.0.to_array();
-        let (mut pick, mut x, mut pmf) = ([0u32; LANES], [0f32; LANES], [1f32; LANES]);
-        // Lanes whose pick has probability zero are not valid (the scalar call's `None`).
-        let mut todo: Mask = 0;
-        for k in lanes_of(mask) {
-            let (i, xk, pk) = self.selection.sample_reuse(ux[k]);
-            if pk > 0.0 {
-                (pick[k], x[k], pmf[k]) = (i as u32, xk, pk);
-                todo |= 1 << k;
-            }
-        }
-        let (x, picks) = (f32x8::from(x), u32x8::from(pick));
-        let mut out = EmitterSample8::default();
-        let (mut done, mut scalar): (Mask, Mask) = (0, 0);
+        let sel = &self.selection;
+        // `EmitterSelection::sample`: the number of cdf entries ≤ u, at most n − 1, is the
+        // number among the first n − 1 (the cdf never decreases); the entry before interval
+        // j's is its `lo`.
+        let pick = if sel.intervals.len() <= LANE_PICKS {
+            sel.intervals[1..]
+                .iter()
+                .fold(u32x8::ZERO, |i, iv| i - u.0.simd_ge(iv.lo).to_bits())
+        } else {
+            let ux = u.0.to_array();
+            u32x8::from(std::array::from_fn::<u32, LANES, _>(|k| {
+                sel.sample(ux[k]) as u32
+            }))
+        };
+        let picks = pick.to_array();
+        // Over the emitters picked: the interval's lower end, width and probability, and the
+        // light (the first one picked in every lane, then each other one in its lanes).
+        let (mut lo, mut width, mut pmf) = (f32x8::ZERO, f32x8::ONE, f32x8::ONE);
+        let mut light: Option<Light8> = None;
+        let (mut todo, mut scalar) = (mask, 0);
         while todo != 0 {
-            // The lanes left that picked the same emitter as the first of them.
-            let i = pick[todo.trailing_zeros() as usize];
-            let same_f = f32x8::from_bits(picks.simd_eq(u32x8::splat(i)));
+            let i = picks[todo.trailing_zeros() as usize];
+            let same_f = f32x8::from_bits(pick.simd_eq(u32x8::splat(i)));
             let same = mask_of(same_f) & todo;
             todo &= !same;
-            let surface = &self.selection.surfaces[i as usize];
-            let Some((f, radiance)) = surface.as_ref().and_then(flat_light) else {
-                scalar |= same;
-                continue;
-            };
-            let near = spherical8(f, p) & same;
-            let mut s = sample_area8(f, radiance, p, x, u.1);
-            s.valid &= same & !near;
-            scalar |= near;
-            if done == 0 {
-                out = s;
-            } else {
-                out.merge(&s, same_f, same);
+            let iv = sel.intervals[i as usize];
+            lo = same_f.select(f32x8::splat(iv.lo), lo);
+            width = same_f.select(f32x8::splat(iv.width), width);
+            pmf = same_f.select(f32x8::splat(iv.pmf), pmf);
+            match sel.surfaces[i as usize].as_ref().and_then(flat_light) {
+                Some(l) => {
+                    let l = Light8::splat(l);
+                    light = Some(light.map_or(l, |light| light.select(same_f, l)));
+                }
+                None => scalar |= same,
             }
-            done |= same;
         }
-        out.scale(Some(f32x8::from(pmf)));
-        (out, scalar)
+        let Some(light) = light else {
+            return (EmitterSample8::default(), scalar);
+        };
+        // `sample_reuse`'s position in the interval; a pick of probability zero is not valid
+        // (the scalar call's `None`).
+        let x = width.simd_gt(0.0).select((u.0 - lo) / width, f32x8::ZERO);
+        let lanes = mask & !scalar & mask_of(pmf.simd_gt(0.0));
+        let near = light.spherical(p) & lanes;
+        let mut out = light.sample_area(p, clamp_below_one(x), u.1);
+        out.valid &= lanes & !near;
+        out.scale(Some(pmf));
+        (out, scalar | near)
     }
 }
 
@@ -578,6 +635,26 @@ mod tests {
         scene.set_uniform_emitter_selection(true);
         assert!(scene.lanes_emitters());
         assert_mixed(&check(&scene, 3, 2500));
+    }
+
+    /// More lights than the lanes pick among (`LANE_PICKS`): each lane's pick by the search.
+    #[test]
+    fn many_rectangle_lights_in_lanes_are_the_scalar_samples() {
+        let shapes: Vec<ShapeDesc> = (0..LANE_PICKS + 4)
+            .map(|j| {
+                let (a, s) = (j as f32 * 0.7, 0.1 + 0.05 * (j % 5) as f32);
+                let centre = Vec3::new(1.5 * a.cos(), 0.3 * (j % 3) as f32 - 0.3, 1.5 * a.sin());
+                let (e1, e3) = (Vec3::new(-a.sin(), 0.0, a.cos()) * s, Vec3::Y * s * 1.5);
+                let l = 1.0 + (j % 4) as f32 * 3.0;
+                light(
+                    quad(centre - 0.5 * (e1 + e3), e1, e3),
+                    constant(l, 2.0, 1.0),
+                )
+            })
+            .collect();
+        let scene = Scene::new(shapes, Vec::new());
+        assert!(scene.lanes_emitters() && scene.selection.intervals.len() > LANE_PICKS);
+        assert_mixed(&check(&scene, 10, 2500));
     }
 
     /// Near a light of huge radiance (and near its corner, far from its centre: sampled by
