@@ -2,9 +2,11 @@
 //!
 //! A lane whose pick is an area light on a [`Parallelogram`] of constant radiance, and whose
 //! reference point is not [`Parallelogram::worth_spherical`], is sampled by the lanes' kernel
-//! ([`sample_area8`]: `DiffuseSurface::sample_direction`'s area branch, operation for
+//! (`Light8::sample_area`: `DiffuseSurface::sample_direction`'s area branch, operation for
 //! operation); every other lane (the spherical-rectangle branch, any other emitter) by the
-//! scalar call, so every lane has the scalar bits whatever the scene.
+//! scalar call, so every lane has the scalar bits whatever the scene. With several emitters
+//! the lanes pick theirs in lanes and the kernel reads each lane's light, selected over the
+//! emitters picked: one kernel run however many lights the lanes picked.
 
 use super::*;
 use crate::emitter::{DiffuseSurface, EmitterSample, RefPoint};
@@ -224,7 +226,8 @@ impl Scene {
     /// `scene.sample_emitter(&RefPoint { p: p_k, n: n_k }, Vec2::new(ux_k, uy_k))` for each lane
     /// k in `mask`, bit for bit: in lanes where the pick is an area light on a parallelogram
     /// of constant radiance sampled by area, by the scalar call elsewhere (exact for any
-    /// scene, fast for those of [`Scene::lanes_emitters`]).
+    /// scene, fast for those of [`Scene::lanes_emitters`]). `valid` has no lane outside `mask`;
+    /// `n` is read only by the lanes left to the scalar call (area sampling ignores it).
     pub fn sample_emitter8(
         &self,
         p: V3x8,
