@@ -2,9 +2,11 @@
 //!
 //! A lane whose pick is an area light on a [`Parallelogram`] of constant radiance, and whose
 //! reference point is not [`Parallelogram::worth_spherical`], is sampled by the lanes' kernel
-//! ([`sample_area8`]: `DiffuseSurface::sample_direction`'s area branch, operation for
+//! (`Light8::sample_area`: `DiffuseSurface::sample_direction`'s area branch, operation for
 //! operation); every other lane (the spherical-rectangle branch, any other emitter) by the
-//! scalar call, so every lane has the scalar bits whatever the scene.
+//! scalar call, so every lane has the scalar bits whatever the scene. With several emitters
+//! the lanes pick theirs in lanes and the kernel reads each lane's light, selected over the
+//! emitters picked: one kernel run however many lights the lanes picked.
 
 use super::*;
 use crate::emitter::{DiffuseSurface, EmitterSample, RefPoint};
@@ -26,38 +28,47 @@ pub struct EmitterSample8 {
 }
 
 impl EmitterSample8 {
-    /// Lane k set to the scalar sample `s` (`None`: lane k not valid).
-    fn set_lane(&mut self, k: usize, s: Option<EmitterSample>) {
-        let bit = 1 << k;
-        let Some(s) = s else {
-            self.valid &= !bit;
-            return;
-        };
-        let set = |v: &mut f32x8, x: f32| {
-            let mut a = v.to_array();
-            a[k] = x;
-            *v = a.into();
-        };
-        self.d.set_lane(k, s.d);
-        set(&mut self.dist, s.dist);
-        self.p.set_lane(k, s.p);
-        self.n.set_lane(k, s.n);
-        set(&mut self.pdf, s.pdf);
-        self.weight.set_lane(k, s.weight);
-        self.valid |= bit;
-    }
-
-    /// The lanes of `m` taken from `o` (their valid bits too), the others kept.
+    /// The lanes of `m` set to `sample(k)`, lane k's scalar sample (`None`: lane k not valid).
+    /// Through the fields' arrays, each written once (and inlined, so that the fields stay in
+    /// registers: as a call, `self` was copied to the caller's result, +76 instructions).
     #[inline(always)]
-    fn merge(&mut self, o: &EmitterSample8, m: Mask) {
-        let f = lane_mask(m);
-        self.d = V3x8::select(f, o.d, self.d);
-        self.dist = f.select(o.dist, self.dist);
-        self.p = V3x8::select(f, o.p, self.p);
-        self.n = V3x8::select(f, o.n, self.n);
-        self.pdf = f.select(o.pdf, self.pdf);
-        self.weight = V3x8::select(f, o.weight, self.weight);
-        self.valid = self.valid & !m | o.valid & m;
+    fn set_lanes(&mut self, m: Mask, sample: impl Fn(usize) -> Option<EmitterSample>) {
+        let v3 = |v: V3x8| [v.x, v.y, v.z].map(f32x8::to_array);
+        let ([dx, dy, dz], [px, py, pz]) = (v3(self.d), v3(self.p));
+        let ([nx, ny, nz], [wx, wy, wz]) = (v3(self.n), v3(self.weight));
+        let mut c = [
+            dx,
+            dy,
+            dz,
+            self.dist.to_array(),
+            px,
+            py,
+            pz,
+            nx,
+            ny,
+            nz,
+            self.pdf.to_array(),
+            wx,
+            wy,
+            wz,
+        ];
+        for k in lanes_of(m) {
+            let Some(s) = sample(k) else {
+                self.valid &= !(1 << k);
+                continue;
+            };
+            let values = [
+                s.d.x, s.d.y, s.d.z, s.dist, s.p.x, s.p.y, s.p.z, s.n.x, s.n.y, s.n.z, s.pdf,
+                s.weight.x, s.weight.y, s.weight.z,
+            ];
+            for (c, v) in c.iter_mut().zip(values) {
+                c[k] = v;
+            }
+            self.valid |= 1 << k;
+        }
+        let [dx, dy, dz, dist, px, py, pz, nx, ny, nz, pdf, wx, wy, wz] = c.map(f32x8::from);
+        (self.d, self.dist, self.p) = (V3x8::new(dx, dy, dz), dist, V3x8::new(px, py, pz));
+        (self.n, self.pdf, self.weight) = (V3x8::new(nx, ny, nz), pdf, V3x8::new(wx, wy, wz));
     }
 
     /// `sample_emitter`'s last step: the pdf times the pick's probability and the weight
@@ -98,48 +109,106 @@ fn flat_light(s: &DiffuseSurface) -> Option<(&Parallelogram, Rgb)> {
     Some((s.flat()?, s.radiance.constant_value()?))
 }
 
-/// The lanes whose reference point `o` is [`Parallelogram::worth_spherical`] for `f`.
-#[inline(always)]
-fn spherical8(f: &Parallelogram, o: V3x8) -> Mask {
-    if !f.rectangular {
-        return 0;
-    }
-    let to_c = V3x8::splat(f.centre) - o;
-    let d2 = to_c.length_squared();
-    let approx = f32x8::splat(f.len_xy) * V3x8::splat(f.z).dot(to_c).abs() / (d2 * d2.sqrt());
-    mask_of(approx.simd_gt(crate::shape::CHEAP_SOLID_ANGLE))
+/// Area lights on parallelograms of constant radiance, one per lane (the same in every lane
+/// with one emitter): what [`Parallelogram::worth_spherical`] and area sampling read.
+#[derive(Clone, Copy)]
+struct Light8 {
+    corner: V3x8,
+    e1: V3x8,
+    e3: V3x8,
+    n: V3x8,
+    inv_area: f32x8,
+    z: V3x8,
+    centre: V3x8,
+    len_xy: f32x8,
+    /// Set where the parallelogram is rectangular (a comparison mask).
+    rectangular: f32x8,
+    radiance: Rgb8,
 }
 
-/// `DiffuseSurface::sample_direction` by area sampling (`Parallelogram::sample_area`, then the
-/// surface's tests and weight) seen from `r` with `(ux, uy)`, in every lane; `valid` the lanes
-/// where it returns Some. The selection's scaling is [`EmitterSample8::scale`]'s.
-#[inline(always)]
-fn sample_area8(f: &Parallelogram, radiance: Rgb, r: V3x8, ux: f32x8, uy: f32x8) -> EmitterSample8 {
-    // `Parallelogram::sample_position`.
-    let p = V3x8::splat(f.corner) + ux * V3x8::splat(f.e1) + uy * V3x8::splat(f.e3);
-    let n = V3x8::splat(f.n);
-    // `DirectionSample::from_area` (`solid_angle_density`).
-    let to = p - r;
-    let dist2 = to.length_squared();
-    let dist = dist2.sqrt();
-    let cos = (n.dot(to) / dist).abs();
-    let pdf = f32x8::splat(f.inv_area) * dist2 / cos;
-    let d = V3x8::new(to.x / dist, to.y / dist, to.z / dist);
-    // Its tests (dist2 > 0, cos > 0, a finite pdf), then `sample_direction`'s (dist > 0, which
-    // dist2 > 0 implies; n·d < 0 or NaN; pdf > 0): a finite positive pdf is 0 < pdf < ∞.
-    let ok = dist2.simd_gt(0.0) & cos.simd_gt(0.0) & pdf.simd_gt(0.0) & pdf.simd_lt(f32::INFINITY);
-    let valid = mask_of(ok) & !mask_of(n.dot(d).simd_ge(0.0));
-    let radiance = V3x8::splat(radiance);
-    EmitterSample8 {
-        d,
-        dist,
-        p,
-        n,
-        pdf,
-        weight: V3x8::new(radiance.x / pdf, radiance.y / pdf, radiance.z / pdf),
-        valid,
+impl Light8 {
+    /// `f` with `radiance` in every lane.
+    #[inline(always)]
+    fn splat((f, radiance): (&Parallelogram, Rgb)) -> Light8 {
+        let rectangular = if f.rectangular { u32::MAX } else { 0 };
+        Light8 {
+            corner: V3x8::splat(f.corner),
+            e1: V3x8::splat(f.e1),
+            e3: V3x8::splat(f.e3),
+            n: V3x8::splat(f.n),
+            inv_area: f32x8::splat(f.inv_area),
+            z: V3x8::splat(f.z),
+            centre: V3x8::splat(f.centre),
+            len_xy: f32x8::splat(f.len_xy),
+            rectangular: f32x8::from_bits(u32x8::splat(rectangular)),
+            radiance: V3x8::splat(radiance),
+        }
+    }
+
+    /// `o`'s lights where `m` is set, these elsewhere.
+    #[inline(always)]
+    fn select(self, m: f32x8, o: Light8) -> Light8 {
+        let v = |a: V3x8, b: V3x8| V3x8::select(m, b, a);
+        Light8 {
+            corner: v(self.corner, o.corner),
+            e1: v(self.e1, o.e1),
+            e3: v(self.e3, o.e3),
+            n: v(self.n, o.n),
+            inv_area: m.select(o.inv_area, self.inv_area),
+            z: v(self.z, o.z),
+            centre: v(self.centre, o.centre),
+            len_xy: m.select(o.len_xy, self.len_xy),
+            rectangular: m.select(o.rectangular, self.rectangular),
+            radiance: v(self.radiance, o.radiance),
+        }
+    }
+
+    /// The lanes whose reference point `o` is [`Parallelogram::worth_spherical`].
+    #[inline(always)]
+    fn spherical(&self, o: V3x8) -> Mask {
+        let to_c = self.centre - o;
+        let d2 = to_c.length_squared();
+        let approx = self.len_xy * self.z.dot(to_c).abs() / (d2 * d2.sqrt());
+        mask_of(self.rectangular & approx.simd_gt(crate::shape::CHEAP_SOLID_ANGLE))
+    }
+
+    /// `DiffuseSurface::sample_direction` by area sampling (`Parallelogram::sample_area`, then
+    /// the surface's tests and weight) seen from `r` with `(ux, uy)`, in every lane; `valid`
+    /// the lanes where it returns Some. The selection's scaling is [`EmitterSample8::scale`]'s.
+    #[inline(always)]
+    fn sample_area(&self, r: V3x8, ux: f32x8, uy: f32x8) -> EmitterSample8 {
+        // `Parallelogram::sample_position`.
+        let p = self.corner + ux * self.e1 + uy * self.e3;
+        let n = self.n;
+        // `DirectionSample::from_area` (`solid_angle_density`).
+        let to = p - r;
+        let dist2 = to.length_squared();
+        let dist = dist2.sqrt();
+        let cos = (n.dot(to) / dist).abs();
+        let pdf = self.inv_area * dist2 / cos;
+        let d = V3x8::new(to.x / dist, to.y / dist, to.z / dist);
+        // Its tests (dist2 > 0, cos > 0, a finite pdf), then `sample_direction`'s (dist > 0,
+        // which dist2 > 0 implies; n·d < 0 or NaN; pdf > 0): a finite positive pdf is
+        // 0 < pdf < ∞.
+        let ok =
+            dist2.simd_gt(0.0) & cos.simd_gt(0.0) & pdf.simd_gt(0.0) & pdf.simd_lt(f32::INFINITY);
+        let valid = mask_of(ok) & !mask_of(n.dot(d).simd_ge(0.0));
+        let l = self.radiance;
+        EmitterSample8 {
+            d,
+            dist,
+            p,
+            n,
+            pdf,
+            weight: V3x8::new(l.x / pdf, l.y / pdf, l.z / pdf),
+            valid,
+        }
     }
 }
+
+/// Up to this many emitters, [`Scene::sample_emitter8`] picks in lanes (a compare per emitter);
+/// with more, lane by lane (the selection's search).
+const LANE_PICKS: usize = 16;
 
 impl Scene {
     /// True when every emitter of the scene is a `DiffuseSurface` (area light) on a shape with
@@ -157,7 +226,8 @@ impl Scene {
     /// `scene.sample_emitter(&RefPoint { p: p_k, n: n_k }, Vec2::new(ux_k, uy_k))` for each lane
     /// k in `mask`, bit for bit: in lanes where the pick is an area light on a parallelogram
     /// of constant radiance sampled by area, by the scalar call elsewhere (exact for any
-    /// scene, fast for those of [`Scene::lanes_emitters`]).
+    /// scene, fast for those of [`Scene::lanes_emitters`]). `valid` has no lane outside `mask`;
+    /// `n` is read only by the lanes left to the scalar call (area sampling ignores it).
     pub fn sample_emitter8(
         &self,
         p: V3x8,
@@ -168,9 +238,10 @@ impl Scene {
         let (mut out, scalar) = if let Some(single) = &self.selection.single {
             // One emitter of probability 1: `sample_emitter_picked`'s clamp, no scaling.
             match single.as_ref().and_then(flat_light) {
-                Some((f, radiance)) => {
-                    let near = spherical8(f, p) & mask;
-                    let mut s = sample_area8(f, radiance, p, clamp_below_one(u.0), u.1);
+                Some(light) => {
+                    let light = Light8::splat(light);
+                    let near = light.spherical(p) & mask;
+                    let mut s = light.sample_area(p, clamp_below_one(u.0), u.1);
                     s.valid &= mask & !near;
                     s.scale(None);
                     (s, near)
@@ -182,61 +253,74 @@ impl Scene {
         } else {
             self.sample_picked8(p, u, mask)
         };
-        for k in lanes_of(scalar) {
-            let r = RefPoint {
-                p: p.lane(k),
-                n: n.lane(k),
-            };
-            out.set_lane(
-                k,
-                self.sample_emitter(&r, Vec2::new(lane(u.0, k), lane(u.1, k))),
-            );
+        if scalar != 0 {
+            let (p, n, ux, uy) = (p.to_lanes(), n.to_lanes(), u.0.to_array(), u.1.to_array());
+            out.set_lanes(scalar, |k| {
+                self.sample_emitter_lane(p[k], n[k], ux[k], uy[k])
+            });
         }
         out
     }
 
+    /// The scalar call for one lane (a call: rare, and its inlined copy spilled the lanes).
+    #[inline(never)]
+    fn sample_emitter_lane(&self, p: Vec3, n: Vec3, ux: f32, uy: f32) -> Option<EmitterSample> {
+        self.sample_emitter(&RefPoint { p, n }, Vec2::new(ux, uy))
+    }
+
     /// [`Scene::sample_emitter8`] with several emitters: each lane's pick
-    /// (`EmitterSelection::sample_reuse`), then the kernel once per emitter picked, over its
-    /// lanes. Also the lanes left to the scalar call.
+    /// (`EmitterSelection::sample_reuse`), its light and interval selected over the emitters
+    /// picked, then the kernel once. Also the lanes left to the scalar call.
     fn sample_picked8(&self, p: V3x8, u: (f32x8, f32x8), mask: Mask) -> (EmitterSample8, Mask) {
-        let ux = u.0.to_array();
-        let (mut pick, mut x, mut pmf) = ([0usize; LANES], [0f32; LANES], [1f32; LANES]);
-        // Lanes whose pick has probability zero are not valid (the scalar call's `None`).
-        let mut todo: Mask = 0;
-        for k in lanes_of(mask) {
-            let (i, xk, pk) = self.selection.sample_reuse(ux[k]);
-            if pk > 0.0 {
-                (pick[k], x[k], pmf[k]) = (i, xk, pk);
-                todo |= 1 << k;
-            }
-        }
-        let x = f32x8::from(x);
-        let mut out = EmitterSample8::default();
-        let (mut done, mut scalar): (Mask, Mask) = (0, 0);
+        let sel = &self.selection;
+        // `EmitterSelection::sample`: the number of cdf entries ≤ u, at most n − 1, is the
+        // number among the first n − 1 (the cdf never decreases); the entry before interval
+        // j's is its `lo`.
+        let pick = if sel.intervals.len() <= LANE_PICKS {
+            sel.intervals[1..]
+                .iter()
+                .fold(u32x8::ZERO, |i, iv| i - u.0.simd_ge(iv.lo).to_bits())
+        } else {
+            let ux = u.0.to_array();
+            u32x8::from(std::array::from_fn::<u32, LANES, _>(|k| {
+                sel.sample(ux[k]) as u32
+            }))
+        };
+        let picks = pick.to_array();
+        // Over the emitters picked: the interval's lower end, width and probability, and the
+        // light (the first one picked in every lane, then each other one in its lanes).
+        let (mut lo, mut width, mut pmf) = (f32x8::ZERO, f32x8::ONE, f32x8::ONE);
+        let mut light: Option<Light8> = None;
+        let (mut todo, mut scalar) = (mask, 0);
         while todo != 0 {
-            let i = pick[todo.trailing_zeros() as usize];
-            let same = lanes_of(todo)
-                .filter(|&k| pick[k] == i)
-                .fold(0, |m, k| m | 1 << k);
+            let i = picks[todo.trailing_zeros() as usize];
+            let same_f = f32x8::from_bits(pick.simd_eq(u32x8::splat(i)));
+            let same = mask_of(same_f) & todo;
             todo &= !same;
-            let Some((f, radiance)) = self.selection.surfaces[i].as_ref().and_then(flat_light)
-            else {
-                scalar |= same;
-                continue;
-            };
-            let near = spherical8(f, p) & same;
-            let mut s = sample_area8(f, radiance, p, x, u.1);
-            s.valid &= same & !near;
-            scalar |= near;
-            if done == 0 {
-                out = s;
-            } else {
-                out.merge(&s, same);
+            let iv = sel.intervals[i as usize];
+            lo = same_f.select(f32x8::splat(iv.lo), lo);
+            width = same_f.select(f32x8::splat(iv.width), width);
+            pmf = same_f.select(f32x8::splat(iv.pmf), pmf);
+            match sel.surfaces[i as usize].as_ref().and_then(flat_light) {
+                Some(l) => {
+                    let l = Light8::splat(l);
+                    light = Some(light.map_or(l, |light| light.select(same_f, l)));
+                }
+                None => scalar |= same,
             }
-            done |= same;
         }
-        out.scale(Some(f32x8::from(pmf)));
-        (out, scalar)
+        let Some(light) = light else {
+            return (EmitterSample8::default(), scalar);
+        };
+        // `sample_reuse`'s position in the interval; a pick of probability zero is not valid
+        // (the scalar call's `None`).
+        let x = width.simd_gt(0.0).select((u.0 - lo) / width, f32x8::ZERO);
+        let lanes = mask & !scalar & mask_of(pmf.simd_gt(0.0));
+        let near = light.spherical(p) & lanes;
+        let mut out = light.sample_area(p, clamp_below_one(x), u.1);
+        out.valid &= lanes & !near;
+        out.scale(Some(pmf));
+        (out, scalar | near)
     }
 }
 
@@ -554,6 +638,26 @@ mod tests {
         scene.set_uniform_emitter_selection(true);
         assert!(scene.lanes_emitters());
         assert_mixed(&check(&scene, 3, 2500));
+    }
+
+    /// More lights than the lanes pick among (`LANE_PICKS`): each lane's pick by the search.
+    #[test]
+    fn many_rectangle_lights_in_lanes_are_the_scalar_samples() {
+        let shapes: Vec<ShapeDesc> = (0..LANE_PICKS + 4)
+            .map(|j| {
+                let (a, s) = (j as f32 * 0.7, 0.1 + 0.05 * (j % 5) as f32);
+                let centre = Vec3::new(1.5 * a.cos(), 0.3 * (j % 3) as f32 - 0.3, 1.5 * a.sin());
+                let (e1, e3) = (Vec3::new(-a.sin(), 0.0, a.cos()) * s, Vec3::Y * s * 1.5);
+                let l = 1.0 + (j % 4) as f32 * 3.0;
+                light(
+                    quad(centre - 0.5 * (e1 + e3), e1, e3),
+                    constant(l, 2.0, 1.0),
+                )
+            })
+            .collect();
+        let scene = Scene::new(shapes, Vec::new());
+        assert!(scene.lanes_emitters() && scene.selection.intervals.len() > LANE_PICKS);
+        assert_mixed(&check(&scene, 10, 2500));
     }
 
     /// Near a light of huge radiance (and near its corner, far from its centre: sampled by
