@@ -22,11 +22,13 @@ pub use wide::{f32x8, u32x8};
 mod flat;
 mod light;
 mod sampling;
+mod stream;
 pub use flat::*;
 #[allow(unused_imports)]
 pub use light::*;
 #[allow(unused_imports)]
 pub use sampling::*;
+pub use stream::*;
 
 pub const LANES: usize = 8;
 

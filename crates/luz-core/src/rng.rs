@@ -85,6 +85,15 @@ impl Sampler {
         Sampler(Source::Set(set))
     }
 
+    /// The stream, if the sampler is one (for the lanes' streams to take it over).
+    #[inline(always)]
+    pub(crate) fn stream(&self) -> Option<&Pcg32> {
+        match &self.0 {
+            Source::Stream(pcg) => Some(pcg),
+            Source::Set(_) => None,
+        }
+    }
+
     /// The sample's state in its set, if it is one.
     #[cfg(test)]
     fn set(&self) -> Option<SetState> {
@@ -278,13 +287,13 @@ fn uniform4(s: [u64; 4]) -> [f32; 4] {
 /// PCG32 (O'Neill 2014: XSH RR output of a 64-bit LCG), the numbers of `rand_pcg::Pcg32`
 /// (test `pcg32_is_rand_pcgs`), with its state at hand for [`uniform4`].
 #[derive(Clone, Copy, Debug)]
-struct Pcg32 {
-    state: u64,
-    increment: u64,
+pub(crate) struct Pcg32 {
+    pub(crate) state: u64,
+    pub(crate) increment: u64,
 }
 
 impl Pcg32 {
-    const MULTIPLIER: u64 = 6_364_136_223_846_793_005;
+    pub(crate) const MULTIPLIER: u64 = 6_364_136_223_846_793_005;
 
     #[inline(always)]
     fn new(state: u64, stream: u64) -> Self {
