@@ -90,8 +90,9 @@ impl Streams8 {
     }
 
     /// `Sampler::next_2d_1d_2d` for each lane in `mask` (other lanes' streams do not advance;
-    /// their values are unspecified): ((x0, y0), u, (x1, y1)).
-    #[inline]
+    /// their values are unspecified): ((x0, y0), u, (x1, y1)). Always inlined: a call would
+    /// return the five vectors through memory.
+    #[inline(always)]
     pub fn next_2d_1d_2d(&mut self, mask: Mask) -> ((f32x8, f32x8), f32x8, (f32x8, f32x8)) {
         // Written out, not a loop: each jump's constants are then operands, not loads.
         let s0 = self.state;
