@@ -22,9 +22,11 @@ pub use wide::{f32x8, u32x8};
 mod flat;
 mod light;
 mod sampling;
+mod stream;
 pub use flat::*;
 pub use light::*;
 pub use sampling::*;
+pub use stream::*;
 
 pub const LANES: usize = 8;
 
