@@ -29,8 +29,8 @@ use luz_core::bsdf::BsdfFlags;
 use luz_core::emitter::{EmitterHit, RefPoint};
 use luz_core::geometry::Ray;
 use luz_core::lanes::{
-    self, ALL, BsdfSample8, LANES, LaneBsdf, LaneKernels, Mask, Params8, V3x8, Value8, f32x8,
-    lane_mask, lanes_of, mask_of, u32x8,
+    self, ALL, BsdfSample8, LANES, LaneBsdf, LaneKernels, Mask, Params8, Streams8, V3x8, Value8,
+    f32x8, lane_mask, lanes_of, mask_of, u32x8,
 };
 use luz_core::rng::Sampler;
 use luz_core::sampling::power_heuristic;
@@ -222,6 +222,10 @@ fn render_samples_lanes<C: Camera + ?Sized, S: Splat>(
         sampler: std::array::from_fn(|_| Sampler::new(0, 0)),
         start: [(Vec2::ZERO, 0.0); LANES],
     };
+    // The independent sampler's streams in lanes (each lane's numbers its scalar stream's,
+    // taken over after the camera's requests); a stratified sampler's lanes keep their own.
+    let streams = job.pattern.is_none();
+    let mut lane_streams = Streams8::new();
     let mut next = 0usize;
     let mut active: Mask = 0;
     // Each lane's last hit (read only where `found` says the lane has one).
@@ -244,7 +248,11 @@ fn render_samples_lanes<C: Camera + ?Sized, S: Splat>(
                 } = start_sample(camera, job, &frame, x, y, s);
                 st.slot[k] = next;
                 next += 1;
-                st.sampler[k] = sampler;
+                if streams {
+                    lane_streams.start_from(k, &sampler);
+                } else {
+                    st.sampler[k] = sampler;
+                }
                 st.start[k] = (pos, w);
                 o[k] = ray.o;
                 d[k] = ray.d;
@@ -311,15 +319,24 @@ fn render_samples_lanes<C: Camera + ?Sized, S: Splat>(
         let emits = found & emitting & if hide_first { !camera_rays } else { ALL };
         let m = found & !mask_of_i(depth.simd_gt(i32x8::splat(below(last))));
         let nee = m & smooth;
-        let mut u_em = ([0.0f32; LANES], [0.0f32; LANES]);
-        let mut u1 = [0.0f32; LANES];
-        let mut u2 = ([0.0f32; LANES], [0.0f32; LANES]);
-        for k in lanes_of(m) {
-            let (a, b, c) = st.sampler[k].next_2d_1d_2d();
-            (u_em.0[k], u_em.1[k]) = (a.x, a.y);
-            u1[k] = b;
-            (u2.0[k], u2.1[k]) = (c.x, c.y);
-        }
+        let (u_em, u1, u2) = if streams {
+            lane_streams.next_2d_1d_2d(m)
+        } else {
+            let mut u_em = ([0.0f32; LANES], [0.0f32; LANES]);
+            let mut u1 = [0.0f32; LANES];
+            let mut u2 = ([0.0f32; LANES], [0.0f32; LANES]);
+            for k in lanes_of(m) {
+                let (a, b, c) = st.sampler[k].next_2d_1d_2d();
+                (u_em.0[k], u_em.1[k]) = (a.x, a.y);
+                u1[k] = b;
+                (u2.0[k], u2.1[k]) = (c.x, c.y);
+            }
+            (
+                (f32x8::from(u_em.0), f32x8::from(u_em.1)),
+                f32x8::from(u1),
+                (f32x8::from(u2.0), f32x8::from(u2.1)),
+            )
+        };
 
         // Emission found by the BSDF sample (or the camera ray): few lanes, one at a time.
         for k in lanes_of(emits) {
@@ -361,9 +378,6 @@ fn render_samples_lanes<C: Camera + ?Sized, S: Splat>(
         let mf = lane_mask(m);
         st.prev_p = V3x8::select(mf, si.p, st.prev_p);
         st.prev_n = V3x8::select(mf, si.ng, st.prev_n);
-        let u_em = (f32x8::from(u_em.0), f32x8::from(u_em.1));
-        let u1 = f32x8::from(u1);
-        let u2 = (f32x8::from(u2.0), f32x8::from(u2.1));
 
         // Next-event estimation's emitter samples, then one BSDF call per lane for its value
         // there and the continuation.
@@ -440,10 +454,18 @@ fn render_samples_lanes<C: Camera + ?Sized, S: Splat>(
         if roulette != 0 {
             let q = (beta_max * st.eta * st.eta).min(f32x8::splat(0.95));
             let qs = q.to_array();
+            let us = if streams {
+                lane_streams.next_1d(roulette).to_array()
+            } else {
+                let mut us = [0.0f32; LANES];
+                for k in lanes_of(roulette) {
+                    us[k] = st.sampler[k].next_1d();
+                }
+                us
+            };
             let mut survived: Mask = 0;
             for k in lanes_of(roulette) {
-                let u = st.sampler[k].next_1d();
-                if u >= qs[k] {
+                if us[k] >= qs[k] {
                     let it = st.depth[k];
                     finish(&mut st, &mut done, &mut counters, &mut active, k, it);
                 } else {
