@@ -22,11 +22,13 @@ pub use wide::{f32x8, u32x8};
 mod flat;
 mod light;
 mod sampling;
+mod sphere;
 #[allow(unused_imports)] // (until the modules have items)
 pub use flat::*;
 #[allow(unused_imports)]
 pub use light::*;
 pub use sampling::*;
+pub use sphere::*;
 
 pub const LANES: usize = 8;
 

@@ -36,13 +36,13 @@ pub struct Instance {
     /// hit, without a virtual call.
     mesh: Option<Arc<Mesh>>,
     /// Whether its BSDF or emitter reads a hit's uv ([`Scene::set_reads_uv`]).
-    reads_uv: bool,
+    pub(crate) reads_uv: bool,
     /// `mesh`'s flat triangles ([`Mesh::flat_triangles`]) when it keeps them and nothing reads
     /// a hit's uv: a hit reads one record (and its uv is zero).
     flat: Option<Arc<[FlatTriangle]>>,
     /// The shape's sphere ([`Shape::sphere`]) when it is one and not placed: intersected and
     /// its hits' geometry built without a virtual call.
-    sphere: Option<SphereGeometry>,
+    pub(crate) sphere: Option<SphereGeometry>,
     /// The shape's cylinder or disk ([`Shape::quadric`]) when it is one and not placed: as
     /// `sphere`.
     quadric: Option<Quadric>,

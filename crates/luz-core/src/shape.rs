@@ -670,13 +670,13 @@ fn add_area(acc: f64, l: f32) -> f64 {
 pub struct SphereGeometry {
     /// The centre, radius and r² in double precision, as the hit test and the hit geometry
     /// use them: converted once here, not at every test (the same values).
-    center64: DVec3,
-    radius64: f64,
+    pub(crate) center64: DVec3,
+    pub(crate) radius64: f64,
     r2: f64,
     /// dp/du's length factor 2πr, and the normal's sign (−1 when flipped: a product by it is
     /// the negation for every number).
-    tangent_scale: f32,
-    orientation: f32,
+    pub(crate) tangent_scale: f32,
+    pub(crate) orientation: f32,
     pub center: Vec3,
     pub radius: f32,
     /// Object-to-world rotation (for uv and tangents).
