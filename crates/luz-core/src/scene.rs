@@ -7,6 +7,7 @@ use crate::emitter::{DiffuseSurface, Emitter, EmitterHit, EmitterSample, RefPoin
 use crate::geometry::{Aabb, Ray};
 use crate::group::{Placement, ShapeGroup};
 use crate::interaction::{BsdfRef, SurfaceInteraction};
+use crate::lanes::SphereLanes;
 use crate::shape::{FlatTriangle, Mesh, PrimHit, Quadric, Shape, SphereGeometry};
 use glam::{Vec2, Vec3, Vec4};
 use std::sync::Arc;
@@ -273,6 +274,8 @@ pub struct Scene {
     quadrics: Vec<(Quadric, u32)>,
     /// Whether neither `spheres` nor `quadrics` is used: one test for the general traversal.
     general: bool,
+    /// Per instance, its sphere's fields for the lanes (zeros where it has none).
+    pub(crate) sphere_lanes: Vec<crate::lanes::SphereLanes>,
     /// Placed shape groups (Mitsuba's `instance`s).
     placements: Vec<PlacedGroup>,
     bvh: Option<Bvh>,
@@ -448,8 +451,13 @@ impl Scene {
         let selection = EmitterSelection::by_power(&emitters);
         let spheres = only(&analytic, &instances, |i| i.sphere);
         let quadrics = only(&analytic, &instances, |i| i.quadric);
+        let sphere_lanes = instances
+            .iter()
+            .map(|i| i.sphere.as_ref().map(SphereLanes::new).unwrap_or_default())
+            .collect();
         Scene {
             general: spheres.is_empty() && quadrics.is_empty(),
+            sphere_lanes,
             spheres,
             quadrics,
             instances,

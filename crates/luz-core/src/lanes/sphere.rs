@@ -85,6 +85,31 @@ impl D3x8 {
     }
 }
 
+/// A sphere's fields as [`Scene::sphere_interactions8`] reads them (the scene keeps one per
+/// instance): two rows of eight floats, which one transpose of eight lanes' rows turns into
+/// the lanes' fields (fewer instructions than loading each lane's every field).
+#[derive(Clone, Copy, Default)]
+pub(crate) struct SphereLanes {
+    /// `frame.s`, `frame.t`, `frame.n.x`, `frame.n.y`.
+    a: f32x8,
+    /// `frame.n.z`, `tangent_scale`, `orientation`, then zeros.
+    b: f32x8,
+    /// `center64` and `radius64`.
+    c: [f64; 4],
+}
+
+impl SphereLanes {
+    pub(crate) fn new(g: &SphereGeometry) -> Self {
+        let (s, t, n) = (g.frame.s, g.frame.t, g.frame.n);
+        let b = [n.z, g.tangent_scale, g.orientation, 0.0, 0.0, 0.0, 0.0, 0.0];
+        SphereLanes {
+            a: f32x8::from([s.x, s.y, s.z, t.x, t.y, t.z, n.x, n.y]),
+            b: f32x8::from(b),
+            c: [g.center64.x, g.center64.y, g.center64.z, g.radius64],
+        }
+    }
+}
+
 /// What the hit geometry reads of each lane's sphere.
 struct Spheres8 {
     center: D3x8,
@@ -95,20 +120,42 @@ struct Spheres8 {
 }
 
 impl Spheres8 {
+    /// Lane k is `s[k]`'s.
     #[inline(always)]
-    fn gather(s: &[&SphereGeometry; LANES]) -> Self {
-        let f64s = |f: fn(&SphereGeometry) -> f64| f64x8::from(s.map(f));
-        let f32s = |f: fn(&SphereGeometry) -> f32| f32x8::from(s.map(f));
+    fn gather(s: &[&SphereLanes; LANES]) -> Self {
+        let c = |i: usize| f64x8::from(s.map(|s| s.c[i]));
+        let a = f32x8::transpose(s.map(|s| s.a));
+        let b = f32x8::transpose(s.map(|s| s.b));
+        Self::of(a, b, [c(0), c(1), c(2), c(3)])
+    }
+
+    /// `s`'s in every lane.
+    #[inline(always)]
+    fn splat(s: &SphereLanes) -> Self {
+        let (a, b) = (
+            s.a.to_array().map(f32x8::splat),
+            s.b.to_array().map(f32x8::splat),
+        );
+        Self::of(a, b, s.c.map(f64x8::splat))
+    }
+
+    /// From the lanes' [`SphereLanes`] rows, transposed.
+    #[inline(always)]
+    fn of(a: [f32x8; 8], b: [f32x8; 8], c: [f64x8; 4]) -> Self {
         Spheres8 {
             center: D3x8 {
-                x: f64s(|s| s.center64.x),
-                y: f64s(|s| s.center64.y),
-                z: f64s(|s| s.center64.z),
+                x: c[0],
+                y: c[1],
+                z: c[2],
             },
-            radius: f64s(|s| s.radius64),
-            tangent_scale: f32s(|s| s.tangent_scale),
-            orientation: f32s(|s| s.orientation),
-            frame: Frame8::from_lanes(&s.map(|s| s.frame)),
+            radius: c[3],
+            tangent_scale: b[1],
+            orientation: b[2],
+            frame: Frame8 {
+                s: V3x8::new(a[0], a[1], a[2]),
+                t: V3x8::new(a[3], a[4], a[5]),
+                n: V3x8::new(a[6], a[7], b[0]),
+            },
         }
     }
 }
@@ -161,7 +208,7 @@ impl Scene {
     /// instances for which [`Scene::lanes_sphere`] holds (`hit.own_geom` true): the rays have
     /// origins `o` and directions `d`. Lane by lane the same bits; the other lanes hold
     /// unspecified values (of their hits only `t` and `instance` are read, whatever they are).
-    /// About 520 instructions for eight lanes on several spheres, 340 on one, against 180 for
+    /// About 475 instructions for eight lanes on several spheres, 330 on one, against 180 for
     /// each scalar call. `#[inline]`: the caller's crate may inline it.
     #[inline]
     pub fn sphere_interactions8(
@@ -178,18 +225,15 @@ impl Scene {
         // of the lanes in it: the others compute with the first lane's.
         let instance = hits.map(|h| h.instance);
         let first = mask.trailing_zeros() as usize;
+        debug_assert!(lanes_of(mask).all(|k| self.lanes_sphere(instance[k] as usize)));
         let sphere = |k: usize| {
             let k = if mask >> k & 1 != 0 { k } else { first };
-            self.instances[instance[k] as usize]
-                .sphere
-                .as_ref()
-                .expect("sphere_interactions8: a hit on a sphere")
+            &self.sphere_lanes[instance[k] as usize]
         };
-        // Eight hits on one sphere (a tile's camera rays, mostly) read it once: the gather of
-        // eight copies of one reference is its fields' broadcasts.
+        // Eight hits on one sphere (a tile's camera rays, mostly) read it once.
         let one = u32x8::from(instance).simd_eq(u32x8::splat(instance[first]));
         let s = if (one.to_bitmask() as Mask | !mask) == ALL {
-            Spheres8::gather(&[sphere(first); LANES])
+            Spheres8::splat(sphere(first))
         } else {
             Spheres8::gather(&std::array::from_fn(sphere))
         };
@@ -457,7 +501,8 @@ mod tests {
                 (g[k].intersect(rays[k].o, rays[k].d, f32::INFINITY)).unwrap_or(s.next_1d() * 10.0)
             });
             let (o, d) = (rays.map(|r| r.o), rays.map(|r| r.d));
-            let (p, dir) = Spheres8::gather(&std::array::from_fn(|k| &g[k])).reproject(
+            let lanes = g.map(|g| SphereLanes::new(&g));
+            let (p, dir) = Spheres8::gather(&std::array::from_fn(|k| &lanes[k])).reproject(
                 &V3x8::from_lanes(&o),
                 &V3x8::from_lanes(&d),
                 f64x8::from(t.map(f64::from)),
