@@ -319,8 +319,9 @@ mod tests {
     }
 
     /// Spheres of several radii and centres (one far from the origin, two with flipped normals,
-    /// one enclosing the others, rotated and mirrored frames) and a mesh.
-    fn scene(s: &mut Sampler) -> (Scene, Vec<SphereGeometry>) {
+    /// one enclosing the others, rotated and mirrored frames) and a mesh; with `placed`, also a
+    /// placed group (a sphere), which makes every hit take the general path (`own_geom` false).
+    fn scene(s: &mut Sampler, placed: bool) -> (Scene, Vec<SphereGeometry>) {
         let spheres = vec![
             SphereGeometry::new(Vec3::ZERO, 1.0, Frame::from_normal(Vec3::Z), false),
             SphereGeometry::new(
@@ -377,7 +378,16 @@ mod tests {
             bsdf: Arc::new(Black),
             emitter: None,
         });
-        let mut scene = Scene::new(shapes, Vec::new());
+        let placed = placed.then(|| {
+            let member = crate::group::GroupMember {
+                shape: Arc::new(TestSphere(spheres[1])),
+                bsdf: Arc::new(Black),
+            };
+            let group = Arc::new(crate::group::ShapeGroup::new(vec![member]));
+            let to_world = Mat4::from_translation(Vec3::splat(100.0));
+            crate::group::Placement::new(group, to_world).unwrap()
+        });
+        let mut scene = Scene::with_groups(shapes, placed.into_iter().collect(), Vec::new());
         for i in 0..scene.instances.len() {
             scene.set_reads_uv(i, false);
         }
@@ -412,10 +422,17 @@ mod tests {
         assert!(bits(got) == bits(want), "{}: {got} vs {want}", what());
     }
 
+    /// Hits found by the spheres' own traversal, and by the general one (whose interactions take
+    /// `Shape::surface_without_uv` and the tilt test, the same bits).
     #[test]
     fn sphere_interactions_match_the_scalar_ones_bit_for_bit() {
+        match_the_scalar_ones(false);
+        match_the_scalar_ones(true);
+    }
+
+    fn match_the_scalar_ones(placed: bool) {
         let mut s = Sampler::new(11, 3);
-        let (scene, spheres) = scene(&mut s);
+        let (scene, spheres) = scene(&mut s, placed);
         let mut found: Vec<(Ray, Hit)> = Vec::new();
         let mut poles = 0;
         while found.len() < 16_000 {
@@ -424,9 +441,10 @@ mod tests {
             let Some(hit) = scene.intersect(&ray) else {
                 continue;
             };
-            if !hit.own_geom || !scene.lanes_sphere(hit.instance as usize) {
+            if !scene.lanes_sphere(hit.instance as usize) {
                 continue;
             }
+            assert_eq!(hit.own_geom, !placed);
             let dpdu = spheres[hit.instance as usize].geom(&ray, hit.t).0.dpdu;
             poles += usize::from(dpdu.length_squared() <= 1e-12);
             found.push((ray, hit));
@@ -491,7 +509,7 @@ mod tests {
     #[test]
     fn reprojection_matches_glam_in_double_precision() {
         let mut s = Sampler::new(4, 8);
-        let (_, spheres) = scene(&mut s);
+        let (_, spheres) = scene(&mut s, false);
         for _ in 0..20_000 {
             let g: [SphereGeometry; LANES] = std::array::from_fn(|_| {
                 spheres[(s.next_1d() * spheres.len() as f32) as usize % spheres.len()]
@@ -522,7 +540,7 @@ mod tests {
     #[test]
     fn lanes_serve_unplaced_spheres_whose_uv_nobody_reads() {
         let mut s = Sampler::new(2, 9);
-        let (mut scene, spheres) = scene(&mut s);
+        let (mut scene, spheres) = scene(&mut s, false);
         let n = spheres.len();
         assert!((0..n).all(|i| scene.lanes_sphere(i)));
         // The mesh, and indices past the instances.
