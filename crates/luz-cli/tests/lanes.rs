@@ -115,6 +115,24 @@ fn every_depth_limit_and_roulette_gives_the_one_path_image() {
 }
 
 #[test]
+fn spheres_among_meshes_give_the_one_path_image_in_lanes() {
+    // The cube becomes a sphere, and two more spheres (one with inward normals) join it: the
+    // lanes then mix flat and sphere interactions.
+    let xml = ROOM
+        .replace("$INTEGRATOR", r#"<integrator type="path"/>"#)
+        .replace(r#"<shape type="cube">"#, r#"<shape type="sphere">"#)
+        .replace(
+            "</scene>",
+            r#"<shape type="sphere"><point name="center" x="-0.7" y="0.5" z="-0.6"/><float name="radius" value="0.35"/><ref id="red"/></shape>
+<shape type="sphere"><point name="center" x="0.8" y="0.7" z="0.2"/><float name="radius" value="0.3"/><boolean name="flip_normals" value="true"/><ref id="green"/></shape>
+</scene>"#,
+        );
+    let l = load_str(&xml);
+    assert!(in_lanes(&l));
+    assert_same(&l, 8, "spheres");
+}
+
+#[test]
 fn a_stratified_sampler_gives_the_one_path_image_in_lanes() {
     let xml = ROOM
         .replace("$INTEGRATOR", r#"<integrator type="path"/>"#)
@@ -129,23 +147,23 @@ fn a_stratified_sampler_gives_the_one_path_image_in_lanes() {
 
 #[test]
 fn scenes_without_lane_forms_keep_the_one_path_loop() {
-    // A textured diffuse, a sphere, a point light, another integrator, max_depth 0.
+    // A textured diffuse, a cylinder, a point light, another integrator, max_depth 0.
     let textured = ROOM
         .replace("$INTEGRATOR", r#"<integrator type="path"/>"#)
         .replace(
             r#"<bsdf type="diffuse" id="white"><rgb name="reflectance" value="0.8, 0.8, 0.8"/></bsdf>"#,
             r#"<bsdf type="diffuse" id="white"><texture type="checkerboard" name="reflectance"/></bsdf>"#,
         );
-    let sphere = ROOM
+    let cylinder = ROOM
         .replace("$INTEGRATOR", r#"<integrator type="path"/>"#)
-        .replace(r#"<shape type="cube">"#, r#"<shape type="sphere">"#);
+        .replace(r#"<shape type="cube">"#, r#"<shape type="cylinder">"#);
     let point = ROOM.replace(
         "$INTEGRATOR",
         r#"<integrator type="path"/><emitter type="point"><point name="position" x="0" y="1" z="0"/><rgb name="intensity" value="1"/></emitter>"#,
     );
     for (what, xml) in [
         ("textured", textured),
-        ("sphere", sphere),
+        ("cylinder", cylinder),
         ("point light", point),
         (
             "direct",

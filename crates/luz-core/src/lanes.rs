@@ -22,10 +22,12 @@ pub use wide::{f32x8, u32x8};
 mod flat;
 mod light;
 mod sampling;
+mod sphere;
 mod stream;
 pub use flat::*;
 pub use light::*;
 pub use sampling::*;
+pub(crate) use sphere::*;
 pub use stream::*;
 
 pub const LANES: usize = 8;

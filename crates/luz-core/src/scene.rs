@@ -7,6 +7,7 @@ use crate::emitter::{DiffuseSurface, Emitter, EmitterHit, EmitterSample, RefPoin
 use crate::geometry::{Aabb, Ray};
 use crate::group::{Placement, ShapeGroup};
 use crate::interaction::{BsdfRef, SurfaceInteraction};
+use crate::lanes::SphereLanes;
 use crate::shape::{FlatTriangle, Mesh, PrimHit, Quadric, Shape, SphereGeometry};
 use glam::{Vec2, Vec3, Vec4};
 use std::sync::Arc;
@@ -36,13 +37,13 @@ pub struct Instance {
     /// hit, without a virtual call.
     mesh: Option<Arc<Mesh>>,
     /// Whether its BSDF or emitter reads a hit's uv ([`Scene::set_reads_uv`]).
-    reads_uv: bool,
+    pub(crate) reads_uv: bool,
     /// `mesh`'s flat triangles ([`Mesh::flat_triangles`]) when it keeps them and nothing reads
     /// a hit's uv: a hit reads one record (and its uv is zero).
     pub(crate) flat: Option<Arc<[FlatTriangle]>>,
     /// The shape's sphere ([`Shape::sphere`]) when it is one and not placed: intersected and
     /// its hits' geometry built without a virtual call.
-    sphere: Option<SphereGeometry>,
+    pub(crate) sphere: Option<SphereGeometry>,
     /// The shape's cylinder or disk ([`Shape::quadric`]) when it is one and not placed: as
     /// `sphere`.
     quadric: Option<Quadric>,
@@ -273,6 +274,8 @@ pub struct Scene {
     quadrics: Vec<(Quadric, u32)>,
     /// Whether neither `spheres` nor `quadrics` is used: one test for the general traversal.
     general: bool,
+    /// Per instance, its sphere's fields for the lanes (zeros where it has none).
+    pub(crate) sphere_lanes: Vec<crate::lanes::SphereLanes>,
     /// Placed shape groups (Mitsuba's `instance`s).
     placements: Vec<PlacedGroup>,
     bvh: Option<Bvh>,
@@ -448,8 +451,13 @@ impl Scene {
         let selection = EmitterSelection::by_power(&emitters);
         let spheres = only(&analytic, &instances, |i| i.sphere);
         let quadrics = only(&analytic, &instances, |i| i.quadric);
+        let sphere_lanes = instances
+            .iter()
+            .map(|i| i.sphere.as_ref().map(SphereLanes::new).unwrap_or_default())
+            .collect();
         Scene {
             general: spheres.is_empty() && quadrics.is_empty(),
+            sphere_lanes,
             spheres,
             quadrics,
             instances,

@@ -55,6 +55,8 @@ struct LaneInstance {
 const EMITS: u8 = 1;
 /// Its BSDF has a smooth lobe (next-event estimation there).
 const SMOOTH: u8 = 2;
+/// It is a sphere (its interactions from `Scene::sphere_interactions8`).
+const SPHERE: u8 = 4;
 
 impl LaneScene {
     /// The lane form of `scene` for `integrator`, if it is `path` and the scene has one.
@@ -68,9 +70,12 @@ impl LaneScene {
     /// The lane form of `scene` for `path`, if every surface, BSDF and emitter has one (and the
     /// integrator traces any segment at all).
     pub fn new(scene: &Scene, path: &PathIntegrator) -> Option<LaneScene> {
+        // Flat-triangle records and spheres; area lights on parallelograms (sampled in lanes).
+        let shapes = (0..scene.instances.len())
+            .all(|i| scene.lanes_flat_instance(i) || scene.lanes_sphere(i));
         if path.max_depth == Some(0)
             || scene.has_environment()
-            || !scene.lanes_flat()
+            || !shapes
             || !scene.lanes_emitters()
         {
             return None;
@@ -78,13 +83,15 @@ impl LaneScene {
         let instances = scene
             .instances
             .iter()
-            .map(|i| {
+            .enumerate()
+            .map(|(k, i)| {
                 let flags = if i.emitter.is_some() { EMITS } else { 0 }
                     | if i.bsdf.flags().has_smooth() {
                         SMOOTH
                     } else {
                         0
-                    };
+                    }
+                    | if scene.lanes_sphere(k) { SPHERE } else { 0 };
                 Some(LaneInstance {
                     bsdf: i.bsdf.lanes()?,
                     flags,
@@ -303,17 +310,26 @@ fn render_samples_lanes<C: Camera + ?Sized, S: Splat>(
         if found == 0 {
             continue;
         }
-        let si = scene.interactions8(&st.d, &hits, found);
-
-        // The lanes' instances' flags; the depth limit (`depth + 1 >= max_depth`: such a path
-        // ends after its emission); then the vertex's three requests, each lane from its own
-        // sampler.
-        let (mut emitting, mut smooth): (Mask, Mask) = (0, 0);
+        // The lanes' instances' flags.
+        let (mut emitting, mut smooth, mut spheres): (Mask, Mask, Mask) = (0, 0, 0);
         for k in lanes_of(found) {
-            let f = ls.instances[si.instance[k] as usize].flags;
+            let f = ls.instances[hits[k].instance as usize].flags;
             emitting |= (f & EMITS) << k;
             smooth |= ((f & SMOOTH) >> 1) << k;
+            spheres |= ((f & SPHERE) >> 2) << k;
         }
+        let si = if spheres == 0 {
+            scene.interactions8(&st.d, &hits, found)
+        } else if spheres == found {
+            scene.sphere_interactions8(&st.o, &st.d, &hits, found)
+        } else {
+            let a = scene.sphere_interactions8(&st.o, &st.d, &hits, spheres);
+            let b = scene.interactions8(&st.d, &hits, found & !spheres);
+            select_interaction(spheres, &a, &b)
+        };
+
+        // The depth limit (`depth + 1 >= max_depth`: such a path ends after its emission); then
+        // the vertex's three requests, each lane from its own sampler.
         let depth = depths(&st.depth);
         let camera_rays = mask_of_i(depth.simd_eq(i32x8::ZERO));
         let emits = found & emitting & if hide_first { !camera_rays } else { ALL };
@@ -518,6 +534,36 @@ fn finish(
         alpha: st.alpha[k],
     };
     *active &= !(1 << k);
+}
+
+/// `a`'s interactions in the lanes of `m`, `b`'s elsewhere.
+#[inline(always)]
+fn select_interaction(
+    m: Mask,
+    a: &lanes::Interaction8,
+    b: &lanes::Interaction8,
+) -> lanes::Interaction8 {
+    let f = lane_mask(m);
+    let v = |a: V3x8, b: V3x8| V3x8::select(f, a, b);
+    lanes::Interaction8 {
+        p: v(a.p, b.p),
+        ng: v(a.ng, b.ng),
+        frame: lanes::Frame8 {
+            s: v(a.frame.s, b.frame.s),
+            t: v(a.frame.t, b.frame.t),
+            n: v(a.frame.n, b.frame.n),
+        },
+        wi: v(a.wi, b.wi),
+        wi_local: v(a.wi_local, b.wi_local),
+        wi_ng: f.select(a.wi_ng, b.wi_ng),
+        instance: std::array::from_fn(|k| {
+            if m >> k & 1 != 0 {
+                a.instance[k]
+            } else {
+                b.instance[k]
+            }
+        }),
+    }
 }
 
 /// The lanes' depths as signed integers (a path has at most 2²⁰ segments).

@@ -49,6 +49,12 @@ impl Scene {
         self.instances.iter().all(|i| i.flat.is_some())
     }
 
+    /// Whether instance `i`'s hits are read from flat-triangle records (what
+    /// [`Scene::lanes_flat`] asks of every instance).
+    pub fn lanes_flat_instance(&self, i: usize) -> bool {
+        self.instances[i].flat.is_some()
+    }
+
     /// The interactions at `hits[k]` on rays with directions `d` (lane k), for lanes in `mask`
     /// (the scalar `Scene::interaction`'s flat path, `interaction_general`, lane by lane).
     /// Every hit in the mask must be on a flat-triangle record ([`Scene::lanes_flat`]).
