@@ -46,6 +46,7 @@ fn interleaved_set_parts_sum_to_the_render_of_their_sets() {
             time_limit: None,
             cancel: Some(&cancel),
             progress: Some(&progress),
+            lanes: true,
         };
         render(
             &loaded.scene,

@@ -22,6 +22,7 @@ pub fn render_loaded(loaded: &luz_scene::LoadedScene, spp: u32, seed: u64) -> Ou
         time_limit: None,
         cancel: None,
         progress: None,
+        lanes: true,
     };
     render(
         &loaded.scene,
