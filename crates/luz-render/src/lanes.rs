@@ -17,12 +17,14 @@
 //!
 //! [`Bsdf::lanes`]: luz_core::bsdf::Bsdf::lanes
 
-use crate::film::{AnySplat, Block, BoxSplat, Radius2Splat, Rfilter, Splat};
+use crate::film::{Block, Splat};
 use crate::integrator::{Counters, Integrator, IntegratorKind};
 use crate::integrators::path::PathIntegrator;
 use crate::renderer::Stats;
-use crate::renderer::{FilmFrame, SampleStart, TileJob, finish_sample, start_sample};
-use crate::sensor::{Camera, CameraKind};
+use crate::renderer::{
+    FilmFrame, SampleLoop, SampleStart, TileJob, finish_sample, render_tile_for, start_sample,
+};
+use crate::sensor::Camera;
 use glam::Vec2;
 use luz_core::Rgb;
 use luz_core::bsdf::BsdfFlags;
@@ -133,41 +135,30 @@ struct Paths {
     start: [(Vec2, f32); LANES],
 }
 
-/// `renderer::render_tile` for `path` in lanes: the loop compiled for the built-in cameras and
-/// the film's splat, as the one-path loop is.
-pub(crate) fn render_tile_lanes(
-    camera: &dyn Camera,
-    path: &PathIntegrator,
-    ls: &LaneScene,
-    job: &TileJob,
-    block: Block,
-) -> Option<(Block, Stats)> {
-    match camera.kind() {
-        CameraKind::Perspective(c) => render_lanes_for(c, path, ls, job, block),
-        CameraKind::ThinLens(c) => render_lanes_for(c, path, ls, job, block),
-        CameraKind::Orthographic(c) => render_lanes_for(c, path, ls, job, block),
-        CameraKind::Other => render_lanes_for(camera, path, ls, job, block),
-    }
-}
+/// `path`'s eight-lane sample loop for `renderer::render_tile` (which picks the camera and the
+/// splat it is compiled for).
+pub(crate) struct Lanes<'a>(pub &'a PathIntegrator, pub &'a LaneScene);
 
-/// [`render_tile_lanes`] for camera type `C`: picks the splat.
-#[inline(always)]
-fn render_lanes_for<C: Camera + ?Sized>(
-    camera: &C,
-    path: &PathIntegrator,
-    ls: &LaneScene,
-    job: &TileJob,
-    block: Block,
-) -> Option<(Block, Stats)> {
-    let f = job.film.filter;
-    if let Rfilter::Box { radius } = f
-        && let Some(splat) = BoxSplat::new(radius, &block)
-    {
-        return render_samples_lanes(camera, path, ls, splat, job, block);
+impl SampleLoop for Lanes<'_> {
+    #[inline(always)]
+    fn run<C: Camera + ?Sized, S: Splat>(
+        &self,
+        camera: &C,
+        splat: S,
+        job: &TileJob,
+        block: Block,
+    ) -> Option<(Block, Stats)> {
+        render_samples_lanes(camera, self.0, self.1, splat, job, block)
     }
-    match Radius2Splat::new(f, &block) {
-        Some(splat) => render_samples_lanes(camera, path, ls, splat, job, block),
-        None => render_samples_lanes(camera, path, ls, AnySplat(f), job, block),
+
+    #[inline(always)]
+    fn run_any_camera(
+        &self,
+        camera: &dyn Camera,
+        job: &TileJob,
+        block: Block,
+    ) -> Option<(Block, Stats)> {
+        render_tile_for(camera, self, job, block)
     }
 }
 

@@ -238,36 +238,82 @@ fn render_tile(camera: &dyn Camera, job: &TileJob) -> Option<(Block, Stats)> {
     );
     match job.integrator.kind() {
         IntegratorKind::Path(i) => match job.lanes {
-            Some(ls) => crate::lanes::render_tile_lanes(camera, i, ls, job, block),
-            None => render_tile_camera(camera, i, job, block),
+            Some(ls) => render_tile_camera(camera, &crate::lanes::Lanes(i, ls), job, block),
+            None => render_tile_camera(camera, &OnePath(i), job, block),
         },
-        IntegratorKind::Volpath(i) => render_tile_camera(camera, i, job, block),
-        IntegratorKind::Other => render_tile_camera(camera, job.integrator, job, block),
+        IntegratorKind::Volpath(i) => render_tile_camera(camera, &OnePath(i), job, block),
+        IntegratorKind::Other => render_tile_camera(camera, &OnePath(job.integrator), job, block),
     }
 }
 
-/// [`render_tile`] for integrator type `I`: picks the camera.
+/// A tile's sample loop, compiled for a camera type and a splat: an integrator's one-path loop
+/// ([`OnePath`]) or `path`'s eight-lane loop (`lanes::Lanes`).
+pub(crate) trait SampleLoop {
+    fn run<C: Camera + ?Sized, S: Splat>(
+        &self,
+        camera: &C,
+        splat: S,
+        job: &TileJob,
+        block: Block,
+    ) -> Option<(Block, Stats)>;
+
+    /// The loop for a camera that is none of the built-in types (called per sample).
+    fn run_any_camera(
+        &self,
+        camera: &dyn Camera,
+        job: &TileJob,
+        block: Block,
+    ) -> Option<(Block, Stats)>;
+}
+
+/// [`render_samples`] for integrator type `I`.
+struct OnePath<'a, I: ?Sized>(&'a I);
+
+impl<I: Integrator + ?Sized> SampleLoop for OnePath<'_, I> {
+    #[inline(always)]
+    fn run<C: Camera + ?Sized, S: Splat>(
+        &self,
+        camera: &C,
+        splat: S,
+        job: &TileJob,
+        block: Block,
+    ) -> Option<(Block, Stats)> {
+        render_samples(camera, self.0, splat, job, block)
+    }
+
+    #[inline(always)]
+    fn run_any_camera(
+        &self,
+        camera: &dyn Camera,
+        job: &TileJob,
+        block: Block,
+    ) -> Option<(Block, Stats)> {
+        // Any other camera with any integrator: one loop, both called per sample.
+        render_tile_for(camera, &OnePath(job.integrator), job, block)
+    }
+}
+
+/// [`render_tile`] for sample loop `L`: picks the camera.
 #[inline(always)]
-fn render_tile_camera<I: Integrator + ?Sized>(
+fn render_tile_camera<L: SampleLoop>(
     camera: &dyn Camera,
-    integrator: &I,
+    sample_loop: &L,
     job: &TileJob,
     block: Block,
 ) -> Option<(Block, Stats)> {
     match camera.kind() {
-        CameraKind::Perspective(c) => render_tile_for(c, integrator, job, block),
-        CameraKind::ThinLens(c) => render_tile_for(c, integrator, job, block),
-        CameraKind::Orthographic(c) => render_tile_for(c, integrator, job, block),
-        // Any other camera with any integrator: one loop, both called per sample.
-        CameraKind::Other => render_tile_for(camera, job.integrator, job, block),
+        CameraKind::Perspective(c) => render_tile_for(c, sample_loop, job, block),
+        CameraKind::ThinLens(c) => render_tile_for(c, sample_loop, job, block),
+        CameraKind::Orthographic(c) => render_tile_for(c, sample_loop, job, block),
+        CameraKind::Other => sample_loop.run_any_camera(camera, job, block),
     }
 }
 
-/// [`render_tile`] for camera type `C` and integrator type `I`: picks the splat.
+/// [`render_tile`] for camera type `C` and sample loop `L`: picks the splat.
 #[inline(always)]
-fn render_tile_for<C: Camera + ?Sized, I: Integrator + ?Sized>(
+pub(crate) fn render_tile_for<C: Camera + ?Sized, L: SampleLoop>(
     camera: &C,
-    integrator: &I,
+    sample_loop: &L,
     job: &TileJob,
     block: Block,
 ) -> Option<(Block, Stats)> {
@@ -275,11 +321,11 @@ fn render_tile_for<C: Camera + ?Sized, I: Integrator + ?Sized>(
     if let Rfilter::Box { radius } = f
         && let Some(splat) = BoxSplat::new(radius, &block)
     {
-        return render_samples(camera, integrator, splat, job, block);
+        return sample_loop.run(camera, splat, job, block);
     }
     match Radius2Splat::new(f, &block) {
-        Some(splat) => render_samples(camera, integrator, splat, job, block),
-        None => render_samples(camera, integrator, AnySplat(f), job, block),
+        Some(splat) => sample_loop.run(camera, splat, job, block),
+        None => sample_loop.run(camera, AnySplat(f), job, block),
     }
 }
 
