@@ -46,7 +46,7 @@ impl Scene {
     /// is Some for every instance, so no placements: a placed group's members have none), so
     /// that `interactions8` serves every hit `Scene::intersect` can return.
     pub fn lanes_flat(&self) -> bool {
-        self.instances.iter().all(|i| i.flat.is_some())
+        (0..self.instances.len()).all(|i| self.lanes_flat_instance(i))
     }
 
     /// Whether instance `i`'s hits are read from flat-triangle records (what
